@@ -32,6 +32,8 @@ add_subdirectory(protocol)
 add_subdirectory(controller)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(dataset)
+add_subdirectory(rollout)
 add_subdirectory(cli)
 
 if(SAIL_BUILD_TESTS)

@@ -9,5 +9,6 @@ void RegisterModelCommand(CLI::App& app);
 void RegisterServerCommand(CLI::App& app);
 void RegisterClientCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
+void RegisterDemoCommands(CLI::App& app);  // collect, dataset, replay
 
 }  // namespace sail::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterServerCommand(app);
   sail::cli::RegisterClientCommand(app);
   sail::cli::RegisterRenderCommand(app);
+  sail::cli::RegisterDemoCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

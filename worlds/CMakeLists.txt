@@ -1,4 +1,4 @@
-# World files (*.yaml) and their loader.
+# World files (*.yaml), their loader, and the tasks' scripted demonstrators.
 sail_add_library(sail_worlds
-  SOURCES src/world_spec.cc
+  SOURCES src/world_spec.cc src/operator_script.cc src/demonstrators.cc
   PUBLIC_DEPS sail_common Eigen3::Eigen)

@@ -158,6 +158,19 @@ RenderMesh ShapeRenderMesh(const worlds::ShapeSpec& s) {
       break;
     case Kind::kMesh:
       return LoadRenderMesh(s.mesh_path, s.mesh_scale);
+    case Kind::kBoxes:
+      for (const auto& part : s.parts) {
+        RenderMesh box;
+        Box(&box, part.size_m);
+        for (RenderVertex& v : box.vertices) {
+          const Eigen::Vector3d p =
+              part.pose * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
+          const Eigen::Vector3d n =
+              part.pose.linear() * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]);
+          Push(&m, p, n, v.uv[0], v.uv[1]);
+        }
+      }
+      break;
   }
   return m;
 }

@@ -67,6 +67,22 @@ void BuildCup(const worlds::ShapeSpec& s, double margin_m, BuiltShape* out) {
   CenterCompound(std::move(raw), masses, out);
 }
 
+// A compound of boxes, each weighted by its volume.
+void BuildBoxes(const worlds::ShapeSpec& s, double margin_m, BuiltShape* out) {
+  auto raw = std::make_unique<btCompoundShape>();
+  std::vector<btScalar> masses;
+  for (const auto& part : s.parts) {
+    auto box = std::make_unique<btBoxShape>(
+        btVector3(part.size_m.x() / 2, part.size_m.y() / 2, part.size_m.z() / 2));
+    box->setMargin(margin_m);
+    raw->addChildShape(ToBt(part.pose), box.get());
+    masses.push_back(part.size_m.prod());
+    out->owned.push_back(std::move(box));
+  }
+  raw->setMargin(margin_m);
+  CenterCompound(std::move(raw), masses, out);
+}
+
 // A mesh: one convex hull per sub-mesh (so a mesh authored as convex pieces
 // keeps its concavities), scaled.
 void BuildMesh(const worlds::ShapeSpec& s, double margin_m, BuiltShape* out) {
@@ -123,6 +139,9 @@ BuiltShape BuildShape(const worlds::ShapeSpec& s, double margin_m) {
       return out;
     case Kind::kMesh:
       BuildMesh(s, margin_m, &out);
+      return out;
+    case Kind::kBoxes:
+      BuildBoxes(s, margin_m, &out);
       return out;
   }
   if (s.kind != Kind::kSphere) primitive->setMargin(margin_m);  // a sphere's margin is its radius

@@ -1,71 +1,13 @@
 #include "sail/server/task.h"
 
+#include <limits>
+
 #include "sail/common/check.h"
 
 namespace sail::server {
 namespace {
 
-// Counts how long a condition has held; true once it held for hold_s.
-class HoldTimer {
- public:
-  explicit HoldTimer(double hold_s) : hold_s_(hold_s) {}
-  void Reset() { held_s_ = 0.0; }
-  bool Update(bool condition, double dt_s) {
-    held_s_ = condition ? held_s_ + dt_s : 0.0;
-    return condition && held_s_ + 1e-12 >= hold_s_;
-  }
-
- private:
-  double hold_s_, held_s_ = 0.0;
-};
-
-class NeverSucceeds : public SuccessPredicate {
- public:
-  void Reset(const TaskView&) override {}
-  bool Update(const TaskView&, double) override { return false; }
-};
-
-// objects[0] is at least height_m above where it started, for hold_s.
-class Lifted : public SuccessPredicate {
- public:
-  Lifted(int object, double height_m, double hold_s)
-      : object_(object), height_m_(height_m), timer_(hold_s) {}
-  void Reset(const TaskView& initial) override {
-    start_z_ = initial.object_poses[static_cast<size_t>(object_)].translation().z();
-    timer_.Reset();
-  }
-  bool Update(const TaskView& now, double dt_s) override {
-    const double z = now.object_poses[static_cast<size_t>(object_)].translation().z();
-    return timer_.Update(z - start_z_ >= height_m_, dt_s);
-  }
-
- private:
-  int object_;
-  double height_m_, start_z_ = 0.0;
-  HoldTimer timer_;
-};
-
-// objects[0] rests on or in objects[1]: within tolerance_m horizontally, above
-// its origin, both nearly still, for hold_s.
-class Stacked : public SuccessPredicate {
- public:
-  Stacked(int top, int bottom, double tolerance_m, double hold_s)
-      : top_(top), bottom_(bottom), tolerance_m_(tolerance_m), timer_(hold_s) {}
-  void Reset(const TaskView&) override { timer_.Reset(); }
-  bool Update(const TaskView& now, double dt_s) override {
-    const Eigen::Vector3d top = now.object_poses[static_cast<size_t>(top_)].translation();
-    const Eigen::Vector3d bottom = now.object_poses[static_cast<size_t>(bottom_)].translation();
-    const bool still = now.object_velocities_m_s[static_cast<size_t>(top_)].norm() < 0.05 &&
-                       now.object_velocities_m_s[static_cast<size_t>(bottom_)].norm() < 0.05;
-    const bool aligned = (top - bottom).head<2>().norm() <= tolerance_m_ && top.z() > bottom.z();
-    return timer_.Update(still && aligned, dt_s);
-  }
-
- private:
-  int top_, bottom_;
-  double tolerance_m_;
-  HoldTimer timer_;
-};
+using worlds::ConditionSpec;
 
 int IndexOf(const worlds::WorldSpec& w, const std::string& object) {
   for (size_t i = 0; i < w.objects.size(); ++i)
@@ -73,26 +15,179 @@ int IndexOf(const worlds::WorldSpec& w, const std::string& object) {
   SAIL_THROW("world '" << w.file << "': success predicate names unknown object '" << object << "'");
 }
 
+Eigen::Vector3d Position(const TaskView& v, int i) {
+  return v.object_poses[static_cast<size_t>(i)].translation();
+}
+bool Still(const TaskView& v, int i, double max_m_s) {
+  return v.object_velocities_m_s[static_cast<size_t>(i)].norm() < max_m_s;
+}
+bool Inside(const Eigen::Vector3d& p, const ConditionSpec& s) {
+  return (p.array() >= s.region_min_m.array()).all() && (p.array() <= s.region_max_m.array()).all();
+}
+
+// objects[0] at least height_m above where it started.
+class Lifted : public Condition {
+ public:
+  Lifted(int object, double height_m) : object_(object), height_m_(height_m) {}
+  void Reset(const TaskView& initial) override { start_z_ = Position(initial, object_).z(); }
+  bool Update(const TaskView& now, double) override {
+    return Position(now, object_).z() - start_z_ >= height_m_;
+  }
+
+ private:
+  int object_;
+  double height_m_, start_z_ = 0.0;
+};
+
+// objects[0] rests on or in objects[1]: within tolerance_m horizontally,
+// above its origin (by at most height_m when that is set), both still.
+class Stacked : public Condition {
+ public:
+  Stacked(int top, int bottom, ConditionSpec spec) : top_(top), bottom_(bottom), s_(spec) {}
+  bool Update(const TaskView& now, double) override {
+    const Eigen::Vector3d top = Position(now, top_), bottom = Position(now, bottom_);
+    const double rise = top.z() - bottom.z();
+    return Still(now, top_, s_.still_m_s) && Still(now, bottom_, s_.still_m_s) &&
+           (top - bottom).head<2>().norm() <= s_.tolerance_m && rise > 0 &&
+           (s_.height_m <= 0 || rise <= s_.height_m);
+  }
+
+ private:
+  int top_, bottom_;
+  ConditionSpec s_;
+};
+
+// Every object's origin inside the axis-aligned region, and still.
+class InRegion : public Condition {
+ public:
+  InRegion(std::vector<int> objects, ConditionSpec spec) : objects_(std::move(objects)), s_(spec) {}
+  bool Update(const TaskView& now, double) override {
+    for (int i : objects_)
+      if (!Inside(Position(now, i), s_) || !Still(now, i, s_.still_m_s)) return false;
+    return true;
+  }
+
+ private:
+  std::vector<int> objects_;
+  ConditionSpec s_;
+};
+
+// Two bases resting where they rest (within 1 cm of their initial height),
+// at most spacing_m apart; the top at least height_m above their mean height
+// and within tolerance_m of their midpoint horizontally; all three still.
+class Pyramid : public Condition {
+ public:
+  Pyramid(int a, int b, int top, ConditionSpec spec) : a_(a), b_(b), top_(top), s_(spec) {}
+  void Reset(const TaskView& initial) override {
+    rest_z_ = std::min(
+        {Position(initial, a_).z(), Position(initial, b_).z(), Position(initial, top_).z()});
+  }
+  bool Update(const TaskView& now, double) override {
+    const Eigen::Vector3d a = Position(now, a_), b = Position(now, b_), top = Position(now, top_);
+    const bool bases_rest = std::abs(a.z() - rest_z_) < 0.01 && std::abs(b.z() - rest_z_) < 0.01;
+    const bool close = (a - b).head<2>().norm() <= s_.spacing_m;
+    const Eigen::Vector3d mid = (a + b) / 2;
+    const bool on_top =
+        top.z() - mid.z() >= s_.height_m && (top - mid).head<2>().norm() <= s_.tolerance_m;
+    return bases_rest && close && on_top && Still(now, a_, s_.still_m_s) &&
+           Still(now, b_, s_.still_m_s) && Still(now, top_, s_.still_m_s);
+  }
+
+ private:
+  int a_, b_, top_;
+  ConditionSpec s_;
+  double rest_z_ = 0.0;
+};
+
+// Both objects inside the region, the first having entered it (its latest
+// entry) before the second's latest entry, both still.
+class EnteredInOrder : public Condition {
+ public:
+  EnteredInOrder(int first, int second, ConditionSpec spec)
+      : first_(first), second_(second), s_(spec) {}
+  void Reset(const TaskView& initial) override {
+    for (int k = 0; k < 2; ++k) {
+      inside_[k] = Inside(Position(initial, k == 0 ? first_ : second_), s_);
+      entered_s_[k] = inside_[k] ? 0.0 : kNever;
+    }
+  }
+  bool Update(const TaskView& now, double time_s) override {
+    for (int k = 0; k < 2; ++k) {
+      const bool in = Inside(Position(now, k == 0 ? first_ : second_), s_);
+      if (in && !inside_[k]) entered_s_[k] = time_s;
+      inside_[k] = in;
+    }
+    return inside_[0] && inside_[1] && entered_s_[0] < entered_s_[1] &&
+           Still(now, first_, s_.still_m_s) && Still(now, second_, s_.still_m_s);
+  }
+
+ private:
+  static constexpr double kNever = std::numeric_limits<double>::infinity();
+  int first_, second_;
+  ConditionSpec s_;
+  bool inside_[2] = {false, false};
+  double entered_s_[2] = {kNever, kNever};
+};
+
+// All conditions hold together for hold_s (none: never).
+class AllFor : public SuccessPredicate {
+ public:
+  AllFor(std::vector<std::unique_ptr<Condition>> conditions, double hold_s)
+      : conditions_(std::move(conditions)), hold_s_(hold_s) {}
+  void Reset(const TaskView& initial) override {
+    for (auto& c : conditions_) c->Reset(initial);
+    time_s_ = held_s_ = 0.0;
+  }
+  bool Update(const TaskView& now, double dt_s) override {
+    time_s_ += dt_s;
+    bool all = !conditions_.empty();
+    for (auto& c : conditions_) all = c->Update(now, time_s_) && all;  // every one updates
+    held_s_ = all ? held_s_ + dt_s : 0.0;
+    return all && held_s_ + 1e-12 >= hold_s_;
+  }
+
+ private:
+  std::vector<std::unique_ptr<Condition>> conditions_;
+  double hold_s_, time_s_ = 0.0, held_s_ = 0.0;
+};
+
 }  // namespace
 
-std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& w) {
-  const worlds::SuccessSpec& s = w.success;
+std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::WorldSpec& w) {
+  std::vector<int> ids;
+  for (const auto& o : s.objects) ids.push_back(IndexOf(w, o));
   auto need = [&](size_t n) {
-    SAIL_THROW_UNLESS(s.objects.size() == n, "world '" << w.file << "': success kind '" << s.kind
-                                                       << "' needs " << n << " object(s), got "
-                                                       << s.objects.size());
+    SAIL_THROW_UNLESS(ids.size() == n, "world '" << w.file << "': success kind '" << s.kind
+                                                 << "' needs " << n << " object(s), got "
+                                                 << ids.size());
   };
-  if (s.kind == "none") return std::make_unique<NeverSucceeds>();
   if (s.kind == "lifted") {
     need(1);
-    return std::make_unique<Lifted>(IndexOf(w, s.objects[0]), s.height_m, s.hold_s);
+    return std::make_unique<Lifted>(ids[0], s.height_m);
   }
   if (s.kind == "stacked") {
     need(2);
-    return std::make_unique<Stacked>(IndexOf(w, s.objects[0]), IndexOf(w, s.objects[1]),
-                                     s.tolerance_m, s.hold_s);
+    return std::make_unique<Stacked>(ids[0], ids[1], s);
+  }
+  if (s.kind == "in_region") {
+    SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': in_region needs objects");
+    return std::make_unique<InRegion>(ids, s);
+  }
+  if (s.kind == "pyramid") {
+    need(3);
+    return std::make_unique<Pyramid>(ids[0], ids[1], ids[2], s);
+  }
+  if (s.kind == "entered_in_order") {
+    need(2);
+    return std::make_unique<EnteredInOrder>(ids[0], ids[1], s);
   }
   SAIL_THROW("world '" << w.file << "': unknown success kind '" << s.kind << "'");
+}
+
+std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& w) {
+  std::vector<std::unique_ptr<Condition>> conditions;
+  for (const auto& c : w.success.all) conditions.push_back(MakeCondition(c, w));
+  return std::make_unique<AllFor>(std::move(conditions), w.success.hold_s);
 }
 
 }  // namespace sail::server

@@ -20,7 +20,9 @@ TEST(WorldSpec, ShippedWorldsLoad) {
   EXPECT_EQ(f.robots[0].robot, "franka_panda");
   EXPECT_EQ(f.objects.size(), 6u);
   EXPECT_EQ(f.objects[3].shape.kind, ShapeSpec::Kind::kCup);
-  EXPECT_EQ(f.success.kind, "lifted");
+  ASSERT_EQ(f.success.all.size(), 1u);
+  EXPECT_EQ(f.success.all[0].kind, "lifted");
+  EXPECT_DOUBLE_EQ(f.success.hold_s, 0.5);
   EXPECT_EQ(f.cameras.size(), 2u);
   EXPECT_EQ(f.cameras[1].attach_link, "panda_hand");
   // look_at: the front camera looks from +x back at the table.

@@ -17,16 +17,36 @@ using yaml::GetOr;
 using yaml::Where;
 
 ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(node, {"box", "cylinder", "sphere", "cup", "mesh"}, file, "shape");
+  yaml::CheckKeys(node, {"box", "cylinder", "sphere", "cup", "mesh", "boxes"}, file, "shape");
   SAIL_THROW_UNLESS(node.size() == 1, Where(file, node)
                                           << ": a shape has exactly one of box, cylinder, "
-                                             "sphere, cup, mesh");
+                                             "sphere, cup, mesh, boxes");
   ShapeSpec s;
   if (node["box"]) {
     s.kind = ShapeSpec::Kind::kBox;
     s.box_size_m = yaml::GetVector(node, "box", file, 3);
     SAIL_THROW_UNLESS(s.box_size_m.minCoeff() > 0, Where(file, node["box"])
                                                        << ": box sizes must be positive");
+  } else if (node["boxes"]) {
+    s.kind = ShapeSpec::Kind::kBoxes;
+    const YAML::Node list = node["boxes"];
+    SAIL_THROW_UNLESS(list.IsSequence() && list.size() > 0,
+                      Where(file, list)
+                          << ": 'boxes' must be a non-empty list of {size, xyz, rpy}");
+    for (const auto& b : list) {
+      yaml::CheckKeys(b, {"size", "xyz", "rpy"}, file, "boxes part");
+      ShapeSpec::Part part;
+      part.size_m = yaml::GetVector(b, "size", file, 3);
+      SAIL_THROW_UNLESS(part.size_m.minCoeff() > 0, Where(file, b)
+                                                        << ": box sizes must be positive");
+      YAML::Node pose;
+      if (b["xyz"]) pose["xyz"] = b["xyz"];
+      if (b["rpy"]) pose["rpy"] = b["rpy"];
+      YAML::Node holder;
+      holder["pose"] = pose;
+      part.pose = yaml::GetPose(holder, "pose", file);
+      s.parts.push_back(part);
+    }
   } else if (node["sphere"]) {
     s.kind = ShapeSpec::Kind::kSphere;
     const YAML::Node n = node["sphere"];
@@ -60,7 +80,8 @@ ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
                       Where(file, n) << ": mesh file '" << s.mesh_path << "' does not exist");
     SAIL_THROW_UNLESS(s.mesh_scale > 0, Where(file, n) << ": mesh scale must be positive");
   }
-  if (s.kind != ShapeSpec::Kind::kBox && s.kind != ShapeSpec::Kind::kMesh) {
+  if (s.kind != ShapeSpec::Kind::kBox && s.kind != ShapeSpec::Kind::kMesh &&
+      s.kind != ShapeSpec::Kind::kBoxes) {
     SAIL_THROW_UNLESS(s.radius_m > 0, Where(file, node) << ": radius_m must be positive");
     SAIL_THROW_UNLESS(s.kind == ShapeSpec::Kind::kSphere || s.length_m > 0,
                       Where(file, node) << ": length/height must be positive");
@@ -185,20 +206,77 @@ CameraSpec ReadCamera(const YAML::Node& node, const std::string& file) {
   return c;
 }
 
-const std::vector<std::string> kSuccessKinds = {"none", "lifted", "stacked"};
+const std::vector<std::string> kConditionKinds = {"lifted", "stacked", "in_region", "pyramid",
+                                                  "entered_in_order"};
 
-SuccessSpec ReadSuccess(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(node, {"kind", "objects", "height_m", "tolerance_m", "hold_s"}, file, "success");
-  SuccessSpec s;
-  s.kind = Get<std::string>(node, "kind", file);
+// How many objects each condition kind names (0: one or more).
+size_t ObjectsNeeded(const std::string& kind) {
+  if (kind == "lifted") return 1;
+  if (kind == "stacked" || kind == "entered_in_order") return 2;
+  if (kind == "pyramid") return 3;
+  return 0;
+}
+
+ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
+  yaml::CheckKeys(
+      node,
+      {"kind", "objects", "height_m", "tolerance_m", "spacing_m", "region", "still_m_s", "hold_s"},
+      file, "success condition");
+  ConditionSpec c;
+  c.kind = Get<std::string>(node, "kind", file);
   SAIL_THROW_UNLESS(
-      std::find(kSuccessKinds.begin(), kSuccessKinds.end(), s.kind) != kSuccessKinds.end(),
-      Where(file, node) << ": unknown success kind '" << s.kind
-                        << "' (known: none, lifted, stacked)");
-  s.objects = GetOr<std::vector<std::string>>(node, "objects", file, {});
-  s.height_m = GetOr<double>(node, "height_m", file, 0.0);
-  s.tolerance_m = GetOr<double>(node, "tolerance_m", file, 0.0);
+      std::find(kConditionKinds.begin(), kConditionKinds.end(), c.kind) != kConditionKinds.end(),
+      Where(file, node) << ": unknown success kind '" << c.kind
+                        << "' (known: none, all, lifted, stacked, in_region, pyramid, "
+                           "entered_in_order)");
+  c.objects = Get<std::vector<std::string>>(node, "objects", file);
+  const size_t need = ObjectsNeeded(c.kind);
+  SAIL_THROW_UNLESS(need == 0 ? !c.objects.empty() : c.objects.size() == need,
+                    Where(file, node) << ": success kind '" << c.kind << "' needs "
+                                      << (need == 0 ? "one or more" : std::to_string(need))
+                                      << " object(s), got " << c.objects.size());
+  c.height_m = GetOr<double>(node, "height_m", file, 0.0);
+  c.tolerance_m = GetOr<double>(node, "tolerance_m", file, 0.0);
+  c.spacing_m = GetOr<double>(node, "spacing_m", file, 0.0);
+  c.still_m_s = GetOr<double>(node, "still_m_s", file, c.still_m_s);
+  SAIL_THROW_UNLESS(c.height_m >= 0 && c.tolerance_m >= 0 && c.spacing_m >= 0 && c.still_m_s > 0,
+                    Where(file, node) << ": success distances must be >= 0 and still_m_s > 0");
+  if (c.kind == "in_region" || c.kind == "entered_in_order") {
+    const YAML::Node r = yaml::Require(node, "region", file);
+    yaml::CheckKeys(r, {"min", "max"}, file, "region");
+    c.region_min_m = yaml::GetVector(r, "min", file, 3);
+    c.region_max_m = yaml::GetVector(r, "max", file, 3);
+    SAIL_THROW_UNLESS((c.region_max_m - c.region_min_m).minCoeff() > 0,
+                      Where(file, r) << ": region needs min < max on every axis");
+  }
+  if (c.kind == "stacked" || c.kind == "pyramid")
+    SAIL_THROW_UNLESS(c.tolerance_m > 0, Where(file, node) << ": success kind '" << c.kind
+                                                           << "' needs tolerance_m > 0");
+  if (c.kind == "pyramid")
+    SAIL_THROW_UNLESS(c.spacing_m > 0 && c.height_m > 0,
+                      Where(file, node) << ": pyramid needs spacing_m > 0 and height_m > 0");
+  return c;
+}
+
+// `success:` is `kind: none`, one condition with its hold_s, or
+// `{all: [conditions], hold_s}`.
+SuccessSpec ReadSuccess(const YAML::Node& node, const std::string& file) {
+  SuccessSpec s;
   s.hold_s = GetOr<double>(node, "hold_s", file, 0.0);
+  SAIL_THROW_UNLESS(s.hold_s >= 0, Where(file, node) << ": hold_s must be >= 0");
+  if (node["all"]) {
+    yaml::CheckKeys(node, {"all", "hold_s"}, file, "success");
+    const YAML::Node list = node["all"];
+    SAIL_THROW_UNLESS(list.IsSequence() && list.size() > 0,
+                      Where(file, list) << ": 'all' must be a non-empty list of conditions");
+    for (const auto& c : list) s.all.push_back(ReadCondition(c, file));
+    return s;
+  }
+  if (Get<std::string>(node, "kind", file) == "none") {
+    yaml::CheckKeys(node, {"kind"}, file, "success");
+    return s;
+  }
+  s.all.push_back(ReadCondition(node, file));
   return s;
 }
 
@@ -278,11 +356,13 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
   std::set<std::string> cameras;
   CheckUniqueNames(w.cameras, "camera", file, &cameras);
   SAIL_THROW_UNLESS(!w.robots.empty(), "world '" << file << "': needs at least one robot");
-  for (const auto& o : w.success.objects) {
-    bool found = false;
-    for (const auto& obj : w.objects) found = found || obj.name == o;
-    SAIL_THROW_UNLESS(found, "world '" << file << "': success names object '" << o
-                                       << "', which is not in objects");
+  for (const auto& c : w.success.all) {
+    for (const auto& o : c.objects) {
+      bool found = false;
+      for (const auto& obj : w.objects) found = found || obj.name == o;
+      SAIL_THROW_UNLESS(found, "world '" << file << "': success names object '" << o
+                                         << "', which is not in objects");
+    }
   }
   for (const auto& c : w.cameras) {
     bool found = c.attach_robot.empty();

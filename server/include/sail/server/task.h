@@ -1,5 +1,6 @@
-// Task success predicates: small components updated once per tick from the
-// world's object states. Each kind is one class; MakeSuccessPredicate picks it.
+// Task success: small condition components (lifted, stacked, in_region,
+// pyramid, entered_in_order) updated once per tick from the world's object
+// states, combined by "all hold together for hold_s". Format: docs/worlds.md.
 #pragma once
 
 #include <memory>
@@ -17,6 +18,16 @@ struct TaskView {
   std::vector<Eigen::Vector3d> object_velocities_m_s;
 };
 
+// One condition of a task. Update is called after every tick, in order.
+class Condition {
+ public:
+  virtual ~Condition() = default;
+  // Called after reset with the initial object states.
+  virtual void Reset(const TaskView& initial) { (void)initial; }
+  // Whether the condition holds now (`time_s` since the reset).
+  virtual bool Update(const TaskView& now, double time_s) = 0;
+};
+
 class SuccessPredicate {
  public:
   virtual ~SuccessPredicate() = default;
@@ -27,6 +38,8 @@ class SuccessPredicate {
 };
 
 // Throws sail::Error for an unknown kind or a bad object list.
+std::unique_ptr<Condition> MakeCondition(const worlds::ConditionSpec& spec,
+                                         const worlds::WorldSpec& world);
 std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& world);
 
 }  // namespace sail::server

@@ -15,7 +15,7 @@ namespace sail::worlds {
 
 // A rigid shape. Exactly one kind; dimensions in metres.
 struct ShapeSpec {
-  enum class Kind { kBox, kCylinder, kSphere, kCup, kMesh };
+  enum class Kind { kBox, kCylinder, kSphere, kCup, kMesh, kBoxes };
   Kind kind = Kind::kBox;
   Eigen::Vector3d box_size_m = Eigen::Vector3d::Zero();  // kBox: full extents
   double radius_m = 0.0;                                 // kCylinder, kSphere, kCup (outer)
@@ -23,6 +23,13 @@ struct ShapeSpec {
   double wall_m = 0.0;                                   // kCup: wall and bottom thickness
   std::string mesh_path;                                 // kMesh: absolute path
   double mesh_scale = 1.0;                               // kMesh
+  // kBoxes: a rigid compound of boxes (full extents, pose in the object frame),
+  // e.g. a square nut with a handle or a bin.
+  struct Part {
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  };
+  std::vector<Part> parts;
 };
 
 struct Range {
@@ -76,13 +83,26 @@ struct CameraSpec {
   double rate_hz = 30.0;
 };
 
-// A task's success predicate: a kind plus named parameters (see docs/worlds.md).
-struct SuccessSpec {
-  std::string kind = "none";
+// One condition on object states, judged every tick (docs/worlds.md, "Success").
+struct ConditionSpec {
+  // lifted | stacked | in_region | pyramid | entered_in_order
+  std::string kind;
   std::vector<std::string> objects;
-  double height_m = 0.0;     // e.g. lift height above the nominal rest height
-  double tolerance_m = 0.0;  // position tolerance
-  double hold_s = 0.0;       // the condition must hold this long
+  double height_m = 0.0;     // lifted: rise; stacked: max height of top over bottom (0: any);
+                             // pyramid: min rise of the top over the bases
+  double tolerance_m = 0.0;  // horizontal tolerance (stacked, pyramid)
+  double spacing_m = 0.0;    // pyramid: max distance between the two bases' centres
+  Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero();  // in_region, entered_in_order
+  Eigen::Vector3d region_max_m = Eigen::Vector3d::Zero();
+  double still_m_s = 0.05;  // the objects named must move slower than this (not for lifted)
+};
+
+// A task's success: all conditions hold together for hold_s. No conditions:
+// the task never succeeds (episodes end at t_max_s).
+struct SuccessSpec {
+  std::vector<ConditionSpec> all;
+  double hold_s = 0.0;
+  bool none() const { return all.empty(); }
 };
 
 struct PhysicsSpec {

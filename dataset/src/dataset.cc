@@ -1,0 +1,363 @@
+#include "sail/dataset/dataset.h"
+
+#include <hdf5.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "sail/common/check.h"
+
+namespace sail::dataset {
+namespace {
+
+// HDF5 prints its own error stack by default; errors here are exceptions.
+void SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+// An owned HDF5 identifier, closed with the function it was opened for.
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    Reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+    return *this;
+  }
+  ~Handle() { Reset(); }
+  void Reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+Handle Group(hid_t parent, const std::string& name, bool create) {
+  const hid_t id = create ? H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)
+                          : H5Gopen2(parent, name.c_str(), H5P_DEFAULT);
+  return Handle(id, H5Gclose);
+}
+
+bool Exists(hid_t parent, const std::string& name) {
+  return H5Lexists(parent, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+// ------------------------------------------------------------ writing
+
+void WriteArray(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, hid_t type,
+                const void* data) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Handle set(
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
+  SAIL_THROW_UNLESS(set.ok(), "dataset: cannot create array '" << name << "'");
+  SAIL_THROW_UNLESS(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0,
+                    "dataset: cannot write array '" << name << "'");
+}
+
+void WriteMatrix(hid_t parent, const std::string& name, const RowMatrix& m) {
+  WriteArray(parent, name, {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())},
+             H5T_NATIVE_DOUBLE, m.data());
+}
+
+template <typename T>
+void SetAttribute(hid_t object, const std::string& name, hid_t type, const T& value) {
+  if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose);
+  SAIL_THROW_UNLESS(attr.ok() && H5Awrite(attr.get(), type, &value) >= 0,
+                    "dataset: cannot write attribute '" << name << "'");
+}
+
+void SetStringAttribute(hid_t object, const std::string& name, const std::string& value) {
+  if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<size_t>(1, value.size()));
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose);
+  SAIL_THROW_UNLESS(attr.ok() && H5Awrite(attr.get(), type.get(), value.data()) >= 0,
+                    "dataset: cannot write attribute '" << name << "'");
+}
+
+// ------------------------------------------------------------ reading
+
+template <typename T>
+T GetAttribute(hid_t object, const std::string& name, hid_t type, const std::string& where) {
+  SAIL_THROW_UNLESS(H5Aexists(object, name.c_str()) > 0,
+                    where << ": attribute '" << name << "' is missing");
+  Handle attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
+  T value{};
+  SAIL_THROW_UNLESS(attr.ok() && H5Aread(attr.get(), type, &value) >= 0,
+                    where << ": attribute '" << name << "' cannot be read");
+  return value;
+}
+
+std::string GetStringAttribute(hid_t object, const std::string& name, const std::string& where) {
+  SAIL_THROW_UNLESS(H5Aexists(object, name.c_str()) > 0,
+                    where << ": attribute '" << name << "' is missing");
+  Handle attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  SAIL_THROW_UNLESS(H5Tget_class(type.get()) == H5T_STRING,
+                    where << ": attribute '" << name << "' is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* text = nullptr;
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    SAIL_THROW_UNLESS(H5Aread(attr.get(), mem.get(), &text) >= 0,
+                      where << ": attribute '" << name << "' cannot be read");
+    std::string out = text ? text : "";
+    H5free_memory(text);
+    return out;
+  }
+  std::string out(H5Tget_size(type.get()), '\0');
+  SAIL_THROW_UNLESS(H5Aread(attr.get(), type.get(), out.data()) >= 0,
+                    where << ": attribute '" << name << "' cannot be read");
+  out.erase(std::find(out.begin(), out.end(), '\0'), out.end());
+  return out;
+}
+
+std::vector<hsize_t> Dims(hid_t set) {
+  Handle space(H5Dget_space(set), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+Handle OpenArray(hid_t parent, const std::string& name, const std::string& where) {
+  SAIL_THROW_UNLESS(Exists(parent, name), where << ": array '" << name << "' is missing");
+  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+  SAIL_THROW_UNLESS(set.ok(), where << ": array '" << name << "' cannot be opened");
+  return set;
+}
+
+// A 1-D or 2-D float array as an (N, d) matrix.
+RowMatrix ReadMatrix(hid_t parent, const std::string& name, const std::string& where) {
+  Handle set = OpenArray(parent, name, where);
+  const std::vector<hsize_t> dims = Dims(set.get());
+  SAIL_THROW_UNLESS(dims.size() == 1 || dims.size() == 2, where << ": array '" << name
+                                                                << "' has rank " << dims.size()
+                                                                << ", expected 1 or 2");
+  RowMatrix m(static_cast<Eigen::Index>(dims[0]),
+              dims.size() == 2 ? static_cast<Eigen::Index>(dims[1]) : 1);
+  SAIL_THROW_UNLESS(
+      m.size() == 0 ||
+          H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()) >= 0,
+      where << ": array '" << name << "' cannot be read (truncated or corrupt file?)");
+  return m;
+}
+
+ImageStack ReadImages(hid_t parent, const std::string& name, const std::string& where) {
+  Handle set = OpenArray(parent, name, where);
+  const std::vector<hsize_t> dims = Dims(set.get());
+  SAIL_THROW_UNLESS(dims.size() == 4 && dims[3] == 3,
+                    where << ": image array '" << name << "' must be (N, H, W, 3)");
+  ImageStack s;
+  s.height_px = static_cast<int>(dims[1]);
+  s.width_px = static_cast<int>(dims[2]);
+  s.rgb.resize(dims[0] * dims[1] * dims[2] * 3);
+  SAIL_THROW_UNLESS(s.rgb.empty() || H5Dread(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL,
+                                             H5P_DEFAULT, s.rgb.data()) >= 0,
+                    where << ": image array '" << name << "' cannot be read");
+  return s;
+}
+
+std::vector<std::string> Children(hid_t group) {
+  std::vector<std::string> names;
+  H5Literate(
+      group, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
+      [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+        static_cast<std::vector<std::string>*>(out)->push_back(name);
+        return 0;
+      },
+      &names);
+  return names;
+}
+
+const std::string kImageSuffix = "_image";
+
+bool IsImageKey(const std::string& key) {
+  return key.size() > kImageSuffix.size() &&
+         key.compare(key.size() - kImageSuffix.size(), kImageSuffix.size(), kImageSuffix) == 0;
+}
+
+}  // namespace
+
+void Demo::Validate() const {
+  const Eigen::Index n = num_samples();
+  SAIL_THROW_UNLESS(n > 0, "demo has no samples");
+  SAIL_THROW_UNLESS(actions.rows() == n && actions_reached.rows() == n,
+                    "demo: " << n << " timestamps but " << actions.rows() << " actions and "
+                             << actions_reached.rows() << " reached actions");
+  SAIL_THROW_UNLESS(actions.cols() == actions_reached.cols() && actions.cols() > 0,
+                    "demo: actions have " << actions.cols() << " columns, reached actions "
+                                          << actions_reached.cols());
+  for (const auto& [key, m] : obs)
+    SAIL_THROW_UNLESS(m.rows() == n, "demo: observation '" << key << "' has " << m.rows()
+                                                           << " rows, expected " << n);
+  for (const auto& [camera, s] : images)
+    SAIL_THROW_UNLESS(s.frames() == n, "demo: camera '" << camera << "' has " << s.frames()
+                                                        << " frames, expected " << n);
+}
+
+// ------------------------------------------------------------ writer
+
+struct DatasetWriter::Impl {
+  Handle file, data;
+};
+
+DatasetWriter::DatasetWriter(const std::string& path, const std::string& env_args_json)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  SilenceHdf5();
+  impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  SAIL_THROW_UNLESS(impl_->file.ok(), "dataset '" << path << "' cannot be created");
+  impl_->data = Group(impl_->file.get(), "data", true);
+  SetStringAttribute(impl_->data.get(), "env_args", env_args_json);
+  SetAttribute<long long>(impl_->data.get(), "total", H5T_NATIVE_LLONG, 0);
+  H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+}
+
+DatasetWriter::~DatasetWriter() {
+  try {
+    Close();
+  } catch (const std::exception& e) {
+    spdlog::error("dataset '{}': {}", path_, e.what());
+  }
+}
+
+void DatasetWriter::Append(const Demo& demo) {
+  SAIL_THROW_UNLESS(impl_->file.ok(), "dataset '" << path_ << "' is closed");
+  demo.Validate();
+  const std::string name = "demo_" + std::to_string(demos_);
+  Handle g = Group(impl_->data.get(), name, true);
+  SAIL_THROW_UNLESS(g.ok(), "dataset '" << path_ << "': cannot create group " << name);
+  const hsize_t n = static_cast<hsize_t>(demo.num_samples());
+  SetAttribute<long long>(g.get(), "num_samples", H5T_NATIVE_LLONG, static_cast<long long>(n));
+  SetAttribute<unsigned long long>(g.get(), "seed", H5T_NATIVE_ULLONG, demo.seed);
+  SetAttribute<int>(g.get(), "success", H5T_NATIVE_INT, demo.success ? 1 : 0);
+  SetAttribute<double>(g.get(), "operator_speed", H5T_NATIVE_DOUBLE, demo.operator_speed);
+  WriteMatrix(g.get(), "actions", demo.actions);
+  WriteMatrix(g.get(), "actions_reached", demo.actions_reached);
+  WriteArray(g.get(), "timestamps_s", {n}, H5T_NATIVE_DOUBLE, demo.timestamps_s.data());
+  Handle obs = Group(g.get(), "obs", true);
+  for (const auto& [key, m] : demo.obs) WriteMatrix(obs.get(), key, m);
+  for (const auto& [camera, s] : demo.images)
+    WriteArray(obs.get(), camera + kImageSuffix,
+               {n, static_cast<hsize_t>(s.height_px), static_cast<hsize_t>(s.width_px), 3},
+               H5T_NATIVE_UINT8, s.rgb.data());
+  ++demos_;
+  total_ += static_cast<long long>(n);
+  SetAttribute<long long>(impl_->data.get(), "total", H5T_NATIVE_LLONG, total_);
+  // On disk before the next demo starts: an interruption loses at most that one.
+  SAIL_THROW_UNLESS(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) >= 0,
+                    "dataset '" << path_ << "': flush failed (disk full?)");
+}
+
+void DatasetWriter::Close() {
+  if (!impl_->file.ok()) return;
+  impl_->data.Reset();
+  const herr_t status = H5Fclose(impl_->file.get());
+  impl_->file = Handle();
+  SAIL_THROW_UNLESS(status >= 0, "dataset '" << path_ << "': closing failed");
+}
+
+// ------------------------------------------------------------ reader
+
+struct DatasetReader::Impl {
+  Handle file, data;
+};
+
+DatasetReader::DatasetReader(const std::string& path)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  SilenceHdf5();
+  SAIL_THROW_UNLESS(std::filesystem::exists(path), "dataset '" << path << "' does not exist");
+  SAIL_THROW_UNLESS(H5Fis_hdf5(path.c_str()) > 0,
+                    "dataset '" << path << "' is not an HDF5 file (or is truncated)");
+  impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  SAIL_THROW_UNLESS(impl_->file.ok(),
+                    "dataset '" << path << "' cannot be opened: truncated or corrupt HDF5 file");
+  SAIL_THROW_UNLESS(Exists(impl_->file.get(), "data"),
+                    "dataset '" << path << "' has no 'data' group: not a robomimic-layout dataset");
+  impl_->data = Group(impl_->file.get(), "data", false);
+  const std::string where = "dataset '" + path + "'";
+  env_args_ = GetStringAttribute(impl_->data.get(), "env_args", where + " data");
+  total_ = GetAttribute<long long>(impl_->data.get(), "total", H5T_NATIVE_LLONG, where + " data");
+  std::vector<std::pair<int, std::string>> indexed;
+  for (const auto& name : Children(impl_->data.get())) {
+    if (name.rfind("demo_", 0) != 0) continue;
+    try {
+      indexed.emplace_back(std::stoi(name.substr(5)), name);
+    } catch (const std::exception&) {
+      SAIL_THROW(where << ": group '" << name << "' is not demo_<number>");
+    }
+  }
+  std::sort(indexed.begin(), indexed.end());
+  for (auto& [index, name] : indexed) names_.push_back(name);
+  long long sum = 0;
+  for (const auto& name : names_) {
+    Handle g = Group(impl_->data.get(), name, false);
+    sum += GetAttribute<long long>(g.get(), "num_samples", H5T_NATIVE_LLONG, where + " " + name);
+  }
+  SAIL_THROW_UNLESS(sum == total_, where << ": data.attrs['total'] is " << total_
+                                         << " but the demos hold " << sum << " samples");
+}
+
+DatasetReader::~DatasetReader() = default;
+
+std::vector<std::string> DatasetReader::ObsKeys(const std::string& name) const {
+  SAIL_THROW_UNLESS(Exists(impl_->data.get(), name),
+                    "dataset '" << path_ << "' has no demo '" << name << "'");
+  Handle g = Group(impl_->data.get(), name, false);
+  SAIL_THROW_UNLESS(Exists(g.get(), "obs"),
+                    "dataset '" << path_ << "' " << name << ": no 'obs' group");
+  Handle obs = Group(g.get(), "obs", false);
+  return Children(obs.get());
+}
+
+Demo DatasetReader::Read(const std::string& name, bool with_images) const {
+  const std::string where = "dataset '" + path_ + "' " + name;
+  SAIL_THROW_UNLESS(Exists(impl_->data.get(), name),
+                    "dataset '" << path_ << "' has no demo '" << name << "'");
+  Handle g = Group(impl_->data.get(), name, false);
+  Demo d;
+  d.seed = GetAttribute<unsigned long long>(g.get(), "seed", H5T_NATIVE_ULLONG, where);
+  d.success = GetAttribute<int>(g.get(), "success", H5T_NATIVE_INT, where) != 0;
+  d.operator_speed = GetAttribute<double>(g.get(), "operator_speed", H5T_NATIVE_DOUBLE, where);
+  const long long n = GetAttribute<long long>(g.get(), "num_samples", H5T_NATIVE_LLONG, where);
+  d.actions = ReadMatrix(g.get(), "actions", where);
+  d.actions_reached = ReadMatrix(g.get(), "actions_reached", where);
+  const RowMatrix t = ReadMatrix(g.get(), "timestamps_s", where);
+  d.timestamps_s.assign(t.data(), t.data() + t.size());
+  Handle obs = Group(g.get(), "obs", false);
+  SAIL_THROW_UNLESS(obs.ok(), where << ": no 'obs' group");
+  for (const auto& key : Children(obs.get())) {
+    if (IsImageKey(key)) {
+      if (with_images)
+        d.images[key.substr(0, key.size() - kImageSuffix.size())] =
+            ReadImages(obs.get(), key, where);
+    } else {
+      d.obs[key] = ReadMatrix(obs.get(), key, where);
+    }
+  }
+  SAIL_THROW_UNLESS(d.num_samples() == n, where << ": num_samples is " << n << " but "
+                                                << d.num_samples() << " timestamps are stored");
+  try {
+    d.Validate();
+  } catch (const Error& e) {
+    SAIL_THROW(where << ": " << e.what());
+  }
+  return d;
+}
+
+}  // namespace sail::dataset

@@ -1,0 +1,68 @@
+// Collecting demonstrations with the scripted operators, recording them in
+// the dataset layout, and replaying them open loop at a speed factor and a
+// controller gain (the paper's appendix experiment "demo replay at
+// different speeds and controller gains").
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sail/dataset/dataset.h"
+#include "sail/rollout/local_episode.h"
+
+namespace sail::rollout {
+
+// Demonstrations are sampled at 20 Hz (delta* = 50 ms), as in the paper.
+constexpr double kDemoPeriodS = 0.05;
+
+// Action layout per arm: position (3), the first two columns of the rotation
+// matrix (6, Zhou et al.'s continuous 6-D rotation), gripper width command (1).
+constexpr int kActionDimsPerArm = 10;
+
+// Packs / unpacks one arm's action.
+void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out);
+// Re-orthonormalises the 6-D rotation (Gram-Schmidt), so any 10 numbers give a pose.
+Eigen::Isometry3d UnpackPose(const double* action);
+
+struct CollectOptions {
+  std::vector<std::string> cameras;    // rendered at 20 Hz into obs/<camera>_image
+  double settle_after_script_s = 2.0;  // how long to wait for success once the script ends
+};
+
+// Cameras need a renderer; collection without cameras never creates one.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // RGB of `camera` at the world's current state.
+  virtual void Render(const server::SimWorld& world, const std::string& camera,
+                      dataset::ImageStack* append_to) = 0;
+};
+std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world);
+
+// Runs one demo of `task` from `seed`: the scripted operator commands the
+// low-gain teleop controller at 20 Hz (held between samples), until the
+// server judges success, the script ends (plus settle_after_script_s), or
+// t_max. Observations, commanded and reached actions go into the Demo.
+dataset::Demo CollectDemo(LocalEpisode* episode, const std::string& task, uint64_t seed,
+                          const CollectOptions& options, FrameSource* frames = nullptr);
+
+// The JSON written to data.attrs["env_args"] for a task's dataset.
+std::string EnvArgsJson(const server::SimWorld& world, const std::string& task,
+                        const CollectOptions& options);
+
+enum class ReplayTarget { kCommanded, kReached };
+
+struct ReplayResult {
+  bool success = false;
+  double time_s = 0.0;          // when the episode ended
+  double rms_tracking_m = 0.0;  // position error against the replayed reference
+};
+
+// Replays a demo's actions open loop through a spline at speed factor
+// `speed` (intervals scaled by it; < 1 is faster) with `gains`, from the
+// demo's seed. Feed-forward velocities from the spline; gripper commands held.
+ReplayResult ReplayDemo(LocalEpisode* episode, const dataset::Demo& demo, ReplayTarget target,
+                        double speed, const controller::OscGains& gains);
+
+}  // namespace sail::rollout

@@ -1,0 +1,52 @@
+// Episodes run inside one process: a SimWorld stepped in lockstep with one
+// operational-space controller per arm, no DDS in between. This is how
+// demonstrations are collected and replayed quickly and deterministically;
+// the same controller and target types as the DDS client are used, so the
+// robot behaves as it does over the topic contract with zero latency.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sail/client/control_loop.h"
+#include "sail/controller/osc.h"
+#include "sail/server/sim_world.h"
+#include "sail/worlds/demonstrator.h"
+
+namespace sail::rollout {
+
+class LocalEpisode {
+ public:
+  // Every arm gets an OSC with `gains`, its posture at the robot's initial
+  // configuration. Throws sail::Error for worlds that cannot be built.
+  LocalEpisode(worlds::WorldSpec spec, const controller::OscGains& gains);
+  ~LocalEpisode();
+
+  // Resets the world from `seed` and the controllers.
+  void Reset(uint64_t seed);
+  // One control period (physics.control_period_ticks ticks): arm i tracks
+  // targets[i] (world frame). Precondition: one target per arm.
+  void Step(const std::vector<client::ControlTarget>& targets);
+
+  // What an operator sees now (tool poses, gripper widths, object poses).
+  worlds::DemoObservation Observe() const;
+
+  void set_gains(const controller::OscGains& gains);
+  server::SimWorld& world() { return *world_; }
+  const server::SimWorld& world() const { return *world_; }
+  int num_arms() const { return world_->num_robots(); }
+  double control_dt_s() const;
+  double time_s() const { return world_->time_s(); }
+  // Largest tracking error (position, m) seen since the reset, per arm.
+  const std::vector<double>& max_tracking_error_m() const { return max_error_m_; }
+
+ private:
+  void BuildControllers();
+  std::unique_ptr<server::SimWorld> world_;
+  controller::OscGains gains_;
+  std::vector<std::unique_ptr<controller::OperationalSpaceController>> osc_;
+  std::vector<double> max_error_m_;
+};
+
+}  // namespace sail::rollout

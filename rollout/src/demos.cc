@@ -1,0 +1,265 @@
+#include "sail/rollout/demos.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "sail/common/check.h"
+#include "sail/server/renderer.h"
+
+namespace sail::rollout {
+namespace {
+
+using dataset::RowMatrix;
+
+// Row `row` of an (N, d) observation, creating the matrix on first use.
+double* Row(std::map<std::string, RowMatrix>* obs, const std::string& key, int rows, int cols,
+            int row) {
+  RowMatrix& m = (*obs)[key];
+  if (m.rows() == 0) m = RowMatrix::Zero(rows, cols);
+  return m.row(row).data();
+}
+
+// Appends one 20 Hz observation of every arm and object as row `row`.
+// Quaternions keep a consistent sign through the demo.
+void RecordObservation(const LocalEpisode& ep, int rows, int row, dataset::Demo* d) {
+  const server::SimWorld& w = ep.world();
+  for (int i = 0; i < w.num_robots(); ++i) {
+    const server::RobotState s = w.robot(i).State();
+    const std::string p = "robot" + std::to_string(i) + "_";
+    const Eigen::Vector3d pos = s.ee_pose.translation();
+    Eigen::Quaterniond q(s.ee_pose.linear());
+    if (row > 0) {
+      const double* prev = d->obs[p + "eef_quat"].row(row - 1).data();
+      if (q.x() * prev[0] + q.y() * prev[1] + q.z() * prev[2] + q.w() * prev[3] < 0)
+        q.coeffs() = -q.coeffs();
+    }
+    std::copy(pos.data(), pos.data() + 3, Row(&d->obs, p + "eef_pos", rows, 3, row));
+    double* quat = Row(&d->obs, p + "eef_quat", rows, 4, row);
+    quat[0] = q.x(), quat[1] = q.y(), quat[2] = q.z(), quat[3] = q.w();
+    Row(&d->obs, p + "gripper_width", rows, 1, row)[0] = s.gripper_width_m;
+    const int dof = static_cast<int>(s.q_rad.size());
+    std::copy(s.q_rad.data(), s.q_rad.data() + dof, Row(&d->obs, p + "joint_pos", rows, dof, row));
+    std::copy(s.qd_rad_s.data(), s.qd_rad_s.data() + dof,
+              Row(&d->obs, p + "joint_vel", rows, dof, row));
+  }
+  const int n = w.num_objects();
+  double* objects = Row(&d->obs, "object", rows, 7 * n, row);
+  for (int k = 0; k < n; ++k) {
+    const server::ObjectState s = w.object_state(k);
+    const Eigen::Quaterniond q(s.pose.linear());
+    const Eigen::Vector3d t = s.pose.translation();
+    double* o = objects + 7 * k;
+    o[0] = t.x(), o[1] = t.y(), o[2] = t.z();
+    o[3] = q.x(), o[4] = q.y(), o[5] = q.z(), o[6] = q.w();
+  }
+}
+
+// Keeps the first `rows` rows of every array.
+void Truncate(int rows, dataset::Demo* d) {
+  for (auto& [key, m] : d->obs) m.conservativeResize(rows, m.cols());
+  d->actions.conservativeResize(rows, d->actions.cols());
+  d->actions_reached.conservativeResize(rows, d->actions_reached.cols());
+  d->timestamps_s.resize(static_cast<size_t>(rows));
+}
+
+class RendererFrames : public FrameSource {
+ public:
+  explicit RendererFrames(const server::SimWorld& world) : renderer_(world) {}
+  void Render(const server::SimWorld& world, const std::string& camera,
+              dataset::ImageStack* out) override {
+    renderer_.Render(world, renderer_.CameraIndex(camera), &image_);
+    out->height_px = image_.height_px;
+    out->width_px = image_.width_px;
+    out->rgb.insert(out->rgb.end(), image_.rgb.begin(), image_.rgb.end());
+  }
+
+ private:
+  server::Renderer renderer_;
+  server::CameraImage image_;
+};
+
+}  // namespace
+
+void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out) {
+  const Eigen::Vector3d t = pose.translation();
+  const Eigen::Matrix3d& r = pose.linear();
+  out[0] = t.x(), out[1] = t.y(), out[2] = t.z();
+  for (int k = 0; k < 3; ++k) out[3 + k] = r(k, 0);
+  for (int k = 0; k < 3; ++k) out[6 + k] = r(k, 1);
+  out[9] = gripper_width_m;
+}
+
+Eigen::Isometry3d UnpackPose(const double* a) {
+  Eigen::Vector3d c0(a[3], a[4], a[5]), c1(a[6], a[7], a[8]);
+  SAIL_THROW_UNLESS(c0.norm() > 1e-9 && std::isfinite(c0.norm()) && std::isfinite(c1.norm()),
+                    "action has a degenerate rotation");
+  c0.normalize();
+  c1 = (c1 - c0.dot(c1) * c0);
+  SAIL_THROW_UNLESS(c1.norm() > 1e-9, "action has a degenerate rotation");
+  c1.normalize();
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear().col(0) = c0;
+  p.linear().col(1) = c1;
+  p.linear().col(2) = c0.cross(c1);
+  p.translation() = Eigen::Vector3d(a[0], a[1], a[2]);
+  return p;
+}
+
+std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {
+  return std::make_unique<RendererFrames>(world);
+}
+
+std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
+                        const CollectOptions& options) {
+  nlohmann::json j;
+  j["env_name"] = task;
+  j["type"] = "sail_sim";
+  nlohmann::json k;
+  k["world"] = w.name();
+  k["world_file"] = w.spec().file;
+  k["control_freq_hz"] = 1.0 / kDemoPeriodS;
+  k["physics_dt_s"] = w.dt_s();
+  k["control_period_ticks"] = w.spec().physics.control_period_ticks;
+  k["t_max_s"] = w.spec().t_max_s;
+  k["controller"] = "osc_teleop";
+  std::vector<std::string> robots, objects;
+  for (int i = 0; i < w.num_robots(); ++i) robots.push_back(w.robot(i).name());
+  for (int i = 0; i < w.num_objects(); ++i) objects.push_back(w.object_state(i).name);
+  k["robots"] = robots;
+  k["objects"] = objects;
+  k["cameras"] = options.cameras;
+  k["action_layout"] =
+      "per arm: x y z (m, world), rotation matrix columns 0 and 1 (6-D), gripper width (m)";
+  k["action_dims_per_arm"] = kActionDimsPerArm;
+  k["actions_reached"] = "tool pose reached at the next sample (t + 50 ms), commanded gripper";
+  k["object_layout"] = "per object: x y z qx qy qz qw (world)";
+  j["env_kwargs"] = k;
+  return j.dump();
+}
+
+dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t seed,
+                          const CollectOptions& options, FrameSource* frames) {
+  SAIL_THROW_UNLESS(options.cameras.empty() || frames != nullptr,
+                    "collect: cameras requested without a renderer");
+  const worlds::WorldSpec& spec = ep->world().spec();
+  auto demo = worlds::MakeDemonstrator(task, spec);
+  ep->Reset(seed);
+  ep->set_gains(controller::TeleopGains());
+  demo->Reset(seed, ep->Observe());
+
+  const int steps_per_sample =
+      std::max(1, static_cast<int>(std::lround(kDemoPeriodS / ep->control_dt_s())));
+  const int arms = ep->num_arms();
+  const int capacity = static_cast<int>(spec.t_max_s / kDemoPeriodS) + 2;
+  dataset::Demo d;
+  d.seed = seed;
+  d.operator_speed = demo->style().speed_scale;
+  d.actions = RowMatrix::Zero(capacity, kActionDimsPerArm * arms);
+  d.actions_reached = d.actions;
+  d.timestamps_s.resize(static_cast<size_t>(capacity));
+  double script_end_s = -1.0;
+  int rows = 0;
+  while (rows < capacity) {
+    const worlds::DemoObservation obs = ep->Observe();
+    // The previous sample's reached pose is where the robot is now.
+    if (rows > 0)
+      for (int i = 0; i < arms; ++i)
+        PackAction(obs.arms[static_cast<size_t>(i)].tcp_pose,
+                   d.actions(rows - 1, kActionDimsPerArm * i + 9),
+                   d.actions_reached.row(rows - 1).data() + kActionDimsPerArm * i);
+    const server::EpisodeStatus status = ep->world().status();
+    if (status.done()) {
+      d.success = status.success;
+      break;
+    }
+    if (demo->finished()) {
+      if (script_end_s < 0) script_end_s = obs.t_s;
+      if (obs.t_s - script_end_s > options.settle_after_script_s) break;
+    }
+    // Record this sample, then hold the operator's command for 50 ms.
+    const std::vector<worlds::ArmCommand> commands = demo->Act(obs);
+    RecordObservation(*ep, capacity, rows, &d);
+    for (const std::string& camera : options.cameras)
+      frames->Render(ep->world(), camera, &d.images[camera]);
+    d.timestamps_s[static_cast<size_t>(rows)] = obs.t_s;
+    std::vector<client::ControlTarget> targets(static_cast<size_t>(arms));
+    for (int i = 0; i < arms; ++i) {
+      const worlds::ArmCommand& c = commands[static_cast<size_t>(i)];
+      PackAction(c.pose, c.gripper_width_m, d.actions.row(rows).data() + kActionDimsPerArm * i);
+      targets[static_cast<size_t>(i)].pose = c.pose;
+      targets[static_cast<size_t>(i)].gripper = {c.gripper_width_m, c.gripper_speed_m_s,
+                                                 c.gripper_force_n};
+    }
+    ++rows;
+    for (int k = 0; k < steps_per_sample && !ep->world().status().done(); ++k) ep->Step(targets);
+  }
+  // A demo cut off by the capacity still gets its last reached pose.
+  if (rows == capacity) {
+    const worlds::DemoObservation obs = ep->Observe();
+    for (int i = 0; i < arms; ++i)
+      PackAction(obs.arms[static_cast<size_t>(i)].tcp_pose,
+                 d.actions(rows - 1, kActionDimsPerArm * i + 9),
+                 d.actions_reached.row(rows - 1).data() + kActionDimsPerArm * i);
+  }
+  Truncate(rows, &d);
+  return d;
+}
+
+ReplayResult ReplayDemo(LocalEpisode* ep, const dataset::Demo& demo, ReplayTarget target,
+                        double speed, const controller::OscGains& gains) {
+  demo.Validate();
+  SAIL_THROW_UNLESS(speed > 0, "replay speed factor must be positive, got " << speed);
+  const int arms = ep->num_arms();
+  SAIL_THROW_UNLESS(demo.actions.cols() == kActionDimsPerArm * arms,
+                    "replay: the demo has " << demo.actions.cols() << " action columns, world '"
+                                            << ep->world().name() << "' with " << arms
+                                            << " arm(s) needs " << kActionDimsPerArm * arms);
+  const dataset::RowMatrix& a =
+      target == ReplayTarget::kCommanded ? demo.actions : demo.actions_reached;
+  // A reached pose is where the robot was one sample later.
+  const double shift_s = target == ReplayTarget::kReached ? kDemoPeriodS : 0.0;
+  std::vector<std::unique_ptr<client::TrajectoryTarget>> refs;
+  ep->Reset(demo.seed);
+  for (int i = 0; i < arms; ++i) {
+    std::vector<controller::TimedPose> poses;
+    std::vector<double> widths;
+    for (int r = 0; r < demo.num_samples(); ++r) {
+      const double* row = a.row(r).data() + kActionDimsPerArm * i;
+      poses.push_back({demo.timestamps_s[static_cast<size_t>(r)] + shift_s, UnpackPose(row)});
+      widths.push_back(demo.actions(r, kActionDimsPerArm * i + 9));
+    }
+    // The trajectory starts at the robot's initial pose (time 0).
+    const Eigen::Isometry3d start = ep->world().robot(i).State().ee_pose;
+    if (poses.front().t_s > 1e-9) {
+      poses.insert(poses.begin(), {0.0, start});
+      widths.insert(widths.begin(), widths.front());
+    }
+    refs.push_back(std::make_unique<client::TrajectoryTarget>(poses, widths, speed, true));
+  }
+  ep->Reset(demo.seed);
+  ep->set_gains(gains);
+  ReplayResult result;
+  double sum_sq = 0.0;
+  long long samples = 0;
+  const double end_s = refs.front()->duration_s() + 2.0;
+  std::vector<client::ControlTarget> targets(static_cast<size_t>(arms));
+  while (!ep->world().status().done() && ep->time_s() < end_s) {
+    for (int i = 0; i < arms; ++i) {
+      targets[static_cast<size_t>(i)] = refs[static_cast<size_t>(i)]->At(ep->time_s());
+      targets[static_cast<size_t>(i)].gripper.speed_m_s = 0.15;
+      const double e = (targets[static_cast<size_t>(i)].pose.translation() -
+                        ep->world().robot(i).State().ee_pose.translation())
+                           .norm();
+      sum_sq += e * e;
+      ++samples;
+    }
+    ep->Step(targets);
+  }
+  result.success = ep->world().status().success;
+  result.time_s = ep->time_s();
+  result.rms_tracking_m = samples ? std::sqrt(sum_sq / samples) : 0.0;
+  return result;
+}
+
+}  // namespace sail::rollout

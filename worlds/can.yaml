@@ -1,0 +1,64 @@
+# Can: pick up the can and place it in the bin.
+# Franka Panda at the origin on a table whose top is z = 0. Units: SI.
+name: can
+physics:
+  dt_s: 0.001
+  solver_iterations: 50
+  control_period_ticks: 2
+t_max_s: 25.0
+floor_z_m: -0.75
+
+scenery:
+  - name: table
+    shape: {box: [1.2, 1.2, 0.05]}
+    pose: {xyz: [0.4, 0.0, -0.025]}
+    color: [0.62, 0.46, 0.32, 1.0]
+    friction: 0.9
+    texture: wood
+  - name: bin
+    shape:
+      boxes:
+        - {size: [0.24, 0.24, 0.01], xyz: [0.0, 0.0, 0.005]}
+        - {size: [0.24, 0.01, 0.07], xyz: [0.0, 0.115, 0.035]}
+        - {size: [0.24, 0.01, 0.07], xyz: [0.0, -0.115, 0.035]}
+        - {size: [0.01, 0.22, 0.07], xyz: [0.115, 0.0, 0.035]}
+        - {size: [0.01, 0.22, 0.07], xyz: [-0.115, 0.0, 0.035]}
+    pose: {xyz: [0.5, 0.2, 0.0]}
+    color: [0.35, 0.35, 0.4, 1.0]
+    friction: 0.8
+
+robots:
+  - name: panda
+    robot: franka_panda
+    base_pose: {xyz: [0.0, 0.0, 0.0]}
+    initial_gripper_width_m: 0.08
+
+objects:
+  - name: can
+    shape: {cylinder: {radius_m: 0.033, length_m: 0.12}}
+    mass_kg: 0.12
+    friction: 1.0
+    color: [0.8, 0.1, 0.1, 1.0]
+    pose: {xyz: [0.5, -0.18, 0.06]}
+    randomize: {x_m: [-0.06, 0.06], y_m: [-0.06, 0.06], yaw_rad: [-3.14159, 3.14159], color_jitter: 0.05}
+
+cameras:
+  - name: front
+    look_at: {eye: [1.45, 0.0, 0.85], target: [0.45, 0.0, 0.08]}
+    width_px: 320
+    height_px: 240
+    vertical_fov_rad: 0.8
+    rate_hz: 30
+  - name: wrist
+    attach_to: {robot: panda, link: panda_hand}
+    pose: {xyz: [-0.09, 0.0, 0.05], rpy: [-0.45, 0.0, -1.5707963]}
+    width_px: 128
+    height_px: 128
+    vertical_fov_rad: 1.0
+    rate_hz: 60
+
+success:
+  kind: in_region
+  objects: [can]
+  region: {min: [0.39, 0.09, 0.0], max: [0.61, 0.31, 0.12]}
+  hold_s: 0.5

@@ -1,0 +1,406 @@
+// The seven task scripts. Each reads like the instructions a person would
+// give a teleoperator; the geometry (grasp heights, clearances) follows the
+// shapes in the task's world file.
+#include <cmath>
+#include <memory>
+
+#include "operator_script.h"
+#include "sail/common/check.h"
+
+namespace sail::worlds {
+namespace {
+
+using detail::ArmScript;
+using detail::Pace;
+using detail::Rng;
+using detail::ScriptedDemonstrator;
+using Pose = Eigen::Isometry3d;
+using Obs = DemoObservation;
+
+double Yaw(const Pose& p) { return std::atan2(p.linear()(1, 0), p.linear()(0, 0)); }
+
+double Wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// Of yaw + k * symmetry, the one closest to `reference` (a parallel gripper
+// is symmetric under pi, a square under pi/2).
+double NearestYaw(double yaw, double symmetry, double reference) {
+  const double k = std::round(Wrap(reference - yaw) / symmetry);
+  return Wrap(yaw + k * symmetry);
+}
+
+Eigen::Vector3d Up(double z) { return Eigen::Vector3d(0, 0, z); }
+
+// tcp^-1 * object, measured once the grasp has settled; placements put the
+// object where wanted by commanding desired * grasp^-1.
+struct Grasp {
+  Pose tcp_to_object = Pose::Identity();
+};
+
+// Measures the grasp of `object` by `arm` into `grasp`.
+void MeasureGrasp(ArmScript* s, int arm, const std::string& object,
+                  const std::shared_ptr<Grasp>& grasp) {
+  s->Do([=](const Obs& o) {
+    grasp->tcp_to_object = o.arms[static_cast<size_t>(arm)].tcp_pose.inverse() * o.Object(object);
+  });
+}
+
+// The tool pose that puts the grasped object at `object_pose`.
+Pose ToolFor(const Pose& object_pose, const Grasp& g) {
+  return object_pose * g.tcp_to_object.inverse();
+}
+
+// Top-down pick: over the object, down to `grasp(o)`, close, lift to lift_z_m.
+void Pick(ArmScript* s, int arm, const std::string& object, ArmScript::PoseFn grasp_pose,
+          double close_width_m, double force_n, double lift_z_m,
+          const std::shared_ptr<Grasp>& grasp, double hover_m = 0.06) {
+  s->Move(
+      [=](const Obs& o) {
+        Pose p = grasp_pose(o);
+        p.translation().z() = std::max(p.translation().z() + hover_m + 0.06, lift_z_m);
+        return p;
+      },
+      Pace::kTransport);
+  s->MaybePause();
+  s->Approach(grasp_pose, hover_m);
+  s->Settle(0.004, 1.5);
+  s->Grip(close_width_m, force_n);
+  s->Move(
+      [=](const Obs& o) {
+        Pose p = o.arms[static_cast<size_t>(arm)].tcp_pose;
+        p.linear() = grasp_pose(o).linear();
+        p.translation().z() += 0.02;
+        return p;
+      },
+      Pace::kFine);
+  s->Settle(0.004, 1.0);
+  MeasureGrasp(s, arm, object, grasp);
+  s->Move(
+      [=](const Obs& o) {
+        Pose p = ToolFor(o.Object(object), *grasp);
+        p.linear() = grasp_pose(o).linear();
+        p.translation().z() = lift_z_m;
+        return p;
+      },
+      Pace::kApproach);
+}
+
+// Carries the grasped object over `target(o)` (an object pose), lowers it
+// there, opens to open_width_m and backs off upwards.
+void Place(ArmScript* s, ArmScript::PoseFn target, double carry_z_m, double open_width_m,
+           const std::shared_ptr<Grasp>& grasp, double hover_m = 0.05) {
+  auto tool = [=](const Obs& o) { return ToolFor(target(o), *grasp); };
+  s->Move(
+      [=](const Obs& o) {
+        Pose p = tool(o);
+        p.translation().z() = std::max(p.translation().z() + hover_m + 0.04, carry_z_m);
+        return p;
+      },
+      Pace::kTransport);
+  s->MaybePause();
+  s->Approach(tool, hover_m);
+  s->Settle(0.003, 1.5);
+  s->Grip(open_width_m, 20.0);
+  s->Move(
+      [=](const Obs& o) {
+        Pose p = tool(o);
+        p.translation().z() += 0.1;
+        return p;
+      },
+      Pace::kApproach);
+  s->MaybePause();
+}
+
+// An object's pose with its translation replaced.
+Pose At(const Pose& like, const Eigen::Vector3d& position) {
+  Pose p = like;
+  p.translation() = position;
+  return p;
+}
+
+// A level object pose: yaw only, at `position`.
+Pose Level(double yaw, const Eigen::Vector3d& position) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.translation() = position;
+  return p;
+}
+
+// ------------------------------------------------------------ Franka tasks
+
+void Lift(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  auto grasp = std::make_shared<Grasp>();
+  Pick(
+      &s, 0, "cube",
+      [home](const Obs& o) {
+        const Pose& c = o.Object("cube");
+        return TopDownPose(c.translation() + Up(0.004), NearestYaw(Yaw(c), M_PI / 2, home));
+      },
+      0.0, 40.0, 0.2 + rng->Uniform(0.0, 0.05), grasp);
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
+void Stack(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  auto grasp = std::make_shared<Grasp>();
+  Pick(
+      &s, 0, "cube_a",
+      [home](const Obs& o) {
+        const Pose& c = o.Object("cube_a");
+        return TopDownPose(c.translation() + Up(0.004), NearestYaw(Yaw(c), M_PI / 2, home));
+      },
+      0.0, 40.0, 0.18 + rng->Uniform(0.0, 0.04), grasp);
+  Place(
+      &s,
+      [](const Obs& o) {
+        const Pose& b = o.Object("cube_b");
+        const Pose& a = o.Object("cube_a");
+        // Faces aligned with the bottom cube, the turn the grasp allows that is smallest.
+        const double yaw = NearestYaw(Yaw(b), M_PI / 2, Yaw(a));
+        return Level(yaw, b.translation() + Up(0.03 + 0.0225 + 0.004));
+      },
+      0.18, 0.08, grasp);
+}
+
+void Can(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  const Eigen::Vector3d bin(0.5, 0.2, 0.0);
+  const Eigen::Vector3d spot =
+      bin +
+      Eigen::Vector3d(rng->Uniform(-0.03, 0.03), rng->Uniform(-0.03, 0.03), 0.01 + 0.06 + 0.012);
+  auto grasp = std::make_shared<Grasp>();
+  Pick(
+      &s, 0, "can",
+      [home](const Obs& o) { return TopDownPose(o.Object("can").translation() + Up(0.025), home); },
+      0.0, 40.0, 0.22 + rng->Uniform(0.0, 0.04), grasp);
+  Place(
+      &s, [spot](const Obs& o) { return At(o.Object("can"), spot); }, 0.22, 0.08, grasp);
+}
+
+void Square(const Obs&, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const Eigen::Vector3d peg(0.55, 0.15, 0.0);
+  auto grasp = std::make_shared<Grasp>();
+  // The handle's centre, 7 cm along the nut's x from the ring's centre.
+  Pick(
+      &s, 0, "nut",
+      [](const Obs& o) {
+        const Pose& n = o.Object("nut");
+        return TopDownPose(n * Eigen::Vector3d(0.07, 0.0, 0.012), Yaw(n));
+      },
+      0.0, 40.0, 0.2 + rng->Uniform(0.0, 0.03), grasp);
+  auto over_peg = [peg](double z) {
+    return [peg, z](const Obs& o) {
+      const double yaw = NearestYaw(0.0, M_PI / 2, Yaw(o.Object("nut")));
+      return Level(yaw, peg + Up(z));
+    };
+  };
+  auto tool = [grasp](ArmScript::PoseFn nut) {
+    return [grasp, nut](const Obs& o) { return ToolFor(nut(o), *grasp); };
+  };
+  // Over the peg, lined up, then down over it: the precise part, slowly.
+  s.Move(tool(over_peg(0.17)), Pace::kTransport);
+  s.MaybePause();
+  s.Approach(tool(over_peg(0.108)), 0.03);
+  s.Settle(0.002, 2.0);
+  s.Move(tool(over_peg(0.05)), Pace::kFine);
+  s.Settle(0.004, 1.0);
+  s.Grip(0.08, 20.0);
+  s.Move(
+      [](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation().z() = 0.2;
+        return p;
+      },
+      Pace::kApproach);
+}
+
+void StackingCups(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  // Fingers close along x, across the line the cups stand on (tool x along y).
+  const double yaw = NearestYaw(M_PI / 2, M_PI, home);
+  // cup_b goes beside cup_a, on the side towards the table's middle.
+  const double side = first.Object("cup_a").translation().y() > 0 ? -1.0 : 1.0;
+  const double spacing = 0.068 + rng->Uniform(0.0, 0.004);
+  auto cup_grasp = [yaw](const std::string& cup) {
+    return [yaw, cup](const Obs& o) {
+      return TopDownPose(o.Object(cup).translation() + Up(-0.022), yaw);
+    };
+  };
+  auto grasp_b = std::make_shared<Grasp>(), grasp_c = std::make_shared<Grasp>();
+  Pick(&s, 0, "cup_b", cup_grasp("cup_b"), 0.0, 15.0, 0.22, grasp_b);
+  Place(
+      &s,
+      [side, spacing](const Obs& o) {
+        return At(o.Object("cup_b"),
+                  o.Object("cup_a").translation() + Eigen::Vector3d(0, side * spacing, 0.003));
+      },
+      0.22, 0.08, grasp_b);
+  Pick(&s, 0, "cup_c", cup_grasp("cup_c"), 0.0, 15.0, 0.26, grasp_c);
+  Place(
+      &s,
+      [](const Obs& o) {
+        const Eigen::Vector3d mid =
+            (o.Object("cup_a").translation() + o.Object("cup_b").translation()) / 2;
+        return At(o.Object("cup_c"), mid + Up(0.07 + 0.004));
+      },
+      0.26, 0.08, grasp_c);
+}
+
+void PlateFruits(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  // Fingers close along x (tool x along y), clear of the other fruit.
+  const double yaw = NearestYaw(M_PI / 2, M_PI, home);
+  const Eigen::Vector3d plate(0.5, 0.2, 0.0);
+  const double z_on_plate = 0.006 + 0.03 + 0.006;
+  int k = 0;
+  for (const std::string fruit : {"apple", "orange"}) {
+    auto grasp = std::make_shared<Grasp>();
+    const Eigen::Vector3d spot =
+        plate + Eigen::Vector3d(rng->Uniform(-0.01, 0.01), (k == 0 ? -0.04 : 0.04), z_on_plate);
+    Pick(
+        &s, 0, fruit,
+        [yaw, fruit](const Obs& o) {
+          return TopDownPose(o.Object(fruit).translation() + Up(0.004), yaw);
+        },
+        0.0, 25.0, 0.2, grasp);
+    Place(
+        &s, [fruit, spot](const Obs& o) { return At(o.Object(fruit), spot); }, 0.2, 0.08, grasp);
+    ++k;
+  }
+}
+
+// ------------------------------------------------------------ bimanual
+
+void BimanualServe(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& a = (*arms)[0];
+  ArmScript& b = (*arms)[1];
+  const double home_a = Yaw(first.arms[0].tcp_pose);
+  const double home_b = Yaw(first.arms[1].tcp_pose);
+  const Eigen::Vector3d meet(0.02 + rng->Uniform(-0.02, 0.02), -0.05 + rng->Uniform(-0.02, 0.02),
+                             0.16);
+  const Eigen::Vector3d serve(0.1 + rng->Uniform(-0.02, 0.02), 0.3 + rng->Uniform(-0.02, 0.02),
+                              0.004);
+
+  // arm_b: the bowl by its rim, on the wall slab facing arm_b.
+  auto bowl_grasp = [home_b](const Obs& o) {
+    const Pose& bowl = o.Object("bowl");
+    const double towards_b = std::atan2(-bowl.translation().y(), 0.7 - bowl.translation().x());
+    // Slabs sit every 2 pi / 16 in the bowl's frame; take the one nearest.
+    const double slab =
+        Yaw(bowl) + std::round(Wrap(towards_b - Yaw(bowl)) / (M_PI / 8)) * (M_PI / 8);
+    const Eigen::Vector3d radial(std::cos(slab), std::sin(slab), 0.0);
+    const double rim_r = 0.07 - 0.0025;
+    return TopDownPose(bowl.translation() + rim_r * radial + Up(0.05 - 0.016),
+                       NearestYaw(slab + M_PI / 2, M_PI, home_b));
+  };
+  auto bowl_held = std::make_shared<Grasp>();
+  b.Grip(0.045, 20.0);
+  Pick(&b, 1, "bowl", bowl_grasp, 0.0, 80.0, 0.14, bowl_held, 0.05);
+  b.Move(
+      [=](const Obs& o) {
+        Pose level = o.Object("bowl");
+        level.linear() = Eigen::AngleAxisd(Yaw(level), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        return ToolFor(At(level, meet), *bowl_held);
+      },
+      Pace::kTransport);
+  b.Settle(0.005, 1.5);
+  b.Signal("bowl_ready");
+  b.WaitFor("peach_in");
+  b.Pause(rng->Uniform(0.2, 0.5));
+  Place(
+      &b,
+      [serve](const Obs& o) {
+        Pose level = o.Object("bowl");
+        level.linear() = Eigen::AngleAxisd(Yaw(level), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        return At(level, serve);
+      },
+      0.16, 0.045, bowl_held, 0.04);
+
+  // arm_a: the peach, over the held bowl, dropped in.
+  auto peach_held = std::make_shared<Grasp>();
+  Pick(
+      &a, 0, "peach",
+      [home_a](const Obs& o) {
+        return TopDownPose(o.Object("peach").translation() + Up(0.004), home_a);
+      },
+      0.0, 25.0, 0.22, peach_held);
+  a.Move(
+      [=](const Obs& o) {
+        return ToolFor(At(o.Object("peach"), meet + Eigen::Vector3d(-0.08, 0, 0.14)), *peach_held);
+      },
+      Pace::kTransport);
+  a.WaitFor("bowl_ready");
+  a.Approach(
+      [=](const Obs& o) {
+        return ToolFor(
+            At(o.Object("peach"), o.Object("bowl").translation() + Up(0.005 + 0.03 + 0.03)),
+            *peach_held);
+      },
+      0.05);
+  a.Settle(0.004, 1.5);
+  a.Grip(0.085, 20.0);
+  a.Move(
+      [](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation() += Eigen::Vector3d(-0.12, 0, 0.1);
+        return p;
+      },
+      Pace::kApproach);
+  a.Signal("peach_in");
+}
+
+struct TaskEntry {
+  const char* name;
+  int arms;
+  std::vector<std::string> objects;
+  ScriptedDemonstrator::Builder build;
+};
+
+const std::vector<TaskEntry>& Tasks() {
+  static const std::vector<TaskEntry> tasks = {
+      {"lift", 1, {"cube"}, Lift},
+      {"stack", 1, {"cube_a", "cube_b"}, Stack},
+      {"can", 1, {"can"}, Can},
+      {"square", 1, {"nut"}, Square},
+      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, StackingCups},
+      {"plate_fruits", 1, {"apple", "orange"}, PlateFruits},
+      {"bimanual_serve", 2, {"peach", "bowl"}, BimanualServe},
+  };
+  return tasks;
+}
+
+}  // namespace
+
+std::vector<std::string> DemonstratorTasks() {
+  std::vector<std::string> names;
+  for (const auto& t : Tasks()) names.push_back(t.name);
+  return names;
+}
+
+std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const WorldSpec& world) {
+  for (const auto& t : Tasks()) {
+    if (task != t.name) continue;
+    SAIL_THROW_UNLESS(static_cast<int>(world.robots.size()) == t.arms,
+                      "demonstrator '" << task << "' drives " << t.arms << " arm(s); world '"
+                                       << world.name << "' has " << world.robots.size());
+    for (const auto& o : t.objects) {
+      bool found = false;
+      for (const auto& obj : world.objects) found = found || obj.name == o;
+      SAIL_THROW_UNLESS(found, "demonstrator '" << task << "' needs object '" << o
+                                                << "', which world '" << world.name
+                                                << "' does not have");
+    }
+    return std::make_unique<ScriptedDemonstrator>(t.arms, t.build);
+  }
+  std::string known;
+  for (const auto& n : DemonstratorTasks()) known += (known.empty() ? "" : ", ") + n;
+  SAIL_THROW("unknown task '" << task << "' (tasks: " << known << ")");
+}
+
+}  // namespace sail::worlds
