@@ -128,6 +128,34 @@ void RunInfo(const std::string& path) {
   }
 }
 
+// Prints one array of one demo as CSV (actions, actions_reached, timestamps_s or obs/<key>).
+void RunDump(const std::string& path, const std::string& demo, const std::string& key, int every) {
+  dataset::DatasetReader r(path);
+  const dataset::Demo d = r.Read(demo);
+  const dataset::RowMatrix* m = nullptr;
+  dataset::RowMatrix t;
+  if (key == "actions") {
+    m = &d.actions;
+  } else if (key == "actions_reached") {
+    m = &d.actions_reached;
+  } else if (key == "timestamps_s") {
+    t = Eigen::Map<const dataset::RowMatrix>(d.timestamps_s.data(), d.num_samples(), 1);
+    m = &t;
+  } else {
+    const std::string k = key.rfind("obs/", 0) == 0 ? key.substr(4) : key;
+    const auto it = d.obs.find(k);
+    SAIL_THROW_UNLESS(it != d.obs.end(), "dataset '" << path << "' " << demo
+                                                     << ": no low-dimensional array '" << key
+                                                     << "' (see 'sail dataset info')");
+    m = &it->second;
+  }
+  for (Eigen::Index row = 0; row < m->rows(); row += std::max(1, every)) {
+    std::printf("%.3f", d.timestamps_s[static_cast<size_t>(row)]);
+    for (Eigen::Index c = 0; c < m->cols(); ++c) std::printf(",%.5g", (*m)(row, c));
+    std::printf("\n");
+  }
+}
+
 // ------------------------------------------------------------ replay
 
 struct ReplayOptions {
@@ -230,6 +258,22 @@ void RegisterDemoCommands(CLI::App& app) {
   CLI::App* info = data->add_subcommand("info", "Summarise a dataset: task, demos, lengths, keys.");
   info->add_option("file", *info_path, "dataset .hdf5")->required();
   info->callback([info_path] { RunInfo(*info_path); });
+
+  struct DumpArgs {
+    std::string path, demo = "demo_0", key = "actions";
+    int every = 1;
+  };
+  auto dump_args = std::make_shared<DumpArgs>();
+  CLI::App* dump = data->add_subcommand(
+      "dump", "Print one array of one demo as CSV rows 'timestamp,values...'.");
+  dump->add_option("file", dump_args->path, "dataset .hdf5")->required();
+  dump->add_option("--demo", dump_args->demo, "demo group")->capture_default_str();
+  dump->add_option("--key", dump_args->key, "actions, actions_reached, timestamps_s or obs/<key>")
+      ->capture_default_str();
+  dump->add_option("--every", dump_args->every, "print every N-th row")->capture_default_str();
+  dump->callback([dump_args] {
+    RunDump(dump_args->path, dump_args->demo, dump_args->key, dump_args->every);
+  });
 
   auto replay_opts = std::make_shared<ReplayOptions>();
   CLI::App* replay = app.add_subcommand(

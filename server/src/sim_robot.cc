@@ -35,6 +35,10 @@ SimRobot::SimRobot(std::string name, const std::string& robot, const Eigen::Isom
   body_ = std::make_unique<UrdfMultibody>(urdf_, world->world(), options);
   for (const auto& j : model_.joint_names()) arm_joint_.push_back(body_->JointIndex(j));
   for (const auto& j : description_.gripper.joints) finger_joint_.push_back(body_->JointIndex(j));
+  // The fingers move together, as a gripper's rack or linkage makes them.
+  for (size_t k = 1; k < finger_joint_.size(); ++k)
+    body_->CoupleJoints(finger_joint_[0], finger_joint_[k], 20.0 * description_.gripper.max_force_n,
+                        world->config().dt_s);
   gripper_limits_.max_width_m = description_.gripper.max_width_m;
   gripper_limits_.max_force_n = description_.gripper.max_force_n;
   tau_command_ = Eigen::VectorXd::Zero(dof());

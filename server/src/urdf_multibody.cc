@@ -6,6 +6,7 @@
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -131,6 +132,7 @@ struct UrdfMultibody::Impl {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::map<int, std::unique_ptr<btMultiBodyJointMotor>> motors;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btMultiBodyGearConstraint>> couplings;
   Eigen::VectorXd damping, friction;
   mutable btAlignedObjectArray<btQuaternion> scratch_q;
   mutable btAlignedObjectArray<btVector3> scratch_m;
@@ -261,6 +263,7 @@ UrdfMultibody::UrdfMultibody(const robots::Urdf& urdf, btMultiBodyDynamicsWorld*
 UrdfMultibody::~UrdfMultibody() {
   for (auto& [joint, motor] : impl_->motors) impl_->world->removeMultiBodyConstraint(motor.get());
   for (auto& limit : impl_->limits) impl_->world->removeMultiBodyConstraint(limit.get());
+  for (auto& c : impl_->couplings) impl_->world->removeMultiBodyConstraint(c.get());
   for (auto& collider : impl_->colliders) impl_->world->removeCollisionObject(collider.get());
   impl_->world->removeMultiBody(impl_->multibody.get());
 }
@@ -321,6 +324,21 @@ void UrdfMultibody::SetJointMotor(int joint, double target_q, double target_qd, 
   motor->setPositionTarget(target_q, position_gain);
   motor->setVelocityTarget(target_qd, 1.0);
   motor->setMaxAppliedImpulse(max_effort * dt_s);
+}
+
+void UrdfMultibody::CoupleJoints(int a, int b, double max_effort, double dt_s) {
+  SAIL_THROW_UNLESS(a >= 0 && a < num_joints() && b >= 0 && b < num_joints() && a != b,
+                    "CoupleJoints: bad joints " << a << ", " << b);
+  btMultiBody* mb = impl_->multibody.get();
+  // The gear row is qd_a + ratio qd_b = 0: ratio -1 keeps the joints equal.
+  auto gear = std::make_unique<btMultiBodyGearConstraint>(
+      mb, a, mb, b, btVector3(0, 0, 0), btVector3(0, 0, 0), btMatrix3x3::getIdentity(),
+      btMatrix3x3::getIdentity());
+  gear->setGearRatio(-1.0);
+  gear->setErp(0.2);
+  gear->setMaxAppliedImpulse(max_effort * dt_s);
+  impl_->world->addMultiBodyConstraint(gear.get());
+  impl_->couplings.push_back(std::move(gear));
 }
 
 Eigen::Isometry3d UrdfMultibody::LinkPose(const std::string& link) const {

@@ -86,8 +86,9 @@ void Pick(ArmScript* s, int arm, const std::string& object, ArmScript::PoseFn gr
 
 // Carries the grasped object over `target(o)` (an object pose), lowers it
 // there, opens to open_width_m and backs off upwards.
-void Place(ArmScript* s, ArmScript::PoseFn target, double carry_z_m, double open_width_m,
-           const std::shared_ptr<Grasp>& grasp, double hover_m = 0.05) {
+void Place(ArmScript* s, int arm, const std::string& object, ArmScript::PoseFn target,
+           double carry_z_m, double open_width_m, const std::shared_ptr<Grasp>& grasp,
+           double hover_m = 0.05) {
   auto tool = [=](const Obs& o) { return ToolFor(target(o), *grasp); };
   s->Move(
       [=](const Obs& o) {
@@ -99,6 +100,10 @@ void Place(ArmScript* s, ArmScript::PoseFn target, double carry_z_m, double open
   s->MaybePause();
   s->Approach(tool, hover_m);
   s->Settle(0.003, 1.5);
+  // Look again and correct for the object having moved in the fingers.
+  MeasureGrasp(s, arm, object, grasp);
+  s->Move(tool, Pace::kFine);
+  s->Settle(0.003, 1.0);
   s->Grip(open_width_m, 20.0);
   s->Move(
       [=](const Obs& o) {
@@ -153,7 +158,7 @@ void Stack(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
       },
       0.0, 40.0, 0.18 + rng->Uniform(0.0, 0.04), grasp);
   Place(
-      &s,
+      &s, 0, "cube_a",
       [](const Obs& o) {
         const Pose& b = o.Object("cube_b");
         const Pose& a = o.Object("cube_a");
@@ -177,7 +182,7 @@ void Can(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
       [home](const Obs& o) { return TopDownPose(o.Object("can").translation() + Up(0.025), home); },
       0.0, 40.0, 0.22 + rng->Uniform(0.0, 0.04), grasp);
   Place(
-      &s, [spot](const Obs& o) { return At(o.Object("can"), spot); }, 0.22, 0.08, grasp);
+      &s, 0, "can", [spot](const Obs& o) { return At(o.Object("can"), spot); }, 0.22, 0.08, grasp);
 }
 
 void Square(const Obs&, std::vector<ArmScript>* arms, Rng* rng) {
@@ -204,8 +209,14 @@ void Square(const Obs&, std::vector<ArmScript>* arms, Rng* rng) {
   // Over the peg, lined up, then down over it: the precise part, slowly.
   s.Move(tool(over_peg(0.17)), Pace::kTransport);
   s.MaybePause();
-  s.Approach(tool(over_peg(0.108)), 0.03);
+  s.Approach(tool(over_peg(0.112)), 0.03);
   s.Settle(0.002, 2.0);
+  // Look again: the nut may have turned in the fingers on the way.
+  for (int look = 0; look < 2; ++look) {
+    MeasureGrasp(&s, 0, "nut", grasp);
+    s.Move(tool(over_peg(0.112)), Pace::kFine);
+    s.Settle(0.0015, 1.5);
+  }
   s.Move(tool(over_peg(0.05)), Pace::kFine);
   s.Settle(0.004, 1.0);
   s.Grip(0.08, 20.0);
@@ -234,7 +245,7 @@ void StackingCups(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   auto grasp_b = std::make_shared<Grasp>(), grasp_c = std::make_shared<Grasp>();
   Pick(&s, 0, "cup_b", cup_grasp("cup_b"), 0.0, 15.0, 0.22, grasp_b);
   Place(
-      &s,
+      &s, 0, "cup_b",
       [side, spacing](const Obs& o) {
         return At(o.Object("cup_b"),
                   o.Object("cup_a").translation() + Eigen::Vector3d(0, side * spacing, 0.003));
@@ -242,7 +253,7 @@ void StackingCups(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
       0.22, 0.08, grasp_b);
   Pick(&s, 0, "cup_c", cup_grasp("cup_c"), 0.0, 15.0, 0.26, grasp_c);
   Place(
-      &s,
+      &s, 0, "cup_c",
       [](const Obs& o) {
         const Eigen::Vector3d mid =
             (o.Object("cup_a").translation() + o.Object("cup_b").translation()) / 2;
@@ -270,7 +281,8 @@ void PlateFruits(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
         },
         0.0, 25.0, 0.2, grasp);
     Place(
-        &s, [fruit, spot](const Obs& o) { return At(o.Object(fruit), spot); }, 0.2, 0.08, grasp);
+        &s, 0, fruit, [fruit, spot](const Obs& o) { return At(o.Object(fruit), spot); }, 0.2, 0.08,
+        grasp);
     ++k;
   }
 }
@@ -314,7 +326,7 @@ void BimanualServe(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   b.WaitFor("peach_in");
   b.Pause(rng->Uniform(0.2, 0.5));
   Place(
-      &b,
+      &b, 1, "bowl",
       [serve](const Obs& o) {
         Pose level = o.Object("bowl");
         level.linear() = Eigen::AngleAxisd(Yaw(level), Eigen::Vector3d::UnitZ()).toRotationMatrix();

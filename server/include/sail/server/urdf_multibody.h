@@ -58,6 +58,11 @@ class UrdfMultibody {
   void SetJointMotor(int joint, double target_q, double target_qd, double max_effort, double dt_s,
                      double position_gain = 1.0);
 
+  // Couples two prismatic/revolute joints so that q_b = q_a, as a gear or
+  // rack couples a parallel gripper's fingers (Bullet's gear constraint,
+  // solved with the contacts, at most max_effort per step of dt_s).
+  void CoupleJoints(int joint_a, int joint_b, double max_effort, double dt_s);
+
   // URDF <dynamics> of each movable joint (0 where absent).
   const Eigen::VectorXd& joint_damping() const;
   const Eigen::VectorXd& joint_friction() const;
