@@ -112,6 +112,49 @@ TEST_F(BadWorld, InvertedRange) {
               "{x_m: [0.1, -0.1]}}]\n");
   EXPECT_NE(e.find("range 'x_m' has min > max"), std::string::npos) << e;
 }
+TEST_F(BadWorld, SuccessConditionsAreChecked) {
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
+                    "success: {kind: in_region, objects: [c]}\n")
+                .find("missing field 'region'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
+                    "success: {kind: in_region, objects: [c], region: {min: [0, 0, 0], max: [1, "
+                    "-1, 1]}}\n")
+                .find("region needs min < max"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
+                    "success: {kind: pyramid, objects: [c, c], spacing_m: 1, height_m: 1, "
+                    "tolerance_m: 1}\n")
+                .find("needs 3 object(s), got 2"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {all: []}\n").find("non-empty list"),
+            std::string::npos);
+}
+TEST_F(BadWorld, EmptyBoxesShape) {
+  const std::string e =
+      ErrorOf("name: w\n" + robot_ + "objects: [{name: c, shape: {boxes: []}, mass_kg: 1}]\n");
+  EXPECT_NE(e.find("non-empty list"), std::string::npos) << e;
+}
+TEST(WorldSpec, TaskWorldsLoad) {
+  for (const std::string task :
+       {"lift", "stack", "can", "square", "stacking_cups", "plate_fruits", "bimanual_serve"}) {
+    const WorldSpec w = LoadWorldSpec(kData + "/worlds/" + task + ".yaml");
+    EXPECT_EQ(w.name, task);
+    EXPECT_FALSE(w.success.none()) << task;
+    EXPECT_GT(w.success.hold_s, 0.0) << task;
+  }
+  const WorldSpec square = LoadWorldSpec(kData + "/worlds/square.yaml");
+  ASSERT_EQ(square.objects[0].shape.kind, ShapeSpec::Kind::kBoxes);
+  EXPECT_EQ(square.objects[0].shape.parts.size(), 5u);
+  EXPECT_NEAR(square.objects[0].shape.parts[4].pose.translation().x(), 0.07, 1e-12);
+  const WorldSpec serve = LoadWorldSpec(kData + "/worlds/bimanual_serve.yaml");
+  ASSERT_EQ(serve.success.all.size(), 2u);
+  EXPECT_EQ(serve.success.all[1].kind, "in_region");
+  EXPECT_DOUBLE_EQ(serve.success.all[1].region_max_m.y(), 0.41);
+}
 TEST(WorldSpec, UnknownWorldName) {
   try {
     LoadWorldSpec("moon_base");

@@ -1,0 +1,175 @@
+// Datasets: round trip, the robomimic layout read back with the raw HDF5
+// API, a writer killed between demos, and clear errors for bad files.
+#include "sail/dataset/dataset.h"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sail/common/check.h"
+
+namespace sail::dataset {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("sail_dataset_" + std::to_string(getpid()) + "_" + name))
+      .string();
+}
+
+Demo MakeDemo(int n, uint64_t seed, bool with_images) {
+  Demo d;
+  d.seed = seed;
+  d.success = seed % 2 == 0;
+  d.operator_speed = 1.0 + 0.01 * static_cast<double>(seed);
+  for (int i = 0; i < n; ++i) d.timestamps_s.push_back(0.05 * i);
+  d.actions = RowMatrix::Random(n, 10);
+  d.actions_reached = RowMatrix::Random(n, 10);
+  d.obs["robot0_eef_pos"] = RowMatrix::Random(n, 3);
+  d.obs["object"] = RowMatrix::Random(n, 14);
+  if (with_images) {
+    ImageStack s;
+    s.height_px = 4;
+    s.width_px = 6;
+    for (int i = 0; i < n * 4 * 6 * 3; ++i) s.rgb.push_back(static_cast<uint8_t>(i * 7 + seed));
+    d.images["front"] = s;
+  }
+  return d;
+}
+
+TEST(Dataset, RoundTrip) {
+  const std::string path = TempPath("round_trip.hdf5");
+  const Demo a = MakeDemo(12, 4, true), b = MakeDemo(7, 5, false);
+  {
+    DatasetWriter w(path, R"({"env_name": "lift"})");
+    w.Append(a);
+    w.Append(b);
+    EXPECT_EQ(w.total_samples(), 19);
+  }
+  DatasetReader r(path);
+  EXPECT_EQ(r.env_args_json(), R"({"env_name": "lift"})");
+  EXPECT_EQ(r.total_samples(), 19);
+  ASSERT_EQ(r.demo_names(), (std::vector<std::string>{"demo_0", "demo_1"}));
+  const Demo a2 = r.Read("demo_0", true);
+  EXPECT_EQ(a2.seed, 4u);
+  EXPECT_TRUE(a2.success);
+  EXPECT_DOUBLE_EQ(a2.operator_speed, a.operator_speed);
+  EXPECT_EQ(a2.timestamps_s, a.timestamps_s);
+  EXPECT_EQ(a2.actions, a.actions);
+  EXPECT_EQ(a2.actions_reached, a.actions_reached);
+  EXPECT_EQ(a2.obs.at("object"), a.obs.at("object"));
+  EXPECT_EQ(a2.obs.at("robot0_eef_pos"), a.obs.at("robot0_eef_pos"));
+  ASSERT_EQ(a2.images.count("front"), 1u);
+  EXPECT_EQ(a2.images.at("front").rgb, a.images.at("front").rgb);
+  EXPECT_EQ(a2.images.at("front").frames(), 12);
+  const Demo without = r.Read("demo_0", false);
+  EXPECT_TRUE(without.images.empty());
+  EXPECT_FALSE(r.Read("demo_1").success);
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, RobomimicLayout) {
+  const std::string path = TempPath("layout.hdf5");
+  {
+    DatasetWriter w(path, "{}");
+    w.Append(MakeDemo(5, 1, true));
+  }
+  // Read with the plain HDF5 API, the way robomimic's h5py code would.
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_GT(H5Aexists_by_name(f, "data", "total", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Aexists_by_name(f, "data", "env_args", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Aexists_by_name(f, "data/demo_0", "num_samples", H5P_DEFAULT), 0);
+  for (const char* p :
+       {"data/demo_0/actions", "data/demo_0/actions_reached", "data/demo_0/obs/robot0_eef_pos",
+        "data/demo_0/obs/object", "data/demo_0/obs/front_image"})
+    EXPECT_GT(H5Lexists(f, p, H5P_DEFAULT), 0) << p;
+  const hid_t set = H5Dopen2(f, "data/demo_0/obs/front_image", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  hsize_t dims[4] = {};
+  ASSERT_EQ(H5Sget_simple_extent_ndims(space), 4);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_EQ(dims[0], 5u);
+  EXPECT_EQ(dims[1], 4u);
+  EXPECT_EQ(dims[2], 6u);
+  EXPECT_EQ(dims[3], 3u);
+  H5Sclose(space);
+  H5Dclose(set);
+  H5Fclose(f);
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, AWriterKilledBetweenDemosLeavesTheWrittenDemos) {
+  const std::string path = TempPath("killed.hdf5");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    DatasetWriter* w = new DatasetWriter(path, "{}");  // never closed: the process dies
+    w->Append(MakeDemo(6, 0, false));
+    w->Append(MakeDemo(8, 1, false));
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  DatasetReader r(path);
+  EXPECT_EQ(r.demo_names().size(), 2u);
+  EXPECT_EQ(r.total_samples(), 14);
+  EXPECT_EQ(r.Read("demo_1").num_samples(), 8);
+  std::filesystem::remove(path);
+}
+
+std::string ReadError(const std::string& path) {
+  try {
+    DatasetReader r(path);
+    for (const auto& n : r.demo_names()) r.Read(n);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Dataset, BadFilesGiveClearErrors) {
+  EXPECT_NE(ReadError("/nonexistent/x.hdf5").find("does not exist"), std::string::npos);
+  const std::string garbage = TempPath("garbage.hdf5");
+  std::ofstream(garbage) << "this is not HDF5";
+  EXPECT_NE(ReadError(garbage).find("is not an HDF5 file"), std::string::npos);
+  // A file cut in half.
+  const std::string path = TempPath("truncated.hdf5");
+  {
+    DatasetWriter w(path, "{}");
+    for (int i = 0; i < 3; ++i) w.Append(MakeDemo(200, static_cast<uint64_t>(i), false));
+  }
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  const std::string e = ReadError(path);
+  EXPECT_FALSE(e.empty()) << "a truncated file must not read back silently";
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+  // An HDF5 file without the layout.
+  const std::string other = TempPath("other.hdf5");
+  H5Fclose(H5Fcreate(other.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  EXPECT_NE(ReadError(other).find("not a robomimic-layout dataset"), std::string::npos);
+  for (const auto& p : {garbage, path, other}) std::filesystem::remove(p);
+}
+
+TEST(Dataset, InconsistentDemosAreRefused) {
+  const std::string path = TempPath("inconsistent.hdf5");
+  DatasetWriter w(path, "{}");
+  Demo d = MakeDemo(5, 0, false);
+  d.obs["object"] = RowMatrix::Zero(4, 14);
+  try {
+    w.Append(d);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("observation 'object' has 4 rows, expected 5"),
+              std::string::npos);
+  }
+  EXPECT_EQ(w.demos(), 0);
+  w.Close();
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace sail::dataset

@@ -1,0 +1,119 @@
+// In-process episodes: every task's scripted operator succeeds on fixed
+// seeds, a collected demo is a pure function of its seed, its arrays are
+// consistent, and replaying it reproduces the task.
+#include <gtest/gtest.h>
+
+#include "sail/common/check.h"
+#include "sail/rollout/demos.h"
+
+namespace sail::rollout {
+namespace {
+
+const std::string kData = SAIL_TEST_DATA_DIR;
+
+worlds::WorldSpec World(const std::string& name) {
+  return worlds::LoadWorldSpec(kData + "/worlds/" + name + ".yaml");
+}
+
+class Demonstrators : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Demonstrators, SucceedOnFixedSeeds) {
+  const std::string task = GetParam();
+  LocalEpisode ep(World(task), controller::TeleopGains());
+  // Fixed seeds here; the 50-seed success rate is reported by `sail collect`.
+  for (const uint64_t seed : {11u}) {
+    const dataset::Demo d = CollectDemo(&ep, task, seed, {});
+    EXPECT_TRUE(d.success) << task << " seed " << seed << " failed after " << d.timestamps_s.back()
+                           << " s";
+    EXPECT_NO_THROW(d.Validate());
+    EXPECT_LT(d.timestamps_s.back(), ep.world().spec().t_max_s);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
+                         ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
+                                           "plate_fruits", "bimanual_serve"));
+
+TEST(Collect, ADemoIsAPureFunctionOfItsSeed) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo a = CollectDemo(&ep, "lift", 5, {});
+  const dataset::Demo b = CollectDemo(&ep, "lift", 5, {});
+  const dataset::Demo c = CollectDemo(&ep, "lift", 6, {});
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.actions_reached, b.actions_reached);
+  EXPECT_EQ(a.obs.at("object"), b.obs.at("object"));
+  EXPECT_FALSE(a.actions.rows() == c.actions.rows() && a.actions == c.actions);
+}
+
+TEST(Collect, ArraysLineUp) {
+  LocalEpisode ep(World("stack"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "stack", 3, {});
+  ASSERT_TRUE(d.success);
+  const int n = d.num_samples();
+  ASSERT_GT(n, 40);
+  // 20 Hz samples.
+  for (int i = 1; i < n; ++i)
+    EXPECT_NEAR(d.timestamps_s[static_cast<size_t>(i)] - d.timestamps_s[static_cast<size_t>(i - 1)],
+                kDemoPeriodS, 1e-9);
+  // The reached action of sample i is the observed pose of sample i + 1.
+  const dataset::RowMatrix& pos = d.obs.at("robot0_eef_pos");
+  for (int i = 0; i + 1 < n; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(d.actions_reached(i, k), pos(i + 1, k));
+  // The gripper column repeats the commanded width.
+  for (int i = 0; i < n; ++i) EXPECT_EQ(d.actions_reached(i, 9), d.actions(i, 9));
+  // Commanded and reached differ under the low-gain controller, but not wildly.
+  double max_gap = 0, sum_gap = 0;
+  for (int i = 0; i + 1 < n; ++i) {
+    const double gap = (d.actions.row(i).head<3>() - d.actions_reached.row(i).head<3>()).norm();
+    max_gap = std::max(max_gap, gap);
+    sum_gap += gap;
+  }
+  EXPECT_GT(sum_gap / n, 0.002) << "the teleop controller should lag its commands";
+  EXPECT_LT(max_gap, 0.08);
+  // Rotations are orthonormal 6-D columns.
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Isometry3d p = UnpackPose(d.actions.row(i).data());
+    EXPECT_NEAR(
+        p.linear().col(0).dot(Eigen::Vector3d(d.actions(i, 3), d.actions(i, 4), d.actions(i, 5))),
+        1.0, 1e-9);
+  }
+}
+
+TEST(Collect, CamerasAreRecordedAtTheSampleRate) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  auto frames = MakeFrameSource(ep.world());
+  CollectOptions o;
+  o.cameras = {"wrist"};
+  const dataset::Demo d = CollectDemo(&ep, "lift", 2, o, frames.get());
+  ASSERT_EQ(d.images.count("wrist"), 1u);
+  EXPECT_EQ(d.images.at("wrist").frames(), d.num_samples());
+  EXPECT_EQ(d.images.at("wrist").width_px, 128);
+}
+
+TEST(Replay, ReachedPosesAtDemoSpeedRepeatTheDemo) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "lift", 9, {});
+  ASSERT_TRUE(d.success);
+  const ReplayResult r = ReplayDemo(&ep, d, ReplayTarget::kReached, 1.0,
+                                    controller::OscGains::FromStiffness(1000, 1000, 1.0));
+  EXPECT_TRUE(r.success);
+  EXPECT_LT(r.rms_tracking_m, 0.01);
+  EXPECT_LT(r.time_s, d.timestamps_s.back() + 1.0);
+  // Twice as fast finishes sooner.
+  const ReplayResult fast = ReplayDemo(&ep, d, ReplayTarget::kReached, 0.5,
+                                       controller::OscGains::FromStiffness(1000, 1000, 1.0));
+  EXPECT_TRUE(fast.success);
+  EXPECT_LT(fast.time_s, r.time_s - 1.0);
+}
+
+TEST(Replay, MismatchedDemoIsRefused) {
+  LocalEpisode lift(World("lift"), controller::TeleopGains());
+  LocalEpisode serve(World("bimanual_serve"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&lift, "lift", 1, {});
+  EXPECT_THROW(ReplayDemo(&serve, d, ReplayTarget::kReached, 1.0, controller::TeleopGains()),
+               Error);
+  EXPECT_THROW(ReplayDemo(&lift, d, ReplayTarget::kReached, 0.0, controller::TeleopGains()), Error);
+}
+
+}  // namespace
+}  // namespace sail::rollout

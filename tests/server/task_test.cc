@@ -1,0 +1,161 @@
+// Task success predicates of the shipped task worlds: true for a
+// hand-constructed success state held long enough, false for near-misses.
+#include "sail/server/task.h"
+
+#include <gtest/gtest.h>
+
+#include "sail/common/check.h"
+
+namespace sail::server {
+namespace {
+
+const std::string kData = SAIL_TEST_DATA_DIR;
+
+// A world's nominal object poses, objects at rest.
+struct Scene {
+  worlds::WorldSpec spec;
+  TaskView view;
+  explicit Scene(const std::string& world)
+      : spec(worlds::LoadWorldSpec(kData + "/worlds/" + world + ".yaml")) {
+    for (const auto& o : spec.objects) {
+      view.object_poses.push_back(o.pose);
+      view.object_velocities_m_s.push_back(Eigen::Vector3d::Zero());
+    }
+  }
+  int Index(const std::string& name) const {
+    for (size_t i = 0; i < spec.objects.size(); ++i)
+      if (spec.objects[i].name == name) return static_cast<int>(i);
+    throw std::runtime_error("no object " + name);
+  }
+  Eigen::Isometry3d& Pose(const std::string& name) {
+    return view.object_poses[static_cast<size_t>(Index(name))];
+  }
+  void Place(const std::string& name, const Eigen::Vector3d& p) { Pose(name).translation() = p; }
+  void Move(const std::string& name, const Eigen::Vector3d& v) {
+    view.object_velocities_m_s[static_cast<size_t>(Index(name))] = v;
+  }
+};
+
+// Runs the predicate from `initial` with `now` held for `hold_s` seconds (1 ms ticks).
+bool HoldsFor(const Scene& initial, const Scene& now, double hold_s) {
+  auto p = MakeSuccessPredicate(initial.spec);
+  p->Reset(initial.view);
+  bool success = false;
+  for (int k = 0; k < static_cast<int>(hold_s * 1000 + 0.5); ++k)
+    success = p->Update(now.view, 0.001);
+  return success;
+}
+
+TEST(Task, Lift) {
+  Scene start("lift"), s("lift");
+  s.Place("cube", start.Pose("cube").translation() + Eigen::Vector3d(0, 0, 0.12));
+  EXPECT_TRUE(HoldsFor(start, s, 0.31));
+  EXPECT_FALSE(HoldsFor(start, s, 0.2)) << "not held long enough";
+  s.Place("cube", start.Pose("cube").translation() + Eigen::Vector3d(0, 0, 0.09));
+  EXPECT_FALSE(HoldsFor(start, s, 1.0)) << "9 cm is below the 10 cm lift";
+}
+
+TEST(Task, Stack) {
+  Scene start("stack"), s("stack");
+  const Eigen::Vector3d b = start.Pose("cube_b").translation();
+  s.Place("cube_a", b + Eigen::Vector3d(0.01, 0.0, 0.0525));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.Place("cube_a", b + Eigen::Vector3d(0.04, 0.0, 0.0525));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "hanging off the edge";
+  s.Place("cube_a", b + Eigen::Vector3d(0.0, 0.0, 0.15));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "held above, not resting on it";
+  s.Place("cube_a", b + Eigen::Vector3d(0.0, 0.0, 0.0525));
+  s.Move("cube_a", Eigen::Vector3d(0.1, 0, 0));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "still sliding";
+}
+
+TEST(Task, Can) {
+  Scene start("can"), s("can");
+  s.Place("can", Eigen::Vector3d(0.52, 0.22, 0.07));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.Place("can", Eigen::Vector3d(0.52, 0.33, 0.07));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "beside the bin";
+  s.Place("can", Eigen::Vector3d(0.52, 0.22, 0.2));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "above the bin";
+}
+
+TEST(Task, Square) {
+  Scene start("square"), s("square");
+  s.Place("nut", Eigen::Vector3d(0.553, 0.148, 0.0));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.Place("nut", Eigen::Vector3d(0.55, 0.15, 0.1));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "resting on top of the peg";
+  s.Place("nut", Eigen::Vector3d(0.575, 0.15, 0.0));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "beside the peg";
+}
+
+TEST(Task, StackingCupsPyramid) {
+  Scene start("stacking_cups"), s("stacking_cups");
+  const Eigen::Vector3d a = start.Pose("cup_a").translation();
+  s.Place("cup_b", a + Eigen::Vector3d(0, 0.068, 0));
+  s.Place("cup_c", a + Eigen::Vector3d(0.003, 0.034, 0.072));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.Place("cup_c", a + Eigen::Vector3d(0, 0.034, 0.03));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "top cup too low";
+  s.Place("cup_c", a + Eigen::Vector3d(0, 0.07, 0.072));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "top cup on one base only";
+  s.Place("cup_b", a + Eigen::Vector3d(0, 0.12, 0));
+  s.Place("cup_c", a + Eigen::Vector3d(0, 0.06, 0.072));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "bases too far apart";
+  s.Place("cup_b", a + Eigen::Vector3d(0, 0.068, 0.07));
+  s.Place("cup_c", a + Eigen::Vector3d(0, 0.0, 0.07));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "a tower is not a pyramid";
+}
+
+TEST(Task, PlateFruitsInOrder) {
+  const Eigen::Vector3d on_plate_1(0.5, 0.16, 0.04), on_plate_2(0.5, 0.24, 0.04);
+  // Apple first, then orange: success.
+  {
+    Scene start("plate_fruits"), s("plate_fruits");
+    auto p = MakeSuccessPredicate(start.spec);
+    p->Reset(start.view);
+    s.Place("apple", on_plate_1);
+    for (int k = 0; k < 200; ++k) EXPECT_FALSE(p->Update(s.view, 0.001));
+    s.Place("orange", on_plate_2);
+    bool success = false;
+    for (int k = 0; k < 600; ++k) success = p->Update(s.view, 0.001);
+    EXPECT_TRUE(success);
+  }
+  // Orange first: never, however long both stay on the plate.
+  {
+    Scene start("plate_fruits"), s("plate_fruits");
+    auto p = MakeSuccessPredicate(start.spec);
+    p->Reset(start.view);
+    s.Place("orange", on_plate_2);
+    for (int k = 0; k < 200; ++k) p->Update(s.view, 0.001);
+    s.Place("apple", on_plate_1);
+    bool success = false;
+    for (int k = 0; k < 2000; ++k) success = success || p->Update(s.view, 0.001);
+    EXPECT_FALSE(success) << "wrong order";
+  }
+}
+
+TEST(Task, BimanualServe) {
+  Scene start("bimanual_serve"), s("bimanual_serve");
+  const Eigen::Vector3d mat(0.1, 0.3, 0.0);
+  s.Place("bowl", mat);
+  s.Place("peach", mat + Eigen::Vector3d(0.01, 0, 0.035));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.Place("bowl", mat + Eigen::Vector3d(0, -0.2, 0));
+  s.Place("peach", mat + Eigen::Vector3d(0.01, -0.2, 0.035));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "bowl not on the serving mat";
+  s.Place("bowl", mat);
+  s.Place("peach", mat + Eigen::Vector3d(0.12, 0, 0.03));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "peach beside the bowl";
+  s.Place("peach", mat + Eigen::Vector3d(0.0, 0, 0.2));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "peach held above the bowl";
+}
+
+TEST(Task, NoConditionsNeverSucceeds) {
+  Scene s("franka_table");
+  s.spec.success = worlds::SuccessSpec{};
+  EXPECT_FALSE(HoldsFor(s, s, 1.0));
+}
+
+}  // namespace
+}  // namespace sail::server
