@@ -38,3 +38,16 @@ add_test(NAME cli.server_unknown_world COMMAND sail server --world moon_base --d
 set_tests_properties(cli.server_unknown_world PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'moon_base'" LABELS unit)
 add_test(NAME cli.server_lists_worlds COMMAND sail server --list-worlds)
 set_tests_properties(cli.server_lists_worlds PROPERTIES PASS_REGULAR_EXPRESSION "dual_ur5_table" LABELS unit)
+
+# Demonstrations: bad datasets and tasks are refused with a message.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/garbage.hdf5 "not an hdf5 file\n")
+add_test(NAME cli.dataset_info_garbage COMMAND sail dataset info ${CMAKE_CURRENT_BINARY_DIR}/garbage.hdf5)
+set_tests_properties(cli.dataset_info_garbage PROPERTIES PASS_REGULAR_EXPRESSION "is not an HDF5 file" LABELS unit)
+add_test(NAME cli.dataset_info_missing COMMAND sail dataset info /nonexistent/demos.hdf5)
+set_tests_properties(cli.dataset_info_missing PROPERTIES PASS_REGULAR_EXPRESSION "does not exist" LABELS unit)
+add_test(NAME cli.collect_unknown_task COMMAND sail collect --task juggle --out ${CMAKE_CURRENT_BINARY_DIR}/j.hdf5)
+set_tests_properties(cli.collect_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'juggle'" LABELS unit)
+add_test(NAME cli.replay_bad_target COMMAND sail replay --dataset x.hdf5 --target sideways)
+set_tests_properties(cli.replay_bad_target PROPERTIES PASS_REGULAR_EXPRESSION "--target must be commanded, reached or both" LABELS unit)
+add_test(NAME cli.collect_help COMMAND sail collect --help)
+set_tests_properties(cli.collect_help PROPERTIES PASS_REGULAR_EXPRESSION "stacking_cups" LABELS unit)

@@ -12,3 +12,7 @@ foreach(name server_client control camera_stream latency)
     SAIL_EXECUTABLE="$<TARGET_FILE:sail>" SAIL_GRAVITY_CLIENT="$<TARGET_FILE:sail_gravity_client>")
   add_dependencies(integration_${name}_test sail sail_gravity_client)
 endforeach()
+
+sail_add_test(integration_collect_test SOURCES collect_test.cc DEPS sail_dataset LABELS integration)
+target_compile_definitions(integration_collect_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
+add_dependencies(integration_collect_test sail)
