@@ -271,9 +271,8 @@ void RegisterDemoCommands(CLI::App& app) {
   dump->add_option("--key", dump_args->key, "actions, actions_reached, timestamps_s or obs/<key>")
       ->capture_default_str();
   dump->add_option("--every", dump_args->every, "print every N-th row")->capture_default_str();
-  dump->callback([dump_args] {
-    RunDump(dump_args->path, dump_args->demo, dump_args->key, dump_args->every);
-  });
+  dump->callback(
+      [dump_args] { RunDump(dump_args->path, dump_args->demo, dump_args->key, dump_args->every); });
 
   auto replay_opts = std::make_shared<ReplayOptions>();
   CLI::App* replay = app.add_subcommand(

@@ -9,6 +9,7 @@ void RegisterModelCommand(CLI::App& app);
 void RegisterServerCommand(CLI::App& app);
 void RegisterClientCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
-void RegisterDemoCommands(CLI::App& app);  // collect, dataset, replay
+void RegisterDemoCommands(CLI::App& app);
+void RegisterTrainCommand(CLI::App& app);  // collect, dataset, replay
 
 }  // namespace sail::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterClientCommand(app);
   sail::cli::RegisterRenderCommand(app);
   sail::cli::RegisterDemoCommands(app);
+  sail::cli::RegisterTrainCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,72 @@
+// `sail train`: a diffusion policy from a demonstration dataset, with a
+// progress bar, resumable checkpoints and a loss curve.
+#include <cstdio>
+
+#include "cli/commands.h"
+#include "sail/common/check.h"
+#include "sail/common/progress.h"
+#include "sail/policy/trainer.h"
+
+namespace sail::cli {
+namespace {
+
+struct TrainOptions {
+  std::string dataset, config, out;
+  bool resume = false;
+  int steps = 0;  // override train_steps
+  int batch = 0;  // override batch_size
+};
+
+void RunTrain(const TrainOptions& o) {
+  policy::PolicyConfig config =
+      o.config.empty() ? policy::PolicyConfig{} : policy::LoadPolicyConfig(o.config);
+  if (o.steps > 0) config.train_steps = o.steps;
+  if (o.batch > 0) config.batch_size = o.batch;
+  policy::CheckPolicyConfig(config);
+  const policy::TrainingSet data = policy::TrainingSet::Load(o.dataset, config);
+  const policy::PolicyLayout& l = data.layout();
+  std::printf(
+      "train: task %s, %zu demos (%zu training windows, %zu validation), obs %d, actions %d (%s), "
+      "%zu camera(s), %lld parameters\n",
+      l.task.c_str(), data.demos().size(), data.train_windows().size(), data.val_windows().size(),
+      l.obs_dim, l.action_dim, l.action_source.c_str(), l.cameras.size(),
+      policy::CountParameters(config, l));
+  ProgressBar bar("train", config.train_steps, std::max(1, config.train_steps / 50));
+  const policy::TrainResult r =
+      policy::TrainPolicy(data, config, o.out, o.resume, [&](const policy::TrainProgress& p) {
+        char status[128];
+        if (p.val_loss >= 0)
+          std::snprintf(status, sizeof status, "loss %.4f  val %.4f  lr %.2e", p.loss, p.val_loss,
+                        p.learning_rate);
+        else
+          std::snprintf(status, sizeof status, "loss %.4f  lr %.2e", p.loss, p.learning_rate);
+        bar.Update(p.step, status);
+      });
+  bar.Finish();
+  std::printf(
+      "train: %d steps, final loss %.4f, validation %.4f, %.1f ms/step -> %s (loss.csv, "
+      "loss.png)\n",
+      r.steps, r.final_loss, r.final_val_loss, 1000 * r.mean_step_s, r.checkpoint_dir.c_str());
+}
+
+}  // namespace
+
+void RegisterTrainCommand(CLI::App& app) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* c = app.add_subcommand(
+      "train",
+      "Train a diffusion policy (ConditionalUnet1D, DDPM, future-action conditioning for "
+      "classifier-free guidance, critical-action head) on a dataset from 'sail collect'. Writes "
+      "policy.json + model.pt (EMA weights), train_state.pt (for --resume), loss.csv, loss.png.");
+  c->add_option("--dataset", o->dataset, "dataset .hdf5")->required();
+  c->add_option("--config", o->config,
+                "policy config YAML (default: the built-in defaults, "
+                "policy/configs/ has examples)");
+  c->add_option("--out", o->out, "checkpoint directory")->required();
+  c->add_flag("--resume", o->resume, "continue from the checkpoint in --out");
+  c->add_option("--steps", o->steps, "override train_steps");
+  c->add_option("--batch", o->batch, "override batch_size");
+  c->callback([o] { RunTrain(*o); });
+}
+
+}  // namespace sail::cli

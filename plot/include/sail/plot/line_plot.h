@@ -1,0 +1,32 @@
+// Line plots as PNG files (drawn with OpenCV): loss curves, success rate
+// against speed or latency. Axes with ticks, a legend, optional log-y.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace sail::plot {
+
+struct Series {
+  std::string name;
+  std::vector<double> x, y;
+  std::array<int, 3> rgb = {31, 119, 180};
+  bool markers = false;
+};
+
+struct LinePlot {
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  bool log_y = false;
+  int width_px = 800, height_px = 500;
+};
+
+// Writes `plot` to `path` (PNG). Throws sail::Error when there is nothing to
+// draw or the file cannot be written. Non-finite points are skipped.
+void SavePlot(const LinePlot& plot, const std::string& path);
+
+// A qualitative colour for series i.
+std::array<int, 3> SeriesColor(int i);
+
+}  // namespace sail::plot

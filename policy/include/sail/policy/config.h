@@ -1,0 +1,58 @@
+// A policy's configuration: what it observes, what it predicts, the model
+// and its training. Plain struct loaded from YAML (unknown keys are errors);
+// stored inside every checkpoint. Defaults: the paper's hyperparameter table
+// with the small [64, 128, 256] UNet that trains on a 2-core CPU.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sail::policy {
+
+struct PolicyConfig {
+  // Observation: low-dimensional keys (dataset obs/<key>, concatenated) and cameras.
+  std::vector<std::string> obs_keys = {"robot0_eef_pos", "robot0_eef_quat", "robot0_gripper_width",
+                                       "object"};
+  std::vector<std::string> cameras;  // obs/<camera>_image; empty: low-dim policy
+  double crop_fraction = 0.9;        // random crop (training) / centre crop (inference)
+  int image_feature_dim = 64;        // per camera, from spatial-softmax keypoints
+  int obs_horizon = 2;               // T_o: frames stacked
+  int pred_horizon = 16;             // H_p: actions per chunk, the first at the observation time
+  int cond_horizon = 4;              // H_c: future actions given as the CFG condition
+  std::string action_source = "reached";  // "reached" (SAIL) or "commanded"
+
+  // Model: ConditionalUnet1D.
+  std::vector<int> down_dims = {64, 128, 256};
+  int kernel_size = 5;
+  int group_norm_groups = 8;
+  int step_embed_dim = 128;
+  double p_cond = 0.3;        // probability of training with the future-action condition
+  bool critical_head = true;  // predict per-step critical flags
+  std::string critical_labels = "gripper";  // "gripper" events, or "dataset" (obs/critical)
+  int gripper_event_window = 3;  // samples either side of a gripper change labelled critical
+
+  // Diffusion.
+  int train_diffusion_steps = 100;
+  int inference_steps = 10;  // DDIM
+
+  // Training.
+  int batch_size = 64;
+  int train_steps = 5000;
+  double learning_rate = 1e-4;
+  double weight_decay = 1e-6;
+  int warmup_steps = 500;
+  double ema_power = 0.75;
+  double val_fraction = 0.1;  // held-out demos for the validation loss
+  int val_every = 250;
+  int checkpoint_every = 1000;
+  uint64_t seed = 0;
+  int threads = 2;  // LibTorch intra-op threads
+};
+
+// Throws sail::Error naming the file, field and line for bad values.
+PolicyConfig LoadPolicyConfig(const std::string& path);
+// Validates ranges (horizons, dims, probabilities); throws sail::Error.
+void CheckPolicyConfig(const PolicyConfig& c);
+
+}  // namespace sail::policy

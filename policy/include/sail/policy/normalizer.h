@@ -1,0 +1,29 @@
+// The "limits" normaliser of Diffusion Policy: each column mapped linearly
+// from its [min, max] over the dataset to [-1, 1]; columns that (almost)
+// never change (range < 1e-4) are only shifted. Stored with the model.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace sail::policy {
+
+class LimitsNormalizer {
+ public:
+  LimitsNormalizer() = default;
+  // Fits on rows of `data` (N x D). Throws sail::Error for empty or non-finite data.
+  static LimitsNormalizer Fit(const Eigen::MatrixXd& data);
+  static LimitsNormalizer FromParams(Eigen::VectorXd scale, Eigen::VectorXd offset);
+
+  // y = x * scale + offset, row-wise. Precondition: x.cols() == dims().
+  Eigen::MatrixXd Normalize(const Eigen::MatrixXd& x) const;
+  Eigen::MatrixXd Unnormalize(const Eigen::MatrixXd& y) const;
+  int dims() const { return static_cast<int>(scale_.size()); }
+  const Eigen::VectorXd& scale() const { return scale_; }
+  const Eigen::VectorXd& offset() const { return offset_; }
+
+ private:
+  Eigen::VectorXd scale_, offset_;
+};
+
+}  // namespace sail::policy

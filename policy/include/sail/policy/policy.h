@@ -1,0 +1,57 @@
+// A visuomotor policy as the SAIL runtime uses it: given the last T_o
+// observations it predicts a chunk of H_p actions (the first at the
+// observation time) and per-step critical-action probabilities; optionally
+// guided towards a given start of the chunk (classifier-free guidance on
+// future actions: eps = eps_uncond + w (eps_cond - eps_uncond)).
+// Implementations: the LibTorch diffusion policy trained by `sail train`.
+// No simulator and no DDS in here.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sail/dataset/dataset.h"
+#include "sail/policy/config.h"
+#include "sail/policy/training_set.h"
+
+namespace sail::policy {
+
+struct PolicyInput {
+  Eigen::MatrixXd obs;                      // (T_o, obs_dim), raw units, oldest row first
+  std::vector<dataset::ImageStack> images;  // per camera of the layout, T_o frames each
+};
+
+struct PolicyOutput {
+  Eigen::MatrixXd actions;   // (H_p, action_dim), raw units
+  Eigen::VectorXd critical;  // (H_p) probabilities (0 when the policy has no critical head)
+  bool guided = false;       // whether the condition was used
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // `condition`, when given, holds the H_c actions (raw units) the chunk
+  // should start with and `guidance` is the weight w (0 ignores it). The
+  // same seed gives the same output. Throws sail::Error for inputs of the
+  // wrong shape or non-finite values.
+  virtual PolicyOutput Predict(const PolicyInput& input, const Eigen::MatrixXd* condition,
+                               double guidance, uint64_t seed) = 0;
+  virtual const PolicyLayout& layout() const = 0;
+  virtual const PolicyConfig& config() const = 0;
+};
+
+// Loads a checkpoint directory written by `sail train` (policy.json +
+// model.pt). Throws sail::Error for a missing, corrupt or incompatible
+// checkpoint, saying which.
+std::unique_ptr<Policy> LoadPolicy(const std::string& checkpoint_dir);
+
+// Throws sail::Error when a policy trained for `trained` cannot run on
+// `expected` (task, observation keys and dimensions, actions, cameras).
+void CheckLayoutMatches(const PolicyLayout& trained, const PolicyLayout& expected);
+
+// LibTorch threads and BLAS settings for this machine (see docs/performance.md).
+void ConfigureTorchThreads(int threads);
+
+}  // namespace sail::policy

@@ -1,0 +1,190 @@
+#include "checkpoint.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sail/common/check.h"
+
+namespace sail::policy::detail {
+namespace {
+
+using nlohmann::json;
+
+json VectorJson(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+Eigen::VectorXd JsonVector(const json& j) {
+  const std::vector<double> v = j.get<std::vector<double>>();
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+json ConfigJson(const PolicyConfig& c) {
+  return {{"obs_keys", c.obs_keys},
+          {"cameras", c.cameras},
+          {"crop_fraction", c.crop_fraction},
+          {"image_feature_dim", c.image_feature_dim},
+          {"obs_horizon", c.obs_horizon},
+          {"pred_horizon", c.pred_horizon},
+          {"cond_horizon", c.cond_horizon},
+          {"action_source", c.action_source},
+          {"down_dims", c.down_dims},
+          {"kernel_size", c.kernel_size},
+          {"group_norm_groups", c.group_norm_groups},
+          {"step_embed_dim", c.step_embed_dim},
+          {"p_cond", c.p_cond},
+          {"critical_head", c.critical_head},
+          {"critical_labels", c.critical_labels},
+          {"gripper_event_window", c.gripper_event_window},
+          {"train_diffusion_steps", c.train_diffusion_steps},
+          {"inference_steps", c.inference_steps},
+          {"batch_size", c.batch_size},
+          {"train_steps", c.train_steps},
+          {"learning_rate", c.learning_rate},
+          {"weight_decay", c.weight_decay},
+          {"warmup_steps", c.warmup_steps},
+          {"ema_power", c.ema_power},
+          {"val_fraction", c.val_fraction},
+          {"val_every", c.val_every},
+          {"checkpoint_every", c.checkpoint_every},
+          {"seed", c.seed},
+          {"threads", c.threads}};
+}
+
+PolicyConfig JsonConfig(const json& j) {
+  PolicyConfig c;
+  j.at("obs_keys").get_to(c.obs_keys);
+  j.at("cameras").get_to(c.cameras);
+  j.at("crop_fraction").get_to(c.crop_fraction);
+  j.at("image_feature_dim").get_to(c.image_feature_dim);
+  j.at("obs_horizon").get_to(c.obs_horizon);
+  j.at("pred_horizon").get_to(c.pred_horizon);
+  j.at("cond_horizon").get_to(c.cond_horizon);
+  j.at("action_source").get_to(c.action_source);
+  j.at("down_dims").get_to(c.down_dims);
+  j.at("kernel_size").get_to(c.kernel_size);
+  j.at("group_norm_groups").get_to(c.group_norm_groups);
+  j.at("step_embed_dim").get_to(c.step_embed_dim);
+  j.at("p_cond").get_to(c.p_cond);
+  j.at("critical_head").get_to(c.critical_head);
+  j.at("critical_labels").get_to(c.critical_labels);
+  j.at("gripper_event_window").get_to(c.gripper_event_window);
+  j.at("train_diffusion_steps").get_to(c.train_diffusion_steps);
+  j.at("inference_steps").get_to(c.inference_steps);
+  j.at("batch_size").get_to(c.batch_size);
+  j.at("train_steps").get_to(c.train_steps);
+  j.at("learning_rate").get_to(c.learning_rate);
+  j.at("weight_decay").get_to(c.weight_decay);
+  j.at("warmup_steps").get_to(c.warmup_steps);
+  j.at("ema_power").get_to(c.ema_power);
+  j.at("val_fraction").get_to(c.val_fraction);
+  j.at("val_every").get_to(c.val_every);
+  j.at("checkpoint_every").get_to(c.checkpoint_every);
+  j.at("seed").get_to(c.seed);
+  j.at("threads").get_to(c.threads);
+  return c;
+}
+
+json LayoutJson(const PolicyLayout& l) {
+  return {{"task", l.task},
+          {"world", l.world},
+          {"obs_keys", l.obs_keys},
+          {"obs_key_dims", l.obs_key_dims},
+          {"obs_dim", l.obs_dim},
+          {"action_dim", l.action_dim},
+          {"cameras", l.cameras},
+          {"image_height_px", l.image_height_px},
+          {"image_width_px", l.image_width_px},
+          {"action_source", l.action_source}};
+}
+
+PolicyLayout JsonLayout(const json& j) {
+  PolicyLayout l;
+  j.at("task").get_to(l.task);
+  j.at("world").get_to(l.world);
+  j.at("obs_keys").get_to(l.obs_keys);
+  j.at("obs_key_dims").get_to(l.obs_key_dims);
+  j.at("obs_dim").get_to(l.obs_dim);
+  j.at("action_dim").get_to(l.action_dim);
+  j.at("cameras").get_to(l.cameras);
+  j.at("image_height_px").get_to(l.image_height_px);
+  j.at("image_width_px").get_to(l.image_width_px);
+  j.at("action_source").get_to(l.action_source);
+  return l;
+}
+
+json NormalizerJson(const LimitsNormalizer& n) {
+  return {{"scale", VectorJson(n.scale())}, {"offset", VectorJson(n.offset())}};
+}
+
+}  // namespace
+
+void WriteMeta(const std::string& dir, const CheckpointMeta& m) {
+  json j = {{"format", kCheckpointFormat},
+            {"version", kCheckpointVersion},
+            {"config", ConfigJson(m.config)},
+            {"layout", LayoutJson(m.layout)},
+            {"action_normalizer", NormalizerJson(m.action_normalizer)},
+            {"step", m.step},
+            {"parameters", m.parameters},
+            {"val_loss", m.val_loss}};
+  if (m.obs_normalizer.dims() > 0) j["obs_normalizer"] = NormalizerJson(m.obs_normalizer);
+  const std::filesystem::path final_path = std::filesystem::path(dir) / "policy.json";
+  const std::filesystem::path tmp = final_path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    SAIL_THROW_UNLESS(out.good(), "checkpoint: cannot write '" << tmp.string() << "'");
+    out << j.dump(2) << "\n";
+    SAIL_THROW_UNLESS(out.good(), "checkpoint: writing '" << tmp.string() << "' failed");
+  }
+  std::filesystem::rename(tmp, final_path);
+}
+
+CheckpointMeta ReadMeta(const std::string& dir) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "policy.json";
+  SAIL_THROW_UNLESS(std::filesystem::exists(path),
+                    "checkpoint '" << dir << "': no policy.json (not a checkpoint directory?)");
+  std::ifstream in(path);
+  const json j = json::parse(in, nullptr, false);
+  SAIL_THROW_UNLESS(!j.is_discarded() && j.is_object(),
+                    "checkpoint '" << path.string() << "' is not valid JSON (corrupt?)");
+  SAIL_THROW_UNLESS(
+      j.value("format", std::string()) == kCheckpointFormat,
+      "checkpoint '" << path.string() << "' is not a " << kCheckpointFormat << " checkpoint");
+  const int version = j.value("version", -1);
+  SAIL_THROW_UNLESS(version == kCheckpointVersion,
+                    "checkpoint '" << path.string() << "' has format version " << version
+                                   << ", this build reads version " << kCheckpointVersion);
+  CheckpointMeta m;
+  try {
+    m.config = JsonConfig(j.at("config"));
+    m.layout = JsonLayout(j.at("layout"));
+    m.action_normalizer =
+        LimitsNormalizer::FromParams(JsonVector(j.at("action_normalizer").at("scale")),
+                                     JsonVector(j.at("action_normalizer").at("offset")));
+    if (j.contains("obs_normalizer"))
+      m.obs_normalizer =
+          LimitsNormalizer::FromParams(JsonVector(j.at("obs_normalizer").at("scale")),
+                                       JsonVector(j.at("obs_normalizer").at("offset")));
+    m.step = j.at("step").get<int>();
+    m.parameters = j.at("parameters").get<long long>();
+    m.val_loss = j.value("val_loss", -1.0);
+  } catch (const json::exception& e) {
+    SAIL_THROW("checkpoint '" << path.string() << "': " << e.what());
+  } catch (const Error& e) {
+    SAIL_THROW("checkpoint '" << path.string() << "': " << e.what());
+  }
+  try {
+    CheckPolicyConfig(m.config);
+  } catch (const Error& e) {
+    SAIL_THROW("checkpoint '" << path.string() << "': " << e.what());
+  }
+  SAIL_THROW_UNLESS(
+      m.action_normalizer.dims() == m.layout.action_dim &&
+          (m.layout.obs_dim == 0 || m.obs_normalizer.dims() == m.layout.obs_dim),
+      "checkpoint '" << path.string() << "': normaliser sizes do not match the layout");
+  return m;
+}
+
+}  // namespace sail::policy::detail

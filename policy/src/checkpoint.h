@@ -1,0 +1,32 @@
+// Checkpoint metadata (policy.json): format version, config, layout,
+// normalisers, training step. Private to policy/src; no LibTorch.
+#pragma once
+
+#include <string>
+
+#include "sail/policy/config.h"
+#include "sail/policy/normalizer.h"
+#include "sail/policy/training_set.h"
+
+namespace sail::policy::detail {
+
+constexpr int kCheckpointVersion = 1;
+constexpr const char* kCheckpointFormat = "sail-diffusion-policy";
+
+struct CheckpointMeta {
+  PolicyConfig config;
+  PolicyLayout layout;
+  LimitsNormalizer obs_normalizer, action_normalizer;
+  int step = 0;
+  long long parameters = 0;
+  double val_loss = -1.0;
+};
+
+// Writes dir/policy.json (through a temporary file and a rename, so a crash
+// never leaves half a file). Throws sail::Error when it cannot.
+void WriteMeta(const std::string& dir, const CheckpointMeta& meta);
+// Reads dir/policy.json; throws sail::Error naming the file and what is
+// wrong (missing, not JSON, other format or version, missing fields).
+CheckpointMeta ReadMeta(const std::string& dir);
+
+}  // namespace sail::policy::detail

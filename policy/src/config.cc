@@ -1,0 +1,112 @@
+#include "sail/policy/config.h"
+
+#include "sail/common/check.h"
+#include "sail/common/yaml.h"
+
+namespace sail::policy {
+
+void CheckPolicyConfig(const PolicyConfig& c) {
+  SAIL_THROW_UNLESS(!c.obs_keys.empty() || !c.cameras.empty(), "policy observes nothing");
+  SAIL_THROW_UNLESS(c.obs_horizon >= 1 && c.obs_horizon <= 16, "obs_horizon must be in [1, 16]");
+  SAIL_THROW_UNLESS(c.pred_horizon >= 4 && c.pred_horizon % 4 == 0,
+                    "pred_horizon must be a positive multiple of 4 (the UNet halves it twice), got "
+                        << c.pred_horizon);
+  SAIL_THROW_UNLESS(c.cond_horizon >= 0 && c.cond_horizon < c.pred_horizon,
+                    "cond_horizon must be in [0, pred_horizon)");
+  SAIL_THROW_UNLESS(
+      c.action_source == "reached" || c.action_source == "commanded",
+      "action_source must be 'reached' or 'commanded', got '" << c.action_source << "'");
+  SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
+  for (int d : c.down_dims)
+    SAIL_THROW_UNLESS(d > 0 && d % c.group_norm_groups == 0,
+                      "down_dims must be multiples of group_norm_groups (" << c.group_norm_groups
+                                                                           << "), got " << d);
+  SAIL_THROW_UNLESS(c.kernel_size % 2 == 1 && c.kernel_size >= 1, "kernel_size must be odd");
+  SAIL_THROW_UNLESS(c.step_embed_dim >= 8 && c.step_embed_dim % 2 == 0,
+                    "step_embed_dim must be even and >= 8");
+  SAIL_THROW_UNLESS(c.p_cond >= 0 && c.p_cond <= 1, "p_cond must be in [0, 1]");
+  SAIL_THROW_UNLESS(c.critical_labels == "gripper" || c.critical_labels == "dataset",
+                    "critical_labels must be 'gripper' or 'dataset'");
+  SAIL_THROW_UNLESS(c.inference_steps >= 1 && c.inference_steps <= c.train_diffusion_steps,
+                    "need 1 <= inference_steps <= train_diffusion_steps");
+  SAIL_THROW_UNLESS(c.batch_size >= 1 && c.train_steps >= 1, "batch_size and train_steps >= 1");
+  SAIL_THROW_UNLESS(c.learning_rate > 0 && c.weight_decay >= 0, "bad learning rate or decay");
+  SAIL_THROW_UNLESS(c.val_fraction >= 0 && c.val_fraction < 1, "val_fraction must be in [0, 1)");
+  SAIL_THROW_UNLESS(c.crop_fraction > 0.5 && c.crop_fraction <= 1.0,
+                    "crop_fraction must be in (0.5, 1]");
+  SAIL_THROW_UNLESS(c.threads >= 1 && c.threads <= 64, "threads must be in [1, 64]");
+}
+
+PolicyConfig LoadPolicyConfig(const std::string& path) {
+  const YAML::Node n = yaml::LoadFile(path, "policy config");
+  yaml::CheckKeys(n,
+                  {"obs_keys",
+                   "cameras",
+                   "crop_fraction",
+                   "image_feature_dim",
+                   "obs_horizon",
+                   "pred_horizon",
+                   "cond_horizon",
+                   "action_source",
+                   "down_dims",
+                   "kernel_size",
+                   "group_norm_groups",
+                   "step_embed_dim",
+                   "p_cond",
+                   "critical_head",
+                   "critical_labels",
+                   "gripper_event_window",
+                   "train_diffusion_steps",
+                   "inference_steps",
+                   "batch_size",
+                   "train_steps",
+                   "learning_rate",
+                   "weight_decay",
+                   "warmup_steps",
+                   "ema_power",
+                   "val_fraction",
+                   "val_every",
+                   "checkpoint_every",
+                   "seed",
+                   "threads"},
+                  path, "policy config");
+  PolicyConfig c;
+  using yaml::GetOr;
+  c.obs_keys = GetOr(n, "obs_keys", path, c.obs_keys);
+  c.cameras = GetOr(n, "cameras", path, c.cameras);
+  c.crop_fraction = GetOr(n, "crop_fraction", path, c.crop_fraction);
+  c.image_feature_dim = GetOr(n, "image_feature_dim", path, c.image_feature_dim);
+  c.obs_horizon = GetOr(n, "obs_horizon", path, c.obs_horizon);
+  c.pred_horizon = GetOr(n, "pred_horizon", path, c.pred_horizon);
+  c.cond_horizon = GetOr(n, "cond_horizon", path, c.cond_horizon);
+  c.action_source = GetOr(n, "action_source", path, c.action_source);
+  c.down_dims = GetOr(n, "down_dims", path, c.down_dims);
+  c.kernel_size = GetOr(n, "kernel_size", path, c.kernel_size);
+  c.group_norm_groups = GetOr(n, "group_norm_groups", path, c.group_norm_groups);
+  c.step_embed_dim = GetOr(n, "step_embed_dim", path, c.step_embed_dim);
+  c.p_cond = GetOr(n, "p_cond", path, c.p_cond);
+  c.critical_head = GetOr(n, "critical_head", path, c.critical_head);
+  c.critical_labels = GetOr(n, "critical_labels", path, c.critical_labels);
+  c.gripper_event_window = GetOr(n, "gripper_event_window", path, c.gripper_event_window);
+  c.train_diffusion_steps = GetOr(n, "train_diffusion_steps", path, c.train_diffusion_steps);
+  c.inference_steps = GetOr(n, "inference_steps", path, c.inference_steps);
+  c.batch_size = GetOr(n, "batch_size", path, c.batch_size);
+  c.train_steps = GetOr(n, "train_steps", path, c.train_steps);
+  c.learning_rate = GetOr(n, "learning_rate", path, c.learning_rate);
+  c.weight_decay = GetOr(n, "weight_decay", path, c.weight_decay);
+  c.warmup_steps = GetOr(n, "warmup_steps", path, c.warmup_steps);
+  c.ema_power = GetOr(n, "ema_power", path, c.ema_power);
+  c.val_fraction = GetOr(n, "val_fraction", path, c.val_fraction);
+  c.val_every = GetOr(n, "val_every", path, c.val_every);
+  c.checkpoint_every = GetOr(n, "checkpoint_every", path, c.checkpoint_every);
+  c.seed = GetOr(n, "seed", path, c.seed);
+  c.threads = GetOr(n, "threads", path, c.threads);
+  try {
+    CheckPolicyConfig(c);
+  } catch (const Error& e) {
+    SAIL_THROW("policy config '" << path << "': " << e.what());
+  }
+  return c;
+}
+
+}  // namespace sail::policy

@@ -1,0 +1,145 @@
+// The trained diffusion policy behind the Policy interface, and checkpoint loading.
+#include <dlfcn.h>
+
+#include <filesystem>
+
+#include "checkpoint.h"
+#include "model.h"
+#include "sail/common/check.h"
+#include "sail/policy/policy.h"
+
+namespace sail::policy {
+namespace {
+
+using detail::CheckpointMeta;
+
+Eigen::MatrixXd ToEigen(const torch::Tensor& t2d) {
+  const torch::Tensor c = t2d.to(torch::kFloat64).contiguous();
+  Eigen::MatrixXd m(c.size(0), c.size(1));
+  const double* p = c.data_ptr<double>();
+  for (int64_t r = 0; r < c.size(0); ++r)
+    for (int64_t k = 0; k < c.size(1); ++k) m(r, k) = p[r * c.size(1) + k];
+  return m;
+}
+
+torch::Tensor ToTensor(const Eigen::MatrixXd& m) {
+  torch::Tensor t = torch::empty({m.rows(), m.cols()}, torch::kFloat32);
+  float* p = t.data_ptr<float>();
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index k = 0; k < m.cols(); ++k) p[r * m.cols() + k] = static_cast<float>(m(r, k));
+  return t;
+}
+
+class DiffusionPolicy : public Policy {
+ public:
+  DiffusionPolicy(CheckpointMeta meta, detail::DiffusionModel model)
+      : meta_(std::move(meta)), model_(std::move(model)), diffusion_(meta_.config) {
+    model_->eval();
+  }
+
+  PolicyOutput Predict(const PolicyInput& in, const Eigen::MatrixXd* condition, double w,
+                       uint64_t seed) override {
+    const PolicyConfig& c = meta_.config;
+    const PolicyLayout& l = meta_.layout;
+    SAIL_THROW_UNLESS(in.obs.rows() == c.obs_horizon && in.obs.cols() == l.obs_dim,
+                      "policy input: obs is " << in.obs.rows() << "x" << in.obs.cols()
+                                              << ", the policy needs " << c.obs_horizon << "x"
+                                              << l.obs_dim);
+    SAIL_THROW_UNLESS(in.obs.allFinite(), "policy input: obs contains NaN or inf");
+    SAIL_THROW_UNLESS(
+        in.images.size() == l.cameras.size(),
+        "policy input: " << in.images.size() << " cameras, the policy needs " << l.cameras.size());
+    torch::NoGradGuard no_grad;
+    // Batch-1 convolutions run faster without oneDNN here.
+    at::globalContext().setUserEnabledMkldnn(false);
+    const torch::Tensor obs = l.obs_dim > 0
+                                  ? ToTensor(meta_.obs_normalizer.Normalize(in.obs)).unsqueeze(0)
+                                  : torch::zeros({1, c.obs_horizon, 0});
+    std::vector<torch::Tensor> images;
+    for (size_t i = 0; i < in.images.size(); ++i) {
+      const dataset::ImageStack& s = in.images[i];
+      SAIL_THROW_UNLESS(s.frames() == c.obs_horizon && s.height_px == l.image_height_px &&
+                            s.width_px == l.image_width_px,
+                        "policy input: camera '" << l.cameras[i] << "' needs " << c.obs_horizon
+                                                 << " frames of " << l.image_width_px << "x"
+                                                 << l.image_height_px);
+      const torch::Tensor u8 =
+          torch::from_blob(const_cast<uint8_t*>(s.rgb.data()),
+                           {1, c.obs_horizon, s.height_px, s.width_px, 3}, torch::kUInt8);
+      const int ch = static_cast<int>(c.crop_fraction * s.height_px);
+      const int cw = static_cast<int>(c.crop_fraction * s.width_px);
+      images.push_back(
+          detail::CropImages(u8, ch, cw, {{(s.height_px - ch) / 2, (s.width_px - cw) / 2}}));
+    }
+    const torch::Tensor features = model_->Features(obs, images);
+    PolicyOutput out;
+    torch::Tensor cond;
+    out.guided = condition != nullptr && w != 0.0 && c.cond_horizon > 0;
+    if (out.guided) {
+      SAIL_THROW_UNLESS(condition->rows() == c.cond_horizon && condition->cols() == l.action_dim,
+                        "policy condition is " << condition->rows() << "x" << condition->cols()
+                                               << ", the policy needs " << c.cond_horizon << "x"
+                                               << l.action_dim);
+      SAIL_THROW_UNLESS(condition->allFinite(), "policy condition contains NaN or inf");
+      cond = ToTensor(meta_.action_normalizer.Normalize(*condition)).reshape({1, -1});
+    }
+    at::Generator gen = at::detail::createCPUGenerator(seed);
+    const torch::Tensor x =
+        diffusion_.Sample(model_, features, out.guided ? &cond : nullptr, w, gen);
+    out.actions = meta_.action_normalizer.Unnormalize(ToEigen(x[0]));
+    out.critical = Eigen::VectorXd::Zero(c.pred_horizon);
+    if (c.critical_head) {
+      const torch::Tensor p = torch::sigmoid(model_->critical->forward(features))[0];
+      for (int k = 0; k < c.pred_horizon; ++k) out.critical[k] = p[k].item<float>();
+    }
+    return out;
+  }
+  const PolicyLayout& layout() const override { return meta_.layout; }
+  const PolicyConfig& config() const override { return meta_.config; }
+
+ private:
+  CheckpointMeta meta_;
+  detail::DiffusionModel model_;
+  detail::Diffusion diffusion_;
+};
+
+}  // namespace
+
+void ConfigureTorchThreads(int threads) {
+  torch::set_num_threads(threads);
+  // OpenBLAS's own threads fight LibTorch's: one BLAS thread per caller.
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
+}
+
+std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
+  SAIL_THROW_UNLESS(std::filesystem::is_directory(dir),
+                    "checkpoint '" << dir << "' is not a directory");
+  CheckpointMeta meta = detail::ReadMeta(dir);
+  detail::DiffusionModel model(meta.config, meta.layout);
+  const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
+  SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(weights);
+    model->load(archive);
+  } catch (const c10::Error& e) {
+    SAIL_THROW("checkpoint '" << dir << "': model.pt does not match policy.json or is corrupt: "
+                              << e.what_without_backtrace());
+  }
+  return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(model));
+}
+
+void CheckLayoutMatches(const PolicyLayout& t, const PolicyLayout& e) {
+  SAIL_THROW_UNLESS(e.task.empty() || t.task == e.task,
+                    "policy was trained for task '" << t.task << "', not '" << e.task << "'");
+  SAIL_THROW_UNLESS(t.obs_keys == e.obs_keys && t.obs_key_dims == e.obs_key_dims,
+                    "policy observation layout differs from the robot's (trained on "
+                        << t.obs_dim << " values, given " << e.obs_dim << ")");
+  SAIL_THROW_UNLESS(
+      t.action_dim == e.action_dim,
+      "policy predicts " << t.action_dim << " action values, the robot takes " << e.action_dim);
+  SAIL_THROW_UNLESS(t.cameras == e.cameras, "policy cameras differ from the robot's");
+}
+
+}  // namespace sail::policy

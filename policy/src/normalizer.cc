@@ -1,0 +1,46 @@
+#include "sail/policy/normalizer.h"
+
+#include "sail/common/check.h"
+
+namespace sail::policy {
+
+LimitsNormalizer LimitsNormalizer::Fit(const Eigen::MatrixXd& data) {
+  SAIL_THROW_UNLESS(data.rows() > 0 && data.cols() > 0, "normaliser: no data to fit");
+  SAIL_THROW_UNLESS(data.allFinite(), "normaliser: data contains NaN or inf");
+  const Eigen::VectorXd lo = data.colwise().minCoeff(), hi = data.colwise().maxCoeff();
+  LimitsNormalizer n;
+  n.scale_.resize(lo.size());
+  n.offset_.resize(lo.size());
+  for (Eigen::Index i = 0; i < lo.size(); ++i) {
+    const double range = hi[i] - lo[i];
+    n.scale_[i] = range < 1e-4 ? 1.0 : 2.0 / range;
+    n.offset_[i] = -1.0 - n.scale_[i] * lo[i];
+  }
+  return n;
+}
+
+LimitsNormalizer LimitsNormalizer::FromParams(Eigen::VectorXd scale, Eigen::VectorXd offset) {
+  SAIL_THROW_UNLESS(
+      scale.size() == offset.size() && scale.size() > 0,
+      "normaliser: " << scale.size() << " scales and " << offset.size() << " offsets");
+  SAIL_THROW_UNLESS(scale.allFinite() && offset.allFinite() && (scale.array().abs() > 0).all(),
+                    "normaliser: scales must be finite and non-zero");
+  LimitsNormalizer n;
+  n.scale_ = std::move(scale);
+  n.offset_ = std::move(offset);
+  return n;
+}
+
+Eigen::MatrixXd LimitsNormalizer::Normalize(const Eigen::MatrixXd& x) const {
+  SAIL_THROW_UNLESS(x.cols() == dims(),
+                    "normaliser: " << x.cols() << " columns, fitted on " << dims());
+  return (x.array().rowwise() * scale_.transpose().array()).rowwise() + offset_.transpose().array();
+}
+
+Eigen::MatrixXd LimitsNormalizer::Unnormalize(const Eigen::MatrixXd& y) const {
+  SAIL_THROW_UNLESS(y.cols() == dims(),
+                    "normaliser: " << y.cols() << " columns, fitted on " << dims());
+  return (y.array().rowwise() - offset_.transpose().array()).rowwise() / scale_.transpose().array();
+}
+
+}  // namespace sail::policy

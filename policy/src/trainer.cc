@@ -1,0 +1,323 @@
+#include "sail/policy/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "checkpoint.h"
+#include "model.h"
+#include "sail/common/check.h"
+#include "sail/plot/line_plot.h"
+#include "sail/policy/policy.h"
+
+namespace sail::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One batch of windows as tensors (normalised).
+struct Batch {
+  torch::Tensor obs, actions, critical;  // (B, T_o, D), (B, H_p, A), (B, H_p)
+  std::vector<torch::Tensor> images;     // per camera (B, T_o, 3, h, w)
+};
+
+Batch MakeBatch(const TrainingSet& data, const PolicyConfig& c,
+                const std::vector<std::pair<int, int>>& windows, std::mt19937_64* rng,
+                bool random_crop) {
+  const int b = static_cast<int>(windows.size());
+  const PolicyLayout& l = data.layout();
+  Batch out;
+  out.obs = torch::empty({b, c.obs_horizon, l.obs_dim});
+  out.actions = torch::empty({b, c.pred_horizon, l.action_dim});
+  out.critical = torch::empty({b, c.pred_horizon});
+  float* po = out.obs.data_ptr<float>();
+  float* pa = out.actions.data_ptr<float>();
+  float* pc = out.critical.data_ptr<float>();
+  Eigen::MatrixXd obs, actions;
+  Eigen::VectorXd critical;
+  for (int i = 0; i < b; ++i) {
+    data.Window(windows[static_cast<size_t>(i)].first, windows[static_cast<size_t>(i)].second, &obs,
+                &actions, &critical);
+    if (l.obs_dim > 0) obs = data.obs_normalizer().Normalize(obs);
+    actions = data.action_normalizer().Normalize(actions);
+    for (int r = 0; r < obs.rows(); ++r)
+      for (int k = 0; k < obs.cols(); ++k) *po++ = static_cast<float>(obs(r, k));
+    for (int r = 0; r < actions.rows(); ++r)
+      for (int k = 0; k < actions.cols(); ++k) *pa++ = static_cast<float>(actions(r, k));
+    for (int r = 0; r < critical.size(); ++r) *pc++ = static_cast<float>(critical[r]);
+  }
+  // Frames of each camera, then a crop (random in training, centred otherwise).
+  for (size_t cam = 0; cam < l.cameras.size(); ++cam) {
+    const int h = l.image_height_px, w = l.image_width_px;
+    torch::Tensor u8 = torch::empty({b, c.obs_horizon, h, w, 3}, torch::kUInt8);
+    uint8_t* p = u8.data_ptr<uint8_t>();
+    const size_t frame = static_cast<size_t>(h * w * 3);
+    std::vector<std::pair<int, int>> offsets;
+    const int ch = static_cast<int>(c.crop_fraction * h),
+              cw = static_cast<int>(c.crop_fraction * w);
+    for (int i = 0; i < b; ++i) {
+      const auto [demo, t] = windows[static_cast<size_t>(i)];
+      const dataset::ImageStack& s = data.demos()[static_cast<size_t>(demo)].images[cam];
+      for (int k = 0; k < c.obs_horizon; ++k) {
+        const size_t f = static_cast<size_t>(data.FrameIndex(demo, t, k));
+        std::copy(s.rgb.begin() + static_cast<long>(f * frame),
+                  s.rgb.begin() + static_cast<long>((f + 1) * frame), p);
+        p += frame;
+      }
+      if (random_crop)
+        offsets.emplace_back(static_cast<int>((*rng)() % static_cast<uint64_t>(h - ch + 1)),
+                             static_cast<int>((*rng)() % static_cast<uint64_t>(w - cw + 1)));
+      else
+        offsets.emplace_back((h - ch) / 2, (w - cw) / 2);
+    }
+    out.images.push_back(detail::CropImages(u8, ch, cw, offsets));
+  }
+  return out;
+}
+
+// The training objective on one batch: noise prediction with the future-
+// action condition given with probability p_cond, plus the critical head.
+struct Losses {
+  torch::Tensor diffusion, critical;
+};
+Losses Loss(detail::DiffusionModel& model, const detail::Diffusion& diffusion, const Batch& batch,
+            const PolicyConfig& c) {
+  const int64_t b = batch.actions.size(0);
+  const torch::Tensor features = model->Features(batch.obs, batch.images);
+  const torch::Tensor flag = torch::bernoulli(torch::full({b, 1}, c.p_cond));
+  const torch::Tensor cond =
+      batch.actions.slice(1, 0, c.cond_horizon).reshape({b, -1}) * flag;  // zeros: the null token
+  const torch::Tensor global = model->GlobalCondition(features, cond, flag);
+  const torch::Tensor noise = torch::randn_like(batch.actions);
+  const torch::Tensor t = torch::randint(0, c.train_diffusion_steps, {b}, torch::kInt64);
+  const torch::Tensor eps =
+      model->unet->forward(diffusion.AddNoise(batch.actions, noise, t), t, global);
+  Losses out;
+  out.diffusion = torch::mse_loss(eps, noise);
+  out.critical = c.critical_head ? torch::binary_cross_entropy_with_logits(
+                                       model->critical->forward(features), batch.critical)
+                                 : torch::zeros({});
+  return out;
+}
+
+// Linear warm-up, then cosine decay to 0 at the last step.
+double LearningRate(const PolicyConfig& c, int step) {
+  if (step < c.warmup_steps) return c.learning_rate * (step + 1) / std::max(1, c.warmup_steps);
+  const double progress =
+      static_cast<double>(step - c.warmup_steps) / std::max(1, c.train_steps - c.warmup_steps);
+  return c.learning_rate * 0.5 * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
+}
+
+// EMA decay of Diffusion Policy's EMAModel: 1 - (1 + step)^-power, at most 0.9999.
+double EmaDecay(const PolicyConfig& c, int step) {
+  return std::clamp(1.0 - std::pow(1.0 + step, -c.ema_power), 0.0, 0.9999);
+}
+
+void UpdateEma(detail::DiffusionModel& ema, detail::DiffusionModel& model, double decay) {
+  torch::NoGradGuard no_grad;
+  auto ep = ema->parameters(), mp = model->parameters();
+  for (size_t i = 0; i < ep.size(); ++i) ep[i].mul_(decay).add_(mp[i], 1.0 - decay);
+}
+
+void CopyWeights(detail::DiffusionModel& to, detail::DiffusionModel& from) {
+  torch::NoGradGuard no_grad;
+  auto tp = to->parameters(), fp = from->parameters();
+  for (size_t i = 0; i < tp.size(); ++i) tp[i].copy_(fp[i]);
+}
+
+void SaveModule(torch::nn::Module& m, const std::string& path) {
+  torch::serialize::OutputArchive a;
+  m.save(a);
+  const std::string tmp = path + ".tmp";
+  a.save_to(tmp);
+  fs::rename(tmp, path);
+}
+
+struct CurvePoint {
+  int step;
+  double loss, val_loss, lr;
+};
+
+void WriteCurve(const std::vector<CurvePoint>& curve, const std::string& dir) {
+  std::ofstream csv(fs::path(dir) / "loss.csv");
+  csv << "step,loss,val_loss,learning_rate\n";
+  plot::LinePlot p;
+  p.title = "training loss";
+  p.x_label = "step";
+  p.y_label = "loss (log)";
+  p.log_y = true;
+  plot::Series train{"train", {}, {}, plot::SeriesColor(0)},
+      val{"validation", {}, {}, plot::SeriesColor(1), true};
+  for (const auto& c : curve) {
+    csv << c.step << "," << c.loss << "," << (c.val_loss >= 0 ? std::to_string(c.val_loss) : "")
+        << "," << c.lr << "\n";
+    train.x.push_back(c.step), train.y.push_back(c.loss);
+    if (c.val_loss >= 0) val.x.push_back(c.step), val.y.push_back(c.val_loss);
+  }
+  p.series = {train};
+  if (!val.x.empty()) p.series.push_back(val);
+  if (!train.x.empty()) plot::SavePlot(p, (fs::path(dir) / "loss.png").string());
+}
+
+}  // namespace
+
+long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout) {
+  detail::DiffusionModel m(config, layout);
+  long long n = 0;
+  for (const auto& p : m->parameters()) n += p.numel();
+  return n;
+}
+
+TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const std::string& dir,
+                        bool resume, const std::function<void(const TrainProgress&)>& progress) {
+  CheckPolicyConfig(c);
+  SAIL_THROW_UNLESS(!data.train_windows().empty(), "training set has no training windows");
+  ConfigureTorchThreads(c.threads);
+  at::globalContext().setUserEnabledMkldnn(true);
+  fs::create_directories(dir);
+  torch::manual_seed(c.seed);
+  detail::DiffusionModel model(c, data.layout()), ema(c, data.layout());
+  detail::Diffusion diffusion(c);
+  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.learning_rate)
+                                                         .betas({0.95, 0.999})
+                                                         .weight_decay(c.weight_decay));
+  detail::CheckpointMeta meta;
+  meta.config = c;
+  meta.layout = data.layout();
+  meta.obs_normalizer = data.obs_normalizer();
+  meta.action_normalizer = data.action_normalizer();
+  for (const auto& p : model->parameters()) meta.parameters += p.numel();
+
+  // Resume from the last checkpoint of the same configuration.
+  int start = 0;
+  std::vector<CurvePoint> curve;
+  const std::string state_path = (fs::path(dir) / "train_state.pt").string();
+  if (resume && fs::exists(state_path)) {
+    const detail::CheckpointMeta old = detail::ReadMeta(dir);
+    SAIL_THROW_UNLESS(old.layout.obs_keys == meta.layout.obs_keys &&
+                          old.layout.action_dim == meta.layout.action_dim &&
+                          old.config.down_dims == c.down_dims &&
+                          old.config.pred_horizon == c.pred_horizon,
+                      "cannot resume '" << dir << "': it was trained with another configuration");
+    try {
+      torch::serialize::InputArchive a;
+      a.load_from(state_path);
+      torch::serialize::InputArchive ma, oa;
+      a.read("model", ma);
+      a.read("optimizer", oa);
+      model->load(ma);
+      optimizer.load(oa);
+      torch::serialize::InputArchive ea;
+      ea.load_from((fs::path(dir) / "model.pt").string());
+      ema->load(ea);
+    } catch (const c10::Error& e) {
+      SAIL_THROW("cannot resume '" << dir << "': " << e.what_without_backtrace());
+    }
+    start = old.step;
+    std::ifstream csv(fs::path(dir) / "loss.csv");
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      CurvePoint p{};
+      std::replace(line.begin(), line.end(), ',', ' ');
+      std::istringstream row(line);
+      row >> p.step >> p.loss;
+      p.val_loss = -1;
+      std::string rest;
+      std::getline(row, rest);
+      std::istringstream more(rest);
+      double a = 0, b = 0;
+      if (more >> a >> b)
+        p.val_loss = a, p.lr = b;
+      else
+        p.lr = a;
+      if (p.step <= start) curve.push_back(p);
+    }
+    torch::manual_seed(c.seed + static_cast<uint64_t>(start));
+  } else {
+    CopyWeights(ema, model);
+  }
+
+  std::mt19937_64 rng(c.seed * 7919 + static_cast<uint64_t>(start));
+  const auto& windows = data.train_windows();
+  // A fixed validation batch (up to 256 windows, fixed noise), judged with the EMA weights.
+  std::vector<std::pair<int, int>> val_windows;
+  for (size_t i = 0; i < data.val_windows().size() && val_windows.size() < 256;
+       i += std::max<size_t>(1, data.val_windows().size() / 256))
+    val_windows.push_back(data.val_windows()[i]);
+  auto validate = [&]() -> double {
+    if (val_windows.empty()) return -1.0;
+    torch::NoGradGuard no_grad;
+    std::mt19937_64 vrng(1);
+    const Batch vb = MakeBatch(data, c, val_windows, &vrng, false);
+    torch::manual_seed(12345);
+    ema->eval();
+    const double v = Loss(ema, diffusion, vb, c).diffusion.item<double>();
+    ema->train();
+    torch::manual_seed(c.seed + static_cast<uint64_t>(rng()));
+    return v;
+  };
+  auto save = [&](int step, double val_loss) {
+    meta.step = step;
+    meta.val_loss = val_loss;
+    SaveModule(*ema, (fs::path(dir) / "model.pt").string());
+    torch::serialize::OutputArchive a, ma, oa;
+    model->save(ma);
+    optimizer.save(oa);
+    a.write("model", ma);
+    a.write("optimizer", oa);
+    a.save_to(state_path + ".tmp");
+    fs::rename(state_path + ".tmp", state_path);
+    detail::WriteMeta(dir, meta);
+    WriteCurve(curve, dir);
+  };
+
+  TrainResult result;
+  result.parameters = meta.parameters;
+  result.checkpoint_dir = dir;
+  double running = 0.0, last_val = curve.empty() ? -1.0 : curve.back().val_loss;
+  int running_n = 0;
+  double step_time = 0.0;
+  model->train();
+  std::vector<std::pair<int, int>> picks(static_cast<size_t>(c.batch_size));
+  for (int step = start; step < c.train_steps; ++step) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (auto& p : picks) p = windows[rng() % windows.size()];
+    const Batch batch = MakeBatch(data, c, picks, &rng, true);
+    const double lr = LearningRate(c, step);
+    for (auto& g : optimizer.param_groups())
+      static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    const Losses l = Loss(model, diffusion, batch, c);
+    const torch::Tensor total = l.diffusion + 0.1 * l.critical;
+    optimizer.zero_grad();
+    total.backward();
+    optimizer.step();
+    UpdateEma(ema, model, EmaDecay(c, step));
+    step_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    running += l.diffusion.item<double>();
+    ++running_n;
+    const bool last = step + 1 == c.train_steps;
+    const bool log_point = (step + 1) % 10 == 0 || last;
+    if ((c.val_every > 0 && (step + 1) % c.val_every == 0) || last) last_val = validate();
+    if (log_point) {
+      curve.push_back({step + 1, running / running_n,
+                       (c.val_every > 0 && (step + 1) % c.val_every == 0) || last ? last_val : -1.0,
+                       lr});
+      if (progress) progress({step + 1, c.train_steps, running / running_n, last_val, lr});
+      result.final_loss = running / running_n;
+      running = 0.0;
+      running_n = 0;
+    }
+    if ((c.checkpoint_every > 0 && (step + 1) % c.checkpoint_every == 0) || last)
+      save(step + 1, last_val);
+  }
+  result.steps = c.train_steps;
+  result.final_val_loss = last_val;
+  result.mean_step_s = c.train_steps > start ? step_time / (c.train_steps - start) : 0.0;
+  if (start >= c.train_steps) save(start, last_val);
+  return result;
+}
+
+}  // namespace sail::policy

@@ -1,0 +1,156 @@
+#include "sail/policy/training_set.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sail/common/check.h"
+
+namespace sail::policy {
+
+Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window) {
+  const Eigen::Index n = actions.rows();
+  Eigen::VectorXd labels = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index col = 9; col < actions.cols(); col += 10) {
+    for (Eigen::Index t = 1; t < n; ++t) {
+      if (std::abs(actions(t, col) - actions(t - 1, col)) <= 0.005) continue;
+      for (Eigen::Index k = std::max<Eigen::Index>(0, t - window);
+           k <= std::min<Eigen::Index>(n - 1, t + window); ++k)
+        labels[k] = 1.0;
+    }
+  }
+  return labels;
+}
+
+TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& config) {
+  CheckPolicyConfig(config);
+  dataset::DatasetReader reader(path);
+  SAIL_THROW_UNLESS(!reader.demo_names().empty(), "dataset '" << path << "' has no demos");
+  const nlohmann::json env = nlohmann::json::parse(reader.env_args_json(), nullptr, false);
+  PolicyLayout layout;
+  if (!env.is_discarded()) {
+    layout.task = env.value("env_name", std::string());
+    if (env.contains("env_kwargs")) layout.world = env["env_kwargs"].value("world", std::string());
+  }
+  layout.obs_keys = config.obs_keys;
+  layout.cameras = config.cameras;
+  layout.action_source = config.action_source;
+  std::vector<DemoArrays> demos;
+  for (const auto& name : reader.demo_names()) {
+    const dataset::Demo d = reader.Read(name, !config.cameras.empty());
+    const std::string where = "dataset '" + path + "' " + name;
+    DemoArrays a;
+    // Observation keys, concatenated in config order.
+    std::vector<int> dims;
+    Eigen::Index cols = 0;
+    for (const auto& key : config.obs_keys) {
+      const auto it = d.obs.find(key);
+      SAIL_THROW_UNLESS(it != d.obs.end(), where << ": no observation '" << key << "'");
+      dims.push_back(static_cast<int>(it->second.cols()));
+      cols += it->second.cols();
+    }
+    a.obs.resize(d.num_samples(), cols);
+    Eigen::Index at = 0;
+    for (const auto& key : config.obs_keys) {
+      const dataset::RowMatrix& m = d.obs.at(key);
+      a.obs.middleCols(at, m.cols()) = m;
+      at += m.cols();
+    }
+    a.actions = config.action_source == "reached" ? Eigen::MatrixXd(d.actions_reached)
+                                                  : Eigen::MatrixXd(d.actions);
+    if (config.critical_labels == "dataset") {
+      const auto it = d.obs.find("critical");
+      SAIL_THROW_UNLESS(it != d.obs.end(), where << ": no obs/critical labels (run 'sail label' "
+                                                    "first, or use critical_labels: gripper)");
+      a.critical = it->second.col(0);
+    } else {
+      a.critical = GripperEventLabels(d.actions, config.gripper_event_window);
+    }
+    for (const auto& camera : config.cameras) {
+      const auto it = d.images.find(camera);
+      SAIL_THROW_UNLESS(it != d.images.end(), where << ": no images of camera '" << camera << "'");
+      a.images.push_back(it->second);
+    }
+    if (demos.empty()) {
+      layout.obs_key_dims = dims;
+      layout.obs_dim = static_cast<int>(cols);
+      layout.action_dim = static_cast<int>(a.actions.cols());
+      if (!a.images.empty()) {
+        layout.image_height_px = a.images[0].height_px;
+        layout.image_width_px = a.images[0].width_px;
+      }
+    }
+    SAIL_THROW_UNLESS(dims == layout.obs_key_dims && a.actions.cols() == layout.action_dim,
+                      where << ": observation or action dimensions differ from demo_0's");
+    for (const auto& s : a.images)
+      SAIL_THROW_UNLESS(
+          s.height_px == layout.image_height_px && s.width_px == layout.image_width_px,
+          where << ": all cameras must have one image size");
+    demos.push_back(std::move(a));
+  }
+  const int val = static_cast<int>(std::floor(config.val_fraction * demos.size()));
+  return FromDemos(std::move(demos), layout, config, val);
+}
+
+TrainingSet TrainingSet::FromDemos(std::vector<DemoArrays> demos, PolicyLayout layout,
+                                   const PolicyConfig& config, int val_demos) {
+  SAIL_THROW_UNLESS(!demos.empty(), "training set: no demos");
+  SAIL_THROW_UNLESS(val_demos >= 0 && val_demos < static_cast<int>(demos.size()),
+                    "training set: " << val_demos << " validation demos of " << demos.size());
+  TrainingSet s;
+  s.config_ = config;
+  s.layout_ = std::move(layout);
+  s.demos_ = std::move(demos);
+  s.Build(val_demos);
+  return s;
+}
+
+void TrainingSet::Build(int val_demos) {
+  const int first_val = static_cast<int>(demos_.size()) - val_demos;
+  Eigen::Index obs_rows = 0, action_rows = 0;
+  for (int d = 0; d < first_val; ++d) {
+    obs_rows += demos_[static_cast<size_t>(d)].obs.rows();
+    action_rows += demos_[static_cast<size_t>(d)].actions.rows();
+  }
+  Eigen::MatrixXd all_obs(obs_rows, layout_.obs_dim), all_actions(action_rows, layout_.action_dim);
+  Eigen::Index o = 0, a = 0;
+  for (int d = 0; d < static_cast<int>(demos_.size()); ++d) {
+    const DemoArrays& demo = demos_[static_cast<size_t>(d)];
+    SAIL_THROW_UNLESS(demo.samples() > 0 && demo.actions.rows() == demo.samples() &&
+                          demo.critical.size() == demo.samples(),
+                      "training set: demo " << d << " has inconsistent arrays");
+    auto& windows = d < first_val ? train_ : val_;
+    for (int t = 0; t < demo.samples(); ++t) windows.emplace_back(d, t);
+    if (d >= first_val) continue;
+    all_obs.middleRows(o, demo.obs.rows()) = demo.obs;
+    all_actions.middleRows(a, demo.actions.rows()) = demo.actions;
+    o += demo.obs.rows();
+    a += demo.actions.rows();
+  }
+  if (layout_.obs_dim > 0) obs_norm_ = LimitsNormalizer::Fit(all_obs);
+  action_norm_ = LimitsNormalizer::Fit(all_actions);
+}
+
+void TrainingSet::Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,
+                         Eigen::VectorXd* critical) const {
+  const DemoArrays& d = demos_.at(static_cast<size_t>(demo));
+  const int n = d.samples();
+  const int to = config_.obs_horizon, hp = config_.pred_horizon;
+  obs->resize(to, layout_.obs_dim);
+  for (int k = 0; k < to; ++k) obs->row(k) = d.obs.row(std::clamp(t - to + 1 + k, 0, n - 1));
+  actions->resize(hp, layout_.action_dim);
+  critical->resize(hp);
+  for (int k = 0; k < hp; ++k) {
+    const int r = std::min(t + k, n - 1);
+    actions->row(k) = d.actions.row(r);
+    (*critical)[k] = d.critical[r];
+  }
+}
+
+int TrainingSet::FrameIndex(int demo, int t, int k) const {
+  const int n = demos_.at(static_cast<size_t>(demo)).samples();
+  return std::clamp(t - config_.obs_horizon + 1 + k, 0, n - 1);
+}
+
+}  // namespace sail::policy

@@ -1,0 +1,247 @@
+// The diffusion policy end to end on synthetic data: it overfits one demo,
+// classifier-free guidance on future actions picks the conditioned mode,
+// checkpoints round-trip and refuse corruption and mismatches, training
+// resumes, and training windows pad at the demo ends.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sail/common/check.h"
+#include "sail/policy/policy.h"
+#include "sail/policy/trainer.h"
+
+namespace sail::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("sail_policy_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(p);
+  return p.string();
+}
+
+// A small, fast model for tests.
+PolicyConfig TinyConfig() {
+  PolicyConfig c;
+  c.obs_keys = {"o"};
+  c.obs_horizon = 1;
+  c.pred_horizon = 8;
+  c.cond_horizon = 2;
+  c.down_dims = {32, 64};
+  c.step_embed_dim = 32;
+  c.kernel_size = 3;
+  c.batch_size = 32;
+  c.learning_rate = 3e-3;
+  c.warmup_steps = 20;
+  c.val_fraction = 0.0;
+  c.val_every = 0;
+  c.checkpoint_every = 0;
+  c.threads = 1;
+  return c;
+}
+
+PolicyLayout TinyLayout(int obs_dim, int action_dim) {
+  PolicyLayout l;
+  l.task = "synthetic";
+  l.obs_keys = {"o"};
+  l.obs_key_dims = {obs_dim};
+  l.obs_dim = obs_dim;
+  l.action_dim = action_dim;
+  l.action_source = "reached";
+  return l;
+}
+
+// One demo: obs = phase, actions trace a smooth 2-D curve.
+DemoArrays CurveDemo(int n) {
+  DemoArrays d;
+  d.obs.resize(n, 1);
+  d.actions.resize(n, 2);
+  for (int t = 0; t < n; ++t) {
+    const double s = static_cast<double>(t) / (n - 1);
+    d.obs(t, 0) = s;
+    d.actions(t, 0) = std::sin(3 * s);
+    d.actions(t, 1) = s * s;
+  }
+  d.critical = Eigen::VectorXd::Zero(n);
+  d.critical[n / 2] = 1;
+  return d;
+}
+
+TEST(TrainingSet, WindowsPadAtTheEnds) {
+  PolicyConfig c = TinyConfig();
+  c.obs_horizon = 2;
+  const TrainingSet s = TrainingSet::FromDemos({CurveDemo(10)}, TinyLayout(1, 2), c, 0);
+  EXPECT_EQ(s.train_windows().size(), 10u);
+  Eigen::MatrixXd obs, actions;
+  Eigen::VectorXd critical;
+  s.Window(0, 0, &obs, &actions, &critical);
+  EXPECT_EQ(obs(0, 0), obs(1, 0)) << "before the first sample: the first repeats";
+  s.Window(0, 8, &obs, &actions, &critical);
+  EXPECT_EQ(actions.rows(), 8);
+  EXPECT_EQ(actions.row(1), actions.row(7)) << "past the last sample: the last repeats";
+  EXPECT_DOUBLE_EQ(obs(1, 0), 8.0 / 9.0);
+}
+
+TEST(TrainingSet, GripperEventsLabelTheirNeighbourhood) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(20, 10);
+  a.col(9).setConstant(0.08);
+  a.block(10, 9, 10, 1).setConstant(0.0);
+  const Eigen::VectorXd l = GripperEventLabels(a, 2);
+  for (int t = 0; t < 20; ++t) EXPECT_EQ(l[t], (t >= 8 && t <= 12) ? 1.0 : 0.0) << t;
+}
+
+TEST(DiffusionPolicy, OverfitsOneDemoAndReproducesIt) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 1500;
+  c.p_cond = 0.0;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(12)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("overfit");
+  const TrainResult r = TrainPolicy(data, c, dir, false);
+  EXPECT_LT(r.final_loss, 0.05) << "the denoiser should overfit a single demo";
+  auto policy = LoadPolicy(dir);
+  Eigen::MatrixXd obs, actions;
+  Eigen::VectorXd critical;
+  double worst = 0;
+  for (int t : {0, 4, 8, 11}) {
+    data.Window(0, t, &obs, &actions, &critical);
+    const PolicyOutput out = policy->Predict({obs, {}}, nullptr, 0.0, 3);
+    ASSERT_EQ(out.actions.rows(), 8);
+    worst = std::max(worst, (out.actions - actions).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 0.05) << "samples should reproduce the training chunks (actions span [0, 1]); "
+                            "final loss "
+                         << r.final_loss;
+  fs::remove_all(dir);
+}
+
+// Two modes for the same observation: the chunk goes up or down.
+std::vector<DemoArrays> BimodalDemos() {
+  std::vector<DemoArrays> demos;
+  for (int k = 0; k < 8; ++k) {
+    DemoArrays d;
+    const int n = 12;
+    const double sign = k % 2 == 0 ? 1.0 : -1.0;
+    d.obs = Eigen::MatrixXd::Zero(n, 1);
+    d.actions.resize(n, 1);
+    for (int t = 0; t < n; ++t) d.actions(t, 0) = sign * (0.2 + 0.6 * t / (n - 1.0));
+    d.critical = Eigen::VectorXd::Zero(n);
+    demos.push_back(d);
+  }
+  return demos;
+}
+
+TEST(DiffusionPolicy, GuidanceFollowsTheGivenFutureActions) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 600;
+  c.p_cond = 0.5;
+  c.critical_head = false;
+  const TrainingSet data = TrainingSet::FromDemos(BimodalDemos(), TinyLayout(1, 1), c, 0);
+  const std::string dir = TempDir("cfg");
+  TrainPolicy(data, c, dir, false);
+  auto policy = LoadPolicy(dir);
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Zero(1, 1);
+  // The condition: the start of an "up" chunk at t = 0.
+  Eigen::MatrixXd up(2, 1);
+  up << 0.2, 0.2 + 0.6 / 11;
+  int unguided_up = 0, guided_up = 0;
+  const int samples = 40;
+  for (int s = 0; s < samples; ++s) {
+    unguided_up += policy->Predict({obs, {}}, nullptr, 0.0, 100 + s).actions(7, 0) > 0;
+    const PolicyOutput g = policy->Predict({obs, {}}, &up, 2.0, 100 + s);
+    EXPECT_TRUE(g.guided);
+    guided_up += g.actions(7, 0) > 0;
+  }
+  EXPECT_GE(guided_up, samples * 9 / 10) << "guided samples should follow the condition's mode";
+  EXPECT_LT(unguided_up, samples * 8 / 10) << "unguided samples should use both modes";
+  EXPECT_GT(guided_up, unguided_up + samples / 5);
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 30;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("ckpt");
+  TrainPolicy(data, c, dir, false);
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  const PolicyOutput a = LoadPolicy(dir)->Predict({obs, {}}, nullptr, 0, 9);
+  const PolicyOutput b = LoadPolicy(dir)->Predict({obs, {}}, nullptr, 0, 9);
+  EXPECT_EQ(a.actions, b.actions) << "same checkpoint, same seed: same output";
+  EXPECT_EQ(a.critical, b.critical);
+  const PolicyOutput other = LoadPolicy(dir)->Predict({obs, {}}, nullptr, 0, 10);
+  EXPECT_NE(a.actions, other.actions);
+  // Wrong input shapes are errors, not crashes.
+  EXPECT_THROW(LoadPolicy(dir)->Predict({Eigen::MatrixXd::Zero(1, 3), {}}, nullptr, 0, 1), Error);
+  // Mismatched layout.
+  auto policy = LoadPolicy(dir);
+  PolicyLayout other_robot = policy->layout();
+  other_robot.action_dim = 20;
+  EXPECT_THROW(CheckLayoutMatches(policy->layout(), other_robot), Error);
+  EXPECT_NO_THROW(CheckLayoutMatches(policy->layout(), policy->layout()));
+
+  auto error_of = [](const std::string& d) -> std::string {
+    try {
+      LoadPolicy(d);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("/nonexistent/ckpt").find("is not a directory"), std::string::npos);
+  // Corrupt weights.
+  const std::string corrupt = TempDir("corrupt");
+  fs::copy(dir, corrupt);
+  std::ofstream(fs::path(corrupt) / "model.pt", std::ios::trunc) << "garbage";
+  EXPECT_NE(error_of(corrupt).find("model.pt does not match policy.json or is corrupt"),
+            std::string::npos)
+      << error_of(corrupt);
+  // Another format version.
+  const std::string versioned = TempDir("version");
+  fs::copy(dir, versioned);
+  {
+    std::ifstream in(fs::path(dir) / "policy.json");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("\"version\": 1"), 12, "\"version\": 99");
+    std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << text;
+  }
+  EXPECT_NE(error_of(versioned).find("format version 99"), std::string::npos)
+      << error_of(versioned);
+  // Not JSON.
+  std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
+  EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);
+  for (const auto& d : {dir, corrupt, versioned}) fs::remove_all(d);
+}
+
+TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 20;
+  c.checkpoint_every = 10;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("resume");
+  TrainPolicy(data, c, dir, false);
+  c.train_steps = 40;
+  int first_step = -1;
+  const TrainResult r = TrainPolicy(data, c, dir, true, [&](const TrainProgress& p) {
+    if (first_step < 0) first_step = p.step;
+  });
+  EXPECT_EQ(first_step, 30) << "resumed after step 20 (progress every 10 steps)";
+  EXPECT_EQ(r.steps, 40);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "loss.png"));
+  std::ifstream csv(fs::path(dir) / "loss.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 4) << "header + one row per 10 steps";
+  // Another architecture cannot resume this checkpoint.
+  PolicyConfig other = c;
+  other.down_dims = {32, 128};
+  other.train_steps = 50;
+  EXPECT_THROW(TrainPolicy(data, other, dir, true), Error);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sail::policy

@@ -1,0 +1,85 @@
+// Noise schedule values and one DDIM step against values derived here from
+// the formulas (not from the implementation), and the limits normaliser.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sail/common/check.h"
+#include "sail/policy/noise_schedule.h"
+#include "sail/policy/normalizer.h"
+
+namespace sail::policy {
+namespace {
+
+// alpha_bar(s) of the cosine schedule, Nichol & Dhariwal eq. 17.
+double CosineAlphaBar(double s) {
+  const double f = std::cos((s + 0.008) / 1.008 * M_PI / 2);
+  return f * f;
+}
+
+TEST(NoiseSchedule, SquaredCosCapV2MatchesTheFormula) {
+  const NoiseSchedule s = NoiseSchedule::SquaredCosCapV2(100);
+  ASSERT_EQ(s.steps(), 100);
+  // beta_0 = 1 - abar(0.01)/abar(0) = 6.31282e-4 (evaluated separately in Python).
+  const double beta0 = 1 - CosineAlphaBar(0.01) / CosineAlphaBar(0.0);
+  EXPECT_NEAR(s.betas[0], beta0, 1e-15);
+  EXPECT_NEAR(s.betas[0], 6.31282e-4, 1e-9);
+  // The last beta is capped at 0.999.
+  EXPECT_DOUBLE_EQ(s.betas[99], 0.999);
+  // alpha_bar_t = abar((t+1)/T) / abar(0) for uncapped steps.
+  for (int t : {0, 10, 49, 90})
+    EXPECT_NEAR(s.alphas_cumprod[t], CosineAlphaBar((t + 1) / 100.0) / CosineAlphaBar(0), 1e-12)
+        << t;
+  EXPECT_NEAR(s.alphas_cumprod[49], 0.493844, 1e-6);  // about half the signal left mid-way
+  for (int t = 1; t < 100; ++t) EXPECT_LT(s.alphas_cumprod[t], s.alphas_cumprod[t - 1]);
+  for (int t = 0; t < 100; ++t) EXPECT_NEAR(s.alphas[t], 1 - s.betas[t], 1e-15);
+}
+
+TEST(NoiseSchedule, LinearBetas) {
+  const NoiseSchedule s = NoiseSchedule::Linear(1000);
+  EXPECT_DOUBLE_EQ(s.betas.front(), 1e-4);
+  EXPECT_DOUBLE_EQ(s.betas.back(), 0.02);
+  EXPECT_NEAR(s.alphas_cumprod[0], 1 - 1e-4, 1e-15);
+}
+
+TEST(Ddim, TimestepsAreLeadingAndDescending) {
+  EXPECT_EQ(DdimTimesteps(100, 10), (std::vector<int>{90, 80, 70, 60, 50, 40, 30, 20, 10, 0}));
+  EXPECT_EQ(DdimTimesteps(100, 1), (std::vector<int>{0}));
+  EXPECT_THROW(DdimTimesteps(100, 0), Error);
+  EXPECT_THROW(DdimTimesteps(10, 11), Error);
+}
+
+TEST(Ddim, OneStepMatchesTheFormula) {
+  const NoiseSchedule s = NoiseSchedule::SquaredCosCapV2(100);
+  const double x = 0.7, eps = -0.3;
+  const double a = s.alphas_cumprod[50], ap = s.alphas_cumprod[40];
+  const double x0 = (x - std::sqrt(1 - a) * eps) / std::sqrt(a);
+  EXPECT_NEAR(DdimStep(s, 50, 40, x, eps, 0.0), std::sqrt(ap) * x0 + std::sqrt(1 - ap) * eps,
+              1e-14);
+  // The last step lands on the (clipped) x0 estimate.
+  const double big = 5.0;
+  EXPECT_NEAR(DdimStep(s, 0, -1, big, 0.0, 1.0), 1.0, 1e-14);
+  // A noiseless sample with the true noise is recovered exactly.
+  const double x0_true = 0.25, noise = 0.6;
+  const double xt = std::sqrt(a) * x0_true + std::sqrt(1 - a) * noise;
+  EXPECT_NEAR(DdimStep(s, 50, -1, xt, noise, 1.0), x0_true, 1e-12);
+}
+
+TEST(Normalizer, LimitsMapToMinusOneOne) {
+  Eigen::MatrixXd d(3, 3);
+  d << 0, 5, 1, 2, 5, 3, 4, 5, 2;
+  const LimitsNormalizer n = LimitsNormalizer::Fit(d);
+  const Eigen::MatrixXd y = n.Normalize(d);
+  EXPECT_DOUBLE_EQ(y(0, 0), -1.0);
+  EXPECT_DOUBLE_EQ(y(2, 0), 1.0);
+  EXPECT_DOUBLE_EQ(y(1, 0), 0.0);
+  EXPECT_DOUBLE_EQ(y(0, 1), -1.0) << "a constant column is only shifted";
+  EXPECT_TRUE(n.Unnormalize(y).isApprox(d, 1e-12));
+  EXPECT_THROW(n.Normalize(Eigen::MatrixXd::Zero(1, 2)), Error);
+  Eigen::MatrixXd bad = d;
+  bad(0, 0) = NAN;
+  EXPECT_THROW(LimitsNormalizer::Fit(bad), Error);
+}
+
+}  // namespace
+}  // namespace sail::policy
