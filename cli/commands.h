@@ -10,6 +10,7 @@ void RegisterServerCommand(CLI::App& app);
 void RegisterClientCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
 void RegisterDemoCommands(CLI::App& app);
-void RegisterTrainCommand(CLI::App& app);  // collect, dataset, replay
+void RegisterTrainCommand(CLI::App& app);
+void RegisterRolloutCommand(CLI::App& app);  // collect, dataset, replay
 
 }  // namespace sail::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterRenderCommand(app);
   sail::cli::RegisterDemoCommands(app);
   sail::cli::RegisterTrainCommand(app);
+  sail::cli::RegisterRolloutCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

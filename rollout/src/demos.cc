@@ -20,39 +20,15 @@ double* Row(std::map<std::string, RowMatrix>* obs, const std::string& key, int r
   return m.row(row).data();
 }
 
-// Appends one 20 Hz observation of every arm and object as row `row`.
-// Quaternions keep a consistent sign through the demo.
-void RecordObservation(const LocalEpisode& ep, int rows, int row, dataset::Demo* d) {
-  const server::SimWorld& w = ep.world();
-  for (int i = 0; i < w.num_robots(); ++i) {
-    const server::RobotState s = w.robot(i).State();
-    const std::string p = "robot" + std::to_string(i) + "_";
-    const Eigen::Vector3d pos = s.ee_pose.translation();
-    Eigen::Quaterniond q(s.ee_pose.linear());
-    if (row > 0) {
-      const double* prev = d->obs[p + "eef_quat"].row(row - 1).data();
-      if (q.x() * prev[0] + q.y() * prev[1] + q.z() * prev[2] + q.w() * prev[3] < 0)
-        q.coeffs() = -q.coeffs();
-    }
-    std::copy(pos.data(), pos.data() + 3, Row(&d->obs, p + "eef_pos", rows, 3, row));
-    double* quat = Row(&d->obs, p + "eef_quat", rows, 4, row);
-    quat[0] = q.x(), quat[1] = q.y(), quat[2] = q.z(), quat[3] = q.w();
-    Row(&d->obs, p + "gripper_width", rows, 1, row)[0] = s.gripper_width_m;
-    const int dof = static_cast<int>(s.q_rad.size());
-    std::copy(s.q_rad.data(), s.q_rad.data() + dof, Row(&d->obs, p + "joint_pos", rows, dof, row));
-    std::copy(s.qd_rad_s.data(), s.qd_rad_s.data() + dof,
-              Row(&d->obs, p + "joint_vel", rows, dof, row));
+// Appends one 20 Hz observation of every key as row `row`.
+void RecordObservation(const LocalEpisode& ep, int rows, int row, ObservationKeys* previous,
+                       dataset::Demo* d) {
+  ObservationKeys now = ObserveKeys(ep.world(), row > 0 ? previous : nullptr);
+  for (const auto& [key, v] : now) {
+    double* out = Row(&d->obs, key, rows, static_cast<int>(v.size()), row);
+    std::copy(v.data(), v.data() + v.size(), out);
   }
-  const int n = w.num_objects();
-  double* objects = Row(&d->obs, "object", rows, 7 * n, row);
-  for (int k = 0; k < n; ++k) {
-    const server::ObjectState s = w.object_state(k);
-    const Eigen::Quaterniond q(s.pose.linear());
-    const Eigen::Vector3d t = s.pose.translation();
-    double* o = objects + 7 * k;
-    o[0] = t.x(), o[1] = t.y(), o[2] = t.z();
-    o[3] = q.x(), o[4] = q.y(), o[5] = q.z(), o[6] = q.w();
-  }
+  *previous = std::move(now);
 }
 
 // Keeps the first `rows` rows of every array.
@@ -80,6 +56,35 @@ class RendererFrames : public FrameSource {
 };
 
 }  // namespace
+
+ObservationKeys ObserveKeys(const server::SimWorld& w, const ObservationKeys* previous) {
+  ObservationKeys out;
+  for (int i = 0; i < w.num_robots(); ++i) {
+    const server::RobotState s = w.robot(i).State();
+    const std::string p = "robot" + std::to_string(i) + "_";
+    Eigen::Quaterniond q(s.ee_pose.linear());
+    // Keep the quaternion's sign continuous with the previous sample.
+    if (previous != nullptr && previous->count(p + "eef_quat")) {
+      const Eigen::VectorXd& prev = previous->at(p + "eef_quat");
+      if (q.x() * prev[0] + q.y() * prev[1] + q.z() * prev[2] + q.w() * prev[3] < 0)
+        q.coeffs() = -q.coeffs();
+    }
+    out[p + "eef_pos"] = s.ee_pose.translation();
+    out[p + "eef_quat"] = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+    out[p + "gripper_width"] = Eigen::VectorXd::Constant(1, s.gripper_width_m);
+    out[p + "joint_pos"] = s.q_rad;
+    out[p + "joint_vel"] = s.qd_rad_s;
+  }
+  Eigen::VectorXd objects(7 * w.num_objects());
+  for (int k = 0; k < w.num_objects(); ++k) {
+    const server::ObjectState s = w.object_state(k);
+    const Eigen::Quaterniond q(s.pose.linear());
+    objects.segment<3>(7 * k) = s.pose.translation();
+    objects.segment<4>(7 * k + 3) = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  }
+  out["object"] = objects;
+  return out;
+}
 
 void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out) {
   const Eigen::Vector3d t = pose.translation();
@@ -159,6 +164,7 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
   d.actions_reached = d.actions;
   d.timestamps_s.resize(static_cast<size_t>(capacity));
   double script_end_s = -1.0;
+  ObservationKeys previous_obs;
   int rows = 0;
   while (rows < capacity) {
     const worlds::DemoObservation obs = ep->Observe();
@@ -179,7 +185,7 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
     }
     // Record this sample, then hold the operator's command for 50 ms.
     const std::vector<worlds::ArmCommand> commands = demo->Act(obs);
-    RecordObservation(*ep, capacity, rows, &d);
+    RecordObservation(*ep, capacity, rows, &previous_obs, &d);
     for (const std::string& camera : options.cameras)
       frames->Render(ep->world(), camera, &d.images[camera]);
     d.timestamps_s[static_cast<size_t>(rows)] = obs.t_s;

@@ -5,6 +5,7 @@
 
 #include "sail/common/check.h"
 #include "sail/rollout/demos.h"
+#include "sail/rollout/policy_rollout.h"
 
 namespace sail::rollout {
 namespace {
@@ -113,6 +114,69 @@ TEST(Replay, MismatchedDemoIsRefused) {
   EXPECT_THROW(ReplayDemo(&serve, d, ReplayTarget::kReached, 1.0, controller::TeleopGains()),
                Error);
   EXPECT_THROW(ReplayDemo(&lift, d, ReplayTarget::kReached, 0.0, controller::TeleopGains()), Error);
+}
+
+}  // namespace
+}  // namespace sail::rollout
+
+namespace sail::rollout {
+namespace {
+
+// A stand-in for a trained policy that knows the demo: it returns the
+// recorded reached actions from the sample its observation time points at.
+// It tests the rollout loop (observation rows, chunk timing, execution), not
+// learning.
+class DemoOracle : public policy::Policy {
+ public:
+  DemoOracle(dataset::Demo demo, policy::PolicyLayout layout, policy::PolicyConfig config)
+      : demo_(std::move(demo)), layout_(std::move(layout)), config_(std::move(config)) {}
+  policy::PolicyOutput Predict(const policy::PolicyInput& in, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    EXPECT_EQ(in.obs.rows(), config_.obs_horizon);
+    policy::PolicyOutput out;
+    out.actions.resize(config_.pred_horizon, layout_.action_dim);
+    for (int k = 0; k < config_.pred_horizon; ++k)
+      out.actions.row(k) = demo_.actions_reached.row(std::min(next_ + k, demo_.num_samples() - 1));
+    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
+    next_ += 8;  // the rollout executes 8 actions per chunk
+    ++calls;
+    return out;
+  }
+  const policy::PolicyLayout& layout() const override { return layout_; }
+  const policy::PolicyConfig& config() const override { return config_; }
+  int calls = 0;
+
+ private:
+  dataset::Demo demo_;
+  policy::PolicyLayout layout_;
+  policy::PolicyConfig config_;
+  int next_ = 0;
+};
+
+TEST(PolicyRollout, ExecutesChunksAtTheDemoRate) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
+  ASSERT_TRUE(demo.success);
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
+  EXPECT_EQ(oracle.layout().obs_dim, 3 + 7);
+  EXPECT_EQ(oracle.layout().action_dim, 10);
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, {});
+  EXPECT_TRUE(r.success);
+  // One chunk per 8 x 50 ms of sim time.
+  EXPECT_NEAR(r.inferences, std::ceil(r.time_s / 0.4), 1.0);
+  EXPECT_EQ(r.inferences, oracle.calls);
+}
+
+TEST(PolicyRollout, RefusesAPolicyForAnotherLayout) {
+  LocalEpisode ep(World("bimanual_serve"), controller::TeleopGains());
+  LocalEpisode lift(World("lift"), controller::TeleopGains());
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos"};
+  DemoOracle oracle(CollectDemo(&lift, "lift", 1, {}), WorldLayout(lift.world(), config, "lift"),
+                    config);
+  EXPECT_THROW(RunPolicyEpisode(&ep, &oracle, 1, {}), Error);
 }
 
 }  // namespace

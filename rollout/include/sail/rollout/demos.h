@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,13 @@ constexpr int kActionDimsPerArm = 10;
 void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out);
 // Re-orthonormalises the 6-D rotation (Gram-Schmidt), so any 10 numbers give a pose.
 Eigen::Isometry3d UnpackPose(const double* action);
+
+// One sample of every low-dimensional observation as datasets store it:
+// robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
+// _joint_vel, and object (x y z qx qy qz qw per object). `previous` (may be
+// null) keeps quaternion signs continuous from sample to sample.
+using ObservationKeys = std::map<std::string, Eigen::VectorXd>;
+ObservationKeys ObserveKeys(const server::SimWorld& world, const ObservationKeys* previous);
 
 struct CollectOptions {
   std::vector<std::string> cameras;    // rendered at 20 Hz into obs/<camera>_image

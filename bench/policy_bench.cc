@@ -1,0 +1,111 @@
+// Diffusion policy cost on this machine: parameters, training step time at
+// batch 64 and 256, DDIM-10 inference latency unguided (batch 1) and guided
+// (conditional + unconditional in one batch of 2), for the small default
+// UNet [64, 128, 256] and the paper's [256, 512, 1024]. Low-dim Lift-sized
+// observations (15 values x T_o 2), 10-D actions, H_p 16.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "sail/common/process.h"
+#include "sail/policy/policy.h"
+#include "sail/policy/trainer.h"
+
+namespace sail::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+PolicyConfig Config(bool paper_size) {
+  PolicyConfig c;
+  c.obs_keys = {"o"};
+  if (paper_size) c.down_dims = {256, 512, 1024};
+  c.val_fraction = 0;
+  c.val_every = 0;
+  c.checkpoint_every = 0;
+  return c;
+}
+
+TrainingSet Synthetic(const PolicyConfig& c) {
+  PolicyLayout l;
+  l.task = "bench";
+  l.obs_keys = {"o"};
+  l.obs_key_dims = {15};
+  l.obs_dim = 15;
+  l.action_dim = 10;
+  l.action_source = "reached";
+  std::vector<DemoArrays> demos;
+  for (int k = 0; k < 4; ++k) {
+    DemoArrays d;
+    d.obs = Eigen::MatrixXd::Random(100, 15);
+    d.actions = Eigen::MatrixXd::Random(100, 10);
+    d.critical = Eigen::VectorXd::Zero(100);
+    demos.push_back(d);
+  }
+  return TrainingSet::FromDemos(demos, l, c, 0);
+}
+
+std::string TempDir(const std::string& name) {
+  return (fs::temp_directory_path() / ("sail_bench_" + std::to_string(getpid()) + "_" + name))
+      .string();
+}
+
+void BM_TrainStep(benchmark::State& state) {
+  PolicyConfig c = Config(state.range(0) != 0);
+  c.batch_size = static_cast<int>(state.range(1));
+  c.train_steps = 5;
+  const TrainingSet data = Synthetic(c);
+  const std::string dir = TempDir("train");
+  for (auto _ : state) {
+    const TrainResult r = TrainPolicy(data, c, dir, false);
+    state.SetIterationTime(r.mean_step_s);
+    state.counters["params"] = static_cast<double>(r.parameters);
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_TrainStep)
+    ->ArgNames({"paper", "batch"})
+    ->Args({0, 64})
+    ->Args({0, 256})
+    ->Args({1, 64})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+
+void BM_Inference(benchmark::State& state) {
+  PolicyConfig c = Config(state.range(0) != 0);
+  c.train_steps = 1;
+  c.batch_size = 8;
+  const TrainingSet data = Synthetic(c);
+  const std::string dir = TempDir("infer");
+  TrainPolicy(data, c, dir, false);
+  auto policy = LoadPolicy(dir);
+  ConfigureTorchThreads(2);
+  const bool guided = state.range(1) != 0;
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Random(c.obs_horizon, 15);
+  const Eigen::MatrixXd cond = Eigen::MatrixXd::Random(c.cond_horizon, 10);
+  uint64_t seed = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(policy->Predict({obs, {}}, guided ? &cond : nullptr, 1.5, seed++));
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_Inference)
+    ->ArgNames({"paper", "guided"})
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+}  // namespace
+}  // namespace sail::policy
+
+int main(int argc, char** argv) {
+  sail::TuneAllocator();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -1,0 +1,24 @@
+# Low-dimensional diffusion policy, small UNet that trains on a 2-core CPU.
+# Observations: tool pose, gripper width, object poses; T_o 2, H_p 16, H_c 4
+# (the paper's table); reached-pose actions (SAIL).
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
+obs_horizon: 2
+pred_horizon: 16
+cond_horizon: 4
+action_source: reached
+down_dims: [64, 128, 256]
+kernel_size: 5
+p_cond: 0.3
+critical_head: true
+critical_labels: gripper
+train_diffusion_steps: 100
+inference_steps: 10
+batch_size: 64
+train_steps: 6000
+learning_rate: 3.0e-4
+warmup_steps: 300
+val_fraction: 0.1
+val_every: 500
+checkpoint_every: 1000
+seed: 0
+threads: 2
