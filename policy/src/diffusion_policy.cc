@@ -7,6 +7,7 @@
 #include "model.h"
 #include "sail/common/check.h"
 #include "sail/policy/policy.h"
+#include "torchscript_policy.h"
 
 namespace sail::policy {
 namespace {
@@ -115,6 +116,7 @@ void ConfigureTorchThreads(int threads) {
 std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   SAIL_THROW_UNLESS(std::filesystem::is_directory(dir),
                     "checkpoint '" << dir << "' is not a directory");
+  if (detail::IsTorchScriptPolicy(dir)) return detail::LoadTorchScriptPolicy(dir);
   CheckpointMeta meta = detail::ReadMeta(dir);
   detail::DiffusionModel model(meta.config, meta.layout);
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();

@@ -3,7 +3,8 @@
 // observation time) and per-step critical-action probabilities; optionally
 // guided towards a given start of the chunk (classifier-free guidance on
 // future actions: eps = eps_uncond + w (eps_cond - eps_uncond)).
-// Implementations: the LibTorch diffusion policy trained by `sail train`.
+// Implementations: the LibTorch diffusion policy trained by `sail train`,
+// and TorchScript modules exported from Python.
 // No simulator and no DDS in here.
 #pragma once
 
@@ -43,8 +44,9 @@ class Policy {
 };
 
 // Loads a checkpoint directory written by `sail train` (policy.json +
-// model.pt). Throws sail::Error for a missing, corrupt or incompatible
-// checkpoint, saying which.
+// model.pt), or a TorchScript policy exported elsewhere (policy.json +
+// policy.ts, docs/policy.md). Throws sail::Error for a missing, corrupt or
+// incompatible checkpoint, saying which.
 std::unique_ptr<Policy> LoadPolicy(const std::string& checkpoint_dir);
 
 // Throws sail::Error when a policy trained for `trained` cannot run on

@@ -1,0 +1,96 @@
+// A TorchScript policy (here scripted from C++ with Module::define; a model
+// exported from Python with torch.jit.script(...).save() has the same
+// format) loads behind the Policy interface and runs; bad ones are refused.
+#include <gtest/gtest.h>
+#include <torch/script.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sail/common/check.h"
+#include "sail/policy/policy.h"
+
+namespace sail::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string MakePolicyDir(const std::string& name, const std::string& source, int version = 1) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("sail_ts_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  torch::jit::Module m("SailTestPolicy");
+  m.register_parameter("gain", torch::full({1}, 2.0), false);
+  m.define(source);
+  m.save((dir / "policy.ts").string());
+  std::ofstream(dir / "policy.json")
+      << R"({"format": "sail-torchscript-policy", "version": )" << version
+      << R"(, "obs_horizon": 2, "pred_horizon": 8, "cond_horizon": 2,
+             "layout": {"task": "lift", "obs_keys": ["robot0_eef_pos"], "obs_key_dims": [3],
+                        "obs_dim": 3, "action_dim": 3}})";
+  return dir.string();
+}
+
+// The chunk repeats gain x the newest observation, plus guidance x the condition's mean.
+const char* kSource = R"(
+def forward(self, obs, condition, guidance: float, seed: int):
+    last = obs[:, -1, :]
+    return last.unsqueeze(1).repeat(1, 8, 1) * self.gain + guidance * condition.mean()
+def critical(self, obs):
+    return torch.ones(1, 8) * 0.25
+)";
+
+TEST(TorchScriptPolicy, LoadsAndPredicts) {
+  const std::string dir = MakePolicyDir("ok", kSource);
+  auto policy = LoadPolicy(dir);
+  EXPECT_EQ(policy->layout().task, "lift");
+  EXPECT_EQ(policy->config().pred_horizon, 8);
+  Eigen::MatrixXd obs(2, 3);
+  obs << 0, 0, 0, 0.1, 0.2, 0.3;
+  const PolicyOutput out = policy->Predict({obs, {}}, nullptr, 0.0, 1);
+  ASSERT_EQ(out.actions.rows(), 8);
+  ASSERT_EQ(out.actions.cols(), 3);
+  EXPECT_NEAR(out.actions(7, 2), 0.6, 1e-6);
+  EXPECT_NEAR(out.critical[3], 0.25, 1e-6);
+  EXPECT_FALSE(out.guided);
+  const Eigen::MatrixXd cond = Eigen::MatrixXd::Constant(2, 3, 0.5);
+  const PolicyOutput guided = policy->Predict({obs, {}}, &cond, 2.0, 1);
+  EXPECT_TRUE(guided.guided);
+  EXPECT_NEAR(guided.actions(0, 0), 0.2 + 1.0, 1e-6);
+  EXPECT_THROW(policy->Predict({Eigen::MatrixXd::Zero(2, 4), {}}, nullptr, 0, 1), Error);
+  fs::remove_all(dir);
+}
+
+TEST(TorchScriptPolicy, WrongOutputShapeAndVersionAreErrors) {
+  const std::string bad = MakePolicyDir("shape", R"(
+def forward(self, obs, condition, guidance: float, seed: int):
+    return torch.zeros(1, 5, 3)
+)");
+  try {
+    LoadPolicy(bad)->Predict({Eigen::MatrixXd::Zero(2, 3), {}}, nullptr, 0, 1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected [1, 8, 3]"), std::string::npos) << e.what();
+  }
+  const std::string old = MakePolicyDir("version", kSource, 7);
+  EXPECT_THROW(LoadPolicy(old), Error);
+  std::ofstream(fs::path(old) / "policy.ts", std::ios::trunc) << "not a zip";
+  std::ofstream(fs::path(old) / "policy.json", std::ios::trunc)
+      << R"({"format": "sail-torchscript-policy", "version": 1, "obs_horizon": 2,
+             "pred_horizon": 8, "cond_horizon": 2, "layout": {"task": "lift", "obs_keys": [],
+             "obs_key_dims": [], "obs_dim": 0, "action_dim": 3}})";
+  try {
+    LoadPolicy(old);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("policy.ts cannot be loaded"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(bad);
+  fs::remove_all(old);
+}
+
+}  // namespace
+}  // namespace sail::policy
