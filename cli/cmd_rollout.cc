@@ -18,6 +18,7 @@ struct RolloutOptions {
   double speed = 1.0;
   int action_steps = 8;
   std::string gain = "teleop";
+  bool trace = false;
 };
 
 controller::OscGains ParseGain(const std::string& g, bool* feed_forward) {
@@ -35,6 +36,16 @@ controller::OscGains ParseGain(const std::string& g, bool* feed_forward) {
   return controller::OscGains::FromStiffness(kp, kp, 1.0);
 }
 
+std::string Row(const Eigen::RowVectorXd& r) {
+  std::string s;
+  char buf[24];
+  for (Eigen::Index i = 0; i < std::min<Eigen::Index>(r.size(), 10); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", r[i]);
+    s += buf;
+  }
+  return s;
+}
+
 void RunRollout(const RolloutOptions& o) {
   auto policy = policy::LoadPolicy(o.policy);
   const std::string task = o.task.empty() ? policy->layout().task : o.task;
@@ -44,6 +55,12 @@ void RunRollout(const RolloutOptions& o) {
   opts.speed = o.speed;
   opts.action_steps = o.action_steps;
   opts.gains = ParseGain(o.gain, &opts.feed_forward);
+  if (o.trace)
+    opts.on_chunk = [](double t, const policy::PolicyInput& in, const policy::PolicyOutput& out) {
+      std::printf("t %6.2f  obs[-1] %s  chunk[0] %s  chunk[-1] %s  critical %.2f\n", t,
+                  Row(in.obs.row(in.obs.rows() - 1)).c_str(), Row(out.actions.row(0)).c_str(),
+                  Row(out.actions.row(out.actions.rows() - 1)).c_str(), out.critical.maxCoeff());
+    };
   ProgressBar bar("rollout " + task, o.seeds, std::max(1, o.seeds / 10));
   int ok = 0;
   double time_ok = 0, infer = 0;
@@ -87,6 +104,8 @@ void RegisterRolloutCommand(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--gain", o->gain, "controller: teleop (low gain), high, sim, or a stiffness Kp")
       ->capture_default_str();
+  c->add_flag("--trace", o->trace,
+              "print every predicted chunk (time, newest observation, first and last action)");
   c->callback([o] { RunRollout(*o); });
 }
 

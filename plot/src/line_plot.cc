@@ -65,7 +65,8 @@ void SavePlot(const LinePlot& p, const std::string& path) {
     const int gx = left + w * k / 5, gy = top + h - h * k / 5;
     cv::line(img, {gx, top}, {gx, top + h}, grid, 1);
     cv::line(img, {left, gy}, {left + w, gy}, grid, 1);
-    cv::putText(img, Tick(xv), {gx - 18, top + h + 20}, font, 0.45, ink, 1, cv::LINE_AA);
+    const int label_x = k == 5 ? gx - 40 : gx - 18;  // the last label stays inside the image
+    cv::putText(img, Tick(xv), {label_x, top + h + 20}, font, 0.45, ink, 1, cv::LINE_AA);
     cv::putText(img, Tick(p.log_y ? std::pow(10.0, yk) : yk), {5, gy + 5}, font, 0.45, ink, 1,
                 cv::LINE_AA);
   }

@@ -16,6 +16,7 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(
       c.action_source == "reached" || c.action_source == "commanded",
       "action_source must be 'reached' or 'commanded', got '" << c.action_source << "'");
+  SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
   for (int d : c.down_dims)
     SAIL_THROW_UNLESS(d > 0 && d % c.group_norm_groups == 0,
@@ -80,6 +81,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
   c.pred_horizon = GetOr(n, "pred_horizon", path, c.pred_horizon);
   c.cond_horizon = GetOr(n, "cond_horizon", path, c.cond_horizon);
   c.action_source = GetOr(n, "action_source", path, c.action_source);
+  c.normalizer_min_range = GetOr(n, "normalizer_min_range", path, c.normalizer_min_range);
   c.down_dims = GetOr(n, "down_dims", path, c.down_dims);
   c.kernel_size = GetOr(n, "kernel_size", path, c.kernel_size);
   c.group_norm_groups = GetOr(n, "group_norm_groups", path, c.group_norm_groups);

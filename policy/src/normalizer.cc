@@ -1,10 +1,12 @@
 #include "sail/policy/normalizer.h"
 
+#include <algorithm>
+
 #include "sail/common/check.h"
 
 namespace sail::policy {
 
-LimitsNormalizer LimitsNormalizer::Fit(const Eigen::MatrixXd& data) {
+LimitsNormalizer LimitsNormalizer::Fit(const Eigen::MatrixXd& data, double min_range) {
   SAIL_THROW_UNLESS(data.rows() > 0 && data.cols() > 0, "normaliser: no data to fit");
   SAIL_THROW_UNLESS(data.allFinite(), "normaliser: data contains NaN or inf");
   const Eigen::VectorXd lo = data.colwise().minCoeff(), hi = data.colwise().maxCoeff();
@@ -12,9 +14,9 @@ LimitsNormalizer LimitsNormalizer::Fit(const Eigen::MatrixXd& data) {
   n.scale_.resize(lo.size());
   n.offset_.resize(lo.size());
   for (Eigen::Index i = 0; i < lo.size(); ++i) {
-    const double range = hi[i] - lo[i];
-    n.scale_[i] = range < 1e-4 ? 1.0 : 2.0 / range;
-    n.offset_[i] = -1.0 - n.scale_[i] * lo[i];
+    const double range = std::max({hi[i] - lo[i], min_range, 1e-9});
+    n.scale_[i] = 2.0 / range;
+    n.offset_[i] = -n.scale_[i] * (lo[i] + hi[i]) / 2.0;  // the range's middle maps to 0
   }
   return n;
 }

@@ -128,8 +128,8 @@ void TrainingSet::Build(int val_demos) {
     o += demo.obs.rows();
     a += demo.actions.rows();
   }
-  if (layout_.obs_dim > 0) obs_norm_ = LimitsNormalizer::Fit(all_obs);
-  action_norm_ = LimitsNormalizer::Fit(all_actions);
+  if (layout_.obs_dim > 0) obs_norm_ = LimitsNormalizer::Fit(all_obs, config_.normalizer_min_range);
+  action_norm_ = LimitsNormalizer::Fit(all_actions, config_.normalizer_min_range);
 }
 
 void TrainingSet::Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,

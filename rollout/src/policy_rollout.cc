@@ -87,6 +87,7 @@ PolicyRolloutResult RunPolicyEpisode(LocalEpisode* ep, policy::Policy* pi, uint6
       const policy::PolicyOutput out = pi->Predict(in, nullptr, 0.0, seed * 1000003 + call++);
       inference_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ++result.inferences;
+      if (o.on_chunk) o.on_chunk(ep->time_s(), in, out);
       // Its first `steps` actions as waypoints k * interval from now.
       t_start = ep->time_s();
       refs.clear();

@@ -216,6 +216,44 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   for (const auto& d : {dir, corrupt, versioned}) fs::remove_all(d);
 }
 
+TEST(DiffusionPolicy, ImagePoliciesTrainAndPredict) {
+  PolicyConfig c = TinyConfig();
+  c.obs_keys = {};
+  c.cameras = {"wrist"};
+  c.obs_horizon = 2;
+  c.train_steps = 4;
+  c.batch_size = 4;
+  c.image_feature_dim = 16;
+  PolicyLayout l = TinyLayout(0, 2);
+  l.obs_keys = {};
+  l.obs_key_dims = {};
+  l.cameras = {"wrist"};
+  l.image_height_px = 24;
+  l.image_width_px = 32;
+  DemoArrays d = CurveDemo(6);
+  d.obs.resize(6, 0);
+  dataset::ImageStack s;
+  s.height_px = 24;
+  s.width_px = 32;
+  for (int i = 0; i < 6 * 24 * 32 * 3; ++i) s.rgb.push_back(static_cast<uint8_t>(i % 251));
+  d.images = {s};
+  const TrainingSet data = TrainingSet::FromDemos({d}, l, c, 0);
+  const std::string dir = TempDir("image");
+  const TrainResult r = TrainPolicy(data, c, dir, false);
+  EXPECT_TRUE(std::isfinite(r.final_loss));
+  auto policy = LoadPolicy(dir);
+  dataset::ImageStack frames = s;
+  frames.rgb.resize(2 * 24 * 32 * 3);
+  const PolicyOutput out = policy->Predict({Eigen::MatrixXd::Zero(2, 0), {frames}}, nullptr, 0, 1);
+  EXPECT_EQ(out.actions.rows(), 8);
+  EXPECT_TRUE(out.actions.allFinite());
+  // Frames of the wrong size are refused.
+  dataset::ImageStack small = frames;
+  small.width_px = 16;
+  EXPECT_THROW(policy->Predict({Eigen::MatrixXd::Zero(2, 0), {small}}, nullptr, 0, 1), Error);
+  fs::remove_all(dir);
+}
+
 TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
   PolicyConfig c = TinyConfig();
   c.train_steps = 20;

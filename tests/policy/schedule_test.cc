@@ -68,12 +68,18 @@ TEST(Ddim, OneStepMatchesTheFormula) {
 TEST(Normalizer, LimitsMapToMinusOneOne) {
   Eigen::MatrixXd d(3, 3);
   d << 0, 5, 1, 2, 5, 3, 4, 5, 2;
-  const LimitsNormalizer n = LimitsNormalizer::Fit(d);
+  const LimitsNormalizer n = LimitsNormalizer::Fit(d, 0.5);
   const Eigen::MatrixXd y = n.Normalize(d);
   EXPECT_DOUBLE_EQ(y(0, 0), -1.0);
   EXPECT_DOUBLE_EQ(y(2, 0), 1.0);
   EXPECT_DOUBLE_EQ(y(1, 0), 0.0);
-  EXPECT_DOUBLE_EQ(y(0, 1), -1.0) << "a constant column is only shifted";
+  EXPECT_DOUBLE_EQ(y(0, 1), 0.0) << "a constant column is centred, not stretched";
+  // A column narrower than min_range is scaled as if it spanned min_range.
+  Eigen::MatrixXd narrow(2, 1);
+  narrow << 1.0, 1.01;
+  const Eigen::MatrixXd yn = LimitsNormalizer::Fit(narrow, 0.5).Normalize(narrow);
+  EXPECT_NEAR(yn(0, 0), -0.02, 1e-12);
+  EXPECT_NEAR(yn(1, 0), 0.02, 1e-12);
   EXPECT_TRUE(n.Unnormalize(y).isApprox(d, 1e-12));
   EXPECT_THROW(n.Normalize(Eigen::MatrixXd::Zero(1, 2)), Error);
   Eigen::MatrixXd bad = d;

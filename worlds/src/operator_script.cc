@@ -132,7 +132,7 @@ double ArmScript::Duration(const Eigen::Isometry3d& from, const Eigen::Isometry3
   const double d = (to.translation() - from.translation()).norm();
   const double angle = Eigen::AngleAxisd(to.linear() * from.linear().transpose()).angle();
   const double nominal = std::max({0.3, d / v.linear_m_s, angle / v.angular_rad_s});
-  return nominal * rng_->Uniform(0.85, 1.15) / style_->speed_scale;
+  return nominal * rng_->Uniform(0.85, 1.15) / (style_->speed_scale * arm_speed_);
 }
 
 bool ArmScript::Begin(const Step& step, const DemoObservation& obs) {
@@ -232,7 +232,10 @@ void ScriptedDemonstrator::Reset(uint64_t seed, const DemoObservation& first) {
   style_.correction_m = rng_->Uniform(0.003, 0.008);
   flags_.clear();
   arms_.clear();
-  for (int i = 0; i < num_arms_; ++i) arms_.emplace_back(i, &style_, rng_.get(), &flags_);
+  for (int i = 0; i < num_arms_; ++i) {
+    const double own_speed = num_arms_ > 1 ? rng_->Uniform(0.85, 1.15) : 1.0;
+    arms_.emplace_back(i, &style_, rng_.get(), &flags_, own_speed);
+  }
   build_(first, &arms_, rng_.get());
 }
 

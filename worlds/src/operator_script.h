@@ -40,8 +40,10 @@ class ArmScript {
   using PoseFn = std::function<Eigen::Isometry3d(const DemoObservation&)>;
   using Action = std::function<void(const DemoObservation&)>;
 
-  ArmScript(int arm, const OperatorStyle* style, Rng* rng, Flags* flags)
-      : arm_(arm), style_(style), rng_(rng), flags_(flags) {}
+  // `speed_scale` multiplies the style's speed for this arm (two arms of a
+  // bimanual task move at their own speeds).
+  ArmScript(int arm, const OperatorStyle* style, Rng* rng, Flags* flags, double speed_scale = 1.0)
+      : arm_(arm), style_(style), rng_(rng), flags_(flags), arm_speed_(speed_scale) {}
 
   // Steps, run in the order added.
   void Move(PoseFn target, Pace pace);
@@ -90,6 +92,7 @@ class ArmScript {
   const OperatorStyle* style_;
   Rng* rng_;
   Flags* flags_;
+  double arm_speed_;
   std::deque<Step> steps_;
   bool active_ = false, started_ = false;
   Step current_;

@@ -21,6 +21,7 @@ struct PolicyConfig {
   int pred_horizon = 16;             // H_p: actions per chunk, the first at the observation time
   int cond_horizon = 4;              // H_c: future actions given as the CFG condition
   std::string action_source = "reached";  // "reached" (SAIL) or "commanded"
+  double normalizer_min_range = 0.05;     // see LimitsNormalizer
 
   // Model: ConditionalUnet1D.
   std::vector<int> down_dims = {64, 128, 256};

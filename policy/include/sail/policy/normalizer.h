@@ -1,6 +1,9 @@
 // The "limits" normaliser of Diffusion Policy: each column mapped linearly
-// from its [min, max] over the dataset to [-1, 1]; columns that (almost)
-// never change (range < 1e-4) are only shifted. Stored with the model.
+// from its [min, max] over the dataset to [-1, 1]. A column whose range is
+// below `min_range` is scaled as if its range were min_range (centred on 0):
+// otherwise a nearly constant column (a resting object's height, the small
+// quaternion components of a top-down tool) turns millimetre noise into
+// inputs far outside [-1, 1] at run time. Stored with the model.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,7 +15,7 @@ class LimitsNormalizer {
  public:
   LimitsNormalizer() = default;
   // Fits on rows of `data` (N x D). Throws sail::Error for empty or non-finite data.
-  static LimitsNormalizer Fit(const Eigen::MatrixXd& data);
+  static LimitsNormalizer Fit(const Eigen::MatrixXd& data, double min_range = 0.05);
   static LimitsNormalizer FromParams(Eigen::VectorXd scale, Eigen::VectorXd offset);
 
   // y = x * scale + offset, row-wise. Precondition: x.cols() == dims().

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "sail/policy/policy.h"
 #include "sail/rollout/local_episode.h"
@@ -18,6 +19,9 @@ struct PolicyRolloutOptions {
   int action_steps = 8;  // actions executed per chunk before predicting again
   controller::OscGains gains = controller::TeleopGains();
   bool feed_forward = false;  // spline velocity as feed-forward (high-gain tracking)
+  // Called after each inference with the time, the observation and the
+  // predicted chunk (diagnostics, `sail rollout --trace`).
+  std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&)> on_chunk;
 };
 
 struct PolicyRolloutResult {
