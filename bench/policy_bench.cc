@@ -69,9 +69,10 @@ BENCHMARK(BM_TrainStep)
     ->Args({0, 64})
     ->Args({0, 256})
     ->Args({1, 64})
+    ->Args({1, 256})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(2);
+    ->Iterations(1);
 
 void BM_Inference(benchmark::State& state) {
   PolicyConfig c = Config(state.range(0) != 0);
@@ -81,7 +82,7 @@ void BM_Inference(benchmark::State& state) {
   const std::string dir = TempDir("infer");
   TrainPolicy(data, c, dir, false);
   auto policy = LoadPolicy(dir);
-  ConfigureTorchThreads(2);
+  ConfigureTorchThreads(static_cast<int>(state.range(2)));
   const bool guided = state.range(1) != 0;
   const Eigen::MatrixXd obs = Eigen::MatrixXd::Random(c.obs_horizon, 15);
   const Eigen::MatrixXd cond = Eigen::MatrixXd::Random(c.cond_horizon, 10);
@@ -92,11 +93,13 @@ void BM_Inference(benchmark::State& state) {
   fs::remove_all(dir);
 }
 BENCHMARK(BM_Inference)
-    ->ArgNames({"paper", "guided"})
-    ->Args({0, 0})
-    ->Args({0, 1})
-    ->Args({1, 0})
-    ->Args({1, 1})
+    ->ArgNames({"paper", "guided", "threads"})
+    ->Args({0, 0, 1})
+    ->Args({0, 1, 1})
+    ->Args({0, 0, 2})
+    ->Args({0, 1, 2})
+    ->Args({1, 0, 2})
+    ->Args({1, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

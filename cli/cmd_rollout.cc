@@ -57,9 +57,11 @@ void RunRollout(const RolloutOptions& o) {
   opts.gains = ParseGain(o.gain, &opts.feed_forward);
   if (o.trace)
     opts.on_chunk = [](double t, const policy::PolicyInput& in, const policy::PolicyOutput& out) {
-      std::printf("t %6.2f  obs[-1] %s  chunk[0] %s  chunk[-1] %s  critical %.2f\n", t,
+      std::printf("t %6.2f  obs[-1] %s  chunk[0] %s  chunk[-1] %s  critical %.2f  gripper", t,
                   Row(in.obs.row(in.obs.rows() - 1)).c_str(), Row(out.actions.row(0)).c_str(),
                   Row(out.actions.row(out.actions.rows() - 1)).c_str(), out.critical.maxCoeff());
+      for (Eigen::Index k = 0; k < out.actions.rows(); ++k) std::printf(" %.3f", out.actions(k, 9));
+      std::printf("\n");
     };
   ProgressBar bar("rollout " + task, o.seeds, std::max(1, o.seeds / 10));
   int ok = 0;

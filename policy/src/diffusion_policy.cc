@@ -50,7 +50,8 @@ class DiffusionPolicy : public Policy {
     SAIL_THROW_UNLESS(
         in.images.size() == l.cameras.size(),
         "policy input: " << in.images.size() << " cameras, the policy needs " << l.cameras.size());
-    torch::NoGradGuard no_grad;
+    // Inference mode (no autograd bookkeeping at all) rather than a no-grad guard.
+    c10::InferenceMode inference;
     // Batch-1 convolutions run faster without oneDNN here.
     at::globalContext().setUserEnabledMkldnn(false);
     const torch::Tensor obs = l.obs_dim > 0
@@ -118,6 +119,9 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
                     "checkpoint '" << dir << "' is not a directory");
   if (detail::IsTorchScriptPolicy(dir)) return detail::LoadTorchScriptPolicy(dir);
   CheckpointMeta meta = detail::ReadMeta(dir);
+  // OpenBLAS's own spinning threads, left at their default, made a DDIM-10
+  // call 30x slower next to another busy process here.
+  ConfigureTorchThreads(meta.config.threads);
   detail::DiffusionModel model(meta.config, meta.layout);
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");

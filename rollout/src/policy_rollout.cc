@@ -100,7 +100,8 @@ PolicyRolloutResult RunPolicyEpisode(LocalEpisode* ep, policy::Policy* pi, uint6
               out.actions.row(k).segment(kActionDimsPerArm * i, kActionDimsPerArm);
           const double* a = row.data();
           poses.push_back({k * interval, UnpackPose(a)});
-          widths.push_back(a[9]);
+          const double open = ep->world().robot(i).description().gripper.max_width_m;
+          widths.push_back(o.discrete_gripper ? (a[9] > open / 2 ? open : 0.0) : a[9]);
         }
         refs.push_back(
             std::make_unique<client::TrajectoryTarget>(poses, widths, 1.0, o.feed_forward));

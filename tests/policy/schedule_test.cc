@@ -89,3 +89,45 @@ TEST(Normalizer, LimitsMapToMinusOneOne) {
 
 }  // namespace
 }  // namespace sail::policy
+
+#include <filesystem>
+#include <fstream>
+
+#include "sail/policy/config.h"
+
+namespace sail::policy {
+namespace {
+
+TEST(PolicyConfig, ShippedConfigsLoad) {
+  const std::string dir = std::string(SAIL_TEST_DATA_DIR) + "/policy/configs/";
+  const PolicyConfig reached = LoadPolicyConfig(dir + "lowdim_small.yaml");
+  EXPECT_EQ(reached.action_source, "reached");
+  EXPECT_EQ(reached.down_dims, (std::vector<int>{64, 128, 256}));
+  EXPECT_EQ(reached.pred_horizon, 16);
+  EXPECT_EQ(reached.cond_horizon, 4);
+  EXPECT_DOUBLE_EQ(reached.p_cond, 0.3);
+  EXPECT_EQ(LoadPolicyConfig(dir + "lowdim_commanded.yaml").action_source, "commanded");
+}
+
+TEST(PolicyConfig, BadConfigsAreNamed) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "sail_bad_policy.yaml").string();
+  auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      LoadPolicyConfig(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("pred_horizn: 16\n").find("unknown field 'pred_horizn'"), std::string::npos);
+  EXPECT_NE(error_of("pred_horizon: 10\n").find("multiple of 4"), std::string::npos);
+  EXPECT_NE(error_of("action_source: imagined\n").find("action_source"), std::string::npos);
+  EXPECT_NE(error_of("down_dims: [60, 128]\n").find("multiples of group_norm_groups"),
+            std::string::npos);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace sail::policy

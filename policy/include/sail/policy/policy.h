@@ -46,7 +46,8 @@ class Policy {
 // Loads a checkpoint directory written by `sail train` (policy.json +
 // model.pt), or a TorchScript policy exported elsewhere (policy.json +
 // policy.ts, docs/policy.md). Throws sail::Error for a missing, corrupt or
-// incompatible checkpoint, saying which.
+// incompatible checkpoint, saying which. Sets the process's LibTorch threads
+// to the checkpoint's `threads` (ConfigureTorchThreads).
 std::unique_ptr<Policy> LoadPolicy(const std::string& checkpoint_dir);
 
 // Throws sail::Error when a policy trained for `trained` cannot run on

@@ -19,6 +19,11 @@ struct PolicyRolloutOptions {
   int action_steps = 8;  // actions executed per chunk before predicting again
   controller::OscGains gains = controller::TeleopGains();
   bool feed_forward = false;  // spline velocity as feed-forward (high-gain tracking)
+  // Demonstrations command the gripper open or closed; predicted widths are
+  // snapped to the nearer of the two (as grippers are driven in deployment),
+  // so a slightly-closed prediction cannot feed back through the width
+  // observation into a premature grasp.
+  bool discrete_gripper = true;
   // Called after each inference with the time, the observation and the
   // predicted chunk (diagnostics, `sail rollout --trace`).
   std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&)> on_chunk;

@@ -1,0 +1,26 @@
+# Low-dimensional diffusion policy on commanded poses (the DP baseline, run
+# with the low-gain teleop controller): as lowdim_small.yaml but
+# action_source commanded, 4000 steps, 1 LibTorch thread (two trainings ran
+# side by side on the 2 cores). The shipped checkpoints in policy/checkpoints/
+# were trained with this file.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
+obs_horizon: 2
+pred_horizon: 16
+cond_horizon: 4
+action_source: commanded
+down_dims: [64, 128, 256]
+kernel_size: 5
+p_cond: 0.3
+critical_head: true
+critical_labels: gripper
+train_diffusion_steps: 100
+inference_steps: 10
+batch_size: 64
+train_steps: 4000
+learning_rate: 3.0e-4
+warmup_steps: 300
+val_fraction: 0.1
+val_every: 500
+checkpoint_every: 1000
+seed: 0
+threads: 1
