@@ -32,8 +32,11 @@ void RunTrain(const TrainOptions& o) {
       l.obs_dim, l.action_dim, l.action_source.c_str(), l.cameras.size(),
       policy::CountParameters(config, l));
   ProgressBar bar("train", config.train_steps, std::max(1, config.train_steps / 50));
-  const policy::TrainResult r =
-      policy::TrainPolicy(data, config, o.out, o.resume, [&](const policy::TrainProgress& p) {
+  const policy::TrainResult r = policy::TrainPolicy(
+      data, config, o.out, o.resume, [&, first = true](const policy::TrainProgress& p) mutable {
+        // A resumed run reports its first step after the checkpoint's.
+        if (first && p.step > 10) bar.Resume(p.step - 10);
+        first = false;
         char status[128];
         if (p.val_loss >= 0)
           std::snprintf(status, sizeof status, "loss %.4f  val %.4f  lr %.2e", p.loss, p.val_loss,

@@ -53,8 +53,9 @@ void ProgressBar::Draw(bool final_line) {
   const int filled = static_cast<int>(std::round(fraction * width));
   std::string bar(static_cast<size_t>(filled), '#');
   bar += std::string(static_cast<size_t>(width - filled), '.');
-  const double eta =
-      done_ > 0 ? elapsed * static_cast<double>(total_ - done_) / static_cast<double>(done_) : NAN;
+  const double eta = done_ > resumed_ ? elapsed * static_cast<double>(total_ - done_) /
+                                            static_cast<double>(done_ - resumed_)
+                                      : NAN;
   std::fprintf(stderr, "%s%s [%s] %lld/%lld  %s elapsed, ETA %s  %s%s", tty_ ? "\r\033[K" : "",
                label_.c_str(), bar.c_str(), done_, total_, FormatDuration(elapsed).c_str(),
                final_line ? "0s" : FormatDuration(eta).c_str(), status_.c_str(),

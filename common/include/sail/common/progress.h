@@ -12,6 +12,8 @@ namespace sail {
 class ProgressBar {
  public:
   ProgressBar(std::string label, long long total, long long log_every = 10);
+  // Work resumed at `done` items: rates and ETA count from there.
+  void Resume(long long done) { done_ = resumed_ = done; }
   // Sets the number of finished items and the status text, and redraws.
   void Update(long long done, const std::string& status = "");
   // Draws the final state and ends the line.
@@ -20,7 +22,7 @@ class ProgressBar {
  private:
   void Draw(bool final_line);
   std::string label_, status_;
-  long long total_, done_ = 0, log_every_, last_logged_ = -1;
+  long long total_, done_ = 0, resumed_ = 0, log_every_, last_logged_ = -1;
   bool tty_;
   std::chrono::steady_clock::time_point start_;
 };
