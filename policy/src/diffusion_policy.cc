@@ -7,29 +7,13 @@
 #include "model.h"
 #include "sail/common/check.h"
 #include "sail/policy/policy.h"
+#include "tensor_convert.h"
 #include "torchscript_policy.h"
 
 namespace sail::policy {
 namespace {
 
 using detail::CheckpointMeta;
-
-Eigen::MatrixXd ToEigen(const torch::Tensor& t2d) {
-  const torch::Tensor c = t2d.to(torch::kFloat64).contiguous();
-  Eigen::MatrixXd m(c.size(0), c.size(1));
-  const double* p = c.data_ptr<double>();
-  for (int64_t r = 0; r < c.size(0); ++r)
-    for (int64_t k = 0; k < c.size(1); ++k) m(r, k) = p[r * c.size(1) + k];
-  return m;
-}
-
-torch::Tensor ToTensor(const Eigen::MatrixXd& m) {
-  torch::Tensor t = torch::empty({m.rows(), m.cols()}, torch::kFloat32);
-  float* p = t.data_ptr<float>();
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index k = 0; k < m.cols(); ++k) p[r * m.cols() + k] = static_cast<float>(m(r, k));
-  return t;
-}
 
 class DiffusionPolicy : public Policy {
  public:
@@ -54,9 +38,9 @@ class DiffusionPolicy : public Policy {
     c10::InferenceMode inference;
     // Batch-1 convolutions run faster without oneDNN here.
     at::globalContext().setUserEnabledMkldnn(false);
-    const torch::Tensor obs = l.obs_dim > 0
-                                  ? ToTensor(meta_.obs_normalizer.Normalize(in.obs)).unsqueeze(0)
-                                  : torch::zeros({1, c.obs_horizon, 0});
+    const torch::Tensor obs =
+        l.obs_dim > 0 ? detail::MatrixToTensor(meta_.obs_normalizer.Normalize(in.obs)).unsqueeze(0)
+                      : torch::zeros({1, c.obs_horizon, 0});
     std::vector<torch::Tensor> images;
     for (size_t i = 0; i < in.images.size(); ++i) {
       const dataset::ImageStack& s = in.images[i];
@@ -83,12 +67,12 @@ class DiffusionPolicy : public Policy {
                                                << ", the policy needs " << c.cond_horizon << "x"
                                                << l.action_dim);
       SAIL_THROW_UNLESS(condition->allFinite(), "policy condition contains NaN or inf");
-      cond = ToTensor(meta_.action_normalizer.Normalize(*condition)).reshape({1, -1});
+      cond = detail::MatrixToTensor(meta_.action_normalizer.Normalize(*condition)).reshape({1, -1});
     }
     at::Generator gen = at::detail::createCPUGenerator(seed);
     const torch::Tensor x =
         diffusion_.Sample(model_, features, out.guided ? &cond : nullptr, w, gen);
-    out.actions = meta_.action_normalizer.Unnormalize(ToEigen(x[0]));
+    out.actions = meta_.action_normalizer.Unnormalize(detail::TensorToMatrix(x[0]));
     out.critical = Eigen::VectorXd::Zero(c.pred_horizon);
     if (c.critical_head) {
       const torch::Tensor p = torch::sigmoid(model_->critical->forward(features))[0];

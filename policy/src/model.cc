@@ -1,5 +1,7 @@
 #include "model.h"
 
+#include "tensor_convert.h"
+
 #include <cmath>
 
 #include "sail/common/check.h"
@@ -7,6 +9,23 @@
 namespace sail::policy::detail {
 
 namespace F = torch::nn::functional;
+
+at::Tensor MatrixToTensor(const Eigen::MatrixXd& m) {
+  torch::Tensor t = torch::empty({m.rows(), m.cols()}, torch::kFloat32);
+  float* p = t.data_ptr<float>();
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index k = 0; k < m.cols(); ++k) p[r * m.cols() + k] = static_cast<float>(m(r, k));
+  return t;
+}
+
+Eigen::MatrixXd TensorToMatrix(const at::Tensor& t2d) {
+  const torch::Tensor c = t2d.to(torch::kFloat64).contiguous();
+  Eigen::MatrixXd m(c.size(0), c.size(1));
+  const double* p = c.data_ptr<double>();
+  for (int64_t r = 0; r < c.size(0); ++r)
+    for (int64_t k = 0; k < c.size(1); ++k) m(r, k) = p[r * c.size(1) + k];
+  return m;
+}
 
 torch::Tensor SinusoidalEmbedding(const torch::Tensor& t, int dim) {
   const int half = dim / 2;

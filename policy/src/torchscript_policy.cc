@@ -15,18 +15,11 @@
 #include <nlohmann/json.hpp>
 
 #include "sail/common/check.h"
+#include "tensor_convert.h"
 #include "torchscript_policy.h"
 
 namespace sail::policy::detail {
 namespace {
-
-torch::Tensor ToTensor(const Eigen::MatrixXd& m) {
-  torch::Tensor t = torch::empty({m.rows(), m.cols()}, torch::kFloat32);
-  float* p = t.data_ptr<float>();
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index k = 0; k < m.cols(); ++k) p[r * m.cols() + k] = static_cast<float>(m(r, k));
-  return t;
-}
 
 class TorchScriptPolicy : public Policy {
  public:
@@ -51,9 +44,9 @@ class TorchScriptPolicy : public Policy {
                             condition->cols() == layout_.action_dim && condition->allFinite(),
                         "policy condition must be a finite " << config_.cond_horizon << "x"
                                                              << layout_.action_dim << " matrix");
-      cond = ToTensor(*condition).unsqueeze(0);
+      cond = MatrixToTensor(*condition).unsqueeze(0);
     }
-    const torch::Tensor obs = ToTensor(in.obs).unsqueeze(0);
+    const torch::Tensor obs = MatrixToTensor(in.obs).unsqueeze(0);
     torch::Tensor a;
     try {
       a = module_.forward({obs, cond, out.guided ? w : 0.0, static_cast<int64_t>(seed)}).toTensor();
