@@ -24,17 +24,19 @@ include(cmake/SailDependencies.cmake)
 set(SAIL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH "Root of sail-sim's data files")
 
 # Dependency direction, bottom to top:
-#   common <- robots <- controller <- server / client <- policy <- eval <- cli
+#   common <- robots <- worlds <- controller <- server
+#   dataset <- policy <- client (the SAIL runtime; DDS only in sail_client)
+#   server + client + policy <- rollout <- cli
 add_subdirectory(common)
 add_subdirectory(robots)
 add_subdirectory(worlds)
 add_subdirectory(protocol)
 add_subdirectory(controller)
 add_subdirectory(server)
-add_subdirectory(client)
 add_subdirectory(plot)
 add_subdirectory(dataset)
 add_subdirectory(policy)
+add_subdirectory(client)
 add_subdirectory(rollout)
 add_subdirectory(cli)
 

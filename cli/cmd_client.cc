@@ -37,12 +37,7 @@ struct ClientOptions {
   double torque_rate_nm_s = 0.0;
 };
 
-controller::OscGains Gains(const std::string& name) {
-  if (name == "high") return controller::HighGains();
-  if (name == "teleop") return controller::TeleopGains();
-  if (name == "sim") return controller::SimHighGains();
-  SAIL_THROW("--controller must be high, teleop or sim, got '" << name << "'");
-}
+controller::OscGains Gains(const std::string& name) { return controller::GainsByName(name); }
 
 void Run(const ClientOptions& o) {
   const worlds::WorldSpec world = worlds::LoadWorldSpec(o.world);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <stdexcept>
 
 #include "sail/common/check.h"
 
@@ -21,6 +22,23 @@ OscGains OscGains::FromStiffness(double kp_pos, double kp_rot, double damping_ra
 OscGains TeleopGains() { return OscGains::FromStiffness(150.0, 250.0, 1.0); }
 OscGains HighGains() { return OscGains::FromStiffness(300.0, 400.0, 1.0); }
 OscGains SimHighGains() { return OscGains::FromStiffness(2000.0, 2000.0, 0.75); }
+
+OscGains GainsByName(const std::string& name) {
+  if (name == "teleop") return TeleopGains();
+  if (name == "high") return HighGains();
+  if (name == "sim") return SimHighGains();
+  double kp = 0;
+  size_t used = 0;
+  try {
+    kp = std::stod(name, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  SAIL_THROW_UNLESS(used == name.size() && used > 0 && kp > 0 && std::isfinite(kp),
+                    "controller gains must be teleop, high, sim or a positive stiffness Kp, got '"
+                        << name << "'");
+  return OscGains::FromStiffness(kp, kp, 1.0);
+}
 
 Eigen::Vector3d OrientationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
   const Eigen::AngleAxisd aa(target * current.transpose());

@@ -1,6 +1,8 @@
 #include "sail/rollout/policy_rollout.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <deque>
 
 #include "sail/common/check.h"
@@ -8,6 +10,8 @@
 
 namespace sail::rollout {
 namespace {
+
+constexpr double kEps = 1e-9;
 
 // The policy's observation row: its keys, concatenated in layout order.
 Eigen::VectorXd ObservationRow(const ObservationKeys& keys, const policy::PolicyLayout& l) {
@@ -21,6 +25,237 @@ Eigen::VectorXd ObservationRow(const ObservationKeys& keys, const policy::Policy
     at += it->second.size();
   }
   return row;
+}
+
+// A request whose chunk is still on its way (modelled delay).
+struct InFlight {
+  double t_obs_s = 0.0, t_arrive_s = 0.0;
+  Eigen::MatrixXd actions;  // gripper snapped, truncated as the method executes them
+  std::vector<bool> critical;
+  std::vector<double> intervals_s;
+  double guidance = 0.0;
+};
+
+// One episode: the state a method needs between control steps.
+class Runner {
+ public:
+  Runner(LocalEpisode* ep, policy::Policy* pi, uint64_t seed, const PolicyRolloutOptions& o)
+      : ep_(ep),
+        pi_(pi),
+        seed_(seed),
+        o_(o),
+        m_(o.method),
+        layout_(pi->layout()),
+        scheduler_(client::ScheduleConfig{ep->num_arms(), kDemoPeriodS, m_.placement, 0.25}) {
+    const policy::PolicyConfig& c = pi->config();
+    delta_lb_s_ = m_.bound_interval ? client::IntervalLowerBound(o.inference_delay_s,
+                                                                 c.pred_horizon, c.cond_horizon)
+                                    : 0.0;
+    for (int i = 0; i < ep->num_arms(); ++i)
+      open_m_.push_back(ep->world().robot(i).description().gripper.max_width_m);
+  }
+
+  PolicyRolloutResult Run();
+
+ private:
+  void RecordObservation();
+  void ReceiveArrived(double now);
+  bool ShouldObserve(double now) const;
+  void Request(double now);
+  InFlight Prepare(double now, const policy::PolicyOutput& out, double guidance);
+  void Place(const InFlight& chunk);
+  double HistoryInterval(double now) const;
+  std::vector<client::ControlTarget> Targets(double now) const;
+
+  LocalEpisode* ep_;
+  policy::Policy* pi_;
+  uint64_t seed_;
+  const PolicyRolloutOptions& o_;
+  const client::MethodSpec& m_;
+  const policy::PolicyLayout& layout_;
+  client::ActionScheduler scheduler_;
+  double delta_lb_s_ = 0.0;
+  std::vector<double> open_m_;
+
+  std::deque<std::pair<double, Eigen::VectorXd>> history_;  // (t, observation row), ~1 s
+  ObservationKeys previous_;
+  std::deque<InFlight> in_flight_;
+  double next_obs_s_ = 0.0;
+  uint64_t call_ = 0;
+  double inference_wall_s_ = 0.0, speed_time_s_ = 0.0;
+  PolicyRolloutResult result_;
+};
+
+// One observation row per control step; the policy's T_o rows are picked
+// from them at the action interval in effect.
+void Runner::RecordObservation() {
+  ObservationKeys keys = ObserveKeys(ep_->world(), previous_.empty() ? nullptr : &previous_);
+  history_.emplace_back(ep_->time_s(), ObservationRow(keys, layout_));
+  previous_ = std::move(keys);
+  while (history_.size() > 2 && history_.front().first < ep_->time_s() - 2.0) history_.pop_front();
+}
+
+// The demos' rows were delta* apart at demo speed; at speed c they are
+// c * delta* apart in the robot's time.
+double Runner::HistoryInterval(double now) const {
+  const bool slow = scheduler_.CriticalAt(now);
+  return std::max((slow ? m_.speed.c_slow : m_.speed.c_fast) * kDemoPeriodS, delta_lb_s_);
+}
+
+bool Runner::ShouldObserve(double now) const {
+  if (call_ == 0) return true;
+  // Diffusion Policy: the next chunk when this one is used up.
+  if (m_.placement == client::ChunkPlacement::kAtArrival)
+    return in_flight_.empty() && scheduler_.stats().chunks > 0 &&
+           now >= scheduler_.plan_end_s() - kEps;
+  // SAIL: on its schedule, also while earlier requests are still in flight.
+  return now >= next_obs_s_ - kEps;
+}
+
+// Observe, pick the guidance (EAG), predict; the chunk arrives after the delay.
+void Runner::Request(double now) {
+  const int to = pi_->config().obs_horizon, hc = pi_->config().cond_horizon;
+  policy::PolicyInput in;
+  in.obs.resize(to, layout_.obs_dim);
+  const double step = HistoryInterval(now);
+  for (int k = 0; k < to; ++k) {
+    // The recorded row nearest now - (T_o - 1 - k) * step (the oldest when too early).
+    const double t = now - (to - 1 - k) * step;
+    size_t best = history_.size() - 1;
+    while (best > 0 && history_[best - 1].first >= t - kEps) --best;
+    if (best > 0 && t - history_[best - 1].first < history_[best].first - t) --best;
+    in.obs.row(k) = history_[best].second.transpose();
+  }
+  // Guidance: the old plan's next H_c actions, if the arms track their targets.
+  const Eigen::MatrixXd condition = scheduler_.Upcoming(now, hc);
+  std::vector<client::TrackingError> errors;
+  const worlds::DemoObservation seen = ep_->Observe();
+  for (int i = 0; i < ep_->num_arms(); ++i)
+    errors.push_back(client::PoseError(scheduler_.Target(i, now).pose,
+                                       seen.arms[static_cast<size_t>(i)].tcp_pose));
+  const bool have = scheduler_.stats().chunks > 0 && condition.rows() == hc;
+  const double w = client::GuidanceWeight(m_.guidance, errors, have);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const policy::PolicyOutput out =
+      pi_->Predict(in, w > 0 ? &condition : nullptr, w, seed_ * 1000003 + call_++);
+  inference_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++result_.inferences;
+  if (w > 0) ++result_.guided_inferences;
+  if (o_.on_chunk) o_.on_chunk(now, in, out, w);
+  in_flight_.push_back(Prepare(now, out, w));
+}
+
+// Snaps the gripper, flags critical actions and times the chunk; decides
+// when to observe next.
+InFlight Runner::Prepare(double now, const policy::PolicyOutput& out, double guidance) {
+  InFlight f;
+  f.t_obs_s = now;
+  f.t_arrive_s = now + o_.inference_delay_s;
+  f.guidance = guidance;
+  f.actions = out.actions;
+  if (o_.discrete_gripper)
+    for (int i = 0; i < ep_->num_arms(); ++i) {
+      const Eigen::Index col = policy::kActionDimsPerArm * i + policy::kGripperIndex;
+      const double open = open_m_[static_cast<size_t>(i)];
+      for (Eigen::Index j = 0; j < f.actions.rows(); ++j)
+        f.actions(j, col) = f.actions(j, col) > open / 2 ? open : 0.0;
+    }
+  // DP executes the first action_steps intervals of a chunk, then waits.
+  if (m_.placement == client::ChunkPlacement::kAtArrival)
+    f.actions.conservativeResize(std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + 1),
+                                 Eigen::NoChange);
+  const Eigen::Index n = f.actions.rows();
+  const Eigen::VectorXd p =
+      out.critical.size() >= n ? Eigen::VectorXd(out.critical.head(n)) : Eigen::VectorXd();
+  f.critical = client::CriticalFlags(m_.speed.source, f.actions, p, open_m_);
+  f.intervals_s =
+      client::IntervalsFor(client::SpeedFactors(m_.speed, f.critical), kDemoPeriodS, delta_lb_s_);
+  // SAIL observes again after action_steps intervals, or earlier so that the
+  // next chunk arrives while H_c actions of this one remain.
+  next_obs_s_ =
+      client::NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
+                                  o_.inference_delay_s, ep_->control_dt_s());
+  return f;
+}
+
+// Hands an arrived chunk to the scheduler.
+void Runner::Place(const InFlight& f) {
+  scheduler_.AddChunk(f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical);
+  if (o_.record) {
+    ChunkRecord r;
+    r.t_obs_s = f.t_obs_s;
+    r.t_arrive_s = f.t_arrive_s;
+    r.actions = f.actions;
+    r.guidance = f.guidance;
+    double t = m_.placement == client::ChunkPlacement::kAtArrival ? f.t_arrive_s : f.t_obs_s;
+    for (Eigen::Index j = 0; j < f.actions.rows(); ++j) {
+      if (j > 0) t += f.intervals_s[static_cast<size_t>(j - 1)];
+      r.times_s.push_back(t);
+    }
+    result_.chunks.push_back(std::move(r));
+  }
+}
+
+void Runner::ReceiveArrived(double now) {
+  while (!in_flight_.empty() && in_flight_.front().t_arrive_s <= now + kEps) {
+    Place(in_flight_.front());
+    in_flight_.pop_front();
+  }
+}
+
+std::vector<client::ControlTarget> Runner::Targets(double now) const {
+  std::vector<client::ControlTarget> targets(static_cast<size_t>(ep_->num_arms()));
+  for (int i = 0; i < ep_->num_arms(); ++i) {
+    const client::ArmTarget a = scheduler_.Target(i, now);
+    client::ControlTarget& t = targets[static_cast<size_t>(i)];
+    t.pose = a.pose;
+    if (m_.feed_forward) t.twist = a.twist;
+    t.gripper.width_m = a.gripper_width_m;
+    t.gripper.speed_m_s = worlds::ArmCommand{}.gripper_speed_m_s;  // as the demos drove it
+  }
+  return targets;
+}
+
+PolicyRolloutResult Runner::Run() {
+  const worlds::DemoObservation start = ep_->Observe();
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<double> widths;
+  for (const auto& arm : start.arms) {
+    poses.push_back(arm.tcp_pose);
+    widths.push_back(arm.gripper_width_m);
+  }
+  scheduler_.Start(poses, widths);
+  while (!ep_->world().status().done()) {
+    const double now = ep_->time_s();
+    // Sense, receive what has arrived, maybe ask for the next chunk.
+    RecordObservation();
+    ReceiveArrived(now);
+    if (ShouldObserve(now)) {
+      Request(now);
+      ReceiveArrived(now);  // zero delay: at once
+    }
+    scheduler_.Advance(now);
+    speed_time_s_ += HistoryInterval(now) / kDemoPeriodS * ep_->control_dt_s();
+    if (o_.record) {
+      const worlds::DemoObservation seen = ep_->Observe();
+      Eigen::VectorXd p(3 * ep_->num_arms());
+      for (int i = 0; i < ep_->num_arms(); ++i)
+        p.segment<3>(3 * i) = seen.arms[static_cast<size_t>(i)].tcp_pose.translation();
+      result_.t_s.push_back(now);
+      result_.tool_positions_m.push_back(std::move(p));
+    }
+    // Track the plan for one control period.
+    ep_->Step(Targets(now));
+  }
+  result_.success = ep_->world().status().success;
+  result_.time_s = ep_->time_s();
+  result_.mean_inference_s = result_.inferences ? inference_wall_s_ / result_.inferences : 0.0;
+  result_.mean_speed_factor = result_.time_s > 0 ? speed_time_s_ / result_.time_s : 1.0;
+  result_.schedule = scheduler_.stats();
+  for (double e : ep_->max_tracking_error_m())
+    result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, e);
+  return result_;
 }
 
 }  // namespace
@@ -47,82 +282,23 @@ policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::Po
 
 PolicyRolloutResult RunPolicyEpisode(LocalEpisode* ep, policy::Policy* pi, uint64_t seed,
                                      const PolicyRolloutOptions& o) {
-  SAIL_THROW_UNLESS(o.speed > 0 && o.action_steps >= 1,
-                    "policy rollout: bad speed or action steps");
+  const client::MethodSpec& m = o.method;
+  SAIL_THROW_UNLESS(
+      m.action_steps >= 1 && o.inference_delay_s >= 0 && std::isfinite(o.inference_delay_s),
+      "policy rollout: action steps must be >= 1 and the delay >= 0");
   SAIL_THROW_UNLESS(pi->layout().cameras.empty(),
                     "policy rollout in-process runs low-dimensional policies (cameras need the "
                     "renderer; use the DDS runtime)");
+  SAIL_THROW_UNLESS(!o.check_action_source || pi->config().action_source == m.action_source,
+                    "method '" << m.name << "' runs a policy trained on " << m.action_source
+                               << " poses, this one was trained on " << pi->config().action_source
+                               << " poses");
   ep->Reset(seed);
-  ep->set_gains(o.gains);
+  ep->set_gains(controller::GainsByName(m.gains));
   policy::CheckLayoutMatches(pi->layout(),
                              WorldLayout(ep->world(), pi->config(), pi->layout().task));
-  const policy::PolicyLayout& l = pi->layout();
-  const int to = pi->config().obs_horizon;
-  const int arms = ep->num_arms();
-  const double interval = o.speed * kDemoPeriodS;
-  const int steps = std::min(o.action_steps, pi->config().pred_horizon);
-
-  PolicyRolloutResult result;
-  std::deque<Eigen::VectorXd> history;  // the last T_o observation rows, one per action interval
-  ObservationKeys previous;
-  double inference_s = 0.0, t_start = 0.0;
-  uint64_t call = 0;
-  int executed = steps;  // actions of the current chunk already executed
-  std::vector<std::unique_ptr<client::TrajectoryTarget>> refs;
-  std::vector<client::ControlTarget> targets(static_cast<size_t>(arms));
-  while (!ep->world().status().done()) {
-    // One observation row per action interval, as the demos were sampled.
-    ObservationKeys keys = ObserveKeys(ep->world(), previous.empty() ? nullptr : &previous);
-    history.push_back(ObservationRow(keys, l));
-    previous = std::move(keys);
-    while (static_cast<int>(history.size()) > to) history.pop_front();
-    if (executed >= steps) {
-      // Predict a chunk from the last T_o rows (the first repeated at the start).
-      policy::PolicyInput in;
-      in.obs.resize(to, l.obs_dim);
-      const int have = static_cast<int>(history.size());
-      for (int k = 0; k < to; ++k)
-        in.obs.row(k) = history[static_cast<size_t>(std::max(0, have - to + k))];
-      const auto t0 = std::chrono::steady_clock::now();
-      const policy::PolicyOutput out = pi->Predict(in, nullptr, 0.0, seed * 1000003 + call++);
-      inference_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      ++result.inferences;
-      if (o.on_chunk) o.on_chunk(ep->time_s(), in, out);
-      // Its first `steps` actions as waypoints k * interval from now.
-      t_start = ep->time_s();
-      refs.clear();
-      for (int i = 0; i < arms; ++i) {
-        std::vector<controller::TimedPose> poses;
-        std::vector<double> widths;
-        for (int k = 0; k <= steps && k < out.actions.rows(); ++k) {
-          // PolicyOutput is column-major: copy the arm's action out first.
-          const Eigen::VectorXd row =
-              out.actions.row(k).segment(kActionDimsPerArm * i, kActionDimsPerArm);
-          const double* a = row.data();
-          poses.push_back({k * interval, UnpackPose(a)});
-          const double open = ep->world().robot(i).description().gripper.max_width_m;
-          widths.push_back(o.discrete_gripper ? (a[9] > open / 2 ? open : 0.0) : a[9]);
-        }
-        refs.push_back(
-            std::make_unique<client::TrajectoryTarget>(poses, widths, 1.0, o.feed_forward));
-      }
-      executed = 0;
-    }
-    // Track the chunk for one interval.
-    const double until = t_start + (executed + 1) * interval;
-    while (!ep->world().status().done() && ep->time_s() < until - 1e-9) {
-      for (int i = 0; i < arms; ++i) {
-        targets[static_cast<size_t>(i)] = refs[static_cast<size_t>(i)]->At(ep->time_s() - t_start);
-        targets[static_cast<size_t>(i)].gripper.speed_m_s = 0.15;
-      }
-      ep->Step(targets);
-    }
-    ++executed;
-  }
-  result.success = ep->world().status().success;
-  result.time_s = ep->time_s();
-  result.mean_inference_s = result.inferences ? inference_s / result.inferences : 0.0;
-  return result;
+  Runner runner(ep, pi, seed, o);
+  return runner.Run();
 }
 
 }  // namespace sail::rollout

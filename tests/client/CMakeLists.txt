@@ -1,1 +1,2 @@
 sail_add_test(client_test SOURCES observation_cache_test.cc DEPS sail_client LABELS unit)
+sail_add_test(client_runtime_test SOURCES runtime_test.cc DEPS sail_runtime LABELS unit)

@@ -122,34 +122,60 @@ TEST(Replay, MismatchedDemoIsRefused) {
 namespace sail::rollout {
 namespace {
 
-// A stand-in for a trained policy that knows the demo: it returns the
-// recorded reached actions from the sample its observation time points at.
-// It tests the rollout loop (observation rows, chunk timing, execution), not
-// learning.
+// A stand-in for a trained policy that knows the demo: it finds the demo
+// sample whose recorded tool position is nearest the observed one (searching
+// forward from the last match, the demo's progress) and returns the
+// recorded reached actions from there, with critical flags around the
+// demo's gripper events. It tests the runtime (observation rows, chunk
+// timing, scheduling, execution), not learning.
 class DemoOracle : public policy::Policy {
  public:
   DemoOracle(dataset::Demo demo, policy::PolicyLayout layout, policy::PolicyConfig config)
-      : demo_(std::move(demo)), layout_(std::move(layout)), config_(std::move(config)) {}
-  policy::PolicyOutput Predict(const policy::PolicyInput& in, const Eigen::MatrixXd*, double,
-                               uint64_t) override {
+      : demo_(std::move(demo)), layout_(std::move(layout)), config_(std::move(config)) {
+    const int n = demo_.num_samples();
+    critical_ = Eigen::VectorXd::Zero(n);
+    for (int k = 1; k < n; ++k)
+      if (std::abs(demo_.actions(k, 9) - demo_.actions(k - 1, 9)) > 0.01)
+        for (int j = std::max(0, k - 10); j < std::min(n, k + 10); ++j) critical_[j] = 1.0;
+  }
+  policy::PolicyOutput Predict(const policy::PolicyInput& in, const Eigen::MatrixXd* condition,
+                               double w, uint64_t) override {
     EXPECT_EQ(in.obs.rows(), config_.obs_horizon);
+    if (condition) {
+      EXPECT_GT(w, 0.0);
+      EXPECT_EQ(condition->rows(), config_.cond_horizon);
+      ++guided;
+    }
+    // Progress: the nearest recorded tool position ahead of the last match.
+    const Eigen::Vector3d pos = in.obs.row(in.obs.rows() - 1).head<3>().transpose();
+    const dataset::RowMatrix& eef = demo_.obs.at("robot0_eef_pos");
+    // (Of samples within 2 mm of the nearest, the latest: through pauses.)
+    const int end = std::min(demo_.num_samples(), next_ + 40);
+    double nearest = 1e9;
+    for (int k = next_; k < end; ++k)
+      nearest = std::min(nearest, (eef.row(k).transpose() - pos).norm());
+    for (int k = next_; k < end; ++k)
+      if ((eef.row(k).transpose() - pos).norm() <= nearest + 0.002) next_ = k;
     policy::PolicyOutput out;
     out.actions.resize(config_.pred_horizon, layout_.action_dim);
-    for (int k = 0; k < config_.pred_horizon; ++k)
-      out.actions.row(k) = demo_.actions_reached.row(std::min(next_ + k, demo_.num_samples() - 1));
-    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
-    next_ += 8;  // the rollout executes 8 actions per chunk
+    out.critical.resize(config_.pred_horizon);
+    for (int k = 0; k < config_.pred_horizon; ++k) {
+      const int row = std::min(next_ + k, demo_.num_samples() - 1);
+      out.actions.row(k) = demo_.actions_reached.row(row);
+      out.critical[k] = critical_[row];
+    }
     ++calls;
     return out;
   }
   const policy::PolicyLayout& layout() const override { return layout_; }
   const policy::PolicyConfig& config() const override { return config_; }
-  int calls = 0;
+  int calls = 0, guided = 0;
 
  private:
   dataset::Demo demo_;
   policy::PolicyLayout layout_;
   policy::PolicyConfig config_;
+  Eigen::VectorXd critical_;
   int next_ = 0;
 };
 
@@ -162,7 +188,9 @@ TEST(PolicyRollout, ExecutesChunksAtTheDemoRate) {
   DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
   EXPECT_EQ(oracle.layout().obs_dim, 3 + 7);
   EXPECT_EQ(oracle.layout().action_dim, 10);
-  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, {});
+  PolicyRolloutOptions dp;
+  dp.check_action_source = false;  // the oracle replays reached poses
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, dp);
   EXPECT_TRUE(r.success);
   // One chunk per 8 x 50 ms of sim time.
   EXPECT_NEAR(r.inferences, std::ceil(r.time_s / 0.4), 1.0);
@@ -176,7 +204,52 @@ TEST(PolicyRollout, RefusesAPolicyForAnotherLayout) {
   config.obs_keys = {"robot0_eef_pos"};
   DemoOracle oracle(CollectDemo(&lift, "lift", 1, {}), WorldLayout(lift.world(), config, "lift"),
                     config);
-  EXPECT_THROW(RunPolicyEpisode(&ep, &oracle, 1, {}), Error);
+  PolicyRolloutOptions dp;
+  dp.check_action_source = false;
+  EXPECT_THROW(RunPolicyEpisode(&ep, &oracle, 1, dp), Error);
+}
+
+TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
+  ASSERT_TRUE(demo.success);
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail", 0.5);
+  o.inference_delay_s = 0.1;
+  o.record = true;
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, o);
+  EXPECT_TRUE(r.success);
+  EXPECT_LT(r.time_s, 0.85 * demo.timestamps_s.back());  // faster than the demo
+  EXPECT_EQ(r.schedule.exhaustions, 0);
+  EXPECT_GT(r.guided_inferences, r.inferences / 2);  // the oracle tracks: mostly guided
+  EXPECT_EQ(r.guided_inferences, oracle.guided);
+  EXPECT_GT(r.mean_speed_factor, 0.5);  // slowed down around the grasp
+  EXPECT_LT(r.mean_speed_factor, 0.9);
+  ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
+  for (const ChunkRecord& c : r.chunks) EXPECT_NEAR(c.t_arrive_s - c.t_obs_s, 0.1, 1e-9);
+  EXPECT_EQ(r.t_s.size(), r.tool_positions_m.size());
+
+  // The same method and seed give the same episode.
+  DemoOracle again(demo, oracle.layout(), config);
+  const PolicyRolloutResult r2 = RunPolicyEpisode(&ep, &again, 4, o);
+  EXPECT_EQ(r2.time_s, r.time_s);
+  EXPECT_EQ(r2.tool_positions_m.back(), r.tool_positions_m.back());
+
+  // DP with the same delay waits for every chunk; a policy for another
+  // action source is refused.
+  PolicyRolloutOptions dp;
+  dp.inference_delay_s = 0.1;
+  dp.check_action_source = false;
+  DemoOracle slow(demo, oracle.layout(), config);
+  const PolicyRolloutResult d = RunPolicyEpisode(&ep, &slow, 4, dp);
+  EXPECT_GE(d.schedule.exhaustions, d.inferences - 2);
+  EXPECT_GT(d.time_s, r.time_s);
+  PolicyRolloutOptions strict;
+  EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <limits>
+#include <string>
 
 #include "sail/robots/robot_model.h"
 
@@ -38,6 +39,9 @@ struct OscGains {
 OscGains TeleopGains();   // low gain: the controller demonstrations were recorded with
 OscGains HighGains();     // SAIL's execution controller (300/400)
 OscGains SimHighGains();  // simulated benchmark (Stack / Mug Cleanup): Kp 2000, damping 0.75
+// "teleop", "high", "sim", or a stiffness Kp (N/m and Nm/rad, critically
+// damped). Throws sail::Error for anything else.
+OscGains GainsByName(const std::string& name);
 
 struct OscLimits {
   double singular_damping = 0.02;   // damping of the Lambda^-1 inversion (eigenvalue floor, 1/kg)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sail/dataset/dataset.h"
+#include "sail/policy/action_encoding.h"
 #include "sail/rollout/local_episode.h"
 
 namespace sail::rollout {
@@ -17,14 +18,10 @@ namespace sail::rollout {
 // Demonstrations are sampled at 20 Hz (delta* = 50 ms), as in the paper.
 constexpr double kDemoPeriodS = 0.05;
 
-// Action layout per arm: position (3), the first two columns of the rotation
-// matrix (6, Zhou et al.'s continuous 6-D rotation), gripper width command (1).
-constexpr int kActionDimsPerArm = 10;
-
-// Packs / unpacks one arm's action.
-void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out);
-// Re-orthonormalises the 6-D rotation (Gram-Schmidt), so any 10 numbers give a pose.
-Eigen::Isometry3d UnpackPose(const double* action);
+// The action layout per arm (policy/action_encoding.h).
+using policy::kActionDimsPerArm;
+using policy::PackAction;
+using policy::UnpackPose;
 
 // One sample of every low-dimensional observation as datasets store it:
 // robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,

@@ -1,43 +1,75 @@
-// A learned policy driving an in-process episode the way Diffusion Policy
-// is deployed (the "DP" baseline when run at speed 1 with the teleop
-// controller): observe, predict a chunk, execute its first `action_steps`
-// actions spaced c * 50 ms through a spline, observe again. In lockstep the
-// simulation waits for each inference, so results do not depend on the CPU.
-// The SAIL runtime (scheduling, guidance, adaptive speed) builds on this.
+// A learned policy driving an in-process episode in lockstep, run the way a
+// method of the paper runs it (client/method.h): DP and DP-Fast start each
+// chunk when it arrives and wait for the next one; SAIL schedules chunks
+// against their observation time, keeps executing the old plan while
+// inference is in flight, guides with the tail of the old plan when the arm
+// tracks well (EAG), modulates speed on critical actions and bounds the
+// interval below by the delay.
+//
+// Inference delay is modelled in sim time: a chunk requested at t_obs is
+// handed to the scheduler at t_obs + delay while the simulation keeps
+// stepping, so results never depend on the CPU. Requests may overlap (the
+// modelled delay is sensing-to-action latency; compute is instantaneous in
+// sim time).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
+#include "sail/client/action_scheduler.h"
+#include "sail/client/method.h"
 #include "sail/policy/policy.h"
 #include "sail/rollout/local_episode.h"
 
 namespace sail::rollout {
 
 struct PolicyRolloutOptions {
-  double speed = 1.0;    // c: actions are c * 50 ms apart
-  int action_steps = 8;  // actions executed per chunk before predicting again
-  controller::OscGains gains = controller::TeleopGains();
-  bool feed_forward = false;  // spline velocity as feed-forward (high-gain tracking)
+  client::MethodSpec method = client::MethodByName("dp");
+  double inference_delay_s = 0.0;  // modelled sensing-to-action delay, sim time
   // Demonstrations command the gripper open or closed; predicted widths are
   // snapped to the nearer of the two (as grippers are driven in deployment),
   // so a slightly-closed prediction cannot feed back through the width
   // observation into a premature grasp.
   bool discrete_gripper = true;
-  // Called after each inference with the time, the observation and the
-  // predicted chunk (diagnostics, `sail rollout --trace`).
-  std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&)> on_chunk;
+  // Refuse a policy whose action source differs from the method's.
+  bool check_action_source = true;
+  // Keep the tool trajectory and every chunk in the result (metrics, plots).
+  bool record = false;
+  // Called after each inference with the observation time, the input, the
+  // predicted chunk and the guidance weight used.
+  std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&, double)>
+      on_chunk;
+};
+
+struct ChunkRecord {
+  double t_obs_s = 0.0, t_arrive_s = 0.0;
+  Eigen::MatrixXd actions;      // as placed (gripper snapped), H_p rows
+  std::vector<double> times_s;  // each action's scheduled time (also the skipped ones)
+  double guidance = 0.0;        // weight used (0: unconditional)
 };
 
 struct PolicyRolloutResult {
   bool success = false;
   double time_s = 0.0;  // sim time when the episode ended
   int inferences = 0;
-  double mean_inference_s = 0.0;  // wall clock per Predict
+  int guided_inferences = 0;
+  double mean_inference_s = 0.0;   // wall clock per Predict
+  double mean_speed_factor = 1.0;  // time-average of the executed c_t
+  double max_tracking_error_m = 0.0;
+  client::ScheduleStats schedule;
+  // With options.record: tool positions of every arm (3 per arm) per control step.
+  std::vector<double> t_s;
+  std::vector<Eigen::VectorXd> tool_positions_m;
+  std::vector<ChunkRecord> chunks;
+
+  double guided_ratio() const {
+    return inferences ? static_cast<double>(guided_inferences) / inferences : 0.0;
+  }
 };
 
-// The policy's layout must match the world (CheckLayoutMatches); throws
-// sail::Error otherwise.
+// The policy's layout must match the world (CheckLayoutMatches) and, unless
+// disabled, its action source the method's; throws sail::Error otherwise.
 PolicyRolloutResult RunPolicyEpisode(LocalEpisode* episode, policy::Policy* policy, uint64_t seed,
                                      const PolicyRolloutOptions& options);
 

@@ -1,0 +1,41 @@
+// The ways to run a policy that the paper compares (Table 1 and the
+// ablations), as plain settings of one runtime: which actions the policy
+// was trained on, which controller tracks them, how chunks are scheduled,
+// guidance and speed. Select by name (MethodByName); every field can be
+// overridden afterwards (e.g. the speed of DP-Fast).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sail/client/action_scheduler.h"
+#include "sail/client/guidance.h"
+#include "sail/client/speed_modulation.h"
+
+namespace sail::client {
+
+struct MethodSpec {
+  std::string name;
+  std::string summary;
+  // The policy's training target: "commanded" or "reached" (the checkpoint
+  // must match; runners check it).
+  std::string action_source = "commanded";
+  std::string gains = "teleop";  // controller::GainsByName
+  bool feed_forward = false;     // spline velocity as feed-forward
+  ChunkPlacement placement = ChunkPlacement::kAtArrival;
+  // Actions executed before the next observation (receding horizon).
+  int action_steps = 8;
+  SpeedConfig speed;
+  GuidanceConfig guidance{0.0, 0.02, 0.05, true};
+  // Bound delta_t below by delay / (H_p - H_c) (SAIL); off for the baselines.
+  bool bound_interval = false;
+};
+
+// dp, dp_fast, sail, sail_no_hg, sail_no_as, sail_no_c, sail_commanded.
+// `c_fast` sets the fast speed factor of the fast methods (DP-Fast's fixed
+// c; SAIL's c_fast; SAIL's c_slow stays 1). Throws sail::Error for an
+// unknown name, listing the known ones.
+MethodSpec MethodByName(const std::string& name, double c_fast = 0.5);
+std::vector<std::string> MethodNames();
+
+}  // namespace sail::client

@@ -1,0 +1,230 @@
+#include "sail/client/action_scheduler.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
+
+namespace sail::client {
+namespace {
+
+constexpr double kTimeEps = 1e-9;
+using policy::kActionDimsPerArm;
+using policy::kGripperIndex;
+
+}  // namespace
+
+std::vector<double> IntervalsFor(const Eigen::VectorXd& c, double demo_interval_s, double lb_s) {
+  SAIL_THROW_UNLESS(demo_interval_s > 0 && lb_s >= 0 && std::isfinite(lb_s),
+                    "IntervalsFor: demo interval must be > 0 and the lower bound >= 0");
+  std::vector<double> out;
+  // The interval from action j to action j + 1 takes the speed of action j + 1.
+  for (Eigen::Index j = 1; j < c.size(); ++j) {
+    SAIL_THROW_UNLESS(c[j] > 0 && std::isfinite(c[j]),
+                      "IntervalsFor: speed factor " << j << " is " << c[j] << " (must be > 0)");
+    out.push_back(std::max(c[j] * demo_interval_s, lb_s));
+  }
+  return out;
+}
+
+double IntervalLowerBound(double delay_s, int pred_horizon, int cond_horizon) {
+  SAIL_THROW_UNLESS(pred_horizon > cond_horizon && cond_horizon >= 0,
+                    "IntervalLowerBound: needs H_p > H_c >= 0 (got " << pred_horizon << ", "
+                                                                     << cond_horizon << ")");
+  SAIL_THROW_UNLESS(delay_s >= 0 && std::isfinite(delay_s), "IntervalLowerBound: bad delay");
+  return delay_s / (pred_horizon - cond_horizon);
+}
+
+double NextObservationTime(double t_obs_s, const std::vector<double>& intervals_s, int action_steps,
+                           int cond_horizon, double delay_s, double min_period_s) {
+  const int n = static_cast<int>(intervals_s.size()) + 1;  // actions in the chunk
+  double after_steps = 0.0, before_tail = 0.0;
+  for (int j = 0; j + 1 < n; ++j) {
+    if (j < action_steps) after_steps += intervals_s[static_cast<size_t>(j)];
+    if (j < n - cond_horizon) before_tail += intervals_s[static_cast<size_t>(j)];
+  }
+  return t_obs_s + std::max(min_period_s, std::min(after_steps, before_tail - delay_s));
+}
+
+ActionScheduler::ActionScheduler(ScheduleConfig config) : config_(config) {
+  SAIL_THROW_UNLESS(config_.num_arms >= 1 && config_.demo_interval_s > 0,
+                    "ActionScheduler: needs at least one arm and a positive demo interval");
+}
+
+void ActionScheduler::Start(const std::vector<Eigen::Isometry3d>& poses,
+                            const std::vector<double>& widths_m) {
+  SAIL_THROW_UNLESS(static_cast<int>(poses.size()) == config_.num_arms &&
+                        static_cast<int>(widths_m.size()) == config_.num_arms,
+                    "ActionScheduler::Start: one pose and width per arm");
+  start_poses_ = poses;
+  start_widths_m_ = widths_m;
+  plan_.clear();
+  splines_.clear();
+  stats_ = ScheduleStats{};
+  now_s_ = 0.0;
+  last_arrival_s_ = -1e300;
+  exhausted_ = false;
+}
+
+Eigen::VectorXd ActionScheduler::InterpolatedAction(double t_s) const {
+  Eigen::VectorXd a(kActionDimsPerArm * config_.num_arms);
+  for (int i = 0; i < config_.num_arms; ++i) {
+    const ArmTarget target = Target(i, t_s);
+    policy::PackAction(target.pose, target.gripper_width_m, a.data() + kActionDimsPerArm * i);
+  }
+  return a;
+}
+
+void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
+                               const std::vector<double>& intervals_s,
+                               const std::vector<bool>& critical) {
+  const Eigen::Index n = actions.rows();
+  SAIL_THROW_UNLESS(!start_poses_.empty(), "ActionScheduler: Start() before AddChunk()");
+  SAIL_THROW_UNLESS(n >= 1 && actions.cols() == kActionDimsPerArm * config_.num_arms,
+                    "ActionScheduler: a chunk needs rows of "
+                        << kActionDimsPerArm * config_.num_arms << " values (got " << n << " x "
+                        << actions.cols() << ")");
+  SAIL_THROW_UNLESS(actions.allFinite(), "ActionScheduler: chunk has non-finite actions");
+  SAIL_THROW_UNLESS(static_cast<Eigen::Index>(intervals_s.size()) >= n - 1,
+                    "ActionScheduler: " << n << " actions need " << n - 1 << " intervals");
+  SAIL_THROW_UNLESS(critical.empty() || static_cast<Eigen::Index>(critical.size()) == n,
+                    "ActionScheduler: one critical flag per action");
+  SAIL_THROW_UNLESS(t_arrive_s >= t_obs_s - kTimeEps && t_arrive_s >= last_arrival_s_ - kTimeEps,
+                    "ActionScheduler: chunk arrives at "
+                        << t_arrive_s << " s, before its observation (" << t_obs_s
+                        << " s) or the previous chunk");
+  for (size_t j = 0; j + 1 < static_cast<size_t>(n); ++j)
+    SAIL_THROW_UNLESS(intervals_s[j] > 0, "ActionScheduler: interval " << j << " is not positive");
+
+  // The target where the switch happens, so it stays continuous.
+  ScheduledAction anchor;
+  anchor.t_s = t_arrive_s;
+  anchor.action = InterpolatedAction(t_arrive_s);
+  anchor.chunk = -1;
+
+  // Drop the old plan from the switch on.
+  while (!plan_.empty() && plan_.back().t_s >= t_arrive_s - kTimeEps) {
+    if (plan_.back().chunk >= 0 && plan_.back().t_s > t_arrive_s + kTimeEps) ++stats_.old_dropped;
+    plan_.pop_back();
+  }
+  plan_.push_back(anchor);
+
+  // Place the new actions; skip the ones at or before the switch.
+  const double t0 = config_.placement == ChunkPlacement::kLatencyAware ? t_obs_s : t_arrive_s;
+  double t = t0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (j > 0) t += intervals_s[static_cast<size_t>(j - 1)];
+    const double lead = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : config_.demo_interval_s;
+    if (t <= t_arrive_s + config_.min_lead_fraction * lead) {
+      if (config_.placement == ChunkPlacement::kLatencyAware || j > 0) ++stats_.stale_skipped;
+      continue;
+    }
+    ScheduledAction a;
+    a.t_s = t;
+    a.action = actions.row(j).transpose();
+    a.critical = !critical.empty() && critical[static_cast<size_t>(j)];
+    a.chunk = stats_.chunks;
+    plan_.push_back(std::move(a));
+  }
+  ++stats_.chunks;
+  last_arrival_s_ = t_arrive_s;
+  if (plan_end_s() > now_s_) exhausted_ = false;
+  RebuildSplines();
+}
+
+void ActionScheduler::Advance(double now_s) {
+  SAIL_THROW_UNLESS(now_s >= now_s_ - kTimeEps, "ActionScheduler: the clock went backwards");
+  // Exhaustion: the clock is past the last planned action.
+  const double end_s = plan_end_s();
+  if (stats_.chunks > 0 && now_s > end_s + kTimeEps) {
+    if (!exhausted_) {
+      exhausted_ = true;
+      ++stats_.exhaustions;
+    }
+    stats_.exhausted_s += now_s - std::max(now_s_, end_s);
+  }
+  now_s_ = std::max(now_s_, now_s);
+  // Forget actions before the one preceding the current segment: the segment
+  // holding now keeps both its tangents.
+  size_t current = 0;
+  while (current + 1 < plan_.size() && plan_[current + 1].t_s <= now_s_) ++current;
+  if (current >= 2) {
+    plan_.erase(plan_.begin(), plan_.begin() + static_cast<long>(current - 1));
+    RebuildSplines();
+  }
+}
+
+void ActionScheduler::RebuildSplines() {
+  splines_.clear();
+  if (plan_.empty()) return;
+  for (int i = 0; i < config_.num_arms; ++i) {
+    std::vector<controller::TimedPose> poses;
+    poses.reserve(plan_.size());
+    for (const auto& a : plan_)
+      poses.push_back({a.t_s, policy::UnpackPose(a.action.data() + kActionDimsPerArm * i)});
+    splines_.emplace_back(std::move(poses));
+  }
+}
+
+ArmTarget ActionScheduler::Target(int arm, double t_s) const {
+  SAIL_THROW_UNLESS(arm >= 0 && arm < config_.num_arms, "ActionScheduler: no arm " << arm);
+  ArmTarget out;
+  if (plan_.empty()) {
+    SAIL_THROW_UNLESS(!start_poses_.empty(), "ActionScheduler: Start() before Target()");
+    out.pose = start_poses_[static_cast<size_t>(arm)];
+    out.gripper_width_m = start_widths_m_[static_cast<size_t>(arm)];
+    return out;
+  }
+  const controller::PoseSpline& s = splines_[static_cast<size_t>(arm)];
+  out.pose = s.Pose(t_s);
+  out.twist = s.Twist(t_s);
+  // Gripper commands hold from their action's time on.
+  size_t k = 0;
+  while (k + 1 < plan_.size() && plan_[k + 1].t_s <= t_s + kTimeEps) ++k;
+  out.gripper_width_m = plan_[k].action[kActionDimsPerArm * arm + kGripperIndex];
+  return out;
+}
+
+Eigen::MatrixXd ActionScheduler::Upcoming(double t_s, int n) const {
+  std::vector<const ScheduledAction*> real;
+  for (const auto& a : plan_)
+    if (a.chunk >= 0) real.push_back(&a);
+  // The action nearest t_s starts the condition (the new chunk's action 0
+  // belongs to its observation time).
+  size_t first = 0;
+  while (first < real.size() && real[first]->t_s < t_s - kTimeEps) ++first;
+  if (first > 0 && (first == real.size() || t_s - real[first - 1]->t_s < real[first]->t_s - t_s))
+    --first;
+  const Eigen::Index rows = std::min<Eigen::Index>(
+      n, static_cast<Eigen::Index>(real.size()) - static_cast<Eigen::Index>(first));
+  Eigen::MatrixXd out(std::max<Eigen::Index>(rows, 0), kActionDimsPerArm * config_.num_arms);
+  for (Eigen::Index r = 0; r < out.rows(); ++r)
+    out.row(r) = real[first + static_cast<size_t>(r)]->action.transpose();
+  return out;
+}
+
+int ActionScheduler::RemainingAfter(double t_s) const {
+  int n = 0;
+  for (const auto& a : plan_)
+    if (a.chunk >= 0 && a.t_s > t_s + kTimeEps) ++n;
+  return n;
+}
+
+bool ActionScheduler::CriticalAt(double t_s) const {
+  bool critical = false;
+  for (const auto& a : plan_) {
+    if (a.t_s > t_s + kTimeEps) break;
+    if (a.chunk >= 0) critical = a.critical;
+  }
+  return critical;
+}
+
+double ActionScheduler::plan_end_s() const {
+  // The last real action (a switch anchor alone is no action to execute).
+  for (auto it = plan_.rbegin(); it != plan_.rend(); ++it)
+    if (it->chunk >= 0) return it->t_s;
+  return plan_.empty() ? now_s_ : plan_.front().t_s;
+}
+
+}  // namespace sail::client

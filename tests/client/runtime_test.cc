@@ -1,0 +1,243 @@
+// The SAIL runtime without a robot: action scheduling on synthetic clocks,
+// the error-adaptive guidance gate, speed modulation and the methods.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sail/client/action_scheduler.h"
+#include "sail/client/guidance.h"
+#include "sail/client/method.h"
+#include "sail/client/speed_modulation.h"
+#include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
+
+namespace sail::client {
+namespace {
+
+constexpr double kDelta = 0.05;
+
+// A chunk of n actions moving along +x from x0 by dx per action, gripper open
+// (0.08) or, from index close_at on, closed.
+Eigen::MatrixXd LineChunk(int n, double x0, double dx, int close_at = 1 << 20) {
+  Eigen::MatrixXd a(n, policy::kActionDimsPerArm);
+  for (int j = 0; j < n; ++j) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.translation() = Eigen::Vector3d(x0 + dx * j, 0.0, 0.3);
+    Eigen::Matrix<double, 1, policy::kActionDimsPerArm> row;  // (MatrixXd rows are strided)
+    policy::PackAction(p, j >= close_at ? 0.0 : 0.08, row.data());
+    a.row(j) = row;
+  }
+  return a;
+}
+
+ActionScheduler Started(ChunkPlacement placement) {
+  ActionScheduler s({1, kDelta, placement, 0.25});
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(0.0, 0.0, 0.3);
+  s.Start({p}, {0.08});
+  return s;
+}
+
+TEST(Intervals, FollowTheSpeedFactorsAndTheLowerBound) {
+  Eigen::VectorXd c(4);
+  c << 1.0, 0.5, 1.0, 0.25;
+  const std::vector<double> d = IntervalsFor(c, kDelta, 0.0);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_DOUBLE_EQ(d[0], 0.025);
+  EXPECT_DOUBLE_EQ(d[1], 0.05);
+  EXPECT_DOUBLE_EQ(d[2], 0.0125);
+  // delta_lb = delay / (H_p - H_c): 120 ms over 16 - 4 actions.
+  const double lb = IntervalLowerBound(0.12, 16, 4);
+  EXPECT_DOUBLE_EQ(lb, 0.01);
+  EXPECT_DOUBLE_EQ(IntervalsFor(c, kDelta, 0.02)[2], 0.02);
+  EXPECT_THROW(IntervalLowerBound(0.1, 4, 4), Error);
+  c[2] = 0.0;
+  EXPECT_THROW(IntervalsFor(c, kDelta, 0.0), Error);
+}
+
+TEST(Scheduler, GivesEveryActionItsTimeFromTheObservation) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  Eigen::VectorXd c(6);
+  c << 1, 1, 0.5, 0.5, 1, 1;
+  s.AddChunk(1.0, 1.0, LineChunk(6, 0.0, 0.01), IntervalsFor(c, kDelta, 0.0), {});
+  // Anchor at 1.0, action 0 (at the switch) skipped, then 1.05, 1.075, 1.1, 1.15, 1.2.
+  const std::vector<double> expected{1.0, 1.05, 1.075, 1.1, 1.15, 1.2};
+  ASSERT_EQ(s.plan().size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(s.plan()[k].t_s, expected[k], 1e-12);
+  EXPECT_EQ(s.plan()[0].chunk, -1);
+  // The target passes through every action at its time.
+  for (size_t k = 1; k < expected.size(); ++k)
+    EXPECT_NEAR(s.Target(0, expected[k]).pose.translation().x(), 0.01 * static_cast<double>(k),
+                1e-9);
+  EXPECT_EQ(s.RemainingAfter(1.1), 2);
+}
+
+TEST(Scheduler, DiscardsStaleActionsAndSwitchesContinuously) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  const std::vector<double> d(15, kDelta);
+  s.AddChunk(0.0, 0.0, LineChunk(16, 0.0, 0.01), d, {});
+  // The second chunk, observed at 0.2 s, arrives 0.1 s later from a
+  // different line (as if the policy changed its mind).
+  const double t_switch = 0.3;
+  s.Advance(t_switch - 1e-4);
+  const Eigen::Vector3d before = s.Target(0, t_switch).pose.translation();
+  s.AddChunk(0.2, t_switch, LineChunk(16, 0.03, 0.012), d, {});
+  s.Advance(t_switch);
+  const Eigen::Vector3d after = s.Target(0, t_switch).pose.translation();
+  EXPECT_LT((after - before).norm(), 1e-9);  // continuous at the switch
+  // Old actions after 0.3 s dropped (0.35 .. 0.75: 9), new ones at or
+  // before 0.3 s + a quarter interval skipped (0.2, 0.25, 0.3: 3).
+  EXPECT_EQ(s.stats().old_dropped, 9);
+  EXPECT_EQ(s.stats().stale_skipped, 1 + 3);  // the first chunk's action 0 too
+  for (const ScheduledAction& a : s.plan())
+    if (a.t_s > t_switch) {
+      EXPECT_EQ(a.chunk, 1);
+    }
+  // Shortly after, the target follows the new line.
+  EXPECT_NEAR(s.Target(0, 0.35).pose.translation().x(), 0.03 + 0.012 * 3, 1e-9);
+  // A chunk arriving before its observation or the previous arrival is refused.
+  EXPECT_THROW(s.AddChunk(0.5, 0.4, LineChunk(16, 0, 0), d, {}), Error);
+  EXPECT_THROW(s.AddChunk(0.1, 0.2, LineChunk(16, 0, 0), d, {}), Error);
+}
+
+TEST(Scheduler, UpcomingGivesTheConditionFromTheNearestAction) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  s.AddChunk(0.0, 0.0, LineChunk(16, 0.0, 0.01), std::vector<double>(15, kDelta), {});
+  const Eigen::MatrixXd c = s.Upcoming(0.41, 4);  // nearest action: 0.40 s (index 8)
+  ASSERT_EQ(c.rows(), 4);
+  EXPECT_NEAR(c(0, 0), 0.08, 1e-12);
+  EXPECT_NEAR(c(3, 0), 0.11, 1e-12);
+  EXPECT_EQ(s.Upcoming(0.70, 4).rows(), 2);  // 0.70, 0.75: the plan ends
+}
+
+// A runtime loop on a synthetic clock: chunks of H_p = 16 at interval delta,
+// observed when NextObservationTime says, arriving `delay` later. Returns the
+// scheduler's statistics after `duration` seconds.
+ScheduleStats RunSynthetic(double delta, double delay, double duration) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  const std::vector<double> d(15, delta);
+  struct Pending {
+    double t_obs, t_arrive;
+  };
+  std::vector<Pending> pending;
+  double next_obs = 0.0;
+  const double dt = 0.001;
+  for (int k = 0; k * dt < duration; ++k) {
+    const double now = k * dt;
+    while (!pending.empty() && pending.front().t_arrive <= now + 1e-9) {
+      const double x = pending.front().t_obs;  // the line continues where the robot is
+      s.AddChunk(pending.front().t_obs, pending.front().t_arrive, LineChunk(16, x, delta), d, {});
+      pending.erase(pending.begin());
+    }
+    if (now >= next_obs - 1e-9) {  // the first request at 0, then as scheduled
+      pending.push_back({now, now + delay});
+      next_obs = NextObservationTime(now, d, 8, 4, delay, dt);
+    }
+    s.Advance(now);
+  }
+  return s.stats();
+}
+
+TEST(Scheduler, NeverRunsOutAtOrAboveTheLowerBound) {
+  const double delay = 0.3;
+  const double lb = IntervalLowerBound(delay, 16, 4);  // 25 ms
+  for (const double delta : {lb, 1.2 * lb, 2 * lb, 0.05}) {
+    const ScheduleStats st = RunSynthetic(delta, delay, 6.0);
+    EXPECT_EQ(st.exhaustions, 0) << "delta " << delta;
+    EXPECT_GT(st.chunks, 10);
+  }
+  // Far below the bound the plan runs out before the next chunk arrives.
+  const ScheduleStats st = RunSynthetic(0.5 * delay / 16, delay, 6.0);
+  EXPECT_GT(st.exhaustions, 0);
+  EXPECT_GT(st.exhausted_s, 0.1);
+}
+
+TEST(Scheduler, NaiveDeploymentWaitsForEveryChunk) {
+  // DP: a chunk of 9 actions (8 intervals) starts when it arrives; the next
+  // observation waits until it is used up, so every inference is a pause.
+  ActionScheduler s = Started(ChunkPlacement::kAtArrival);
+  const double delay = 0.1, dt = 0.001;
+  const std::vector<double> d(8, kDelta);
+  double arrive = -1;
+  for (int k = 0; k * dt < 5.0; ++k) {
+    const double now = k * dt;
+    if (arrive >= 0 && now >= arrive - 1e-9) {
+      s.AddChunk(arrive - delay, arrive, LineChunk(9, 0.0, 0.01), d, {});
+      arrive = -1;
+    }
+    if (arrive < 0 && (s.stats().chunks == 0 || now >= s.plan_end_s() - 1e-9)) arrive = now + delay;
+    s.Advance(now);
+  }
+  const ScheduleStats st = s.stats();
+  EXPECT_GE(st.chunks, 9);
+  EXPECT_EQ(st.exhaustions, st.chunks - 1 + (arrive >= 0 ? 1 : 0));
+  EXPECT_NEAR(st.exhausted_s, delay * st.exhaustions, 0.01 * st.exhaustions + 0.1);
+}
+
+TEST(Guidance, ErrorAdaptiveGateUsesBothThresholds) {
+  Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), x = a;
+  x.translation() = Eigen::Vector3d(0.019, 0, 0);
+  x.linear() = Eigen::AngleAxisd(0.049, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const TrackingError e = PoseError(a, x);
+  EXPECT_NEAR(e.pos_m, 0.019, 1e-12);
+  EXPECT_NEAR(e.rot_rad, 0.049, 1e-9);
+  const GuidanceConfig g{1.0, 0.02, 0.05, true};
+  EXPECT_EQ(GuidanceWeight(g, {e}, true), 1.0);
+  EXPECT_EQ(GuidanceWeight(g, {e}, false), 0.0);               // no condition yet
+  EXPECT_EQ(GuidanceWeight(g, {e, {0.021, 0.0}}, true), 0.0);  // any arm off: unguided
+  EXPECT_EQ(GuidanceWeight(g, {{0.0, 0.051}}, true), 0.0);
+  EXPECT_EQ(GuidanceWeight(g, {{std::nan(""), 0.0}}, true), 0.0);
+  GuidanceConfig plain = g;
+  plain.error_adaptive = false;
+  EXPECT_EQ(GuidanceWeight(plain, {{0.5, 1.0}}, true), 1.0);
+  GuidanceConfig off = g;
+  off.weight = 0.0;
+  EXPECT_EQ(GuidanceWeight(off, {e}, true), 0.0);
+}
+
+TEST(SpeedModulation, CriticalFlagsFromTheHeadOrGripperEvents) {
+  const Eigen::MatrixXd moving = LineChunk(8, 0, 0.01);
+  const Eigen::MatrixXd grasping = LineChunk(8, 0, 0.01, 5);
+  Eigen::VectorXd p(8);
+  p << 0.1, 0.2, 0.6, 0.9, 0.4, 0.51, 0.0, 0.0;
+  const std::vector<bool> head = CriticalFlags(CriticalSource::kHead, moving, p, {0.08});
+  EXPECT_EQ(head, (std::vector<bool>{false, false, true, true, false, true, false, false}));
+  EXPECT_EQ(CriticalFlags(CriticalSource::kGripperEvent, moving, {}, {0.08}),
+            std::vector<bool>(8, false));
+  EXPECT_EQ(CriticalFlags(CriticalSource::kGripperEvent, grasping, {}, {0.08}),
+            std::vector<bool>(8, true));
+  EXPECT_EQ(CriticalFlags(CriticalSource::kNone, grasping, p, {0.08}), std::vector<bool>(8, false));
+  EXPECT_THROW(CriticalFlags(CriticalSource::kHead, moving, Eigen::VectorXd(), {0.08}), Error);
+  const Eigen::VectorXd c = SpeedFactors({0.25, 1.0, CriticalSource::kHead}, head);
+  EXPECT_EQ(c[0], 0.25);
+  EXPECT_EQ(c[2], 1.0);
+  EXPECT_EQ(ParseCriticalSource("gripper"), CriticalSource::kGripperEvent);
+  EXPECT_THROW(ParseCriticalSource("sometimes"), Error);
+}
+
+TEST(Methods, NamesSelectThePapersSettings) {
+  const MethodSpec dp = MethodByName("dp");
+  EXPECT_EQ(dp.speed.c_fast, 1.0);
+  EXPECT_EQ(dp.gains, "teleop");
+  EXPECT_EQ(dp.placement, ChunkPlacement::kAtArrival);
+  const MethodSpec fast = MethodByName("dp_fast", 0.25);
+  EXPECT_EQ(fast.speed.c_fast, 0.25);
+  EXPECT_EQ(fast.action_source, "commanded");
+  const MethodSpec sail = MethodByName("sail", 0.3);
+  EXPECT_EQ(sail.action_source, "reached");
+  EXPECT_TRUE(sail.feed_forward);
+  EXPECT_TRUE(sail.bound_interval);
+  EXPECT_EQ(sail.guidance.weight, 1.0);
+  EXPECT_EQ(sail.speed.c_fast, 0.3);
+  EXPECT_EQ(sail.speed.c_slow, 1.0);
+  EXPECT_EQ(MethodByName("sail_no_hg").gains, "teleop");
+  EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);
+  EXPECT_EQ(MethodByName("sail_no_c").guidance.weight, 0.0);
+  EXPECT_EQ(MethodByName("sail_commanded").action_source, "commanded");
+  for (const std::string& n : MethodNames()) EXPECT_EQ(MethodByName(n).name, n);
+  EXPECT_THROW(MethodByName("dp_turbo"), Error);
+  EXPECT_THROW(MethodByName("dp_fast", 0.0), Error);
+}
+
+}  // namespace
+}  // namespace sail::client
