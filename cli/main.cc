@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterClientCommand(app);
   sail::cli::RegisterRenderCommand(app);
   sail::cli::RegisterDemoCommands(app);
+  sail::cli::RegisterLabelCommand(app);
   sail::cli::RegisterTrainCommand(app);
   sail::cli::RegisterRolloutCommand(app);
   try {

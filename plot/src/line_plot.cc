@@ -82,7 +82,10 @@ void SavePlot(const LinePlot& p, const std::string& path) {
     bool have = false;
     cv::Point prev;
     for (size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (p.log_y && s.y[i] <= 0)) continue;
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (p.log_y && s.y[i] <= 0)) {
+        have = false;  // a gap
+        continue;
+      }
       const cv::Point q = px(s.x[i], s.y[i]);
       if (have) cv::line(img, prev, q, c, 2, cv::LINE_AA);
       if (s.markers) cv::circle(img, q, 4, c, cv::FILLED, cv::LINE_AA);

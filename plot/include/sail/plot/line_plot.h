@@ -23,7 +23,8 @@ struct LinePlot {
 };
 
 // Writes `plot` to `path` (PNG). Throws sail::Error when there is nothing to
-// draw or the file cannot be written. Non-finite points are skipped.
+// draw or the file cannot be written. Non-finite points are skipped and break
+// the line there (gaps).
 void SavePlot(const LinePlot& plot, const std::string& path);
 
 // A qualitative colour for series i.

@@ -1,0 +1,131 @@
+#include "sail/policy/waypoints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sail/common/check.h"
+
+namespace sail::policy {
+namespace {
+
+// Largest distance of samples i..j from the line interpolated in time between
+// samples i and j; stops early once above `budget`.
+double SegmentError(const Eigen::MatrixXd& p, int i, int j, double budget) {
+  double worst = 0.0;
+  for (int k = i + 1; k < j; ++k) {
+    const double s = static_cast<double>(k - i) / (j - i);
+    const Eigen::VectorXd on_line = (1 - s) * p.row(i) + s * p.row(j);
+    worst = std::max(worst, (p.row(k).transpose() - on_line).norm());
+    if (worst > budget) break;
+  }
+  return worst;
+}
+
+}  // namespace
+
+std::vector<int> AweWaypoints(const Eigen::MatrixXd& p, double max_error_m) {
+  SAIL_THROW_UNLESS(
+      p.rows() >= 1 && p.cols() == 3 && p.allFinite(),
+      "AWE needs a finite N x 3 trajectory (got " << p.rows() << " x " << p.cols() << ")");
+  SAIL_THROW_UNLESS(max_error_m > 0, "AWE error budget must be > 0");
+  const int n = static_cast<int>(p.rows());
+  if (n == 1) return {0};
+  // cost[j]: fewest waypoints covering samples 0..j with j a waypoint.
+  std::vector<int> cost(static_cast<size_t>(n), std::numeric_limits<int>::max()),
+      from(static_cast<size_t>(n), -1);
+  cost[0] = 1;
+  for (int j = 1; j < n; ++j)
+    for (int i = j - 1; i >= 0; --i) {
+      if (cost[static_cast<size_t>(i)] + 1 >= cost[static_cast<size_t>(j)]) continue;
+      if (SegmentError(p, i, j, max_error_m) <= max_error_m) {
+        cost[static_cast<size_t>(j)] = cost[static_cast<size_t>(i)] + 1;
+        from[static_cast<size_t>(j)] = i;
+      }
+    }
+  std::vector<int> out;
+  for (int k = n - 1; k >= 0; k = from[static_cast<size_t>(k)]) out.push_back(k);
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+std::vector<int> Dbscan(const Eigen::MatrixXd& x, double eps, int min_points) {
+  SAIL_THROW_UNLESS(eps > 0 && min_points >= 1, "DBSCAN needs eps > 0 and min_points >= 1");
+  const int m = static_cast<int>(x.rows());
+  auto neighbours = [&](int i) {
+    std::vector<int> out;
+    for (int j = 0; j < m; ++j)
+      if ((x.row(i) - x.row(j)).norm() <= eps) out.push_back(j);
+    return out;
+  };
+  constexpr int kUnvisited = -2, kNoise = -1;
+  std::vector<int> label(static_cast<size_t>(m), kUnvisited);
+  int cluster = 0;
+  for (int i = 0; i < m; ++i) {
+    if (label[static_cast<size_t>(i)] != kUnvisited) continue;
+    std::vector<int> seeds = neighbours(i);
+    if (static_cast<int>(seeds.size()) < min_points) {
+      label[static_cast<size_t>(i)] = kNoise;
+      continue;
+    }
+    // Grow the cluster from the core point i.
+    label[static_cast<size_t>(i)] = cluster;
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      const int q = seeds[s];
+      int& lq = label[static_cast<size_t>(q)];
+      if (lq == kNoise) lq = cluster;  // a border point
+      if (lq != kUnvisited) continue;
+      lq = cluster;
+      const std::vector<int> more = neighbours(q);
+      if (static_cast<int>(more.size()) >= min_points)
+        seeds.insert(seeds.end(), more.begin(), more.end());
+    }
+    ++cluster;
+  }
+  return label;
+}
+
+Eigen::VectorXd MotionCriticalLabels(const Eigen::MatrixXd& positions, const MotionLabelConfig& c) {
+  const std::vector<int> w = AweWaypoints(positions, c.awe_error_m);
+  Eigen::MatrixXd points(static_cast<Eigen::Index>(w.size()), 3);
+  for (size_t k = 0; k < w.size(); ++k)
+    points.row(static_cast<Eigen::Index>(k)) = positions.row(w[k]);
+  const std::vector<int> cluster = Dbscan(points, c.cluster_eps_m, c.cluster_min_points);
+  // Steps between two clustered waypoints are critical.
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(positions.rows());
+  for (size_t k = 0; k + 1 < w.size(); ++k)
+    if (cluster[k] >= 0 && cluster[k + 1] >= 0) s.segment(w[k], w[k + 1] - w[k] + 1).setOnes();
+  return s;
+}
+
+Eigen::MatrixXd AggregateActions(const Eigen::MatrixXd& a, double max_norm_m, double min_cosine,
+                                 std::vector<int>* counts) {
+  SAIL_THROW_UNLESS(a.rows() >= 1 && a.allFinite(), "AggregateActions needs finite deltas");
+  std::vector<Eigen::VectorXd> out;
+  std::vector<int> n;
+  Eigen::VectorXd curr = a.row(0).transpose();
+  int held = 1;
+  for (Eigen::Index k = 1; k < a.rows(); ++k) {
+    const Eigen::VectorXd next = a.row(k).transpose();
+    const double norms = curr.norm() * next.norm();
+    const double cosine = norms > 0 ? curr.dot(next) / norms : 1.0;
+    // Start a new merged action once the merged one is long enough or turns.
+    if (curr.norm() > max_norm_m || cosine < min_cosine) {
+      out.push_back(curr);
+      n.push_back(held);
+      curr = next;
+      held = 1;
+    } else {
+      curr += next;
+      ++held;
+    }
+  }
+  out.push_back(curr);
+  n.push_back(held);
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(out.size()), a.cols());
+  for (size_t k = 0; k < out.size(); ++k) m.row(static_cast<Eigen::Index>(k)) = out[k].transpose();
+  if (counts) *counts = n;
+  return m;
+}
+
+}  // namespace sail::policy

@@ -1,0 +1,110 @@
+// AWE waypoints on analytic trajectories, DBSCAN on constructed point sets,
+// motion-complexity labels and Aggregated Actions on hand-made sequences.
+#include "sail/policy/waypoints.h"
+
+#include <gtest/gtest.h>
+
+#include "sail/common/check.h"
+
+namespace sail::policy {
+namespace {
+
+// Samples every `step` metres along straight segments through `corners`.
+Eigen::MatrixXd Polyline(const std::vector<Eigen::Vector3d>& corners, int samples_per_segment) {
+  const int n = static_cast<int>(corners.size() - 1) * samples_per_segment + 1;
+  Eigen::MatrixXd p(n, 3);
+  int row = 0;
+  for (size_t s = 0; s + 1 < corners.size(); ++s)
+    for (int k = 0; k < samples_per_segment; ++k, ++row)
+      p.row(row) =
+          (corners[s] + (corners[s + 1] - corners[s]) * k / samples_per_segment).transpose();
+  p.row(row) = corners.back().transpose();
+  return p;
+}
+
+TEST(Awe, AStraightLineNeedsTwoWaypoints) {
+  const Eigen::MatrixXd line = Polyline({{0, 0, 0}, {0.3, 0.2, 0.1}}, 50);
+  EXPECT_EQ(AweWaypoints(line, 0.001), (std::vector<int>{0, 50}));
+}
+
+TEST(Awe, APolylineNeedsItsCorners) {
+  const Eigen::MatrixXd p = Polyline({{0, 0, 0}, {0.2, 0, 0}, {0.2, 0.2, 0}, {0.2, 0.2, 0.2}}, 20);
+  EXPECT_EQ(AweWaypoints(p, 0.002), (std::vector<int>{0, 20, 40, 60}));
+  // A generous budget cuts corners: fewer waypoints.
+  EXPECT_LT(AweWaypoints(p, 0.1).size(), 4u);
+  EXPECT_THROW(AweWaypoints(p, 0.0), Error);
+  EXPECT_THROW(AweWaypoints(Eigen::MatrixXd(3, 2), 0.01), Error);
+}
+
+TEST(Awe, PausesInTimeAreWaypointsEvenOnAStraightPath) {
+  // Moving, standing still for 10 samples, moving on along the same line:
+  // time-interpolation needs the pause's ends.
+  Eigen::MatrixXd p(31, 3);
+  for (int k = 0; k < 31; ++k) {
+    const double x = k < 10 ? 0.01 * k : k < 20 ? 0.1 : 0.1 + 0.01 * (k - 20);
+    p.row(k) << x, 0, 0;
+  }
+  const std::vector<int> w = AweWaypoints(p, 0.001);
+  EXPECT_EQ(w, (std::vector<int>{0, 10, 20, 30}));
+}
+
+TEST(Dbscan, FindsClustersAndNoise) {
+  Eigen::MatrixXd x(9, 3);
+  x << 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0,             // cluster A
+      1, 1, 1, 1.01, 1, 1, 1, 1.01, 1, 1, 1, 1.01,  // cluster B
+      0.5, 0.5, 0.5,                                // noise
+      3, 0, 0;                                      // noise
+  const std::vector<int> c = Dbscan(x, 0.05, 3);
+  EXPECT_EQ(c[0], c[1]);
+  EXPECT_EQ(c[1], c[2]);
+  EXPECT_EQ(c[3], c[4]);
+  EXPECT_EQ(c[5], c[6]);
+  EXPECT_NE(c[0], c[3]);
+  EXPECT_GE(c[0], 0);
+  EXPECT_GE(c[3], 0);
+  EXPECT_EQ(c[7], -1);
+  EXPECT_EQ(c[8], -1);
+  // A chain of points each within eps of the next is one cluster.
+  Eigen::MatrixXd chain(6, 3);
+  for (int k = 0; k < 6; ++k) chain.row(k) << 0.04 * k, 0, 0;
+  const std::vector<int> one = Dbscan(chain, 0.05, 2);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(one[k], 0);
+  // minPts above every neighbourhood: all noise.
+  for (int v : Dbscan(chain, 0.05, 4)) EXPECT_EQ(v, -1);
+}
+
+TEST(MotionLabels, TheFiddlyPartOfAReachIsCritical) {
+  // A long straight reach (few waypoints, far apart), then small zig-zag
+  // corrections near the goal (many waypoints close together).
+  std::vector<Eigen::Vector3d> corners{{0, 0, 0.4}, {0.4, 0, 0.1}};
+  for (int k = 0; k < 6; ++k)
+    corners.push_back({0.4 + (k % 2 ? 0.01 : -0.01), 0.005 * k, 0.1 - 0.01 * k});
+  const Eigen::MatrixXd p = Polyline(corners, 10);
+  const Eigen::VectorXd s = MotionCriticalLabels(p, {0.002, 0.03, 3});
+  ASSERT_EQ(s.size(), p.rows());
+  EXPECT_EQ(s.head(5).sum(), 0.0);    // the reach is not critical
+  EXPECT_EQ(s.tail(20).sum(), 20.0);  // the corrections are
+}
+
+TEST(AggregateActions, MergesSmallAlignedDeltas) {
+  Eigen::MatrixXd a(6, 3);
+  a << 0.0001, 0, 0,  //
+      0.0001, 0, 0,   //
+      0.0001, 0, 0,   //
+      0.0001, 0, 0,   // merged so far: 0.0004
+      0.0002, 0, 0,   // 0.0006 > 0.0005 after this one
+      0, 0.0001, 0;   // turns: a new action
+  std::vector<int> n;
+  const Eigen::MatrixXd m = AggregateActions(a, 0.0005, 0.25, &n);
+  ASSERT_EQ(m.rows(), 2);
+  EXPECT_NEAR(m(0, 0), 0.0006, 1e-12);
+  EXPECT_NEAR(m(1, 1), 0.0001, 1e-12);
+  EXPECT_EQ(n, (std::vector<int>{5, 1}));
+  // A long delta is never merged with the next.
+  Eigen::MatrixXd big(2, 3);
+  big << 0.01, 0, 0, 0.01, 0, 0;
+  EXPECT_EQ(AggregateActions(big, 0.0005, 0.25).rows(), 2);
+}
+
+}  // namespace
+}  // namespace sail::policy
