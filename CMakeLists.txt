@@ -26,7 +26,7 @@ set(SAIL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH "Root of sail-sim's d
 # Dependency direction, bottom to top:
 #   common <- robots <- worlds <- controller <- server
 #   dataset <- policy <- client (the SAIL runtime; DDS only in sail_client)
-#   server + client + policy <- rollout <- cli
+#   server + client + policy <- rollout <- eval <- cli
 add_subdirectory(common)
 add_subdirectory(robots)
 add_subdirectory(worlds)
@@ -38,6 +38,7 @@ add_subdirectory(dataset)
 add_subdirectory(policy)
 add_subdirectory(client)
 add_subdirectory(rollout)
+add_subdirectory(eval)
 add_subdirectory(cli)
 
 if(SAIL_BUILD_TESTS)

@@ -1,0 +1,1 @@
+sail_add_test(eval_metrics_test SOURCES metrics_test.cc DEPS sail_eval LABELS unit)
