@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterLabelCommand(app);
   sail::cli::RegisterTrainCommand(app);
   sail::cli::RegisterRolloutCommand(app);
+  sail::cli::RegisterEvalCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,10 @@
-# Evaluation: the paper's metrics, and (eval runner) episodes of methods on
-# tasks written as JSON lines, summarised into tables, plots and a report.
-sail_add_library(sail_eval
+# Evaluation. sail_metrics: the paper's metrics (no simulator). sail_eval:
+# the runner (episodes of methods on tasks, JSON lines, resumable) and tables.
+sail_add_library(sail_metrics
   SOURCES src/metrics.cc
   PUBLIC_DEPS sail_common Eigen3::Eigen
   PRIVATE_DEPS opencv_core)
+sail_add_library(sail_eval
+  SOURCES src/runner.cc src/tables.cc
+  PUBLIC_DEPS sail_metrics sail_rollout
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

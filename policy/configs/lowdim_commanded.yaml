@@ -1,8 +1,7 @@
 # Low-dimensional diffusion policy on commanded poses (the DP baseline, run
 # with the low-gain teleop controller): as lowdim_small.yaml but
 # action_source commanded, 4000 steps, 1 LibTorch thread (two trainings ran
-# side by side on the 2 cores). The shipped checkpoints in policy/checkpoints/
-# were trained with this file.
+# side by side on the 2 cores).
 obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
 obs_horizon: 2
 pred_horizon: 16

@@ -137,8 +137,8 @@ void Runner::Request(double now) {
   const double w = client::GuidanceWeight(m_.guidance, errors, have);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const policy::PolicyOutput out =
-      pi_->Predict(in, w > 0 ? &condition : nullptr, w, seed_ * 1000003 + call_++);
+  const policy::PolicyOutput out = pi_->Predict(in, w > 0 ? &condition : nullptr, w,
+                                                seed_ * 1000003 + o_.trial * 7919 + call_++);
   inference_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++result_.inferences;
   if (w > 0) ++result_.guided_inferences;
@@ -245,6 +245,7 @@ PolicyRolloutResult Runner::Run() {
       result_.t_s.push_back(now);
       result_.tool_positions_m.push_back(std::move(p));
     }
+    if (o_.on_step) o_.on_step(ep_->world());
     // Track the plan for one control period.
     ep_->Step(Targets(now));
   }

@@ -1,1 +1,2 @@
-sail_add_test(eval_metrics_test SOURCES metrics_test.cc DEPS sail_eval LABELS unit)
+sail_add_test(eval_metrics_test SOURCES metrics_test.cc DEPS sail_metrics LABELS unit)
+sail_add_test(eval_runner_test SOURCES runner_test.cc DEPS sail_eval LABELS unit)

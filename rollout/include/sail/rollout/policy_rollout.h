@@ -36,6 +36,10 @@ struct PolicyRolloutOptions {
   bool check_action_source = true;
   // Keep the tool trajectory and every chunk in the result (metrics, plots).
   bool record = false;
+  // Trials of one scenario: same world seed, other policy noise.
+  uint64_t trial = 0;
+  // Called before every control step (e.g. to film the episode).
+  std::function<void(const server::SimWorld&)> on_step;
   // Called after each inference with the observation time, the input, the
   // predicted chunk and the guidance weight used.
   std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&, double)>

@@ -1,0 +1,161 @@
+// `sail eval`: the paper's comparison, every (task, method, scenario, trial)
+// episode in lockstep with a modelled delay, recorded as JSON lines
+// (resumable), summarised as Table 1 and the smoothness table, with a
+// video per method and a Markdown report. `sail demo`: the same on the
+// default world for a handful of seeds, DP-Fast against SAIL.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "sail/client/method.h"
+#include "sail/common/check.h"
+#include "sail/common/progress.h"
+#include "sail/eval/runner.h"
+
+namespace sail::cli {
+namespace {
+
+struct EvalOptions {
+  std::string tasks = "stacking_cups", methods = "dp_fast,sail", out = "out/eval";
+  eval::EvalConfig config;
+  double delay_ms = 100.0;
+  bool video = true;
+};
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  SAIL_THROW_UNLESS(f << text, "cannot write " << path);
+}
+
+// Runs the grid with a progress bar (running SR per method), writes the
+// tables and the report into o.out, prints Table 1.
+void RunEval(EvalOptions o, const std::string& title) {
+  eval::EvalConfig& c = o.config;
+  c.tasks = SplitList(o.tasks);
+  c.methods = SplitList(o.methods);
+  SAIL_THROW_UNLESS(!c.tasks.empty() && !c.methods.empty(), "--tasks and --methods are empty");
+  for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail early
+  SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
+  c.delay_s = o.delay_ms / 1000.0;
+  std::filesystem::create_directories(o.out);
+  c.results_path = o.out + "/results.jsonl";
+
+  const int total = static_cast<int>(c.tasks.size() * c.methods.size()) * c.scenarios * c.trials;
+  ProgressBar bar("eval", total, std::max(1, total / 20));
+  std::map<std::string, std::pair<int, int>> running;  // method -> (successes, episodes)
+  const std::vector<eval::EpisodeRecord> records = eval::RunEvaluation(
+      c,
+      [&](const eval::EvalProgress& p) {
+        if (p.last) {
+          auto& [ok, n] = running[p.last->method];
+          ok += p.last->success;
+          ++n;
+        }
+        std::string status;
+        for (const auto& [m, sr] : running)
+          status += m + " " + std::to_string(sr.first) + "/" + std::to_string(sr.second) + "  ";
+        bar.Update(p.done, status);
+      },
+      o.video ? o.out + "/videos" : "");
+  bar.Finish();
+
+  std::map<std::string, double> demo_s;
+  for (const auto& t : c.tasks) demo_s[t] = eval::MeanDemoLength(t, c.demo_length_samples);
+  const eval::Tables tables = eval::MakeTables(records, c, demo_s);
+  WriteFile(o.out + "/table1.md", tables.table1_md);
+  WriteFile(o.out + "/table1.csv", tables.table1_csv);
+  WriteFile(o.out + "/smoothness.md", tables.smoothness_md);
+  std::ostringstream report;
+  char setup[256];
+  std::snprintf(setup, sizeof setup,
+                "%d scenario(s) x %d trial(s) per task and method, lockstep, modelled "
+                "sensing-to-action delay %.0f ms, speed factor c = %.2f (DP-Fast; SAIL's c_fast).",
+                c.scenarios, c.trials, o.delay_ms, c.speed);
+  report << "# " << title << "\n\n"
+         << setup << "\n\n## Table 1 (SR = successes/episodes)\n\n"
+         << tables.table1_md << "\nMean scripted demo length (SOD):";
+  for (const auto& [t, s] : demo_s) report << " " << t << " " << s << " s;";
+  report << "\n\n## Smoothness and runtime\n\n" << tables.smoothness_md;
+  if (o.video) {
+    report << "\n## Videos (first episode of each method, 20 fps of sim time)\n\n";
+    for (const auto& t : c.tasks)
+      for (const auto& m : c.methods) {
+        const std::string v = "videos/" + t + "_" + m + ".mp4";
+        if (std::filesystem::exists(o.out + "/" + v))
+          report << "- [" << t << " " << m << "](" << v << ")\n";
+      }
+  }
+  report << "\nRecords: results.jsonl (one line per episode; rerun to resume).\n";
+  WriteFile(o.out + "/report.md", report.str());
+  std::printf("\n%s\n%s\nreport: %s/report.md\n", tables.table1_md.c_str(),
+              tables.smoothness_md.c_str(), o.out.c_str());
+}
+
+void AddCommonOptions(CLI::App* c, EvalOptions* o) {
+  c->add_option("--speed", o->config.speed, "speed factor c of dp_fast, SAIL's c_fast")
+      ->capture_default_str();
+  c->add_option("--delay-ms", o->delay_ms, "modelled sensing-to-action delay (sim time)")
+      ->capture_default_str();
+  c->add_option("--policies", o->config.policies_dir,
+                "checkpoints root: <dir>/<task>_<commanded|reached>/")
+      ->capture_default_str();
+  c->add_option("--out", o->out, "output directory (results.jsonl, tables, report, videos)")
+      ->capture_default_str();
+  c->add_option("--seed", o->config.first_seed, "first scenario seed")->capture_default_str();
+}
+
+}  // namespace
+
+void RegisterEvalCommands(CLI::App& app) {
+  auto e = std::make_shared<EvalOptions>();
+  CLI::App* c = app.add_subcommand(
+      "eval",
+      "Evaluate methods on tasks: every (task, method, scenario, trial) episode in lockstep with "
+      "a modelled delay; one JSON line per episode as it finishes (rerun to resume); Table 1 "
+      "(SR, TPR, ATR, SOD), the smoothness table (SPARC, LDLJ, CON, WED), a video per method and "
+      "a report.");
+  std::string methods;
+  for (const auto& m : client::MethodNames()) methods += (methods.empty() ? "" : ", ") + m;
+  c->add_option("--tasks", e->tasks, "comma-separated tasks")->capture_default_str();
+  c->add_option("--methods", e->methods, "comma-separated methods: " + methods)
+      ->capture_default_str();
+  c->add_option("--scenarios", e->config.scenarios, "world seeds per task")->capture_default_str();
+  c->add_option("--trials", e->config.trials, "policy seeds per scenario")->capture_default_str();
+  c->add_flag("!--no-video", e->video, "skip the videos");
+  AddCommonOptions(c, e.get());
+  c->callback([e] { RunEval(*e, "sail eval"); });
+
+  auto d = std::make_shared<EvalOptions>();
+  d->out = "out/demo";
+  d->config.scenarios = 3;
+  auto world = std::make_shared<std::string>("stacking_cups");
+  CLI::App* demo = app.add_subcommand(
+      "demo",
+      "The main job: DP-Fast against SAIL on the default world (Franka Stacking Cups) with the "
+      "shipped checkpoints, a few seeds at a fixed modelled delay, in lockstep; prints the "
+      "comparison table, writes a video per method and a report.");
+  demo->add_option("--world", *world, "stacking_cups, or dual_ur5_serve (bimanual_serve)")
+      ->capture_default_str();
+  demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
+  AddCommonOptions(demo, d.get());
+  demo->callback([d, world] {
+    EvalOptions o = *d;
+    o.tasks = *world == "dual_ur5_serve" ? "bimanual_serve" : *world;
+    RunEval(o, "sail demo: DP-Fast vs SAIL on " + o.tasks);
+  });
+}
+
+}  // namespace sail::cli

@@ -1,0 +1,64 @@
+// The evaluation runner: every (task, method, scenario, trial) episode in
+// lockstep, in-process, one result record per episode appended to a JSON
+// lines file as it finishes. A rerun with the same file skips the episodes
+// already recorded, so an interrupted evaluation resumes where it stopped
+// and never loses finished episodes.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sail/eval/metrics.h"
+
+namespace sail::eval {
+
+struct EvalConfig {
+  std::vector<std::string> tasks{"stacking_cups"};
+  std::vector<std::string> methods{"dp_fast", "sail"};
+  int scenarios = 5;  // world seeds first_seed, first_seed + 1, ...
+  int trials = 1;     // policy-noise seeds per scenario
+  uint64_t first_seed = 1000;
+  double speed = 0.5;    // c of dp_fast, c_fast of SAIL
+  double delay_s = 0.1;  // modelled sensing-to-action delay (sim time)
+  // Checkpoints: <policies_dir>/<task>_<commanded|reached>/ (policy.json + model.pt).
+  std::string policies_dir = "policy/checkpoints";
+  std::string results_path = "eval_results.jsonl";
+  int demo_length_samples = 5;  // scripted demos timed for SOD
+};
+
+// Where a method's policy for a task lives; throws sail::Error naming the
+// directory when it does not exist.
+std::string CheckpointFor(const EvalConfig& config, const std::string& task,
+                          const std::string& action_source);
+
+std::string ToJsonLine(const EpisodeRecord& record);
+// Reads a results file; a truncated last line (an interrupted write) is
+// ignored, any other malformed line is an error naming the line.
+std::vector<EpisodeRecord> LoadResults(const std::string& path);
+
+struct EvalProgress {
+  int done = 0, total = 0;
+  const EpisodeRecord* last = nullptr;  // null for skipped (already recorded) episodes
+};
+
+// Runs what is missing from config.results_path. `video_dir`, when set,
+// gets one MP4 of the first episode of each (task, method) that runs.
+// Returns every record of the configured grid (old and new).
+std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& config,
+                                         const std::function<void(const EvalProgress&)>& progress,
+                                         const std::string& video_dir = "");
+
+// Mean duration of scripted demonstrations of `task` (seeds 0..n-1), for SOD.
+double MeanDemoLength(const std::string& task, int n);
+
+// Table 1 layout: rows = methods, columns = tasks x {SR, TPR, ATR, SOD};
+// and the smoothness table (SR, SPARC, CON, WED, guided ratio, exhaustions).
+struct Tables {
+  std::string table1_md, table1_csv, smoothness_md;
+};
+Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& config,
+                  const std::map<std::string, double>& demo_length_s);
+
+}  // namespace sail::eval

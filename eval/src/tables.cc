@@ -1,0 +1,72 @@
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "sail/eval/runner.h"
+
+namespace sail::eval {
+namespace {
+
+std::string Fmt(const char* f, double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::vector<EpisodeRecord> Select(const std::vector<EpisodeRecord>& all, const std::string& task,
+                                  const std::string& method) {
+  std::vector<EpisodeRecord> out;
+  for (const auto& r : all)
+    if (r.task == task && r.method == method) out.push_back(r);
+  return out;
+}
+
+}  // namespace
+
+Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c,
+                  const std::map<std::string, double>& demo_length_s) {
+  std::ostringstream md, csv, smooth;
+  // Table 1: methods x tasks x {SR, TPR, ATR, SOD}.
+  md << "| method |";
+  std::string rule = "| --- |";
+  csv << "method";
+  for (const auto& t : c.tasks) {
+    md << " " << t << " SR | TPR | ATR (s) | SOD |";
+    rule += " --- | --- | --- | --- |";
+    csv << "," << t << "_sr," << t << "_sr_low," << t << "_sr_high," << t << "_tpr," << t
+        << "_atr_s," << t << "_sod," << t << "_episodes";
+  }
+  md << "\n" << rule << "\n";
+  csv << "\n";
+  smooth << "| task | method | SR | SPARC | LDLJ | CON (mm) | WED (mm) | guided | exhaustions |\n"
+         << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& m : c.methods) {
+    md << "| " << m << " |";
+    csv << m;
+    for (const auto& t : c.tasks) {
+      const std::vector<EpisodeRecord> e = Select(records, t, m);
+      if (e.empty()) {
+        md << " - | - | - | - |";
+        csv << ",,,,,,,0";
+        continue;
+      }
+      const auto it = demo_length_s.find(t);
+      const Summary s = Summarize(e, it == demo_length_s.end() ? std::nan("") : it->second);
+      md << " " << s.successes << "/" << s.episodes << " | " << Fmt("%.3f", s.tpr.value) << " | "
+         << Fmt("%.1f", s.atr_s) << " | " << Fmt("%.2f", s.sod) << " |";
+      csv << "," << s.sr.value << "," << s.sr.low << "," << s.sr.high << "," << s.tpr.value << ","
+          << Fmt("%.3f", s.atr_s) << "," << Fmt("%.3f", s.sod) << "," << s.episodes;
+      smooth << "| " << t << " | " << m << " | " << Fmt("%.2f", s.sr.value) << " | "
+             << Fmt("%.2f", s.sparc) << " | " << Fmt("%.2f", s.ldlj) << " | "
+             << Fmt("%.1f", 1000 * s.con_m) << " | " << Fmt("%.1f", 1000 * s.wed_m) << " | "
+             << Fmt("%.0f%%", 100 * s.guided_ratio) << " | " << Fmt("%.1f", s.exhaustions)
+             << " |\n";
+    }
+    md << "\n";
+    csv << "\n";
+  }
+  return {md.str(), csv.str(), smooth.str()};
+}
+
+}  // namespace sail::eval

@@ -1,0 +1,131 @@
+// The runner's record file (round trip, resume after an interrupted write,
+// corrupt files) and the table layout, without running a policy.
+#include "sail/eval/runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "sail/common/check.h"
+
+namespace sail::eval {
+namespace {
+
+EpisodeRecord Record(const std::string& method, int scenario, bool success, double time_s) {
+  EpisodeRecord r;
+  r.task = "stacking_cups";
+  r.method = method;
+  r.scenario = scenario;
+  r.success = success;
+  r.time_s = time_s;
+  r.t_max_s = 40.0;
+  r.guided_ratio = 0.75;
+  r.exhaustions = 2;
+  r.con_m = 0.004;
+  r.wed_m = 0.003;
+  r.sparc = -3.5;
+  r.ldlj = -9.25;
+  return r;
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("sail_runner_test_" + name)).string();
+}
+
+TEST(Results, RoundTripThroughJsonLines) {
+  const std::string path = TempPath("roundtrip.jsonl");
+  {
+    std::ofstream f(path);
+    f << ToJsonLine(Record("sail", 0, true, 12.5)) << "\n"
+      << ToJsonLine(Record("dp_fast", 1, false, 40.0)) << "\n";
+  }
+  const std::vector<EpisodeRecord> r = LoadResults(path);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].method, "sail");
+  EXPECT_TRUE(r[0].success);
+  EXPECT_DOUBLE_EQ(r[0].time_s, 12.5);
+  EXPECT_DOUBLE_EQ(r[0].guided_ratio, 0.75);
+  EXPECT_EQ(r[0].exhaustions, 2);
+  EXPECT_DOUBLE_EQ(r[0].sparc, -3.5);
+  EXPECT_DOUBLE_EQ(r[0].ldlj, -9.25);
+  EXPECT_EQ(r[1].scenario, 1);
+  EXPECT_FALSE(r[1].success);
+  std::remove(path.c_str());
+}
+
+TEST(Results, ATruncatedLastLineIsDroppedSoThatEpisodeRunsAgain) {
+  const std::string path = TempPath("truncated.jsonl");
+  const std::string second = ToJsonLine(Record("sail", 1, true, 10.0));
+  {
+    std::ofstream f(path);
+    f << ToJsonLine(Record("sail", 0, true, 11.0)) << "\n" << second.substr(0, second.size() / 2);
+  }
+  const std::vector<EpisodeRecord> r = LoadResults(path);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].scenario, 0);
+  std::remove(path.c_str());
+}
+
+TEST(Results, ACorruptLineInTheMiddleIsAnErrorNamingTheLine) {
+  const std::string path = TempPath("corrupt.jsonl");
+  {
+    std::ofstream f(path);
+    f << ToJsonLine(Record("sail", 0, true, 11.0)) << "\n"
+      << "{\"task\": 3}\n"
+      << ToJsonLine(Record("sail", 2, true, 11.0)) << "\n";
+  }
+  try {
+    LoadResults(path);
+    FAIL() << "a corrupt record was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":2"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Results, AMissingFileIsAnEmptyEvaluation) {
+  EXPECT_TRUE(LoadResults(TempPath("does_not_exist.jsonl")).empty());
+}
+
+TEST(Checkpoints, AMissingPolicyNamesTheDirectory) {
+  EvalConfig c;
+  c.policies_dir = TempPath("no_policies");
+  try {
+    CheckpointFor(c, "lift", "reached");
+    FAIL() << "a missing checkpoint was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lift_reached"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Tables, Table1HasOneRowPerMethodWithSuccessesAndSpeedUp) {
+  EvalConfig c;
+  c.tasks = {"stacking_cups"};
+  c.methods = {"dp_fast", "sail"};
+  const std::vector<EpisodeRecord> records = {
+      Record("dp_fast", 0, true, 20.0), Record("dp_fast", 1, false, 40.0),
+      Record("sail", 0, true, 10.0), Record("sail", 1, true, 10.0)};
+  const Tables t = MakeTables(records, c, {{"stacking_cups", 20.0}});
+  // dp_fast: 1/2, ATR 20 s, SOD 1.00; sail: 2/2, ATR 10 s, SOD 2.00, TPR 0.1.
+  EXPECT_NE(t.table1_md.find("| dp_fast | 1/2 |"), std::string::npos) << t.table1_md;
+  EXPECT_NE(t.table1_md.find("| sail | 2/2 | 0.100 | 10.0 | 2.00 |"), std::string::npos)
+      << t.table1_md;
+  // dp_fast TPR = (1/20 - 1/40) / 2.
+  EXPECT_NE(t.table1_md.find("| 0.013 | 20.0 | 1.00 |"), std::string::npos) << t.table1_md;
+  EXPECT_NE(t.table1_csv.find("sail,1,"), std::string::npos) << t.table1_csv;
+  EXPECT_NE(t.smoothness_md.find("| stacking_cups | sail | 1.00 | -3.50 |"), std::string::npos)
+      << t.smoothness_md;
+}
+
+TEST(Tables, AMethodWithoutEpisodesShowsDashes) {
+  EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {"dp"};
+  const Tables t = MakeTables({}, c, {});
+  EXPECT_NE(t.table1_md.find("| dp | - | - | - | - |"), std::string::npos) << t.table1_md;
+}
+
+}  // namespace
+}  // namespace sail::eval
