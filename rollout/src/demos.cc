@@ -58,32 +58,14 @@ class RendererFrames : public FrameSource {
 }  // namespace
 
 ObservationKeys ObserveKeys(const server::SimWorld& w, const ObservationKeys* previous) {
-  ObservationKeys out;
+  std::vector<ArmReading> arms;
   for (int i = 0; i < w.num_robots(); ++i) {
     const server::RobotState s = w.robot(i).State();
-    const std::string p = "robot" + std::to_string(i) + "_";
-    Eigen::Quaterniond q(s.ee_pose.linear());
-    // Keep the quaternion's sign continuous with the previous sample.
-    if (previous != nullptr && previous->count(p + "eef_quat")) {
-      const Eigen::VectorXd& prev = previous->at(p + "eef_quat");
-      if (q.x() * prev[0] + q.y() * prev[1] + q.z() * prev[2] + q.w() * prev[3] < 0)
-        q.coeffs() = -q.coeffs();
-    }
-    out[p + "eef_pos"] = s.ee_pose.translation();
-    out[p + "eef_quat"] = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-    out[p + "gripper_width"] = Eigen::VectorXd::Constant(1, s.gripper_width_m);
-    out[p + "joint_pos"] = s.q_rad;
-    out[p + "joint_vel"] = s.qd_rad_s;
+    arms.push_back({s.ee_pose, s.gripper_width_m, s.q_rad, s.qd_rad_s});
   }
-  Eigen::VectorXd objects(7 * w.num_objects());
-  for (int k = 0; k < w.num_objects(); ++k) {
-    const server::ObjectState s = w.object_state(k);
-    const Eigen::Quaterniond q(s.pose.linear());
-    objects.segment<3>(7 * k) = s.pose.translation();
-    objects.segment<4>(7 * k + 3) = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-  }
-  out["object"] = objects;
-  return out;
+  std::vector<Eigen::Isometry3d> objects;
+  for (int k = 0; k < w.num_objects(); ++k) objects.push_back(w.object_state(k).pose);
+  return MakeObservationKeys(arms, objects, previous);
 }
 
 std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {

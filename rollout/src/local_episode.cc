@@ -1,6 +1,7 @@
 #include "sail/rollout/local_episode.h"
 
 #include "sail/common/check.h"
+#include "sail/rollout/demos.h"
 
 namespace sail::rollout {
 
@@ -62,6 +63,14 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     worst = std::max(worst, (t.pose.translation() - s.ee_pose.translation()).norm());
   }
   for (int k = 0; k < world_->spec().physics.control_period_ticks; ++k) world_->Step();
+}
+
+ObservationKeys LocalEpisode::Keys(const ObservationKeys* previous) const {
+  return ObserveKeys(*world_, previous);
+}
+
+double LocalEpisode::gripper_open_m(int arm) const {
+  return world_->robot(arm).description().gripper.max_width_m;
 }
 
 worlds::DemoObservation LocalEpisode::Observe() const {

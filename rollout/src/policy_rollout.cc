@@ -39,7 +39,7 @@ struct InFlight {
 // One episode: the state a method needs between control steps.
 class Runner {
  public:
-  Runner(LocalEpisode* ep, policy::Policy* pi, uint64_t seed, const PolicyRolloutOptions& o)
+  Runner(RobotEpisode* ep, policy::Policy* pi, uint64_t seed, const PolicyRolloutOptions& o)
       : ep_(ep),
         pi_(pi),
         seed_(seed),
@@ -51,8 +51,7 @@ class Runner {
     delta_lb_s_ = m_.bound_interval ? client::IntervalLowerBound(o.inference_delay_s,
                                                                  c.pred_horizon, c.cond_horizon)
                                     : 0.0;
-    for (int i = 0; i < ep->num_arms(); ++i)
-      open_m_.push_back(ep->world().robot(i).description().gripper.max_width_m);
+    for (int i = 0; i < ep->num_arms(); ++i) open_m_.push_back(ep->gripper_open_m(i));
   }
 
   PolicyRolloutResult Run();
@@ -67,7 +66,7 @@ class Runner {
   double HistoryInterval(double now) const;
   std::vector<client::ControlTarget> Targets(double now) const;
 
-  LocalEpisode* ep_;
+  RobotEpisode* ep_;
   policy::Policy* pi_;
   uint64_t seed_;
   const PolicyRolloutOptions& o_;
@@ -89,7 +88,7 @@ class Runner {
 // One observation row per control step; the policy's T_o rows are picked
 // from them at the action interval in effect.
 void Runner::RecordObservation() {
-  ObservationKeys keys = ObserveKeys(ep_->world(), previous_.empty() ? nullptr : &previous_);
+  ObservationKeys keys = ep_->Keys(previous_.empty() ? nullptr : &previous_);
   history_.emplace_back(ep_->time_s(), ObservationRow(keys, layout_));
   previous_ = std::move(keys);
   while (history_.size() > 2 && history_.front().first < ep_->time_s() - 2.0) history_.pop_front();
@@ -226,7 +225,7 @@ PolicyRolloutResult Runner::Run() {
     widths.push_back(arm.gripper_width_m);
   }
   scheduler_.Start(poses, widths);
-  while (!ep_->world().status().done()) {
+  while (!ep_->done()) {
     const double now = ep_->time_s();
     // Sense, receive what has arrived, maybe ask for the next chunk.
     RecordObservation();
@@ -245,11 +244,11 @@ PolicyRolloutResult Runner::Run() {
       result_.t_s.push_back(now);
       result_.tool_positions_m.push_back(std::move(p));
     }
-    if (o_.on_step) o_.on_step(ep_->world());
+    if (o_.on_step && ep_->sim_world()) o_.on_step(*ep_->sim_world());
     // Track the plan for one control period.
     ep_->Step(Targets(now));
   }
-  result_.success = ep_->world().status().success;
+  result_.success = ep_->success();
   result_.time_s = ep_->time_s();
   result_.mean_inference_s = result_.inferences ? inference_wall_s_ / result_.inferences : 0.0;
   result_.mean_speed_factor = result_.time_s > 0 ? speed_time_s_ / result_.time_s : 1.0;
@@ -259,29 +258,40 @@ PolicyRolloutResult Runner::Run() {
   return result_;
 }
 
-}  // namespace
-
-policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
-                                 const std::string& task) {
+policy::PolicyLayout LayoutFromKeys(const ObservationKeys& keys, const std::string& world,
+                                    int num_arms, const policy::PolicyConfig& config,
+                                    const std::string& task) {
   policy::PolicyLayout l;
   l.task = task;
-  l.world = world.name();
+  l.world = world;
   l.obs_keys = config.obs_keys;
-  const ObservationKeys keys = ObserveKeys(world, nullptr);
   for (const auto& k : config.obs_keys) {
     const auto it = keys.find(k);
-    SAIL_THROW_UNLESS(it != keys.end(),
-                      "world '" << world.name() << "' has no observation '" << k << "'");
+    SAIL_THROW_UNLESS(it != keys.end(), "world '" << world << "' has no observation '" << k << "'");
     l.obs_key_dims.push_back(static_cast<int>(it->second.size()));
     l.obs_dim += static_cast<int>(it->second.size());
   }
-  l.action_dim = kActionDimsPerArm * world.num_robots();
+  l.action_dim = kActionDimsPerArm * num_arms;
   l.cameras = config.cameras;
   l.action_source = config.action_source;
   return l;
 }
 
-PolicyRolloutResult RunPolicyEpisode(LocalEpisode* ep, policy::Policy* pi, uint64_t seed,
+}  // namespace
+
+policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
+                                 const std::string& task) {
+  return LayoutFromKeys(ObserveKeys(world, nullptr), world.name(), world.num_robots(), config,
+                        task);
+}
+
+policy::PolicyLayout EpisodeLayout(const RobotEpisode& episode, const policy::PolicyConfig& config,
+                                   const std::string& task) {
+  return LayoutFromKeys(episode.Keys(nullptr), episode.world_name(), episode.num_arms(), config,
+                        task);
+}
+
+PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint64_t seed,
                                      const PolicyRolloutOptions& o) {
   const client::MethodSpec& m = o.method;
   SAIL_THROW_UNLESS(
@@ -296,8 +306,7 @@ PolicyRolloutResult RunPolicyEpisode(LocalEpisode* ep, policy::Policy* pi, uint6
                                << " poses");
   ep->Reset(seed);
   ep->set_gains(controller::GainsByName(m.gains));
-  policy::CheckLayoutMatches(pi->layout(),
-                             WorldLayout(ep->world(), pi->config(), pi->layout().task));
+  policy::CheckLayoutMatches(pi->layout(), EpisodeLayout(*ep, pi->config(), pi->layout().task));
   Runner runner(ep, pi, seed, o);
   return runner.Run();
 }

@@ -16,3 +16,8 @@ endforeach()
 sail_add_test(integration_collect_test SOURCES collect_test.cc DEPS sail_dataset LABELS integration)
 target_compile_definitions(integration_collect_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
 add_dependencies(integration_collect_test sail)
+
+sail_add_test(integration_policy_dds_test SOURCES policy_dds_test.cc DEPS sail_rollout
+  LABELS integration)
+target_compile_definitions(integration_policy_dds_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
+add_dependencies(integration_policy_dds_test sail)

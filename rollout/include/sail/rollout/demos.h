@@ -23,11 +23,8 @@ using policy::kActionDimsPerArm;
 using policy::PackAction;
 using policy::UnpackPose;
 
-// One sample of every low-dimensional observation as datasets store it:
-// robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
-// _joint_vel, and object (x y z qx qy qz qw per object). `previous` (may be
-// null) keeps quaternion signs continuous from sample to sample.
-using ObservationKeys = std::map<std::string, Eigen::VectorXd>;
+// One sample of every observation key of a world (robot_episode.h);
+// `previous` (may be null) keeps quaternion signs continuous.
 ObservationKeys ObserveKeys(const server::SimWorld& world, const ObservationKeys* previous);
 
 struct CollectOptions {

@@ -11,35 +11,42 @@
 
 #include "sail/client/control_loop.h"
 #include "sail/controller/osc.h"
+#include "sail/rollout/robot_episode.h"
 #include "sail/server/sim_world.h"
 #include "sail/worlds/demonstrator.h"
 
 namespace sail::rollout {
 
-class LocalEpisode {
+class LocalEpisode : public RobotEpisode {
  public:
   // Every arm gets an OSC with `gains`, its posture at the robot's initial
   // configuration. Throws sail::Error for worlds that cannot be built.
   LocalEpisode(worlds::WorldSpec spec, const controller::OscGains& gains);
-  ~LocalEpisode();
+  ~LocalEpisode() override;
 
   // Resets the world from `seed` and the controllers.
-  void Reset(uint64_t seed);
+  void Reset(uint64_t seed) override;
   // One control period (physics.control_period_ticks ticks): arm i tracks
   // targets[i] (world frame). Precondition: one target per arm.
-  void Step(const std::vector<client::ControlTarget>& targets);
+  void Step(const std::vector<client::ControlTarget>& targets) override;
 
   // What an operator sees now (tool poses, gripper widths, object poses).
-  worlds::DemoObservation Observe() const;
+  worlds::DemoObservation Observe() const override;
+  ObservationKeys Keys(const ObservationKeys* previous) const override;
 
-  void set_gains(const controller::OscGains& gains);
+  void set_gains(const controller::OscGains& gains) override;
   server::SimWorld& world() { return *world_; }
   const server::SimWorld& world() const { return *world_; }
-  int num_arms() const { return world_->num_robots(); }
-  double control_dt_s() const;
-  double time_s() const { return world_->time_s(); }
+  std::string world_name() const override { return world_->name(); }
+  int num_arms() const override { return world_->num_robots(); }
+  double control_dt_s() const override;
+  double time_s() const override { return world_->time_s(); }
+  double gripper_open_m(int arm) const override;
+  bool done() const override { return world_->status().done(); }
+  bool success() const override { return world_->status().success; }
   // Largest tracking error (position, m) seen since the reset, per arm.
-  const std::vector<double>& max_tracking_error_m() const { return max_error_m_; }
+  const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
+  const server::SimWorld* sim_world() const override { return world_.get(); }
 
  private:
   void BuildControllers();

@@ -38,7 +38,7 @@ struct PolicyRolloutOptions {
   bool record = false;
   // Trials of one scenario: same world seed, other policy noise.
   uint64_t trial = 0;
-  // Called before every control step (e.g. to film the episode).
+  // Called before every control step of an in-process episode (e.g. to film it).
   std::function<void(const server::SimWorld&)> on_step;
   // Called after each inference with the observation time, the input, the
   // predicted chunk and the guidance weight used.
@@ -74,12 +74,16 @@ struct PolicyRolloutResult {
 
 // The policy's layout must match the world (CheckLayoutMatches) and, unless
 // disabled, its action source the method's; throws sail::Error otherwise.
-PolicyRolloutResult RunPolicyEpisode(LocalEpisode* episode, policy::Policy* policy, uint64_t seed,
+// The episode is reset with `seed` first; it may be in this process
+// (LocalEpisode) or across the topic contract (DdsEpisode).
+PolicyRolloutResult RunPolicyEpisode(RobotEpisode* episode, policy::Policy* policy, uint64_t seed,
                                      const PolicyRolloutOptions& options);
 
 // The layout a world offers a policy trained with `config` (keys and their
 // dimensions from a live observation, 10 action values per arm).
 policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
                                  const std::string& task);
+policy::PolicyLayout EpisodeLayout(const RobotEpisode& episode, const policy::PolicyConfig& config,
+                                   const std::string& task);
 
 }  // namespace sail::rollout

@@ -1,0 +1,87 @@
+// A served world driven over the topic contract (docs/dds.md): the episode
+// is reset and started through EpisodeControl, every control period each
+// arm's state is read, the operational-space controller runs here in the
+// client, and the torques go back as JointCommands; object poses come from
+// the ObjectStates topic and success from EpisodeStatus, judged by the
+// server. Against a lockstep server a rollout is as deterministic as one in
+// process (with --object-rate-hz at the control rate, the policy sees the
+// same object poses); against a real-time server or a hardware bridge the
+// same code runs in real time.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sail/client/dds_robot.h"
+#include "sail/controller/osc.h"
+#include "sail/protocol/dds.h"
+#include "sail/robots/robot_model.h"
+#include "sail/rollout/robot_episode.h"
+#include "sail/worlds/world_spec.h"
+
+namespace sail::rollout {
+
+struct DdsEpisodeConfig {
+  double connect_timeout_s = 10.0;  // for the server to appear
+  double state_timeout_s = 10.0;    // no new state for this long: the server is gone
+  // How long to wait for the object poses of a state's tick (they are sent
+  // first, best effort); afterwards the newest ones are used and counted.
+  double object_wait_s = 0.05;
+};
+
+class DdsEpisode : public RobotEpisode {
+ public:
+  // `spec` is the served world's file (robots, bases, objects, timing): the
+  // client needs the robot models and base poses for its controllers.
+  // Throws sail::Error when the world's robots cannot be loaded.
+  DdsEpisode(const protocol::Participant& participant, worlds::WorldSpec spec,
+             const controller::OscGains& gains, DdsEpisodeConfig config = {});
+  ~DdsEpisode() override;
+
+  // Resets (with the seed) and starts the served episode; waits for every
+  // arm's first state. Throws sail::Error when the server does not answer.
+  void Reset(uint64_t seed) override;
+  void set_gains(const controller::OscGains& gains) override;
+  // Answers the current state of every arm, then waits for the next one.
+  void Step(const std::vector<client::ControlTarget>& targets) override;
+
+  worlds::DemoObservation Observe() const override;
+  ObservationKeys Keys(const ObservationKeys* previous) const override;
+
+  std::string world_name() const override { return spec_.name; }
+  int num_arms() const override { return static_cast<int>(robots_.size()); }
+  double control_dt_s() const override;
+  double time_s() const override;
+  double gripper_open_m(int arm) const override;
+  bool done() const override { return done_; }
+  bool success() const override { return status_.success; }
+  const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
+
+  // States answered, and states whose object poses arrived late or never.
+  long long steps() const { return steps_; }
+  long long late_object_states() const { return late_objects_; }
+  // Stops the served episode (safe stop of the robots).
+  void Stop();
+
+ private:
+  struct Arm;
+  bool ReadStates();
+  void ReadObjects(int64_t tick);
+  void CheckStatus();
+
+  worlds::WorldSpec spec_;
+  controller::OscGains gains_;
+  DdsEpisodeConfig config_;
+  client::EpisodeClient episode_;
+  std::vector<std::unique_ptr<Arm>> robots_;
+  protocol::Subscriber<protocol::ObjectStatesMsg> objects_sub_;
+  std::vector<protocol::ObjectStatesMsg> objects_inbox_;
+  protocol::ObjectStatesMsg objects_;
+  protocol::EpisodeStatusMsg status_;
+  bool done_ = false;
+  long long steps_ = 0, late_objects_ = 0;
+  std::vector<double> max_error_m_;
+};
+
+}  // namespace sail::rollout

@@ -1,0 +1,75 @@
+// An episode as a policy runtime sees it, whichever side of the topic
+// contract the robot is on: reset with a seed, observe, send one control
+// period of targets, ask whether the task is done. LocalEpisode steps a
+// SimWorld in this process; DdsEpisode drives a served world (or a real
+// robot bridge) over DDS. The runtime (policy_rollout.h) is written against
+// this interface only, so the same code runs in-process and as a client.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sail/client/control_loop.h"
+#include "sail/controller/osc.h"
+#include "sail/worlds/demonstrator.h"
+
+namespace sail::server {
+class SimWorld;
+}
+
+namespace sail::rollout {
+
+// One sample of every low-dimensional observation as datasets store it:
+// robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
+// _joint_vel, and object (x y z qx qy qz qw per object).
+using ObservationKeys = std::map<std::string, Eigen::VectorXd>;
+
+// What one arm reports (world frame, SI).
+struct ArmReading {
+  Eigen::Isometry3d ee_pose = Eigen::Isometry3d::Identity();
+  double gripper_width_m = 0.0;
+  Eigen::VectorXd q_rad, qd_rad_s;
+};
+
+// The observation keys of arm readings and object poses; `previous` (may be
+// null) keeps quaternion signs continuous from sample to sample.
+ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
+                                    const std::vector<Eigen::Isometry3d>& object_poses,
+                                    const ObservationKeys* previous);
+
+class RobotEpisode {
+ public:
+  virtual ~RobotEpisode() = default;
+
+  // A new episode of the world from `seed`, controllers reset.
+  virtual void Reset(uint64_t seed) = 0;
+  virtual void set_gains(const controller::OscGains& gains) = 0;
+  // One control period: arm i tracks targets[i] (world frame).
+  // Precondition: one target per arm.
+  virtual void Step(const std::vector<client::ControlTarget>& targets) = 0;
+
+  // What an operator sees now (tool poses, gripper widths, object poses).
+  virtual worlds::DemoObservation Observe() const = 0;
+  // The same as dataset keys (see MakeObservationKeys).
+  virtual ObservationKeys Keys(const ObservationKeys* previous) const = 0;
+
+  virtual std::string world_name() const = 0;
+  virtual int num_arms() const = 0;
+  virtual double control_dt_s() const = 0;
+  virtual double time_s() const = 0;
+  // Fully open gripper width of arm i (m).
+  virtual double gripper_open_m(int arm) const = 0;
+  // The task judged done (success or time limit), and whether it succeeded.
+  virtual bool done() const = 0;
+  virtual bool success() const = 0;
+  // Largest position tracking error (m) since the reset, per arm.
+  virtual const std::vector<double>& max_tracking_error_m() const = 0;
+  // The simulated world when it lives in this process (filming), else null.
+  virtual const server::SimWorld* sim_world() const { return nullptr; }
+};
+
+}  // namespace sail::rollout

@@ -1,0 +1,218 @@
+#include "sail/rollout/dds_episode.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <Eigen/Geometry>
+
+#include "sail/common/check.h"
+#include "sail/protocol/topics.h"
+#include "sail/robots/robot_description.h"
+
+namespace sail::rollout {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+Eigen::VectorXd ToVector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+bool Ended(const protocol::EpisodeStatusMsg& s) {
+  return s.state == protocol::EpisodeState::kSucceeded ||
+         s.state == protocol::EpisodeState::kTimedOut;
+}
+
+// Gravity as the server's physics applies it (world frame), seen from a base.
+constexpr double kGravity_m_s2 = 9.81;
+
+}  // namespace
+
+// One served arm: its topics, model, controller and newest state.
+struct DdsEpisode::Arm {
+  Arm(const protocol::Participant& p, const std::string& world, const worlds::RobotSpec& spec)
+      : robot(p, world, spec.name),
+        description(robots::LoadRobotDescription(spec.robot)),
+        model(robots::RobotModel::FromDescription(description)),
+        base(spec.base_pose) {
+    model.SetGravity(base.linear().transpose() * Eigen::Vector3d(0, 0, -kGravity_m_s2));
+  }
+  client::DdsRobot robot;
+  robots::RobotDescription description;
+  robots::RobotModel model;
+  Eigen::Isometry3d base;
+  std::unique_ptr<controller::OperationalSpaceController> osc;
+  protocol::RobotStateMsg state;
+};
+
+DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
+                       const controller::OscGains& gains, DdsEpisodeConfig config)
+    : spec_(std::move(spec)),
+      gains_(gains),
+      config_(config),
+      episode_(p, spec_.name),
+      objects_sub_(p, protocol::topics::ObjectStates(spec_.name), protocol::Qos::kSensor) {
+  SAIL_THROW_UNLESS(!spec_.robots.empty(),
+                    "dds episode: world '" << spec_.name << "' has no robot");
+  for (const auto& r : spec_.robots) robots_.push_back(std::make_unique<Arm>(p, spec_.name, r));
+  max_error_m_.assign(robots_.size(), 0.0);
+}
+
+DdsEpisode::~DdsEpisode() = default;
+
+void DdsEpisode::Reset(uint64_t seed) {
+  // The server must be there: every arm's state arrives.
+  for (auto& a : robots_)
+    SAIL_THROW_UNLESS(a->robot.Connect(config_.connect_timeout_s),
+                      "dds episode: no state from robot '"
+                          << a->robot.robot() << "' of world '" << spec_.name << "' within "
+                          << config_.connect_timeout_s << " s (is the server running, on this "
+                          << "DDS domain, serving this world?)");
+  status_ = episode_.Reset(seed);
+  for (auto& a : robots_) a->robot.SetEpisode(status_.episode);
+  // Object poses of the last episode are stale.
+  objects_inbox_.clear();
+  objects_sub_.Take(&objects_inbox_);
+  objects_ = protocol::ObjectStatesMsg{};
+  objects_.tick = -1;
+  status_ = episode_.Start();
+  SAIL_THROW_UNLESS(status_.state == protocol::EpisodeState::kRunning,
+                    "dds episode: world '" << spec_.name << "' did not start: " << status_.message);
+  done_ = false;
+  steps_ = late_objects_ = 0;
+  max_error_m_.assign(robots_.size(), 0.0);
+  SAIL_THROW_UNLESS(ReadStates(),
+                    "dds episode: world '" << spec_.name << "' ended before its first state");
+  // The controllers start from the episode's first posture, as in process.
+  for (auto& a : robots_)
+    a->osc = std::make_unique<controller::OperationalSpaceController>(
+        a->model, gains_, controller::OscLimits{}, ToVector(a->state.q_rad));
+}
+
+void DdsEpisode::set_gains(const controller::OscGains& gains) {
+  gains_ = gains;
+  for (auto& a : robots_)
+    if (a->osc) a->osc->set_gains(gains);
+}
+
+double DdsEpisode::control_dt_s() const {
+  return spec_.physics.dt_s * spec_.physics.control_period_ticks;
+}
+
+double DdsEpisode::time_s() const {
+  return done_ ? status_.time_s : robots_.front()->state.stamp_s;
+}
+
+double DdsEpisode::gripper_open_m(int arm) const {
+  return robots_.at(static_cast<size_t>(arm))->description.gripper.max_width_m;
+}
+
+void DdsEpisode::CheckStatus() {
+  protocol::EpisodeStatusMsg s;
+  if (episode_.Latest(&s, 0.0) && s.episode == status_.episode) status_ = s;
+  if (Ended(status_)) done_ = true;
+}
+
+// The next state of every arm (lockstep: the one for the next control
+// tick), then that tick's object poses. False when the episode ended.
+bool DdsEpisode::ReadStates() {
+  for (auto& a : robots_) {
+    const auto start = Clock::now();
+    while (!a->robot.read(&a->state, 0.2)) {
+      CheckStatus();
+      if (done_) return false;
+      SAIL_THROW_UNLESS(Since(start) < config_.state_timeout_s,
+                        "dds episode: no new state from robot '" << a->robot.robot() << "' for "
+                                                                 << config_.state_timeout_s
+                                                                 << " s (has the server gone?)");
+      a->robot.RepeatLast();  // our command (or its state) may have been lost
+    }
+  }
+  ReadObjects(robots_.front()->state.tick);
+  CheckStatus();
+  return !done_;
+}
+
+// Object poses are published just before the robots' states of a tick;
+// wait briefly for that tick's, else keep the newest and count it.
+void DdsEpisode::ReadObjects(int64_t tick) {
+  const auto start = Clock::now();
+  while (true) {
+    objects_inbox_.clear();
+    objects_sub_.Take(&objects_inbox_);
+    for (auto& o : objects_inbox_)
+      if (o.tick <= tick && o.tick >= objects_.tick) objects_ = std::move(o);
+    if (objects_.tick == tick && !objects_.objects.empty()) return;
+    const double left = config_.object_wait_s - Since(start);
+    if (left <= 0) break;
+    objects_sub_.Wait(left);
+  }
+  ++late_objects_;
+}
+
+void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
+  SAIL_THROW_UNLESS(
+      targets.size() == robots_.size(),
+      "dds episode: " << targets.size() << " targets for " << robots_.size() << " arm(s)");
+  if (done_) return;
+  const double dt = control_dt_s();
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    Arm& a = *robots_[i];
+    const client::ControlTarget& t = targets[i];
+    // World -> base frame for the controller.
+    controller::OscTarget local;
+    local.pose = a.base.inverse() * t.pose;
+    local.twist.head<3>() = a.base.linear().transpose() * t.twist.head<3>();
+    local.twist.tail<3>() = a.base.linear().transpose() * t.twist.tail<3>();
+    const Eigen::VectorXd tau =
+        a.osc->Compute(ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s), local, dt);
+    protocol::JointCommandMsg c;
+    c.tick = a.state.tick;
+    c.stamp_s = a.state.stamp_s;
+    c.tau_nm.assign(tau.data(), tau.data() + tau.size());
+    c.gripper_width_m = t.gripper.width_m;
+    c.gripper_speed_m_s = t.gripper.speed_m_s;
+    c.gripper_force_n = t.gripper.force_n;
+    a.robot.write(std::move(c));
+    const Eigen::Vector3d reached(a.state.ee_position_m[0], a.state.ee_position_m[1],
+                                  a.state.ee_position_m[2]);
+    max_error_m_[i] = std::max(max_error_m_[i], (t.pose.translation() - reached).norm());
+  }
+  ++steps_;
+  ReadStates();
+}
+
+worlds::DemoObservation DdsEpisode::Observe() const {
+  worlds::DemoObservation o;
+  o.t_s = robots_.front()->state.stamp_s;
+  for (const auto& a : robots_)
+    o.arms.push_back({client::ToolPose(a->state), a->state.gripper_width_m});
+  for (const auto& s : objects_.objects) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.translation() = Eigen::Vector3d(s.position_m[0], s.position_m[1], s.position_m[2]);
+    p.linear() = Eigen::Quaterniond(s.orientation_xyzw[3], s.orientation_xyzw[0],
+                                    s.orientation_xyzw[1], s.orientation_xyzw[2])
+                     .toRotationMatrix();
+    o.object_names.push_back(s.name);
+    o.object_poses.push_back(p);
+  }
+  return o;
+}
+
+ObservationKeys DdsEpisode::Keys(const ObservationKeys* previous) const {
+  const worlds::DemoObservation o = Observe();
+  std::vector<ArmReading> arms;
+  for (size_t i = 0; i < robots_.size(); ++i)
+    arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
+                    ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
+  return MakeObservationKeys(arms, o.object_poses, previous);
+}
+
+void DdsEpisode::Stop() {
+  if (!done_) status_ = episode_.Stop();
+}
+
+}  // namespace sail::rollout

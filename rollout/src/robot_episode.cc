@@ -1,0 +1,38 @@
+#include "sail/rollout/robot_episode.h"
+
+#include <Eigen/Geometry>
+
+namespace sail::rollout {
+
+ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
+                                    const std::vector<Eigen::Isometry3d>& object_poses,
+                                    const ObservationKeys* previous) {
+  ObservationKeys out;
+  for (size_t i = 0; i < arms.size(); ++i) {
+    const ArmReading& a = arms[i];
+    const std::string p = "robot" + std::to_string(i) + "_";
+    Eigen::Quaterniond q(a.ee_pose.linear());
+    // Keep the quaternion's sign continuous with the previous sample.
+    if (previous != nullptr && previous->count(p + "eef_quat")) {
+      const Eigen::VectorXd& prev = previous->at(p + "eef_quat");
+      if (q.x() * prev[0] + q.y() * prev[1] + q.z() * prev[2] + q.w() * prev[3] < 0)
+        q.coeffs() = -q.coeffs();
+    }
+    out[p + "eef_pos"] = a.ee_pose.translation();
+    out[p + "eef_quat"] = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+    out[p + "gripper_width"] = Eigen::VectorXd::Constant(1, a.gripper_width_m);
+    out[p + "joint_pos"] = a.q_rad;
+    out[p + "joint_vel"] = a.qd_rad_s;
+  }
+  Eigen::VectorXd objects(7 * static_cast<Eigen::Index>(object_poses.size()));
+  for (size_t k = 0; k < object_poses.size(); ++k) {
+    const Eigen::Quaterniond q(object_poses[k].linear());
+    const Eigen::Index at = 7 * static_cast<Eigen::Index>(k);
+    objects.segment<3>(at) = object_poses[k].translation();
+    objects.segment<4>(at + 3) = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  }
+  out["object"] = objects;
+  return out;
+}
+
+}  // namespace sail::rollout

@@ -1,0 +1,84 @@
+// The policy runtime as a DDS client of a lockstep server: SAIL with a
+// stand-in policy runs the same episode over the topic contract as in
+// process (same success, duration, inferences, guidance and tool path), and
+// a client without a server fails with a message saying so.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "../rollout/demo_oracle.h"
+#include "sail/common/check.h"
+#include "sail/rollout/dds_episode.h"
+#include "sail/rollout/demos.h"
+#include "sail/rollout/policy_rollout.h"
+#include "server_fixture.h"
+
+namespace sail {
+namespace {
+
+using rollout::DemoOracle;
+using rollout::PolicyRolloutResult;
+
+class PolicyOverDds : public testing::ServerProcessTest {};
+
+TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
+  // Object poses at the control rate (500 Hz), as the in-process runtime sees them.
+  StartServer({"--world", "lift", "--clock", "lockstep", "--object-rate-hz", "500"});
+  const worlds::WorldSpec spec =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml");
+  rollout::LocalEpisode local(spec, controller::TeleopGains());
+  const dataset::Demo demo = rollout::CollectDemo(&local, "lift", 4, {});
+  ASSERT_TRUE(demo.success);
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  const policy::PolicyLayout layout = rollout::WorldLayout(local.world(), config, "lift");
+  rollout::PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail", 0.5);
+  o.inference_delay_s = 0.1;
+  o.record = true;
+
+  DemoOracle in_process(demo, layout, config);
+  const PolicyRolloutResult a = rollout::RunPolicyEpisode(&local, &in_process, 4, o);
+  ASSERT_TRUE(a.success);
+
+  rollout::DdsEpisode remote(*participant_, spec, controller::TeleopGains());
+  DemoOracle over_dds(demo, layout, config);
+  const PolicyRolloutResult b = rollout::RunPolicyEpisode(&remote, &over_dds, 4, o);
+  EXPECT_TRUE(b.success);
+  // The server judges success after the tick that achieves it, the
+  // in-process loop after the control period: at most one period apart.
+  EXPECT_NEAR(b.time_s, a.time_s, remote.control_dt_s() + 1e-9);
+  EXPECT_EQ(b.inferences, a.inferences);
+  EXPECT_EQ(b.guided_inferences, a.guided_inferences);
+  EXPECT_EQ(b.schedule.exhaustions, a.schedule.exhaustions);
+  EXPECT_EQ(remote.late_object_states(), 0);
+  const size_t n = std::min(a.tool_positions_m.size(), b.tool_positions_m.size());
+  ASSERT_GT(n, 100u);
+  double worst_m = 0.0;
+  for (size_t k = 0; k < n; ++k)
+    worst_m = std::max(worst_m, (a.tool_positions_m[k] - b.tool_positions_m[k]).norm());
+  EXPECT_LT(worst_m, 1e-6) << "tool paths in process and over DDS differ";
+  EXPECT_GE(remote.steps(), static_cast<long long>(n) - 1);  // every state was answered here
+  std::printf("in process %.3f s, over DDS %.3f s, %d inferences (%d guided), %lld DDS steps, "
+              "largest path difference %.2e m\n",
+              a.time_s, b.time_s, a.inferences, a.guided_inferences, remote.steps(), worst_m);
+}
+
+TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
+  participant_ = std::make_unique<protocol::Participant>(domain_);
+  rollout::DdsEpisodeConfig c;
+  c.connect_timeout_s = 0.5;
+  rollout::DdsEpisode remote(
+      *participant_, worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml"),
+      controller::TeleopGains(), c);
+  try {
+    remote.Reset(1);
+    FAIL() << "an episode started without a server";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is the server running"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sail
