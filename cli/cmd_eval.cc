@@ -47,7 +47,6 @@ void RunEval(EvalOptions o, const std::string& title) {
   c.tasks = SplitList(o.tasks);
   c.methods = SplitList(o.methods);
   SAIL_THROW_UNLESS(!c.tasks.empty() && !c.methods.empty(), "--tasks and --methods are empty");
-  for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail early
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   c.delay_s = o.delay_ms / 1000.0;
   std::filesystem::create_directories(o.out);
@@ -67,30 +66,34 @@ void RunEval(EvalOptions o, const std::string& title) {
         std::string status;
         for (const auto& [m, sr] : running)
           status += m + " " + std::to_string(sr.first) + "/" + std::to_string(sr.second) + "  ";
+        if (p.to_film > 0)
+          status += "videos " + std::to_string(p.filmed) + "/" + std::to_string(p.to_film);
         bar.Update(p.done, status);
       },
       o.video ? o.out + "/videos" : "");
   bar.Finish();
 
-  std::map<std::string, double> demo_s;
-  for (const auto& t : c.tasks) demo_s[t] = eval::MeanDemoLength(t, c.demo_length_samples);
+  const std::map<std::string, double> demo_s = eval::DemoLengths(c, o.out + "/demo_lengths.json");
   const eval::Tables tables = eval::MakeTables(records, c, demo_s);
   WriteFile(o.out + "/table1.md", tables.table1_md);
   WriteFile(o.out + "/table1.csv", tables.table1_csv);
   WriteFile(o.out + "/smoothness.md", tables.smoothness_md);
   std::ostringstream report;
-  char setup[256];
+  char setup[320];
   std::snprintf(setup, sizeof setup,
-                "%d scenario(s) x %d trial(s) per task and method, lockstep, modelled "
-                "sensing-to-action delay %.0f ms, speed factor c = %.2f (DP-Fast; SAIL's c_fast).",
-                c.scenarios, c.trials, o.delay_ms, c.speed);
+                "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
+                "worker(s)), modelled sensing-to-action delay %.0f ms, speed factor c = %.2f "
+                "(DP-Fast; SAIL's c_fast).",
+                c.scenarios, c.trials,
+                c.transport == "dds" ? "server/client over DDS" : "in process", c.workers,
+                o.delay_ms, c.speed);
   report << "# " << title << "\n\n"
          << setup << "\n\n## Table 1 (SR = successes/episodes)\n\n"
          << tables.table1_md << "\nMean scripted demo length (SOD):";
   for (const auto& [t, s] : demo_s) report << " " << t << " " << s << " s;";
   report << "\n\n## Smoothness and runtime\n\n" << tables.smoothness_md;
   if (o.video) {
-    report << "\n## Videos (first episode of each method, 20 fps of sim time)\n\n";
+    report << "\n## Videos (first scenario of each method, 20 fps of sim time)\n\n";
     for (const auto& t : c.tasks)
       for (const auto& m : c.methods) {
         const std::string v = "videos/" + t + "_" + m + ".mp4";
@@ -115,12 +118,21 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--out", o->out, "output directory (results.jsonl, tables, report, videos)")
       ->capture_default_str();
   c->add_option("--seed", o->config.first_seed, "first scenario seed")->capture_default_str();
+  c->add_option("--workers", o->config.workers, "episodes in parallel (server/client pairs)")
+      ->capture_default_str();
+  c->add_option("--transport", o->config.transport,
+                "dds: each worker a lockstep `sail server` process and a client over DDS; "
+                "process: the world stepped in this process (same episodes, no DDS)")
+      ->capture_default_str();
+  c->add_option("--domain", o->config.first_domain,
+                "DDS domain of worker 0, +1 per worker (default: from the process id)");
 }
 
 }  // namespace
 
 void RegisterEvalCommands(CLI::App& app) {
   auto e = std::make_shared<EvalOptions>();
+  e->config.workers = 2;
   CLI::App* c = app.add_subcommand(
       "eval",
       "Evaluate methods on tasks: every (task, method, scenario, trial) episode in lockstep with "
@@ -141,12 +153,14 @@ void RegisterEvalCommands(CLI::App& app) {
   auto d = std::make_shared<EvalOptions>();
   d->out = "out/demo";
   d->config.scenarios = 3;
+  d->config.workers = 2;
   auto world = std::make_shared<std::string>("stacking_cups");
   CLI::App* demo = app.add_subcommand(
       "demo",
       "The main job: DP-Fast against SAIL on the default world (Franka Stacking Cups) with the "
-      "shipped checkpoints, a few seeds at a fixed modelled delay, in lockstep; prints the "
-      "comparison table, writes a video per method and a report.");
+      "shipped checkpoints, a few seeds at a fixed modelled delay: lockstep `sail server` "
+      "processes driven by the client runtime over DDS; prints the comparison table, writes a "
+      "video per method and a report.");
   demo->add_option("--world", *world, "stacking_cups, or dual_ur5_serve (bimanual_serve)")
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();

@@ -1,11 +1,14 @@
-// `sail rollout`: a trained policy on a task's seeds, in-process and in
-// lockstep, run by one of the paper's methods (DP, DP-Fast, SAIL and its
-// ablations); reports success, time, guidance and exhaustion.
+// `sail rollout`: a trained policy on a task's seeds in lockstep, in process
+// or as the DDS client of a running `sail server`, run by one of the paper's
+// methods (DP, DP-Fast, SAIL and its ablations); reports success, time,
+// guidance and exhaustion.
 #include <cstdio>
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
+#include "sail/protocol/dds.h"
+#include "sail/rollout/dds_episode.h"
 #include "sail/rollout/policy_rollout.h"
 
 namespace sail::cli {
@@ -20,6 +23,9 @@ struct RolloutOptions {
   int action_steps = 8;
   std::string gain;  // empty: the method's
   bool trace = false;
+  std::string transport = "process";
+  int domain = -1;
+  std::string dds_config;
 };
 
 std::string Row(const Eigen::RowVectorXd& r) {
@@ -35,8 +41,21 @@ std::string Row(const Eigen::RowVectorXd& r) {
 void RunRollout(const RolloutOptions& o) {
   auto policy = policy::LoadPolicy(o.policy);
   const std::string task = o.task.empty() ? policy->layout().task : o.task;
-  rollout::LocalEpisode ep(worlds::LoadWorldSpec(o.world.empty() ? task : o.world),
-                           controller::TeleopGains());
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(o.world.empty() ? task : o.world);
+  // In process, or the client of a served world of the same file.
+  std::unique_ptr<protocol::Participant> participant;
+  std::unique_ptr<rollout::RobotEpisode> episode;
+  if (o.transport == "process") {
+    episode = std::make_unique<rollout::LocalEpisode>(std::move(spec), controller::TeleopGains());
+  } else {
+    SAIL_THROW_UNLESS(o.transport == "dds",
+                      "--transport must be process or dds, got '" << o.transport << "'");
+    participant = std::make_unique<protocol::Participant>(protocol::DdsConfig{
+        o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0), o.dds_config});
+    episode = std::make_unique<rollout::DdsEpisode>(*participant, std::move(spec),
+                                                    controller::TeleopGains());
+  }
+  rollout::RobotEpisode& ep = *episode;
   rollout::PolicyRolloutOptions opts;
   opts.method = client::MethodByName(o.method, o.speed);
   opts.method.action_steps = o.action_steps;
@@ -89,10 +108,10 @@ void RegisterRolloutCommand(CLI::App& app) {
   auto o = std::make_shared<RolloutOptions>();
   CLI::App* c = app.add_subcommand(
       "rollout",
-      "Run a trained low-dimensional policy on seeds of its task in-process (lockstep, no DDS) "
-      "the way --method runs it (dp, dp_fast, sail and its ablations; see docs/sail.md), with a "
-      "modelled inference delay in sim time. Reports success, time, guided-inference ratio and "
-      "action exhaustions.");
+      "Run a trained low-dimensional policy on seeds of its task in lockstep, in process or "
+      "(--transport dds) as the client of a running 'sail server', the way --method runs it "
+      "(dp, dp_fast, sail and its ablations; see docs/sail.md), with a modelled inference delay "
+      "in sim time. Reports success, time, guided-inference ratio and action exhaustions.");
   c->add_option("--policy", o->policy, "checkpoint directory from 'sail train'")->required();
   c->add_option("--task", o->task, "task (default: the one the policy was trained on)");
   c->add_option("--world", o->world, "world file (default: the task's)");
@@ -114,6 +133,13 @@ void RegisterRolloutCommand(CLI::App& app) {
       "override the method's controller: teleop (low gain), high, sim, or a stiffness Kp");
   c->add_flag("--trace", o->trace,
               "print every predicted chunk (time, newest observation, first and last action)");
+  c->add_option("--transport", o->transport,
+                "process: step the world here; dds: drive a lockstep 'sail server' serving the "
+                "world (start it with --object-rate-hz at the control rate, 500)")
+      ->capture_default_str();
+  c->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
+  c->add_option("--dds-config", o->dds_config,
+                "Cyclone DDS XML (default: the loopback configuration)");
   c->callback([o] { RunRollout(*o); });
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -129,6 +130,17 @@ bool DdsEpisode::ReadStates() {
                                                                  << config_.state_timeout_s
                                                                  << " s (has the server gone?)");
       a->robot.RepeatLast();  // our command (or its state) may have been lost
+    }
+    // A robot the server holds is not executing this client's commands,
+    // unless the episode just ended (its status follows the states).
+    if (a->state.safe_stop && steps_ > 0) {
+      const auto held = Clock::now();
+      for (CheckStatus(); !done_ && Since(held) < 1.0; CheckStatus())
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (done_) return false;
+      SAIL_THROW("dds episode: the server holds robot '"
+                 << a->robot.robot() << "' in a safe stop at t = " << a->state.stamp_s
+                 << " s (commands too late for its watchdog, or refused)");
     }
   }
   ReadObjects(robots_.front()->state.tick);

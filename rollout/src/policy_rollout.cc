@@ -30,7 +30,8 @@ Eigen::VectorXd ObservationRow(const ObservationKeys& keys, const policy::Policy
 // A request whose chunk is still on its way (modelled delay).
 struct InFlight {
   double t_obs_s = 0.0, t_arrive_s = 0.0;
-  Eigen::MatrixXd actions;  // gripper snapped, truncated as the method executes them
+  Eigen::MatrixXd actions;    // gripper snapped, truncated as the method executes them
+  Eigen::MatrixXd predicted;  // gripper snapped, all H_p rows (for the record)
   std::vector<bool> critical;
   std::vector<double> intervals_s;
   double guidance = 0.0;
@@ -160,6 +161,7 @@ InFlight Runner::Prepare(double now, const policy::PolicyOutput& out, double gui
       for (Eigen::Index j = 0; j < f.actions.rows(); ++j)
         f.actions(j, col) = f.actions(j, col) > open / 2 ? open : 0.0;
     }
+  if (o_.record) f.predicted = f.actions;
   // DP executes the first action_steps intervals of a chunk, then waits.
   if (m_.placement == client::ChunkPlacement::kAtArrival)
     f.actions.conservativeResize(std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + 1),
@@ -185,11 +187,13 @@ void Runner::Place(const InFlight& f) {
     ChunkRecord r;
     r.t_obs_s = f.t_obs_s;
     r.t_arrive_s = f.t_arrive_s;
-    r.actions = f.actions;
+    // The whole prediction, the actions past what DP executes at its last
+    // interval: consecutive chunks then overlap in time for CON and WED.
+    r.actions = f.predicted;
     r.guidance = f.guidance;
     double t = m_.placement == client::ChunkPlacement::kAtArrival ? f.t_arrive_s : f.t_obs_s;
-    for (Eigen::Index j = 0; j < f.actions.rows(); ++j) {
-      if (j > 0) t += f.intervals_s[static_cast<size_t>(j - 1)];
+    for (Eigen::Index j = 0; j < f.predicted.rows(); ++j) {
+      if (j > 0) t += f.intervals_s[std::min(static_cast<size_t>(j - 1), f.intervals_s.size() - 1)];
       r.times_s.push_back(t);
     }
     result_.chunks.push_back(std::move(r));

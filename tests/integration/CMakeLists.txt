@@ -21,3 +21,7 @@ sail_add_test(integration_policy_dds_test SOURCES policy_dds_test.cc DEPS sail_r
   LABELS integration)
 target_compile_definitions(integration_policy_dds_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
 add_dependencies(integration_policy_dds_test sail)
+
+sail_add_test(integration_eval_test SOURCES eval_test.cc DEPS sail_eval LABELS integration)
+target_compile_definitions(integration_eval_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
+add_dependencies(integration_eval_test sail)

@@ -60,9 +60,10 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
     worst_m = std::max(worst_m, (a.tool_positions_m[k] - b.tool_positions_m[k]).norm());
   EXPECT_LT(worst_m, 1e-6) << "tool paths in process and over DDS differ";
   EXPECT_GE(remote.steps(), static_cast<long long>(n) - 1);  // every state was answered here
-  std::printf("in process %.3f s, over DDS %.3f s, %d inferences (%d guided), %lld DDS steps, "
-              "largest path difference %.2e m\n",
-              a.time_s, b.time_s, a.inferences, a.guided_inferences, remote.steps(), worst_m);
+  std::printf(
+      "in process %.3f s, over DDS %.3f s, %d inferences (%d guided), %lld DDS steps, "
+      "largest path difference %.2e m\n",
+      a.time_s, b.time_s, a.inferences, a.guided_inferences, remote.steps(), worst_m);
 }
 
 TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {

@@ -2,83 +2,17 @@
 // as real processes, talking to the test over DDS.
 #pragma once
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <string>
 #include <thread>
-#include <vector>
 
-extern char** environ;
+#include "sail/common/child_process.h"
 
 namespace sail::testing {
 
-class ChildProcess {
- public:
-  // Starts `argv` with stderr and stdout sent to `log_path`.
-  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path)
-      : log_path_(log_path) {
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    if (posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~ChildProcess() {
-    if (running()) {
-      kill(pid_, SIGTERM);
-      Wait(5.0);
-    }
-    if (running()) kill(pid_, SIGKILL);
-    if (pid_ > 0 && !reaped_) waitpid(pid_, &status_, 0);
-  }
-  bool started() const { return pid_ > 0; }
-  bool running() {
-    if (pid_ <= 0 || reaped_) return false;
-    if (waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
-    return !reaped_;
-  }
-  // Waits up to timeout_s for the process to end; true if it did.
-  bool Wait(double timeout_s) {
-    const auto start = std::chrono::steady_clock::now();
-    while (running()) {
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
-          timeout_s)
-        return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return true;
-  }
-  void Signal(int sig) {
-    if (running()) kill(pid_, sig);
-  }
-  int exit_code() const { return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1; }
-  std::string log() const {
-    FILE* f = std::fopen(log_path_.c_str(), "r");
-    if (!f) return "";
-    std::string text;
-    char buf[4096];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-    std::fclose(f);
-    return text;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = 0;
-  bool reaped_ = false;
-  std::string log_path_;
-};
+using sail::ChildProcess;
 
 // A DDS domain of this test process's own, so tests running in parallel
 // never hear each other.

@@ -188,10 +188,18 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   PolicyRolloutOptions dp;
   dp.inference_delay_s = 0.1;
   dp.check_action_source = false;
+  dp.record = true;
   DemoOracle slow(demo, oracle.layout(), config);
   const PolicyRolloutResult d = RunPolicyEpisode(&ep, &slow, 4, dp);
   EXPECT_GE(d.schedule.exhaustions, d.inferences - 2);
   EXPECT_GT(d.time_s, r.time_s);
+  // DP executes 8 intervals of a chunk; the record keeps all 16 actions,
+  // 50 ms apart from the arrival, so consecutive chunks overlap in time.
+  ASSERT_GE(d.chunks.size(), 2u);
+  ASSERT_EQ(d.chunks[0].actions.rows(), config.pred_horizon);
+  EXPECT_NEAR(d.chunks[0].times_s.back() - d.chunks[0].t_arrive_s,
+              (config.pred_horizon - 1) * kDemoPeriodS, 1e-9);
+  EXPECT_GT(d.chunks[0].times_s.back(), d.chunks[1].t_arrive_s);
   PolicyRolloutOptions strict;
   EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);
 }

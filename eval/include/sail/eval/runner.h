@@ -1,8 +1,15 @@
 // The evaluation runner: every (task, method, scenario, trial) episode in
-// lockstep, in-process, one result record per episode appended to a JSON
-// lines file as it finishes. A rerun with the same file skips the episodes
-// already recorded, so an interrupted evaluation resumes where it stopped
-// and never loses finished episodes.
+// lockstep, one result record per episode appended to a JSON lines file as
+// it finishes. A rerun with the same file skips the episodes already
+// recorded, so an interrupted evaluation resumes where it stopped and never
+// loses finished episodes.
+//
+// Episodes run on workers. With transport "dds" a worker is a server/client
+// pair: a `sail server` child process (lockstep, every task's world, a DDS
+// domain of its own) and the policy runtime in a thread of this process
+// driving it over the topic contract (rollout::DdsEpisode). With "process"
+// a worker steps the world in its own thread (rollout::LocalEpisode). Both
+// give the same episodes (tests/integration/policy_dds_test.cc).
 #pragma once
 
 #include <functional>
@@ -25,7 +32,12 @@ struct EvalConfig {
   // Checkpoints: <policies_dir>/<task>_<commanded|reached>/ (policy.json + model.pt).
   std::string policies_dir = "policy/checkpoints";
   std::string results_path = "eval_results.jsonl";
-  int demo_length_samples = 5;  // scripted demos timed for SOD
+  int demo_length_samples = 3;    // scripted demos timed for SOD
+  std::string transport = "dds";  // "dds" (server/client pairs) or "process"
+  int workers = 1;                // episodes in parallel (one per core)
+  int first_domain = -1;          // DDS domain of worker 0 (+1 per worker); < 0: from the pid
+  std::string server_executable;  // `sail` to start servers with; empty: this executable
+  std::string log_dir;            // server logs; empty: next to results_path
 };
 
 // Where a method's policy for a task lives; throws sail::Error naming the
@@ -34,24 +46,32 @@ std::string CheckpointFor(const EvalConfig& config, const std::string& task,
                           const std::string& action_source);
 
 std::string ToJsonLine(const EpisodeRecord& record);
-// Reads a results file; a truncated last line (an interrupted write) is
-// ignored, any other malformed line is an error naming the line.
+// Reads a results file; text after the last newline (an interrupted write)
+// is ignored, any malformed complete line is an error naming the line.
 std::vector<EpisodeRecord> LoadResults(const std::string& path);
 
 struct EvalProgress {
   int done = 0, total = 0;
   const EpisodeRecord* last = nullptr;  // null for skipped (already recorded) episodes
+  int filmed = 0, to_film = 0;          // videos, after the episodes
 };
 
-// Runs what is missing from config.results_path. `video_dir`, when set,
-// gets one MP4 of the first episode of each (task, method) that runs.
-// Returns every record of the configured grid (old and new).
+// Runs what is missing from config.results_path on config.workers workers.
+// `video_dir`, when set, gets one MP4 per (task, method): its first
+// scenario and trial, filmed from an in-process run of the same episode
+// (the world's first camera, 20 frames per second of sim time). Returns
+// every record of the configured grid (old and new). Throws sail::Error for
+// an unknown transport, a server that does not come up, or a missing
+// checkpoint; records written before the error stay in the file.
 std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& config,
                                          const std::function<void(const EvalProgress&)>& progress,
                                          const std::string& video_dir = "");
 
 // Mean duration of scripted demonstrations of `task` (seeds 0..n-1), for SOD.
 double MeanDemoLength(const std::string& task, int n);
+// MeanDemoLength of every configured task with config.demo_length_samples
+// demos, remembered in `cache_path` (JSON) so reruns do not repeat them.
+std::map<std::string, double> DemoLengths(const EvalConfig& config, const std::string& cache_path);
 
 // Table 1 layout: rows = methods, columns = tasks x {SR, TPR, ATR, SOD};
 // and the smoothness table (SR, SPARC, CON, WED, guided ratio, exhaustions).

@@ -48,9 +48,12 @@ struct PolicyRolloutOptions {
 
 struct ChunkRecord {
   double t_obs_s = 0.0, t_arrive_s = 0.0;
-  Eigen::MatrixXd actions;      // as placed (gripper snapped), H_p rows
-  std::vector<double> times_s;  // each action's scheduled time (also the skipped ones)
-  double guidance = 0.0;        // weight used (0: unconditional)
+  // The prediction (gripper snapped), all H_p rows, also those a method
+  // does not execute (DP's tail after action_steps), at the times the
+  // schedule gives them (the last interval repeated past the executed part).
+  Eigen::MatrixXd actions;
+  std::vector<double> times_s;
+  double guidance = 0.0;  // weight used (0: unconditional)
 };
 
 struct PolicyRolloutResult {

@@ -1,0 +1,44 @@
+// A child process with its output in a log file: how `sail eval` and
+// `sail demo` run their servers, and how the integration tests run the
+// server and helper clients as real processes talking over DDS.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace sail {
+
+class ChildProcess {
+ public:
+  // Starts `argv` (argv[0] a path) with stdout and stderr sent to
+  // `log_path`; started() tells whether it could be spawned.
+  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
+  // Ends the process if it still runs: SIGTERM, then SIGKILL after 5 s.
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  bool running();
+  // Waits up to timeout_s for the process to end; true if it did.
+  bool Wait(double timeout_s);
+  void Signal(int sig);
+  // The exit code once it ended normally, else -1.
+  int exit_code() const;
+  // Everything it wrote so far.
+  std::string log() const;
+  const std::string& log_path() const { return log_path_; }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = 0;
+  bool reaped_ = false;
+  std::string log_path_;
+};
+
+// This executable's path (/proc/self/exe), to start siblings of the same build.
+std::string SelfExecutable();
+
+}  // namespace sail

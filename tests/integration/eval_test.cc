@@ -1,0 +1,115 @@
+// The evaluation runner end to end: a (barely trained) policy evaluated on
+// server/client pairs over DDS with two workers gives the same episodes as
+// in process, a rerun runs nothing, and a record cut off by an interruption
+// is run again with the same result.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "process.h"
+#include "sail/dataset/dataset.h"
+#include "sail/eval/runner.h"
+#include "sail/policy/trainer.h"
+#include "sail/rollout/demos.h"
+#include "sail/rollout/policy_rollout.h"
+
+namespace sail {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A lift policy from two demos and a few training steps: it moves, it
+// rarely succeeds; what matters here is that it is a real checkpoint.
+std::string TinyLiftPolicy(const std::string& root) {
+  const std::string data = root + "/lift.hdf5";
+  rollout::LocalEpisode ep(worlds::LoadWorldSpec("lift"), controller::TeleopGains());
+  {
+    dataset::DatasetWriter w(data, rollout::EnvArgsJson(ep.world(), "lift", {}));
+    for (uint64_t seed : {1, 2}) w.Append(rollout::CollectDemo(&ep, "lift", seed, {}));
+  }
+  policy::PolicyConfig c;
+  c.obs_keys = {"robot0_eef_pos", "robot0_gripper_width", "object"};
+  c.action_source = "reached";
+  c.down_dims = {16, 32};
+  c.train_steps = 3;
+  c.batch_size = 4;
+  c.warmup_steps = 1;
+  c.val_fraction = 0.0;
+  c.threads = 1;
+  c.critical_labels = "gripper";
+  policy::TrainPolicy(policy::TrainingSet::Load(data, c), c, root + "/lift_reached", false);
+  return root;
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::vector<std::string> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
+  const std::string root =
+      (fs::temp_directory_path() / ("sail_eval_test_" + std::to_string(::getpid()))).string();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  eval::EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {"sail"};
+  c.scenarios = 1;
+  c.trials = 2;
+  c.delay_s = 0.1;
+  c.policies_dir = TinyLiftPolicy(root);
+  c.server_executable = SAIL_EXECUTABLE;
+  c.first_domain = testing::TestDomain();
+
+  // Two server/client pairs over DDS.
+  c.transport = "dds";
+  c.workers = 2;
+  c.results_path = root + "/dds.jsonl";
+  const std::vector<eval::EpisodeRecord> dds = eval::RunEvaluation(c, {});
+  ASSERT_EQ(dds.size(), 2u);
+  EXPECT_EQ(Lines(c.results_path).size(), 2u);
+
+  // The same grid in process gives the same episodes.
+  eval::EvalConfig local = c;
+  local.transport = "process";
+  local.workers = 1;
+  local.results_path = root + "/process.jsonl";
+  const std::vector<eval::EpisodeRecord> in_process = eval::RunEvaluation(local, {});
+  ASSERT_EQ(in_process.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    SCOPED_TRACE("trial " + std::to_string(k));
+    EXPECT_EQ(dds[k].trial, in_process[k].trial);
+    EXPECT_EQ(dds[k].success, in_process[k].success);
+    EXPECT_NEAR(dds[k].time_s, in_process[k].time_s, 0.002 + 1e-9);
+    EXPECT_NEAR(dds[k].con_m, in_process[k].con_m, 1e-6);
+    EXPECT_NEAR(dds[k].sparc, in_process[k].sparc, 1e-3);
+  }
+  // Trials of one scenario differ (policy noise).
+  EXPECT_NE(dds[0].con_m, dds[1].con_m);
+
+  // A rerun finds everything recorded and runs nothing.
+  int ran = 0;
+  eval::RunEvaluation(c, [&](const eval::EvalProgress& p) { ran += p.last != nullptr; });
+  EXPECT_EQ(ran, 0);
+  EXPECT_EQ(Lines(c.results_path).size(), 2u);
+
+  // An interrupted write (half a line) is run again, with the same result.
+  std::vector<std::string> lines = Lines(c.results_path);
+  {
+    std::ofstream f(c.results_path, std::ios::trunc);
+    f << lines[0] << "\n" << lines[1].substr(0, lines[1].size() / 2);
+  }
+  c.workers = 1;
+  const std::vector<eval::EpisodeRecord> resumed = eval::RunEvaluation(c, {});
+  ASSERT_EQ(resumed.size(), 2u);
+  EXPECT_EQ(resumed[1].time_s, dds[1].time_s);
+  EXPECT_EQ(resumed[1].con_m, dds[1].con_m);
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace sail
