@@ -161,7 +161,9 @@ void RegisterEvalCommands(CLI::App& app) {
       "shipped checkpoints, a few seeds at a fixed modelled delay: lockstep `sail server` "
       "processes driven by the client runtime over DDS; prints the comparison table, writes a "
       "video per method and a report.");
-  demo->add_option("--world", *world, "stacking_cups, or dual_ur5_serve (bimanual_serve)")
+  demo->add_option("--world", *world,
+                   "a task world with shipped checkpoints (stacking_cups, lift), or dual_ur5_serve "
+                   "for bimanual_serve once its checkpoints are trained")
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
   AddCommonOptions(demo, d.get());

@@ -14,7 +14,7 @@ critical_labels: dataset
 train_diffusion_steps: 100
 inference_steps: 10
 batch_size: 64
-train_steps: 12000
+train_steps: 10000
 learning_rate: 3.0e-4
 warmup_steps: 300
 val_fraction: 0.1

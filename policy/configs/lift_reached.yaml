@@ -1,6 +1,6 @@
 # The shipped Lift SAIL policy (policy/checkpoints/lift_reached): as
 # cups_reached.yaml (reached poses, critical head on the AWE + DBSCAN labels of
-# `sail label`), 12000 steps.
+# `sail label`), 10000 steps.
 obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
 obs_horizon: 2
 pred_horizon: 16
@@ -14,7 +14,7 @@ critical_labels: dataset
 train_diffusion_steps: 100
 inference_steps: 10
 batch_size: 64
-train_steps: 12000
+train_steps: 10000
 learning_rate: 3.0e-4
 warmup_steps: 300
 val_fraction: 0.1

@@ -60,6 +60,16 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
     worst_m = std::max(worst_m, (a.tool_positions_m[k] - b.tool_positions_m[k]).norm());
   EXPECT_LT(worst_m, 1e-6) << "tool paths in process and over DDS differ";
   EXPECT_GE(remote.steps(), static_cast<long long>(n) - 1);  // every state was answered here
+
+  // A second episode on the same client and server (reset, start, run)
+  // repeats the first.
+  DemoOracle again(demo, layout, config);
+  const PolicyRolloutResult c = rollout::RunPolicyEpisode(&remote, &again, 4, o);
+  EXPECT_EQ(c.success, b.success);
+  EXPECT_EQ(c.time_s, b.time_s);
+  EXPECT_EQ(c.inferences, b.inferences);
+  ASSERT_EQ(c.tool_positions_m.size(), b.tool_positions_m.size());
+  EXPECT_EQ(c.tool_positions_m.back(), b.tool_positions_m.back());
   std::printf(
       "in process %.3f s, over DDS %.3f s, %d inferences (%d guided), %lld DDS steps, "
       "largest path difference %.2e m\n",

@@ -79,7 +79,7 @@ class DdsEpisode : public RobotEpisode {
   std::vector<protocol::ObjectStatesMsg> objects_inbox_;
   protocol::ObjectStatesMsg objects_;
   protocol::EpisodeStatusMsg status_;
-  bool done_ = false;
+  bool connected_ = false, done_ = false;
   long long steps_ = 0, late_objects_ = 0;
   std::vector<double> max_error_m_;
 };
