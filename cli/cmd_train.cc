@@ -1,10 +1,12 @@
 // `sail train`: a diffusion policy from a demonstration dataset, with a
 // progress bar, resumable checkpoints and a loss curve.
 #include <cstdio>
+#include <memory>
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
+#include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
 
 namespace sail::cli {
@@ -70,6 +72,53 @@ void RegisterTrainCommand(CLI::App& app) {
   c->add_option("--steps", o->steps, "override train_steps");
   c->add_option("--batch", o->batch, "override batch_size");
   c->callback([o] { RunTrain(*o); });
+}
+
+namespace {
+
+struct ProbeOptions {
+  std::string policy, dataset;
+  policy::ProbeConfig config;
+};
+
+void RunProbe(const ProbeOptions& o) {
+  const std::unique_ptr<policy::Policy> pi = policy::LoadPolicy(o.policy);
+  const policy::TrainingSet set = policy::TrainingSet::Load(o.dataset, pi->config());
+  const policy::ProbeResult r = policy::ProbePolicy(*pi, set, o.config);
+  const int hc = pi->config().cond_horizon;
+  std::printf("%s on %d %s windows of %s (first arm, tool position error against the demos):\n",
+              o.policy.c_str(), r.windows, o.config.use_training_demos ? "training" : "validation",
+              o.dataset.c_str());
+  std::printf("  unguided, per action (mm):");
+  for (Eigen::Index j = 0; j < r.unguided_error_m.size(); ++j)
+    std::printf(" %.1f", 1e3 * r.unguided_error_m[j]);
+  std::printf("\n  first %d actions: unguided %.1f mm, guided by the demo's own (w %.2f) %.1f mm\n",
+              hc, 1e3 * r.unguided_head_error_m, o.config.guidance, 1e3 * r.guided_head_error_m);
+  std::printf("  actions %d..%d: unguided %.1f mm, guided %.1f mm\n", hc,
+              static_cast<int>(r.unguided_error_m.size()) - 1, 1e3 * r.unguided_tail_error_m,
+              1e3 * r.guided_tail_error_m);
+}
+
+}  // namespace
+
+void RegisterProbeCommand(CLI::App& app) {
+  auto o = std::make_shared<ProbeOptions>();
+  CLI::App* c = app.add_subcommand(
+      "probe",
+      "Check a trained policy offline against demo windows: the position error of its unguided "
+      "chunks per action, and how closely guided chunks follow a condition taken from the demo "
+      "itself (if they do not, SAIL's consistency guidance cannot work at run time).");
+  c->add_option("--policy", o->policy, "checkpoint directory from 'sail train'")->required();
+  c->add_option("--dataset", o->dataset,
+                "dataset .hdf5 of the policy's task (with obs/critical if it was trained on "
+                "dataset labels)")
+      ->required();
+  c->add_option("--windows", o->config.windows, "windows to probe")->capture_default_str();
+  c->add_flag("--training-demos", o->config.use_training_demos,
+              "probe the training demos' windows (default: the held-out validation demos)");
+  c->add_option("--guidance", o->config.guidance, "guidance weight w")->capture_default_str();
+  c->add_option("--seed", o->config.seed, "sampling seed")->capture_default_str();
+  c->callback([o] { RunProbe(*o); });
 }
 
 }  // namespace sail::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterDemoCommands(app);
   sail::cli::RegisterLabelCommand(app);
   sail::cli::RegisterTrainCommand(app);
+  sail::cli::RegisterProbeCommand(app);
   sail::cli::RegisterRolloutCommand(app);
   sail::cli::RegisterEvalCommands(app);
   try {

@@ -97,6 +97,19 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   for (size_t j = 0; j + 1 < static_cast<size_t>(n); ++j)
     SAIL_THROW_UNLESS(intervals_s[j] > 0, "ActionScheduler: interval " << j << " is not positive");
 
+  // Latency-aware placement assumes the robot kept executing a plan while
+  // the chunk was on its way. Time it spent holding instead (before the first
+  // chunk, or after the plan ran out) shifts the chunk later by as much:
+  // skipping actions for a motion that never happened would make the target
+  // jump to where the robot would have been.
+  double t0 = t_arrive_s;
+  if (config_.placement == ChunkPlacement::kLatencyAware) {
+    const double moving_until_s = stats_.chunks > 0 ? std::max(t_obs_s, plan_end_s()) : t_obs_s;
+    const double held_s = std::max(0.0, t_arrive_s - moving_until_s);
+    t0 = t_obs_s + held_s;
+    stats_.held_shift_s += held_s;
+  }
+
   // The target where the switch happens, so it stays continuous.
   ScheduledAction anchor;
   anchor.t_s = t_arrive_s;
@@ -111,13 +124,12 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   plan_.push_back(anchor);
 
   // Place the new actions; skip the ones at or before the switch.
-  const double t0 = config_.placement == ChunkPlacement::kLatencyAware ? t_obs_s : t_arrive_s;
   double t = t0;
   for (Eigen::Index j = 0; j < n; ++j) {
     if (j > 0) t += intervals_s[static_cast<size_t>(j - 1)];
     const double lead = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : config_.demo_interval_s;
     if (t <= t_arrive_s + config_.min_lead_fraction * lead) {
-      if (config_.placement == ChunkPlacement::kLatencyAware || j > 0) ++stats_.stale_skipped;
+      if (t0 < t_arrive_s - kTimeEps || j > 0) ++stats_.stale_skipped;
       continue;
     }
     ScheduledAction a;

@@ -35,6 +35,7 @@ json ConfigJson(const PolicyConfig& c) {
           {"group_norm_groups", c.group_norm_groups},
           {"step_embed_dim", c.step_embed_dim},
           {"p_cond", c.p_cond},
+          {"condition_input", c.condition_input},
           {"critical_head", c.critical_head},
           {"critical_labels", c.critical_labels},
           {"gripper_event_window", c.gripper_event_window},
@@ -69,6 +70,8 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("group_norm_groups").get_to(c.group_norm_groups);
   j.at("step_embed_dim").get_to(c.step_embed_dim);
   j.at("p_cond").get_to(c.p_cond);
+  // Checkpoints written before the option existed condition through FiLM only.
+  c.condition_input = j.value("condition_input", std::string("global"));
   j.at("critical_head").get_to(c.critical_head);
   j.at("critical_labels").get_to(c.critical_labels);
   j.at("gripper_event_window").get_to(c.gripper_event_window);

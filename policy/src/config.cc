@@ -26,6 +26,9 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.step_embed_dim >= 8 && c.step_embed_dim % 2 == 0,
                     "step_embed_dim must be even and >= 8");
   SAIL_THROW_UNLESS(c.p_cond >= 0 && c.p_cond <= 1, "p_cond must be in [0, 1]");
+  SAIL_THROW_UNLESS(
+      c.condition_input == "global" || c.condition_input == "sequence",
+      "condition_input must be 'global' or 'sequence', got '" << c.condition_input << "'");
   SAIL_THROW_UNLESS(c.critical_labels == "gripper" || c.critical_labels == "dataset",
                     "critical_labels must be 'gripper' or 'dataset'");
   SAIL_THROW_UNLESS(c.inference_steps >= 1 && c.inference_steps <= c.train_diffusion_steps,
@@ -54,6 +57,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
                    "group_norm_groups",
                    "step_embed_dim",
                    "p_cond",
+                   "condition_input",
                    "critical_head",
                    "critical_labels",
                    "gripper_event_window",
@@ -87,6 +91,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
   c.group_norm_groups = GetOr(n, "group_norm_groups", path, c.group_norm_groups);
   c.step_embed_dim = GetOr(n, "step_embed_dim", path, c.step_embed_dim);
   c.p_cond = GetOr(n, "p_cond", path, c.p_cond);
+  c.condition_input = GetOr(n, "condition_input", path, c.condition_input);
   c.critical_head = GetOr(n, "critical_head", path, c.critical_head);
   c.critical_labels = GetOr(n, "critical_labels", path, c.critical_labels);
   c.gripper_event_window = GetOr(n, "gripper_event_window", path, c.gripper_event_window);

@@ -68,13 +68,13 @@ torch::Tensor ResBlock1dImpl::forward(const torch::Tensor& x, const torch::Tenso
 
 // ------------------------------------------------------------ UNet
 
-UnetImpl::UnetImpl(int action_dim, int global_cond_dim, const PolicyConfig& c)
+UnetImpl::UnetImpl(int action_dim, int global_cond_dim, int local_dim, const PolicyConfig& c)
     : step_dim(c.step_embed_dim) {
   step_fc0 = register_module("step_fc0", torch::nn::Linear(step_dim, 4 * step_dim));
   step_fc1 = register_module("step_fc1", torch::nn::Linear(4 * step_dim, step_dim));
   const int cond_dim = step_dim + global_cond_dim;
   const int k = c.kernel_size, g = c.group_norm_groups;
-  std::vector<int> dims = {action_dim};
+  std::vector<int> dims = {action_dim + local_dim};
   dims.insert(dims.end(), c.down_dims.begin(), c.down_dims.end());
   const int levels = static_cast<int>(c.down_dims.size());
   // Down: (dims[i] -> dims[i+1]) twice, halving the length except at the last level.
@@ -115,8 +115,8 @@ UnetImpl::UnetImpl(int action_dim, int global_cond_dim, const PolicyConfig& c)
 }
 
 torch::Tensor UnetImpl::forward(const torch::Tensor& sample, const torch::Tensor& step,
-                                const torch::Tensor& global_cond) {
-  torch::Tensor x = sample.transpose(1, 2);  // (B, A, T)
+                                const torch::Tensor& global_cond, const torch::Tensor& local) {
+  torch::Tensor x = (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
   const torch::Tensor s = step_fc1(torch::mish(step_fc0(SinusoidalEmbedding(step, step_dim))));
   const torch::Tensor cond = torch::cat({s, global_cond}, 1);
   std::vector<torch::Tensor> skips;
@@ -211,7 +211,8 @@ DiffusionModelImpl::DiffusionModelImpl(const PolicyConfig& c, const PolicyLayout
   for (size_t i = 0; i < l.cameras.size(); ++i)
     encoders.push_back(register_module("camera" + std::to_string(i),
                                        ImageEncoder(c.image_feature_dim, c.group_norm_groups)));
-  unet = register_module("unet", Unet(l.action_dim, feature_dim + condition_dim, c));
+  const int local_dim = c.condition_input == "sequence" ? l.action_dim + 1 : 0;
+  unet = register_module("unet", Unet(l.action_dim, feature_dim + condition_dim, local_dim, c));
   if (c.critical_head)
     critical = register_module("critical",
                                torch::nn::Sequential(torch::nn::Linear(feature_dim, 256), Mish(),
@@ -235,6 +236,15 @@ torch::Tensor DiffusionModelImpl::GlobalCondition(const torch::Tensor& features,
                                                   const torch::Tensor& condition,
                                                   const torch::Tensor& flag) {
   return torch::cat({features, condition, flag}, 1);
+}
+
+torch::Tensor DiffusionModelImpl::LocalCondition(const torch::Tensor& condition,
+                                                 const torch::Tensor& flag) const {
+  if (config.condition_input != "sequence") return {};
+  const int64_t b = condition.size(0), hc = config.cond_horizon;
+  const torch::Tensor head = torch::cat(
+      {condition.view({b, hc, layout.action_dim}), flag.view({b, 1, 1}).expand({b, hc, 1})}, 2);
+  return torch::cat({head, torch::zeros({b, config.pred_horizon - hc, layout.action_dim + 1})}, 1);
 }
 
 // ------------------------------------------------------------ diffusion
@@ -267,22 +277,24 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
   // Unconditional rows have a zero condition and flag 0 (the null token);
   // guided sampling stacks [uncond; cond] into one batch of 2B.
   const torch::Tensor null_cond = torch::zeros({b, model->condition_dim - 1});
-  torch::Tensor cond_rows, feats;
+  torch::Tensor cond_rows, local_rows;
   const bool guided = condition != nullptr;
   if (guided) {
-    feats = torch::cat({features, features}, 0);
-    cond_rows = model->GlobalCondition(feats, torch::cat({null_cond, *condition}, 0),
-                                       torch::cat({torch::zeros({b, 1}), torch::ones({b, 1})}, 0));
+    const torch::Tensor conds = torch::cat({null_cond, *condition}, 0);
+    const torch::Tensor flags = torch::cat({torch::zeros({b, 1}), torch::ones({b, 1})}, 0);
+    cond_rows = model->GlobalCondition(torch::cat({features, features}, 0), conds, flags);
+    local_rows = model->LocalCondition(conds, flags);
   } else {
-    feats = features;
-    cond_rows = model->GlobalCondition(features, null_cond, torch::zeros({b, 1}));
+    const torch::Tensor flags = torch::zeros({b, 1});
+    cond_rows = model->GlobalCondition(features, null_cond, flags);
+    local_rows = model->LocalCondition(null_cond, flags);
   }
   for (size_t i = 0; i < timesteps_.size(); ++i) {
     const int t = timesteps_[i];
     const int prev = i + 1 < timesteps_.size() ? timesteps_[i + 1] : -1;
     const torch::Tensor input = guided ? torch::cat({x, x}, 0) : x;
     const torch::Tensor step = torch::full({input.size(0)}, t, torch::kInt64);
-    torch::Tensor eps = model->unet->forward(input, step, cond_rows);
+    torch::Tensor eps = model->unet->forward(input, step, cond_rows, local_rows);
     if (guided) {
       const torch::Tensor eu = eps.slice(0, 0, b), ec = eps.slice(0, b, 2 * b);
       eps = eu + w * (ec - eu);

@@ -3,6 +3,10 @@
 // residual blocks with GroupNorm and Mish, FiLM conditioning from the
 // global condition (diffusion-step embedding, observation features, the
 // future-action condition and its presence flag), a down/up path with skips.
+// With condition_input "sequence" the future-action condition also enters
+// as input channels at the time steps it describes: FiLM modulates channels
+// uniformly over time, so through FiLM alone the network learns only slowly
+// to start a chunk at given actions (measured with `sail probe`).
 #pragma once
 
 #include <torch/torch.h>
@@ -37,10 +41,13 @@ struct ResBlock1dImpl : torch::nn::Module {
 TORCH_MODULE(ResBlock1d);
 
 struct UnetImpl : torch::nn::Module {
-  UnetImpl(int action_dim, int global_cond_dim, const PolicyConfig& c);
-  // sample (B, T, A), step (B) int64, global_cond (B, G) -> eps (B, T, A).
+  // local_dim: channels of a per-time-step condition concatenated to the
+  // sample (0: none).
+  UnetImpl(int action_dim, int global_cond_dim, int local_dim, const PolicyConfig& c);
+  // sample (B, T, A), step (B) int64, global_cond (B, G), local (B, T, L)
+  // or undefined when local_dim is 0 -> eps (B, T, A).
   torch::Tensor forward(const torch::Tensor& sample, const torch::Tensor& step,
-                        const torch::Tensor& global_cond);
+                        const torch::Tensor& global_cond, const torch::Tensor& local = {});
   int step_dim;
   torch::nn::Linear step_fc0{nullptr}, step_fc1{nullptr};
   struct Level {
@@ -75,6 +82,10 @@ struct DiffusionModelImpl : torch::nn::Module {
   // The UNet's global condition: features, flattened condition (B, H_c*A) and flag (B, 1).
   torch::Tensor GlobalCondition(const torch::Tensor& features, const torch::Tensor& condition,
                                 const torch::Tensor& flag);
+  // With condition_input "sequence": the condition as UNet input channels at
+  // the time steps it describes, (B, H_p, A + 1): actions 0..H_c-1 and a
+  // presence channel (the flag there, 0 elsewhere). Undefined for "global".
+  torch::Tensor LocalCondition(const torch::Tensor& condition, const torch::Tensor& flag) const;
   PolicyConfig config;
   PolicyLayout layout;
   int feature_dim = 0, condition_dim = 0;

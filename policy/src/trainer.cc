@@ -92,8 +92,8 @@ Losses Loss(detail::DiffusionModel& model, const detail::Diffusion& diffusion, c
   const torch::Tensor global = model->GlobalCondition(features, cond, flag);
   const torch::Tensor noise = torch::randn_like(batch.actions);
   const torch::Tensor t = torch::randint(0, c.train_diffusion_steps, {b}, torch::kInt64);
-  const torch::Tensor eps =
-      model->unet->forward(diffusion.AddNoise(batch.actions, noise, t), t, global);
+  const torch::Tensor eps = model->unet->forward(diffusion.AddNoise(batch.actions, noise, t), t,
+                                                 global, model->LocalCondition(cond, flag));
   Losses out;
   out.diffusion = torch::mse_loss(eps, noise);
   out.critical = c.critical_head ? torch::binary_cross_entropy_with_logits(

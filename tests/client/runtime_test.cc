@@ -88,7 +88,8 @@ TEST(Scheduler, DiscardsStaleActionsAndSwitchesContinuously) {
   // Old actions after 0.3 s dropped (0.35 .. 0.75: 9), new ones at or
   // before 0.3 s + a quarter interval skipped (0.2, 0.25, 0.3: 3).
   EXPECT_EQ(s.stats().old_dropped, 9);
-  EXPECT_EQ(s.stats().stale_skipped, 1 + 3);  // the first chunk's action 0 too
+  EXPECT_EQ(s.stats().stale_skipped, 3);
+  EXPECT_EQ(s.stats().held_shift_s, 0.0);  // the first chunk arrived at once
   for (const ScheduledAction& a : s.plan())
     if (a.t_s > t_switch) {
       EXPECT_EQ(a.chunk, 1);
@@ -98,6 +99,32 @@ TEST(Scheduler, DiscardsStaleActionsAndSwitchesContinuously) {
   // A chunk arriving before its observation or the previous arrival is refused.
   EXPECT_THROW(s.AddChunk(0.5, 0.4, LineChunk(16, 0, 0), d, {}), Error);
   EXPECT_THROW(s.AddChunk(0.1, 0.2, LineChunk(16, 0, 0), d, {}), Error);
+}
+
+TEST(Scheduler, TimeSpentHoldingShiftsTheChunkInsteadOfSkippingIt) {
+  // The first chunk, observed at 0 and arriving 0.1 s later: the robot held
+  // still meanwhile, so the chunk starts at its arrival and the target moves
+  // one action per interval, not four actions in the first interval.
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  const double d = 0.025;
+  s.AddChunk(0.0, 0.1, LineChunk(16, 0.0, 0.01), std::vector<double>(15, d), {});
+  EXPECT_NEAR(s.stats().held_shift_s, 0.1, 1e-12);
+  EXPECT_EQ(s.stats().stale_skipped, 0);
+  EXPECT_NEAR(s.Target(0, 0.1 + d).pose.translation().x(), 0.01, 1e-9);
+  EXPECT_NEAR(s.Target(0, 0.1 + 15 * d).pose.translation().x(), 0.15, 1e-9);
+  // A chunk observed at 0.3 s, arriving at 0.55 s, after the plan ended at
+  // 0.475 s: shifted by the 75 ms held, so only the 175 ms of motion after
+  // the observation are stale (actions 0..6, and action 7 at the switch).
+  s.Advance(0.55);
+  EXPECT_EQ(s.stats().exhaustions, 1);
+  s.AddChunk(0.3, 0.55, LineChunk(16, 0.5, 0.01), std::vector<double>(15, d), {});
+  EXPECT_NEAR(s.stats().held_shift_s, 0.1 + 0.075, 1e-9);
+  EXPECT_EQ(s.stats().stale_skipped, 8);
+  EXPECT_NEAR(s.Target(0, 0.55 + 2 * d).pose.translation().x(), 0.5 + 0.09, 1e-9);
+  // While the plan covers the flight there is no shift.
+  s.Advance(0.6);
+  s.AddChunk(0.6, 0.65, LineChunk(16, 0.6, 0.01), std::vector<double>(15, d), {});
+  EXPECT_NEAR(s.stats().held_shift_s, 0.175, 1e-9);
 }
 
 TEST(Scheduler, UpcomingGivesTheConditionFromTheNearestAction) {

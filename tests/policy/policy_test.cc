@@ -10,6 +10,7 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/policy.h"
+#include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
 
 namespace sail::policy {
@@ -159,6 +160,103 @@ TEST(DiffusionPolicy, GuidanceFollowsTheGivenFutureActions) {
   EXPECT_LT(unguided_up, samples * 8 / 10) << "unguided samples should use both modes";
   EXPECT_GT(guided_up, unguided_up + samples / 5);
   fs::remove_all(dir);
+}
+
+// Lines at offsets the observation does not reveal: only a condition can
+// tell a chunk where to start.
+std::vector<DemoArrays> OffsetDemos() {
+  std::vector<DemoArrays> demos;
+  for (int k = 0; k < 16; ++k) {
+    DemoArrays d;
+    const int n = 12;
+    const double offset = -0.8 + 1.6 * k / 15.0;
+    d.obs = Eigen::MatrixXd::Zero(n, 1);
+    d.actions.resize(n, 3);  // ProbePolicy reads the first three columns as a position
+    for (int t = 0; t < n; ++t) d.actions.row(t) << offset + 0.05 * t, 0.0, 0.0;
+    d.critical = Eigen::VectorXd::Zero(n);
+    demos.push_back(d);
+  }
+  return demos;
+}
+
+TEST(DiffusionPolicy, SequenceConditionIsFollowedClosely) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 1500;
+  c.p_cond = 0.5;
+  c.critical_head = false;
+  c.condition_input = "sequence";
+  c.val_fraction = 0.25;
+  const TrainingSet data = TrainingSet::FromDemos(OffsetDemos(), TinyLayout(1, 3), c, 4);
+  const std::string dir = TempDir("seqcond");
+  TrainPolicy(data, c, dir, false);
+  auto policy = LoadPolicy(dir);
+  EXPECT_EQ(policy->config().condition_input, "sequence");  // kept in the checkpoint
+  ProbeConfig pc;
+  pc.windows = 24;
+  pc.use_training_demos = true;
+  const ProbeResult r = ProbePolicy(*policy, data, pc);
+  EXPECT_EQ(r.windows, 24);
+  ASSERT_EQ(r.unguided_error_m.size(), 8);
+  // Unguided, the offset is a guess (spread over 1.6); guided, it is given.
+  EXPECT_GT(r.unguided_head_error_m, 0.2);
+  EXPECT_LT(r.guided_head_error_m, 0.3 * r.unguided_head_error_m)
+      << "unguided " << r.unguided_head_error_m << ", guided " << r.guided_head_error_m;
+  EXPECT_LT(r.guided_tail_error_m, 0.5 * r.unguided_tail_error_m);
+  fs::remove_all(dir);
+}
+
+// Policies with known answers for the probe: the demo itself, and one that
+// ignores its condition.
+class TruthPolicy : public Policy {
+ public:
+  TruthPolicy(const TrainingSet& set, PolicyConfig config, bool follow_condition)
+      : set_(set), config_(std::move(config)), follow_(follow_condition) {}
+  PolicyOutput Predict(const PolicyInput& in, const Eigen::MatrixXd* condition, double w,
+                       uint64_t) override {
+    PolicyOutput out;
+    out.actions = Eigen::MatrixXd::Zero(config_.pred_horizon, set_.layout().action_dim);
+    out.actions.col(0).setConstant(0.5);
+    if (follow_ && condition && w > 0) out.actions.topRows(condition->rows()) = *condition;
+    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
+    (void)in;
+    return out;
+  }
+  const PolicyLayout& layout() const override { return set_.layout(); }
+  const PolicyConfig& config() const override { return config_; }
+
+ private:
+  const TrainingSet& set_;
+  PolicyConfig config_;
+  bool follow_;
+};
+
+TEST(Probe, MeasuresHowCloselyTheConditionIsFollowed) {
+  PolicyConfig c = TinyConfig();
+  const TrainingSet data = TrainingSet::FromDemos(OffsetDemos(), TinyLayout(1, 3), c, 4);
+  TruthPolicy follows(data, c, true), ignores(data, c, false);
+  ProbeConfig pc;
+  pc.windows = 1000;  // more than there are: all validation windows
+  const ProbeResult f = ProbePolicy(follows, data, pc);
+  EXPECT_EQ(f.windows, 4 * 12);
+  EXPECT_GT(f.unguided_head_error_m, 0.1);
+  EXPECT_NEAR(f.guided_head_error_m, 0.0, 1e-12);
+  EXPECT_NEAR(f.guided_tail_error_m, f.unguided_tail_error_m, 1e-12);
+  const ProbeResult i = ProbePolicy(ignores, data, pc);
+  EXPECT_NEAR(i.guided_head_error_m, i.unguided_head_error_m, 1e-12);
+  // Errors per action: a constant 0.5 against lines through known points.
+  Eigen::MatrixXd obs, truth;
+  Eigen::VectorXd crit;
+  double expected0 = 0;
+  for (const auto& [d, t] : data.val_windows()) {
+    data.Window(d, t, &obs, &truth, &crit);
+    expected0 += std::abs(truth(0, 0) - 0.5) / data.val_windows().size();
+  }
+  EXPECT_NEAR(f.unguided_error_m[0], expected0, 1e-9);
+  // No condition horizon: refused.
+  PolicyConfig none = c;
+  none.cond_horizon = 0;
+  TruthPolicy plain(data, none, true);
+  EXPECT_THROW(ProbePolicy(plain, data, pc), Error);
 }
 
 TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {

@@ -126,6 +126,7 @@ TEST(PolicyConfig, BadConfigsAreNamed) {
   EXPECT_NE(error_of("action_source: imagined\n").find("action_source"), std::string::npos);
   EXPECT_NE(error_of("down_dims: [60, 128]\n").find("multiples of group_norm_groups"),
             std::string::npos);
+  EXPECT_NE(error_of("condition_input: both\n").find("condition_input must be"), std::string::npos);
   std::filesystem::remove(path);
 }
 

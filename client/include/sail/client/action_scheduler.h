@@ -12,6 +12,9 @@
 //   kLatencyAware (SAIL): actions keep their times from t_obs; the ones at or
 //     before t_arrive are stale and skipped, the old plan's actions after
 //     t_arrive are dropped. While inference runs the old plan keeps going.
+//     Time the robot held instead of moving (no chunk yet, or the plan ran
+//     out before t_arrive) shifts the chunk later by that much, so the skipped
+//     actions are only those of motion that actually happened.
 //   kAtArrival (Diffusion Policy's naive deployment): the chunk starts at
 //     t_arrive with action 0; the robot holds its last target while it waits.
 // Either way an anchor at t_arrive (the old plan's target there) keeps the
@@ -70,10 +73,11 @@ struct ScheduledAction {
 
 struct ScheduleStats {
   int chunks = 0;
-  int stale_skipped = 0;     // new actions already in the past on arrival
-  int old_dropped = 0;       // old actions replaced by a newer chunk
-  int exhaustions = 0;       // times the plan ran out before the next chunk arrived
-  double exhausted_s = 0.0;  // total time spent with no action ahead
+  int stale_skipped = 0;      // new actions already in the past on arrival
+  int old_dropped = 0;        // old actions replaced by a newer chunk
+  int exhaustions = 0;        // times the plan ran out before the next chunk arrived
+  double exhausted_s = 0.0;   // total time spent with no action ahead
+  double held_shift_s = 0.0;  // total shift of chunks for time the robot held (latency-aware)
 };
 
 struct ArmTarget {

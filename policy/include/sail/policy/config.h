@@ -28,8 +28,12 @@ struct PolicyConfig {
   int kernel_size = 5;
   int group_norm_groups = 8;
   int step_embed_dim = 128;
-  double p_cond = 0.3;        // probability of training with the future-action condition
-  bool critical_head = true;  // predict per-step critical flags
+  double p_cond = 0.3;  // probability of training with the future-action condition
+  // How the condition enters the UNet: "global" (with the observation
+  // features, through FiLM) or "sequence" (also as input channels at the
+  // time steps of the actions it gives; follows the condition far closer).
+  std::string condition_input = "global";
+  bool critical_head = true;                // predict per-step critical flags
   std::string critical_labels = "gripper";  // "gripper" events, or "dataset" (obs/critical)
   int gripper_event_window = 3;  // samples either side of a gripper change labelled critical
 
