@@ -25,7 +25,8 @@ struct ServerOptions {
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
   std::string encoding = "rgb8";
-  std::string state_latency, command_latency;
+  std::string state_latency, command_latency, gripper_latency;
+  std::vector<std::string> camera_latency;  // [camera:]spec
   double duration_s = 0.0;
   double stats_period_s = 0.0;
   bool list = false;
@@ -49,6 +50,21 @@ void Run(const ServerOptions& o) {
   if (!o.state_latency.empty()) config.state_latency = ParseLatencySpec(o.state_latency, "state");
   if (!o.command_latency.empty())
     config.command_latency = ParseLatencySpec(o.command_latency, "command");
+  if (!o.gripper_latency.empty())
+    config.gripper_latency = ParseLatencySpec(o.gripper_latency, "gripper");
+  for (const std::string& entry : o.camera_latency) {
+    // "front:fixed_s=0.03" for one camera, "fixed_s=0.03" for all others.
+    const size_t colon = entry.find(':');
+    const size_t eq = entry.find('=');
+    const bool named = colon != std::string::npos && (eq == std::string::npos || colon < eq);
+    const std::string camera = named ? entry.substr(0, colon) : "";
+    const std::string spec = named ? entry.substr(colon + 1) : entry;
+    SAIL_THROW_UNLESS(!config.camera_latency.count(camera),
+                      "--camera-latency given twice for "
+                          << (camera.empty() ? "all cameras" : "'" + camera + "'"));
+    config.camera_latency[camera] =
+        ParseLatencySpec(spec, camera.empty() ? "camera" : "camera " + camera);
+  }
   config.autostart = o.autostart;
   config.seed = o.seed;
   protocol::DdsConfig dds;
@@ -129,7 +145,14 @@ void RegisterServerCommand(CLI::App& app) {
       "Injected robot-state delay, e.g. fixed_s=0.03,uniform_s=0.01,drop=0.01,burst=0.001:5 "
       "(also normal_s=, histogram=<file of seconds>)");
   cmd->add_option("--command-latency", o->command_latency,
-                  "Injected command (actuation) delay, same syntax");
+                  "Injected command (actuation) delay of the torques, same syntax");
+  cmd->add_option("--gripper-latency", o->gripper_latency,
+                  "Injected delay of the gripper command (width, speed, force) apart from the "
+                  "torques, same syntax");
+  cmd->add_option("--camera-latency", o->camera_latency,
+                  "Injected frame delay, [CAMERA:]SPEC (repeatable; without CAMERA: every camera "
+                  "without its own); frames keep their capture stamp")
+      ->take_all();
   cmd->add_option("--duration-s", o->duration_s,
                   "Stop after this many wall seconds (0: until Ctrl-C)")
       ->capture_default_str();

@@ -95,6 +95,10 @@ CommandCheck SimRobot::SetCommand(const RobotCommand& command) {
   return check;
 }
 
+void SimRobot::SetGripperCommand(const GripperCommand& gripper) {
+  gripper_command_ = ClampGripperCommand(gripper, gripper_limits_, gripper_servo_.setpoint_width_m);
+}
+
 void SimRobot::EngageSafeStop() { safe_stop_ = true; }
 
 Eigen::VectorXd SimRobot::ArmPositions() const {

@@ -51,7 +51,9 @@ struct RobotLink {
   // Injected latency: states and commands wait in delay lines (sim ticks).
   DelayLine<protocol::RobotStateMsg> state_line;
   DelayLine<protocol::JointCommandMsg> command_line;
-  std::unique_ptr<LatencySampler> state_sampler, command_sampler;
+  DelayLine<GripperCommand> gripper_line;
+  std::unique_ptr<LatencySampler> state_sampler, command_sampler, gripper_sampler;
+  std::vector<GripperCommand> due_grippers;
   std::vector<protocol::RobotStateMsg> due_states;
   std::vector<protocol::JointCommandMsg> due_commands;
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
@@ -69,7 +71,24 @@ struct CameraLink {
   std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info_pub;
   protocol::ImageMsg image, depth;
   protocol::CameraInfoMsg info;
+  // Injected frame latency: captured frames wait here until their release tick.
+  struct Frame {
+    protocol::ImageMsg image, depth;
+    protocol::CameraInfoMsg info;
+  };
+  const LatencySpec* latency = nullptr;  // null: published at capture
+  std::unique_ptr<LatencySampler> sampler;
+  DelayLine<Frame> line;
+  std::vector<Frame> due;
 };
+
+// The frame latency of a camera: its own entry, else the "" entry, else none.
+const LatencySpec* CameraLatency(const std::map<std::string, LatencySpec>& specs,
+                                 const std::string& camera) {
+  auto it = specs.find(camera);
+  if (it == specs.end()) it = specs.find("");
+  return it == specs.end() || it->second.is_zero() ? nullptr : &it->second;
+}
 
 }  // namespace
 
@@ -86,6 +105,14 @@ struct WorldRunner::Impl {
     SAIL_THROW_UNLESS(c.object_rate_hz > 0, "object_rate_hz must be positive");
     ValidateLatencySpec(c.state_latency, "state");
     ValidateLatencySpec(c.command_latency, "command");
+    ValidateLatencySpec(c.gripper_latency, "gripper");
+    for (const auto& [camera, latency] : c.camera_latency) {
+      bool known = camera.empty();
+      for (const auto& cs : world.spec().cameras) known = known || cs.name == camera;
+      SAIL_THROW_UNLESS(known, "camera latency for '" << camera << "': world '" << world.name()
+                                                      << "' has no such camera");
+      ValidateLatencySpec(latency, camera.empty() ? "camera" : "camera " + camera);
+    }
     SAIL_THROW_UNLESS(
         c.image_encoding == "rgb8" || c.image_encoding == "jpeg" || c.image_encoding == "png",
         "image encoding must be rgb8, jpeg or png, got '" << c.image_encoding << "'");
@@ -111,6 +138,7 @@ struct WorldRunner::Impl {
         cam.attached_to =
             camera.attach_robot.empty() ? "" : camera.attach_robot + "/" + camera.attach_link;
         cam.period_s = 1.0 / camera.rate_hz;
+        cam.latency = CameraLatency(config.camera_latency, camera.name);
         cam.image_pub = std::make_unique<protocol::Publisher<protocol::ImageMsg>>(
             p, protocol::topics::Image(world.name(), camera.name), Qos::kSensor);
         cam.info_pub = std::make_unique<protocol::Publisher<protocol::CameraInfoMsg>>(
@@ -125,13 +153,15 @@ struct WorldRunner::Impl {
 
   // ------------------------------------------------------------ cameras
 
-  // Renders and publishes every camera whose next frame is due at the
-  // current sim time; the frame claims exactly this tick's time.
+  // Renders every camera whose next frame is due at the current sim time
+  // (the frame claims exactly this tick's time) and publishes it, at once or
+  // after its injected latency; publishes delayed frames that are due now.
   void RenderDueCameras(RunnerStats* stats) {
     if (cameras.empty()) return;
     if (!renderer) renderer = std::make_unique<Renderer>(world);  // GL context on this thread
     const double t = world.time_s();
     for (CameraLink& c : cameras) {
+      PublishDueFrames(c);
       if (t + 1e-9 < c.next_due_s) continue;
       while (c.next_due_s <= t + 1e-9) c.next_due_s += c.period_s;
       const auto start = Clock::now();
@@ -151,13 +181,11 @@ struct WorldRunner::Impl {
       } else {
         EncodeImage(frame, config.image_encoding, &c.image.data);
       }
-      c.image_pub->Publish(c.image);
       if (c.depth_pub) {
         c.depth = c.image;
         c.depth.encoding = "32FC1";
         c.depth.data.resize(frame.depth_m.size() * sizeof(float));
         std::memcpy(c.depth.data.data(), frame.depth_m.data(), c.depth.data.size());
-        c.depth_pub->Publish(c.depth);
       }
       c.info.camera = c.name;
       c.info.tick = world.tick();
@@ -173,10 +201,33 @@ struct WorldRunner::Impl {
       Fill(model.pose.translation(), &c.info.position_m);
       FillQuaternion(model.pose.linear(), &c.info.orientation_xyzw);
       c.info.attached_to = c.attached_to;
-      c.info_pub->Publish(c.info);
+      if (!c.sampler) {
+        PublishFrame(c, c.image, c.depth, c.info);
+      } else {
+        const LatencySampler::Draw d = c.sampler->Next();
+        if (!d.dropped) {
+          c.line.Push(world.tick() + DelayTicks(d.delay_s, world.dt_s()),
+                      CameraLink::Frame{c.image, c.depth, c.info});
+          PublishDueFrames(c);  // a zero delay this time: at once
+        }
+      }
       AddTo(&stats->render_time_s, Seconds(Clock::now() - start));
       stats->frames.fetch_add(1, std::memory_order_relaxed);
     }
+  }
+
+  void PublishFrame(CameraLink& c, const protocol::ImageMsg& image, const protocol::ImageMsg& depth,
+                    const protocol::CameraInfoMsg& info) {
+    c.image_pub->Publish(image);
+    if (c.depth_pub) c.depth_pub->Publish(depth);
+    c.info_pub->Publish(info);
+  }
+
+  void PublishDueFrames(CameraLink& c) {
+    if (!c.sampler) return;
+    c.due.clear();
+    c.line.PopDue(world.tick(), &c.due);
+    for (const auto& f : c.due) PublishFrame(c, f.image, f.depth, f.info);
   }
 
   // ------------------------------------------------------------ publishing
@@ -282,7 +333,14 @@ struct WorldRunner::Impl {
   void ResetEpisode(uint64_t seed) {
     world.Reset(seed);
     ++episode;
-    for (auto& c : cameras) c.next_due_s = 0.0;
+    for (auto& c : cameras) {
+      c.next_due_s = 0.0;
+      c.line.Clear();
+      c.sampler = c.latency
+                      ? std::make_unique<LatencySampler>(
+                            *c.latency, seed * 1000003ull + 2000 + static_cast<uint64_t>(c.index))
+                      : nullptr;
+    }
     for (auto& r : robots) {
       r.pending.clear();
       r.watchdog_hold = false;
@@ -297,6 +355,12 @@ struct WorldRunner::Impl {
       const uint64_t stream = 2 * static_cast<uint64_t>(r.index);
       r.state_line.Clear();
       r.command_line.Clear();
+      r.gripper_line.Clear();
+      r.gripper_sampler = config.gripper_latency.is_zero()
+                              ? nullptr
+                              : std::make_unique<LatencySampler>(
+                                    config.gripper_latency,
+                                    seed * 1000003ull + 1000 + static_cast<uint64_t>(r.index));
       r.state_sampler = config.state_latency.is_zero()
                             ? nullptr
                             : std::make_unique<LatencySampler>(config.state_latency,
@@ -358,6 +422,8 @@ struct WorldRunner::Impl {
     command.tau_nm = Eigen::Map<const Eigen::VectorXd>(c.tau_nm.data(),
                                                        static_cast<Eigen::Index>(c.tau_nm.size()));
     command.gripper = {c.gripper_width_m, c.gripper_speed_m_s, c.gripper_force_n};
+    // A delayed gripper stream: the gripper keeps the command in effect.
+    if (r.gripper_sampler) command.gripper = world.robot(r.index).gripper_command();
     const CommandCheck check = world.robot(r.index).SetCommand(command);
     r.last_seq = c.seq;
     if (check.accepted) {
@@ -379,6 +445,14 @@ struct WorldRunner::Impl {
   // A command answering tick k: applied now, or after the injected command
   // delay (a dropped one never acts; the previous command holds).
   void Accept(RobotLink& r, const protocol::JointCommandMsg& c, int64_t k) {
+    if (r.gripper_sampler) {
+      const LatencySampler::Draw d = r.gripper_sampler->Next();
+      if (!d.dropped && std::isfinite(c.gripper_width_m) && std::isfinite(c.gripper_speed_m_s) &&
+          std::isfinite(c.gripper_force_n))
+        r.gripper_line.Push(
+            k + DelayTicks(d.delay_s, world.dt_s()),
+            GripperCommand{c.gripper_width_m, c.gripper_speed_m_s, c.gripper_force_n});
+    }
     if (!r.command_sampler) {
       Apply(r, c);
       return;
@@ -391,10 +465,16 @@ struct WorldRunner::Impl {
   // Every tick: delayed commands whose time has come act on the robot.
   void ApplyDueCommands() {
     for (auto& r : robots) {
-      if (!r.command_sampler) continue;
-      r.due_commands.clear();
-      r.command_line.PopDue(world.tick(), &r.due_commands);
-      for (const auto& c : r.due_commands) Apply(r, c);
+      if (r.command_sampler) {
+        r.due_commands.clear();
+        r.command_line.PopDue(world.tick(), &r.due_commands);
+        for (const auto& c : r.due_commands) Apply(r, c);
+      }
+      if (r.gripper_sampler) {
+        r.due_grippers.clear();
+        r.gripper_line.PopDue(world.tick(), &r.due_grippers);
+        if (!r.due_grippers.empty()) world.robot(r.index).SetGripperCommand(r.due_grippers.back());
+      }
     }
   }
 

@@ -101,5 +101,60 @@ TEST_F(CameraStreamTest, FramesArriveAtTheirRateWithoutStallingTheServer) {
   EXPECT_GT(infos.back().fx, 100.0);
 }
 
+TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
+  // The front camera 100 ms late and one frame in ten dropped; the wrist
+  // camera (60 Hz) on time.
+  StartServer({"--render", "--camera-latency", "front:fixed_s=0.1,drop=0.1"});
+  protocol::Subscriber<protocol::ImageMsg> front(
+      *participant_, protocol::topics::Image("franka_table", "front"), protocol::Qos::kSensor);
+  protocol::Subscriber<protocol::ImageMsg> wrist(
+      *participant_, protocol::topics::Image("franka_table", "wrist"), protocol::Qos::kSensor);
+  client::EpisodeClient episode(*participant_, "franka_table");
+  client::DdsRobot robot(*participant_, "franka_table", "panda");
+  robot.SetEpisode(episode.Reset(2).episode);
+  ASSERT_TRUE(robot.Connect(10.0));
+  episode.Start();
+  const auto model = robots::RobotModel::FromDescription(robots::LoadRobotDescription(
+      std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml"));
+  std::vector<protocol::ImageMsg> fronts, wrists, got;
+  protocol::RobotStateMsg s;
+  double newest_wrist_lead_s = -1.0;
+  while (true) {
+    ASSERT_TRUE(robot.read(&s, 5.0)) << "the server stopped answering";
+    got.clear();
+    front.Take(&got);
+    // A frame is published 100 ms after its capture, so while the robot
+    // reports time t no front frame newer than t - 0.1 s can have been sent.
+    for (const auto& f : got) EXPECT_LE(f.stamp_s, s.stamp_s - 0.1 + 1e-6) << "at " << s.stamp_s;
+    fronts.insert(fronts.end(), got.begin(), got.end());
+    got.clear();
+    wrist.Take(&got);
+    for (const auto& f : got)
+      newest_wrist_lead_s = std::max(newest_wrist_lead_s, f.stamp_s - s.stamp_s + 0.1);
+    wrists.insert(wrists.end(), got.begin(), got.end());
+    if (s.stamp_s >= 1.0) break;
+    const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s.q_rad.data(), 7);
+    const Eigen::VectorXd g = model.GravityTorques(q);
+    protocol::JointCommandMsg c;
+    c.tick = s.tick;
+    c.tau_nm.assign(g.data(), g.data() + 7);
+    c.gripper_width_m = 0.08;
+    robot.write(c);
+  }
+  // 30 Hz over [0, 0.9] s published: 28 frames less about one in ten dropped
+  // (and the odd one lost on the best-effort topic).
+  EXPECT_GE(fronts.size(), 18u);
+  EXPECT_LE(fronts.size(), 28u);
+  uint64_t gaps = 0;
+  for (size_t i = 1; i < fronts.size(); ++i) {
+    EXPECT_GT(fronts[i].stamp_s, fronts[i - 1].stamp_s);
+    gaps += fronts[i].seq - fronts[i - 1].seq - 1;
+  }
+  EXPECT_GE(gaps, 1u) << "drops are gaps in seq";
+  // The undelayed camera's frames arrive while their time is current.
+  EXPECT_GE(wrists.size(), 30u);
+  EXPECT_GT(newest_wrist_lead_s, 0.05);
+}
+
 }  // namespace
 }  // namespace sail

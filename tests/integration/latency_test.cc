@@ -31,8 +31,9 @@ class LatencyTest : public testing::ServerProcessTest {
 
   // Open-loop torques that depend on the tick only, so two runs apply the
   // same commands whatever the client sees. Returns every received state by tick.
-  std::map<int64_t, protocol::RobotStateMsg> Run(const std::vector<std::string>& latency,
-                                                 int ticks) {
+  // The gripper is commanded open, then closed from tick close_at on.
+  std::map<int64_t, protocol::RobotStateMsg> Run(const std::vector<std::string>& latency, int ticks,
+                                                 int64_t close_at = 1 << 30) {
     std::vector<std::string> args = {"--world", World()};
     args.insert(args.end(), latency.begin(), latency.end());
     StartServer(args);
@@ -58,7 +59,7 @@ class LatencyTest : public testing::ServerProcessTest {
       c.tick = s.tick;
       c.tau_nm.assign(g.data(), g.data() + g.size());
       c.tau_nm[0] += 3.0 * std::sin(0.02 * static_cast<double>(s.tick));
-      c.gripper_width_m = 0.08;
+      c.gripper_width_m = s.tick >= close_at ? 0.0 : 0.08;
       robot.write(c);
     }
     server_.reset();
@@ -99,6 +100,21 @@ TEST_F(LatencyTest, ACommandDelayOf5msAppliesEachCommandExactly5TicksLate) {
   }
 }
 
+TEST_F(LatencyTest, AGripperDelayOf20msMovesOnlyTheGripperCommand) {
+  const auto plain = Run({}, 200, 50);
+  const auto delayed = Run({"--gripper-latency", "fixed_s=0.02"}, 200, 50);
+  // The close command of tick 50 acts from tick 70: the set-point the servo
+  // drives follows the undelayed one exactly 20 ticks late.
+  EXPECT_DOUBLE_EQ(delayed.at(60).gripper_setpoint_m, plain.at(50).gripper_setpoint_m);
+  EXPECT_LT(plain.at(60).gripper_setpoint_m, plain.at(50).gripper_setpoint_m);
+  for (int64_t k = 20; k <= 200; ++k)
+    EXPECT_DOUBLE_EQ(delayed.at(k).gripper_setpoint_m, plain.at(k - 20).gripper_setpoint_m)
+        << "tick " << k;
+  // The torques are not delayed: the same command acted at every tick.
+  for (int64_t k = 1; k <= 200; ++k)
+    EXPECT_EQ(delayed.at(k).tau_nm, plain.at(k).tau_nm) << "tick " << k;
+}
+
 TEST_F(LatencyTest, JitterAndDropsRepeatWithTheSameSeed) {
   const std::vector<std::string> latency = {
       "--state-latency", "fixed_s=0.01,uniform_s=0.01,drop=0.1", "--command-latency",
@@ -124,6 +140,14 @@ TEST_F(LatencyTest, BadLatencySpecsStopTheServerWithAReason) {
   EXPECT_NE(bad.exit_code(), 0);
   EXPECT_NE(bad.log().find("stream 'state': fixed delay must be >= 0"), std::string::npos)
       << bad.log();
+  testing::ChildProcess camera({SAIL_EXECUTABLE, "server", "--render", "--camera-latency",
+                                "side:fixed_s=0.1", "--duration-s", "1"},
+                               log_ + ".camera");
+  ASSERT_TRUE(camera.Wait(20.0));
+  EXPECT_NE(camera.exit_code(), 0);
+  EXPECT_NE(camera.log().find("camera latency for 'side': world 'franka_table' has no such camera"),
+            std::string::npos)
+      << camera.log();
 }
 
 }  // namespace

@@ -61,6 +61,11 @@ class SimRobot {
   // Validates and stores the command to apply from the next tick on. A
   // rejected command (wrong size, NaN or inf) leaves the previous one.
   CommandCheck SetCommand(const RobotCommand& command);
+  // Replaces only the gripper command (for a gripper stream delayed apart
+  // from the torques); leaves the torques and the safe stop as they are.
+  void SetGripperCommand(const GripperCommand& gripper);
+  // The gripper command in effect (clamped to the gripper's limits).
+  const GripperCommand& gripper_command() const { return gripper_command_; }
   // Replaces torque control by the safe stop until the next accepted command.
   void EngageSafeStop();
   bool safe_stop() const { return safe_stop_; }

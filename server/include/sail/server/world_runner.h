@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -47,6 +48,13 @@ struct RunnerConfig {
   // for the command of every tick, so rollouts stay pure functions.
   LatencySpec state_latency;
   LatencySpec command_latency;
+  // The gripper part of a command (width, speed, force) through its own
+  // delay: it acts from k + delay, while the torques follow command_latency.
+  LatencySpec gripper_latency;
+  // Camera frames: rendered for the tick they claim (stamp), published
+  // `delay` later; a dropped frame is never published (its seq is skipped).
+  // Keyed by camera name; "" applies to every camera without its own entry.
+  std::map<std::string, LatencySpec> camera_latency;
 };
 
 // Counters a benchmark or a person can read while the runner works.
