@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
+#include "sail/common/latency.h"
 #include "sail/common/progress.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/dds_episode.h"
@@ -20,6 +21,8 @@ struct RolloutOptions {
   uint64_t first_seed = 1000;
   double speed = 0.5;
   double delay_ms = 0.0;
+  std::string delay_jitter;
+  bool measured_delay = false;
   int action_steps = 8;
   std::string gain;  // empty: the method's
   bool trace = false;
@@ -65,6 +68,9 @@ void RunRollout(const RolloutOptions& o) {
   }
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   opts.inference_delay_s = o.delay_ms / 1000.0;
+  if (!o.delay_jitter.empty())
+    opts.inference_jitter = ParseLatencySpec(o.delay_jitter, "inference");
+  opts.measured_delay = o.measured_delay;
   if (o.trace)
     opts.on_chunk = [](double t, const policy::PolicyInput& in, const policy::PolicyOutput& out,
                        double w) {
@@ -124,6 +130,12 @@ void RegisterRolloutCommand(CLI::App& app) {
   c->add_option("--speed", o->speed,
                 "fast speed factor c (interval c x 50 ms) of dp_fast and SAIL's c_fast")
       ->capture_default_str();
+  c->add_flag("--measured-delay", o->measured_delay,
+              "add each inference's measured wall-clock time to the delay (rehearsal; results "
+              "then depend on this machine)");
+  c->add_option("--delay-jitter", o->delay_jitter,
+                "delay drawn per inference on top of --delay-ms, latency syntax as 'sail server "
+                "--state-latency' (e.g. uniform_s=0.02 or histogram=<file>; no drops)");
   c->add_option("--delay-ms", o->delay_ms, "modelled sensing-to-action delay (sim time)")
       ->capture_default_str();
   c->add_option("--action-steps", o->action_steps, "actions executed per chunk")

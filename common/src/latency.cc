@@ -1,5 +1,6 @@
 #include "sail/common/latency.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -142,6 +143,22 @@ LatencySampler::Draw LatencySampler::Next() {
   }
   d.delay_s = spec_.fixed_s + jitter;
   return d;
+}
+
+double LatencyPlanningBound(const LatencySpec& spec) {
+  switch (spec.jitter) {
+    case LatencySpec::Jitter::kUniform:
+      return spec.fixed_s + spec.jitter_s;
+    case LatencySpec::Jitter::kNormal:
+      return spec.fixed_s + 3.0 * spec.jitter_s;
+    case LatencySpec::Jitter::kHistogram:
+      return spec.fixed_s + (spec.histogram_s.empty() ? 0.0
+                                                      : *std::max_element(spec.histogram_s.begin(),
+                                                                          spec.histogram_s.end()));
+    case LatencySpec::Jitter::kNone:
+      break;
+  }
+  return spec.fixed_s;
 }
 
 long long DelayTicks(double delay_s, double dt_s) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 
 #include "sail/common/check.h"
 #include "sail/rollout/demos.h"
@@ -49,9 +50,13 @@ class Runner {
         layout_(pi->layout()),
         scheduler_(client::ScheduleConfig{ep->num_arms(), kDemoPeriodS, m_.placement, 0.25}) {
     const policy::PolicyConfig& c = pi->config();
-    delta_lb_s_ = m_.bound_interval ? client::IntervalLowerBound(o.inference_delay_s,
-                                                                 c.pred_horizon, c.cond_horizon)
-                                    : 0.0;
+    planned_delay_s_ = o.inference_delay_s + LatencyPlanningBound(o.inference_jitter);
+    delta_lb_s_ = m_.bound_interval
+                      ? client::IntervalLowerBound(planned_delay_s_, c.pred_horizon, c.cond_horizon)
+                      : 0.0;
+    if (!o.inference_jitter.is_zero())
+      jitter_ = std::make_unique<LatencySampler>(o.inference_jitter,
+                                                 seed * 1000003 + o.trial * 7919 + 17);
     for (int i = 0; i < ep->num_arms(); ++i) open_m_.push_back(ep->gripper_open_m(i));
   }
 
@@ -62,7 +67,7 @@ class Runner {
   void ReceiveArrived(double now);
   bool ShouldObserve(double now) const;
   void Request(double now);
-  InFlight Prepare(double now, const policy::PolicyOutput& out, double guidance);
+  InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
   std::vector<client::ControlTarget> Targets(double now) const;
@@ -75,6 +80,9 @@ class Runner {
   const policy::PolicyLayout& layout_;
   client::ActionScheduler scheduler_;
   double delta_lb_s_ = 0.0;
+  double planned_delay_s_ = 0.0;  // the delay the schedule plans for
+  std::unique_ptr<LatencySampler> jitter_;
+  double last_arrival_s_ = 0.0;
   std::vector<double> open_m_;
 
   std::deque<std::pair<double, Eigen::VectorXd>> history_;  // (t, observation row), ~1 s
@@ -139,19 +147,28 @@ void Runner::Request(double now) {
   const auto t0 = std::chrono::steady_clock::now();
   const policy::PolicyOutput out = pi_->Predict(in, w > 0 ? &condition : nullptr, w,
                                                 seed_ * 1000003 + o_.trial * 7919 + call_++);
-  inference_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  inference_wall_s_ += wall_s;
   ++result_.inferences;
   if (w > 0) ++result_.guided_inferences;
   if (o_.on_chunk) o_.on_chunk(now, in, out, w);
-  in_flight_.push_back(Prepare(now, out, w));
+  // When the chunk arrives: the modelled delay, drawn jitter or the
+  // measured time; never before an earlier chunk (chunks arrive in order).
+  double delay_s = o_.inference_delay_s;
+  if (jitter_) delay_s += jitter_->Next().delay_s;
+  if (o_.measured_delay) delay_s += wall_s;
+  last_arrival_s_ = std::max(last_arrival_s_, now + delay_s);
+  in_flight_.push_back(Prepare(now, last_arrival_s_, out, w));
 }
 
 // Snaps the gripper, flags critical actions and times the chunk; decides
 // when to observe next.
-InFlight Runner::Prepare(double now, const policy::PolicyOutput& out, double guidance) {
+InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& out,
+                         double guidance) {
   InFlight f;
   f.t_obs_s = now;
-  f.t_arrive_s = now + o_.inference_delay_s;
+  f.t_arrive_s = arrive;
   f.guidance = guidance;
   f.actions = out.actions;
   if (o_.discrete_gripper)
@@ -176,7 +193,7 @@ InFlight Runner::Prepare(double now, const policy::PolicyOutput& out, double gui
   // next chunk arrives while H_c actions of this one remain.
   next_obs_s_ =
       client::NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
-                                  o_.inference_delay_s, ep_->control_dt_s());
+                                  planned_delay_s_, ep_->control_dt_s());
   return f;
 }
 
@@ -301,6 +318,10 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
   SAIL_THROW_UNLESS(
       m.action_steps >= 1 && o.inference_delay_s >= 0 && std::isfinite(o.inference_delay_s),
       "policy rollout: action steps must be >= 1 and the delay >= 0");
+  ValidateLatencySpec(o.inference_jitter, "inference");
+  SAIL_THROW_UNLESS(
+      o.inference_jitter.drop_probability == 0 && o.inference_jitter.burst_probability == 0,
+      "policy rollout: the inference delay cannot drop chunks (drop/burst given)");
   SAIL_THROW_UNLESS(pi->layout().cameras.empty(),
                     "policy rollout in-process runs low-dimensional policies (cameras need the "
                     "renderer; use the DDS runtime)");

@@ -204,5 +204,54 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);
 }
 
+TEST(SailRollout, JitteredDelaysAreDrawnFromTheSeedAndKeepChunksInOrder) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail", 0.5);
+  o.inference_delay_s = 0.05;
+  o.inference_jitter = ParseLatencySpec("uniform_s=0.1", "inference");
+  o.record = true;
+  DemoOracle a(demo, WorldLayout(ep.world(), config, "lift"), config);
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &a, 4, o);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.schedule.exhaustions, 0) << "the schedule plans for 50 ms + the 100 ms jitter";
+  ASSERT_GE(r.chunks.size(), 5u);
+  double lo = 1, hi = 0;
+  for (size_t i = 0; i < r.chunks.size(); ++i) {
+    const double d = r.chunks[i].t_arrive_s - r.chunks[i].t_obs_s;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    EXPECT_GE(d, 0.05 - 1e-9);
+    if (i > 0) {
+      EXPECT_GE(r.chunks[i].t_arrive_s, r.chunks[i - 1].t_arrive_s);
+    }
+  }
+  EXPECT_GT(hi - lo, 0.03) << "the delays should vary";
+  // The same seed and trial: the same draws; another trial: others.
+  DemoOracle b(demo, a.layout(), config);
+  const PolicyRolloutResult r2 = RunPolicyEpisode(&ep, &b, 4, o);
+  ASSERT_EQ(r2.chunks.size(), r.chunks.size());
+  for (size_t i = 0; i < r.chunks.size(); ++i)
+    EXPECT_EQ(r2.chunks[i].t_arrive_s, r.chunks[i].t_arrive_s);
+  o.trial = 1;
+  DemoOracle c(demo, a.layout(), config);
+  const PolicyRolloutResult r3 = RunPolicyEpisode(&ep, &c, 4, o);
+  EXPECT_NE(r3.chunks[1].t_arrive_s - r3.chunks[1].t_obs_s,
+            r.chunks[1].t_arrive_s - r.chunks[1].t_obs_s);
+  // Measured delays add the inference's wall time; drops are refused.
+  o.inference_jitter = LatencySpec{};
+  o.measured_delay = true;
+  DemoOracle m(demo, a.layout(), config);
+  const PolicyRolloutResult rm = RunPolicyEpisode(&ep, &m, 4, o);
+  for (const ChunkRecord& ch : rm.chunks) EXPECT_GE(ch.t_arrive_s - ch.t_obs_s, 0.05);
+  o.inference_jitter = ParseLatencySpec("drop=0.1", "inference");
+  DemoOracle d(demo, a.layout(), config);
+  EXPECT_THROW(RunPolicyEpisode(&ep, &d, 4, o), Error);
+}
+
 }  // namespace
 }  // namespace sail::rollout

@@ -90,6 +90,11 @@ class DelayLine {
   std::deque<std::pair<long long, T>> items_;
 };
 
+// A delay that draws from `spec` rarely exceed, for planning around it:
+// fixed + the uniform width, + 3 sigma of a normal, or the histogram's
+// maximum. Drops are not counted.
+double LatencyPlanningBound(const LatencySpec& spec);
+
 // Delay in whole ticks of dt_s (rounded to the nearest).
 long long DelayTicks(double delay_s, double dt_s);
 

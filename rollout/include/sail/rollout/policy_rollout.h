@@ -19,6 +19,7 @@
 
 #include "sail/client/action_scheduler.h"
 #include "sail/client/method.h"
+#include "sail/common/latency.h"
 #include "sail/policy/policy.h"
 #include "sail/rollout/local_episode.h"
 
@@ -27,6 +28,15 @@ namespace sail::rollout {
 struct PolicyRolloutOptions {
   client::MethodSpec method = client::MethodByName("dp");
   double inference_delay_s = 0.0;  // modelled sensing-to-action delay, sim time
+  // Drawn per inference on top of inference_delay_s, from the episode seed
+  // and trial (fixed part, jitter; drops are refused: a late chunk is a
+  // delay, not a loss). The scheduler plans with inference_delay_s +
+  // LatencyPlanningBound(inference_jitter).
+  LatencySpec inference_jitter;
+  // Real-time rehearsal: each chunk arrives after the inference's measured
+  // wall-clock time plus inference_delay_s (results then depend on the
+  // machine; not for lockstep experiments).
+  bool measured_delay = false;
   // Demonstrations command the gripper open or closed; predicted widths are
   // snapped to the nearer of the two (as grippers are driven in deployment),
   // so a slightly-closed prediction cannot feed back through the width
