@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/client_run.h"
 #include "cli/commands.h"
 #include "sail/client/control_loop.h"
 #include "sail/client/dds_robot.h"
@@ -17,29 +18,12 @@
 namespace sail::cli {
 namespace {
 
-struct ClientOptions {
-  std::string world = "franka_table";
-  std::string robot;
-  int domain = -1;
-  std::string dds_config;
-  std::string controller = "high";
-  bool no_feed_forward = false;
-  std::string track;
-  double circle_radius_m = 0.0, circle_speed_m_s = 0.5, circle_laps = 1.0;
-  std::vector<double> step_m;
-  double speed_factor = 1.0;
-  double duration_s = 0.0;
-  std::string clock = "lockstep";
-  double rate_hz = 500.0;
-  bool no_reset = false;
-  uint64_t seed = 0;
-  std::string log_csv;
-  double torque_rate_nm_s = 0.0;
-};
-
 controller::OscGains Gains(const std::string& name) { return controller::GainsByName(name); }
 
-void Run(const ClientOptions& o) {
+}  // namespace
+
+ClientRun DriveClient(const ClientOptions& o) {
+  ClientRun run;
   const worlds::WorldSpec world = worlds::LoadWorldSpec(o.world);
   const worlds::RobotSpec* robot_spec = &world.robots.front();
   if (!o.robot.empty()) {
@@ -92,10 +76,23 @@ void Run(const ClientOptions& o) {
   client::ControlLoop loop(&robot, &model, &osc, &targets);
   SAIL_THROW_UNLESS(o.clock == "lockstep" || o.clock == "realtime",
                     "--clock must be lockstep or realtime");
-  const client::TrackingStats stats =
+  run.stats =
       o.clock == "lockstep" ? loop.RunLockstep(duration) : loop.RunRealTime(duration, o.rate_hz);
-  std::printf("%s/%s: %s controller%s, speed factor %.2f, %.2f s, %lld ticks\n", world.name.c_str(),
-              robot_spec->name.c_str(), o.controller.c_str(),
+  run.world = world.name;
+  run.robot = robot_spec->name;
+  run.duration_s = duration;
+  run.log = loop.log();
+  return run;
+}
+
+namespace {
+
+void Run(const ClientOptions& o) {
+  const ClientRun run = DriveClient(o);
+  const client::TrackingStats& stats = run.stats;
+  const double duration = run.duration_s;
+  std::printf("%s/%s: %s controller%s, speed factor %.2f, %.2f s, %lld ticks\n", run.world.c_str(),
+              run.robot.c_str(), o.controller.c_str(),
               o.no_feed_forward ? " (no feed-forward)" : "", o.speed_factor, duration,
               stats.samples);
   std::printf("tracking error: RMS %.2f mm, max %.2f mm; orientation RMS %.3f deg, max %.3f deg\n",
@@ -113,7 +110,7 @@ void Run(const ClientOptions& o) {
     std::ofstream out(o.log_csv);
     SAIL_THROW_UNLESS(out.good(), "cannot write '" << o.log_csv << "'");
     out << "t_s,target_x,target_y,target_z,reached_x,reached_y,reached_z,gripper_width_m\n";
-    for (const auto& s : loop.log())
+    for (const auto& s : run.log)
       out << s.t_s << "," << s.target_m.x() << "," << s.target_m.y() << "," << s.target_m.z() << ","
           << s.reached_m.x() << "," << s.reached_m.y() << "," << s.reached_m.z() << ","
           << s.gripper_width_m << "\n";

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterProbeCommand(app);
   sail::cli::RegisterRolloutCommand(app);
   sail::cli::RegisterEvalCommands(app);
+  sail::cli::RegisterSweepCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -51,7 +51,7 @@ void SavePlot(const LinePlot& p, const std::string& path) {
   y0 -= pad, y1 += pad;
 
   cv::Mat img(p.height_px, p.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int left = 80, right = 20, top = 40, bottom = 60;
+  const int left = 80, right = 20, top = 58, bottom = 60;
   const int w = p.width_px - left - right, h = p.height_px - top - bottom;
   auto px = [&](double x, double y) {
     return cv::Point(left + static_cast<int>((x - x0) / (x1 - x0) * w),
@@ -71,7 +71,7 @@ void SavePlot(const LinePlot& p, const std::string& path) {
                 cv::LINE_AA);
   }
   cv::rectangle(img, {left, top}, {left + w, top + h}, ink, 1);
-  cv::putText(img, p.title, {left, 25}, font, 0.6, ink, 1, cv::LINE_AA);
+  cv::putText(img, p.title, {left, 22}, font, 0.6, ink, 1, cv::LINE_AA);
   cv::putText(img, p.x_label, {left + w / 2 - 40, p.height_px - 15}, font, 0.5, ink, 1,
               cv::LINE_AA);
   cv::putText(img, p.y_label, {5, top - 10}, font, 0.45, ink, 1, cv::LINE_AA);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "sail/robots/robot_model.h"
 #include "server_fixture.h"
@@ -148,6 +149,43 @@ TEST_F(LatencyTest, BadLatencySpecsStopTheServerWithAReason) {
   EXPECT_NE(camera.log().find("camera latency for 'side': world 'franka_table' has no such camera"),
             std::string::npos)
       << camera.log();
+}
+
+// `sail sweep`: a server child per delay, a circle client, CSV and plot.
+TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
+  const std::string out = log_ + ".sweep";
+  testing::ChildProcess sweep({SAIL_EXECUTABLE, "sweep", "--delays-ms", "0,50", "--controllers",
+                               "high", "--domain", std::to_string(domain_.domain_id), "--out", out},
+                              log_ + ".sweep.log");
+  ASSERT_TRUE(sweep.Wait(120.0));
+  ASSERT_EQ(sweep.exit_code(), 0) << sweep.log();
+  std::ifstream csv(out + "/sweep.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("stream,delay_ms,controller,", 0), 0u) << header;
+  std::vector<double> rms;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    ASSERT_GE(f.size(), 6u) << line;
+    EXPECT_EQ(f[0], "command");
+    EXPECT_EQ(f[2], "high");
+    rms.push_back(std::stod(f[5]));
+  }
+  ASSERT_EQ(rms.size(), 2u);
+  // Without delay the high-gain loop tracks the circle within millimetres;
+  // 50 ms of actuation delay makes it unstable.
+  EXPECT_LT(rms[0], 10.0);
+  EXPECT_GT(rms[1], 10.0 * rms[0]);
+  EXPECT_GT(std::filesystem::file_size(out + "/sweep.png"), 1000u);
+  testing::ChildProcess bad({SAIL_EXECUTABLE, "sweep", "--stream", "camera", "--out", out},
+                            log_ + ".sweep_bad.log");
+  ASSERT_TRUE(bad.Wait(20.0));
+  EXPECT_NE(bad.exit_code(), 0);
+  EXPECT_NE(bad.log().find("--stream must be command, state or gripper"), std::string::npos)
+      << bad.log();
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -1,0 +1,44 @@
+// `sail client`'s episode as a function, for the commands that drive a
+// served robot along a reference (`sail client`, `sail sweep`).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sail/client/control_loop.h"
+
+namespace sail::cli {
+
+struct ClientOptions {
+  std::string world = "franka_table";
+  std::string robot;
+  int domain = -1;
+  std::string dds_config;
+  std::string controller = "high";
+  bool no_feed_forward = false;
+  std::string track;
+  double circle_radius_m = 0.0, circle_speed_m_s = 0.5, circle_laps = 1.0;
+  std::vector<double> step_m;
+  double speed_factor = 1.0;
+  double duration_s = 0.0;
+  std::string clock = "lockstep";
+  double rate_hz = 500.0;
+  bool no_reset = false;
+  uint64_t seed = 0;
+  std::string log_csv;
+  double torque_rate_nm_s = 0.0;
+};
+
+struct ClientRun {
+  client::TrackingStats stats;
+  std::string world, robot;
+  double duration_s = 0.0;
+  std::vector<client::ControlLoop::Sample> log;
+};
+
+// Connects to the served world, resets and starts an episode (unless
+// no_reset), drives the robot along the reference and returns the tracking
+// statistics. Throws sail::Error when no server answers or the options are bad.
+ClientRun DriveClient(const ClientOptions& o);
+
+}  // namespace sail::cli
