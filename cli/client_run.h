@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sail/client/control_loop.h"
+#include "sail/client/dds_robot.h"
 
 namespace sail::cli {
 
@@ -34,6 +35,11 @@ struct ClientRun {
   std::string world, robot;
   double duration_s = 0.0;
   std::vector<client::ControlLoop::Sample> log;
+  // Measured latency: the client's view of its state stream, and the
+  // server's (EpisodeStatus health of this robot) when it reported one.
+  client::StateStreamStats stream;
+  protocol::RobotHealthMsg server_health;
+  bool have_server_health = false;
 };
 
 // Connects to the served world, resets and starts an episode (unless

@@ -82,6 +82,14 @@ ClientRun DriveClient(const ClientOptions& o) {
   run.robot = robot_spec->name;
   run.duration_s = duration;
   run.log = loop.log();
+  run.stream = robot.stream_stats();
+  protocol::EpisodeStatusMsg status;
+  if (episode.Latest(&status, 0.5))
+    for (const auto& h : status.robots)
+      if (h.robot == robot_spec->name) {
+        run.server_health = h;
+        run.have_server_health = true;
+      }
   return run;
 }
 
@@ -105,6 +113,24 @@ void Run(const ClientOptions& o) {
     std::sort(p.begin(), p.end());
     std::printf("control period: median %.3f ms, p99 %.3f ms, max %.3f ms\n", 1e3 * p[p.size() / 2],
                 1e3 * p[p.size() * 99 / 100], 1e3 * p.back());
+  }
+  // What the robot experienced: the state stream as the client took it, and
+  // sensing-to-actuation as the server measured it.
+  const LatencySummary& ia = run.stream.inter_arrival;
+  std::printf(
+      "state stream (client): %llu states, inter-arrival median %.3f ms, p99 %.3f ms, max %.3f "
+      "ms; %llu ticks missed, %llu stale\n",
+      static_cast<unsigned long long>(run.stream.states), 1e3 * ia.median_s, 1e3 * ia.p99_s,
+      1e3 * ia.max_s, static_cast<unsigned long long>(run.stream.ticks_missed),
+      static_cast<unsigned long long>(run.stream.stale));
+  if (run.have_server_health) {
+    const protocol::RobotHealthMsg& h = run.server_health;
+    std::printf(
+        "actuation latency (server): median %.3f ms, p99 %.3f ms, max %.3f ms; %llu states and "
+        "%llu commands dropped\n",
+        1e3 * h.actuation_latency_median_s, 1e3 * h.actuation_latency_p99_s,
+        1e3 * h.actuation_latency_max_s, static_cast<unsigned long long>(h.states_dropped),
+        static_cast<unsigned long long>(h.commands_dropped));
   }
   if (!o.log_csv.empty()) {
     std::ofstream out(o.log_csv);

@@ -14,6 +14,14 @@
 #include "sail/common/check.h"
 
 namespace sail::client {
+
+controller::OscTarget ToBaseFrame(const Eigen::Isometry3d& base, const ControlTarget& target) {
+  controller::OscTarget local;
+  local.pose = base.inverse() * target.pose;
+  local.twist.head<3>() = base.linear().transpose() * target.twist.head<3>();
+  local.twist.tail<3>() = base.linear().transpose() * target.twist.tail<3>();
+  return local;
+}
 namespace {
 
 Eigen::VectorXd ToVector(const std::vector<double>& v) {
@@ -143,12 +151,7 @@ protocol::JointCommandMsg ControlLoop::Step(const protocol::RobotStateMsg& s, do
   }
   const double t = s.stamp_s - t0_s_;
   const ControlTarget target = targets_->At(t);
-  // World -> base frame for the controller.
-  controller::OscTarget local;
-  local.pose = base_.inverse() * target.pose;
-  local.twist.head<3>() = base_.linear().transpose() * target.twist.head<3>();
-  local.twist.tail<3>() = base_.linear().transpose() * target.twist.tail<3>();
-  const Eigen::VectorXd tau = osc_->Compute(q, qd, local, dt_s);
+  const Eigen::VectorXd tau = osc_->Compute(q, qd, ToBaseFrame(base_, target), dt_s);
   // Tracking error of the state against the target for this instant.
   controller::Vector6d error;
   error.head<3>() = target.pose.translation() - reached.translation();

@@ -42,6 +42,7 @@ bool DdsRobot::read(protocol::RobotStateMsg* state, double timeout_s) {
     state_sub_.Take(&inbox_);
     for (auto& s : inbox_) {
       if (s.episode < min_episode_) continue;  // from before the last reset
+      Observe(s);
       latest_ = std::move(s);
       have_state_ = true;
     }
@@ -71,8 +72,39 @@ bool DdsRobot::Peek(protocol::RobotStateMsg* state, double timeout_s) {
   return got || have_state_;
 }
 
+void DdsRobot::Observe(const protocol::RobotStateMsg& s) {
+  if (s.tick <= seen_tick_) return;  // a re-sent or idle repeat
+  const auto now = Clock::now();
+  if (seen_tick_ >= 0) {
+    inter_arrival_.Add(std::chrono::duration<double>(now - last_arrival_).count());
+    // The control period is the smallest step seen; longer steps skipped ticks.
+    const int64_t step = s.tick - seen_tick_;
+    if (period_ticks_ == 0 || step < period_ticks_) period_ticks_ = step;
+    if (step > period_ticks_) missed_ += static_cast<uint64_t>(step / period_ticks_ - 1);
+    if (s.stamp_s == seen_stamp_s_) ++stale_;
+  }
+  ++states_;
+  seen_tick_ = s.tick;
+  seen_stamp_s_ = s.stamp_s;
+  last_arrival_ = now;
+}
+
+StateStreamStats DdsRobot::stream_stats() const {
+  StateStreamStats st;
+  st.inter_arrival = inter_arrival_.Summary();
+  st.states = states_;
+  st.ticks_missed = missed_;
+  st.stale = stale_;
+  return st;
+}
+
 void DdsRobot::SetEpisode(uint32_t episode) {
   if (episode == min_episode_) return;
+  inter_arrival_.Clear();
+  seen_tick_ = -1;
+  period_ticks_ = 0;
+  seen_stamp_s_ = -1.0;
+  states_ = missed_ = stale_ = 0;
   min_episode_ = episode;
   if (have_state_ && latest_.episode < episode) have_state_ = false;
   last_read_tick_ = -1;

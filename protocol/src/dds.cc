@@ -317,8 +317,17 @@ struct Traits<EpisodeStatusMsg> {
     o->robots.resize(m.robots.size());
     for (size_t i = 0; i < m.robots.size(); ++i) {
       const RobotHealthMsg& r = m.robots[i];
-      o->robots[i] = {Str(r.robot),        r.safe_stop,         Str(r.reason),
-                      r.commands_accepted, r.commands_rejected, r.torques_clamped};
+      o->robots[i] = {Str(r.robot),
+                      r.safe_stop,
+                      Str(r.reason),
+                      r.commands_accepted,
+                      r.commands_rejected,
+                      r.torques_clamped,
+                      r.actuation_latency_median_s,
+                      r.actuation_latency_p99_s,
+                      r.actuation_latency_max_s,
+                      r.states_dropped,
+                      r.commands_dropped};
     }
     o->c = {Str(m.world),
             m.last_request_id,
@@ -346,8 +355,17 @@ struct Traits<EpisodeStatusMsg> {
     m->robots.resize(c.robots._length);
     for (uint32_t i = 0; i < c.robots._length; ++i) {
       const auto& r = c.robots._buffer[i];
-      m->robots[i] = {Str(r.robot),        r.safe_stop,         Str(r.reason),
-                      r.commands_accepted, r.commands_rejected, r.torques_clamped};
+      m->robots[i] = {Str(r.robot),
+                      r.safe_stop,
+                      Str(r.reason),
+                      r.commands_accepted,
+                      r.commands_rejected,
+                      r.torques_clamped,
+                      r.actuation_latency_median_s,
+                      r.actuation_latency_p99_s,
+                      r.actuation_latency_max_s,
+                      r.states_dropped,
+                      r.commands_dropped};
     }
   }
 };

@@ -176,13 +176,8 @@ void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
   for (size_t i = 0; i < robots_.size(); ++i) {
     Arm& a = *robots_[i];
     const client::ControlTarget& t = targets[i];
-    // World -> base frame for the controller.
-    controller::OscTarget local;
-    local.pose = a.base.inverse() * t.pose;
-    local.twist.head<3>() = a.base.linear().transpose() * t.twist.head<3>();
-    local.twist.tail<3>() = a.base.linear().transpose() * t.twist.tail<3>();
-    const Eigen::VectorXd tau =
-        a.osc->Compute(ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s), local, dt);
+    const Eigen::VectorXd tau = a.osc->Compute(ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s),
+                                               client::ToBaseFrame(a.base, t), dt);
     protocol::JointCommandMsg c;
     c.tick = a.state.tick;
     c.stamp_s = a.state.stamp_s;

@@ -47,13 +47,9 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     const server::RobotState s = robot.State();
     const Eigen::Isometry3d& base = world_->spec().robots[static_cast<size_t>(i)].base_pose;
     const client::ControlTarget& t = targets[static_cast<size_t>(i)];
-    // World -> base frame for the controller.
-    controller::OscTarget local;
-    local.pose = base.inverse() * t.pose;
-    local.twist.head<3>() = base.linear().transpose() * t.twist.head<3>();
-    local.twist.tail<3>() = base.linear().transpose() * t.twist.tail<3>();
     server::RobotCommand c;
-    c.tau_nm = osc_[static_cast<size_t>(i)]->Compute(s.q_rad, s.qd_rad_s, local, dt);
+    c.tau_nm = osc_[static_cast<size_t>(i)]->Compute(s.q_rad, s.qd_rad_s,
+                                                     client::ToBaseFrame(base, t), dt);
     c.gripper = {t.gripper.width_m, t.gripper.speed_m_s, t.gripper.force_n};
     const server::CommandCheck check = robot.SetCommand(c);
     SAIL_THROW_UNLESS(check.accepted, "local episode: arm "

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "sail/common/check.h"
+#include "sail/common/latency_stats.h"
 #include "sail/protocol/topics.h"
 #include "sail/server/renderer.h"
 
@@ -56,6 +57,7 @@ struct RobotLink {
   std::vector<GripperCommand> due_grippers;
   std::vector<protocol::RobotStateMsg> due_states;
   std::vector<protocol::JointCommandMsg> due_commands;
+  LatencyStats actuation;      // sensing-to-actuation latency of applied commands
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
   uint64_t last_seq = 0;
   double last_valid_command_s = 0.0;
@@ -263,6 +265,7 @@ struct WorldRunner::Impl {
     } else {
       const int64_t k = world.tick();
       const LatencySampler::Draw d = r.state_sampler->Next();
+      if (d.dropped) ++r.health.states_dropped;
       if (!d.dropped) r.state_line.Push(k + DelayTicks(d.delay_s, world.dt_s()), std::move(now));
       r.due_states.clear();
       if (r.state_line.PopDue(k, &r.due_states) > 0) r.state_msg = std::move(r.due_states.back());
@@ -316,6 +319,10 @@ struct WorldRunner::Impl {
     status_msg.robots.clear();
     for (auto& r : robots) {
       r.health.safe_stop = world.robot(r.index).safe_stop();
+      const LatencySummary a = r.actuation.Summary();
+      r.health.actuation_latency_median_s = a.median_s;
+      r.health.actuation_latency_p99_s = a.p99_s;
+      r.health.actuation_latency_max_s = a.max_s;
       status_msg.robots.push_back(r.health);
     }
     status_pub.Publish(status_msg);
@@ -346,6 +353,7 @@ struct WorldRunner::Impl {
       r.watchdog_hold = false;
       r.last_seq = 0;
       r.last_valid_command_s = 0.0;
+      r.actuation.Clear();
       r.health = protocol::RobotHealthMsg{};
       r.health.robot = r.name;
       r.health.reason = "not commanded yet";
@@ -428,6 +436,8 @@ struct WorldRunner::Impl {
     r.last_seq = c.seq;
     if (check.accepted) {
       ++r.health.commands_accepted;
+      if (std::isfinite(c.stamp_s) && c.stamp_s <= world.time_s())
+        r.actuation.Add(world.time_s() - c.stamp_s);
       r.health.torques_clamped += static_cast<uint64_t>(check.clamped_joints);
       if (!r.health.reason.empty()) status_dirty = true;
       r.health.reason.clear();
@@ -459,6 +469,7 @@ struct WorldRunner::Impl {
     }
     r.last_seq = c.seq;
     const LatencySampler::Draw d = r.command_sampler->Next();
+    if (d.dropped) ++r.health.commands_dropped;
     if (!d.dropped) r.command_line.Push(k + DelayTicks(d.delay_s, world.dt_s()), c);
   }
 

@@ -1,4 +1,5 @@
 #include "sail/common/latency.h"
+#include "sail/common/latency_stats.h"
 
 #include <gtest/gtest.h>
 
@@ -144,6 +145,46 @@ TEST(DelayLine, ReleasesItemsExactlyAfterTheirDelay) {
   out.clear();
   line.PopDue(40, &out);
   EXPECT_EQ(out, (std::vector<int>{2, 1, 3}));
+}
+
+TEST(LatencyStats, PercentilesOverTheNewestWindow) {
+  LatencyStats st(100);
+  EXPECT_EQ(st.Summary().samples, 0u);
+  EXPECT_EQ(st.Summary().max_s, 0.0);
+  for (int k = 1; k <= 100; ++k) st.Add(0.001 * k);  // 1 .. 100 ms
+  st.AddDropped(3);
+  LatencySummary s = st.Summary();
+  EXPECT_EQ(s.samples, 100u);
+  EXPECT_EQ(s.dropped, 3u);
+  EXPECT_DOUBLE_EQ(s.median_s, 0.050);
+  EXPECT_DOUBLE_EQ(s.p99_s, 0.099);
+  EXPECT_DOUBLE_EQ(s.max_s, 0.100);
+  // 100 newer samples of 5 ms replace the window; the count keeps growing.
+  for (int k = 0; k < 100; ++k) st.Add(0.005);
+  s = st.Summary();
+  EXPECT_EQ(s.samples, 200u);
+  EXPECT_DOUBLE_EQ(s.max_s, 0.005);
+  // Over the design-value windows used by the server: the bounds hold.
+  LatencySampler draw(ParseLatencySpec("fixed_s=0.02,uniform_s=0.01", "t"), 5);
+  LatencyStats big;
+  for (int k = 0; k < 5000; ++k) big.Add(draw.Next().delay_s);
+  s = big.Summary();
+  EXPECT_NEAR(s.median_s, 0.025, 0.001);
+  EXPECT_GE(s.p99_s, 0.0295);
+  EXPECT_LT(s.max_s, 0.030);
+  st.Clear();
+  EXPECT_EQ(st.Summary().samples, 0u);
+  EXPECT_THROW(LatencyStats(0), Error);
+}
+
+TEST(LatencyStats, PlanningBoundCoversTheJitter) {
+  EXPECT_DOUBLE_EQ(LatencyPlanningBound(ParseLatencySpec("fixed_s=0.1", "t")), 0.1);
+  EXPECT_DOUBLE_EQ(LatencyPlanningBound(ParseLatencySpec("fixed_s=0.1,uniform_s=0.05", "t")), 0.15);
+  EXPECT_DOUBLE_EQ(LatencyPlanningBound(ParseLatencySpec("normal_s=0.01", "t")), 0.03);
+  LatencySpec h;
+  h.jitter = LatencySpec::Jitter::kHistogram;
+  h.histogram_s = {0.01, 0.04, 0.02};
+  EXPECT_DOUBLE_EQ(LatencyPlanningBound(h), 0.04);
 }
 
 }  // namespace

@@ -151,6 +151,32 @@ TEST_F(LatencyTest, BadLatencySpecsStopTheServerWithAReason) {
       << camera.log();
 }
 
+// Real time: the injected delays are on top of what the machine costs, and
+// the statistics both sides report include them (tolerant bounds).
+TEST_F(LatencyTest, RealTimeLatencyStatisticsIncludeTheInjectedDelay) {
+  StartServer({"--clock", "realtime", "--state-latency", "fixed_s=0.02", "--command-latency",
+               "fixed_s=0.01"});
+  client::EpisodeClient status(*participant_, "franka_table");
+  protocol::EpisodeStatusMsg first;
+  ASSERT_TRUE(status.Latest(&first, 20.0)) << "the server did not come up";
+  testing::ChildProcess client(
+      {SAIL_EXECUTABLE, "client", "--domain", std::to_string(domain_.domain_id), "--clock",
+       "realtime", "--duration-s", "1.5", "--controller", "high"},
+      log_ + ".rt_client.log");
+  ASSERT_TRUE(client.Wait(30.0));
+  ASSERT_EQ(client.exit_code(), 0) << client.log();
+  const std::string out = client.log();
+  // "actuation latency (server): median 32.000 ms, p99 ..."
+  const auto at = out.find("actuation latency (server): median ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const double median_ms = std::stod(out.substr(at + 35));
+  EXPECT_GE(median_ms, 30.0 - 1e-6) << "20 ms state + 10 ms command delay, at least";
+  EXPECT_LT(median_ms, 30.0 + 60.0) << "the machine's own part should be small";
+  const auto st = out.find("state stream (client): ");
+  ASSERT_NE(st, std::string::npos) << out;
+  EXPECT_GT(std::stoi(out.substr(st + 23)), 300) << "states at 500 Hz over 1.5 s";
+}
+
 // `sail sweep`: a server child per delay, a circle client, CSV and plot.
 TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
   const std::string out = log_ + ".sweep";

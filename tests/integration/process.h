@@ -15,7 +15,8 @@ namespace sail::testing {
 using sail::ChildProcess;
 
 // A DDS domain of this test process's own, so tests running in parallel
-// never hear each other.
-inline int TestDomain() { return 150 + static_cast<int>(::getpid() % 80); }
+// never hear each other. Each process owns two (TestDomain() and the next,
+// for tests with two servers): test processes often get consecutive pids.
+inline int TestDomain() { return 150 + 2 * static_cast<int>(::getpid() % 40); }
 
 }  // namespace sail::testing

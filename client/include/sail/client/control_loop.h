@@ -26,6 +26,10 @@ struct ControlTarget {
   controller::GripperTarget gripper;
 };
 
+// The pose and twist of a world-frame target in the frame of a robot base at
+// `base` (world pose), as the controller works.
+controller::OscTarget ToBaseFrame(const Eigen::Isometry3d& base, const ControlTarget& target);
+
 // Where targets come from: a fixed pose, a trajectory, later the SAIL scheduler.
 class TargetProvider {
  public:

@@ -1,14 +1,26 @@
 // RobotInterface over the DDS topic contract.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "sail/client/robot_interface.h"
+#include "sail/common/latency_stats.h"
 #include "sail/protocol/dds.h"
 
 namespace sail::client {
+
+// What the client saw of its robot's state stream: how regularly states
+// arrived (wall clock), how many ticks it never saw, and how many new ticks
+// repeated an old measurement (a sample dropped or still delayed upstream).
+struct StateStreamStats {
+  LatencySummary inter_arrival;  // wall time between consecutive new states
+  uint64_t states = 0;
+  uint64_t ticks_missed = 0;  // gaps in the tick sequence beyond the control period
+  uint64_t stale = 0;         // a new tick carrying the previous measurement's stamp
+};
 
 class DdsRobot : public RobotInterface {
  public:
@@ -25,6 +37,7 @@ class DdsRobot : public RobotInterface {
   // waits up to timeout_s for a first one.
   bool Peek(protocol::RobotStateMsg* state, double timeout_s);
   const std::string& robot() const { return robot_; }
+  StateStreamStats stream_stats() const;
 
  private:
   std::string robot_;
@@ -37,6 +50,13 @@ class DdsRobot : public RobotInterface {
   uint32_t min_episode_ = 0;
   uint64_t seq_ = 0;
   protocol::JointCommandMsg last_command_;
+  // Stream statistics of the current episode.
+  void Observe(const protocol::RobotStateMsg& s);
+  LatencyStats inter_arrival_;
+  std::chrono::steady_clock::time_point last_arrival_{};
+  int64_t seen_tick_ = -1, period_ticks_ = 0;
+  double seen_stamp_s_ = -1.0;
+  uint64_t states_ = 0, missed_ = 0, stale_ = 0;
 };
 
 // Episode calls on one world: reset with a seed, start, stop, and the status

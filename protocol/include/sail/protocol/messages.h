@@ -100,6 +100,13 @@ struct RobotHealthMsg {
   uint64_t commands_accepted = 0;
   uint64_t commands_rejected = 0;
   uint64_t torques_clamped = 0;
+  // See the IDL: sensing-to-actuation latency over recent commands, and
+  // samples lost to injected drops.
+  double actuation_latency_median_s = 0.0;
+  double actuation_latency_p99_s = 0.0;
+  double actuation_latency_max_s = 0.0;
+  uint64_t states_dropped = 0;
+  uint64_t commands_dropped = 0;
 };
 
 struct EpisodeStatusMsg {
