@@ -22,6 +22,7 @@ struct RolloutOptions {
   double speed = 0.5;
   double delay_ms = 0.0;
   std::string delay_jitter;
+  std::string latency_file;
   bool measured_delay = false;
   int action_steps = 8;
   std::string gain;  // empty: the method's
@@ -68,6 +69,13 @@ void RunRollout(const RolloutOptions& o) {
   }
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   opts.inference_delay_s = o.delay_ms / 1000.0;
+  // The inference stream of a latency file: its fixed part adds to --delay-ms.
+  if (!o.latency_file.empty()) {
+    const LatencySpec inference = LoadLatencyConfig(o.latency_file).inference;
+    opts.inference_delay_s += inference.fixed_s;
+    opts.inference_jitter = inference;
+    opts.inference_jitter.fixed_s = 0.0;
+  }
   if (!o.delay_jitter.empty())
     opts.inference_jitter = ParseLatencySpec(o.delay_jitter, "inference");
   opts.measured_delay = o.measured_delay;
@@ -100,10 +108,16 @@ void RunRollout(const RolloutOptions& o) {
   bar.Finish();
   const double n = std::max(1, o.seeds);
   std::printf(
-      "%s: method %s, policy %s, c %.2f, delay %.0f ms, gains %s: success %d/%d (%.0f%%), mean "
+      "%s: method %s, policy %s, c %.2f, delay %.0f ms%s, gains %s: success %d/%d (%.0f%%), mean "
       "time of successes %.2f s, mean c %.2f, guided %.0f%%, action exhaustions %d, inference "
       "%.1f ms\n",
-      task.c_str(), o.method.c_str(), o.policy.c_str(), o.speed, o.delay_ms,
+      task.c_str(), o.method.c_str(), o.policy.c_str(), o.speed, 1e3 * opts.inference_delay_s,
+      opts.inference_jitter.is_zero()
+          ? (opts.measured_delay ? " + measured" : "")
+          : (" + jitter up to " +
+             std::to_string(static_cast<int>(1e3 * LatencyPlanningBound(opts.inference_jitter))) +
+             " ms")
+                .c_str(),
       opts.method.gains.c_str(), ok, o.seeds, 100.0 * ok / n, ok ? time_ok / ok : 0.0, speed / n,
       100 * guided / n, exhaustions, 1000 * infer / n);
 }
@@ -133,6 +147,9 @@ void RegisterRolloutCommand(CLI::App& app) {
   c->add_flag("--measured-delay", o->measured_delay,
               "add each inference's measured wall-clock time to the delay (rehearsal; results "
               "then depend on this machine)");
+  c->add_option("--latency", o->latency_file,
+                "latency file (experiments/latency/): its inference stream is the delay, added "
+                "to --delay-ms; --delay-jitter overrides its jitter");
   c->add_option("--delay-jitter", o->delay_jitter,
                 "delay drawn per inference on top of --delay-ms, latency syntax as 'sail server "
                 "--state-latency' (e.g. uniform_s=0.02 or histogram=<file>; no drops)");

@@ -2,6 +2,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <set>
 #include <thread>
 
 #include "cli/commands.h"
@@ -27,6 +28,7 @@ struct ServerOptions {
   std::string encoding = "rgb8";
   std::string state_latency, command_latency, gripper_latency;
   std::vector<std::string> camera_latency;  // [camera:]spec
+  std::string latency_file;
   double duration_s = 0.0;
   double stats_period_s = 0.0;
   bool list = false;
@@ -47,11 +49,20 @@ void Run(const ServerOptions& o) {
   config.render = o.render || o.depth;
   config.publish_depth = o.depth;
   config.image_encoding = o.encoding;
+  // A latency file first; options given on the command line override its streams.
+  if (!o.latency_file.empty()) {
+    const LatencyConfig file = LoadLatencyConfig(o.latency_file);
+    config.state_latency = file.state;
+    config.command_latency = file.command;
+    config.gripper_latency = file.gripper;
+    config.camera_latency = file.cameras;
+  }
   if (!o.state_latency.empty()) config.state_latency = ParseLatencySpec(o.state_latency, "state");
   if (!o.command_latency.empty())
     config.command_latency = ParseLatencySpec(o.command_latency, "command");
   if (!o.gripper_latency.empty())
     config.gripper_latency = ParseLatencySpec(o.gripper_latency, "gripper");
+  std::set<std::string> given;
   for (const std::string& entry : o.camera_latency) {
     // "front:fixed_s=0.03" for one camera, "fixed_s=0.03" for all others.
     const size_t colon = entry.find(':');
@@ -59,9 +70,10 @@ void Run(const ServerOptions& o) {
     const bool named = colon != std::string::npos && (eq == std::string::npos || colon < eq);
     const std::string camera = named ? entry.substr(0, colon) : "";
     const std::string spec = named ? entry.substr(colon + 1) : entry;
-    SAIL_THROW_UNLESS(!config.camera_latency.count(camera),
+    SAIL_THROW_UNLESS(!given.count(camera),
                       "--camera-latency given twice for "
                           << (camera.empty() ? "all cameras" : "'" + camera + "'"));
+    given.insert(camera);
     config.camera_latency[camera] =
         ParseLatencySpec(spec, camera.empty() ? "camera" : "camera " + camera);
   }
@@ -146,6 +158,9 @@ void RegisterServerCommand(CLI::App& app) {
       "(also normal_s=, histogram=<file of seconds>)");
   cmd->add_option("--command-latency", o->command_latency,
                   "Injected command (actuation) delay of the torques, same syntax");
+  cmd->add_option("--latency", o->latency_file,
+                  "Latency file (YAML: state, command, gripper, cameras, inference -> SPEC; "
+                  "experiments/latency/ has examples); the options below override its streams");
   cmd->add_option("--gripper-latency", o->gripper_latency,
                   "Injected delay of the gripper command (width, speed, force) apart from the "
                   "torques, same syntax");

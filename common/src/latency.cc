@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "sail/common/yaml.h"
 
 namespace sail {
 
@@ -143,6 +146,50 @@ LatencySampler::Draw LatencySampler::Next() {
   }
   d.delay_s = spec_.fixed_s + jitter;
   return d;
+}
+
+LatencyConfig LoadLatencyConfig(const std::string& path) {
+  const YAML::Node root = yaml::LoadFile(path, "latency config");
+  SAIL_THROW_UNLESS(root.IsMap(), path << ": a latency config is a map of stream: SPEC");
+  yaml::CheckKeys(root, {"state", "command", "gripper", "inference", "cameras"}, path,
+                  "latency config (streams)");
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  // A SPEC, with a relative histogram file taken from the config's folder.
+  auto spec = [&](const YAML::Node& node, const std::string& stream) {
+    std::string text;
+    try {
+      text = node.as<std::string>();
+    } catch (const YAML::Exception&) {
+      SAIL_THROW(yaml::Where(path, node)
+                 << ": stream '" << stream << "' needs a SPEC string like \"fixed_s=0.03\"");
+    }
+    const auto h = text.find("histogram=");
+    if (h != std::string::npos) {
+      const auto end = text.find(',', h);
+      const std::string file = text.substr(h + 10, end == std::string::npos ? end : end - h - 10);
+      if (!file.empty() && std::filesystem::path(file).is_relative())
+        text.replace(h + 10, file.size(), (dir / file).string());
+    }
+    try {
+      return ParseLatencySpec(text, stream);
+    } catch (const Error& e) {
+      SAIL_THROW(yaml::Where(path, node) << ": " << e.what());
+    }
+  };
+  LatencyConfig c;
+  if (root["state"]) c.state = spec(root["state"], "state");
+  if (root["command"]) c.command = spec(root["command"], "command");
+  if (root["gripper"]) c.gripper = spec(root["gripper"], "gripper");
+  if (root["inference"]) c.inference = spec(root["inference"], "inference");
+  if (const YAML::Node cams = root["cameras"]) {
+    SAIL_THROW_UNLESS(cams.IsMap(), yaml::Where(path, cams)
+                                        << ": cameras is a map of camera: SPEC");
+    for (const auto& kv : cams) {
+      const std::string name = kv.first.as<std::string>();
+      c.cameras[name == "all" ? "" : name] = spec(kv.second, "camera " + name);
+    }
+  }
+  return c;
 }
 
 double LatencyPlanningBound(const LatencySpec& spec) {

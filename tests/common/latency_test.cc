@@ -2,6 +2,7 @@
 #include "sail/common/latency_stats.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -185,6 +186,50 @@ TEST(LatencyStats, PlanningBoundCoversTheJitter) {
   h.jitter = LatencySpec::Jitter::kHistogram;
   h.histogram_s = {0.01, 0.04, 0.02};
   EXPECT_DOUBLE_EQ(LatencyPlanningBound(h), 0.04);
+}
+
+TEST(LatencyConfig, OneFileGivesEveryStream) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("sail_latency_cfg_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "measured.txt") << "0.01\n0.03\n";
+  const std::string path = (dir / "lat.yaml").string();
+  std::ofstream(path) << "state: \"fixed_s=0.01\"\n"
+                         "command: \"fixed_s=0.002,drop=0.1\"\n"
+                         "gripper: \"fixed_s=0.05\"\n"
+                         "inference: \"fixed_s=0.1,histogram=measured.txt\"\n"
+                         "cameras:\n  all: \"fixed_s=0.03\"\n  wrist: \"normal_s=0.002\"\n";
+  const LatencyConfig c = LoadLatencyConfig(path);
+  EXPECT_DOUBLE_EQ(c.state.fixed_s, 0.01);
+  EXPECT_DOUBLE_EQ(c.command.drop_probability, 0.1);
+  EXPECT_DOUBLE_EQ(c.gripper.fixed_s, 0.05);
+  ASSERT_EQ(c.inference.histogram_s.size(), 2u);  // relative to the file
+  EXPECT_DOUBLE_EQ(c.inference.histogram_s[1], 0.03);
+  ASSERT_EQ(c.cameras.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.cameras.at("").fixed_s, 0.03);
+  EXPECT_EQ(c.cameras.at("wrist").jitter, LatencySpec::Jitter::kNormal);
+  auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      LoadLatencyConfig(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("states: \"fixed_s=0.01\"\n").find("unknown field 'states'"),
+            std::string::npos);
+  const std::string bad = error_of("state: \"fixed_s=0.01\"\ncommand: \"fixed_s=-1\"\n");
+  EXPECT_NE(bad.find("line 2"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("stream 'command': fixed delay must be >= 0"), std::string::npos) << bad;
+  EXPECT_NE(error_of("cameras: [1, 2]\n").find("cameras is a map"), std::string::npos);
+  EXPECT_NE(error_of("state: {fixed_s: 1}\n").find("needs a SPEC string"), std::string::npos);
+  std::filesystem::remove_all(dir);
+  // The shipped example loads.
+  const LatencyConfig shipped =
+      LoadLatencyConfig(std::string(SAIL_TEST_DATA_DIR) + "/experiments/latency/rehearsal.yaml");
+  EXPECT_GT(shipped.inference.fixed_s, 0.0);
+  EXPECT_EQ(shipped.cameras.count("wrist"), 1u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <iterator>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -39,6 +40,21 @@ void ValidateLatencySpec(const LatencySpec& spec, const std::string& stream);
 // uniform_s, normal_s, histogram=<file>, drop, burst=<probability>:<length>),
 // as given on a command line. Throws sail::Error naming the stream and key.
 LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream);
+
+// The latency of every stream of an experiment, as one file gives it
+// (docs/dds.md): robot state, command torques, gripper command, camera
+// frames (by camera name; "" for every other camera) and the client's
+// inference delay.
+struct LatencyConfig {
+  LatencySpec state, command, gripper, inference;
+  std::map<std::string, LatencySpec> cameras;
+};
+
+// A YAML map of stream -> SPEC string (ParseLatencySpec syntax), `cameras`
+// a map of camera name -> SPEC ("all" for every camera without its own).
+// Relative histogram paths are relative to the file. Throws sail::Error
+// naming the file, line and stream for an unknown stream or a bad SPEC.
+LatencyConfig LoadLatencyConfig(const std::string& path);
 
 // One latency in seconds per line ('#' comments allowed); throws for an
 // unreadable file, a bad line (with its number) or no samples.
