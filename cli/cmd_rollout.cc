@@ -24,6 +24,7 @@ struct RolloutOptions {
   std::string delay_jitter;
   std::string latency_file;
   bool measured_delay = false;
+  bool realtime = false;
   int action_steps = 8;
   std::string gain;  // empty: the method's
   bool trace = false;
@@ -56,8 +57,11 @@ void RunRollout(const RolloutOptions& o) {
                       "--transport must be process or dds, got '" << o.transport << "'");
     participant = std::make_unique<protocol::Participant>(protocol::DdsConfig{
         o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0), o.dds_config});
+    rollout::DdsEpisodeConfig dds;
+    // Real time: the states do not wait for object poses, so neither do we.
+    if (o.realtime) dds.object_wait_s = 0.002;
     episode = std::make_unique<rollout::DdsEpisode>(*participant, std::move(spec),
-                                                    controller::TeleopGains());
+                                                    controller::TeleopGains(), dds);
   }
   rollout::RobotEpisode& ep = *episode;
   rollout::PolicyRolloutOptions opts;
@@ -79,6 +83,10 @@ void RunRollout(const RolloutOptions& o) {
   if (!o.delay_jitter.empty())
     opts.inference_jitter = ParseLatencySpec(o.delay_jitter, "inference");
   opts.measured_delay = o.measured_delay;
+  SAIL_THROW_UNLESS(!o.realtime || o.transport == "dds",
+                    "--realtime drives a served world: use it with --transport dds against "
+                    "'sail server --clock realtime'");
+  opts.async_inference = o.realtime;
   if (o.trace)
     opts.on_chunk = [](double t, const policy::PolicyInput& in, const policy::PolicyOutput& out,
                        double w) {
@@ -144,6 +152,10 @@ void RegisterRolloutCommand(CLI::App& app) {
   c->add_option("--speed", o->speed,
                 "fast speed factor c (interval c x 50 ms) of dp_fast and SAIL's c_fast")
       ->capture_default_str();
+  c->add_flag("--realtime", o->realtime,
+              "hardware-in-the-loop rehearsal: with --transport dds against 'sail server --clock "
+              "realtime' (or a robot), inference runs on its own thread while the control loop "
+              "keeps tracking; --delay-ms and --latency add on top of what it really takes");
   c->add_flag("--measured-delay", o->measured_delay,
               "add each inference's measured wall-clock time to the delay (rehearsal; results "
               "then depend on this machine)");

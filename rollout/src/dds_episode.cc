@@ -47,6 +47,7 @@ struct DdsEpisode::Arm {
   Eigen::Isometry3d base;
   std::unique_ptr<controller::OperationalSpaceController> osc;
   protocol::RobotStateMsg state;
+  bool commanded = false;  // a state of this episode showed our commands acting
 };
 
 DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
@@ -75,7 +76,10 @@ void DdsEpisode::Reset(uint64_t seed) {
                           << "DDS domain, serving this world?)");
   connected_ = true;
   status_ = episode_.Reset(seed);
-  for (auto& a : robots_) a->robot.SetEpisode(status_.episode);
+  for (auto& a : robots_) {
+    a->robot.SetEpisode(status_.episode);
+    a->commanded = false;
+  }
   // Object poses of the last episode are stale.
   objects_inbox_.clear();
   objects_sub_.Take(&objects_inbox_);
@@ -134,8 +138,13 @@ bool DdsEpisode::ReadStates() {
       a->robot.RepeatLast();  // our command (or its state) may have been lost
     }
     // A robot the server holds is not executing this client's commands,
-    // unless the episode just ended (its status follows the states).
-    if (a->state.safe_stop && steps_ > 0) {
+    // unless the episode just ended (its status follows the states). Before
+    // our first command acts it is held too: in real time that may take a
+    // few states, so only a hold after commands acted, or one that lasts
+    // 0.5 s from the start, is an error.
+    if (!a->state.safe_stop) a->commanded = true;
+    const bool never_released = !a->commanded && steps_ * control_dt_s() > 0.5;
+    if (a->state.safe_stop && steps_ > 0 && (a->commanded || never_released)) {
       const auto held = Clock::now();
       for (CheckStatus(); !done_ && Since(held) < 1.0; CheckStatus())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));

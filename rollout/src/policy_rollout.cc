@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <future>
 #include <memory>
 
 #include "sail/common/check.h"
@@ -67,6 +68,9 @@ class Runner {
   void ReceiveArrived(double now);
   bool ShouldObserve(double now) const;
   void Request(double now);
+  policy::PolicyOutput Predict();
+  void Finish(double now, const policy::PolicyOutput& out);
+  void CollectFinished(double now);
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
@@ -82,6 +86,16 @@ class Runner {
   double delta_lb_s_ = 0.0;
   double planned_delay_s_ = 0.0;  // the delay the schedule plans for
   std::unique_ptr<LatencySampler> jitter_;
+  // The request being predicted (on the worker thread when asynchronous).
+  struct Pending {
+    double t_obs_s = 0.0, guidance = 0.0;
+    policy::PolicyInput in;
+    Eigen::MatrixXd condition;
+    uint64_t seed = 0;
+    std::chrono::steady_clock::time_point start;
+  } pending_;
+  std::future<policy::PolicyOutput> worker_;
+  double measured_max_s_ = 0.0;
   double last_arrival_s_ = 0.0;
   std::vector<double> open_m_;
 
@@ -111,6 +125,7 @@ double Runner::HistoryInterval(double now) const {
 }
 
 bool Runner::ShouldObserve(double now) const {
+  if (worker_.valid()) return false;  // one inference at a time
   if (call_ == 0) return true;
   // Diffusion Policy: the next chunk when this one is used up.
   if (m_.placement == client::ChunkPlacement::kAtArrival)
@@ -144,22 +159,64 @@ void Runner::Request(double now) {
   const bool have = scheduler_.stats().chunks > 0 && condition.rows() == hc;
   const double w = client::GuidanceWeight(m_.guidance, errors, have);
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const policy::PolicyOutput out = pi_->Predict(in, w > 0 ? &condition : nullptr, w,
-                                                seed_ * 1000003 + o_.trial * 7919 + call_++);
+  pending_.t_obs_s = now;
+  pending_.guidance = w;
+  pending_.in = std::move(in);
+  pending_.condition = condition;
+  pending_.seed = seed_ * 1000003 + o_.trial * 7919 + call_++;
+  pending_.start = std::chrono::steady_clock::now();
+  if (!o_.async_inference) {
+    const policy::PolicyOutput out = Predict();
+    Finish(now, out);
+    return;
+  }
+  // Real time: the control loop keeps tracking the plan meanwhile.
+  worker_ = std::async(std::launch::async, [this] { return Predict(); });
+}
+
+policy::PolicyOutput Runner::Predict() {
+  const Pending& p = pending_;
+  return pi_->Predict(p.in, p.guidance > 0 ? &p.condition : nullptr, p.guidance, p.seed);
+}
+
+// The chunk is back (sim time `now`): count it and send it on its way to the
+// scheduler.
+void Runner::Finish(double now, const policy::PolicyOutput& out) {
+  const Pending& p = pending_;
   const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - p.start).count();
   inference_wall_s_ += wall_s;
   ++result_.inferences;
-  if (w > 0) ++result_.guided_inferences;
-  if (o_.on_chunk) o_.on_chunk(now, in, out, w);
+  if (p.guidance > 0) ++result_.guided_inferences;
+  if (o_.on_chunk) o_.on_chunk(p.t_obs_s, p.in, out, p.guidance);
   // When the chunk arrives: the modelled delay, drawn jitter or the
-  // measured time; never before an earlier chunk (chunks arrive in order).
+  // measured time (real time: it is back now, the injected part comes on
+  // top); never before an earlier chunk (chunks arrive in order).
   double delay_s = o_.inference_delay_s;
   if (jitter_) delay_s += jitter_->Next().delay_s;
-  if (o_.measured_delay) delay_s += wall_s;
-  last_arrival_s_ = std::max(last_arrival_s_, now + delay_s);
-  in_flight_.push_back(Prepare(now, last_arrival_s_, out, w));
+  if (o_.measured_delay && !o_.async_inference) delay_s += wall_s;
+  last_arrival_s_ = std::max(last_arrival_s_, (o_.async_inference ? now : p.t_obs_s) + delay_s);
+  if (o_.async_inference) {
+    // Plan for what inference really costs here. One inference runs at a
+    // time, so the next request can only be made when this chunk is back: a
+    // chunk must last two delays past its H_c conditioning actions, and the
+    // paper's bound is taken for twice the delay.
+    measured_max_s_ = std::max(measured_max_s_, now - p.t_obs_s);
+    planned_delay_s_ =
+        o_.inference_delay_s + LatencyPlanningBound(o_.inference_jitter) + measured_max_s_;
+    if (m_.bound_interval)
+      delta_lb_s_ = client::IntervalLowerBound(2 * planned_delay_s_, pi_->config().pred_horizon,
+                                               pi_->config().cond_horizon);
+  }
+  in_flight_.push_back(Prepare(p.t_obs_s, last_arrival_s_, out, p.guidance));
+}
+
+// Real time: takes the worker's chunk once it is done.
+void Runner::CollectFinished(double now) {
+  if (!worker_.valid() || worker_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  const policy::PolicyOutput out = worker_.get();
+  Finish(now, out);
 }
 
 // Snaps the gripper, flags critical actions and times the chunk; decides
@@ -250,6 +307,7 @@ PolicyRolloutResult Runner::Run() {
     const double now = ep_->time_s();
     // Sense, receive what has arrived, maybe ask for the next chunk.
     RecordObservation();
+    CollectFinished(now);
     ReceiveArrived(now);
     if (ShouldObserve(now)) {
       Request(now);
@@ -269,6 +327,7 @@ PolicyRolloutResult Runner::Run() {
     // Track the plan for one control period.
     ep_->Step(Targets(now));
   }
+  if (worker_.valid()) worker_.wait();  // the policy must not outlive its use
   result_.success = ep_->success();
   result_.time_s = ep_->time_s();
   result_.mean_inference_s = result_.inferences ? inference_wall_s_ / result_.inferences : 0.0;
@@ -329,6 +388,9 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "method '" << m.name << "' runs a policy trained on " << m.action_source
                                << " poses, this one was trained on " << pi->config().action_source
                                << " poses");
+  SAIL_THROW_UNLESS(!o.async_inference || ep->sim_world() == nullptr,
+                    "policy rollout: asynchronous inference is for a real-time robot (a served "
+                    "world with a real-time clock); in process the world waits for the policy");
   ep->Reset(seed);
   ep->set_gains(controller::GainsByName(m.gains));
   policy::CheckLayoutMatches(pi->layout(), EpisodeLayout(*ep, pi->config(), pi->layout().task));

@@ -76,6 +76,44 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
       a.time_s, b.time_s, a.inferences, a.guided_inferences, remote.steps(), worst_m);
 }
 
+// Hardware-in-the-loop rehearsal: a real-time server, inference on its own
+// thread. Each prediction takes 0.35 s of wall time, longer than the
+// server's 0.3 s watchdog: a runtime that blocked its control loop on
+// inference would have its robot held; this one keeps tracking.
+TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
+  StartServer({"--world", "lift", "--clock", "realtime", "--object-rate-hz", "500"});
+  const worlds::WorldSpec spec =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml");
+  rollout::LocalEpisode local(spec, controller::TeleopGains());
+  const dataset::Demo demo = rollout::CollectDemo(&local, "lift", 4, {});
+  ASSERT_TRUE(demo.success);
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  DemoOracle slow(demo, rollout::WorldLayout(local.world(), config, "lift"), config);
+  slow.sleep_s = 0.35;
+  rollout::PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail", 0.5);
+  o.async_inference = true;
+  o.record = true;
+  EXPECT_THROW(rollout::RunPolicyEpisode(&local, &slow, 4, o), Error)
+      << "in process the world waits; asynchronous inference is refused";
+  rollout::DdsEpisodeConfig dc;
+  dc.object_wait_s = 0.002;
+  rollout::DdsEpisode remote(*participant_, spec, controller::TeleopGains(), dc);
+  const PolicyRolloutResult r = rollout::RunPolicyEpisode(&remote, &slow, 4, o);
+  EXPECT_TRUE(r.success);
+  EXPECT_GE(r.inferences, 5);
+  ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
+  // Chunks arrive when the inference is done: at least its 0.35 s later.
+  for (const auto& c : r.chunks) EXPECT_GE(c.t_arrive_s - c.t_obs_s, 0.3) << c.t_obs_s;
+  // The robot kept moving meanwhile: once the schedule knew what inference
+  // costs, the plan did not run out (the first chunk was planned blind).
+  EXPECT_LE(r.schedule.exhaustions, 2);
+  std::printf("real time: %.2f s, %d inferences, %d exhaustions, mean inference %.0f ms\n",
+              r.time_s, r.inferences, r.schedule.exhaustions, 1e3 * r.mean_inference_s);
+}
+
 TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
   participant_ = std::make_unique<protocol::Participant>(domain_);
   rollout::DdsEpisodeConfig c;

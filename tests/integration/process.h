@@ -6,17 +6,17 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <string>
 #include <thread>
 
+#include "../test_domain.h"
 #include "sail/common/child_process.h"
 
 namespace sail::testing {
 
 using sail::ChildProcess;
 
-// A DDS domain of this test process's own, so tests running in parallel
-// never hear each other. Each process owns two (TestDomain() and the next,
-// for tests with two servers): test processes often get consecutive pids.
-inline int TestDomain() { return 150 + 2 * static_cast<int>(::getpid() % 40); }
+// This test process's own pair of DDS domains (tests/test_domain.h).
+inline int TestDomain() { return ClaimTestDomain(); }
 
 }  // namespace sail::testing

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "../test_domain.h"
 #include "sail/common/check.h"
 #include "sail/protocol/topics.h"
 
@@ -15,7 +16,7 @@ namespace {
 
 DdsConfig TestDomain() {
   DdsConfig c;
-  c.domain_id = 100 + static_cast<int>(::getpid() % 100);  // parallel tests never share a domain
+  c.domain_id = testing::ClaimTestDomain();  // parallel tests never share a domain
   c.config_file = std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml";
   return c;
 }

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "sail/dataset/dataset.h"
 #include "sail/policy/policy.h"
@@ -55,11 +57,14 @@ class DemoOracle : public policy::Policy {
       out.critical[k] = critical_[row];
     }
     ++calls;
+    if (sleep_s > 0)  // as long as a real inference would take
+      std::this_thread::sleep_for(std::chrono::duration<double>(sleep_s));
     return out;
   }
   const policy::PolicyLayout& layout() const override { return layout_; }
   const policy::PolicyConfig& config() const override { return config_; }
   int calls = 0, guided = 0;
+  double sleep_s = 0.0;  // wall time each prediction takes
 
  private:
   dataset::Demo demo_;

@@ -37,6 +37,14 @@ struct PolicyRolloutOptions {
   // wall-clock time plus inference_delay_s (results then depend on the
   // machine; not for lockstep experiments).
   bool measured_delay = false;
+  // Real time (against a real-time server or robot): inference runs on a
+  // worker thread while the control loop keeps tracking the plan; a chunk
+  // arrives when it is done (plus inference_delay_s and jitter injected on
+  // top), and the lower bound of the interval follows the slowest inference
+  // so far: delta_lb for twice that delay, since with one inference at a
+  // time the next request waits for this chunk. Results then depend on the
+  // machine.
+  bool async_inference = false;
   // Demonstrations command the gripper open or closed; predicted widths are
   // snapped to the nearer of the two (as grippers are driven in deployment),
   // so a slightly-closed prediction cannot feed back through the width
