@@ -1,7 +1,10 @@
-// `sail sweep`: how tracking degrades with injected latency. For every delay
-// of a grid and every controller, a lockstep `sail server` child process with
-// that delay on one stream, and a client driving the robot around a circle
-// over DDS; one CSV row per run and a plot of RMS error against delay.
+// `sail sweep`: how tracking and task success degrade with injected latency.
+// Robot streams (command, state, gripper): for every delay of a grid and
+// every controller, a lockstep `sail server` child process with that delay on
+// the stream, and a client driving the robot around a circle over DDS; one
+// CSV row per run and a plot of RMS error against delay. The inference
+// stream: the evaluation runner per delay (methods on a task's shipped
+// checkpoints), success rate against delay.
 #include <unistd.h>
 
 #include <cmath>
@@ -16,6 +19,7 @@
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/progress.h"
+#include "sail/eval/runner.h"
 #include "sail/plot/line_plot.h"
 
 namespace sail::cli {
@@ -30,6 +34,14 @@ struct SweepOptions {
   double circle_radius_m = 0.1, circle_speed_m_s = 0.5, speed_factor = 1.0;
   int domain = -1;
   std::string out = "out/sweep";
+  // --stream inference: policies on a task.
+  std::string task = "lift";
+  std::vector<std::string> methods = {"dp_fast", "sail"};
+  int seeds = 5;
+  double speed = 0.5;
+  std::string policies = "policy/checkpoints";
+  std::string transport = "dds";
+  int workers = 2;
 };
 
 struct SweepRow {
@@ -103,9 +115,87 @@ void SavePlotOf(const std::vector<SweepRow>& rows, const SweepOptions& o, const 
   plot::SavePlot(p, path);
 }
 
+// Task success against the modelled inference delay: one evaluation per
+// delay (results kept per delay, so a rerun resumes), SR and time per method.
+void RunInferenceSweep(const SweepOptions& o) {
+  std::filesystem::create_directories(o.out);
+  struct Row {
+    double delay_ms;
+    std::string method;
+    eval::Summary s;
+  };
+  std::vector<Row> rows;
+  const double demo_length_s = eval::MeanDemoLength(o.task, 3);
+  for (double d : o.delays_ms) {
+    eval::EvalConfig c;
+    c.tasks = {o.task};
+    c.methods = o.methods;
+    c.scenarios = o.seeds;
+    c.speed = o.speed;
+    c.delay_s = d / 1000.0;
+    c.policies_dir = o.policies;
+    c.transport = o.transport;
+    c.workers = o.workers;
+    if (o.domain >= 0) c.first_domain = o.domain;
+    std::ostringstream name;
+    name << o.out << "/inference_" << d << "ms.jsonl";
+    c.results_path = name.str();
+    const int total = static_cast<int>(o.methods.size()) * o.seeds;
+    ProgressBar bar("sweep inference " + std::to_string(static_cast<int>(d)) + " ms", total, 1);
+    int done = 0;
+    const std::vector<eval::EpisodeRecord> records =
+        eval::RunEvaluation(c, [&](const eval::EvalProgress& p) { bar.Update(done = p.done); });
+    bar.Finish();
+    for (const std::string& m : o.methods) {
+      std::vector<eval::EpisodeRecord> mine;
+      for (const auto& r : records)
+        if (r.method == m) mine.push_back(r);
+      rows.push_back({d, m, eval::Summarize(mine, demo_length_s)});
+    }
+  }
+  std::printf("%s, c %.2f, %d seeds per point:\n%-10s %-10s %8s %10s %8s %12s\n", o.task.c_str(),
+              o.speed, o.seeds, "delay ms", "method", "SR", "ATR s", "guided", "exhaustions");
+  std::ofstream f(o.out + "/sweep.csv");
+  SAIL_THROW_UNLESS(f.good(), "cannot write '" << o.out << "/sweep.csv'");
+  f << "stream,delay_ms,task,method,speed,episodes,successes,sr,sr_low,sr_high,atr_s,tpr,"
+       "guided_ratio,exhaustions\n";
+  for (const Row& r : rows) {
+    std::printf("%-10.1f %-10s %4d/%-3d %10.2f %7.0f%% %12.1f\n", r.delay_ms, r.method.c_str(),
+                r.s.successes, r.s.episodes, r.s.atr_s, 100 * r.s.guided_ratio, r.s.exhaustions);
+    f << "inference," << r.delay_ms << "," << o.task << "," << r.method << "," << o.speed << ","
+      << r.s.episodes << "," << r.s.successes << "," << r.s.sr.value << "," << r.s.sr.low << ","
+      << r.s.sr.high << "," << r.s.atr_s << "," << r.s.tpr.value << "," << r.s.guided_ratio << ","
+      << r.s.exhaustions << "\n";
+  }
+  plot::LinePlot p;
+  p.title = o.task + ": success rate against inference delay (c " +
+            std::to_string(o.speed).substr(0, 4) + ")";
+  p.x_label = "modelled inference delay (ms)";
+  p.y_label = "success rate";
+  for (size_t k = 0; k < o.methods.size(); ++k) {
+    plot::Series s{o.methods[k], {}, {}, plot::SeriesColor(static_cast<int>(k)), true};
+    for (const Row& r : rows)
+      if (r.method == o.methods[k]) {
+        s.x.push_back(r.delay_ms);
+        s.y.push_back(r.s.sr.value);
+      }
+    p.series.push_back(s);
+  }
+  plot::SavePlot(p, o.out + "/sweep.png");
+  std::printf("wrote %s/sweep.csv and %s/sweep.png\n", o.out.c_str(), o.out.c_str());
+}
+
 void RunSweep(const SweepOptions& o) {
-  SAIL_THROW_UNLESS(o.stream == "command" || o.stream == "state" || o.stream == "gripper",
-                    "--stream must be command, state or gripper, got '" << o.stream << "'");
+  SAIL_THROW_UNLESS(
+      o.stream == "command" || o.stream == "state" || o.stream == "gripper" ||
+          o.stream == "inference",
+      "--stream must be command, state, gripper or inference, got '" << o.stream << "'");
+  if (o.stream == "inference") {
+    for (double d : o.delays_ms)
+      SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
+    RunInferenceSweep(o);
+    return;
+  }
   SAIL_THROW_UNLESS(!o.delays_ms.empty() && !o.controllers.empty(),
                     "--delays-ms and --controllers need at least one value");
   for (double d : o.delays_ms)
@@ -149,8 +239,23 @@ void RegisterSweepCommand(CLI::App& app) {
       "injected on one stream and a client tracking a circle over DDS; prints the tracking "
       "errors and writes sweep.csv and sweep.png (RMS error against delay).");
   c->add_option("--world", o->world, "world name or file")->capture_default_str();
-  c->add_option("--stream", o->stream, "where the delay goes: command, state or gripper")
+  c->add_option("--stream", o->stream,
+                "where the delay goes: command, state or gripper (tracking a circle), or "
+                "inference (task success of --methods on --task)")
       ->capture_default_str();
+  c->add_option("--task", o->task, "inference: the task")->capture_default_str();
+  c->add_option("--methods", o->methods, "inference: methods (sail docs)")
+      ->delimiter(',')
+      ->capture_default_str();
+  c->add_option("--seeds", o->seeds, "inference: episodes per method and delay")
+      ->capture_default_str();
+  c->add_option("--speed", o->speed, "inference: c of dp_fast and SAIL's c_fast")
+      ->capture_default_str();
+  c->add_option("--policies", o->policies, "inference: checkpoint root (<task>_<source>/)")
+      ->capture_default_str();
+  c->add_option("--transport", o->transport, "inference: dds (server/client pairs) or process")
+      ->capture_default_str();
+  c->add_option("--workers", o->workers, "inference: episodes in parallel")->capture_default_str();
   c->add_option("--delays-ms", o->delays_ms, "fixed delays of the grid")
       ->delimiter(',')
       ->capture_default_str();

@@ -214,5 +214,47 @@ TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
   std::filesystem::remove_all(out);
 }
 
+// `sail sweep --stream inference`: the evaluation runner per delay on the
+// shipped Lift checkpoint, success rate against delay.
+TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
+  const std::string out = log_ + ".sweep_inference";
+  testing::ChildProcess sweep(
+      {SAIL_EXECUTABLE, "sweep",
+       "--stream",      "inference",
+       "--task",        "lift",
+       "--methods",     "sail",
+       "--delays-ms",   "0,150",
+       "--seeds",       "1",
+       "--transport",   "process",
+       "--workers",     "1",
+       "--policies",    std::string(SAIL_TEST_DATA_DIR) + "/policy/checkpoints",
+       "--out",         out},
+      log_ + ".sweep_inference.log");
+  ASSERT_TRUE(sweep.Wait(300.0));
+  ASSERT_EQ(sweep.exit_code(), 0) << sweep.log();
+  std::ifstream csv(out + "/sweep.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("stream,delay_ms,task,method,", 0), 0u) << header;
+  std::vector<std::string> delays;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    ASSERT_GE(f.size(), 8u) << line;
+    EXPECT_EQ(f[2], "lift");
+    EXPECT_EQ(f[3], "sail");
+    EXPECT_EQ(f[5], "1");  // one episode per point
+    const double sr = std::stod(f[7]);
+    EXPECT_TRUE(sr == 0.0 || sr == 1.0) << line;
+    delays.push_back(f[1]);
+  }
+  EXPECT_EQ(delays, (std::vector<std::string>{"0", "150"}));
+  EXPECT_GT(std::filesystem::file_size(out + "/sweep.png"), 1000u);
+  // One results file per delay: a rerun resumes instead of repeating.
+  EXPECT_TRUE(std::filesystem::exists(out + "/inference_150ms.jsonl"));
+  std::filesystem::remove_all(out);
+}
+
 }  // namespace
 }  // namespace sail
