@@ -209,7 +209,9 @@ void RunSweep(const SweepOptions& o) {
   for (double d : o.delays_ms)
     for (const std::string& c : o.controllers) {
       rows.push_back(RunPoint(o, d, c, domain, o.out + "/server.log"));
-      bar.Update(static_cast<long long>(rows.size()), c + " at " + std::to_string(d) + " ms");
+      std::ostringstream at;
+      at << c << " at " << d << " ms";
+      bar.Update(static_cast<long long>(rows.size()), at.str());
     }
   bar.Finish();
   std::printf("%-10s %-10s %14s %14s %14s\n", "delay ms", "controller", "RMS pos mm", "max pos mm",
