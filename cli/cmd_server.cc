@@ -152,15 +152,15 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_flag("--depth", o->depth, "Also publish depth frames (metres, 32FC1); implies --render");
   cmd->add_option("--image-encoding", o->encoding, "Camera frames as rgb8 (raw), jpeg or png")
       ->capture_default_str();
+  cmd->add_option("--latency", o->latency_file,
+                  "Latency file (YAML: state, command, gripper, cameras, inference -> SPEC; "
+                  "experiments/latency/ has examples); the options below override its streams");
   cmd->add_option(
       "--state-latency", o->state_latency,
       "Injected robot-state delay, e.g. fixed_s=0.03,uniform_s=0.01,drop=0.01,burst=0.001:5 "
       "(also normal_s=, histogram=<file of seconds>)");
   cmd->add_option("--command-latency", o->command_latency,
                   "Injected command (actuation) delay of the torques, same syntax");
-  cmd->add_option("--latency", o->latency_file,
-                  "Latency file (YAML: state, command, gripper, cameras, inference -> SPEC; "
-                  "experiments/latency/ has examples); the options below override its streams");
   cmd->add_option("--gripper-latency", o->gripper_latency,
                   "Injected delay of the gripper command (width, speed, force) apart from the "
                   "torques, same syntax");

@@ -96,6 +96,24 @@ void WriteCsv(const std::vector<SweepRow>& rows, const SweepOptions& o, const st
       << r.stats.safe_stop_states << ",\"" << r.error << "\"\n";
 }
 
+// One line per name (controller or method) against delay: y_of(row) of the
+// rows whose name_of(row) it is.
+template <typename Row, typename NameOf, typename YOf>
+void SaveLinesByName(plot::LinePlot p, const std::vector<std::string>& names,
+                     const std::vector<Row>& rows, NameOf name_of, YOf y_of,
+                     const std::string& path) {
+  for (size_t k = 0; k < names.size(); ++k) {
+    plot::Series s{names[k], {}, {}, plot::SeriesColor(static_cast<int>(k)), true};
+    for (const Row& r : rows)
+      if (name_of(r) == names[k]) {
+        s.x.push_back(r.delay_ms);
+        s.y.push_back(y_of(r));
+      }
+    p.series.push_back(s);
+  }
+  plot::SavePlot(p, path);
+}
+
 void SavePlotOf(const std::vector<SweepRow>& rows, const SweepOptions& o, const std::string& path) {
   plot::LinePlot p;
   p.title = "circle tracking (r " + std::to_string(static_cast<int>(1000 * o.circle_radius_m)) +
@@ -103,16 +121,9 @@ void SavePlotOf(const std::vector<SweepRow>& rows, const SweepOptions& o, const 
   p.x_label = o.stream + " delay (ms)";
   p.y_label = "RMS position error (mm)";
   p.log_y = true;
-  for (size_t k = 0; k < o.controllers.size(); ++k) {
-    plot::Series s{o.controllers[k], {}, {}, plot::SeriesColor(static_cast<int>(k)), true};
-    for (const SweepRow& r : rows)
-      if (r.controller == o.controllers[k]) {
-        s.x.push_back(r.delay_ms);
-        s.y.push_back(r.error.empty() ? 1e3 * r.stats.rms_pos_m() : NAN);
-      }
-    p.series.push_back(s);
-  }
-  plot::SavePlot(p, path);
+  SaveLinesByName(
+      p, o.controllers, rows, [](const SweepRow& r) { return r.controller; },
+      [](const SweepRow& r) { return r.error.empty() ? 1e3 * r.stats.rms_pos_m() : NAN; }, path);
 }
 
 // Task success against the modelled inference delay: one evaluation per
@@ -125,26 +136,26 @@ void RunInferenceSweep(const SweepOptions& o) {
     eval::Summary s;
   };
   std::vector<Row> rows;
-  const double demo_length_s = eval::MeanDemoLength(o.task, 3);
+  eval::EvalConfig c;
+  c.tasks = {o.task};
+  c.methods = o.methods;
+  c.scenarios = o.seeds;
+  c.speed = o.speed;
+  c.policies_dir = o.policies;
+  c.transport = o.transport;
+  c.workers = o.workers;
+  if (o.domain >= 0) c.first_domain = o.domain;
+  // Timed once and remembered, as `sail eval` does, so a rerun skips it.
+  const double demo_length_s = eval::DemoLengths(c, o.out + "/demo_lengths.json").at(o.task);
   for (double d : o.delays_ms) {
-    eval::EvalConfig c;
-    c.tasks = {o.task};
-    c.methods = o.methods;
-    c.scenarios = o.seeds;
-    c.speed = o.speed;
     c.delay_s = d / 1000.0;
-    c.policies_dir = o.policies;
-    c.transport = o.transport;
-    c.workers = o.workers;
-    if (o.domain >= 0) c.first_domain = o.domain;
     std::ostringstream name;
     name << o.out << "/inference_" << d << "ms.jsonl";
     c.results_path = name.str();
     const int total = static_cast<int>(o.methods.size()) * o.seeds;
     ProgressBar bar("sweep inference " + std::to_string(static_cast<int>(d)) + " ms", total, 1);
-    int done = 0;
     const std::vector<eval::EpisodeRecord> records =
-        eval::RunEvaluation(c, [&](const eval::EvalProgress& p) { bar.Update(done = p.done); });
+        eval::RunEvaluation(c, [&](const eval::EvalProgress& p) { bar.Update(p.done); });
     bar.Finish();
     for (const std::string& m : o.methods) {
       std::vector<eval::EpisodeRecord> mine;
@@ -172,16 +183,9 @@ void RunInferenceSweep(const SweepOptions& o) {
             std::to_string(o.speed).substr(0, 4) + ")";
   p.x_label = "modelled inference delay (ms)";
   p.y_label = "success rate";
-  for (size_t k = 0; k < o.methods.size(); ++k) {
-    plot::Series s{o.methods[k], {}, {}, plot::SeriesColor(static_cast<int>(k)), true};
-    for (const Row& r : rows)
-      if (r.method == o.methods[k]) {
-        s.x.push_back(r.delay_ms);
-        s.y.push_back(r.s.sr.value);
-      }
-    p.series.push_back(s);
-  }
-  plot::SavePlot(p, o.out + "/sweep.png");
+  SaveLinesByName(
+      p, o.methods, rows, [](const Row& r) { return r.method; },
+      [](const Row& r) { return r.s.sr.value; }, o.out + "/sweep.png");
   std::printf("wrote %s/sweep.csv and %s/sweep.png\n", o.out.c_str(), o.out.c_str());
 }
 
@@ -190,16 +194,14 @@ void RunSweep(const SweepOptions& o) {
       o.stream == "command" || o.stream == "state" || o.stream == "gripper" ||
           o.stream == "inference",
       "--stream must be command, state, gripper or inference, got '" << o.stream << "'");
+  SAIL_THROW_UNLESS(!o.delays_ms.empty(), "--delays-ms needs at least one value");
+  for (double d : o.delays_ms)
+    SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
   if (o.stream == "inference") {
-    for (double d : o.delays_ms)
-      SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
     RunInferenceSweep(o);
     return;
   }
-  SAIL_THROW_UNLESS(!o.delays_ms.empty() && !o.controllers.empty(),
-                    "--delays-ms and --controllers need at least one value");
-  for (double d : o.delays_ms)
-    SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
+  SAIL_THROW_UNLESS(!o.controllers.empty(), "--controllers needs at least one value");
   std::filesystem::create_directories(o.out);
   // A domain of its own unless given, so a sweep does not talk to other servers.
   const int domain = o.domain >= 0 ? o.domain : 150 + static_cast<int>(::getpid() % 80);

@@ -54,7 +54,8 @@ std::vector<double> LoadLatencyHistogram(const std::string& path) {
   return samples;
 }
 
-LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream) {
+LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream,
+                             const std::string& base_dir) {
   LatencySpec s;
   std::stringstream in(text);
   std::string item;
@@ -85,7 +86,9 @@ LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream)
       s.jitter_s = number(value);
     } else if (key == "histogram") {
       s.jitter = LatencySpec::Jitter::kHistogram;
-      s.histogram_s = LoadLatencyHistogram(value);
+      const std::filesystem::path file(value);
+      s.histogram_s = LoadLatencyHistogram(
+          base_dir.empty() || file.is_absolute() ? value : (base_dir / file).string());
     } else if (key == "drop") {
       s.drop_probability = number(value);
     } else if (key == "burst") {
@@ -153,7 +156,7 @@ LatencyConfig LoadLatencyConfig(const std::string& path) {
   SAIL_THROW_UNLESS(root.IsMap(), path << ": a latency config is a map of stream: SPEC");
   yaml::CheckKeys(root, {"state", "command", "gripper", "inference", "cameras"}, path,
                   "latency config (streams)");
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string dir = std::filesystem::path(path).parent_path().string();
   // A SPEC, with a relative histogram file taken from the config's folder.
   auto spec = [&](const YAML::Node& node, const std::string& stream) {
     std::string text;
@@ -163,15 +166,8 @@ LatencyConfig LoadLatencyConfig(const std::string& path) {
       SAIL_THROW(yaml::Where(path, node)
                  << ": stream '" << stream << "' needs a SPEC string like \"fixed_s=0.03\"");
     }
-    const auto h = text.find("histogram=");
-    if (h != std::string::npos) {
-      const auto end = text.find(',', h);
-      const std::string file = text.substr(h + 10, end == std::string::npos ? end : end - h - 10);
-      if (!file.empty() && std::filesystem::path(file).is_relative())
-        text.replace(h + 10, file.size(), (dir / file).string());
-    }
     try {
-      return ParseLatencySpec(text, stream);
+      return ParseLatencySpec(text, stream, dir);
     } catch (const Error& e) {
       SAIL_THROW(yaml::Where(path, node) << ": " << e.what());
     }

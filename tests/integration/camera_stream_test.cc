@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <functional>
 #include <thread>
 
 #include "sail/protocol/topics.h"
@@ -14,7 +15,35 @@
 namespace sail {
 namespace {
 
-class CameraStreamTest : public testing::ServerProcessTest {};
+class CameraStreamTest : public testing::ServerProcessTest {
+ protected:
+  // Starts an episode (seed 2) and holds the Panda against gravity in
+  // lockstep until sim time t_end_s, calling on_state with every state read
+  // (the frames of its time have been sent by then).
+  void HoldPanda(double t_end_s,
+                 const std::function<void(const protocol::RobotStateMsg&)>& on_state) {
+    client::EpisodeClient episode(*participant_, "franka_table");
+    client::DdsRobot robot(*participant_, "franka_table", "panda");
+    robot.SetEpisode(episode.Reset(2).episode);
+    ASSERT_TRUE(robot.Connect(10.0));
+    episode.Start();
+    const auto model = robots::RobotModel::FromDescription(robots::LoadRobotDescription(
+        std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml"));
+    protocol::RobotStateMsg s;
+    while (true) {
+      ASSERT_TRUE(robot.read(&s, 5.0)) << "the server stopped answering";
+      on_state(s);
+      if (s.stamp_s >= t_end_s) break;
+      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s.q_rad.data(), 7);
+      const Eigen::VectorXd g = model.GravityTorques(q);
+      protocol::JointCommandMsg c;
+      c.tick = s.tick;
+      c.tau_nm.assign(g.data(), g.data() + 7);
+      c.gripper_width_m = 0.08;
+      robot.write(c);
+    }
+  }
+};
 
 TEST_F(CameraStreamTest, FramesArriveAtTheirRateWithoutStallingTheServer) {
   StartServer({"--render"});
@@ -38,28 +67,14 @@ TEST_F(CameraStreamTest, FramesArriveAtTheirRateWithoutStallingTheServer) {
     }
   });
 
-  client::EpisodeClient episode(*participant_, "franka_table");
-  client::DdsRobot robot(*participant_, "franka_table", "panda");
-  robot.SetEpisode(episode.Reset(2).episode);
-  ASSERT_TRUE(robot.Connect(10.0));
-  episode.Start();
-  const auto model = robots::RobotModel::FromDescription(robots::LoadRobotDescription(
-      std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml"));
   // Drive 2 s of sim time in lockstep, collecting frames as they come.
   std::vector<protocol::ImageMsg> frames;
-  protocol::RobotStateMsg s;
   const auto wall0 = std::chrono::steady_clock::now();
-  while (true) {
-    ASSERT_TRUE(robot.read(&s, 5.0)) << "the server stopped answering";
-    front.Take(&frames);
-    if (s.stamp_s >= 2.0) break;
-    const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s.q_rad.data(), 7);
-    const Eigen::VectorXd g = model.GravityTorques(q);
-    protocol::JointCommandMsg c;
-    c.tick = s.tick;
-    c.tau_nm.assign(g.data(), g.data() + 7);
-    c.gripper_width_m = 0.08;
-    robot.write(c);
+  HoldPanda(2.0, [&](const protocol::RobotStateMsg&) { front.Take(&frames); });
+  if (HasFatalFailure()) {
+    stop = true;
+    slow.join();
+    return;
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -109,18 +124,9 @@ TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
       *participant_, protocol::topics::Image("franka_table", "front"), protocol::Qos::kSensor);
   protocol::Subscriber<protocol::ImageMsg> wrist(
       *participant_, protocol::topics::Image("franka_table", "wrist"), protocol::Qos::kSensor);
-  client::EpisodeClient episode(*participant_, "franka_table");
-  client::DdsRobot robot(*participant_, "franka_table", "panda");
-  robot.SetEpisode(episode.Reset(2).episode);
-  ASSERT_TRUE(robot.Connect(10.0));
-  episode.Start();
-  const auto model = robots::RobotModel::FromDescription(robots::LoadRobotDescription(
-      std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml"));
   std::vector<protocol::ImageMsg> fronts, wrists, got;
-  protocol::RobotStateMsg s;
   double newest_wrist_lead_s = -1.0;
-  while (true) {
-    ASSERT_TRUE(robot.read(&s, 5.0)) << "the server stopped answering";
+  HoldPanda(1.0, [&](const protocol::RobotStateMsg& s) {
     got.clear();
     front.Take(&got);
     // A frame is published 100 ms after its capture, so while the robot
@@ -132,15 +138,8 @@ TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
     for (const auto& f : got)
       newest_wrist_lead_s = std::max(newest_wrist_lead_s, f.stamp_s - s.stamp_s + 0.1);
     wrists.insert(wrists.end(), got.begin(), got.end());
-    if (s.stamp_s >= 1.0) break;
-    const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s.q_rad.data(), 7);
-    const Eigen::VectorXd g = model.GravityTorques(q);
-    protocol::JointCommandMsg c;
-    c.tick = s.tick;
-    c.tau_nm.assign(g.data(), g.data() + 7);
-    c.gripper_width_m = 0.08;
-    robot.write(c);
-  }
+  });
+  ASSERT_FALSE(HasFatalFailure());
   // 30 Hz over [0, 0.9] s published: 28 frames less about one in ten dropped
   // (and the odd one lost on the best-effort topic).
   EXPECT_GE(fronts.size(), 18u);

@@ -177,6 +177,14 @@ TEST_F(LatencyTest, RealTimeLatencyStatisticsIncludeTheInjectedDelay) {
   EXPECT_GT(std::stoi(out.substr(st + 23)), 300) << "states at 500 Hz over 1.5 s";
 }
 
+// The comma-separated fields of a line of sweep.csv.
+std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+  return f;
+}
+
 // `sail sweep`: a server child per delay, a circle client, CSV and plot.
 TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
   const std::string out = log_ + ".sweep";
@@ -191,9 +199,7 @@ TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
   EXPECT_EQ(header.rfind("stream,delay_ms,controller,", 0), 0u) << header;
   std::vector<double> rms;
   while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    const std::vector<std::string> f = CsvFields(line);
     ASSERT_GE(f.size(), 6u) << line;
     EXPECT_EQ(f[0], "command");
     EXPECT_EQ(f[2], "high");
@@ -239,9 +245,7 @@ TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
   EXPECT_EQ(header.rfind("stream,delay_ms,task,method,", 0), 0u) << header;
   std::vector<std::string> delays;
   while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    const std::vector<std::string> f = CsvFields(line);
     ASSERT_GE(f.size(), 8u) << line;
     EXPECT_EQ(f[2], "lift");
     EXPECT_EQ(f[3], "sail");

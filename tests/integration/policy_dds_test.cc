@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <optional>
 
 #include "../rollout/demo_oracle.h"
 #include "sail/common/check.h"
@@ -19,31 +20,42 @@ namespace {
 using rollout::DemoOracle;
 using rollout::PolicyRolloutResult;
 
-class PolicyOverDds : public testing::ServerProcessTest {};
+// Lift, and a demo of seed 4 in process for the stand-in policy.
+class PolicyOverDds : public testing::ServerProcessTest {
+ protected:
+  PolicyOverDds() {
+    config_.obs_keys = {"robot0_eef_pos", "object"};
+    config_.action_source = "reached";
+  }
+  // Collected on first use (not every test needs it).
+  const dataset::Demo& demo() {
+    if (!demo_) demo_ = rollout::CollectDemo(&local_, "lift", 4, {});
+    return *demo_;
+  }
+  const worlds::WorldSpec spec_ =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml");
+  rollout::LocalEpisode local_{spec_, controller::TeleopGains()};
+  std::optional<dataset::Demo> demo_;
+  policy::PolicyConfig config_;
+};
 
 TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
   // Object poses at the control rate (500 Hz), as the in-process runtime sees them.
   StartServer({"--world", "lift", "--clock", "lockstep", "--object-rate-hz", "500"});
-  const worlds::WorldSpec spec =
-      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml");
-  rollout::LocalEpisode local(spec, controller::TeleopGains());
-  const dataset::Demo demo = rollout::CollectDemo(&local, "lift", 4, {});
+  const dataset::Demo& demo = this->demo();
   ASSERT_TRUE(demo.success);
-  policy::PolicyConfig config;
-  config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
-  const policy::PolicyLayout layout = rollout::WorldLayout(local.world(), config, "lift");
+  const policy::PolicyLayout layout = rollout::WorldLayout(local_.world(), config_, "lift");
   rollout::PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
   o.inference_delay_s = 0.1;
   o.record = true;
 
-  DemoOracle in_process(demo, layout, config);
-  const PolicyRolloutResult a = rollout::RunPolicyEpisode(&local, &in_process, 4, o);
+  DemoOracle in_process(demo, layout, config_);
+  const PolicyRolloutResult a = rollout::RunPolicyEpisode(&local_, &in_process, 4, o);
   ASSERT_TRUE(a.success);
 
-  rollout::DdsEpisode remote(*participant_, spec, controller::TeleopGains());
-  DemoOracle over_dds(demo, layout, config);
+  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains());
+  DemoOracle over_dds(demo, layout, config_);
   const PolicyRolloutResult b = rollout::RunPolicyEpisode(&remote, &over_dds, 4, o);
   EXPECT_TRUE(b.success);
   // The server judges success after the tick that achieves it, the
@@ -63,7 +75,7 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
 
   // A second episode on the same client and server (reset, start, run)
   // repeats the first.
-  DemoOracle again(demo, layout, config);
+  DemoOracle again(demo, layout, config_);
   const PolicyRolloutResult c = rollout::RunPolicyEpisode(&remote, &again, 4, o);
   EXPECT_EQ(c.success, b.success);
   EXPECT_EQ(c.time_s, b.time_s);
@@ -82,25 +94,18 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
 // inference would have its robot held; this one keeps tracking.
 TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
   StartServer({"--world", "lift", "--clock", "realtime", "--object-rate-hz", "500"});
-  const worlds::WorldSpec spec =
-      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml");
-  rollout::LocalEpisode local(spec, controller::TeleopGains());
-  const dataset::Demo demo = rollout::CollectDemo(&local, "lift", 4, {});
-  ASSERT_TRUE(demo.success);
-  policy::PolicyConfig config;
-  config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
-  DemoOracle slow(demo, rollout::WorldLayout(local.world(), config, "lift"), config);
+  ASSERT_TRUE(demo().success);
+  DemoOracle slow(demo(), rollout::WorldLayout(local_.world(), config_, "lift"), config_);
   slow.sleep_s = 0.35;
   rollout::PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
   o.async_inference = true;
   o.record = true;
-  EXPECT_THROW(rollout::RunPolicyEpisode(&local, &slow, 4, o), Error)
+  EXPECT_THROW(rollout::RunPolicyEpisode(&local_, &slow, 4, o), Error)
       << "in process the world waits; asynchronous inference is refused";
   rollout::DdsEpisodeConfig dc;
   dc.object_wait_s = 0.002;
-  rollout::DdsEpisode remote(*participant_, spec, controller::TeleopGains(), dc);
+  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), dc);
   const PolicyRolloutResult r = rollout::RunPolicyEpisode(&remote, &slow, 4, o);
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.inferences, 5);
@@ -118,9 +123,7 @@ TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
   participant_ = std::make_unique<protocol::Participant>(domain_);
   rollout::DdsEpisodeConfig c;
   c.connect_timeout_s = 0.5;
-  rollout::DdsEpisode remote(
-      *participant_, worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/lift.yaml"),
-      controller::TeleopGains(), c);
+  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
   try {
     remote.Reset(1);
     FAIL() << "an episode started without a server";

@@ -39,7 +39,9 @@ void ValidateLatencySpec(const LatencySpec& spec, const std::string& stream);
 // Parses "fixed_s=0.03,uniform_s=0.01,drop=0.02,burst=0.001:5" (keys: fixed_s,
 // uniform_s, normal_s, histogram=<file>, drop, burst=<probability>:<length>),
 // as given on a command line. Throws sail::Error naming the stream and key.
-LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream);
+// A relative histogram file is taken from `base_dir` when one is given.
+LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream,
+                             const std::string& base_dir = "");
 
 // The latency of every stream of an experiment, as one file gives it
 // (docs/dds.md): robot state, command torques, gripper command, camera
