@@ -2,6 +2,7 @@
 // served robot along a reference (`sail client`, `sail sweep`).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct ClientOptions {
   uint64_t seed = 0;
   std::string log_csv;
   double torque_rate_nm_s = 0.0;
+  double connect_timeout_s = 10.0;  // for the server to appear
+  // When set, waiting for the server stops once this answers false.
+  std::function<bool()> server_alive;
 };
 
 struct ClientRun {

@@ -46,11 +46,20 @@ ClientRun DriveClient(const ClientOptions& o) {
   protocol::Participant participant(dds);
   client::DdsRobot robot(participant, world.name, robot_spec->name);
   client::EpisodeClient episode(participant, world.name);
-  if (!o.no_reset) robot.SetEpisode(episode.Reset(o.seed).episode);
-  SAIL_THROW_UNLESS(robot.Connect(10.0), "no state from robot '"
-                                             << robot_spec->name << "' of world '" << world.name
-                                             << "': is 'sail server' running on "
-                                             << "domain " << dds.domain_id << "?");
+  // Wait for the server, then (unless told not to) reset the episode and
+  // wait for its first state.
+  const auto connect = [&](double timeout_s) {
+    SAIL_THROW_UNLESS(robot.Connect(timeout_s, o.server_alive),
+                      "no state from robot '"
+                          << robot_spec->name << "' of world '" << world.name << "' within "
+                          << timeout_s << " s: is 'sail server' running on domain " << dds.domain_id
+                          << "?");
+  };
+  connect(o.connect_timeout_s);
+  if (!o.no_reset) {
+    robot.SetEpisode(episode.Reset(o.seed).episode);
+    connect(10.0);
+  }
   protocol::RobotStateMsg first;
   robot.Peek(&first, 1.0);
   const Eigen::Isometry3d start = client::ToolPose(first);

@@ -74,6 +74,8 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
   c.circle_radius_m = o.circle_radius_m;
   c.circle_speed_m_s = o.circle_speed_m_s;
   c.speed_factor = o.speed_factor;
+  c.connect_timeout_s = 120.0;  // a loaded machine may start the server slowly
+  c.server_alive = [&server] { return server.running(); };
   try {
     row.stats = DriveClient(c).stats;
   } catch (const Error& e) {

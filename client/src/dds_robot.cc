@@ -1,5 +1,6 @@
 #include "sail/client/dds_robot.h"
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <thread>
@@ -31,6 +32,17 @@ bool DdsRobot::Connect(double timeout_s) {
       last_read_tick_ = -1;  // the first read after connecting returns this state
       return true;
     }
+  }
+  return false;
+}
+
+bool DdsRobot::Connect(double timeout_s, const std::function<bool()>& alive) {
+  if (!alive) return Connect(timeout_s);
+  // Short waits while the server lives, up to the timeout.
+  constexpr double kSlice_s = 0.25;
+  for (double waited_s = 0.0; waited_s < timeout_s; waited_s += kSlice_s) {
+    if (Connect(std::min(kSlice_s, timeout_s - waited_s))) return true;
+    if (!alive()) return false;
   }
   return false;
 }

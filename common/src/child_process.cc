@@ -54,6 +54,19 @@ bool ChildProcess::Wait(double timeout_s) {
   return true;
 }
 
+bool ChildProcess::WaitForLog(const std::string& text, double timeout_s) {
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    // Checked once more after the process ended: it may have written last.
+    const bool alive = running();
+    if (log().find(text) != std::string::npos) return true;
+    if (!alive) return false;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_s)
+      return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 void ChildProcess::Signal(int sig) {
   if (running()) kill(pid_, sig);
 }

@@ -215,6 +215,8 @@ struct Job {
   int scenario = 0, trial = 0;
 };
 
+constexpr double kServerStartTimeout_s = 120.0;
+
 int FirstDomain(const EvalConfig& c) {
   return c.first_domain >= 0 ? c.first_domain : 10 + static_cast<int>(::getpid() % 200);
 }
@@ -317,10 +319,15 @@ class Worker {
   rollout::RobotEpisode* EpisodeFor(const std::string& task) {
     auto& ep = episodes_[task];
     if (ep) return ep.get();
-    if (server_)
+    if (server_) {
+      // The server this worker started may be slow to come up (a loaded
+      // machine, sanitizers): wait for it as long as it lives.
+      rollout::DdsEpisodeConfig dc;
+      dc.connect_timeout_s = kServerStartTimeout_s;
+      dc.server_alive = [this] { return server_->running(); };
       ep = std::make_unique<rollout::DdsEpisode>(*participant_, Spec(task),
-                                                 controller::TeleopGains());
-    else
+                                                 controller::TeleopGains(), dc);
+    } else
       ep = std::make_unique<rollout::LocalEpisode>(Spec(task), controller::TeleopGains());
     return ep.get();
   }

@@ -69,11 +69,12 @@ void DdsEpisode::Reset(uint64_t seed) {
   // The server must be there: every arm's state arrives (once; between
   // episodes the server repeats the last state, which is not a new one).
   for (auto& a : robots_)
-    SAIL_THROW_UNLESS(connected_ || a->robot.Connect(config_.connect_timeout_s),
-                      "dds episode: no state from robot '"
-                          << a->robot.robot() << "' of world '" << spec_.name << "' within "
-                          << config_.connect_timeout_s << " s (is the server running, on this "
-                          << "DDS domain, serving this world?)");
+    SAIL_THROW_UNLESS(
+        connected_ || a->robot.Connect(config_.connect_timeout_s, config_.server_alive),
+        "dds episode: no state from robot '" << a->robot.robot() << "' of world '" << spec_.name
+                                             << "' within " << config_.connect_timeout_s
+                                             << " s (is the server running, on this "
+                                             << "DDS domain, serving this world?)");
   connected_ = true;
   status_ = episode_.Reset(seed);
   for (auto& a : robots_) {

@@ -4,6 +4,8 @@
 // a client without a server fails with a message saying so.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <cstdio>
 #include <optional>
 
@@ -130,6 +132,21 @@ TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("is the server running"), std::string::npos) << e.what();
   }
+}
+
+// A client that started its server waits long for a slow start, but not
+// once the server has gone.
+TEST_F(PolicyOverDds, AClientStopsWaitingOnceItsServerHasGone) {
+  participant_ = std::make_unique<protocol::Participant>(domain_);
+  rollout::DdsEpisodeConfig c;
+  c.connect_timeout_s = 60.0;
+  int asked = 0;
+  c.server_alive = [&asked] { return ++asked < 3; };
+  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THROW(remote.Reset(1), Error);
+  EXPECT_EQ(asked, 3);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
 }
 
 }  // namespace

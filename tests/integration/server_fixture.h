@@ -16,14 +16,22 @@ namespace sail::testing {
 class ServerProcessTest : public ::testing::Test {
  protected:
   // Starts the server (franka_table unless `extra` names worlds) with a
-  // 0.3 s command timeout.
+  // 0.3 s command timeout, and waits until it serves (a previous one of this
+  // test is stopped first).
   void StartServer(const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv = {
         SAIL_EXECUTABLE,       "server", "--domain", std::to_string(domain_.domain_id),
         "--command-timeout-s", "0.3"};
     argv.insert(argv.end(), extra.begin(), extra.end());
+    server_.reset();  // a previous server of this test ends first
     server_ = std::make_unique<ChildProcess>(argv, log_);
     ASSERT_TRUE(server_->started());
+    // Serving before the test's clients look for it: a loaded machine or
+    // the sanitizers can make the start slow, a server that refused its
+    // arguments ends at once.
+    ASSERT_TRUE(server_->WaitForLog("sail server: serving", kServerStart_s) || !server_->running())
+        << "the server did not start serving within " << kServerStart_s << " s:\n"
+        << server_->log();
     participant_ = std::make_unique<protocol::Participant>(domain_);
   }
   void TearDown() override {
@@ -44,6 +52,7 @@ class ServerProcessTest : public ::testing::Test {
     return s;
   }
 
+  static constexpr double kServerStart_s = 120.0;
   protocol::DdsConfig domain_{
       TestDomain(), std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml"};
   std::string log_ = "/tmp/sail_server_test_" + std::to_string(::getpid()) + ".log";

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ class DdsRobot : public RobotInterface {
   DdsRobot(const protocol::Participant& participant, const std::string& world,
            const std::string& robot);
   bool Connect(double timeout_s) override;
+  // Connect, giving up early once `alive` answers false (a server process
+  // the caller started has exited), so a slow start can have a long timeout.
+  bool Connect(double timeout_s, const std::function<bool()>& alive);
   bool read(protocol::RobotStateMsg* state, double timeout_s) override;
   void write(protocol::JointCommandMsg command) override;
   void RepeatLast() override;

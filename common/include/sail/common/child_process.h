@@ -29,6 +29,9 @@ class ChildProcess {
   int exit_code() const;
   // Everything it wrote so far.
   std::string log() const;
+  // Waits up to timeout_s for `text` to appear in the log; false once the
+  // timeout passed or the process ended without writing it.
+  bool WaitForLog(const std::string& text, double timeout_s);
   const std::string& log_path() const { return log_path_; }
 
  private:

@@ -9,6 +9,7 @@
 // same code runs in real time.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,7 +25,12 @@ namespace sail::rollout {
 
 struct DdsEpisodeConfig {
   double connect_timeout_s = 10.0;  // for the server to appear
-  double state_timeout_s = 10.0;    // no new state for this long: the server is gone
+  // When set, waiting for the server stops early once this answers false
+  // (e.g. a server process this client started has exited): a caller that
+  // owns the server can give a slow start a long timeout without waiting
+  // it out for a server that died.
+  std::function<bool()> server_alive;
+  double state_timeout_s = 10.0;  // no new state for this long: the server is gone
   // How long to wait for the object poses of a state's tick (they are sent
   // first, best effort); afterwards the newest ones are used and counted.
   double object_wait_s = 0.05;
