@@ -29,7 +29,9 @@ struct ClientOptions {
   uint64_t seed = 0;
   std::string log_csv;
   double torque_rate_nm_s = 0.0;
-  double connect_timeout_s = 10.0;  // for the server to appear
+  std::vector<std::string> cameras;  // frames to receive and measure
+  std::string client_name;           // on ClientHealth (default host/pid)
+  double connect_timeout_s = 10.0;   // for the server to appear
   // When set, waiting for the server stops once this answers false.
   std::function<bool()> server_alive;
 };
@@ -44,6 +46,10 @@ struct ClientRun {
   client::StateStreamStats stream;
   protocol::RobotHealthMsg server_health;
   bool have_server_health = false;
+  // Per stream, as each side measured it (docs/dds.md): the client's state
+  // stream and cameras, and the server's EpisodeStatus.streams.
+  std::vector<protocol::StreamHealthMsg> client_streams, server_streams;
+  std::vector<uint64_t> frames;  // per camera of ClientOptions::cameras, received
 };
 
 // Connects to the served world, resets and starts an episode (unless

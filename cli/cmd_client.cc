@@ -3,22 +3,119 @@
 // factor, and print tracking statistics (the paper's "replay at different
 // speeds and gains" experiment).
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <thread>
 
 #include "cli/client_run.h"
 #include "cli/commands.h"
+#include "cli/stream_table.h"
 #include "sail/client/control_loop.h"
+#include "sail/client/dds_camera.h"
 #include "sail/client/dds_robot.h"
 #include "sail/client/trajectories.h"
 #include "sail/common/check.h"
+#include "sail/protocol/topics.h"
 #include "sail/worlds/world_spec.h"
 
 namespace sail::cli {
 namespace {
 
 controller::OscGains Gains(const std::string& name) { return controller::GainsByName(name); }
+
+// Beside the control loop: receives the named cameras' frames (aged
+// against the tick time of the newest state seen, so in lockstep up to one
+// control period less than the injected delay) and publishes what this
+// client experienced on ClientHealth every half second and once at the end.
+class HealthReporter {
+ public:
+  HealthReporter(const protocol::Participant& p, const worlds::WorldSpec& world,
+                 const std::string& robot, const client::DdsRobot* link,
+                 const std::vector<std::string>& cameras, std::string name)
+      : world_(world.name),
+        name_(name.empty() ? client::DefaultClientName() : std::move(name)),
+        dt_s_(world.physics.dt_s),
+        link_(link),
+        states_(p, protocol::topics::RobotState(world.name, robot), protocol::Qos::kSensor),
+        pub_(p, protocol::topics::ClientHealth(world.name), protocol::Qos::kLatched) {
+    for (const std::string& c : cameras) {
+      bool known = false;
+      std::string names;
+      for (const auto& cs : world.cameras) {
+        known = known || cs.name == c;
+        names += (names.empty() ? "" : ", ") + cs.name;
+      }
+      SAIL_THROW_UNLESS(known, "--camera " << c << ": world '" << world.name
+                                           << "' has no such camera (it has: "
+                                           << (names.empty() ? "none" : names) << ")");
+      cameras_.push_back(std::make_unique<client::DdsCamera>(p, world.name, c, 4));
+    }
+  }
+  ~HealthReporter() { Stop(); }
+
+  void Start(uint32_t episode) {
+    episode_ = episode;
+    for (auto& c : cameras_) c->SetEpisode(episode);
+    stop_ = false;
+    thread_ = std::thread([this] { Loop(); });
+  }
+  // Joins the thread and publishes the last report.
+  void Stop() {
+    if (!thread_.joinable()) return;
+    stop_ = true;
+    thread_.join();
+    Publish();
+  }
+  std::vector<protocol::StreamHealthMsg> streams() const {
+    std::vector<protocol::StreamHealthMsg> out = link_->stream_health();
+    for (const auto& c : cameras_) out.push_back(c->health());
+    return out;
+  }
+  uint64_t frames(size_t camera) const { return cameras_[camera]->health().samples; }
+
+ private:
+  void Loop() {
+    auto last = std::chrono::steady_clock::now();
+    while (!stop_) {
+      // The newest state's tick time is where the client is.
+      inbox_.clear();
+      states_.Take(&inbox_);
+      for (const auto& s : inbox_)
+        if (s.episode >= episode_) now_s_ = std::max(now_s_, static_cast<double>(s.tick) * dt_s_);
+      for (auto& c : cameras_) c->Poll(now_s_);
+      if (std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
+        last = std::chrono::steady_clock::now();
+        Publish();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  void Publish() {
+    protocol::ClientHealthMsg h;
+    h.world = world_;
+    h.client = name_;
+    h.episode = episode_;
+    h.time_s = now_s_;
+    h.streams = streams();
+    pub_.Publish(h);
+  }
+
+  std::string world_, name_;
+  double dt_s_;
+  const client::DdsRobot* link_;
+  protocol::Subscriber<protocol::RobotStateMsg> states_;
+  protocol::Publisher<protocol::ClientHealthMsg> pub_;
+  std::vector<std::unique_ptr<client::DdsCamera>> cameras_;
+  std::vector<protocol::RobotStateMsg> inbox_;
+  uint32_t episode_ = 0;
+  double now_s_ = 0.0;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -45,7 +142,9 @@ ClientRun DriveClient(const ClientOptions& o) {
   dds.config_file = o.dds_config;
   protocol::Participant participant(dds);
   client::DdsRobot robot(participant, world.name, robot_spec->name);
+  robot.set_tick_period_s(world.physics.dt_s);
   client::EpisodeClient episode(participant, world.name);
+  HealthReporter reporter(participant, world, robot_spec->name, &robot, o.cameras, o.client_name);
   // Wait for the server, then (unless told not to) reset the episode and
   // wait for its first state.
   const auto connect = [&](double timeout_s) {
@@ -80,7 +179,9 @@ ClientRun DriveClient(const ClientOptions& o) {
   }
   client::TrajectoryTarget targets(poses, widths, o.speed_factor, !o.no_feed_forward);
   const double duration = o.duration_s > 0 ? o.duration_s : targets.duration_s() + 1.0;
-  if (!o.no_reset) episode.Start();
+  uint32_t episode_id = 0;
+  if (!o.no_reset) episode_id = episode.Start().episode;
+  reporter.Start(episode_id);
 
   client::ControlLoop loop(&robot, &model, &osc, &targets);
   SAIL_THROW_UNLESS(o.clock == "lockstep" || o.clock == "realtime",
@@ -92,13 +193,18 @@ ClientRun DriveClient(const ClientOptions& o) {
   run.duration_s = duration;
   run.log = loop.log();
   run.stream = robot.stream_stats();
+  reporter.Stop();
+  run.client_streams = reporter.streams();
+  for (size_t i = 0; i < o.cameras.size(); ++i) run.frames.push_back(reporter.frames(i));
   protocol::EpisodeStatusMsg status;
-  if (episode.Latest(&status, 0.5))
+  if (episode.Latest(&status, 0.5)) {
     for (const auto& h : status.robots)
       if (h.robot == robot_spec->name) {
         run.server_health = h;
         run.have_server_health = true;
       }
+    run.server_streams = status.streams;
+  }
   return run;
 }
 
@@ -141,6 +247,10 @@ void Run(const ClientOptions& o) {
         1e3 * h.actuation_latency_max_s, static_cast<unsigned long long>(h.states_dropped),
         static_cast<unsigned long long>(h.commands_dropped));
   }
+  // Every stream, as each side measured it.
+  PrintStreamHeader(stdout);
+  PrintStreams(stdout, "client", run.client_streams);
+  PrintStreams(stdout, "server", run.server_streams);
   if (!o.log_csv.empty()) {
     std::ofstream out(o.log_csv);
     SAIL_THROW_UNLESS(out.good(), "cannot write '" << o.log_csv << "'");
@@ -194,6 +304,11 @@ void RegisterClientCommand(CLI::App& app) {
                 "Do not reset and start the episode (join a running one)");
   cmd->add_option("--seed", o->seed, "Seed of the episode reset")->capture_default_str();
   cmd->add_option("--log-csv", o->log_csv, "Write target and reached positions per tick");
+  cmd->add_option("--camera", o->cameras,
+                  "Also receive this camera's frames and report their age and drops "
+                  "(repeatable; the server needs --render)");
+  cmd->add_option("--client-name", o->client_name,
+                  "Name on the ClientHealth topic (default: host/pid)");
   cmd->callback([o] { Run(*o); });
 }
 

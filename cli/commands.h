@@ -13,6 +13,7 @@ void RegisterDemoCommands(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
 void RegisterProbeCommand(CLI::App& app);
 void RegisterSweepCommand(CLI::App& app);
+void RegisterMonitorCommand(CLI::App& app);
 void RegisterLabelCommand(CLI::App& app);
 void RegisterEvalCommands(CLI::App& app);    // eval, demo
 void RegisterRolloutCommand(CLI::App& app);  // collect, dataset, replay

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterRolloutCommand(app);
   sail::cli::RegisterEvalCommands(app);
   sail::cli::RegisterSweepCommand(app);
+  sail::cli::RegisterMonitorCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,10 @@
 #include "sail/client/dds_robot.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <random>
 #include <thread>
 
@@ -85,6 +88,7 @@ bool DdsRobot::Peek(protocol::RobotStateMsg* state, double timeout_s) {
 }
 
 void DdsRobot::Observe(const protocol::RobotStateMsg& s) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
   if (s.tick <= seen_tick_) return;  // a re-sent or idle repeat
   const auto now = Clock::now();
   if (seen_tick_ >= 0) {
@@ -95,6 +99,7 @@ void DdsRobot::Observe(const protocol::RobotStateMsg& s) {
     if (step > period_ticks_) missed_ += static_cast<uint64_t>(step / period_ticks_ - 1);
     if (s.stamp_s == seen_stamp_s_) ++stale_;
   }
+  if (tick_period_s_ > 0) age_.Add(static_cast<double>(s.tick) * tick_period_s_ - s.stamp_s);
   ++states_;
   seen_tick_ = s.tick;
   seen_stamp_s_ = s.stamp_s;
@@ -102,17 +107,32 @@ void DdsRobot::Observe(const protocol::RobotStateMsg& s) {
 }
 
 StateStreamStats DdsRobot::stream_stats() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
   StateStreamStats st;
   st.inter_arrival = inter_arrival_.Summary();
+  st.age = age_.Summary();
   st.states = states_;
   st.ticks_missed = missed_;
   st.stale = stale_;
   return st;
 }
 
+std::vector<protocol::StreamHealthMsg> DdsRobot::stream_health() const {
+  const StateStreamStats st = stream_stats();
+  protocol::StreamHealthMsg age = protocol::ToStreamHealth(robot_ + "/state", st.age);
+  age.samples = st.states;
+  age.dropped = st.ticks_missed + st.stale;
+  protocol::StreamHealthMsg gaps =
+      protocol::ToStreamHealth(robot_ + "/state_interarrival", st.inter_arrival);
+  gaps.dropped = st.ticks_missed;
+  return {age, gaps};
+}
+
 void DdsRobot::SetEpisode(uint32_t episode) {
   if (episode == min_episode_) return;
+  std::lock_guard<std::mutex> lock(stats_mutex_);
   inter_arrival_.Clear();
+  age_.Clear();
   seen_tick_ = -1;
   period_ticks_ = 0;
   seen_stamp_s_ = -1.0;
@@ -124,6 +144,12 @@ void DdsRobot::SetEpisode(uint32_t episode) {
 
 void DdsRobot::RepeatLast() {
   if (seq_ > 0) command_pub_.Publish(last_command_);
+}
+
+std::string DefaultClientName() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof(host) - 1) != 0) std::snprintf(host, sizeof(host), "unknown");
+  return std::string(host) + "/" + std::to_string(::getpid());
 }
 
 EpisodeClient::EpisodeClient(const protocol::Participant& p, const std::string& world)

@@ -305,6 +305,27 @@ struct Traits<EpisodeControlMsg> {
   }
 };
 
+using StreamHealthC = sail_msgs_msg_dds__StreamHealth_;
+using StreamHealthSeq = dds_sequence_sail_msgs_msg_dds__StreamHealth_;
+
+void StreamsToC(const std::vector<StreamHealthMsg>& in, std::vector<StreamHealthC>* out) {
+  out->resize(in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const StreamHealthMsg& h = in[i];
+    (*out)[i] = {Str(h.stream),   h.latency_median_s, h.latency_p99_s,
+                 h.latency_max_s, h.samples,          h.dropped};
+  }
+}
+
+void StreamsFromC(const StreamHealthSeq& in, std::vector<StreamHealthMsg>* out) {
+  out->resize(in._length);
+  for (uint32_t i = 0; i < in._length; ++i) {
+    const StreamHealthC& h = in._buffer[i];
+    (*out)[i] = {Str(h.stream),   h.latency_median_s, h.latency_p99_s,
+                 h.latency_max_s, h.samples,          h.dropped};
+  }
+}
+
 template <>
 struct Traits<EpisodeStatusMsg> {
   using C = sail_msgs_msg_dds__EpisodeStatus_;
@@ -312,6 +333,7 @@ struct Traits<EpisodeStatusMsg> {
   struct Out {
     C c;
     std::vector<sail_msgs_msg_dds__RobotHealth_> robots;
+    std::vector<StreamHealthC> streams;
   };
   static void ToC(const EpisodeStatusMsg& m, Out* o) {
     o->robots.resize(m.robots.size());
@@ -339,7 +361,10 @@ struct Traits<EpisodeStatusMsg> {
             m.t_max_s,
             m.success,
             Str(m.message),
-            View<dds_sequence_sail_msgs_msg_dds__RobotHealth_>(o->robots)};
+            View<dds_sequence_sail_msgs_msg_dds__RobotHealth_>(o->robots),
+            {}};
+    StreamsToC(m.streams, &o->streams);
+    o->c.streams = View<StreamHealthSeq>(o->streams);
   }
   static void FromC(const C& c, EpisodeStatusMsg* m) {
     m->world = Str(c.world);
@@ -367,6 +392,28 @@ struct Traits<EpisodeStatusMsg> {
                       r.states_dropped,
                       r.commands_dropped};
     }
+    StreamsFromC(c.streams, &m->streams);
+  }
+};
+
+template <>
+struct Traits<ClientHealthMsg> {
+  using C = sail_msgs_msg_dds__ClientHealth_;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__ClientHealth__desc; }
+  struct Out {
+    C c;
+    std::vector<StreamHealthC> streams;
+  };
+  static void ToC(const ClientHealthMsg& m, Out* o) {
+    StreamsToC(m.streams, &o->streams);
+    o->c = {Str(m.world), Str(m.client), m.episode, m.time_s, View<StreamHealthSeq>(o->streams)};
+  }
+  static void FromC(const C& c, ClientHealthMsg* m) {
+    m->world = Str(c.world);
+    m->client = Str(c.client);
+    m->episode = c.episode;
+    m->time_s = c.time_s;
+    StreamsFromC(c.streams, &m->streams);
   }
 };
 
@@ -569,6 +616,8 @@ template class Publisher<EpisodeControlMsg>;
 template class Publisher<EpisodeStatusMsg>;
 template class Publisher<ImageMsg>;
 template class Publisher<CameraInfoMsg>;
+template class Publisher<ClientHealthMsg>;
+template class Subscriber<ClientHealthMsg>;
 template class Subscriber<ImageMsg>;
 template class Subscriber<CameraInfoMsg>;
 template class Subscriber<ClockMsg>;

@@ -56,10 +56,15 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
       gains_(gains),
       config_(config),
       episode_(p, spec_.name),
-      objects_sub_(p, protocol::topics::ObjectStates(spec_.name), protocol::Qos::kSensor) {
+      objects_sub_(p, protocol::topics::ObjectStates(spec_.name), protocol::Qos::kSensor),
+      health_pub_(p, protocol::topics::ClientHealth(spec_.name), protocol::Qos::kLatched) {
   SAIL_THROW_UNLESS(!spec_.robots.empty(),
                     "dds episode: world '" << spec_.name << "' has no robot");
-  for (const auto& r : spec_.robots) robots_.push_back(std::make_unique<Arm>(p, spec_.name, r));
+  if (config_.client_name.empty()) config_.client_name = client::DefaultClientName();
+  for (const auto& r : spec_.robots) {
+    robots_.push_back(std::make_unique<Arm>(p, spec_.name, r));
+    robots_.back()->robot.set_tick_period_s(spec_.physics.dt_s);
+  }
   max_error_m_.assign(robots_.size(), 0.0);
 }
 
@@ -77,6 +82,8 @@ void DdsEpisode::Reset(uint64_t seed) {
                                              << "DDS domain, serving this world?)");
   connected_ = true;
   status_ = episode_.Reset(seed);
+  inference_.Clear();
+  last_health_s_ = -1e9;
   for (auto& a : robots_) {
     a->robot.SetEpisode(status_.episode);
     a->commanded = false;
@@ -202,6 +209,25 @@ void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
   }
   ++steps_;
   ReadStates();
+  // What this client experienced, now and then and once at the end.
+  if (done_ || time_s() - last_health_s_ >= config_.health_period_s) PublishHealth();
+}
+
+protocol::ClientHealthMsg DdsEpisode::health() const {
+  protocol::ClientHealthMsg h;
+  h.world = spec_.name;
+  h.client = config_.client_name;
+  h.episode = status_.episode;
+  h.time_s = time_s();
+  for (const auto& a : robots_)
+    for (auto& s : a->robot.stream_health()) h.streams.push_back(std::move(s));
+  h.streams.push_back(protocol::ToStreamHealth("inference", inference_.Summary()));
+  return h;
+}
+
+void DdsEpisode::PublishHealth() {
+  last_health_s_ = time_s();
+  health_pub_.Publish(health());
 }
 
 worlds::DemoObservation DdsEpisode::Observe() const {

@@ -186,6 +186,7 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - p.start).count();
   inference_wall_s_ += wall_s;
+  ep_->RecordInference(wall_s);
   ++result_.inferences;
   if (p.guidance > 0) ++result_.guided_inferences;
   if (o_.on_chunk) o_.on_chunk(p.t_obs_s, p.in, out, p.guidance);

@@ -38,6 +38,12 @@ void FillQuaternion(const Eigen::Matrix3d& r, std::array<double, 4>* out) {
   *out = {q.x(), q.y(), q.z(), q.w()};
 }
 
+// A gripper command in its delay line, with the stamp of the state it answered.
+struct TimedGripper {
+  GripperCommand command;
+  double stamp_s = 0.0;
+};
+
 // The DDS side of one robot: its topics, pending commands and health.
 struct RobotLink {
   int index = 0;
@@ -52,12 +58,14 @@ struct RobotLink {
   // Injected latency: states and commands wait in delay lines (sim ticks).
   DelayLine<protocol::RobotStateMsg> state_line;
   DelayLine<protocol::JointCommandMsg> command_line;
-  DelayLine<GripperCommand> gripper_line;
+  DelayLine<TimedGripper> gripper_line;
   std::unique_ptr<LatencySampler> state_sampler, command_sampler, gripper_sampler;
-  std::vector<GripperCommand> due_grippers;
+  std::vector<TimedGripper> due_grippers;
   std::vector<protocol::RobotStateMsg> due_states;
   std::vector<protocol::JointCommandMsg> due_commands;
-  LatencyStats actuation;      // sensing-to-actuation latency of applied commands
+  // Measured per stream: age of published states, sensing to actuation of
+  // torques and of gripper commands (with the injected drops).
+  LatencyStats state_age, actuation, gripper_actuation;
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
   uint64_t last_seq = 0;
   double last_valid_command_s = 0.0;
@@ -82,6 +90,7 @@ struct CameraLink {
   std::unique_ptr<LatencySampler> sampler;
   DelayLine<Frame> line;
   std::vector<Frame> due;
+  LatencyStats age;  // publication minus capture, and dropped frames
 };
 
 // The frame latency of a camera: its own entry, else the "" entry, else none.
@@ -207,6 +216,7 @@ struct WorldRunner::Impl {
         PublishFrame(c, c.image, c.depth, c.info);
       } else {
         const LatencySampler::Draw d = c.sampler->Next();
+        if (d.dropped) c.age.AddDropped();
         if (!d.dropped) {
           c.line.Push(world.tick() + DelayTicks(d.delay_s, world.dt_s()),
                       CameraLink::Frame{c.image, c.depth, c.info});
@@ -220,6 +230,7 @@ struct WorldRunner::Impl {
 
   void PublishFrame(CameraLink& c, const protocol::ImageMsg& image, const protocol::ImageMsg& depth,
                     const protocol::CameraInfoMsg& info) {
+    c.age.Add(world.time_s() - image.stamp_s);
     c.image_pub->Publish(image);
     if (c.depth_pub) c.depth_pub->Publish(depth);
     c.info_pub->Publish(info);
@@ -265,12 +276,16 @@ struct WorldRunner::Impl {
     } else {
       const int64_t k = world.tick();
       const LatencySampler::Draw d = r.state_sampler->Next();
-      if (d.dropped) ++r.health.states_dropped;
+      if (d.dropped) {
+        ++r.health.states_dropped;
+        r.state_age.AddDropped();
+      }
       if (!d.dropped) r.state_line.Push(k + DelayTicks(d.delay_s, world.dt_s()), std::move(now));
       r.due_states.clear();
       if (r.state_line.PopDue(k, &r.due_states) > 0) r.state_msg = std::move(r.due_states.back());
       r.state_msg.tick = k;
     }
+    r.state_age.Add(world.time_s() - r.state_msg.stamp_s);
     r.state_pub->Publish(r.state_msg);
   }
 
@@ -325,6 +340,17 @@ struct WorldRunner::Impl {
       r.health.actuation_latency_max_s = a.max_s;
       status_msg.robots.push_back(r.health);
     }
+    status_msg.streams.clear();
+    for (const auto& r : robots) {
+      status_msg.streams.push_back(
+          protocol::ToStreamHealth(r.name + "/state", r.state_age.Summary()));
+      status_msg.streams.push_back(
+          protocol::ToStreamHealth(r.name + "/command", r.actuation.Summary()));
+      status_msg.streams.push_back(
+          protocol::ToStreamHealth(r.name + "/gripper", r.gripper_actuation.Summary()));
+    }
+    for (const auto& c : cameras)
+      status_msg.streams.push_back(protocol::ToStreamHealth(c.name + "/image", c.age.Summary()));
     status_pub.Publish(status_msg);
   }
 
@@ -343,6 +369,7 @@ struct WorldRunner::Impl {
     for (auto& c : cameras) {
       c.next_due_s = 0.0;
       c.line.Clear();
+      c.age.Clear();
       c.sampler = c.latency
                       ? std::make_unique<LatencySampler>(
                             *c.latency, seed * 1000003ull + 2000 + static_cast<uint64_t>(c.index))
@@ -354,6 +381,8 @@ struct WorldRunner::Impl {
       r.last_seq = 0;
       r.last_valid_command_s = 0.0;
       r.actuation.Clear();
+      r.state_age.Clear();
+      r.gripper_actuation.Clear();
       r.health = protocol::RobotHealthMsg{};
       r.health.robot = r.name;
       r.health.reason = "not commanded yet";
@@ -436,8 +465,10 @@ struct WorldRunner::Impl {
     r.last_seq = c.seq;
     if (check.accepted) {
       ++r.health.commands_accepted;
-      if (std::isfinite(c.stamp_s) && c.stamp_s <= world.time_s())
+      if (std::isfinite(c.stamp_s) && c.stamp_s <= world.time_s()) {
         r.actuation.Add(world.time_s() - c.stamp_s);
+        if (!r.gripper_sampler) r.gripper_actuation.Add(world.time_s() - c.stamp_s);
+      }
       r.health.torques_clamped += static_cast<uint64_t>(check.clamped_joints);
       if (!r.health.reason.empty()) status_dirty = true;
       r.health.reason.clear();
@@ -457,11 +488,12 @@ struct WorldRunner::Impl {
   void Accept(RobotLink& r, const protocol::JointCommandMsg& c, int64_t k) {
     if (r.gripper_sampler) {
       const LatencySampler::Draw d = r.gripper_sampler->Next();
+      if (d.dropped) r.gripper_actuation.AddDropped();
       if (!d.dropped && std::isfinite(c.gripper_width_m) && std::isfinite(c.gripper_speed_m_s) &&
           std::isfinite(c.gripper_force_n))
         r.gripper_line.Push(
             k + DelayTicks(d.delay_s, world.dt_s()),
-            GripperCommand{c.gripper_width_m, c.gripper_speed_m_s, c.gripper_force_n});
+            TimedGripper{{c.gripper_width_m, c.gripper_speed_m_s, c.gripper_force_n}, c.stamp_s});
     }
     if (!r.command_sampler) {
       Apply(r, c);
@@ -469,7 +501,10 @@ struct WorldRunner::Impl {
     }
     r.last_seq = c.seq;
     const LatencySampler::Draw d = r.command_sampler->Next();
-    if (d.dropped) ++r.health.commands_dropped;
+    if (d.dropped) {
+      ++r.health.commands_dropped;
+      r.actuation.AddDropped();
+    }
     if (!d.dropped) r.command_line.Push(k + DelayTicks(d.delay_s, world.dt_s()), c);
   }
 
@@ -484,7 +519,11 @@ struct WorldRunner::Impl {
       if (r.gripper_sampler) {
         r.due_grippers.clear();
         r.gripper_line.PopDue(world.tick(), &r.due_grippers);
-        if (!r.due_grippers.empty()) world.robot(r.index).SetGripperCommand(r.due_grippers.back());
+        for (const TimedGripper& g : r.due_grippers)
+          if (std::isfinite(g.stamp_s) && g.stamp_s <= world.time_s())
+            r.gripper_actuation.Add(world.time_s() - g.stamp_s);
+        if (!r.due_grippers.empty())
+          world.robot(r.index).SetGripperCommand(r.due_grippers.back().command);
       }
     }
   }

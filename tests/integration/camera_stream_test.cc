@@ -8,6 +8,7 @@
 #include <functional>
 #include <thread>
 
+#include "sail/client/dds_camera.h"
 #include "sail/protocol/topics.h"
 #include "sail/robots/robot_model.h"
 #include "server_fixture.h"
@@ -153,6 +154,37 @@ TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
   // The undelayed camera's frames arrive while their time is current.
   EXPECT_GE(wrists.size(), 30u);
   EXPECT_GT(newest_wrist_lead_s, 0.05);
+}
+
+// Both sides measure the frame delay: the server the age of each frame it
+// publishes, the client (DdsCamera) its age on arrival and the drops.
+TEST_F(CameraStreamTest, BothSidesMeasureTheFrameDelayAndTheDrops) {
+  StartServer({"--render", "--camera-latency", "front:fixed_s=0.1,drop=0.1"});
+  client::DdsCamera front(*participant_, "franka_table", "front", 8);
+  client::EpisodeClient status(*participant_, "franka_table");
+  HoldPanda(1.0, [&](const protocol::RobotStateMsg& s) { front.Poll(s.stamp_s); });
+  ASSERT_FALSE(HasFatalFailure());
+  // Arrival: read after the state of its publication tick or the control
+  // tick after it (2 ms control period).
+  const protocol::StreamHealthMsg seen = front.health();
+  EXPECT_EQ(seen.stream, "front/image");
+  EXPECT_GE(seen.latency_median_s, 0.1 - 1e-9);
+  EXPECT_LE(seen.latency_max_s, 0.102 + 1e-9);
+  EXPECT_GE(seen.samples, 18u);
+  EXPECT_GE(seen.dropped, 1u);
+  EXPECT_EQ(front.frames().size(), 8u) << "the cache keeps its capacity";
+  // Publication: exactly 100 ms after capture; the wrist camera on time.
+  protocol::EpisodeStatusMsg st;
+  ASSERT_TRUE(status.Latest(&st, 2.0));
+  const protocol::StreamHealthMsg* sent = protocol::FindStream(st.streams, "front/image");
+  ASSERT_NE(sent, nullptr);
+  EXPECT_NEAR(sent->latency_median_s, 0.1, 1e-9);
+  EXPECT_NEAR(sent->latency_max_s, 0.1, 1e-9);
+  EXPECT_GE(sent->dropped, 1u);
+  const protocol::StreamHealthMsg* wrist = protocol::FindStream(st.streams, "wrist/image");
+  ASSERT_NE(wrist, nullptr);
+  EXPECT_NEAR(wrist->latency_max_s, 0.0, 1e-9);
+  EXPECT_GT(wrist->samples, 30u);
 }
 
 }  // namespace

@@ -3,11 +3,14 @@
 // command delay applies each command exactly 5 ticks late.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
+#include "sail/protocol/topics.h"
 #include "sail/robots/robot_model.h"
 #include "server_fixture.h"
 
@@ -40,6 +43,7 @@ class LatencyTest : public testing::ServerProcessTest {
     StartServer(args);
     client::EpisodeClient episode(*participant_, "franka_table");
     client::DdsRobot robot(*participant_, "franka_table", "panda");
+    robot.set_tick_period_s(0.001);
     robot.SetEpisode(episode.Reset(4).episode);
     EXPECT_TRUE(robot.Connect(10.0));
     episode.Start();
@@ -58,15 +62,29 @@ class LatencyTest : public testing::ServerProcessTest {
       if (s.tick >= ticks) break;
       protocol::JointCommandMsg c;
       c.tick = s.tick;
+      c.stamp_s = s.stamp_s;
       c.tau_nm.assign(g.data(), g.data() + g.size());
       c.tau_nm[0] += 3.0 * std::sin(0.02 * static_cast<double>(s.tick));
       c.gripper_width_m = s.tick >= close_at ? 0.0 : 0.08;
       robot.write(c);
     }
+    // What both sides measured, per stream.
+    client_streams_ = robot.stream_health();
+    server_streams_.clear();
+    protocol::EpisodeStatusMsg status;
+    if (episode.Latest(&status, 1.0)) server_streams_ = status.streams;
     server_.reset();
     participant_.reset();
     return seen;
   }
+
+  // The median latency a side measured on `stream` (-1 when not reported).
+  static double Median(const std::vector<protocol::StreamHealthMsg>& streams,
+                       const std::string& stream) {
+    const protocol::StreamHealthMsg* s = protocol::FindStream(streams, stream);
+    return s ? s->latency_median_s : -1.0;
+  }
+  std::vector<protocol::StreamHealthMsg> client_streams_, server_streams_;
 
   robots::RobotModel panda_ = robots::RobotModel::FromDescription(robots::LoadRobotDescription(
       std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml"));
@@ -88,6 +106,11 @@ TEST_F(LatencyTest, AStateDelayOf30msShowsExactlyTheStateOf30msEarlier) {
   EXPECT_EQ(compared, 171);
   EXPECT_DOUBLE_EQ(delayed.at(10).stamp_s,
                    0.0);  // before the first sample arrives: the initial state
+  // Both sides measured the state delay; sensing to actuation includes it
+  // (a command answers a state measured 30 ms before it acts).
+  EXPECT_NEAR(Median(server_streams_, "panda/state"), 0.03, 1e-9);
+  EXPECT_NEAR(Median(client_streams_, "panda/state"), 0.03, 1e-9);
+  EXPECT_NEAR(Median(server_streams_, "panda/command"), 0.03, 1e-9);
 }
 
 TEST_F(LatencyTest, ACommandDelayOf5msAppliesEachCommandExactly5TicksLate) {
@@ -99,6 +122,10 @@ TEST_F(LatencyTest, ACommandDelayOf5msAppliesEachCommandExactly5TicksLate) {
     ASSERT_TRUE(delayed.count(k) && plain.count(k - 5)) << k;
     EXPECT_EQ(delayed.at(k).tau_nm, plain.at(k - 5).tau_nm) << "tick " << k;
   }
+  // The server measured it, on the gripper too (it goes with the command).
+  EXPECT_NEAR(Median(server_streams_, "panda/command"), 0.005, 1e-9);
+  EXPECT_NEAR(Median(server_streams_, "panda/gripper"), 0.005, 1e-9);
+  EXPECT_NEAR(Median(server_streams_, "panda/state"), 0.0, 1e-9);
 }
 
 TEST_F(LatencyTest, AGripperDelayOf20msMovesOnlyTheGripperCommand) {
@@ -114,6 +141,8 @@ TEST_F(LatencyTest, AGripperDelayOf20msMovesOnlyTheGripperCommand) {
   // The torques are not delayed: the same command acted at every tick.
   for (int64_t k = 1; k <= 200; ++k)
     EXPECT_EQ(delayed.at(k).tau_nm, plain.at(k).tau_nm) << "tick " << k;
+  EXPECT_NEAR(Median(server_streams_, "panda/gripper"), 0.02, 1e-9);
+  EXPECT_NEAR(Median(server_streams_, "panda/command"), 0.0, 1e-9);
 }
 
 TEST_F(LatencyTest, JitterAndDropsRepeatWithTheSameSeed) {
@@ -161,10 +190,28 @@ TEST_F(LatencyTest, RealTimeLatencyStatisticsIncludeTheInjectedDelay) {
   ASSERT_TRUE(status.Latest(&first, 20.0)) << "the server did not come up";
   testing::ChildProcess client(
       {SAIL_EXECUTABLE, "client", "--domain", std::to_string(domain_.domain_id), "--clock",
-       "realtime", "--duration-s", "1.5", "--controller", "high"},
+       "realtime", "--duration-s", "1.5", "--controller", "high", "--client-name", "rt-test"},
       log_ + ".rt_client.log");
-  ASSERT_TRUE(client.Wait(30.0));
+  // The client publishes what it experiences while it runs.
+  protocol::Subscriber<protocol::ClientHealthMsg> health(
+      *participant_, protocol::topics::ClientHealth("franka_table"), protocol::Qos::kLatched);
+  std::vector<protocol::ClientHealthMsg> reports, got;
+  const auto start = std::chrono::steady_clock::now();
+  while (client.running() && std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
+    got.clear();
+    health.Take(&got);
+    reports.insert(reports.end(), got.begin(), got.end());
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(client.Wait(5.0));
   ASSERT_EQ(client.exit_code(), 0) << client.log();
+  ASSERT_FALSE(reports.empty()) << "no ClientHealth report";
+  EXPECT_EQ(reports.back().client, "rt-test");
+  const protocol::StreamHealthMsg* age =
+      protocol::FindStream(reports.back().streams, "panda/state");
+  ASSERT_NE(age, nullptr);
+  EXPECT_NEAR(age->latency_median_s, 0.02, 1e-9) << "the injected state delay, in sim time";
+  EXPECT_GT(age->samples, 100u);
   const std::string out = client.log();
   // "actuation latency (server): median 32.000 ms, p99 ..."
   const auto at = out.find("actuation latency (server): median ");
@@ -175,6 +222,9 @@ TEST_F(LatencyTest, RealTimeLatencyStatisticsIncludeTheInjectedDelay) {
   const auto st = out.find("state stream (client): ");
   ASSERT_NE(st, std::string::npos) << out;
   EXPECT_GT(std::stoi(out.substr(st + 23)), 300) << "states at 500 Hz over 1.5 s";
+  // The per-stream table has both sides.
+  EXPECT_NE(out.find("panda/state_interarrival     client"), std::string::npos) << out;
+  EXPECT_NE(out.find("panda/command                server"), std::string::npos) << out;
 }
 
 // The comma-separated fields of a line of sweep.csv.

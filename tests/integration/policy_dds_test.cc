@@ -114,6 +114,13 @@ TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
   ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
   // Chunks arrive when the inference is done: at least its 0.35 s later.
   for (const auto& c : r.chunks) EXPECT_GE(c.t_arrive_s - c.t_obs_s, 0.3) << c.t_obs_s;
+  // The client reports it: every inference's wall time, and the state stream.
+  const protocol::ClientHealthMsg h = remote.health();
+  const protocol::StreamHealthMsg* inference = protocol::FindStream(h.streams, "inference");
+  ASSERT_NE(inference, nullptr);
+  EXPECT_EQ(inference->samples, static_cast<uint64_t>(r.inferences));
+  EXPECT_GE(inference->latency_median_s, 0.35);
+  ASSERT_NE(protocol::FindStream(h.streams, "panda/state"), nullptr);
   // The robot kept moving meanwhile: once the schedule knew what inference
   // costs, the plan did not run out (the first chunk was planned blind).
   EXPECT_LE(r.schedule.exhaustions, 2);

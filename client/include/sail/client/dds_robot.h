@@ -4,6 +4,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ namespace sail::client {
 // repeated an old measurement (a sample dropped or still delayed upstream).
 struct StateStreamStats {
   LatencySummary inter_arrival;  // wall time between consecutive new states
+  // Sim-time age of each new state on arrival (the tick it asks for minus
+  // its measurement stamp: the observation delay the client experiences);
+  // only with set_tick_period_s.
+  LatencySummary age;
   uint64_t states = 0;
   uint64_t ticks_missed = 0;  // gaps in the tick sequence beyond the control period
   uint64_t stale = 0;         // a new tick carrying the previous measurement's stamp
@@ -41,7 +46,12 @@ class DdsRobot : public RobotInterface {
   // waits up to timeout_s for a first one.
   bool Peek(protocol::RobotStateMsg* state, double timeout_s);
   const std::string& robot() const { return robot_; }
-  StateStreamStats stream_stats() const;
+  // The physics step, so a state's tick gives the sim time it was sent at.
+  void set_tick_period_s(double dt_s) { tick_period_s_ = dt_s; }
+  StateStreamStats stream_stats() const;  // thread-safe
+  // The same as topic entries: "<robot>/state" (age; dropped = ticks never
+  // seen + stale repeats) and "<robot>/state_interarrival" (wall clock).
+  std::vector<protocol::StreamHealthMsg> stream_health() const;
 
  private:
   std::string robot_;
@@ -54,14 +64,20 @@ class DdsRobot : public RobotInterface {
   uint32_t min_episode_ = 0;
   uint64_t seq_ = 0;
   protocol::JointCommandMsg last_command_;
-  // Stream statistics of the current episode.
+  // Stream statistics of the current episode (guarded: another thread may
+  // report them while the control loop reads).
   void Observe(const protocol::RobotStateMsg& s);
-  LatencyStats inter_arrival_;
+  mutable std::mutex stats_mutex_;
+  LatencyStats inter_arrival_, age_;
+  double tick_period_s_ = 0.0;
   std::chrono::steady_clock::time_point last_arrival_{};
   int64_t seen_tick_ = -1, period_ticks_ = 0;
   double seen_stamp_s_ = -1.0;
   uint64_t states_ = 0, missed_ = 0, stale_ = 0;
 };
+
+// This process's name on the ClientHealth topic: "<host>/<pid>".
+std::string DefaultClientName();
 
 // Episode calls on one world: reset with a seed, start, stop, and the status
 // the server publishes.

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/latency_stats.h"
+
 namespace sail::protocol {
 
 struct ClockMsg {
@@ -109,6 +111,20 @@ struct RobotHealthMsg {
   uint64_t commands_dropped = 0;
 };
 
+// See the IDL (StreamHealth_): one stream's measured latency and losses.
+struct StreamHealthMsg {
+  std::string stream;
+  double latency_median_s = 0.0;
+  double latency_p99_s = 0.0;
+  double latency_max_s = 0.0;
+  uint64_t samples = 0;
+  uint64_t dropped = 0;
+};
+
+inline StreamHealthMsg ToStreamHealth(std::string stream, const LatencySummary& s) {
+  return {std::move(stream), s.median_s, s.p99_s, s.max_s, s.samples, s.dropped};
+}
+
 struct EpisodeStatusMsg {
   std::string world;
   uint64_t last_request_id = 0;
@@ -121,7 +137,24 @@ struct EpisodeStatusMsg {
   bool success = false;
   std::string message;
   std::vector<RobotHealthMsg> robots;
+  std::vector<StreamHealthMsg> streams;
 };
+
+struct ClientHealthMsg {
+  std::string world;
+  std::string client;
+  uint32_t episode = 0;
+  double time_s = 0.0;
+  std::vector<StreamHealthMsg> streams;
+};
+
+// The entry for `stream`, or null.
+inline const StreamHealthMsg* FindStream(const std::vector<StreamHealthMsg>& streams,
+                                         const std::string& stream) {
+  for (const auto& s : streams)
+    if (s.stream == stream) return &s;
+  return nullptr;
+}
 
 const char* ToString(EpisodeState state);
 

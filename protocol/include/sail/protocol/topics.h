@@ -15,6 +15,9 @@ inline std::string EpisodeControl(const std::string& world) {
 inline std::string EpisodeStatus(const std::string& world) {
   return "rt/" + world + "/episode_status";
 }
+inline std::string ClientHealth(const std::string& world) {
+  return "rt/" + world + "/client_health";
+}
 inline std::string Image(const std::string& world, const std::string& camera) {
   return "rt/" + world + "/" + camera + "/image";
 }

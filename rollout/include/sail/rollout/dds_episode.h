@@ -34,6 +34,10 @@ struct DdsEpisodeConfig {
   // How long to wait for the object poses of a state's tick (they are sent
   // first, best effort); afterwards the newest ones are used and counted.
   double object_wait_s = 0.05;
+  // Who reports on the ClientHealth topic (default: host/pid), and how often
+  // in sim time (also once when the episode ends).
+  std::string client_name;
+  double health_period_s = 0.5;
 };
 
 class DdsEpisode : public RobotEpisode {
@@ -62,6 +66,10 @@ class DdsEpisode : public RobotEpisode {
   double gripper_open_m(int arm) const override;
   bool done() const override { return done_; }
   bool success() const override { return status_.success; }
+  void RecordInference(double wall_s) override { inference_.Add(wall_s); }
+  // What this client experienced, as it publishes it on ClientHealth:
+  // every arm's state stream and the policy's inference time.
+  protocol::ClientHealthMsg health() const;
   const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
 
   // States answered, and states whose object poses arrived late or never.
@@ -75,6 +83,7 @@ class DdsEpisode : public RobotEpisode {
   bool ReadStates();
   void ReadObjects(int64_t tick);
   void CheckStatus();
+  void PublishHealth();
 
   worlds::WorldSpec spec_;
   controller::OscGains gains_;
@@ -85,6 +94,9 @@ class DdsEpisode : public RobotEpisode {
   std::vector<protocol::ObjectStatesMsg> objects_inbox_;
   protocol::ObjectStatesMsg objects_;
   protocol::EpisodeStatusMsg status_;
+  protocol::Publisher<protocol::ClientHealthMsg> health_pub_;
+  LatencyStats inference_;
+  double last_health_s_ = -1e9;
   bool connected_ = false, done_ = false;
   long long steps_ = 0, late_objects_ = 0;
   std::vector<double> max_error_m_;

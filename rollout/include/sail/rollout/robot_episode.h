@@ -70,6 +70,9 @@ class RobotEpisode {
   virtual const std::vector<double>& max_tracking_error_m() const = 0;
   // The simulated world when it lives in this process (filming), else null.
   virtual const server::SimWorld* sim_world() const { return nullptr; }
+  // Told the wall-clock time of each policy inference, for an episode that
+  // reports what its client experienced (over DDS).
+  virtual void RecordInference(double /*wall_s*/) {}
 };
 
 }  // namespace sail::rollout

@@ -1,0 +1,52 @@
+// One camera's frames over the topic contract, as a client receives them:
+// the newest frames in a TimedCache by capture stamp (the paper's
+// per-modality cache, for observation alignment), frames lost upstream
+// counted from sequence gaps, and each frame's age on arrival: the sim time
+// the client is at (the tick time of its newest robot state) minus the
+// capture stamp, so a camera delay injected by the server is seen here.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sail/client/observation_cache.h"
+#include "sail/common/latency_stats.h"
+#include "sail/protocol/dds.h"
+
+namespace sail::client {
+
+class DdsCamera {
+ public:
+  // `capacity` frames are kept (>= 1).
+  DdsCamera(const protocol::Participant& participant, const std::string& world,
+            const std::string& camera, size_t capacity = 100);
+
+  // Takes every frame that arrived; `now_s` is the client's sim time (the
+  // tick time of the newest state it read). Frames of earlier episodes are
+  // skipped. Returns how many new frames were kept.
+  int Poll(double now_s);
+  // Waits up to timeout_s for a frame to arrive, then polls.
+  int WaitAndPoll(double now_s, double timeout_s);
+
+  // From now on, frames of episodes before `episode` are stale; the cache
+  // and statistics restart.
+  void SetEpisode(uint32_t episode);
+
+  const std::string& camera() const { return camera_; }
+  const TimedCache<protocol::ImageMsg>& frames() const { return frames_; }
+  // "<camera>/image": age on arrival (sim time), frames kept, frames lost.
+  protocol::StreamHealthMsg health() const;
+
+ private:
+  std::string camera_;
+  protocol::Subscriber<protocol::ImageMsg> sub_;
+  std::vector<protocol::ImageMsg> inbox_;
+  TimedCache<protocol::ImageMsg> frames_;
+  size_t capacity_;
+  uint32_t min_episode_ = 0;
+  uint64_t last_seq_ = 0;
+  LatencyStats age_;
+};
+
+}  // namespace sail::client
