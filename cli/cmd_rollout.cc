@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "cli/stream_table.h"
 #include "sail/common/check.h"
 #include "sail/common/latency.h"
 #include "sail/common/progress.h"
@@ -50,6 +51,7 @@ void RunRollout(const RolloutOptions& o) {
   // In process, or the client of a served world of the same file.
   std::unique_ptr<protocol::Participant> participant;
   std::unique_ptr<rollout::RobotEpisode> episode;
+  rollout::DdsEpisode* dds_episode = nullptr;  // the same, over DDS
   if (o.transport == "process") {
     episode = std::make_unique<rollout::LocalEpisode>(std::move(spec), controller::TeleopGains());
   } else {
@@ -60,8 +62,10 @@ void RunRollout(const RolloutOptions& o) {
     rollout::DdsEpisodeConfig dds;
     // Real time: the states do not wait for object poses, so neither do we.
     if (o.realtime) dds.object_wait_s = 0.002;
-    episode = std::make_unique<rollout::DdsEpisode>(*participant, std::move(spec),
-                                                    controller::TeleopGains(), dds);
+    auto remote = std::make_unique<rollout::DdsEpisode>(*participant, std::move(spec),
+                                                        controller::TeleopGains(), dds);
+    dds_episode = remote.get();
+    episode = std::move(remote);
   }
   rollout::RobotEpisode& ep = *episode;
   rollout::PolicyRolloutOptions opts;
@@ -128,6 +132,12 @@ void RunRollout(const RolloutOptions& o) {
                 .c_str(),
       opts.method.gains.c_str(), ok, o.seeds, 100.0 * ok / n, ok ? time_ok / ok : 0.0, speed / n,
       100 * guided / n, exhaustions, 1000 * infer / n);
+  // Over DDS: the last episode's latency per stream, as both sides measured it.
+  if (dds_episode) {
+    PrintStreamHeader(stdout);
+    PrintStreams(stdout, "client", dds_episode->health().streams);
+    PrintStreams(stdout, "server", dds_episode->server_streams());
+  }
 }
 
 }  // namespace

@@ -70,6 +70,8 @@ class DdsEpisode : public RobotEpisode {
   // What this client experienced, as it publishes it on ClientHealth:
   // every arm's state stream and the policy's inference time.
   protocol::ClientHealthMsg health() const;
+  // The server's view of this episode's streams (EpisodeStatus.streams).
+  const std::vector<protocol::StreamHealthMsg>& server_streams() const { return status_.streams; }
   const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
 
   // States answered, and states whose object poses arrived late or never.
