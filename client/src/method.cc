@@ -34,7 +34,8 @@ MethodSpec Sail(double c_fast) {
 }  // namespace
 
 std::vector<std::string> MethodNames() {
-  return {"dp", "dp_fast", "sail", "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
+  return {"dp",         "dp_fast",    "awe",       "sail",
+          "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
 }
 
 MethodSpec MethodByName(const std::string& name, double c_fast) {
@@ -45,6 +46,15 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
     MethodSpec m = Dp(c_fast);
     m.name = name;
     m.summary = "DP-Fast: Diffusion Policy with every interval scaled by a fixed c";
+    return m;
+  }
+  if (name == "awe") {
+    // Faster only through its labels: each action is a waypoint ahead.
+    MethodSpec m = Dp(1.0);
+    m.name = name;
+    m.action_source = "awe";
+    m.summary =
+        "AWE: Diffusion Policy trained on AWE waypoint labels, at demo speed, teleop controller";
     return m;
   }
   MethodSpec m = Sail(c_fast);

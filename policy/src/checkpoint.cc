@@ -29,6 +29,7 @@ json ConfigJson(const PolicyConfig& c) {
           {"pred_horizon", c.pred_horizon},
           {"cond_horizon", c.cond_horizon},
           {"action_source", c.action_source},
+          {"awe_error_m", c.awe_error_m},
           {"normalizer_min_range", c.normalizer_min_range},
           {"down_dims", c.down_dims},
           {"kernel_size", c.kernel_size},
@@ -64,6 +65,7 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("pred_horizon").get_to(c.pred_horizon);
   j.at("cond_horizon").get_to(c.cond_horizon);
   j.at("action_source").get_to(c.action_source);
+  c.awe_error_m = j.value("awe_error_m", c.awe_error_m);  // older checkpoints: the default
   j.at("normalizer_min_range").get_to(c.normalizer_min_range);
   j.at("down_dims").get_to(c.down_dims);
   j.at("kernel_size").get_to(c.kernel_size);

@@ -14,8 +14,9 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.cond_horizon >= 0 && c.cond_horizon < c.pred_horizon,
                     "cond_horizon must be in [0, pred_horizon)");
   SAIL_THROW_UNLESS(
-      c.action_source == "reached" || c.action_source == "commanded",
-      "action_source must be 'reached' or 'commanded', got '" << c.action_source << "'");
+      c.action_source == "reached" || c.action_source == "commanded" || c.action_source == "awe",
+      "action_source must be 'reached', 'commanded' or 'awe', got '" << c.action_source << "'");
+  SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
   for (int d : c.down_dims)
@@ -52,6 +53,8 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
                    "pred_horizon",
                    "cond_horizon",
                    "action_source",
+                   "awe_error_m",
+                   "normalizer_min_range",
                    "down_dims",
                    "kernel_size",
                    "group_norm_groups",
@@ -85,6 +88,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
   c.pred_horizon = GetOr(n, "pred_horizon", path, c.pred_horizon);
   c.cond_horizon = GetOr(n, "cond_horizon", path, c.cond_horizon);
   c.action_source = GetOr(n, "action_source", path, c.action_source);
+  c.awe_error_m = GetOr(n, "awe_error_m", path, c.awe_error_m);
   c.normalizer_min_range = GetOr(n, "normalizer_min_range", path, c.normalizer_min_range);
   c.down_dims = GetOr(n, "down_dims", path, c.down_dims);
   c.kernel_size = GetOr(n, "kernel_size", path, c.kernel_size);

@@ -275,15 +275,21 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
   const int a = model->layout.action_dim;
   torch::Tensor x = torch::randn({b, horizon_, a}, gen);
   // Unconditional rows have a zero condition and flag 0 (the null token);
-  // guided sampling stacks [uncond; cond] into one batch of 2B.
+  // guided sampling stacks [uncond; cond] into one batch of 2B. With w = 1
+  // the blend eu + w (ec - eu) is ec: the conditional rows alone, batch B.
   const torch::Tensor null_cond = torch::zeros({b, model->condition_dim - 1});
   torch::Tensor cond_rows, local_rows;
   const bool guided = condition != nullptr;
-  if (guided) {
+  const bool blend = guided && w != 1.0;
+  if (blend) {
     const torch::Tensor conds = torch::cat({null_cond, *condition}, 0);
     const torch::Tensor flags = torch::cat({torch::zeros({b, 1}), torch::ones({b, 1})}, 0);
     cond_rows = model->GlobalCondition(torch::cat({features, features}, 0), conds, flags);
     local_rows = model->LocalCondition(conds, flags);
+  } else if (guided) {
+    const torch::Tensor flags = torch::ones({b, 1});
+    cond_rows = model->GlobalCondition(features, *condition, flags);
+    local_rows = model->LocalCondition(*condition, flags);
   } else {
     const torch::Tensor flags = torch::zeros({b, 1});
     cond_rows = model->GlobalCondition(features, null_cond, flags);
@@ -292,10 +298,10 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
   for (size_t i = 0; i < timesteps_.size(); ++i) {
     const int t = timesteps_[i];
     const int prev = i + 1 < timesteps_.size() ? timesteps_[i + 1] : -1;
-    const torch::Tensor input = guided ? torch::cat({x, x}, 0) : x;
+    const torch::Tensor input = blend ? torch::cat({x, x}, 0) : x;
     const torch::Tensor step = torch::full({input.size(0)}, t, torch::kInt64);
     torch::Tensor eps = model->unet->forward(input, step, cond_rows, local_rows);
-    if (guided) {
+    if (blend) {
       const torch::Tensor eu = eps.slice(0, 0, b), ec = eps.slice(0, b, 2 * b);
       eps = eu + w * (ec - eu);
     }

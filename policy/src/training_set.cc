@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sail/common/check.h"
+#include "sail/policy/waypoints.h"
 
 namespace sail::policy {
 
@@ -57,8 +58,12 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
       a.obs.middleCols(at, m.cols()) = m;
       at += m.cols();
     }
-    a.actions = config.action_source == "reached" ? Eigen::MatrixXd(d.actions_reached)
-                                                  : Eigen::MatrixXd(d.actions);
+    if (config.action_source == "reached")
+      a.actions = d.actions_reached;
+    else if (config.action_source == "awe")
+      a.actions = AweWaypointActions(d.actions, config.awe_error_m);
+    else
+      a.actions = d.actions;
     if (config.critical_labels == "dataset") {
       const auto it = d.obs.find("critical");
       SAIL_THROW_UNLESS(it != d.obs.end(), where << ": no obs/critical labels (run 'sail label' "

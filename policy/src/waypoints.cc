@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 
 namespace sail::policy {
 namespace {
@@ -96,6 +97,35 @@ Eigen::VectorXd MotionCriticalLabels(const Eigen::MatrixXd& positions, const Mot
   for (size_t k = 0; k + 1 < w.size(); ++k)
     if (cluster[k] >= 0 && cluster[k + 1] >= 0) s.segment(w[k], w[k + 1] - w[k] + 1).setOnes();
   return s;
+}
+
+Eigen::MatrixXd AweWaypointActions(const Eigen::MatrixXd& actions, double max_error_m) {
+  constexpr Eigen::Index kArmCols = kActionDimsPerArm, kGripperCol = kGripperIndex;
+  constexpr double kGripperChange_m = 0.005;
+  SAIL_THROW_UNLESS(actions.cols() > 0 && actions.cols() % kArmCols == 0,
+                    "AWE labels need 10 action columns per arm, got " << actions.cols());
+  SAIL_THROW_UNLESS(actions.rows() >= 1, "AWE labels need at least one action");
+  const Eigen::Index n = actions.rows();
+  Eigen::MatrixXd out(n, actions.cols());
+  for (Eigen::Index arm = 0; arm * kArmCols < actions.cols(); ++arm) {
+    const Eigen::Index c0 = arm * kArmCols;
+    // Waypoints: AWE on the positions, and every gripper change.
+    std::vector<int> w = AweWaypoints(actions.middleCols(c0, 3), max_error_m);
+    for (Eigen::Index t = 1; t < n; ++t)
+      if (std::abs(actions(t, c0 + kGripperCol) - actions(t - 1, c0 + kGripperCol)) >
+          kGripperChange_m)
+        w.push_back(static_cast<int>(t));
+    std::sort(w.begin(), w.end());
+    w.erase(std::unique(w.begin(), w.end()), w.end());
+    // Each step aims at the first waypoint after it.
+    size_t next = 0;
+    for (Eigen::Index t = 0; t < n; ++t) {
+      while (next < w.size() && w[next] <= t) ++next;
+      const Eigen::Index target = next < w.size() ? w[next] : n - 1;
+      out.block(t, c0, 1, kArmCols) = actions.block(target, c0, 1, kArmCols);
+    }
+  }
+  return out;
 }
 
 Eigen::MatrixXd AggregateActions(const Eigen::MatrixXd& a, double max_norm_m, double min_cosine,

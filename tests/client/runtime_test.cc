@@ -261,6 +261,11 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);
   EXPECT_EQ(MethodByName("sail_no_c").guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("sail_commanded").action_source, "commanded");
+  const MethodSpec awe = MethodByName("awe", 0.25);
+  EXPECT_EQ(awe.action_source, "awe");
+  EXPECT_EQ(awe.speed.c_fast, 1.0) << "AWE runs at demo speed";
+  EXPECT_EQ(awe.gains, "teleop");
+  EXPECT_EQ(awe.guidance.weight, 0.0);
   for (const std::string& n : MethodNames()) EXPECT_EQ(MethodByName(n).name, n);
   EXPECT_THROW(MethodByName("dp_turbo"), Error);
   EXPECT_THROW(MethodByName("dp_fast", 0.0), Error);

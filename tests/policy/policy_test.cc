@@ -159,6 +159,13 @@ TEST(DiffusionPolicy, GuidanceFollowsTheGivenFutureActions) {
   EXPECT_GE(guided_up, samples * 9 / 10) << "guided samples should follow the condition's mode";
   EXPECT_LT(unguided_up, samples * 8 / 10) << "unguided samples should use both modes";
   EXPECT_GT(guided_up, unguided_up + samples / 5);
+  // At w = 1 only the conditional estimate is computed (eu + 1 (ec - eu)
+  // = ec): the same chunk as the blend of both, up to rounding.
+  for (int s = 0; s < 5; ++s) {
+    const Eigen::MatrixXd one = policy->Predict({obs, {}}, &up, 1.0, 200 + s).actions;
+    const Eigen::MatrixXd blended = policy->Predict({obs, {}}, &up, 1.0 - 1e-12, 200 + s).actions;
+    EXPECT_LT((one - blended).cwiseAbs().maxCoeff(), 1e-4) << "seed " << 200 + s;
+  }
   fs::remove_all(dir);
 }
 

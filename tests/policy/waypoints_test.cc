@@ -48,6 +48,32 @@ TEST(Awe, PausesInTimeAreWaypointsEvenOnAStraightPath) {
   EXPECT_EQ(w, (std::vector<int>{0, 10, 20, 30}));
 }
 
+// The AWE baseline's labels: every step aims at the next corner, and a
+// gripper change is a waypoint of its own.
+TEST(Awe, WaypointActionsAimAtTheNextWaypoint) {
+  const Eigen::MatrixXd p = Polyline({{0, 0, 0}, {0.2, 0, 0}, {0.2, 0.2, 0}}, 20);  // 41 steps
+  Eigen::MatrixXd actions = Eigen::MatrixXd::Zero(p.rows(), 10);
+  actions.leftCols(3) = p;
+  for (Eigen::Index t = 0; t < p.rows(); ++t) actions(t, 3) = 0.01 * static_cast<double>(t);
+  actions.col(9).setConstant(0.08);
+  actions.col(9).tail(11).setZero();  // the gripper closes at step 30
+  const Eigen::MatrixXd labels = AweWaypointActions(actions, 0.002);
+  ASSERT_EQ(labels.rows(), actions.rows());
+  ASSERT_EQ(labels.cols(), 10);
+  // Waypoints 0, 20, 30 (gripper), 40: the whole row of the next one.
+  for (Eigen::Index t = 0; t < 41; ++t) {
+    const Eigen::Index target = t < 20 ? 20 : t < 30 ? 30 : 40;
+    EXPECT_EQ(labels.row(t), actions.row(target)) << "step " << t;
+  }
+  // Two arms are labelled each with its own waypoints.
+  Eigen::MatrixXd two(actions.rows(), 20);
+  two << actions, actions.colwise().reverse();
+  const Eigen::MatrixXd both = AweWaypointActions(two, 0.002);
+  EXPECT_EQ(both.leftCols(10), labels);
+  EXPECT_THROW(AweWaypointActions(Eigen::MatrixXd::Zero(5, 7), 0.01), Error);
+  EXPECT_THROW(AweWaypointActions(actions, 0.0), Error);
+}
+
 TEST(Dbscan, FindsClustersAndNoise) {
   Eigen::MatrixXd x(9, 3);
   x << 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0,             // cluster A

@@ -18,6 +18,14 @@ namespace sail::policy {
 // sample indices, increasing.
 std::vector<int> AweWaypoints(const Eigen::MatrixXd& positions, double max_error_m);
 
+// The AWE baseline's action labels: per arm (blocks of 10 columns: position,
+// 6-D rotation, gripper width), the AWE waypoints of the commanded positions
+// within max_error_m, plus every step where the gripper command changes (by
+// more than 5 mm); each step's action becomes that arm's action at its next
+// waypoint after the step (the last step keeps its own). Same shape as
+// `actions`.
+Eigen::MatrixXd AweWaypointActions(const Eigen::MatrixXd& actions, double max_error_m);
+
 // DBSCAN (Ester et al. 1996) on points (M x d): a point with at least
 // min_points points (itself included) within eps is a core point; clusters
 // are the core points reachable from each other plus their neighbours.
