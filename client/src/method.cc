@@ -34,7 +34,7 @@ MethodSpec Sail(double c_fast) {
 }  // namespace
 
 std::vector<std::string> MethodNames() {
-  return {"dp",         "dp_fast",    "awe",       "sail",
+  return {"dp",         "dp_fast",    "awe",       "aggregated_actions", "sail",
           "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
 }
 
@@ -46,6 +46,16 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
     MethodSpec m = Dp(c_fast);
     m.name = name;
     m.summary = "DP-Fast: Diffusion Policy with every interval scaled by a fixed c";
+    return m;
+  }
+  if (name == "aggregated_actions") {
+    // Faster only through its labels: small aligned steps merged into one.
+    MethodSpec m = Dp(1.0);
+    m.name = name;
+    m.action_source = "aggregated";
+    m.summary =
+        "Aggregated Actions: Diffusion Policy on merged delta poses, at demo speed, teleop "
+        "controller";
     return m;
   }
   if (name == "awe") {

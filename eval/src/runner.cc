@@ -92,8 +92,9 @@ std::string CheckpointFor(const EvalConfig& c, const std::string& task,
   if (!std::filesystem::exists(root)) root = DataPath(c.policies_dir);
   const std::string dir = root + "/" + task + "_" + action_source;
   SAIL_THROW_UNLESS(std::filesystem::exists(dir + "/policy.json"),
-                    "no " << action_source << "-pose policy for task '" << task << "' at " << dir
-                          << " (train one with 'sail train', see policy/checkpoints/README.md)");
+                    "no policy trained on "
+                        << action_source << " actions for task '" << task << "' at " << dir
+                        << " (train one with 'sail train', see policy/checkpoints/README.md)");
   return dir;
 }
 

@@ -13,9 +13,10 @@ void CheckPolicyConfig(const PolicyConfig& c) {
                         << c.pred_horizon);
   SAIL_THROW_UNLESS(c.cond_horizon >= 0 && c.cond_horizon < c.pred_horizon,
                     "cond_horizon must be in [0, pred_horizon)");
-  SAIL_THROW_UNLESS(
-      c.action_source == "reached" || c.action_source == "commanded" || c.action_source == "awe",
-      "action_source must be 'reached', 'commanded' or 'awe', got '" << c.action_source << "'");
+  SAIL_THROW_UNLESS(c.action_source == "reached" || c.action_source == "commanded" ||
+                        c.action_source == "awe" || c.action_source == "aggregated",
+                    "action_source must be 'reached', 'commanded', 'awe' or 'aggregated', got '"
+                        << c.action_source << "'");
   SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");

@@ -24,6 +24,33 @@ Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window) {
   return labels;
 }
 
+DemoArrays AggregateDemo(const DemoArrays& d) {
+  DemoArrays out;
+  const std::vector<int> starts =
+      AggregatedActionLabels(d.actions, kAggregateMaxNorm_m, kAggregateMinCosine, &out.actions);
+  const Eigen::Index m = static_cast<Eigen::Index>(starts.size());
+  out.obs.resize(m, d.obs.cols());
+  out.critical.resize(m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    // The observation where the merged action starts; critical if any step is.
+    const Eigen::Index s = starts[static_cast<size_t>(j)];
+    const Eigen::Index e = j + 1 < m ? starts[static_cast<size_t>(j + 1)] : d.obs.rows();
+    out.obs.row(j) = d.obs.row(s);
+    out.critical[j] = d.critical.segment(s, std::max<Eigen::Index>(e - s, 1)).maxCoeff();
+  }
+  for (const dataset::ImageStack& in : d.images) {
+    dataset::ImageStack kept;
+    kept.height_px = in.height_px;
+    kept.width_px = in.width_px;
+    const size_t frame = static_cast<size_t>(in.height_px) * in.width_px * 3;
+    for (int s : starts)
+      kept.rgb.insert(kept.rgb.end(), in.rgb.begin() + static_cast<std::ptrdiff_t>(s * frame),
+                      in.rgb.begin() + static_cast<std::ptrdiff_t>((s + 1) * frame));
+    out.images.push_back(std::move(kept));
+  }
+  return out;
+}
+
 TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& config) {
   CheckPolicyConfig(config);
   dataset::DatasetReader reader(path);
@@ -77,6 +104,7 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
       SAIL_THROW_UNLESS(it != d.images.end(), where << ": no images of camera '" << camera << "'");
       a.images.push_back(it->second);
     }
+    if (config.action_source == "aggregated") a = AggregateDemo(a);
     if (demos.empty()) {
       layout.obs_key_dims = dims;
       layout.obs_dim = static_cast<int>(cols);

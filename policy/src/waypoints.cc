@@ -158,4 +158,72 @@ Eigen::MatrixXd AggregateActions(const Eigen::MatrixXd& a, double max_norm_m, do
   return m;
 }
 
+std::vector<int> AggregatedActionLabels(const Eigen::MatrixXd& actions, double max_norm_m,
+                                        double min_cosine, Eigen::MatrixXd* labels) {
+  constexpr Eigen::Index kArm = kActionDimsPerArm;
+  constexpr double kGripperChange_m = 0.005;
+  SAIL_THROW_UNLESS(actions.rows() >= 1 && actions.cols() > 0 && actions.cols() % kArm == 0,
+                    "aggregated labels need 10 action columns per arm, got " << actions.cols());
+  const Eigen::Index n = actions.rows(), arms = actions.cols() / kArm;
+  // Step-to-step displacements of every arm's commanded position.
+  Eigen::MatrixXd deltas(std::max<Eigen::Index>(n - 1, 0), 3 * arms);
+  for (Eigen::Index t = 0; t + 1 < n; ++t)
+    for (Eigen::Index a = 0; a < arms; ++a)
+      deltas.block(t, 3 * a, 1, 3) =
+          actions.block(t + 1, a * kArm, 1, 3) - actions.block(t, a * kArm, 1, 3);
+  // Pieces between gripper changes, each merged on its own.
+  std::vector<int> starts, counts;
+  Eigen::Index piece = 0;
+  for (Eigen::Index t = 0; t <= deltas.rows(); ++t) {
+    bool change = t == deltas.rows();
+    for (Eigen::Index a = 0; !change && t > piece && a < arms; ++a)
+      change = std::abs(actions(t + 1, a * kArm + kGripperIndex) -
+                        actions(t, a * kArm + kGripperIndex)) > kGripperChange_m;
+    if (!change) continue;
+    if (t > piece) {
+      std::vector<int> c;
+      AggregateActions(deltas.middleRows(piece, t - piece), max_norm_m, min_cosine, &c);
+      int at = static_cast<int>(piece);
+      for (int k : c) {
+        starts.push_back(at);
+        counts.push_back(k);
+        at += k;
+      }
+    }
+    piece = t;
+  }
+  if (starts.empty()) {  // a single sample: one action that stays put
+    starts.push_back(0);
+    counts.push_back(0);
+  }
+  // Labels: the merged displacement, rotation and gripper at the end.
+  labels->resize(static_cast<Eigen::Index>(starts.size()), actions.cols());
+  for (size_t j = 0; j < starts.size(); ++j) {
+    const Eigen::Index s = starts[j], e = s + counts[j], row = static_cast<Eigen::Index>(j);
+    labels->row(row) = actions.row(e);
+    for (Eigen::Index a = 0; a < arms; ++a)
+      labels->block(row, a * kArm, 1, 3) =
+          actions.block(e, a * kArm, 1, 3) - actions.block(s, a * kArm, 1, 3);
+  }
+  return starts;
+}
+
+Eigen::MatrixXd AccumulateAggregatedActions(const Eigen::MatrixXd& labels,
+                                            const Eigen::VectorXd& start_positions) {
+  constexpr Eigen::Index kArm = kActionDimsPerArm;
+  SAIL_THROW_UNLESS(
+      labels.cols() % kArm == 0 && start_positions.size() == 3 * (labels.cols() / kArm),
+      "aggregated actions: " << labels.cols() << " columns need " << 3 * (labels.cols() / kArm)
+                             << " start positions, got " << start_positions.size());
+  Eigen::MatrixXd out = labels;
+  for (Eigen::Index a = 0; a * kArm < labels.cols(); ++a) {
+    Eigen::Vector3d p = start_positions.segment<3>(3 * a);
+    for (Eigen::Index j = 0; j < labels.rows(); ++j) {
+      p += labels.block(j, a * kArm, 1, 3).transpose();
+      out.block(j, a * kArm, 1, 3) = p.transpose();
+    }
+  }
+  return out;
+}
+
 }  // namespace sail::policy

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "sail/common/check.h"
+#include "sail/policy/waypoints.h"
 #include "sail/rollout/demos.h"
 
 namespace sail::rollout {
@@ -229,6 +230,14 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   f.t_arrive_s = arrive;
   f.guidance = guidance;
   f.actions = out.actions;
+  // Delta poses (Aggregated Actions): each arm moves on from the target in
+  // effect when it was observed.
+  if (layout_.action_source == "aggregated") {
+    Eigen::VectorXd start(3 * ep_->num_arms());
+    for (int i = 0; i < ep_->num_arms(); ++i)
+      start.segment<3>(3 * i) = scheduler_.Target(i, now).pose.translation();
+    f.actions = policy::AccumulateAggregatedActions(out.actions, start);
+  }
   if (o_.discrete_gripper)
     for (int i = 0; i < ep_->num_arms(); ++i) {
       const Eigen::Index col = policy::kActionDimsPerArm * i + policy::kGripperIndex;

@@ -266,6 +266,8 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(awe.speed.c_fast, 1.0) << "AWE runs at demo speed";
   EXPECT_EQ(awe.gains, "teleop");
   EXPECT_EQ(awe.guidance.weight, 0.0);
+  EXPECT_EQ(MethodByName("aggregated_actions").action_source, "aggregated");
+  EXPECT_EQ(MethodByName("aggregated_actions").speed.c_fast, 1.0);
   for (const std::string& n : MethodNames()) EXPECT_EQ(MethodByName(n).name, n);
   EXPECT_THROW(MethodByName("dp_turbo"), Error);
   EXPECT_THROW(MethodByName("dp_fast", 0.0), Error);

@@ -95,6 +95,39 @@ TEST(TrainingSet, GripperEventsLabelTheirNeighbourhood) {
   for (int t = 0; t < 20; ++t) EXPECT_EQ(l[t], (t >= 8 && t <= 12) ? 1.0 : 0.0) << t;
 }
 
+// Aggregated Actions resamples a demo at the starts of its merged actions.
+TEST(TrainingSet, AggregatedDemosKeepTheObservationWhereEachActionStarts) {
+  DemoArrays d;
+  const int n = 30;
+  d.obs.resize(n, 1);
+  d.actions = Eigen::MatrixXd::Zero(n, 10);
+  d.critical = Eigen::VectorXd::Zero(n);
+  d.critical[5] = 1.0;
+  for (int t = 0; t < n; ++t) {
+    d.obs(t, 0) = t;
+    d.actions(t, 0) = 0.0001 * t;  // slow: merged in fives (0.5 mm)
+    d.actions(t, 9) = 0.08;
+  }
+  dataset::ImageStack frames;
+  frames.height_px = frames.width_px = 1;
+  for (int t = 0; t < n; ++t) frames.rgb.insert(frames.rgb.end(), 3, static_cast<uint8_t>(t));
+  d.images.push_back(frames);
+  const DemoArrays a = AggregateDemo(d);
+  ASSERT_GT(a.samples(), 1);
+  ASSERT_LT(a.samples(), n / 3) << "slow aligned steps are merged";
+  EXPECT_EQ(a.actions.rows(), a.samples());
+  EXPECT_EQ(a.images[0].frames(), a.samples());
+  EXPECT_EQ(a.obs(0, 0), 0.0);
+  double covered = 0;
+  for (int j = 0; j < a.samples(); ++j) {
+    // Each sample's observation and frame are those of the step it starts at.
+    EXPECT_EQ(a.images[0].rgb[static_cast<size_t>(3 * j)], static_cast<uint8_t>(a.obs(j, 0)));
+    covered += a.actions(j, 0);
+  }
+  EXPECT_NEAR(covered, 0.0001 * (n - 1), 1e-12) << "the displacements add up to the demo's";
+  EXPECT_EQ(a.critical[0], 1.0) << "the merged action holding step 5 is critical";
+}
+
 TEST(DiffusionPolicy, OverfitsOneDemoAndReproducesIt) {
   PolicyConfig c = TinyConfig();
   c.train_steps = 1500;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "sail/common/check.h"
 
 namespace sail::policy {
@@ -130,6 +132,49 @@ TEST(AggregateActions, MergesSmallAlignedDeltas) {
   Eigen::MatrixXd big(2, 3);
   big << 0.01, 0, 0, 0.01, 0, 0;
   EXPECT_EQ(AggregateActions(big, 0.0005, 0.25).rows(), 2);
+}
+
+// Aggregated Actions labels: slow aligned steps merge, a turn or a gripper
+// change starts a new merged action, and accumulating the labels from the
+// first position gives back the commanded positions at the merged ends.
+TEST(AggregateActions, LabelsMergeSlowStepsAndKeepGripperChanges) {
+  // 0.1 mm steps along x for 10 steps, a 5 mm step, then along y; the
+  // gripper closes at step 14.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(20, 10);
+  Eigen::Vector3d p(0.3, 0, 0.2);
+  for (int t = 0; t < 20; ++t) {
+    a.block<1, 3>(t, 0) = p.transpose();
+    a(t, 3) = 1.0;  // rotation columns carried along
+    a(t, 9) = t >= 14 ? 0.0 : 0.08;
+    p += t < 10    ? Eigen::Vector3d(0.0001, 0, 0)
+         : t == 10 ? Eigen::Vector3d(0.005, 0, 0)
+                   : Eigen::Vector3d(0, 0.0001, 0);
+  }
+  Eigen::MatrixXd labels;
+  const std::vector<int> starts =
+      AggregatedActionLabels(a, kAggregateMaxNorm_m, kAggregateMinCosine, &labels);
+  ASSERT_EQ(static_cast<Eigen::Index>(starts.size()), labels.rows());
+  EXPECT_EQ(starts.front(), 0);
+  EXPECT_LT(starts.size(), 19u) << "slow aligned steps are merged";
+  EXPECT_GT(starts.size(), 3u);
+  for (size_t j = 1; j < starts.size(); ++j) EXPECT_GT(starts[j], starts[j - 1]);
+  // The gripper change starts a merged action of its own.
+  EXPECT_NE(std::find(starts.begin(), starts.end(), 13), starts.end());
+  // No merged displacement beyond the budget plus one step.
+  for (Eigen::Index j = 0; j < labels.rows(); ++j)
+    EXPECT_LE((labels.block<1, 3>(j, 0).norm()), kAggregateMaxNorm_m + 0.005 + 1e-12);
+  // Accumulated from the first commanded position: the commanded position at
+  // the end of each merged action, and its gripper.
+  const Eigen::MatrixXd abs = AccumulateAggregatedActions(labels, a.block<1, 3>(0, 0).transpose());
+  for (size_t j = 0; j < starts.size(); ++j) {
+    const int end = j + 1 < starts.size() ? starts[j + 1] : 19;
+    const Eigen::Index row = static_cast<Eigen::Index>(j);
+    EXPECT_LT(((abs.block<1, 3>(row, 0) - a.block<1, 3>(end, 0)).norm()), 1e-12) << "action " << j;
+    EXPECT_EQ(abs(row, 9), a(end, 9));
+    EXPECT_EQ(abs(row, 3), 1.0);
+  }
+  EXPECT_THROW(AccumulateAggregatedActions(labels, Eigen::VectorXd::Zero(6)), Error);
+  EXPECT_THROW(AggregatedActionLabels(Eigen::MatrixXd::Zero(4, 7), 0.001, 0.25, &labels), Error);
 }
 
 }  // namespace

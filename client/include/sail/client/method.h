@@ -31,7 +31,7 @@ struct MethodSpec {
   bool bound_interval = false;
 };
 
-// dp, dp_fast, awe, sail, sail_no_hg, sail_no_as, sail_no_c, sail_commanded.
+// dp, dp_fast, awe, aggregated_actions, sail, sail_no_hg, sail_no_as, sail_no_c, sail_commanded.
 // `c_fast` sets the fast speed factor of the fast methods (DP-Fast's fixed
 // c; SAIL's c_fast; SAIL's c_slow stays 1). Throws sail::Error for an
 // unknown name, listing the known ones.

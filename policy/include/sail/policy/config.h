@@ -20,8 +20,9 @@ struct PolicyConfig {
   int obs_horizon = 2;               // T_o: frames stacked
   int pred_horizon = 16;             // H_p: actions per chunk, the first at the observation time
   int cond_horizon = 4;              // H_c: future actions given as the CFG condition
-  // "reached" (SAIL), "commanded", or "awe": the commanded actions
-  // relabelled as the next AWE waypoint (the AWE baseline).
+  // "reached" (SAIL), "commanded", "awe" (the commanded actions relabelled
+  // as the next AWE waypoint: the AWE baseline) or "aggregated" (merged
+  // commanded displacements: the Aggregated Actions baseline, delta poses).
   std::string action_source = "reached";
   double awe_error_m = 0.005;          // AWE's error budget for "awe" labels
   double normalizer_min_range = 0.05;  // see LimitsNormalizer

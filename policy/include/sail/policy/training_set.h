@@ -41,6 +41,11 @@ struct DemoArrays {
 // any arm's gripper command (column 9 of each 10) by more than 5 mm.
 Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window);
 
+// A demo as the Aggregated Actions baseline learns it (commanded actions
+// in): one sample per merged action (AggregatedActionLabels), at the
+// observation (and frame) where it starts; critical if any step it merges is.
+DemoArrays AggregateDemo(const DemoArrays& demo);
+
 class TrainingSet {
  public:
   // Reads every demo of `path`. Throws sail::Error when a key or camera is

@@ -52,4 +52,27 @@ Eigen::VectorXd MotionCriticalLabels(const Eigen::MatrixXd& positions,
 Eigen::MatrixXd AggregateActions(const Eigen::MatrixXd& deltas, double max_norm_m,
                                  double min_cosine, std::vector<int>* counts = nullptr);
 
+// The paper's constants for Aggregated Actions (appendix, "Aggregate
+// Actions"): merge while the merged displacement is at most 0.05 cm and the
+// next one points the same way.
+constexpr double kAggregateMaxNorm_m = 0.0005;
+constexpr double kAggregateMinCosine = 0.25;
+
+// The Aggregated Actions baseline's labels for a demo's commanded actions
+// (N x 10 per arm): the step-to-step displacements of the commanded
+// positions (all arms together) merged by AggregateActions, a new merged
+// action starting at every gripper change. Returns the first step of each
+// merged action (0, increasing) and writes its label to `labels` (one row
+// per merged action): per arm the merged displacement (3, m), then the 6-D
+// rotation and gripper command at the step where it ends.
+std::vector<int> AggregatedActionLabels(const Eigen::MatrixXd& actions, double max_norm_m,
+                                        double min_cosine, Eigen::MatrixXd* labels);
+
+// The absolute actions a chunk of aggregated labels stands for: each arm's
+// position starts at `start_positions` (3 per arm, the target in effect when
+// the chunk was observed) and moves by the displacements in turn; rotation
+// and gripper are taken as they are.
+Eigen::MatrixXd AccumulateAggregatedActions(const Eigen::MatrixXd& labels,
+                                            const Eigen::VectorXd& start_positions);
+
 }  // namespace sail::policy
