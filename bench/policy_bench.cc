@@ -1,6 +1,7 @@
 // Diffusion policy cost on this machine: parameters, training step time at
-// batch 64 and 256, DDIM-10 inference latency unguided (batch 1) and guided
-// (conditional + unconditional in one batch of 2), for the small default
+// batch 64 and 256, DDIM-10 inference latency unguided (batch 1), guided at
+// w = 1 (batch 1) and guided at w = 1.5 (conditional + unconditional in
+// one batch of 2), for the small default
 // UNet [64, 128, 256] and the paper's [256, 512, 1024]. Low-dim Lift-sized
 // observations (15 values x T_o 2), 10-D actions, H_p 16.
 #include <benchmark/benchmark.h>
@@ -83,23 +84,29 @@ void BM_Inference(benchmark::State& state) {
   TrainPolicy(data, c, dir, false);
   auto policy = LoadPolicy(dir);
   ConfigureTorchThreads(static_cast<int>(state.range(2)));
-  const bool guided = state.range(1) != 0;
+  // guidance 0: unguided (batch 1); 1: w = 1 as SAIL runs it (the
+  // conditional rows only, batch 1); 2: w = 1.5 (both estimates, batch 2).
+  const int64_t guidance = state.range(1);
+  const double w = guidance == 1 ? 1.0 : 1.5;
   const Eigen::MatrixXd obs = Eigen::MatrixXd::Random(c.obs_horizon, 15);
   const Eigen::MatrixXd cond = Eigen::MatrixXd::Random(c.cond_horizon, 10);
   uint64_t seed = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(policy->Predict({obs, {}}, guided ? &cond : nullptr, 1.5, seed++));
+    benchmark::DoNotOptimize(policy->Predict({obs, {}}, guidance ? &cond : nullptr, w, seed++));
   }
   fs::remove_all(dir);
 }
 BENCHMARK(BM_Inference)
-    ->ArgNames({"paper", "guided", "threads"})
+    ->ArgNames({"paper", "guidance", "threads"})
     ->Args({0, 0, 1})
     ->Args({0, 1, 1})
+    ->Args({0, 2, 1})
     ->Args({0, 0, 2})
     ->Args({0, 1, 2})
+    ->Args({0, 2, 2})
     ->Args({1, 0, 2})
     ->Args({1, 1, 2})
+    ->Args({1, 2, 2})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

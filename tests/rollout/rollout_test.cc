@@ -5,6 +5,7 @@
 
 #include "demo_oracle.h"
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 #include "sail/rollout/demos.h"
 #include "sail/rollout/policy_rollout.h"
 
@@ -139,6 +140,63 @@ TEST(PolicyRollout, ExecutesChunksAtTheDemoRate) {
   // One chunk per 8 x 50 ms of sim time.
   EXPECT_NEAR(r.inferences, std::ceil(r.time_s / 0.4), 1.0);
   EXPECT_EQ(r.inferences, oracle.calls);
+}
+
+// A policy that always asks for the same small displacement per action, as
+// an Aggregated Actions policy would (delta poses), keeping the start
+// orientation and an open gripper.
+class ConstantStep : public policy::Policy {
+ public:
+  ConstantStep(policy::PolicyLayout layout, policy::PolicyConfig config, Eigen::Isometry3d start)
+      : layout_(std::move(layout)), config_(std::move(config)), start_(start) {}
+  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    policy::PolicyOutput out;
+    out.actions.resize(config_.pred_horizon, policy::kActionDimsPerArm);
+    double packed[policy::kActionDimsPerArm];
+    policy::PackAction(start_, 0.08, packed);
+    for (int k = 0; k < config_.pred_horizon; ++k) {
+      for (int i = 0; i < policy::kActionDimsPerArm; ++i) out.actions(k, i) = packed[i];
+      out.actions.block<1, 3>(k, 0) << kStep_m, 0.0, 0.0;
+    }
+    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
+    return out;
+  }
+  const policy::PolicyLayout& layout() const override { return layout_; }
+  const policy::PolicyConfig& config() const override { return config_; }
+  static constexpr double kStep_m = 0.002;
+
+ private:
+  policy::PolicyLayout layout_;
+  policy::PolicyConfig config_;
+  Eigen::Isometry3d start_;
+};
+
+TEST(PolicyRollout, AggregatedActionsMoveOnFromTheTargetInEffect) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  ep.Reset(3);
+  const Eigen::Isometry3d start = ep.Observe().arms[0].tcp_pose;
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos"};
+  config.action_source = "aggregated";
+  ConstantStep pi(WorldLayout(ep.world(), config, "lift"), config, start);
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("aggregated_actions");
+  o.record = true;
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &pi, 3, o);
+  ASSERT_GE(r.chunks.size(), 3u);
+  // The first chunk starts at the start pose; each later one at the target
+  // in effect when it was observed: the first chunk's action 8 (DP executes
+  // eight intervals, then observes).
+  const double x0 = start.translation().x(), step = ConstantStep::kStep_m;
+  for (int k = 0; k < config.pred_horizon; ++k) {
+    EXPECT_NEAR(r.chunks[0].actions(k, 0), x0 + (k + 1) * step, 1e-9) << "action " << k;
+    EXPECT_NEAR(r.chunks[0].actions(k, 1), start.translation().y(), 1e-9);
+  }
+  EXPECT_NEAR(r.chunks[1].actions(0, 0), r.chunks[0].actions(8, 0) + step, 1e-9);
+  // The arm follows: 8 steps of 2 mm per chunk.
+  const double moved_m = r.tool_positions_m.back()[0] - x0;
+  EXPECT_GT(moved_m, 0.5 * 8 * step * static_cast<double>(r.chunks.size()));
 }
 
 TEST(PolicyRollout, RefusesAPolicyForAnotherLayout) {
