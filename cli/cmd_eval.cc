@@ -112,8 +112,9 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
       ->capture_default_str();
   c->add_option("--delay-ms", o->delay_ms, "modelled sensing-to-action delay (sim time)")
       ->capture_default_str();
-  c->add_option("--policies", o->config.policies_dir,
-                "checkpoints root: <dir>/<task>_<commanded|reached>/")
+  c->add_option(
+       "--policies", o->config.policies_dir,
+       "checkpoints root: <dir>/<task>_<action source>/ (commanded, reached, awe, aggregated)")
       ->capture_default_str();
   c->add_option("--out", o->out, "output directory (results.jsonl, tables, report, videos)")
       ->capture_default_str();

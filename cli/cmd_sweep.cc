@@ -185,6 +185,8 @@ void RunInferenceSweep(const SweepOptions& o) {
             std::to_string(o.speed).substr(0, 4) + ")";
   p.x_label = "modelled inference delay (ms)";
   p.y_label = "success rate";
+  p.y_min = 0.0;
+  p.y_max = 1.0;
   SaveLinesByName(
       p, o.methods, rows, [](const Row& r) { return r.method; },
       [](const Row& r) { return r.s.sr.value; }, o.out + "/sweep.png");

@@ -46,6 +46,8 @@ void SavePlot(const LinePlot& p, const std::string& path) {
   }
   SAIL_THROW_UNLESS(std::isfinite(x0) && std::isfinite(y0), "plot '" << p.title << "': no points");
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
+  if (!p.log_y && std::isfinite(p.y_min) && std::isfinite(p.y_max) && p.y_max > p.y_min)
+    y0 = p.y_min, y1 = p.y_max;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad, y1 += pad;

@@ -29,7 +29,7 @@ struct EvalConfig {
   uint64_t first_seed = 1000;
   double speed = 0.5;    // c of dp_fast, c_fast of SAIL
   double delay_s = 0.1;  // modelled sensing-to-action delay (sim time)
-  // Checkpoints: <policies_dir>/<task>_<commanded|reached>/ (policy.json + model.pt).
+  // Checkpoints: <policies_dir>/<task>_<action source>/ (policy.json + model.pt).
   std::string policies_dir = "policy/checkpoints";
   std::string results_path = "eval_results.jsonl";
   int demo_length_samples = 3;    // scripted demos timed for SOD

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,9 @@ struct LinePlot {
   std::string title, x_label, y_label;
   std::vector<Series> series;
   bool log_y = false;
+  // A fixed y range (linear axes) when both are finite, e.g. [0, 1] for a
+  // success rate; otherwise the data's.
+  double y_min = NAN, y_max = NAN;
   int width_px = 800, height_px = 500;
 };
 
