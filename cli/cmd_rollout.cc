@@ -148,8 +148,9 @@ void RegisterRolloutCommand(CLI::App& app) {
       "rollout",
       "Run a trained low-dimensional policy on seeds of its task in lockstep, in process or "
       "(--transport dds) as the client of a running 'sail server', the way --method runs it "
-      "(dp, dp_fast, sail and its ablations; see docs/sail.md), with a modelled inference delay "
-      "in sim time. Reports success, time, guided-inference ratio and action exhaustions.");
+      "(dp, dp_fast, awe, aggregated_actions, sail and its ablations; see docs/sail.md), with a "
+      "modelled inference delay in sim time. Reports success, time, guided-inference ratio and "
+      "action exhaustions; over DDS also the latency per stream both sides measured.");
   c->add_option("--policy", o->policy, "checkpoint directory from 'sail train'")->required();
   c->add_option("--task", o->task, "task (default: the one the policy was trained on)");
   c->add_option("--world", o->world, "world file (default: the task's)");
