@@ -216,7 +216,10 @@ struct Job {
   int scenario = 0, trial = 0;
 };
 
-constexpr double kServerStartTimeout_s = 120.0;
+// Waiting for the server a worker started (while it lives), and how often
+// the worker starts server and client afresh when it never hears from one.
+constexpr double kConnectTimeout_s = 60.0;
+constexpr int kConnectAttempts = 3;
 
 int FirstDomain(const EvalConfig& c) {
   return c.first_domain >= 0 ? c.first_domain : 10 + static_cast<int>(::getpid() % 200);
@@ -265,22 +268,39 @@ class Worker {
 
   EpisodeRecord Run(const Job& j) {
     const client::MethodSpec m = client::MethodByName(j.method, c_.speed);
-    rollout::RobotEpisode* ep = EpisodeFor(j.task);
     policy::Policy* pi = PolicyFor(j.task, m.action_source);
-    try {
-      const rollout::PolicyRolloutResult r = rollout::RunPolicyEpisode(
-          ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), OptionsFor(c_, m, j.trial));
-      return MakeRecord(j, r, specs_.at(j.task).t_max_s, ep->control_dt_s());
-    } catch (const Error& e) {
-      if (server_ && !server_->running())
-        SAIL_THROW("eval worker " << index_ << ": the server stopped (log " << server_->log_path()
-                                  << "):\n"
-                                  << server_->log());
-      throw;
+    for (int attempt = 1;; ++attempt) {
+      rollout::RobotEpisode* ep = EpisodeFor(j.task);
+      try {
+        const rollout::PolicyRolloutResult r = rollout::RunPolicyEpisode(
+            ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), OptionsFor(c_, m, j.trial));
+        return MakeRecord(j, r, specs_.at(j.task).t_max_s, ep->control_dt_s());
+      } catch (const Error& e) {
+        if (server_ && !server_->running())
+          SAIL_THROW("eval worker " << index_ << ": the server stopped (log " << server_->log_path()
+                                    << "):\n"
+                                    << server_->log());
+        // A live server this client never heard from: start both afresh
+        // (seen rarely under ASan: one worker's client receives nothing).
+        const auto* dds = dynamic_cast<const rollout::DdsEpisode*>(ep);
+        if (!dds || dds->connected() || attempt >= kConnectAttempts) throw;
+        std::fprintf(stderr, "eval worker %d: %s; restarting its server and client (attempt %d)\n",
+                     index_, e.what(), attempt + 1);
+        Restart();
+      }
     }
   }
 
  private:
+  // Ends this worker's server and its client side, then starts them anew.
+  void Restart() {
+    episodes_.clear();
+    participant_.reset();
+    server_.reset();
+    ++restarts_;
+    StartServer();
+  }
+
   // A lockstep server hosting every task's world, object poses at the
   // control rate, a watchdog that never fires on a slow inference.
   void StartServer() {
@@ -304,8 +324,9 @@ class Worker {
     const std::string dir = c_.log_dir.empty()
                                 ? std::filesystem::path(c_.results_path).parent_path().string()
                                 : c_.log_dir;
-    const std::string log =
-        (dir.empty() ? std::string(".") : dir) + "/server_" + std::to_string(index_) + ".log";
+    const std::string log = (dir.empty() ? std::string(".") : dir) + "/server_" +
+                            std::to_string(index_) +
+                            (restarts_ ? "_restart" + std::to_string(restarts_) : "") + ".log";
     server_ = std::make_unique<ChildProcess>(argv, log);
     SAIL_THROW_UNLESS(server_->started(), "eval: cannot start " << argv[0]);
     participant_ = std::make_unique<protocol::Participant>(protocol::DdsConfig{domain, ""});
@@ -324,7 +345,7 @@ class Worker {
       // The server this worker started may be slow to come up (a loaded
       // machine, sanitizers): wait for it as long as it lives.
       rollout::DdsEpisodeConfig dc;
-      dc.connect_timeout_s = kServerStartTimeout_s;
+      dc.connect_timeout_s = kConnectTimeout_s;
       dc.server_alive = [this] { return server_->running(); };
       ep = std::make_unique<rollout::DdsEpisode>(*participant_, Spec(task),
                                                  controller::TeleopGains(), dc);
@@ -343,6 +364,7 @@ class Worker {
   int index_;
   std::unique_ptr<ChildProcess> server_;
   std::unique_ptr<protocol::Participant> participant_;
+  int restarts_ = 0;
   std::map<std::string, worlds::WorldSpec> specs_;
   std::map<std::string, std::unique_ptr<rollout::RobotEpisode>> episodes_;
   std::map<std::string, std::unique_ptr<policy::Policy>> policies_;

@@ -76,10 +76,12 @@ void DdsEpisode::Reset(uint64_t seed) {
   for (auto& a : robots_)
     SAIL_THROW_UNLESS(
         connected_ || a->robot.Connect(config_.connect_timeout_s, config_.server_alive),
-        "dds episode: no state from robot '" << a->robot.robot() << "' of world '" << spec_.name
-                                             << "' within " << config_.connect_timeout_s
-                                             << " s (is the server running, on this "
-                                             << "DDS domain, serving this world?)");
+        "dds episode: no state from robot '"
+            << a->robot.robot() << "' of world '" << spec_.name << "' within "
+            << config_.connect_timeout_s << " s (is the server running, on this "
+            << "DDS domain, serving this world? discovery found " << a->robot.command_readers()
+            << " reader(s) of our commands; " << (a->robot.heard() ? "an old state" : "no state")
+            << " arrived)");
   connected_ = true;
   status_ = episode_.Reset(seed);
   inference_.Clear();

@@ -46,6 +46,10 @@ class DdsRobot : public RobotInterface {
   // waits up to timeout_s for a first one.
   bool Peek(protocol::RobotStateMsg* state, double timeout_s);
   const std::string& robot() const { return robot_; }
+  // Discovery, for diagnosis: readers of our commands found so far, and
+  // whether any state arrived.
+  int command_readers() const { return command_pub_.matched(); }
+  bool heard() const { return have_state_; }
   // The physics step, so a state's tick gives the sim time it was sent at.
   void set_tick_period_s(double dt_s) { tick_period_s_ = dt_s; }
   StateStreamStats stream_stats() const;  // thread-safe

@@ -67,6 +67,8 @@ class DdsEpisode : public RobotEpisode {
   bool done() const override { return done_; }
   bool success() const override { return status_.success; }
   void RecordInference(double wall_s) override { inference_.Add(wall_s); }
+  // Whether the server was ever heard from (a state of every arm arrived).
+  bool connected() const { return connected_; }
   // What this client experienced, as it publishes it on ClientHealth:
   // every arm's state stream and the policy's inference time.
   protocol::ClientHealthMsg health() const;
