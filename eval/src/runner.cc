@@ -216,9 +216,8 @@ struct Job {
   int scenario = 0, trial = 0;
 };
 
-// Waiting for the server a worker started (while it lives), and how often
-// the worker starts server and client afresh when it never hears from one.
-constexpr double kConnectTimeout_s = 60.0;
+// How often a worker starts server and client afresh when it never hears
+// from its live server.
 constexpr int kConnectAttempts = 3;
 
 int FirstDomain(const EvalConfig& c) {
@@ -345,7 +344,7 @@ class Worker {
       // The server this worker started may be slow to come up (a loaded
       // machine, sanitizers): wait for it as long as it lives.
       rollout::DdsEpisodeConfig dc;
-      dc.connect_timeout_s = kConnectTimeout_s;
+      dc.connect_timeout_s = c_.connect_timeout_s;
       dc.server_alive = [this] { return server_->running(); };
       ep = std::make_unique<rollout::DdsEpisode>(*participant_, Spec(task),
                                                  controller::TeleopGains(), dc);

@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include "process.h"
+#include "sail/common/check.h"
+#include "sail/common/data_paths.h"
 #include "sail/dataset/dataset.h"
 #include "sail/eval/runner.h"
 #include "sail/policy/trainer.h"
@@ -108,6 +110,45 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
   ASSERT_EQ(resumed.size(), 2u);
   EXPECT_EQ(resumed[1].time_s, dds[1].time_s);
   EXPECT_EQ(resumed[1].con_m, dds[1].con_m);
+  fs::remove_all(root);
+}
+
+// A worker whose live server never answers starts server and client afresh,
+// then gives up with the reason: here the "server" is a process that only
+// sleeps.
+TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
+  const std::string root =
+      (fs::temp_directory_path() / ("sail_eval_mute_" + std::to_string(::getpid()))).string();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const std::string mute = root + "/mute_server.sh";
+  std::ofstream(mute) << "#!/bin/sh\nexec sleep 60\n";
+  fs::permissions(mute, fs::perms::owner_all);
+  eval::EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {"dp"};
+  c.scenarios = 1;
+  c.policies_dir = DataPath("policy/checkpoints");
+  c.server_executable = mute;
+  c.first_domain = testing::TestDomain();
+  c.transport = "dds";
+  c.workers = 1;
+  c.connect_timeout_s = 0.5;
+  c.results_path = root + "/results.jsonl";
+  try {
+    eval::RunEvaluation(c, {});
+    FAIL() << "an evaluation ran without a server";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no state from robot 'panda'"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("0 reader(s) of our commands"), std::string::npos)
+        << e.what();
+  }
+  // The first start and two restarts, each with its own log.
+  EXPECT_TRUE(fs::exists(root + "/server_0.log"));
+  EXPECT_TRUE(fs::exists(root + "/server_0_restart1.log"));
+  EXPECT_TRUE(fs::exists(root + "/server_0_restart2.log"));
+  EXPECT_FALSE(fs::exists(root + "/server_0_restart3.log"));
   fs::remove_all(root);
 }
 

@@ -38,6 +38,9 @@ struct EvalConfig {
   int first_domain = -1;          // DDS domain of worker 0 (+1 per worker); < 0: from the pid
   std::string server_executable;  // `sail` to start servers with; empty: this executable
   std::string log_dir;            // server logs; empty: next to results_path
+  // How long a worker waits for the server it started (while it lives)
+  // before it starts server and client afresh (3 attempts in all).
+  double connect_timeout_s = 60.0;
 };
 
 // Where a method's policy for a task lives; throws sail::Error naming the
