@@ -179,8 +179,14 @@ ClientRun DriveClient(const ClientOptions& o) {
   }
   client::TrajectoryTarget targets(poses, widths, o.speed_factor, !o.no_feed_forward);
   const double duration = o.duration_s > 0 ? o.duration_s : targets.duration_s() + 1.0;
+  // The episode this client reports on: the one it started, or the one
+  // it joined.
   uint32_t episode_id = 0;
-  if (!o.no_reset) episode_id = episode.Start().episode;
+  protocol::EpisodeStatusMsg joined;
+  if (!o.no_reset)
+    episode_id = episode.Start().episode;
+  else if (episode.Latest(&joined, 1.0))
+    episode_id = joined.episode;
   reporter.Start(episode_id);
 
   client::ControlLoop loop(&robot, &model, &osc, &targets);
