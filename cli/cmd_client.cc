@@ -34,13 +34,12 @@ controller::OscGains Gains(const std::string& name) { return controller::GainsBy
 class HealthReporter {
  public:
   HealthReporter(const protocol::Participant& p, const worlds::WorldSpec& world,
-                 const std::string& robot, const client::DdsRobot* link,
-                 const std::vector<std::string>& cameras, std::string name)
+                 const client::DdsRobot* link, const std::vector<std::string>& cameras,
+                 std::string name)
       : world_(world.name),
         name_(name.empty() ? client::DefaultClientName() : std::move(name)),
         dt_s_(world.physics.dt_s),
         link_(link),
-        states_(p, protocol::topics::RobotState(world.name, robot), protocol::Qos::kSensor),
         pub_(p, protocol::topics::ClientHealth(world.name), protocol::Qos::kLatched) {
     for (const std::string& c : cameras) {
       bool known = false;
@@ -82,10 +81,7 @@ class HealthReporter {
     auto last = std::chrono::steady_clock::now();
     while (!stop_) {
       // The newest state's tick time is where the client is.
-      inbox_.clear();
-      states_.Take(&inbox_);
-      for (const auto& s : inbox_)
-        if (s.episode >= episode_) now_s_ = std::max(now_s_, static_cast<double>(s.tick) * dt_s_);
+      now_s_ = std::max(now_s_, static_cast<double>(link_->newest_tick()) * dt_s_);
       for (auto& c : cameras_) c->Poll(now_s_);
       if (std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
         last = std::chrono::steady_clock::now();
@@ -107,10 +103,8 @@ class HealthReporter {
   std::string world_, name_;
   double dt_s_;
   const client::DdsRobot* link_;
-  protocol::Subscriber<protocol::RobotStateMsg> states_;
   protocol::Publisher<protocol::ClientHealthMsg> pub_;
   std::vector<std::unique_ptr<client::DdsCamera>> cameras_;
-  std::vector<protocol::RobotStateMsg> inbox_;
   uint32_t episode_ = 0;
   double now_s_ = 0.0;
   std::atomic<bool> stop_{false};
@@ -144,7 +138,7 @@ ClientRun DriveClient(const ClientOptions& o) {
   client::DdsRobot robot(participant, world.name, robot_spec->name);
   robot.set_tick_period_s(world.physics.dt_s);
   client::EpisodeClient episode(participant, world.name);
-  HealthReporter reporter(participant, world, robot_spec->name, &robot, o.cameras, o.client_name);
+  HealthReporter reporter(participant, world, &robot, o.cameras, o.client_name);
   // Wait for the server, then (unless told not to) reset the episode and
   // wait for its first state.
   const auto connect = [&](double timeout_s) {

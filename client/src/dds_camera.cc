@@ -28,11 +28,6 @@ int DdsCamera::Poll(double now_s) {
   return kept;
 }
 
-int DdsCamera::WaitAndPoll(double now_s, double timeout_s) {
-  sub_.Wait(timeout_s);
-  return Poll(now_s);
-}
-
 void DdsCamera::SetEpisode(uint32_t episode) {
   min_episode_ = episode;
   last_seq_ = 0;

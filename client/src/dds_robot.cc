@@ -117,6 +117,11 @@ StateStreamStats DdsRobot::stream_stats() const {
   return st;
 }
 
+int64_t DdsRobot::newest_tick() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  return seen_tick_;
+}
+
 std::vector<protocol::StreamHealthMsg> DdsRobot::stream_health() const {
   const StateStreamStats st = stream_stats();
   protocol::StreamHealthMsg age = protocol::ToStreamHealth(robot_ + "/state", st.age);

@@ -15,6 +15,16 @@ MethodSpec Dp(double c) {
   return m;
 }
 
+// A baseline that is Diffusion Policy at demo speed on other action labels.
+MethodSpec RelabelledDp(const std::string& name, const std::string& action_source,
+                        const std::string& summary) {
+  MethodSpec m = Dp(1.0);
+  m.name = name;
+  m.action_source = action_source;
+  m.summary = summary;
+  return m;
+}
+
 MethodSpec Sail(double c_fast) {
   MethodSpec m;
   m.name = "sail";
@@ -48,25 +58,16 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
     m.summary = "DP-Fast: Diffusion Policy with every interval scaled by a fixed c";
     return m;
   }
-  if (name == "aggregated_actions") {
-    // Faster only through its labels: small aligned steps merged into one.
-    MethodSpec m = Dp(1.0);
-    m.name = name;
-    m.action_source = "aggregated";
-    m.summary =
-        "Aggregated Actions: Diffusion Policy on merged delta poses, at demo speed, teleop "
-        "controller";
-    return m;
-  }
-  if (name == "awe") {
-    // Faster only through its labels: each action is a waypoint ahead.
-    MethodSpec m = Dp(1.0);
-    m.name = name;
-    m.action_source = "awe";
-    m.summary =
-        "AWE: Diffusion Policy trained on AWE waypoint labels, at demo speed, teleop controller";
-    return m;
-  }
+  // Faster only through their labels: small aligned steps merged into one,
+  // or each action a waypoint ahead.
+  if (name == "aggregated_actions")
+    return RelabelledDp(name, "aggregated",
+                        "Aggregated Actions: Diffusion Policy on merged delta poses, at demo "
+                        "speed, teleop controller");
+  if (name == "awe")
+    return RelabelledDp(name, "awe",
+                        "AWE: Diffusion Policy trained on AWE waypoint labels, at demo speed, "
+                        "teleop controller");
   MethodSpec m = Sail(c_fast);
   m.name = name;
   if (name == "sail") return m;

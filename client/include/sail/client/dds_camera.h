@@ -26,8 +26,6 @@ class DdsCamera {
   // tick time of the newest state it read). Frames of earlier episodes are
   // skipped. Returns how many new frames were kept.
   int Poll(double now_s);
-  // Waits up to timeout_s for a frame to arrive, then polls.
-  int WaitAndPoll(double now_s, double timeout_s);
 
   // From now on, frames of episodes before `episode` are stale; the cache
   // and statistics restart.

@@ -53,6 +53,8 @@ class DdsRobot : public RobotInterface {
   // The physics step, so a state's tick gives the sim time it was sent at.
   void set_tick_period_s(double dt_s) { tick_period_s_ = dt_s; }
   StateStreamStats stream_stats() const;  // thread-safe
+  // The newest tick seen this episode (-1 before any); thread-safe.
+  int64_t newest_tick() const;
   // The same as topic entries: "<robot>/state" (age; dropped = ticks never
   // seen + stale repeats) and "<robot>/state_interarrival" (wall clock).
   std::vector<protocol::StreamHealthMsg> stream_health() const;
