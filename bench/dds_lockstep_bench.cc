@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   sail::protocol::DdsConfig dds;
   dds.domain_id = sail::testing::TestDomain();
   dds.config_file = data + "/protocol/config/cyclonedds-loopback.xml";
+  dds.spin_wait_s = 100e-6;  // as `sail server`
   sail::protocol::Participant participant(dds);
   sail::server::RunnerConfig config;
   config.autostart = true;
@@ -50,25 +51,43 @@ int main(int argc, char** argv) {
                                           std::to_string(seconds), "exit"};
   for (const auto& r : spec.robots) client_argv.push_back(r.name + ":" + r.robot);
   sail::testing::ChildProcess client(client_argv, "/tmp/sail_bench_client.log");
-  // Time only the commanded run: from the first tick to the clients' end.
+  // Time only the commanded run: from the first tick to the last one the
+  // client asked for (its own exit, after that, is not the server's time).
+  struct Snapshot {
+    std::chrono::steady_clock::time_point at;
+    long long ticks;
+    double step_s, tick_s, wait_s, publish_s, render_s;
+    long long frames;
+  };
+  const auto snap = [&runner] {
+    const auto& st = runner.stats();
+    return Snapshot{std::chrono::steady_clock::now(),
+                    st.ticks.load(),
+                    st.step_time_s.load(),
+                    st.tick_time_s.load(),
+                    st.wait_time_s.load(),
+                    st.publish_time_s.load(),
+                    st.render_time_s.load(),
+                    st.frames.load()};
+  };
   while (runner.stats().ticks.load() == 0) usleep(100);
-  const auto start = std::chrono::steady_clock::now();
-  const long long ticks0 = runner.stats().ticks.load();
-  const double step0 = runner.stats().step_time_s.load(), tick0 = runner.stats().tick_time_s.load(),
-               wait0 = runner.stats().wait_time_s.load();
-  client.Wait(600.0);
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const auto& st = runner.stats();
-  const double ticks = static_cast<double>(st.ticks.load() - ticks0);
+  const Snapshot first = snap();
+  Snapshot last = first;
+  while (client.running()) {
+    usleep(1000);
+    const Snapshot now = snap();
+    if (now.ticks != last.ticks) last = now;
+  }
+  const double wall_s = std::chrono::duration<double>(last.at - first.at).count();
+  const double ticks = static_cast<double>(last.ticks - first.ticks);
   const double sim_s = ticks * spec.physics.dt_s;
-  // Read before Stop(): the wait for a command that never comes ends there.
-  const double render_s = st.render_time_s.load();
-  const long long frames = st.frames.load();
-  const double step_s = st.step_time_s.load() - step0, tick_s = st.tick_time_s.load() - tick0,
-               wait_s = st.wait_time_s.load() - wait0;
+  const double render_s = last.render_s - first.render_s;
+  const long long frames = last.frames - first.frames;
+  const double step_s = last.step_s - first.step_s, tick_s = last.tick_s - first.tick_s,
+               wait_s = last.wait_s - first.wait_s, publish_s = last.publish_s - first.publish_s;
   runner.Stop();
   std::vector<float> rt = runner.round_trips().samples_us;
+  if (!rt.empty()) rt.erase(rt.begin());  // the first waited for the client to start
   std::sort(rt.begin(), rt.end());
   const double step_us = 1e6 * step_s / ticks;
   const double overhead_us = 1e6 * (tick_s - step_s - wait_s) / ticks;
@@ -79,6 +98,10 @@ int main(int argc, char** argv) {
   std::printf("physics step (SimWorld::Step): %.1f us per tick\n", step_us);
   std::printf("server overhead (not step, not waiting): %.1f us per tick = %.0f%% of the step\n",
               overhead_us, 100.0 * overhead_us / step_us);
+  std::printf("  of which publishing state, objects and clock: %.1f us per tick\n",
+              1e6 * publish_s / ticks);
+  std::printf("waiting for commands: %.1f us per tick; outside ticks: %.1f us per tick\n",
+              1e6 * wait_s / ticks, 1e6 * (wall_s - tick_s) / ticks);
   if (render)
     std::printf(
         "rendering: %lld frames, %.2f ms per frame, %.1f us per tick = %.0f%% of the physics step "

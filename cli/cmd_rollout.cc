@@ -57,8 +57,10 @@ void RunRollout(const RolloutOptions& o) {
   } else {
     SAIL_THROW_UNLESS(o.transport == "dds",
                       "--transport must be process or dds, got '" << o.transport << "'");
-    participant = std::make_unique<protocol::Participant>(protocol::DdsConfig{
-        o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0), o.dds_config});
+    protocol::DdsConfig config;
+    config.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
+    config.config_file = o.dds_config;
+    participant = std::make_unique<protocol::Participant>(config);
     rollout::DdsEpisodeConfig dds;
     // Real time: the states do not wait for object poses, so neither do we.
     if (o.realtime) dds.object_wait_s = 0.002;

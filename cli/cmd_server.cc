@@ -82,6 +82,7 @@ void Run(const ServerOptions& o) {
   protocol::DdsConfig dds;
   dds.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
   dds.config_file = o.dds_config;
+  dds.spin_wait_s = 100e-6;  // a lockstep world polls briefly for its commands
   // Load every world before serving any, so a bad file fails fast.
   std::vector<worlds::WorldSpec> specs;
   for (const auto& w : o.worlds) specs.push_back(worlds::LoadWorldSpec(w));

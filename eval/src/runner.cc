@@ -328,7 +328,9 @@ class Worker {
                             (restarts_ ? "_restart" + std::to_string(restarts_) : "") + ".log";
     server_ = std::make_unique<ChildProcess>(argv, log);
     SAIL_THROW_UNLESS(server_->started(), "eval: cannot start " << argv[0]);
-    participant_ = std::make_unique<protocol::Participant>(protocol::DdsConfig{domain, ""});
+    protocol::DdsConfig dds;
+    dds.domain_id = domain;
+    participant_ = std::make_unique<protocol::Participant>(dds);
   }
 
   const worlds::WorldSpec& Spec(const std::string& task) {

@@ -418,12 +418,12 @@ struct Traits<ClientHealthMsg> {
 };
 
 // Sleeping on a waitset costs a wake-up of ~30 us per hop on these VMs; a
-// lockstep peer usually answers sooner. Poll the conditions briefly first.
-constexpr double kSpin_s = 100e-6;
-
-bool SpinUntilTriggered(const dds_entity_t* conditions, size_t n, double timeout_s) {
+// lockstep peer usually answers sooner. Poll the conditions for up to
+// `spin_s` first (DdsConfig::spin_wait_s).
+bool SpinUntilTriggered(const dds_entity_t* conditions, size_t n, double spin_s, double timeout_s) {
+  if (spin_s <= 0.0) return false;
   const auto start = std::chrono::steady_clock::now();
-  const double budget = std::min(kSpin_s, timeout_s);
+  const double budget = std::min(spin_s, timeout_s);
   do {
     for (size_t i = 0; i < n; ++i)
       if (dds_triggered(conditions[i]) > 0) return true;
@@ -484,7 +484,10 @@ Participant::Participant(const DdsConfig& config) {
                                   << "); check the XML and the network interface");
     it = reg.domains.emplace(config.domain_id, std::make_pair(d, 0)).first;
   }
+  SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
+                    "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
   domain_ = config.domain_id;
+  spin_wait_s_ = config.spin_wait_s;
   participant_ =
       Check(dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), nullptr, nullptr),
             "create participant");
@@ -537,7 +540,8 @@ int Publisher<Msg>::matched() const {
 // ---------------------------------------------------------------- Subscriber
 
 template <typename Msg>
-Subscriber<Msg>::Subscriber(const Participant& p, const std::string& topic, Qos qos) {
+Subscriber<Msg>::Subscriber(const Participant& p, const std::string& topic, Qos qos)
+    : spin_wait_s_(p.spin_wait_s()) {
   topic_ = MakeTopic(p, Traits<Msg>::desc(), topic);
   dds_qos_t* q = MakeQos(qos);
   reader_ = dds_create_reader(p.handle(), topic_, q, nullptr);
@@ -579,7 +583,7 @@ int Subscriber<Msg>::Take(std::vector<Msg>* out) {
 
 template <typename Msg>
 bool Subscriber<Msg>::Wait(double timeout_s) {
-  if (SpinUntilTriggered(&condition_, 1, timeout_s)) return true;
+  if (SpinUntilTriggered(&condition_, 1, spin_wait_s_, timeout_s)) return true;
   const dds_return_t n =
       dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9));
   return n > 0;
@@ -587,7 +591,7 @@ bool Subscriber<Msg>::Wait(double timeout_s) {
 
 // ---------------------------------------------------------------- WaitSet
 
-WaitSet::WaitSet(const Participant& p) {
+WaitSet::WaitSet(const Participant& p) : spin_wait_s_(p.spin_wait_s()) {
   waitset_ = Check(dds_create_waitset(p.handle()), "create waitset");
 }
 
@@ -604,7 +608,8 @@ void WaitSet::AttachReader(int32_t reader) {
 }
 
 bool WaitSet::Wait(double timeout_s) {
-  if (SpinUntilTriggered(conditions_.data(), conditions_.size(), timeout_s)) return true;
+  if (SpinUntilTriggered(conditions_.data(), conditions_.size(), spin_wait_s_, timeout_s))
+    return true;
   return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
 }
 

@@ -54,7 +54,8 @@ class ServerProcessTest : public ::testing::Test {
 
   static constexpr double kServerStart_s = 120.0;
   protocol::DdsConfig domain_{
-      TestDomain(), std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml"};
+      TestDomain(), std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml",
+      0.0};  // a client: block on the waitset at once
   std::string log_ = "/tmp/sail_server_test_" + std::to_string(::getpid()) + ".log";
   std::unique_ptr<ChildProcess> server_;
   std::unique_ptr<protocol::Participant> participant_;

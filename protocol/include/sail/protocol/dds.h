@@ -17,6 +17,12 @@ struct DdsConfig {
   // Cyclone XML. Empty: $SAIL_DDS_CONFIG if set, else the shipped
   // protocol/config/cyclonedds-loopback.xml (loopback only).
   std::string config_file;
+  // Before sleeping on a waitset, poll for data for up to this long. A
+  // wake-up from a waitset costs ~30 us on these VMs, so the lockstep server
+  // (which has nothing else to do while it waits) polls 100 us. Clients keep
+  // 0: on a 2-core machine a second polling peer takes the core that the
+  // other side's receive thread needs, and a policy needs it for inference.
+  double spin_wait_s = 0.0;
 };
 
 // Reads SAIL_DDS_DOMAIN (0-232) from the environment; `fallback` otherwise.
@@ -31,9 +37,11 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
   int32_t handle() const { return participant_; }
+  double spin_wait_s() const { return spin_wait_s_; }
 
  private:
   int32_t domain_ = 0, participant_ = 0;
+  double spin_wait_s_ = 0.0;
 };
 
 // Sensor: best-effort, keep last 1 (state, objects, clock, frames).
@@ -73,6 +81,7 @@ class Subscriber {
 
  private:
   int32_t topic_ = 0, reader_ = 0, waitset_ = 0, condition_ = 0;
+  double spin_wait_s_ = 0.0;
 };
 
 // Waits on several subscribers at once.
@@ -93,6 +102,7 @@ class WaitSet {
   void AttachReader(int32_t reader);
   int32_t waitset_ = 0;
   std::vector<int32_t> conditions_;
+  double spin_wait_s_ = 0.0;
 };
 
 }  // namespace sail::protocol

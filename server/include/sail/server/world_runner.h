@@ -64,6 +64,7 @@ struct RunnerStats {
   std::atomic<double> step_time_s{0.0};  // total time inside SimWorld::Step
   std::atomic<double> tick_time_s{0.0};  // total time of whole ticks (minus waiting for commands)
   std::atomic<double> wait_time_s{0.0};  // total time waiting for commands (lockstep)
+  std::atomic<double> publish_time_s{0.0};  // total time publishing state, objects and clock
   std::atomic<double> real_time_factor{0.0};
   std::atomic<double> render_time_s{0.0};  // total time rendering and publishing frames
   std::atomic<long long> frames{0};
