@@ -4,11 +4,14 @@
 #include <GL/glcorearb.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <unordered_map>
 
 #include "render_mesh.h"
 #include "sail/common/check.h"
@@ -58,19 +61,15 @@ layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_segment;
 void main() {
   vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;
   vec3 base = u_color.rgb;
   if (u_textured == 1) base *= texture(u_texture, v_uv * 1.5).rgb;
   vec3 l = -u_light_dir;
   float diffuse = max(dot(n, l), 0.0);
-  // Shadow map with 3x3 percentage-closer filtering.
+  // Shadow map, one bilinear percentage-closer tap (four texels compared
+  // by the sampler): nine taps cost a third of a 640x480 frame in software.
   vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
-  float lit = 0.0;
-  vec2 texel = 1.0 / vec2(textureSize(u_shadow, 0));
   float bias = max(0.006 * (1.0 - dot(n, l)), 0.0015);  // slope-scaled against acne
-  for (int x = -1; x <= 1; ++x)
-    for (int y = -1; y <= 1; ++y) lit += texture(u_shadow, vec3(p.xy + vec2(x, y) * texel, p.z - bias));
-  lit /= 9.0;
+  float lit = texture(u_shadow, vec3(p.xy, p.z - bias));
   if (p.z > 1.0 || p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0) lit = 1.0;
   vec3 h = normalize(l + normalize(u_eye - v_world));
   float specular = pow(max(dot(n, h), 0.0), 32.0) * 0.2;
@@ -212,18 +211,54 @@ GLuint UploadTexture(const std::vector<uint8_t>& rgb, int size) {
 }
 
 struct GpuMesh {
-  GLuint vao = 0, vbo = 0;
-  GLsizei vertices = 0;
+  GLuint vao = 0, vbo = 0, ibo = 0;
+  GLsizei indices = 0;
+  size_t triangles = 0;
 };
 
+// Welds bit-identical vertices of a triangle list into an indexed mesh: the
+// software rasteriser shades each shared vertex once instead of once per
+// triangle.
+void Weld(const RenderMesh& m, std::vector<RenderVertex>* unique, std::vector<uint32_t>* indices) {
+  struct Key {
+    std::array<uint32_t, 8> bits;
+    bool operator==(const Key& o) const { return bits == o.bits; }
+  };
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      size_t h = 1469598103934665603ull;
+      for (uint32_t b : k.bits) h = (h ^ b) * 1099511628211ull;
+      return h;
+    }
+  };
+  std::unordered_map<Key, uint32_t, Hash> index_of;
+  index_of.reserve(m.vertices.size());
+  indices->reserve(m.vertices.size());
+  for (const RenderVertex& v : m.vertices) {
+    Key k;
+    static_assert(sizeof(RenderVertex) == sizeof(k.bits), "RenderVertex is 8 floats");
+    std::memcpy(k.bits.data(), &v, sizeof(v));
+    const auto [it, added] = index_of.emplace(k, static_cast<uint32_t>(unique->size()));
+    if (added) unique->push_back(v);
+    indices->push_back(it->second);
+  }
+}
+
 GpuMesh Upload(const RenderMesh& m) {
+  std::vector<RenderVertex> vertices;
+  std::vector<uint32_t> indices;
+  Weld(m, &vertices, &indices);
   GpuMesh g;
   glGenVertexArrays(1, &g.vao);
   glGenBuffers(1, &g.vbo);
+  glGenBuffers(1, &g.ibo);
   glBindVertexArray(g.vao);
   glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.vertices.size() * sizeof(RenderVertex)),
-               m.vertices.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(RenderVertex)),
+               vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(RenderVertex), reinterpret_cast<void*>(0));
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(RenderVertex),
                         reinterpret_cast<void*>(3 * sizeof(float)));
@@ -232,7 +267,9 @@ GpuMesh Upload(const RenderMesh& m) {
   glEnableVertexAttribArray(0);
   glEnableVertexAttribArray(1);
   glEnableVertexAttribArray(2);
-  g.vertices = static_cast<GLsizei>(m.vertices.size());
+  glBindVertexArray(0);
+  g.indices = static_cast<GLsizei>(indices.size());
+  g.triangles = m.triangles();
   return g;
 }
 
@@ -296,7 +333,7 @@ struct Renderer::Impl {
     const std::string key = path + "@" + std::to_string(scale);
     auto it = mesh_by_file.find(key);
     if (it != mesh_by_file.end()) {
-      triangles += static_cast<size_t>(meshes[static_cast<size_t>(it->second)].vertices) / 3;
+      triangles += meshes[static_cast<size_t>(it->second)].triangles;
       return it->second;
     }
     const int id = AddMesh(LoadRenderMesh(path, scale));
@@ -369,7 +406,7 @@ struct Renderer::Impl {
       }
       const GpuMesh& m = meshes[static_cast<size_t>(d.mesh)];
       glBindVertexArray(m.vao);
-      glDrawArrays(GL_TRIANGLES, 0, m.vertices);
+      glDrawElements(GL_TRIANGLES, m.indices, GL_UNSIGNED_INT, nullptr);
     }
   }
 };
@@ -446,7 +483,7 @@ Renderer::Renderer(const SimWorld& world) : impl_(std::make_unique<Impl>()) {
   // Shadow map.
   int largest = 0;
   for (const auto& c : m.cameras) largest = std::max({largest, c.width_px, c.height_px});
-  m.shadow_size = std::clamp(largest, 256, 1024);
+  m.shadow_size = std::clamp(largest, 128, 1024);
   glGenTextures(1, &m.shadow_map);
   glBindTexture(GL_TEXTURE_2D, m.shadow_map);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, m.shadow_size, m.shadow_size, 0,
@@ -465,6 +502,11 @@ Renderer::Renderer(const SimWorld& world) : impl_(std::make_unique<Impl>()) {
   SAIL_THROW_UNLESS(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE,
                     "renderer: shadow framebuffer is incomplete");
   glEnable(GL_DEPTH_TEST);
+  // Back faces are never seen on closed meshes (open ones, such as cups, model
+  // their inner walls): culling them halves the triangles set up per pass,
+  // which is most of a small frame's cost in software.
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
   SAIL_THROW_UNLESS(glGetError() == GL_NO_ERROR, "renderer: OpenGL error while building the scene");
 }
 

@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../../server/src/render_mesh.h"
 #include "sail/common/check.h"
 
 namespace sail::server {
@@ -209,6 +211,58 @@ TEST(VideoRecorder, WritesAVideoThatReadsBack) {
   EXPECT_EQ(n, 10);
   std::remove(path.c_str());
   EXPECT_THROW(VideoRecorder("/nonexistent/dir/v.avi", 64, 64, 30.0), Error);
+}
+
+}  // namespace
+}  // namespace sail::server
+
+namespace sail::server {
+namespace {
+
+// Counts the triangles whose winding (counter-clockwise seen from outside)
+// disagrees with their vertex normals: back-face culling would drop them.
+int InwardTriangles(const RenderMesh& m) {
+  int inward = 0;
+  for (size_t i = 0; i + 2 < m.vertices.size(); i += 3) {
+    const auto p = [&](size_t k) { return Eigen::Vector3f(m.vertices[i + k].position); };
+    const auto n = [&](size_t k) { return Eigen::Vector3f(m.vertices[i + k].normal); };
+    const Eigen::Vector3f face = (p(1) - p(0)).cross(p(2) - p(0));
+    if (face.norm() < 1e-12f) continue;  // degenerate: never rasterised
+    if (face.dot(n(0) + n(1) + n(2)) <= 0.0f) ++inward;
+  }
+  return inward;
+}
+
+TEST(RenderMesh, EveryRobotMeshIsWoundOutwardSoBackFacesCanBeCulled) {
+  int meshes = 0;
+  for (const auto& robot : std::filesystem::directory_iterator(kData + "/robots")) {
+    if (!std::filesystem::is_directory(robot.path() / "meshes")) continue;
+    for (const auto& f : std::filesystem::directory_iterator(robot.path() / "meshes")) {
+      const RenderMesh m = LoadRenderMesh(f.path().string());
+      ASSERT_GT(m.triangles(), 0u) << f.path();
+      EXPECT_EQ(InwardTriangles(m), 0) << f.path() << " of " << m.triangles() << " triangles";
+      ++meshes;
+    }
+  }
+  EXPECT_GT(meshes, 20);
+}
+
+TEST(RenderMesh, EveryWorldShapeIsWoundOutwardSoBackFacesCanBeCulled) {
+  int shapes = 0;
+  for (const auto& f : std::filesystem::directory_iterator(kData + "/worlds")) {
+    if (f.path().extension() != ".yaml") continue;
+    const worlds::WorldSpec spec = worlds::LoadWorldSpec(f.path().string());
+    std::vector<const worlds::BodySpec*> bodies;
+    for (const auto& s : spec.scenery) bodies.push_back(&s);
+    for (const auto& o : spec.objects) bodies.push_back(&o);
+    for (const worlds::BodySpec* b : bodies) {
+      const RenderMesh m = ShapeRenderMesh(b->shape);
+      EXPECT_EQ(InwardTriangles(m), 0)
+          << f.path().filename() << " " << b->name << " of " << m.triangles() << " triangles";
+      ++shapes;
+    }
+  }
+  EXPECT_GT(shapes, 30);
 }
 
 }  // namespace
