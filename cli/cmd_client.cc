@@ -42,15 +42,10 @@ class HealthReporter {
         link_(link),
         pub_(p, protocol::topics::ClientHealth(world.name), protocol::Qos::kLatched) {
     for (const std::string& c : cameras) {
-      bool known = false;
-      std::string names;
-      for (const auto& cs : world.cameras) {
-        known = known || cs.name == c;
-        names += (names.empty() ? "" : ", ") + cs.name;
-      }
-      SAIL_THROW_UNLESS(known, "--camera " << c << ": world '" << world.name
-                                           << "' has no such camera (it has: "
-                                           << (names.empty() ? "none" : names) << ")");
+      SAIL_THROW_UNLESS(worlds::FindCamera(world, c), "--camera "
+                                                          << c << ": world '" << world.name
+                                                          << "' has no such camera (it has: "
+                                                          << worlds::CameraNames(world) << ")");
       cameras_.push_back(std::make_unique<client::DdsCamera>(p, world.name, c, 4));
     }
   }

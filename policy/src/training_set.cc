@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 #include "sail/policy/waypoints.h"
 
 namespace sail::policy {
@@ -13,9 +14,9 @@ namespace sail::policy {
 Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window) {
   const Eigen::Index n = actions.rows();
   Eigen::VectorXd labels = Eigen::VectorXd::Zero(n);
-  for (Eigen::Index col = 9; col < actions.cols(); col += 10) {
+  for (Eigen::Index arm = 0; arm * kActionDimsPerArm < actions.cols(); ++arm) {
     for (Eigen::Index t = 1; t < n; ++t) {
-      if (std::abs(actions(t, col) - actions(t - 1, col)) <= 0.005) continue;
+      if (!GripperChangesAt(actions, arm, t)) continue;
       for (Eigen::Index k = std::max<Eigen::Index>(0, t - window);
            k <= std::min<Eigen::Index>(n - 1, t + window); ++k)
         labels[k] = 1.0;

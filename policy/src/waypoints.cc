@@ -100,8 +100,7 @@ Eigen::VectorXd MotionCriticalLabels(const Eigen::MatrixXd& positions, const Mot
 }
 
 Eigen::MatrixXd AweWaypointActions(const Eigen::MatrixXd& actions, double max_error_m) {
-  constexpr Eigen::Index kArmCols = kActionDimsPerArm, kGripperCol = kGripperIndex;
-  constexpr double kGripperChange_m = 0.005;
+  constexpr Eigen::Index kArmCols = kActionDimsPerArm;
   SAIL_THROW_UNLESS(actions.cols() > 0 && actions.cols() % kArmCols == 0,
                     "AWE labels need 10 action columns per arm, got " << actions.cols());
   SAIL_THROW_UNLESS(actions.rows() >= 1, "AWE labels need at least one action");
@@ -112,9 +111,7 @@ Eigen::MatrixXd AweWaypointActions(const Eigen::MatrixXd& actions, double max_er
     // Waypoints: AWE on the positions, and every gripper change.
     std::vector<int> w = AweWaypoints(actions.middleCols(c0, 3), max_error_m);
     for (Eigen::Index t = 1; t < n; ++t)
-      if (std::abs(actions(t, c0 + kGripperCol) - actions(t - 1, c0 + kGripperCol)) >
-          kGripperChange_m)
-        w.push_back(static_cast<int>(t));
+      if (GripperChangesAt(actions, arm, t)) w.push_back(static_cast<int>(t));
     std::sort(w.begin(), w.end());
     w.erase(std::unique(w.begin(), w.end()), w.end());
     // Each step aims at the first waypoint after it.
@@ -161,7 +158,6 @@ Eigen::MatrixXd AggregateActions(const Eigen::MatrixXd& a, double max_norm_m, do
 std::vector<int> AggregatedActionLabels(const Eigen::MatrixXd& actions, double max_norm_m,
                                         double min_cosine, Eigen::MatrixXd* labels) {
   constexpr Eigen::Index kArm = kActionDimsPerArm;
-  constexpr double kGripperChange_m = 0.005;
   SAIL_THROW_UNLESS(actions.rows() >= 1 && actions.cols() > 0 && actions.cols() % kArm == 0,
                     "aggregated labels need 10 action columns per arm, got " << actions.cols());
   const Eigen::Index n = actions.rows(), arms = actions.cols() / kArm;
@@ -177,8 +173,7 @@ std::vector<int> AggregatedActionLabels(const Eigen::MatrixXd& actions, double m
   for (Eigen::Index t = 0; t <= deltas.rows(); ++t) {
     bool change = t == deltas.rows();
     for (Eigen::Index a = 0; !change && t > piece && a < arms; ++a)
-      change = std::abs(actions(t + 1, a * kArm + kGripperIndex) -
-                        actions(t, a * kArm + kGripperIndex)) > kGripperChange_m;
+      change = GripperChangesAt(actions, a, t + 1);
     if (!change) continue;
     if (t > piece) {
       std::vector<int> c;

@@ -118,10 +118,10 @@ struct WorldRunner::Impl {
     ValidateLatencySpec(c.command_latency, "command");
     ValidateLatencySpec(c.gripper_latency, "gripper");
     for (const auto& [camera, latency] : c.camera_latency) {
-      bool known = camera.empty();
-      for (const auto& cs : world.spec().cameras) known = known || cs.name == camera;
-      SAIL_THROW_UNLESS(known, "camera latency for '" << camera << "': world '" << world.name()
-                                                      << "' has no such camera");
+      SAIL_THROW_UNLESS(camera.empty() || worlds::FindCamera(world.spec(), camera),
+                        "camera latency for '" << camera << "': world '" << world.name()
+                                               << "' has no such camera (it has: "
+                                               << worlds::CameraNames(world.spec()) << ")");
       ValidateLatencySpec(latency, camera.empty() ? "camera" : "camera " + camera);
     }
     SAIL_THROW_UNLESS(
@@ -712,9 +712,11 @@ void WorldRunner::Start() {
       if (k % period == 0) {
         // Objects and clock first: a client woken by its robot's state finds
         // the same tick's object poses already sent.
+        const auto publish_start = Clock::now();
         if (k % object_period == 0) m.PublishObjects();
         if (k % kClockPeriodTicks == 0) m.PublishClock(stats_);
         for (auto& r : m.robots) m.PublishRobotState(r);
+        AddTo(&stats_.publish_time_s, Seconds(Clock::now() - publish_start));
         if (m.config.clock == ClockMode::kLockstep) {
           const auto wait_start = Clock::now();
           if (!m.GatherLockstep(k, stop_, &stats_)) continue;

@@ -166,3 +166,21 @@ TEST(WorldSpec, UnknownWorldName) {
 
 }  // namespace
 }  // namespace sail::worlds
+
+namespace sail::worlds {
+namespace {
+
+TEST(WorldSpec, FindCameraByNameAndListTheNames) {
+  const WorldSpec spec = LoadWorldSpec("lift");
+  const CameraSpec* wrist = FindCamera(spec, "wrist");
+  ASSERT_NE(wrist, nullptr);
+  EXPECT_EQ(wrist->name, "wrist");
+  EXPECT_EQ(FindCamera(spec, "side"), nullptr);
+  EXPECT_EQ(CameraNames(spec), "front, wrist");
+  WorldSpec none = spec;
+  none.cameras.clear();
+  EXPECT_EQ(CameraNames(none), "none");
+}
+
+}  // namespace
+}  // namespace sail::worlds

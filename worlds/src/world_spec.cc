@@ -373,4 +373,16 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
   return w;
 }
 
+const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name) {
+  for (const CameraSpec& c : spec.cameras)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::string CameraNames(const WorldSpec& spec) {
+  std::string names;
+  for (const CameraSpec& c : spec.cameras) names += (names.empty() ? "" : ", ") + c.name;
+  return names.empty() ? "none" : names;
+}
+
 }  // namespace sail::worlds

@@ -6,11 +6,24 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace sail::policy {
 
 constexpr int kActionDimsPerArm = 10;
 constexpr int kGripperIndex = 9;  // within an arm's slice
+
+// A commanded gripper width that moves by more than this between two steps
+// opens or closes the gripper (an event for labels and waypoints), metres.
+constexpr double kGripperChange_m = 0.005;
+
+// Whether arm `arm`'s gripper command changes between rows t - 1 and t of
+// `actions` (rows: steps; kActionDimsPerArm columns per arm). Precondition:
+// 1 <= t < rows, the arm's columns exist.
+inline bool GripperChangesAt(const Eigen::MatrixXd& actions, Eigen::Index arm, Eigen::Index t) {
+  const Eigen::Index col = arm * kActionDimsPerArm + kGripperIndex;
+  return std::abs(actions(t, col) - actions(t - 1, col)) > kGripperChange_m;
+}
 
 // Writes one arm's 10 values to out[0..9].
 void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out);

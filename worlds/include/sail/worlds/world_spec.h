@@ -134,4 +134,9 @@ std::vector<std::string> BuiltinWorlds();
 // success kind, or a mesh file that does not exist.
 WorldSpec LoadWorldSpec(const std::string& name_or_path);
 
+// The camera called `name`, or nullptr when the world has none of that name.
+const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name);
+// The world's camera names as "a, b" ("none" without cameras), for messages.
+std::string CameraNames(const WorldSpec& spec);
+
 }  // namespace sail::worlds
