@@ -17,7 +17,7 @@ namespace sail::cli {
 namespace {
 
 struct RolloutOptions {
-  std::string policy, task, world, method = "dp";
+  std::string policy, weak_policy, task, world, method = "dp";
   int seeds = 10;
   uint64_t first_seed = 1000;
   double speed = 0.5;
@@ -89,6 +89,13 @@ void RunRollout(const RolloutOptions& o) {
   if (!o.delay_jitter.empty())
     opts.inference_jitter = ParseLatencySpec(o.delay_jitter, "inference");
   opts.measured_delay = o.measured_delay;
+  std::unique_ptr<policy::Policy> weak;
+  if (!o.weak_policy.empty()) {
+    SAIL_THROW_UNLESS(opts.method.bid.samples >= 2,
+                      "--weak-policy is BID's forward contrast: use it with --method bid_fast");
+    weak = policy::LoadPolicy(o.weak_policy);
+    opts.bid_weak = weak.get();
+  }
   SAIL_THROW_UNLESS(!o.realtime || o.transport == "dds",
                     "--realtime drives a served world: use it with --transport dds against "
                     "'sail server --clock realtime'");
@@ -154,6 +161,9 @@ void RegisterRolloutCommand(CLI::App& app) {
       "modelled inference delay in sim time. Reports success, time, guided-inference ratio and "
       "action exhaustions; over DDS also the latency per stream both sides measured.");
   c->add_option("--policy", o->policy, "checkpoint directory from 'sail train'")->required();
+  c->add_option("--weak-policy", o->weak_policy,
+                "bid_fast: an early checkpoint of the same training, for BID's forward contrast "
+                "(default: the samples are contrasted among themselves)");
   c->add_option("--task", o->task, "task (default: the one the policy was trained on)");
   c->add_option("--world", o->world, "world file (default: the task's)");
   c->add_option("--seeds", o->seeds, "episodes")->capture_default_str();

@@ -44,8 +44,8 @@ MethodSpec Sail(double c_fast) {
 }  // namespace
 
 std::vector<std::string> MethodNames() {
-  return {"dp",         "dp_fast",    "awe",       "aggregated_actions", "sail",
-          "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
+  return {"dp",   "dp_fast",    "bid_fast",   "awe",       "aggregated_actions",
+          "sail", "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
 }
 
 MethodSpec MethodByName(const std::string& name, double c_fast) {
@@ -56,6 +56,16 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
     MethodSpec m = Dp(c_fast);
     m.name = name;
     m.summary = "DP-Fast: Diffusion Policy with every interval scaled by a fixed c";
+    return m;
+  }
+  // DP-Fast choosing each chunk among 8 samples by Bidirectional Decoding.
+  if (name == "bid_fast") {
+    MethodSpec m = Dp(c_fast);
+    m.name = name;
+    m.summary =
+        "BID-Fast: DP-Fast executing the most coherent of 8 sampled chunks (Bidirectional "
+        "Decoding)";
+    m.bid.samples = 8;
     return m;
   }
   // Faster only through their labels: small aligned steps merged into one,

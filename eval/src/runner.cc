@@ -86,6 +86,8 @@ class Film {
 
 }  // namespace
 
+std::string WeakSource(const client::MethodSpec& m) { return m.action_source + "_weak"; }
+
 std::string CheckpointFor(const EvalConfig& c, const std::string& task,
                           const std::string& action_source) {
   std::string root = c.policies_dir;
@@ -268,11 +270,13 @@ class Worker {
   EpisodeRecord Run(const Job& j) {
     const client::MethodSpec m = client::MethodByName(j.method, c_.speed);
     policy::Policy* pi = PolicyFor(j.task, m.action_source);
+    rollout::PolicyRolloutOptions o = OptionsFor(c_, m, j.trial);
+    if (m.bid.samples >= 2) o.bid_weak = PolicyFor(j.task, WeakSource(m));
     for (int attempt = 1;; ++attempt) {
       rollout::RobotEpisode* ep = EpisodeFor(j.task);
       try {
-        const rollout::PolicyRolloutResult r = rollout::RunPolicyEpisode(
-            ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), OptionsFor(c_, m, j.trial));
+        const rollout::PolicyRolloutResult r =
+            rollout::RunPolicyEpisode(ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), o);
         return MakeRecord(j, r, specs_.at(j.task).t_max_s, ep->control_dt_s());
       } catch (const Error& e) {
         if (server_ && !server_->running())
@@ -379,6 +383,11 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   const std::unique_ptr<policy::Policy> pi =
       policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
   rollout::PolicyRolloutOptions o = OptionsFor(c, m, 0);
+  std::unique_ptr<policy::Policy> weak;
+  if (m.bid.samples >= 2) {
+    weak = policy::LoadPolicy(CheckpointFor(c, task, WeakSource(m)));
+    o.bid_weak = weak.get();
+  }
   o.record = false;
   std::unique_ptr<Film> film;
   o.on_step = [&](const server::SimWorld& w) {

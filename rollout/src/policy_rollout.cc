@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "sail/common/check.h"
+#include "sail/policy/bid.h"
 #include "sail/policy/waypoints.h"
 #include "sail/rollout/demos.h"
 
@@ -70,6 +71,7 @@ class Runner {
   bool ShouldObserve(double now) const;
   void Request(double now);
   policy::PolicyOutput Predict();
+  policy::BidOverlap BidOverlapAt(double now) const;
   void Finish(double now, const policy::PolicyOutput& out);
   void CollectFinished(double now);
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
@@ -93,6 +95,7 @@ class Runner {
     policy::PolicyInput in;
     Eigen::MatrixXd condition;
     uint64_t seed = 0;
+    policy::BidOverlap overlap;  // BID: what the last chunk planned for the new one's steps
     std::chrono::steady_clock::time_point start;
   } pending_;
   std::future<policy::PolicyOutput> worker_;
@@ -103,6 +106,9 @@ class Runner {
   std::deque<std::pair<double, Eigen::VectorXd>> history_;  // (t, observation row), ~1 s
   ObservationKeys previous_;
   std::deque<InFlight> in_flight_;
+  // BID: the last chunk as predicted (all H_p rows) and the time of each row.
+  Eigen::MatrixXd bid_plan_;
+  std::vector<double> bid_plan_times_s_;
   double next_obs_s_ = 0.0;
   uint64_t call_ = 0;
   double inference_wall_s_ = 0.0, speed_time_s_ = 0.0;
@@ -165,6 +171,7 @@ void Runner::Request(double now) {
   pending_.in = std::move(in);
   pending_.condition = condition;
   pending_.seed = seed_ * 1000003 + o_.trial * 7919 + call_++;
+  if (m_.bid.samples >= 2) pending_.overlap = BidOverlapAt(now);
   pending_.start = std::chrono::steady_clock::now();
   if (!o_.async_inference) {
     const policy::PolicyOutput out = Predict();
@@ -177,7 +184,43 @@ void Runner::Request(double now) {
 
 policy::PolicyOutput Runner::Predict() {
   const Pending& p = pending_;
-  return pi_->Predict(p.in, p.guidance > 0 ? &p.condition : nullptr, p.guidance, p.seed);
+  const Eigen::MatrixXd* condition = p.guidance > 0 ? &p.condition : nullptr;
+  if (m_.bid.samples < 2) return pi_->Predict(p.in, condition, p.guidance, p.seed);
+  // BID: sample, and keep the chunk most coherent with the last plan.
+  std::vector<policy::PolicyOutput> outs;
+  std::vector<Eigen::MatrixXd> strong, weak;
+  for (int i = 0; i < m_.bid.samples; ++i) {
+    const uint64_t seed = p.seed * 131 + static_cast<uint64_t>(i);
+    outs.push_back(pi_->Predict(p.in, condition, p.guidance, seed));
+    strong.push_back(outs.back().actions);
+    if (o_.bid_weak)
+      weak.push_back(o_.bid_weak->Predict(p.in, nullptr, 0.0, seed + 0x9e3779b9ULL).actions);
+  }
+  return outs[policy::BidSelect(strong, weak, p.overlap, m_.bid)];
+}
+
+// BID: the rows the last chunk planned at the new chunk's step times (the
+// new chunk starts when it arrives (DP) or at the observation (SAIL) and
+// steps at the interval in effect now).
+policy::BidOverlap Runner::BidOverlapAt(double now) const {
+  policy::BidOverlap o;
+  if (bid_plan_times_s_.empty()) return o;
+  const int hp = pi_->config().pred_horizon;
+  const double t0 =
+      m_.placement == client::ChunkPlacement::kAtArrival ? now + o_.inference_delay_s : now;
+  const double step = HistoryInterval(now);
+  o.planned.resize(hp, bid_plan_.cols());
+  for (int i = 0; i < hp; ++i) {
+    const double t = t0 + i * step;
+    if (t > bid_plan_times_s_.back() + kEps) break;
+    // The planned row nearest t.
+    const auto it = std::lower_bound(bid_plan_times_s_.begin(), bid_plan_times_s_.end(), t);
+    size_t j = static_cast<size_t>(it - bid_plan_times_s_.begin());
+    if (j == bid_plan_times_s_.size() || (j > 0 && t - bid_plan_times_s_[j - 1] < *it - t)) --j;
+    o.planned.row(o.rows++) = bid_plan_.row(static_cast<Eigen::Index>(j));
+  }
+  o.planned.conservativeResize(o.rows, Eigen::NoChange);
+  return o;
 }
 
 // The chunk is back (sim time `now`): count it and send it on its way to the
@@ -256,6 +299,17 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   f.critical = client::CriticalFlags(m_.speed.source, f.actions, p, open_m_);
   f.intervals_s =
       client::IntervalsFor(client::SpeedFactors(m_.speed, f.critical), kDemoPeriodS, delta_lb_s_);
+  // BID: remember the whole prediction and when each row falls.
+  if (m_.bid.samples >= 2) {
+    bid_plan_ = out.actions;
+    bid_plan_times_s_.assign(1, m_.placement == client::ChunkPlacement::kAtArrival ? arrive : now);
+    for (Eigen::Index j = 1; j < bid_plan_.rows(); ++j)
+      bid_plan_times_s_.push_back(
+          bid_plan_times_s_.back() +
+          (f.intervals_s.empty()
+               ? HistoryInterval(now)
+               : f.intervals_s[std::min(static_cast<size_t>(j - 1), f.intervals_s.size() - 1)]));
+  }
   // SAIL observes again after action_steps intervals, or earlier so that the
   // next chunk arrives while H_c actions of this one remain.
   next_obs_s_ =
@@ -398,6 +452,10 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "method '" << m.name << "' runs a policy trained on " << m.action_source
                                << " poses, this one was trained on " << pi->config().action_source
                                << " poses");
+  SAIL_THROW_UNLESS(m.bid.samples < 2 || (m.bid.samples <= 64 && m.action_source != "aggregated"),
+                    "method '" << m.name << "': BID compares absolute poses with 2-64 samples, got "
+                               << m.bid.samples << " samples of " << m.action_source << " actions");
+  if (o.bid_weak) policy::CheckLayoutMatches(o.bid_weak->layout(), pi->layout());
   SAIL_THROW_UNLESS(!o.async_inference || ep->sim_world() == nullptr,
                     "policy rollout: asynchronous inference is for a real-time robot (a served "
                     "world with a real-time clock); in process the world waits for the policy");

@@ -100,6 +100,18 @@ TEST(Checkpoints, AMissingPolicyNamesTheDirectory) {
   }
 }
 
+TEST(Checkpoints, BidFastContrastsWithTheWeakCheckpointOfItsSource) {
+  EXPECT_EQ(WeakSource(client::MethodByName("bid_fast")), "commanded_weak");
+  EvalConfig c;
+  c.policies_dir = TempPath("no_policies");
+  try {
+    CheckpointFor(c, "lift", WeakSource(client::MethodByName("bid_fast")));
+    FAIL() << "a missing checkpoint was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lift_commanded_weak"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Tables, Table1HasOneRowPerMethodWithSuccessesAndSpeedUp) {
   EvalConfig c;
   c.tasks = {"stacking_cups"};

@@ -3,6 +3,8 @@
 // consistent, and replaying it reproduces the task.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "demo_oracle.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
@@ -145,26 +147,28 @@ TEST(PolicyRollout, ExecutesChunksAtTheDemoRate) {
 // A policy that always asks for the same small displacement per action, as
 // an Aggregated Actions policy would (delta poses), keeping the start
 // orientation and an open gripper.
-class ConstantStep : public policy::Policy {
+// A hand-written policy for one arm: chunks at the start orientation, gripper
+// open, with positions the subclass writes.
+class ScriptedPolicy : public policy::Policy {
  public:
-  ConstantStep(policy::PolicyLayout layout, policy::PolicyConfig config, Eigen::Isometry3d start)
+  ScriptedPolicy(policy::PolicyLayout layout, policy::PolicyConfig config, Eigen::Isometry3d start)
       : layout_(std::move(layout)), config_(std::move(config)), start_(start) {}
-  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
-                               uint64_t) override {
+  const policy::PolicyLayout& layout() const override { return layout_; }
+  const policy::PolicyConfig& config() const override { return config_; }
+
+ protected:
+  // H_p rows at the start pose.
+  policy::PolicyOutput StartChunk() const {
     policy::PolicyOutput out;
     out.actions.resize(config_.pred_horizon, policy::kActionDimsPerArm);
     double packed[policy::kActionDimsPerArm];
     policy::PackAction(start_, 0.08, packed);
-    for (int k = 0; k < config_.pred_horizon; ++k) {
+    for (int k = 0; k < config_.pred_horizon; ++k)
       for (int i = 0; i < policy::kActionDimsPerArm; ++i) out.actions(k, i) = packed[i];
-      out.actions.block<1, 3>(k, 0) << kStep_m, 0.0, 0.0;
-    }
     out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
     return out;
   }
-  const policy::PolicyLayout& layout() const override { return layout_; }
-  const policy::PolicyConfig& config() const override { return config_; }
-  static constexpr double kStep_m = 0.002;
+  const Eigen::Isometry3d& start() const { return start_; }
 
  private:
   policy::PolicyLayout layout_;
@@ -172,14 +176,35 @@ class ConstantStep : public policy::Policy {
   Eigen::Isometry3d start_;
 };
 
-TEST(PolicyRollout, AggregatedActionsMoveOnFromTheTargetInEffect) {
-  LocalEpisode ep(World("lift"), controller::TeleopGains());
-  ep.Reset(3);
-  const Eigen::Isometry3d start = ep.Observe().arms[0].tcp_pose;
+// Delta poses: every action a 2 mm step along +x.
+class ConstantStep : public ScriptedPolicy {
+ public:
+  using ScriptedPolicy::ScriptedPolicy;
+  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    policy::PolicyOutput out = StartChunk();
+    for (Eigen::Index k = 0; k < out.actions.rows(); ++k)
+      out.actions.block<1, 3>(k, 0) << kStep_m, 0.0, 0.0;
+    return out;
+  }
+  static constexpr double kStep_m = 0.002;
+};
+
+// A scripted policy P for Lift, observing the end-effector position, with
+// `source` actions, starting at the tool pose after ep->Reset(seed).
+template <typename P>
+P LiftScripted(LocalEpisode* ep, uint64_t seed, const std::string& source) {
+  ep->Reset(seed);
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos"};
-  config.action_source = "aggregated";
-  ConstantStep pi(WorldLayout(ep.world(), config, "lift"), config, start);
+  config.action_source = source;
+  return P(WorldLayout(ep->world(), config, "lift"), config, ep->Observe().arms[0].tcp_pose);
+}
+
+TEST(PolicyRollout, AggregatedActionsMoveOnFromTheTargetInEffect) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  ConstantStep pi = LiftScripted<ConstantStep>(&ep, 3, "aggregated");
+  const Eigen::Isometry3d start = ep.Observe().arms[0].tcp_pose;
   PolicyRolloutOptions o;
   o.method = client::MethodByName("aggregated_actions");
   o.record = true;
@@ -189,7 +214,7 @@ TEST(PolicyRollout, AggregatedActionsMoveOnFromTheTargetInEffect) {
   // in effect when it was observed: the first chunk's action 8 (DP executes
   // eight intervals, then observes).
   const double x0 = start.translation().x(), step = ConstantStep::kStep_m;
-  for (int k = 0; k < config.pred_horizon; ++k) {
+  for (int k = 0; k < pi.config().pred_horizon; ++k) {
     EXPECT_NEAR(r.chunks[0].actions(k, 0), x0 + (k + 1) * step, 1e-9) << "action " << k;
     EXPECT_NEAR(r.chunks[0].actions(k, 1), start.translation().y(), 1e-9);
   }
@@ -209,6 +234,80 @@ TEST(PolicyRollout, RefusesAPolicyForAnotherLayout) {
   PolicyRolloutOptions dp;
   dp.check_action_source = false;
   EXPECT_THROW(RunPolicyEpisode(&ep, &oracle, 1, dp), Error);
+}
+
+// Moves the tool along +x from where it is observed, at a lateral offset
+// (-1, 0 or +1 cm in y) that the sampling seed picks: a policy with three
+// modes, which DP may switch between from one chunk to the next.
+class ThreeModes : public ScriptedPolicy {
+ public:
+  using ScriptedPolicy::ScriptedPolicy;
+  policy::PolicyOutput Predict(const policy::PolicyInput& in, const Eigen::MatrixXd*, double,
+                               uint64_t seed) override {
+    ++calls;
+    policy::PolicyOutput out = StartChunk();
+    const double offset_m = 0.01 * (static_cast<double>(seed % 3) - 1.0);
+    const double x = in.obs(in.obs.rows() - 1, 0);
+    for (Eigen::Index k = 0; k < out.actions.rows(); ++k) {
+      out.actions(k, 0) = x + 0.002 * static_cast<double>(k + 1);
+      out.actions(k, 1) = start().translation().y() + offset_m;
+    }
+    return out;
+  }
+  int calls = 0;
+};
+
+// How many chunks start at another lateral offset than the one before.
+int ModeSwitches(const PolicyRolloutResult& r) {
+  int switches = 0;
+  for (size_t k = 1; k < r.chunks.size(); ++k)
+    if (std::abs(r.chunks[k].actions(0, 1) - r.chunks[k - 1].actions(0, 1)) > 1e-6) ++switches;
+  return switches;
+}
+
+TEST(PolicyRollout, BidFastKeepsOneModeWhereDpFastSwitches) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  ThreeModes pi = LiftScripted<ThreeModes>(&ep, 2, "commanded");
+  PolicyRolloutOptions o;
+  o.record = true;
+  o.method = client::MethodByName("dp_fast", 0.5);
+  const PolicyRolloutResult dp = RunPolicyEpisode(&ep, &pi, 2, o);
+  ASSERT_GE(dp.chunks.size(), 10u);
+  EXPECT_GT(ModeSwitches(dp), static_cast<int>(dp.chunks.size()) / 2);
+  EXPECT_EQ(pi.calls, dp.inferences);
+  // BID: 8 samples per decision; the first the consensus (no offset), then
+  // always the mode the last chunk planned.
+  o.method = client::MethodByName("bid_fast", 0.5);
+  pi.calls = 0;
+  const PolicyRolloutResult bid = RunPolicyEpisode(&ep, &pi, 2, o);
+  EXPECT_EQ(ModeSwitches(bid), 0);
+  EXPECT_EQ(pi.calls, 8 * bid.inferences);
+  EXPECT_NEAR(bid.chunks[0].actions(0, 1), ep.Observe().arms[0].tcp_pose.translation().y(), 0.02);
+  // Backward coherence alone keeps whichever mode the first chunk took.
+  o.method.bid.forward_weight = 0.0;
+  const PolicyRolloutResult backward = RunPolicyEpisode(&ep, &pi, 2, o);
+  EXPECT_EQ(ModeSwitches(backward), 0);
+  o.method.bid.forward_weight = 1.0;
+  // A pure function of the seed.
+  const PolicyRolloutResult again = RunPolicyEpisode(&ep, &pi, 2, o);
+  ASSERT_EQ(again.chunks.size(), bid.chunks.size());
+  for (size_t k = 0; k < bid.chunks.size(); ++k)
+    EXPECT_EQ(again.chunks[k].actions, bid.chunks[k].actions);
+  // A weak policy is sampled as often as the policy.
+  ThreeModes weak = pi;
+  weak.calls = 0;
+  o.bid_weak = &weak;
+  const PolicyRolloutResult contrasted = RunPolicyEpisode(&ep, &pi, 2, o);
+  EXPECT_EQ(weak.calls, 8 * contrasted.inferences);
+}
+
+TEST(PolicyRollout, BidRefusesDeltaActions) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  ConstantStep pi = LiftScripted<ConstantStep>(&ep, 3, "aggregated");
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("aggregated_actions");
+  o.method.bid.samples = 4;
+  EXPECT_THROW(RunPolicyEpisode(&ep, &pi, 3, o), Error);
 }
 
 TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {

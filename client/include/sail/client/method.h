@@ -11,6 +11,7 @@
 #include "sail/client/action_scheduler.h"
 #include "sail/client/guidance.h"
 #include "sail/client/speed_modulation.h"
+#include "sail/policy/bid.h"
 
 namespace sail::client {
 
@@ -29,9 +30,13 @@ struct MethodSpec {
   GuidanceConfig guidance{0.0, 0.02, 0.05, true};
   // Bound delta_t below by delay / (H_p - H_c) (SAIL); off for the baselines.
   bool bound_interval = false;
+  // Bidirectional Decoding: sample bid.samples chunks per decision, execute
+  // the most coherent one (BID-Fast); off (0) for the others.
+  policy::BidConfig bid;
 };
 
-// dp, dp_fast, awe, aggregated_actions, sail, sail_no_hg, sail_no_as, sail_no_c, sail_commanded.
+// dp, dp_fast, bid_fast, awe, aggregated_actions, sail, sail_no_hg, sail_no_as, sail_no_c,
+// sail_commanded.
 // `c_fast` sets the fast speed factor of the fast methods (DP-Fast's fixed
 // c; SAIL's c_fast; SAIL's c_slow stays 1). Throws sail::Error for an
 // unknown name, listing the known ones.

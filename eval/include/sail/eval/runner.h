@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/client/method.h"
 #include "sail/eval/metrics.h"
 
 namespace sail::eval {
@@ -47,6 +48,9 @@ struct EvalConfig {
 // directory when it does not exist.
 std::string CheckpointFor(const EvalConfig& config, const std::string& task,
                           const std::string& action_source);
+// BID's weaker policy (forward contrast) is an early checkpoint of the same
+// training, found as the action source "<source>_weak" (e.g. lift_commanded_weak).
+std::string WeakSource(const client::MethodSpec& method);
 
 std::string ToJsonLine(const EpisodeRecord& record);
 // Reads a results file; text after the last newline (an interrupted write)

@@ -52,6 +52,10 @@ struct PolicyRolloutOptions {
   bool discrete_gripper = true;
   // Refuse a policy whose action source differs from the method's.
   bool check_action_source = true;
+  // BID (method.bid.samples >= 2): a weaker policy for the forward contrast,
+  // e.g. an early checkpoint of the same training; sampled as often as the
+  // policy. Without it the samples are contrasted among themselves only.
+  policy::Policy* bid_weak = nullptr;
   // Keep the tool trajectory and every chunk in the result (metrics, plots).
   bool record = false;
   // Trials of one scenario: same world seed, other policy noise.
