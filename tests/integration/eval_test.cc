@@ -23,16 +23,19 @@ namespace fs = std::filesystem;
 
 // A lift policy from two demos and a few training steps: it moves, it
 // rarely succeeds; what matters here is that it is a real checkpoint.
-std::string TinyLiftPolicy(const std::string& root) {
+// Written to <root>/lift_<name> (name: the action source, or e.g.
+// "commanded_weak"), trained on `source` actions.
+std::string TinyLiftPolicy(const std::string& root, const std::string& source = "reached",
+                           const std::string& name = "reached") {
   const std::string data = root + "/lift.hdf5";
-  rollout::LocalEpisode ep(worlds::LoadWorldSpec("lift"), controller::TeleopGains());
-  {
+  if (!fs::exists(data)) {
+    rollout::LocalEpisode ep(worlds::LoadWorldSpec("lift"), controller::TeleopGains());
     dataset::DatasetWriter w(data, rollout::EnvArgsJson(ep.world(), "lift", {}));
     for (uint64_t seed : {1, 2}) w.Append(rollout::CollectDemo(&ep, "lift", seed, {}));
   }
   policy::PolicyConfig c;
   c.obs_keys = {"robot0_eef_pos", "robot0_gripper_width", "object"};
-  c.action_source = "reached";
+  c.action_source = source;
   c.down_dims = {16, 32};
   c.train_steps = 3;
   c.batch_size = 4;
@@ -40,7 +43,7 @@ std::string TinyLiftPolicy(const std::string& root) {
   c.val_fraction = 0.0;
   c.threads = 1;
   c.critical_labels = "gripper";
-  policy::TrainPolicy(policy::TrainingSet::Load(data, c), c, root + "/lift_reached", false);
+  policy::TrainPolicy(policy::TrainingSet::Load(data, c), c, root + "/lift_" + name, false);
   return root;
 }
 
@@ -116,6 +119,34 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
 // A worker whose live server never answers starts server and client afresh,
 // then gives up with the reason: here the "server" is a process that only
 // sleeps.
+TEST(EvalRunner, BidFastRunsWithItsWeakCheckpointAndNamesItWhenMissing) {
+  const std::string root =
+      (fs::temp_directory_path() / ("sail_eval_bid_" + std::to_string(::getpid()))).string();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  TinyLiftPolicy(root, "commanded", "commanded");
+  eval::EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {"bid_fast"};
+  c.scenarios = 1;
+  c.policies_dir = root;
+  c.transport = "process";
+  c.workers = 1;
+  c.results_path = root + "/results.jsonl";
+  try {
+    eval::RunEvaluation(c, {});
+    FAIL() << "BID-Fast ran without its weaker checkpoint";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lift_commanded_weak"), std::string::npos) << e.what();
+  }
+  TinyLiftPolicy(root, "commanded", "commanded_weak");
+  const std::vector<eval::EpisodeRecord> records = eval::RunEvaluation(c, {});
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(records[0].method, "bid_fast");
+  EXPECT_GT(records[0].time_s, 0.0);
+  fs::remove_all(root);
+}
+
 TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
   const std::string root =
       (fs::temp_directory_path() / ("sail_eval_mute_" + std::to_string(::getpid()))).string();
