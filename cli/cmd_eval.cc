@@ -15,12 +15,14 @@
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/eval/runner.h"
+#include "sail/plot/line_plot.h"
 
 namespace sail::cli {
 namespace {
 
 struct EvalOptions {
   std::string tasks = "stacking_cups", methods = "dp_fast,sail", out = "out/eval";
+  std::string speeds;  // --speeds: a sweep over c (empty: one evaluation at config.speed)
   eval::EvalConfig config;
   double delay_ms = 100.0;
   bool video = true;
@@ -107,6 +109,84 @@ void RunEval(EvalOptions o, const std::string& title) {
               tables.smoothness_md.c_str(), o.out.c_str());
 }
 
+std::string JoinList(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ",") + i;
+  return out;
+}
+
+// --speeds: one evaluation per speed factor in <out>/c<c>/ (each resumable
+// on its own; methods that do not depend on c only at the first), then the
+// sweep table (<out>/speed_sweep.md) and TPR against c per task
+// (<out>/tpr_vs_speed_<task>.png).
+void RunSpeedSweep(const EvalOptions& o, const std::string& title) {
+  eval::SpeedSweep sweep;
+  for (const auto& v : SplitList(o.speeds)) {
+    double c = 0.0;
+    try {
+      c = std::stod(v);
+    } catch (const std::exception&) {
+      SAIL_THROW("--speeds: '" << v << "' is not a number");
+    }
+    SAIL_THROW_UNLESS(c > 0 && c <= 1, "--speeds: c must be in (0, 1], got " << v);
+    sweep.speeds.push_back(c);
+  }
+  SAIL_THROW_UNLESS(!sweep.speeds.empty(), "--speeds is empty");
+  sweep.tasks = SplitList(o.tasks);
+  sweep.methods = SplitList(o.methods);
+  for (size_t k = 0; k < sweep.speeds.size(); ++k) {
+    EvalOptions run = o;
+    run.speeds.clear();
+    run.config.speed = sweep.speeds[k];
+    char dir[32];
+    std::snprintf(dir, sizeof dir, "/c%.2f", sweep.speeds[k]);
+    run.out = o.out + dir;
+    std::vector<std::string> methods;
+    for (const auto& m : sweep.methods)
+      if (k == 0 || eval::DependsOnSpeed(m)) methods.push_back(m);
+    run.methods = JoinList(methods);
+    run.video = o.video && k == 0;
+    RunEval(run, title + " at c = " + std::string(dir + 2));
+    // Summaries at this speed; the speed-independent methods repeat the first.
+    const std::vector<eval::EpisodeRecord> records = eval::LoadResults(run.out + "/results.jsonl");
+    eval::EvalConfig config = run.config;
+    config.tasks = sweep.tasks;
+    const std::map<std::string, double> demo_s =
+        eval::DemoLengths(config, run.out + "/demo_lengths.json");
+    for (const auto& t : sweep.tasks)
+      for (const auto& m : sweep.methods) {
+        std::vector<eval::Summary>& row = sweep.summaries[t][m];
+        if (k > 0 && !eval::DependsOnSpeed(m)) {
+          row.push_back(row.front());
+          continue;
+        }
+        std::vector<eval::EpisodeRecord> episodes;
+        for (const auto& r : records)
+          if (r.task == t && r.method == m) episodes.push_back(r);
+        const auto it = demo_s.find(t);
+        row.push_back(eval::Summarize(episodes, it == demo_s.end() ? std::nan("") : it->second));
+      }
+  }
+  const std::string table = eval::SpeedSweepTable(sweep);
+  WriteFile(o.out + "/speed_sweep.md", "# " + title + ": speed sweep\n\n" + table);
+  for (const auto& t : sweep.tasks) {
+    plot::LinePlot p;
+    p.title = t + ": throughput with regret against the speed factor";
+    p.x_label = "speed factor c (< 1 is faster)";
+    p.y_label = "TPR (1/s)";
+    for (size_t i = 0; i < sweep.methods.size(); ++i) {
+      plot::Series s{
+          sweep.methods[i], sweep.speeds, {}, plot::SeriesColor(static_cast<int>(i)), true};
+      for (const eval::Summary& summary : sweep.summaries[t][sweep.methods[i]])
+        s.y.push_back(summary.episodes > 0 ? summary.tpr.value : std::nan(""));
+      p.series.push_back(std::move(s));
+    }
+    plot::SavePlot(p, o.out + "/tpr_vs_speed_" + t + ".png");
+  }
+  std::printf("\nspeed sweep (%s/speed_sweep.md, tpr_vs_speed_<task>.png):\n%s", o.out.c_str(),
+              table.c_str());
+}
+
 void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--speed", o->config.speed, "speed factor c of dp_fast, SAIL's c_fast")
       ->capture_default_str();
@@ -148,8 +228,17 @@ void RegisterEvalCommands(CLI::App& app) {
   c->add_option("--scenarios", e->config.scenarios, "world seeds per task")->capture_default_str();
   c->add_option("--trials", e->config.trials, "policy seeds per scenario")->capture_default_str();
   c->add_flag("!--no-video", e->video, "skip the videos");
+  c->add_option("--speeds", e->speeds,
+                "comma-separated speed factors (e.g. 0.25,0.5,1): one evaluation per c in "
+                "<out>/c<c>/, then speed_sweep.md and a TPR-against-c plot per task (instead "
+                "of --speed)");
   AddCommonOptions(c, e.get());
-  c->callback([e] { RunEval(*e, "sail eval"); });
+  c->callback([e] {
+    if (e->speeds.empty())
+      RunEval(*e, "sail eval");
+    else
+      RunSpeedSweep(*e, "sail eval");
+  });
 
   auto d = std::make_shared<EvalOptions>();
   d->out = "out/demo";

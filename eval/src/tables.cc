@@ -69,4 +69,43 @@ Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c
   return {md.str(), csv.str(), smooth.str()};
 }
 
+bool DependsOnSpeed(const std::string& method) {
+  const client::MethodSpec slow = client::MethodByName(method, 1.0),
+                           fast = client::MethodByName(method, 0.5);
+  return slow.speed.c_fast != fast.speed.c_fast || slow.speed.c_slow != fast.speed.c_slow;
+}
+
+std::string SpeedSweepTable(const SpeedSweep& sweep) {
+  std::ostringstream md;
+  for (const auto& t : sweep.tasks) {
+    md << "### " << t << "\n\n| method |";
+    std::string rule = "| --- |";
+    for (double c : sweep.speeds) {
+      md << " c = " << Fmt("%.2f", c) << " SR | TPR |";
+      rule += " --- | --- |";
+    }
+    md << "\n" << rule << "\n";
+    const auto task = sweep.summaries.find(t);
+    for (const auto& m : sweep.methods) {
+      md << "| " << m << " |";
+      const std::vector<Summary>* row = nullptr;
+      if (task != sweep.summaries.end()) {
+        const auto it = task->second.find(m);
+        if (it != task->second.end()) row = &it->second;
+      }
+      for (size_t k = 0; k < sweep.speeds.size(); ++k) {
+        if (!row || k >= row->size() || (*row)[k].episodes == 0) {
+          md << " - | - |";
+          continue;
+        }
+        const Summary& s = (*row)[k];
+        md << " " << s.successes << "/" << s.episodes << " | " << Fmt("%.3f", s.tpr.value) << " |";
+      }
+      md << "\n";
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace sail::eval

@@ -51,3 +51,20 @@ add_test(NAME cli.replay_bad_target COMMAND sail replay --dataset x.hdf5 --targe
 set_tests_properties(cli.replay_bad_target PROPERTIES PASS_REGULAR_EXPRESSION "--target must be commanded, reached or both" LABELS unit)
 add_test(NAME cli.collect_help COMMAND sail collect --help)
 set_tests_properties(cli.collect_help PROPERTIES PASS_REGULAR_EXPRESSION "stacking_cups" LABELS unit)
+
+# `sail eval --speeds`: one evaluation per speed factor, the sweep table and a
+# TPR plot; dp (independent of c) runs once, dp_fast at both speeds.
+set(sweep_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_speed_sweep)
+add_test(NAME cli.eval_speed_sweep_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${sweep_dir})
+set_tests_properties(cli.eval_speed_sweep_clean PROPERTIES FIXTURES_SETUP eval_speed_sweep LABELS integration)
+add_test(NAME cli.eval_speed_sweep
+         COMMAND sail eval --tasks lift --methods dp,dp_fast --scenarios 1 --speeds 0.5,1
+                 --transport process --workers 1 --no-video
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${sweep_dir})
+set_tests_properties(cli.eval_speed_sweep PROPERTIES FIXTURES_REQUIRED eval_speed_sweep
+  PASS_REGULAR_EXPRESSION "\\| dp \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|\n\\| dp_fast \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|"
+  LABELS integration)
+add_test(NAME cli.eval_speed_sweep_outputs
+         COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/speed_sweep.md ${sweep_dir}/c0.50/results.jsonl ${sweep_dir}/c1.00/results.jsonl ${sweep_dir}/tpr_vs_speed_lift.png)
+set_tests_properties(cli.eval_speed_sweep_outputs PROPERTIES DEPENDS cli.eval_speed_sweep
+  FIXTURES_REQUIRED eval_speed_sweep LABELS integration)

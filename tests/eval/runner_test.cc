@@ -139,5 +139,31 @@ TEST(Tables, AMethodWithoutEpisodesShowsDashes) {
   EXPECT_NE(t.table1_md.find("| dp | - | - | - | - |"), std::string::npos) << t.table1_md;
 }
 
+TEST(SpeedSweep, OnlyMethodsWithASpeedFactorDependOnIt) {
+  for (const char* m : {"dp_fast", "bid_fast", "sail", "sail_no_as", "sail_no_c"})
+    EXPECT_TRUE(DependsOnSpeed(m)) << m;
+  for (const char* m : {"dp", "awe", "aggregated_actions"}) EXPECT_FALSE(DependsOnSpeed(m)) << m;
+  EXPECT_THROW(DependsOnSpeed("warp_drive"), Error);
+}
+
+TEST(SpeedSweep, TableHasAColumnPairPerSpeedAndDashesForMissingRuns) {
+  SpeedSweep sweep;
+  sweep.speeds = {0.25, 0.5};
+  sweep.tasks = {"lift"};
+  sweep.methods = {"dp_fast", "sail"};
+  Summary a;
+  a.episodes = 10;
+  a.successes = 9;
+  a.tpr.value = 0.105;
+  Summary b = a;
+  b.successes = 6;
+  b.tpr.value = 0.12;
+  sweep.summaries["lift"]["dp_fast"] = {a, b};
+  const std::string md = SpeedSweepTable(sweep);
+  EXPECT_NE(md.find("| method | c = 0.25 SR | TPR | c = 0.50 SR | TPR |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| dp_fast | 9/10 | 0.105 | 6/10 | 0.120 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sail | - | - | - | - |"), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace sail::eval

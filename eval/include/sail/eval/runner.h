@@ -88,4 +88,21 @@ struct Tables {
 Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& config,
                   const std::map<std::string, double>& demo_length_s);
 
+// Whether a method's settings change with the speed factor c (dp_fast,
+// bid_fast, SAIL and its ablations do; dp, awe, aggregated_actions run at
+// c = 1 whatever c is). Throws sail::Error for an unknown method.
+bool DependsOnSpeed(const std::string& method);
+
+// An evaluation repeated per speed factor: summaries[task][method][k] is the
+// method's summary at speeds[k] (a method that does not depend on c is run
+// once and repeated at every speed).
+struct SpeedSweep {
+  std::vector<double> speeds;
+  std::vector<std::string> tasks, methods;
+  std::map<std::string, std::map<std::string, std::vector<Summary>>> summaries;
+};
+// Per task: rows = methods, columns = speeds, each "SR successes/episodes,
+// TPR" (Markdown).
+std::string SpeedSweepTable(const SpeedSweep& sweep);
+
 }  // namespace sail::eval
