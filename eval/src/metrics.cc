@@ -53,6 +53,18 @@ Eigen::Vector3d PlanAt(const TimedChunk& c, double t) {
       .transpose();
 }
 
+// Mean of a field over the records where it is finite; NaN when none is.
+double FiniteMean(const std::vector<EpisodeRecord>& e, double EpisodeRecord::*field) {
+  double sum = 0.0;
+  int n = 0;
+  for (const EpisodeRecord& r : e)
+    if (std::isfinite(r.*field)) {
+      sum += r.*field;
+      ++n;
+    }
+  return n ? sum / n : kNaN;
+}
+
 }  // namespace
 
 Summary Summarize(const std::vector<EpisodeRecord>& e, double demo_s) {
@@ -67,13 +79,14 @@ Summary Summarize(const std::vector<EpisodeRecord>& e, double demo_s) {
     s.successes += r.success;
     if (r.success) t_ok += r.time_s;
     tpr.push_back(r.success ? 1.0 / r.time_s : -1.0 / r.t_max_s);
-    s.con_m += r.con_m / s.episodes;
-    s.wed_m += r.wed_m / s.episodes;
     s.sparc += r.sparc / s.episodes;
     s.ldlj += r.ldlj / s.episodes;
     s.guided_ratio += r.guided_ratio / s.episodes;
     s.exhaustions += static_cast<double>(r.exhaustions) / s.episodes;
   }
+  // CON and WED over the episodes where consecutive chunks overlapped.
+  s.con_m = FiniteMean(e, &EpisodeRecord::con_m);
+  s.wed_m = FiniteMean(e, &EpisodeRecord::wed_m);
   s.sr = Wilson(s.successes, s.episodes);
   s.tpr = MeanInterval(tpr);
   s.atr_s = s.successes ? t_ok / s.successes : kNaN;
@@ -151,7 +164,7 @@ double Consistency(const std::vector<TimedChunk>& chunks) {
       break;
     }
   }
-  return n ? sum / n : 0.0;
+  return n ? sum / n : kNaN;
 }
 
 double WeightedEuclideanDistance(const std::vector<TimedChunk>& chunks, double decay) {
@@ -174,7 +187,7 @@ double WeightedEuclideanDistance(const std::vector<TimedChunk>& chunks, double d
       ++n;
     }
   }
-  return n ? sum / n : 0.0;
+  return n ? sum / n : kNaN;
 }
 
 }  // namespace sail::eval

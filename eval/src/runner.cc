@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -119,6 +120,13 @@ std::string ToJsonLine(const EpisodeRecord& r) {
 
 namespace {
 
+// A field that may be missing (older files: 0) or null (NaN: JSON has no NaN).
+double Number(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) return 0.0;
+  return it->is_null() ? std::numeric_limits<double>::quiet_NaN() : it->get<double>();
+}
+
 EpisodeRecord FromJson(const nlohmann::json& j) {
   EpisodeRecord r;
   r.task = j.at("task");
@@ -130,8 +138,8 @@ EpisodeRecord FromJson(const nlohmann::json& j) {
   r.t_max_s = j.at("t_max_s");
   r.guided_ratio = j.value("guided_ratio", 0.0);
   r.exhaustions = j.value("exhaustions", 0);
-  r.con_m = j.value("con_m", 0.0);
-  r.wed_m = j.value("wed_m", 0.0);
+  r.con_m = Number(j, "con_m");
+  r.wed_m = Number(j, "wed_m");
   r.sparc = j.value("sparc", 0.0);
   r.ldlj = j.value("ldlj", 0.0);
   return r;

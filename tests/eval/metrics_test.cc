@@ -89,6 +89,22 @@ TEST(Consistency, ZeroForChunksOnOneLineAndTheGapOtherwise) {
   const std::vector<TimedChunk> diverge{Chunk(0.0, 0.0, 1.0, 0.0), Chunk(0.2, 0.2, -1.0, 0.2)};
   EXPECT_NEAR(Consistency(diverge), 0.1, 1e-12);  // first action after the switch: 0.25 s
   EXPECT_GT(WeightedEuclideanDistance(diverge), Consistency(diverge));
+  // The second chunk starts after the first one's plan ended: no overlap,
+  // undefined rather than perfectly consistent.
+  const std::vector<TimedChunk> apart{Chunk(0.0, 0.0, 1.0, 0.0), Chunk(1.0, 5.0, 1.0, 1.0)};
+  EXPECT_TRUE(std::isnan(Consistency(apart)));
+  EXPECT_TRUE(std::isnan(WeightedEuclideanDistance(apart)));
+}
+
+TEST(Summary, ConsistencyAveragesTheEpisodesWhereItIsDefined) {
+  EpisodeRecord a;
+  a.time_s = a.t_max_s = 10.0;
+  EpisodeRecord b = a, c = a;
+  a.con_m = 0.01;
+  b.con_m = 0.03;
+  c.con_m = std::nan("");
+  EXPECT_DOUBLE_EQ(Summarize({a, b, c}, 5.0).con_m, 0.02);
+  EXPECT_TRUE(std::isnan(Summarize({c}, 5.0).con_m));
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -52,6 +54,19 @@ TEST(Results, RoundTripThroughJsonLines) {
   EXPECT_DOUBLE_EQ(r[0].ldlj, -9.25);
   EXPECT_EQ(r[1].scenario, 1);
   EXPECT_FALSE(r[1].success);
+  std::remove(path.c_str());
+}
+
+TEST(Results, AnUndefinedConsistencyStaysUndefinedThroughJson) {
+  const std::string path = TempPath("nan.jsonl");
+  EpisodeRecord e = Record("dp_fast", 0, true, 10.0);
+  e.con_m = std::nan("");
+  e.wed_m = 0.02;
+  { std::ofstream(path) << ToJsonLine(e) << "\n"; }
+  const std::vector<EpisodeRecord> r = LoadResults(path);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_TRUE(std::isnan(r[0].con_m));
+  EXPECT_DOUBLE_EQ(r[0].wed_m, 0.02);
   std::remove(path.c_str());
 }
 

@@ -66,12 +66,14 @@ struct TimedChunk {
 };
 
 // CON: mean over switches of the distance between the new chunk's first
-// action after the switch and the previous chunk's plan at that time.
+// action after the switch and the previous chunk's plan at that time; NaN
+// when no new chunk overlaps the plan before it (e.g. DP waiting out every
+// inference), which tables show as "-".
 double Consistency(const std::vector<TimedChunk>& chunks);
 
 // WED: mean over switches of the weighted distance between consecutive
 // chunks where they overlap in time, weights decay^k for the k-th new
-// action after the switch (normalised).
+// action after the switch (normalised); NaN without any overlap.
 double WeightedEuclideanDistance(const std::vector<TimedChunk>& chunks, double decay = 0.9);
 
 }  // namespace sail::eval
