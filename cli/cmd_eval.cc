@@ -146,13 +146,17 @@ void RunSpeedSweep(const EvalOptions& o, const std::string& title) {
       if (k == 0 || eval::DependsOnSpeed(m)) methods.push_back(m);
     run.methods = JoinList(methods);
     run.video = o.video && k == 0;
-    RunEval(run, title + " at c = " + std::string(dir + 2));
-    // Summaries at this speed; the speed-independent methods repeat the first.
-    const std::vector<eval::EpisodeRecord> records = eval::LoadResults(run.out + "/results.jsonl");
-    eval::EvalConfig config = run.config;
-    config.tasks = sweep.tasks;
-    const std::map<std::string, double> demo_s =
-        eval::DemoLengths(config, run.out + "/demo_lengths.json");
+    // Nothing depends on c: the first speed's runs stand for this one too.
+    std::vector<eval::EpisodeRecord> records;
+    std::map<std::string, double> demo_s;
+    if (!methods.empty()) {
+      RunEval(run, title + " at c = " + std::string(dir + 2));
+      // Summaries at this speed; the speed-independent methods repeat the first.
+      records = eval::LoadResults(run.out + "/results.jsonl");
+      eval::EvalConfig config = run.config;
+      config.tasks = sweep.tasks;
+      demo_s = eval::DemoLengths(config, run.out + "/demo_lengths.json");
+    }
     for (const auto& t : sweep.tasks)
       for (const auto& m : sweep.methods) {
         std::vector<eval::Summary>& row = sweep.summaries[t][m];
