@@ -309,7 +309,7 @@ struct Renderer::Impl {
   std::vector<worlds::CameraSpec> cameras;
   std::map<std::pair<int, int>, Target> targets;
   GLuint shadow_fbo = 0, shadow_map = 0;
-  // Shadow map side: about the largest camera's, within [256, 1024]; the
+  // Shadow map side: about the largest camera's, within [128, 1024]; the
   // shadow pass is a large share of a small frame's cost in software.
   int shadow_size = 512;
   Eigen::Vector3d light_dir{-0.35, 0.25, -1.0};
