@@ -42,9 +42,16 @@ void WriteFile(const std::string& path, const std::string& text) {
   SAIL_THROW_UNLESS(f << text, "cannot write " << path);
 }
 
+// What an evaluation leaves for its caller: every record of its grid and
+// the demo lengths SOD used.
+struct EvalOutcome {
+  std::vector<eval::EpisodeRecord> records;
+  std::map<std::string, double> demo_s;
+};
+
 // Runs the grid with a progress bar (running SR per method), writes the
 // tables and the report into o.out, prints Table 1.
-void RunEval(EvalOptions o, const std::string& title) {
+EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   eval::EvalConfig& c = o.config;
   c.tasks = SplitList(o.tasks);
   c.methods = SplitList(o.methods);
@@ -107,6 +114,7 @@ void RunEval(EvalOptions o, const std::string& title) {
   WriteFile(o.out + "/report.md", report.str());
   std::printf("\n%s\n%s\nreport: %s/report.md\n", tables.table1_md.c_str(),
               tables.smoothness_md.c_str(), o.out.c_str());
+  return {records, demo_s};
 }
 
 std::string JoinList(const std::vector<std::string>& items) {
@@ -147,28 +155,15 @@ void RunSpeedSweep(const EvalOptions& o, const std::string& title) {
     run.methods = JoinList(methods);
     run.video = o.video && k == 0;
     // Nothing depends on c: the first speed's runs stand for this one too.
-    std::vector<eval::EpisodeRecord> records;
-    std::map<std::string, double> demo_s;
-    if (!methods.empty()) {
-      RunEval(run, title + " at c = " + std::string(dir + 2));
-      // Summaries at this speed; the speed-independent methods repeat the first.
-      records = eval::LoadResults(run.out + "/results.jsonl");
-      eval::EvalConfig config = run.config;
-      config.tasks = sweep.tasks;
-      demo_s = eval::DemoLengths(config, run.out + "/demo_lengths.json");
-    }
+    const EvalOutcome ran =
+        methods.empty() ? EvalOutcome{} : RunEval(run, title + " at c = " + std::string(dir + 2));
+    // Summaries at this speed; the speed-independent methods repeat the first.
     for (const auto& t : sweep.tasks)
       for (const auto& m : sweep.methods) {
         std::vector<eval::Summary>& row = sweep.summaries[t][m];
-        if (k > 0 && !eval::DependsOnSpeed(m)) {
-          row.push_back(row.front());
-          continue;
-        }
-        std::vector<eval::EpisodeRecord> episodes;
-        for (const auto& r : records)
-          if (r.task == t && r.method == m) episodes.push_back(r);
-        const auto it = demo_s.find(t);
-        row.push_back(eval::Summarize(episodes, it == demo_s.end() ? std::nan("") : it->second));
+        row.push_back(k > 0 && !eval::DependsOnSpeed(m)
+                          ? row.front()
+                          : eval::SummaryOf(ran.records, t, m, ran.demo_s));
       }
   }
   const std::string table = eval::SpeedSweepTable(sweep);

@@ -14,15 +14,16 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
-std::vector<EpisodeRecord> Select(const std::vector<EpisodeRecord>& all, const std::string& task,
-                                  const std::string& method) {
-  std::vector<EpisodeRecord> out;
-  for (const auto& r : all)
-    if (r.task == task && r.method == method) out.push_back(r);
-  return out;
-}
-
 }  // namespace
+
+Summary SummaryOf(const std::vector<EpisodeRecord>& records, const std::string& task,
+                  const std::string& method, const std::map<std::string, double>& demo_length_s) {
+  std::vector<EpisodeRecord> episodes;
+  for (const auto& r : records)
+    if (r.task == task && r.method == method) episodes.push_back(r);
+  const auto it = demo_length_s.find(task);
+  return Summarize(episodes, it == demo_length_s.end() ? std::nan("") : it->second);
+}
 
 Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c,
                   const std::map<std::string, double>& demo_length_s) {
@@ -45,14 +46,12 @@ Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c
     md << "| " << m << " |";
     csv << m;
     for (const auto& t : c.tasks) {
-      const std::vector<EpisodeRecord> e = Select(records, t, m);
-      if (e.empty()) {
+      const Summary s = SummaryOf(records, t, m, demo_length_s);
+      if (s.episodes == 0) {
         md << " - | - | - | - |";
         csv << ",,,,,,,0";
         continue;
       }
-      const auto it = demo_length_s.find(t);
-      const Summary s = Summarize(e, it == demo_length_s.end() ? std::nan("") : it->second);
       md << " " << s.successes << "/" << s.episodes << " | " << Fmt("%.3f", s.tpr.value) << " | "
          << Fmt("%.1f", s.atr_s) << " | " << Fmt("%.2f", s.sod) << " |";
       csv << "," << s.sr.value << "," << s.sr.low << "," << s.sr.high << "," << s.tpr.value << ","

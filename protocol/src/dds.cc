@@ -432,6 +432,14 @@ bool SpinUntilTriggered(const dds_entity_t* conditions, size_t n, double spin_s,
   return false;
 }
 
+// Polls the conditions for up to spin_s, then sleeps on the waitset for
+// up to timeout_s; true when any condition triggered.
+bool SpinThenWait(dds_entity_t waitset, const dds_entity_t* conditions, size_t n, double spin_s,
+                  double timeout_s) {
+  if (SpinUntilTriggered(conditions, n, spin_s, timeout_s)) return true;
+  return dds_waitset_wait(waitset, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
+}
+
 dds_entity_t MakeTopic(const Participant& p, const dds_topic_descriptor_t* desc,
                        const std::string& name) {
   return Check(dds_create_topic(p.handle(), desc, name.c_str(), nullptr, nullptr),
@@ -471,6 +479,8 @@ int DomainFromEnvironment(int fallback) {
 Participant::Participant(const DdsConfig& config) {
   SAIL_THROW_UNLESS(config.domain_id >= 0 && config.domain_id <= 232,
                     "DDS domain id must be in 0..232, got " << config.domain_id);
+  SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
+                    "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
   auto it = reg.domains.find(config.domain_id);
@@ -484,8 +494,6 @@ Participant::Participant(const DdsConfig& config) {
                                   << "); check the XML and the network interface");
     it = reg.domains.emplace(config.domain_id, std::make_pair(d, 0)).first;
   }
-  SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
-                    "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
   domain_ = config.domain_id;
   spin_wait_s_ = config.spin_wait_s;
   participant_ =
@@ -583,10 +591,7 @@ int Subscriber<Msg>::Take(std::vector<Msg>* out) {
 
 template <typename Msg>
 bool Subscriber<Msg>::Wait(double timeout_s) {
-  if (SpinUntilTriggered(&condition_, 1, spin_wait_s_, timeout_s)) return true;
-  const dds_return_t n =
-      dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9));
-  return n > 0;
+  return SpinThenWait(waitset_, &condition_, 1, spin_wait_s_, timeout_s);
 }
 
 // ---------------------------------------------------------------- WaitSet
@@ -608,9 +613,7 @@ void WaitSet::AttachReader(int32_t reader) {
 }
 
 bool WaitSet::Wait(double timeout_s) {
-  if (SpinUntilTriggered(conditions_.data(), conditions_.size(), spin_wait_s_, timeout_s))
-    return true;
-  return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
+  return SpinThenWait(waitset_, conditions_.data(), conditions_.size(), spin_wait_s_, timeout_s);
 }
 
 template class Publisher<ClockMsg>;

@@ -47,6 +47,26 @@ std::string TinyLiftPolicy(const std::string& root, const std::string& source = 
   return root;
 }
 
+// An empty directory of this test process under the temp directory.
+std::string FreshDir(const std::string& prefix) {
+  const std::string root =
+      (fs::temp_directory_path() / (prefix + std::to_string(::getpid()))).string();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  return root;
+}
+
+// One scenario of Lift with `method`, results under `root`.
+eval::EvalConfig OneLiftScenario(const std::string& root, const std::string& method) {
+  eval::EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {method};
+  c.scenarios = 1;
+  c.workers = 1;
+  c.results_path = root + "/results.jsonl";
+  return c;
+}
+
 std::vector<std::string> Lines(const std::string& path) {
   std::vector<std::string> out;
   std::ifstream in(path);
@@ -56,14 +76,8 @@ std::vector<std::string> Lines(const std::string& path) {
 }
 
 TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
-  const std::string root =
-      (fs::temp_directory_path() / ("sail_eval_test_" + std::to_string(::getpid()))).string();
-  fs::remove_all(root);
-  fs::create_directories(root);
-  eval::EvalConfig c;
-  c.tasks = {"lift"};
-  c.methods = {"sail"};
-  c.scenarios = 1;
+  const std::string root = FreshDir("sail_eval_test_");
+  eval::EvalConfig c = OneLiftScenario(root, "sail");
   c.trials = 2;
   c.delay_s = 0.1;
   c.policies_dir = TinyLiftPolicy(root);
@@ -116,23 +130,14 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
   fs::remove_all(root);
 }
 
-// A worker whose live server never answers starts server and client afresh,
-// then gives up with the reason: here the "server" is a process that only
-// sleeps.
+// BID-Fast needs the weaker checkpoint beside the policy: refused (naming
+// it) without, run with it.
 TEST(EvalRunner, BidFastRunsWithItsWeakCheckpointAndNamesItWhenMissing) {
-  const std::string root =
-      (fs::temp_directory_path() / ("sail_eval_bid_" + std::to_string(::getpid()))).string();
-  fs::remove_all(root);
-  fs::create_directories(root);
+  const std::string root = FreshDir("sail_eval_bid_");
   TinyLiftPolicy(root, "commanded", "commanded");
-  eval::EvalConfig c;
-  c.tasks = {"lift"};
-  c.methods = {"bid_fast"};
-  c.scenarios = 1;
+  eval::EvalConfig c = OneLiftScenario(root, "bid_fast");
   c.policies_dir = root;
   c.transport = "process";
-  c.workers = 1;
-  c.results_path = root + "/results.jsonl";
   try {
     eval::RunEvaluation(c, {});
     FAIL() << "BID-Fast ran without its weaker checkpoint";
@@ -147,25 +152,20 @@ TEST(EvalRunner, BidFastRunsWithItsWeakCheckpointAndNamesItWhenMissing) {
   fs::remove_all(root);
 }
 
+// A worker whose live server never answers starts server and client afresh,
+// then gives up with the reason: here the "server" is a process that only
+// sleeps.
 TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
-  const std::string root =
-      (fs::temp_directory_path() / ("sail_eval_mute_" + std::to_string(::getpid()))).string();
-  fs::remove_all(root);
-  fs::create_directories(root);
+  const std::string root = FreshDir("sail_eval_mute_");
   const std::string mute = root + "/mute_server.sh";
   std::ofstream(mute) << "#!/bin/sh\nexec sleep 60\n";
   fs::permissions(mute, fs::perms::owner_all);
-  eval::EvalConfig c;
-  c.tasks = {"lift"};
-  c.methods = {"dp"};
-  c.scenarios = 1;
+  eval::EvalConfig c = OneLiftScenario(root, "dp");
   c.policies_dir = DataPath("policy/checkpoints");
   c.server_executable = mute;
   c.first_domain = testing::TestDomain();
   c.transport = "dds";
-  c.workers = 1;
   c.connect_timeout_s = 0.5;
-  c.results_path = root + "/results.jsonl";
   try {
     eval::RunEvaluation(c, {});
     FAIL() << "an evaluation ran without a server";

@@ -87,6 +87,10 @@ struct Tables {
 };
 Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& config,
                   const std::map<std::string, double>& demo_length_s);
+// Summarize of (task, method)'s records (episodes == 0 when there are none),
+// SOD from demo_length_s[task] when known.
+Summary SummaryOf(const std::vector<EpisodeRecord>& records, const std::string& task,
+                  const std::string& method, const std::map<std::string, double>& demo_length_s);
 
 // Whether a method's settings change with the speed factor c (dp_fast,
 // bid_fast, SAIL and its ablations do; dp, awe, aggregated_actions run at
