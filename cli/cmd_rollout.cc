@@ -34,10 +34,12 @@ struct RolloutOptions {
   std::string dds_config;
 };
 
-std::string Row(const Eigen::RowVectorXd& r) {
+// The first `count` values of a row, comma-separated (all of them by default).
+std::string Row(const Eigen::RowVectorXd& r, Eigen::Index count = -1) {
   std::string s;
   char buf[24];
-  for (Eigen::Index i = 0; i < std::min<Eigen::Index>(r.size(), 10); ++i) {
+  const Eigen::Index n = count < 0 ? r.size() : std::min(r.size(), count);
+  for (Eigen::Index i = 0; i < n; ++i) {
     std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", r[i]);
     s += buf;
   }
@@ -104,8 +106,9 @@ void RunRollout(const RolloutOptions& o) {
     opts.on_chunk = [](double t, const policy::PolicyInput& in, const policy::PolicyOutput& out,
                        double w) {
       std::printf("t %6.2f  w %.1f  obs[-1] %s  chunk[0] %s  chunk[-1] %s  critical %.2f  gripper",
-                  t, w, Row(in.obs.row(in.obs.rows() - 1)).c_str(), Row(out.actions.row(0)).c_str(),
-                  Row(out.actions.row(out.actions.rows() - 1)).c_str(),
+                  t, w, Row(in.obs.row(in.obs.rows() - 1)).c_str(),
+                  Row(out.actions.row(0), 10).c_str(),
+                  Row(out.actions.row(out.actions.rows() - 1), 10).c_str(),
                   out.critical.size() ? out.critical.maxCoeff() : 0.0);
       for (Eigen::Index k = 0; k < out.actions.rows(); ++k) std::printf(" %.3f", out.actions(k, 9));
       std::printf("\n");

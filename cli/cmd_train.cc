@@ -15,8 +15,9 @@ namespace {
 struct TrainOptions {
   std::string dataset, config, out;
   bool resume = false;
-  int steps = 0;  // override train_steps
-  int batch = 0;  // override batch_size
+  std::string init;  // checkpoint to fine-tune
+  int steps = 0;     // override train_steps
+  int batch = 0;     // override batch_size
 };
 
 void RunTrain(const TrainOptions& o) {
@@ -35,7 +36,8 @@ void RunTrain(const TrainOptions& o) {
       policy::CountParameters(config, l));
   ProgressBar bar("train", config.train_steps, std::max(1, config.train_steps / 50));
   const policy::TrainResult r = policy::TrainPolicy(
-      data, config, o.out, o.resume, [&, first = true](const policy::TrainProgress& p) mutable {
+      data, config, o.out, o.resume,
+      [&, first = true](const policy::TrainProgress& p) mutable {
         // A resumed run reports its first step after the checkpoint's.
         if (first && p.step > 10) bar.Resume(p.step - 10);
         first = false;
@@ -46,7 +48,8 @@ void RunTrain(const TrainOptions& o) {
         else
           std::snprintf(status, sizeof status, "loss %.4f  lr %.2e", p.loss, p.learning_rate);
         bar.Update(p.step, status);
-      });
+      },
+      o.init);
   bar.Finish();
   std::printf(
       "train: %d steps, final loss %.4f, validation %.4f, %.1f ms/step -> %s (loss.csv, "
@@ -69,6 +72,9 @@ void RegisterTrainCommand(CLI::App& app) {
                 "policy/configs/ has examples)");
   c->add_option("--out", o->out, "checkpoint directory")->required();
   c->add_flag("--resume", o->resume, "continue from the checkpoint in --out");
+  c->add_option("--init", o->init,
+                "start from this checkpoint's weights (fine-tune: same layout and normalisers, "
+                "new optimiser and schedule; ignored when --resume finds a checkpoint in --out)");
   c->add_option("--steps", o->steps, "override train_steps");
   c->add_option("--batch", o->batch, "override batch_size");
   c->callback([o] { RunTrain(*o); });

@@ -23,7 +23,9 @@ struct Batch {
   std::vector<torch::Tensor> images;     // per camera (B, T_o, 3, h, w)
 };
 
-Batch MakeBatch(const TrainingSet& data, const PolicyConfig& c,
+// Windows of `data`, normalised with the checkpoint's normalisers (the
+// dataset's own, or those of the checkpoint a fine-tune starts from).
+Batch MakeBatch(const TrainingSet& data, const detail::CheckpointMeta& meta, const PolicyConfig& c,
                 const std::vector<std::pair<int, int>>& windows, std::mt19937_64* rng,
                 bool random_crop) {
   const int b = static_cast<int>(windows.size());
@@ -40,8 +42,8 @@ Batch MakeBatch(const TrainingSet& data, const PolicyConfig& c,
   for (int i = 0; i < b; ++i) {
     data.Window(windows[static_cast<size_t>(i)].first, windows[static_cast<size_t>(i)].second, &obs,
                 &actions, &critical);
-    if (l.obs_dim > 0) obs = data.obs_normalizer().Normalize(obs);
-    actions = data.action_normalizer().Normalize(actions);
+    if (l.obs_dim > 0) obs = meta.obs_normalizer.Normalize(obs);
+    actions = meta.action_normalizer.Normalize(actions);
     for (int r = 0; r < obs.rows(); ++r)
       for (int k = 0; k < obs.cols(); ++k) *po++ = static_cast<float>(obs(r, k));
     for (int r = 0; r < actions.rows(); ++r)
@@ -161,6 +163,63 @@ void WriteCurve(const std::vector<CurvePoint>& curve, const std::string& dir) {
   if (!train.x.empty()) plot::SavePlot(p, (fs::path(dir) / "loss.png").string());
 }
 
+// Loads the EMA weights of the checkpoint in `init_dir` into `model` and
+// takes over its normalisers (its weights expect inputs scaled that way). The
+// checkpoint must describe the dataset's layout, and the dataset must lie
+// within (about) the ranges the checkpoint was fitted on.
+void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
+               detail::DiffusionModel& model) {
+  const detail::CheckpointMeta init = detail::ReadMeta(init_dir);
+  SAIL_THROW_UNLESS(init.layout.obs_keys == meta.layout.obs_keys &&
+                        init.layout.obs_dim == meta.layout.obs_dim &&
+                        init.layout.action_dim == meta.layout.action_dim &&
+                        init.layout.action_source == meta.layout.action_source &&
+                        init.layout.cameras == meta.layout.cameras,
+                    "cannot start from '" << init_dir
+                                          << "': its observation/action layout differs from the "
+                                             "dataset's (obs keys, dims, action source, cameras)");
+  // The dataset's limits, [-1, 1] under its own normaliser, may reach
+  // [-1.25, 1.25] under the checkpoint's.
+  auto covers = [](const LimitsNormalizer& theirs, const LimitsNormalizer& ours) {
+    if (theirs.dims() != ours.dims()) return false;
+    if (ours.dims() == 0) return true;
+    Eigen::MatrixXd limits(2, ours.dims());
+    limits.row(0).setConstant(-1.0);
+    limits.row(1).setConstant(1.0);
+    return theirs.Normalize(ours.Unnormalize(limits)).cwiseAbs().maxCoeff() <= 1.25;
+  };
+  SAIL_THROW_UNLESS(covers(init.obs_normalizer, meta.obs_normalizer) &&
+                        covers(init.action_normalizer, meta.action_normalizer),
+                    "cannot start from '"
+                        << init_dir
+                        << "': this dataset reaches well outside the observation/action ranges "
+                           "that checkpoint was fitted on (fine-tune on data like its own)");
+  meta.obs_normalizer = init.obs_normalizer;
+  meta.action_normalizer = init.action_normalizer;
+  // Load into the checkpoint's own architecture (Module::load would take
+  // other shapes silently), then copy parameter by parameter.
+  detail::DiffusionModel source(init.config, init.layout);
+  try {
+    torch::serialize::InputArchive a;
+    a.load_from((fs::path(init_dir) / "model.pt").string());
+    source->load(a);
+  } catch (const c10::Error& e) {
+    SAIL_THROW("cannot start from '" << init_dir << "': " << e.what_without_backtrace());
+  }
+  const auto from = source->named_parameters();
+  torch::NoGradGuard no_grad;
+  for (auto& p : model->named_parameters()) {
+    const torch::Tensor* f = from.find(p.key());
+    SAIL_THROW_UNLESS(f != nullptr && f->sizes() == p.value().sizes(),
+                      "cannot start from '" << init_dir << "': parameter " << p.key()
+                                            << (f ? " has another shape" : " is missing")
+                                            << " there (another architecture)");
+    p.value().copy_(*f);
+  }
+  SAIL_THROW_UNLESS(from.size() == model->named_parameters().size(),
+                    "cannot start from '" << init_dir << "': it has other parameters");
+}
+
 }  // namespace
 
 long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout) {
@@ -171,7 +230,8 @@ long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout
 }
 
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const std::string& dir,
-                        bool resume, const std::function<void(const TrainProgress&)>& progress) {
+                        bool resume, const std::function<void(const TrainProgress&)>& progress,
+                        const std::string& init_dir) {
   CheckPolicyConfig(c);
   SAIL_THROW_UNLESS(!data.train_windows().empty(), "training set has no training windows");
   ConfigureTorchThreads(c.threads);
@@ -237,6 +297,7 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     }
     torch::manual_seed(c.seed + static_cast<uint64_t>(start));
   } else {
+    if (!init_dir.empty()) WarmStart(init_dir, meta, model);
     CopyWeights(ema, model);
   }
 
@@ -251,7 +312,7 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     if (val_windows.empty()) return -1.0;
     torch::NoGradGuard no_grad;
     std::mt19937_64 vrng(1);
-    const Batch vb = MakeBatch(data, c, val_windows, &vrng, false);
+    const Batch vb = MakeBatch(data, meta, c, val_windows, &vrng, false);
     torch::manual_seed(12345);
     ema->eval();
     const double v = Loss(ema, diffusion, vb, c).diffusion.item<double>();
@@ -285,7 +346,7 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
   for (int step = start; step < c.train_steps; ++step) {
     const auto t0 = std::chrono::steady_clock::now();
     for (auto& p : picks) p = windows[rng() % windows.size()];
-    const Batch batch = MakeBatch(data, c, picks, &rng, true);
+    const Batch batch = MakeBatch(data, meta, c, picks, &rng, true);
     const double lr = LearningRate(c, step);
     for (auto& g : optimizer.param_groups())
       static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);

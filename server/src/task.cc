@@ -87,8 +87,9 @@ class Pyramid : public Condition {
     const bool bases_rest = std::abs(a.z() - rest_z_) < 0.01 && std::abs(b.z() - rest_z_) < 0.01;
     const bool close = (a - b).head<2>().norm() <= s_.spacing_m;
     const Eigen::Vector3d mid = (a + b) / 2;
-    const bool on_top =
-        top.z() - mid.z() >= s_.height_m && (top - mid).head<2>().norm() <= s_.tolerance_m;
+    const double rise = top.z() - mid.z();
+    const bool on_top = rise >= s_.height_m && (s_.max_height_m <= 0 || rise <= s_.max_height_m) &&
+                        (top - mid).head<2>().norm() <= s_.tolerance_m;
     return bases_rest && close && on_top && Still(now, a_, s_.still_m_s) &&
            Still(now, b_, s_.still_m_s) && Still(now, top_, s_.still_m_s);
   }

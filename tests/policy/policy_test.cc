@@ -419,5 +419,37 @@ TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
   fs::remove_all(dir);
 }
 
+TEST(Trainer, FineTunesFromAnotherCheckpointsWeights) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 200;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
+  const std::string base = TempDir("base"), tuned = TempDir("tuned"), fresh = TempDir("fresh");
+  TrainPolicy(data, c, base, false);
+  // One step at a vanishing learning rate: the fine-tune keeps the base's
+  // weights; the same step from scratch has random ones.
+  PolicyConfig one = c;
+  one.train_steps = 1;
+  one.learning_rate = 1e-12;
+  TrainPolicy(data, one, tuned, false, {}, base);
+  TrainPolicy(data, one, fresh, false);
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  const Eigen::MatrixXd a = LoadPolicy(base)->Predict({obs, {}}, nullptr, 0, 7).actions;
+  const Eigen::MatrixXd b = LoadPolicy(tuned)->Predict({obs, {}}, nullptr, 0, 7).actions;
+  const Eigen::MatrixXd f = LoadPolicy(fresh)->Predict({obs, {}}, nullptr, 0, 7).actions;
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT((a - f).cwiseAbs().maxCoeff(), 1e-2);
+  // Data far outside its ranges, another architecture or a missing checkpoint are refused.
+  DemoArrays shifted = CurveDemo(16);
+  shifted.actions.array() += 1.0;
+  const TrainingSet moved = TrainingSet::FromDemos({shifted}, TinyLayout(1, 2), c, 0);
+  EXPECT_THROW(TrainPolicy(moved, one, TempDir("moved"), false, {}, base), Error);
+  PolicyConfig wide = one;
+  wide.down_dims = {32, 128};
+  EXPECT_THROW(TrainPolicy(data, wide, TempDir("wide"), false, {}, base), Error);
+  EXPECT_THROW(TrainPolicy(data, one, TempDir("none"), false, {}, TempDir("missing")), Error);
+  for (const auto& d : {base, tuned, fresh, TempDir("moved"), TempDir("wide"), TempDir("none")})
+    fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace sail::policy

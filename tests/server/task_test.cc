@@ -97,6 +97,8 @@ TEST(Task, StackingCupsPyramid) {
   EXPECT_TRUE(HoldsFor(start, s, 0.6));
   s.Place("cup_c", a + Eigen::Vector3d(0, 0.034, 0.03));
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "top cup too low";
+  s.Place("cup_c", a + Eigen::Vector3d(0, 0.034, 0.124));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "top cup still held 5 cm above its place";
   s.Place("cup_c", a + Eigen::Vector3d(0, 0.07, 0.072));
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "top cup on one base only";
   s.Place("cup_b", a + Eigen::Vector3d(0, 0.12, 0));

@@ -218,10 +218,10 @@ size_t ObjectsNeeded(const std::string& kind) {
 }
 
 ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(
-      node,
-      {"kind", "objects", "height_m", "tolerance_m", "spacing_m", "region", "still_m_s", "hold_s"},
-      file, "success condition");
+  yaml::CheckKeys(node,
+                  {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m",
+                   "region", "still_m_s", "hold_s"},
+                  file, "success condition");
   ConditionSpec c;
   c.kind = Get<std::string>(node, "kind", file);
   SAIL_THROW_UNLESS(
@@ -238,6 +238,7 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   c.height_m = GetOr<double>(node, "height_m", file, 0.0);
   c.tolerance_m = GetOr<double>(node, "tolerance_m", file, 0.0);
   c.spacing_m = GetOr<double>(node, "spacing_m", file, 0.0);
+  c.max_height_m = GetOr<double>(node, "max_height_m", file, 0.0);
   c.still_m_s = GetOr<double>(node, "still_m_s", file, c.still_m_s);
   SAIL_THROW_UNLESS(c.height_m >= 0 && c.tolerance_m >= 0 && c.spacing_m >= 0 && c.still_m_s > 0,
                     Where(file, node) << ": success distances must be >= 0 and still_m_s > 0");
@@ -253,8 +254,10 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
     SAIL_THROW_UNLESS(c.tolerance_m > 0, Where(file, node) << ": success kind '" << c.kind
                                                            << "' needs tolerance_m > 0");
   if (c.kind == "pyramid")
-    SAIL_THROW_UNLESS(c.spacing_m > 0 && c.height_m > 0,
-                      Where(file, node) << ": pyramid needs spacing_m > 0 and height_m > 0");
+    SAIL_THROW_UNLESS(
+        c.spacing_m > 0 && c.height_m > 0 && (c.max_height_m == 0 || c.max_height_m > c.height_m),
+        Where(file, node) << ": pyramid needs spacing_m > 0, height_m > 0 and "
+                             "max_height_m 0 (any) or > height_m");
   return c;
 }
 

@@ -32,10 +32,14 @@ struct TrainResult {
 // Trains on `data` and writes checkpoints into `out_dir` (policy.json,
 // model.pt with the EMA weights, train_state.pt for resuming, loss.csv,
 // loss.png). With `resume`, continues from out_dir's train_state.pt (same
-// config required). `progress` is called every few steps.
+// config required). `progress` is called every few steps. A fresh run with
+// `init_dir` starts from that checkpoint's EMA weights (a fine-tune: new
+// optimiser, warm-up and cosine schedule over config.train_steps); it must
+// have the dataset's layout and normalisers. Throws sail::Error otherwise.
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& config,
                         const std::string& out_dir, bool resume,
-                        const std::function<void(const TrainProgress&)>& progress = {});
+                        const std::function<void(const TrainProgress&)>& progress = {},
+                        const std::string& init_dir = {});
 
 // Parameters of the model a config and layout build.
 long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout);

@@ -88,10 +88,12 @@ struct ConditionSpec {
   // lifted | stacked | in_region | pyramid | entered_in_order
   std::string kind;
   std::vector<std::string> objects;
-  double height_m = 0.0;     // lifted: rise; stacked: max height of top over bottom (0: any);
-                             // pyramid: min rise of the top over the bases
-  double tolerance_m = 0.0;  // horizontal tolerance (stacked, pyramid)
-  double spacing_m = 0.0;    // pyramid: max distance between the two bases' centres
+  double height_m = 0.0;      // lifted: rise; stacked: max height of top over bottom (0: any);
+                              // pyramid: min rise of the top over the bases
+  double max_height_m = 0.0;  // pyramid: max rise of the top over the bases (0: any), so a
+                              // cup still held above them is not yet a pyramid
+  double tolerance_m = 0.0;   // horizontal tolerance (stacked, pyramid)
+  double spacing_m = 0.0;     // pyramid: max distance between the two bases' centres
   Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero();  // in_region, entered_in_order
   Eigen::Vector3d region_max_m = Eigen::Vector3d::Zero();
   double still_m_s = 0.05;  // the objects named must move slower than this (not for lifted)
