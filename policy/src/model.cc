@@ -57,13 +57,18 @@ ResBlock1dImpl::ResBlock1dImpl(int in, int out, int cond_dim, int kernel, int gr
     residual = register_module("residual", torch::nn::Conv1d(torch::nn::Conv1dOptions(in, out, 1)));
 }
 
-torch::Tensor ResBlock1dImpl::forward(const torch::Tensor& x, const torch::Tensor& cond) {
-  torch::Tensor h = block0(x);
-  // FiLM: per-channel scale and bias from the condition.
-  const torch::Tensor e = film(torch::mish(cond)).view({-1, 2, out_channels, 1});
-  h = e.select(1, 0) * h + e.select(1, 1);
-  h = block1(h);
+torch::Tensor ResBlock1dImpl::Film(const torch::Tensor& cond) {
+  return film(torch::mish(cond)).view({-1, 2, out_channels, 1});
+}
+
+torch::Tensor ResBlock1dImpl::Apply(const torch::Tensor& x, const torch::Tensor& e) {
+  // FiLM: per-channel scale and bias.
+  const torch::Tensor h = block1(torch::addcmul(e.select(1, 1), e.select(1, 0), block0(x)));
   return h + (residual ? residual(x) : x);
+}
+
+torch::Tensor ResBlock1dImpl::forward(const torch::Tensor& x, const torch::Tensor& cond) {
+  return Apply(x, Film(cond));
 }
 
 // ------------------------------------------------------------ UNet
@@ -114,26 +119,65 @@ UnetImpl::UnetImpl(int action_dim, int global_cond_dim, int local_dim, const Pol
                                torch::nn::Conv1d(torch::nn::Conv1dOptions(dims[1], action_dim, 1)));
 }
 
-torch::Tensor UnetImpl::forward(const torch::Tensor& sample, const torch::Tensor& step,
-                                const torch::Tensor& global_cond, const torch::Tensor& local) {
-  torch::Tensor x = (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
+std::vector<ResBlock1d> UnetImpl::Blocks() const {
+  std::vector<ResBlock1d> blocks;
+  for (const auto& l : down) blocks.insert(blocks.end(), {l.a, l.b});
+  blocks.insert(blocks.end(), {mid0, mid1});
+  for (const auto& l : up) blocks.insert(blocks.end(), {l.a, l.b});
+  return blocks;
+}
+
+torch::Tensor UnetImpl::Condition(const torch::Tensor& step, const torch::Tensor& global_cond) {
   const torch::Tensor s = step_fc1(torch::mish(step_fc0(SinusoidalEmbedding(step, step_dim))));
-  const torch::Tensor cond = torch::cat({s, global_cond}, 1);
+  return torch::cat({s, global_cond}, 1);
+}
+
+template <typename BlockFn>
+torch::Tensor UnetImpl::Run(torch::Tensor x, BlockFn&& block) {
+  size_t k = 0;
   std::vector<torch::Tensor> skips;
   for (auto& l : down) {
-    x = l.b(l.a(x, cond), cond);
+    x = block(k + 1, block(k, x));
+    k += 2;
     skips.push_back(x);
     if (l.has_resample) x = l.resample.forward(x);
   }
-  x = mid1(mid0(x, cond), cond);
+  x = block(k + 1, block(k, x));
+  k += 2;
   for (auto& l : up) {
     x = torch::cat({x, skips.back()}, 1);
     skips.pop_back();
-    x = l.b(l.a(x, cond), cond);
+    x = block(k + 1, block(k, x));
+    k += 2;
     x = l.resample.forward(x);
   }
-  x = final_conv(final_block(x));
-  return x.transpose(1, 2);
+  return final_conv(final_block(x)).transpose(1, 2);
+}
+
+torch::Tensor UnetImpl::forward(const torch::Tensor& sample, const torch::Tensor& step,
+                                const torch::Tensor& global_cond, const torch::Tensor& local) {
+  const torch::Tensor x =
+      (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
+  const torch::Tensor cond = Condition(step, global_cond);
+  std::vector<ResBlock1d> blocks = Blocks();
+  return Run(x, [&](size_t k, const torch::Tensor& h) { return blocks[k]->forward(h, cond); });
+}
+
+std::vector<torch::Tensor> UnetImpl::Films(const torch::Tensor& step,
+                                           const torch::Tensor& global_cond) {
+  const torch::Tensor cond = Condition(step, global_cond);
+  std::vector<torch::Tensor> films;
+  for (auto& b : Blocks()) films.push_back(b->Film(cond));
+  return films;
+}
+
+torch::Tensor UnetImpl::ForwardWithFilms(const torch::Tensor& sample,
+                                         const std::vector<torch::Tensor>& films,
+                                         const torch::Tensor& local) {
+  const torch::Tensor x =
+      (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
+  std::vector<ResBlock1d> blocks = Blocks();
+  return Run(x, [&](size_t k, const torch::Tensor& h) { return blocks[k]->Apply(h, films[k]); });
 }
 
 // ------------------------------------------------------------ images
@@ -295,12 +339,22 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
     cond_rows = model->GlobalCondition(features, null_cond, flags);
     local_rows = model->LocalCondition(null_cond, flags);
   }
+  // The FiLM parameters of every block at every step, in one batch: rows
+  // [i*R, (i+1)*R) belong to step i (R rows per network evaluation).
+  const int64_t rows = cond_rows.size(0), steps = static_cast<int64_t>(timesteps_.size());
+  std::vector<int64_t> step_ids;
+  for (int t : timesteps_) step_ids.insert(step_ids.end(), static_cast<size_t>(rows), t);
+  const std::vector<torch::Tensor> films =
+      model->unet->Films(torch::tensor(step_ids, torch::kInt64), cond_rows.repeat({steps, 1}));
+  std::vector<torch::Tensor> step_films(films.size());
   for (size_t i = 0; i < timesteps_.size(); ++i) {
     const int t = timesteps_[i];
     const int prev = i + 1 < timesteps_.size() ? timesteps_[i + 1] : -1;
     const torch::Tensor input = blend ? torch::cat({x, x}, 0) : x;
-    const torch::Tensor step = torch::full({input.size(0)}, t, torch::kInt64);
-    torch::Tensor eps = model->unet->forward(input, step, cond_rows, local_rows);
+    const int64_t first = static_cast<int64_t>(i) * rows;
+    for (size_t k = 0; k < films.size(); ++k)
+      step_films[k] = films[k].slice(0, first, first + rows);
+    torch::Tensor eps = model->unet->ForwardWithFilms(input, step_films, local_rows);
     if (blend) {
       const torch::Tensor eu = eps.slice(0, 0, b), ec = eps.slice(0, b, 2 * b);
       eps = eu + w * (ec - eu);

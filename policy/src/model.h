@@ -33,6 +33,11 @@ TORCH_MODULE(Conv1dBlock);
 struct ResBlock1dImpl : torch::nn::Module {
   ResBlock1dImpl(int in, int out, int cond_dim, int kernel, int groups);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& cond);
+  // FiLM parameters from the condition (B, cond_dim) -> (B, 2, out, 1):
+  // scale at [:, 0], bias at [:, 1].
+  torch::Tensor Film(const torch::Tensor& cond);
+  // The block with FiLM parameters computed beforehand.
+  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& film);
   Conv1dBlock block0{nullptr}, block1{nullptr};
   torch::nn::Linear film{nullptr};  // cond -> per-channel scale and bias
   torch::nn::Conv1d residual{nullptr};
@@ -48,6 +53,16 @@ struct UnetImpl : torch::nn::Module {
   // or undefined when local_dim is 0 -> eps (B, T, A).
   torch::Tensor forward(const torch::Tensor& sample, const torch::Tensor& step,
                         const torch::Tensor& global_cond, const torch::Tensor& local = {});
+  // Sampling evaluates the network at a few fixed steps with one global
+  // condition, so the FiLM parameters of every block (which depend on
+  // nothing else) are computed for all of them at once: step (S*B) with
+  // global_cond (S*B, G) -> one (S*B, 2, C, 1) tensor per block, in the
+  // order ForwardWithFilms uses them.
+  std::vector<torch::Tensor> Films(const torch::Tensor& step, const torch::Tensor& global_cond);
+  // forward() with `films` for this batch (rows of Films' output).
+  torch::Tensor ForwardWithFilms(const torch::Tensor& sample,
+                                 const std::vector<torch::Tensor>& films,
+                                 const torch::Tensor& local = {});
   int step_dim;
   torch::nn::Linear step_fc0{nullptr}, step_fc1{nullptr};
   struct Level {
@@ -59,6 +74,15 @@ struct UnetImpl : torch::nn::Module {
   ResBlock1d mid0{nullptr}, mid1{nullptr};
   Conv1dBlock final_block{nullptr};
   torch::nn::Conv1d final_conv{nullptr};
+
+ private:
+  // The residual blocks in the order the network runs them.
+  std::vector<ResBlock1d> Blocks() const;
+  // The global condition of every block: step embedding and global_cond.
+  torch::Tensor Condition(const torch::Tensor& step, const torch::Tensor& global_cond);
+  // The network with a function giving block k's output for its input.
+  template <typename BlockFn>
+  torch::Tensor Run(torch::Tensor x, BlockFn&& block);
 };
 TORCH_MODULE(Unet);
 
