@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
+#include "sail/common/strings.h"
 #include "sail/rollout/demos.h"
 #include "sail/server/renderer.h"
 
@@ -231,9 +232,8 @@ void RegisterDemoCommands(CLI::App& app) {
       "Record scripted teleoperation demos of a task (20 Hz, low-gain controller) into a "
       "robomimic-layout HDF5 file; only successful demos are kept unless --keep-failed. Ctrl-C "
       "stops after the demos already written, leaving a valid file.");
-  std::string tasks;
-  for (const auto& t : worlds::DemonstratorTasks()) tasks += (tasks.empty() ? "" : ", ") + t;
-  collect->add_option("--task", collect_opts->task, "task: " + tasks)->capture_default_str();
+  collect->add_option("--task", collect_opts->task, "task: " + Join(worlds::DemonstratorTasks()))
+      ->capture_default_str();
   collect->add_option("--world", collect_opts->world, "world file (default: the task's world)");
   collect->add_option("--demos", collect_opts->demos, "successful demos to write")
       ->capture_default_str();

@@ -14,6 +14,7 @@
 #include "sail/client/method.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
+#include "sail/common/strings.h"
 #include "sail/eval/runner.h"
 #include "sail/plot/line_plot.h"
 
@@ -117,12 +118,6 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   return {records, demo_s};
 }
 
-std::string JoinList(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& i : items) out += (out.empty() ? "" : ",") + i;
-  return out;
-}
-
 // --speeds: one evaluation per speed factor in <out>/c<c>/ (each resumable
 // on its own; methods that do not depend on c only at the first), then the
 // sweep table (<out>/speed_sweep.md) and TPR against c per task
@@ -152,7 +147,7 @@ void RunSpeedSweep(const EvalOptions& o, const std::string& title) {
     std::vector<std::string> methods;
     for (const auto& m : sweep.methods)
       if (k == 0 || eval::DependsOnSpeed(m)) methods.push_back(m);
-    run.methods = JoinList(methods);
+    run.methods = Join(methods, ",");
     run.video = o.video && k == 0;
     // Nothing depends on c: the first speed's runs stand for this one too.
     const EvalOutcome ran =
@@ -219,10 +214,8 @@ void RegisterEvalCommands(CLI::App& app) {
       "a modelled delay; one JSON line per episode as it finishes (rerun to resume); Table 1 "
       "(SR, TPR, ATR, SOD), the smoothness table (SPARC, LDLJ, CON, WED), a video per method and "
       "a report.");
-  std::string methods;
-  for (const auto& m : client::MethodNames()) methods += (methods.empty() ? "" : ", ") + m;
   c->add_option("--tasks", e->tasks, "comma-separated tasks")->capture_default_str();
-  c->add_option("--methods", e->methods, "comma-separated methods: " + methods)
+  c->add_option("--methods", e->methods, "comma-separated methods: " + Join(client::MethodNames()))
       ->capture_default_str();
   c->add_option("--scenarios", e->config.scenarios, "world seeds per task")->capture_default_str();
   c->add_option("--trials", e->config.trials, "policy seeds per scenario")->capture_default_str();

@@ -9,6 +9,7 @@
 #include "sail/common/check.h"
 #include "sail/common/latency.h"
 #include "sail/common/progress.h"
+#include "sail/common/strings.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/dds_episode.h"
 #include "sail/rollout/policy_rollout.h"
@@ -172,9 +173,8 @@ void RegisterRolloutCommand(CLI::App& app) {
   c->add_option("--seeds", o->seeds, "episodes")->capture_default_str();
   c->add_option("--seed", o->first_seed, "first seed (collected demos use 0, 1, ...)")
       ->capture_default_str();
-  std::string methods;
-  for (const auto& m : client::MethodNames()) methods += (methods.empty() ? "" : ", ") + m;
-  c->add_option("--method", o->method, "how to run the policy: " + methods)->capture_default_str();
+  c->add_option("--method", o->method, "how to run the policy: " + Join(client::MethodNames()))
+      ->capture_default_str();
   c->add_option("--speed", o->speed,
                 "fast speed factor c (interval c x 50 ms) of dp_fast and SAIL's c_fast")
       ->capture_default_str();

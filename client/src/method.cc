@@ -1,6 +1,7 @@
 #include "sail/client/method.h"
 
 #include "sail/common/check.h"
+#include "sail/common/strings.h"
 
 namespace sail::client {
 namespace {
@@ -102,8 +103,7 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
     m.summary = "SAIL trained on commanded instead of reached poses";
     return m;
   }
-  std::string known;
-  for (const auto& n : MethodNames()) known += (known.empty() ? "" : ", ") + n;
+  const std::string known = Join(MethodNames());
   SAIL_THROW("unknown method '" << name << "' (known: " << known << ")");
 }
 

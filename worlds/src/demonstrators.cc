@@ -6,6 +6,7 @@
 
 #include "operator_script.h"
 #include "sail/common/check.h"
+#include "sail/common/strings.h"
 
 namespace sail::worlds {
 namespace {
@@ -410,8 +411,7 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
     }
     return std::make_unique<ScriptedDemonstrator>(t.arms, t.build);
   }
-  std::string known;
-  for (const auto& n : DemonstratorTasks()) known += (known.empty() ? "" : ", ") + n;
+  const std::string known = Join(DemonstratorTasks());
   SAIL_THROW("unknown task '" << task << "' (tasks: " << known << ")");
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sail/common/check.h"
+#include "sail/common/strings.h"
 
 namespace sail::worlds {
 
@@ -24,9 +25,8 @@ Eigen::Isometry3d TopDownPose(const Eigen::Vector3d& position_m, double yaw_rad)
 const Eigen::Isometry3d& DemoObservation::Object(const std::string& name) const {
   for (size_t i = 0; i < object_names.size(); ++i)
     if (object_names[i] == name) return object_poses[i];
-  std::string known;
-  for (const auto& n : object_names) known += (known.empty() ? "" : ", ") + n;
-  SAIL_THROW("demonstrator: no object '" << name << "' in the scene (objects: " << known << ")");
+  SAIL_THROW("demonstrator: no object '"
+             << name << "' in the scene (objects: " << Join(object_names) << ")");
 }
 
 namespace detail {

@@ -6,6 +6,7 @@
 
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
+#include "sail/common/strings.h"
 #include "sail/common/yaml.h"
 
 namespace sail::worlds {
@@ -383,9 +384,9 @@ const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name) {
 }
 
 std::string CameraNames(const WorldSpec& spec) {
-  std::string names;
-  for (const CameraSpec& c : spec.cameras) names += (names.empty() ? "" : ", ") + c.name;
-  return names.empty() ? "none" : names;
+  std::vector<std::string> names;
+  for (const CameraSpec& c : spec.cameras) names.push_back(c.name);
+  return names.empty() ? "none" : Join(names);
 }
 
 }  // namespace sail::worlds

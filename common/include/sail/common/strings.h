@@ -1,0 +1,12 @@
+// Small string helpers shared by messages and tables.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sail {
+
+// items joined with `separator` between consecutive ones ("" for none).
+std::string Join(const std::vector<std::string>& items, const std::string& separator = ", ");
+
+}  // namespace sail
