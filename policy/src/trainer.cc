@@ -179,21 +179,28 @@ void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
                                           << "': its observation/action layout differs from the "
                                              "dataset's (obs keys, dims, action source, cameras)");
   // The dataset's limits, [-1, 1] under its own normaliser, may reach
-  // [-1.25, 1.25] under the checkpoint's.
-  auto covers = [](const LimitsNormalizer& theirs, const LimitsNormalizer& ours) {
-    if (theirs.dims() != ours.dims()) return false;
-    if (ours.dims() == 0) return true;
+  // [-kReach, kReach] under the checkpoint's.
+  constexpr double kReach = 1.5;
+  auto check_covers = [&](const LimitsNormalizer& theirs, const LimitsNormalizer& ours,
+                          const char* what) {
+    SAIL_THROW_UNLESS(theirs.dims() == ours.dims(),
+                      "cannot start from '" << init_dir << "': " << what << " has " << theirs.dims()
+                                            << " dims there, " << ours.dims() << " here");
+    if (ours.dims() == 0) return;
     Eigen::MatrixXd limits(2, ours.dims());
     limits.row(0).setConstant(-1.0);
     limits.row(1).setConstant(1.0);
-    return theirs.Normalize(ours.Unnormalize(limits)).cwiseAbs().maxCoeff() <= 1.25;
+    const Eigen::MatrixXd reach = theirs.Normalize(ours.Unnormalize(limits)).cwiseAbs();
+    Eigen::Index row = 0, dim = 0;
+    const double worst = reach.maxCoeff(&row, &dim);
+    SAIL_THROW_UNLESS(worst <= kReach, "cannot start from '"
+                                           << init_dir << "': this dataset's " << what << " dim "
+                                           << dim << " reaches " << worst
+                                           << " under that checkpoint's normaliser (at most "
+                                           << kReach << "): fine-tune on data like its own");
   };
-  SAIL_THROW_UNLESS(covers(init.obs_normalizer, meta.obs_normalizer) &&
-                        covers(init.action_normalizer, meta.action_normalizer),
-                    "cannot start from '"
-                        << init_dir
-                        << "': this dataset reaches well outside the observation/action ranges "
-                           "that checkpoint was fitted on (fine-tune on data like its own)");
+  check_covers(init.obs_normalizer, meta.obs_normalizer, "observation");
+  check_covers(init.action_normalizer, meta.action_normalizer, "action");
   meta.obs_normalizer = init.obs_normalizer;
   meta.action_normalizer = init.action_normalizer;
   // Load into the checkpoint's own architecture (Module::load would take
