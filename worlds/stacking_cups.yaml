@@ -5,7 +5,7 @@ physics:
   dt_s: 0.001
   solver_iterations: 50
   control_period_ticks: 2
-t_max_s: 30.0
+t_max_s: 40.0  # demos with the release take 18-29.5 s (200 demos); 30 s left no slack
 floor_z_m: -0.75
 
 scenery:
