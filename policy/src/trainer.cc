@@ -268,6 +268,9 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
                           old.config.down_dims == c.down_dims &&
                           old.config.pred_horizon == c.pred_horizon,
                       "cannot resume '" << dir << "': it was trained with another configuration");
+    // Its weights expect its normalisers (a fine-tune's are its init's).
+    meta.obs_normalizer = old.obs_normalizer;
+    meta.action_normalizer = old.action_normalizer;
     try {
       torch::serialize::InputArchive a;
       a.load_from(state_path);

@@ -425,12 +425,17 @@ TEST(Trainer, FineTunesFromAnotherCheckpointsWeights) {
   const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
   const std::string base = TempDir("base"), tuned = TempDir("tuned"), fresh = TempDir("fresh");
   TrainPolicy(data, c, base, false);
-  // One step at a vanishing learning rate: the fine-tune keeps the base's
-  // weights; the same step from scratch has random ones.
+  // One step at a vanishing learning rate, on data a little beyond the
+  // base's ranges: the fine-tune keeps the base's weights and normalisers
+  // (the same chunks), also when resumed; the same step from scratch has
+  // random weights.
+  DemoArrays near = CurveDemo(16);
+  near.actions.array() += 0.2;
+  const TrainingSet nearby = TrainingSet::FromDemos({near}, TinyLayout(1, 2), c, 0);
   PolicyConfig one = c;
   one.train_steps = 1;
   one.learning_rate = 1e-12;
-  TrainPolicy(data, one, tuned, false, {}, base);
+  TrainPolicy(nearby, one, tuned, false, {}, base);
   TrainPolicy(data, one, fresh, false);
   const Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(1, 1, 0.5);
   const Eigen::MatrixXd a = LoadPolicy(base)->Predict({obs, {}}, nullptr, 0, 7).actions;
@@ -438,6 +443,12 @@ TEST(Trainer, FineTunesFromAnotherCheckpointsWeights) {
   const Eigen::MatrixXd f = LoadPolicy(fresh)->Predict({obs, {}}, nullptr, 0, 7).actions;
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-5);
   EXPECT_GT((a - f).cwiseAbs().maxCoeff(), 1e-2);
+  PolicyConfig two = one;
+  two.train_steps = 2;
+  two.checkpoint_every = 1;
+  TrainPolicy(nearby, two, tuned, true);
+  const Eigen::MatrixXd r = LoadPolicy(tuned)->Predict({obs, {}}, nullptr, 0, 7).actions;
+  EXPECT_LT((a - r).cwiseAbs().maxCoeff(), 1e-5) << "resumed with the base's normalisers";
   // Data far outside its ranges, another architecture or a missing checkpoint are refused.
   DemoArrays shifted = CurveDemo(16);
   shifted.actions.array() += 1.0;
