@@ -130,6 +130,17 @@ TEST_F(BadWorld, SuccessConditionsAreChecked) {
                     "tolerance_m: 1}\n")
                 .find("needs 3 object(s), got 2"),
             std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
+                    "success: {kind: pyramid, objects: [c, c, c], spacing_m: 1, height_m: 1, "
+                    "max_height_m: 0.5, tolerance_m: 1}\n")
+                .find("max_height_m 0 (any) or > height_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
+                    "success: {kind: lifted, objects: [c], height_m: 0.1, max_height_m: 0.5}\n")
+                .find("max_height_m is for pyramid only"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {all: []}\n").find("non-empty list"),
             std::string::npos);
 }

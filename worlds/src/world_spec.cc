@@ -254,6 +254,9 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   if (c.kind == "stacked" || c.kind == "pyramid")
     SAIL_THROW_UNLESS(c.tolerance_m > 0, Where(file, node) << ": success kind '" << c.kind
                                                            << "' needs tolerance_m > 0");
+  SAIL_THROW_UNLESS(c.max_height_m == 0 || c.kind == "pyramid",
+                    Where(file, node) << ": max_height_m is for pyramid only (stacked caps the "
+                                         "rise with height_m)");
   if (c.kind == "pyramid")
     SAIL_THROW_UNLESS(
         c.spacing_m > 0 && c.height_m > 0 && (c.max_height_m == 0 || c.max_height_m > c.height_m),
