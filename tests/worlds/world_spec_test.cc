@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sail/common/check.h"
 
@@ -113,34 +116,26 @@ TEST_F(BadWorld, InvertedRange) {
   EXPECT_NE(e.find("range 'x_m' has min > max"), std::string::npos) << e;
 }
 TEST_F(BadWorld, SuccessConditionsAreChecked) {
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
-                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
-                    "success: {kind: in_region, objects: [c]}\n")
-                .find("missing field 'region'"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
-                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
-                    "success: {kind: in_region, objects: [c], region: {min: [0, 0, 0], max: [1, "
-                    "-1, 1]}}\n")
-                .find("region needs min < max"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
-                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
-                    "success: {kind: pyramid, objects: [c, c], spacing_m: 1, height_m: 1, "
-                    "tolerance_m: 1}\n")
-                .find("needs 3 object(s), got 2"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
-                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
-                    "success: {kind: pyramid, objects: [c, c, c], spacing_m: 1, height_m: 1, "
-                    "max_height_m: 0.5, tolerance_m: 1}\n")
-                .find("max_height_m 0 (any) or > height_m"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
-                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1}]\n"
-                    "success: {kind: lifted, objects: [c], height_m: 0.1, max_height_m: 0.5}\n")
-                .find("max_height_m is for pyramid only"),
-            std::string::npos);
+  // (success block for a world with one sphere 'c', what the error must say)
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{kind: in_region, objects: [c]}", "missing field 'region'"},
+      {"{kind: in_region, objects: [c], region: {min: [0, 0, 0], max: [1, -1, 1]}}",
+       "region needs min < max"},
+      {"{kind: pyramid, objects: [c, c], spacing_m: 1, height_m: 1, tolerance_m: 1}",
+       "needs 3 object(s), got 2"},
+      {"{kind: pyramid, objects: [c, c, c], spacing_m: 1, height_m: 1, max_height_m: 0.5, "
+       "tolerance_m: 1}",
+       "max_height_m 0 (any) or > height_m"},
+      {"{kind: lifted, objects: [c], height_m: 0.1, max_height_m: 0.5}",
+       "max_height_m is for pyramid only"},
+  };
+  for (const auto& [success, message] : cases) {
+    const std::string e = ErrorOf("name: w\n" + robot_ +
+                                  "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, "
+                                  "mass_kg: 1}]\nsuccess: " +
+                                  success + "\n");
+    EXPECT_NE(e.find(message), std::string::npos) << success << " -> " << e;
+  }
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {all: []}\n").find("non-empty list"),
             std::string::npos);
 }
