@@ -67,10 +67,6 @@ torch::Tensor ResBlock1dImpl::Apply(const torch::Tensor& x, const torch::Tensor&
   return h + (residual ? residual(x) : x);
 }
 
-torch::Tensor ResBlock1dImpl::forward(const torch::Tensor& x, const torch::Tensor& cond) {
-  return Apply(x, Film(cond));
-}
-
 // ------------------------------------------------------------ UNet
 
 UnetImpl::UnetImpl(int action_dim, int global_cond_dim, int local_dim, const PolicyConfig& c)
@@ -132,35 +128,9 @@ torch::Tensor UnetImpl::Condition(const torch::Tensor& step, const torch::Tensor
   return torch::cat({s, global_cond}, 1);
 }
 
-template <typename BlockFn>
-torch::Tensor UnetImpl::Run(torch::Tensor x, BlockFn&& block) {
-  size_t k = 0;
-  std::vector<torch::Tensor> skips;
-  for (auto& l : down) {
-    x = block(k + 1, block(k, x));
-    k += 2;
-    skips.push_back(x);
-    if (l.has_resample) x = l.resample.forward(x);
-  }
-  x = block(k + 1, block(k, x));
-  k += 2;
-  for (auto& l : up) {
-    x = torch::cat({x, skips.back()}, 1);
-    skips.pop_back();
-    x = block(k + 1, block(k, x));
-    k += 2;
-    x = l.resample.forward(x);
-  }
-  return final_conv(final_block(x)).transpose(1, 2);
-}
-
 torch::Tensor UnetImpl::forward(const torch::Tensor& sample, const torch::Tensor& step,
                                 const torch::Tensor& global_cond, const torch::Tensor& local) {
-  const torch::Tensor x =
-      (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
-  const torch::Tensor cond = Condition(step, global_cond);
-  std::vector<ResBlock1d> blocks = Blocks();
-  return Run(x, [&](size_t k, const torch::Tensor& h) { return blocks[k]->forward(h, cond); });
+  return ForwardWithFilms(sample, Films(step, global_cond), local);
 }
 
 std::vector<torch::Tensor> UnetImpl::Films(const torch::Tensor& step,
@@ -174,10 +144,29 @@ std::vector<torch::Tensor> UnetImpl::Films(const torch::Tensor& step,
 torch::Tensor UnetImpl::ForwardWithFilms(const torch::Tensor& sample,
                                          const std::vector<torch::Tensor>& films,
                                          const torch::Tensor& local) {
-  const torch::Tensor x =
-      (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
+  torch::Tensor x = (local.defined() ? torch::cat({sample, local}, 2) : sample).transpose(1, 2);
   std::vector<ResBlock1d> blocks = Blocks();
-  return Run(x, [&](size_t k, const torch::Tensor& h) { return blocks[k]->Apply(h, films[k]); });
+  // Residual block k with its FiLM parameters.
+  size_t k = 0;
+  auto block = [&](const torch::Tensor& h) {
+    const torch::Tensor out = blocks[k]->Apply(h, films[k]);
+    ++k;
+    return out;
+  };
+  std::vector<torch::Tensor> skips;
+  for (auto& l : down) {
+    x = block(block(x));
+    skips.push_back(x);
+    if (l.has_resample) x = l.resample.forward(x);
+  }
+  x = block(block(x));
+  for (auto& l : up) {
+    x = torch::cat({x, skips.back()}, 1);
+    skips.pop_back();
+    x = block(block(x));
+    x = l.resample.forward(x);
+  }
+  return final_conv(final_block(x)).transpose(1, 2);
 }
 
 // ------------------------------------------------------------ images

@@ -32,7 +32,6 @@ TORCH_MODULE(Conv1dBlock);
 
 struct ResBlock1dImpl : torch::nn::Module {
   ResBlock1dImpl(int in, int out, int cond_dim, int kernel, int groups);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& cond);
   // FiLM parameters from the condition (B, cond_dim) -> (B, 2, out, 1):
   // scale at [:, 0], bias at [:, 1].
   torch::Tensor Film(const torch::Tensor& cond);
@@ -59,7 +58,8 @@ struct UnetImpl : torch::nn::Module {
   // global_cond (S*B, G) -> one (S*B, 2, C, 1) tensor per block, in the
   // order ForwardWithFilms uses them.
   std::vector<torch::Tensor> Films(const torch::Tensor& step, const torch::Tensor& global_cond);
-  // forward() with `films` for this batch (rows of Films' output).
+  // The network with `films` for this batch (rows of Films' output);
+  // forward() is this with Films(step, global_cond).
   torch::Tensor ForwardWithFilms(const torch::Tensor& sample,
                                  const std::vector<torch::Tensor>& films,
                                  const torch::Tensor& local = {});
@@ -80,9 +80,6 @@ struct UnetImpl : torch::nn::Module {
   std::vector<ResBlock1d> Blocks() const;
   // The global condition of every block: step embedding and global_cond.
   torch::Tensor Condition(const torch::Tensor& step, const torch::Tensor& global_cond);
-  // The network with a function giving block k's output for its input.
-  template <typename BlockFn>
-  torch::Tensor Run(torch::Tensor x, BlockFn&& block);
 };
 TORCH_MODULE(Unet);
 

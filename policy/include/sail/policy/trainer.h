@@ -34,8 +34,9 @@ struct TrainResult {
 // loss.png). With `resume`, continues from out_dir's train_state.pt (same
 // config required). `progress` is called every few steps. A fresh run with
 // `init_dir` starts from that checkpoint's EMA weights (a fine-tune: new
-// optimiser, warm-up and cosine schedule over config.train_steps); it must
-// have the dataset's layout and normalisers. Throws sail::Error otherwise.
+// optimiser, warm-up and cosine schedule over config.train_steps) and keeps
+// its normalisers; it must have the dataset's layout and architecture, and
+// the dataset must lie within about its ranges. Throws sail::Error otherwise.
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& config,
                         const std::string& out_dir, bool resume,
                         const std::function<void(const TrainProgress&)>& progress = {},
