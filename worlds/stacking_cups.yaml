@@ -1,5 +1,8 @@
 # Stacking Cups: three upside-down cups into a pyramid (two side by side, one on top).
 # Franka Panda at the origin on a table whose top is z = 0. Units: SI.
+# The cups keep their places (only jittered): like the paper's speed stacking,
+# the sequence is fixed (cup_b beside cup_a, cup_c on top), and the observation
+# lists cups by name, so a shuffled layout would leave a policy to guess roles.
 name: stacking_cups
 physics:
   dt_s: 0.001
@@ -30,7 +33,7 @@ objects:
     friction: 1.0
     color: [0.95, 0.8, 0.2, 1.0]
     pose: {xyz: [0.5, 0.0, 0.07], rpy: [3.14159265358979, 0.0, 0.0]}
-    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05, swap_group: cups}
+    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05}
   - name: cup_b
     # An upside-down cup (open end on the table): origin on its closed end.
     shape: {cup: {radius_m: 0.03, height_m: 0.07, wall_m: 0.004}}
@@ -38,7 +41,7 @@ objects:
     friction: 1.0
     color: [0.9, 0.35, 0.6, 1.0]
     pose: {xyz: [0.42, -0.2, 0.07], rpy: [3.14159265358979, 0.0, 0.0]}
-    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05, swap_group: cups}
+    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05}
   - name: cup_c
     # An upside-down cup (open end on the table): origin on its closed end.
     shape: {cup: {radius_m: 0.03, height_m: 0.07, wall_m: 0.004}}
@@ -46,7 +49,7 @@ objects:
     friction: 1.0
     color: [0.3, 0.75, 0.85, 1.0]
     pose: {xyz: [0.42, 0.2, 0.07], rpy: [3.14159265358979, 0.0, 0.0]}
-    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05, swap_group: cups}
+    randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], color_jitter: 0.05}
 
 cameras:
   - name: front

@@ -357,4 +357,31 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
   return x;
 }
 
+void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig& config,
+                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where) {
+  // Load into the archive's own architecture first.
+  DiffusionModel source(config, layout);
+  try {
+    source->load(archive);
+  } catch (const c10::Error& e) {
+    SAIL_THROW(where << ": " << e.what_without_backtrace());
+  }
+  // Then copy, every parameter present with its shape.
+  const auto from = source->named_parameters();
+  auto into = to->named_parameters();
+  torch::NoGradGuard no_grad;
+  for (auto& p : into) {
+    const torch::Tensor* f = from.find(p.key());
+    SAIL_THROW_UNLESS(f != nullptr, where << ": parameter " << p.key()
+                                          << " is missing there (another architecture)");
+    SAIL_THROW_UNLESS(f->sizes() == p.value().sizes(),
+                      where << ": parameter " << p.key() << " is " << f->sizes() << " there, "
+                            << p.value().sizes() << " here (another architecture)");
+    p.value().copy_(*f);
+  }
+  SAIL_THROW_UNLESS(from.size() == into.size(), where << ": it has " << from.size()
+                                                      << " parameters, this model " << into.size()
+                                                      << " (another architecture)");
+}
+
 }  // namespace sail::policy::detail

@@ -203,28 +203,14 @@ void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
   check_covers(init.action_normalizer, meta.action_normalizer, "action");
   meta.obs_normalizer = init.obs_normalizer;
   meta.action_normalizer = init.action_normalizer;
-  // Load into the checkpoint's own architecture (Module::load would take
-  // other shapes silently), then copy parameter by parameter.
-  detail::DiffusionModel source(init.config, init.layout);
+  torch::serialize::InputArchive a;
+  const std::string where = "cannot start from '" + init_dir + "'";
   try {
-    torch::serialize::InputArchive a;
     a.load_from((fs::path(init_dir) / "model.pt").string());
-    source->load(a);
   } catch (const c10::Error& e) {
-    SAIL_THROW("cannot start from '" << init_dir << "': " << e.what_without_backtrace());
+    SAIL_THROW(where << ": " << e.what_without_backtrace());
   }
-  const auto from = source->named_parameters();
-  torch::NoGradGuard no_grad;
-  for (auto& p : model->named_parameters()) {
-    const torch::Tensor* f = from.find(p.key());
-    SAIL_THROW_UNLESS(f != nullptr && f->sizes() == p.value().sizes(),
-                      "cannot start from '" << init_dir << "': parameter " << p.key()
-                                            << (f ? " has another shape" : " is missing")
-                                            << " there (another architecture)");
-    p.value().copy_(*f);
-  }
-  SAIL_THROW_UNLESS(from.size() == model->named_parameters().size(),
-                    "cannot start from '" << init_dir << "': it has other parameters");
+  detail::LoadParameters(a, init.config, init.layout, model, where);
 }
 
 }  // namespace
@@ -271,19 +257,24 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     // Its weights expect its normalisers (a fine-tune's are its init's).
     meta.obs_normalizer = old.obs_normalizer;
     meta.action_normalizer = old.action_normalizer;
+    // The model and its EMA through their checked load (each parameter of
+    // this configuration's shape); the optimizer's state follows the model's.
+    const std::string where = "cannot resume '" + dir + "'";
+    torch::serialize::InputArchive state, ma, oa, ea;
     try {
-      torch::serialize::InputArchive a;
-      a.load_from(state_path);
-      torch::serialize::InputArchive ma, oa;
-      a.read("model", ma);
-      a.read("optimizer", oa);
-      model->load(ma);
-      optimizer.load(oa);
-      torch::serialize::InputArchive ea;
+      state.load_from(state_path);
+      state.read("model", ma);
+      state.read("optimizer", oa);
       ea.load_from((fs::path(dir) / "model.pt").string());
-      ema->load(ea);
     } catch (const c10::Error& e) {
-      SAIL_THROW("cannot resume '" << dir << "': " << e.what_without_backtrace());
+      SAIL_THROW(where << ": " << e.what_without_backtrace());
+    }
+    detail::LoadParameters(ma, old.config, old.layout, model, where + " (train_state.pt)");
+    detail::LoadParameters(ea, old.config, old.layout, ema, where + " (model.pt)");
+    try {
+      optimizer.load(oa);
+    } catch (const c10::Error& e) {
+      SAIL_THROW(where << ": optimizer state: " << e.what_without_backtrace());
     }
     start = old.step;
     std::ifstream csv(fs::path(dir) / "loss.csv");

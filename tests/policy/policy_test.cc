@@ -337,6 +337,17 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   EXPECT_NE(error_of(corrupt).find("model.pt does not match policy.json or is corrupt"),
             std::string::npos)
       << error_of(corrupt);
+  // Weights of another architecture (kernel size 5 against 3) beside this policy.json:
+  // every parameter is there, some of another shape.
+  const std::string narrow = TempDir("narrow"), swapped = TempDir("swapped");
+  PolicyConfig k5 = c;
+  k5.kernel_size = 5;
+  k5.train_steps = 1;
+  TrainPolicy(data, k5, narrow, false);
+  fs::copy(dir, swapped);
+  fs::copy_file(fs::path(narrow) / "model.pt", fs::path(swapped) / "model.pt",
+                fs::copy_options::overwrite_existing);
+  EXPECT_NE(error_of(swapped).find("another architecture"), std::string::npos) << error_of(swapped);
   // Another format version.
   const std::string versioned = TempDir("version");
   fs::copy(dir, versioned);
@@ -351,7 +362,7 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   // Not JSON.
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);
-  for (const auto& d : {dir, corrupt, versioned}) fs::remove_all(d);
+  for (const auto& d : {dir, corrupt, versioned, narrow, swapped}) fs::remove_all(d);
 }
 
 TEST(DiffusionPolicy, ImagePoliciesTrainAndPredict) {
@@ -416,6 +427,17 @@ TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
   other.down_dims = {32, 128};
   other.train_steps = 50;
   EXPECT_THROW(TrainPolicy(data, other, dir, true), Error);
+  // Nor one whose parameters differ only in shape (kernel size 5 against 3):
+  // LibTorch's Module::load alone would take them.
+  PolicyConfig kernel = c;
+  kernel.kernel_size = 5;
+  kernel.train_steps = 50;
+  try {
+    TrainPolicy(data, kernel, dir, true);
+    ADD_FAILURE() << "resumed another kernel size";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another architecture"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -235,8 +235,12 @@ void StackingCups(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   const double home = Yaw(first.arms[0].tcp_pose);
   // Fingers close along x, across the line the cups stand on (tool x along y).
   const double yaw = NearestYaw(M_PI / 2, M_PI, home);
-  // cup_b goes beside cup_a, on the side towards the table's middle.
-  const double side = first.Object("cup_a").translation().y() > 0 ? -1.0 : 1.0;
+  // cup_b goes beside cup_a on the side it comes from (one answer per layout:
+  // a rule like "towards the table's middle" flips with cup_a's noise when
+  // cup_a stands in the middle, and a policy would blend the two).
+  const double side =
+      first.Object("cup_b").translation().y() < first.Object("cup_a").translation().y() ? -1.0
+                                                                                        : 1.0;
   const double spacing = 0.068 + rng->Uniform(0.0, 0.004);
   auto cup_grasp = [yaw](const std::string& cup) {
     return [yaw, cup](const Obs& o) {
