@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "../tests/integration/process.h"
 #include "sail/common/process.h"
@@ -20,6 +21,15 @@
 
 int main(int argc, char** argv) {
   sail::TuneAllocator();
+  if (argc > 1 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
+    std::printf(
+        "usage: %s [world] [sim_seconds] [two128]\n"
+        "  world        a built-in world (default franka_table)\n"
+        "  sim_seconds  simulated time to run in lockstep (default 5)\n"
+        "  two128       also render two 128x128 cameras at 20 Hz and report their cost\n",
+        argv[0]);
+    return 0;
+  }
   const std::string world = argc > 1 ? argv[1] : "franka_table";
   const double seconds = argc > 2 ? std::atof(argv[2]) : 5.0;
   const std::string data = SAIL_BENCH_DATA_DIR;

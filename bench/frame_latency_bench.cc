@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <thread>
 
 #include "../tests/integration/process.h"
@@ -76,6 +77,14 @@ int main(int argc, char** argv) {
   sail::TuneAllocator();
   if (argc == 4 && std::string(argv[1]) == "--subscribe")
     return Subscribe(std::atoi(argv[2]), std::atoi(argv[3]));
+  if (argc == 2 || argc == 3 || argc == 4 || argc > 5) {
+    std::printf(
+        "usage: %s [width height rate_hz frames]   (default 640 480 30 300)\n"
+        "  publishes rgb8 frames over DDS on loopback to a subscriber process it starts,\n"
+        "  which prints the one-way latency (median, p99) and the frames lost\n",
+        argv[0]);
+    return argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") ? 0 : 2;
+  }
   const int w = argc > 4 ? std::atoi(argv[1]) : 640, h = argc > 4 ? std::atoi(argv[2]) : 480;
   const double rate = argc > 4 ? std::atof(argv[3]) : 30.0;
   const int frames = argc > 4 ? std::atoi(argv[4]) : 300;
