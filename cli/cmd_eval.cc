@@ -88,6 +88,7 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   WriteFile(o.out + "/table1.md", tables.table1_md);
   WriteFile(o.out + "/table1.csv", tables.table1_csv);
   WriteFile(o.out + "/smoothness.md", tables.smoothness_md);
+  if (!tables.ablation_md.empty()) WriteFile(o.out + "/ablation.md", tables.ablation_md);
   std::ostringstream report;
   char setup[320];
   std::snprintf(setup, sizeof setup,
@@ -102,6 +103,8 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
          << tables.table1_md << "\nMean scripted demo length (SOD):";
   for (const auto& [t, s] : demo_s) report << " " << t << " " << s << " s;";
   report << "\n\n## Smoothness and runtime\n\n" << tables.smoothness_md;
+  if (!tables.ablation_md.empty())
+    report << "\n## Ablation (the paper's appendix layout)\n\n" << tables.ablation_md;
   if (o.video) {
     report << "\n## Videos (first scenario of each method, 20 fps of sim time)\n\n";
     for (const auto& t : c.tasks)

@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "sail/eval/runner.h"
 
@@ -12,6 +14,52 @@ std::string Fmt(const char* f, double v) {
   char buf[48];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+// The ablation table's columns, in the paper's order, with its headings.
+const std::vector<std::pair<std::string, std::string>>& AblationColumns() {
+  static const std::vector<std::pair<std::string, std::string>> columns = {
+      {"dp", "DP"},          {"sail", "SAIL"},    {"sail_no_hg", "-HG"},
+      {"sail_no_as", "-AS"}, {"sail_no_c", "-C"}, {"sail_commanded", "Commanded poses"}};
+  return columns;
+}
+
+// The paper's ablation layout (its appendix table): per task, rows SR, TPR,
+// ATR, SOD; columns DP, SAIL and its ablations, those configured. Empty
+// unless SAIL and at least one ablation are.
+std::string AblationTable(const std::vector<EpisodeRecord>& records, const EvalConfig& c,
+                          const std::map<std::string, double>& demo_length_s) {
+  auto configured = [&c](const std::string& m) {
+    return std::find(c.methods.begin(), c.methods.end(), m) != c.methods.end();
+  };
+  std::vector<std::pair<std::string, std::string>> columns;
+  for (const auto& col : AblationColumns())
+    if (configured(col.first)) columns.push_back(col);
+  const bool has_ablation = std::any_of(columns.begin(), columns.end(), [](const auto& col) {
+    return col.first != "dp" && col.first != "sail";
+  });
+  if (!configured("sail") || !has_ablation) return "";
+  std::ostringstream md;
+  md << "| task | metric |";
+  for (const auto& col : columns) md << " " << col.second << " |";
+  md << "\n| --- | --- |";
+  for (size_t i = 0; i < columns.size(); ++i) md << " --- |";
+  md << "\n";
+  for (const auto& t : c.tasks) {
+    std::vector<Summary> s;
+    for (const auto& col : columns) s.push_back(SummaryOf(records, t, col.first, demo_length_s));
+    // One row per metric; a method without episodes shows a dash.
+    auto row = [&](const std::string& task_cell, const char* metric, auto cell) {
+      md << "| " << task_cell << " | " << metric << " |";
+      for (const Summary& x : s) md << " " << (x.episodes == 0 ? "-" : cell(x)) << " |";
+      md << "\n";
+    };
+    row(t, "SR", [](const Summary& x) { return Fmt("%.2f", x.sr.value); });
+    row("", "TPR", [](const Summary& x) { return Fmt("%.3f", x.tpr.value); });
+    row("", "ATR (s)", [](const Summary& x) { return Fmt("%.2f", x.atr_s); });
+    row("", "SOD", [](const Summary& x) { return Fmt("%.2f", x.sod); });
+  }
+  return md.str();
 }
 
 }  // namespace
@@ -65,7 +113,7 @@ Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c
     md << "\n";
     csv << "\n";
   }
-  return {md.str(), csv.str(), smooth.str()};
+  return {md.str(), csv.str(), smooth.str(), AblationTable(records, c, demo_length_s)};
 }
 
 bool DependsOnSpeed(const std::string& method) {

@@ -146,6 +146,30 @@ TEST(Tables, Table1HasOneRowPerMethodWithSuccessesAndSpeedUp) {
       << t.smoothness_md;
 }
 
+TEST(Tables, AblationTableHasTheMetricsAsRowsAndTheAblationsAsColumns) {
+  EvalConfig c;
+  c.tasks = {"stacking_cups"};
+  // Configured out of the paper's order; sail_commanded configured, no episodes.
+  c.methods = {"sail_no_as", "dp_fast", "sail", "dp", "sail_commanded"};
+  const std::vector<EpisodeRecord> records = {
+      Record("dp", 0, true, 20.0),        Record("dp", 1, true, 20.0),
+      Record("sail", 0, true, 10.0),      Record("sail", 1, true, 10.0),
+      Record("sail_no_as", 0, true, 8.0), Record("sail_no_as", 1, false, 40.0),
+      Record("dp_fast", 0, true, 12.0)};
+  const std::string t = MakeTables(records, c, {{"stacking_cups", 20.0}}).ablation_md;
+  // Columns in the paper's order, dp_fast (not an ablation) left out.
+  EXPECT_NE(t.find("| task | metric | DP | SAIL | -AS | Commanded poses |"), std::string::npos)
+      << t;
+  EXPECT_NE(t.find("| stacking_cups | SR | 1.00 | 1.00 | 0.50 | - |"), std::string::npos) << t;
+  // TPR: dp 1/20, sail 1/10, sail_no_as (1/8 - 1/40) / 2.
+  EXPECT_NE(t.find("|  | TPR | 0.050 | 0.100 | 0.050 | - |"), std::string::npos) << t;
+  EXPECT_NE(t.find("|  | ATR (s) | 20.00 | 10.00 | 8.00 | - |"), std::string::npos) << t;
+  EXPECT_NE(t.find("|  | SOD | 1.00 | 2.00 | 2.50 | - |"), std::string::npos) << t;
+  // Without an ablation configured there is no ablation table.
+  c.methods = {"dp", "sail"};
+  EXPECT_EQ(MakeTables(records, c, {}).ablation_md, "");
+}
+
 TEST(Tables, AMethodWithoutEpisodesShowsDashes) {
   EvalConfig c;
   c.tasks = {"lift"};

@@ -81,9 +81,12 @@ double MeanDemoLength(const std::string& task, int n);
 std::map<std::string, double> DemoLengths(const EvalConfig& config, const std::string& cache_path);
 
 // Table 1 layout: rows = methods, columns = tasks x {SR, TPR, ATR, SOD};
-// and the smoothness table (SR, SPARC, CON, WED, guided ratio, exhaustions).
+// the smoothness table (SR, SPARC, CON, WED, guided ratio, exhaustions); and
+// the ablation table in the paper's appendix layout (per task rows SR, TPR,
+// ATR, SOD; columns DP, SAIL, -HG, -AS, -C, Commanded poses, those
+// configured), empty unless sail and at least one ablation are configured.
 struct Tables {
-  std::string table1_md, table1_csv, smoothness_md;
+  std::string table1_md, table1_csv, smoothness_md, ablation_md;
 };
 Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& config,
                   const std::map<std::string, double>& demo_length_s);
