@@ -31,7 +31,11 @@ bool DdsRobot::Connect(double timeout_s) {
   const auto start = Clock::now();
   protocol::RobotStateMsg s;
   while (Since(start) < timeout_s) {
-    if (read(&s, 0.05) && command_pub_.matched() > 0) {
+    // Any state counts, also one heard before the server's command reader
+    // was discovered: an idle server repeats its last state (the same
+    // tick), which read() does not return twice.
+    read(&s, 0.05);
+    if (have_state_ && command_pub_.matched() > 0) {
       last_read_tick_ = -1;  // the first read after connecting returns this state
       return true;
     }
