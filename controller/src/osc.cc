@@ -1,12 +1,32 @@
 #include "sail/controller/osc.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "sail/common/check.h"
 
 namespace sail::controller {
+namespace {
+
+// v shortened to at most `max_norm` along its direction.
+Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double max_norm) {
+  const double n = v.norm();
+  return n > max_norm ? Eigen::Vector3d(v * (max_norm / n)) : v;
+}
+
+// The error at which Kp e = Kv v_max on the stiffest axis: the damped law
+// then settles at v_max (infinite when there is no stiffness).
+double MaxError(const Eigen::Vector3d& kp, const Eigen::Vector3d& kv, double v_max) {
+  double ratio = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    if (kp[i] > 0) ratio = std::min(ratio, kv[i] / kp[i]);
+  return v_max * ratio;
+}
+
+}  // namespace
 
 OscGains OscGains::FromStiffness(double kp_pos, double kp_rot, double damping_ratio) {
   SAIL_THROW_UNLESS(kp_pos >= 0 && kp_rot >= 0 && damping_ratio >= 0,
@@ -116,11 +136,21 @@ Eigen::VectorXd OperationalSpaceController::Compute(const Eigen::VectorXd& q,
   error.head<3>() = target.pose.translation() - pose.translation();
   error.tail<3>() = OrientationError(target.pose.linear(), pose.linear());
   diagnostics_.error = error;
+  // Bound the speed the law drives at (OscLimits::max_speed_m_s).
+  const double max_pos_m = MaxError(gains_.kp_pos, gains_.kv_pos, limits_.max_speed_m_s);
+  const double max_rot_rad =
+      MaxError(gains_.kp_rot, gains_.kv_rot, limits_.max_angular_speed_rad_s);
+  diagnostics_.speed_limited =
+      error.head<3>().norm() > max_pos_m || error.tail<3>().norm() > max_rot_rad;
+  error.head<3>() = ClampNorm(error.head<3>(), max_pos_m);
+  error.tail<3>() = ClampNorm(error.tail<3>(), max_rot_rad);
+  const Eigen::Vector3d v_ff = ClampNorm(target.twist.head<3>(), limits_.max_speed_m_s);
+  const Eigen::Vector3d w_ff = ClampNorm(target.twist.tail<3>(), limits_.max_angular_speed_rad_s);
   Vector6d accel;
   accel.head<3>() = gains_.kp_pos.cwiseProduct(error.head<3>()) +
-                    gains_.kv_pos.cwiseProduct(target.twist.head<3>() - twist.head<3>());
+                    gains_.kv_pos.cwiseProduct(v_ff - twist.head<3>());
   accel.tail<3>() = gains_.kp_rot.cwiseProduct(error.tail<3>()) +
-                    gains_.kv_rot.cwiseProduct(target.twist.tail<3>() - twist.tail<3>());
+                    gains_.kv_rot.cwiseProduct(w_ff - twist.tail<3>());
   Eigen::VectorXd tau = j.transpose() * (lambda * accel);
 
   // Posture in the null space of the task.

@@ -94,6 +94,47 @@ TEST_P(OscTest, TorquesRespectEffortAndRateLimits) {
   }
 }
 
+// A target farther than the speed bound's distance pulls like one at that
+// distance, and a feed-forward twist beyond the robot's speed like one at it:
+// a jumping reference moves the arm at its Cartesian limits.
+TEST_P(OscTest, FarTargetsAndFastFeedForwardAreBoundedToTheRobotsSpeed) {
+  const OscLimits limits;  // 1.7 m/s, 2.5 rad/s
+  OperationalSpaceController osc(*model_, SimHighGains(), limits, description_.home_q_rad);
+  const Eigen::VectorXd q = description_.home_q_rad, qd = Eigen::VectorXd::Zero(model_->dof());
+  const Eigen::Isometry3d here = model_->TipPose(q);
+  const OscGains g = SimHighGains();
+  const double bound_m = limits.max_speed_m_s * g.kv_pos.x() / g.kp_pos.x();  // 5.7 cm
+  const Eigen::Vector3d dir = Eigen::Vector3d(1, -2, 0.5).normalized();
+  auto tau_at = [&](double distance_m, const Vector6d& twist) {
+    OscTarget t;
+    t.pose = here;
+    t.pose.translation() += distance_m * dir;
+    t.twist = twist;
+    return osc.Compute(q, qd, t, 0.001);
+  };
+  const Vector6d still = Vector6d::Zero();
+  const Eigen::VectorXd at_bound = tau_at(bound_m, still);
+  EXPECT_LT((tau_at(0.3, still) - at_bound).norm(), 1e-9);
+  EXPECT_TRUE(osc.diagnostics().speed_limited);
+  EXPECT_NEAR(osc.diagnostics().error.head<3>().norm(), 0.3, 1e-9) << "diagnostics: raw error";
+  // Within the bound the law is the plain one: half the distance, other torques.
+  EXPECT_GT((tau_at(0.5 * bound_m, still) - at_bound).norm(), 1.0);
+  EXPECT_FALSE(osc.diagnostics().speed_limited);
+  // Feed-forward: 10 m/s along dir pulls like 1.7 m/s.
+  Vector6d fast = Vector6d::Zero(), capped = Vector6d::Zero();
+  fast.head<3>() = 10.0 * dir;
+  capped.head<3>() = limits.max_speed_m_s * dir;
+  EXPECT_LT((tau_at(0.0, fast) - tau_at(0.0, capped)).norm(), 1e-9);
+  // Orientation: a half turn pulls like the rotation bound's angle.
+  OscTarget turned;
+  turned.pose = here;
+  turned.pose.linear() = here.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  OscTarget bounded = turned;
+  const double bound_rad = limits.max_angular_speed_rad_s * g.kv_rot.x() / g.kp_rot.x();
+  bounded.pose.linear() = here.linear() * Eigen::AngleAxisd(bound_rad, Eigen::Vector3d::UnitZ());
+  EXPECT_LT((osc.Compute(q, qd, turned, 0.001) - osc.Compute(q, qd, bounded, 0.001)).norm(), 1e-6);
+}
+
 TEST_P(OscTest, AtTheTargetAndAtRestOnlyGravityRemains) {
   OperationalSpaceController osc(*model_, HighGains(), OscLimits{}, description_.home_q_rad);
   const Eigen::VectorXd q = description_.home_q_rad, qd = Eigen::VectorXd::Zero(model_->dof());

@@ -52,6 +52,15 @@ struct OscLimits {
   // oscillation (seen here): enable it for smooth references only.
   double torque_rate_nm_s = std::numeric_limits<double>::infinity();
   double effort_scale = 1.0;  // fraction of the URDF effort limit to allow
+  // Cartesian speeds the law may drive the tool at (the Franka Panda's
+  // documented limits). A target so far away that Kp e would settle faster
+  // than this (|e| > v_max min(Kv / Kp)) is taken as that distance along
+  // its direction, and the feed-forward twist is capped the same way: a
+  // jumping reference then moves the arm at the robot's speed instead of
+  // swinging it at its torque limits. Normal tracking errors (mm to cm)
+  // are far below the bound.
+  double max_speed_m_s = 1.7;
+  double max_angular_speed_rad_s = 2.5;
 };
 
 struct OscTarget {
@@ -63,6 +72,7 @@ struct OscDiagnostics {
   Vector6d error = Vector6d::Zero();  // [position m; orientation rad]
   double min_lambda_inv_eigenvalue = 0.0;
   bool rate_limited = false, effort_limited = false;
+  bool speed_limited = false;  // the error was shortened (OscLimits::max_speed_m_s)
 };
 
 // Orientation error: the rotation vector that turns `current` into `target`,
