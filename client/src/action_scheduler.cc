@@ -135,6 +135,14 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
     ScheduledAction a;
     a.t_s = t;
     a.action = actions.row(j).transpose();
+    // A degenerate rotation means no orientation: keep the preceding one.
+    for (int i = 0; i < config_.num_arms; ++i) {
+      double* arm = a.action.data() + kActionDimsPerArm * i;
+      if (!policy::HasDegenerateRotation(arm)) continue;
+      const double* before = plan_.back().action.data() + kActionDimsPerArm * i;
+      std::copy(before + 3, before + 9, arm + 3);
+      ++stats_.degenerate_rotations;
+    }
     a.critical = !critical.empty() && critical[static_cast<size_t>(j)];
     a.chunk = stats_.chunks;
     plan_.push_back(std::move(a));

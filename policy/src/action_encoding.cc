@@ -31,4 +31,12 @@ Eigen::Isometry3d UnpackPose(const double* a) {
   return p;
 }
 
+bool HasDegenerateRotation(const double* a, double min_norm) {
+  const Eigen::Vector3d c0(a[3], a[4], a[5]), c1(a[6], a[7], a[8]);
+  const double n0 = c0.norm();
+  if (!(n0 >= min_norm) || !std::isfinite(c1.norm())) return true;
+  const Eigen::Vector3d u0 = c0 / n0;
+  return !((c1 - u0.dot(c1) * u0).norm() >= min_norm);
+}
+
 }  // namespace sail::policy

@@ -72,6 +72,31 @@ TEST(Scheduler, GivesEveryActionItsTimeFromTheObservation) {
   EXPECT_EQ(s.RemainingAfter(1.1), 2);
 }
 
+// A predicted 6-D rotation whose columns have shrunk means no orientation
+// (Gram-Schmidt would make an arbitrary one of it): the action keeps the
+// preceding action's orientation and its own position.
+TEST(Scheduler, ADegenerateRotationKeepsThePrecedingOrientation) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  Eigen::MatrixXd chunk = LineChunk(4, 0.0, 0.01);
+  // Action 2: first column shrunk to norm 0.09 and turned (as seen on Cups).
+  chunk(2, 3) = 0.02, chunk(2, 4) = 0.09, chunk(2, 5) = -0.01;
+  chunk(2, 6) = 0.52, chunk(2, 7) = -0.49, chunk(2, 8) = 0.01;
+  s.AddChunk(1.0, 1.0, chunk, std::vector<double>(3, kDelta), {});
+  EXPECT_EQ(s.stats().degenerate_rotations, 1);
+  const ArmTarget at2 = s.Target(0, 1.1);
+  EXPECT_LT((at2.pose.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_NEAR(at2.pose.translation().x(), 0.02, 1e-9);
+  // Unit columns at any orientation are kept as they are.
+  EXPECT_FALSE(policy::HasDegenerateRotation(LineChunk(1, 0.0, 0.0).row(0).eval().data()));
+  Eigen::Matrix<double, 1, policy::kActionDimsPerArm> turned;
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear() = Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  policy::PackAction(p, 0.08, turned.data());
+  EXPECT_FALSE(policy::HasDegenerateRotation(turned.data()));
+  turned(6) = turned(3), turned(7) = turned(4), turned(8) = turned(5);  // parallel columns
+  EXPECT_TRUE(policy::HasDegenerateRotation(turned.data()));
+}
+
 TEST(Scheduler, DiscardsStaleActionsAndSwitchesContinuously) {
   ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
   const std::vector<double> d(15, kDelta);

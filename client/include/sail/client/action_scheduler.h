@@ -73,8 +73,11 @@ struct ScheduledAction {
 
 struct ScheduleStats {
   int chunks = 0;
-  int stale_skipped = 0;      // new actions already in the past on arrival
-  int old_dropped = 0;        // old actions replaced by a newer chunk
+  int stale_skipped = 0;  // new actions already in the past on arrival
+  int old_dropped = 0;    // old actions replaced by a newer chunk
+  // Actions whose 6-D rotation was degenerate (policy::HasDegenerateRotation):
+  // they keep the preceding action's orientation.
+  int degenerate_rotations = 0;
   int exhaustions = 0;        // times the plan ran out before the next chunk arrived
   double exhausted_s = 0.0;   // total time spent with no action ahead
   double held_shift_s = 0.0;  // total shift of chunks for time the robot held (latency-aware)

@@ -30,5 +30,11 @@ void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* o
 // Re-orthonormalises the 6-D rotation (Gram-Schmidt), so any 10 finite numbers
 // with a non-degenerate rotation give a pose. Throws sail::Error otherwise.
 Eigen::Isometry3d UnpackPose(const double* action);
+// Whether an arm's 6-D rotation is too degenerate to mean an orientation:
+// its first column shorter than `min_norm`, or its second column's part
+// orthogonal to the first shorter than that (demonstrations hold unit,
+// orthogonal columns; Gram-Schmidt turns a shrunken pair into an arbitrary
+// orientation).
+bool HasDegenerateRotation(const double* action, double min_norm = 0.5);
 
 }  // namespace sail::policy
