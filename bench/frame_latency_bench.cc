@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   sail::TuneAllocator();
   if (argc == 4 && std::string(argv[1]) == "--subscribe")
     return Subscribe(std::atoi(argv[2]), std::atoi(argv[3]));
-  if (argc == 2 || argc == 3 || argc == 4 || argc > 5) {
+  if (argc != 1 && argc != 5) {
     std::printf(
         "usage: %s [width height rate_hz frames]   (default 640 480 30 300)\n"
         "  publishes rgb8 frames over DDS on loopback to a subscriber process it starts,\n"

@@ -109,15 +109,9 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   detail::DiffusionModel model(meta.config, meta.layout);
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
-  const std::string where =
-      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt";
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(weights);
-  } catch (const c10::Error& e) {
-    SAIL_THROW(where << ": " << e.what_without_backtrace());
-  }
-  detail::LoadParameters(archive, meta.config, meta.layout, model, where);
+  detail::LoadParameters(
+      weights, meta.config, meta.layout, model,
+      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt");
   return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(model));
 }
 

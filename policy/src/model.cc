@@ -384,4 +384,15 @@ void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig&
                                                       << " (another architecture)");
 }
 
+void LoadParameters(const std::string& path, const PolicyConfig& config, const PolicyLayout& layout,
+                    DiffusionModel& to, const std::string& where) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    SAIL_THROW(where << ": " << e.what_without_backtrace());
+  }
+  LoadParameters(archive, config, layout, to, where);
+}
+
 }  // namespace sail::policy::detail

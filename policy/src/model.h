@@ -116,15 +116,18 @@ struct DiffusionModelImpl : torch::nn::Module {
 };
 TORCH_MODULE(DiffusionModel);
 
-// Reads the module archive at `path` into `to` through a scratch model built
-// with `config` and `layout` (the architecture the archive was saved from),
-// then copies parameter by parameter. LibTorch's Module::load would replace a
+// Reads a module archive into `to` through a scratch model built with
+// `config` and `layout` (the architecture the archive was saved from), then
+// copies parameter by parameter. LibTorch's Module::load would replace a
 // parameter of another shape silently (the mismatch surfacing later as an
 // obscure shape error, or not at all) and ignores parameters it does not
-// know. Throws sail::Error "<where>: ..." when the file is unreadable, a
-// parameter is missing or has another shape, or the archive has others.
+// know. Throws sail::Error "<where>: ..." when a parameter is missing or has
+// another shape, or the archive has others.
 void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig& config,
                     const PolicyLayout& layout, DiffusionModel& to, const std::string& where);
+// The same from the archive file at `path`; also throws when it is unreadable.
+void LoadParameters(const std::string& path, const PolicyConfig& config, const PolicyLayout& layout,
+                    DiffusionModel& to, const std::string& where);
 
 // DDPM forward noising, DDIM sampling with classifier-free guidance.
 class Diffusion {

@@ -203,14 +203,8 @@ void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
   check_covers(init.action_normalizer, meta.action_normalizer, "action");
   meta.obs_normalizer = init.obs_normalizer;
   meta.action_normalizer = init.action_normalizer;
-  torch::serialize::InputArchive a;
-  const std::string where = "cannot start from '" + init_dir + "'";
-  try {
-    a.load_from((fs::path(init_dir) / "model.pt").string());
-  } catch (const c10::Error& e) {
-    SAIL_THROW(where << ": " << e.what_without_backtrace());
-  }
-  detail::LoadParameters(a, init.config, init.layout, model, where);
+  detail::LoadParameters((fs::path(init_dir) / "model.pt").string(), init.config, init.layout,
+                         model, "cannot start from '" + init_dir + "'");
 }
 
 }  // namespace
@@ -260,17 +254,17 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     // The model and its EMA through their checked load (each parameter of
     // this configuration's shape); the optimizer's state follows the model's.
     const std::string where = "cannot resume '" + dir + "'";
-    torch::serialize::InputArchive state, ma, oa, ea;
+    torch::serialize::InputArchive state, ma, oa;
     try {
       state.load_from(state_path);
       state.read("model", ma);
       state.read("optimizer", oa);
-      ea.load_from((fs::path(dir) / "model.pt").string());
     } catch (const c10::Error& e) {
       SAIL_THROW(where << ": " << e.what_without_backtrace());
     }
     detail::LoadParameters(ma, old.config, old.layout, model, where + " (train_state.pt)");
-    detail::LoadParameters(ea, old.config, old.layout, ema, where + " (model.pt)");
+    detail::LoadParameters((fs::path(dir) / "model.pt").string(), old.config, old.layout, ema,
+                           where + " (model.pt)");
     try {
       optimizer.load(oa);
     } catch (const c10::Error& e) {

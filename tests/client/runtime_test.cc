@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "sail/client/action_scheduler.h"
 #include "sail/client/guidance.h"
@@ -94,6 +95,8 @@ TEST(Scheduler, ADegenerateRotationKeepsThePrecedingOrientation) {
   policy::PackAction(p, 0.08, turned.data());
   EXPECT_FALSE(policy::HasDegenerateRotation(turned.data()));
   turned(6) = turned(3), turned(7) = turned(4), turned(8) = turned(5);  // parallel columns
+  EXPECT_TRUE(policy::HasDegenerateRotation(turned.data()));
+  turned(3) = std::numeric_limits<double>::infinity();  // not finite
   EXPECT_TRUE(policy::HasDegenerateRotation(turned.data()));
 }
 

@@ -31,8 +31,8 @@ void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* o
 // with a non-degenerate rotation give a pose. Throws sail::Error otherwise.
 Eigen::Isometry3d UnpackPose(const double* action);
 // Whether an arm's 6-D rotation is too degenerate to mean an orientation:
-// its first column shorter than `min_norm`, or its second column's part
-// orthogonal to the first shorter than that (demonstrations hold unit,
+// not finite, its first column no longer than `min_norm`, or its second
+// column's part orthogonal to the first no longer than that (demonstrations hold unit,
 // orthogonal columns; Gram-Schmidt turns a shrunken pair into an arbitrary
 // orientation).
 bool HasDegenerateRotation(const double* action, double min_norm = 0.5);
