@@ -2,8 +2,11 @@
 // episode in lockstep with a modelled delay, recorded as JSON lines
 // (resumable), summarised as Table 1 and the smoothness table, with a
 // video per method and a Markdown report. `sail demo`: the same on the
-// default world for a handful of seeds, DP-Fast against SAIL.
+// default world for a handful of seeds, DP-Fast against SAIL. `sail worker`:
+// runs episodes for `sail eval --remote` on this or another host.
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +18,7 @@
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
+#include "sail/eval/remote.h"
 #include "sail/eval/runner.h"
 #include "sail/plot/line_plot.h"
 
@@ -91,13 +95,13 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   if (!tables.ablation_md.empty()) WriteFile(o.out + "/ablation.md", tables.ablation_md);
   std::ostringstream report;
   char setup[320];
-  std::snprintf(setup, sizeof setup,
-                "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
-                "worker(s)), modelled sensing-to-action delay %.0f ms, speed factor c = %.2f "
-                "(DP-Fast; SAIL's c_fast).",
-                c.scenarios, c.trials,
-                c.transport == "dds" ? "server/client over DDS" : "in process", c.workers,
-                o.delay_ms, c.speed);
+  std::snprintf(
+      setup, sizeof setup,
+      "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
+      "local worker(s)%s), modelled sensing-to-action delay %.0f ms, speed factor c = %.2f "
+      "(DP-Fast; SAIL's c_fast).",
+      c.scenarios, c.trials, c.transport == "dds" ? "server/client over DDS" : "in process",
+      c.workers, c.remote ? " and remote workers" : "", o.delay_ms, c.speed);
   report << "# " << title << "\n\n"
          << setup << "\n\n## Table 1 (SR = successes/episodes)\n\n"
          << tables.table1_md << "\nMean scripted demo length (SOD):";
@@ -196,7 +200,8 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--out", o->out, "output directory (results.jsonl, tables, report, videos)")
       ->capture_default_str();
   c->add_option("--seed", o->config.first_seed, "first scenario seed")->capture_default_str();
-  c->add_option("--workers", o->config.workers, "episodes in parallel (server/client pairs)")
+  c->add_option("--workers", o->config.workers,
+                "local episodes in parallel (server/client pairs); 0 with --remote")
       ->capture_default_str();
   c->add_option("--transport", o->config.transport,
                 "dds: each worker a lockstep `sail server` process and a client over DDS; "
@@ -204,6 +209,57 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
       ->capture_default_str();
   c->add_option("--domain", o->config.first_domain,
                 "DDS domain of worker 0, +1 per worker (default: from the process id)");
+  c->add_flag("--remote", o->config.remote,
+              "also hand episodes to every `sail worker` found on --eval-domain (this host or "
+              "others; --workers 0 runs every episode remotely)");
+  c->add_option("--eval-domain", o->config.eval_domain,
+                "DDS domain where workers announce themselves (with --remote)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 232));
+  c->add_option("--eval-dds-config", o->config.eval_dds_config,
+                "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
+                "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+  c->add_option("--worker-timeout-s", o->config.worker_timeout_s,
+                "a remote worker unheard this long is lost; its episode runs again elsewhere")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+// `sail worker`: serves episodes to `sail eval --remote` coordinators until
+// SIGINT/SIGTERM (or --max-jobs).
+std::atomic<bool> g_stop_worker{false};
+
+void RegisterWorkerCommand(CLI::App& app) {
+  auto w = std::make_shared<eval::WorkerConfig>();
+  CLI::App* c = app.add_subcommand(
+      "worker",
+      "Run evaluation episodes for `sail eval --remote` coordinators on this host: announces "
+      "itself on the evaluation DDS domain and runs each episode it is given on its own lockstep "
+      "`sail server` and client pair, with this host's checkpoints (refused when they differ "
+      "from the coordinator's). Runs until interrupted.");
+  c->add_option("--name", w->name, "unique worker name (default: <host>/<pid>)");
+  c->add_option("--eval-domain", w->eval_domain, "DDS domain of the worker channel")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 232));
+  c->add_option("--eval-dds-config", w->dds_config,
+                "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
+                "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+  c->add_option("--policies", w->policies_dir, "checkpoints root")->capture_default_str();
+  c->add_option("--log-dir", w->log_dir, "where its servers write their logs")
+      ->capture_default_str();
+  c->add_option("--domain", w->first_domain,
+                "DDS domain of its own server/client pair (default: from the process id)");
+  c->add_option("--max-jobs", w->max_jobs, "stop after this many episodes (0: never)")
+      ->capture_default_str();
+  c->callback([w] {
+    std::signal(SIGINT, [](int) { g_stop_worker = true; });
+    std::signal(SIGTERM, [](int) { g_stop_worker = true; });
+    std::filesystem::create_directories(w->log_dir);
+    const int ran = eval::ServeEvaluations(
+        *w, [] { return g_stop_worker.load(); },
+        [](const std::string& line) { std::fprintf(stderr, "sail worker: %s\n", line.c_str()); });
+    std::fprintf(stderr, "sail worker: %d episode(s) run\n", ran);
+  });
 }
 
 }  // namespace
@@ -257,6 +313,8 @@ void RegisterEvalCommands(CLI::App& app) {
     o.tasks = *world == "dual_ur5_serve" ? "bimanual_serve" : *world;
     RunEval(o, "sail demo: DP-Fast vs SAIL on " + o.tasks);
   });
+
+  RegisterWorkerCommand(app);
 }
 
 }  // namespace sail::cli

@@ -22,6 +22,8 @@ packages=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libhdf5-dev libtinyxml2-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # network namespaces standing in for a second host (remote eval worker test)
+  iproute2
 )
 
 missing=()

@@ -417,6 +417,51 @@ struct Traits<ClientHealthMsg> {
   }
 };
 
+template <>
+struct Traits<EvalWorkerMsg> {
+  using C = sail_msgs_msg_dds__EvalWorker_;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalWorker__desc; }
+  struct Out {
+    C c;
+  };
+  static void ToC(const EvalWorkerMsg& m, Out* o) {
+    o->c = {Str(m.worker), Str(m.host), m.heartbeat, m.busy, m.jobs_done};
+  }
+  static void FromC(const C& c, EvalWorkerMsg* m) {
+    *m = {Str(c.worker), Str(c.host), c.heartbeat, c.busy, c.jobs_done};
+  }
+};
+
+template <>
+struct Traits<EvalJobMsg> {
+  using C = sail_msgs_msg_dds__EvalJob_;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalJob__desc; }
+  struct Out {
+    C c;
+  };
+  static void ToC(const EvalJobMsg& m, Out* o) {
+    o->c = {Str(m.worker), Str(m.coordinator), m.job_id, Str(m.spec_json)};
+  }
+  static void FromC(const C& c, EvalJobMsg* m) {
+    *m = {Str(c.worker), Str(c.coordinator), c.job_id, Str(c.spec_json)};
+  }
+};
+
+template <>
+struct Traits<EvalResultMsg> {
+  using C = sail_msgs_msg_dds__EvalResult_;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalResult__desc; }
+  struct Out {
+    C c;
+  };
+  static void ToC(const EvalResultMsg& m, Out* o) {
+    o->c = {Str(m.coordinator), Str(m.worker), m.job_id, m.ok, Str(m.record_json), Str(m.error)};
+  }
+  static void FromC(const C& c, EvalResultMsg* m) {
+    *m = {Str(c.coordinator), Str(c.worker), c.job_id, c.ok, Str(c.record_json), Str(c.error)};
+  }
+};
+
 // Sleeping on a waitset costs a wake-up of ~30 us per hop on these VMs; a
 // lockstep peer usually answers sooner. Poll the conditions for up to
 // `spin_s` first (DdsConfig::spin_wait_s).
@@ -634,5 +679,11 @@ template class Subscriber<JointCommandMsg>;
 template class Subscriber<ObjectStatesMsg>;
 template class Subscriber<EpisodeControlMsg>;
 template class Subscriber<EpisodeStatusMsg>;
+template class Publisher<EvalWorkerMsg>;
+template class Subscriber<EvalWorkerMsg>;
+template class Publisher<EvalJobMsg>;
+template class Subscriber<EvalJobMsg>;
+template class Publisher<EvalResultMsg>;
+template class Subscriber<EvalResultMsg>;
 
 }  // namespace sail::protocol

@@ -25,3 +25,10 @@ add_dependencies(integration_policy_dds_test sail)
 sail_add_test(integration_eval_test SOURCES eval_test.cc DEPS sail_eval LABELS integration)
 target_compile_definitions(integration_eval_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
 add_dependencies(integration_eval_test sail)
+
+# A remote worker on a second "host": two network namespaces and a veth pair
+# (root only; skipped elsewhere).
+add_test(NAME integration_remote_worker_netns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_worker_netns.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_remote_worker_netns PROPERTIES
+  LABELS "integration;netns" SKIP_RETURN_CODE 77 TIMEOUT 900)

@@ -1,18 +1,25 @@
 // The evaluation runner end to end: a (barely trained) policy evaluated on
 // server/client pairs over DDS with two workers gives the same episodes as
 // in process, a rerun runs nothing, and a record cut off by an interruption
-// is run again with the same result.
+// is run again with the same result. Remote workers (`sail worker` over the
+// evaluation channel) give the same records, a lost one's episode runs
+// again elsewhere, and one with other checkpoints refuses and says why.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "process.h"
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
 #include "sail/dataset/dataset.h"
+#include "sail/eval/remote.h"
 #include "sail/eval/runner.h"
 #include "sail/policy/trainer.h"
+#include "sail/protocol/dds.h"
+#include "sail/protocol/topics.h"
 #include "sail/rollout/demos.h"
 #include "sail/rollout/policy_rollout.h"
 
@@ -65,6 +72,11 @@ eval::EvalConfig OneLiftScenario(const std::string& root, const std::string& met
   c.workers = 1;
   c.results_path = root + "/results.jsonl";
   return c;
+}
+
+// Records of a results file, none when it does not exist.
+std::vector<eval::EpisodeRecord> LoadResultsOrEmpty(const std::string& path) {
+  return fs::exists(path) ? eval::LoadResults(path) : std::vector<eval::EpisodeRecord>{};
 }
 
 std::vector<std::string> Lines(const std::string& path) {
@@ -180,6 +192,155 @@ TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
   EXPECT_TRUE(fs::exists(root + "/server_0_restart1.log"));
   EXPECT_TRUE(fs::exists(root + "/server_0_restart2.log"));
   EXPECT_FALSE(fs::exists(root + "/server_0_restart3.log"));
+  fs::remove_all(root);
+}
+
+// A `sail worker` process: its own server/client pair on `pair_domain`, the
+// worker channel on `eval_domain`, checkpoints from `policies`.
+std::unique_ptr<ChildProcess> StartWorker(const std::string& name, const std::string& policies,
+                                          int pair_domain, int eval_domain, int max_jobs,
+                                          const std::string& dir) {
+  auto w = std::make_unique<ChildProcess>(
+      std::vector<std::string>{SAIL_EXECUTABLE, "worker", "--name", name, "--eval-domain",
+                               std::to_string(eval_domain), "--domain", std::to_string(pair_domain),
+                               "--policies", policies, "--log-dir", dir + "/" + name, "--max-jobs",
+                               std::to_string(max_jobs)},
+      dir + "/" + name + ".log");
+  EXPECT_TRUE(w->started());
+  EXPECT_TRUE(w->WaitForLog("waiting for jobs", 30.0)) << w->log();
+  return w;
+}
+
+// Only remote workers: the episodes run in the worker process and their
+// records equal, byte for byte, those of a local server/client pair.
+TEST(EvalRemote, ARemoteWorkersRecordsEqualALocalPairs) {
+  const std::string root = FreshDir("sail_eval_remote_");
+  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
+  c.trials = 2;
+  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
+  c.server_executable = SAIL_EXECUTABLE;
+  const int domain = testing::TestDomain();
+
+  std::unique_ptr<ChildProcess> worker = StartWorker("w1", root, domain, domain + 1, 2, root);
+  c.remote = true;
+  c.workers = 0;
+  c.eval_domain = domain + 1;
+  c.results_path = root + "/remote.jsonl";
+  const std::vector<eval::EpisodeRecord> remote = eval::RunEvaluation(c, {});
+  ASSERT_EQ(remote.size(), 2u);
+  EXPECT_TRUE(worker->Wait(30.0)) << "the worker did not stop after its 2 jobs";
+  EXPECT_EQ(worker->exit_code(), 0) << worker->log();
+  EXPECT_NE(worker->log().find("job 2 done"), std::string::npos) << worker->log();
+
+  eval::EvalConfig local = c;
+  local.remote = false;
+  local.workers = 1;
+  local.first_domain = domain;
+  local.results_path = root + "/local.jsonl";
+  const std::vector<eval::EpisodeRecord> here = eval::RunEvaluation(local, {});
+  ASSERT_EQ(here.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) EXPECT_EQ(eval::ToJsonLine(remote[k]), eval::ToJsonLine(here[k]));
+  fs::remove_all(root);
+}
+
+// A worker that takes an episode and falls silent is lost after
+// worker_timeout_s: its episode runs on the next worker, and the answer it
+// sends later is ignored.
+TEST(EvalRemote, ALostWorkersEpisodeRunsAgainOnAnother) {
+  const std::string root = FreshDir("sail_eval_lost_");
+  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
+  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
+  c.server_executable = SAIL_EXECUTABLE;
+  const int domain = testing::TestDomain();
+  c.remote = true;
+  c.workers = 0;
+  c.eval_domain = domain + 1;
+  c.worker_timeout_s = 1.0;
+
+  // The ghost: announces itself until it is given a job.
+  protocol::DdsConfig d;
+  d.domain_id = domain + 1;
+  protocol::Participant p(d);
+  protocol::Publisher<protocol::EvalWorkerMsg> announce(p, protocol::topics::EvalWorkers(),
+                                                        protocol::Qos::kSensor);
+  protocol::Subscriber<protocol::EvalJobMsg> jobs(p, protocol::topics::EvalJobs(),
+                                                  protocol::Qos::kLatched);
+  protocol::Publisher<protocol::EvalResultMsg> answers(p, protocol::topics::EvalResults(),
+                                                       protocol::Qos::kLatched);
+  std::vector<eval::EpisodeRecord> records;
+  std::thread coordinator([&] { records = eval::RunEvaluation(c, {}); });
+  std::vector<protocol::EvalJobMsg> got;
+  for (uint64_t beat = 1; got.empty() && beat < 200; ++beat) {
+    announce.Publish({"ghost", "nowhere", beat, false, 0});
+    if (jobs.Wait(0.1)) jobs.Take(&got);
+  }
+  ASSERT_EQ(got.size(), 1u) << "the ghost never got a job";
+  EXPECT_EQ(got[0].worker, "ghost");
+  EXPECT_NE(got[0].spec_json.find("\"task\":\"lift\""), std::string::npos) << got[0].spec_json;
+
+  // A real worker joins; the ghost's late answer (a made-up success) must
+  // not count.
+  std::unique_ptr<ChildProcess> worker = StartWorker("w2", root, domain, domain + 1, 1, root);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  eval::EpisodeRecord fake;
+  fake.task = "lift";
+  fake.method = "dp_fast";
+  fake.success = true;
+  fake.time_s = 1.0;
+  answers.Publish({got[0].coordinator, "ghost", got[0].job_id, true, eval::ToJsonLine(fake), ""});
+  coordinator.join();
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_NE(records[0].time_s, 1.0) << "the lost worker's answer was taken";
+  EXPECT_TRUE(worker->Wait(30.0));
+  EXPECT_NE(worker->log().find("job 2 done"), std::string::npos) << worker->log();
+  fs::remove_all(root);
+}
+
+// A worker whose checkpoint is not the coordinator's refuses the episode;
+// the evaluation fails with the worker's name and the reason.
+TEST(EvalRemote, AWorkerWithAnotherCheckpointRefusesAndSaysWhy) {
+  const std::string root = FreshDir("sail_eval_digest_");
+  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
+  fs::create_directories(root + "/mine");
+  c.policies_dir = TinyLiftPolicy(root + "/mine", "commanded", "commanded");
+  const std::string theirs = root + "/theirs";
+  fs::create_directories(theirs);
+  fs::copy(root + "/mine/lift_commanded", theirs + "/lift_commanded", fs::copy_options::recursive);
+  std::ofstream(theirs + "/lift_commanded/policy.json", std::ios::app) << " ";
+  const int domain = testing::TestDomain();
+  std::unique_ptr<ChildProcess> worker = StartWorker("w3", theirs, domain, domain + 1, 1, root);
+  c.remote = true;
+  c.workers = 0;
+  c.eval_domain = domain + 1;
+  try {
+    eval::RunEvaluation(c, {});
+    FAIL() << "an episode ran on another checkpoint";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("worker 'w3'"), std::string::npos) << what;
+    EXPECT_NE(what.find("differs from the coordinator's lift_commanded"), std::string::npos)
+        << what;
+  }
+  EXPECT_TRUE(LoadResultsOrEmpty(c.results_path).empty());
+  fs::remove_all(root);
+}
+
+// FNV-1a over a checkpoint's file names and bytes: equal for equal files,
+// different after a changed byte or a renamed file.
+TEST(EvalRemote, CheckpointDigestFollowsNamesAndBytes) {
+  const std::string root = FreshDir("sail_eval_fnv_");
+  for (const char* d : {"/a", "/b"}) {
+    fs::create_directories(root + d);
+    std::ofstream(root + d + "/policy.json") << "{\"x\": 1}";
+    std::ofstream(root + d + "/model.pt") << "weights";
+  }
+  EXPECT_EQ(eval::CheckpointDigest(root + "/a"), eval::CheckpointDigest(root + "/b"));
+  std::ofstream(root + "/b/model.pt") << "weightz";
+  EXPECT_NE(eval::CheckpointDigest(root + "/a"), eval::CheckpointDigest(root + "/b"));
+  std::ofstream(root + "/b/model.pt") << "weights";
+  fs::rename(root + "/b/model.pt", root + "/b/model2.pt");
+  EXPECT_NE(eval::CheckpointDigest(root + "/a"), eval::CheckpointDigest(root + "/b"));
+  EXPECT_THROW(eval::CheckpointDigest(root + "/none"), Error);
   fs::remove_all(root);
 }
 

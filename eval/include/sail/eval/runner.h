@@ -9,7 +9,9 @@
 // domain of its own) and the policy runtime in a thread of this process
 // driving it over the topic contract (rollout::DdsEpisode). With "process"
 // a worker steps the world in its own thread (rollout::LocalEpisode). Both
-// give the same episodes (tests/integration/policy_dds_test.cc).
+// give the same episodes (tests/integration/policy_dds_test.cc). With
+// `remote`, workers on other hosts (`sail worker`, sail/eval/remote.h) found
+// over DDS take episodes too, as many as they are, beside the local ones.
 #pragma once
 
 #include <functional>
@@ -42,6 +44,13 @@ struct EvalConfig {
   // How long a worker waits for the server it started (while it lives)
   // before it starts server and client afresh (3 attempts in all).
   double connect_timeout_s = 60.0;
+  // Remote workers: hand episodes to every `sail worker` announcing itself
+  // on eval_domain (workers may then be 0: all episodes run remotely). One
+  // unheard for worker_timeout_s is lost and its episode runs again elsewhere.
+  bool remote = false;
+  int eval_domain = 230;
+  std::string eval_dds_config;  // Cyclone XML of that channel; empty: $SAIL_DDS_CONFIG or loopback
+  double worker_timeout_s = 10.0;
 };
 
 // Where a method's policy for a task lives; throws sail::Error naming the
@@ -53,6 +62,8 @@ std::string CheckpointFor(const EvalConfig& config, const std::string& task,
 std::string WeakSource(const client::MethodSpec& method);
 
 std::string ToJsonLine(const EpisodeRecord& record);
+// The record of one results line; throws sail::Error for anything else.
+EpisodeRecord FromJsonLine(const std::string& line);
 // Reads a results file; text after the last newline (an interrupted write)
 // is ignored, any malformed complete line is an error naming the line.
 std::vector<EpisodeRecord> LoadResults(const std::string& path);

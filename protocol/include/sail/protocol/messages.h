@@ -148,6 +148,27 @@ struct ClientHealthMsg {
   std::vector<StreamHealthMsg> streams;
 };
 
+// Evaluation workers and their coordinator (protocol/idl/sail_msgs.idl).
+struct EvalWorkerMsg {
+  std::string worker, host;
+  uint64_t heartbeat = 0;
+  bool busy = false;
+  uint64_t jobs_done = 0;
+};
+
+struct EvalJobMsg {
+  std::string worker, coordinator;
+  uint64_t job_id = 0;
+  std::string spec_json;
+};
+
+struct EvalResultMsg {
+  std::string coordinator, worker;
+  uint64_t job_id = 0;
+  bool ok = false;
+  std::string record_json, error;
+};
+
 // The entry for `stream`, or null.
 inline const StreamHealthMsg* FindStream(const std::vector<StreamHealthMsg>& streams,
                                          const std::string& stream) {

@@ -34,4 +34,9 @@ inline std::string JointCommand(const std::string& world, const std::string& rob
   return "rt/" + world + "/" + robot + "/joint_command";
 }
 
+// Evaluation workers and their coordinator (no world: one channel per domain).
+inline std::string EvalWorkers() { return "rt/sail_eval/workers"; }
+inline std::string EvalJobs() { return "rt/sail_eval/jobs"; }
+inline std::string EvalResults() { return "rt/sail_eval/results"; }
+
 }  // namespace sail::protocol::topics

@@ -1,0 +1,388 @@
+// Remote workers and their coordinator over the evaluation channel
+// (topics::EvalWorkers/EvalJobs/EvalResults).
+//
+// Jobs and results are latched (reliable, transient-local, last one per
+// key): a job published before the worker's reader was discovered still
+// reaches it, and a worker that hears a latched job again skips it by its
+// id. Keys are (worker, coordinator), so several coordinators may share
+// workers and several workers answer one coordinator without replacing
+// each other's samples.
+#include "sail/eval/remote.h"
+
+#include <unistd.h>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "coordinator.h"
+#include "sail/client/method.h"
+#include "sail/common/check.h"
+#include "sail/protocol/dds.h"
+#include "sail/protocol/topics.h"
+#include "worker.h"
+
+namespace sail::eval {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace topics = protocol::topics;
+
+constexpr double kHeartbeatPeriodS = 0.5;
+constexpr double kPollS = 0.2;
+
+protocol::DdsConfig ChannelConfig(int domain, const std::string& xml) {
+  protocol::DdsConfig d;
+  d.domain_id = domain;
+  d.config_file = xml;
+  return d;
+}
+
+double SecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The job's episode and the evaluation settings it depends on.
+nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
+                       const std::map<std::string, std::string>& digests) {
+  return {{"task", j.task},       {"method", j.method},         {"scenario", j.scenario},
+          {"trial", j.trial},     {"tasks", c.tasks},           {"speed", c.speed},
+          {"delay_s", c.delay_s}, {"first_seed", c.first_seed}, {"checkpoints", digests}};
+}
+
+// The checkpoints (<task>_<source>) that `method` needs for `task`.
+std::vector<std::string> CheckpointNames(const std::string& task, const std::string& method,
+                                         double speed) {
+  const client::MethodSpec m = client::MethodByName(method, speed);
+  std::vector<std::string> out{task + "_" + m.action_source};
+  if (m.bid.samples >= 2) out.push_back(task + "_" + WeakSource(m));
+  return out;
+}
+
+// ---------------------------------------------------------------- worker
+
+// One worker's episodes: a detail::Worker per evaluation setting (a job of
+// another evaluation starts a new server/client pair).
+class JobRunner {
+ public:
+  explicit JobRunner(const WorkerConfig& c) : c_(c) {}
+
+  // The record of the job's episode as a results line; throws sail::Error
+  // (a checkpoint that differs from the coordinator's, a bad spec, a failed
+  // episode).
+  std::string Run(const std::string& spec_json) {
+    nlohmann::json s;
+    detail::Job job;
+    EvalConfig e;
+    try {
+      s = nlohmann::json::parse(spec_json);
+      job = {s.at("task"), s.at("method"), s.at("scenario"), s.at("trial")};
+      e.tasks = s.at("tasks").get<std::vector<std::string>>();
+      e.speed = s.at("speed");
+      e.delay_s = s.at("delay_s");
+      e.first_seed = s.at("first_seed");
+    } catch (const nlohmann::json::exception& ex) {
+      SAIL_THROW("not a job specification (" << ex.what() << ")");
+    }
+    e.methods = {job.method};
+    e.policies_dir = c_.policies_dir;
+    e.server_executable = c_.server_executable;
+    e.log_dir = c_.log_dir;
+    e.first_domain = c_.first_domain;
+    e.connect_timeout_s = c_.connect_timeout_s;
+    e.transport = "dds";
+    CheckDigests(e, s.value("checkpoints", nlohmann::json::object()));
+    const std::string setting =
+        nlohmann::json{s["tasks"], s["speed"], s["delay_s"], s["first_seed"]}.dump();
+    if (!worker_ || setting != setting_) {
+      worker_.reset();
+      worker_ = std::make_unique<detail::Worker>(e, 0);
+      setting_ = setting;
+    }
+    try {
+      return ToJsonLine(worker_->Run(job));
+    } catch (...) {
+      worker_.reset();  // the next job starts from a fresh server/client pair
+      throw;
+    }
+  }
+
+ private:
+  // Every checkpoint the job names must be here and hold the same bytes.
+  void CheckDigests(const EvalConfig& e, const nlohmann::json& wanted) {
+    for (const auto& [name, digest] : wanted.items()) {
+      const size_t cut = name.find('_');
+      SAIL_THROW_UNLESS(cut != std::string::npos, "bad checkpoint name '" << name << "'");
+      // <task>_<source>: the task is the longest configured prefix.
+      std::string task;
+      for (const std::string& t : e.tasks)
+        if (name.rfind(t + "_", 0) == 0 && t.size() > task.size()) task = t;
+      SAIL_THROW_UNLESS(!task.empty(), "checkpoint '" << name << "' is of no task of the job");
+      const std::string dir = CheckpointFor(e, task, name.substr(task.size() + 1));
+      const std::string mine = Digest(dir);
+      SAIL_THROW_UNLESS(mine == digest.get<std::string>(),
+                        "checkpoint " << dir << " differs from the coordinator's " << name
+                                      << " (digest " << mine << ", coordinator's "
+                                      << digest.get<std::string>()
+                                      << "); give both hosts the same checkpoints");
+    }
+  }
+  // Digests, remembered per directory while its files keep size and time.
+  std::string Digest(const std::string& dir) {
+    std::string stamp;
+    for (const auto& f : std::filesystem::directory_iterator(dir))
+      if (f.is_regular_file())
+        stamp += f.path().filename().string() + ":" + std::to_string(f.file_size()) + ":" +
+                 std::to_string(f.last_write_time().time_since_epoch().count()) + ";";
+    auto& [seen, digest] = digests_[dir];
+    if (seen != stamp || digest.empty()) {
+      digest = CheckpointDigest(dir);
+      seen = stamp;
+    }
+    return digest;
+  }
+
+  WorkerConfig c_;
+  std::unique_ptr<detail::Worker> worker_;
+  std::string setting_;
+  std::map<std::string, std::pair<std::string, std::string>> digests_;
+};
+
+}  // namespace
+
+std::string DefaultPeerName() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "localhost");
+  return std::string(host) + "/" + std::to_string(::getpid());
+}
+
+std::string CheckpointDigest(const std::string& dir) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& f : std::filesystem::directory_iterator(dir, ec))
+    if (f.is_regular_file()) files.push_back(f.path());
+  SAIL_THROW_UNLESS(!ec, "checkpoint directory " << dir << " cannot be read: " << ec.message());
+  std::sort(files.begin(), files.end());
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](const char* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 1099511628211ull;
+  };
+  std::vector<char> buffer(1 << 16);
+  for (const auto& path : files) {
+    const std::string name = path.filename().string();
+    mix(name.c_str(), name.size() + 1);
+    std::ifstream in(path, std::ios::binary);
+    SAIL_THROW_UNLESS(in, "cannot read " << path.string());
+    while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)
+      mix(buffer.data(), static_cast<size_t>(in.gcount()));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
+                     const WorkerLog& log) {
+  const std::string name = c.name.empty() ? DefaultPeerName() : c.name;
+  protocol::Participant p(ChannelConfig(c.eval_domain, c.dds_config));
+  protocol::Publisher<protocol::EvalWorkerMsg> announce(p, topics::EvalWorkers(),
+                                                        protocol::Qos::kSensor);
+  protocol::Subscriber<protocol::EvalJobMsg> jobs(p, topics::EvalJobs(), protocol::Qos::kLatched);
+  protocol::Publisher<protocol::EvalResultMsg> results(p, topics::EvalResults(),
+                                                       protocol::Qos::kLatched);
+  const auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+
+  // Announcements, from their own thread so that a long episode never
+  // looks like a lost worker.
+  std::atomic<bool> busy{false}, done{false};
+  std::atomic<uint64_t> jobs_done{0};
+  char host[256] = {0};
+  ::gethostname(host, sizeof host - 1);
+  std::thread heartbeat([&] {
+    protocol::EvalWorkerMsg m{name, host, 0, false, 0};
+    while (!done) {
+      ++m.heartbeat;
+      m.busy = busy;
+      m.jobs_done = jobs_done;
+      try {
+        announce.Publish(m);
+      } catch (const Error& e) {
+        say(std::string("announcement failed: ") + e.what());
+      }
+      for (int k = 0; k < 10 && !done; ++k)
+        std::this_thread::sleep_for(std::chrono::duration<double>(kHeartbeatPeriodS / 10));
+    }
+  });
+  say("worker '" + name + "' on DDS domain " + std::to_string(c.eval_domain) +
+      ", waiting for jobs");
+
+  // Jobs addressed to this worker, each once (a latched job is heard again
+  // after a coordinator's restart: skipped by its id).
+  JobRunner runner(c);
+  std::map<std::string, uint64_t> last_job;  // coordinator -> newest job id run
+  int ran = 0;
+  std::vector<protocol::EvalJobMsg> inbox;
+  try {
+    while (!stop() && (c.max_jobs <= 0 || ran < c.max_jobs)) {
+      inbox.clear();
+      if (jobs.Wait(kPollS)) jobs.Take(&inbox);
+      for (const protocol::EvalJobMsg& j : inbox) {
+        if (j.worker != name) continue;
+        auto seen = last_job.find(j.coordinator);
+        if (seen != last_job.end() && j.job_id <= seen->second) continue;
+        last_job[j.coordinator] = j.job_id;
+        busy = true;
+        say("job " + std::to_string(j.job_id) + " of " + j.coordinator + ": " + j.spec_json);
+        protocol::EvalResultMsg r{j.coordinator, name, j.job_id, false, "", ""};
+        try {
+          r.record_json = runner.Run(j.spec_json);
+          r.ok = true;
+        } catch (const std::exception& e) {
+          r.error = e.what();
+        }
+        results.Publish(r);
+        busy = false;
+        ++jobs_done;
+        ++ran;
+        say("job " + std::to_string(j.job_id) +
+            (r.ok ? " done: " + r.record_json : " failed: " + r.error));
+        if (c.max_jobs > 0 && ran >= c.max_jobs) break;
+      }
+    }
+  } catch (...) {
+    done = true;
+    heartbeat.join();
+    throw;
+  }
+  done = true;
+  heartbeat.join();
+  return ran;
+}
+
+// ---------------------------------------------------------------- coordinator
+
+namespace detail {
+namespace {
+
+struct RemoteWorker {
+  std::string host;
+  Clock::time_point last_heard;
+  bool assigned = false;
+  uint64_t job_id = 0;
+};
+
+struct InFlight {
+  Job job;
+  std::string worker;
+};
+
+}  // namespace
+
+void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
+  try {
+    // Unique per evaluation: workers skip job ids they already ran per coordinator.
+    const std::string me =
+        DefaultPeerName() + "/" + std::to_string(Clock::now().time_since_epoch().count());
+    protocol::Participant p(ChannelConfig(c.eval_domain, c.eval_dds_config));
+    protocol::Subscriber<protocol::EvalWorkerMsg> announcements(p, topics::EvalWorkers(),
+                                                                protocol::Qos::kSensor);
+    protocol::Publisher<protocol::EvalJobMsg> jobs(p, topics::EvalJobs(), protocol::Qos::kLatched);
+    protocol::Subscriber<protocol::EvalResultMsg> results(p, topics::EvalResults(),
+                                                          protocol::Qos::kLatched);
+    protocol::WaitSet waitset(p);
+    waitset.Attach(announcements);
+    waitset.Attach(results);
+    std::fprintf(stderr,
+                 "eval: coordinator %s hands episodes to workers on DDS domain %d (start "
+                 "'sail worker --eval-domain %d' on any host)\n",
+                 me.c_str(), c.eval_domain, c.eval_domain);
+
+    std::map<std::string, RemoteWorker> workers;
+    std::map<uint64_t, InFlight> in_flight;
+    std::map<std::string, std::map<std::string, std::string>> digests;  // task|method -> ...
+    uint64_t next_id = 1;
+    std::vector<protocol::EvalWorkerMsg> heard;
+    std::vector<protocol::EvalResultMsg> answers;
+    while (!queue->finished()) {
+      waitset.Wait(kPollS);
+
+      // Who is there.
+      heard.clear();
+      announcements.Take(&heard);
+      for (const auto& a : heard) {
+        auto [it, fresh] = workers.try_emplace(a.worker);
+        it->second.host = a.host;
+        it->second.last_heard = Clock::now();
+        if (fresh) std::fprintf(stderr, "eval: worker '%s' joined\n", a.worker.c_str());
+      }
+
+      // What they finished.
+      answers.clear();
+      results.Take(&answers);
+      for (const auto& r : answers) {
+        if (r.coordinator != me) continue;
+        const auto f = in_flight.find(r.job_id);
+        if (f == in_flight.end()) continue;  // of a worker given up on: ran elsewhere
+        const InFlight job = f->second;
+        in_flight.erase(f);
+        if (auto w = workers.find(r.worker); w != workers.end()) w->second.assigned = false;
+        if (!r.ok)
+          SAIL_THROW("eval: worker '" << r.worker << "' could not run " << job.job.task << " "
+                                      << job.job.method << " scenario " << job.job.scenario
+                                      << " trial " << job.job.trial << ": " << r.error);
+        const EpisodeRecord e = FromJsonLine(r.record_json);
+        SAIL_THROW_UNLESS(JobKey(e.task, e.method, e.scenario, e.trial) ==
+                              JobKey(job.job.task, job.job.method, job.job.scenario, job.job.trial),
+                          "eval: worker '" << r.worker << "' answered job " << r.job_id
+                                           << " with another episode: " << r.record_json);
+        queue->Done(e);
+      }
+
+      // Who is gone: their episode runs elsewhere.
+      for (auto w = workers.begin(); w != workers.end();) {
+        if (SecondsSince(w->second.last_heard) <= c.worker_timeout_s) {
+          ++w;
+          continue;
+        }
+        std::fprintf(stderr, "eval: worker '%s' unheard for %.0f s: lost%s\n", w->first.c_str(),
+                     c.worker_timeout_s, w->second.assigned ? "; its episode runs again" : "");
+        if (w->second.assigned) {
+          queue->Return(in_flight.at(w->second.job_id).job);
+          in_flight.erase(w->second.job_id);
+        }
+        w = workers.erase(w);
+      }
+
+      // One episode for each idle worker.
+      for (auto& [name, w] : workers) {
+        if (w.assigned) continue;
+        Job j;
+        if (!queue->TryNext(&j)) break;
+        auto& d = digests[j.task + "|" + j.method];
+        if (d.empty())
+          for (const std::string& cp : CheckpointNames(j.task, j.method, c.speed)) {
+            const std::string dir = CheckpointFor(c, j.task, cp.substr(j.task.size() + 1));
+            d[cp] = CheckpointDigest(dir);
+          }
+        const uint64_t id = next_id++;
+        jobs.Publish({name, me, id, JobSpec(c, j, d).dump()});
+        w.assigned = true;
+        w.job_id = id;
+        in_flight[id] = {j, name};
+      }
+    }
+  } catch (...) {
+    queue->Fail(std::current_exception());
+  }
+}
+
+}  // namespace detail
+}  // namespace sail::eval

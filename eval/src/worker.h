@@ -1,0 +1,61 @@
+// An evaluation worker (inside sail_eval): the episodes of one server/client
+// pair over DDS, or of a world stepped in the worker's own thread. Used by
+// the runner's local workers and by `sail worker` (remote.cc).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "sail/common/child_process.h"
+#include "sail/eval/metrics.h"
+#include "sail/eval/runner.h"
+#include "sail/policy/policy.h"
+#include "sail/protocol/dds.h"
+#include "sail/rollout/policy_rollout.h"
+#include "sail/rollout/robot_episode.h"
+#include "sail/worlds/world_spec.h"
+
+namespace sail::eval::detail {
+
+// One episode of the grid.
+struct Job {
+  std::string task, method;
+  int scenario = 0, trial = 0;
+};
+std::string JobKey(const std::string& task, const std::string& method, int scenario, int trial);
+
+// Rollout options of `method` for `trial` under the evaluation's settings.
+rollout::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,
+                                         int trial);
+
+// Runs jobs of the evaluation `c` (tasks, speed, delay, seeds, checkpoints,
+// transport). With transport "dds" it starts a lockstep `sail server`
+// hosting every task's world on domain first_domain + index (its log in
+// log_dir, else beside results_path) and drives it over DDS; a server it
+// never hears from is started afresh, at most three times in all.
+class Worker {
+ public:
+  Worker(EvalConfig c, int index);
+  // Throws sail::Error for a missing checkpoint, a server that stopped or
+  // never answered.
+  EpisodeRecord Run(const Job& j);
+
+ private:
+  void Restart();
+  void StartServer();
+  const worlds::WorldSpec& Spec(const std::string& task);
+  rollout::RobotEpisode* EpisodeFor(const std::string& task);
+  policy::Policy* PolicyFor(const std::string& task, const std::string& source);
+
+  EvalConfig c_;
+  int index_;
+  std::unique_ptr<ChildProcess> server_;
+  std::unique_ptr<protocol::Participant> participant_;
+  int restarts_ = 0;
+  std::map<std::string, worlds::WorldSpec> specs_;
+  std::map<std::string, std::unique_ptr<rollout::RobotEpisode>> episodes_;
+  std::map<std::string, std::unique_ptr<policy::Policy>> policies_;
+};
+
+}  // namespace sail::eval::detail
