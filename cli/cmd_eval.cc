@@ -27,7 +27,8 @@ namespace {
 
 struct EvalOptions {
   std::string tasks = "stacking_cups", methods = "dp_fast,sail", out = "out/eval";
-  std::string speeds;  // --speeds: a sweep over c (empty: one evaluation at config.speed)
+  std::string speeds;     // --speeds: a sweep over c (empty: one evaluation at config.speed)
+  std::string delays_ms;  // --delays-ms: a sweep over the delay (empty: one at delay_ms)
   eval::EvalConfig config;
   double delay_ms = 100.0;
   bool video = true;
@@ -125,67 +126,100 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   return {records, demo_s};
 }
 
-// --speeds: one evaluation per speed factor in <out>/c<c>/ (each resumable
-// on its own; methods that do not depend on c only at the first), then the
-// sweep table (<out>/speed_sweep.md) and TPR against c per task
-// (<out>/tpr_vs_speed_<task>.png).
-void RunSpeedSweep(const EvalOptions& o, const std::string& title) {
-  eval::SpeedSweep sweep;
-  for (const auto& v : SplitList(o.speeds)) {
-    double c = 0.0;
+// The values of a --speeds or --delays-ms list.
+std::vector<double> SweepValues(const std::string& list, const char* option, bool speed) {
+  std::vector<double> out;
+  for (const auto& v : SplitList(list)) {
+    double x = 0.0;
     try {
-      c = std::stod(v);
+      x = std::stod(v);
     } catch (const std::exception&) {
-      SAIL_THROW("--speeds: '" << v << "' is not a number");
+      SAIL_THROW(option << ": '" << v << "' is not a number");
     }
-    SAIL_THROW_UNLESS(c > 0 && c <= 1, "--speeds: c must be in (0, 1], got " << v);
-    sweep.speeds.push_back(c);
+    if (speed)
+      SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": c must be in (0, 1], got " << v);
+    else
+      SAIL_THROW_UNLESS(x >= 0 && x <= 10000,
+                        option << ": a delay must be in [0, 10000] ms, got " << v);
+    out.push_back(x);
   }
-  SAIL_THROW_UNLESS(!sweep.speeds.empty(), "--speeds is empty");
+  SAIL_THROW_UNLESS(!out.empty(), option << " is empty");
+  return out;
+}
+
+// One plot per task: `metric` of every method against the swept setting.
+void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
+               const std::string& path) {
+  const bool speed = sweep.setting == eval::Sweep::Setting::kSpeed;
+  plot::LinePlot p;
+  p.title = task + ": " + (tpr ? "throughput with regret" : "success rate") + " against the " +
+            (speed ? "speed factor" : "sensing-to-action delay");
+  p.x_label = speed ? "speed factor c (< 1 is faster)" : "modelled sensing-to-action delay (ms)";
+  p.y_label = tpr ? "TPR (1/s)" : "SR";
+  for (size_t i = 0; i < sweep.methods.size(); ++i) {
+    plot::Series s{
+        sweep.methods[i], sweep.values, {}, plot::SeriesColor(static_cast<int>(i)), true};
+    for (const eval::Summary& summary : sweep.summaries.at(task).at(sweep.methods[i]))
+      s.y.push_back(summary.episodes == 0 ? std::nan("")
+                    : tpr                 ? summary.tpr.value
+                          : static_cast<double>(summary.successes) / summary.episodes);
+    p.series.push_back(std::move(s));
+  }
+  plot::SavePlot(p, path);
+}
+
+// --speeds / --delays-ms: one evaluation per value in <out>/c<c>/ or
+// <out>/d<ms>ms/ (each resumable on its own; with --speeds the methods that
+// do not depend on c only at the first), then the sweep table
+// (<out>/{speed,delay}_sweep.md) and SR and TPR against the value per task
+// (<out>/{sr,tpr}_vs_{speed,delay}_<task>.png).
+void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::string& title) {
+  eval::Sweep sweep;
+  sweep.setting = setting;
+  const bool speed = setting == eval::Sweep::Setting::kSpeed;
+  sweep.values = speed ? SweepValues(o.speeds, "--speeds", true)
+                       : SweepValues(o.delays_ms, "--delays-ms", false);
   sweep.tasks = SplitList(o.tasks);
   sweep.methods = SplitList(o.methods);
-  for (size_t k = 0; k < sweep.speeds.size(); ++k) {
+  for (size_t k = 0; k < sweep.values.size(); ++k) {
     EvalOptions run = o;
     run.speeds.clear();
-    run.config.speed = sweep.speeds[k];
+    run.delays_ms.clear();
     char dir[32];
-    std::snprintf(dir, sizeof dir, "/c%.2f", sweep.speeds[k]);
+    if (speed) {
+      run.config.speed = sweep.values[k];
+      std::snprintf(dir, sizeof dir, "/c%.2f", sweep.values[k]);
+    } else {
+      run.delay_ms = sweep.values[k];
+      std::snprintf(dir, sizeof dir, "/d%.0fms", sweep.values[k]);
+    }
     run.out = o.out + dir;
     std::vector<std::string> methods;
     for (const auto& m : sweep.methods)
-      if (k == 0 || eval::DependsOnSpeed(m)) methods.push_back(m);
+      if (k == 0 || eval::RunsAtEveryValue(sweep, m)) methods.push_back(m);
     run.methods = Join(methods, ",");
     run.video = o.video && k == 0;
     // Nothing depends on c: the first speed's runs stand for this one too.
     const EvalOutcome ran =
-        methods.empty() ? EvalOutcome{} : RunEval(run, title + " at c = " + std::string(dir + 2));
-    // Summaries at this speed; the speed-independent methods repeat the first.
+        methods.empty() ? EvalOutcome{} : RunEval(run, title + " at " + eval::SweepLabel(sweep, k));
+    // Summaries at this value; methods run once repeat the first.
     for (const auto& t : sweep.tasks)
       for (const auto& m : sweep.methods) {
         std::vector<eval::Summary>& row = sweep.summaries[t][m];
-        row.push_back(k > 0 && !eval::DependsOnSpeed(m)
+        row.push_back(k > 0 && !eval::RunsAtEveryValue(sweep, m)
                           ? row.front()
                           : eval::SummaryOf(ran.records, t, m, ran.demo_s));
       }
   }
-  const std::string table = eval::SpeedSweepTable(sweep);
-  WriteFile(o.out + "/speed_sweep.md", "# " + title + ": speed sweep\n\n" + table);
+  const std::string name = speed ? "speed" : "delay";
+  const std::string table = eval::SweepTable(sweep);
+  WriteFile(o.out + "/" + name + "_sweep.md", "# " + title + ": " + name + " sweep\n\n" + table);
   for (const auto& t : sweep.tasks) {
-    plot::LinePlot p;
-    p.title = t + ": throughput with regret against the speed factor";
-    p.x_label = "speed factor c (< 1 is faster)";
-    p.y_label = "TPR (1/s)";
-    for (size_t i = 0; i < sweep.methods.size(); ++i) {
-      plot::Series s{
-          sweep.methods[i], sweep.speeds, {}, plot::SeriesColor(static_cast<int>(i)), true};
-      for (const eval::Summary& summary : sweep.summaries[t][sweep.methods[i]])
-        s.y.push_back(summary.episodes > 0 ? summary.tpr.value : std::nan(""));
-      p.series.push_back(std::move(s));
-    }
-    plot::SavePlot(p, o.out + "/tpr_vs_speed_" + t + ".png");
+    PlotSweep(sweep, t, true, o.out + "/tpr_vs_" + name + "_" + t + ".png");
+    PlotSweep(sweep, t, false, o.out + "/sr_vs_" + name + "_" + t + ".png");
   }
-  std::printf("\nspeed sweep (%s/speed_sweep.md, tpr_vs_speed_<task>.png):\n%s", o.out.c_str(),
-              table.c_str());
+  std::printf("\n%s sweep (%s/%s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s", name.c_str(),
+              o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }
 
 void AddCommonOptions(CLI::App* c, EvalOptions* o) {
@@ -281,14 +315,22 @@ void RegisterEvalCommands(CLI::App& app) {
   c->add_flag("!--no-video", e->video, "skip the videos");
   c->add_option("--speeds", e->speeds,
                 "comma-separated speed factors (e.g. 0.25,0.5,1): one evaluation per c in "
-                "<out>/c<c>/, then speed_sweep.md and a TPR-against-c plot per task (instead "
+                "<out>/c<c>/, then speed_sweep.md and SR and TPR against c per task (instead "
                 "of --speed)");
+  c->add_option("--delays-ms", e->delays_ms,
+                "comma-separated modelled delays in ms (e.g. 0,100,200,400): one evaluation per "
+                "delay in <out>/d<ms>ms/, every method at each, then delay_sweep.md and SR and "
+                "TPR against the delay per task (instead of --delay-ms)");
   AddCommonOptions(c, e.get());
   c->callback([e] {
-    if (e->speeds.empty())
-      RunEval(*e, "sail eval");
+    SAIL_THROW_UNLESS(e->speeds.empty() || e->delays_ms.empty(),
+                      "--speeds and --delays-ms sweep one setting at a time");
+    if (!e->speeds.empty())
+      RunSweep(*e, eval::Sweep::Setting::kSpeed, "sail eval");
+    else if (!e->delays_ms.empty())
+      RunSweep(*e, eval::Sweep::Setting::kDelay, "sail eval");
     else
-      RunSpeedSweep(*e, "sail eval");
+      RunEval(*e, "sail eval");
   });
 
   auto d = std::make_shared<EvalOptions>();

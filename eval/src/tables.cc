@@ -122,13 +122,22 @@ bool DependsOnSpeed(const std::string& method) {
   return slow.speed.c_fast != fast.speed.c_fast || slow.speed.c_slow != fast.speed.c_slow;
 }
 
-std::string SpeedSweepTable(const SpeedSweep& sweep) {
+bool RunsAtEveryValue(const Sweep& sweep, const std::string& method) {
+  return sweep.setting == Sweep::Setting::kDelay || DependsOnSpeed(method);
+}
+
+std::string SweepLabel(const Sweep& sweep, size_t k) {
+  const double v = sweep.values.at(k);
+  return sweep.setting == Sweep::Setting::kSpeed ? "c = " + Fmt("%.2f", v) : Fmt("%.0f ms", v);
+}
+
+std::string SweepTable(const Sweep& sweep) {
   std::ostringstream md;
   for (const auto& t : sweep.tasks) {
     md << "### " << t << "\n\n| method |";
     std::string rule = "| --- |";
-    for (double c : sweep.speeds) {
-      md << " c = " << Fmt("%.2f", c) << " SR | TPR |";
+    for (size_t k = 0; k < sweep.values.size(); ++k) {
+      md << " " << SweepLabel(sweep, k) << " SR | TPR |";
       rule += " --- | --- |";
     }
     md << "\n" << rule << "\n";
@@ -140,7 +149,7 @@ std::string SpeedSweepTable(const SpeedSweep& sweep) {
         const auto it = task->second.find(m);
         if (it != task->second.end()) row = &it->second;
       }
-      for (size_t k = 0; k < sweep.speeds.size(); ++k) {
+      for (size_t k = 0; k < sweep.values.size(); ++k) {
         if (!row || k >= row->size() || (*row)[k].episodes == 0) {
           md << " - | - |";
           continue;

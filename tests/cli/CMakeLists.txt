@@ -65,6 +65,25 @@ set_tests_properties(cli.eval_speed_sweep PROPERTIES FIXTURES_REQUIRED eval_spee
   PASS_REGULAR_EXPRESSION "\\| dp \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|\n\\| dp_fast \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|"
   LABELS integration)
 add_test(NAME cli.eval_speed_sweep_outputs
-         COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/speed_sweep.md ${sweep_dir}/c0.50/results.jsonl ${sweep_dir}/c1.00/results.jsonl ${sweep_dir}/tpr_vs_speed_lift.png)
+         COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/speed_sweep.md ${sweep_dir}/c0.50/results.jsonl ${sweep_dir}/c1.00/results.jsonl ${sweep_dir}/tpr_vs_speed_lift.png ${sweep_dir}/sr_vs_speed_lift.png)
 set_tests_properties(cli.eval_speed_sweep_outputs PROPERTIES DEPENDS cli.eval_speed_sweep
   FIXTURES_REQUIRED eval_speed_sweep LABELS integration)
+
+# `sail eval --delays-ms`: one evaluation per delay, every method at each
+# (dp too), the sweep table and SR and TPR plots.
+set(delay_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_delay_sweep)
+add_test(NAME cli.eval_delay_sweep_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${delay_dir})
+set_tests_properties(cli.eval_delay_sweep_clean PROPERTIES FIXTURES_SETUP eval_delay_sweep LABELS integration)
+add_test(NAME cli.eval_delay_sweep
+         COMMAND sail eval --tasks lift --methods dp --scenarios 1 --delays-ms 0,200
+                 --transport process --workers 1 --no-video
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${delay_dir})
+set_tests_properties(cli.eval_delay_sweep PROPERTIES FIXTURES_REQUIRED eval_delay_sweep
+  PASS_REGULAR_EXPRESSION "\\| method \\| 0 ms SR \\| TPR \\| 200 ms SR \\| TPR \\|\n\\| --- \\| --- \\| --- \\| --- \\| --- \\|\n\\| dp \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|"
+  LABELS integration)
+add_test(NAME cli.eval_delay_sweep_outputs
+         COMMAND ${CMAKE_COMMAND} -E cat ${delay_dir}/delay_sweep.md ${delay_dir}/d0ms/results.jsonl ${delay_dir}/d200ms/results.jsonl ${delay_dir}/tpr_vs_delay_lift.png ${delay_dir}/sr_vs_delay_lift.png)
+set_tests_properties(cli.eval_delay_sweep_outputs PROPERTIES DEPENDS cli.eval_delay_sweep
+  FIXTURES_REQUIRED eval_delay_sweep LABELS integration)
+add_test(NAME cli.eval_two_sweeps COMMAND sail eval --speeds 0.5 --delays-ms 0)
+set_tests_properties(cli.eval_two_sweeps PROPERTIES PASS_REGULAR_EXPRESSION "one setting at a time" LABELS unit)

@@ -186,8 +186,8 @@ TEST(SpeedSweep, OnlyMethodsWithASpeedFactorDependOnIt) {
 }
 
 TEST(SpeedSweep, TableHasAColumnPairPerSpeedAndDashesForMissingRuns) {
-  SpeedSweep sweep;
-  sweep.speeds = {0.25, 0.5};
+  Sweep sweep;
+  sweep.values = {0.25, 0.5};
   sweep.tasks = {"lift"};
   sweep.methods = {"dp_fast", "sail"};
   Summary a;
@@ -198,10 +198,26 @@ TEST(SpeedSweep, TableHasAColumnPairPerSpeedAndDashesForMissingRuns) {
   b.successes = 6;
   b.tpr.value = 0.12;
   sweep.summaries["lift"]["dp_fast"] = {a, b};
-  const std::string md = SpeedSweepTable(sweep);
+  const std::string md = SweepTable(sweep);
   EXPECT_NE(md.find("| method | c = 0.25 SR | TPR | c = 0.50 SR | TPR |"), std::string::npos) << md;
   EXPECT_NE(md.find("| dp_fast | 9/10 | 0.105 | 6/10 | 0.120 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| sail | - | - | - | - |"), std::string::npos) << md;
+  EXPECT_FALSE(RunsAtEveryValue(sweep, "dp"));
+  EXPECT_TRUE(RunsAtEveryValue(sweep, "dp_fast"));
+}
+
+// A delay sweep labels its columns in ms and runs every method at every delay.
+TEST(DelaySweep, ColumnsInMillisecondsAndEveryMethodAtEveryDelay) {
+  Sweep sweep;
+  sweep.setting = Sweep::Setting::kDelay;
+  sweep.values = {0, 200};
+  sweep.tasks = {"lift"};
+  sweep.methods = {"dp"};
+  const std::string md = SweepTable(sweep);
+  EXPECT_NE(md.find("| method | 0 ms SR | TPR | 200 ms SR | TPR |"), std::string::npos) << md;
+  EXPECT_TRUE(RunsAtEveryValue(sweep, "dp"));
+  EXPECT_EQ(SweepLabel(sweep, 1), "200 ms");
+  EXPECT_THROW(SweepLabel(sweep, 2), std::out_of_range);
 }
 
 }  // namespace

@@ -111,16 +111,23 @@ Summary SummaryOf(const std::vector<EpisodeRecord>& records, const std::string& 
 // c = 1 whatever c is). Throws sail::Error for an unknown method.
 bool DependsOnSpeed(const std::string& method);
 
-// An evaluation repeated per speed factor: summaries[task][method][k] is the
-// method's summary at speeds[k] (a method that does not depend on c is run
-// once and repeated at every speed).
-struct SpeedSweep {
-  std::vector<double> speeds;
+// An evaluation repeated per value of one setting: the speed factor c (a
+// method that does not depend on c is run once and repeated at every speed)
+// or the modelled sensing-to-action delay in ms (every method at every
+// delay). summaries[task][method][k] is the method's summary at values[k].
+struct Sweep {
+  enum class Setting { kSpeed, kDelay };
+  Setting setting = Setting::kSpeed;
+  std::vector<double> values;  // c, or the delay in ms
   std::vector<std::string> tasks, methods;
   std::map<std::string, std::map<std::string, std::vector<Summary>>> summaries;
 };
-// Per task: rows = methods, columns = speeds, each "SR successes/episodes,
+// Whether `method` runs at every value of the sweep (else once, at the first).
+bool RunsAtEveryValue(const Sweep& sweep, const std::string& method);
+// The label of values[k]: "c = 0.50" or "100 ms".
+std::string SweepLabel(const Sweep& sweep, size_t k);
+// Per task: rows = methods, columns = values, each "SR successes/episodes,
 // TPR" (Markdown).
-std::string SpeedSweepTable(const SpeedSweep& sweep);
+std::string SweepTable(const Sweep& sweep);
 
 }  // namespace sail::eval
