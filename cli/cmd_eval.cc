@@ -222,6 +222,18 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
               o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }
 
+// --eval-domain and --eval-dds-config: where `sail eval --remote` and
+// `sail worker` meet.
+void AddWorkerChannelOptions(CLI::App* c, int* domain, std::string* dds_config,
+                             const std::string& domain_help) {
+  c->add_option("--eval-domain", *domain, domain_help)
+      ->capture_default_str()
+      ->check(CLI::Range(0, 232));
+  c->add_option("--eval-dds-config", *dds_config,
+                "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
+                "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+}
+
 void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--speed", o->config.speed, "speed factor c of dp_fast, SAIL's c_fast")
       ->capture_default_str();
@@ -246,13 +258,8 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");
-  c->add_option("--eval-domain", o->config.eval_domain,
-                "DDS domain where workers announce themselves (with --remote)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 232));
-  c->add_option("--eval-dds-config", o->config.eval_dds_config,
-                "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
-                "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+  AddWorkerChannelOptions(c, &o->config.eval_domain, &o->config.eval_dds_config,
+                          "DDS domain where workers announce themselves (with --remote)");
   c->add_option("--worker-timeout-s", o->config.worker_timeout_s,
                 "a remote worker unheard this long is lost; its episode runs again elsewhere")
       ->capture_default_str()
@@ -272,12 +279,7 @@ void RegisterWorkerCommand(CLI::App& app) {
       "`sail server` and client pair, with this host's checkpoints (refused when they differ "
       "from the coordinator's). Runs until interrupted.");
   c->add_option("--name", w->name, "unique worker name (default: <host>/<pid>)");
-  c->add_option("--eval-domain", w->eval_domain, "DDS domain of the worker channel")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 232));
-  c->add_option("--eval-dds-config", w->dds_config,
-                "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
-                "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+  AddWorkerChannelOptions(c, &w->eval_domain, &w->dds_config, "DDS domain of the worker channel");
   c->add_option("--policies", w->policies_dir, "checkpoints root")->capture_default_str();
   c->add_option("--log-dir", w->log_dir, "where its servers write their logs")
       ->capture_default_str();

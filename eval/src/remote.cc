@@ -44,11 +44,18 @@ protocol::DdsConfig ChannelConfig(int domain, const std::string& xml) {
   return d;
 }
 
+std::string HostName() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) return "localhost";
+  return host;
+}
+
 double SecondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// The job's episode and the evaluation settings it depends on.
+// The job's episode, the evaluation settings it depends on, and the digest
+// of each checkpoint it needs by action source.
 nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
                        const std::map<std::string, std::string>& digests) {
   return {{"task", j.task},       {"method", j.method},         {"scenario", j.scenario},
@@ -56,12 +63,11 @@ nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
           {"delay_s", c.delay_s}, {"first_seed", c.first_seed}, {"checkpoints", digests}};
 }
 
-// The checkpoints (<task>_<source>) that `method` needs for `task`.
-std::vector<std::string> CheckpointNames(const std::string& task, const std::string& method,
-                                         double speed) {
+// The action sources of the checkpoints `method` needs (BID also its weak one).
+std::vector<std::string> CheckpointSources(const std::string& method, double speed) {
   const client::MethodSpec m = client::MethodByName(method, speed);
-  std::vector<std::string> out{task + "_" + m.action_source};
-  if (m.bid.samples >= 2) out.push_back(task + "_" + WeakSource(m));
+  std::vector<std::string> out{m.action_source};
+  if (m.bid.samples >= 2) out.push_back(WeakSource(m));
   return out;
 }
 
@@ -90,14 +96,13 @@ class JobRunner {
     } catch (const nlohmann::json::exception& ex) {
       SAIL_THROW("not a job specification (" << ex.what() << ")");
     }
-    e.methods = {job.method};
     e.policies_dir = c_.policies_dir;
     e.server_executable = c_.server_executable;
     e.log_dir = c_.log_dir;
     e.first_domain = c_.first_domain;
     e.connect_timeout_s = c_.connect_timeout_s;
     e.transport = "dds";
-    CheckDigests(e, s.value("checkpoints", nlohmann::json::object()));
+    CheckDigests(e, job.task, s.value("checkpoints", nlohmann::json::object()));
     const std::string setting =
         nlohmann::json{s["tasks"], s["speed"], s["delay_s"], s["first_seed"]}.dump();
     if (!worker_ || setting != setting_) {
@@ -114,53 +119,29 @@ class JobRunner {
   }
 
  private:
-  // Every checkpoint the job names must be here and hold the same bytes.
-  void CheckDigests(const EvalConfig& e, const nlohmann::json& wanted) {
-    for (const auto& [name, digest] : wanted.items()) {
-      const size_t cut = name.find('_');
-      SAIL_THROW_UNLESS(cut != std::string::npos, "bad checkpoint name '" << name << "'");
-      // <task>_<source>: the task is the longest configured prefix.
-      std::string task;
-      for (const std::string& t : e.tasks)
-        if (name.rfind(t + "_", 0) == 0 && t.size() > task.size()) task = t;
-      SAIL_THROW_UNLESS(!task.empty(), "checkpoint '" << name << "' is of no task of the job");
-      const std::string dir = CheckpointFor(e, task, name.substr(task.size() + 1));
-      const std::string mine = Digest(dir);
+  // Every checkpoint the job names (by action source) must be here and
+  // hold the same bytes.
+  static void CheckDigests(const EvalConfig& e, const std::string& task,
+                           const nlohmann::json& wanted) {
+    for (const auto& [source, digest] : wanted.items()) {
+      const std::string dir = CheckpointFor(e, task, source);
+      const std::string mine = CheckpointDigest(dir);
       SAIL_THROW_UNLESS(mine == digest.get<std::string>(),
-                        "checkpoint " << dir << " differs from the coordinator's " << name
-                                      << " (digest " << mine << ", coordinator's "
+                        "checkpoint " << dir << " differs from the coordinator's " << task << "_"
+                                      << source << " (digest " << mine << ", coordinator's "
                                       << digest.get<std::string>()
                                       << "); give both hosts the same checkpoints");
     }
-  }
-  // Digests, remembered per directory while its files keep size and time.
-  std::string Digest(const std::string& dir) {
-    std::string stamp;
-    for (const auto& f : std::filesystem::directory_iterator(dir))
-      if (f.is_regular_file())
-        stamp += f.path().filename().string() + ":" + std::to_string(f.file_size()) + ":" +
-                 std::to_string(f.last_write_time().time_since_epoch().count()) + ";";
-    auto& [seen, digest] = digests_[dir];
-    if (seen != stamp || digest.empty()) {
-      digest = CheckpointDigest(dir);
-      seen = stamp;
-    }
-    return digest;
   }
 
   WorkerConfig c_;
   std::unique_ptr<detail::Worker> worker_;
   std::string setting_;
-  std::map<std::string, std::pair<std::string, std::string>> digests_;
 };
 
 }  // namespace
 
-std::string DefaultPeerName() {
-  char host[256] = {0};
-  if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "localhost");
-  return std::string(host) + "/" + std::to_string(::getpid());
-}
+std::string DefaultPeerName() { return HostName() + "/" + std::to_string(::getpid()); }
 
 std::string CheckpointDigest(const std::string& dir) {
   std::vector<std::filesystem::path> files;
@@ -204,10 +185,8 @@ int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
   // looks like a lost worker.
   std::atomic<bool> busy{false}, done{false};
   std::atomic<uint64_t> jobs_done{0};
-  char host[256] = {0};
-  ::gethostname(host, sizeof host - 1);
   std::thread heartbeat([&] {
-    protocol::EvalWorkerMsg m{name, host, 0, false, 0};
+    protocol::EvalWorkerMsg m{name, HostName(), 0, false, 0};
     while (!done) {
       ++m.heartbeat;
       m.busy = busy;
@@ -221,6 +200,15 @@ int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
         std::this_thread::sleep_for(std::chrono::duration<double>(kHeartbeatPeriodS / 10));
     }
   });
+  // Joined however this function ends (before what it uses goes).
+  struct StopHeartbeat {
+    std::atomic<bool>& done;
+    std::thread& thread;
+    ~StopHeartbeat() {
+      done = true;
+      thread.join();
+    }
+  } stop_heartbeat{done, heartbeat};
   say("worker '" + name + "' on DDS domain " + std::to_string(c.eval_domain) +
       ", waiting for jobs");
 
@@ -230,40 +218,32 @@ int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
   std::map<std::string, uint64_t> last_job;  // coordinator -> newest job id run
   int ran = 0;
   std::vector<protocol::EvalJobMsg> inbox;
-  try {
-    while (!stop() && (c.max_jobs <= 0 || ran < c.max_jobs)) {
-      inbox.clear();
-      if (jobs.Wait(kPollS)) jobs.Take(&inbox);
-      for (const protocol::EvalJobMsg& j : inbox) {
-        if (j.worker != name) continue;
-        auto seen = last_job.find(j.coordinator);
-        if (seen != last_job.end() && j.job_id <= seen->second) continue;
-        last_job[j.coordinator] = j.job_id;
-        busy = true;
-        say("job " + std::to_string(j.job_id) + " of " + j.coordinator + ": " + j.spec_json);
-        protocol::EvalResultMsg r{j.coordinator, name, j.job_id, false, "", ""};
-        try {
-          r.record_json = runner.Run(j.spec_json);
-          r.ok = true;
-        } catch (const std::exception& e) {
-          r.error = e.what();
-        }
-        results.Publish(r);
-        busy = false;
-        ++jobs_done;
-        ++ran;
-        say("job " + std::to_string(j.job_id) +
-            (r.ok ? " done: " + r.record_json : " failed: " + r.error));
-        if (c.max_jobs > 0 && ran >= c.max_jobs) break;
+  while (!stop() && (c.max_jobs <= 0 || ran < c.max_jobs)) {
+    inbox.clear();
+    if (jobs.Wait(kPollS)) jobs.Take(&inbox);
+    for (const protocol::EvalJobMsg& j : inbox) {
+      if (j.worker != name) continue;
+      auto seen = last_job.find(j.coordinator);
+      if (seen != last_job.end() && j.job_id <= seen->second) continue;
+      last_job[j.coordinator] = j.job_id;
+      busy = true;
+      say("job " + std::to_string(j.job_id) + " of " + j.coordinator + ": " + j.spec_json);
+      protocol::EvalResultMsg r{j.coordinator, name, j.job_id, false, "", ""};
+      try {
+        r.record_json = runner.Run(j.spec_json);
+        r.ok = true;
+      } catch (const std::exception& e) {
+        r.error = e.what();
       }
+      results.Publish(r);
+      busy = false;
+      ++jobs_done;
+      ++ran;
+      say("job " + std::to_string(j.job_id) +
+          (r.ok ? " done: " + r.record_json : " failed: " + r.error));
+      if (c.max_jobs > 0 && ran >= c.max_jobs) break;
     }
-  } catch (...) {
-    done = true;
-    heartbeat.join();
-    throw;
   }
-  done = true;
-  heartbeat.join();
   return ran;
 }
 
@@ -273,15 +253,9 @@ namespace detail {
 namespace {
 
 struct RemoteWorker {
-  std::string host;
   Clock::time_point last_heard;
   bool assigned = false;
   uint64_t job_id = 0;
-};
-
-struct InFlight {
-  Job job;
-  std::string worker;
 };
 
 }  // namespace
@@ -306,8 +280,8 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
                  me.c_str(), c.eval_domain, c.eval_domain);
 
     std::map<std::string, RemoteWorker> workers;
-    std::map<uint64_t, InFlight> in_flight;
-    std::map<std::string, std::map<std::string, std::string>> digests;  // task|method -> ...
+    std::map<uint64_t, Job> in_flight;
+    std::map<std::string, std::string> digests;  // checkpoint directory -> digest
     uint64_t next_id = 1;
     std::vector<protocol::EvalWorkerMsg> heard;
     std::vector<protocol::EvalResultMsg> answers;
@@ -319,7 +293,6 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
       announcements.Take(&heard);
       for (const auto& a : heard) {
         auto [it, fresh] = workers.try_emplace(a.worker);
-        it->second.host = a.host;
         it->second.last_heard = Clock::now();
         if (fresh) std::fprintf(stderr, "eval: worker '%s' joined\n", a.worker.c_str());
       }
@@ -331,16 +304,16 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
         if (r.coordinator != me) continue;
         const auto f = in_flight.find(r.job_id);
         if (f == in_flight.end()) continue;  // of a worker given up on: ran elsewhere
-        const InFlight job = f->second;
+        const Job job = f->second;
         in_flight.erase(f);
         if (auto w = workers.find(r.worker); w != workers.end()) w->second.assigned = false;
         if (!r.ok)
-          SAIL_THROW("eval: worker '" << r.worker << "' could not run " << job.job.task << " "
-                                      << job.job.method << " scenario " << job.job.scenario
-                                      << " trial " << job.job.trial << ": " << r.error);
+          SAIL_THROW("eval: worker '" << r.worker << "' could not run " << job.task << " "
+                                      << job.method << " scenario " << job.scenario << " trial "
+                                      << job.trial << ": " << r.error);
         const EpisodeRecord e = FromJsonLine(r.record_json);
         SAIL_THROW_UNLESS(JobKey(e.task, e.method, e.scenario, e.trial) ==
-                              JobKey(job.job.task, job.job.method, job.job.scenario, job.job.trial),
+                              JobKey(job.task, job.method, job.scenario, job.trial),
                           "eval: worker '" << r.worker << "' answered job " << r.job_id
                                            << " with another episode: " << r.record_json);
         queue->Done(e);
@@ -355,7 +328,7 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
         std::fprintf(stderr, "eval: worker '%s' unheard for %.0f s: lost%s\n", w->first.c_str(),
                      c.worker_timeout_s, w->second.assigned ? "; its episode runs again" : "");
         if (w->second.assigned) {
-          queue->Return(in_flight.at(w->second.job_id).job);
+          queue->Return(in_flight.at(w->second.job_id));
           in_flight.erase(w->second.job_id);
         }
         w = workers.erase(w);
@@ -366,17 +339,18 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
         if (w.assigned) continue;
         Job j;
         if (!queue->TryNext(&j)) break;
-        auto& d = digests[j.task + "|" + j.method];
-        if (d.empty())
-          for (const std::string& cp : CheckpointNames(j.task, j.method, c.speed)) {
-            const std::string dir = CheckpointFor(c, j.task, cp.substr(j.task.size() + 1));
-            d[cp] = CheckpointDigest(dir);
-          }
+        std::map<std::string, std::string> needed;  // action source -> digest
+        for (const std::string& source : CheckpointSources(j.method, c.speed)) {
+          const std::string dir = CheckpointFor(c, j.task, source);
+          auto [d, fresh] = digests.try_emplace(dir);
+          if (fresh) d->second = CheckpointDigest(dir);
+          needed[source] = d->second;
+        }
         const uint64_t id = next_id++;
-        jobs.Publish({name, me, id, JobSpec(c, j, d).dump()});
+        jobs.Publish({name, me, id, JobSpec(c, j, needed).dump()});
         w.assigned = true;
         w.job_id = id;
-        in_flight[id] = {j, name};
+        in_flight[id] = j;
       }
     }
   } catch (...) {
