@@ -1,5 +1,6 @@
 // Frames per second of the headless renderer (Mesa llvmpipe here) per world
-// and resolution, with the triangles drawn per frame. One physics tick runs
+// and resolution, with the scene's triangles at full detail and those the
+// camera and shadow passes submitted (levels of detail, frustum culling). One physics tick runs
 // between frames, as in an episode, so the shadow map is redrawn each frame.
 #include <benchmark/benchmark.h>
 
@@ -31,6 +32,9 @@ void BM_Render(benchmark::State& state, const char* world_name) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state.counters["fps"] = static_cast<double>(state.iterations()) / wall_s;
   state.counters["triangles"] = static_cast<double>(renderer.triangles_per_frame());
+  // Submitted after levels of detail and frustum culling.
+  state.counters["camera_tris"] = static_cast<double>(renderer.last_stats().camera_triangles);
+  state.counters["shadow_tris"] = static_cast<double>(renderer.last_stats().shadow_triangles);
 }
 
 BENCHMARK_CAPTURE(BM_Render, franka_table, "franka_table")

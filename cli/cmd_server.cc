@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
+#include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
 
 namespace sail::cli {
@@ -26,6 +27,7 @@ struct ServerOptions {
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
   std::string encoding = "rgb8";
+  int render_threads = -1;
   std::string state_latency, command_latency, gripper_latency;
   std::vector<std::string> camera_latency;  // [camera:]spec
   std::string latency_file;
@@ -49,6 +51,7 @@ void Run(const ServerOptions& o) {
   config.render = o.render || o.depth;
   config.publish_depth = o.depth;
   config.image_encoding = o.encoding;
+  if (o.render_threads >= 0) server::SetSoftwareRenderThreads(o.render_threads);
   // A latency file first; options given on the command line override its streams.
   if (!o.latency_file.empty()) {
     const LatencyConfig file = LoadLatencyConfig(o.latency_file);
@@ -152,6 +155,12 @@ void RegisterServerCommand(CLI::App& app) {
                 "Render every camera at its rate and publish frames and camera info");
   cmd->add_flag("--depth", o->depth, "Also publish depth frames (metres, 32FC1); implies --render");
   cmd->add_option("--image-encoding", o->encoding, "Camera frames as rgb8 (raw), jpeg or png")
+      ->capture_default_str();
+  cmd->add_option("--render-threads", o->render_threads,
+                  "Threads of Mesa's software rasteriser besides the ticking one (-1: Mesa's "
+                  "default, one per core; 0: rasterise on the tick thread, the cheaper choice "
+                  "for small frames in lockstep, see docs/performance.md); no effect on a GPU")
+      ->check(CLI::Range(-1, 64))
       ->capture_default_str();
   cmd->add_option("--latency", o->latency_file,
                   "Latency file (YAML: state, command, gripper, cameras, inference -> SPEC; "

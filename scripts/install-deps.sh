@@ -11,7 +11,7 @@ packages=(
   libbullet-dev libbullet-extras-dev libeigen3-dev liburdfdom-dev liburdfdom-tools
   liborocos-kdl-dev
   # meshes, images, video
-  libassimp-dev libopencv-dev
+  libassimp-dev libopencv-dev libmeshoptimizer-dev
   # headless rendering (Mesa's software EGL path works without a GPU)
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libgles-dev
   # middleware

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -13,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 #include <unordered_map>
 
+#include "mesh_lod.h"
 #include "render_mesh.h"
 #include "sail/common/check.h"
 #include "sail/server/egl_context.h"
@@ -24,45 +27,69 @@ using Eigen::Matrix4f;
 
 // ------------------------------------------------------------ shaders
 
-const char* kVertexShader = R"(#version 330 core
+// Every drawable of the scene is drawn by one call per pass: a vertex
+// carries its drawable's index, and the drawable's pose, colour, segment id
+// and texture layer come from the Scene uniform block (up to
+// MAX_DRAWABLES per call, defined when compiling).
+const char* kSceneBlock = R"(
+layout(std140) uniform Scene {
+  mat4 u_model[MAX_DRAWABLES];   // rigid: mat3(u_model) rotates normals
+  vec4 u_color[MAX_DRAWABLES];
+  ivec4 u_info[MAX_DRAWABLES];   // x segment id, y texture layer (-1: none)
+};
+uniform int u_first;             // the drawable index of u_model[0]
+)";
+
+const char* kVertexShader = R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
-uniform mat4 u_model;
+layout(location = 3) in uint a_drawable;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
-uniform mat3 u_normal;
 out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_light;
+flat out vec4 v_color;
+flat out uint v_segment;
+flat out int v_layer;
 void main() {
-  vec4 w = u_model * vec4(a_pos, 1.0);
+  int i = int(a_drawable) - u_first;
+  vec4 w = u_model[i] * vec4(a_pos, 1.0);
   v_world = w.xyz;
-  v_normal = u_normal * a_normal;
+  v_normal = mat3(u_model[i]) * a_normal;
   v_uv = a_uv;
   v_light = u_light_view_proj * w;
+  v_color = u_color[i];
+  v_segment = uint(u_info[i].x);
+  v_layer = u_info[i].y;
   gl_Position = u_view_proj * w;
 })";
 
-const char* kFragmentShader = R"(#version 330 core
+const char* kFragmentShader = R"(
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_light;
-uniform vec4 u_color;
-uniform int u_textured;
-uniform sampler2D u_texture;
+flat in vec4 v_color;
+flat in uint v_segment;
+flat in int v_layer;
+uniform bool u_textured;
+uniform sampler2DArray u_textures;
 uniform sampler2DShadow u_shadow;
 uniform vec3 u_light_dir;
 uniform vec3 u_eye;
-uniform uint u_segment;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_segment;
 void main() {
   vec3 n = normalize(v_normal);
-  vec3 base = u_color.rgb;
-  if (u_textured == 1) base *= texture(u_texture, v_uv * 1.5).rgb;
+  vec3 base = v_color.rgb;
+  // Textured drawables are drawn by calls of their own (u_textured): a
+  // branch on a uniform skips the sampling for all others, and every pixel
+  // of a call samples alike (derivatives need that).
+  vec2 uv = v_uv * 1.5;
+  if (u_textured) base *= texture(u_textures, vec3(uv, float(v_layer))).rgb;
   vec3 l = -u_light_dir;
   float diffuse = max(dot(n, l), 0.0);
   // Shadow map, one bilinear percentage-closer tap (four texels compared
@@ -72,23 +99,28 @@ void main() {
   float lit = texture(u_shadow, vec3(p.xy, p.z - bias));
   if (p.z > 1.0 || p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0) lit = 1.0;
   vec3 h = normalize(l + normalize(u_eye - v_world));
-  float specular = pow(max(dot(n, h), 0.0), 32.0) * 0.2;
+  // Blinn-Phong exponent 32 by five squarings (pow is exp and log in software).
+  float s = max(dot(n, h), 0.0);
+  s *= s; s *= s; s *= s; s *= s; s *= s;
+  float specular = s * 0.2;
   o_color = vec4(base * (0.35 + 0.65 * diffuse * lit) + vec3(specular * lit), 1.0);
-  o_segment = u_segment;
+  o_segment = v_segment;
 })";
 
-const char* kShadowVertexShader = R"(#version 330 core
+const char* kShadowVertexShader = R"(
 layout(location = 0) in vec3 a_pos;
-uniform mat4 u_model;
+layout(location = 3) in uint a_drawable;
 uniform mat4 u_light_view_proj;
-void main() { gl_Position = u_light_view_proj * u_model * vec4(a_pos, 1.0); })";
+void main() {
+  gl_Position = u_light_view_proj * u_model[int(a_drawable) - u_first] * vec4(a_pos, 1.0);
+})";
 
-const char* kShadowFragmentShader = R"(#version 330 core
+const char* kShadowFragmentShader = R"(
 void main() {})";
 
-GLuint Compile(GLenum type, const char* source) {
+GLuint Compile(GLenum type, const std::vector<const char*>& sources) {
   const GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &source, nullptr);
+  glShaderSource(s, static_cast<GLsizei>(sources.size()), sources.data(), nullptr);
   glCompileShader(s);
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -100,9 +132,14 @@ GLuint Compile(GLenum type, const char* source) {
   return s;
 }
 
-GLuint Link(const char* vs, const char* fs) {
+// A program whose vertex shader sees the Scene block with `max_drawables`
+// entries, bound to uniform-buffer binding 0.
+GLuint Link(const char* vs, const char* fs, int max_drawables) {
+  const std::string header =
+      "#version 330 core\n#define MAX_DRAWABLES " + std::to_string(max_drawables) + "\n";
   const GLuint p = glCreateProgram();
-  const GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  const GLuint v = Compile(GL_VERTEX_SHADER, {header.c_str(), kSceneBlock, vs}),
+               f = Compile(GL_FRAGMENT_SHADER, {header.c_str(), fs});
   glAttachShader(p, v);
   glAttachShader(p, f);
   glLinkProgram(p);
@@ -115,6 +152,9 @@ GLuint Link(const char* vs, const char* fs) {
     glGetProgramInfoLog(p, sizeof log, nullptr, log);
     SAIL_THROW("renderer: shaders do not link: " << log);
   }
+  const GLuint block = glGetUniformBlockIndex(p, "Scene");
+  SAIL_THROW_UNLESS(block != GL_INVALID_INDEX, "renderer: no Scene uniform block");
+  glUniformBlockBinding(p, block, 0);
   return p;
 }
 
@@ -197,90 +237,42 @@ std::vector<uint8_t> CheckerTexture(int size) {
   return t;
 }
 
-GLuint UploadTexture(const std::vector<uint8_t>& rgb, int size) {
+// Texture layers of equal size as one mipmapped 2D array (layer = index).
+GLuint UploadTextureArray(const std::vector<std::vector<uint8_t>>& layers, int size) {
   GLuint tex = 0;
   glGenTextures(1, &tex);
-  glBindTexture(GL_TEXTURE_2D, tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, size, size, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
-  glGenerateMipmap(GL_TEXTURE_2D);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+  glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGB8, size, size, static_cast<GLsizei>(layers.size()), 0,
+               GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+  for (size_t i = 0; i < layers.size(); ++i)
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, static_cast<GLint>(i), size, size, 1, GL_RGB,
+                    GL_UNSIGNED_BYTE, layers[i].data());
+  glGenerateMipmap(GL_TEXTURE_2D_ARRAY);
+  glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
   return tex;
 }
 
-struct GpuMesh {
-  GLuint vao = 0, vbo = 0, ibo = 0;
-  GLsizei indices = 0;
-  size_t triangles = 0;
+// A vertex of the scene buffer: a mesh vertex and the drawable it belongs to.
+struct SceneVertex {
+  float position[3];
+  float normal[3];
+  float uv[2];
+  uint32_t drawable;
 };
-
-// Welds bit-identical vertices of a triangle list into an indexed mesh: the
-// software rasteriser shades each shared vertex once instead of once per
-// triangle.
-void Weld(const RenderMesh& m, std::vector<RenderVertex>* unique, std::vector<uint32_t>* indices) {
-  struct Key {
-    std::array<uint32_t, 8> bits;
-    bool operator==(const Key& o) const { return bits == o.bits; }
-  };
-  struct Hash {
-    size_t operator()(const Key& k) const {
-      size_t h = 1469598103934665603ull;
-      for (uint32_t b : k.bits) h = (h ^ b) * 1099511628211ull;
-      return h;
-    }
-  };
-  std::unordered_map<Key, uint32_t, Hash> index_of;
-  index_of.reserve(m.vertices.size());
-  indices->reserve(m.vertices.size());
-  for (const RenderVertex& v : m.vertices) {
-    Key k;
-    static_assert(sizeof(RenderVertex) == sizeof(k.bits), "RenderVertex is 8 floats");
-    std::memcpy(k.bits.data(), &v, sizeof(v));
-    const auto [it, added] = index_of.emplace(k, static_cast<uint32_t>(unique->size()));
-    if (added) unique->push_back(v);
-    indices->push_back(it->second);
-  }
-}
-
-GpuMesh Upload(const RenderMesh& m) {
-  std::vector<RenderVertex> vertices;
-  std::vector<uint32_t> indices;
-  Weld(m, &vertices, &indices);
-  GpuMesh g;
-  glGenVertexArrays(1, &g.vao);
-  glGenBuffers(1, &g.vbo);
-  glGenBuffers(1, &g.ibo);
-  glBindVertexArray(g.vao);
-  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(RenderVertex)),
-               vertices.data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
-               indices.data(), GL_STATIC_DRAW);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(RenderVertex), reinterpret_cast<void*>(0));
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(RenderVertex),
-                        reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(RenderVertex),
-                        reinterpret_cast<void*>(6 * sizeof(float)));
-  glEnableVertexAttribArray(0);
-  glEnableVertexAttribArray(1);
-  glEnableVertexAttribArray(2);
-  glBindVertexArray(0);
-  g.indices = static_cast<GLsizei>(indices.size());
-  g.triangles = m.triangles();
-  return g;
-}
 
 // Where a drawable's pose comes from each frame.
 enum class Source { kFixed, kRobotLink, kObject };
 
 struct Drawable {
-  int mesh = 0;
+  int mesh = 0;             // into Impl::meshes
+  uint32_t base_index = 0;  // where its copy of the mesh's indices starts in the scene buffer
   Eigen::Vector4f color{0.7f, 0.7f, 0.7f, 1.0f};
-  int texture = -1;
+  int texture = -1;  // texture layer
   uint16_t segment = 0;
+  bool casts_shadow = true;  // the floor, lowest of all, shadows nothing
   Source source = Source::kFixed;
   int index = 0;     // robot or object index
   std::string link;  // robot link
@@ -288,9 +280,41 @@ struct Drawable {
       Eigen::Isometry3d::Identity();  // visual origin in the link, or the fixed pose
 };
 
+// One drawable's entry of the Scene block, as std140 lays it out in three arrays.
+struct DrawableData {
+  Matrix4f model;
+  Eigen::Vector4f color;
+  std::array<int32_t, 4> info;
+};
+
 struct Target {
   GLuint fbo = 0, color = 0, segment = 0, depth = 0;
 };
+
+// How a pass chooses levels of detail and culls: a perspective camera
+// (metres -> pixels shrinks with distance, frustum planes) or the light's
+// orthographic shadow map (a fixed number of texels per metre).
+struct PassView {
+  bool perspective = true;
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();  // optical frame
+  double focal_px = 0.0, near_m = 0.0, far_m = 0.0;
+  std::array<Eigen::Vector3d, 4> side_normals;  // inward, through the optical centre
+  double texels_per_m = 0.0;                    // orthographic
+};
+
+PassView CameraPassView(const CameraModel& c) {
+  PassView v;
+  v.world_to_camera = c.pose.inverse();
+  v.focal_px = std::max(c.fx, c.fy);
+  v.near_m = c.near_m;
+  v.far_m = c.far_m;
+  // The frustum's side planes: x / z within [-cx / fx, (w - cx) / fx], same for y.
+  v.side_normals = {Eigen::Vector3d(c.fx, 0, c.cx).normalized(),
+                    Eigen::Vector3d(-c.fx, 0, c.width_px - c.cx).normalized(),
+                    Eigen::Vector3d(0, c.fy, c.cy).normalized(),
+                    Eigen::Vector3d(0, -c.fy, c.height_px - c.cy).normalized()};
+  return v;
+}
 
 }  // namespace
 
@@ -299,43 +323,52 @@ Eigen::Vector3d CameraModel::Project(const Eigen::Vector3d& world_point) const {
   return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy, p.z()};
 }
 
+// Renderers built so far in this process (SetSoftwareRenderThreads must
+// come first).
+static std::atomic<int> renderers_built{0};
+
 struct Renderer::Impl {
   EglContext egl;
+  RendererOptions options;
   GLuint program = 0, shadow_program = 0;
-  std::vector<GpuMesh> meshes;
+  GLuint vao = 0, vbo = 0, ibo = 0, ubo = 0;
+  int max_drawables = 0;  // per call, as the Scene block holds
+  std::vector<IndexedMesh> meshes;
   std::map<std::string, int> mesh_by_file;
   std::vector<Drawable> drawables;
-  std::vector<GLuint> textures;  // 0 wood, 1 checker
+  GLuint textures = 0;  // array: 0 wood, 1 checker
   std::vector<worlds::CameraSpec> cameras;
   std::map<std::pair<int, int>, Target> targets;
   GLuint shadow_fbo = 0, shadow_map = 0;
   // Shadow map side: about the largest camera's, within [128, 1024]; the
   // shadow pass is a large share of a small frame's cost in software.
   int shadow_size = 512;
+  double shadow_half_m = 2.0;
   Eigen::Vector3d light_dir{-0.35, 0.25, -1.0};
   Eigen::Vector3d scene_centre{0, 0, 0};
   size_t triangles = 0;
-  // The shadow map is drawn once per world state (tick, episode seed).
-  long long shadow_tick = -1;
-  uint64_t shadow_seed = 0;
+  // The shadow map is redrawn only when a drawable moved (or changed colour)
+  // since it was drawn: every camera of the same tick shares it.
+  std::vector<DrawableData> data, shadow_data;
   bool shadow_valid = false;
+  RenderStats stats;
+  // Per pass, reused.
+  std::vector<GLsizei> counts;
+  std::vector<const void*> offsets;
+  std::vector<uint8_t> block;
   std::vector<uint8_t> rgba;
   std::vector<float> depth;
   std::vector<uint16_t> segment;
 
   int AddMesh(const RenderMesh& m) {
-    meshes.push_back(Upload(m));
-    triangles += m.triangles();
+    meshes.push_back(BuildIndexedMesh(m));
     return static_cast<int>(meshes.size()) - 1;
   }
 
   int MeshFile(const std::string& path, double scale) {
     const std::string key = path + "@" + std::to_string(scale);
     auto it = mesh_by_file.find(key);
-    if (it != mesh_by_file.end()) {
-      triangles += meshes[static_cast<size_t>(it->second)].triangles;
-      return it->second;
-    }
+    if (it != mesh_by_file.end()) return it->second;
     const int id = AddMesh(LoadRenderMesh(path, scale));
     mesh_by_file[key] = id;
     return id;
@@ -345,6 +378,51 @@ struct Renderer::Impl {
     if (name == "wood") return 0;
     if (name == "checker") return 1;
     return -1;
+  }
+
+  // One vertex and index buffer for the whole scene: each drawable gets its
+  // own copy of its mesh (all levels), tagged with its index.
+  void UploadScene() {
+    std::vector<SceneVertex> vertices;
+    std::vector<uint32_t> indices;
+    for (size_t i = 0; i < drawables.size(); ++i) {
+      Drawable& d = drawables[i];
+      const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+      const auto base_vertex = static_cast<uint32_t>(vertices.size());
+      for (const RenderVertex& v : mesh.vertices) {
+        SceneVertex s;
+        std::memcpy(s.position, v.position, sizeof s.position);
+        std::memcpy(s.normal, v.normal, sizeof s.normal);
+        std::memcpy(s.uv, v.uv, sizeof s.uv);
+        s.drawable = static_cast<uint32_t>(i);
+        vertices.push_back(s);
+      }
+      d.base_index = static_cast<uint32_t>(indices.size());
+      for (uint32_t k : mesh.indices) indices.push_back(base_vertex + k);
+      triangles += mesh.triangles();
+    }
+    glGenVertexArrays(1, &vao);
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &ibo);
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
+                 GL_STATIC_DRAW);
+    const auto at = [](size_t offset) { return reinterpret_cast<void*>(offset); };
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(SceneVertex),
+                          at(offsetof(SceneVertex, position)));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(SceneVertex),
+                          at(offsetof(SceneVertex, normal)));
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(SceneVertex),
+                          at(offsetof(SceneVertex, uv)));
+    glVertexAttribIPointer(3, 1, GL_UNSIGNED_INT, sizeof(SceneVertex),
+                           at(offsetof(SceneVertex, drawable)));
+    for (GLuint a = 0; a < 4; ++a) glEnableVertexAttribArray(a);
+    glBindVertexArray(0);
   }
 
   Target& TargetFor(int w, int h) {
@@ -380,73 +458,131 @@ struct Renderer::Impl {
     }
   }
 
-  void DrawAll(const SimWorld& world, GLuint prog, bool shading) {
-    const GLint u_model = glGetUniformLocation(prog, "u_model");
-    const GLint u_normal = shading ? glGetUniformLocation(prog, "u_normal") : -1;
-    const GLint u_color = shading ? glGetUniformLocation(prog, "u_color") : -1;
-    const GLint u_textured = shading ? glGetUniformLocation(prog, "u_textured") : -1;
-    const GLint u_segment = shading ? glGetUniformLocation(prog, "u_segment") : -1;
-    for (const Drawable& d : drawables) {
-      const Eigen::Isometry3d pose = PoseOf(world, d);
-      const Matrix4f model = ToGl(pose);
-      glUniformMatrix4fv(u_model, 1, GL_FALSE, model.data());
-      if (shading) {
-        const Eigen::Matrix3f normal = pose.linear().cast<float>();  // rigid: rotation only
-        glUniformMatrix3fv(u_normal, 1, GL_FALSE, normal.data());
-        Eigen::Vector4f color = d.color;
-        if (d.source == Source::kObject)
-          color = world.object_state(d.index).color_rgba.cast<float>();
-        glUniform4fv(u_color, 1, color.data());
-        glUniform1i(u_textured, d.texture >= 0 ? 1 : 0);
-        if (d.texture >= 0) {
-          glActiveTexture(GL_TEXTURE0);
-          glBindTexture(GL_TEXTURE_2D, textures[static_cast<size_t>(d.texture)]);
-        }
-        glUniform1ui(u_segment, d.segment);
-      }
-      const GpuMesh& m = meshes[static_cast<size_t>(d.mesh)];
-      glBindVertexArray(m.vao);
-      glDrawElements(GL_TRIANGLES, m.indices, GL_UNSIGNED_INT, nullptr);
+  // Every drawable's Scene entry at the world's current state.
+  void UpdateData(const SimWorld& world) {
+    data.resize(drawables.size());
+    for (size_t i = 0; i < drawables.size(); ++i) {
+      const Drawable& d = drawables[i];
+      DrawableData& e = data[i];
+      e.model = ToGl(PoseOf(world, d));
+      e.color = d.source == Source::kObject ? world.object_state(d.index).color_rgba.cast<float>()
+                                            : d.color;
+      e.info = {d.segment, d.texture, 0, 0};
     }
+  }
+
+  // The Scene block for drawables [first, last): std140 puts the three
+  // arrays one after the other, each of max_drawables entries.
+  void UploadBlock(size_t first, size_t last) {
+    const size_t n = static_cast<size_t>(max_drawables);
+    block.resize(n * (sizeof(Matrix4f) + 2 * sizeof(Eigen::Vector4f)));
+    uint8_t* models = block.data();
+    uint8_t* colors = models + n * sizeof(Matrix4f);
+    uint8_t* infos = colors + n * sizeof(Eigen::Vector4f);
+    for (size_t i = first; i < last; ++i) {
+      const size_t k = i - first;
+      std::memcpy(models + k * sizeof(Matrix4f), data[i].model.data(), sizeof(Matrix4f));
+      std::memcpy(colors + k * sizeof(Eigen::Vector4f), data[i].color.data(),
+                  sizeof(Eigen::Vector4f));
+      std::memcpy(infos + k * 16, data[i].info.data(), 16);
+    }
+    glBindBuffer(GL_UNIFORM_BUFFER, ubo);
+    glBufferSubData(GL_UNIFORM_BUFFER, 0, static_cast<GLsizeiptr>(block.size()), block.data());
+  }
+
+  // The level of detail of drawable `i` in a pass, or -1 when it is not
+  // drawn (outside the camera's frustum; the floor in the shadow pass).
+  int LevelFor(size_t i, const PassView& view) const {
+    const IndexedMesh& mesh = meshes[static_cast<size_t>(drawables[i].mesh)];
+    const double max_px = options.lod_max_error_px;
+    if (!view.perspective) {
+      if (!drawables[i].casts_shadow) return -1;
+      return static_cast<int>(ChooseLevel(mesh, max_px > 0 ? max_px / view.texels_per_m : 0.0));
+    }
+    const Eigen::Vector3d centre_world =
+        data[i].model.cast<double>().topLeftCorner<3, 3>() * mesh.centre.cast<double>() +
+        data[i].model.cast<double>().topRightCorner<3, 1>();
+    const Eigen::Vector3d c = view.world_to_camera * centre_world;
+    const double r = mesh.radius_m;
+    if (options.frustum_culling) {
+      bool outside = c.z() + r < view.near_m || c.z() - r > view.far_m;
+      for (const Eigen::Vector3d& n : view.side_normals) outside = outside || n.dot(c) < -r;
+      if (outside) return -1;
+    }
+    if (max_px <= 0) return 0;
+    // Nearest distance of the bounding sphere; error_m projects to
+    // error_m * focal / distance pixels.
+    const double distance_m = std::max(view.near_m, c.norm() - r);
+    return static_cast<int>(ChooseLevel(mesh, max_px * distance_m / view.focal_px));
+  }
+
+  // Draws the scene with `prog` in as few calls as the Scene block allows,
+  // one per run of drawables alike in texturing when `prog` textures;
+  // returns the triangles submitted.
+  size_t DrawScene(GLuint prog, const PassView& view) {
+    const GLint u_first = glGetUniformLocation(prog, "u_first");
+    const GLint u_textured = glGetUniformLocation(prog, "u_textured");
+    size_t submitted = 0;
+    glBindVertexArray(vao);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
+    const auto chunk = static_cast<size_t>(max_drawables);
+    for (size_t first = 0; first < drawables.size(); first += chunk) {
+      const size_t last = std::min(drawables.size(), first + chunk);
+      // One chunk (the usual case): uploaded once per frame, by Render.
+      if (drawables.size() > chunk) UploadBlock(first, last);
+      glUniform1i(u_first, static_cast<GLint>(first));
+      for (size_t begin = first; begin < last;) {
+        const bool textured = u_textured >= 0 && drawables[begin].texture >= 0;
+        size_t end = begin + 1;
+        while (end < last && (u_textured < 0 || (drawables[end].texture >= 0) == textured)) ++end;
+        counts.clear();
+        offsets.clear();
+        for (size_t i = begin; i < end; ++i) {
+          const int level = LevelFor(i, view);
+          if (level < 0) {
+            if (view.perspective) ++stats.drawables_culled;
+            continue;
+          }
+          const MeshLevel& l =
+              meshes[static_cast<size_t>(drawables[i].mesh)].levels[static_cast<size_t>(level)];
+          counts.push_back(static_cast<GLsizei>(l.index_count));
+          offsets.push_back(reinterpret_cast<const void*>(
+              static_cast<size_t>(drawables[i].base_index + l.first_index) * sizeof(uint32_t)));
+          submitted += l.index_count / 3;
+        }
+        if (!counts.empty()) {
+          if (u_textured >= 0) glUniform1i(u_textured, textured ? 1 : 0);
+          glMultiDrawElements(GL_TRIANGLES, counts.data(), GL_UNSIGNED_INT, offsets.data(),
+                              static_cast<GLsizei>(counts.size()));
+        }
+        begin = end;
+      }
+    }
+    glBindVertexArray(0);
+    return submitted;
   }
 };
 
-Renderer::Renderer(const SimWorld& world) : impl_(std::make_unique<Impl>()) {
+Renderer::Renderer(const SimWorld& world, RendererOptions options)
+    : impl_((renderers_built.fetch_add(1), std::make_unique<Impl>())) {
   Impl& m = *impl_;
-  m.program = Link(kVertexShader, kFragmentShader);
-  m.shadow_program = Link(kShadowVertexShader, kShadowFragmentShader);
-  m.textures.push_back(UploadTexture(WoodTexture(256), 256));
-  m.textures.push_back(UploadTexture(CheckerTexture(256), 256));
+  SAIL_THROW_UNLESS(options.lod_max_error_px >= 0.0,
+                    "renderer: lod_max_error_px must be >= 0, got " << options.lod_max_error_px);
+  m.options = options;
+  // As many drawables per call as the driver's largest uniform block holds
+  // (llvmpipe: 64 KiB), at most 256.
+  GLint block_bytes = 0;
+  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
+  m.max_drawables = std::clamp(block_bytes / static_cast<int>(sizeof(Matrix4f) + 32), 1, 256);
+  m.program = Link(kVertexShader, kFragmentShader, m.max_drawables);
+  m.shadow_program = Link(kShadowVertexShader, kShadowFragmentShader, m.max_drawables);
+  m.textures = UploadTextureArray({WoodTexture(256), CheckerTexture(256)}, 256);
   const worlds::WorldSpec& spec = world.spec();
   m.cameras = spec.cameras;
 
-  // Floor, scenery, objects, robot links.
-  worlds::ShapeSpec floor;
-  floor.box_size_m = Eigen::Vector3d(8.0, 8.0, 0.01);
-  Drawable f;
-  f.mesh = m.AddMesh(ShapeRenderMesh(floor));
-  f.color = Eigen::Vector4f(0.42f, 0.43f, 0.45f, 1.0f);
-  f.local = Eigen::Isometry3d(Eigen::Translation3d(0, 0, spec.floor_z_m - 0.005));
-  m.drawables.push_back(f);
-  for (size_t i = 0; i < spec.scenery.size(); ++i) {
-    const auto& s = spec.scenery[i];
-    Drawable d;
-    d.mesh = m.AddMesh(ShapeRenderMesh(s.shape));
-    d.color = s.color_rgba.cast<float>();
-    d.texture = m.TextureFor(s.texture);
-    d.segment = static_cast<uint16_t>(1 + i);
-    d.local = s.pose;
-    m.drawables.push_back(d);
-  }
-  for (int i = 0; i < world.num_objects(); ++i) {
-    Drawable d;
-    d.mesh = m.AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
-    d.source = Source::kObject;
-    d.index = i;
-    d.segment = static_cast<uint16_t>(100 + i);
-    d.texture = m.TextureFor(spec.objects[static_cast<size_t>(i)].texture);
-    m.drawables.push_back(d);
-  }
+  // Robot links, objects, scenery, floor: nearer and smaller things first,
+  // so that the depth test rejects the pixels of what lies behind them
+  // before they are shaded.
   for (int r = 0; r < world.num_robots(); ++r) {
     const robots::Urdf& urdf = world.robot(r).urdf();
     int link_index = 0;
@@ -473,6 +609,40 @@ Renderer::Renderer(const SimWorld& world) : impl_(std::make_unique<Impl>()) {
       }
     }
   }
+  for (int i = 0; i < world.num_objects(); ++i) {
+    Drawable d;
+    d.mesh = m.AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
+    d.source = Source::kObject;
+    d.index = i;
+    d.segment = static_cast<uint16_t>(100 + i);
+    d.texture = m.TextureFor(spec.objects[static_cast<size_t>(i)].texture);
+    m.drawables.push_back(d);
+  }
+  for (size_t i = 0; i < spec.scenery.size(); ++i) {
+    const auto& s = spec.scenery[i];
+    Drawable d;
+    d.mesh = m.AddMesh(ShapeRenderMesh(s.shape));
+    d.color = s.color_rgba.cast<float>();
+    d.texture = m.TextureFor(s.texture);
+    d.segment = static_cast<uint16_t>(1 + i);
+    d.local = s.pose;
+    m.drawables.push_back(d);
+  }
+  worlds::ShapeSpec floor;
+  floor.box_size_m = Eigen::Vector3d(8.0, 8.0, 0.01);
+  Drawable f;
+  f.mesh = m.AddMesh(ShapeRenderMesh(floor));
+  f.color = Eigen::Vector4f(0.42f, 0.43f, 0.45f, 1.0f);
+  f.local = Eigen::Isometry3d(Eigen::Translation3d(0, 0, spec.floor_z_m - 0.005));
+  f.casts_shadow = false;
+  m.drawables.push_back(f);
+  m.UploadScene();
+  glGenBuffers(1, &m.ubo);
+  glBindBuffer(GL_UNIFORM_BUFFER, m.ubo);
+  glBufferData(GL_UNIFORM_BUFFER,
+               static_cast<GLsizeiptr>(m.max_drawables) * (sizeof(Matrix4f) + 32), nullptr,
+               GL_DYNAMIC_DRAW);
+
   // The light's shadow box centres on the objects and robots.
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int i = 0; i < world.num_objects(); ++i) sum += world.object_state(i).pose.translation();
@@ -542,15 +712,25 @@ CameraModel Renderer::Camera(const SimWorld& world, int camera) const {
   return m;
 }
 
-void Renderer::Render(const SimWorld& world, int camera, CameraImage* out) {
+void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, RenderOutputs outputs) {
   Impl& m = *impl_;
   m.egl.MakeCurrent();
   const CameraModel cam = Camera(world, camera);
-  const Matrix4f light = LightViewProjection(m.light_dir, m.scene_centre, 2.0);
+  const Matrix4f light = LightViewProjection(m.light_dir, m.scene_centre, m.shadow_half_m);
+  m.stats = RenderStats{};
 
-  // Shadow pass from the light, once per world state: every camera of the
-  // same tick shares it.
-  if (!m.shadow_valid || m.shadow_tick != world.tick() || m.shadow_seed != world.status().seed) {
+  // Every drawable's pose, colour and ids, uploaded once for both passes.
+  m.UpdateData(world);
+  if (m.drawables.size() <= static_cast<size_t>(m.max_drawables))
+    m.UploadBlock(0, m.drawables.size());
+
+  // Shadow pass from the light, only when something moved since the last
+  // one: every camera of the same tick shares it.
+  const bool moved =
+      !m.shadow_valid || m.shadow_data.size() != m.data.size() ||
+      !std::equal(m.data.begin(), m.data.end(), m.shadow_data.begin(),
+                  [](const DrawableData& a, const DrawableData& b) { return a.model == b.model; });
+  if (moved) {
     glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
     glViewport(0, 0, m.shadow_size, m.shadow_size);
     glClear(GL_DEPTH_BUFFER_BIT);
@@ -559,12 +739,15 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out) {
     glUseProgram(m.shadow_program);
     glUniformMatrix4fv(glGetUniformLocation(m.shadow_program, "u_light_view_proj"), 1, GL_FALSE,
                        light.data());
-    m.DrawAll(world, m.shadow_program, false);
+    PassView shadow_view;
+    shadow_view.perspective = false;
+    shadow_view.texels_per_m = m.shadow_size / (2.0 * m.shadow_half_m);
+    m.stats.shadow_triangles = m.DrawScene(m.shadow_program, shadow_view);
     glDisable(GL_POLYGON_OFFSET_FILL);
-    m.shadow_tick = world.tick();
-    m.shadow_seed = world.status().seed;
+    m.shadow_data = m.data;
     m.shadow_valid = true;
   }
+  m.stats.shadow_reused = !moved;
 
   // Camera pass.
   Target& t = m.TargetFor(cam.width_px, cam.height_px);
@@ -584,50 +767,75 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out) {
   glUniform3fv(glGetUniformLocation(m.program, "u_light_dir"), 1, light_dir.data());
   const Eigen::Vector3f eye = cam.pose.translation().cast<float>();
   glUniform3fv(glGetUniformLocation(m.program, "u_eye"), 1, eye.data());
-  glUniform1i(glGetUniformLocation(m.program, "u_texture"), 0);
+  glUniform1i(glGetUniformLocation(m.program, "u_textures"), 0);
   glUniform1i(glGetUniformLocation(m.program, "u_shadow"), 1);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, m.textures);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, m.shadow_map);
-  m.DrawAll(world, m.program, true);
+  m.stats.camera_triangles = m.DrawScene(m.program, CameraPassView(cam));
 
-  // Read back: colour, segmentation, depth; flip rows so the top row is first.
+  // Read back what was asked for; rows flipped so that the top row is first.
   const int w = cam.width_px, h = cam.height_px;
-  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
-  m.rgba.resize(n * 4);
-  m.depth.resize(n);
-  m.segment.resize(n);
+  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h), row = static_cast<size_t>(w);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
+  m.rgba.resize(n * 4);  // RGBA: Mesa's RGB read-back converts slowly
   glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, m.rgba.data());
-  glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, m.segment.data());
-  glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, m.depth.data());
+  if (outputs.segmentation) {
+    m.segment.resize(n);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, m.segment.data());
+  }
+  if (outputs.depth) {
+    m.depth.resize(n);
+    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, m.depth.data());
+  }
   SAIL_THROW_UNLESS(glGetError() == GL_NO_ERROR,
                     "renderer: OpenGL error while rendering camera " << cam.name);
   out->width_px = w;
   out->height_px = h;
   out->stamp_s = world.time_s();
   out->rgb.resize(n * 3);
-  out->depth_m.resize(n);
-  out->segmentation.resize(n);
-  const double near = cam.near_m, far = cam.far_m;
   for (int y = 0; y < h; ++y) {
-    const size_t src_row = static_cast<size_t>(h - 1 - y) * static_cast<size_t>(w);
-    const size_t dst_row = static_cast<size_t>(y) * static_cast<size_t>(w);
-    for (int x = 0; x < w; ++x) {
-      const size_t s = src_row + static_cast<size_t>(x), d = dst_row + static_cast<size_t>(x);
-      out->rgb[3 * d] = m.rgba[4 * s];
-      out->rgb[3 * d + 1] = m.rgba[4 * s + 1];
-      out->rgb[3 * d + 2] = m.rgba[4 * s + 2];
-      // Depth buffer -> metres along the optical axis.
-      const double z_ndc = 2.0 * m.depth[s] - 1.0;
-      out->depth_m[d] =
-          m.depth[s] >= 1.0f
-              ? static_cast<float>(far)
-              : static_cast<float>(2.0 * near * far / (far + near - z_ndc * (far - near)));
-      out->segmentation[d] = m.segment[s];
+    const uint8_t* src = &m.rgba[static_cast<size_t>(h - 1 - y) * row * 4];
+    uint8_t* dst = &out->rgb[static_cast<size_t>(y) * row * 3];
+    for (size_t x = 0; x < row; ++x, src += 4, dst += 3) {
+      dst[0] = src[0];
+      dst[1] = src[1];
+      dst[2] = src[2];
     }
   }
+  out->segmentation.resize(outputs.segmentation ? n : 0);
+  if (outputs.segmentation)
+    for (int y = 0; y < h; ++y)
+      std::memcpy(&out->segmentation[static_cast<size_t>(y) * row],
+                  &m.segment[static_cast<size_t>(h - 1 - y) * row], row * sizeof(uint16_t));
+  out->depth_m.resize(outputs.depth ? n : 0);
+  if (outputs.depth) {
+    // Window depth d in [0, 1] -> metres along the optical axis:
+    // z = n f / (f - d (f - n)) for a perspective projection.
+    const double near = cam.near_m, far = cam.far_m;
+    for (int y = 0; y < h; ++y) {
+      const float* src = &m.depth[static_cast<size_t>(h - 1 - y) * row];
+      float* dst = &out->depth_m[static_cast<size_t>(y) * row];
+      for (size_t x = 0; x < row; ++x)
+        dst[x] = src[x] >= 1.0f ? static_cast<float>(far)
+                                : static_cast<float>(near * far / (far - src[x] * (far - near)));
+    }
+  }
+}
+
+const RenderStats& Renderer::last_stats() const { return impl_->stats; }
+
+void SetSoftwareRenderThreads(int threads) {
+  SAIL_THROW_UNLESS(threads >= 0, "software render threads must be >= 0, got " << threads);
+  SAIL_THROW_UNLESS(renderers_built.load() == 0,
+                    "software render threads must be set before the first renderer is built");
+  // Mesa reads it when its software screen is created (at the first EGL
+  // initialisation of the process).
+  SAIL_THROW_UNLESS(::setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1) == 0,
+                    "cannot set LP_NUM_THREADS");
 }
 
 size_t Renderer::triangles_per_frame() const { return impl_->triangles; }

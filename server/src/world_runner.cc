@@ -176,7 +176,11 @@ struct WorldRunner::Impl {
       if (t + 1e-9 < c.next_due_s) continue;
       while (c.next_due_s <= t + 1e-9) c.next_due_s += c.period_s;
       const auto start = Clock::now();
-      renderer->Render(world, c.index, &frame);
+      // Depth only when published; segmentation is not a topic.
+      RenderOutputs outputs;
+      outputs.depth = c.depth_pub != nullptr;
+      outputs.segmentation = false;
+      renderer->Render(world, c.index, &frame, outputs);
       const CameraModel model = renderer->Camera(world, c.index);
       ++c.seq;
       c.image.camera = c.name;

@@ -12,3 +12,8 @@ sail_add_test(server_renderer_test
   SOURCES renderer_test.cc
   DEPS sail_server opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
   LABELS unit)
+
+sail_add_test(server_mesh_lod_test
+  SOURCES mesh_lod_test.cc
+  DEPS sail_server
+  LABELS unit)

@@ -121,6 +121,114 @@ TEST(Renderer, TheWristCameraMovesWithItsLink) {
   EXPECT_THROW(renderer.CameraIndex("no_such_camera"), Error);
 }
 
+// Mean absolute RGB difference (of 255) and the share of pixels whose
+// segmentation ids differ.
+std::pair<double, double> Difference(const CameraImage& a, const CameraImage& b) {
+  double abs_sum = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) abs_sum += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+  size_t ids = 0;
+  for (size_t i = 0; i < a.segmentation.size(); ++i) ids += a.segmentation[i] != b.segmentation[i];
+  return {abs_sum / static_cast<double>(a.rgb.size()),
+          static_cast<double>(ids) / static_cast<double>(a.segmentation.size())};
+}
+
+worlds::WorldSpec FrontCameraAt(int width_px, int height_px) {
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml");
+  for (auto& c : spec.cameras)
+    if (c.name == "front") {
+      c.width_px = width_px;
+      c.height_px = height_px;
+    }
+  return spec;
+}
+
+// Coarser meshes where their error stays under half a pixel: far fewer
+// triangles at 128x128, and an image a person could not tell apart from the
+// full-detail one.
+TEST(Renderer, LevelsOfDetailDrawFewerTrianglesAndLookTheSame) {
+  for (const auto& [w, h] : {std::pair{128, 128}, std::pair{640, 480}}) {
+    SimWorld world(FrontCameraAt(w, h));
+    world.Reset(3);
+    for (int i = 0; i < 200; ++i) world.Step();
+    RendererOptions full;
+    full.lod_max_error_px = 0.0;
+    Renderer detailed(world, full), lod(world);
+    const int front = lod.CameraIndex("front");
+    CameraImage a, b;
+    detailed.Render(world, front, &a);
+    lod.Render(world, front, &b);
+    EXPECT_EQ(detailed.last_stats().camera_triangles, detailed.triangles_per_frame());
+    const auto [mae, ids] = Difference(a, b);
+    std::printf("%dx%d: %zu of %zu triangles, shadow %zu; mean |rgb| %.3f, ids differ %.4f\n", w, h,
+                lod.last_stats().camera_triangles, detailed.last_stats().camera_triangles,
+                lod.last_stats().shadow_triangles, mae, ids);
+    EXPECT_LT(mae, 1.0) << w << "x" << h;
+    EXPECT_LT(ids, 0.01) << w << "x" << h;
+    if (w == 128) {
+      EXPECT_LT(lod.last_stats().camera_triangles, detailed.triangles_per_frame() / 2);
+    }
+    EXPECT_LT(lod.last_stats().shadow_triangles, detailed.last_stats().shadow_triangles);
+  }
+}
+
+// What lies outside the frustum is not drawn, and the image is the same.
+TEST(Renderer, FrustumCullingSkipsWhatTheCameraCannotSee) {
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));
+  world.Reset(1);
+  RendererOptions no_cull;
+  no_cull.frustum_culling = false;
+  Renderer all(world, no_cull), culled(world);
+  const int wrist = culled.CameraIndex("wrist");
+  CameraImage a, b;
+  all.Render(world, wrist, &a);
+  culled.Render(world, wrist, &b);
+  EXPECT_EQ(all.last_stats().drawables_culled, 0u);
+  EXPECT_GT(culled.last_stats().drawables_culled, 3u);
+  EXPECT_LT(culled.last_stats().camera_triangles, all.last_stats().camera_triangles);
+  EXPECT_EQ(a.rgb, b.rgb);
+  EXPECT_EQ(a.segmentation, b.segmentation);
+}
+
+// Unrequested images stay empty and change nothing else; cameras of one
+// world state share a shadow map, a moved scene gets a new one.
+TEST(Renderer, OutputsAsRequestedAndTheShadowMapIsSharedWithinATick) {
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));
+  world.Reset(2);
+  Renderer renderer(world), fresh(world);
+  const int front = renderer.CameraIndex("front"), wrist = renderer.CameraIndex("wrist");
+  CameraImage rgb_only, all, w;
+  RenderOutputs none;
+  none.depth = false;
+  none.segmentation = false;
+  renderer.Render(world, front, &rgb_only, none);
+  EXPECT_FALSE(renderer.last_stats().shadow_reused);
+  EXPECT_TRUE(rgb_only.depth_m.empty());
+  EXPECT_TRUE(rgb_only.segmentation.empty());
+  renderer.Render(world, wrist, &w);
+  EXPECT_TRUE(renderer.last_stats().shadow_reused);
+  EXPECT_EQ(renderer.last_stats().shadow_triangles, 0u);
+  renderer.Render(world, front, &all);
+  EXPECT_EQ(all.rgb, rgb_only.rgb);
+  EXPECT_EQ(all.depth_m.size(), all.rgb.size() / 3);
+  // The robot moves (within the same tick): the next frame draws its shadow
+  // anew, and matches a renderer that never saw the earlier state.
+  Eigen::VectorXd q = world.robot(0).description().home_q_rad;
+  q[0] += 0.6;
+  world.robot(0).Reset(q, 0.04);
+  renderer.Render(world, front, &all);
+  EXPECT_FALSE(renderer.last_stats().shadow_reused);
+  CameraImage again;
+  fresh.Render(world, front, &again);
+  EXPECT_EQ(all.rgb, again.rgb);
+}
+
+TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
+  EXPECT_THROW(SetSoftwareRenderThreads(-1), Error);
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));
+  Renderer renderer(world);
+  EXPECT_THROW(SetSoftwareRenderThreads(0), Error);  // too late: Mesa has read it
+}
+
 // The front camera of franka_table at seed 0, downsampled to 160x120, within
 // a mean absolute error of the stored image. SAIL_UPDATE_GOLDEN=1 rewrites it
 // (after a deliberate change to the renderer or the world; look at it first).

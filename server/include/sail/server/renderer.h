@@ -3,9 +3,13 @@
 // table, one directional light with a shadow map. Gives RGB8, depth in
 // metres along the optical axis, and per-pixel segmentation ids.
 //
-// Meshes are uploaded once per renderer; each frame only reads poses from the
-// world. Not thread-safe: use a renderer from one thread (its GL context is
-// made current on that thread).
+// Meshes are uploaded once per renderer, with levels of detail; each frame
+// only reads poses from the world and draws the whole scene in one call per
+// pass (per-drawable poses, colours and ids come from a uniform buffer), with
+// each mesh at the coarsest level whose error projects to under
+// `lod_max_error_px`, and drawables outside the camera's frustum skipped.
+// Not thread-safe: use a renderer from one thread (its GL context is made
+// current on that thread).
 #pragma once
 
 #include <cstdint>
@@ -36,16 +40,39 @@ struct CameraModel {
 struct CameraImage {
   int width_px = 0, height_px = 0;
   double stamp_s = 0.0;
-  std::vector<uint8_t> rgb;    // row-major, top row first, 3 bytes per pixel
-  std::vector<float> depth_m;  // metres along the optical axis; far_m where nothing was hit
-  std::vector<uint16_t> segmentation;
+  std::vector<uint8_t> rgb;            // row-major, top row first, 3 bytes per pixel
+  std::vector<float> depth_m;          // metres along the optical axis; far_m where nothing was hit
+  std::vector<uint16_t> segmentation;  // empty when not requested
 };
 
+// Which images a render reads back besides RGB (each costs a read-back and a
+// pass over the pixels). Unrequested ones are left empty.
+struct RenderOutputs {
+  bool depth = true;
+  bool segmentation = true;
+};
+
+struct RendererOptions {
+  // A mesh is drawn at the coarsest level of detail whose geometric error,
+  // projected at the mesh's nearest distance to the camera, is at most this
+  // many pixels (shadow-map texels in the shadow pass). 0: full detail.
+  double lod_max_error_px = 0.5;
+  // Skip drawables whose bounding sphere lies outside the camera's frustum.
+  bool frustum_culling = true;
+};
+
+// What the last Render call drew.
+struct RenderStats {
+  size_t camera_triangles = 0;  // submitted in the camera pass (before back-face culling)
+  size_t shadow_triangles = 0;  // submitted in the shadow pass; 0 when the shadow map was reused
+  size_t drawables_culled = 0;  // outside the camera's frustum
+  bool shadow_reused = false;   // the scene had not moved since the last shadow pass
+};
 class Renderer {
  public:
   // Builds the GL context and uploads every mesh of `world`. Throws
   // sail::Error when EGL/GL cannot be initialised or a mesh cannot be read.
-  explicit Renderer(const SimWorld& world);
+  explicit Renderer(const SimWorld& world, RendererOptions options = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -57,15 +84,23 @@ class Renderer {
   CameraModel Camera(const SimWorld& world, int camera) const;
   // Renders camera `camera` of the world's current state into `out`
   // (buffers are reused across calls).
-  void Render(const SimWorld& world, int camera, CameraImage* out);
+  void Render(const SimWorld& world, int camera, CameraImage* out, RenderOutputs outputs = {});
 
-  size_t triangles_per_frame() const;
+  const RenderStats& last_stats() const;
+  size_t triangles_per_frame() const;  // the scene's triangles at full detail
   const std::string& gl_description() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// How many threads Mesa's software rasteriser (llvmpipe) uses besides the
+// thread that renders; 0 rasterises on that thread. Process-wide: call it
+// before the first Renderer is built (throws sail::Error afterwards). No
+// effect on a GPU driver. Small frames (128x128) in lockstep cost less at 0
+// (no hand-offs to rasteriser threads), large ones less with threads.
+void SetSoftwareRenderThreads(int threads);
 
 // Appends frames to a video file (OpenCV; MJPG in .avi, mp4v in .mp4).
 class VideoRecorder {
