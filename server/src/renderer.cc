@@ -574,6 +574,11 @@ Renderer::Renderer(const SimWorld& world, RendererOptions options)
   GLint block_bytes = 0;
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
   m.max_drawables = std::clamp(block_bytes / static_cast<int>(sizeof(Matrix4f) + 32), 1, 256);
+  SAIL_THROW_UNLESS(
+      options.max_drawables_per_call >= 0,
+      "renderer: max_drawables_per_call must be >= 0, got " << options.max_drawables_per_call);
+  if (options.max_drawables_per_call > 0)
+    m.max_drawables = std::min(m.max_drawables, options.max_drawables_per_call);
   m.program = Link(kVertexShader, kFragmentShader, m.max_drawables);
   m.shadow_program = Link(kShadowVertexShader, kShadowFragmentShader, m.max_drawables);
   m.textures = UploadTextureArray({WoodTexture(256), CheckerTexture(256)}, 256);

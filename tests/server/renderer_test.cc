@@ -222,6 +222,26 @@ TEST(Renderer, OutputsAsRequestedAndTheShadowMapIsSharedWithinATick) {
   EXPECT_EQ(all.rgb, again.rgb);
 }
 
+// A scene with more drawables than one call takes is drawn in several, to
+// the same image.
+TEST(Renderer, ManyDrawCallsGiveTheSameImageAsOne) {
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/dual_ur5_table.yaml"));
+  world.Reset(4);
+  RendererOptions small;
+  small.max_drawables_per_call = 3;
+  Renderer one(world), many(world, small);
+  CameraImage a, b;
+  for (int camera = 0; camera < one.num_cameras(); ++camera) {
+    one.Render(world, camera, &a);
+    many.Render(world, camera, &b);
+    EXPECT_EQ(a.rgb, b.rgb) << camera;
+    EXPECT_EQ(a.segmentation, b.segmentation) << camera;
+    EXPECT_EQ(a.depth_m, b.depth_m) << camera;
+  }
+  small.max_drawables_per_call = -1;
+  EXPECT_THROW(Renderer(world, small), Error);
+}
+
 TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
   EXPECT_THROW(SetSoftwareRenderThreads(-1), Error);
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));

@@ -59,6 +59,9 @@ struct RendererOptions {
   double lod_max_error_px = 0.5;
   // Skip drawables whose bounding sphere lies outside the camera's frustum.
   bool frustum_culling = true;
+  // Drawables per draw call: 0 as many as the driver's largest uniform
+  // block holds (at most 256); a scene with more is drawn in several calls.
+  int max_drawables_per_call = 0;
 };
 
 // What the last Render call drew.
