@@ -4,9 +4,11 @@
 // the physics step time, the server's own overhead per tick and the round
 // trip (state out, command in) median and p99.
 //
-// usage: sail_bench_lockstep_dds [world] [sim_seconds] [cameras]
-//   cameras "two128": replace the world's cameras by two 128x128 cameras at
-//   20 Hz, rendered and published, and report the share of time rendering.
+// usage: sail_bench_lockstep_dds [world] [sim_seconds] [cameras] [render_threads]
+//   cameras "two128" (or "two256"): replace the world's cameras by two
+//   128x128 (256x256) cameras at 20 Hz, rendered and published, and report
+//   the share of time rendering; render_threads as `sail server
+//   --render-threads` (auto, mesa or a count; default auto).
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,16 +19,19 @@
 
 #include "../tests/integration/process.h"
 #include "sail/common/process.h"
+#include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
 
 int main(int argc, char** argv) {
   sail::TuneAllocator();
   if (argc > 1 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
     std::printf(
-        "usage: %s [world] [sim_seconds] [two128]\n"
-        "  world        a built-in world (default franka_table)\n"
-        "  sim_seconds  simulated time to run in lockstep (default 5)\n"
-        "  two128       also render two 128x128 cameras at 20 Hz and report their cost\n",
+        "usage: %s [world] [sim_seconds] [two128|two256] [render_threads]\n"
+        "  world           a built-in world (default franka_table)\n"
+        "  sim_seconds     simulated time to run in lockstep (default 5)\n"
+        "  two128, two256  also render two 128x128 (256x256) cameras at 20 Hz and report\n"
+        "                  their cost\n"
+        "  render_threads  as sail server --render-threads: auto (default), mesa or a count\n",
         argv[0]);
     return 0;
   }
@@ -34,14 +39,24 @@ int main(int argc, char** argv) {
   const double seconds = argc > 2 ? std::atof(argv[2]) : 5.0;
   const std::string data = SAIL_BENCH_DATA_DIR;
   auto spec = sail::worlds::LoadWorldSpec(data + "/worlds/" + world + ".yaml");
-  const bool render = argc > 3 && std::string(argv[3]) == "two128";
+  const std::string cameras = argc > 3 ? argv[3] : "";
+  const bool render = cameras == "two128" || cameras == "two256";
+  if (argc > 3 && !render) {
+    std::fprintf(stderr, "cameras must be two128 or two256, got '%s'\n", cameras.c_str());
+    return 2;
+  }
   if (render) {
     spec.cameras.resize(2, spec.cameras.front());
     for (size_t i = 0; i < 2; ++i) {
       spec.cameras[i].name = "cam" + std::to_string(i);
-      spec.cameras[i].width_px = spec.cameras[i].height_px = 128;
+      spec.cameras[i].width_px = spec.cameras[i].height_px = cameras == "two128" ? 128 : 256;
       spec.cameras[i].rate_hz = 20.0;
     }
+    const int threads = sail::server::ParseSoftwareRenderThreads(argc > 4 ? argv[4] : "auto",
+                                                                 spec.cameras, "render_threads");
+    if (threads >= 0) sail::server::SetSoftwareRenderThreads(threads);
+    std::printf("rasteriser threads: %s\n",
+                threads < 0 ? "Mesa's default" : std::to_string(threads).c_str());
   }
   sail::protocol::DdsConfig dds;
   dds.domain_id = sail::testing::TestDomain();

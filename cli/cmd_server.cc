@@ -27,7 +27,7 @@ struct ServerOptions {
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
   std::string encoding = "rgb8";
-  int render_threads = -1;
+  std::string render_threads = "auto";
   std::string state_latency, command_latency, gripper_latency;
   std::vector<std::string> camera_latency;  // [camera:]spec
   std::string latency_file;
@@ -51,7 +51,6 @@ void Run(const ServerOptions& o) {
   config.render = o.render || o.depth;
   config.publish_depth = o.depth;
   config.image_encoding = o.encoding;
-  if (o.render_threads >= 0) server::SetSoftwareRenderThreads(o.render_threads);
   // A latency file first; options given on the command line override its streams.
   if (!o.latency_file.empty()) {
     const LatencyConfig file = LoadLatencyConfig(o.latency_file);
@@ -89,6 +88,15 @@ void Run(const ServerOptions& o) {
   // Load every world before serving any, so a bad file fails fast.
   std::vector<worlds::WorldSpec> specs;
   for (const auto& w : o.worlds) specs.push_back(worlds::LoadWorldSpec(w));
+  // Rasteriser threads for every camera this process renders.
+  if (config.render) {
+    std::vector<worlds::CameraSpec> cameras;
+    for (const auto& spec : specs)
+      cameras.insert(cameras.end(), spec.cameras.begin(), spec.cameras.end());
+    const int threads =
+        server::ParseSoftwareRenderThreads(o.render_threads, cameras, "--render-threads");
+    if (threads >= 0) server::SetSoftwareRenderThreads(threads);
+  }
   protocol::Participant participant(dds);
   std::vector<std::unique_ptr<server::WorldRunner>> runners;
   for (auto& spec : specs)
@@ -157,10 +165,10 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_option("--image-encoding", o->encoding, "Camera frames as rgb8 (raw), jpeg or png")
       ->capture_default_str();
   cmd->add_option("--render-threads", o->render_threads,
-                  "Threads of Mesa's software rasteriser besides the ticking one (-1: Mesa's "
-                  "default, one per core; 0: rasterise on the tick thread, the cheaper choice "
-                  "for small frames in lockstep, see docs/performance.md); no effect on a GPU")
-      ->check(CLI::Range(-1, 64))
+                  "Threads of Mesa's software rasteriser besides the rendering one: auto (0 "
+                  "when every camera has at most 256x256 pixels, else Mesa's default; "
+                  "docs/performance.md has the measurements), mesa (one per core) or a count "
+                  "(0: rasterise on the tick thread); no effect on a GPU")
       ->capture_default_str();
   cmd->add_option("--latency", o->latency_file,
                   "Latency file (YAML: state, command, gripper, cameras, inference -> SPEC; "

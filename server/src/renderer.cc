@@ -833,6 +833,31 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
 
 const RenderStats& Renderer::last_stats() const { return impl_->stats; }
 
+int SuggestedSoftwareRenderThreads(const std::vector<worlds::CameraSpec>& cameras) {
+  if (std::getenv("LP_NUM_THREADS") != nullptr) return -1;  // the user's choice stands
+  for (const auto& c : cameras)
+    if (static_cast<long long>(c.width_px) * c.height_px > kSmallFramePixels) return -1;
+  return 0;
+}
+
+int ParseSoftwareRenderThreads(const std::string& text,
+                               const std::vector<worlds::CameraSpec>& cameras,
+                               const std::string& what) {
+  if (text == "auto") return SuggestedSoftwareRenderThreads(cameras);
+  if (text == "mesa") return -1;
+  size_t used = 0;
+  int n = -1;
+  try {
+    n = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  SAIL_THROW_UNLESS(
+      used == text.size() && n >= 0 && n <= 64,
+      what << " must be 'auto', 'mesa' or a thread count 0..64, got '" << text << "'");
+  return n;
+}
+
 void SetSoftwareRenderThreads(int threads) {
   SAIL_THROW_UNLESS(threads >= 0, "software render threads must be >= 0, got " << threads);
   SAIL_THROW_UNLESS(renderers_built.load() == 0,

@@ -242,6 +242,24 @@ TEST(Renderer, ManyDrawCallsGiveTheSameImageAsOne) {
   EXPECT_THROW(Renderer(world, small), Error);
 }
 
+TEST(Renderer, RasteriserThreadsFollowTheLargestCamera) {
+  ::unsetenv("LP_NUM_THREADS");
+  worlds::CameraSpec small, large;
+  small.width_px = small.height_px = 128;
+  large.width_px = 640;
+  large.height_px = 480;
+  EXPECT_EQ(SuggestedSoftwareRenderThreads({small, small}), 0);
+  EXPECT_EQ(SuggestedSoftwareRenderThreads({small, large}), -1);
+  EXPECT_EQ(ParseSoftwareRenderThreads("auto", {small}, "x"), 0);
+  EXPECT_EQ(ParseSoftwareRenderThreads("mesa", {small}, "x"), -1);
+  EXPECT_EQ(ParseSoftwareRenderThreads("3", {large}, "x"), 3);
+  for (const char* bad : {"", "-1", "two", "3x", "65"})
+    EXPECT_THROW(ParseSoftwareRenderThreads(bad, {small}, "x"), Error) << bad;
+  ::setenv("LP_NUM_THREADS", "1", 1);
+  EXPECT_EQ(SuggestedSoftwareRenderThreads({small}), -1);
+  ::unsetenv("LP_NUM_THREADS");
+}
+
 TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
   EXPECT_THROW(SetSoftwareRenderThreads(-1), Error);
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));

@@ -105,6 +105,19 @@ class Renderer {
 // (no hand-offs to rasteriser threads), large ones less with threads.
 void SetSoftwareRenderThreads(int threads);
 
+// The rasteriser threads that cost least for a process rendering `cameras`
+// (measured, docs/performance.md): 0 when every camera has at most
+// kSmallFramePixels pixels, else -1 (leave Mesa's default); -1 as well when
+// LP_NUM_THREADS is set already (the user's choice stands).
+constexpr int kSmallFramePixels = 256 * 256;
+int SuggestedSoftwareRenderThreads(const std::vector<worlds::CameraSpec>& cameras);
+
+// "auto" (SuggestedSoftwareRenderThreads), "mesa" (-1) or a count >= 0;
+// throws sail::Error naming `what` otherwise.
+int ParseSoftwareRenderThreads(const std::string& text,
+                               const std::vector<worlds::CameraSpec>& cameras,
+                               const std::string& what);
+
 // Appends frames to a video file (OpenCV; MJPG in .avi, mp4v in .mp4).
 class VideoRecorder {
  public:
