@@ -166,7 +166,7 @@ void RegisterServerCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--render-threads", o->render_threads,
                   "Threads of Mesa's software rasteriser besides the rendering one: auto (0 "
-                  "when every camera has at most 256x256 pixels, else Mesa's default; "
+                  "when every camera has at most 128x128 pixels, else Mesa's default; "
                   "docs/performance.md has the measurements), mesa (one per core) or a count "
                   "(0: rasterise on the tick thread); no effect on a GPU")
       ->capture_default_str();

@@ -109,7 +109,7 @@ void SetSoftwareRenderThreads(int threads);
 // (measured, docs/performance.md): 0 when every camera has at most
 // kSmallFramePixels pixels, else -1 (leave Mesa's default); -1 as well when
 // LP_NUM_THREADS is set already (the user's choice stands).
-constexpr int kSmallFramePixels = 256 * 256;
+constexpr int kSmallFramePixels = 128 * 128;
 int SuggestedSoftwareRenderThreads(const std::vector<worlds::CameraSpec>& cameras);
 
 // "auto" (SuggestedSoftwareRenderThreads), "mesa" (-1) or a count >= 0;
