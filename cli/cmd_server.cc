@@ -88,15 +88,14 @@ void Run(const ServerOptions& o) {
   // Load every world before serving any, so a bad file fails fast.
   std::vector<worlds::WorldSpec> specs;
   for (const auto& w : o.worlds) specs.push_back(worlds::LoadWorldSpec(w));
-  // Rasteriser threads for every camera this process renders.
-  if (config.render) {
-    std::vector<worlds::CameraSpec> cameras;
-    for (const auto& spec : specs)
-      cameras.insert(cameras.end(), spec.cameras.begin(), spec.cameras.end());
-    const int threads =
-        server::ParseSoftwareRenderThreads(o.render_threads, cameras, "--render-threads");
-    if (threads >= 0) server::SetSoftwareRenderThreads(threads);
-  }
+  // Rasteriser threads for every camera this process renders (checked even
+  // when nothing is rendered).
+  std::vector<worlds::CameraSpec> cameras;
+  for (const auto& spec : specs)
+    cameras.insert(cameras.end(), spec.cameras.begin(), spec.cameras.end());
+  const int threads =
+      server::ParseSoftwareRenderThreads(o.render_threads, cameras, "--render-threads");
+  if (config.render && threads >= 0) server::SetSoftwareRenderThreads(threads);
   protocol::Participant participant(dds);
   std::vector<std::unique_ptr<server::WorldRunner>> runners;
   for (auto& spec : specs)

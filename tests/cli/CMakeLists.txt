@@ -36,6 +36,10 @@ add_test(NAME cli.server_malformed_world
 set_tests_properties(cli.server_malformed_world PROPERTIES PASS_REGULAR_EXPRESSION "is not valid YAML: line" LABELS unit)
 add_test(NAME cli.server_unknown_world COMMAND sail server --world moon_base --duration-s 1)
 set_tests_properties(cli.server_unknown_world PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'moon_base'" LABELS unit)
+add_test(NAME cli.server_bad_render_threads
+         COMMAND sail server --render --render-threads many --duration-s 1)
+set_tests_properties(cli.server_bad_render_threads PROPERTIES PASS_REGULAR_EXPRESSION
+  "--render-threads must be 'auto', 'mesa' or a thread count 0..64, got 'many'" LABELS unit)
 add_test(NAME cli.server_lists_worlds COMMAND sail server --list-worlds)
 set_tests_properties(cli.server_lists_worlds PROPERTIES PASS_REGULAR_EXPRESSION "dual_ur5_table" LABELS unit)
 
