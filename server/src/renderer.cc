@@ -510,10 +510,11 @@ struct Renderer::Impl {
       if (outside) return -1;
     }
     if (max_px <= 0) return 0;
-    // Nearest distance of the bounding sphere; error_m projects to
-    // error_m * focal / distance pixels.
-    const double distance_m = std::max(view.near_m, c.norm() - r);
-    return static_cast<int>(ChooseLevel(mesh, max_px * distance_m / view.focal_px));
+    // Nearest depth of the bounding sphere: an error of error_m at depth z
+    // spans at most about error_m * focal / z pixels (the depth, not the
+    // distance, which would understate it off the optical axis).
+    const double depth_m = std::max(view.near_m, c.z() - r);
+    return static_cast<int>(ChooseLevel(mesh, max_px * depth_m / view.focal_px));
   }
 
   // Draws the scene with `prog` in as few calls as the Scene block allows,

@@ -54,7 +54,7 @@ struct RenderOutputs {
 
 struct RendererOptions {
   // A mesh is drawn at the coarsest level of detail whose geometric error,
-  // projected at the mesh's nearest distance to the camera, is at most this
+  // projected at the mesh's nearest depth in the camera, is at most this
   // many pixels (shadow-map texels in the shadow pass). 0: full detail.
   double lod_max_error_px = 0.5;
   // Skip drawables whose bounding sphere lies outside the camera's frustum.
