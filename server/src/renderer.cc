@@ -286,6 +286,10 @@ struct DrawableData {
   Eigen::Vector4f color;
   std::array<int32_t, 4> info;
 };
+// Bytes of the Scene block per drawable: a mat4, a vec4 and an ivec4.
+constexpr size_t kBlockBytesPerDrawable =
+    sizeof(Matrix4f) + sizeof(Eigen::Vector4f) + sizeof(std::array<int32_t, 4>);
+static_assert(kBlockBytesPerDrawable == 96, "std140: mat4 64 + vec4 16 + ivec4 16 bytes");
 
 struct Target {
   GLuint fbo = 0, color = 0, segment = 0, depth = 0;
@@ -347,10 +351,10 @@ struct Renderer::Impl {
   Eigen::Vector3d light_dir{-0.35, 0.25, -1.0};
   Eigen::Vector3d scene_centre{0, 0, 0};
   size_t triangles = 0;
-  // The shadow map is redrawn only when a drawable moved (or changed colour)
-  // since it was drawn: every camera of the same tick shares it.
+  // The shadow map is redrawn only when a drawable moved since it was drawn
+  // (shadow_data holds the entries it was drawn with; empty before the
+  // first): every camera of the same tick shares it.
   std::vector<DrawableData> data, shadow_data;
-  bool shadow_valid = false;
   RenderStats stats;
   // Per pass, reused.
   std::vector<GLsizei> counts;
@@ -475,7 +479,7 @@ struct Renderer::Impl {
   // arrays one after the other, each of max_drawables entries.
   void UploadBlock(size_t first, size_t last) {
     const size_t n = static_cast<size_t>(max_drawables);
-    block.resize(n * (sizeof(Matrix4f) + 2 * sizeof(Eigen::Vector4f)));
+    block.resize(n * kBlockBytesPerDrawable);
     uint8_t* models = block.data();
     uint8_t* colors = models + n * sizeof(Matrix4f);
     uint8_t* infos = colors + n * sizeof(Eigen::Vector4f);
@@ -484,7 +488,7 @@ struct Renderer::Impl {
       std::memcpy(models + k * sizeof(Matrix4f), data[i].model.data(), sizeof(Matrix4f));
       std::memcpy(colors + k * sizeof(Eigen::Vector4f), data[i].color.data(),
                   sizeof(Eigen::Vector4f));
-      std::memcpy(infos + k * 16, data[i].info.data(), 16);
+      std::memcpy(infos + k * sizeof(data[i].info), data[i].info.data(), sizeof(data[i].info));
     }
     glBindBuffer(GL_UNIFORM_BUFFER, ubo);
     glBufferSubData(GL_UNIFORM_BUFFER, 0, static_cast<GLsizeiptr>(block.size()), block.data());
@@ -499,10 +503,10 @@ struct Renderer::Impl {
       if (!drawables[i].casts_shadow) return -1;
       return static_cast<int>(ChooseLevel(mesh, max_px > 0 ? max_px / view.texels_per_m : 0.0));
     }
-    const Eigen::Vector3d centre_world =
-        data[i].model.cast<double>().topLeftCorner<3, 3>() * mesh.centre.cast<double>() +
-        data[i].model.cast<double>().topRightCorner<3, 1>();
-    const Eigen::Vector3d c = view.world_to_camera * centre_world;
+    const Eigen::Matrix4d model = data[i].model.cast<double>();
+    const Eigen::Vector3d c =
+        view.world_to_camera *
+        (model.topLeftCorner<3, 3>() * mesh.centre.cast<double>() + model.topRightCorner<3, 1>());
     const double r = mesh.radius_m;
     if (options.frustum_culling) {
       bool outside = c.z() + r < view.near_m || c.z() - r > view.far_m;
@@ -574,7 +578,7 @@ Renderer::Renderer(const SimWorld& world, RendererOptions options)
   // (llvmpipe: 64 KiB), at most 256.
   GLint block_bytes = 0;
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
-  m.max_drawables = std::clamp(block_bytes / static_cast<int>(sizeof(Matrix4f) + 32), 1, 256);
+  m.max_drawables = std::clamp(block_bytes / static_cast<int>(kBlockBytesPerDrawable), 1, 256);
   SAIL_THROW_UNLESS(
       options.max_drawables_per_call >= 0,
       "renderer: max_drawables_per_call must be >= 0, got " << options.max_drawables_per_call);
@@ -645,9 +649,10 @@ Renderer::Renderer(const SimWorld& world, RendererOptions options)
   m.UploadScene();
   glGenBuffers(1, &m.ubo);
   glBindBuffer(GL_UNIFORM_BUFFER, m.ubo);
-  glBufferData(GL_UNIFORM_BUFFER,
-               static_cast<GLsizeiptr>(m.max_drawables) * (sizeof(Matrix4f) + 32), nullptr,
-               GL_DYNAMIC_DRAW);
+  glBufferData(
+      GL_UNIFORM_BUFFER,
+      static_cast<GLsizeiptr>(static_cast<size_t>(m.max_drawables) * kBlockBytesPerDrawable),
+      nullptr, GL_DYNAMIC_DRAW);
 
   // The light's shadow box centres on the objects and robots.
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -733,7 +738,7 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   // Shadow pass from the light, only when something moved since the last
   // one: every camera of the same tick shares it.
   const bool moved =
-      !m.shadow_valid || m.shadow_data.size() != m.data.size() ||
+      m.shadow_data.size() != m.data.size() ||
       !std::equal(m.data.begin(), m.data.end(), m.shadow_data.begin(),
                   [](const DrawableData& a, const DrawableData& b) { return a.model == b.model; });
   if (moved) {
@@ -751,7 +756,6 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
     m.stats.shadow_triangles = m.DrawScene(m.shadow_program, shadow_view);
     glDisable(GL_POLYGON_OFFSET_FILL);
     m.shadow_data = m.data;
-    m.shadow_valid = true;
   }
   m.stats.shadow_reused = !moved;
 
