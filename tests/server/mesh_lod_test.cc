@@ -6,9 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include "../../server/src/render_mesh.h"
+#include "robot_meshes.h"
 #include "sail/common/check.h"
 
 namespace sail::server {
@@ -36,35 +35,32 @@ double SignedVolume(const IndexedMesh& m, size_t level) {
 
 TEST(MeshLod, RobotMeshesGetCoarserLevelsWithGrowingErrors) {
   int simplified = 0;
-  for (const auto& robot : std::filesystem::directory_iterator(kData + "/robots")) {
-    if (!std::filesystem::is_directory(robot.path() / "meshes")) continue;
-    for (const auto& f : std::filesystem::directory_iterator(robot.path() / "meshes")) {
-      const RenderMesh raw = LoadRenderMesh(f.path().string());
-      const IndexedMesh m = BuildIndexedMesh(raw);
-      ASSERT_FALSE(m.levels.empty());
-      EXPECT_EQ(m.triangles(0), raw.triangles()) << f.path();
-      EXPECT_EQ(m.levels[0].error_m, 0.0);
-      for (size_t k = 1; k < m.levels.size(); ++k) {
-        EXPECT_LT(m.triangles(k), m.triangles(k - 1)) << f.path() << " level " << k;
-        EXPECT_GE(m.levels[k].error_m, m.levels[k - 1].error_m) << f.path() << " level " << k;
-        EXPECT_GE(m.triangles(k), 12u);
-        // Within the cap: a twentieth of the mesh's extent.
-        EXPECT_LE(m.levels[k].error_m, 0.05 * 2.0 * m.radius_m + 1e-9) << f.path();
-      }
-      for (uint32_t i : m.indices) ASSERT_LT(i, m.vertices.size());
-      // Every vertex lies in the bounding sphere.
-      for (const RenderVertex& v : m.vertices)
-        EXPECT_LE((Eigen::Vector3f(v.position) - m.centre).norm(), m.radius_m + 1e-6f);
-      if (m.levels.size() > 1) {
-        ++simplified;
-        // Closed and outward-wound: the coarsest level neither turns inside
-        // out nor collapses flat (rounded parts lose some volume: a
-        // cylinder's 18 sides become a few).
-        const double v0 = SignedVolume(m, 0), vn = SignedVolume(m, m.levels.size() - 1);
-        EXPECT_GT(v0, 0.0) << f.path();
-        EXPECT_GT(vn / v0, 0.5) << f.path() << " coarsest of " << m.levels.size();
-        EXPECT_LT(vn / v0, 1.05) << f.path() << " coarsest of " << m.levels.size();
-      }
+  for (const std::string& path : testing::RobotMeshFiles(kData)) {
+    const RenderMesh raw = LoadRenderMesh(path);
+    const IndexedMesh m = BuildIndexedMesh(raw);
+    ASSERT_FALSE(m.levels.empty());
+    EXPECT_EQ(m.triangles(0), raw.triangles()) << path;
+    EXPECT_EQ(m.levels[0].error_m, 0.0);
+    for (size_t k = 1; k < m.levels.size(); ++k) {
+      EXPECT_LT(m.triangles(k), m.triangles(k - 1)) << path << " level " << k;
+      EXPECT_GE(m.levels[k].error_m, m.levels[k - 1].error_m) << path << " level " << k;
+      EXPECT_GE(m.triangles(k), 12u);
+      // Within the cap: a twentieth of the mesh's extent.
+      EXPECT_LE(m.levels[k].error_m, 0.05 * 2.0 * m.radius_m + 1e-9) << path;
+    }
+    for (uint32_t i : m.indices) ASSERT_LT(i, m.vertices.size());
+    // Every vertex lies in the bounding sphere.
+    for (const RenderVertex& v : m.vertices)
+      EXPECT_LE((Eigen::Vector3f(v.position) - m.centre).norm(), m.radius_m + 1e-6f);
+    if (m.levels.size() > 1) {
+      ++simplified;
+      // Closed and outward-wound: the coarsest level neither turns inside
+      // out nor collapses flat (rounded parts lose some volume: a
+      // cylinder's 18 sides become a few).
+      const double v0 = SignedVolume(m, 0), vn = SignedVolume(m, m.levels.size() - 1);
+      EXPECT_GT(v0, 0.0) << path;
+      EXPECT_GT(vn / v0, 0.5) << path << " coarsest of " << m.levels.size();
+      EXPECT_LT(vn / v0, 1.05) << path << " coarsest of " << m.levels.size();
     }
   }
   EXPECT_GT(simplified, 10) << "the robot meshes should have levels of detail";

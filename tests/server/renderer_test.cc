@@ -13,6 +13,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "../../server/src/render_mesh.h"
+#include "robot_meshes.h"
 #include "sail/common/check.h"
 
 namespace sail::server {
@@ -381,14 +382,11 @@ int InwardTriangles(const RenderMesh& m) {
 
 TEST(RenderMesh, EveryRobotMeshIsWoundOutwardSoBackFacesCanBeCulled) {
   int meshes = 0;
-  for (const auto& robot : std::filesystem::directory_iterator(kData + "/robots")) {
-    if (!std::filesystem::is_directory(robot.path() / "meshes")) continue;
-    for (const auto& f : std::filesystem::directory_iterator(robot.path() / "meshes")) {
-      const RenderMesh m = LoadRenderMesh(f.path().string());
-      ASSERT_GT(m.triangles(), 0u) << f.path();
-      EXPECT_EQ(InwardTriangles(m), 0) << f.path() << " of " << m.triangles() << " triangles";
-      ++meshes;
-    }
+  for (const std::string& path : testing::RobotMeshFiles(kData)) {
+    const RenderMesh m = LoadRenderMesh(path);
+    ASSERT_GT(m.triangles(), 0u) << path;
+    EXPECT_EQ(InwardTriangles(m), 0) << path << " of " << m.triangles() << " triangles";
+    ++meshes;
   }
   EXPECT_GT(meshes, 20);
 }
