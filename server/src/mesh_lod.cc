@@ -71,14 +71,14 @@ IndexedMesh BuildIndexedMesh(const RenderMesh& mesh, size_t min_triangles,
   const float extent_m = meshopt_simplifyScale(positions, m.vertices.size(), sizeof(RenderVertex));
   std::vector<uint32_t> simplified(original.size());
   size_t previous = original.size();
-  while (previous / 3 / 2 >= min_triangles) {
-    const size_t target = previous / 2 / 3 * 3;
+  while (previous * 7 / 10 / 3 >= min_triangles) {
+    const size_t target = previous * 7 / 10 / 3 * 3;
     float error = 0.0f;
     const size_t n = meshopt_simplify(simplified.data(), original.data(), original.size(),
                                       positions, m.vertices.size(), sizeof(RenderVertex), target,
                                       static_cast<float>(max_error_fraction), 0, &error);
     // Stalled (the error cap or the mesh's topology stops it) or too coarse.
-    if (n == 0 || n > previous * 9 / 10 || n / 3 < min_triangles) break;
+    if (n == 0 || n > previous * 19 / 20 || n / 3 < min_triangles) break;
     // Errors never decrease with the level (ChooseLevel relies on it).
     const double error_m = std::max(m.levels.back().error_m, static_cast<double>(error) * extent_m);
     m.levels.push_back(

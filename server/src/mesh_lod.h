@@ -34,8 +34,9 @@ struct IndexedMesh {
 };
 
 // Welds bit-identical vertices of a triangle list (the rasteriser then shades
-// each shared vertex once) and builds levels with about 1/2, 1/4, ... of the
-// triangles, stopping when simplification stalls, when a level would have
+// each shared vertex once) and builds levels with about 70 %, 49 %, ... of
+// the triangles (a finer ladder than halving lets the renderer pick a level
+// nearer its error bound), stopping when simplification stalls, when a level would have
 // fewer than `min_triangles`, or when its error exceeds `max_error_fraction`
 // of the mesh's extent. Faces keep their winding (back-face culling stays
 // valid); seams between differently shaded faces are kept.

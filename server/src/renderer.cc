@@ -47,7 +47,6 @@ layout(location = 2) in vec2 a_uv;
 layout(location = 3) in uint a_drawable;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
-out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_light;
@@ -57,7 +56,6 @@ flat out int v_layer;
 void main() {
   int i = int(a_drawable) - u_first;
   vec4 w = u_model[i] * vec4(a_pos, 1.0);
-  v_world = w.xyz;
   v_normal = mat3(u_model[i]) * a_normal;
   v_uv = a_uv;
   v_light = u_light_view_proj * w;
@@ -68,7 +66,6 @@ void main() {
 })";
 
 const char* kFragmentShader = R"(
-in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_light;
@@ -79,7 +76,7 @@ uniform bool u_textured;
 uniform sampler2DArray u_textures;
 uniform sampler2DShadow u_shadow;
 uniform vec3 u_light_dir;
-uniform vec3 u_eye;
+uniform vec3 u_half;                // Blinn-Phong half vector, viewer at infinity
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_segment;
 void main() {
@@ -98,9 +95,8 @@ void main() {
   float bias = max(0.006 * (1.0 - dot(n, l)), 0.0015);  // slope-scaled against acne
   float lit = texture(u_shadow, vec3(p.xy, p.z - bias));
   if (p.z > 1.0 || p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0) lit = 1.0;
-  vec3 h = normalize(l + normalize(u_eye - v_world));
   // Blinn-Phong exponent 32 by five squarings (pow is exp and log in software).
-  float s = max(dot(n, h), 0.0);
+  float s = max(dot(n, u_half), 0.0);
   s *= s; s *= s; s *= s; s *= s; s *= s;
   float specular = s * 0.2;
   o_color = vec4(base * (0.35 + 0.65 * diffuse * lit) + vec3(specular * lit), 1.0);
@@ -765,8 +761,11 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   glViewport(0, 0, cam.width_px, cam.height_px);
   const GLfloat sky[] = {0.80f, 0.84f, 0.90f, 1.0f};
   const GLuint none[] = {0, 0, 0, 0};
+  // Segment ids are written only when asked for: one target less to store.
+  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(outputs.segmentation ? 2 : 1, buffers);
   glClearBufferfv(GL_COLOR, 0, sky);
-  glClearBufferuiv(GL_COLOR, 1, none);
+  if (outputs.segmentation) glClearBufferuiv(GL_COLOR, 1, none);
   glClear(GL_DEPTH_BUFFER_BIT);
   glUseProgram(m.program);
   const Matrix4f view_proj = Projection(cam) * View(cam);
@@ -775,8 +774,11 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
                      light.data());
   const Eigen::Vector3f light_dir = m.light_dir.normalized().cast<float>();
   glUniform3fv(glGetUniformLocation(m.program, "u_light_dir"), 1, light_dir.data());
-  const Eigen::Vector3f eye = cam.pose.translation().cast<float>();
-  glUniform3fv(glGetUniformLocation(m.program, "u_eye"), 1, eye.data());
+  // A viewer at infinity along the optical axis (OpenGL's fixed-function
+  // default): one half vector per frame instead of two normalisations per
+  // pixel, an eighth of a small frame's cost in software.
+  const Eigen::Vector3f half = (-light_dir - cam.pose.rotation().col(2).cast<float>()).normalized();
+  glUniform3fv(glGetUniformLocation(m.program, "u_half"), 1, half.data());
   glUniform1i(glGetUniformLocation(m.program, "u_textures"), 0);
   glUniform1i(glGetUniformLocation(m.program, "u_shadow"), 1);
   glActiveTexture(GL_TEXTURE0);

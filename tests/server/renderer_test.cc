@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -210,6 +211,14 @@ TEST(Renderer, OutputsAsRequestedAndTheShadowMapIsSharedWithinATick) {
   EXPECT_EQ(renderer.last_stats().shadow_triangles, 0u);
   renderer.Render(world, front, &all);
   EXPECT_EQ(all.rgb, rgb_only.rgb);
+  // Segment ids written again after a frame that skipped them.
+  CameraImage first;
+  fresh.Render(world, front, &first);
+  EXPECT_EQ(all.segmentation, first.segmentation);
+  EXPECT_GT(std::count_if(all.segmentation.begin(), all.segmentation.end(),
+                          [](uint16_t id) { return id >= 1000; }),
+            100);  // the robot is in view
+  EXPECT_EQ(all.depth_m, first.depth_m);
   EXPECT_EQ(all.depth_m.size(), all.rgb.size() / 3);
   // The robot moves (within the same tick): the next frame draws its shadow
   // anew, and matches a renderer that never saw the earlier state.
