@@ -222,16 +222,21 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
               o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }
 
-// --eval-domain and --eval-dds-config: where `sail eval --remote` and
-// `sail worker` meet.
+// --eval-domain, --eval-dds-config and --eval-security: where and how
+// `sail eval --remote` and `sail worker` meet.
 void AddWorkerChannelOptions(CLI::App* c, int* domain, std::string* dds_config,
-                             const std::string& domain_help) {
+                             std::string* security_dir, const std::string& domain_help) {
   c->add_option("--eval-domain", *domain, domain_help)
       ->capture_default_str()
       ->check(CLI::Range(0, 232));
   c->add_option("--eval-dds-config", *dds_config,
                 "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
                 "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");
+  c->add_option("--eval-security", *security_dir,
+                "DDS Security on the worker channel: a directory of keys made by "
+                "scripts/make-eval-keys.sh (authenticated, access-controlled, encrypted; only "
+                "peers whose keys the same CA signed are heard; --eval-domain <= 230)")
+      ->check(CLI::ExistingDirectory);
 }
 
 void AddCommonOptions(CLI::App* c, EvalOptions* o) {
@@ -259,6 +264,7 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");
   AddWorkerChannelOptions(c, &o->config.eval_domain, &o->config.eval_dds_config,
+                          &o->config.eval_security_dir,
                           "DDS domain where workers announce themselves (with --remote)");
   c->add_option("--worker-timeout-s", o->config.worker_timeout_s,
                 "a remote worker unheard this long is lost; its episode runs again elsewhere")
@@ -279,7 +285,8 @@ void RegisterWorkerCommand(CLI::App& app) {
       "`sail server` and client pair, with this host's checkpoints (refused when they differ "
       "from the coordinator's). Runs until interrupted.");
   c->add_option("--name", w->name, "unique worker name (default: <host>/<pid>)");
-  AddWorkerChannelOptions(c, &w->eval_domain, &w->dds_config, "DDS domain of the worker channel");
+  AddWorkerChannelOptions(c, &w->eval_domain, &w->dds_config, &w->security_dir,
+                          "DDS domain of the worker channel");
   c->add_option("--policies", w->policies_dir, "checkpoints root")->capture_default_str();
   c->add_option("--log-dir", w->log_dir, "where its servers write their logs")
       ->capture_default_str();

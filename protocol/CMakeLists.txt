@@ -6,3 +6,13 @@ sail_add_library(sail_protocol
   SOURCES src/dds.cc
   PUBLIC_DEPS sail_common
   PRIVATE_DEPS sail_msgs_idl CycloneDDS::ddsc)
+
+# DDS Security's builtin plugins (authentication, access control,
+# cryptography): Debian ships them beside libddsc, outside the loader's path,
+# so participants name them by their full path.
+find_library(SAIL_DDS_SECURITY_AUTH dds_security_auth
+  PATH_SUFFIXES libddsc0debian REQUIRED
+  DOC "Cyclone DDS's builtin authentication plugin")
+get_filename_component(SAIL_DDS_SECURITY_PLUGIN_DIR "${SAIL_DDS_SECURITY_AUTH}" DIRECTORY)
+target_compile_definitions(sail_protocol PRIVATE
+  SAIL_DDS_SECURITY_PLUGIN_DIR="${SAIL_DDS_SECURITY_PLUGIN_DIR}")

@@ -24,6 +24,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # network namespaces standing in for a second host (remote eval worker test)
   iproute2
+  # keys for a secured evaluation channel (scripts/make-eval-keys.sh)
+  openssl
 )
 
 missing=()

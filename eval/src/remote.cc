@@ -37,11 +37,21 @@ namespace topics = protocol::topics;
 constexpr double kHeartbeatPeriodS = 0.5;
 constexpr double kPollS = 0.2;
 
-protocol::DdsConfig ChannelConfig(int domain, const std::string& xml) {
+protocol::DdsConfig ChannelConfig(int domain, const std::string& xml,
+                                  const std::string& security_dir) {
+  // The access-control plugin reads domain ids up to 230 only.
+  SAIL_THROW_UNLESS(security_dir.empty() || domain <= 230,
+                    "a secured evaluation channel needs --eval-domain <= 230, got " << domain);
   protocol::DdsConfig d;
   d.domain_id = domain;
   d.config_file = xml;
+  d.security_dir = security_dir;
   return d;
+}
+
+std::string ChannelName(int domain, const std::string& security_dir) {
+  return "DDS domain " + std::to_string(domain) +
+         (security_dir.empty() ? " (open)" : " (secured, keys " + security_dir + ")");
 }
 
 std::string HostName() {
@@ -171,7 +181,7 @@ std::string CheckpointDigest(const std::string& dir) {
 int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
                      const WorkerLog& log) {
   const std::string name = c.name.empty() ? DefaultPeerName() : c.name;
-  protocol::Participant p(ChannelConfig(c.eval_domain, c.dds_config));
+  protocol::Participant p(ChannelConfig(c.eval_domain, c.dds_config, c.security_dir));
   protocol::Publisher<protocol::EvalWorkerMsg> announce(p, topics::EvalWorkers(),
                                                         protocol::Qos::kSensor);
   protocol::Subscriber<protocol::EvalJobMsg> jobs(p, topics::EvalJobs(), protocol::Qos::kLatched);
@@ -209,7 +219,7 @@ int ServeEvaluations(const WorkerConfig& c, const std::function<bool()>& stop,
       thread.join();
     }
   } stop_heartbeat{done, heartbeat};
-  say("worker '" + name + "' on DDS domain " + std::to_string(c.eval_domain) +
+  say("worker '" + name + "' on " + ChannelName(c.eval_domain, c.security_dir) +
       ", waiting for jobs");
 
   // Jobs addressed to this worker, each once (a latched job is heard again
@@ -265,7 +275,7 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
     // Unique per evaluation: workers skip job ids they already ran per coordinator.
     const std::string me =
         DefaultPeerName() + "/" + std::to_string(Clock::now().time_since_epoch().count());
-    protocol::Participant p(ChannelConfig(c.eval_domain, c.eval_dds_config));
+    protocol::Participant p(ChannelConfig(c.eval_domain, c.eval_dds_config, c.eval_security_dir));
     protocol::Subscriber<protocol::EvalWorkerMsg> announcements(p, topics::EvalWorkers(),
                                                                 protocol::Qos::kSensor);
     protocol::Publisher<protocol::EvalJobMsg> jobs(p, topics::EvalJobs(), protocol::Qos::kLatched);
@@ -275,9 +285,10 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
     waitset.Attach(announcements);
     waitset.Attach(results);
     std::fprintf(stderr,
-                 "eval: coordinator %s hands episodes to workers on DDS domain %d (start "
-                 "'sail worker --eval-domain %d' on any host)\n",
-                 me.c_str(), c.eval_domain, c.eval_domain);
+                 "eval: coordinator %s hands episodes to workers on %s (start "
+                 "'sail worker --eval-domain %d%s' on any host)\n",
+                 me.c_str(), ChannelName(c.eval_domain, c.eval_security_dir).c_str(), c.eval_domain,
+                 c.eval_security_dir.empty() ? "" : " --eval-security <its keys>");
 
     std::map<std::string, RemoteWorker> workers;
     std::map<uint64_t, Job> in_flight;

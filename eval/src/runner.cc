@@ -238,6 +238,10 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
                                          const std::string& video_dir) {
   SAIL_THROW_UNLESS(c.scenarios >= 1 && c.trials >= 1, "eval: needs scenarios and trials >= 1");
   SAIL_THROW_UNLESS(c.workers >= 0 && c.workers <= 16, "eval: workers must be in [0, 16]");
+  // The access-control plugin reads domain ids up to 230 only.
+  SAIL_THROW_UNLESS(
+      !c.remote || c.eval_security_dir.empty() || c.eval_domain <= 230,
+      "eval: a secured evaluation channel needs --eval-domain <= 230, got " << c.eval_domain);
   for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail here
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.

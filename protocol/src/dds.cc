@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -521,6 +522,44 @@ int DomainFromEnvironment(int fallback) {
 
 // ---------------------------------------------------------------- Participant
 
+namespace {
+
+// Participant QoS naming the builtin security plugins and the key files of
+// `dir` (DDS Security 1.1, section 9: the dds.sec.* properties).
+dds_qos_t* SecurityQos(const std::string& dir) {
+  const std::string plugins = SAIL_DDS_SECURITY_PLUGIN_DIR;
+  auto file = [&](const char* name) {
+    const std::string path = std::filesystem::absolute(dir + "/" + name).string();
+    SAIL_THROW_UNLESS(std::ifstream(path).good(),
+                      "DDS Security: '" << path
+                                        << "' is missing (scripts/make-eval-keys.sh makes the "
+                                           "keys of a secured channel)");
+    return "file:" + path;
+  };
+  const std::pair<const char*, std::string> props[] = {
+      {"dds.sec.auth.library.path", plugins + "/libdds_security_auth.so"},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.auth.identity_ca", file("identity_ca.pem")},
+      {"dds.sec.auth.identity_certificate", file("identity.pem")},
+      {"dds.sec.auth.private_key", file("identity_key.pem")},
+      {"dds.sec.access.library.path", plugins + "/libdds_security_ac.so"},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.access.permissions_ca", file("permissions_ca.pem")},
+      {"dds.sec.access.governance", file("governance.p7s")},
+      {"dds.sec.access.permissions", file("permissions.p7s")},
+      {"dds.sec.crypto.library.path", plugins + "/libdds_security_crypto.so"},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+  };
+  dds_qos_t* qos = dds_create_qos();
+  for (const auto& [name, value] : props) dds_qset_prop(qos, name, value.c_str());
+  return qos;
+}
+
+}  // namespace
+
 Participant::Participant(const DdsConfig& config) {
   SAIL_THROW_UNLESS(config.domain_id >= 0 && config.domain_id <= 232,
                     "DDS domain id must be in 0..232, got " << config.domain_id);
@@ -541,9 +580,18 @@ Participant::Participant(const DdsConfig& config) {
   }
   domain_ = config.domain_id;
   spin_wait_s_ = config.spin_wait_s;
+  dds_qos_t* qos = config.security_dir.empty() ? nullptr : SecurityQos(config.security_dir);
   participant_ =
-      Check(dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), nullptr, nullptr),
-            "create participant");
+      dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
+  if (qos) dds_delete_qos(qos);
+  SAIL_THROW_UNLESS(participant_ >= 0 || config.security_dir.empty(),
+                    "DDS Security: the keys in '"
+                        << config.security_dir << "' are rejected (" << dds_strretcode(participant_)
+                        << "): identity.pem must be signed by identity_ca.pem, and permissions.p7s "
+                           "and governance.p7s by permissions_ca.pem, with a grant for "
+                           "identity.pem's subject on domain "
+                        << config.domain_id << " (scripts/make-eval-keys.sh makes such a set)");
+  Check(participant_, "create participant");
   ++it->second.second;
 }
 

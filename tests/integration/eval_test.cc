@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -197,15 +199,20 @@ TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
 
 // A `sail worker` process: its own server/client pair on `pair_domain`, the
 // worker channel on `eval_domain`, checkpoints from `policies`.
+// `security`: its DDS Security keys (empty: an open channel).
 std::unique_ptr<ChildProcess> StartWorker(const std::string& name, const std::string& policies,
                                           int pair_domain, int eval_domain, int max_jobs,
-                                          const std::string& dir) {
-  auto w = std::make_unique<ChildProcess>(
-      std::vector<std::string>{SAIL_EXECUTABLE, "worker", "--name", name, "--eval-domain",
-                               std::to_string(eval_domain), "--domain", std::to_string(pair_domain),
-                               "--policies", policies, "--log-dir", dir + "/" + name, "--max-jobs",
-                               std::to_string(max_jobs)},
-      dir + "/" + name + ".log");
+                                          const std::string& dir,
+                                          const std::string& security = "") {
+  std::vector<std::string> argv = {SAIL_EXECUTABLE, "worker",
+                                   "--name",        name,
+                                   "--eval-domain", std::to_string(eval_domain),
+                                   "--domain",      std::to_string(pair_domain),
+                                   "--policies",    policies,
+                                   "--log-dir",     dir + "/" + name,
+                                   "--max-jobs",    std::to_string(max_jobs)};
+  if (!security.empty()) argv.insert(argv.end(), {"--eval-security", security});
+  auto w = std::make_unique<ChildProcess>(argv, dir + "/" + name + ".log");
   EXPECT_TRUE(w->started());
   EXPECT_TRUE(w->WaitForLog("waiting for jobs", 30.0)) << w->log();
   return w;
@@ -240,6 +247,52 @@ TEST(EvalRemote, ARemoteWorkersRecordsEqualALocalPairs) {
   const std::vector<eval::EpisodeRecord> here = eval::RunEvaluation(local, {});
   ASSERT_EQ(here.size(), 2u);
   for (size_t k = 0; k < 2; ++k) EXPECT_EQ(eval::ToJsonLine(remote[k]), eval::ToJsonLine(here[k]));
+  fs::remove_all(root);
+}
+
+// A secured channel (DDS Security, keys from scripts/make-eval-keys.sh):
+// a worker with keys from another CA and one without keys are never heard,
+// though they wait from the start; the episode runs on the fleet's worker.
+TEST(EvalRemote, ASecuredChannelHearsOnlyItsOwnFleet) {
+  const std::string root = FreshDir("sail_eval_secured_");
+  const std::string script = DataPath("scripts/make-eval-keys.sh");
+  ASSERT_EQ(std::system((script + " " + root + "/fleet coord w1 >/dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((script + " " + root + "/other rogue >/dev/null").c_str()), 0);
+  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
+  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
+  c.server_executable = SAIL_EXECUTABLE;
+  const int domain = testing::TestDomain();
+  c.remote = true;
+  c.workers = 0;
+  c.eval_domain = domain + 1;
+  c.eval_security_dir = root + "/fleet/coord";
+
+  std::unique_ptr<ChildProcess> rogue =
+      StartWorker("rogue", c.policies_dir, domain, domain + 1, 1, root, root + "/other/rogue");
+  std::unique_ptr<ChildProcess> open =
+      StartWorker("open", c.policies_dir, domain, domain + 1, 1, root);
+  std::vector<eval::EpisodeRecord> records;
+  std::thread coordinator([&] { records = eval::RunEvaluation(c, {}); });
+  std::this_thread::sleep_for(std::chrono::seconds(5));  // an open channel hands out a job in ~1 s
+  std::unique_ptr<ChildProcess> member =
+      StartWorker("w1", c.policies_dir, domain, domain + 1, 1, root, root + "/fleet/w1");
+  coordinator.join();
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_TRUE(member->Wait(30.0)) << member->log();
+  EXPECT_NE(member->log().find("job 1 done"), std::string::npos) << member->log();
+  EXPECT_NE(member->log().find("secured"), std::string::npos) << member->log();
+  EXPECT_EQ(rogue->log().find(" done"), std::string::npos) << rogue->log();
+  EXPECT_EQ(open->log().find(" done"), std::string::npos) << open->log();
+  // Keys for domain ids the access-control plugin cannot read: a clear error.
+  eval::EvalConfig high = c;
+  high.eval_domain = 231;
+  high.results_path = root + "/high.jsonl";
+  try {
+    eval::RunEvaluation(high, {});
+    FAIL() << "a secured channel on domain 231 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--eval-domain <= 230"), std::string::npos) << e.what();
+  }
   fs::remove_all(root);
 }
 

@@ -53,9 +53,13 @@ class ServerProcessTest : public ::testing::Test {
   }
 
   static constexpr double kServerStart_s = 120.0;
-  protocol::DdsConfig domain_{
-      TestDomain(), std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml",
-      0.0};  // a client: block on the waitset at once
+  // A client: blocks on the waitset at once (spin_wait_s 0).
+  protocol::DdsConfig domain_ = [] {
+    protocol::DdsConfig d;
+    d.domain_id = TestDomain();
+    d.config_file = std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml";
+    return d;
+  }();
   std::string log_ = "/tmp/sail_server_test_" + std::to_string(::getpid()) + ".log";
   std::unique_ptr<ChildProcess> server_;
   std::unique_ptr<protocol::Participant> participant_;

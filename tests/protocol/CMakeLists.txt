@@ -1,1 +1,10 @@
 sail_add_test(protocol_test SOURCES dds_test.cc DEPS sail_protocol LABELS unit)
+
+# DDS Security: two fleets of keys from scripts/make-eval-keys.sh (openssl),
+# a publishing peer in a process of its own.
+add_executable(sail_dds_security_peer dds_security_peer.cc)
+target_link_libraries(sail_dds_security_peer PRIVATE sail_protocol)
+sail_add_test(protocol_security_test SOURCES dds_security_test.cc DEPS sail_protocol LABELS unit)
+target_compile_definitions(protocol_security_test PRIVATE
+  SAIL_DDS_SECURITY_PEER="$<TARGET_FILE:sail_dds_security_peer>")
+add_dependencies(protocol_security_test sail_dds_security_peer)

@@ -25,6 +25,10 @@ struct WorkerConfig {
   // shipped loopback configuration. The worker's own server/client pair
   // always uses $SAIL_DDS_CONFIG or loopback.
   std::string dds_config;
+  // DDS Security keys of the evaluation channel (a bundle from
+  // scripts/make-eval-keys.sh): only coordinators with keys from the same
+  // CA see this worker; empty: an open channel. Needs eval_domain <= 230.
+  std::string security_dir;
   std::string policies_dir = "policy/checkpoints";
   std::string server_executable;  // empty: this executable
   std::string log_dir = ".";      // its servers' logs

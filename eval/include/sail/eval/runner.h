@@ -50,6 +50,9 @@ struct EvalConfig {
   bool remote = false;
   int eval_domain = 230;
   std::string eval_dds_config;  // Cyclone XML of that channel; empty: $SAIL_DDS_CONFIG or loopback
+  // DDS Security keys of that channel (scripts/make-eval-keys.sh): only
+  // workers with keys from the same CA are heard; empty: an open channel.
+  std::string eval_security_dir;
   double worker_timeout_s = 10.0;
 };
 

@@ -23,6 +23,13 @@ struct DdsConfig {
   // 0: on a 2-core machine a second polling peer takes the core that the
   // other side's receive thread needs, and a policy needs it for inference.
   double spin_wait_s = 0.0;
+  // DDS Security (authentication, access control, encryption) for this
+  // participant: a directory holding identity_ca.pem, identity.pem,
+  // identity_key.pem, permissions_ca.pem, governance.p7s and permissions.p7s,
+  // as scripts/make-eval-keys.sh makes them. A secured participant only
+  // talks to peers whose identity and permissions the same CA signed. Empty:
+  // none.
+  std::string security_dir;
 };
 
 // Reads SAIL_DDS_DOMAIN (0-232) from the environment; `fallback` otherwise.
@@ -31,7 +38,7 @@ int DomainFromEnvironment(int fallback = 0);
 class Participant {
  public:
   // Throws sail::Error when the domain cannot be created (bad XML, no
-  // loopback interface, ...).
+  // loopback interface, ...) or the security files are missing or rejected.
   explicit Participant(const DdsConfig& config = {});
   ~Participant();
   Participant(const Participant&) = delete;
