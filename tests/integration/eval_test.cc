@@ -250,6 +250,18 @@ TEST(EvalRemote, ARemoteWorkersRecordsEqualALocalPairs) {
   fs::remove_all(root);
 }
 
+// One Lift DP-Fast scenario with a tiny policy, every episode for remote
+// workers on `eval_domain`.
+eval::EvalConfig RemoteOnlyLift(const std::string& root, int eval_domain) {
+  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
+  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
+  c.server_executable = SAIL_EXECUTABLE;
+  c.remote = true;
+  c.workers = 0;
+  c.eval_domain = eval_domain;
+  return c;
+}
+
 // A secured channel (DDS Security, keys from scripts/make-eval-keys.sh):
 // a worker with keys from another CA and one without keys are never heard,
 // though they wait from the start; the episode runs on the fleet's worker.
@@ -258,13 +270,8 @@ TEST(EvalRemote, ASecuredChannelHearsOnlyItsOwnFleet) {
   const std::string script = DataPath("scripts/make-eval-keys.sh");
   ASSERT_EQ(std::system((script + " " + root + "/fleet coord w1 >/dev/null").c_str()), 0);
   ASSERT_EQ(std::system((script + " " + root + "/other rogue >/dev/null").c_str()), 0);
-  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
-  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
-  c.server_executable = SAIL_EXECUTABLE;
   const int domain = testing::TestDomain();
-  c.remote = true;
-  c.workers = 0;
-  c.eval_domain = domain + 1;
+  eval::EvalConfig c = RemoteOnlyLift(root, domain + 1);
   c.eval_security_dir = root + "/fleet/coord";
 
   std::unique_ptr<ChildProcess> rogue =
@@ -301,13 +308,8 @@ TEST(EvalRemote, ASecuredChannelHearsOnlyItsOwnFleet) {
 // sends later is ignored.
 TEST(EvalRemote, ALostWorkersEpisodeRunsAgainOnAnother) {
   const std::string root = FreshDir("sail_eval_lost_");
-  eval::EvalConfig c = OneLiftScenario(root, "dp_fast");
-  c.policies_dir = TinyLiftPolicy(root, "commanded", "commanded");
-  c.server_executable = SAIL_EXECUTABLE;
   const int domain = testing::TestDomain();
-  c.remote = true;
-  c.workers = 0;
-  c.eval_domain = domain + 1;
+  eval::EvalConfig c = RemoteOnlyLift(root, domain + 1);
   c.worker_timeout_s = 1.0;
 
   // The ghost: announces itself until it is given a job.

@@ -66,6 +66,20 @@ class DdsSecurity : public ::testing::Test {
     return !got.empty() && got.back().tick == 7;
   }
 
+  // A bundle `name` with the identity files of `identity` and the access
+  // files of `access` (none when empty).
+  static void MixBundle(const std::string& name, const std::string& identity,
+                        const std::string& access) {
+    const fs::path dir = root_ / name;
+    fs::create_directories(dir);
+    auto copy = [&](const std::string& from, std::initializer_list<const char*> files) {
+      for (const char* f : files)
+        fs::copy_file(root_ / from / f, dir / f, fs::copy_options::overwrite_existing);
+    };
+    copy(identity, {"identity_ca.pem", "identity.pem", "identity_key.pem"});
+    if (!access.empty()) copy(access, {"permissions_ca.pem", "governance.p7s", "permissions.p7s"});
+  }
+
   static fs::path root_;
 };
 fs::path DdsSecurity::root_;
@@ -86,10 +100,7 @@ TEST_F(DdsSecurity, AParticipantWithoutKeysIsNeverHeard) {
 
 TEST_F(DdsSecurity, MissingOrForeignKeysAreAClearError) {
   // A file missing from the bundle is named.
-  const fs::path partial = root_ / "partial";
-  fs::create_directories(partial);
-  for (const char* f : {"identity_ca.pem", "identity.pem", "identity_key.pem"})
-    fs::copy_file(root_ / "fleet/alice" / f, partial / f, fs::copy_options::overwrite_existing);
+  MixBundle("partial", "fleet/alice", "");
   try {
     Participant p(Config("partial"));
     FAIL() << "a bundle without permissions was accepted";
@@ -98,12 +109,7 @@ TEST_F(DdsSecurity, MissingOrForeignKeysAreAClearError) {
         << e.what();
   }
   // Alice's identity with Mallory's permissions (another CA): rejected.
-  const fs::path mixed = root_ / "mixed";
-  fs::create_directories(mixed);
-  for (const char* f : {"identity_ca.pem", "identity.pem", "identity_key.pem"})
-    fs::copy_file(root_ / "fleet/alice" / f, mixed / f, fs::copy_options::overwrite_existing);
-  for (const char* f : {"permissions_ca.pem", "governance.p7s", "permissions.p7s"})
-    fs::copy_file(root_ / "other/mallory" / f, mixed / f, fs::copy_options::overwrite_existing);
+  MixBundle("mixed", "fleet/alice", "other/mallory");
   try {
     Participant p(Config("mixed"));
     FAIL() << "permissions for another subject were accepted";
