@@ -565,6 +565,8 @@ Participant::Participant(const DdsConfig& config) {
                     "DDS domain id must be in 0..232, got " << config.domain_id);
   SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
                     "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
+  // Key files are checked before anything is created.
+  dds_qos_t* qos = config.security_dir.empty() ? nullptr : SecurityQos(config.security_dir);
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
   auto it = reg.domains.find(config.domain_id);
@@ -572,6 +574,7 @@ Participant::Participant(const DdsConfig& config) {
     const std::string xml = ReadConfig(config);
     const dds_entity_t d =
         dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
+    if (d < 0 && qos) dds_delete_qos(qos);
     SAIL_THROW_UNLESS(d >= 0, "DDS: cannot create domain "
                                   << config.domain_id << " from the configuration ("
                                   << dds_strretcode(d)
@@ -580,10 +583,13 @@ Participant::Participant(const DdsConfig& config) {
   }
   domain_ = config.domain_id;
   spin_wait_s_ = config.spin_wait_s;
-  dds_qos_t* qos = config.security_dir.empty() ? nullptr : SecurityQos(config.security_dir);
   participant_ =
       dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
   if (qos) dds_delete_qos(qos);
+  if (participant_ < 0 && it->second.second == 0) {  // a domain no one uses: gone again
+    dds_delete(it->second.first);
+    reg.domains.erase(it);
+  }
   SAIL_THROW_UNLESS(participant_ >= 0 || config.security_dir.empty(),
                     "DDS Security: the keys in '"
                         << config.security_dir << "' are rejected (" << dds_strretcode(participant_)
