@@ -94,7 +94,9 @@ cat >"$governance_xml" <<'EOF'
 EOF
 sign "$governance_xml" "$fleet/ca/governance.p7s"
 
-not_before=$(date -u +%Y-%m-%dT%H:%M:%S)
+# Valid from a day ago, so that a host whose clock lags a little still
+# accepts the grant.
+not_before=$(date -u -d "-1 day" +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
 for name in "$@"; do
   dir=$fleet/$name
