@@ -4,7 +4,9 @@
 # --workers 0` in one, `sail worker` in the other, the worker channel on the
 # shipped network configuration over the veth link. Every episode must run
 # on the remote worker and give, byte for byte, the records an evaluation
-# of the same grid on a local server/client pair gives. Needs root (ip
+# of the same grid on a local server/client pair gives. The channel is
+# secured (DDS Security, keys from scripts/make-eval-keys.sh), as it would
+# be on a shared network. Needs root (ip
 # netns); exits 77 (skipped) without it.
 #
 # usage: remote_worker_netns.sh <sail executable> <source dir>
@@ -44,18 +46,21 @@ ip -n "$ns_a" link set "$dev_a" up
 ip -n "$ns_b" link set "$dev_b" up
 
 net_xml=$src/protocol/config/cyclonedds-network.xml
+"$src/scripts/make-eval-keys.sh" "$work/keys" host_a host_b >/dev/null
 grid=(--tasks lift --methods dp_fast --scenarios 2 --trials 1 --no-video
   --policies "$src/policy/checkpoints")
 
 # The worker host: its own server/client pair on its loopback.
 ip netns exec "$ns_b" env SAIL_DDS_INTERFACE="$dev_b" "$sail" worker --name host_b \
-  --eval-domain 231 --eval-dds-config "$net_xml" --policies "$src/policy/checkpoints" \
+  --eval-domain 229 --eval-dds-config "$net_xml" --eval-security "$work/keys/host_b" \
+  --policies "$src/policy/checkpoints" \
   --log-dir "$work/b" --max-jobs 2 >"$work/worker.log" 2>&1 &
 worker_pid=$!
 
 # The coordinator host: no local workers, every episode remote.
 if ! timeout 300 ip netns exec "$ns_a" env SAIL_DDS_INTERFACE="$dev_a" "$sail" eval "${grid[@]}" \
-  --workers 0 --remote --eval-domain 231 --eval-dds-config "$net_xml" \
+  --workers 0 --remote --eval-domain 229 --eval-dds-config "$net_xml" \
+  --eval-security "$work/keys/host_a" \
   --out "$work/a" >"$work/coordinator.log" 2>&1; then
   echo "the coordinator failed:"; cat "$work/coordinator.log"; echo "worker:"; cat "$work/worker.log"
   exit 1
@@ -69,6 +74,7 @@ fail() {
   exit 1
 }
 grep -q "worker 'host_b' joined" "$work/coordinator.log" || fail "the coordinator never heard host_b"
+grep -q "secured" "$work/worker.log" || fail "host_b's channel was not secured"
 [ "$(grep -c ' done: ' "$work/worker.log")" = 2 ] || fail "host_b did not run both episodes"
 [ "$(grep -c . "$work/a/results.jsonl")" = 2 ] || fail "results.jsonl does not hold 2 records"
 
