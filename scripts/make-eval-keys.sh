@@ -40,6 +40,16 @@ for name in "$@"; do
   }
 done
 
+# Runs an openssl step; on failure says which and what openssl printed.
+run() {
+  local out
+  if ! out=$("$@" 2>&1); then
+    echo "make-eval-keys: '$*' failed:" >&2
+    echo "$out" >&2
+    exit 1
+  fi
+}
+
 mkdir -p "$fleet/ca"
 ca=$fleet/ca/ca.pem
 ca_key=$fleet/ca/ca_key.pem
@@ -48,17 +58,16 @@ days=3650
 # The certificate authority (ECDSA P-256, as the DDS Security spec's
 # builtin plugins accept), made once.
 if [ ! -f "$ca" ]; then
-  openssl ecparam -name prime256v1 -genkey -noout -out "$ca_key" 2>/dev/null
+  run openssl ecparam -name prime256v1 -genkey -noout -out "$ca_key"
   chmod 600 "$ca_key"
-  openssl req -new -x509 -key "$ca_key" -out "$ca" -days "$days" -sha256 \
-    -subj "/O=sail-sim evaluation fleet/CN=sail-sim eval CA $(basename "$(realpath "$fleet")")" \
-    2>/dev/null
+  run openssl req -new -x509 -key "$ca_key" -out "$ca" -days "$days" -sha256 \
+    -subj "/O=sail-sim evaluation fleet/CN=sail-sim eval CA $(basename "$(realpath "$fleet")")"
   echo "make-eval-keys: new CA $ca"
 fi
 
 # Signs an XML document as S/MIME (what the access-control plugin reads).
 sign() {
-  openssl smime -sign -in "$1" -text -out "$2" -signer "$ca" -inkey "$ca_key" 2>/dev/null
+  run openssl smime -sign -in "$1" -text -out "$2" -signer "$ca" -inkey "$ca_key"
 }
 
 # Governance: every domain closed to unauthenticated participants, joins
@@ -102,12 +111,12 @@ for name in "$@"; do
   dir=$fleet/$name
   mkdir -p "$dir"
   # The member's identity, signed by the CA.
-  openssl ecparam -name prime256v1 -genkey -noout -out "$dir/identity_key.pem" 2>/dev/null
+  run openssl ecparam -name prime256v1 -genkey -noout -out "$dir/identity_key.pem"
   chmod 600 "$dir/identity_key.pem"
-  openssl req -new -key "$dir/identity_key.pem" -out "$dir/identity.csr" -sha256 \
-    -subj "/O=sail-sim evaluation fleet/CN=$name" 2>/dev/null
-  openssl x509 -req -in "$dir/identity.csr" -CA "$ca" -CAkey "$ca_key" -CAcreateserial \
-    -out "$dir/identity.pem" -days "$days" -sha256 2>/dev/null
+  run openssl req -new -key "$dir/identity_key.pem" -out "$dir/identity.csr" -sha256 \
+    -subj "/O=sail-sim evaluation fleet/CN=$name"
+  run openssl x509 -req -in "$dir/identity.csr" -CA "$ca" -CAkey "$ca_key" -CAcreateserial \
+    -out "$dir/identity.pem" -days "$days" -sha256
   rm -f "$dir/identity.csr"
   # The subject exactly as the access-control plugin compares it.
   subject=$(openssl x509 -in "$dir/identity.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')
