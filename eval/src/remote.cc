@@ -39,9 +39,6 @@ constexpr double kPollS = 0.2;
 
 protocol::DdsConfig ChannelConfig(int domain, const std::string& xml,
                                   const std::string& security_dir) {
-  // The access-control plugin reads domain ids up to 230 only.
-  SAIL_THROW_UNLESS(security_dir.empty() || domain <= 230,
-                    "a secured evaluation channel needs --eval-domain <= 230, got " << domain);
   protocol::DdsConfig d;
   d.domain_id = domain;
   d.config_file = xml;

@@ -21,6 +21,7 @@
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/data_paths.h"
+#include "sail/protocol/dds.h"
 #include "sail/rollout/dds_episode.h"
 #include "sail/rollout/demos.h"
 #include "sail/rollout/policy_rollout.h"
@@ -238,10 +239,11 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
                                          const std::string& video_dir) {
   SAIL_THROW_UNLESS(c.scenarios >= 1 && c.trials >= 1, "eval: needs scenarios and trials >= 1");
   SAIL_THROW_UNLESS(c.workers >= 0 && c.workers <= 16, "eval: workers must be in [0, 16]");
-  // The access-control plugin reads domain ids up to 230 only.
+  // Before any worker starts (the channel's participant checks it again).
   SAIL_THROW_UNLESS(
-      !c.remote || c.eval_security_dir.empty() || c.eval_domain <= 230,
-      "eval: a secured evaluation channel needs --eval-domain <= 230, got " << c.eval_domain);
+      !c.remote || c.eval_security_dir.empty() || c.eval_domain <= protocol::kMaxSecuredDomainId,
+      "eval: a secured evaluation channel needs --eval-domain <= " << protocol::kMaxSecuredDomainId
+                                                                   << ", got " << c.eval_domain);
   for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail here
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.

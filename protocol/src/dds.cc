@@ -565,6 +565,12 @@ Participant::Participant(const DdsConfig& config) {
                     "DDS domain id must be in 0..232, got " << config.domain_id);
   SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
                     "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
+  SAIL_THROW_UNLESS(config.security_dir.empty() || config.domain_id <= kMaxSecuredDomainId,
+                    "DDS Security: domain ids up to "
+                        << kMaxSecuredDomainId
+                        << " only (the access-control plugin reads no "
+                           "higher), got "
+                        << config.domain_id);
   // Key files are checked before anything is created.
   dds_qos_t* qos = config.security_dir.empty() ? nullptr : SecurityQos(config.security_dir);
   DomainRegistry& reg = Domains();

@@ -439,9 +439,7 @@ struct Renderer::Impl {
     };
     attach(&t.color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
     attach(&t.segment, GL_R16UI, GL_COLOR_ATTACHMENT1);
-    attach(&t.depth, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
-    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, buffers);
+    attach(&t.depth, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);  // draw buffers: per frame
     SAIL_THROW_UNLESS(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE,
                       "renderer: framebuffer " << w << "x" << h << " is incomplete");
     return targets.emplace(std::make_pair(w, h), t).first->second;

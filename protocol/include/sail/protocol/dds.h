@@ -32,6 +32,11 @@ struct DdsConfig {
   std::string security_dir;
 };
 
+// The highest domain id a secured participant can use: Cyclone's
+// access-control plugin reads governance and permissions domain ids up to
+// 230 only.
+constexpr int kMaxSecuredDomainId = 230;
+
 // Reads SAIL_DDS_DOMAIN (0-232) from the environment; `fallback` otherwise.
 int DomainFromEnvironment(int fallback = 0);
 
