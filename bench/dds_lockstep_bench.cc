@@ -95,13 +95,21 @@ int main(int argc, char** argv) {
                     st.render_time_s.load(),
                     st.frames.load()};
   };
-  while (runner.stats().ticks.load() == 0) usleep(100);
+  while (runner.stats().ticks.load() == 0 && client.running()) usleep(100);
   const Snapshot first = snap();
   Snapshot last = first;
   while (client.running()) {
     usleep(1000);
     const Snapshot now = snap();
     if (now.ticks != last.ticks) last = now;
+  }
+  // A client that failed (a DDS configuration it could not load, say) ran
+  // no episode: say so instead of printing figures of nothing.
+  if (client.exit_code() != 0 || last.ticks <= first.ticks) {
+    std::fprintf(stderr, "the client exited with code %d after %lld ticks; its log (%s):\n%s\n",
+                 client.exit_code(), last.ticks - first.ticks, client.log_path().c_str(),
+                 client.log().c_str());
+    return 1;
   }
   const double wall_s = std::chrono::duration<double>(last.at - first.at).count();
   const double ticks = static_cast<double>(last.ticks - first.ticks);
