@@ -78,7 +78,7 @@ Eigen::VectorXd ActionScheduler::InterpolatedAction(double t_s) const {
 
 void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
                                const std::vector<double>& intervals_s,
-                               const std::vector<bool>& critical) {
+                               const std::vector<bool>& critical, double first_interval_s) {
   const Eigen::Index n = actions.rows();
   SAIL_THROW_UNLESS(!start_poses_.empty(), "ActionScheduler: Start() before AddChunk()");
   SAIL_THROW_UNLESS(n >= 1 && actions.cols() == kActionDimsPerArm * config_.num_arms,
@@ -96,6 +96,9 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
                         << " s) or the previous chunk");
   for (size_t j = 0; j + 1 < static_cast<size_t>(n); ++j)
     SAIL_THROW_UNLESS(intervals_s[j] > 0, "ActionScheduler: interval " << j << " is not positive");
+  SAIL_THROW_UNLESS(first_interval_s >= 0 && std::isfinite(first_interval_s),
+                    "ActionScheduler: first interval " << first_interval_s << " s is not >= 0");
+  const bool end_of_interval = first_interval_s > 0;
 
   // Latency-aware placement assumes the robot kept executing a plan while
   // the chunk was on its way. Time it spent holding instead (before the first
@@ -113,6 +116,7 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   // The target where the switch happens, so it stays continuous.
   ScheduledAction anchor;
   anchor.t_s = t_arrive_s;
+  anchor.gripper_from_s = t_arrive_s;
   anchor.action = InterpolatedAction(t_arrive_s);
   anchor.chunk = -1;
 
@@ -126,14 +130,20 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   // Place the new actions; skip the ones at or before the switch.
   double t = t0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    if (j > 0) t += intervals_s[static_cast<size_t>(j - 1)];
-    const double lead = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : config_.demo_interval_s;
+    // The interval that ends at action j (before action 0: none for
+    // commanded poses, first_interval_s for reached ones).
+    const double interval = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
+    t += interval;
+    const double lead = interval > 0 ? interval : config_.demo_interval_s;
     if (t <= t_arrive_s + config_.min_lead_fraction * lead) {
-      if (t0 < t_arrive_s - kTimeEps || j > 0) ++stats_.stale_skipped;
+      if (t < t_arrive_s - kTimeEps || j > 0) ++stats_.stale_skipped;
       continue;
     }
     ScheduledAction a;
     a.t_s = t;
+    // A reached pose's gripper command belongs to the start of its interval
+    // (never before the switch: the anchor holds what was in effect there).
+    a.gripper_from_s = end_of_interval ? std::max(t - interval, t_arrive_s) : t;
     a.action = actions.row(j).transpose();
     // A degenerate rotation means no orientation: keep the preceding one.
     for (int i = 0; i < config_.num_arms; ++i) {
@@ -199,9 +209,9 @@ ArmTarget ActionScheduler::Target(int arm, double t_s) const {
   const controller::PoseSpline& s = splines_[static_cast<size_t>(arm)];
   out.pose = s.Pose(t_s);
   out.twist = s.Twist(t_s);
-  // Gripper commands hold from their action's time on.
+  // Gripper commands hold from when they take effect on.
   size_t k = 0;
-  while (k + 1 < plan_.size() && plan_[k + 1].t_s <= t_s + kTimeEps) ++k;
+  while (k + 1 < plan_.size() && plan_[k + 1].gripper_from_s <= t_s + kTimeEps) ++k;
   out.gripper_width_m = plan_[k].action[kActionDimsPerArm * arm + kGripperIndex];
   return out;
 }

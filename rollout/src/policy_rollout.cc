@@ -38,6 +38,7 @@ struct InFlight {
   Eigen::MatrixXd predicted;  // gripper snapped, all H_p rows (for the record)
   std::vector<bool> critical;
   std::vector<double> intervals_s;
+  double first_interval_s = 0.0;  // reached poses: the interval ending at action 0
   double guidance = 0.0;
 };
 
@@ -77,6 +78,7 @@ class Runner {
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
+  double FirstInterval(double interval_s) const;
   std::vector<client::ControlTarget> Targets(double now) const;
 
   RobotEpisode* ep_;
@@ -131,6 +133,13 @@ double Runner::HistoryInterval(double now) const {
   return std::max((slow ? m_.speed.c_slow : m_.speed.c_fast) * kDemoPeriodS, delta_lb_s_);
 }
 
+// A reached pose is where the robot was one interval after the observation
+// (ActionScheduler): the chunk's action 0 is due that much after t_obs. A
+// commanded pose is due at it.
+double Runner::FirstInterval(double interval_s) const {
+  return layout_.action_source == "reached" ? interval_s : 0.0;
+}
+
 bool Runner::ShouldObserve(double now) const {
   if (worker_.valid()) return false;  // one inference at a time
   if (call_ == 0) return true;
@@ -156,8 +165,9 @@ void Runner::Request(double now) {
     if (best > 0 && t - history_[best - 1].first < history_[best].first - t) --best;
     in.obs.row(k) = history_[best].second.transpose();
   }
-  // Guidance: the old plan's next H_c actions, if the arms track their targets.
-  const Eigen::MatrixXd condition = scheduler_.Upcoming(now, hc);
+  // Guidance: the old plan's next H_c actions from where the new chunk's
+  // action 0 falls, if the arms track their targets.
+  const Eigen::MatrixXd condition = scheduler_.Upcoming(now + FirstInterval(step), hc);
   std::vector<client::TrackingError> errors;
   const worlds::DemoObservation seen = ep_->Observe();
   for (int i = 0; i < ep_->num_arms(); ++i)
@@ -289,16 +299,21 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
         f.actions(j, col) = f.actions(j, col) > open / 2 ? open : 0.0;
     }
   if (o_.record) f.predicted = f.actions;
-  // DP executes the first action_steps intervals of a chunk, then waits.
+  // DP executes the first action_steps intervals of a chunk, then waits
+  // (commanded: action 0 is the target at the arrival, so one more row).
   if (m_.placement == client::ChunkPlacement::kAtArrival)
-    f.actions.conservativeResize(std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + 1),
-                                 Eigen::NoChange);
+    f.actions.conservativeResize(
+        std::min<Eigen::Index>(f.actions.rows(),
+                               m_.action_steps + (FirstInterval(kDemoPeriodS) > 0 ? 0 : 1)),
+        Eigen::NoChange);
   const Eigen::Index n = f.actions.rows();
   const Eigen::VectorXd p =
       out.critical.size() >= n ? Eigen::VectorXd(out.critical.head(n)) : Eigen::VectorXd();
   f.critical = client::CriticalFlags(m_.speed.source, f.actions, p, open_m_);
-  f.intervals_s =
-      client::IntervalsFor(client::SpeedFactors(m_.speed, f.critical), kDemoPeriodS, delta_lb_s_);
+  const Eigen::VectorXd speeds = client::SpeedFactors(m_.speed, f.critical);
+  f.intervals_s = client::IntervalsFor(speeds, kDemoPeriodS, delta_lb_s_);
+  // The interval ending at action 0 takes action 0's speed (IntervalsFor's rule).
+  f.first_interval_s = FirstInterval(std::max(speeds[0] * kDemoPeriodS, delta_lb_s_));
   // BID: remember the whole prediction and when each row falls.
   if (m_.bid.samples >= 2) {
     bid_plan_ = out.actions;
@@ -320,7 +335,8 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
 
 // Hands an arrived chunk to the scheduler.
 void Runner::Place(const InFlight& f) {
-  scheduler_.AddChunk(f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical);
+  scheduler_.AddChunk(f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical,
+                      f.first_interval_s);
   if (o_.record) {
     ChunkRecord r;
     r.t_obs_s = f.t_obs_s;
@@ -329,7 +345,8 @@ void Runner::Place(const InFlight& f) {
     // interval: consecutive chunks then overlap in time for CON and WED.
     r.actions = f.predicted;
     r.guidance = f.guidance;
-    double t = m_.placement == client::ChunkPlacement::kAtArrival ? f.t_arrive_s : f.t_obs_s;
+    double t = (m_.placement == client::ChunkPlacement::kAtArrival ? f.t_arrive_s : f.t_obs_s) +
+               f.first_interval_s;
     for (Eigen::Index j = 0; j < f.predicted.rows(); ++j) {
       if (j > 0) t += f.intervals_s[std::min(static_cast<size_t>(j - 1), f.intervals_s.size() - 1)];
       r.times_s.push_back(t);

@@ -73,6 +73,43 @@ TEST(Scheduler, GivesEveryActionItsTimeFromTheObservation) {
   EXPECT_EQ(s.RemainingAfter(1.1), 2);
 }
 
+// A reached pose is where the robot was one interval after the sample it
+// was predicted from: it is due at the end of its interval, and its gripper
+// command (sent at that sample) from the start of it. With a commanded-pose
+// timing the same chunk would ask the target to jump one action ahead at
+// every switch (action 0 due at the observation, skipped there).
+TEST(Scheduler, AReachedPoseIsDueAtTheEndOfItsInterval) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  // x = 0.01, 0.02, 0.03, 0.04 from the start pose at x = 0; closes at action 2.
+  s.AddChunk(1.0, 1.0, LineChunk(4, 0.01, 0.01, 2), std::vector<double>(3, kDelta), {}, kDelta);
+  const std::vector<double> expected{1.0, 1.05, 1.1, 1.15, 1.2};
+  ASSERT_EQ(s.plan().size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(s.plan()[k].t_s, expected[k], 1e-12);
+  EXPECT_EQ(s.stats().stale_skipped, 0);
+  // One action per interval from the start pose, no jump.
+  for (size_t k = 1; k < expected.size(); ++k)
+    EXPECT_NEAR(s.Target(0, expected[k]).pose.translation().x(), 0.01 * static_cast<double>(k),
+                1e-9);
+  // Action 2 (due at 1.15) closes the gripper from 1.10 on.
+  EXPECT_DOUBLE_EQ(s.Target(0, 1.09).gripper_width_m, 0.08);
+  EXPECT_DOUBLE_EQ(s.Target(0, 1.11).gripper_width_m, 0.0);
+  // The condition for a chunk observed at 1.1 starts at its action 0 (1.15).
+  EXPECT_NEAR(s.Upcoming(1.15, 2)(0, 0), 0.03, 1e-12);
+
+  // 100 ms late: actions up to the arrival are stale; a kept action's
+  // gripper takes effect no earlier than the switch.
+  ActionScheduler late = Started(ChunkPlacement::kLatencyAware);
+  late.AddChunk(1.0, 1.0, LineChunk(2, 0.0, 0.0), {kDelta}, {}, kDelta);
+  late.AddChunk(1.1, 1.2, LineChunk(4, 0.01, 0.01, 2), std::vector<double>(3, kDelta), {}, kDelta);
+  ASSERT_EQ(late.plan().back().chunk, 1);
+  for (const ScheduledAction& a : late.plan()) {
+    if (a.chunk != 1) continue;
+    EXPECT_GE(a.gripper_from_s, 1.2 - 1e-12);
+    EXPECT_LE(a.gripper_from_s, a.t_s + 1e-12);
+  }
+  EXPECT_THROW(late.AddChunk(1.3, 1.3, LineChunk(2, 0.0, 0.0), {kDelta}, {}, -kDelta), Error);
+}
+
 // A predicted 6-D rotation whose columns have shrunk means no orientation
 // (Gram-Schmidt would make an arbitrary one of it): the action keeps the
 // preceding action's orientation and its own position.

@@ -351,11 +351,14 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   EXPECT_GE(d.schedule.exhaustions, d.inferences - 2);
   EXPECT_GT(d.time_s, r.time_s);
   // DP executes 8 intervals of a chunk; the record keeps all 16 actions,
-  // 50 ms apart from the arrival, so consecutive chunks overlap in time.
+  // 50 ms apart, so consecutive chunks overlap in time. These are reached
+  // poses: action j is where the robot should be at the end of its
+  // interval, the first one interval after the arrival.
   ASSERT_GE(d.chunks.size(), 2u);
   ASSERT_EQ(d.chunks[0].actions.rows(), config.pred_horizon);
+  EXPECT_NEAR(d.chunks[0].times_s.front() - d.chunks[0].t_arrive_s, kDemoPeriodS, 1e-9);
   EXPECT_NEAR(d.chunks[0].times_s.back() - d.chunks[0].t_arrive_s,
-              (config.pred_horizon - 1) * kDemoPeriodS, 1e-9);
+              config.pred_horizon * kDemoPeriodS, 1e-9);
   EXPECT_GT(d.chunks[0].times_s.back(), d.chunks[1].t_arrive_s);
   PolicyRolloutOptions strict;
   EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);

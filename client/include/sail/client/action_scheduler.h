@@ -8,6 +8,15 @@
 // t_obs + sum_{k<j} delta_k, delta_k = max(c_k delta*, delta_lb)
 // (IntervalsFor). The chunk arrives at t_arrive >= t_obs.
 //
+// What an action's time means depends on what the policy predicts. A
+// commanded pose is the target sent at the start of its interval (the
+// demos' command at sample r), so action j is due at the time above. A
+// reached pose is where the robot was at the end of its interval (the
+// demos' pose at sample r + 1), so action j is due one interval later,
+// t_obs + sum_{k<=j} delta_k; its gripper command, which the demos sent at
+// sample r, still takes effect at the start of that interval. AddChunk's
+// first_interval_s selects the second reading.
+//
 // Two ways to place a chunk:
 //   kLatencyAware (SAIL): actions keep their times from t_obs; the ones at or
 //     before t_arrive are stale and skipped, the old plan's actions after
@@ -66,7 +75,8 @@ double NextObservationTime(double t_obs_s, const std::vector<double>& intervals_
 
 struct ScheduledAction {
   double t_s = 0.0;
-  Eigen::VectorXd action;  // all arms, raw units (policy/action_encoding.h per arm)
+  double gripper_from_s = 0.0;  // when its gripper command takes effect (<= t_s)
+  Eigen::VectorXd action;       // all arms, raw units (policy/action_encoding.h per arm)
   bool critical = false;
   int chunk = -1;  // index of the chunk it came from (-1: a switch anchor)
 };
@@ -99,9 +109,13 @@ class ActionScheduler {
   // Places a chunk observed at t_obs that arrives at t_arrive (>= t_obs, and
   // not before the previous arrival). actions: (n, num_arms * 10);
   // intervals_s: n - 1 or more values (IntervalsFor); critical: n flags or
-  // empty. Throws sail::Error for inconsistent shapes or times.
+  // empty. first_interval_s: 0 for commanded poses (action 0 is due when the
+  // chunk starts); for reached poses the interval that ends at action 0
+  // (> 0), every action then due at the end of its interval (see above).
+  // Throws sail::Error for inconsistent shapes or times.
   void AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
-                const std::vector<double>& intervals_s, const std::vector<bool>& critical);
+                const std::vector<double>& intervals_s, const std::vector<bool>& critical,
+                double first_interval_s = 0.0);
 
   // Moves the clock to now_s (non-decreasing): counts exhaustion and forgets
   // actions that can no longer matter.
