@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -31,7 +32,9 @@ int main(int argc, char** argv) {
         "  sim_seconds     simulated time to run in lockstep (default 5)\n"
         "  two128, two256  also render two 128x128 (256x256) cameras at 20 Hz and report\n"
         "                  their cost\n"
-        "  render_threads  as sail server --render-threads: auto (default), mesa or a count\n",
+        "  render_threads  as sail server --render-threads: auto (default), mesa or a count\n"
+        "environment: SAIL_BENCH_SPIN_US  how long the server polls for a command before\n"
+        "  sleeping on the waitset, in microseconds (default 100, as sail server)\n",
         argv[0]);
     return 0;
   }
@@ -62,6 +65,9 @@ int main(int argc, char** argv) {
   dds.domain_id = sail::testing::TestDomain();
   dds.config_file = data + "/protocol/config/cyclonedds-loopback.xml";
   dds.spin_wait_s = 100e-6;  // as `sail server`
+  if (const char* spin = std::getenv("SAIL_BENCH_SPIN_US"))
+    dds.spin_wait_s = 1e-6 * std::atof(spin);
+  std::printf("server polls for commands up to %.0f us\n", 1e6 * dds.spin_wait_s);
   sail::protocol::Participant participant(dds);
   sail::server::RunnerConfig config;
   config.autostart = true;
