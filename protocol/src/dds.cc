@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -524,9 +525,12 @@ int DomainFromEnvironment(int fallback) {
 
 namespace {
 
+// A QoS that deletes itself.
+using QosPtr = std::unique_ptr<dds_qos_t, decltype(&dds_delete_qos)>;
+
 // Participant QoS naming the builtin security plugins and the key files of
 // `dir` (DDS Security 1.1, section 9: the dds.sec.* properties).
-dds_qos_t* SecurityQos(const std::string& dir) {
+QosPtr SecurityQos(const std::string& dir) {
   const std::string plugins = SAIL_DDS_SECURITY_PLUGIN_DIR;
   auto file = [&](const char* name) {
     const std::string path = std::filesystem::absolute(dir + "/" + name).string();
@@ -553,8 +557,8 @@ dds_qos_t* SecurityQos(const std::string& dir) {
       {"dds.sec.crypto.library.init", "init_crypto"},
       {"dds.sec.crypto.library.finalize", "finalize_crypto"},
   };
-  dds_qos_t* qos = dds_create_qos();
-  for (const auto& [name, value] : props) dds_qset_prop(qos, name, value.c_str());
+  QosPtr qos(dds_create_qos(), &dds_delete_qos);
+  for (const auto& [name, value] : props) dds_qset_prop(qos.get(), name, value.c_str());
   return qos;
 }
 
@@ -572,7 +576,8 @@ Participant::Participant(const DdsConfig& config) {
                            "higher), got "
                         << config.domain_id);
   // Key files are checked before anything is created.
-  dds_qos_t* qos = config.security_dir.empty() ? nullptr : SecurityQos(config.security_dir);
+  const QosPtr qos = config.security_dir.empty() ? QosPtr(nullptr, &dds_delete_qos)
+                                                 : SecurityQos(config.security_dir);
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
   auto it = reg.domains.find(config.domain_id);
@@ -580,7 +585,6 @@ Participant::Participant(const DdsConfig& config) {
     const std::string xml = ReadConfig(config);
     const dds_entity_t d =
         dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
-    if (d < 0 && qos) dds_delete_qos(qos);
     SAIL_THROW_UNLESS(d >= 0, "DDS: cannot create domain "
                                   << config.domain_id << " from the configuration ("
                                   << dds_strretcode(d)
@@ -590,8 +594,7 @@ Participant::Participant(const DdsConfig& config) {
   domain_ = config.domain_id;
   spin_wait_s_ = config.spin_wait_s;
   participant_ =
-      dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
-  if (qos) dds_delete_qos(qos);
+      dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.get(), nullptr);
   if (participant_ < 0 && it->second.second == 0) {  // a domain no one uses: gone again
     dds_delete(it->second.first);
     reg.domains.erase(it);
