@@ -78,6 +78,7 @@ class Runner {
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
+  bool ReachedPoses() const { return layout_.action_source == "reached"; }
   double FirstInterval(double interval_s) const;
   std::vector<client::ControlTarget> Targets(double now) const;
 
@@ -136,9 +137,7 @@ double Runner::HistoryInterval(double now) const {
 // A reached pose is where the robot was one interval after the observation
 // (ActionScheduler): the chunk's action 0 is due that much after t_obs. A
 // commanded pose is due at it.
-double Runner::FirstInterval(double interval_s) const {
-  return layout_.action_source == "reached" ? interval_s : 0.0;
-}
+double Runner::FirstInterval(double interval_s) const { return ReachedPoses() ? interval_s : 0.0; }
 
 bool Runner::ShouldObserve(double now) const {
   if (worker_.valid()) return false;  // one inference at a time
@@ -303,8 +302,7 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   // (commanded: action 0 is the target at the arrival, so one more row).
   if (m_.placement == client::ChunkPlacement::kAtArrival)
     f.actions.conservativeResize(
-        std::min<Eigen::Index>(f.actions.rows(),
-                               m_.action_steps + (FirstInterval(kDemoPeriodS) > 0 ? 0 : 1)),
+        std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + (ReachedPoses() ? 0 : 1)),
         Eigen::NoChange);
   const Eigen::Index n = f.actions.rows();
   const Eigen::VectorXd p =
