@@ -53,9 +53,13 @@ cameras:
     vertical_fov_rad: 1.0
     rate_hz: 60
 
+# Stacked and let go: a cube still in the fingers does not count.
 success:
-  kind: stacked
-  objects: [cube_a, cube_b]
-  tolerance_m: 0.03
-  height_m: 0.07
   hold_s: 0.5
+  all:
+    - kind: stacked
+      objects: [cube_a, cube_b]
+      tolerance_m: 0.03
+      height_m: 0.07
+    - kind: released
+      objects: [cube_a]

@@ -3,6 +3,7 @@
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <algorithm>
 #include <cstring>
@@ -53,6 +54,28 @@ std::unique_ptr<btRigidBody> MakeRigidBody(const worlds::BodySpec& spec, double 
   auto body = std::make_unique<btRigidBody>(info);
   body->setActivationState(DISABLE_DEACTIVATION);  // sleeping would break reproducibility
   return body;
+}
+
+// Marks every object that a robot link touches (a contact point closer than
+// 1 mm in the collision pairs of the last step).
+void MarkRobotContacts(btMultiBodyDynamicsWorld* w, const std::vector<Body>& objects,
+                       std::vector<bool>* touched) {
+  touched->assign(objects.size(), false);
+  btDispatcher* d = w->getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
+    const btCollisionObject *a = pm->getBody0(), *b = pm->getBody1();
+    const bool a_robot = btMultiBodyLinkCollider::upcast(a) != nullptr;
+    const bool b_robot = btMultiBodyLinkCollider::upcast(b) != nullptr;
+    if (a_robot == b_robot) continue;
+    const btCollisionObject* other = a_robot ? b : a;
+    bool near = false;
+    for (int p = 0; p < pm->getNumContacts() && !near; ++p)
+      near = pm->getContactPoint(p).getDistance() < 0.001;
+    if (!near) continue;
+    for (size_t i = 0; i < objects.size(); ++i)
+      if (objects[i].rigid.get() == other) (*touched)[i] = true;
+  }
 }
 
 }  // namespace
@@ -172,6 +195,7 @@ void SimWorld::Reset(uint64_t seed) {
   TaskView view;
   for (int i = 0; i < num_objects(); ++i) view.object_poses.push_back(object_state(i).pose);
   view.object_velocities_m_s.assign(view.object_poses.size(), Eigen::Vector3d::Zero());
+  if (success_->needs_contacts()) view.touched_by_robot.assign(view.object_poses.size(), false);
   success_->Reset(view);
 }
 
@@ -187,6 +211,8 @@ void SimWorld::Step() {
     const btVector3& v = b.rigid->getLinearVelocity();
     view.object_velocities_m_s.emplace_back(v.x(), v.y(), v.z());
   }
+  if (success_->needs_contacts())
+    MarkRobotContacts(scene_->physics->world(), scene_->objects, &view.touched_by_robot);
   if (!status_.success && success_->Update(view, spec_.physics.dt_s)) status_.success = true;
   status_.timed_out = !status_.success && status_.time_s >= spec_.t_max_s - 1e-12;
 }

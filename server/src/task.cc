@@ -130,6 +130,24 @@ class EnteredInOrder : public Condition {
   double entered_s_[2] = {kNever, kNever};
 };
 
+// No robot link touches any of the objects: they were let go (robosuite's
+// Stack likewise does not count a cube still grasped).
+class Released : public Condition {
+ public:
+  explicit Released(std::vector<int> objects) : objects_(std::move(objects)) {}
+  bool Update(const TaskView& now, double) override {
+    SAIL_THROW_UNLESS(now.touched_by_robot.size() == now.object_poses.size(),
+                      "released: the task view carries no contacts");
+    for (int i : objects_)
+      if (now.touched_by_robot[static_cast<size_t>(i)]) return false;
+    return true;
+  }
+  bool needs_contacts() const override { return true; }
+
+ private:
+  std::vector<int> objects_;
+};
+
 // All conditions hold together for hold_s (none: never).
 class AllFor : public SuccessPredicate {
  public:
@@ -145,6 +163,11 @@ class AllFor : public SuccessPredicate {
     for (auto& c : conditions_) all = c->Update(now, time_s_) && all;  // every one updates
     held_s_ = all ? held_s_ + dt_s : 0.0;
     return all && held_s_ + 1e-12 >= hold_s_;
+  }
+  bool needs_contacts() const override {
+    for (const auto& c : conditions_)
+      if (c->needs_contacts()) return true;
+    return false;
   }
 
  private:
@@ -181,6 +204,10 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
   if (s.kind == "entered_in_order") {
     need(2);
     return std::make_unique<EnteredInOrder>(ids[0], ids[1], s);
+  }
+  if (s.kind == "released") {
+    SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': released needs objects");
+    return std::make_unique<Released>(ids);
   }
   SAIL_THROW("world '" << w.file << "': unknown success kind '" << s.kind << "'");
 }

@@ -149,11 +149,9 @@ Eigen::VectorXd Impedance(const SimRobot& robot, const Eigen::Vector3d& target,
          0.5 * s.qd_rad_s;
 }
 
-TEST(SimWorld, GripperGraspsAndLiftsACube) {
-  SimWorld w(World("franka_table"));
-  w.Reset(3);
+// A scripted top-down grasp of `cube`, lifted 20 cm (6.5 s).
+void GraspAndLift(SimWorld& w, int cube) {
   SimRobot& robot = w.robot(0);
-  const int cube = w.ObjectIndex("cube_red");
   const Eigen::Isometry3d cube0 = w.object_state(cube).pose;
   // Tool pointing down, fingers across the cube's faces.
   const double yaw = std::atan2(cube0.linear()(1, 0), cube0.linear()(0, 0));
@@ -185,12 +183,46 @@ TEST(SimWorld, GripperGraspsAndLiftsACube) {
     ASSERT_TRUE(robot.SetCommand(c).accepted);
     w.Step();
   }
+}
+
+TEST(SimWorld, GripperGraspsAndLiftsACube) {
+  SimWorld w(World("franka_table"));
+  w.Reset(3);
+  const SimRobot& robot = w.robot(0);
+  const int cube = w.ObjectIndex("cube_red");
+  const Eigen::Isometry3d cube0 = w.object_state(cube).pose;
+  GraspAndLift(w, cube);
   const Eigen::Vector3d cube_now = w.object_state(cube).pose.translation();
   const Eigen::Vector3d tcp = robot.State().ee_pose.translation();
   EXPECT_GT(cube_now.z() - cube0.translation().z(), 0.15) << "cube not lifted";
   EXPECT_LT((cube_now - tcp).norm(), 0.03) << "cube not in the gripper";
   EXPECT_NEAR(robot.State().gripper_width_m, 0.05, 0.005) << "fingers not on the cube's faces";
   EXPECT_TRUE(w.status().success) << "lift task not judged successful";
+}
+
+// `released` sees the fingers: a cube lifted in the gripper is not released,
+// one nobody touches is.
+TEST(SimWorld, AGraspedObjectIsNotReleased) {
+  worlds::WorldSpec spec = World("franka_table");
+  worlds::ConditionSpec lifted, released;
+  lifted.kind = "lifted";
+  lifted.objects = {"cube_red"};
+  lifted.height_m = 0.1;
+  released.kind = "released";
+  released.objects = {"cube_red"};
+  spec.success.all = {lifted, released};
+  spec.success.hold_s = 0.3;
+  SimWorld w(spec);
+  w.Reset(3);
+  GraspAndLift(w, w.ObjectIndex("cube_red"));
+  EXPECT_GT(w.object_state(w.ObjectIndex("cube_red")).pose.translation().z(), 0.15);
+  EXPECT_FALSE(w.status().success) << "a cube held in the fingers counted as released";
+
+  spec.success.all = {released};
+  SimWorld idle(spec);
+  idle.Reset(3);
+  while (idle.time_s() < 0.5 && !idle.status().success) idle.Step();
+  EXPECT_TRUE(idle.status().success) << "an untouched cube did not count as released";
 }
 
 }  // namespace

@@ -57,6 +57,8 @@ TEST(Task, Lift) {
 
 TEST(Task, Stack) {
   Scene start("stack"), s("stack");
+  start.view.touched_by_robot.assign(2, false);
+  s.view.touched_by_robot.assign(2, false);
   const Eigen::Vector3d b = start.Pose("cube_b").translation();
   s.Place("cube_a", b + Eigen::Vector3d(0.01, 0.0, 0.0525));
   EXPECT_TRUE(HoldsFor(start, s, 0.6));
@@ -67,6 +69,22 @@ TEST(Task, Stack) {
   s.Place("cube_a", b + Eigen::Vector3d(0.0, 0.0, 0.0525));
   s.Move("cube_a", Eigen::Vector3d(0.1, 0, 0));
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "still sliding";
+}
+
+// Stack also needs cube_a let go: touched by a finger it does not count.
+TEST(Task, StackNeedsTheCubeReleased) {
+  Scene start("stack"), s("stack");
+  const Eigen::Vector3d b = start.Pose("cube_b").translation();
+  s.Place("cube_a", b + Eigen::Vector3d(0.0, 0.0, 0.0525));
+  start.view.touched_by_robot.assign(2, false);
+  s.view.touched_by_robot.assign(2, false);
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.view.touched_by_robot[static_cast<size_t>(s.Index("cube_a"))] = true;
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "still in the fingers";
+  s.view.touched_by_robot.clear();
+  EXPECT_THROW(HoldsFor(start, s, 0.6), Error) << "a view without contacts";
+  EXPECT_TRUE(MakeSuccessPredicate(start.spec)->needs_contacts());
+  EXPECT_FALSE(MakeSuccessPredicate(Scene("lift").spec)->needs_contacts());
 }
 
 TEST(Task, Can) {

@@ -207,8 +207,8 @@ CameraSpec ReadCamera(const YAML::Node& node, const std::string& file) {
   return c;
 }
 
-const std::vector<std::string> kConditionKinds = {"lifted", "stacked", "in_region", "pyramid",
-                                                  "entered_in_order"};
+const std::vector<std::string> kConditionKinds = {"lifted",  "stacked",          "in_region",
+                                                  "pyramid", "entered_in_order", "released"};
 
 // How many objects each condition kind names (0: one or more).
 size_t ObjectsNeeded(const std::string& kind) {
@@ -229,7 +229,7 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
       std::find(kConditionKinds.begin(), kConditionKinds.end(), c.kind) != kConditionKinds.end(),
       Where(file, node) << ": unknown success kind '" << c.kind
                         << "' (known: none, all, lifted, stacked, in_region, pyramid, "
-                           "entered_in_order)");
+                           "entered_in_order, released)");
   c.objects = Get<std::vector<std::string>>(node, "objects", file);
   const size_t need = ObjectsNeeded(c.kind);
   SAIL_THROW_UNLESS(need == 0 ? !c.objects.empty() : c.objects.size() == need,

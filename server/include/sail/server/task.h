@@ -1,5 +1,5 @@
 // Task success: small condition components (lifted, stacked, in_region,
-// pyramid, entered_in_order) updated once per tick from the world's object
+// pyramid, entered_in_order, released) updated once per tick from the world's object
 // states, combined by "all hold together for hold_s". Format: docs/worlds.md.
 #pragma once
 
@@ -16,6 +16,9 @@ namespace sail::server {
 struct TaskView {
   std::vector<Eigen::Isometry3d> object_poses;
   std::vector<Eigen::Vector3d> object_velocities_m_s;
+  // Whether a robot link (a finger, say) touches the object. Filled only when
+  // the predicate asks for it (SuccessPredicate::needs_contacts); empty: none.
+  std::vector<bool> touched_by_robot;
 };
 
 // One condition of a task. Update is called after every tick, in order.
@@ -26,6 +29,8 @@ class Condition {
   virtual void Reset(const TaskView& initial) { (void)initial; }
   // Whether the condition holds now (`time_s` since the reset).
   virtual bool Update(const TaskView& now, double time_s) = 0;
+  // Whether Update reads TaskView::touched_by_robot.
+  virtual bool needs_contacts() const { return false; }
 };
 
 class SuccessPredicate {
@@ -35,6 +40,8 @@ class SuccessPredicate {
   virtual void Reset(const TaskView& initial) = 0;
   // Called after every tick; returns true once the task is achieved.
   virtual bool Update(const TaskView& now, double dt_s) = 0;
+  // Whether the views passed to Update must carry touched_by_robot.
+  virtual bool needs_contacts() const { return false; }
 };
 
 // Throws sail::Error for an unknown kind or a bad object list.

@@ -85,7 +85,7 @@ struct CameraSpec {
 
 // One condition on object states, judged every tick (docs/worlds.md, "Success").
 struct ConditionSpec {
-  // lifted | stacked | in_region | pyramid | entered_in_order
+  // lifted | stacked | in_region | pyramid | entered_in_order | released
   std::string kind;
   std::vector<std::string> objects;
   double height_m = 0.0;      // lifted: rise; stacked: max height of top over bottom (0: any);
