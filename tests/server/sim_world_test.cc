@@ -150,9 +150,9 @@ Eigen::VectorXd Impedance(const SimRobot& robot, const Eigen::Vector3d& target,
 }
 
 // A scripted top-down grasp of `cube`, lifted 20 cm (6.5 s).
-void GraspAndLift(SimWorld& w, int cube) {
-  SimRobot& robot = w.robot(0);
-  const Eigen::Isometry3d cube0 = w.object_state(cube).pose;
+void GraspAndLift(SimWorld* w, int cube) {
+  SimRobot& robot = w->robot(0);
+  const Eigen::Isometry3d cube0 = w->object_state(cube).pose;
   // Tool pointing down, fingers across the cube's faces.
   const double yaw = std::atan2(cube0.linear()(1, 0), cube0.linear()(0, 0));
   const Eigen::Matrix3d down = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -170,18 +170,18 @@ void GraspAndLift(SimWorld& w, int cube) {
                                      {4.5, at, 0.0},
                                      {6.5, above + Eigen::Vector3d(0, 0, 0.08), 0.0}};
   size_t phase = 0;
-  while (w.time_s() < phases.back().until_s) {
-    if (w.time_s() >= phases[phase].until_s) ++phase;
+  while (w->time_s() < phases.back().until_s) {
+    if (w->time_s() >= phases[phase].until_s) ++phase;
     // The target moves smoothly from the previous phase's.
     const Eigen::Vector3d from =
         phase == 0 ? robot.State().ee_pose.translation() : phases[phase - 1].target;
     const double t0 = phase == 0 ? 0.0 : phases[phase - 1].until_s;
-    const double a = std::clamp((w.time_s() - t0) / 0.8, 0.0, 1.0);
+    const double a = std::clamp((w->time_s() - t0) / 0.8, 0.0, 1.0);
     RobotCommand c;
     c.tau_nm = Impedance(robot, from + (phases[phase].target - from) * (a * a * (3 - 2 * a)), down);
     c.gripper = {phases[phase].width_m, 0.1, 40.0};
     ASSERT_TRUE(robot.SetCommand(c).accepted);
-    w.Step();
+    w->Step();
   }
 }
 
@@ -191,7 +191,7 @@ TEST(SimWorld, GripperGraspsAndLiftsACube) {
   const SimRobot& robot = w.robot(0);
   const int cube = w.ObjectIndex("cube_red");
   const Eigen::Isometry3d cube0 = w.object_state(cube).pose;
-  GraspAndLift(w, cube);
+  GraspAndLift(&w, cube);
   const Eigen::Vector3d cube_now = w.object_state(cube).pose.translation();
   const Eigen::Vector3d tcp = robot.State().ee_pose.translation();
   EXPECT_GT(cube_now.z() - cube0.translation().z(), 0.15) << "cube not lifted";
@@ -214,7 +214,7 @@ TEST(SimWorld, AGraspedObjectIsNotReleased) {
   spec.success.hold_s = 0.3;
   SimWorld w(spec);
   w.Reset(3);
-  GraspAndLift(w, w.ObjectIndex("cube_red"));
+  GraspAndLift(&w, w.ObjectIndex("cube_red"));
   EXPECT_GT(w.object_state(w.ObjectIndex("cube_red")).pose.translation().z(), 0.15);
   EXPECT_FALSE(w.status().success) << "a cube held in the fingers counted as released";
 

@@ -21,6 +21,7 @@ struct Scene {
       view.object_poses.push_back(o.pose);
       view.object_velocities_m_s.push_back(Eigen::Vector3d::Zero());
     }
+    view.touched_by_robot.assign(spec.objects.size(), false);  // nobody touches anything
   }
   int Index(const std::string& name) const {
     for (size_t i = 0; i < spec.objects.size(); ++i)
@@ -57,8 +58,6 @@ TEST(Task, Lift) {
 
 TEST(Task, Stack) {
   Scene start("stack"), s("stack");
-  start.view.touched_by_robot.assign(2, false);
-  s.view.touched_by_robot.assign(2, false);
   const Eigen::Vector3d b = start.Pose("cube_b").translation();
   s.Place("cube_a", b + Eigen::Vector3d(0.01, 0.0, 0.0525));
   EXPECT_TRUE(HoldsFor(start, s, 0.6));
@@ -76,8 +75,6 @@ TEST(Task, StackNeedsTheCubeReleased) {
   Scene start("stack"), s("stack");
   const Eigen::Vector3d b = start.Pose("cube_b").translation();
   s.Place("cube_a", b + Eigen::Vector3d(0.0, 0.0, 0.0525));
-  start.view.touched_by_robot.assign(2, false);
-  s.view.touched_by_robot.assign(2, false);
   EXPECT_TRUE(HoldsFor(start, s, 0.6));
   s.view.touched_by_robot[static_cast<size_t>(s.Index("cube_a"))] = true;
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "still in the fingers";
