@@ -15,6 +15,14 @@ using policy::kGripperIndex;
 
 }  // namespace
 
+double IntervalFor(double c, double demo_interval_s, double lb_s) {
+  SAIL_THROW_UNLESS(demo_interval_s > 0 && lb_s >= 0 && std::isfinite(lb_s),
+                    "IntervalFor: demo interval must be > 0 and the lower bound >= 0");
+  SAIL_THROW_UNLESS(c > 0 && std::isfinite(c),
+                    "IntervalFor: speed factor " << c << " (must be > 0)");
+  return std::max(c * demo_interval_s, lb_s);
+}
+
 std::vector<double> IntervalsFor(const Eigen::VectorXd& c, double demo_interval_s, double lb_s) {
   SAIL_THROW_UNLESS(demo_interval_s > 0 && lb_s >= 0 && std::isfinite(lb_s),
                     "IntervalsFor: demo interval must be > 0 and the lower bound >= 0");
@@ -23,7 +31,7 @@ std::vector<double> IntervalsFor(const Eigen::VectorXd& c, double demo_interval_
   for (Eigen::Index j = 1; j < c.size(); ++j) {
     SAIL_THROW_UNLESS(c[j] > 0 && std::isfinite(c[j]),
                       "IntervalsFor: speed factor " << j << " is " << c[j] << " (must be > 0)");
-    out.push_back(std::max(c[j] * demo_interval_s, lb_s));
+    out.push_back(IntervalFor(c[j], demo_interval_s, lb_s));
   }
   return out;
 }

@@ -131,7 +131,7 @@ void Runner::RecordObservation() {
 // c * delta* apart in the robot's time.
 double Runner::HistoryInterval(double now) const {
   const bool slow = scheduler_.CriticalAt(now);
-  return std::max((slow ? m_.speed.c_slow : m_.speed.c_fast) * kDemoPeriodS, delta_lb_s_);
+  return client::IntervalFor(slow ? m_.speed.c_slow : m_.speed.c_fast, kDemoPeriodS, delta_lb_s_);
 }
 
 // A reached pose is where the robot was one interval after the observation
@@ -311,7 +311,7 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   const Eigen::VectorXd speeds = client::SpeedFactors(m_.speed, f.critical);
   f.intervals_s = client::IntervalsFor(speeds, kDemoPeriodS, delta_lb_s_);
   // The interval ending at action 0 takes action 0's speed (IntervalsFor's rule).
-  f.first_interval_s = FirstInterval(std::max(speeds[0] * kDemoPeriodS, delta_lb_s_));
+  f.first_interval_s = FirstInterval(client::IntervalFor(speeds[0], kDemoPeriodS, delta_lb_s_));
   // BID: remember the whole prediction and when each row falls.
   if (m_.bid.samples >= 2) {
     bid_plan_ = out.actions;

@@ -55,6 +55,9 @@ struct ScheduleConfig {
   double min_lead_fraction = 0.25;
 };
 
+// One interval: max(c * delta*, delta_lb) for a speed factor c > 0.
+double IntervalFor(double speed_factor, double demo_interval_s, double interval_lower_bound_s);
+
 // delta_j = max(c_j * delta*, delta_lb) for per-action speed factors c_j (> 0).
 std::vector<double> IntervalsFor(const Eigen::VectorXd& speed_factors, double demo_interval_s,
                                  double interval_lower_bound_s);
