@@ -79,3 +79,6 @@ success:
     - kind: in_region
       objects: [bowl]
       region: {min: [-0.01, 0.19, -0.01], max: [0.21, 0.41, 0.03]}
+    # Both let go: the peach dropped in, the bowl set down and left.
+    - kind: released
+      objects: [peach, bowl]

@@ -67,11 +67,15 @@ cameras:
     rate_hz: 60
 
 success:
-  kind: pyramid
-  objects: [cup_a, cup_b, cup_c]
-  spacing_m: 0.085
-  # The top cup resting on the bases rises 7 cm (a cup's height) above them.
-  height_m: 0.05
-  max_height_m: 0.085
-  tolerance_m: 0.025
   hold_s: 0.5
+  all:
+    - kind: pyramid
+      objects: [cup_a, cup_b, cup_c]
+      spacing_m: 0.085
+      # The top cup resting on the bases rises 7 cm (a cup's height) above them.
+      height_m: 0.05
+      max_height_m: 0.085
+      tolerance_m: 0.025
+    # The top cup let go: a pyramid still held in the fingers is not done.
+    - kind: released
+      objects: [cup_c]

@@ -157,9 +157,14 @@ TEST(WorldSpec, TaskWorldsLoad) {
   EXPECT_EQ(square.objects[0].shape.parts.size(), 5u);
   EXPECT_NEAR(square.objects[0].shape.parts[4].pose.translation().x(), 0.07, 1e-12);
   const WorldSpec serve = LoadWorldSpec(kData + "/worlds/bimanual_serve.yaml");
-  ASSERT_EQ(serve.success.all.size(), 2u);
+  ASSERT_EQ(serve.success.all.size(), 3u);
   EXPECT_EQ(serve.success.all[1].kind, "in_region");
   EXPECT_DOUBLE_EQ(serve.success.all[1].region_max_m.y(), 0.41);
+  EXPECT_EQ(serve.success.all[2].kind, "released");
+  // The worlds whose last object is carried need it let go.
+  const WorldSpec cups = LoadWorldSpec(kData + "/worlds/stacking_cups.yaml");
+  ASSERT_EQ(cups.success.all.size(), 2u);
+  EXPECT_EQ(cups.success.all[1].kind, "released");
 }
 TEST(WorldSpec, UnknownWorldName) {
   try {
