@@ -103,6 +103,14 @@ void RunProbe(const ProbeOptions& o) {
   std::printf("  actions %d..%d: unguided %.1f mm, guided %.1f mm\n", hc,
               static_cast<int>(r.unguided_error_m.size()) - 1, 1e3 * r.unguided_tail_error_m,
               1e3 * r.guided_tail_error_m);
+  std::printf(
+      "  sensitivity (the last action moves, mm, when one key shifts by %.0f %% of its "
+      "range):\n   ",
+      100 * policy::kSensitivityShift / 2);
+  const auto& keys = set.layout().obs_keys;
+  for (size_t k = 0; k < keys.size(); ++k)
+    std::printf(" %s %.1f", keys[k].c_str(), 1e3 * r.key_sensitivity_m[k]);
+  std::printf("\n");
 }
 
 }  // namespace
@@ -122,6 +130,10 @@ void RegisterProbeCommand(CLI::App& app) {
   c->add_option("--windows", o->config.windows, "windows to probe")->capture_default_str();
   c->add_flag("--training-demos", o->config.use_training_demos,
               "probe the training demos' windows (default: the held-out validation demos)");
+  c->add_option("--max-start", o->config.max_start_sample,
+                "only windows starting before this sample of their demo, to look at one phase "
+                "(demos are 20 Hz: 30 is the first 1.5 s; 0: all)")
+      ->capture_default_str();
   c->add_option("--guidance", o->config.guidance, "guidance weight w")->capture_default_str();
   c->add_option("--seed", o->config.seed, "sampling seed")->capture_default_str();
   c->callback([o] { RunProbe(*o); });

@@ -1,6 +1,9 @@
 #include "sail/policy/probe.h"
 
 #include <algorithm>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
@@ -15,6 +18,18 @@ double MeanPositionError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, int
   return to > from ? sum / (to - from) : 0.0;
 }
 
+// The window's observation rows with key `k`'s columns shifted by
+// kSensitivityShift in the units of `norm`.
+Eigen::MatrixXd ShiftKey(const Eigen::MatrixXd& obs, const PolicyLayout& layout, size_t k,
+                         const LimitsNormalizer& norm) {
+  Eigen::MatrixXd shifted = obs;
+  int col = 0;
+  for (size_t i = 0; i < k; ++i) col += layout.obs_key_dims[i];
+  for (int d = col; d < col + layout.obs_key_dims[k]; ++d)
+    shifted.col(d).array() += kSensitivityShift / norm.scale()[d];
+  return shifted;
+}
+
 }  // namespace
 
 ProbeResult ProbePolicy(Policy& policy, const TrainingSet& set, const ProbeConfig& config) {
@@ -25,16 +40,23 @@ ProbeResult ProbePolicy(Policy& policy, const TrainingSet& set, const ProbeConfi
       "probe: the policy has no future-action condition (cond_horizon " << c.cond_horizon << ")");
   SAIL_THROW_UNLESS(policy.layout().cameras.empty(),
                     "probe: runs low-dimensional policies (this one has cameras)");
-  const auto& all = config.use_training_demos ? set.train_windows() : set.val_windows();
-  SAIL_THROW_UNLESS(!all.empty() && config.windows > 0,
-                    "probe: no " << (config.use_training_demos ? "training" : "validation")
-                                 << " windows to probe");
+  std::vector<std::pair<int, int>> all;
+  for (const auto& w : config.use_training_demos ? set.train_windows() : set.val_windows())
+    if (config.max_start_sample <= 0 || w.second < config.max_start_sample) all.push_back(w);
+  SAIL_THROW_UNLESS(
+      !all.empty() && config.windows > 0,
+      "probe: no " << (config.use_training_demos ? "training" : "validation") << " windows to probe"
+                   << (config.max_start_sample > 0
+                           ? " starting before sample " + std::to_string(config.max_start_sample)
+                           : std::string()));
   const int n = std::min<int>(config.windows, static_cast<int>(all.size()));
   const int hp = c.pred_horizon, hc = c.cond_horizon;
 
   ProbeResult r;
   r.windows = n;
   r.unguided_error_m = Eigen::VectorXd::Zero(hp);
+  const PolicyLayout& layout = set.layout();
+  r.key_sensitivity_m.assign(layout.obs_keys.size(), 0.0);
   for (int k = 0; k < n; ++k) {
     // Evenly spread windows, the same ones for a given set and count.
     const auto& [demo, t] = all[static_cast<size_t>(k) * all.size() / static_cast<size_t>(n)];
@@ -52,6 +74,14 @@ ProbeResult ProbePolicy(Policy& policy, const TrainingSet& set, const ProbeConfi
     r.guided_head_error_m += MeanPositionError(guided, truth, 0, hc) / n;
     r.unguided_tail_error_m += MeanPositionError(free, truth, hc, hp) / n;
     r.guided_tail_error_m += MeanPositionError(guided, truth, hc, hp) / n;
+    // Shift one key at a time; the same seed, so only the input differs.
+    for (size_t key = 0; key < layout.obs_keys.size(); ++key) {
+      PolicyInput moved = in;
+      moved.obs = ShiftKey(in.obs, layout, key, set.obs_normalizer());
+      const Eigen::MatrixXd out = policy.Predict(moved, nullptr, 0.0, seed).actions;
+      r.key_sensitivity_m[key] +=
+          (out.row(hp - 1).head<3>() - free.row(hp - 1).head<3>()).norm() / n;
+    }
   }
   return r;
 }

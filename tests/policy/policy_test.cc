@@ -299,6 +299,46 @@ TEST(Probe, MeasuresHowCloselyTheConditionIsFollowed) {
   EXPECT_THROW(ProbePolicy(plain, data, pc), Error);
 }
 
+// A policy whose chunk is the newest observation, times two, in x.
+class ObsPolicy : public Policy {
+ public:
+  ObsPolicy(const TrainingSet& set, PolicyConfig config) : set_(set), config_(std::move(config)) {}
+  PolicyOutput Predict(const PolicyInput& in, const Eigen::MatrixXd*, double, uint64_t) override {
+    PolicyOutput out;
+    out.actions = Eigen::MatrixXd::Zero(config_.pred_horizon, set_.layout().action_dim);
+    out.actions.col(0).setConstant(2.0 * in.obs(in.obs.rows() - 1, 0));
+    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
+    return out;
+  }
+  const PolicyLayout& layout() const override { return set_.layout(); }
+  const PolicyConfig& config() const override { return config_; }
+
+ private:
+  const TrainingSet& set_;
+  PolicyConfig config_;
+};
+
+TEST(Probe, MeasuresWhichObservationKeysMoveTheChunk) {
+  PolicyConfig c = TinyConfig();
+  std::vector<DemoArrays> demos = OffsetDemos();
+  for (size_t k = 0; k < demos.size(); ++k)
+    for (int t = 0; t < demos[k].samples(); ++t) demos[k].obs(t, 0) = 0.1 * k + 0.01 * t;
+  const TrainingSet data = TrainingSet::FromDemos(demos, TinyLayout(1, 3), c, 4);
+  ProbeConfig pc;
+  pc.windows = 1000;
+  // Shifting the key by 0.2 normalised units moves x by 2 x 0.2 / scale.
+  ObsPolicy looks(data, c);
+  const ProbeResult l = ProbePolicy(looks, data, pc);
+  ASSERT_EQ(l.key_sensitivity_m.size(), 1u);
+  EXPECT_NEAR(l.key_sensitivity_m[0], 2.0 * kSensitivityShift / data.obs_normalizer().scale()[0],
+              1e-9);
+  TruthPolicy blind(data, c, false);
+  EXPECT_NEAR(ProbePolicy(blind, data, pc).key_sensitivity_m[0], 0.0, 1e-12);
+  // Only windows starting before sample 3 of their demo: 3 of each of the 4.
+  pc.max_start_sample = 3;
+  EXPECT_EQ(ProbePolicy(looks, data, pc).windows, 4 * 3);
+}
+
 TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   PolicyConfig c = TinyConfig();
   c.train_steps = 30;

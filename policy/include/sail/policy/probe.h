@@ -21,7 +21,10 @@ namespace sail::policy {
 struct ProbeConfig {
   int windows = 64;                 // windows sampled evenly over the set's validation demos
   bool use_training_demos = false;  // probe training windows instead
-  double guidance = 1.0;            // w of the guided chunks
+  // Only windows starting before this sample of their demo (0: all), to
+  // look at one phase, e.g. the first approach.
+  int max_start_sample = 0;
+  double guidance = 1.0;  // w of the guided chunks
   uint64_t seed = 0;
 };
 
@@ -37,11 +40,22 @@ struct ProbeResult {
   // The same for the rest of the chunk (actions H_c .. H_p - 1).
   double unguided_tail_error_m = 0.0;
   double guided_tail_error_m = 0.0;
+  // Per observation key (the layout's order): how far the first arm's last
+  // unguided action moves, on average, when that key's values in every
+  // observation row are shifted by `kSensitivityShift` of their normalised
+  // range (same sampling seed). Near zero: the policy ignores the key (an
+  // object it should reach for, say).
+  std::vector<double> key_sensitivity_m;
 };
+
+// The shift of ProbeResult::key_sensitivity_m: 0.2 in normalised units, a
+// tenth of each column's [-1, 1] range over the training demos.
+inline constexpr double kSensitivityShift = 0.2;
 
 // Runs the policy on sampled windows of `set` (built with the policy's own
 // config, so observation keys and action source match). Throws sail::Error
-// when the set has no windows of the requested kind or its layout differs.
+// when the set has no windows of the requested kind (and start range) or its
+// layout differs.
 ProbeResult ProbePolicy(Policy& policy, const TrainingSet& set, const ProbeConfig& config);
 
 }  // namespace sail::policy
