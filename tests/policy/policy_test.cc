@@ -245,28 +245,47 @@ TEST(DiffusionPolicy, SequenceConditionIsFollowedClosely) {
   fs::remove_all(dir);
 }
 
-// Policies with known answers for the probe: the demo itself, and one that
-// ignores its condition.
-class TruthPolicy : public Policy {
+// A hand-written policy for the probe: the layout of `set`, chunks from
+// Chunk(); the tests' answers follow from it.
+class FixedPolicy : public Policy {
  public:
-  TruthPolicy(const TrainingSet& set, PolicyConfig config, bool follow_condition)
-      : set_(set), config_(std::move(config)), follow_(follow_condition) {}
+  FixedPolicy(const TrainingSet& set, PolicyConfig config)
+      : set_(set), config_(std::move(config)) {}
   PolicyOutput Predict(const PolicyInput& in, const Eigen::MatrixXd* condition, double w,
                        uint64_t) override {
     PolicyOutput out;
     out.actions = Eigen::MatrixXd::Zero(config_.pred_horizon, set_.layout().action_dim);
-    out.actions.col(0).setConstant(0.5);
-    if (follow_ && condition && w > 0) out.actions.topRows(condition->rows()) = *condition;
+    Chunk(in, condition, w, &out.actions);
     out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
-    (void)in;
     return out;
   }
   const PolicyLayout& layout() const override { return set_.layout(); }
   const PolicyConfig& config() const override { return config_; }
 
+ protected:
+  virtual void Chunk(const PolicyInput& in, const Eigen::MatrixXd* condition, double w,
+                     Eigen::MatrixXd* actions) const = 0;
+
  private:
   const TrainingSet& set_;
   PolicyConfig config_;
+};
+
+// Policies with known answers for the probe: the demo itself, and one that
+// ignores its condition.
+class TruthPolicy : public FixedPolicy {
+ public:
+  TruthPolicy(const TrainingSet& set, PolicyConfig config, bool follow_condition)
+      : FixedPolicy(set, std::move(config)), follow_(follow_condition) {}
+
+ protected:
+  void Chunk(const PolicyInput&, const Eigen::MatrixXd* condition, double w,
+             Eigen::MatrixXd* actions) const override {
+    actions->col(0).setConstant(0.5);
+    if (follow_ && condition && w > 0) actions->topRows(condition->rows()) = *condition;
+  }
+
+ private:
   bool follow_;
 };
 
@@ -300,22 +319,15 @@ TEST(Probe, MeasuresHowCloselyTheConditionIsFollowed) {
 }
 
 // A policy whose chunk is the newest observation, times two, in x.
-class ObsPolicy : public Policy {
+class ObsPolicy : public FixedPolicy {
  public:
-  ObsPolicy(const TrainingSet& set, PolicyConfig config) : set_(set), config_(std::move(config)) {}
-  PolicyOutput Predict(const PolicyInput& in, const Eigen::MatrixXd*, double, uint64_t) override {
-    PolicyOutput out;
-    out.actions = Eigen::MatrixXd::Zero(config_.pred_horizon, set_.layout().action_dim);
-    out.actions.col(0).setConstant(2.0 * in.obs(in.obs.rows() - 1, 0));
-    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
-    return out;
-  }
-  const PolicyLayout& layout() const override { return set_.layout(); }
-  const PolicyConfig& config() const override { return config_; }
+  using FixedPolicy::FixedPolicy;
 
- private:
-  const TrainingSet& set_;
-  PolicyConfig config_;
+ protected:
+  void Chunk(const PolicyInput& in, const Eigen::MatrixXd*, double,
+             Eigen::MatrixXd* actions) const override {
+    actions->col(0).setConstant(2.0 * in.obs(in.obs.rows() - 1, 0));
+  }
 };
 
 TEST(Probe, MeasuresWhichObservationKeysMoveTheChunk) {
