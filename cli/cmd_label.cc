@@ -11,6 +11,7 @@
 #include "sail/dataset/dataset.h"
 #include "sail/plot/line_plot.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/training_set.h"
 #include "sail/policy/waypoints.h"
 
 namespace sail::cli {
@@ -20,6 +21,7 @@ struct LabelOptions {
   std::string dataset, out, plot;
   int plot_demo = 0;
   policy::MotionLabelConfig config;
+  int gripper_window = 0;  // samples each side of a gripper change also flagged (0: off)
 };
 
 // One arm's reached positions (N x 3) from the actions.
@@ -27,19 +29,12 @@ Eigen::MatrixXd ArmPositions(const dataset::Demo& d, int arm) {
   return d.actions_reached.middleCols(policy::kActionDimsPerArm * arm, 3);
 }
 
-// Labels of every arm, or-ed: a step is critical when any arm's motion is.
-Eigen::VectorXd Labels(const dataset::Demo& d, const policy::MotionLabelConfig& c) {
-  const int arms = static_cast<int>(d.actions_reached.cols()) / policy::kActionDimsPerArm;
-  Eigen::VectorXd s = Eigen::VectorXd::Zero(d.num_samples());
-  for (int i = 0; i < arms; ++i)
-    s = s.cwiseMax(policy::MotionCriticalLabels(ArmPositions(d, i), c));
-  return s;
-}
-
 void SaveLabelPlot(const dataset::Demo& d, const Eigen::VectorXd& s,
-                   const policy::MotionLabelConfig& c, const std::string& path) {
+                   const policy::MotionLabelConfig& c, bool gripper_events,
+                   const std::string& path) {
   plot::LinePlot p;
-  p.title = "critical actions (AWE + DBSCAN), first arm";
+  p.title = gripper_events ? "critical actions (AWE + DBSCAN, gripper events), first arm"
+                           : "critical actions (AWE + DBSCAN), first arm";
   p.x_label = "time (s)";
   p.y_label = "reached position (m)";
   const Eigen::MatrixXd pos = ArmPositions(d, 0);
@@ -79,13 +74,14 @@ void RunLabel(const LabelOptions& o) {
                     std::max<long long>(1, static_cast<long long>(names.size()) / 10));
     for (size_t k = 0; k < names.size(); ++k) {
       dataset::Demo d = in.Read(names[k], /*with_images=*/true);
-      const Eigen::VectorXd s = Labels(d, o.config);
+      const Eigen::VectorXd s =
+          policy::DemoCriticalLabels(d.actions, d.actions_reached, o.config, o.gripper_window);
       d.obs["critical"] = s;
       writer.Append(d);
       critical_fraction += s.sum();
       samples += s.size();
       if (!o.plot.empty() && static_cast<int>(k) == o.plot_demo)
-        SaveLabelPlot(d, s, o.config, o.plot);
+        SaveLabelPlot(d, s, o.config, o.gripper_window > 0, o.plot);
       bar.Update(static_cast<long long>(k + 1));
     }
     bar.Finish();
@@ -115,6 +111,12 @@ void RegisterLabelCommand(CLI::App& app) {
   c->add_option("--eps", o->config.cluster_eps_m, "DBSCAN eps (m)")->capture_default_str();
   c->add_option("--min-points", o->config.cluster_min_points, "DBSCAN minPts")
       ->capture_default_str();
+  c->add_option("--gripper-window", o->gripper_window,
+                "also flag the samples within this many of a commanded gripper change (the "
+                "gripper-event rule beside the motion rule; scripted demos pass grasps too "
+                "steadily for AWE to mark them; 0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   c->callback([o] { RunLabel(*o); });
 }
 

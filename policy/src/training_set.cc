@@ -25,6 +25,23 @@ Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window) {
   return labels;
 }
 
+Eigen::VectorXd DemoCriticalLabels(const Eigen::MatrixXd& commanded, const Eigen::MatrixXd& reached,
+                                   const MotionLabelConfig& motion, int gripper_window) {
+  SAIL_THROW_UNLESS(commanded.rows() == reached.rows() && commanded.cols() == reached.cols() &&
+                        reached.cols() % kActionDimsPerArm == 0,
+                    "critical labels: commanded " << commanded.rows() << "x" << commanded.cols()
+                                                  << " and reached " << reached.rows() << "x"
+                                                  << reached.cols()
+                                                  << " actions differ or are not 10 per arm");
+  // Motion complexity per arm, or-ed: a step is critical when any arm's is.
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(reached.rows());
+  for (Eigen::Index arm = 0; arm * kActionDimsPerArm < reached.cols(); ++arm)
+    s = s.cwiseMax(MotionCriticalLabels(reached.middleCols(kActionDimsPerArm * arm, 3), motion));
+  // Gripper events on top, when asked.
+  if (gripper_window > 0) s = s.cwiseMax(GripperEventLabels(commanded, gripper_window));
+  return s;
+}
+
 DemoArrays AggregateDemo(const DemoArrays& d) {
   DemoArrays out;
   const std::vector<int> starts =

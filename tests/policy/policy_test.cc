@@ -95,6 +95,22 @@ TEST(TrainingSet, GripperEventsLabelTheirNeighbourhood) {
   for (int t = 0; t < 20; ++t) EXPECT_EQ(l[t], (t >= 8 && t <= 12) ? 1.0 : 0.0) << t;
 }
 
+// A straight, steady reach gives AWE no cluster of waypoints: only the
+// gripper rule, when asked, flags the grasp.
+TEST(TrainingSet, DemoLabelsAddGripperEventsToTheMotionRule) {
+  const int n = 20;
+  Eigen::MatrixXd commanded = Eigen::MatrixXd::Zero(n, 10);
+  commanded.col(9).setConstant(0.08);
+  commanded.block(10, 9, 10, 1).setConstant(0.0);
+  Eigen::MatrixXd reached = commanded;
+  for (int t = 0; t < n; ++t) reached(t, 0) = 0.01 * t;
+  const MotionLabelConfig motion;
+  EXPECT_EQ(DemoCriticalLabels(commanded, reached, motion, 0).sum(), 0.0);
+  const Eigen::VectorXd l = DemoCriticalLabels(commanded, reached, motion, 2);
+  for (int t = 0; t < n; ++t) EXPECT_EQ(l[t], (t >= 8 && t <= 12) ? 1.0 : 0.0) << t;
+  EXPECT_THROW(DemoCriticalLabels(commanded, reached.leftCols(9), motion, 2), Error);
+}
+
 // Aggregated Actions resamples a demo at the starts of its merged actions.
 TEST(TrainingSet, AggregatedDemosKeepTheObservationWhereEachActionStarts) {
   DemoArrays d;

@@ -13,6 +13,7 @@
 #include "sail/dataset/dataset.h"
 #include "sail/policy/config.h"
 #include "sail/policy/normalizer.h"
+#include "sail/policy/waypoints.h"
 
 namespace sail::policy {
 
@@ -40,6 +41,16 @@ struct DemoArrays {
 // Critical flags from gripper events: samples within `window` of a change of
 // any arm's gripper command (column 9 of each 10) by more than 5 mm.
 Eigen::VectorXd GripperEventLabels(const Eigen::MatrixXd& actions, int window);
+
+// SAIL's offline critical flags of one demo (what `sail label` writes):
+// motion complexity of each arm's reached path (MotionCriticalLabels on
+// columns 0-2 of each 10 of `reached`), or-ed over the arms, and, when
+// gripper_window > 0, also GripperEventLabels(commanded, gripper_window).
+// Scripted demos move straight and steadily through a grasp, so AWE puts few
+// waypoints there and the motion rule alone can miss it. Precondition: both
+// matrices have the same rows and 10 columns per arm.
+Eigen::VectorXd DemoCriticalLabels(const Eigen::MatrixXd& commanded, const Eigen::MatrixXd& reached,
+                                   const MotionLabelConfig& motion, int gripper_window);
 
 // A demo as the Aggregated Actions baseline learns it (commanded actions
 // in): one sample per merged action (AggregatedActionLabels), at the
