@@ -74,8 +74,12 @@ void RunLabel(const LabelOptions& o) {
                     std::max<long long>(1, static_cast<long long>(names.size()) / 10));
     for (size_t k = 0; k < names.size(); ++k) {
       dataset::Demo d = in.Read(names[k], /*with_images=*/true);
-      const Eigen::VectorXd s =
-          policy::DemoCriticalLabels(d.actions, d.actions_reached, o.config, o.gripper_window);
+      Eigen::VectorXd s;
+      try {
+        s = policy::DemoCriticalLabels(d.actions, d.actions_reached, o.config, o.gripper_window);
+      } catch (const Error& e) {
+        SAIL_THROW(o.dataset << ", " << names[k] << ": " << e.what());
+      }
       d.obs["critical"] = s;
       writer.Append(d);
       critical_fraction += s.sum();
