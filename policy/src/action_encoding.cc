@@ -1,10 +1,35 @@
 #include "sail/policy/action_encoding.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sail/common/check.h"
 
 namespace sail::policy {
+
+std::vector<double> AddGripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm,
+                                     std::vector<double> levels) {
+  const Eigen::Index col = arm * kActionDimsPerArm + kGripperIndex;
+  SAIL_THROW_UNLESS(col < actions.cols(), "gripper levels: arm " << arm << " has no columns in "
+                                                                 << actions.cols()
+                                                                 << "-column actions");
+  for (Eigen::Index t = 0; t < actions.rows(); ++t) {
+    const double w = actions(t, col);
+    const bool known = std::any_of(levels.begin(), levels.end(),
+                                   [w](double l) { return std::abs(w - l) <= kGripperChange_m; });
+    if (!known && std::isfinite(w)) levels.push_back(w);
+  }
+  std::sort(levels.begin(), levels.end());
+  return levels;
+}
+
+double NearestGripperLevel(double width_m, const std::vector<double>& levels) {
+  SAIL_THROW_UNLESS(!levels.empty(), "gripper levels: none to snap to");
+  double best = levels.front();
+  for (double l : levels)
+    if (std::abs(width_m - l) < std::abs(width_m - best)) best = l;
+  return best;
+}
 
 void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out) {
   const Eigen::Vector3d t = pose.translation();

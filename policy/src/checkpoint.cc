@@ -2,10 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 
 namespace sail::policy::detail {
 namespace {
@@ -103,7 +105,8 @@ json LayoutJson(const PolicyLayout& l) {
           {"cameras", l.cameras},
           {"image_height_px", l.image_height_px},
           {"image_width_px", l.image_width_px},
-          {"action_source", l.action_source}};
+          {"action_source", l.action_source},
+          {"gripper_levels_m", l.gripper_levels_m}};
 }
 
 PolicyLayout JsonLayout(const json& j) {
@@ -118,6 +121,8 @@ PolicyLayout JsonLayout(const json& j) {
   j.at("image_height_px").get_to(l.image_height_px);
   j.at("image_width_px").get_to(l.image_width_px);
   j.at("action_source").get_to(l.action_source);
+  // Optional: checkpoints before 2026-12-17 have none.
+  if (j.contains("gripper_levels_m")) j.at("gripper_levels_m").get_to(l.gripper_levels_m);
   return l;
 }
 
@@ -191,6 +196,16 @@ CheckpointMeta ReadMeta(const std::string& dir) {
       m.action_normalizer.dims() == m.layout.action_dim &&
           (m.layout.obs_dim == 0 || m.obs_normalizer.dims() == m.layout.obs_dim),
       "checkpoint '" << path.string() << "': normaliser sizes do not match the layout");
+  const auto& levels = m.layout.gripper_levels_m;
+  SAIL_THROW_UNLESS(
+      levels.empty() || static_cast<int>(levels.size()) * kActionDimsPerArm == m.layout.action_dim,
+      "checkpoint '" << path.string() << "': gripper_levels_m lists " << levels.size()
+                     << " arms for " << m.layout.action_dim << " action dims");
+  for (const auto& arm : levels)
+    for (double w : arm)
+      SAIL_THROW_UNLESS(std::isfinite(w) && w >= 0.0, "checkpoint '" << path.string()
+                                                                     << "': gripper level " << w
+                                                                     << " m is not a width");
   return m;
 }
 

@@ -181,6 +181,11 @@ void TrainingSet::Build(int val_demos) {
   }
   if (layout_.obs_dim > 0) obs_norm_ = LimitsNormalizer::Fit(all_obs, config_.normalizer_min_range);
   action_norm_ = LimitsNormalizer::Fit(all_actions, config_.normalizer_min_range);
+  // The gripper widths the training demos command, per arm.
+  layout_.gripper_levels_m.assign(static_cast<size_t>(layout_.action_dim / kActionDimsPerArm), {});
+  for (size_t arm = 0; arm < layout_.gripper_levels_m.size(); ++arm)
+    layout_.gripper_levels_m[arm] =
+        AddGripperLevels(all_actions, static_cast<Eigen::Index>(arm), {});
 }
 
 void TrainingSet::Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,

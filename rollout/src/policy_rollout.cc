@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 #include "sail/policy/bid.h"
 #include "sail/policy/waypoints.h"
 #include "sail/rollout/demos.h"
@@ -62,6 +63,14 @@ class Runner {
       jitter_ = std::make_unique<LatencySampler>(o.inference_jitter,
                                                  seed * 1000003 + o.trial * 7919 + 17);
     for (int i = 0; i < ep->num_arms(); ++i) open_m_.push_back(ep->gripper_open_m(i));
+    // Predicted widths snap to the widths the demos commanded (older
+    // checkpoints do not list them: open or closed).
+    const auto& levels = layout_.gripper_levels_m;
+    for (int i = 0; i < ep->num_arms(); ++i)
+      gripper_levels_m_.push_back(static_cast<int>(levels.size()) == ep->num_arms() &&
+                                          !levels[static_cast<size_t>(i)].empty()
+                                      ? levels[static_cast<size_t>(i)]
+                                      : std::vector<double>{0.0, open_m_.back()});
   }
 
   PolicyRolloutResult Run();
@@ -104,6 +113,7 @@ class Runner {
   std::future<policy::PolicyOutput> worker_;
   double measured_max_s_ = 0.0;
   double last_arrival_s_ = 0.0;
+  std::vector<std::vector<double>> gripper_levels_m_;  // per arm, ascending
   std::vector<double> open_m_;
 
   std::deque<std::pair<double, Eigen::VectorXd>> history_;  // (t, observation row), ~1 s
@@ -293,9 +303,9 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   if (o_.discrete_gripper)
     for (int i = 0; i < ep_->num_arms(); ++i) {
       const Eigen::Index col = policy::kActionDimsPerArm * i + policy::kGripperIndex;
-      const double open = open_m_[static_cast<size_t>(i)];
+      const std::vector<double>& levels = gripper_levels_m_[static_cast<size_t>(i)];
       for (Eigen::Index j = 0; j < f.actions.rows(); ++j)
-        f.actions(j, col) = f.actions(j, col) > open / 2 ? open : 0.0;
+        f.actions(j, col) = policy::NearestGripperLevel(f.actions(j, col), levels);
     }
   if (o_.record) f.predicted = f.actions;
   // DP executes the first action_steps intervals of a chunk, then waits

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "sail/common/check.h"
+#include "sail/policy/action_encoding.h"
 #include "sail/policy/policy.h"
 #include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
@@ -109,6 +110,33 @@ TEST(TrainingSet, DemoLabelsAddGripperEventsToTheMotionRule) {
   const Eigen::VectorXd l = DemoCriticalLabels(commanded, reached, motion, 2);
   for (int t = 0; t < n; ++t) EXPECT_EQ(l[t], (t >= 8 && t <= 12) ? 1.0 : 0.0) << t;
   EXPECT_THROW(DemoCriticalLabels(commanded, reached.leftCols(9), motion, 2), Error);
+}
+
+// Two arms: arm 0 opens and closes, arm 1 also pre-shapes to 45 mm, with
+// the sub-millimetre noise of a measured width. Validation demos do not count.
+TEST(TrainingSet, ListsTheGripperWidthsEachArmIsCommanded) {
+  auto demo = [](double preshape_m) {
+    DemoArrays d;
+    const int n = 12;
+    d.obs = Eigen::MatrixXd::Zero(n, 1);
+    d.actions = Eigen::MatrixXd::Zero(n, 20);
+    d.actions.col(9).setConstant(0.085);
+    d.actions.block(6, 9, 6, 1).setConstant(0.0);
+    d.actions.col(19).setConstant(0.085);
+    d.actions.block(2, 19, 4, 1).setConstant(preshape_m);
+    d.actions(3, 19) += 0.0004;
+    d.critical = Eigen::VectorXd::Zero(n);
+    return d;
+  };
+  const TrainingSet s =
+      TrainingSet::FromDemos({demo(0.045), demo(0.06)}, TinyLayout(1, 20), TinyConfig(), 1);
+  ASSERT_EQ(s.layout().gripper_levels_m.size(), 2u);
+  EXPECT_EQ(s.layout().gripper_levels_m[0], (std::vector<double>{0.0, 0.085}));
+  EXPECT_EQ(s.layout().gripper_levels_m[1], (std::vector<double>{0.045, 0.085}));
+  EXPECT_DOUBLE_EQ(NearestGripperLevel(0.05, s.layout().gripper_levels_m[1]), 0.045);
+  EXPECT_DOUBLE_EQ(NearestGripperLevel(0.07, s.layout().gripper_levels_m[1]), 0.085);
+  EXPECT_THROW(NearestGripperLevel(0.05, {}), Error);
+  EXPECT_THROW(AddGripperLevels(Eigen::MatrixXd::Zero(3, 10), 1, {}), Error);
 }
 
 // Aggregated Actions resamples a demo at the starts of its merged actions.
@@ -427,6 +455,18 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   }
   EXPECT_NE(error_of(versioned).find("format version 99"), std::string::npos)
       << error_of(versioned);
+  // Gripper widths listed for another number of arms.
+  auto with_levels = [&](const std::string& levels) {
+    std::ifstream in(fs::path(dir) / "policy.json");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    const std::string key = "\"gripper_levels_m\": []";
+    EXPECT_NE(text.find(key), std::string::npos) << "a 2-D action has no arms to list";
+    text.replace(text.find(key), key.size(), "\"gripper_levels_m\": " + levels);
+    std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << text;
+    return error_of(versioned);
+  };
+  EXPECT_NE(with_levels("[[0.0, 0.08]]").find("lists 1 arms for 2 action dims"), std::string::npos)
+      << with_levels("[[0.0, 0.08]]");
   // Not JSON.
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);

@@ -155,6 +155,7 @@ class ScriptedPolicy : public policy::Policy {
       : layout_(std::move(layout)), config_(std::move(config)), start_(start) {}
   const policy::PolicyLayout& layout() const override { return layout_; }
   const policy::PolicyConfig& config() const override { return config_; }
+  const Eigen::Isometry3d& start() const { return start_; }
 
  protected:
   // H_p rows at the start pose.
@@ -168,7 +169,6 @@ class ScriptedPolicy : public policy::Policy {
     out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
     return out;
   }
-  const Eigen::Isometry3d& start() const { return start_; }
 
  private:
   policy::PolicyLayout layout_;
@@ -222,6 +222,37 @@ TEST(PolicyRollout, AggregatedActionsMoveOnFromTheTargetInEffect) {
   // The arm follows: 8 steps of 2 mm per chunk.
   const double moved_m = r.tool_positions_m.back()[0] - x0;
   EXPECT_GT(moved_m, 0.5 * 8 * step * static_cast<double>(r.chunks.size()));
+}
+
+// Always a pre-shape width a little off the demos' 45 mm, as a diffusion
+// policy predicts it.
+class PreShape : public ScriptedPolicy {
+ public:
+  using ScriptedPolicy::ScriptedPolicy;
+  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    policy::PolicyOutput out = StartChunk();
+    out.actions.col(policy::kGripperIndex).setConstant(0.047);
+    return out;
+  }
+};
+
+TEST(PolicyRollout, PredictedGripperWidthsSnapToTheWidthsTheDemosCommanded) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  PolicyRolloutOptions o;
+  o.record = true;
+  auto first_width = [&](PreShape pi) {
+    const PolicyRolloutResult r = RunPolicyEpisode(&ep, &pi, 3, o);
+    EXPECT_FALSE(r.chunks.empty());
+    return r.chunks.empty() ? -1.0 : r.chunks[0].actions(0, policy::kGripperIndex);
+  };
+  // The checkpoint lists the demos' widths: the pre-shape is kept.
+  PreShape listed = LiftScripted<PreShape>(&ep, 3, "commanded");
+  policy::PolicyLayout layout = listed.layout();
+  layout.gripper_levels_m = {{0.0, 0.045, 0.08}};
+  EXPECT_DOUBLE_EQ(first_width(PreShape(layout, listed.config(), listed.start())), 0.045);
+  // Without the list (older checkpoints): open or closed, the nearer.
+  EXPECT_DOUBLE_EQ(first_width(LiftScripted<PreShape>(&ep, 3, "commanded")), ep.gripper_open_m(0));
 }
 
 TEST(PolicyRollout, RefusesAPolicyForAnotherLayout) {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 namespace sail::policy {
 
@@ -24,6 +25,15 @@ inline bool GripperChangesAt(const Eigen::MatrixXd& actions, Eigen::Index arm, E
   const Eigen::Index col = arm * kActionDimsPerArm + kGripperIndex;
   return std::abs(actions(t, col) - actions(t - 1, col)) > kGripperChange_m;
 }
+
+// The distinct gripper widths commanded to arm `arm` in `actions`, ascending,
+// added to `levels` (a value within kGripperChange_m of a known level is that
+// level). Demos command a few widths: closed, open, and task-specific ones
+// such as a pre-shape before a rim grasp.
+std::vector<double> AddGripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm,
+                                     std::vector<double> levels);
+// The level nearest to `width_m`. Precondition: `levels` is not empty.
+double NearestGripperLevel(double width_m, const std::vector<double>& levels);
 
 // Writes one arm's 10 values to out[0..9].
 void PackAction(const Eigen::Isometry3d& pose, double gripper_width_m, double* out);

@@ -28,6 +28,10 @@ struct PolicyLayout {
   std::vector<std::string> cameras;
   int image_height_px = 0, image_width_px = 0;
   std::string action_source;
+  // Per arm, the gripper widths the training demos command (AddGripperLevels),
+  // m; the runtime snaps predicted widths to them. Empty in checkpoints from
+  // before 2026-12-17: the runtime then snaps to open or closed.
+  std::vector<std::vector<double>> gripper_levels_m;
 };
 
 struct DemoArrays {

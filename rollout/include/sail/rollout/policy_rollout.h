@@ -45,10 +45,11 @@ struct PolicyRolloutOptions {
   // time the next request waits for this chunk. Results then depend on the
   // machine.
   bool async_inference = false;
-  // Demonstrations command the gripper open or closed; predicted widths are
-  // snapped to the nearer of the two (as grippers are driven in deployment),
-  // so a slightly-closed prediction cannot feed back through the width
-  // observation into a premature grasp.
+  // Demonstrations command a few gripper widths (open, closed, a task's
+  // pre-shape: the checkpoint lists them); predicted widths are snapped to
+  // the nearest (as grippers are driven in deployment), so a slightly-closed
+  // prediction cannot feed back through the width observation into a
+  // premature grasp. Checkpoints without the list snap to open or closed.
   bool discrete_gripper = true;
   // Refuse a policy whose action source differs from the method's.
   bool check_action_source = true;
