@@ -1,7 +1,8 @@
 # The shipped Bimanual Serve Diffusion Policy baseline
 # (policy/checkpoints/bimanual_serve_commanded): as serve_reached.yaml but on
 # commanded poses (DP and DP-Fast run it with the low-gain teleop controller).
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object]
+# Objects by position only (object_pos), as there.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4

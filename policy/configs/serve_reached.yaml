@@ -1,8 +1,11 @@
 # The shipped Bimanual Serve SAIL policy (policy/checkpoints/bimanual_serve_reached):
 # as cups_reached.yaml with both arms' tool poses and grippers observed
 # (actions: 10 per arm), 15 000 steps. 1 LibTorch thread: the commanded-pose
-# policy trained beside it on the 2 cores.
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object]
+# policy trained beside it on the 2 cores. The objects are observed by
+# position only (object_pos): the peach is a sphere and the bowl is round, and
+# their quaternions turn in a grasp to values no demo had (the bowl's yaw by
+# 0.4 rad when arm_b takes its rim), far outside the normaliser's range.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4

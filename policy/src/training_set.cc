@@ -7,6 +7,7 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/observation_keys.h"
 #include "sail/policy/waypoints.h"
 
 namespace sail::policy {
@@ -84,7 +85,8 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
   layout.action_source = config.action_source;
   std::vector<DemoArrays> demos;
   for (const auto& name : reader.demo_names()) {
-    const dataset::Demo d = reader.Read(name, !config.cameras.empty());
+    dataset::Demo d = reader.Read(name, !config.cameras.empty());
+    AddDerivedObservations(&d.obs);
     const std::string where = "dataset '" + path + "' " + name;
     DemoArrays a;
     // Observation keys, concatenated in config order.

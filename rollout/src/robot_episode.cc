@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 
+#include "sail/policy/observation_keys.h"
+
 namespace sail::rollout {
 
 ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
@@ -31,7 +33,8 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
     objects.segment<3>(at) = object_poses[k].translation();
     objects.segment<4>(at + 3) = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
   }
-  out["object"] = objects;
+  out[policy::kObjectKey] = objects;
+  out[policy::kObjectPosKey] = policy::ObjectPositions(objects.transpose()).transpose();
   return out;
 }
 

@@ -10,6 +10,7 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/observation_keys.h"
 #include "sail/policy/policy.h"
 #include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
@@ -137,6 +138,23 @@ TEST(TrainingSet, ListsTheGripperWidthsEachArmIsCommanded) {
   EXPECT_DOUBLE_EQ(NearestGripperLevel(0.07, s.layout().gripper_levels_m[1]), 0.085);
   EXPECT_THROW(NearestGripperLevel(0.05, {}), Error);
   EXPECT_THROW(AddGripperLevels(Eigen::MatrixXd::Zero(3, 10), 1, {}), Error);
+}
+
+// object_pos keeps each object's position and drops its quaternion; a
+// dataset that records object_pos itself keeps its own.
+TEST(ObservationKeys, ObjectPositionsAreDerivedFromObjectPoses) {
+  dataset::RowMatrix poses(2, 14);
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 14; ++c) poses(r, c) = 100 * r + c;
+  std::map<std::string, dataset::RowMatrix> obs{{kObjectKey, poses}};
+  AddDerivedObservations(&obs);
+  const dataset::RowMatrix& pos = obs.at(kObjectPosKey);
+  ASSERT_EQ(pos.cols(), 6);
+  EXPECT_EQ(pos.row(1), (Eigen::RowVectorXd(6) << 100, 101, 102, 107, 108, 109).finished());
+  obs[kObjectPosKey] = dataset::RowMatrix::Zero(2, 6);
+  AddDerivedObservations(&obs);
+  EXPECT_EQ(obs.at(kObjectPosKey).sum(), 0.0);
+  EXPECT_THROW(ObjectPositions(dataset::RowMatrix::Zero(1, 8)), Error);
 }
 
 // Aggregated Actions resamples a demo at the starts of its merged actions.

@@ -8,6 +8,7 @@
 #include "demo_oracle.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/observation_keys.h"
 #include "sail/rollout/demos.h"
 #include "sail/rollout/policy_rollout.h"
 
@@ -66,6 +67,8 @@ TEST(Collect, ArraysLineUp) {
     for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(d.actions_reached(i, k), pos(i + 1, k));
   // The gripper column repeats the commanded width.
   for (int i = 0; i < n; ++i) EXPECT_EQ(d.actions_reached(i, 9), d.actions(i, 9));
+  // The robot is observed with the object positions training derives.
+  EXPECT_EQ(d.obs.at("object_pos"), policy::ObjectPositions(d.obs.at("object")));
   // Commanded and reached differ under the low-gain controller, but not wildly.
   double max_gap = 0, sum_gap = 0;
   for (int i = 0; i + 1 < n; ++i) {
