@@ -62,15 +62,16 @@ class Runner {
     if (!o.inference_jitter.is_zero())
       jitter_ = std::make_unique<LatencySampler>(o.inference_jitter,
                                                  seed * 1000003 + o.trial * 7919 + 17);
-    for (int i = 0; i < ep->num_arms(); ++i) open_m_.push_back(ep->gripper_open_m(i));
     // Predicted widths snap to the widths the demos commanded (older
     // checkpoints do not list them: open or closed).
     const auto& levels = layout_.gripper_levels_m;
-    for (int i = 0; i < ep->num_arms(); ++i)
-      gripper_levels_m_.push_back(static_cast<int>(levels.size()) == ep->num_arms() &&
-                                          !levels[static_cast<size_t>(i)].empty()
-                                      ? levels[static_cast<size_t>(i)]
-                                      : std::vector<double>{0.0, open_m_.back()});
+    const bool listed = static_cast<int>(levels.size()) == ep->num_arms();
+    for (int i = 0; i < ep->num_arms(); ++i) {
+      open_m_.push_back(ep->gripper_open_m(i));
+      const auto arm = static_cast<size_t>(i);
+      gripper_levels_m_.push_back(
+          listed && !levels[arm].empty() ? levels[arm] : std::vector<double>{0.0, open_m_[arm]});
+    }
   }
 
   PolicyRolloutResult Run();
