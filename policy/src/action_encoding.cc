@@ -7,12 +7,12 @@
 
 namespace sail::policy {
 
-std::vector<double> AddGripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm,
-                                     std::vector<double> levels) {
+std::vector<double> GripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm) {
   const Eigen::Index col = arm * kActionDimsPerArm + kGripperIndex;
   SAIL_THROW_UNLESS(col < actions.cols(), "gripper levels: arm " << arm << " has no columns in "
                                                                  << actions.cols()
                                                                  << "-column actions");
+  std::vector<double> levels;
   for (Eigen::Index t = 0; t < actions.rows(); ++t) {
     const double w = actions(t, col);
     const bool known = std::any_of(levels.begin(), levels.end(),

@@ -186,8 +186,7 @@ void TrainingSet::Build(int val_demos) {
   // The gripper widths the training demos command, per arm.
   layout_.gripper_levels_m.assign(static_cast<size_t>(layout_.action_dim / kActionDimsPerArm), {});
   for (size_t arm = 0; arm < layout_.gripper_levels_m.size(); ++arm)
-    layout_.gripper_levels_m[arm] =
-        AddGripperLevels(all_actions, static_cast<Eigen::Index>(arm), {});
+    layout_.gripper_levels_m[arm] = GripperLevels(all_actions, static_cast<Eigen::Index>(arm));
 }
 
 void TrainingSet::Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,

@@ -137,7 +137,7 @@ TEST(TrainingSet, ListsTheGripperWidthsEachArmIsCommanded) {
   EXPECT_DOUBLE_EQ(NearestGripperLevel(0.05, s.layout().gripper_levels_m[1]), 0.045);
   EXPECT_DOUBLE_EQ(NearestGripperLevel(0.07, s.layout().gripper_levels_m[1]), 0.085);
   EXPECT_THROW(NearestGripperLevel(0.05, {}), Error);
-  EXPECT_THROW(AddGripperLevels(Eigen::MatrixXd::Zero(3, 10), 1, {}), Error);
+  EXPECT_THROW(GripperLevels(Eigen::MatrixXd::Zero(3, 10), 1), Error);
 }
 
 // object_pos keeps each object's position and drops its quaternion; a
@@ -462,29 +462,24 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   fs::copy_file(fs::path(narrow) / "model.pt", fs::path(swapped) / "model.pt",
                 fs::copy_options::overwrite_existing);
   EXPECT_NE(error_of(swapped).find("another architecture"), std::string::npos) << error_of(swapped);
-  // Another format version.
+  // The checkpoint with `from` in its policy.json replaced by `to`: the load error.
   const std::string versioned = TempDir("version");
   fs::copy(dir, versioned);
-  {
+  auto edited_error = [&](const std::string& from, const std::string& to) {
     std::ifstream in(fs::path(dir) / "policy.json");
     std::string text((std::istreambuf_iterator<char>(in)), {});
-    text.replace(text.find("\"version\": 1"), 12, "\"version\": 99");
-    std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << text;
-  }
-  EXPECT_NE(error_of(versioned).find("format version 99"), std::string::npos)
-      << error_of(versioned);
-  // Gripper widths listed for another number of arms.
-  auto with_levels = [&](const std::string& levels) {
-    std::ifstream in(fs::path(dir) / "policy.json");
-    std::string text((std::istreambuf_iterator<char>(in)), {});
-    const std::string key = "\"gripper_levels_m\": []";
-    EXPECT_NE(text.find(key), std::string::npos) << "a 2-D action has no arms to list";
-    text.replace(text.find(key), key.size(), "\"gripper_levels_m\": " + levels);
+    EXPECT_NE(text.find(from), std::string::npos) << from;
+    if (text.find(from) != std::string::npos) text.replace(text.find(from), from.size(), to);
     std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << text;
     return error_of(versioned);
   };
-  EXPECT_NE(with_levels("[[0.0, 0.08]]").find("lists 1 arms for 2 action dims"), std::string::npos)
-      << with_levels("[[0.0, 0.08]]");
+  // Another format version.
+  const std::string version_error = edited_error("\"version\": 1", "\"version\": 99");
+  EXPECT_NE(version_error.find("format version 99"), std::string::npos) << version_error;
+  // Gripper widths listed for another number of arms (a 2-D action lists none).
+  const std::string levels_error =
+      edited_error("\"gripper_levels_m\": []", "\"gripper_levels_m\": [[0.0, 0.08]]");
+  EXPECT_NE(levels_error.find("lists 1 arms for 2 action dims"), std::string::npos) << levels_error;
   // Not JSON.
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);

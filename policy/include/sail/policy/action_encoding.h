@@ -26,12 +26,11 @@ inline bool GripperChangesAt(const Eigen::MatrixXd& actions, Eigen::Index arm, E
   return std::abs(actions(t, col) - actions(t - 1, col)) > kGripperChange_m;
 }
 
-// The distinct gripper widths commanded to arm `arm` in `actions`, ascending,
-// added to `levels` (a value within kGripperChange_m of a known level is that
-// level). Demos command a few widths: closed, open, and task-specific ones
-// such as a pre-shape before a rim grasp.
-std::vector<double> AddGripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm,
-                                     std::vector<double> levels);
+// The distinct gripper widths commanded to arm `arm` in `actions`, ascending
+// (a value within kGripperChange_m of a level already found is that level).
+// Demos command a few widths: closed, open, and task-specific ones such as a
+// pre-shape before a rim grasp.
+std::vector<double> GripperLevels(const Eigen::MatrixXd& actions, Eigen::Index arm);
 // The level nearest to `width_m`. Precondition: `levels` is not empty.
 double NearestGripperLevel(double width_m, const std::vector<double>& levels);
 
