@@ -35,6 +35,10 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
   }
   out[policy::kObjectKey] = objects;
   out[policy::kObjectPosKey] = policy::ObjectPositions(objects.transpose()).transpose();
+  std::vector<dataset::RowMatrix> eef;
+  for (const ArmReading& a : arms) eef.push_back(a.ee_pose.translation().transpose());
+  out[policy::kObjectRelPosKey] =
+      policy::ObjectRelativePositions(objects.transpose(), eef).transpose();
   return out;
 }
 

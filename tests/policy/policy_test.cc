@@ -157,6 +157,31 @@ TEST(ObservationKeys, ObjectPositionsAreDerivedFromObjectPoses) {
   EXPECT_THROW(ObjectPositions(dataset::RowMatrix::Zero(1, 8)), Error);
 }
 
+// object_rel_pos: each object's position minus each arm's tool position,
+// arm-major, for as many arms as the dataset has tool positions.
+TEST(ObservationKeys, ObjectOffsetsFromEachToolAreDerived) {
+  dataset::RowMatrix poses = dataset::RowMatrix::Zero(2, 14);
+  poses.row(1).head(3) << 1.0, 2.0, 3.0;           // object 0
+  poses.row(1).segment(7, 3) << -1.0, -2.0, -3.0;  // object 1
+  dataset::RowMatrix arm0 = dataset::RowMatrix::Zero(2, 3), arm1 = arm0;
+  arm0.row(1) << 0.5, 0.5, 0.5;
+  arm1.row(1) << 0.0, 1.0, 0.0;
+  std::map<std::string, dataset::RowMatrix> obs{
+      {kObjectKey, poses}, {"robot0_eef_pos", arm0}, {"robot1_eef_pos", arm1}};
+  AddDerivedObservations(&obs);
+  const dataset::RowMatrix& rel = obs.at(kObjectRelPosKey);
+  ASSERT_EQ(rel.cols(), 12);
+  EXPECT_EQ(rel.row(1), (Eigen::RowVectorXd(12) << 0.5, 1.5, 2.5, -1.5, -2.5, -3.5,  // arm 0
+                         1.0, 1.0, 3.0, -1.0, -3.0, -3.0)                            // arm 1
+                            .finished());
+  EXPECT_EQ(rel.row(0).norm(), 0.0);
+  // Without tool positions there is nothing to derive; a mismatch is refused.
+  std::map<std::string, dataset::RowMatrix> objects_only{{kObjectKey, poses}};
+  AddDerivedObservations(&objects_only);
+  EXPECT_EQ(objects_only.count(kObjectRelPosKey), 0u);
+  EXPECT_THROW(ObjectRelativePositions(poses, {dataset::RowMatrix::Zero(3, 3)}), Error);
+}
+
 // Aggregated Actions resamples a demo at the starts of its merged actions.
 TEST(TrainingSet, AggregatedDemosKeepTheObservationWhereEachActionStarts) {
   DemoArrays d;

@@ -69,6 +69,8 @@ TEST(Collect, ArraysLineUp) {
   for (int i = 0; i < n; ++i) EXPECT_EQ(d.actions_reached(i, 9), d.actions(i, 9));
   // The robot is observed with the object positions training derives.
   EXPECT_EQ(d.obs.at("object_pos"), policy::ObjectPositions(d.obs.at("object")));
+  EXPECT_TRUE(d.obs.at("object_rel_pos")
+                  .isApprox(policy::ObjectRelativePositions(d.obs.at("object"), {pos})));
   // Commanded and reached differ under the low-gain controller, but not wildly.
   double max_gap = 0, sum_gap = 0;
   for (int i = 0; i + 1 < n; ++i) {

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "sail/dataset/dataset.h"
 
@@ -17,12 +18,26 @@ inline constexpr const char* kObjectKey = "object";
 // them, a value far outside the normaliser's range.
 inline constexpr const char* kObjectPosKey = "object_pos";
 
+// Per arm, per object (arm-major): the object's position minus the arm's
+// tool position (3, m, world frame). What a grasp needs is this offset; a
+// network given only absolute positions has to learn the subtraction, and
+// does so only to about a centimetre (robomimic's object observations carry
+// such offsets for the same reason).
+inline constexpr const char* kObjectRelPosKey = "object_rel_pos";
+
 // "object_pos" rows from "object" rows (columns 7k .. 7k + 2 of each row).
 // Precondition (thrown otherwise): a multiple of 7 columns.
 dataset::RowMatrix ObjectPositions(const dataset::RowMatrix& object_poses);
 
+// "object_rel_pos" rows from "object" rows and each arm's "robot<i>_eef_pos"
+// rows. Preconditions (thrown otherwise): a multiple of 7 object columns,
+// 3 columns and as many rows per arm.
+dataset::RowMatrix ObjectRelativePositions(const dataset::RowMatrix& object_poses,
+                                           const std::vector<dataset::RowMatrix>& eef_positions);
+
 // Adds to `obs` each derived key it lacks and can derive (object_pos from
-// object); keeps the keys it has.
+// object; object_rel_pos from object and robot0_eef_pos, robot1_eef_pos, ...
+// as far as they go); keeps the keys it has.
 void AddDerivedObservations(std::map<std::string, dataset::RowMatrix>* obs);
 
 }  // namespace sail::policy
