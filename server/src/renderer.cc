@@ -352,10 +352,9 @@ struct Renderer::Impl {
   // first): every camera of the same tick shares it.
   std::vector<DrawableData> data, shadow_data;
   RenderStats stats;
-  // Every drawable's indices (all levels), as built once; each pass gathers
-  // the levels it draws into frame_indices, streamed to ibo.
-  std::vector<uint32_t> scene_indices, frame_indices;
   // Per pass, reused.
+  std::vector<GLsizei> counts;
+  std::vector<const void*> offsets;
   std::vector<uint8_t> block;
   std::vector<uint8_t> rgba;
   std::vector<float> depth;
@@ -381,12 +380,11 @@ struct Renderer::Impl {
     return -1;
   }
 
-  // One vertex buffer for the whole scene: each drawable gets its own copy of
-  // its mesh (all levels), tagged with its index. The index buffer is
-  // written per pass (DrawScene).
+  // One vertex and index buffer for the whole scene: each drawable gets its
+  // own copy of its mesh (all levels), tagged with its index.
   void UploadScene() {
     std::vector<SceneVertex> vertices;
-    std::vector<uint32_t>& indices = scene_indices;
+    std::vector<uint32_t> indices;
     for (size_t i = 0; i < drawables.size(); ++i) {
       Drawable& d = drawables[i];
       const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
@@ -410,7 +408,10 @@ struct Renderer::Impl {
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
                  vertices.data(), GL_STATIC_DRAW);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);  // the VAO's, filled per pass
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
+                 GL_STATIC_DRAW);
     const auto at = [](size_t offset) { return reinterpret_cast<void*>(offset); };
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(SceneVertex),
                           at(offsetof(SceneVertex, position)));
@@ -514,11 +515,9 @@ struct Renderer::Impl {
     return static_cast<int>(ChooseLevel(mesh, max_px * depth_m / view.focal_px));
   }
 
-  // Draws the scene with `prog`: the chosen level of every drawable
-  // gathered into one index list (vertices carry their drawable's index),
-  // so one call per pass, two when `prog` textures (untextured drawables,
-  // then textured ones); returns the triangles submitted. Software
-  // rasterisers pay per draw, even within a multi-draw.
+  // Draws the scene with `prog` in as few calls as the Scene block allows,
+  // one per run of drawables alike in texturing when `prog` textures;
+  // returns the triangles submitted.
   size_t DrawScene(GLuint prog, const PassView& view) {
     const GLint u_first = glGetUniformLocation(prog, "u_first");
     const GLint u_textured = glGetUniformLocation(prog, "u_textured");
@@ -531,13 +530,13 @@ struct Renderer::Impl {
       // One chunk (the usual case): uploaded once per frame, by Render.
       if (drawables.size() > chunk) UploadBlock(first, last);
       glUniform1i(u_first, static_cast<GLint>(first));
-      // The chunk's levels, untextured drawables first.
-      frame_indices.clear();
-      size_t untextured_end = 0;
-      for (const bool textured : {false, true}) {
-        if (textured) untextured_end = frame_indices.size();
-        for (size_t i = first; i < last; ++i) {
-          if ((u_textured >= 0 && drawables[i].texture >= 0) != textured) continue;
+      for (size_t begin = first; begin < last;) {
+        const bool textured = u_textured >= 0 && drawables[begin].texture >= 0;
+        size_t end = begin + 1;
+        while (end < last && (u_textured < 0 || (drawables[end].texture >= 0) == textured)) ++end;
+        counts.clear();
+        offsets.clear();
+        for (size_t i = begin; i < end; ++i) {
           const int level = LevelFor(i, view);
           if (level < 0) {
             if (view.perspective) ++stats.drawables_culled;
@@ -545,23 +544,18 @@ struct Renderer::Impl {
           }
           const MeshLevel& l =
               meshes[static_cast<size_t>(drawables[i].mesh)].levels[static_cast<size_t>(level)];
-          const auto from = scene_indices.begin() + drawables[i].base_index + l.first_index;
-          frame_indices.insert(frame_indices.end(), from, from + l.index_count);
+          counts.push_back(static_cast<GLsizei>(l.index_count));
+          offsets.push_back(reinterpret_cast<const void*>(
+              static_cast<size_t>(drawables[i].base_index + l.first_index) * sizeof(uint32_t)));
+          submitted += l.index_count / 3;
         }
+        if (!counts.empty()) {
+          if (u_textured >= 0) glUniform1i(u_textured, textured ? 1 : 0);
+          glMultiDrawElements(GL_TRIANGLES, counts.data(), GL_UNSIGNED_INT, offsets.data(),
+                              static_cast<GLsizei>(counts.size()));
+        }
+        begin = end;
       }
-      // A fresh buffer store per pass: the previous pass may still read the old one.
-      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                   static_cast<GLsizeiptr>(frame_indices.size() * sizeof(uint32_t)),
-                   frame_indices.data(), GL_STREAM_DRAW);
-      const auto draw = [&](size_t begin, size_t end, bool textured) {
-        if (begin == end) return;
-        if (u_textured >= 0) glUniform1i(u_textured, textured ? 1 : 0);
-        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(end - begin), GL_UNSIGNED_INT,
-                       reinterpret_cast<const void*>(begin * sizeof(uint32_t)));
-      };
-      draw(0, untextured_end, false);
-      draw(untextured_end, frame_indices.size(), true);
-      submitted += frame_indices.size() / 3;
     }
     glBindVertexArray(0);
     return submitted;
