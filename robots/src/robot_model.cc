@@ -268,6 +268,38 @@ Jacobian RobotModel::TipJacobian(const Eigen::VectorXd& q) const {
   return LinkJacobian(q, impl_->tip);
 }
 
+RobotModel::PoseTwist RobotModel::TipPoseAndTwist(const Eigen::VectorXd& q,
+                                                  const Eigen::VectorXd& qd) const {
+  impl_->CheckQ(q, "q");
+  impl_->CheckQ(qd, "qd");
+  const LinkChain& lc = impl_->Link(impl_->tip);
+  // Walk the chain as the recursive FK solver does (so the pose is the same
+  // to the bit), carrying the twist of the current frame's origin.
+  KDL::Frame t = KDL::Frame::Identity();
+  KDL::Twist v = KDL::Twist::Zero();
+  size_t j = 0;
+  for (const KDL::Segment& s : lc.chain.segments) {
+    double qj = 0.0, qdj = 0.0;
+    if (IsMovable(s)) {
+      const int d = lc.dof_index[j++];
+      if (d >= 0) {
+        qj = q[d];
+        qdj = qd[d];
+      }
+    }
+    const KDL::Frame step = s.pose(qj);
+    // The accumulated twist seen at the segment's tip, plus the segment's
+    // own joint motion (expressed in its base frame, at its tip), in base.
+    v = v.RefPoint(t.M * step.p);
+    if (qdj != 0.0) v += t.M * s.twist(qj, qdj);
+    t = t * step;
+  }
+  PoseTwist out;
+  out.pose = ToEigen(t);
+  out.twist << v.vel.x(), v.vel.y(), v.vel.z(), v.rot.x(), v.rot.y(), v.rot.z();
+  return out;
+}
+
 Eigen::MatrixXd RobotModel::MassMatrix(const Eigen::VectorXd& q) const {
   impl_->CheckQ(q, "q");
   impl_->q.data = q;

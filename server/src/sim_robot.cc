@@ -151,10 +151,10 @@ RobotState SimRobot::State() const {
   s.q_rad = ArmPositions();
   s.qd_rad_s = ArmVelocities();
   s.tau_nm = tau_applied_;
-  s.ee_pose = base_pose_ * model_.TipPose(s.q_rad);
-  const Eigen::Matrix<double, 6, 1> twist_base = model_.TipJacobian(s.q_rad) * s.qd_rad_s;
-  s.ee_twist.head<3>() = base_pose_.linear() * twist_base.head<3>();
-  s.ee_twist.tail<3>() = base_pose_.linear() * twist_base.tail<3>();
+  const robots::RobotModel::PoseTwist tip = model_.TipPoseAndTwist(s.q_rad, s.qd_rad_s);
+  s.ee_pose = base_pose_ * tip.pose;
+  s.ee_twist.head<3>() = base_pose_.linear() * tip.twist.head<3>();
+  s.ee_twist.tail<3>() = base_pose_.linear() * tip.twist.tail<3>();
   const Eigen::VectorXd all = body_->JointPositions();
   for (int f : finger_joint_) s.gripper_width_m += all[f];
   s.gripper_setpoint_m = gripper_servo_.setpoint_width_m;

@@ -190,6 +190,25 @@ TEST_P(ModelTest, JacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST_P(ModelTest, TipPoseAndTwistInOnePassMatchPoseAndJacobian) {
+  std::uniform_real_distribution<double> speed(-1.5, 1.5);
+  for (int k = 0; k < 20; ++k) {
+    const VectorXd q = RandomConfiguration(*model_, &rng_);
+    VectorXd qd(model_->dof());
+    for (int i = 0; i < qd.size(); ++i) qd[i] = speed(rng_);
+    const RobotModel::PoseTwist tip = model_->TipPoseAndTwist(q, qd);
+    // The pose is the recursive solver's, to the bit; the twist is J qd.
+    EXPECT_TRUE(tip.pose.matrix() == model_->TipPose(q).matrix()) << "sample " << k;
+    const Eigen::Matrix<double, 6, 1> expected = model_->TipJacobian(q) * qd;
+    EXPECT_LT((tip.twist - expected).norm(), 1e-12) << "sample " << k;
+  }
+  EXPECT_THROW(model_->TipPoseAndTwist(description_.home_q_rad, VectorXd::Zero(model_->dof() + 1)),
+               Error);
+  VectorXd qd = VectorXd::Zero(model_->dof());
+  qd[0] = std::nan("");
+  EXPECT_THROW(model_->TipPoseAndTwist(description_.home_q_rad, qd), Error);
+}
+
 TEST_P(ModelTest, MassMatrixIsSymmetricPositiveDefiniteAndGivesKineticEnergy) {
   for (int k = 0; k < 20; ++k) {
     const VectorXd q = RandomConfiguration(*model_, &rng_);

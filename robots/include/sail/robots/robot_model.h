@@ -67,6 +67,17 @@ class RobotModel {
   Jacobian LinkJacobian(const Eigen::VectorXd& q, const std::string& link) const;
   Jacobian TipJacobian(const Eigen::VectorXd& q) const;
 
+  // The tip's pose and twist (TipPose(q) and TipJacobian(q) * qd: linear
+  // velocity of the tip frame's origin, then angular velocity, base frame) in
+  // one pass down the chain, without forming the Jacobian: what a robot's
+  // state report needs every control period. Preconditions: q.size() ==
+  // qd.size() == dof(), both finite.
+  struct PoseTwist {
+    Eigen::Isometry3d pose;
+    Eigen::Matrix<double, 6, 1> twist;
+  };
+  PoseTwist TipPoseAndTwist(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
+
   // M(q): symmetric positive definite, dof x dof.
   Eigen::MatrixXd MassMatrix(const Eigen::VectorXd& q) const;
   // g(q): the joint torques that hold the arm still against gravity.
