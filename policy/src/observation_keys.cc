@@ -39,8 +39,8 @@ void AddDerivedObservations(std::map<std::string, dataset::RowMatrix>* obs) {
   if (obs->count(kObjectPosKey) == 0) (*obs)[kObjectPosKey] = ObjectPositions(poses->second);
   if (obs->count(kObjectRelPosKey) == 0) {
     std::vector<dataset::RowMatrix> eef;
-    for (int r = 0;; ++r) {
-      const auto it = obs->find("robot" + std::to_string(r) + "_eef_pos");
+    for (size_t r = 0;; ++r) {
+      const auto it = obs->find(ArmKeyPrefix(r) + "eef_pos");
       if (it == obs->end()) break;
       eef.push_back(it->second);
     }

@@ -10,9 +10,10 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
                                     const std::vector<Eigen::Isometry3d>& object_poses,
                                     const ObservationKeys* previous) {
   ObservationKeys out;
+  std::vector<dataset::RowMatrix> eef;  // per arm, for object_rel_pos
   for (size_t i = 0; i < arms.size(); ++i) {
     const ArmReading& a = arms[i];
-    const std::string p = "robot" + std::to_string(i) + "_";
+    const std::string p = policy::ArmKeyPrefix(i);
     Eigen::Quaterniond q(a.ee_pose.linear());
     // Keep the quaternion's sign continuous with the previous sample.
     if (previous != nullptr && previous->count(p + "eef_quat")) {
@@ -21,6 +22,7 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
         q.coeffs() = -q.coeffs();
     }
     out[p + "eef_pos"] = a.ee_pose.translation();
+    eef.push_back(a.ee_pose.translation().transpose());
     out[p + "eef_quat"] = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
     out[p + "gripper_width"] = Eigen::VectorXd::Constant(1, a.gripper_width_m);
     out[p + "joint_pos"] = a.q_rad;
@@ -35,8 +37,6 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
   }
   out[policy::kObjectKey] = objects;
   out[policy::kObjectPosKey] = policy::ObjectPositions(objects.transpose()).transpose();
-  std::vector<dataset::RowMatrix> eef;
-  for (const ArmReading& a : arms) eef.push_back(a.ee_pose.translation().transpose());
   out[policy::kObjectRelPosKey] =
       policy::ObjectRelativePositions(objects.transpose(), eef).transpose();
   return out;

@@ -25,6 +25,9 @@ inline constexpr const char* kObjectPosKey = "object_pos";
 // such offsets for the same reason).
 inline constexpr const char* kObjectRelPosKey = "object_rel_pos";
 
+// The prefix of arm `arm`'s keys ("robot<arm>_": robot0_eef_pos, ...).
+inline std::string ArmKeyPrefix(size_t arm) { return "robot" + std::to_string(arm) + "_"; }
+
 // "object_pos" rows from "object" rows (columns 7k .. 7k + 2 of each row).
 // Precondition (thrown otherwise): a multiple of 7 columns.
 dataset::RowMatrix ObjectPositions(const dataset::RowMatrix& object_poses);
