@@ -31,6 +31,7 @@ json ConfigJson(const PolicyConfig& c) {
           {"pred_horizon", c.pred_horizon},
           {"cond_horizon", c.cond_horizon},
           {"action_source", c.action_source},
+          {"action_positions", c.action_positions},
           {"awe_error_m", c.awe_error_m},
           {"normalizer_min_range", c.normalizer_min_range},
           {"down_dims", c.down_dims},
@@ -67,6 +68,8 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("pred_horizon").get_to(c.pred_horizon);
   j.at("cond_horizon").get_to(c.cond_horizon);
   j.at("action_source").get_to(c.action_source);
+  // Checkpoints written before the option existed predict world positions.
+  c.action_positions = j.value("action_positions", std::string("world"));
   c.awe_error_m = j.value("awe_error_m", c.awe_error_m);  // older checkpoints: the default
   j.at("normalizer_min_range").get_to(c.normalizer_min_range);
   j.at("down_dims").get_to(c.down_dims);

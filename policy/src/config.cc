@@ -17,6 +17,12 @@ void CheckPolicyConfig(const PolicyConfig& c) {
                         c.action_source == "awe" || c.action_source == "aggregated",
                     "action_source must be 'reached', 'commanded', 'awe' or 'aggregated', got '"
                         << c.action_source << "'");
+  SAIL_THROW_UNLESS(
+      c.action_positions == "world" || c.action_positions == "relative",
+      "action_positions must be 'world' or 'relative', got '" << c.action_positions << "'");
+  SAIL_THROW_UNLESS(c.action_positions == "world" || c.action_source != "aggregated",
+                    "action_positions 'relative' does not apply to 'aggregated' actions (they are "
+                    "displacements already)");
   SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
@@ -54,6 +60,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
                    "pred_horizon",
                    "cond_horizon",
                    "action_source",
+                   "action_positions",
                    "awe_error_m",
                    "normalizer_min_range",
                    "down_dims",
@@ -89,6 +96,7 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
   c.pred_horizon = GetOr(n, "pred_horizon", path, c.pred_horizon);
   c.cond_horizon = GetOr(n, "cond_horizon", path, c.cond_horizon);
   c.action_source = GetOr(n, "action_source", path, c.action_source);
+  c.action_positions = GetOr(n, "action_positions", path, c.action_positions);
   c.awe_error_m = GetOr(n, "awe_error_m", path, c.awe_error_m);
   c.normalizer_min_range = GetOr(n, "normalizer_min_range", path, c.normalizer_min_range);
   c.down_dims = GetOr(n, "down_dims", path, c.down_dims);

@@ -6,6 +6,7 @@
 #include "checkpoint.h"
 #include "model.h"
 #include "sail/common/check.h"
+#include "sail/policy/action_frame.h"
 #include "sail/policy/policy.h"
 #include "tensor_convert.h"
 #include "torchscript_policy.h"
@@ -18,7 +19,10 @@ using detail::CheckpointMeta;
 class DiffusionPolicy : public Policy {
  public:
   DiffusionPolicy(CheckpointMeta meta, detail::DiffusionModel model)
-      : meta_(std::move(meta)), model_(std::move(model)), diffusion_(meta_.config) {
+      : meta_(std::move(meta)),
+        model_(std::move(model)),
+        diffusion_(meta_.config),
+        frame_(meta_.config, meta_.layout) {
     model_->eval();
   }
 
@@ -67,12 +71,16 @@ class DiffusionPolicy : public Policy {
                                                << ", the policy needs " << c.cond_horizon << "x"
                                                << l.action_dim);
       SAIL_THROW_UNLESS(condition->allFinite(), "policy condition contains NaN or inf");
-      cond = detail::MatrixToTensor(meta_.action_normalizer.Normalize(*condition)).reshape({1, -1});
+      // The condition in the policy's action frame, like its training targets.
+      Eigen::MatrixXd given = *condition;
+      frame_.ToPolicy(in.obs, &given);
+      cond = detail::MatrixToTensor(meta_.action_normalizer.Normalize(given)).reshape({1, -1});
     }
     at::Generator gen = at::detail::createCPUGenerator(seed);
     const torch::Tensor x =
         diffusion_.Sample(model_, features, out.guided ? &cond : nullptr, w, gen);
     out.actions = meta_.action_normalizer.Unnormalize(detail::TensorToMatrix(x[0]));
+    frame_.ToWorld(in.obs, &out.actions);
     out.critical = Eigen::VectorXd::Zero(c.pred_horizon);
     if (c.critical_head) {
       const torch::Tensor p = torch::sigmoid(model_->critical->forward(features))[0];
@@ -87,6 +95,7 @@ class DiffusionPolicy : public Policy {
   CheckpointMeta meta_;
   detail::DiffusionModel model_;
   detail::Diffusion diffusion_;
+  ActionFrame frame_;
 };
 
 }  // namespace

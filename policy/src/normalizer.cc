@@ -9,7 +9,15 @@ namespace sail::policy {
 LimitsNormalizer LimitsNormalizer::Fit(const Eigen::MatrixXd& data, double min_range) {
   SAIL_THROW_UNLESS(data.rows() > 0 && data.cols() > 0, "normaliser: no data to fit");
   SAIL_THROW_UNLESS(data.allFinite(), "normaliser: data contains NaN or inf");
-  const Eigen::VectorXd lo = data.colwise().minCoeff(), hi = data.colwise().maxCoeff();
+  return FromLimits(data.colwise().minCoeff(), data.colwise().maxCoeff(), min_range);
+}
+
+LimitsNormalizer LimitsNormalizer::FromLimits(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                                              double min_range) {
+  SAIL_THROW_UNLESS(lo.size() > 0 && lo.size() == hi.size(),
+                    "normaliser: " << lo.size() << " lower and " << hi.size() << " upper limits");
+  SAIL_THROW_UNLESS(lo.allFinite() && hi.allFinite() && (lo.array() <= hi.array()).all(),
+                    "normaliser: limits must be finite with lower <= upper");
   LimitsNormalizer n;
   n.scale_.resize(lo.size());
   n.offset_.resize(lo.size());

@@ -10,6 +10,7 @@
 #include "model.h"
 #include "sail/common/check.h"
 #include "sail/plot/line_plot.h"
+#include "sail/policy/action_frame.h"
 #include "sail/policy/policy.h"
 
 namespace sail::policy {
@@ -37,11 +38,13 @@ Batch MakeBatch(const TrainingSet& data, const detail::CheckpointMeta& meta, con
   float* po = out.obs.data_ptr<float>();
   float* pa = out.actions.data_ptr<float>();
   float* pc = out.critical.data_ptr<float>();
+  const ActionFrame action_frame(c, l);
   Eigen::MatrixXd obs, actions;
   Eigen::VectorXd critical;
   for (int i = 0; i < b; ++i) {
     data.Window(windows[static_cast<size_t>(i)].first, windows[static_cast<size_t>(i)].second, &obs,
                 &actions, &critical);
+    action_frame.ToPolicy(obs, &actions);  // before obs is normalised: offsets in metres
     if (l.obs_dim > 0) obs = meta.obs_normalizer.Normalize(obs);
     actions = meta.action_normalizer.Normalize(actions);
     for (int r = 0; r < obs.rows(); ++r)
@@ -174,10 +177,12 @@ void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
                         init.layout.obs_dim == meta.layout.obs_dim &&
                         init.layout.action_dim == meta.layout.action_dim &&
                         init.layout.action_source == meta.layout.action_source &&
+                        init.config.action_positions == meta.config.action_positions &&
                         init.layout.cameras == meta.layout.cameras,
-                    "cannot start from '" << init_dir
-                                          << "': its observation/action layout differs from the "
-                                             "dataset's (obs keys, dims, action source, cameras)");
+                    "cannot start from '"
+                        << init_dir
+                        << "': its observation/action layout differs from the dataset's (obs keys, "
+                           "dims, action source and positions, cameras)");
   // The dataset's limits, [-1, 1] under its own normaliser, may reach
   // [-kReach, kReach] under the checkpoint's.
   constexpr double kReach = 1.5;
@@ -246,6 +251,7 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     SAIL_THROW_UNLESS(old.layout.obs_keys == meta.layout.obs_keys &&
                           old.layout.action_dim == meta.layout.action_dim &&
                           old.config.down_dims == c.down_dims &&
+                          old.config.action_positions == c.action_positions &&
                           old.config.pred_horizon == c.pred_horizon,
                       "cannot resume '" << dir << "': it was trained with another configuration");
     // Its weights expect its normalisers (a fine-tune's are its init's).

@@ -7,6 +7,7 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/action_frame.h"
 #include "sail/policy/observation_keys.h"
 #include "sail/policy/waypoints.h"
 
@@ -182,11 +183,33 @@ void TrainingSet::Build(int val_demos) {
     a += demo.actions.rows();
   }
   if (layout_.obs_dim > 0) obs_norm_ = LimitsNormalizer::Fit(all_obs, config_.normalizer_min_range);
-  action_norm_ = LimitsNormalizer::Fit(all_actions, config_.normalizer_min_range);
+  action_norm_ = FitActionNormalizer(first_val, all_actions);
   // The gripper widths the training demos command, per arm.
   layout_.gripper_levels_m.assign(static_cast<size_t>(layout_.action_dim / kActionDimsPerArm), {});
   for (size_t arm = 0; arm < layout_.gripper_levels_m.size(); ++arm)
     layout_.gripper_levels_m[arm] = GripperLevels(all_actions, static_cast<Eigen::Index>(arm));
+}
+
+LimitsNormalizer TrainingSet::FitActionNormalizer(int train_demos,
+                                                  const Eigen::MatrixXd& all_actions) const {
+  const ActionFrame frame(config_, layout_);
+  if (!frame.relative()) return LimitsNormalizer::Fit(all_actions, config_.normalizer_min_range);
+  // Relative positions: the limits over every step of every training window
+  // (an action's offset depends on the window's observation), streamed.
+  SAIL_THROW_UNLESS(all_actions.allFinite(), "normaliser: data contains NaN or inf");
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(layout_.action_dim, HUGE_VAL);
+  Eigen::VectorXd hi = Eigen::VectorXd::Constant(layout_.action_dim, -HUGE_VAL);
+  Eigen::MatrixXd obs, actions;
+  Eigen::VectorXd critical;
+  for (int d = 0; d < train_demos; ++d) {
+    for (int t = 0; t < demos_[static_cast<size_t>(d)].samples(); ++t) {
+      Window(d, t, &obs, &actions, &critical);
+      frame.ToPolicy(obs, &actions);
+      lo = lo.cwiseMin(actions.colwise().minCoeff().transpose());
+      hi = hi.cwiseMax(actions.colwise().maxCoeff().transpose());
+    }
+  }
+  return LimitsNormalizer::FromLimits(lo, hi, config_.normalizer_min_range);
 }
 
 void TrainingSet::Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,

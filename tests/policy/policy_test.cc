@@ -14,6 +14,7 @@
 #include "sail/policy/policy.h"
 #include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
+#include "tiny_policy.h"
 
 namespace sail::policy {
 namespace {
@@ -27,35 +28,10 @@ std::string TempDir(const std::string& name) {
   return p.string();
 }
 
-// A small, fast model for tests.
-PolicyConfig TinyConfig() {
-  PolicyConfig c;
-  c.obs_keys = {"o"};
-  c.obs_horizon = 1;
-  c.pred_horizon = 8;
-  c.cond_horizon = 2;
-  c.down_dims = {32, 64};
-  c.step_embed_dim = 32;
-  c.kernel_size = 3;
-  c.batch_size = 32;
-  c.learning_rate = 3e-3;
-  c.warmup_steps = 20;
-  c.val_fraction = 0.0;
-  c.val_every = 0;
-  c.checkpoint_every = 0;
-  c.threads = 1;
-  return c;
-}
+using test_support::TinyConfig;
 
 PolicyLayout TinyLayout(int obs_dim, int action_dim) {
-  PolicyLayout l;
-  l.task = "synthetic";
-  l.obs_keys = {"o"};
-  l.obs_key_dims = {obs_dim};
-  l.obs_dim = obs_dim;
-  l.action_dim = action_dim;
-  l.action_source = "reached";
-  return l;
+  return test_support::SyntheticLayout({"o"}, {obs_dim}, action_dim);
 }
 
 // One demo: obs = phase, actions trace a smooth 2-D curve.

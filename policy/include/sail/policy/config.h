@@ -24,6 +24,10 @@ struct PolicyConfig {
   // as the next AWE waypoint: the AWE baseline) or "aggregated" (merged
   // commanded displacements: the Aggregated Actions baseline, delta poses).
   std::string action_source = "reached";
+  // "world" (absolute tool positions) or "relative" (each arm's positions as
+  // offsets from its tool position in the latest observation; needs
+  // robot<i>_eef_pos observed). See action_frame.h.
+  std::string action_positions = "world";
   double awe_error_m = 0.005;          // AWE's error budget for "awe" labels
   double normalizer_min_range = 0.05;  // see LimitsNormalizer
 

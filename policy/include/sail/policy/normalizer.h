@@ -16,6 +16,9 @@ class LimitsNormalizer {
   LimitsNormalizer() = default;
   // Fits on rows of `data` (N x D). Throws sail::Error for empty or non-finite data.
   static LimitsNormalizer Fit(const Eigen::MatrixXd& data, double min_range = 0.05);
+  // From per-column limits already found (lo <= hi), with Fit's min_range rule.
+  static LimitsNormalizer FromLimits(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                                     double min_range = 0.05);
   static LimitsNormalizer FromParams(Eigen::VectorXd scale, Eigen::VectorXd offset);
 
   // y = x * scale + offset, row-wise. Precondition: x.cols() == dims().

@@ -76,11 +76,13 @@ class TrainingSet {
   // (demo, t) of every window, training and validation.
   const std::vector<std::pair<int, int>>& train_windows() const { return train_; }
   const std::vector<std::pair<int, int>>& val_windows() const { return val_; }
-  // Fitted on the training demos.
+  // Fitted on the training demos; the action normaliser in the policy's
+  // action frame (action_frame.h: for relative positions, over the offsets
+  // of every training window).
   const LimitsNormalizer& obs_normalizer() const { return obs_norm_; }
   const LimitsNormalizer& action_normalizer() const { return action_norm_; }
 
-  // The window's rows, unnormalised: obs (T_o, obs_dim), actions (H_p,
+  // The window's rows, unnormalised and in world positions: obs (T_o, obs_dim), actions (H_p,
   // action_dim), critical (H_p).
   void Window(int demo, int t, Eigen::MatrixXd* obs, Eigen::MatrixXd* actions,
               Eigen::VectorXd* critical) const;
@@ -89,6 +91,7 @@ class TrainingSet {
 
  private:
   void Build(int val_demos);
+  LimitsNormalizer FitActionNormalizer(int train_demos, const Eigen::MatrixXd& all_actions) const;
   PolicyConfig config_;
   PolicyLayout layout_;
   std::vector<DemoArrays> demos_;
