@@ -1,11 +1,13 @@
 # The shipped Stacking Cups Diffusion Policy baseline
 # (policy/checkpoints/stacking_cups_commanded): as cups_reached.yaml but on
 # commanded poses (DP and DP-Fast run it with the low-gain teleop controller).
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
+# Observations and relative action positions as there.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object_pos, object_rel_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4
 action_source: commanded
+action_positions: relative
 down_dims: [64, 128, 256]
 kernel_size: 5
 p_cond: 0.3
@@ -14,7 +16,7 @@ critical_labels: dataset
 train_diffusion_steps: 100
 inference_steps: 10
 batch_size: 64
-train_steps: 25000
+train_steps: 16000
 learning_rate: 3.0e-4
 warmup_steps: 300
 val_fraction: 0.1
