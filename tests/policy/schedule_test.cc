@@ -107,6 +107,17 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
   EXPECT_EQ(reached.cond_horizon, 4);
   EXPECT_DOUBLE_EQ(reached.p_cond, 0.3);
   EXPECT_EQ(LoadPolicyConfig(dir + "lowdim_commanded.yaml").action_source, "commanded");
+  // Every shipped config loads and passes validation; the Cups pair's
+  // predicts relative positions.
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(LoadPolicyConfig(entry.path().string())) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 10);
+  EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions, "relative");
+  EXPECT_EQ(LoadPolicyConfig(dir + "lift_reached.yaml").action_positions, "world");
 }
 
 TEST(PolicyConfig, BadConfigsAreNamed) {
