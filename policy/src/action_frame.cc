@@ -10,9 +10,7 @@
 namespace sail::policy {
 
 ActionFrame::ActionFrame(const PolicyConfig& c, const PolicyLayout& l) {
-  SAIL_THROW_UNLESS(
-      c.action_positions == "world" || c.action_positions == "relative",
-      "action_positions must be 'world' or 'relative', got '" << c.action_positions << "'");
+  CheckActionPositions(c);
   if (c.action_positions == "world") return;
   SAIL_THROW_UNLESS(l.action_dim > 0 && l.action_dim % kActionDimsPerArm == 0,
                     "action_positions 'relative' needs tool-pose actions (10 per arm), the "
@@ -31,9 +29,7 @@ ActionFrame::ActionFrame(const PolicyConfig& c, const PolicyLayout& l) {
     const size_t k = static_cast<size_t>(it - l.obs_keys.begin());
     SAIL_THROW_UNLESS(l.obs_key_dims[k] == 3,
                       "observation '" << key << "' has " << l.obs_key_dims[k] << " values, not 3");
-    Eigen::Index col = 0;
-    for (size_t j = 0; j < k; ++j) col += l.obs_key_dims[j];
-    tool_columns_.push_back(col);
+    tool_columns_.push_back(ObsKeyColumn(l, k));
   }
 }
 

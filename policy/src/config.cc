@@ -17,12 +17,7 @@ void CheckPolicyConfig(const PolicyConfig& c) {
                         c.action_source == "awe" || c.action_source == "aggregated",
                     "action_source must be 'reached', 'commanded', 'awe' or 'aggregated', got '"
                         << c.action_source << "'");
-  SAIL_THROW_UNLESS(
-      c.action_positions == "world" || c.action_positions == "relative",
-      "action_positions must be 'world' or 'relative', got '" << c.action_positions << "'");
-  SAIL_THROW_UNLESS(c.action_positions == "world" || c.action_source != "aggregated",
-                    "action_positions 'relative' does not apply to 'aggregated' actions (they are "
-                    "displacements already)");
+  CheckActionPositions(c);
   SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
@@ -47,6 +42,15 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.crop_fraction > 0.5 && c.crop_fraction <= 1.0,
                     "crop_fraction must be in (0.5, 1]");
   SAIL_THROW_UNLESS(c.threads >= 1 && c.threads <= 64, "threads must be in [1, 64]");
+}
+
+void CheckActionPositions(const PolicyConfig& c) {
+  SAIL_THROW_UNLESS(
+      c.action_positions == "world" || c.action_positions == "relative",
+      "action_positions must be 'world' or 'relative', got '" << c.action_positions << "'");
+  SAIL_THROW_UNLESS(c.action_positions == "world" || c.action_source != "aggregated",
+                    "action_positions 'relative' does not apply to 'aggregated' actions (they are "
+                    "displacements already)");
 }
 
 PolicyConfig LoadPolicyConfig(const std::string& path) {

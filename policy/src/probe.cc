@@ -23,8 +23,7 @@ double MeanPositionError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, int
 Eigen::MatrixXd ShiftKey(const Eigen::MatrixXd& obs, const PolicyLayout& layout, size_t k,
                          const LimitsNormalizer& norm) {
   Eigen::MatrixXd shifted = obs;
-  int col = 0;
-  for (size_t i = 0; i < k; ++i) col += layout.obs_key_dims[i];
+  const int col = ObsKeyColumn(layout, k);
   for (int d = col; d < col + layout.obs_key_dims[k]; ++d)
     shifted.col(d).array() += kSensitivityShift / norm.scale()[d];
   return shifted;

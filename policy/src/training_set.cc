@@ -71,6 +71,12 @@ DemoArrays AggregateDemo(const DemoArrays& d) {
   return out;
 }
 
+int ObsKeyColumn(const PolicyLayout& layout, size_t k) {
+  int col = 0;
+  for (size_t i = 0; i < k; ++i) col += layout.obs_key_dims[i];
+  return col;
+}
+
 TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& config) {
   CheckPolicyConfig(config);
   dataset::DatasetReader reader(path);

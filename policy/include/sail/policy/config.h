@@ -67,5 +67,8 @@ struct PolicyConfig {
 PolicyConfig LoadPolicyConfig(const std::string& path);
 // Validates ranges (horizons, dims, probabilities); throws sail::Error.
 void CheckPolicyConfig(const PolicyConfig& c);
+// The part of CheckPolicyConfig about action_positions ("world" or
+// "relative", and not "relative" with "aggregated" actions).
+void CheckActionPositions(const PolicyConfig& c);
 
 }  // namespace sail::policy

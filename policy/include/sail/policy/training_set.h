@@ -34,6 +34,10 @@ struct PolicyLayout {
   std::vector<std::vector<double>> gripper_levels_m;
 };
 
+// The observation column where key `k` (an index into obs_keys) starts.
+// Precondition: k < obs_key_dims.size().
+int ObsKeyColumn(const PolicyLayout& layout, size_t k);
+
 struct DemoArrays {
   Eigen::MatrixXd obs;                      // (N, obs_dim)
   Eigen::MatrixXd actions;                  // (N, action_dim)
