@@ -119,7 +119,9 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
           report << "- [" << t << " " << m << "](" << v << ")\n";
       }
   }
-  report << "\nRecords: results.jsonl (one line per episode; rerun to resume).\n";
+  report << "\nRecords: results.jsonl (one line per episode; rerun to resume), the settings and "
+            "checkpoint digests they were recorded with in results.settings.json (a rerun with "
+            "others is refused).\n";
   WriteFile(o.out + "/report.md", report.str());
   std::printf("\n%s\n%s\nreport: %s/report.md\n", tables.table1_md.c_str(),
               tables.smoothness_md.c_str(), o.out.c_str());
@@ -248,7 +250,10 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
        "--policies", o->config.policies_dir,
        "checkpoints root: <dir>/<task>_<action source>/ (commanded, reached, awe, aggregated)")
       ->capture_default_str();
-  c->add_option("--out", o->out, "output directory (results.jsonl, tables, report, videos)")
+  c->add_option(
+       "--out", o->out,
+       "output directory (results.jsonl, results.settings.json, tables, report, videos); rerun "
+       "with the same settings to resume")
       ->capture_default_str();
   c->add_option("--seed", o->config.first_seed, "first scenario seed")->capture_default_str();
   c->add_option("--workers", o->config.workers,

@@ -70,13 +70,6 @@ nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
           {"delay_s", c.delay_s}, {"first_seed", c.first_seed}, {"checkpoints", digests}};
 }
 
-// The action sources of the checkpoints `method` needs (BID also its weak one).
-std::vector<std::string> CheckpointSources(const std::string& method, double speed) {
-  const client::MethodSpec m = client::MethodByName(method, speed);
-  std::vector<std::string> out{m.action_source};
-  if (m.bid.samples >= 2) out.push_back(WeakSource(m));
-  return out;
-}
 
 // ---------------------------------------------------------------- worker
 

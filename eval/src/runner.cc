@@ -21,6 +21,7 @@
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/data_paths.h"
+#include "sail/eval/remote.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/dds_episode.h"
 #include "sail/rollout/demos.h"
@@ -74,6 +75,56 @@ std::string CheckpointFor(const EvalConfig& c, const std::string& task,
                         << action_source << " actions for task '" << task << "' at " << dir
                         << " (train one with 'sail train', see policy/checkpoints/README.md)");
   return dir;
+}
+
+std::vector<std::string> CheckpointSources(const std::string& method, double speed) {
+  const client::MethodSpec m = client::MethodByName(method, speed);
+  std::vector<std::string> out{m.action_source};
+  if (m.bid.samples >= 2) out.push_back(WeakSource(m));
+  return out;
+}
+
+nlohmann::json ResultSettings(const EvalConfig& c) {
+  nlohmann::json checkpoints = nlohmann::json::object();
+  for (const std::string& task : c.tasks)
+    for (const std::string& method : c.methods)
+      for (const std::string& source : CheckpointSources(method, c.speed)) {
+        const std::string key = task + "_" + source;
+        if (!checkpoints.contains(key))
+          checkpoints[key] = CheckpointDigest(CheckpointFor(c, task, source));
+      }
+  return {{"speed", c.speed},
+          {"delay_s", c.delay_s},
+          {"first_seed", c.first_seed},
+          {"checkpoints", checkpoints}};
+}
+
+std::string SettingsPathFor(const std::string& results_path) {
+  return std::filesystem::path(results_path).replace_extension(".settings.json").string();
+}
+
+nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohmann::json& now,
+                                   const std::string& path) {
+  const auto differs = [&](const std::string& what, const nlohmann::json& was,
+                           const nlohmann::json& is) {
+    SAIL_THROW(path << ": the results beside it were recorded with " << what << " " << was.dump()
+                    << ", this run has " << is.dump()
+                    << "; give this evaluation its own --out (or remove the old results)");
+  };
+  for (const char* key : {"speed", "delay_s", "first_seed"}) {
+    SAIL_THROW_UNLESS(recorded.contains(key),
+                      path << ": no '" << key << "' (not a settings file?)");
+    if (recorded.at(key) != now.at(key)) differs(key, recorded.at(key), now.at(key));
+  }
+  nlohmann::json merged = recorded;
+  nlohmann::json& checkpoints = merged["checkpoints"];
+  for (const auto& [name, digest] : now.at("checkpoints").items()) {
+    if (!checkpoints.contains(name))
+      checkpoints[name] = digest;
+    else if (checkpoints.at(name) != digest)
+      differs("checkpoint " + name + " digest", checkpoints.at(name), digest);
+  }
+  return merged;
 }
 
 std::string ToJsonLine(const EpisodeRecord& r) {
@@ -234,6 +285,34 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
 
 }  // namespace
 
+namespace {
+
+// Records of another setting in the results file are refused before
+// anything is touched; then the settings file names every checkpoint used.
+void CheckAndWriteSettings(const EvalConfig& c) {
+  const std::string path = SettingsPathFor(c.results_path);
+  nlohmann::json settings = ResultSettings(c);
+  if (std::filesystem::exists(c.results_path) && std::filesystem::exists(path)) {
+    std::ifstream in(path);
+    nlohmann::json recorded;
+    try {
+      recorded = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      SAIL_THROW(path << ": not a settings file (" << e.what() << ")");
+    }
+    settings = MergeResultSettings(recorded, settings, path);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << settings.dump(2) << "\n";
+    SAIL_THROW_UNLESS(out.good(), "eval: cannot write " << tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
 std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
                                          const std::function<void(const EvalProgress&)>& progress,
                                          const std::string& video_dir) {
@@ -245,6 +324,7 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
       "eval: a secured evaluation channel needs --eval-domain <= " << protocol::kMaxSecuredDomainId
                                                                    << ", got " << c.eval_domain);
   for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail here
+  CheckAndWriteSettings(c);
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.
   size_t complete_bytes = 0;

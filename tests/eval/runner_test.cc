@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+
+#include <nlohmann/json.hpp>
 
 #include "sail/common/check.h"
 
@@ -125,6 +128,75 @@ TEST(Checkpoints, BidFastContrastsWithTheWeakCheckpointOfItsSource) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("lift_commanded_weak"), std::string::npos) << e.what();
   }
+}
+
+nlohmann::json Settings(double speed, const std::string& checkpoint, const std::string& digest) {
+  return {{"speed", speed},
+          {"delay_s", 0.1},
+          {"first_seed", 1000},
+          {"checkpoints", {{checkpoint, digest}}}};
+}
+
+std::string MergeError(const nlohmann::json& recorded, const nlohmann::json& now) {
+  try {
+    MergeResultSettings(recorded, now, "out/results.settings.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Settings, ARerunWithAnotherSettingOrCheckpointIsRefused) {
+  const nlohmann::json recorded = Settings(0.5, "lift_commanded", "aaaa");
+  EXPECT_EQ(MergeError(recorded, recorded), "");
+  const std::string speed = MergeError(recorded, Settings(0.25, "lift_commanded", "aaaa"));
+  EXPECT_NE(speed.find("out/results.settings.json"), std::string::npos) << speed;
+  EXPECT_NE(speed.find("speed 0.5"), std::string::npos) << speed;
+  EXPECT_NE(speed.find("0.25"), std::string::npos) << speed;
+  nlohmann::json delay = recorded;
+  delay["delay_s"] = 0.2;
+  EXPECT_NE(MergeError(recorded, delay).find("delay_s"), std::string::npos);
+  nlohmann::json seed = recorded;
+  seed["first_seed"] = 2000;
+  EXPECT_NE(MergeError(recorded, seed).find("first_seed"), std::string::npos);
+  const std::string retrained = MergeError(recorded, Settings(0.5, "lift_commanded", "bbbb"));
+  EXPECT_NE(retrained.find("checkpoint lift_commanded digest \"aaaa\""), std::string::npos)
+      << retrained;
+}
+
+TEST(Settings, ARerunMayAddCheckpointsOfFurtherMethods) {
+  const nlohmann::json merged =
+      MergeResultSettings(Settings(0.5, "lift_commanded", "aaaa"),
+                          Settings(0.5, "lift_reached", "cccc"), "results.settings.json");
+  EXPECT_EQ(merged["checkpoints"]["lift_commanded"], "aaaa");
+  EXPECT_EQ(merged["checkpoints"]["lift_reached"], "cccc");
+  EXPECT_EQ(SettingsPathFor("out/eval/results.jsonl"), "out/eval/results.settings.json");
+}
+
+TEST(Settings, RunEvaluationRefusesRecordsOfAnotherSpeedAndLeavesThemAsTheyAre) {
+  const std::filesystem::path dir = TempPath("settings_run");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "policies" / "lift_commanded");
+  std::ofstream(dir / "policies" / "lift_commanded" / "policy.json") << "{}";
+  EvalConfig c;
+  c.tasks = {"lift"};
+  c.methods = {"dp_fast"};
+  c.policies_dir = (dir / "policies").string();
+  c.results_path = (dir / "results.jsonl").string();
+  c.speed = 0.25;
+  const std::string recorded = ToJsonLine(Record("dp_fast", 0, true, 5.0)) + "\n{\"cut";
+  std::ofstream(c.results_path) << recorded;
+  std::ofstream(SettingsPathFor(c.results_path)) << ResultSettings(c).dump();
+  c.speed = 0.5;
+  try {
+    RunEvaluation(c, nullptr);
+    FAIL() << "records at c 0.25 were resumed at c 0.5";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("speed 0.25"), std::string::npos) << e.what();
+  }
+  std::ifstream in(c.results_path);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), recorded);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Tables, Table1HasOneRowPerMethodWithSuccessesAndSpeedUp) {

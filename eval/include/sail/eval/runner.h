@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sail/client/method.h"
 #include "sail/eval/metrics.h"
 
@@ -63,6 +65,8 @@ std::string CheckpointFor(const EvalConfig& config, const std::string& task,
 // BID's weaker policy (forward contrast) is an early checkpoint of the same
 // training, found as the action source "<source>_weak" (e.g. lift_commanded_weak).
 std::string WeakSource(const client::MethodSpec& method);
+// The action sources of the checkpoints `method` needs (BID also its weak one).
+std::vector<std::string> CheckpointSources(const std::string& method, double speed);
 
 std::string ToJsonLine(const EpisodeRecord& record);
 // The record of one results line; throws sail::Error for anything else.
@@ -71,19 +75,38 @@ EpisodeRecord FromJsonLine(const std::string& line);
 // is ignored, any malformed complete line is an error naming the line.
 std::vector<EpisodeRecord> LoadResults(const std::string& path);
 
+// What a results file's records depend on besides their own fields: speed,
+// delay, first seed and the digest (remote.h) of every checkpoint the
+// configured (task, method) pairs use, as JSON. Written beside the results
+// (SettingsPathFor) by RunEvaluation.
+nlohmann::json ResultSettings(const EvalConfig& config);
+// <results without extension>.settings.json
+std::string SettingsPathFor(const std::string& results_path);
+// A rerun into the same results file must share the earlier runs' settings,
+// or its tables would mix two evaluations: throws sail::Error naming `path`
+// and the first setting (or checkpoint) where `now` differs from `recorded`;
+// checkpoints only one of them names are not compared (a rerun may add
+// methods or tasks). Returns `recorded` with `now`'s further checkpoints.
+nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohmann::json& now,
+                                   const std::string& path);
+
 struct EvalProgress {
   int done = 0, total = 0;
   const EpisodeRecord* last = nullptr;  // null for skipped (already recorded) episodes
   int filmed = 0, to_film = 0;          // videos, after the episodes
 };
 
-// Runs what is missing from config.results_path on config.workers workers.
+// Runs what is missing from config.results_path on config.workers workers,
+// after checking the settings of the records already there
+// (MergeResultSettings; a results file without a settings file, from before
+// 2026-12-18, is taken as it is).
 // `video_dir`, when set, gets one MP4 per (task, method): its first
 // scenario and trial, filmed from an in-process run of the same episode
 // (the world's first camera, 20 frames per second of sim time). Returns
 // every record of the configured grid (old and new). Throws sail::Error for
-// an unknown transport, a server that does not come up, or a missing
-// checkpoint; records written before the error stay in the file.
+// an unknown transport, a server that does not come up, a missing
+// checkpoint, or settings that differ from the recorded ones; records written before the error stay
+// in the file.
 std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& config,
                                          const std::function<void(const EvalProgress&)>& progress,
                                          const std::string& video_dir = "");
