@@ -70,7 +70,6 @@ nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
           {"delay_s", c.delay_s}, {"first_seed", c.first_seed}, {"checkpoints", digests}};
 }
 
-
 // ---------------------------------------------------------------- worker
 
 // One worker's episodes: a detail::Worker per evaluation setting (a job of
