@@ -364,9 +364,20 @@ void RegisterEvalCommands(CLI::App& app) {
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
   AddCommonOptions(demo, d.get());
-  demo->callback([d, world] {
+  demo->get_option("--out")->description(
+      "output directory (default out/demo/<task>_c<speed>_<delay>ms; results.jsonl, "
+      "results.settings.json, tables, report, videos); rerun with the same settings to resume");
+  demo->callback([d, world, demo] {
     EvalOptions o = *d;
     o.tasks = *world == "dual_ur5_serve" ? "bimanual_serve" : *world;
+    // Without --out, each (task, speed, delay) its own directory: a rerun of
+    // the same demo resumes it, another setting never meets its records.
+    if (demo->count("--out") == 0) {
+      char dir[96];
+      std::snprintf(dir, sizeof dir, "/%s_c%.2f_%.0fms", o.tasks.c_str(), o.config.speed,
+                    o.delay_ms);
+      o.out += dir;
+    }
     RunEval(o, "sail demo: DP-Fast vs SAIL on " + o.tasks);
   });
 

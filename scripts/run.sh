@@ -2,8 +2,8 @@
 # The README's main-job command: installs dependencies, builds, and runs the
 # main job on its default world: `sail demo` (DP-Fast against SAIL on Franka
 # Stacking Cups with the shipped checkpoints, lockstep servers driven over
-# DDS, a modelled 100 ms delay). Outputs in out/demo/ (report.md, tables,
-# results.jsonl, videos/).
+# DDS, a modelled 100 ms delay). Outputs in out/demo/<task>_c<speed>_<delay>ms/
+# (report.md, tables, results.jsonl, videos/).
 # usage: scripts/run.sh [sail demo options]   e.g. --seeds 5, --world dual_ur5_serve
 set -euo pipefail
 cd "$(dirname "$0")/.."

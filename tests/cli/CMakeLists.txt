@@ -72,6 +72,14 @@ add_test(NAME cli.eval_speed_sweep_outputs
          COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/speed_sweep.md ${sweep_dir}/c0.50/results.jsonl ${sweep_dir}/c1.00/results.jsonl ${sweep_dir}/tpr_vs_speed_lift.png ${sweep_dir}/sr_vs_speed_lift.png)
 set_tests_properties(cli.eval_speed_sweep_outputs PROPERTIES DEPENDS cli.eval_speed_sweep
   FIXTURES_REQUIRED eval_speed_sweep LABELS integration)
+# Resuming the c 0.5 records of that sweep at another speed is refused.
+add_test(NAME cli.eval_resume_other_speed
+         COMMAND sail eval --tasks lift --methods dp_fast --scenarios 1 --speed 0.25
+                 --transport process --workers 1 --no-video
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${sweep_dir}/c0.50)
+set_tests_properties(cli.eval_resume_other_speed PROPERTIES DEPENDS cli.eval_speed_sweep_outputs
+  FIXTURES_REQUIRED eval_speed_sweep
+  PASS_REGULAR_EXPRESSION "recorded with speed 0.5, this run has 0.25" LABELS integration)
 
 # `sail eval --delays-ms`: one evaluation per delay, every method at each
 # (dp too), the sweep table and SR and TPR plots.
