@@ -111,6 +111,10 @@ nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohman
                     << ", this run has " << is.dump()
                     << "; give this evaluation its own --out (or remove the old results)");
   };
+  SAIL_THROW_UNLESS(
+      recorded.is_object() && recorded.value("checkpoints", nlohmann::json::object()).is_object(),
+      path << ": not a settings file (an object with speed, delay_s, first_seed "
+              "and checkpoints)");
   for (const char* key : {"speed", "delay_s", "first_seed"}) {
     SAIL_THROW_UNLESS(recorded.contains(key),
                       path << ": no '" << key << "' (not a settings file?)");
@@ -282,10 +286,6 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   };
   rollout::RunPolicyEpisode(&ep, pi.get(), c.first_seed, o);
 }
-
-}  // namespace
-
-namespace {
 
 // Records of another setting in the results file are refused before
 // anything is touched; then the settings file names every checkpoint used.

@@ -159,6 +159,11 @@ TEST(Settings, ARerunWithAnotherSettingOrCheckpointIsRefused) {
   nlohmann::json seed = recorded;
   seed["first_seed"] = 2000;
   EXPECT_NE(MergeError(recorded, seed).find("first_seed"), std::string::npos);
+  EXPECT_NE(MergeError(nlohmann::json::array(), recorded).find("not a settings file"),
+            std::string::npos);
+  nlohmann::json bad = recorded;
+  bad["checkpoints"] = "lift_commanded";
+  EXPECT_NE(MergeError(bad, recorded).find("not a settings file"), std::string::npos);
   const std::string retrained = MergeError(recorded, Settings(0.5, "lift_commanded", "bbbb"));
   EXPECT_NE(retrained.find("checkpoint lift_commanded digest \"aaaa\""), std::string::npos)
       << retrained;
