@@ -364,9 +364,11 @@ void RegisterEvalCommands(CLI::App& app) {
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
   AddCommonOptions(demo, d.get());
-  demo->get_option("--out")->description(
-      "output directory (default out/demo/<task>_c<speed>_<delay>ms; results.jsonl, "
-      "results.settings.json, tables, report, videos); rerun with the same settings to resume");
+  demo->get_option("--out")
+      ->description(
+          "output directory (results.jsonl, results.settings.json, tables, report, videos); "
+          "rerun with the same settings to resume")
+      ->default_str("out/demo/<task>_c<speed>_<delay>ms");
   demo->callback([d, world, demo] {
     EvalOptions o = *d;
     o.tasks = *world == "dual_ur5_serve" ? "bimanual_serve" : *world;
