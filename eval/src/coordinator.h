@@ -2,6 +2,9 @@
 // worker side is ServeEvaluations in sail/eval/remote.h).
 #pragma once
 
+#include <map>
+#include <string>
+
 #include "job_queue.h"
 #include "sail/eval/runner.h"
 
@@ -12,7 +15,10 @@ namespace sail::eval::detail {
 // worker unheard for c.worker_timeout_s is lost: its episode goes back to
 // the queue (to run on another worker, local or remote). A worker's error
 // fails the evaluation with the worker's name and message. Any failure of
-// its own goes to queue->Fail.
-void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue);
+// its own goes to queue->Fail. `digests` holds the digest (CheckpointDigest)
+// of every checkpoint the queue's episodes need, by "<task>_<source>" (the
+// checkpoints of ResultSettings), as each job names them to its worker.
+void CoordinateRemoteWorkers(const EvalConfig& c, const std::map<std::string, std::string>& digests,
+                             JobQueue* queue);
 
 }  // namespace sail::eval::detail

@@ -259,7 +259,8 @@ struct RemoteWorker {
 
 }  // namespace
 
-void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
+void CoordinateRemoteWorkers(const EvalConfig& c, const std::map<std::string, std::string>& digests,
+                             JobQueue* queue) {
   try {
     // Unique per evaluation: workers skip job ids they already ran per coordinator.
     const std::string me =
@@ -281,7 +282,6 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
 
     std::map<std::string, RemoteWorker> workers;
     std::map<uint64_t, Job> in_flight;
-    std::map<std::string, std::string> digests;  // checkpoint directory -> digest
     uint64_t next_id = 1;
     std::vector<protocol::EvalWorkerMsg> heard;
     std::vector<protocol::EvalResultMsg> answers;
@@ -340,12 +340,8 @@ void CoordinateRemoteWorkers(const EvalConfig& c, JobQueue* queue) {
         Job j;
         if (!queue->TryNext(&j)) break;
         std::map<std::string, std::string> needed;  // action source -> digest
-        for (const std::string& source : CheckpointSources(j.method, c.speed)) {
-          const std::string dir = CheckpointFor(c, j.task, source);
-          auto [d, fresh] = digests.try_emplace(dir);
-          if (fresh) d->second = CheckpointDigest(dir);
-          needed[source] = d->second;
-        }
+        for (const std::string& source : CheckpointSources(j.method, c.speed))
+          needed[source] = digests.at(j.task + "_" + source);
         const uint64_t id = next_id++;
         jobs.Publish({name, me, id, JobSpec(c, j, needed).dump()});
         w.assigned = true;

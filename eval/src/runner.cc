@@ -289,9 +289,11 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
 
 // Records of another setting in the results file are refused before
 // anything is touched; then the settings file names every checkpoint used.
-void CheckAndWriteSettings(const EvalConfig& c) {
+// Returns the digests of this run's checkpoints by "<task>_<source>".
+std::map<std::string, std::string> CheckAndWriteSettings(const EvalConfig& c) {
   const std::string path = SettingsPathFor(c.results_path);
   nlohmann::json settings = ResultSettings(c);
+  const auto digests = settings.at("checkpoints").get<std::map<std::string, std::string>>();
   if (std::filesystem::exists(c.results_path) && std::filesystem::exists(path)) {
     std::ifstream in(path);
     nlohmann::json recorded;
@@ -309,6 +311,7 @@ void CheckAndWriteSettings(const EvalConfig& c) {
     SAIL_THROW_UNLESS(out.good(), "eval: cannot write " << tmp);
   }
   std::filesystem::rename(tmp, path);
+  return digests;
 }
 
 }  // namespace
@@ -324,7 +327,7 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
       "eval: a secured evaluation channel needs --eval-domain <= " << protocol::kMaxSecuredDomainId
                                                                    << ", got " << c.eval_domain);
   for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail here
-  CheckAndWriteSettings(c);
+  const std::map<std::string, std::string> digests = CheckAndWriteSettings(c);
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.
   size_t complete_bytes = 0;
@@ -375,7 +378,7 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
   const int workers = std::min<int>(c.workers, static_cast<int>(pending.size()));
   std::vector<std::thread> threads;
   if (c.remote && !pending.empty())
-    threads.emplace_back([&] { detail::CoordinateRemoteWorkers(c, &queue); });
+    threads.emplace_back([&] { detail::CoordinateRemoteWorkers(c, digests, &queue); });
   for (int w = 0; w < workers; ++w) threads.emplace_back(work, w);
   for (auto& t : threads) t.join();
   queue.Rethrow();
