@@ -45,8 +45,9 @@ MethodSpec Sail(double c_fast) {
 }  // namespace
 
 std::vector<std::string> MethodNames() {
-  return {"dp",   "dp_fast",    "bid_fast",   "awe",       "aggregated_actions",
-          "sail", "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded"};
+  return {"dp",          "dp_fast",    "bid_fast",   "awe",       "aggregated_actions",
+          "sail",        "sail_no_hg", "sail_no_as", "sail_no_c", "sail_commanded",
+          "sail_gripper"};
 }
 
 MethodSpec MethodByName(const std::string& name, double c_fast) {
@@ -101,6 +102,13 @@ MethodSpec MethodByName(const std::string& name, double c_fast) {
   if (name == "sail_commanded") {
     m.action_source = "commanded";
     m.summary = "SAIL trained on commanded instead of reached poses";
+    return m;
+  }
+  // The paper's alternative to the critical head: a chunk whose predicted
+  // gripper command opens or closes runs at c_slow throughout.
+  if (name == "sail_gripper") {
+    m.speed.source = CriticalSource::kGripperEvent;
+    m.summary = "SAIL with critical actions from predicted gripper events instead of the head";
     return m;
   }
   const std::string known = Join(MethodNames());

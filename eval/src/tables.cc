@@ -19,8 +19,13 @@ std::string Fmt(const char* f, double v) {
 // The ablation table's columns, in the paper's order, with its headings.
 const std::vector<std::pair<std::string, std::string>>& AblationColumns() {
   static const std::vector<std::pair<std::string, std::string>> columns = {
-      {"dp", "DP"},          {"sail", "SAIL"},    {"sail_no_hg", "-HG"},
-      {"sail_no_as", "-AS"}, {"sail_no_c", "-C"}, {"sail_commanded", "Commanded poses"}};
+      {"dp", "DP"},
+      {"sail", "SAIL"},
+      {"sail_no_hg", "-HG"},
+      {"sail_no_as", "-AS"},
+      {"sail_no_c", "-C"},
+      {"sail_commanded", "Commanded poses"},
+      {"sail_gripper", "Gripper-event speed"}};
   return columns;
 }
 

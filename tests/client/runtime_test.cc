@@ -326,6 +326,11 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);
   EXPECT_EQ(MethodByName("sail_no_c").guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("sail_commanded").action_source, "commanded");
+  const MethodSpec gripper = MethodByName("sail_gripper", 0.4);
+  EXPECT_EQ(gripper.speed.source, CriticalSource::kGripperEvent);
+  EXPECT_EQ(gripper.speed.c_fast, 0.4);
+  EXPECT_EQ(gripper.speed.c_slow, 1.0);
+  EXPECT_EQ(gripper.action_source, "reached");
   const MethodSpec awe = MethodByName("awe", 0.25);
   EXPECT_EQ(awe.action_source, "awe");
   EXPECT_EQ(awe.speed.c_fast, 1.0) << "AWE runs at demo speed";

@@ -36,7 +36,7 @@ struct MethodSpec {
 };
 
 // dp, dp_fast, bid_fast, awe, aggregated_actions, sail, sail_no_hg, sail_no_as, sail_no_c,
-// sail_commanded.
+// sail_commanded, sail_gripper (adaptive speed from predicted gripper events).
 // `c_fast` sets the fast speed factor of the fast methods (DP-Fast's fixed
 // c; SAIL's c_fast; SAIL's c_slow stays 1). Throws sail::Error for an
 // unknown name, listing the known ones.
