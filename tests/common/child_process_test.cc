@@ -2,9 +2,15 @@
 #include "sail/common/child_process.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <string>
+#include <thread>
 
 namespace sail {
 namespace {
@@ -34,6 +40,55 @@ TEST(ChildProcess, WaitForLogTimesOut) {
   ASSERT_TRUE(p.started());
   EXPECT_FALSE(p.WaitForLog("ready", 0.2));
   EXPECT_TRUE(p.running());
+}
+
+TEST(ChildProcess, AMissingExecutableIsNotStarted) {
+  ChildProcess p({"/nonexistent/sail-server"}, LogPath("missing"));
+  EXPECT_FALSE(p.started());
+  EXPECT_FALSE(p.running());
+}
+
+// True once `pid` has ended: gone, or a zombie nobody reaped yet.
+bool Ended(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string pid_field, name, state;
+  if (!(stat >> pid_field >> name >> state)) return true;
+  return state == "Z" || state == "X";
+}
+
+// A `sail eval` killed with SIGKILL runs no destructor; its servers must
+// still not outlive it.
+TEST(ChildProcess, EndsWhenItsParentIsKilled) {
+  const std::string pid_file = LogPath("grandchild_pid");
+  std::remove(pid_file.c_str());
+  const pid_t parent = ::fork();
+  ASSERT_GE(parent, 0);
+  if (parent == 0) {
+    ChildProcess p({"/bin/sh", "-c",
+                    "echo $$ > " + pid_file + ".tmp && mv " + pid_file + ".tmp " + pid_file +
+                        " && exec sleep 60"},
+                   LogPath("grandchild"));
+    ::sleep(60);
+    ::_exit(0);
+  }
+  pid_t grandchild = -1;
+  for (int i = 0; i < 500 && grandchild < 0; ++i) {
+    std::ifstream in(pid_file);
+    if (!(in >> grandchild)) grandchild = -1;
+    if (grandchild < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(grandchild, 0) << "the child never started";
+  EXPECT_FALSE(Ended(grandchild));
+  ::kill(parent, SIGKILL);
+  ::waitpid(parent, nullptr, 0);
+  bool ended = false;
+  for (int i = 0; i < 500 && !ended; ++i) {
+    ended = Ended(grandchild);
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(ended) << "pid " << grandchild << " outlived its killed parent";
+  if (!ended) ::kill(grandchild, SIGKILL);
+  std::remove(pid_file.c_str());
 }
 
 }  // namespace

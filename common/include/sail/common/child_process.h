@@ -13,7 +13,10 @@ namespace sail {
 class ChildProcess {
  public:
   // Starts `argv` (argv[0] a path) with stdout and stderr sent to
-  // `log_path`; started() tells whether it could be spawned.
+  // `log_path`; started() tells whether it could be spawned and exec'd.
+  // The child gets SIGTERM when the thread that constructed this object
+  // ends, even by SIGKILL of the whole process (Linux PR_SET_PDEATHSIG): keep
+  // the object on the thread that made it.
   ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
   // Ends the process if it still runs: SIGTERM, then SIGKILL after 5 s.
   ~ChildProcess();
