@@ -359,8 +359,8 @@ void RegisterEvalCommands(CLI::App& app) {
       "processes driven by the client runtime over DDS; prints the comparison table, writes a "
       "video per method and a report.");
   demo->add_option("--world", *world,
-                   "a task world with shipped checkpoints (stacking_cups, stack, lift), or "
-                   "dual_ur5_serve for bimanual_serve once its checkpoints are trained")
+                   "a task world with shipped checkpoints (stacking_cups, stack, lift, "
+                   "bimanual_serve; dual_ur5_serve is another name for bimanual_serve)")
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
   AddCommonOptions(demo, d.get());

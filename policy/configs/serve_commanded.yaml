@@ -1,12 +1,13 @@
 # The shipped Bimanual Serve Diffusion Policy baseline
-# (policy/checkpoints/bimanual_serve_commanded): as serve_reached.yaml but on
-# commanded poses (DP and DP-Fast run it with the low-gain teleop controller).
-# Objects by position only (object_pos), as there.
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos]
+# (policy/checkpoints/bimanual_serve_commanded), first stage: as
+# serve_reached.yaml but on commanded poses; serve_commanded_finetune.yaml
+# continues it (--init) for 20 000 steps.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos, object_rel_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4
 action_source: commanded
+action_positions: relative
 down_dims: [64, 128, 256]
 kernel_size: 5
 p_cond: 0.3

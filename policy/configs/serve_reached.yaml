@@ -1,15 +1,18 @@
-# The shipped Bimanual Serve SAIL policy (policy/checkpoints/bimanual_serve_reached):
-# as cups_reached.yaml with both arms' tool poses and grippers observed
-# (actions: 10 per arm), 15 000 steps. 1 LibTorch thread: the commanded-pose
-# policy trained beside it on the 2 cores. The objects are observed by
-# position only (object_pos): the peach is a sphere and the bowl is round, and
-# their quaternions turn in a grasp to values no demo had (the bowl's yaw by
-# 0.4 rad when arm_b takes its rim), far outside the normaliser's range.
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos]
+# The shipped Bimanual Serve SAIL policy (policy/checkpoints/bimanual_serve_reached),
+# first stage: both arms' tool poses and grippers observed (actions: 10 per
+# arm), tool positions predicted relative to the observed tool
+# (action_positions: relative), the objects observed by position and by their
+# offsets from each tool (object_pos, object_rel_pos; the peach is a sphere and
+# the bowl is round, and their quaternions turn in a grasp to values no demo
+# had). 15 000 steps, then serve_reached_finetune.yaml continues it
+# (--init) for 20 000 more: at 15 000 steps neither policy of the pair
+# succeeds. 1 LibTorch thread: the commanded-pose policy trains beside it.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, robot1_eef_pos, robot1_eef_quat, robot1_gripper_width, object_pos, object_rel_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4
 action_source: reached
+action_positions: relative
 down_dims: [64, 128, 256]
 kernel_size: 5
 p_cond: 0.3
