@@ -341,7 +341,7 @@ void CoordinateRemoteWorkers(const EvalConfig& c, const std::map<std::string, st
         if (!queue->TryNext(&j)) break;
         std::map<std::string, std::string> needed;  // action source -> digest
         for (const std::string& source : CheckpointSources(j.method, c.speed))
-          needed[source] = digests.at(j.task + "_" + source);
+          needed[source] = digests.at(CheckpointName(j.task, source));
         const uint64_t id = next_id++;
         jobs.Publish({name, me, id, JobSpec(c, j, needed).dump()});
         w.assigned = true;

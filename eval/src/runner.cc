@@ -65,11 +65,15 @@ class Film {
 
 std::string WeakSource(const client::MethodSpec& m) { return m.action_source + "_weak"; }
 
+std::string CheckpointName(const std::string& task, const std::string& action_source) {
+  return task + "_" + action_source;
+}
+
 std::string CheckpointFor(const EvalConfig& c, const std::string& task,
                           const std::string& action_source) {
   std::string root = c.policies_dir;
   if (!std::filesystem::exists(root)) root = DataPath(c.policies_dir);
-  const std::string dir = root + "/" + task + "_" + action_source;
+  const std::string dir = root + "/" + CheckpointName(task, action_source);
   SAIL_THROW_UNLESS(std::filesystem::exists(dir + "/policy.json"),
                     "no policy trained on "
                         << action_source << " actions for task '" << task << "' at " << dir
@@ -89,7 +93,7 @@ nlohmann::json ResultSettings(const EvalConfig& c) {
   for (const std::string& task : c.tasks)
     for (const std::string& method : c.methods)
       for (const std::string& source : CheckpointSources(method, c.speed)) {
-        const std::string key = task + "_" + source;
+        const std::string key = CheckpointName(task, source);
         if (!checkpoints.contains(key))
           checkpoints[key] = CheckpointDigest(CheckpointFor(c, task, source));
       }

@@ -180,7 +180,7 @@ rollout::RobotEpisode* Worker::EpisodeFor(const std::string& task) {
 }
 
 policy::Policy* Worker::PolicyFor(const std::string& task, const std::string& source) {
-  auto& pi = policies_[task + "_" + source];
+  auto& pi = policies_[CheckpointName(task, source)];
   if (!pi) pi = policy::LoadPolicy(CheckpointFor(c_, task, source));
   return pi.get();
 }

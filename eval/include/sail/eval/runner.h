@@ -58,6 +58,9 @@ struct EvalConfig {
   double worker_timeout_s = 10.0;
 };
 
+// A checkpoint's name, "<task>_<action source>" (e.g. lift_commanded): its
+// directory under the policies root and its key in the settings file.
+std::string CheckpointName(const std::string& task, const std::string& action_source);
 // Where a method's policy for a task lives; throws sail::Error naming the
 // directory when it does not exist.
 std::string CheckpointFor(const EvalConfig& config, const std::string& task,
