@@ -115,8 +115,12 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
     for (const auto& t : c.tasks)
       for (const auto& m : c.methods) {
         const std::string v = "videos/" + t + "_" + m + ".mp4";
-        if (std::filesystem::exists(o.out + "/" + v))
-          report << "- [" << t << " " << m << "](" << v << ")\n";
+        if (!std::filesystem::exists(o.out + "/" + v)) continue;
+        report << "- [" << t << " " << m << "](" << v << ")\n";
+        const std::string still = "videos/" + t + "_" + m + ".jpg";
+        if (std::filesystem::exists(o.out + "/" + still))
+          report << "\n  ![" << t << " " << m << ", six instants of the episode](" << still
+                 << ")\n\n";
       }
   }
   report << "\nRecords: results.jsonl (one line per episode; rerun to resume), the settings and "
@@ -319,14 +323,14 @@ void RegisterEvalCommands(CLI::App& app) {
       "eval",
       "Evaluate methods on tasks: every (task, method, scenario, trial) episode in lockstep with "
       "a modelled delay; one JSON line per episode as it finishes (rerun to resume); Table 1 "
-      "(SR, TPR, ATR, SOD), the smoothness table (SPARC, LDLJ, CON, WED), a video per method and "
-      "a report.");
+      "(SR, TPR, ATR, SOD), the smoothness table (SPARC, LDLJ, CON, WED), a video and a film "
+      "strip per method and a report.");
   c->add_option("--tasks", e->tasks, "comma-separated tasks")->capture_default_str();
   c->add_option("--methods", e->methods, "comma-separated methods: " + Join(client::MethodNames()))
       ->capture_default_str();
   c->add_option("--scenarios", e->config.scenarios, "world seeds per task")->capture_default_str();
   c->add_option("--trials", e->config.trials, "policy seeds per scenario")->capture_default_str();
-  c->add_flag("!--no-video", e->video, "skip the videos");
+  c->add_flag("!--no-video", e->video, "skip the videos and film strips");
   c->add_option("--speeds", e->speeds,
                 "comma-separated speed factors (e.g. 0.25,0.5,1): one evaluation per c in "
                 "<out>/c<c>/, then speed_sweep.md and SR and TPR against c per task (instead "
@@ -357,7 +361,7 @@ void RegisterEvalCommands(CLI::App& app) {
       "The main job: DP-Fast against SAIL on the default world (Franka Stacking Cups) with the "
       "shipped checkpoints, a few seeds at a fixed modelled delay: lockstep `sail server` "
       "processes driven by the client runtime over DDS; prints the comparison table, writes a "
-      "video per method and a report.");
+      "video and a film strip per method and a report.");
   demo->add_option("--world", *world,
                    "a task world with shipped checkpoints (stacking_cups, stack, lift, "
                    "bimanual_serve; dual_ur5_serve is another name for bimanual_serve)")

@@ -32,7 +32,8 @@
 namespace sail::eval {
 namespace {
 
-// Films an episode at 20 frames per second of sim time from the first camera.
+// Films an episode at 20 frames per second of sim time from the first camera,
+// and keeps a film strip of it for the report.
 class Film {
  public:
   Film(const server::SimWorld& world, const std::string& path)
@@ -52,12 +53,18 @@ class Film {
     f.height_px = s.height_px;
     f.rgb = std::move(s.rgb);
     video_->Add(f);
+    strip_.Add(f, w.time_s());
+  }
+  // The strip beside the video: <video without extension>.jpg.
+  void WriteStrip() const {
+    if (video_) strip_.Write(std::filesystem::path(path_).replace_extension(".jpg").string());
   }
 
  private:
   std::unique_ptr<rollout::FrameSource> frames_;
   std::string camera_, path_;
   std::unique_ptr<server::VideoRecorder> video_;
+  server::FilmStrip strip_{6};
   double next_s_ = 0.0;
 };
 
@@ -289,6 +296,7 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
     film->Capture(w);
   };
   rollout::RunPolicyEpisode(&ep, pi.get(), c.first_seed, o);
+  if (film) film->WriteStrip();
 }
 
 // Records of another setting in the results file are refused before

@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -903,6 +904,91 @@ void VideoRecorder::Add(const CameraImage& frame) {
   cv::cvtColor(rgb, impl_->bgr, cv::COLOR_RGB2BGR);
   impl_->writer.write(impl_->bgr);
   ++frames_;
+}
+
+FilmStrip::FilmStrip(int tiles) : tiles_(tiles) {
+  SAIL_THROW_UNLESS(tiles >= 2, "a film strip needs at least 2 tiles, got " << tiles);
+}
+
+void FilmStrip::Add(const CameraImage& frame, double time_s) {
+  // The first frame fixes the size; time runs forward.
+  if (added_ == 0) {
+    width_px_ = frame.width_px;
+    height_px_ = frame.height_px;
+  }
+  SAIL_THROW_UNLESS(frame.width_px == width_px_ && frame.height_px == height_px_ &&
+                        frame.rgb.size() == static_cast<size_t>(width_px_) * height_px_ * 3,
+                    "film strip frame is " << frame.width_px << "x" << frame.height_px << " with "
+                                           << frame.rgb.size() << " RGB bytes, the strip "
+                                           << width_px_ << "x" << height_px_);
+  SAIL_THROW_UNLESS(std::isfinite(time_s) && (added_ == 0 || time_s >= newest_.time_s),
+                    "film strip frames must come in time order, got " << time_s << " s after "
+                                                                      << newest_.time_s << " s");
+  newest_ = {time_s, frame.rgb};
+  // Every stride-th frame is kept; when full, every other kept one goes.
+  if (added_ % stride_ == 0) {
+    kept_.push_back(newest_);
+    if (kept_.size() > static_cast<size_t>(4 * tiles_)) {
+      std::vector<Kept> half;
+      for (size_t i = 0; i < kept_.size(); i += 2) half.push_back(std::move(kept_[i]));
+      kept_ = std::move(half);
+      stride_ *= 2;
+    }
+  }
+  ++added_;
+}
+
+// Indices into kept_ (kept_.size() stands for newest_) nearest to evenly
+// spaced times from the first frame to the newest.
+std::vector<size_t> FilmStrip::Picks() const {
+  std::vector<double> times;
+  for (const Kept& k : kept_) times.push_back(k.time_s);
+  const bool newest_apart = added_ > 0 && (added_ - 1) % stride_ != 0;
+  if (newest_apart) times.push_back(newest_.time_s);
+  std::vector<size_t> out;
+  if (times.size() <= static_cast<size_t>(tiles_)) {
+    for (size_t i = 0; i < times.size(); ++i) out.push_back(i);
+    return out;
+  }
+  const double t0 = times.front(), t1 = times.back();
+  for (int i = 0; i < tiles_; ++i) {
+    const double want = t0 + (t1 - t0) * i / (tiles_ - 1);
+    size_t best = out.empty() ? 0 : out.back() + 1;
+    for (size_t j = best; j + (tiles_ - 1 - i) < times.size(); ++j)
+      if (std::abs(times[j] - want) < std::abs(times[best] - want)) best = j;
+    out.push_back(best);
+  }
+  return out;
+}
+
+std::vector<double> FilmStrip::TileTimes() const {
+  std::vector<double> out;
+  for (size_t i : Picks()) out.push_back(i < kept_.size() ? kept_[i].time_s : newest_.time_s);
+  return out;
+}
+
+void FilmStrip::Write(const std::string& path) const {
+  SAIL_THROW_UNLESS(added_ > 0, "film strip '" << path << "' has no frames");
+  const std::vector<size_t> picks = Picks();
+  const int gap_px = 4, n = static_cast<int>(picks.size());
+  cv::Mat strip(height_px_, n * width_px_ + (n - 1) * gap_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double font_scale = std::max(0.35, height_px_ / 480.0);
+  for (int i = 0; i < n; ++i) {
+    const Kept& k = picks[i] < kept_.size() ? kept_[picks[i]] : newest_;
+    cv::Mat rgb(height_px_, width_px_, CV_8UC3, const_cast<uint8_t*>(k.rgb.data()));
+    cv::Mat tile = strip(cv::Rect(i * (width_px_ + gap_px), 0, width_px_, height_px_));
+    cv::cvtColor(rgb, tile, cv::COLOR_RGB2BGR);
+    // The tile's sim time, white on a dark outline so it reads on any scene.
+    char label[32];
+    std::snprintf(label, sizeof label, "%.1f s", k.time_s);
+    const cv::Point at(6, static_cast<int>(6 + 22 * font_scale));
+    cv::putText(tile, label, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3,
+                cv::LINE_AA);
+    cv::putText(tile, label, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+  }
+  SAIL_THROW_UNLESS(cv::imwrite(path, strip, {cv::IMWRITE_JPEG_QUALITY, 85}),
+                    "cannot write film strip '" << path << "'");
 }
 
 void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out) {

@@ -81,6 +81,24 @@ set_tests_properties(cli.eval_resume_other_speed PROPERTIES DEPENDS cli.eval_spe
   FIXTURES_REQUIRED eval_speed_sweep
   PASS_REGULAR_EXPRESSION "recorded with speed 0.5, this run has 0.25" LABELS integration)
 
+# `sail eval` with videos: a video and a film strip per method, and the
+# report shows the strip under the video's link.
+set(video_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_video)
+add_test(NAME cli.eval_video_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${video_dir})
+set_tests_properties(cli.eval_video_clean PROPERTIES FIXTURES_SETUP eval_video LABELS integration)
+add_test(NAME cli.eval_video
+         COMMAND sail eval --tasks lift --methods dp --scenarios 1 --speed 0.5
+                 --transport process --workers 1
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${video_dir})
+set_tests_properties(cli.eval_video PROPERTIES FIXTURES_REQUIRED eval_video LABELS integration)
+add_test(NAME cli.eval_video_outputs
+         COMMAND ${CMAKE_COMMAND} -E cat ${video_dir}/videos/lift_dp.mp4 ${video_dir}/videos/lift_dp.jpg
+                 ${video_dir}/report.md)
+set_tests_properties(cli.eval_video_outputs PROPERTIES DEPENDS cli.eval_video
+  FIXTURES_REQUIRED eval_video
+  PASS_REGULAR_EXPRESSION "- \\[lift dp\\]\\(videos/lift_dp.mp4\\)\n\n  !\\[lift dp, six instants of the episode\\]\\(videos/lift_dp.jpg\\)"
+  LABELS integration)
+
 # `sail eval --delays-ms`: one evaluation per delay, every method at each
 # (dp too), the sweep table and SR and TPR plots.
 set(delay_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_delay_sweep)

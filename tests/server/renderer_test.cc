@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -367,6 +369,61 @@ TEST(VideoRecorder, WritesAVideoThatReadsBack) {
   EXPECT_EQ(n, 10);
   std::remove(path.c_str());
   EXPECT_THROW(VideoRecorder("/nonexistent/dir/v.avi", 64, 64, 30.0), Error);
+}
+
+// Frame i is filled with grey level i, so a tile's level says which frame it is.
+CameraImage GreyFrame(int level, int width_px = 40, int height_px = 30) {
+  CameraImage f;
+  f.width_px = width_px;
+  f.height_px = height_px;
+  f.rgb.assign(static_cast<size_t>(width_px) * height_px * 3, static_cast<uint8_t>(level));
+  return f;
+}
+
+TEST(FilmStrip, TilesEvenlySpacedInstantsFromFirstToLast) {
+  // 201 frames at 20 fps: far more than the 24 the strip may keep.
+  FilmStrip strip(5);
+  for (int i = 0; i <= 200; ++i) strip.Add(GreyFrame(i), 0.05 * i);
+  const std::vector<double> times = strip.TileTimes();
+  ASSERT_EQ(times.size(), 5u);
+  EXPECT_DOUBLE_EQ(times.front(), 0.0);
+  EXPECT_DOUBLE_EQ(times.back(), 10.0);  // the newest frame is always kept
+  for (int i = 1; i < 4; ++i) EXPECT_NEAR(times[i], 2.5 * i, 0.5) << i;
+
+  // The image: 5 tiles of 40 px with 4 px gaps, each the frame of its time
+  // (read away from the label in the top-left corner).
+  const std::string path = "/tmp/sail_strip_test_" + std::to_string(::getpid()) + ".png";
+  strip.Write(path);
+  const cv::Mat m = cv::imread(path);
+  std::remove(path.c_str());
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(m.cols, 5 * 40 + 4 * 4);
+  EXPECT_EQ(m.rows, 30);
+  for (int i = 0; i < 5; ++i) {
+    const int level = m.at<cv::Vec3b>(28, i * 44 + 35)[0];
+    EXPECT_NEAR(level, times[i] / 0.05, 1e-6) << "tile " << i;
+  }
+  EXPECT_EQ(m.at<cv::Vec3b>(28, 42)[0], 255);  // the gap
+}
+
+TEST(FilmStrip, AShortEpisodeGivesOneTilePerFrame) {
+  FilmStrip strip(6);
+  for (int i = 0; i < 3; ++i) strip.Add(GreyFrame(10 * i), 0.1 * i);
+  EXPECT_EQ(strip.TileTimes().size(), 3u);
+}
+
+TEST(FilmStrip, RefusesBadInput) {
+  EXPECT_THROW(FilmStrip(1), Error);
+  FilmStrip strip(4);
+  EXPECT_THROW(strip.Write("/tmp/never_written.png"), Error);  // no frames
+  strip.Add(GreyFrame(1), 1.0);
+  EXPECT_THROW(strip.Add(GreyFrame(2, 41, 30), 2.0), Error);  // another size
+  EXPECT_THROW(strip.Add(GreyFrame(2), 0.5), Error);          // back in time
+  EXPECT_THROW(strip.Add(GreyFrame(2), std::nan("")), Error);
+  CameraImage short_rgb = GreyFrame(2);
+  short_rgb.rgb.resize(10);
+  EXPECT_THROW(strip.Add(short_rgb, 2.0), Error);
+  EXPECT_THROW(strip.Write("/nonexistent/dir/strip.png"), Error);
 }
 
 }  // namespace

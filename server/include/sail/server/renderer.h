@@ -133,6 +133,40 @@ class VideoRecorder {
   int frames_ = 0;
 };
 
+// A still of an episode for a person to glance at: `tiles` frames at
+// evenly spaced sim times from the first frame added to the last, side by
+// side, each labelled with its time. Keeps at most 4 * tiles frames however
+// long the episode (every other one is dropped when full, and the newest is
+// always kept), so filming a 40 s episode costs a few megabytes.
+class FilmStrip {
+ public:
+  // Precondition: tiles >= 2. Throws sail::Error otherwise.
+  explicit FilmStrip(int tiles = 6);
+  // Frames must all have the first one's size and come in time order.
+  void Add(const CameraImage& frame, double time_s);
+  int tiles() const { return tiles_; }
+  // The sim times of the frames Write would tile (fewer than tiles() when
+  // fewer frames were added).
+  std::vector<double> TileTimes() const;
+  // Writes the strip (JPEG at quality 85, PNG, or what OpenCV infers from
+  // the name): tiles
+  // separated by 4 px, a time label in each. Throws sail::Error when no
+  // frame was added or the file cannot be written.
+  void Write(const std::string& path) const;
+
+ private:
+  std::vector<size_t> Picks() const;
+  struct Kept {
+    double time_s;
+    std::vector<uint8_t> rgb;
+  };
+  int tiles_;
+  int width_px_ = 0, height_px_ = 0;
+  std::vector<Kept> kept_;  // every stride_-th frame added, oldest first
+  Kept newest_{0.0, {}};
+  long added_ = 0, stride_ = 1;
+};
+
 // Encodes an RGB image as "jpeg" or "png" bytes into `out` (OpenCV). Throws
 // sail::Error for other encodings.
 void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out);
