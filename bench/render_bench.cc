@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdlib>
 
 #include "sail/common/process.h"
 #include "sail/server/renderer.h"
@@ -36,6 +37,54 @@ void BM_Render(benchmark::State& state, const char* world_name) {
   state.counters["camera_tris"] = static_cast<double>(renderer.last_stats().camera_triangles);
   state.counters["shadow_tris"] = static_cast<double>(renderer.last_stats().shadow_triangles);
 }
+
+// The cost of a 128x128 frame against the level-of-detail bound
+// (state.range(0) in thousandths of a pixel; 0 = full detail), and what the
+// bound costs in fidelity: the mean |RGB| difference (of 255) from a
+// full-detail render of the same state, over the frames timed.
+void BM_RenderLodBound(benchmark::State& state, const char* world_name) {
+  sail::TuneAllocator();
+  auto spec = sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/" +
+                                          world_name + ".yaml");
+  spec.cameras.resize(1);
+  spec.cameras[0].width_px = spec.cameras[0].height_px = 128;
+  sail::server::SimWorld world(spec);
+  sail::server::RendererOptions bound, full;
+  bound.lod_max_error_px = 1e-3 * static_cast<double>(state.range(0));
+  full.lod_max_error_px = 0.0;
+  sail::server::Renderer renderer(world, bound), reference(world, full);
+  sail::server::CameraImage image, detailed;
+  renderer.Render(world, 0, &image);
+  double wall_s = 0.0, abs_sum = 0.0;
+  for (auto _ : state) {
+    world.Step();
+    const auto start = std::chrono::steady_clock::now();
+    renderer.Render(world, 0, &image);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.PauseTiming();
+    reference.Render(world, 0, &detailed);
+    double sum = 0.0;
+    for (size_t i = 0; i < image.rgb.size(); ++i)
+      sum += std::abs(static_cast<int>(image.rgb[i]) - static_cast<int>(detailed.rgb[i]));
+    abs_sum += sum / static_cast<double>(image.rgb.size());
+    state.ResumeTiming();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["ms_per_frame"] = 1e3 * wall_s / n;
+  state.counters["camera_tris"] = static_cast<double>(renderer.last_stats().camera_triangles);
+  state.counters["mean_abs_rgb_vs_full"] = abs_sum / n;
+}
+
+BENCHMARK_CAPTURE(BM_RenderLodBound, franka_table, "franka_table")
+    ->Arg(0)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RenderLodBound, dual_ur5_table, "dual_ur5_table")
+    ->Arg(0)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_CAPTURE(BM_Render, franka_table, "franka_table")
     ->Args({128, 128})

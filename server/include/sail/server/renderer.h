@@ -135,9 +135,9 @@ class VideoRecorder {
 
 // A still of an episode for a person to glance at: `tiles` frames at
 // evenly spaced sim times from the first frame added to the last, side by
-// side, each labelled with its time. Keeps at most 4 * tiles frames however
-// long the episode (every other one is dropped when full, and the newest is
-// always kept), so filming a 40 s episode costs a few megabytes.
+// side, each labelled with its time. Keeps at most 4 * tiles + 1 frames and
+// the newest however long the episode (every other kept frame is dropped
+// when full), so filming a 40 s episode at 320x240 costs about 6 MB.
 class FilmStrip {
  public:
   // Precondition: tiles >= 2. Throws sail::Error otherwise.
