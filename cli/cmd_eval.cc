@@ -174,6 +174,27 @@ void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
   plot::SavePlot(p, path);
 }
 
+// <out>/report.md of a sweep: its table, the SR and TPR plots per task and a
+// link to the report of each value that ran.
+void WriteSweepReport(const EvalOptions& o, const eval::Sweep& sweep, const std::string& title,
+                      const std::string& table, const std::vector<std::string>& value_dirs) {
+  const bool speed = sweep.setting == eval::Sweep::Setting::kSpeed;
+  const std::string name = speed ? "speed" : "delay";
+  const std::string against = speed ? "the speed factor c" : "the modelled delay";
+  std::ostringstream r;
+  r << "# " << title << ": " << name << " sweep\n\n" << table << "\n## Plots\n\n";
+  for (const auto& t : sweep.tasks)
+    r << "### " << t << "\n\n![" << t << ": TPR against " << against << "](tpr_vs_" << name << "_"
+      << t << ".png)\n![" << t << ": SR against " << against << "](sr_vs_" << name << "_" << t
+      << ".png)\n\n";
+  r << "## Per value\n\nTables, smoothness and (at the first value) videos:";
+  for (size_t k = 0; k < value_dirs.size(); ++k)
+    if (std::filesystem::exists(o.out + "/" + value_dirs[k] + "/report.md"))
+      r << " [" << eval::SweepLabel(sweep, k) << "](" << value_dirs[k] << "/report.md)";
+  r << "\n";
+  WriteFile(o.out + "/report.md", r.str());
+}
+
 // --speeds / --delays-ms: one evaluation per value in <out>/c<c>/ or
 // <out>/d<ms>ms/ (each resumable on its own; with --speeds the methods that
 // do not depend on c only at the first), then the sweep table
@@ -187,6 +208,7 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
                        : SweepValues(o.delays_ms, "--delays-ms", false);
   sweep.tasks = SplitList(o.tasks);
   sweep.methods = SplitList(o.methods);
+  std::vector<std::string> value_dirs;  // "c0.50", "d100ms", ...
   for (size_t k = 0; k < sweep.values.size(); ++k) {
     EvalOptions run = o;
     run.speeds.clear();
@@ -200,6 +222,7 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
       std::snprintf(dir, sizeof dir, "/d%.0fms", sweep.values[k]);
     }
     run.out = o.out + dir;
+    value_dirs.push_back(dir + 1);
     std::vector<std::string> methods;
     for (const auto& m : sweep.methods)
       if (k == 0 || eval::RunsAtEveryValue(sweep, m)) methods.push_back(m);
@@ -224,8 +247,9 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
     PlotSweep(sweep, t, true, o.out + "/tpr_vs_" + name + "_" + t + ".png");
     PlotSweep(sweep, t, false, o.out + "/sr_vs_" + name + "_" + t + ".png");
   }
-  std::printf("\n%s sweep (%s/%s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s", name.c_str(),
-              o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
+  WriteSweepReport(o, sweep, title, table, value_dirs);
+  std::printf("\n%s sweep (%s/report.md, %s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s",
+              name.c_str(), o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }
 
 // --eval-domain, --eval-dds-config and --eval-security: where and how
@@ -333,12 +357,13 @@ void RegisterEvalCommands(CLI::App& app) {
   c->add_flag("!--no-video", e->video, "skip the videos and film strips");
   c->add_option("--speeds", e->speeds,
                 "comma-separated speed factors (e.g. 0.25,0.5,1): one evaluation per c in "
-                "<out>/c<c>/, then speed_sweep.md and SR and TPR against c per task (instead "
-                "of --speed)");
+                "<out>/c<c>/, then speed_sweep.md, SR and TPR against c per task and a "
+                "report.md linking them (instead of --speed)");
   c->add_option("--delays-ms", e->delays_ms,
                 "comma-separated modelled delays in ms (e.g. 0,100,200,400): one evaluation per "
-                "delay in <out>/d<ms>ms/, every method at each, then delay_sweep.md and SR and "
-                "TPR against the delay per task (instead of --delay-ms)");
+                "delay in <out>/d<ms>ms/, every method at each, then delay_sweep.md, SR and "
+                "TPR against the delay per task and a report.md linking them (instead of "
+                "--delay-ms)");
   AddCommonOptions(c, e.get());
   c->callback([e] {
     SAIL_THROW_UNLESS(e->speeds.empty() || e->delays_ms.empty(),

@@ -72,6 +72,12 @@ add_test(NAME cli.eval_speed_sweep_outputs
          COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/speed_sweep.md ${sweep_dir}/c0.50/results.jsonl ${sweep_dir}/c1.00/results.jsonl ${sweep_dir}/tpr_vs_speed_lift.png ${sweep_dir}/sr_vs_speed_lift.png)
 set_tests_properties(cli.eval_speed_sweep_outputs PROPERTIES DEPENDS cli.eval_speed_sweep
   FIXTURES_REQUIRED eval_speed_sweep LABELS integration)
+# Its report embeds the plots and links the report of each speed.
+add_test(NAME cli.eval_speed_sweep_report COMMAND ${CMAKE_COMMAND} -E cat ${sweep_dir}/report.md)
+set_tests_properties(cli.eval_speed_sweep_report PROPERTIES DEPENDS cli.eval_speed_sweep
+  FIXTURES_REQUIRED eval_speed_sweep
+  PASS_REGULAR_EXPRESSION "!\\[lift: TPR against the speed factor c\\]\\(tpr_vs_speed_lift.png\\)\n!\\[lift: SR against the speed factor c\\]\\(sr_vs_speed_lift.png\\).*\\[c = 0.50\\]\\(c0.50/report.md\\) \\[c = 1.00\\]\\(c1.00/report.md\\)"
+  LABELS integration)
 # Resuming the c 0.5 records of that sweep at another speed is refused.
 add_test(NAME cli.eval_resume_other_speed
          COMMAND sail eval --tasks lift --methods dp_fast --scenarios 1 --speed 0.25
