@@ -12,14 +12,20 @@
 
 namespace {
 
-void BM_Render(benchmark::State& state, const char* world_name) {
-  sail::TuneAllocator();
+// A built-in world with only its first camera, at width x height.
+sail::worlds::WorldSpec OneCameraWorld(const char* world_name, int width_px, int height_px) {
   auto spec = sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/" +
                                           world_name + ".yaml");
   spec.cameras.resize(1);
-  spec.cameras[0].width_px = static_cast<int>(state.range(0));
-  spec.cameras[0].height_px = static_cast<int>(state.range(1));
-  sail::server::SimWorld world(spec);
+  spec.cameras[0].width_px = width_px;
+  spec.cameras[0].height_px = height_px;
+  return spec;
+}
+
+void BM_Render(benchmark::State& state, const char* world_name) {
+  sail::TuneAllocator();
+  sail::server::SimWorld world(OneCameraWorld(world_name, static_cast<int>(state.range(0)),
+                                              static_cast<int>(state.range(1))));
   sail::server::Renderer renderer(world);
   sail::server::CameraImage image;
   renderer.Render(world, 0, &image);  // warm-up: buffers, shader compilation
@@ -44,11 +50,7 @@ void BM_Render(benchmark::State& state, const char* world_name) {
 // full-detail render of the same state, over the frames timed.
 void BM_RenderLodBound(benchmark::State& state, const char* world_name) {
   sail::TuneAllocator();
-  auto spec = sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/" +
-                                          world_name + ".yaml");
-  spec.cameras.resize(1);
-  spec.cameras[0].width_px = spec.cameras[0].height_px = 128;
-  sail::server::SimWorld world(spec);
+  sail::server::SimWorld world(OneCameraWorld(world_name, 128, 128));
   sail::server::RendererOptions bound, full;
   bound.lod_max_error_px = 1e-3 * static_cast<double>(state.range(0));
   full.lod_max_error_px = 0.0;

@@ -114,10 +114,10 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
     report << "\n## Videos (first scenario of each method, 20 fps of sim time)\n\n";
     for (const auto& t : c.tasks)
       for (const auto& m : c.methods) {
-        const std::string v = "videos/" + t + "_" + m + ".mp4";
+        const std::string v = "videos/" + eval::VideoName(t, m);
         if (!std::filesystem::exists(o.out + "/" + v)) continue;
         report << "- [" << t << " " << m << "](" << v << ")\n";
-        const std::string still = "videos/" + t + "_" + m + ".jpg";
+        const std::string still = "videos/" + eval::FilmStripName(t, m);
         if (std::filesystem::exists(o.out + "/" + still))
           report << "\n  ![" << t << " " << m << ", six instants of the episode](" << still
                  << ")\n\n";
@@ -174,19 +174,29 @@ void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
   plot::SavePlot(p, path);
 }
 
+// "speed" or "delay": the sweep's files are <name>_sweep.md and
+// SweepPlotName's.
+std::string SweepName(const eval::Sweep& sweep) {
+  return sweep.setting == eval::Sweep::Setting::kSpeed ? "speed" : "delay";
+}
+
+// The SR or TPR plot of a task in a sweep's directory.
+std::string SweepPlotName(const eval::Sweep& sweep, const std::string& task, bool tpr) {
+  return std::string(tpr ? "tpr" : "sr") + "_vs_" + SweepName(sweep) + "_" + task + ".png";
+}
+
 // <out>/report.md of a sweep: its table, the SR and TPR plots per task and a
 // link to the report of each value that ran.
 void WriteSweepReport(const EvalOptions& o, const eval::Sweep& sweep, const std::string& title,
                       const std::string& table, const std::vector<std::string>& value_dirs) {
-  const bool speed = sweep.setting == eval::Sweep::Setting::kSpeed;
-  const std::string name = speed ? "speed" : "delay";
-  const std::string against = speed ? "the speed factor c" : "the modelled delay";
+  const std::string against =
+      sweep.setting == eval::Sweep::Setting::kSpeed ? "the speed factor c" : "the modelled delay";
   std::ostringstream r;
-  r << "# " << title << ": " << name << " sweep\n\n" << table << "\n## Plots\n\n";
+  r << "# " << title << ": " << SweepName(sweep) << " sweep\n\n" << table << "\n## Plots\n\n";
   for (const auto& t : sweep.tasks)
-    r << "### " << t << "\n\n![" << t << ": TPR against " << against << "](tpr_vs_" << name << "_"
-      << t << ".png)\n![" << t << ": SR against " << against << "](sr_vs_" << name << "_" << t
-      << ".png)\n\n";
+    r << "### " << t << "\n\n![" << t << ": TPR against " << against << "]("
+      << SweepPlotName(sweep, t, true) << ")\n![" << t << ": SR against " << against << "]("
+      << SweepPlotName(sweep, t, false) << ")\n\n";
   r << "## Per value\n\nTables, smoothness and (at the first value) videos:";
   for (size_t k = 0; k < value_dirs.size(); ++k)
     if (std::filesystem::exists(o.out + "/" + value_dirs[k] + "/report.md"))
@@ -240,12 +250,12 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
                           : eval::SummaryOf(ran.records, t, m, ran.demo_s));
       }
   }
-  const std::string name = speed ? "speed" : "delay";
+  const std::string name = SweepName(sweep);
   const std::string table = eval::SweepTable(sweep);
   WriteFile(o.out + "/" + name + "_sweep.md", "# " + title + ": " + name + " sweep\n\n" + table);
   for (const auto& t : sweep.tasks) {
-    PlotSweep(sweep, t, true, o.out + "/tpr_vs_" + name + "_" + t + ".png");
-    PlotSweep(sweep, t, false, o.out + "/sr_vs_" + name + "_" + t + ".png");
+    PlotSweep(sweep, t, true, o.out + "/" + SweepPlotName(sweep, t, true));
+    PlotSweep(sweep, t, false, o.out + "/" + SweepPlotName(sweep, t, false));
   }
   WriteSweepReport(o, sweep, title, table, value_dirs);
   std::printf("\n%s sweep (%s/report.md, %s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s",

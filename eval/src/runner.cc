@@ -36,10 +36,11 @@ namespace {
 // and keeps a film strip of it for the report.
 class Film {
  public:
-  Film(const server::SimWorld& world, const std::string& path)
+  Film(const server::SimWorld& world, const std::string& path, const std::string& strip_path)
       : frames_(rollout::MakeFrameSource(world)),
         camera_(world.spec().cameras.at(0).name),
-        path_(path) {}
+        path_(path),
+        strip_path_(strip_path) {}
   void Capture(const server::SimWorld& w) {
     if (w.time_s() + 1e-9 < next_s_) return;
     next_s_ += rollout::kDemoPeriodS;
@@ -55,14 +56,13 @@ class Film {
     video_->Add(f);
     strip_.Add(f, w.time_s());
   }
-  // The strip beside the video: <video without extension>.jpg.
   void WriteStrip() const {
-    if (video_) strip_.Write(std::filesystem::path(path_).replace_extension(".jpg").string());
+    if (video_) strip_.Write(strip_path_);
   }
 
  private:
   std::unique_ptr<rollout::FrameSource> frames_;
-  std::string camera_, path_;
+  std::string camera_, path_, strip_path_;
   std::unique_ptr<server::VideoRecorder> video_;
   server::FilmStrip strip_{6};
   double next_s_ = 0.0;
@@ -74,6 +74,14 @@ std::string WeakSource(const client::MethodSpec& m) { return m.action_source + "
 
 std::string CheckpointName(const std::string& task, const std::string& action_source) {
   return task + "_" + action_source;
+}
+
+std::string VideoName(const std::string& task, const std::string& method) {
+  return task + "_" + method + ".mp4";
+}
+
+std::string FilmStripName(const std::string& task, const std::string& method) {
+  return task + "_" + method + ".jpg";
 }
 
 std::string CheckpointFor(const EvalConfig& c, const std::string& task,
@@ -276,9 +284,10 @@ namespace {
 
 using detail::Job;
 
-// Films (task, method)'s first scenario and trial from an in-process run.
+// Films (task, method)'s first scenario and trial from an in-process run
+// into <video_dir>/VideoName and its strip into <video_dir>/FilmStripName.
 void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string& method,
-                 const std::string& path) {
+                 const std::string& video_dir) {
   const client::MethodSpec m = client::MethodByName(method, c.speed);
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   const std::unique_ptr<policy::Policy> pi =
@@ -292,7 +301,9 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   o.record = false;
   std::unique_ptr<Film> film;
   o.on_step = [&](const server::SimWorld& w) {
-    if (!film) film = std::make_unique<Film>(w, path);
+    if (!film)
+      film = std::make_unique<Film>(w, video_dir + "/" + VideoName(task, method),
+                                    video_dir + "/" + FilmStripName(task, method));
     film->Capture(w);
   };
   rollout::RunPolicyEpisode(&ep, pi.get(), c.first_seed, o);
@@ -401,11 +412,11 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
     std::vector<std::pair<std::string, std::string>> films;
     for (const auto& task : c.tasks)
       for (const auto& method : c.methods)
-        if (!std::filesystem::exists(video_dir + "/" + task + "_" + method + ".mp4"))
+        if (!std::filesystem::exists(video_dir + "/" + VideoName(task, method)))
           films.emplace_back(task, method);
     p.to_film = static_cast<int>(films.size());
     for (const auto& [task, method] : films) {
-      FilmEpisode(c, task, method, video_dir + "/" + task + "_" + method + ".mp4");
+      FilmEpisode(c, task, method, video_dir);
       ++p.filmed;
       if (progress) progress(p);
     }

@@ -938,43 +938,41 @@ void FilmStrip::Add(const CameraImage& frame, double time_s) {
   ++added_;
 }
 
-// Indices into kept_ (kept_.size() stands for newest_) nearest to evenly
-// spaced times from the first frame to the newest.
-std::vector<size_t> FilmStrip::Picks() const {
-  std::vector<double> times;
-  for (const Kept& k : kept_) times.push_back(k.time_s);
-  const bool newest_apart = added_ > 0 && (added_ - 1) % stride_ != 0;
-  if (newest_apart) times.push_back(newest_.time_s);
-  std::vector<size_t> out;
-  if (times.size() <= static_cast<size_t>(tiles_)) {
-    for (size_t i = 0; i < times.size(); ++i) out.push_back(i);
-    return out;
-  }
-  const double t0 = times.front(), t1 = times.back();
+// The frames nearest to evenly spaced times from the first frame to the
+// newest (which is kept_'s last unless it fell between strides).
+std::vector<const FilmStrip::Kept*> FilmStrip::Picks() const {
+  std::vector<const Kept*> frames;
+  for (const Kept& k : kept_) frames.push_back(&k);
+  if (added_ > 0 && (added_ - 1) % stride_ != 0) frames.push_back(&newest_);
+  if (frames.size() <= static_cast<size_t>(tiles_)) return frames;
+  const double t0 = frames.front()->time_s, t1 = frames.back()->time_s;
+  std::vector<const Kept*> out;
+  size_t next = 0;  // picks are distinct and in order
   for (int i = 0; i < tiles_; ++i) {
     const double want = t0 + (t1 - t0) * i / (tiles_ - 1);
-    size_t best = out.empty() ? 0 : out.back() + 1;
-    for (size_t j = best; j + (tiles_ - 1 - i) < times.size(); ++j)
-      if (std::abs(times[j] - want) < std::abs(times[best] - want)) best = j;
-    out.push_back(best);
+    size_t best = next;
+    for (size_t j = next; j + (tiles_ - 1 - i) < frames.size(); ++j)
+      if (std::abs(frames[j]->time_s - want) < std::abs(frames[best]->time_s - want)) best = j;
+    out.push_back(frames[best]);
+    next = best + 1;
   }
   return out;
 }
 
 std::vector<double> FilmStrip::TileTimes() const {
   std::vector<double> out;
-  for (size_t i : Picks()) out.push_back(i < kept_.size() ? kept_[i].time_s : newest_.time_s);
+  for (const Kept* k : Picks()) out.push_back(k->time_s);
   return out;
 }
 
 void FilmStrip::Write(const std::string& path) const {
   SAIL_THROW_UNLESS(added_ > 0, "film strip '" << path << "' has no frames");
-  const std::vector<size_t> picks = Picks();
+  const std::vector<const Kept*> picks = Picks();
   const int gap_px = 4, n = static_cast<int>(picks.size());
   cv::Mat strip(height_px_, n * width_px_ + (n - 1) * gap_px, CV_8UC3, cv::Scalar(255, 255, 255));
   const double font_scale = std::max(0.35, height_px_ / 480.0);
   for (int i = 0; i < n; ++i) {
-    const Kept& k = picks[i] < kept_.size() ? kept_[picks[i]] : newest_;
+    const Kept& k = *picks[i];
     cv::Mat rgb(height_px_, width_px_, CV_8UC3, const_cast<uint8_t*>(k.rgb.data()));
     cv::Mat tile = strip(cv::Rect(i * (width_px_ + gap_px), 0, width_px_, height_px_));
     cv::cvtColor(rgb, tile, cv::COLOR_RGB2BGR);

@@ -103,13 +103,18 @@ struct EvalProgress {
 // after checking the settings of the records already there
 // (MergeResultSettings; a results file without a settings file, from before
 // 2026-12-18, is taken as it is).
-// `video_dir`, when set, gets one MP4 per (task, method): its first
-// scenario and trial, filmed from an in-process run of the same episode
-// (the world's first camera, 20 frames per second of sim time). Returns
+// `video_dir`, when set, gets one MP4 per (task, method) (VideoName): its
+// first scenario and trial, filmed from an in-process run of the same
+// episode (the world's first camera, 20 frames per second of sim time), and
+// a film strip of it (FilmStripName). Returns
 // every record of the configured grid (old and new). Throws sail::Error for
 // an unknown transport, a server that does not come up, a missing
 // checkpoint, or settings that differ from the recorded ones; records written before the error stay
 // in the file.
+// The files RunEvaluation films (task, method) into, inside `video_dir`:
+// "<task>_<method>.mp4" and its film strip "<task>_<method>.jpg".
+std::string VideoName(const std::string& task, const std::string& method);
+std::string FilmStripName(const std::string& task, const std::string& method);
 std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& config,
                                          const std::function<void(const EvalProgress&)>& progress,
                                          const std::string& video_dir = "");

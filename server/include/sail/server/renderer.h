@@ -149,17 +149,16 @@ class FilmStrip {
   // fewer frames were added).
   std::vector<double> TileTimes() const;
   // Writes the strip (JPEG at quality 85, PNG, or what OpenCV infers from
-  // the name): tiles
-  // separated by 4 px, a time label in each. Throws sail::Error when no
-  // frame was added or the file cannot be written.
+  // the name): tiles separated by 4 px, a time label in each. Throws
+  // sail::Error when no frame was added or the file cannot be written.
   void Write(const std::string& path) const;
 
  private:
-  std::vector<size_t> Picks() const;
   struct Kept {
     double time_s;
     std::vector<uint8_t> rgb;
   };
+  std::vector<const Kept*> Picks() const;
   int tiles_;
   int width_px_ = 0, height_px_ = 0;
   std::vector<Kept> kept_;  // every stride_-th frame added, oldest first
