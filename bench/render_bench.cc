@@ -77,6 +77,35 @@ void BM_RenderLodBound(benchmark::State& state, const char* world_name) {
   state.counters["mean_abs_rgb_vs_full"] = abs_sum / n;
 }
 
+// What issue 5's target measures, without DDS: two 128x128 cameras of the
+// same view rendered at the same tick (the second reuses the shadow map),
+// one physics tick between pairs; ms_per_frame is the mean of the two.
+void BM_RenderTwoCameras(benchmark::State& state, const char* world_name) {
+  sail::TuneAllocator();
+  auto spec = OneCameraWorld(world_name, 128, 128);
+  spec.cameras.push_back(spec.cameras[0]);
+  spec.cameras[1].name += "_copy";
+  sail::server::SimWorld world(spec);
+  sail::server::Renderer renderer(world);
+  sail::server::CameraImage a, b;
+  renderer.Render(world, 0, &a);
+  renderer.Render(world, 1, &b);
+  double wall_s = 0.0;
+  for (auto _ : state) {
+    world.Step();
+    const auto start = std::chrono::steady_clock::now();
+    renderer.Render(world, 0, &a);
+    renderer.Render(world, 1, &b);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  state.counters["ms_per_frame"] = 1e3 * wall_s / (2.0 * static_cast<double>(state.iterations()));
+  state.counters["camera_tris"] = static_cast<double>(renderer.last_stats().camera_triangles);
+}
+
+BENCHMARK_CAPTURE(BM_RenderTwoCameras, franka_table, "franka_table")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RenderTwoCameras, dual_ur5_table, "dual_ur5_table")
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK_CAPTURE(BM_RenderLodBound, franka_table, "franka_table")
     ->Arg(0)
     ->Arg(500)

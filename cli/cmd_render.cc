@@ -1,5 +1,6 @@
 // `sail render`: a snapshot of a world's camera for a person to look at.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -19,13 +20,18 @@ struct RenderOptions {
   int settle_ticks = 0;
   std::string video;
   double duration_s = 3.0;
+  double lod_px = server::RendererOptions{}.lod_max_error_px;
 };
 
 void Run(const RenderOptions& o) {
   server::SimWorld world(worlds::LoadWorldSpec(o.world));
   world.Reset(o.seed);
   for (int i = 0; i < o.settle_ticks; ++i) world.Step();
-  server::Renderer renderer(world);
+  SAIL_THROW_UNLESS(std::isfinite(o.lod_px) && o.lod_px >= 0.0,
+                    "--lod-px must be a number >= 0, got " << o.lod_px);
+  server::RendererOptions options;
+  options.lod_max_error_px = o.lod_px;
+  server::Renderer renderer(world, options);
   SAIL_THROW_UNLESS(renderer.num_cameras() > 0, "world '" << world.name() << "' has no cameras");
   const int camera = o.camera.empty() ? 0 : renderer.CameraIndex(o.camera);
   server::CameraImage image;
@@ -55,9 +61,11 @@ void Run(const RenderOptions& o) {
   server::WriteImage(image, o.out);
   if (!o.depth_out.empty()) server::WriteDepthImage(image, o.depth_out);
   const server::CameraModel cam = renderer.Camera(world, camera);
-  std::printf("%s: camera '%s' %dx%d, %zu triangles, %.1f ms (first frame) on %s -> %s\n",
+  std::printf("%s: camera '%s' %dx%d, %zu of %zu triangles drawn (level of detail %g px), %.1f ms "
+              "(first frame) on %s -> %s\n",
               world.name().c_str(), cam.name.c_str(), cam.width_px, cam.height_px,
-              renderer.triangles_per_frame(), ms, renderer.gl_description().c_str(), o.out.c_str());
+              renderer.last_stats().camera_triangles, renderer.triangles_per_frame(), o.lod_px, ms,
+              renderer.gl_description().c_str(), o.out.c_str());
 }
 
 }  // namespace
@@ -77,6 +85,10 @@ void RegisterRenderCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--video", o->video, "Record a video (.avi MJPG or .mp4) instead of one frame");
   cmd->add_option("--duration-s", o->duration_s, "Sim time the video covers")
+      ->capture_default_str();
+  cmd->add_option("--lod-px", o->lod_px,
+                  "Level-of-detail bound in pixels (0: full detail; as sail server "
+                  "--render-lod-px)")
       ->capture_default_str();
   cmd->callback([o] { Run(*o); });
 }

@@ -1,4 +1,5 @@
 // `sail server`: host one or more worlds behind the DDS topic contract.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -28,6 +29,7 @@ struct ServerOptions {
   bool render = false, depth = false;
   std::string encoding = "rgb8";
   std::string render_threads = "auto";
+  double render_lod_px = server::RendererOptions{}.lod_max_error_px;
   std::string state_latency, command_latency, gripper_latency;
   std::vector<std::string> camera_latency;  // [camera:]spec
   std::string latency_file;
@@ -49,6 +51,9 @@ void Run(const ServerOptions& o) {
   config.command_timeout_s = o.command_timeout_s;
   config.object_rate_hz = o.object_rate_hz;
   config.render = o.render || o.depth;
+  SAIL_THROW_UNLESS(std::isfinite(o.render_lod_px) && o.render_lod_px >= 0.0,
+                    "--render-lod-px must be a number >= 0, got " << o.render_lod_px);
+  config.renderer.lod_max_error_px = o.render_lod_px;
   config.publish_depth = o.depth;
   config.image_encoding = o.encoding;
   // A latency file first; options given on the command line override its streams.
@@ -162,6 +167,11 @@ void RegisterServerCommand(CLI::App& app) {
                 "Render every camera at its rate and publish frames and camera info");
   cmd->add_flag("--depth", o->depth, "Also publish depth frames (metres, 32FC1); implies --render");
   cmd->add_option("--image-encoding", o->encoding, "Camera frames as rgb8 (raw), jpeg or png")
+      ->capture_default_str();
+  cmd->add_option("--render-lod-px", o->render_lod_px,
+                  "Level-of-detail bound: each mesh is drawn at its coarsest level whose "
+                  "geometric error spans at most this many pixels (0: full detail; "
+                  "docs/rendering.md has cost and fidelity)")
       ->capture_default_str();
   cmd->add_option("--render-threads", o->render_threads,
                   "Threads of Mesa's software rasteriser besides the rendering one: auto (0 "

@@ -14,7 +14,7 @@ namespace {
 
 void Weld(const RenderMesh& m, std::vector<RenderVertex>* unique, std::vector<uint32_t>* indices) {
   struct Key {
-    std::array<uint32_t, 8> bits;
+    std::array<uint32_t, 12> bits;
     bool operator==(const Key& o) const { return bits == o.bits; }
   };
   struct Hash {
@@ -29,7 +29,7 @@ void Weld(const RenderMesh& m, std::vector<RenderVertex>* unique, std::vector<ui
   indices->reserve(m.vertices.size());
   for (const RenderVertex& v : m.vertices) {
     Key k;
-    static_assert(sizeof(RenderVertex) == sizeof(k.bits), "RenderVertex is 8 floats");
+    static_assert(sizeof(RenderVertex) == sizeof(k.bits), "RenderVertex is 12 floats");
     std::memcpy(k.bits.data(), &v, sizeof(v));
     const auto [it, added] = index_of.emplace(k, static_cast<uint32_t>(unique->size()));
     if (added) unique->push_back(v);

@@ -22,6 +22,7 @@ void Push(RenderMesh* m, const Eigen::Vector3d& p, const Eigen::Vector3d& n, dou
   }
   r.uv[0] = static_cast<float>(u);
   r.uv[1] = static_cast<float>(v);
+  for (float& c : r.color) c = 1.0f;
   m->vertices.push_back(r);
 }
 
@@ -132,6 +133,25 @@ RenderMesh LoadRenderMesh(const std::string& path, double scale) {
   }
   SAIL_THROW_UNLESS(!out.vertices.empty(), "mesh '" << path << "' has no triangles");
   return out;
+}
+
+void AppendPart(RenderMesh* into, const RenderMesh& part, const Eigen::Isometry3d& pose,
+                const Eigen::Vector4f& rgba) {
+  SAIL_THROW_UNLESS(rgba.allFinite() && rgba.minCoeff() >= 0.0f && rgba.maxCoeff() <= 1.0f,
+                    "render mesh colour must lie in [0, 1], got " << rgba.transpose());
+  into->vertices.reserve(into->vertices.size() + part.vertices.size());
+  for (const RenderVertex& v : part.vertices) {
+    RenderVertex r = v;
+    const Eigen::Vector3d p = pose * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
+    const Eigen::Vector3d n =
+        pose.linear() * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]);
+    for (int i = 0; i < 3; ++i) {
+      r.position[i] = static_cast<float>(p[i]);
+      r.normal[i] = static_cast<float>(n[i]);
+    }
+    for (int i = 0; i < 4; ++i) r.color[i] = v.color[i] * rgba[i];
+    into->vertices.push_back(r);
+  }
 }
 
 RenderMesh ShapeRenderMesh(const worlds::ShapeSpec& s) {

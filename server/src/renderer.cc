@@ -14,6 +14,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "mesh_lod.h"
@@ -29,9 +31,9 @@ using Eigen::Matrix4f;
 // ------------------------------------------------------------ shaders
 
 // Every drawable of the scene is drawn by one call per pass: a vertex
-// carries its drawable's index, and the drawable's pose, colour, segment id
-// and texture layer come from the Scene uniform block (up to
-// MAX_DRAWABLES per call, defined when compiling).
+// carries its drawable's index and its own colour (a robot link's materials),
+// and the drawable's pose, colour, segment id and texture layer come from the
+// Scene uniform block (up to MAX_DRAWABLES per call, defined when compiling).
 const char* kSceneBlock = R"(
 layout(std140) uniform Scene {
   mat4 u_model[MAX_DRAWABLES];   // rigid: mat3(u_model) rotates normals
@@ -46,61 +48,69 @@ layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 3) in uint a_drawable;
+layout(location = 4) in vec4 a_color;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
-out vec3 v_normal;
+uniform vec3 u_light_dir;
+uniform vec3 u_half;                // Blinn-Phong half vector, viewer at infinity
 out vec2 v_uv;
-out vec4 v_light;
+out vec3 v_light;                   // shadow-map coordinates in [0, 1], biased
+out float v_diffuse;
+out float v_specular;
 flat out vec4 v_color;
 flat out uint v_segment;
 flat out int v_layer;
 void main() {
   int i = int(a_drawable) - u_first;
   vec4 w = u_model[i] * vec4(a_pos, 1.0);
-  v_normal = mat3(u_model[i]) * a_normal;
+  vec3 n = normalize(mat3(u_model[i]) * a_normal);
   v_uv = a_uv;
-  v_light = u_light_view_proj * w;
-  v_color = u_color[i];
+  // Lighting per vertex, the shadow per pixel. With a directional light and
+  // a viewer at infinity both terms depend on the normal alone, so this
+  // differs from per-pixel lighting only across curved faces, and it takes
+  // a normalisation, two dot products and the squarings off every pixel.
+  vec3 l = -u_light_dir;
+  float nl = dot(n, l);
+  v_diffuse = max(nl, 0.0);
+  // Blinn-Phong exponent 32 by five squarings (pow is exp and log in software).
+  float s = max(dot(n, u_half), 0.0);
+  s *= s; s *= s; s *= s; s *= s; s *= s;
+  v_specular = s * 0.2;
+  float bias = max(0.006 * (1.0 - nl), 0.0015);  // slope-scaled against acne
+  vec4 lp = u_light_view_proj * w;  // orthographic: w is 1, so the divide is exact per vertex
+  v_light = lp.xyz / lp.w * 0.5 + 0.5 - vec3(0.0, 0.0, bias);
+  v_color = u_color[i] * a_color;
   v_segment = uint(u_info[i].x);
   v_layer = u_info[i].y;
   gl_Position = u_view_proj * w;
 })";
 
 const char* kFragmentShader = R"(
-in vec3 v_normal;
 in vec2 v_uv;
-in vec4 v_light;
+in vec3 v_light;
+in float v_diffuse;
+in float v_specular;
 flat in vec4 v_color;
 flat in uint v_segment;
 flat in int v_layer;
 uniform bool u_textured;
 uniform sampler2DArray u_textures;
 uniform sampler2DShadow u_shadow;
-uniform vec3 u_light_dir;
-uniform vec3 u_half;                // Blinn-Phong half vector, viewer at infinity
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_segment;
 void main() {
-  vec3 n = normalize(v_normal);
   vec3 base = v_color.rgb;
   // Textured drawables are drawn by calls of their own (u_textured): a
   // branch on a uniform skips the sampling for all others, and every pixel
   // of a call samples alike (derivatives need that).
   vec2 uv = v_uv * 1.5;
   if (u_textured) base *= texture(u_textures, vec3(uv, float(v_layer))).rgb;
-  vec3 l = -u_light_dir;
-  float diffuse = max(dot(n, l), 0.0);
   // Shadow map, one bilinear percentage-closer tap (four texels compared
   // by the sampler): nine taps cost a third of a 640x480 frame in software.
-  vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
-  float bias = max(0.006 * (1.0 - dot(n, l)), 0.0015);  // slope-scaled against acne
-  float lit = texture(u_shadow, vec3(p.xy, p.z - bias));
+  vec3 p = v_light;
+  float lit = texture(u_shadow, p);  // compares p.z, already biased
   if (p.z > 1.0 || p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0) lit = 1.0;
-  // Blinn-Phong exponent 32 by five squarings (pow is exp and log in software).
-  float s = max(dot(n, u_half), 0.0);
-  s *= s; s *= s; s *= s; s *= s; s *= s;
-  float specular = s * 0.2;
-  o_color = vec4(base * (0.35 + 0.65 * diffuse * lit) + vec3(specular * lit), 1.0);
+  o_color = vec4(base * (0.35 + 0.65 * v_diffuse * lit) + vec3(v_specular * lit), 1.0);
   o_segment = v_segment;
 })";
 
@@ -258,6 +268,7 @@ struct SceneVertex {
   float normal[3];
   float uv[2];
   uint32_t drawable;
+  uint8_t color[4];  // RGBA8, normalised by the vertex fetch
 };
 
 // Where a drawable's pose comes from each frame.
@@ -335,7 +346,8 @@ struct Renderer::Impl {
   GLuint vao = 0, vbo = 0, ibo = 0, ubo = 0;
   int max_drawables = 0;  // per call, as the Scene block holds
   std::vector<IndexedMesh> meshes;
-  std::map<std::string, int> mesh_by_file;
+  std::map<std::string, RenderMesh> file_meshes;  // by path@scale
+  std::map<std::string, int> mesh_by_key;         // a link's visuals -> into meshes
   std::vector<Drawable> drawables;
   GLuint textures = 0;  // array: 0 wood, 1 checker
   std::vector<worlds::CameraSpec> cameras;
@@ -366,12 +378,47 @@ struct Renderer::Impl {
     return static_cast<int>(meshes.size()) - 1;
   }
 
-  int MeshFile(const std::string& path, double scale) {
+  // A mesh file as loaded, each file read once.
+  const RenderMesh& MeshFile(const std::string& path, double scale) {
     const std::string key = path + "@" + std::to_string(scale);
-    auto it = mesh_by_file.find(key);
-    if (it != mesh_by_file.end()) return it->second;
-    const int id = AddMesh(LoadRenderMesh(path, scale));
-    mesh_by_file[key] = id;
+    auto it = file_meshes.find(key);
+    if (it == file_meshes.end()) it = file_meshes.emplace(key, LoadRenderMesh(path, scale)).first;
+    return it->second;
+  }
+
+  // One mesh for all mesh visuals of a robot link, each placed at its
+  // origin and coloured by its material: one drawable per link instead of
+  // one per visual (each drawable costs a draw in both passes; the UR5e's
+  // links have a body and an accent). Links with the same visuals share the
+  // mesh. -1 when the link has no mesh visual.
+  int LinkMesh(const robots::Urdf& urdf, const urdf::Link& link) {
+    std::ostringstream key;
+    key.precision(17);
+    std::vector<std::tuple<const RenderMesh*, Eigen::Isometry3d, Eigen::Vector4f>> parts;
+    for (const auto& visual : link.visual_array) {
+      if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH) continue;
+      const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
+      const std::string path = robots::ResolveMeshPath(urdf, mesh.filename);
+      const urdf::Pose& o = visual->origin;
+      const Eigen::Isometry3d pose =
+          Eigen::Translation3d(o.position.x, o.position.y, o.position.z) *
+          Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z);
+      Eigen::Vector4f color(0.7f, 0.7f, 0.7f, 1.0f);
+      if (visual->material) {
+        const auto& c = visual->material->color;
+        color = Eigen::Vector4f(c.r, c.g, c.b, c.a);
+      }
+      parts.emplace_back(&MeshFile(path, mesh.scale.x), pose, color);
+      key << path << '@' << mesh.scale.x << ' ' << pose.matrix().reshaped().transpose() << ' '
+          << color.transpose() << ';';
+    }
+    if (parts.empty()) return -1;
+    auto it = mesh_by_key.find(key.str());
+    if (it != mesh_by_key.end()) return it->second;
+    RenderMesh merged;
+    for (const auto& [part, pose, color] : parts) AppendPart(&merged, *part, pose, color);
+    const int id = AddMesh(merged);
+    mesh_by_key[key.str()] = id;
     return id;
   }
 
@@ -396,6 +443,8 @@ struct Renderer::Impl {
         std::memcpy(s.normal, v.normal, sizeof s.normal);
         std::memcpy(s.uv, v.uv, sizeof s.uv);
         s.drawable = static_cast<uint32_t>(i);
+        for (int k = 0; k < 4; ++k)
+          s.color[k] = static_cast<uint8_t>(std::lround(255.0f * std::clamp(v.color[k], 0.f, 1.f)));
         vertices.push_back(s);
       }
       d.base_index = static_cast<uint32_t>(indices.size());
@@ -422,7 +471,9 @@ struct Renderer::Impl {
                           at(offsetof(SceneVertex, uv)));
     glVertexAttribIPointer(3, 1, GL_UNSIGNED_INT, sizeof(SceneVertex),
                            at(offsetof(SceneVertex, drawable)));
-    for (GLuint a = 0; a < 4; ++a) glEnableVertexAttribArray(a);
+    glVertexAttribPointer(4, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SceneVertex),
+                          at(offsetof(SceneVertex, color)));
+    for (GLuint a = 0; a < 5; ++a) glEnableVertexAttribArray(a);
     glBindVertexArray(0);
   }
 
@@ -593,27 +644,18 @@ Renderer::Renderer(const SimWorld& world, RendererOptions options)
     int link_index = 0;
     for (const auto& [name, link] : urdf.model->links_) {
       ++link_index;
-      for (const auto& visual : link->visual_array) {
-        if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH)
-          continue;
-        const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
-        Drawable d;
-        d.mesh = m.MeshFile(robots::ResolveMeshPath(urdf, mesh.filename), mesh.scale.x);
-        const urdf::Pose& o = visual->origin;
-        d.local = Eigen::Translation3d(o.position.x, o.position.y, o.position.z) *
-                  Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z);
-        if (visual->material) {
-          const auto& c = visual->material->color;
-          d.color = Eigen::Vector4f(c.r, c.g, c.b, c.a);
-        }
-        d.source = Source::kRobotLink;
-        d.index = r;
-        d.link = name;
-        d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
-        m.drawables.push_back(d);
-      }
+      Drawable d;
+      d.mesh = m.LinkMesh(urdf, *link);
+      if (d.mesh < 0) continue;
+      d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
+      d.source = Source::kRobotLink;
+      d.index = r;
+      d.link = name;
+      d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
+      m.drawables.push_back(d);
     }
   }
+  m.file_meshes.clear();  // merged into the links' meshes
   for (int i = 0; i < world.num_objects(); ++i) {
     Drawable d;
     d.mesh = m.AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));

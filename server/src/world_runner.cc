@@ -169,7 +169,8 @@ struct WorldRunner::Impl {
   // after its injected latency; publishes delayed frames that are due now.
   void RenderDueCameras(RunnerStats* stats) {
     if (cameras.empty()) return;
-    if (!renderer) renderer = std::make_unique<Renderer>(world);  // GL context on this thread
+    if (!renderer)
+      renderer = std::make_unique<Renderer>(world, config.renderer);  // GL context on this thread
     const double t = world.time_s();
     for (CameraLink& c : cameras) {
       PublishDueFrames(c);

@@ -40,6 +40,19 @@ add_test(NAME cli.server_bad_render_threads
          COMMAND sail server --render --render-threads many --duration-s 1)
 set_tests_properties(cli.server_bad_render_threads PROPERTIES PASS_REGULAR_EXPRESSION
   "--render-threads must be 'auto', 'mesa' or a thread count 0..64, got 'many'" LABELS unit)
+add_test(NAME cli.server_bad_render_lod COMMAND sail server --render --render-lod-px -1 --duration-s 1)
+set_tests_properties(cli.server_bad_render_lod PROPERTIES PASS_REGULAR_EXPRESSION
+  "--render-lod-px must be a number >= 0, got -1" LABELS unit)
+# The level-of-detail bound reaches the renderer: 0 draws every triangle.
+add_test(NAME cli.render_full_detail
+         COMMAND sail render --world dual_ur5_table --lod-px 0 --out ${CMAKE_CURRENT_BINARY_DIR}/full.png)
+set_tests_properties(cli.render_full_detail PROPERTIES PASS_REGULAR_EXPRESSION
+  "8340 of 8340 triangles drawn \\(level of detail 0 px\\)" LABELS unit)
+add_test(NAME cli.render_coarse
+         COMMAND sail render --world dual_ur5_table --lod-px 3 --out ${CMAKE_CURRENT_BINARY_DIR}/coarse.png)
+set_tests_properties(cli.render_coarse PROPERTIES PASS_REGULAR_EXPRESSION
+  " [0-9]+ of 8340 triangles drawn \\(level of detail 3 px\\)" FAIL_REGULAR_EXPRESSION
+  " 8340 of 8340" LABELS unit)
 add_test(NAME cli.server_lists_worlds COMMAND sail server --list-worlds)
 set_tests_properties(cli.server_lists_worlds PROPERTIES PASS_REGULAR_EXPRESSION "dual_ur5_table" LABELS unit)
 

@@ -4,6 +4,8 @@
 // the coarsest level within an error budget.
 #include "../../server/src/mesh_lod.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "../../server/src/render_mesh.h"
@@ -83,6 +85,37 @@ TEST(MeshLod, ChooseLevelTakesTheCoarsestWithinTheBudget) {
   EXPECT_EQ(ChooseLevel(m, 0.001), 1u);
   EXPECT_EQ(ChooseLevel(m, 0.0039), 1u);
   EXPECT_EQ(ChooseLevel(m, 1.0), 2u);
+}
+
+// A link's visuals merged into one mesh: each part moved by its origin,
+// normals rotated with it, and coloured by its material.
+TEST(RenderMesh, AppendPartPlacesAndColoursEachPart) {
+  worlds::ShapeSpec box;
+  box.box_size_m = Eigen::Vector3d(0.2, 0.2, 0.2);
+  const RenderMesh part = ShapeRenderMesh(box);
+  RenderMesh merged;
+  const Eigen::Isometry3d at =
+      Eigen::Translation3d(1.0, 0.0, 0.0) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  AppendPart(&merged, part, Eigen::Isometry3d::Identity(), Eigen::Vector4f(1, 0, 0, 1));
+  AppendPart(&merged, part, at, Eigen::Vector4f(0, 0, 1, 1));
+  ASSERT_EQ(merged.vertices.size(), 2 * part.vertices.size());
+  for (size_t i = 0; i < part.vertices.size(); ++i) {
+    const RenderVertex &a = merged.vertices[i], &b = merged.vertices[part.vertices.size() + i];
+    const Eigen::Vector3d p(part.vertices[i].position[0], part.vertices[i].position[1],
+                            part.vertices[i].position[2]);
+    const Eigen::Vector3d n(part.vertices[i].normal[0], part.vertices[i].normal[1],
+                            part.vertices[i].normal[2]);
+    EXPECT_TRUE(Eigen::Vector3f(a.position).isApprox(p.cast<float>()));
+    EXPECT_TRUE(Eigen::Vector3f(b.position).isApprox((at * p).cast<float>(), 1e-5f));
+    EXPECT_TRUE(Eigen::Vector3f(b.normal).isApprox((at.linear() * n).cast<float>(), 1e-5f));
+    EXPECT_EQ(Eigen::Vector4f(a.color), Eigen::Vector4f(1, 0, 0, 1));
+    EXPECT_EQ(Eigen::Vector4f(b.color), Eigen::Vector4f(0, 0, 1, 1));
+  }
+  // The two parts stay apart when welded: their colours differ.
+  const IndexedMesh m = BuildIndexedMesh(merged);
+  EXPECT_EQ(m.vertices.size(), 2 * BuildIndexedMesh(part).vertices.size());
+  EXPECT_THROW(AppendPart(&merged, part, at, Eigen::Vector4f(0, 0, 2, 1)), Error);
+  EXPECT_THROW(AppendPart(&merged, part, at, Eigen::Vector4f(0, NAN, 0, 1)), Error);
 }
 
 TEST(MeshLod, PartialTrianglesAreRejected) {

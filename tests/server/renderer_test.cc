@@ -11,9 +11,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <set>
 
 #include "../../server/src/render_mesh.h"
 #include "robot_meshes.h"
@@ -146,33 +148,83 @@ worlds::WorldSpec FrontCameraAt(int width_px, int height_px) {
   return spec;
 }
 
-// Coarser meshes where their error stays under half a pixel: far fewer
+// Coarser meshes where their error stays under the bound: far fewer
 // triangles at 128x128, and an image a person could not tell apart from the
-// full-detail one.
+// full-detail one. At the default bound (1 px) the 128x128 image differs by
+// 0.99 of 255 on average and 0.9 % of its ids (silhouettes); at 0.5 px by
+// about half that.
 TEST(Renderer, LevelsOfDetailDrawFewerTrianglesAndLookTheSame) {
-  for (const auto& [w, h] : {std::pair{128, 128}, std::pair{640, 480}}) {
-    SimWorld world(FrontCameraAt(w, h));
-    world.Reset(3);
-    for (int i = 0; i < 200; ++i) world.Step();
-    RendererOptions full;
-    full.lod_max_error_px = 0.0;
-    Renderer detailed(world, full), lod(world);
-    const int front = lod.CameraIndex("front");
-    CameraImage a, b;
-    detailed.Render(world, front, &a);
-    lod.Render(world, front, &b);
-    EXPECT_EQ(detailed.last_stats().camera_triangles, detailed.triangles_per_frame());
-    const auto [mae, ids] = Difference(a, b);
-    std::printf("%dx%d: %zu of %zu triangles, shadow %zu; mean |rgb| %.3f, ids differ %.4f\n", w, h,
-                lod.last_stats().camera_triangles, detailed.last_stats().camera_triangles,
-                lod.last_stats().shadow_triangles, mae, ids);
-    EXPECT_LT(mae, 1.0) << w << "x" << h;
-    EXPECT_LT(ids, 0.01) << w << "x" << h;
-    if (w == 128) {
-      EXPECT_LT(lod.last_stats().camera_triangles, detailed.triangles_per_frame() / 2);
+  struct Case {
+    double bound_px, max_mae, max_ids;
+  };
+  EXPECT_EQ(RendererOptions{}.lod_max_error_px, 1.0);
+  for (const Case& k : {Case{0.5, 1.0, 0.01}, Case{1.0, 1.5, 0.015}}) {
+    for (const auto& [w, h] : {std::pair{128, 128}, std::pair{640, 480}}) {
+      SimWorld world(FrontCameraAt(w, h));
+      world.Reset(3);
+      for (int i = 0; i < 200; ++i) world.Step();
+      RendererOptions full, bound;
+      full.lod_max_error_px = 0.0;
+      bound.lod_max_error_px = k.bound_px;
+      Renderer detailed(world, full), lod(world, bound);
+      const int front = lod.CameraIndex("front");
+      CameraImage a, b;
+      detailed.Render(world, front, &a);
+      lod.Render(world, front, &b);
+      EXPECT_EQ(detailed.last_stats().camera_triangles, detailed.triangles_per_frame());
+      const auto [mae, ids] = Difference(a, b);
+      std::printf("%.1f px, %dx%d: %zu of %zu triangles, shadow %zu; mean |rgb| %.3f, ids %.4f\n",
+                  k.bound_px, w, h, lod.last_stats().camera_triangles,
+                  detailed.last_stats().camera_triangles, lod.last_stats().shadow_triangles, mae,
+                  ids);
+      EXPECT_LT(mae, k.max_mae) << k.bound_px << " px, " << w << "x" << h;
+      EXPECT_LT(ids, k.max_ids) << k.bound_px << " px, " << w << "x" << h;
+      if (w == 128) {
+        EXPECT_LT(lod.last_stats().camera_triangles, detailed.triangles_per_frame() / 2);
+      }
+      EXPECT_LT(lod.last_stats().shadow_triangles, detailed.last_stats().shadow_triangles);
     }
-    EXPECT_LT(lod.last_stats().shadow_triangles, detailed.last_stats().shadow_triangles);
   }
+}
+
+// A robot link's visuals become one drawable, and each keeps its material:
+// the UR5e's links with a body (light grey) and an accent (blue) show both
+// colours under one segment id.
+TEST(Renderer, ALinkWithTwoMaterialsShowsBothUnderOneId) {
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/dual_ur5_table.yaml"));
+  world.Reset(0);
+  Renderer renderer(world);
+  CameraImage image;
+  RenderOutputs all;
+  all.segmentation = true;
+  renderer.Render(world, renderer.CameraIndex("scene"), &image, all);
+  // Pixels of each link id: bluish (the accent) and greyish (the body).
+  std::map<uint16_t, std::pair<int, int>> tones;
+  for (size_t i = 0; i < image.segmentation.size(); ++i) {
+    const uint16_t id = image.segmentation[i];
+    if (id < 1000) continue;
+    const int r = image.rgb[3 * i], g = image.rgb[3 * i + 1], b = image.rgb[3 * i + 2];
+    if (b > r + 30 && b > g) ++tones[id].first;
+    if (std::abs(b - r) < 15 && std::abs(g - r) < 15) ++tones[id].second;
+  }
+  // Links of robot 0 (ids 1001...) in the URDF's order, and which have both
+  // materials there.
+  const robots::Urdf& urdf = world.robot(0).urdf();
+  int index = 0, two_tone_links_seen = 0;
+  for (const auto& [name, link] : urdf.model->links_) {
+    ++index;
+    std::set<std::string> materials;
+    for (const auto& v : link->visual_array)
+      if (v && v->material) materials.insert(v->material->name);
+    const auto it = tones.find(static_cast<uint16_t>(1000 + index));
+    if (materials.size() < 2 || it == tones.end()) continue;
+    const auto [blue, grey] = it->second;
+    if (blue + grey < 40) continue;  // too small in the image to judge
+    ++two_tone_links_seen;
+    EXPECT_GE(blue, 5) << name << ": no accent pixels (" << grey << " body pixels)";
+    EXPECT_GE(grey, 5) << name << ": no body pixels (" << blue << " accent pixels)";
+  }
+  EXPECT_GE(two_tone_links_seen, 3);
 }
 
 // What lies outside the frustum is not drawn, and the image is the same.

@@ -56,7 +56,7 @@ struct RendererOptions {
   // A mesh is drawn at the coarsest level of detail whose geometric error,
   // projected at the mesh's nearest depth in the camera, is at most this
   // many pixels (shadow-map texels in the shadow pass). 0: full detail.
-  double lod_max_error_px = 0.5;
+  double lod_max_error_px = 1.0;
   // Skip drawables whose bounding sphere lies outside the camera's frustum.
   bool frustum_culling = true;
   // Drawables per draw call: 0 as many as the driver's largest uniform

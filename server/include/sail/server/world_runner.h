@@ -13,6 +13,7 @@
 
 #include "sail/common/latency.h"
 #include "sail/protocol/dds.h"
+#include "sail/server/renderer.h"
 #include "sail/server/sim_world.h"
 
 namespace sail::server {
@@ -41,6 +42,7 @@ struct RunnerConfig {
   // (and camera info); `publish_depth` adds a depth stream per camera.
   bool render = false;
   bool publish_depth = false;
+  RendererOptions renderer;             // level-of-detail bound, culling
   std::string image_encoding = "rgb8";  // "rgb8" (raw), "jpeg" or "png" (OpenCV)
   // Injected latency in sim time (drawn per sample from the episode seed):
   // a robot state measured at tick k reaches its topic at k + delay; a
