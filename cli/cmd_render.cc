@@ -61,11 +61,12 @@ void Run(const RenderOptions& o) {
   server::WriteImage(image, o.out);
   if (!o.depth_out.empty()) server::WriteDepthImage(image, o.depth_out);
   const server::CameraModel cam = renderer.Camera(world, camera);
-  std::printf("%s: camera '%s' %dx%d, %zu of %zu triangles drawn (level of detail %g px), %.1f ms "
-              "(first frame) on %s -> %s\n",
-              world.name().c_str(), cam.name.c_str(), cam.width_px, cam.height_px,
-              renderer.last_stats().camera_triangles, renderer.triangles_per_frame(), o.lod_px, ms,
-              renderer.gl_description().c_str(), o.out.c_str());
+  std::printf(
+      "%s: camera '%s' %dx%d, %zu of %zu triangles drawn (level of detail %g px), %.1f ms "
+      "(first frame) on %s -> %s\n",
+      world.name().c_str(), cam.name.c_str(), cam.width_px, cam.height_px,
+      renderer.last_stats().camera_triangles, renderer.triangles_per_frame(), o.lod_px, ms,
+      renderer.gl_description().c_str(), o.out.c_str());
 }
 
 }  // namespace
