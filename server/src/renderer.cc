@@ -408,6 +408,10 @@ struct Renderer::Impl {
         const auto& c = visual->material->color;
         color = Eigen::Vector4f(c.r, c.g, c.b, c.a);
       }
+      SAIL_THROW_UNLESS(color.allFinite() && color.minCoeff() >= 0.0f && color.maxCoeff() <= 1.0f,
+                        "robot '" << urdf.model->getName() << "' link '" << link.name
+                                  << "' visual '" << mesh.filename << "': material colour "
+                                  << color.transpose() << " is outside [0, 1]");
       parts.emplace_back(&MeshFile(path, mesh.scale.x), pose, color);
       key << path << '@' << mesh.scale.x << ' ' << pose.matrix().reshaped().transpose() << ' '
           << color.transpose() << ';';
