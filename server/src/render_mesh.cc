@@ -182,13 +182,7 @@ RenderMesh ShapeRenderMesh(const worlds::ShapeSpec& s) {
       for (const auto& part : s.parts) {
         RenderMesh box;
         Box(&box, part.size_m);
-        for (RenderVertex& v : box.vertices) {
-          const Eigen::Vector3d p =
-              part.pose * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
-          const Eigen::Vector3d n =
-              part.pose.linear() * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]);
-          Push(&m, p, n, v.uv[0], v.uv[1]);
-        }
+        AppendPart(&m, box, part.pose, Eigen::Vector4f::Ones());
       }
       break;
   }
