@@ -115,7 +115,7 @@ void RunRollout(const RolloutOptions& o) {
       std::printf("\n");
     };
   ProgressBar bar("rollout " + task, o.seeds, std::max(1, o.seeds / 10));
-  int ok = 0, exhaustions = 0;
+  int ok = 0, exhaustions = 0, stale_guided = 0;
   double time_ok = 0, infer = 0, guided = 0, speed = 0;
   for (int k = 0; k < o.seeds; ++k) {
     const rollout::PolicyRolloutResult r =
@@ -126,6 +126,7 @@ void RunRollout(const RolloutOptions& o) {
     guided += r.guided_ratio();
     speed += r.mean_speed_factor;
     exhaustions += r.schedule.exhaustions;
+    stale_guided += r.stale_guided_inferences;
     char status[96];
     std::snprintf(status, sizeof status, "success %d/%d", ok, k + 1);
     bar.Update(k + 1, status);
@@ -145,6 +146,11 @@ void RunRollout(const RolloutOptions& o) {
                 .c_str(),
       opts.method.gains.c_str(), ok, o.seeds, 100.0 * ok / n, ok ? time_ok / ok : 0.0, speed / n,
       100 * guided / n, exhaustions, 1000 * infer / n);
+  if (stale_guided > 0)
+    std::printf(
+        "  %d guided chunks arrived more than H_c actions after their observation: their executed "
+        "actions were unguided (a measured delay longer than the guidance covers)\n",
+        stale_guided);
   // Over DDS: the last episode's latency per stream, as both sides measured it.
   if (dds_episode) {
     PrintStreamHeader(stdout);

@@ -70,6 +70,7 @@ void ActionScheduler::Start(const std::vector<Eigen::Isometry3d>& poses,
   plan_.clear();
   splines_.clear();
   stats_ = ScheduleStats{};
+  holds_.clear();
   now_s_ = 0.0;
   last_arrival_s_ = -1e300;
   exhausted_ = false;
@@ -84,9 +85,18 @@ Eigen::VectorXd ActionScheduler::InterpolatedAction(double t_s) const {
   return a;
 }
 
-void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
-                               const std::vector<double>& intervals_s,
-                               const std::vector<bool>& critical, double first_interval_s) {
+double ActionScheduler::HeldWithin(double from_s, double to_s) const {
+  double held_s = 0.0;
+  for (const auto& [begin, end] : holds_)
+    held_s += std::max(0.0, std::min(end, to_s) - std::max(begin, from_s));
+  return held_s;
+}
+
+std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
+                                              const Eigen::MatrixXd& actions,
+                                              const std::vector<double>& intervals_s,
+                                              const std::vector<bool>& critical,
+                                              double first_interval_s) {
   const Eigen::Index n = actions.rows();
   SAIL_THROW_UNLESS(!start_poses_.empty(), "ActionScheduler: Start() before AddChunk()");
   SAIL_THROW_UNLESS(n >= 1 && actions.cols() == kActionDimsPerArm * config_.num_arms,
@@ -108,15 +118,21 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
                     "ActionScheduler: first interval " << first_interval_s << " s is not >= 0");
   const bool end_of_interval = first_interval_s > 0;
 
+  // The hold this arrival ends: the whole time before the first chunk, or
+  // the time after the plan ran out.
+  const double hold_from_s = stats_.chunks > 0 ? plan_end_s() : -1e300;
+  if (hold_from_s < t_arrive_s) {
+    holds_.emplace_back(hold_from_s, t_arrive_s);
+    if (holds_.size() > kMaxHolds) holds_.pop_front();
+  }
+
   // Latency-aware placement assumes the robot kept executing a plan while
-  // the chunk was on its way. Time it spent holding instead (before the first
-  // chunk, or after the plan ran out) shifts the chunk later by as much:
-  // skipping actions for a motion that never happened would make the target
-  // jump to where the robot would have been.
+  // the chunk was on its way. Time it spent holding instead shifts the chunk
+  // later by as much: skipping actions for a motion that never happened
+  // would make the target jump to where the robot would have been.
   double t0 = t_arrive_s;
   if (config_.placement == ChunkPlacement::kLatencyAware) {
-    const double moving_until_s = stats_.chunks > 0 ? std::max(t_obs_s, plan_end_s()) : t_obs_s;
-    const double held_s = std::max(0.0, t_arrive_s - moving_until_s);
+    const double held_s = HeldWithin(t_obs_s, t_arrive_s);
     t0 = t_obs_s + held_s;
     stats_.held_shift_s += held_s;
   }
@@ -136,13 +152,18 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   plan_.push_back(anchor);
 
   // Place the new actions; skip the ones at or before the switch.
+  std::vector<double> times_s;
+  times_s.reserve(static_cast<size_t>(n));
   double t = t0;
   for (Eigen::Index j = 0; j < n; ++j) {
     // The interval that ends at action j (before action 0: none for
     // commanded poses, first_interval_s for reached ones).
     const double interval = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
     t += interval;
-    const double lead = interval > 0 ? interval : config_.demo_interval_s;
+    times_s.push_back(t);
+    // How close after the switch an action may be: a fraction of its own
+    // interval (a commanded action 0 has none: the chunk's first one).
+    const double lead = interval > 0 ? interval : n > 1 ? intervals_s[0] : config_.demo_interval_s;
     if (t <= t_arrive_s + config_.min_lead_fraction * lead) {
       if (t < t_arrive_s - kTimeEps || j > 0) ++stats_.stale_skipped;
       continue;
@@ -169,6 +190,7 @@ void ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s, const Eigen::M
   last_arrival_s_ = t_arrive_s;
   if (plan_end_s() > now_s_) exhausted_ = false;
   RebuildSplines();
+  return times_s;
 }
 
 void ActionScheduler::Advance(double now_s) {

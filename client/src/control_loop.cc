@@ -43,20 +43,34 @@ Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& s) {
 
 TrajectoryTarget::TrajectoryTarget(std::vector<controller::TimedPose> waypoints,
                                    std::vector<double> widths, double speed_factor,
-                                   bool feed_forward)
+                                   bool feed_forward, std::vector<double> gripper_times_s)
     : spline_([&] {
         SAIL_THROW_UNLESS(speed_factor > 0, "speed factor must be positive, got " << speed_factor);
         SAIL_THROW_UNLESS(!waypoints.empty(), "a trajectory needs at least one waypoint");
-        const double t0 = waypoints.front().t_s;
-        for (auto& w : waypoints) w.t_s = (w.t_s - t0) * speed_factor;
-        return controller::PoseSpline(waypoints);
+        std::vector<controller::TimedPose> scaled = waypoints;
+        for (auto& w : scaled) w.t_s = (w.t_s - waypoints.front().t_s) * speed_factor;
+        return controller::PoseSpline(std::move(scaled));
       }()),
       widths_m_(std::move(widths)),
       feed_forward_(feed_forward) {
-  for (const auto& w : spline_.waypoints()) times_s_.push_back(w.t_s);
-  SAIL_THROW_UNLESS(widths_m_.empty() || widths_m_.size() == times_s_.size(),
-                    "trajectory has " << times_s_.size() << " poses but " << widths_m_.size()
-                                      << " gripper widths");
+  if (gripper_times_s.empty()) {
+    for (const auto& w : spline_.waypoints()) times_s_.push_back(w.t_s);
+    SAIL_THROW_UNLESS(widths_m_.empty() || widths_m_.size() == times_s_.size(),
+                      "trajectory has " << times_s_.size() << " poses but " << widths_m_.size()
+                                        << " gripper widths");
+    return;
+  }
+  SAIL_THROW_UNLESS(gripper_times_s.size() == widths_m_.size(),
+                    "trajectory has " << widths_m_.size() << " gripper widths but "
+                                      << gripper_times_s.size() << " gripper times");
+  for (size_t k = 0; k < gripper_times_s.size(); ++k) {
+    SAIL_THROW_UNLESS(std::isfinite(gripper_times_s[k]) &&
+                          (k == 0 || gripper_times_s[k] >= gripper_times_s[k - 1]),
+                      "trajectory gripper time " << k << " (" << gripper_times_s[k]
+                                                 << " s) is not finite and ascending");
+    // On the spline's clock: from the first waypoint, scaled by c.
+    times_s_.push_back((gripper_times_s[k] - waypoints.front().t_s) * speed_factor);
+  }
 }
 
 ControlTarget TrajectoryTarget::At(double t_s) {

@@ -79,14 +79,17 @@ Summary Summarize(const std::vector<EpisodeRecord>& e, double demo_s) {
     s.successes += r.success;
     if (r.success) t_ok += r.time_s;
     tpr.push_back(r.success ? 1.0 / r.time_s : -1.0 / r.t_max_s);
-    s.sparc += r.sparc / s.episodes;
-    s.ldlj += r.ldlj / s.episodes;
+    if (!std::isfinite(r.sparc) || !std::isfinite(r.ldlj)) ++s.smoothness_left_out;
     s.guided_ratio += r.guided_ratio / s.episodes;
     s.exhaustions += static_cast<double>(r.exhaustions) / s.episodes;
   }
   // CON and WED over the episodes where consecutive chunks overlapped.
   s.con_m = FiniteMean(e, &EpisodeRecord::con_m);
   s.wed_m = FiniteMean(e, &EpisodeRecord::wed_m);
+  // Smoothness likewise: an episode without a profile is left out (and
+  // counted), not averaged in as perfectly smooth.
+  s.sparc = FiniteMean(e, &EpisodeRecord::sparc);
+  s.ldlj = FiniteMean(e, &EpisodeRecord::ldlj);
   s.sr = Wilson(s.successes, s.episodes);
   s.tpr = MeanInterval(tpr);
   s.atr_s = s.successes ? t_ok / s.successes : kNaN;
@@ -128,7 +131,7 @@ double Sparc(const Eigen::VectorXd& v, double fs_hz, const SparcConfig& c) {
   size_t lo = 0, hi = m.size();
   while (lo < m.size() && m[lo] < c.amplitude_threshold) ++lo;
   while (hi > lo && m[hi - 1] < c.amplitude_threshold) --hi;
-  if (hi - lo < 2) return 0.0;
+  if (hi - lo < 2) return kNaN;
   const double span = f[hi - 1] - f[lo];
   double arc = 0.0;
   for (size_t k = lo + 1; k < hi; ++k) arc += std::hypot((f[k] - f[k - 1]) / span, m[k] - m[k - 1]);

@@ -189,8 +189,11 @@ EpisodeRecord FromJson(const nlohmann::json& j) {
   r.exhaustions = j.value("exhaustions", 0);
   r.con_m = Number(j, "con_m");
   r.wed_m = Number(j, "wed_m");
-  r.sparc = j.value("sparc", 0.0);
-  r.ldlj = j.value("ldlj", 0.0);
+  r.sparc = Number(j, "sparc");
+  r.ldlj = Number(j, "ldlj");
+  // Records written before undefined smoothness was null have 0 for both:
+  // no measured profile gives exactly 0.
+  if (r.sparc == 0.0 && r.ldlj == 0.0) r.sparc = r.ldlj = std::numeric_limits<double>::quiet_NaN();
   return r;
 }
 

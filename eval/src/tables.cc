@@ -110,10 +110,13 @@ Tables MakeTables(const std::vector<EpisodeRecord>& records, const EvalConfig& c
       csv << "," << s.sr.value << "," << s.sr.low << "," << s.sr.high << "," << s.tpr.value << ","
           << Fmt("%.3f", s.atr_s) << "," << Fmt("%.3f", s.sod) << "," << s.episodes;
       smooth << "| " << t << " | " << m << " | " << Fmt("%.2f", s.sr.value) << " | "
-             << Fmt("%.2f", s.sparc) << " | " << Fmt("%.2f", s.ldlj) << " | "
-             << Fmt("%.1f", 1000 * s.con_m) << " | " << Fmt("%.1f", 1000 * s.wed_m) << " | "
-             << Fmt("%.0f%%", 100 * s.guided_ratio) << " | " << Fmt("%.1f", s.exhaustions)
-             << " |\n";
+             << Fmt("%.2f", s.sparc)
+             << (s.smoothness_left_out
+                     ? " (" + std::to_string(s.smoothness_left_out) + " without a profile)"
+                     : std::string())
+             << " | " << Fmt("%.2f", s.ldlj) << " | " << Fmt("%.1f", 1000 * s.con_m) << " | "
+             << Fmt("%.1f", 1000 * s.wed_m) << " | " << Fmt("%.0f%%", 100 * s.guided_ratio) << " | "
+             << Fmt("%.1f", s.exhaustions) << " |\n";
     }
     md << "\n";
     csv << "\n";

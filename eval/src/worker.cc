@@ -33,7 +33,8 @@ std::vector<TimedChunk> Chunks(const rollout::PolicyRolloutResult& r) {
   return out;
 }
 
-// Smoothness of the first arm's tool speed over the episode.
+// Smoothness of the first arm's tool speed over the episode (left NaN
+// without a profile to measure).
 void Smoothness(const rollout::PolicyRolloutResult& r, double fs_hz, EpisodeRecord* e) {
   if (r.tool_positions_m.size() < 4) return;
   Eigen::MatrixXd p(static_cast<Eigen::Index>(r.tool_positions_m.size()), 3);

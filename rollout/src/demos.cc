@@ -186,19 +186,25 @@ ReplayResult ReplayDemo(LocalEpisode* ep, const dataset::Demo& demo, ReplayTarge
   ep->Reset(demo.seed);
   for (int i = 0; i < arms; ++i) {
     std::vector<controller::TimedPose> poses;
-    std::vector<double> widths;
+    std::vector<double> widths, width_times_s;
     for (int r = 0; r < demo.num_samples(); ++r) {
       const double* row = a.row(r).data() + kActionDimsPerArm * i;
-      poses.push_back({demo.timestamps_s[static_cast<size_t>(r)] + shift_s, UnpackPose(row)});
+      const double t_s = demo.timestamps_s[static_cast<size_t>(r)];
+      poses.push_back({t_s + shift_s, UnpackPose(row)});
+      // The gripper command keeps the time the demo sent it, whichever pose
+      // it was recorded beside.
       widths.push_back(demo.actions(r, kActionDimsPerArm * i + 9));
+      width_times_s.push_back(t_s);
     }
     // The trajectory starts at the robot's initial pose (time 0).
     const Eigen::Isometry3d start = ep->world().robot(i).State().ee_pose;
     if (poses.front().t_s > 1e-9) {
       poses.insert(poses.begin(), {0.0, start});
       widths.insert(widths.begin(), widths.front());
+      width_times_s.insert(width_times_s.begin(), 0.0);
     }
-    refs.push_back(std::make_unique<client::TrajectoryTarget>(poses, widths, speed, true));
+    refs.push_back(
+        std::make_unique<client::TrajectoryTarget>(poses, widths, speed, true, width_times_s));
   }
   ep->Reset(demo.seed);
   ep->set_gains(gains);
@@ -207,10 +213,16 @@ ReplayResult ReplayDemo(LocalEpisode* ep, const dataset::Demo& demo, ReplayTarge
   long long samples = 0;
   const double end_s = refs.front()->duration_s() + 2.0;
   std::vector<client::ControlTarget> targets(static_cast<size_t>(arms));
+  std::vector<double> last_width_m;
   while (!ep->world().status().done() && ep->time_s() < end_s) {
     for (int i = 0; i < arms; ++i) {
       targets[static_cast<size_t>(i)] = refs[static_cast<size_t>(i)]->At(ep->time_s());
       targets[static_cast<size_t>(i)].gripper.speed_m_s = 0.15;
+      const double width_m = targets[static_cast<size_t>(i)].gripper.width_m;
+      if (last_width_m.size() < static_cast<size_t>(arms)) last_width_m.push_back(width_m);
+      if (result.first_gripper_change_s < 0 && width_m != last_width_m[static_cast<size_t>(i)])
+        result.first_gripper_change_s = ep->time_s();
+      last_width_m[static_cast<size_t>(i)] = width_m;
       const double e = (targets[static_cast<size_t>(i)].pose.translation() -
                         ep->world().robot(i).State().ee_pose.translation())
                            .norm();

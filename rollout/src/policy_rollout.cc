@@ -259,7 +259,18 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
   // top); never before an earlier chunk (chunks arrive in order).
   double delay_s = o_.inference_delay_s;
   if (jitter_) delay_s += jitter_->Next().delay_s;
-  if (o_.measured_delay && !o_.async_inference) delay_s += wall_s;
+  if (o_.measured_delay && !o_.async_inference) {
+    delay_s += wall_s;
+    // The schedule plans for the slowest inference so far: this chunk's
+    // next request and intervals already (requests may overlap here, so
+    // the paper's bound is for the delay itself).
+    measured_max_s_ = std::max(measured_max_s_, wall_s);
+    planned_delay_s_ =
+        o_.inference_delay_s + LatencyPlanningBound(o_.inference_jitter) + measured_max_s_;
+    if (m_.bound_interval)
+      delta_lb_s_ = client::IntervalLowerBound(planned_delay_s_, pi_->config().pred_horizon,
+                                               pi_->config().cond_horizon);
+  }
   last_arrival_s_ = std::max(last_arrival_s_, (o_.async_inference ? now : p.t_obs_s) + delay_s);
   if (o_.async_inference) {
     // Plan for what inference really costs here. One inference runs at a
@@ -344,24 +355,38 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
 
 // Hands an arrived chunk to the scheduler.
 void Runner::Place(const InFlight& f) {
-  scheduler_.AddChunk(f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical,
-                      f.first_interval_s);
-  if (o_.record) {
-    ChunkRecord r;
-    r.t_obs_s = f.t_obs_s;
-    r.t_arrive_s = f.t_arrive_s;
-    // The whole prediction, the actions past what DP executes at its last
-    // interval: consecutive chunks then overlap in time for CON and WED.
-    r.actions = f.predicted;
-    r.guidance = f.guidance;
-    double t = (m_.placement == client::ChunkPlacement::kAtArrival ? f.t_arrive_s : f.t_obs_s) +
-               f.first_interval_s;
-    for (Eigen::Index j = 0; j < f.predicted.rows(); ++j) {
-      if (j > 0) t += f.intervals_s[std::min(static_cast<size_t>(j - 1), f.intervals_s.size() - 1)];
-      r.times_s.push_back(t);
-    }
-    result_.chunks.push_back(std::move(r));
-  }
+  const bool first = scheduler_.stats().chunks == 0;
+  const double previous_end_s = scheduler_.plan_end_s();
+  const std::vector<double> times = scheduler_.AddChunk(
+      f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical, f.first_interval_s);
+  // Guidance constrains the chunk's first H_c actions. When even the one
+  // after them was due before the chunk arrived, the executed actions
+  // follow unguided ones (the delay spans more than H_c intervals).
+  const size_t hc = static_cast<size_t>(pi_->config().cond_horizon);
+  if (f.guidance > 0 && hc < times.size() && times[hc] < f.t_arrive_s - kEps)
+    ++result_.stale_guided_inferences;
+  if (!o_.record) return;
+  // The robot held from the previous plan's end until this arrival (DP
+  // waits out every inference; SAIL after an exhaustion): what the previous
+  // chunk planned past its executed part comes that much later, so CON and
+  // WED compare the two chunks at the same point of the motion.
+  if (!first && !result_.chunks.empty() && previous_end_s < f.t_arrive_s - kEps)
+    for (double& t : result_.chunks.back().times_s)
+      if (t > previous_end_s + kEps) t += f.t_arrive_s - previous_end_s;
+  ChunkRecord r;
+  r.t_obs_s = f.t_obs_s;
+  r.t_arrive_s = f.t_arrive_s;
+  // The whole prediction, the actions past what DP executes at its last
+  // interval too: consecutive chunks then overlap in time for CON and WED.
+  // Each row at the time the scheduler gave it (held time included), the
+  // rows it was not given one interval apart after them.
+  r.actions = f.predicted;
+  r.guidance = f.guidance;
+  r.times_s = times;
+  const double step_s = f.intervals_s.empty() ? HistoryInterval(f.t_obs_s) : f.intervals_s.back();
+  while (static_cast<Eigen::Index>(r.times_s.size()) < f.predicted.rows())
+    r.times_s.push_back(r.times_s.back() + step_s);
+  result_.chunks.push_back(std::move(r));
 }
 
 void Runner::ReceiveArrived(double now) {
@@ -447,6 +472,33 @@ policy::PolicyLayout LayoutFromKeys(const ObservationKeys& keys, const std::stri
   return l;
 }
 
+// Guidance conditions a chunk's first H_c actions on what the old plan holds
+// there (the paper's H_c actions executed during the delay). When the delay
+// spans more than H_c intervals, they are all past on arrival and the
+// executed actions follow unguided ones: refused, saying what would do.
+void CheckGuidanceReachesExecution(const client::MethodSpec& m, const policy::PolicyConfig& c,
+                                   double planned_delay_s) {
+  if (m.guidance.weight <= 0 || m.placement != client::ChunkPlacement::kLatencyAware) return;
+  const double lb_s =
+      m.bound_interval ? client::IntervalLowerBound(planned_delay_s, c.pred_horizon, c.cond_horizon)
+                       : 0.0;
+  const double c_min = std::min(m.speed.c_fast, m.speed.c_slow);
+  const double fastest_s = client::IntervalFor(c_min, kDemoPeriodS, lb_s);
+  const double spans = planned_delay_s / fastest_s;
+  SAIL_THROW_UNLESS(
+      spans <= c.cond_horizon + 1e-6,
+      "method '" << m.name << "': the planned delay of " << planned_delay_s * 1e3 << " ms spans "
+                 << spans << " action intervals of " << fastest_s * 1e3 << " ms (c " << c_min
+                 << "), more than the H_c = " << c.cond_horizon
+                 << " actions guidance conditions on: every guided action would arrive stale "
+                    "and the executed ones would be unguided. Use a delay of at most "
+                 << c.cond_horizon * fastest_s * 1e3 << " ms at this speed (the paper's "
+                 << "protocol delays " << c.cond_horizon << " intervals: --protocol paper), c >= "
+                 << planned_delay_s / (c.cond_horizon * kDemoPeriodS)
+                 << ", a policy trained with cond_horizon >= " << std::ceil(spans - 1e-6)
+                 << ", or a method without guidance (guidance weight 0, e.g. sail_no_c)");
+}
+
 }  // namespace
 
 policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
@@ -482,6 +534,8 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "method '" << m.name << "': BID compares absolute poses with 2-64 samples, got "
                                << m.bid.samples << " samples of " << m.action_source << " actions");
   if (o.bid_weak) policy::CheckLayoutMatches(o.bid_weak->layout(), pi->layout());
+  CheckGuidanceReachesExecution(m, pi->config(),
+                                o.inference_delay_s + LatencyPlanningBound(o.inference_jitter));
   SAIL_THROW_UNLESS(!o.async_inference || ep->sim_world() == nullptr,
                     "policy rollout: asynchronous inference is for a real-time robot (a served "
                     "world with a real-time clock); in process the world waits for the policy");

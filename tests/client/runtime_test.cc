@@ -192,6 +192,60 @@ TEST(Scheduler, TimeSpentHoldingShiftsTheChunkInsteadOfSkippingIt) {
   EXPECT_NEAR(s.stats().held_shift_s, 0.175, 1e-9);
 }
 
+// A second request made before the first chunk arrived (the delay exceeds
+// the time to the next observation) was observed during the start-up hold:
+// of its flight, only the time after the first arrival was motion.
+TEST(Scheduler, ARequestMadeDuringTheStartUpHoldIsShiftedByThatHoldToo) {
+  ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+  const double d = 0.025;
+  // Observed at 0, arrives at 0.2: the robot held all that time.
+  const std::vector<double> first =
+      s.AddChunk(0.0, 0.2, LineChunk(16, 0.0, 0.01), std::vector<double>(15, d), {});
+  ASSERT_EQ(first.size(), 16u);
+  EXPECT_NEAR(first[0], 0.2, 1e-12);  // every row at its shifted time
+  EXPECT_NEAR(first[15], 0.2 + 15 * d, 1e-12);
+  // Observed at 0.1 (the arm still at the start), arrives at 0.3: 0.1 s of
+  // its flight was held, 0.1 s was motion (4 actions).
+  s.Advance(0.3);
+  const std::vector<double> second =
+      s.AddChunk(0.1, 0.3, LineChunk(16, 0.0, 0.01), std::vector<double>(15, d), {});
+  EXPECT_NEAR(second[0], 0.2, 1e-12);
+  EXPECT_NEAR(s.stats().held_shift_s, 0.3, 1e-12);
+  EXPECT_EQ(s.stats().stale_skipped, 5);  // 0.2 .. 0.3, not 0.1 .. 0.3 (9)
+  // Both chunks follow one line, so the target moves on one action per
+  // interval instead of jumping ahead.
+  EXPECT_NEAR(s.Target(0, 0.3).pose.translation().x(), 0.04, 1e-9);
+  EXPECT_NEAR(s.Target(0, 0.3 + d).pose.translation().x(), 0.05, 1e-9);
+}
+
+// Diffusion Policy holds its last target while it waits for a chunk. The
+// chunk's commanded action 0 is the command at the observation: the target
+// the robot was holding. The switch anchor stands in for it, so the target
+// does not jump by the two chunks' disagreement, and actions 1..8 give the
+// chunk its eight intervals of motion.
+TEST(Scheduler, AtArrivalTheHeldTargetStandsInForTheCommandAtTheObservation) {
+  ActionScheduler s = Started(ChunkPlacement::kAtArrival);
+  const double d = 0.01;  // c 0.2: the lead after the switch is a quarter of 10 ms
+  s.AddChunk(0.0, 0.1, LineChunk(9, 0.0, 0.01), std::vector<double>(8, d), {});
+  s.Advance(0.19);
+  EXPECT_EQ(s.stats().exhaustions, 1);  // waiting for the next chunk
+  const Eigen::Vector3d held = s.Target(0, 0.19).pose.translation();
+  EXPECT_NEAR(held.x(), 0.08, 1e-9);
+  // The next chunk disagrees by 5 mm about where the arm is commanded now.
+  const std::vector<double> times =
+      s.AddChunk(0.18, 0.28, LineChunk(9, 0.085, 0.01), std::vector<double>(8, d), {});
+  EXPECT_NEAR(times[0], 0.28, 1e-12);
+  EXPECT_NEAR((s.Target(0, 0.28).pose.translation() - held).norm(), 0.0, 1e-9);
+  EXPECT_EQ(s.stats().stale_skipped, 0);
+  // Eight intervals of motion: actions 1..8, the last at 0.28 + 8 d.
+  EXPECT_NEAR(s.Target(0, 0.28 + d).pose.translation().x(), 0.095, 1e-9);
+  EXPECT_NEAR(s.plan_end_s(), 0.28 + 8 * d, 1e-12);
+  EXPECT_EQ(s.plan().back().chunk, 1);
+  int of_chunk = 0;
+  for (const ScheduledAction& a : s.plan()) of_chunk += a.chunk == 1;
+  EXPECT_EQ(of_chunk, 8);
+}
+
 TEST(Scheduler, UpcomingGivesTheConditionFromTheNearestAction) {
   ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
   s.AddChunk(0.0, 0.0, LineChunk(16, 0.0, 0.01), std::vector<double>(15, kDelta), {});

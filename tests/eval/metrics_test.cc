@@ -107,5 +107,25 @@ TEST(Summary, ConsistencyAveragesTheEpisodesWhereItIsDefined) {
   EXPECT_TRUE(std::isnan(Summarize({c}, 5.0).con_m));
 }
 
+// An episode too short for a speed profile has no smoothness: it is left
+// out of the means and counted, not averaged in as a 0 (perfectly smooth).
+TEST(Summary, SmoothnessLeavesOutEpisodesWithoutAProfileAndCountsThem) {
+  EpisodeRecord a;
+  a.time_s = a.t_max_s = 10.0;
+  EpisodeRecord b = a, c = a;
+  a.sparc = -2.0, a.ldlj = -8.0;
+  b.sparc = -4.0, b.ldlj = -10.0;
+  EXPECT_TRUE(std::isnan(c.sparc) && std::isnan(c.ldlj));  // unmeasured by default
+  const Summary s = Summarize({a, b, c}, 5.0);
+  EXPECT_DOUBLE_EQ(s.sparc, -3.0);
+  EXPECT_DOUBLE_EQ(s.ldlj, -9.0);
+  EXPECT_EQ(s.smoothness_left_out, 1);
+  EXPECT_TRUE(std::isnan(Summarize({c}, 5.0).sparc));
+  // A flat spectrum has no arc above the threshold: SPARC is undefined.
+  Eigen::VectorXd spike = Eigen::VectorXd::Zero(64);
+  spike[0] = 1.0;
+  EXPECT_TRUE(std::isnan(Sparc(spike, 100.0, {4, 10.0, 1.5})));
+}
+
 }  // namespace
 }  // namespace sail::eval

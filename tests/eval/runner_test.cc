@@ -65,11 +65,19 @@ TEST(Results, AnUndefinedConsistencyStaysUndefinedThroughJson) {
   EpisodeRecord e = Record("dp_fast", 0, true, 10.0);
   e.con_m = std::nan("");
   e.wed_m = 0.02;
+  e.sparc = e.ldlj = std::nan("");
   { std::ofstream(path) << ToJsonLine(e) << "\n"; }
   const std::vector<EpisodeRecord> r = LoadResults(path);
   ASSERT_EQ(r.size(), 1u);
   EXPECT_TRUE(std::isnan(r[0].con_m));
   EXPECT_DOUBLE_EQ(r[0].wed_m, 0.02);
+  EXPECT_TRUE(std::isnan(r[0].sparc));  // no profile measured: null in the file
+  // Older files wrote an unmeasured smoothness as 0 and 0.
+  nlohmann::json legacy = nlohmann::json::parse(ToJsonLine(e));
+  legacy["sparc"] = 0.0;
+  legacy["ldlj"] = 0.0;
+  EXPECT_TRUE(std::isnan(FromJsonLine(legacy.dump()).sparc));
+  EXPECT_TRUE(std::isnan(FromJsonLine(legacy.dump()).ldlj));
   std::remove(path.c_str());
 }
 

@@ -116,6 +116,35 @@ TEST(Replay, ReachedPosesAtDemoSpeedRepeatTheDemo) {
   EXPECT_LT(fast.time_s, r.time_s - 1.0);
 }
 
+// A reached pose is recorded one sample after the command that led to it,
+// but the gripper command still went out at its own sample: replaying either
+// target closes the gripper at the same time.
+TEST(Replay, ReachedPosesKeepTheGripperCommandsAtTheirOwnTimes) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "lift", 9, {});
+  ASSERT_TRUE(d.success);
+  int first = 1;
+  while (first < d.num_samples() && d.actions(first, 9) == d.actions(first - 1, 9)) ++first;
+  ASSERT_LT(first, d.num_samples());
+  const double demo_s = d.timestamps_s[static_cast<size_t>(first)];
+  const auto gains = controller::OscGains::FromStiffness(1000, 1000, 1.0);
+  for (const double c : {1.0, 0.5}) {
+    const ReplayResult commanded = ReplayDemo(&ep, d, ReplayTarget::kCommanded, c, gains);
+    const ReplayResult reached = ReplayDemo(&ep, d, ReplayTarget::kReached, c, gains);
+    EXPECT_NEAR(commanded.first_gripper_change_s, c * demo_s, 0.0015) << "c " << c;
+    EXPECT_NEAR(reached.first_gripper_change_s, commanded.first_gripper_change_s, 0.0015)
+        << "c " << c;
+  }
+  // Gripper times must be as many as the widths, finite and ascending.
+  const std::vector<controller::TimedPose> poses{{0.0, Eigen::Isometry3d::Identity()},
+                                                 {1.0, Eigen::Isometry3d::Identity()}};
+  EXPECT_THROW(client::TrajectoryTarget(poses, {0.08, 0.0}, 1.0, false, {0.0}), Error);
+  EXPECT_THROW(client::TrajectoryTarget(poses, {0.08, 0.0}, 1.0, false, {0.5, 0.2}), Error);
+  client::TrajectoryTarget t(poses, {0.08, 0.0}, 0.5, false, {0.0, 0.6});
+  EXPECT_DOUBLE_EQ(t.At(0.29).gripper.width_m, 0.08);
+  EXPECT_DOUBLE_EQ(t.At(0.31).gripper.width_m, 0.0);
+}
+
 TEST(Replay, MismatchedDemoIsRefused) {
   LocalEpisode lift(World("lift"), controller::TeleopGains());
   LocalEpisode serve(World("bimanual_serve"), controller::TeleopGains());
@@ -337,6 +366,52 @@ TEST(PolicyRollout, BidFastKeepsOneModeWhereDpFastSwitches) {
   EXPECT_EQ(weak.calls, 8 * contrasted.inferences);
 }
 
+// Commanded poses along one line, indexed by how many actions the method
+// executed before it observed: chunk i's action j is the line's point
+// 8 i + j. Consecutive chunks agree exactly when they are compared at the
+// same point of the motion.
+class LineByProgress : public ScriptedPolicy {
+ public:
+  using ScriptedPolicy::ScriptedPolicy;
+  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    policy::PolicyOutput out = StartChunk();
+    for (Eigen::Index k = 0; k < out.actions.rows(); ++k)
+      out.actions(k, 0) += kStep_m * static_cast<double>(8 * calls + k);
+    ++calls;
+    return out;
+  }
+  static constexpr double kStep_m = 0.002;
+  int calls = 0;
+};
+
+// DP holds while it waits for a chunk. The rows of a chunk that it never
+// executed belong after that hold, so they meet the next chunk's rows for
+// the same motion, and CON and WED of chunks that agree are zero.
+TEST(PolicyRollout, RecordedChunksLineUpByMotionAcrossTheHoldsOfDiffusionPolicy) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  LineByProgress pi = LiftScripted<LineByProgress>(&ep, 3, "commanded");
+  PolicyRolloutOptions o;
+  o.inference_delay_s = 0.1;
+  o.record = true;
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &pi, 3, o);
+  ASSERT_GE(r.chunks.size(), 5u);
+  int compared = 0;
+  for (size_t k = 1; k < r.chunks.size(); ++k) {
+    const ChunkRecord &before = r.chunks[k - 1], &now = r.chunks[k];
+    EXPECT_NEAR(now.times_s.front(), now.t_arrive_s, 1e-9);  // DP starts at the arrival
+    for (size_t j = 0; j < now.times_s.size(); ++j)
+      for (size_t i = 0; i < before.times_s.size(); ++i)
+        if (std::abs(before.times_s[i] - now.times_s[j]) < 1e-9) {
+          EXPECT_NEAR(before.actions(static_cast<Eigen::Index>(i), 0),
+                      now.actions(static_cast<Eigen::Index>(j), 0), 1e-12)
+              << "chunk " << k << " row " << j << " against row " << i;
+          ++compared;
+        }
+  }
+  EXPECT_GT(compared, 5 * static_cast<int>(r.chunks.size()));
+}
+
 TEST(PolicyRollout, BidRefusesDeltaActions) {
   LocalEpisode ep(World("lift"), controller::TeleopGains());
   ConstantStep pi = LiftScripted<ConstantStep>(&ep, 3, "aggregated");
@@ -368,6 +443,12 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   EXPECT_LT(r.mean_speed_factor, 0.9);
   ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
   for (const ChunkRecord& c : r.chunks) EXPECT_NEAR(c.t_arrive_s - c.t_obs_s, 0.1, 1e-9);
+  // The first chunk waited for its arrival with the robot holding: its
+  // rows are recorded where the scheduler put them, after the arrival.
+  const double first_interval_s = r.chunks[0].times_s.front() - r.chunks[0].t_arrive_s;
+  EXPECT_TRUE(std::abs(first_interval_s - 0.025) < 1e-9 || std::abs(first_interval_s - 0.05) < 1e-9)
+      << first_interval_s;
+  EXPECT_EQ(r.stale_guided_inferences, 0);  // 100 ms is 4 intervals of 25 ms: H_c
   EXPECT_EQ(r.t_s.size(), r.tool_positions_m.size());
 
   // The same method and seed give the same episode.
@@ -389,15 +470,90 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   // DP executes 8 intervals of a chunk; the record keeps all 16 actions,
   // 50 ms apart, so consecutive chunks overlap in time. These are reached
   // poses: action j is where the robot should be at the end of its
-  // interval, the first one interval after the arrival.
+  // interval, the first one interval after the arrival. The 8 it did not
+  // execute come after the 100 ms it then held waiting for the next chunk.
   ASSERT_GE(d.chunks.size(), 2u);
   ASSERT_EQ(d.chunks[0].actions.rows(), config.pred_horizon);
   EXPECT_NEAR(d.chunks[0].times_s.front() - d.chunks[0].t_arrive_s, kDemoPeriodS, 1e-9);
+  EXPECT_NEAR(d.chunks[0].times_s[7] - d.chunks[0].t_arrive_s, 8 * kDemoPeriodS, 1e-9);
   EXPECT_NEAR(d.chunks[0].times_s.back() - d.chunks[0].t_arrive_s,
-              config.pred_horizon * kDemoPeriodS, 1e-9);
+              config.pred_horizon * kDemoPeriodS + 0.1, 1e-9);
+  EXPECT_NEAR(d.chunks[0].times_s[8], d.chunks[1].times_s[0], 1e-9);
   EXPECT_GT(d.chunks[0].times_s.back(), d.chunks[1].t_arrive_s);
   PolicyRolloutOptions strict;
   EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);
+}
+
+// Guidance conditions a chunk's first H_c actions. At c 0.25 a 100 ms delay
+// spans 8 intervals of 12.5 ms: those actions would all be past on arrival.
+TEST(SailRollout, RefusesADelayThatLeavesTheGuidedActionsStale) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail", 0.25);
+  o.inference_delay_s = 0.1;
+  try {
+    RunPolicyEpisode(&ep, &oracle, 4, o);
+    ADD_FAILURE() << "a 100 ms delay at c 0.25 with H_c = 4 was not refused";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("spans 8 action intervals"), std::string::npos) << what;
+    EXPECT_NE(what.find("H_c = 4"), std::string::npos) << what;
+    EXPECT_NE(what.find("at most 50 ms"), std::string::npos) << what;
+  }
+  EXPECT_EQ(oracle.calls, 0);
+  // Jitter counts with its planning bound.
+  o.inference_delay_s = 0.03;
+  o.inference_jitter = ParseLatencySpec("uniform_s=0.04", "inference");
+  EXPECT_THROW(RunPolicyEpisode(&ep, &oracle, 4, o), Error);
+  o.inference_jitter = {};
+  // Within H_c intervals it runs and no guided chunk arrives stale; so does
+  // a method without guidance at any delay, and a policy whose H_c covers it.
+  o.inference_delay_s = 0.05;
+  EXPECT_EQ(RunPolicyEpisode(&ep, &oracle, 4, o).stale_guided_inferences, 0);
+  o.inference_delay_s = 0.1;
+  o.method = client::MethodByName("sail_no_c", 0.25);
+  EXPECT_NO_THROW(RunPolicyEpisode(&ep, &oracle, 4, o));
+  o.method = client::MethodByName("sail", 0.25);
+  policy::PolicyConfig long_condition = config;
+  long_condition.cond_horizon = 8;
+  DemoOracle covered(demo, oracle.layout(), long_condition);
+  EXPECT_EQ(RunPolicyEpisode(&ep, &covered, 4, o).stale_guided_inferences, 0);
+}
+
+// With --measured-delay in lockstep each chunk arrives after the wall time
+// the inference took: the schedule must plan for it (the next request,
+// delta_lb), not for the modelled delay alone.
+TEST(SailRollout, AMeasuredDelayInLockstepMovesTheNextRequestEarlier) {
+  worlds::WorldSpec spec = World("lift");
+  spec.t_max_s = 1.0;  // 20 or so inferences of 0.1 s
+  LocalEpisode ep(spec, controller::TeleopGains());
+  LocalEpisode full(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&full, "lift", 4, {});
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
+  oracle.sleep_s = 0.1;
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail_no_as", 0.25);  // 12.5 ms intervals throughout
+  o.measured_delay = true;
+  o.record = true;
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, o);
+  ASSERT_GE(r.chunks.size(), 4u);
+  // Planned for 0 ms, the next request would come after 8 intervals (100
+  // ms); planned for the >= 100 ms measured, 12 intervals minus that delay
+  // before the chunk's last H_c actions: 50 ms or less.
+  for (size_t k = 1; k < r.chunks.size(); ++k) {
+    EXPECT_GE(r.chunks[k].t_arrive_s - r.chunks[k].t_obs_s, 0.1 - 1e-9);
+    EXPECT_LT(r.chunks[k].t_obs_s - r.chunks[k - 1].t_obs_s, 0.075) << "request " << k;
+  }
+  // 100 ms is 8 intervals: these guided chunks arrive stale (counted).
+  EXPECT_GT(r.stale_guided_inferences, 0);
 }
 
 TEST(SailRollout, JitteredDelaysAreDrawnFromTheSeedAndKeepChunksInOrder) {
@@ -408,20 +564,21 @@ TEST(SailRollout, JitteredDelaysAreDrawnFromTheSeedAndKeepChunksInOrder) {
   config.action_source = "reached";
   PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
-  o.inference_delay_s = 0.05;
-  o.inference_jitter = ParseLatencySpec("uniform_s=0.1", "inference");
+  // At most 100 ms in all: 4 intervals of 25 ms, as many as guidance covers.
+  o.inference_delay_s = 0.02;
+  o.inference_jitter = ParseLatencySpec("uniform_s=0.08", "inference");
   o.record = true;
   DemoOracle a(demo, WorldLayout(ep.world(), config, "lift"), config);
   const PolicyRolloutResult r = RunPolicyEpisode(&ep, &a, 4, o);
   EXPECT_TRUE(r.success);
-  EXPECT_EQ(r.schedule.exhaustions, 0) << "the schedule plans for 50 ms + the 100 ms jitter";
+  EXPECT_EQ(r.schedule.exhaustions, 0) << "the schedule plans for 20 ms + the 80 ms jitter";
   ASSERT_GE(r.chunks.size(), 5u);
   double lo = 1, hi = 0;
   for (size_t i = 0; i < r.chunks.size(); ++i) {
     const double d = r.chunks[i].t_arrive_s - r.chunks[i].t_obs_s;
     lo = std::min(lo, d);
     hi = std::max(hi, d);
-    EXPECT_GE(d, 0.05 - 1e-9);
+    EXPECT_GE(d, 0.02 - 1e-9);
     if (i > 0) {
       EXPECT_GE(r.chunks[i].t_arrive_s, r.chunks[i - 1].t_arrive_s);
     }
@@ -443,7 +600,7 @@ TEST(SailRollout, JitteredDelaysAreDrawnFromTheSeedAndKeepChunksInOrder) {
   o.measured_delay = true;
   DemoOracle m(demo, a.layout(), config);
   const PolicyRolloutResult rm = RunPolicyEpisode(&ep, &m, 4, o);
-  for (const ChunkRecord& ch : rm.chunks) EXPECT_GE(ch.t_arrive_s - ch.t_obs_s, 0.05);
+  for (const ChunkRecord& ch : rm.chunks) EXPECT_GE(ch.t_arrive_s - ch.t_obs_s, 0.02);
   o.inference_jitter = ParseLatencySpec("drop=0.1", "inference");
   DemoOracle d(demo, a.layout(), config);
   EXPECT_THROW(RunPolicyEpisode(&ep, &d, 4, o), Error);

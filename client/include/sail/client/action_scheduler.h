@@ -21,11 +21,18 @@
 //   kLatencyAware (SAIL): actions keep their times from t_obs; the ones at or
 //     before t_arrive are stale and skipped, the old plan's actions after
 //     t_arrive are dropped. While inference runs the old plan keeps going.
-//     Time the robot held instead of moving (no chunk yet, or the plan ran
-//     out before t_arrive) shifts the chunk later by that much, so the skipped
-//     actions are only those of motion that actually happened.
+//     Time between t_obs and t_arrive that the robot held instead of moving
+//     (before the first chunk arrived, or after the plan ran out) shifts the
+//     chunk later by that much, so the skipped actions are only those of
+//     motion that actually happened. This holds for a request made while an
+//     earlier one was still in flight, too: its observation may fall inside
+//     the start-up hold.
 //   kAtArrival (Diffusion Policy's naive deployment): the chunk starts at
 //     t_arrive with action 0; the robot holds its last target while it waits.
+//     A commanded action 0 is the command at the observation, which is the
+//     target the robot held while it waited: the switch anchor stands in for
+//     it, so the target does not jump by the two chunks' disagreement, and
+//     actions 1.. give the chunk its action_steps intervals of motion.
 // Either way an anchor at t_arrive (the old plan's target there) keeps the
 // target continuous across the switch. When the clock passes the last action
 // before a new chunk arrived the plan is exhausted: the target holds, and the
@@ -115,10 +122,12 @@ class ActionScheduler {
   // empty. first_interval_s: 0 for commanded poses (action 0 is due when the
   // chunk starts); for reached poses the interval that ends at action 0
   // (> 0), every action then due at the end of its interval (see above).
-  // Throws sail::Error for inconsistent shapes or times.
-  void AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
-                const std::vector<double>& intervals_s, const std::vector<bool>& critical,
-                double first_interval_s = 0.0);
+  // Returns the time each row was given, stale ones included (what the
+  // metrics compare consecutive chunks at). Throws sail::Error for
+  // inconsistent shapes or times.
+  std::vector<double> AddChunk(double t_obs_s, double t_arrive_s, const Eigen::MatrixXd& actions,
+                               const std::vector<double>& intervals_s,
+                               const std::vector<bool>& critical, double first_interval_s = 0.0);
 
   // Moves the clock to now_s (non-decreasing): counts exhaustion and forgets
   // actions that can no longer matter.
@@ -145,6 +154,8 @@ class ActionScheduler {
  private:
   void RebuildSplines();
   Eigen::VectorXd InterpolatedAction(double t_s) const;
+  // Seconds of [from_s, to_s] the robot spent holding (holds_).
+  double HeldWithin(double from_s, double to_s) const;
 
   ScheduleConfig config_;
   std::deque<ScheduledAction> plan_;
@@ -152,6 +163,11 @@ class ActionScheduler {
   std::vector<Eigen::Isometry3d> start_poses_;
   std::vector<double> start_widths_m_;
   ScheduleStats stats_;
+  // Spans [begin, end) in which the robot had no action ahead: before the
+  // first arrival (from -infinity) and after each exhaustion, up to the
+  // arrival that ended it. The latest kMaxHolds are kept.
+  std::deque<std::pair<double, double>> holds_;
+  static constexpr size_t kMaxHolds = 64;
   double now_s_ = 0.0;
   double last_arrival_s_ = -1e300;
   bool exhausted_ = false;

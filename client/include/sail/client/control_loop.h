@@ -53,10 +53,14 @@ class FixedTarget : public TargetProvider {
 // piecewise constant; times scale by `speed_factor` (the paper's c: the
 // interval between waypoints becomes c times the recorded one, c < 1 is faster).
 // `feed_forward` false gives zero twists (a pose-only controller, like teleop).
+// Width k takes effect at gripper_times_s[k] (the waypoints' clock, ascending)
+// or, when that is empty, at waypoint k's time: a reached pose is where the
+// robot was one sample after its gripper command was sent.
 class TrajectoryTarget : public TargetProvider {
  public:
   TrajectoryTarget(std::vector<controller::TimedPose> waypoints,
-                   std::vector<double> gripper_widths_m, double speed_factor, bool feed_forward);
+                   std::vector<double> gripper_widths_m, double speed_factor, bool feed_forward,
+                   std::vector<double> gripper_times_s = {});
   ControlTarget At(double t_s) override;
   double duration_s() const { return spline_.end_s(); }
 

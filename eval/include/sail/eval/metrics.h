@@ -4,6 +4,7 @@
 // Times in seconds, positions in metres. No simulator in here.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,11 @@ struct EpisodeRecord {
   double t_max_s = 0.0;  // the task's time limit
   double guided_ratio = 0.0;
   int exhaustions = 0;
-  double con_m = 0.0, wed_m = 0.0, sparc = 0.0, ldlj = 0.0;
+  double con_m = 0.0, wed_m = 0.0;
+  // Smoothness of the first arm's tool speed; NaN when the episode gave no
+  // profile to measure (too short, or the tool never moved).
+  double sparc = std::numeric_limits<double>::quiet_NaN();
+  double ldlj = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Interval {
@@ -33,7 +38,10 @@ struct Summary {
   Interval tpr;        // mean +- 1.96 standard errors (1/s)
   double atr_s = 0.0;  // NaN when nothing succeeded
   double sod = 0.0;    // mean demo length / ATR (NaN without successes or demo length)
-  double con_m = 0.0, wed_m = 0.0, sparc = 0.0, ldlj = 0.0, guided_ratio = 0.0;
+  // Means over the episodes where each is defined (NaN when none is).
+  double con_m = 0.0, wed_m = 0.0, sparc = 0.0, ldlj = 0.0;
+  int smoothness_left_out = 0;  // episodes without a SPARC (or LDLJ) value
+  double guided_ratio = 0.0;
   double exhaustions = 0.0;  // mean per episode
 };
 
@@ -50,7 +58,9 @@ struct SparcConfig {
   double amplitude_threshold = 0.05;
 };
 // Spectral arc length of a speed profile (Balasubramanian et al. 2015);
-// higher (closer to 0) is smoother. Precondition: at least 2 samples, not all zero.
+// higher (closer to 0) is smoother. NaN when fewer than two frequencies of
+// the band lie above the amplitude threshold (no arc to measure).
+// Precondition: at least 2 samples, not all zero.
 double Sparc(const Eigen::VectorXd& speed, double fs_hz, const SparcConfig& config = {});
 
 // Log dimensionless jerk of a speed profile: -ln(T^3 / v_peak^2 * integral of

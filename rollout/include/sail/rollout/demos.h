@@ -59,6 +59,9 @@ struct ReplayResult {
   bool success = false;
   double time_s = 0.0;          // when the episode ended
   double rms_tracking_m = 0.0;  // position error against the replayed reference
+  // When the replay first changed a gripper command (-1: never); it follows
+  // the demo's command times, scaled by the speed factor, for either target.
+  double first_gripper_change_s = -1.0;
 };
 
 // Replays a demo's actions open loop through a spline at speed factor

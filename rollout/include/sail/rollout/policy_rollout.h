@@ -73,7 +73,9 @@ struct ChunkRecord {
   double t_obs_s = 0.0, t_arrive_s = 0.0;
   // The prediction (gripper snapped), all H_p rows, also those a method
   // does not execute (DP's tail after action_steps), at the times the
-  // schedule gives them (the last interval repeated past the executed part).
+  // schedule gives them, held time included (the last interval repeated past
+  // the executed part; a hold before the next chunk arrived delays that tail
+  // by as long, so consecutive chunks line up by motion).
   Eigen::MatrixXd actions;
   std::vector<double> times_s;
   double guidance = 0.0;  // weight used (0: unconditional)
@@ -84,6 +86,11 @@ struct PolicyRolloutResult {
   double time_s = 0.0;  // sim time when the episode ended
   int inferences = 0;
   int guided_inferences = 0;
+  // Guided chunks that arrived so late that the action after their H_c
+  // conditioned ones was already past: the executed part was unguided.
+  // RunPolicyEpisode refuses a planned delay that would do this; a measured
+  // (real-time) delay can still.
+  int stale_guided_inferences = 0;
   double mean_inference_s = 0.0;   // wall clock per Predict
   double mean_speed_factor = 1.0;  // time-average of the executed c_t
   double max_tracking_error_m = 0.0;
