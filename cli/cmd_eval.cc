@@ -29,6 +29,8 @@ struct EvalOptions {
   std::string tasks = "stacking_cups", methods = "dp_fast,sail", out = "out/eval";
   std::string speeds;     // --speeds: a sweep over c (empty: one evaluation at config.speed)
   std::string delays_ms;  // --delays-ms: a sweep over the delay (empty: one at delay_ms)
+  std::string teb_pos_m;  // --teb-pos-m: one bound, or a sweep over several
+  std::string protocol = "fixed-delay";
   eval::EvalConfig config;
   double delay_ms = 100.0;
   bool video = true;
@@ -55,17 +57,35 @@ struct EvalOutcome {
   std::map<std::string, double> demo_s;
 };
 
-// Runs the grid with a progress bar (running SR per method), writes the
-// tables and the report into o.out, prints Table 1.
-EvalOutcome RunEval(EvalOptions o, const std::string& title) {
-  eval::EvalConfig& c = o.config;
+// The runner's configuration of the options (lists split, units converted).
+eval::EvalConfig ConfigOf(const EvalOptions& o) {
+  eval::EvalConfig c = o.config;
   c.tasks = SplitList(o.tasks);
   c.methods = SplitList(o.methods);
   SAIL_THROW_UNLESS(!c.tasks.empty() && !c.methods.empty(), "--tasks and --methods are empty");
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   c.delay_s = o.delay_ms / 1000.0;
-  std::filesystem::create_directories(o.out);
+  if (!o.teb_pos_m.empty()) {
+    size_t used = 0;
+    try {
+      c.guidance.teb_pos_m = std::stod(o.teb_pos_m, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    SAIL_THROW_UNLESS(used == o.teb_pos_m.size() && c.guidance.teb_pos_m > 0,
+                      "--teb-pos-m must be one bound > 0 in metres (a list sweeps it in sail "
+                      "eval), got '"
+                          << o.teb_pos_m << "'");
+  }
   c.results_path = o.out + "/results.jsonl";
+  return c;
+}
+
+// Runs the grid with a progress bar (running SR per method), writes the
+// tables and the report into o.out, prints Table 1.
+EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
+  const eval::EvalConfig c = ConfigOf(o);
+  std::filesystem::create_directories(o.out);
 
   const int total = static_cast<int>(c.tasks.size() * c.methods.size()) * c.scenarios * c.trials;
   ProgressBar bar("eval", total, std::max(1, total / 20));
@@ -96,15 +116,47 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   if (!tables.ablation_md.empty()) WriteFile(o.out + "/ablation.md", tables.ablation_md);
   std::ostringstream report;
   char setup[320];
-  std::snprintf(
-      setup, sizeof setup,
-      "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
-      "local worker(s)%s), modelled sensing-to-action delay %.0f ms, speed factor c = %.2f "
-      "(DP-Fast; SAIL's c_fast).",
-      c.scenarios, c.trials, c.transport == "dds" ? "server/client over DDS" : "in process",
-      c.workers, c.remote ? " and remote workers" : "", o.delay_ms, c.speed);
+  std::snprintf(setup, sizeof setup,
+                "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
+                "local worker(s)%s), ",
+                c.scenarios, c.trials,
+                c.transport == "dds" ? "server/client over DDS" : "in process", c.workers,
+                c.remote ? " and remote workers" : "");
+  std::string settings = setup;
+  if (c.protocol.delay_actions > 0) {
+    settings += "the " + c.protocol.name + " protocol (" + c.protocol.file +
+                "): the delay is the " + std::to_string(c.protocol.delay_actions) +
+                " actions the robot executes while inference runs, every method keeps "
+                "executing meanwhile, per task c (DP-Fast; SAIL's c_fast):";
+    for (const auto& t : c.tasks) {
+      const eval::TaskProtocol& p = c.protocol.tasks.at(t);
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    " %s c %.2f, SAIL gains %s, CFG w %.1f, TEB %.3f m / %.3f rad;", t.c_str(),
+                    p.speed, p.sail_gains.c_str(), p.guidance_weight, p.teb_pos_m, p.teb_ori_rad);
+      settings += line;
+    }
+  } else {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "modelled sensing-to-action delay %.0f ms, speed factor c = %.2f (DP-Fast; "
+                  "SAIL's c_fast).",
+                  o.delay_ms, c.speed);
+    settings += line;
+  }
+  if (!c.guidance.empty()) {
+    char line[160];
+    std::snprintf(
+        line, sizeof line,
+        " Guided methods with CFG weight %s, TEB %s m / %s rad (given on the command "
+        "line).",
+        c.guidance.weight >= 0 ? std::to_string(c.guidance.weight).c_str() : "as above",
+        c.guidance.teb_pos_m > 0 ? std::to_string(c.guidance.teb_pos_m).c_str() : "as above",
+        c.guidance.teb_ori_rad > 0 ? std::to_string(c.guidance.teb_ori_rad).c_str() : "as above");
+    settings += line;
+  }
   report << "# " << title << "\n\n"
-         << setup << "\n\n## Table 1 (SR = successes/episodes)\n\n"
+         << settings << "\n\n## Table 1 (SR = successes/episodes)\n\n"
          << tables.table1_md << "\nMean scripted demo length (SOD):";
   for (const auto& [t, s] : demo_s) report << " " << t << " " << s << " s;";
   report << "\n\n## Smoothness and runtime\n\n" << tables.smoothness_md;
@@ -132,8 +184,9 @@ EvalOutcome RunEval(EvalOptions o, const std::string& title) {
   return {records, demo_s};
 }
 
-// The values of a --speeds or --delays-ms list.
-std::vector<double> SweepValues(const std::string& list, const char* option, bool speed) {
+// The values of a --speeds, --delays-ms or --teb-pos-m list.
+std::vector<double> SweepValues(const std::string& list, const char* option,
+                                eval::Sweep::Setting setting) {
   std::vector<double> out;
   for (const auto& v : SplitList(list)) {
     double x = 0.0;
@@ -142,11 +195,18 @@ std::vector<double> SweepValues(const std::string& list, const char* option, boo
     } catch (const std::exception&) {
       SAIL_THROW(option << ": '" << v << "' is not a number");
     }
-    if (speed)
-      SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": c must be in (0, 1], got " << v);
-    else
-      SAIL_THROW_UNLESS(x >= 0 && x <= 10000,
-                        option << ": a delay must be in [0, 10000] ms, got " << v);
+    switch (setting) {
+      case eval::Sweep::Setting::kSpeed:
+        SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": c must be in (0, 1], got " << v);
+        break;
+      case eval::Sweep::Setting::kDelay:
+        SAIL_THROW_UNLESS(x >= 0 && x <= 10000,
+                          option << ": a delay must be in [0, 10000] ms, got " << v);
+        break;
+      case eval::Sweep::Setting::kTebPos:
+        SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": a bound must be in (0, 1] m, got " << v);
+        break;
+    }
     out.push_back(x);
   }
   SAIL_THROW_UNLESS(!out.empty(), option << " is empty");
@@ -156,11 +216,18 @@ std::vector<double> SweepValues(const std::string& list, const char* option, boo
 // One plot per task: `metric` of every method against the swept setting.
 void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
                const std::string& path) {
-  const bool speed = sweep.setting == eval::Sweep::Setting::kSpeed;
   plot::LinePlot p;
-  p.title = task + ": " + (tpr ? "throughput with regret" : "success rate") + " against the " +
-            (speed ? "speed factor" : "sensing-to-action delay");
-  p.x_label = speed ? "speed factor c (< 1 is faster)" : "modelled sensing-to-action delay (ms)";
+  const char* against = "sensing-to-action delay";
+  p.x_label = "modelled sensing-to-action delay (ms)";
+  if (sweep.setting == eval::Sweep::Setting::kSpeed) {
+    against = "speed factor";
+    p.x_label = "speed factor c (< 1 is faster)";
+  } else if (sweep.setting == eval::Sweep::Setting::kTebPos) {
+    against = "guidance's tracking-error bound";
+    p.x_label = "position tracking-error bound of guidance (m)";
+  }
+  p.title =
+      task + ": " + (tpr ? "throughput with regret" : "success rate") + " against the " + against;
   p.y_label = tpr ? "TPR (1/s)" : "SR";
   for (size_t i = 0; i < sweep.methods.size(); ++i) {
     plot::Series s{
@@ -177,7 +244,15 @@ void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
 // "speed" or "delay": the sweep's files are <name>_sweep.md and
 // SweepPlotName's.
 std::string SweepName(const eval::Sweep& sweep) {
-  return sweep.setting == eval::Sweep::Setting::kSpeed ? "speed" : "delay";
+  switch (sweep.setting) {
+    case eval::Sweep::Setting::kSpeed:
+      return "speed";
+    case eval::Sweep::Setting::kTebPos:
+      return "teb";
+    case eval::Sweep::Setting::kDelay:
+      break;
+  }
+  return "delay";
 }
 
 // The SR or TPR plot of a task in a sweep's directory.
@@ -189,8 +264,10 @@ std::string SweepPlotName(const eval::Sweep& sweep, const std::string& task, boo
 // link to the report of each value that ran.
 void WriteSweepReport(const EvalOptions& o, const eval::Sweep& sweep, const std::string& title,
                       const std::string& table, const std::vector<std::string>& value_dirs) {
-  const std::string against =
-      sweep.setting == eval::Sweep::Setting::kSpeed ? "the speed factor c" : "the modelled delay";
+  const std::string against = sweep.setting == eval::Sweep::Setting::kSpeed ? "the speed factor c"
+                              : sweep.setting == eval::Sweep::Setting::kTebPos
+                                  ? "guidance's tracking-error bound"
+                                  : "the modelled delay";
   std::ostringstream r;
   r << "# " << title << ": " << SweepName(sweep) << " sweep\n\n" << table << "\n## Plots\n\n";
   for (const auto& t : sweep.tasks)
@@ -213,23 +290,47 @@ void WriteSweepReport(const EvalOptions& o, const eval::Sweep& sweep, const std:
 void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::string& title) {
   eval::Sweep sweep;
   sweep.setting = setting;
-  const bool speed = setting == eval::Sweep::Setting::kSpeed;
-  sweep.values = speed ? SweepValues(o.speeds, "--speeds", true)
-                       : SweepValues(o.delays_ms, "--delays-ms", false);
+  switch (setting) {
+    case eval::Sweep::Setting::kSpeed:
+      sweep.values = SweepValues(o.speeds, "--speeds", setting);
+      break;
+    case eval::Sweep::Setting::kDelay:
+      sweep.values = SweepValues(o.delays_ms, "--delays-ms", setting);
+      break;
+    case eval::Sweep::Setting::kTebPos:
+      sweep.values = SweepValues(o.teb_pos_m, "--teb-pos-m", setting);
+      break;
+  }
+  SAIL_THROW_UNLESS(
+      setting != eval::Sweep::Setting::kSpeed || o.config.protocol.tasks.empty(),
+      "--speeds: the " << o.config.protocol.name << " protocol sets the speed factor per task");
+  SAIL_THROW_UNLESS(
+      setting != eval::Sweep::Setting::kDelay || o.config.protocol.delay_actions == 0,
+      "--delays-ms: the " << o.config.protocol.name << " protocol gives the delay in actions");
   sweep.tasks = SplitList(o.tasks);
   sweep.methods = SplitList(o.methods);
-  std::vector<std::string> value_dirs;  // "c0.50", "d100ms", ...
+  // Every value's evaluation, checked before the first one runs.
+  std::vector<EvalOptions> runs;
+  std::vector<std::string> value_dirs;  // "c0.50", "d100ms", "teb0.020m", ...
   for (size_t k = 0; k < sweep.values.size(); ++k) {
     EvalOptions run = o;
     run.speeds.clear();
     run.delays_ms.clear();
+    run.teb_pos_m.clear();
     char dir[32];
-    if (speed) {
-      run.config.speed = sweep.values[k];
-      std::snprintf(dir, sizeof dir, "/c%.2f", sweep.values[k]);
-    } else {
-      run.delay_ms = sweep.values[k];
-      std::snprintf(dir, sizeof dir, "/d%.0fms", sweep.values[k]);
+    switch (setting) {
+      case eval::Sweep::Setting::kSpeed:
+        run.config.speed = sweep.values[k];
+        std::snprintf(dir, sizeof dir, "/c%.2f", sweep.values[k]);
+        break;
+      case eval::Sweep::Setting::kDelay:
+        run.delay_ms = sweep.values[k];
+        std::snprintf(dir, sizeof dir, "/d%.0fms", sweep.values[k]);
+        break;
+      case eval::Sweep::Setting::kTebPos:
+        run.teb_pos_m = std::to_string(sweep.values[k]);
+        std::snprintf(dir, sizeof dir, "/teb%.3fm", sweep.values[k]);
+        break;
     }
     run.out = o.out + dir;
     value_dirs.push_back(dir + 1);
@@ -238,9 +339,14 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
       if (k == 0 || eval::RunsAtEveryValue(sweep, m)) methods.push_back(m);
     run.methods = Join(methods, ",");
     run.video = o.video && k == 0;
-    // Nothing depends on c: the first speed's runs stand for this one too.
-    const EvalOutcome ran =
-        methods.empty() ? EvalOutcome{} : RunEval(run, title + " at " + eval::SweepLabel(sweep, k));
+    if (!methods.empty()) eval::CheckEvaluation(ConfigOf(run));
+    runs.push_back(std::move(run));
+  }
+  for (size_t k = 0; k < sweep.values.size(); ++k) {
+    // Nothing depends on the value: the first value's runs stand for this one too.
+    const EvalOutcome ran = runs[k].methods.empty()
+                                ? EvalOutcome{}
+                                : RunEval(runs[k], title + " at " + eval::SweepLabel(sweep, k));
     // Summaries at this value; methods run once repeat the first.
     for (const auto& t : sweep.tasks)
       for (const auto& m : sweep.methods) {
@@ -280,10 +386,34 @@ void AddWorkerChannelOptions(CLI::App* c, int* domain, std::string* dds_config,
 }
 
 void AddCommonOptions(CLI::App* c, EvalOptions* o) {
-  c->add_option("--speed", o->config.speed, "speed factor c of dp_fast, SAIL's c_fast")
+  c->add_option("--speed", o->config.speed,
+                "speed factor c of dp_fast and bid_fast, SAIL's c_fast (unless the protocol "
+                "sets it per task)")
       ->capture_default_str();
-  c->add_option("--delay-ms", o->delay_ms, "modelled sensing-to-action delay (sim time)")
+  c->add_option("--delay-ms", o->delay_ms,
+                "modelled sensing-to-action delay (sim time; unless the protocol gives it in "
+                "actions)")
       ->capture_default_str();
+  c->add_option("--protocol", o->protocol,
+                "fixed-delay: --delay-ms and --speed for every task and method, Diffusion Policy "
+                "waiting out each inference; paper: the SAIL paper's simulation protocol "
+                "(eval/protocols/paper.yaml: a delay of 4 actions, every method executing "
+                "meanwhile, per task c, SAIL's gains, CFG weight and tracking-error bounds; "
+                "Lift, Can, Square and Stack); or a protocol .yaml")
+      ->capture_default_str();
+  c->add_option("--guidance-weight", o->config.guidance.weight,
+                "CFG weight w of the guided methods (SAIL and its ablations that guide; "
+                "default: the protocol's, else the method's 1)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--teb-pos-m", o->teb_pos_m,
+                "position tracking-error bound of error-adaptive guidance in m (default: the "
+                "protocol's, else 0.02); in sail eval a comma-separated list (e.g. "
+                "0.01,0.02,0.04) sweeps it: one evaluation per bound in <out>/teb<m>m/, the "
+                "guided methods at each, then teb_sweep.md, SR and TPR against it and a report");
+  c->add_option("--teb-ori-rad", o->config.guidance.teb_ori_rad,
+                "orientation tracking-error bound of error-adaptive guidance in rad (default: "
+                "the protocol's, else 0.05)")
+      ->check(CLI::PositiveNumber);
   c->add_option(
        "--policies", o->config.policies_dir,
        "checkpoints root: <dir>/<task>_<action source>/ (commanded, reached, awe, aggregated)")
@@ -376,12 +506,16 @@ void RegisterEvalCommands(CLI::App& app) {
                 "--delay-ms)");
   AddCommonOptions(c, e.get());
   c->callback([e] {
-    SAIL_THROW_UNLESS(e->speeds.empty() || e->delays_ms.empty(),
-                      "--speeds and --delays-ms sweep one setting at a time");
+    const bool teb_sweep = e->teb_pos_m.find(',') != std::string::npos;
+    SAIL_THROW_UNLESS(!e->speeds.empty() + !e->delays_ms.empty() + teb_sweep <= 1,
+                      "--speeds, --delays-ms and a --teb-pos-m list sweep one setting at a time");
+    e->config.protocol = eval::LoadProtocol(e->protocol);
     if (!e->speeds.empty())
       RunSweep(*e, eval::Sweep::Setting::kSpeed, "sail eval");
     else if (!e->delays_ms.empty())
       RunSweep(*e, eval::Sweep::Setting::kDelay, "sail eval");
+    else if (teb_sweep)
+      RunSweep(*e, eval::Sweep::Setting::kTebPos, "sail eval");
     else
       RunEval(*e, "sail eval");
   });
@@ -410,13 +544,17 @@ void RegisterEvalCommands(CLI::App& app) {
       ->default_str("out/demo/<task>_c<speed>_<delay>ms");
   demo->callback([d, world, demo] {
     EvalOptions o = *d;
+    o.config.protocol = eval::LoadProtocol(o.protocol);
     o.tasks = *world == "dual_ur5_serve" ? "bimanual_serve" : *world;
     // Without --out, each (task, speed, delay) its own directory: a rerun of
     // the same demo resumes it, another setting never meets its records.
     if (demo->count("--out") == 0) {
       char dir[96];
-      std::snprintf(dir, sizeof dir, "/%s_c%.2f_%.0fms", o.tasks.c_str(), o.config.speed,
-                    o.delay_ms);
+      if (o.config.protocol.name == "fixed-delay")
+        std::snprintf(dir, sizeof dir, "/%s_c%.2f_%.0fms", o.tasks.c_str(), o.config.speed,
+                      o.delay_ms);
+      else
+        std::snprintf(dir, sizeof dir, "/%s_%s", o.tasks.c_str(), o.config.protocol.name.c_str());
       o.out += dir;
     }
     RunEval(o, "sail demo: DP-Fast vs SAIL on " + o.tasks);

@@ -2,6 +2,7 @@
 // or as the DDS client of a running `sail server`, run by one of the paper's
 // methods (DP, DP-Fast, SAIL and its ablations); reports success, time,
 // guidance and exhaustion.
+#include <cmath>
 #include <cstdio>
 
 #include "cli/commands.h"
@@ -10,6 +11,7 @@
 #include "sail/common/latency.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
+#include "sail/eval/protocol.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/dds_episode.h"
 #include "sail/rollout/policy_rollout.h"
@@ -23,12 +25,15 @@ struct RolloutOptions {
   uint64_t first_seed = 1000;
   double speed = 0.5;
   double delay_ms = 0.0;
+  int delay_actions = -1;  // < 0: the protocol's
+  std::string protocol = "fixed-delay";
+  eval::GuidanceOverride guidance;
   std::string delay_jitter;
   std::string latency_file;
   bool measured_delay = false;
   bool realtime = false;
-  int action_steps = 8;
-  std::string gain;  // empty: the method's
+  int action_steps = -1;  // < 0: the protocol's
+  std::string gain;       // empty: the method's
   bool trace = false;
   std::string transport = "process";
   int domain = -1;
@@ -74,8 +79,10 @@ void RunRollout(const RolloutOptions& o) {
   }
   rollout::RobotEpisode& ep = *episode;
   rollout::PolicyRolloutOptions opts;
-  opts.method = client::MethodByName(o.method, o.speed);
-  opts.method.action_steps = o.action_steps;
+  const eval::EvalProtocol protocol = eval::LoadProtocol(o.protocol);
+  opts.method = eval::MethodFor(protocol, o.guidance, task, o.method, o.speed);
+  if (o.action_steps >= 0) opts.method.action_steps = o.action_steps;
+  opts.delay_actions = o.delay_actions >= 0 ? o.delay_actions : protocol.delay_actions;
   if (!o.gain.empty()) {
     opts.method.gains = o.gain;
     opts.method.feed_forward = o.gain != "teleop";
@@ -134,10 +141,14 @@ void RunRollout(const RolloutOptions& o) {
   bar.Finish();
   const double n = std::max(1, o.seeds);
   std::printf(
-      "%s: method %s, policy %s, c %.2f, delay %.0f ms%s, gains %s: success %d/%d (%.0f%%), mean "
+      "%s: method %s, policy %s, c %.2f, delay %s%s, gains %s: success %d/%d (%.0f%%), mean "
       "time of successes %.2f s, mean c %.2f, guided %.0f%%, action exhaustions %d, inference "
       "%.1f ms\n",
-      task.c_str(), o.method.c_str(), o.policy.c_str(), o.speed, 1e3 * opts.inference_delay_s,
+      task.c_str(), o.method.c_str(), o.policy.c_str(), opts.method.speed.c_fast,
+      (opts.delay_actions > 0
+           ? std::to_string(opts.delay_actions) + " actions"
+           : std::to_string(static_cast<int>(std::lround(1e3 * opts.inference_delay_s))) + " ms")
+          .c_str(),
       opts.inference_jitter.is_zero()
           ? (opts.measured_delay ? " + measured" : "")
           : (" + jitter up to " +
@@ -148,8 +159,9 @@ void RunRollout(const RolloutOptions& o) {
       100 * guided / n, exhaustions, 1000 * infer / n);
   if (stale_guided > 0)
     std::printf(
-        "  %d guided chunks arrived more than H_c actions after their observation: their executed "
-        "actions were unguided (a measured delay longer than the guidance covers)\n",
+        "  %d guided chunks arrived after the action following their H_c conditioned ones was "
+        "due, so their executed actions were unguided (a measured delay longer than guidance "
+        "covers, or a chunk whose actions run faster than those of the plan it replaced)\n",
         stale_guided);
   // Over DDS: the last episode's latency per stream, as both sides measured it.
   if (dds_episode) {
@@ -199,11 +211,33 @@ void RegisterRolloutCommand(CLI::App& app) {
                 "--state-latency' (e.g. uniform_s=0.02 or histogram=<file>; no drops)");
   c->add_option("--delay-ms", o->delay_ms, "modelled sensing-to-action delay (sim time)")
       ->capture_default_str();
-  c->add_option("--action-steps", o->action_steps, "actions executed per chunk")
+  c->add_option("--delay-actions", o->delay_actions,
+                "the delay as the paper simulates it: a chunk arrives once the robot has "
+                "executed this many more actions (so it scales with c; instead of --delay-ms; "
+                "default: the protocol's, 0 for fixed-delay)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--protocol", o->protocol,
+                "fixed-delay, paper (the SAIL paper's simulation protocol for Lift, Can, Square "
+                "and Stack: a delay of 4 actions, every method executing meanwhile, the task's c, "
+                "SAIL's gains, CFG weight and tracking-error bounds; see sail eval --help) or a "
+                "protocol .yaml")
       ->capture_default_str();
-  c->add_option(
-      "--gain", o->gain,
-      "override the method's controller: teleop (low gain), high, sim, or a stiffness Kp");
+  c->add_option("--guidance-weight", o->guidance.weight,
+                "CFG weight w of a guided method (default: the protocol's, else 1)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--teb-pos-m", o->guidance.teb_pos_m,
+                "position tracking-error bound of error-adaptive guidance (default: the "
+                "protocol's, else 0.02)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--teb-ori-rad", o->guidance.teb_ori_rad,
+                "orientation tracking-error bound of error-adaptive guidance (default: the "
+                "protocol's, else 0.05)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--action-steps", o->action_steps,
+                "actions executed per chunk (default: the protocol's, 8)");
+  c->add_option("--gain", o->gain,
+                "override the method's controller: teleop (low gain), high, sim, a stiffness Kp "
+                "or Kp:damping_ratio (e.g. 3000:0.5)");
   c->add_flag("--trace", o->trace,
               "print every predicted chunk (time, newest observation, first and last action)");
   c->add_option("--transport", o->transport,

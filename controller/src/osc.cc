@@ -47,17 +47,25 @@ OscGains GainsByName(const std::string& name) {
   if (name == "teleop") return TeleopGains();
   if (name == "high") return HighGains();
   if (name == "sim") return SimHighGains();
-  double kp = 0;
-  size_t used = 0;
+  // "<Kp>" (critically damped) or "<Kp>:<damping ratio>".
+  const size_t colon = name.find(':');
+  const std::string kp_text = name.substr(0, colon);
+  const std::string zeta_text = colon == std::string::npos ? "1" : name.substr(colon + 1);
+  double kp = 0, zeta = 0;
+  size_t kp_used = 0, zeta_used = 0;
   try {
-    kp = std::stod(name, &used);
+    kp = std::stod(kp_text, &kp_used);
+    zeta = std::stod(zeta_text, &zeta_used);
   } catch (const std::exception&) {
-    used = 0;
+    kp_used = zeta_used = 0;
   }
-  SAIL_THROW_UNLESS(used == name.size() && used > 0 && kp > 0 && std::isfinite(kp),
-                    "controller gains must be teleop, high, sim or a positive stiffness Kp, got '"
+  SAIL_THROW_UNLESS(kp_used == kp_text.size() && kp_used > 0 && kp > 0 && std::isfinite(kp) &&
+                        zeta_used == zeta_text.size() && zeta_used > 0 && zeta > 0 &&
+                        std::isfinite(zeta),
+                    "controller gains must be teleop, high, sim, a positive stiffness Kp or "
+                    "Kp:damping_ratio (e.g. 3000:0.5), got '"
                         << name << "'");
-  return OscGains::FromStiffness(kp, kp, 1.0);
+  return OscGains::FromStiffness(kp, kp, zeta);
 }
 
 Eigen::Vector3d OrientationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {

@@ -65,9 +65,11 @@ double SecondsSince(Clock::time_point t) {
 // of each checkpoint it needs by action source.
 nlohmann::json JobSpec(const EvalConfig& c, const detail::Job& j,
                        const std::map<std::string, std::string>& digests) {
-  return {{"task", j.task},       {"method", j.method},         {"scenario", j.scenario},
-          {"trial", j.trial},     {"tasks", c.tasks},           {"speed", c.speed},
-          {"delay_s", c.delay_s}, {"first_seed", c.first_seed}, {"checkpoints", digests}};
+  return {{"task", j.task},         {"method", j.method},
+          {"scenario", j.scenario}, {"trial", j.trial},
+          {"tasks", c.tasks},       {"speed", c.speed},
+          {"delay_s", c.delay_s},   {"first_seed", c.first_seed},
+          {"checkpoints", digests}, {"protocol", ToJson(c.protocol, c.guidance)}};
 }
 
 // ---------------------------------------------------------------- worker
@@ -92,6 +94,7 @@ class JobRunner {
       e.speed = s.at("speed");
       e.delay_s = s.at("delay_s");
       e.first_seed = s.at("first_seed");
+      if (s.contains("protocol")) e.protocol = ProtocolFromJson(s.at("protocol"), &e.guidance);
     } catch (const nlohmann::json::exception& ex) {
       SAIL_THROW("not a job specification (" << ex.what() << ")");
     }
@@ -103,7 +106,7 @@ class JobRunner {
     e.transport = "dds";
     CheckDigests(e, job.task, s.value("checkpoints", nlohmann::json::object()));
     const std::string setting =
-        nlohmann::json{s["tasks"], s["speed"], s["delay_s"], s["first_seed"]}.dump();
+        nlohmann::json{s["tasks"], s["speed"], s["delay_s"], s["first_seed"], s["protocol"]}.dump();
     if (!worker_ || setting != setting_) {
       worker_.reset();
       worker_ = std::make_unique<detail::Worker>(e, 0);

@@ -114,6 +114,7 @@ nlohmann::json ResultSettings(const EvalConfig& c) {
       }
   return {{"speed", c.speed},
           {"delay_s", c.delay_s},
+          {"protocol", ToJson(c.protocol, c.guidance)},
           {"first_seed", c.first_seed},
           {"checkpoints", checkpoints}};
 }
@@ -139,7 +140,13 @@ nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohman
                       path << ": no '" << key << "' (not a settings file?)");
     if (recorded.at(key) != now.at(key)) differs(key, recorded.at(key), now.at(key));
   }
+  // Settings files from before protocols were recorded with fixed-delay.
+  const nlohmann::json protocol =
+      recorded.value("protocol", ToJson(FixedDelayProtocol(), GuidanceOverride{}));
+  if (now.contains("protocol") && protocol != now.at("protocol"))
+    differs("protocol", protocol, now.at("protocol"));
   nlohmann::json merged = recorded;
+  if (now.contains("protocol")) merged["protocol"] = now.at("protocol");
   nlohmann::json& checkpoints = merged["checkpoints"];
   for (const auto& [name, digest] : now.at("checkpoints").items()) {
     if (!checkpoints.contains(name))
@@ -291,7 +298,7 @@ using detail::Job;
 // into <video_dir>/VideoName and its strip into <video_dir>/FilmStripName.
 void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string& method,
                  const std::string& video_dir) {
-  const client::MethodSpec m = client::MethodByName(method, c.speed);
+  const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   const std::unique_ptr<policy::Policy> pi =
       policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
@@ -314,12 +321,11 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
 }
 
 // Records of another setting in the results file are refused before
-// anything is touched; then the settings file names every checkpoint used.
-// Returns the digests of this run's checkpoints by "<task>_<source>".
-std::map<std::string, std::string> CheckAndWriteSettings(const EvalConfig& c) {
+// anything is touched. Returns the settings to write: the recorded ones
+// with this run's further checkpoints.
+nlohmann::json CheckedSettings(const EvalConfig& c, const nlohmann::json& now) {
   const std::string path = SettingsPathFor(c.results_path);
-  nlohmann::json settings = ResultSettings(c);
-  const auto digests = settings.at("checkpoints").get<std::map<std::string, std::string>>();
+  nlohmann::json settings = now;
   if (std::filesystem::exists(c.results_path) && std::filesystem::exists(path)) {
     std::ifstream in(path);
     nlohmann::json recorded;
@@ -330,6 +336,12 @@ std::map<std::string, std::string> CheckAndWriteSettings(const EvalConfig& c) {
     }
     settings = MergeResultSettings(recorded, settings, path);
   }
+  return settings;
+}
+
+// The settings file names every checkpoint used.
+void WriteSettings(const EvalConfig& c, const nlohmann::json& settings) {
+  const std::string path = SettingsPathFor(c.results_path);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
@@ -337,10 +349,23 @@ std::map<std::string, std::string> CheckAndWriteSettings(const EvalConfig& c) {
     SAIL_THROW_UNLESS(out.good(), "eval: cannot write " << tmp);
   }
   std::filesystem::rename(tmp, path);
-  return digests;
 }
 
 }  // namespace
+
+void CheckEvaluation(const EvalConfig& c) {
+  for (const std::string& task : c.tasks)
+    for (const std::string& method : c.methods) {
+      const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
+      const std::unique_ptr<policy::Policy> pi =
+          policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
+      try {
+        rollout::CheckRolloutOptions(m, pi->config(), detail::OptionsFor(c, m, 0));
+      } catch (const Error& e) {
+        SAIL_THROW("eval: " << task << " / " << method << ": " << e.what());
+      }
+    }
+}
 
 std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
                                          const std::function<void(const EvalProgress&)>& progress,
@@ -352,8 +377,12 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
       !c.remote || c.eval_security_dir.empty() || c.eval_domain <= protocol::kMaxSecuredDomainId,
       "eval: a secured evaluation channel needs --eval-domain <= " << protocol::kMaxSecuredDomainId
                                                                    << ", got " << c.eval_domain);
-  for (const auto& m : c.methods) client::MethodByName(m, c.speed);  // unknown names fail here
-  const std::map<std::string, std::string> digests = CheckAndWriteSettings(c);
+  const nlohmann::json now = ResultSettings(c);
+  const nlohmann::json settings = CheckedSettings(c, now);
+  CheckEvaluation(c);
+  WriteSettings(c, settings);
+  // This run's checkpoint digests by "<task>_<source>".
+  const auto digests = now.at("checkpoints").get<std::map<std::string, std::string>>();
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.
   size_t complete_bytes = 0;

@@ -131,12 +131,28 @@ bool DependsOnSpeed(const std::string& method) {
 }
 
 bool RunsAtEveryValue(const Sweep& sweep, const std::string& method) {
-  return sweep.setting == Sweep::Setting::kDelay || DependsOnSpeed(method);
+  switch (sweep.setting) {
+    case Sweep::Setting::kDelay:
+      return true;
+    case Sweep::Setting::kTebPos:
+      return client::MethodByName(method).guidance.weight > 0;
+    case Sweep::Setting::kSpeed:
+      break;
+  }
+  return DependsOnSpeed(method);
 }
 
 std::string SweepLabel(const Sweep& sweep, size_t k) {
   const double v = sweep.values.at(k);
-  return sweep.setting == Sweep::Setting::kSpeed ? "c = " + Fmt("%.2f", v) : Fmt("%.0f ms", v);
+  switch (sweep.setting) {
+    case Sweep::Setting::kSpeed:
+      return "c = " + Fmt("%.2f", v);
+    case Sweep::Setting::kTebPos:
+      return "TEB " + Fmt("%.3f m", v);
+    case Sweep::Setting::kDelay:
+      break;
+  }
+  return Fmt("%.0f ms", v);
 }
 
 std::string SweepTable(const Sweep& sweep) {

@@ -76,7 +76,8 @@ rollout::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::Meth
                                          int trial) {
   rollout::PolicyRolloutOptions o;
   o.method = m;
-  o.inference_delay_s = c.delay_s;
+  o.inference_delay_s = c.protocol.delay_actions > 0 ? 0.0 : c.delay_s;
+  o.delay_actions = c.protocol.delay_actions;
   o.record = true;
   o.trial = static_cast<uint64_t>(trial);
   return o;
@@ -90,7 +91,7 @@ Worker::Worker(EvalConfig c, int index) : c_(std::move(c)), index_(index) {
 }
 
 EpisodeRecord Worker::Run(const Job& j) {
-  const client::MethodSpec m = client::MethodByName(j.method, c_.speed);
+  const client::MethodSpec m = MethodFor(c_.protocol, c_.guidance, j.task, j.method, c_.speed);
   policy::Policy* pi = PolicyFor(j.task, m.action_source);
   rollout::PolicyRolloutOptions o = OptionsFor(c_, m, j.trial);
   if (m.bid.samples >= 2) o.bid_weak = PolicyFor(j.task, WeakSource(m));

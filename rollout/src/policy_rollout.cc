@@ -18,6 +18,15 @@ namespace {
 
 constexpr double kEps = 1e-9;
 
+// The delay the schedule plans for before anything is measured: the
+// modelled one (a delay in actions, at c_fast) and the jitter's bound.
+double PlannedDelay(const PolicyRolloutOptions& o, const client::MethodSpec& m) {
+  const double modelled_s =
+      o.delay_actions > 0 ? o.delay_actions * client::IntervalFor(m.speed.c_fast, kDemoPeriodS, 0.0)
+                          : o.inference_delay_s;
+  return modelled_s + LatencyPlanningBound(o.inference_jitter);
+}
+
 // The policy's observation row: its keys, concatenated in layout order.
 Eigen::VectorXd ObservationRow(const ObservationKeys& keys, const policy::PolicyLayout& l) {
   Eigen::VectorXd row(l.obs_dim);
@@ -55,7 +64,7 @@ class Runner {
         layout_(pi->layout()),
         scheduler_(client::ScheduleConfig{ep->num_arms(), kDemoPeriodS, m_.placement, 0.25}) {
     const policy::PolicyConfig& c = pi->config();
-    planned_delay_s_ = o.inference_delay_s + LatencyPlanningBound(o.inference_jitter);
+    planned_delay_s_ = PlannedDelay(o, m_);
     delta_lb_s_ = m_.bound_interval
                       ? client::IntervalLowerBound(planned_delay_s_, c.pred_horizon, c.cond_horizon)
                       : 0.0;
@@ -88,6 +97,7 @@ class Runner {
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
+  double DelayOfActions(double t_obs_s) const;
   bool ReachedPoses() const { return layout_.action_source == "reached"; }
   double FirstInterval(double interval_s) const;
   std::vector<client::ControlTarget> Targets(double now) const;
@@ -149,6 +159,19 @@ double Runner::HistoryInterval(double now) const {
 // (ActionScheduler): the chunk's action 0 is due that much after t_obs. A
 // commanded pose is due at it.
 double Runner::FirstInterval(double interval_s) const { return ReachedPoses() ? interval_s : 0.0; }
+
+// The time the robot takes for the next options.delay_actions actions of
+// its plan after t_obs (past the plan's end, at the interval in effect).
+double Runner::DelayOfActions(double t_obs_s) const {
+  int n = 0;
+  double last_s = t_obs_s;
+  for (const client::ScheduledAction& a : scheduler_.plan()) {
+    if (a.chunk < 0 || a.t_s <= t_obs_s + kEps) continue;
+    last_s = a.t_s;
+    if (++n == o_.delay_actions) return last_s - t_obs_s;
+  }
+  return last_s - t_obs_s + (o_.delay_actions - n) * HistoryInterval(last_s);
+}
 
 bool Runner::ShouldObserve(double now) const {
   if (worker_.valid()) return false;  // one inference at a time
@@ -257,7 +280,7 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
   // When the chunk arrives: the modelled delay, drawn jitter or the
   // measured time (real time: it is back now, the injected part comes on
   // top); never before an earlier chunk (chunks arrive in order).
-  double delay_s = o_.inference_delay_s;
+  double delay_s = o_.delay_actions > 0 ? DelayOfActions(p.t_obs_s) : o_.inference_delay_s;
   if (jitter_) delay_s += jitter_->Next().delay_s;
   if (o_.measured_delay && !o_.async_inference) {
     delay_s += wall_s;
@@ -265,8 +288,7 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
     // next request and intervals already (requests may overlap here, so
     // the paper's bound is for the delay itself).
     measured_max_s_ = std::max(measured_max_s_, wall_s);
-    planned_delay_s_ =
-        o_.inference_delay_s + LatencyPlanningBound(o_.inference_jitter) + measured_max_s_;
+    planned_delay_s_ = PlannedDelay(o_, m_) + measured_max_s_;
     if (m_.bound_interval)
       delta_lb_s_ = client::IntervalLowerBound(planned_delay_s_, pi_->config().pred_horizon,
                                                pi_->config().cond_horizon);
@@ -278,8 +300,7 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
     // chunk must last two delays past its H_c conditioning actions, and the
     // paper's bound is taken for twice the delay.
     measured_max_s_ = std::max(measured_max_s_, now - p.t_obs_s);
-    planned_delay_s_ =
-        o_.inference_delay_s + LatencyPlanningBound(o_.inference_jitter) + measured_max_s_;
+    planned_delay_s_ = PlannedDelay(o_, m_) + measured_max_s_;
     if (m_.bound_interval)
       delta_lb_s_ = client::IntervalLowerBound(2 * planned_delay_s_, pi_->config().pred_horizon,
                                                pi_->config().cond_horizon);
@@ -346,10 +367,18 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
                : f.intervals_s[std::min(static_cast<size_t>(j - 1), f.intervals_s.size() - 1)]));
   }
   // SAIL observes again after action_steps intervals, or earlier so that the
-  // next chunk arrives while H_c actions of this one remain.
+  // next chunk arrives while H_c actions of this one remain. A delay in
+  // actions lasts as long as this chunk's next ones.
+  double plan_delay_s = planned_delay_s_;
+  if (o_.delay_actions > 0) {
+    plan_delay_s -= o_.delay_actions * client::IntervalFor(m_.speed.c_fast, kDemoPeriodS, 0.0);
+    for (int k = 0; k < o_.delay_actions; ++k)
+      plan_delay_s += f.intervals_s[std::min<size_t>(static_cast<size_t>(m_.action_steps + k),
+                                                     f.intervals_s.size() - 1)];
+  }
   next_obs_s_ =
       client::NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
-                                  planned_delay_s_, ep_->control_dt_s());
+                                  plan_delay_s, ep_->control_dt_s());
   return f;
 }
 
@@ -501,6 +530,14 @@ void CheckGuidanceReachesExecution(const client::MethodSpec& m, const policy::Po
 
 }  // namespace
 
+void CheckRolloutOptions(const client::MethodSpec& m, const policy::PolicyConfig& c,
+                         const PolicyRolloutOptions& o) {
+  SAIL_THROW_UNLESS(o.delay_actions >= 0 && o.delay_actions < c.pred_horizon,
+                    "policy rollout: a delay of " << o.delay_actions << " actions must be in [0, "
+                                                  << c.pred_horizon << ") (H_p)");
+  CheckGuidanceReachesExecution(m, c, PlannedDelay(o, m));
+}
+
 policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
                                  const std::string& task) {
   return LayoutFromKeys(ObserveKeys(world, nullptr), world.name(), world.num_robots(), config,
@@ -534,8 +571,7 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "method '" << m.name << "': BID compares absolute poses with 2-64 samples, got "
                                << m.bid.samples << " samples of " << m.action_source << " actions");
   if (o.bid_weak) policy::CheckLayoutMatches(o.bid_weak->layout(), pi->layout());
-  CheckGuidanceReachesExecution(m, pi->config(),
-                                o.inference_delay_s + LatencyPlanningBound(o.inference_jitter));
+  CheckRolloutOptions(m, pi->config(), o);
   SAIL_THROW_UNLESS(!o.async_inference || ep->sim_world() == nullptr,
                     "policy rollout: asynchronous inference is for a real-time robot (a served "
                     "world with a real-time clock); in process the world waits for the policy");

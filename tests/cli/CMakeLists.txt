@@ -136,3 +136,61 @@ set_tests_properties(cli.eval_delay_sweep_outputs PROPERTIES DEPENDS cli.eval_de
   FIXTURES_REQUIRED eval_delay_sweep LABELS integration)
 add_test(NAME cli.eval_two_sweeps COMMAND sail eval --speeds 0.5 --delays-ms 0)
 set_tests_properties(cli.eval_two_sweeps PROPERTIES PASS_REGULAR_EXPRESSION "one setting at a time" LABELS unit)
+
+# A --teb-pos-m list sweeps guidance's tracking-error bound: the guided
+# method at each bound, dp once.
+set(teb_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_teb_sweep)
+add_test(NAME cli.eval_teb_sweep_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${teb_dir})
+set_tests_properties(cli.eval_teb_sweep_clean PROPERTIES FIXTURES_SETUP eval_teb_sweep LABELS integration)
+add_test(NAME cli.eval_teb_sweep
+         COMMAND sail eval --tasks lift --methods dp,sail --scenarios 1 --teb-pos-m 0.01,0.04
+                 --transport process --workers 1 --no-video
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${teb_dir})
+set_tests_properties(cli.eval_teb_sweep PROPERTIES FIXTURES_REQUIRED eval_teb_sweep
+  PASS_REGULAR_EXPRESSION "\\| method \\| TEB 0.010 m SR \\| TPR \\| TEB 0.040 m SR \\| TPR \\|\n\\| --- \\| --- \\| --- \\| --- \\| --- \\|\n\\| dp \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|\n\\| sail \\| [01]/1 \\| [-0-9.]+ \\| [01]/1 \\| [-0-9.]+ \\|"
+  LABELS integration)
+add_test(NAME cli.eval_teb_sweep_outputs
+         COMMAND ${CMAKE_COMMAND} -E cat ${teb_dir}/teb_sweep.md ${teb_dir}/teb0.010m/results.jsonl
+                 ${teb_dir}/teb0.040m/results.jsonl ${teb_dir}/teb0.040m/results.settings.json
+                 ${teb_dir}/tpr_vs_teb_lift.png)
+set_tests_properties(cli.eval_teb_sweep_outputs PROPERTIES DEPENDS cli.eval_teb_sweep
+  FIXTURES_REQUIRED eval_teb_sweep PASS_REGULAR_EXPRESSION "\"teb_pos_m\": 0.04"
+  LABELS integration)
+
+# The paper's protocol on Lift: a delay of 4 actions, per task c and gains.
+set(paper_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_paper)
+add_test(NAME cli.eval_paper_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${paper_dir})
+set_tests_properties(cli.eval_paper_clean PROPERTIES FIXTURES_SETUP eval_paper LABELS integration)
+add_test(NAME cli.eval_paper
+         COMMAND sail eval --protocol paper --tasks lift --methods dp,sail --scenarios 1
+                 --transport process --workers 1 --no-video
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${paper_dir})
+set_tests_properties(cli.eval_paper PROPERTIES FIXTURES_REQUIRED eval_paper
+  PASS_REGULAR_EXPRESSION "\\| dp \\| [01]/1 \\|.*\\| sail \\| [01]/1 \\|" LABELS integration)
+add_test(NAME cli.eval_paper_report COMMAND ${CMAKE_COMMAND} -E cat ${paper_dir}/report.md)
+set_tests_properties(cli.eval_paper_report PROPERTIES DEPENDS cli.eval_paper
+  FIXTURES_REQUIRED eval_paper
+  PASS_REGULAR_EXPRESSION "the paper protocol .*the delay is the 4 actions.* lift c 0.20, SAIL gains 3000:0.5, CFG w 1.0, TEB 0.020 m / 0.050 rad"
+  LABELS integration)
+# Tasks the paper has no values for, and a run whose delay leaves SAIL's
+# guided actions stale, are refused before any episode.
+add_test(NAME cli.eval_paper_unknown_task
+         COMMAND sail eval --protocol paper --tasks stacking_cups --methods sail --scenarios 1
+                 --transport process --workers 1 --no-video --out ${paper_dir}/cups)
+set_tests_properties(cli.eval_paper_unknown_task PROPERTIES
+  PASS_REGULAR_EXPRESSION "protocol 'paper' has no settings for task 'stacking_cups'" LABELS unit)
+add_test(NAME cli.eval_stale_guidance
+         COMMAND sail eval --tasks lift --methods sail --scenarios 1 --speed 0.25 --delay-ms 100
+                 --transport process --workers 1 --no-video --out ${paper_dir}/stale)
+set_tests_properties(cli.eval_stale_guidance PROPERTIES
+  PASS_REGULAR_EXPRESSION "lift / sail: method 'sail': the planned delay of 100 ms spans 8 action intervals"
+  LABELS unit)
+add_test(NAME cli.eval_delay_sweep_stale_guidance
+         COMMAND sail eval --tasks lift --methods dp,sail --scenarios 1 --delays-ms 0,200
+                 --transport process --workers 1 --no-video --out ${paper_dir}/stale_sweep)
+set_tests_properties(cli.eval_delay_sweep_stale_guidance PROPERTIES
+  PASS_REGULAR_EXPRESSION "spans 8 action intervals" FAIL_REGULAR_EXPRESSION "eval \\["
+  LABELS unit)
+add_test(NAME cli.eval_bad_protocol COMMAND sail eval --protocol papre --out ${paper_dir}/bad)
+set_tests_properties(cli.eval_bad_protocol PROPERTIES
+  PASS_REGULAR_EXPRESSION "protocol 'papre': no file .*known: fixed-delay, paper" LABELS unit)

@@ -178,5 +178,18 @@ TEST(Gains, CriticalDampingFromStiffness) {
   EXPECT_NEAR(TeleopGains().kv_rot.x(), 31.62, 0.01);  // the paper's 31.6
 }
 
+TEST(Gains, ByNameIncludingAStiffnessWithADampingRatio) {
+  EXPECT_NEAR(GainsByName("1000").kv_pos.x(), 2 * std::sqrt(1000.0), 1e-9);
+  // The paper's Lift: Kp 3000, damping ratio 0.5, on position and rotation.
+  const OscGains lift = GainsByName("3000:0.5");
+  EXPECT_DOUBLE_EQ(lift.kp_pos.x(), 3000);
+  EXPECT_DOUBLE_EQ(lift.kp_rot.z(), 3000);
+  EXPECT_NEAR(lift.kv_pos.y(), std::sqrt(3000.0), 1e-9);
+  EXPECT_EQ(GainsByName("teleop").kp_pos, TeleopGains().kp_pos);
+  for (const char* bad :
+       {"", "fast", "-5", "3000:", ":0.5", "3000:0", "3000:x", "3000:0.5:1", "nan", "3000:inf"})
+    EXPECT_THROW(GainsByName(bad), Error) << "'" << bad << "'";
+}
+
 }  // namespace
 }  // namespace sail::controller

@@ -484,6 +484,47 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   EXPECT_THROW(RunPolicyEpisode(&ep, &slow, 4, strict), Error);
 }
 
+// The paper's simulated delay: a chunk arrives once the robot has executed
+// the next 4 actions of its plan, so the delay scales with the speed.
+TEST(SailRollout, ADelayInActionsLastsAsLongAsTheRobotsNextActions) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
+  policy::PolicyConfig config;
+  config.obs_keys = {"robot0_eef_pos", "object"};
+  config.action_source = "reached";
+  DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
+  PolicyRolloutOptions o;
+  o.method = client::MethodByName("sail_no_as", 0.5);  // 25 ms intervals throughout
+  o.delay_actions = 4;
+  o.inference_delay_s = 1.0;  // not used with a delay in actions
+  o.record = true;
+  const PolicyRolloutResult r = RunPolicyEpisode(&ep, &oracle, 4, o);
+  EXPECT_TRUE(r.success);
+  ASSERT_GE(r.chunks.size(), 5u);
+  for (const ChunkRecord& c : r.chunks) EXPECT_NEAR(c.t_arrive_s - c.t_obs_s, 0.1, 1e-9);
+  EXPECT_EQ(r.schedule.exhaustions, 0);
+  EXPECT_EQ(r.stale_guided_inferences, 0);  // 4 actions: as many as guidance conditions on
+  EXPECT_GT(r.guided_inferences, r.inferences / 2);
+  // Observed every 8 actions, each chunk's executed part starting after the
+  // 4 its guidance covered.
+  for (size_t k = 1; k < r.chunks.size(); ++k)
+    EXPECT_NEAR(r.chunks[k].t_obs_s - r.chunks[k - 1].t_obs_s, 0.2, 0.0025) << k;
+  // Diffusion Policy placed latency-aware (as in the paper's simulation):
+  // at c = 1 the delay is 4 intervals of 50 ms, and it never waits.
+  LineByProgress line = LiftScripted<LineByProgress>(&ep, 3, "commanded");
+  PolicyRolloutOptions dp;
+  dp.method.placement = client::ChunkPlacement::kLatencyAware;
+  dp.delay_actions = 4;
+  dp.record = true;
+  const PolicyRolloutResult d = RunPolicyEpisode(&ep, &line, 3, dp);
+  ASSERT_GE(d.chunks.size(), 3u);
+  for (const ChunkRecord& c : d.chunks) EXPECT_NEAR(c.t_arrive_s - c.t_obs_s, 0.2, 1e-9);
+  EXPECT_EQ(d.schedule.exhaustions, 0);
+  // More than H_p actions of delay is refused.
+  dp.delay_actions = 16;
+  EXPECT_THROW(RunPolicyEpisode(&ep, &line, 3, dp), Error);
+}
+
 // Guidance conditions a chunk's first H_c actions. At c 0.25 a 100 ms delay
 // spans 8 intervals of 12.5 ms: those actions would all be past on arrival.
 TEST(SailRollout, RefusesADelayThatLeavesTheGuidedActionsStale) {

@@ -39,8 +39,9 @@ struct OscGains {
 OscGains TeleopGains();   // low gain: the controller demonstrations were recorded with
 OscGains HighGains();     // SAIL's execution controller (300/400)
 OscGains SimHighGains();  // simulated benchmark (Stack / Mug Cleanup): Kp 2000, damping 0.75
-// "teleop", "high", "sim", or a stiffness Kp (N/m and Nm/rad, critically
-// damped). Throws sail::Error for anything else.
+// "teleop", "high", "sim", a stiffness Kp (N/m and Nm/rad, critically
+// damped) or "Kp:zeta" with a damping ratio zeta (e.g. "3000:0.5", the
+// paper's Lift). Throws sail::Error for anything else.
 OscGains GainsByName(const std::string& name);
 
 struct OscLimits {

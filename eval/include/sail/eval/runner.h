@@ -23,6 +23,7 @@
 
 #include "sail/client/method.h"
 #include "sail/eval/metrics.h"
+#include "sail/eval/protocol.h"
 
 namespace sail::eval {
 
@@ -32,8 +33,13 @@ struct EvalConfig {
   int scenarios = 5;  // world seeds first_seed, first_seed + 1, ...
   int trials = 1;     // policy-noise seeds per scenario
   uint64_t first_seed = 1000;
-  double speed = 0.5;    // c of dp_fast, c_fast of SAIL
-  double delay_s = 0.1;  // modelled sensing-to-action delay (sim time)
+  double speed = 0.5;    // c of dp_fast, c_fast of SAIL (a protocol may set it per task)
+  double delay_s = 0.1;  // modelled sensing-to-action delay (sim time; unused when the
+                         // protocol gives the delay in actions)
+  // How every method runs per task (protocol.h; default fixed-delay), and
+  // overrides of the guided methods' guidance.
+  EvalProtocol protocol;
+  GuidanceOverride guidance;
   // Checkpoints: <policies_dir>/<task>_<action source>/ (policy.json + model.pt).
   std::string policies_dir = "policy/checkpoints";
   std::string results_path = "eval_results.jsonl";
@@ -79,8 +85,9 @@ EpisodeRecord FromJsonLine(const std::string& line);
 std::vector<EpisodeRecord> LoadResults(const std::string& path);
 
 // What a results file's records depend on besides their own fields: speed,
-// delay, first seed and the digest (remote.h) of every checkpoint the
-// configured (task, method) pairs use, as JSON. Written beside the results
+// delay, protocol and guidance overrides, first seed and the digest
+// (remote.h) of every checkpoint the configured (task, method) pairs use,
+// as JSON. Written beside the results
 // (SettingsPathFor) by RunEvaluation.
 nlohmann::json ResultSettings(const EvalConfig& config);
 // <results without extension>.settings.json
@@ -92,6 +99,13 @@ std::string SettingsPathFor(const std::string& results_path);
 // methods or tasks). Returns `recorded` with `now`'s further checkpoints.
 nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohmann::json& now,
                                    const std::string& path);
+
+// Refuses an evaluation that cannot run as configured, before any episode:
+// unknown methods, tasks the protocol requires but lacks, missing
+// checkpoints, and a guided method whose delay spans more than its
+// policy's H_c intervals (rollout::CheckRolloutOptions). Throws sail::Error
+// naming the task and method.
+void CheckEvaluation(const EvalConfig& config);
 
 struct EvalProgress {
   int done = 0, total = 0;
@@ -150,15 +164,19 @@ bool DependsOnSpeed(const std::string& method);
 // or the modelled sensing-to-action delay in ms (every method at every
 // delay). summaries[task][method][k] is the method's summary at values[k].
 struct Sweep {
-  enum class Setting { kSpeed, kDelay };
+  // The speed factor c, the delay in ms, or guidance's position bound (TEB)
+  // in metres.
+  enum class Setting { kSpeed, kDelay, kTebPos };
   Setting setting = Setting::kSpeed;
-  std::vector<double> values;  // c, or the delay in ms
+  std::vector<double> values;
   std::vector<std::string> tasks, methods;
   std::map<std::string, std::map<std::string, std::vector<Summary>>> summaries;
 };
-// Whether `method` runs at every value of the sweep (else once, at the first).
+// Whether `method` runs at every value of the sweep (else once, at the
+// first): every method for the delay, those that depend on c for the
+// speed, those that guide for the tracking-error bound.
 bool RunsAtEveryValue(const Sweep& sweep, const std::string& method);
-// The label of values[k]: "c = 0.50" or "100 ms".
+// The label of values[k]: "c = 0.50", "100 ms" or "TEB 0.020 m".
 std::string SweepLabel(const Sweep& sweep, size_t k);
 // Per task: rows = methods, columns = values, each "SR successes/episodes,
 // TPR" (Markdown).

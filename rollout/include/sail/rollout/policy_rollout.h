@@ -28,6 +28,12 @@ namespace sail::rollout {
 struct PolicyRolloutOptions {
   client::MethodSpec method = client::MethodByName("dp");
   double inference_delay_s = 0.0;  // modelled sensing-to-action delay, sim time
+  // > 0: the paper's simulated delay instead (its appendix: "4 more actions
+  // while inference is running"): a chunk arrives once the robot has
+  // executed this many more actions of its plan, at whatever intervals they
+  // have (past the plan's end, the interval in effect), so the delay
+  // scales with the speed. Jitter and a measured delay still add to it.
+  int delay_actions = 0;
   // Drawn per inference on top of inference_delay_s, from the episode seed
   // and trial (fixed part, jitter; drops are refused: a late chunk is a
   // delay, not a loss). The scheduler plans with inference_delay_s +
@@ -89,7 +95,9 @@ struct PolicyRolloutResult {
   // Guided chunks that arrived so late that the action after their H_c
   // conditioned ones was already past: the executed part was unguided.
   // RunPolicyEpisode refuses a planned delay that would do this; a measured
-  // (real-time) delay can still.
+  // (real-time) delay can still, and so can a chunk whose actions run
+  // faster than those of the plan it replaces (its critical head disagrees
+  // about the actions executed during the delay: times count from t_obs).
   int stale_guided_inferences = 0;
   double mean_inference_s = 0.0;   // wall clock per Predict
   double mean_speed_factor = 1.0;  // time-average of the executed c_t
@@ -111,6 +119,14 @@ struct PolicyRolloutResult {
 // (LocalEpisode) or across the topic contract (DdsEpisode).
 PolicyRolloutResult RunPolicyEpisode(RobotEpisode* episode, policy::Policy* policy, uint64_t seed,
                                      const PolicyRolloutOptions& options);
+
+// The checks RunPolicyEpisode makes of `method` and `options` against a
+// policy's config before an episode (the delay in actions, and guidance
+// that must reach the executed actions: a planned delay of more than H_c
+// intervals at the fastest speed is refused). Throws sail::Error saying
+// what would do instead.
+void CheckRolloutOptions(const client::MethodSpec& method, const policy::PolicyConfig& config,
+                         const PolicyRolloutOptions& options);
 
 // The layout a world offers a policy trained with `config` (keys and their
 // dimensions from a live observation, 10 action values per arm).
