@@ -41,6 +41,9 @@ TrainingSet Synthetic(const PolicyConfig& c) {
     DemoArrays d;
     d.obs = Eigen::MatrixXd::Random(100, 15);
     d.actions = Eigen::MatrixXd::Random(100, 10);
+    // The gripper column holds widths (a checkpoint lists them as its
+    // levels and refuses negative ones): open or closed.
+    d.actions.col(9) = (d.actions.col(9).array() > 0).cast<double>() * 0.08;
     d.critical = Eigen::VectorXd::Zero(100);
     demos.push_back(d);
   }
