@@ -4,6 +4,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -43,6 +44,8 @@ void RunCollect(const CollectOptions& o) {
   copts.cameras = o.cameras;
   std::unique_ptr<rollout::FrameSource> frames;
   if (!o.cameras.empty() || !o.video.empty()) frames = rollout::MakeFrameSource(episode.world());
+  if (const auto parent = std::filesystem::path(o.out).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
   dataset::DatasetWriter writer(o.out, rollout::EnvArgsJson(episode.world(), o.task, copts));
   // Ctrl-C finishes cleanly: the file keeps every demo written so far.
   std::signal(SIGINT, OnInterrupt);

@@ -1,13 +1,17 @@
 // `sail train`: a diffusion policy from a demonstration dataset, with a
-// progress bar, resumable checkpoints and a loss curve.
+// progress bar, resumable checkpoints and a learning curve (losses, and the
+// success of rollouts of the checkpoint every --rollout-every steps).
 #include <cstdio>
 #include <memory>
 
 #include "cli/commands.h"
+#include "sail/client/method.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
+#include "sail/rollout/local_episode.h"
+#include "sail/rollout/policy_rollout.h"
 
 namespace sail::cli {
 namespace {
@@ -18,7 +22,37 @@ struct TrainOptions {
   std::string init;  // checkpoint to fine-tune
   int steps = 0;     // override train_steps
   int batch = 0;     // override batch_size
+  // Rollouts for the learning curve (0: none).
+  int rollout_every = 0, rollout_episodes = 20;
+  uint64_t rollout_seed = 500;
+  std::string rollout_method;  // empty: by the policy's action source
+  double rollout_speed = 1.0, rollout_delay_ms = 0.0;
 };
+
+// The method a policy's rollouts use by default: Diffusion Policy (or the
+// baseline its labels belong to) at demo speed; SAIL for reached poses.
+std::string DefaultRolloutMethod(const std::string& action_source) {
+  if (action_source == "reached") return "sail";
+  if (action_source == "awe") return "awe";
+  if (action_source == "aggregated") return "aggregated_actions";
+  return "dp";
+}
+
+// Success rate of `episodes` in-process rollouts of the checkpoint in
+// `dir` on its task, seeds first_seed... (kept apart from the demos' seeds
+// and from the evaluation's, 1000 on).
+double RolloutSuccess(const std::string& dir, const TrainOptions& o, const std::string& method) {
+  const std::unique_ptr<policy::Policy> pi = policy::LoadPolicy(dir);
+  rollout::LocalEpisode ep(worlds::LoadWorldSpec(pi->layout().task), controller::TeleopGains());
+  rollout::PolicyRolloutOptions opts;
+  opts.method = client::MethodByName(method, o.rollout_speed);
+  opts.inference_delay_s = o.rollout_delay_ms / 1000.0;
+  int ok = 0;
+  for (int k = 0; k < o.rollout_episodes; ++k)
+    ok += rollout::RunPolicyEpisode(&ep, pi.get(), o.rollout_seed + static_cast<uint64_t>(k), opts)
+              .success;
+  return static_cast<double>(ok) / o.rollout_episodes;
+}
 
 void RunTrain(const TrainOptions& o) {
   policy::PolicyConfig config =
@@ -34,6 +68,25 @@ void RunTrain(const TrainOptions& o) {
       l.task.c_str(), data.demos().size(), data.train_windows().size(), data.val_windows().size(),
       l.obs_dim, l.action_dim, l.action_source.c_str(), l.cameras.size(),
       policy::CountParameters(config, l));
+  policy::TrainEvaluation evaluation;
+  std::string method;
+  if (o.rollout_every > 0) {
+    SAIL_THROW_UNLESS(l.cameras.empty(),
+                      "--rollout-every: rollouts in training are for low-dimensional policies");
+    SAIL_THROW_UNLESS(o.rollout_episodes >= 1, "--rollout-episodes must be >= 1");
+    method = o.rollout_method.empty() ? DefaultRolloutMethod(l.action_source) : o.rollout_method;
+    SAIL_THROW_UNLESS(
+        client::MethodByName(method, o.rollout_speed).action_source == l.action_source,
+        "--rollout-method " << method << " runs another action source than this " << l.action_source
+                            << " policy");
+    evaluation.every_steps = o.rollout_every;
+    evaluation.success = [&](const std::string& dir, int) {
+      return RolloutSuccess(dir, o, method);
+    };
+    std::printf("train: every %d steps, %d rollouts (%s, c %.2f, delay %.0f ms, seeds %llu..)\n",
+                o.rollout_every, o.rollout_episodes, method.c_str(), o.rollout_speed,
+                o.rollout_delay_ms, static_cast<unsigned long long>(o.rollout_seed));
+  }
   ProgressBar bar("train", config.train_steps, std::max(1, config.train_steps / 50));
   const policy::TrainResult r = policy::TrainPolicy(
       data, config, o.out, o.resume,
@@ -41,16 +94,23 @@ void RunTrain(const TrainOptions& o) {
         // A resumed run reports its first step after the checkpoint's.
         if (first && p.step > 10) bar.Resume(p.step - 10);
         first = false;
-        char status[128];
+        char status[160];
+        int at = 0;
         if (p.val_loss >= 0)
-          std::snprintf(status, sizeof status, "loss %.4f  val %.4f  lr %.2e", p.loss, p.val_loss,
-                        p.learning_rate);
+          at = std::snprintf(status, sizeof status, "loss %.4f  val %.4f  lr %.2e", p.loss,
+                             p.val_loss, p.learning_rate);
         else
-          std::snprintf(status, sizeof status, "loss %.4f  lr %.2e", p.loss, p.learning_rate);
+          at = std::snprintf(status, sizeof status, "loss %.4f  lr %.2e", p.loss, p.learning_rate);
+        if (p.success >= 0 && at > 0 && at < static_cast<int>(sizeof status))
+          std::snprintf(status + at, sizeof status - static_cast<size_t>(at), "  success %.2f",
+                        p.success);
         bar.Update(p.step, status);
       },
-      o.init);
+      o.init, evaluation);
   bar.Finish();
+  if (r.best_success >= 0)
+    std::printf("train: best rollouts %.2f at step %d -> %s/best\n", r.best_success, r.best_step,
+                r.checkpoint_dir.c_str());
   std::printf(
       "train: %d steps, final loss %.4f, validation %.4f, %.1f ms/step -> %s (loss.csv, "
       "loss.png)\n",
@@ -65,7 +125,9 @@ void RegisterTrainCommand(CLI::App& app) {
       "train",
       "Train a diffusion policy (ConditionalUnet1D, DDPM, future-action conditioning for "
       "classifier-free guidance, critical-action head) on a dataset from 'sail collect'. Writes "
-      "policy.json + model.pt (EMA weights), train_state.pt (for --resume), loss.csv, loss.png.");
+      "policy.json + model.pt (EMA weights), train_state.pt (for --resume), loss.csv and "
+      "loss.png (the learning curve: losses, and with --rollout-every the success of rollouts "
+      "of the checkpoint, the best one kept in best/).");
   c->add_option("--dataset", o->dataset, "dataset .hdf5")->required();
   c->add_option("--config", o->config,
                 "policy config YAML (default: the built-in defaults, "
@@ -77,6 +139,24 @@ void RegisterTrainCommand(CLI::App& app) {
                 "new optimiser and schedule; ignored when --resume finds a checkpoint in --out)");
   c->add_option("--steps", o->steps, "override train_steps");
   c->add_option("--batch", o->batch, "override batch_size");
+  c->add_option("--rollout-every", o->rollout_every,
+                "every this many steps, roll the checkpoint out on its task in process and plot "
+                "the success rate under the losses in loss.png (a success column in loss.csv); "
+                "the best checkpoint so far is kept in <out>/best/ (0: no rollouts)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--rollout-episodes", o->rollout_episodes, "rollouts each time")
+      ->capture_default_str();
+  c->add_option("--rollout-seed", o->rollout_seed,
+                "first scenario seed of the rollouts (apart from the demos' 0.. and the "
+                "evaluation's 1000..)")
+      ->capture_default_str();
+  c->add_option("--rollout-method", o->rollout_method,
+                "method of the rollouts (default: dp for commanded poses, sail for reached, awe "
+                "and aggregated_actions for theirs)");
+  c->add_option("--rollout-speed", o->rollout_speed, "their speed factor c")->capture_default_str();
+  c->add_option("--rollout-delay-ms", o->rollout_delay_ms, "their modelled delay")
+      ->capture_default_str();
   c->callback([o] { RunTrain(*o); });
 }
 

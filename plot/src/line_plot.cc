@@ -31,7 +31,9 @@ std::array<int, 3> SeriesColor(int i) {
   return colors[static_cast<size_t>(i) % 8];
 }
 
-void SavePlot(const LinePlot& p, const std::string& path) {
+namespace {
+
+cv::Mat Draw(const LinePlot& p) {
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   auto yv = [&](double y) { return p.log_y ? std::log10(y) : y; };
   for (const auto& s : p.series) {
@@ -100,6 +102,25 @@ void SavePlot(const LinePlot& p, const std::string& path) {
       legend_y += 20;
     }
   }
+  return img;
+}
+
+}  // namespace
+
+void SavePlot(const LinePlot& p, const std::string& path) {
+  SAIL_THROW_UNLESS(cv::imwrite(path, Draw(p)), "plot: cannot write '" << path << "'");
+}
+
+void SaveStackedPlots(const std::vector<LinePlot>& panels, const std::string& path) {
+  SAIL_THROW_UNLESS(!panels.empty(), "plot: no panels to write to '" << path << "'");
+  std::vector<cv::Mat> images;
+  for (const LinePlot& p : panels) {
+    SAIL_THROW_UNLESS(p.width_px == panels.front().width_px,
+                      "plot: stacked panels need one width ('" << p.title << "' differs)");
+    images.push_back(Draw(p));
+  }
+  cv::Mat img;
+  cv::vconcat(images, img);
   SAIL_THROW_UNLESS(cv::imwrite(path, img), "plot: cannot write '" << path << "'");
 }
 

@@ -1,10 +1,12 @@
 #include "sail/policy/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "checkpoint.h"
 #include "model.h"
@@ -141,13 +143,17 @@ void SaveModule(torch::nn::Module& m, const std::string& path) {
 }
 
 struct CurvePoint {
-  int step;
-  double loss, val_loss, lr;
+  int step = 0;
+  double loss = 0.0, val_loss = -1.0, lr = 0.0;
+  double success = -1.0;  // rollout success rate (< 0: not evaluated at this step)
 };
 
+// loss.csv (step, loss, val_loss, learning_rate, success; empty where not
+// measured) and loss.png: the losses, and below them the success rate when
+// rollouts were run.
 void WriteCurve(const std::vector<CurvePoint>& curve, const std::string& dir) {
   std::ofstream csv(fs::path(dir) / "loss.csv");
-  csv << "step,loss,val_loss,learning_rate\n";
+  csv << "step,loss,val_loss,learning_rate,success\n";
   plot::LinePlot p;
   p.title = "training loss";
   p.x_label = "step";
@@ -155,15 +161,60 @@ void WriteCurve(const std::vector<CurvePoint>& curve, const std::string& dir) {
   p.log_y = true;
   plot::Series train{"train", {}, {}, plot::SeriesColor(0)},
       val{"validation", {}, {}, plot::SeriesColor(1), true};
+  plot::LinePlot s;
+  s.title = "success of rollouts of the checkpoint";
+  s.x_label = "step";
+  s.y_label = "success rate";
+  s.y_min = 0.0, s.y_max = 1.0;
+  plot::Series success{"rollouts", {}, {}, plot::SeriesColor(2), true};
   for (const auto& c : curve) {
     csv << c.step << "," << c.loss << "," << (c.val_loss >= 0 ? std::to_string(c.val_loss) : "")
-        << "," << c.lr << "\n";
+        << "," << c.lr << "," << (c.success >= 0 ? std::to_string(c.success) : "") << "\n";
     train.x.push_back(c.step), train.y.push_back(c.loss);
     if (c.val_loss >= 0) val.x.push_back(c.step), val.y.push_back(c.val_loss);
+    if (c.success >= 0) success.x.push_back(c.step), success.y.push_back(c.success);
   }
   p.series = {train};
   if (!val.x.empty()) p.series.push_back(val);
-  if (!train.x.empty()) plot::SavePlot(p, (fs::path(dir) / "loss.png").string());
+  if (train.x.empty()) return;
+  const std::string png = (fs::path(dir) / "loss.png").string();
+  if (success.x.empty()) {
+    plot::SavePlot(p, png);
+    return;
+  }
+  // The same step axis in both panels.
+  train.x.front() = std::min(train.x.front(), success.x.front());
+  s.series = {success};
+  plot::SaveStackedPlots({p, s}, png);
+}
+
+// The rows of a loss.csv written by WriteCurve (also of the older files
+// without the success column): each field by position, empty is -1.
+std::vector<CurvePoint> ReadCurve(const std::string& path) {
+  std::vector<CurvePoint> out;
+  std::ifstream csv(path);
+  std::string line;
+  std::getline(csv, line);  // header
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream row(line);
+    std::string field;
+    while (std::getline(row, field, ',')) f.push_back(field);
+    if (f.size() < 4) continue;
+    auto number = [&](size_t i) { return i < f.size() && !f[i].empty() ? std::stod(f[i]) : -1.0; };
+    CurvePoint p;
+    try {
+      p.step = std::stoi(f[0]);
+      p.loss = number(1);
+      p.val_loss = number(2);
+      p.lr = number(3);
+      p.success = number(4);
+    } catch (const std::exception&) {
+      SAIL_THROW(path << ": not a loss curve row: '" << line << "'");
+    }
+    out.push_back(p);
+  }
+  return out;
 }
 
 // Loads the EMA weights of the checkpoint in `init_dir` into `model` and
@@ -223,7 +274,10 @@ long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout
 
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const std::string& dir,
                         bool resume, const std::function<void(const TrainProgress&)>& progress,
-                        const std::string& init_dir) {
+                        const std::string& init_dir, const TrainEvaluation& evaluation) {
+  SAIL_THROW_UNLESS(
+      evaluation.every_steps >= 0 && (evaluation.every_steps == 0 || evaluation.success),
+      "training rollouts: every_steps must be >= 0, with a success function");
   CheckPolicyConfig(c);
   SAIL_THROW_UNLESS(!data.train_windows().empty(), "training set has no training windows");
   ConfigureTorchThreads(c.threads);
@@ -277,25 +331,8 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
       SAIL_THROW(where << ": optimizer state: " << e.what_without_backtrace());
     }
     start = old.step;
-    std::ifstream csv(fs::path(dir) / "loss.csv");
-    std::string line;
-    std::getline(csv, line);
-    while (std::getline(csv, line)) {
-      CurvePoint p{};
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::istringstream row(line);
-      row >> p.step >> p.loss;
-      p.val_loss = -1;
-      std::string rest;
-      std::getline(row, rest);
-      std::istringstream more(rest);
-      double a = 0, b = 0;
-      if (more >> a >> b)
-        p.val_loss = a, p.lr = b;
-      else
-        p.lr = a;
+    for (const CurvePoint& p : ReadCurve((fs::path(dir) / "loss.csv").string()))
       if (p.step <= start) curve.push_back(p);
-    }
     torch::manual_seed(c.seed + static_cast<uint64_t>(start));
   } else {
     if (!init_dir.empty()) WarmStart(init_dir, meta, model);
@@ -340,6 +377,37 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
   result.parameters = meta.parameters;
   result.checkpoint_dir = dir;
   double running = 0.0, last_val = curve.empty() ? -1.0 : curve.back().val_loss;
+  // The best rollouts so far (a resumed run's curve has them).
+  for (const CurvePoint& p : curve)
+    if (p.success >= 0 && p.success >= result.best_success)
+      result.best_success = p.success, result.best_step = p.step;
+  double last_success = -1.0;
+  for (const CurvePoint& p : curve)
+    if (p.success >= 0) last_success = p.success;
+  // Rolls the checkpoint just written out, records the rate on the curve
+  // and keeps the best checkpoint in <dir>/best/.
+  auto evaluate = [&](int step) {
+    const double rate = evaluation.success(dir, step);
+    SAIL_THROW_UNLESS(rate >= 0 && rate <= 1, "training rollouts gave a success rate of " << rate);
+    // Inference switches oneDNN off; training wants it (and its threads).
+    ConfigureTorchThreads(c.threads);
+    at::globalContext().setUserEnabledMkldnn(true);
+    last_success = rate;
+    if (curve.empty() || curve.back().step != step)
+      curve.push_back({step, curve.empty() ? 0.0 : curve.back().loss, last_val, 0.0});
+    curve.back().success = rate;
+    if (rate >= result.best_success) {
+      result.best_success = rate;
+      result.best_step = step;
+      const fs::path best = fs::path(dir) / "best";
+      fs::create_directories(best);
+      for (const char* f : {"policy.json", "model.pt"})
+        fs::copy_file(fs::path(dir) / f, best / f, fs::copy_options::overwrite_existing);
+      std::ofstream(best / "best.json")
+          << "{\"step\": " << step << ", \"success\": " << rate << "}\n";
+    }
+    WriteCurve(curve, dir);
+  };
   int running_n = 0;
   double step_time = 0.0;
   model->train();
@@ -367,13 +435,17 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
       curve.push_back({step + 1, running / running_n,
                        (c.val_every > 0 && (step + 1) % c.val_every == 0) || last ? last_val : -1.0,
                        lr});
-      if (progress) progress({step + 1, c.train_steps, running / running_n, last_val, lr});
+      if (progress)
+        progress({step + 1, c.train_steps, running / running_n, last_val, lr, last_success});
       result.final_loss = running / running_n;
       running = 0.0;
       running_n = 0;
     }
-    if ((c.checkpoint_every > 0 && (step + 1) % c.checkpoint_every == 0) || last)
+    const bool rollouts =
+        evaluation.every_steps > 0 && ((step + 1) % evaluation.every_steps == 0 || last);
+    if ((c.checkpoint_every > 0 && (step + 1) % c.checkpoint_every == 0) || last || rollouts)
       save(step + 1, last_val);
+    if (rollouts) evaluate(step + 1);
   }
   result.steps = c.train_steps;
   result.final_val_loss = last_val;

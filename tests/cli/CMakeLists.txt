@@ -194,3 +194,27 @@ set_tests_properties(cli.eval_delay_sweep_stale_guidance PROPERTIES
 add_test(NAME cli.eval_bad_protocol COMMAND sail eval --protocol papre --out ${paper_dir}/bad)
 set_tests_properties(cli.eval_bad_protocol PROPERTIES
   PASS_REGULAR_EXPRESSION "protocol 'papre': no file .*known: fixed-delay, paper" LABELS unit)
+
+# `sail train --rollout-every`: the learning curve gets the success of
+# rollouts of the checkpoint, and the best checkpoint is kept.
+set(train_dir ${CMAKE_CURRENT_BINARY_DIR}/train_curve)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.yaml
+     "obs_keys: [robot0_eef_pos, object]\npred_horizon: 8\ncond_horizon: 2\ndown_dims: [32, 64]\nstep_embed_dim: 32\nbatch_size: 16\nwarmup_steps: 5\nval_every: 10\ncheckpoint_every: 0\nthreads: 1\naction_source: commanded\n")
+add_test(NAME cli.train_curve_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${train_dir})
+set_tests_properties(cli.train_curve_clean PROPERTIES FIXTURES_SETUP train_curve LABELS integration)
+add_test(NAME cli.train_curve_collect
+         COMMAND sail collect --task lift --demos 3 --out ${train_dir}/lift.hdf5)
+set_tests_properties(cli.train_curve_collect PROPERTIES FIXTURES_REQUIRED train_curve
+  FIXTURES_SETUP train_curve_data LABELS integration)
+add_test(NAME cli.train_curve
+         COMMAND sail train --dataset ${train_dir}/lift.hdf5 --config ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.yaml
+                 --steps 20 --rollout-every 10 --rollout-episodes 1 --out ${train_dir}/ckpt)
+set_tests_properties(cli.train_curve PROPERTIES FIXTURES_REQUIRED "train_curve;train_curve_data"
+  PASS_REGULAR_EXPRESSION "every 10 steps, 1 rollouts \\(dp, c 1.00, delay 0 ms, seeds 500..\\).*best rollouts [01].00 at step [12]0 -> .*/best"
+  LABELS integration)
+add_test(NAME cli.train_curve_outputs
+         COMMAND ${CMAKE_COMMAND} -E cat ${train_dir}/ckpt/loss.csv ${train_dir}/ckpt/loss.png
+                 ${train_dir}/ckpt/best/model.pt ${train_dir}/ckpt/best/best.json)
+set_tests_properties(cli.train_curve_outputs PROPERTIES DEPENDS cli.train_curve
+  FIXTURES_REQUIRED "train_curve;train_curve_data"
+  PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,[01].000000\n" LABELS integration)

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
@@ -213,6 +214,62 @@ TEST(DiffusionPolicy, OverfitsOneDemoAndReproducesIt) {
                             "final loss "
                          << r.final_loss;
   fs::remove_all(dir);
+}
+
+// The learning curve: rollouts of the checkpoint every N steps (run by the
+// caller), their success in loss.csv and under the losses in loss.png, the
+// best checkpoint kept in best/, and all of it carried over by a resume.
+TEST(Training, RollsTheCheckpointOutEveryNStepsAndKeepsTheBest) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 40;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(12)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("curve");
+  fs::remove_all(dir);
+  std::vector<int> steps;
+  const std::vector<double> rates{0.2, 0.6, 0.4, 0.6};
+  TrainEvaluation e;
+  e.every_steps = 10;
+  e.success = [&](const std::string& at, int step) {
+    EXPECT_EQ(at, dir);
+    EXPECT_TRUE(fs::exists(fs::path(dir) / "model.pt"));  // written for this step
+    steps.push_back(step);
+    return rates[steps.size() - 1];
+  };
+  c.train_steps = 30;  // stopped early, then resumed
+  TrainResult r = TrainPolicy(data, c, dir, false, {}, {}, e);
+  EXPECT_EQ(steps, (std::vector<int>{10, 20, 30}));
+  EXPECT_DOUBLE_EQ(r.best_success, 0.6);
+  EXPECT_EQ(r.best_step, 20);
+  c.train_steps = 40;
+  r = TrainPolicy(data, c, dir, true, {}, {}, e);
+  EXPECT_EQ(steps, (std::vector<int>{10, 20, 30, 40}));
+  EXPECT_EQ(r.best_step, 40) << "an equal rate later in training wins";
+  std::ifstream best(fs::path(dir) / "best" / "best.json");
+  const std::string best_text((std::istreambuf_iterator<char>(best)), {});
+  EXPECT_NE(best_text.find("\"step\": 40"), std::string::npos) << best_text;
+  EXPECT_NO_THROW(LoadPolicy((fs::path(dir) / "best").string()));
+  // loss.csv: a success value at each rollout step, empty elsewhere.
+  std::ifstream csv(fs::path(dir) / "loss.csv");
+  std::string line, header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "step,loss,val_loss,learning_rate,success");
+  int with_success = 0, rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const std::string last = line.substr(line.rfind(',') + 1);
+    if (!last.empty()) {
+      ++with_success;
+      EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(10 * with_success)) << line;
+    }
+  }
+  EXPECT_EQ(with_success, 4);
+  EXPECT_EQ(rows, 4);  // a point every 10 steps
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "loss.png"));
+  // A rate outside [0, 1] is an error, not a point.
+  e.success = [](const std::string&, int) { return 1.5; };
+  EXPECT_THROW(TrainPolicy(data, c, TempDir("curve_bad"), false, {}, {}, e), Error);
+  fs::remove_all(dir);
+  fs::remove_all(TempDir("curve_bad"));
 }
 
 // Two modes for the same observation: the chunk goes up or down.

@@ -31,6 +31,10 @@ struct LinePlot {
 // the line there (gaps).
 void SavePlot(const LinePlot& plot, const std::string& path);
 
+// Writes the plots one above the other into one PNG at `path` (e.g. a loss
+// and a success rate over the same steps). Throws as SavePlot does.
+void SaveStackedPlots(const std::vector<LinePlot>& panels, const std::string& path);
+
 // A qualitative colour for series i.
 std::array<int, 3> SeriesColor(int i);
 
