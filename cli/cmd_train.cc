@@ -2,6 +2,7 @@
 // progress bar, resumable checkpoints and a learning curve (losses, and the
 // success of rollouts of the checkpoint every --rollout-every steps).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "cli/commands.h"
@@ -217,6 +218,26 @@ void RegisterProbeCommand(CLI::App& app) {
   c->add_option("--guidance", o->config.guidance, "guidance weight w")->capture_default_str();
   c->add_option("--seed", o->config.seed, "sampling seed")->capture_default_str();
   c->callback([o] { RunProbe(*o); });
+}
+
+void RegisterPackCommand(CLI::App& app) {
+  auto from = std::make_shared<std::string>(), to = std::make_shared<std::string>();
+  CLI::App* c = app.add_subcommand(
+      "pack",
+      "Copy the inference part of a checkpoint (policy.json, model.pt) with the weights in half "
+      "precision: half the size, for shipping (policy/checkpoints/). sail loads them back into "
+      "single precision; no training state is copied, so a packed checkpoint cannot be resumed.");
+  c->add_option("--policy", *from, "checkpoint directory from 'sail train'")->required();
+  c->add_option("--out", *to, "directory to write (created)")->required();
+  c->callback([from, to] {
+    policy::PackPolicy(*from, *to);
+    const auto size = [](const std::string& dir) {
+      return static_cast<double>(
+          std::filesystem::file_size(std::filesystem::path(dir) / "model.pt"));
+    };
+    std::printf("pack: %s -> %s (model.pt %.1f MB -> %.1f MB)\n", from->c_str(), to->c_str(),
+                size(*from) / 1e6, size(*to) / 1e6);
+  });
 }
 
 }  // namespace sail::cli

@@ -12,6 +12,7 @@ void RegisterRenderCommand(CLI::App& app);
 void RegisterDemoCommands(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
 void RegisterProbeCommand(CLI::App& app);
+void RegisterPackCommand(CLI::App& app);
 void RegisterSweepCommand(CLI::App& app);
 void RegisterMonitorCommand(CLI::App& app);
 void RegisterLabelCommand(CLI::App& app);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   sail::cli::RegisterLabelCommand(app);
   sail::cli::RegisterTrainCommand(app);
   sail::cli::RegisterProbeCommand(app);
+  sail::cli::RegisterPackCommand(app);
   sail::cli::RegisterRolloutCommand(app);
   sail::cli::RegisterEvalCommands(app);
   sail::cli::RegisterSweepCommand(app);

@@ -143,7 +143,8 @@ void WriteMeta(const std::string& dir, const CheckpointMeta& m) {
             {"action_normalizer", NormalizerJson(m.action_normalizer)},
             {"step", m.step},
             {"parameters", m.parameters},
-            {"val_loss", m.val_loss}};
+            {"val_loss", m.val_loss},
+            {"weights", m.weights}};
   if (m.obs_normalizer.dims() > 0) j["obs_normalizer"] = NormalizerJson(m.obs_normalizer);
   const std::filesystem::path final_path = std::filesystem::path(dir) / "policy.json";
   const std::filesystem::path tmp = final_path.string() + ".tmp";
@@ -185,6 +186,9 @@ CheckpointMeta ReadMeta(const std::string& dir) {
     m.step = j.at("step").get<int>();
     m.parameters = j.at("parameters").get<long long>();
     m.val_loss = j.value("val_loss", -1.0);
+    m.weights = j.value("weights", std::string("float32"));
+    SAIL_THROW_UNLESS(m.weights == "float32" || m.weights == "float16",
+                      "weights must be float32 or float16, got '" << m.weights << "'");
   } catch (const json::exception& e) {
     SAIL_THROW("checkpoint '" << path.string() << "': " << e.what());
   } catch (const Error& e) {

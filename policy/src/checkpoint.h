@@ -20,6 +20,9 @@ struct CheckpointMeta {
   int step = 0;
   long long parameters = 0;
   double val_loss = -1.0;
+  // How model.pt stores the weights: "float32" (as trained) or "float16"
+  // (PackPolicy); they are single precision in memory either way.
+  std::string weights = "float32";
 };
 
 // Writes dir/policy.json (through a temporary file and a rename, so a crash

@@ -120,8 +120,33 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
   detail::LoadParameters(
       weights, meta.config, meta.layout, model,
-      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt");
+      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt",
+      meta.weights == "float16" ? torch::kHalf : torch::kFloat);
   return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(model));
+}
+
+void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
+  SAIL_THROW_UNLESS(
+      !detail::IsTorchScriptPolicy(from_dir),
+      "pack: '" << from_dir << "' is a TorchScript policy (pack its module in Python)");
+  CheckpointMeta meta = detail::ReadMeta(from_dir);
+  detail::DiffusionModel model(meta.config, meta.layout);
+  detail::LoadParameters((std::filesystem::path(from_dir) / "model.pt").string(), meta.config,
+                         meta.layout, model, "pack: checkpoint '" + from_dir + "'",
+                         meta.weights == "float16" ? torch::kHalf : torch::kFloat);
+  model->to(torch::kHalf);
+  meta.weights = "float16";
+  std::filesystem::create_directories(to_dir);
+  torch::serialize::OutputArchive archive;
+  model->save(archive);
+  const std::string weights = (std::filesystem::path(to_dir) / "model.pt").string();
+  try {
+    archive.save_to(weights + ".tmp");
+  } catch (const c10::Error& e) {
+    SAIL_THROW("pack: cannot write " << weights << ": " << e.what_without_backtrace());
+  }
+  std::filesystem::rename(weights + ".tmp", weights);
+  detail::WriteMeta(to_dir, meta);
 }
 
 void CheckLayoutMatches(const PolicyLayout& t, const PolicyLayout& e) {

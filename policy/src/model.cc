@@ -358,9 +358,13 @@ torch::Tensor Diffusion::Sample(DiffusionModel& model, const torch::Tensor& feat
 }
 
 void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig& config,
-                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where) {
-  // Load into the archive's own architecture first.
+                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where,
+                    torch::Dtype stored) {
+  // Load into the archive's own architecture and precision first (Module's
+  // load reuses a parameter's storage: another precision would be read as
+  // garbage).
   DiffusionModel source(config, layout);
+  source->to(stored);
   try {
     source->load(archive);
   } catch (const c10::Error& e) {
@@ -377,7 +381,11 @@ void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig&
     SAIL_THROW_UNLESS(f->sizes() == p.value().sizes(),
                       where << ": parameter " << p.key() << " is " << f->sizes() << " there, "
                             << p.value().sizes() << " here (another architecture)");
+    SAIL_THROW_UNLESS(f->dtype() == stored, where << ": parameter " << p.key() << " is stored as "
+                                                  << f->dtype() << ", expected " << stored);
     p.value().copy_(*f);
+    SAIL_THROW_UNLESS(torch::isfinite(p.value()).all().item<bool>(),
+                      where << ": parameter " << p.key() << " has non-finite values");
   }
   SAIL_THROW_UNLESS(from.size() == into.size(), where << ": it has " << from.size()
                                                       << " parameters, this model " << into.size()
@@ -385,14 +393,14 @@ void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig&
 }
 
 void LoadParameters(const std::string& path, const PolicyConfig& config, const PolicyLayout& layout,
-                    DiffusionModel& to, const std::string& where) {
+                    DiffusionModel& to, const std::string& where, torch::Dtype stored) {
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path);
   } catch (const c10::Error& e) {
     SAIL_THROW(where << ": " << e.what_without_backtrace());
   }
-  LoadParameters(archive, config, layout, to, where);
+  LoadParameters(archive, config, layout, to, where, stored);
 }
 
 }  // namespace sail::policy::detail

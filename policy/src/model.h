@@ -121,13 +121,16 @@ TORCH_MODULE(DiffusionModel);
 // copies parameter by parameter. LibTorch's Module::load would replace a
 // parameter of another shape silently (the mismatch surfacing later as an
 // obscure shape error, or not at all) and ignores parameters it does not
-// know. Throws sail::Error "<where>: ..." when a parameter is missing or has
-// another shape, or the archive has others.
+// know. `stored` is the archive's precision (kHalf for packed checkpoints);
+// `to` keeps its own. Throws sail::Error "<where>: ..." when a parameter is
+// missing, has another shape or is not finite, or the archive has others.
 void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig& config,
-                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where);
+                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where,
+                    torch::Dtype stored = torch::kFloat);
 // The same from the archive file at `path`; also throws when it is unreadable.
 void LoadParameters(const std::string& path, const PolicyConfig& config, const PolicyLayout& layout,
-                    DiffusionModel& to, const std::string& where);
+                    DiffusionModel& to, const std::string& where,
+                    torch::Dtype stored = torch::kFloat);
 
 // DDPM forward noising, DDIM sampling with classifier-free guidance.
 class Diffusion {

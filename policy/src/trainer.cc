@@ -260,7 +260,8 @@ void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
   meta.obs_normalizer = init.obs_normalizer;
   meta.action_normalizer = init.action_normalizer;
   detail::LoadParameters((fs::path(init_dir) / "model.pt").string(), init.config, init.layout,
-                         model, "cannot start from '" + init_dir + "'");
+                         model, "cannot start from '" + init_dir + "'",
+                         init.weights == "float16" ? torch::kHalf : torch::kFloat);
 }
 
 }  // namespace

@@ -272,6 +272,43 @@ TEST(Training, RollsTheCheckpointOutEveryNStepsAndKeepsTheBest) {
   fs::remove_all(TempDir("curve_bad"));
 }
 
+// Shipped checkpoints are packed to half precision: half the bytes, and the
+// same predictions (same seed) up to the weights' rounding.
+TEST(DiffusionPolicy, APackedCheckpointPredictsAsTheOriginalToWithinRounding) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 300;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(12)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("pack"), packed = TempDir("packed");
+  TrainPolicy(data, c, dir, false);
+  PackPolicy(dir, packed);
+  const auto bytes = [](const std::string& d) {
+    return static_cast<double>(fs::file_size(fs::path(d) / "model.pt"));
+  };
+  EXPECT_LT(bytes(packed), 0.6 * bytes(dir));
+  EXPECT_FALSE(fs::exists(fs::path(packed) / "train_state.pt"));
+  auto full = LoadPolicy(dir), half = LoadPolicy(packed);
+  EXPECT_EQ(half->layout().action_dim, full->layout().action_dim);
+  Eigen::MatrixXd obs, actions;
+  Eigen::VectorXd critical;
+  double worst = 0;
+  for (int t : {0, 5, 11}) {
+    data.Window(0, t, &obs, &actions, &critical);
+    const PolicyOutput a = full->Predict({obs, {}}, nullptr, 0.0, 7);
+    const PolicyOutput b = half->Predict({obs, {}}, nullptr, 0.0, 7);
+    worst = std::max(worst, (a.actions - b.actions).cwiseAbs().maxCoeff());
+    const Eigen::MatrixXd cond = actions.topRows(c.cond_horizon);
+    worst = std::max(worst, (full->Predict({obs, {}}, &cond, 1.0, 7).actions -
+                             half->Predict({obs, {}}, &cond, 1.0, 7).actions)
+                                .cwiseAbs()
+                                .maxCoeff());
+  }
+  EXPECT_GT(worst, 0.0) << "the weights were rounded, so something should change";
+  EXPECT_LT(worst, 2e-3) << "actions span [0, 1]";
+  EXPECT_THROW(PackPolicy(TempDir("no_such_checkpoint"), packed), Error);
+  fs::remove_all(dir);
+  fs::remove_all(packed);
+}
+
 // Two modes for the same observation: the chunk goes up or down.
 std::vector<DemoArrays> BimodalDemos() {
   std::vector<DemoArrays> demos;

@@ -50,6 +50,14 @@ class Policy {
 // to the checkpoint's `threads` (ConfigureTorchThreads).
 std::unique_ptr<Policy> LoadPolicy(const std::string& checkpoint_dir);
 
+// Writes the inference part of the checkpoint in `from_dir` (policy.json and
+// model.pt) to `to_dir` with the weights in half precision: half the size,
+// for shipping. LoadPolicy reads such weights back into single precision,
+// so inference runs as before up to the weights' rounding (about 1e-3
+// relative; tests/policy bounds what it changes in predictions). Throws
+// sail::Error for a checkpoint that does not load.
+void PackPolicy(const std::string& from_dir, const std::string& to_dir);
+
 // Throws sail::Error when a policy trained for `trained` cannot run on
 // `expected` (task, observation keys and dimensions, actions, cameras).
 void CheckLayoutMatches(const PolicyLayout& trained, const PolicyLayout& expected);
