@@ -70,7 +70,7 @@ void ActionScheduler::Start(const std::vector<Eigen::Isometry3d>& poses,
   plan_.clear();
   splines_.clear();
   stats_ = ScheduleStats{};
-  holds_.clear();
+  progress_.clear();
   now_s_ = 0.0;
   last_arrival_s_ = -1e300;
   exhausted_ = false;
@@ -85,11 +85,15 @@ Eigen::VectorXd ActionScheduler::InterpolatedAction(double t_s) const {
   return a;
 }
 
-double ActionScheduler::HeldWithin(double from_s, double to_s) const {
-  double held_s = 0.0;
-  for (const auto& [begin, end] : holds_)
-    held_s += std::max(0.0, std::min(end, to_s) - std::max(begin, from_s));
-  return held_s;
+double ActionScheduler::ProgressAt(double t_s) const {
+  if (progress_.empty() || t_s <= progress_.front().first) return 0.0;
+  if (t_s >= progress_.back().first) return progress_.back().second;
+  const auto after = std::upper_bound(progress_.begin(), progress_.end(), t_s,
+                                      [](double t, const auto& p) { return t < p.first; });
+  const auto before = std::prev(after);
+  const double span = after->first - before->first;
+  const double s = span > 0 ? (t_s - before->first) / span : 1.0;
+  return before->second + s * (after->second - before->second);
 }
 
 std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
@@ -118,23 +122,45 @@ std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
                     "ActionScheduler: first interval " << first_interval_s << " s is not >= 0");
   const bool end_of_interval = first_interval_s > 0;
 
-  // The hold this arrival ends: the whole time before the first chunk, or
-  // the time after the plan ran out.
-  const double hold_from_s = stats_.chunks > 0 ? plan_end_s() : -1e300;
-  if (hold_from_s < t_arrive_s) {
-    holds_.emplace_back(hold_from_s, t_arrive_s);
-    if (holds_.size() > kMaxHolds) holds_.pop_front();
+  // Each action's time from t_obs, and how much motion past the
+  // observation it stands for (commanded: j actions, reached: j + 1).
+  std::vector<double> nominal_s(static_cast<size_t>(n));
+  {
+    double t = t_obs_s;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      t += j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
+      nominal_s[static_cast<size_t>(j)] = t;
+    }
   }
+  const double steps_before_first = end_of_interval ? 1.0 : 0.0;
 
   // Latency-aware placement assumes the robot kept executing a plan while
-  // the chunk was on its way. Time it spent holding instead shifts the chunk
-  // later by as much: skipping actions for a motion that never happened
-  // would make the target jump to where the robot would have been.
-  double t0 = t_arrive_s;
+  // the chunk was on its way, and skips what it executed. Motion that never
+  // happened (the robot held) or happened at other intervals than this
+  // chunk's must not be skipped by time: the chunk is shifted so that its
+  // progress at t_arrive is the robot's.
+  double shift_s = t_arrive_s - t_obs_s;  // at arrival: action 0 starts now
+  const double obs_progress = ProgressAt(t_obs_s);
   if (config_.placement == ChunkPlacement::kLatencyAware) {
-    const double held_s = HeldWithin(t_obs_s, t_arrive_s);
-    t0 = t_obs_s + held_s;
-    stats_.held_shift_s += held_s;
+    const double flown = ProgressAt(t_arrive_s) - obs_progress;  // actions, >= 0
+    // When this chunk's own timing reaches that progress: through (t_obs,
+    // 0) and (nominal_j, j + steps_before_first), the last interval beyond.
+    double reached_s = t_obs_s, reached = 0.0;
+    for (Eigen::Index j = 0; j < n && reached < flown; ++j) {
+      const double t = nominal_s[static_cast<size_t>(j)];
+      const double q = static_cast<double>(j) + steps_before_first;
+      if (q <= reached) continue;
+      reached_s = q >= flown ? reached_s + (t - reached_s) * (flown - reached) / (q - reached) : t;
+      reached = std::min(q, flown);
+    }
+    if (reached < flown) {
+      const double last_s = n > 1 ? intervals_s[static_cast<size_t>(n - 2)]
+                            : first_interval_s > 0 ? first_interval_s
+                                                   : config_.demo_interval_s;
+      reached_s += (flown - reached) * last_s;
+    }
+    shift_s = t_arrive_s - reached_s;
+    stats_.held_shift_s += std::max(0.0, shift_s);
   }
 
   // The target where the switch happens, so it stays continuous.
@@ -144,22 +170,25 @@ std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
   anchor.action = InterpolatedAction(t_arrive_s);
   anchor.chunk = -1;
 
-  // Drop the old plan from the switch on.
+  // Drop the old plan from the switch on (and its progress).
+  const double anchor_progress = ProgressAt(t_arrive_s);
   while (!plan_.empty() && plan_.back().t_s >= t_arrive_s - kTimeEps) {
     if (plan_.back().chunk >= 0 && plan_.back().t_s > t_arrive_s + kTimeEps) ++stats_.old_dropped;
     plan_.pop_back();
   }
+  while (!progress_.empty() && progress_.back().first >= t_arrive_s - kTimeEps)
+    progress_.pop_back();
   plan_.push_back(anchor);
+  progress_.emplace_back(t_arrive_s, anchor_progress);
 
   // Place the new actions; skip the ones at or before the switch.
   std::vector<double> times_s;
   times_s.reserve(static_cast<size_t>(n));
-  double t = t0;
   for (Eigen::Index j = 0; j < n; ++j) {
     // The interval that ends at action j (before action 0: none for
     // commanded poses, first_interval_s for reached ones).
     const double interval = j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
-    t += interval;
+    const double t = nominal_s[static_cast<size_t>(j)] + shift_s;
     times_s.push_back(t);
     // How close after the switch an action may be: a fraction of its own
     // interval (a commanded action 0 has none: the chunk's first one).
@@ -185,7 +214,13 @@ std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
     a.critical = !critical.empty() && critical[static_cast<size_t>(j)];
     a.chunk = stats_.chunks;
     plan_.push_back(std::move(a));
+    // At-arrival chunks start from the anchor's progress.
+    const double base = config_.placement == ChunkPlacement::kLatencyAware
+                            ? obs_progress
+                            : anchor_progress - steps_before_first;
+    progress_.emplace_back(t, base + static_cast<double>(j) + steps_before_first);
   }
+  while (progress_.size() > kMaxProgress) progress_.pop_front();
   ++stats_.chunks;
   last_arrival_s_ = t_arrive_s;
   if (plan_end_s() > now_s_) exhausted_ = false;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <future>
+#include <limits>
 #include <memory>
 
 #include "sail/common/check.h"
@@ -50,6 +51,10 @@ struct InFlight {
   std::vector<double> intervals_s;
   double first_interval_s = 0.0;  // reached poses: the interval ending at action 0
   double guidance = 0.0;
+  // Latency-aware: the next observation is timed when this chunk is placed
+  // (from where the scheduler put it), with this delay planned; < 0: it was
+  // timed at the request (requests overlap by design).
+  double next_obs_delay_s = -1.0;
 };
 
 // One episode: the state a method needs between control steps.
@@ -379,6 +384,15 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   next_obs_s_ =
       client::NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
                                   plan_delay_s, ep_->control_dt_s());
+  // When the next request is planned after this chunk lands, it is timed
+  // from where the scheduler puts the chunk: a chunk shifted for time the
+  // robot held, or for actions that ran at other intervals than its own,
+  // would otherwise be observed again too early (requests piling up behind
+  // a delay longer than planned) or too late.
+  if (m_.placement == client::ChunkPlacement::kLatencyAware && next_obs_s_ >= now + plan_delay_s) {
+    f.next_obs_delay_s = plan_delay_s;
+    next_obs_s_ = std::numeric_limits<double>::infinity();
+  }
   return f;
 }
 
@@ -394,6 +408,14 @@ void Runner::Place(const InFlight& f) {
   const size_t hc = static_cast<size_t>(pi_->config().cond_horizon);
   if (f.guidance > 0 && hc < times.size() && times[hc] < f.t_arrive_s - kEps)
     ++result_.stale_guided_inferences;
+  if (f.next_obs_delay_s >= 0) {
+    // The chunk's observation time as placed (its action 0 is due
+    // first_interval_s after it).
+    const double placed_obs_s = times.front() - f.first_interval_s;
+    next_obs_s_ = client::NextObservationTime(placed_obs_s, f.intervals_s, m_.action_steps,
+                                              pi_->config().cond_horizon, f.next_obs_delay_s,
+                                              ep_->control_dt_s());
+  }
   if (!o_.record) return;
   // The robot held from the previous plan's end until this arrival (DP
   // waits out every inference; SAIL after an exhaustion): what the previous

@@ -218,6 +218,49 @@ TEST(Scheduler, ARequestMadeDuringTheStartUpHoldIsShiftedByThatHoldToo) {
   EXPECT_NEAR(s.Target(0, 0.3 + d).pose.translation().x(), 0.05, 1e-9);
 }
 
+// With adaptive speed two chunks may disagree about how fast the actions
+// executed during the flight run (their critical flags differ). The new
+// chunk skips as many actions as the robot executed, not as many as fit in
+// the time: faster, it would skip ahead of the robot (or run out entirely);
+// slower, it would repeat actions already done, moving the arm backwards.
+TEST(Scheduler, AChunkAtAnotherSpeedContinuesFromTheRobotsProgress) {
+  // Reached poses on one line, 1 cm per action of progress.
+  {
+    ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+    // 50 ms per action; observed and arriving at 0: progress 1 at 0.05 ...
+    s.AddChunk(0.0, 0.0, LineChunk(16, 0.01, 0.01), std::vector<double>(15, 0.05), {}, 0.05);
+    s.Advance(0.3);
+    // Observed at 0.2 (progress 4), arrives at 0.3 (progress 6), predicting
+    // 10 ms per action: actions 0 and 1 (progress 5 and 6) are past, action
+    // 2 (progress 7) is due one of its intervals after the arrival.
+    const std::vector<double> t =
+        s.AddChunk(0.2, 0.3, LineChunk(16, 0.05, 0.01), std::vector<double>(15, 0.01), {}, 0.01);
+    EXPECT_EQ(s.stats().stale_skipped, 2);
+    EXPECT_NEAR(t[2], 0.31, 1e-12);
+    EXPECT_NEAR(s.Target(0, 0.3).pose.translation().x(), 0.06, 1e-9);
+    EXPECT_NEAR(s.Target(0, 0.31).pose.translation().x(), 0.07, 1e-9);
+    EXPECT_NEAR(s.Target(0, 0.44).pose.translation().x(), 0.2, 1e-9);  // to the chunk's end
+    EXPECT_GT(s.plan_end_s(), 0.43);
+  }
+  {
+    ActionScheduler s = Started(ChunkPlacement::kLatencyAware);
+    // 10 ms per action: progress 5 at 0.05, 9 at 0.09.
+    s.AddChunk(0.0, 0.0, LineChunk(16, 0.01, 0.01), std::vector<double>(15, 0.01), {}, 0.01);
+    s.Advance(0.09);
+    // Observed at 0.05, arrives at 0.09, predicting 50 ms per action: the
+    // robot already did 4 of them (progress 6..9), so action 4 comes next.
+    const std::vector<double> t =
+        s.AddChunk(0.05, 0.09, LineChunk(16, 0.06, 0.01), std::vector<double>(15, 0.05), {}, 0.05);
+    EXPECT_EQ(s.stats().stale_skipped, 4);
+    EXPECT_NEAR(t[4], 0.14, 1e-12);
+    for (double at = 0.09; at < 0.8; at += 0.01)
+      EXPECT_GE(s.Target(0, at + 0.01).pose.translation().x(),
+                s.Target(0, at).pose.translation().x() - 1e-12)
+          << "the target moved back at " << at << " s";
+    EXPECT_NEAR(s.Target(0, 0.14).pose.translation().x(), 0.10, 1e-9);
+  }
+}
+
 // Diffusion Policy holds its last target while it waits for a chunk. The
 // chunk's commanded action 0 is the command at the observation: the target
 // the robot was holding. The switch anchor stands in for it, so the target

@@ -107,8 +107,7 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
   EXPECT_EQ(reached.cond_horizon, 4);
   EXPECT_DOUBLE_EQ(reached.p_cond, 0.3);
   EXPECT_EQ(LoadPolicyConfig(dir + "lowdim_commanded.yaml").action_source, "commanded");
-  // Every shipped config loads and passes validation; the Cups pair's
-  // predicts relative positions.
+  // Every shipped config loads and passes validation.
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -117,7 +116,14 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
   }
   EXPECT_GE(loaded, 10);
   EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions, "relative");
-  EXPECT_EQ(LoadPolicyConfig(dir + "lift_reached.yaml").action_positions, "world");
+  EXPECT_EQ(LoadPolicyConfig(dir + "stack_reached.yaml").action_positions, "world");
+  // The Lift, Can and Square policies observe the objects' offsets from the
+  // tool and predict relative positions.
+  for (const char* f : {"lift_reached.yaml", "can_commanded.yaml", "square_reached.yaml"}) {
+    const PolicyConfig c = LoadPolicyConfig(dir + f);
+    EXPECT_EQ(c.action_positions, "relative") << f;
+    EXPECT_EQ(c.obs_keys.back(), "object_rel_pos") << f;
+  }
 }
 
 TEST(PolicyConfig, BadConfigsAreNamed) {

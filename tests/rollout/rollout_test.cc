@@ -505,10 +505,11 @@ TEST(SailRollout, ADelayInActionsLastsAsLongAsTheRobotsNextActions) {
   EXPECT_EQ(r.schedule.exhaustions, 0);
   EXPECT_EQ(r.stale_guided_inferences, 0);  // 4 actions: as many as guidance conditions on
   EXPECT_GT(r.guided_inferences, r.inferences / 2);
-  // Observed every 8 actions, each chunk's executed part starting after the
-  // 4 its guidance covered.
+  // Observed every 8 actions of motion, each chunk's executed part starting
+  // after the 4 its guidance covered; the first chunk's 8 began when it
+  // arrived, after the 100 ms the robot held at the start.
   for (size_t k = 1; k < r.chunks.size(); ++k)
-    EXPECT_NEAR(r.chunks[k].t_obs_s - r.chunks[k - 1].t_obs_s, 0.2, 0.0025) << k;
+    EXPECT_NEAR(r.chunks[k].t_obs_s - r.chunks[k - 1].t_obs_s, k == 1 ? 0.3 : 0.2, 0.0025) << k;
   // Diffusion Policy placed latency-aware (as in the paper's simulation):
   // at c = 1 the delay is 4 intervals of 50 ms, and it never waits.
   LineByProgress line = LiftScripted<LineByProgress>(&ep, 3, "commanded");

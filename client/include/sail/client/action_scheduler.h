@@ -21,12 +21,19 @@
 //   kLatencyAware (SAIL): actions keep their times from t_obs; the ones at or
 //     before t_arrive are stale and skipped, the old plan's actions after
 //     t_arrive are dropped. While inference runs the old plan keeps going.
-//     Time between t_obs and t_arrive that the robot held instead of moving
-//     (before the first chunk arrived, or after the plan ran out) shifts the
-//     chunk later by that much, so the skipped actions are only those of
-//     motion that actually happened. This holds for a request made while an
-//     earlier one was still in flight, too: its observation may fall inside
-//     the start-up hold.
+//     The new chunk is placed by the robot's progress: its action j is j
+//     (commanded) or j + 1 (reached) actions of motion past the
+//     observation, and the old plan's progress between t_obs and t_arrive
+//     (its actions passed, fractions of intervals included) says how far the
+//     robot got. The chunk is shifted so that it has made as much progress
+//     at t_arrive. When both chunks give the flight's actions the same
+//     intervals this is exactly the times from t_obs; time the robot held
+//     instead of moving (before the first chunk arrived, or after the plan
+//     ran out, also for a request made while an earlier one was in flight)
+//     shifts the chunk later, so only motion that happened is skipped; and a
+//     chunk whose actions run faster (or slower) than those of the plan it
+//     replaces (adaptive speed, the critical flags disagreeing) skips as
+//     many actions as the robot executed, not as many as fit in the time.
 //   kAtArrival (Diffusion Policy's naive deployment): the chunk starts at
 //     t_arrive with action 0; the robot holds its last target while it waits.
 //     A commanded action 0 is the command at the observation, which is the
@@ -100,7 +107,9 @@ struct ScheduleStats {
   int degenerate_rotations = 0;
   int exhaustions = 0;        // times the plan ran out before the next chunk arrived
   double exhausted_s = 0.0;   // total time spent with no action ahead
-  double held_shift_s = 0.0;  // total shift of chunks for time the robot held (latency-aware)
+  // Total shift of chunks later than their times from t_obs (latency-aware):
+  // time the robot held, or progressed less than the chunk's own timing.
+  double held_shift_s = 0.0;
 };
 
 struct ArmTarget {
@@ -154,8 +163,8 @@ class ActionScheduler {
  private:
   void RebuildSplines();
   Eigen::VectorXd InterpolatedAction(double t_s) const;
-  // Seconds of [from_s, to_s] the robot spent holding (holds_).
-  double HeldWithin(double from_s, double to_s) const;
+  // The robot's progress along the plans at t_s, in actions (progress_).
+  double ProgressAt(double t_s) const;
 
   ScheduleConfig config_;
   std::deque<ScheduledAction> plan_;
@@ -163,11 +172,11 @@ class ActionScheduler {
   std::vector<Eigen::Isometry3d> start_poses_;
   std::vector<double> start_widths_m_;
   ScheduleStats stats_;
-  // Spans [begin, end) in which the robot had no action ahead: before the
-  // first arrival (from -infinity) and after each exhaustion, up to the
-  // arrival that ended it. The latest kMaxHolds are kept.
-  std::deque<std::pair<double, double>> holds_;
-  static constexpr size_t kMaxHolds = 64;
+  // (time, progress) of every switch anchor and every action placed and not
+  // dropped, ascending: progress is linear between them and constant after
+  // the last (the robot holds). The latest kMaxProgress are kept.
+  std::deque<std::pair<double, double>> progress_;
+  static constexpr size_t kMaxProgress = 16384;
   double now_s_ = 0.0;
   double last_arrival_s_ = -1e300;
   bool exhausted_ = false;
