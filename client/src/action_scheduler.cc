@@ -154,7 +154,7 @@ std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
       reached = std::min(q, flown);
     }
     if (reached < flown) {
-      const double last_s = n > 1 ? intervals_s[static_cast<size_t>(n - 2)]
+      const double last_s = n > 1                  ? intervals_s[static_cast<size_t>(n - 2)]
                             : first_interval_s > 0 ? first_interval_s
                                                    : config_.demo_interval_s;
       reached_s += (flown - reached) * last_s;

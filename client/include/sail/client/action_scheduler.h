@@ -105,8 +105,8 @@ struct ScheduleStats {
   // Actions whose 6-D rotation was degenerate (policy::HasDegenerateRotation):
   // they keep the preceding action's orientation.
   int degenerate_rotations = 0;
-  int exhaustions = 0;        // times the plan ran out before the next chunk arrived
-  double exhausted_s = 0.0;   // total time spent with no action ahead
+  int exhaustions = 0;       // times the plan ran out before the next chunk arrived
+  double exhausted_s = 0.0;  // total time spent with no action ahead
   // Total shift of chunks later than their times from t_obs (latency-aware):
   // time the robot held, or progressed less than the chunk's own timing.
   double held_shift_s = 0.0;
