@@ -147,6 +147,13 @@ void RunInferenceSweep(const SweepOptions& o) {
   c.transport = o.transport;
   c.workers = o.workers;
   if (o.domain >= 0) c.first_domain = o.domain;
+  // Every delay is checked before any episode runs: a refused point (a
+  // guided method whose delay outruns its conditioning) fails the sweep at
+  // once, not after the points before it.
+  for (double d : o.delays_ms) {
+    c.delay_s = d / 1000.0;
+    eval::CheckEvaluation(c);
+  }
   // Timed once and remembered, as `sail eval` does, so a rerun skips it.
   const double demo_length_s = eval::DemoLengths(c, o.out + "/demo_lengths.json").at(o.task);
   for (double d : o.delays_ms) {

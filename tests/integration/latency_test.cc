@@ -280,7 +280,7 @@ TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
        "--stream",      "inference",
        "--task",        "lift",
        "--methods",     "sail",
-       "--delays-ms",   "0,150",
+       "--delays-ms",   "0,100",
        "--seeds",       "1",
        "--transport",   "process",
        "--workers",     "1",
@@ -304,11 +304,32 @@ TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
     EXPECT_TRUE(sr == 0.0 || sr == 1.0) << line;
     delays.push_back(f[1]);
   }
-  EXPECT_EQ(delays, (std::vector<std::string>{"0", "150"}));
+  EXPECT_EQ(delays, (std::vector<std::string>{"0", "100"}));
   EXPECT_GT(std::filesystem::file_size(out + "/sweep.png"), 1000u);
   // One results file per delay: a rerun resumes instead of repeating.
-  EXPECT_TRUE(std::filesystem::exists(out + "/inference_150ms.jsonl"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/inference_100ms.jsonl"));
   std::filesystem::remove_all(out);
+
+  // 150 ms at c 0.5 spans 6 intervals, more than SAIL's guidance conditions
+  // on: the sweep refuses before its first point runs.
+  const std::string refused = log_ + ".sweep_inference_refused";
+  testing::ChildProcess stale(
+      {SAIL_EXECUTABLE, "sweep",
+       "--stream",      "inference",
+       "--task",        "lift",
+       "--methods",     "sail",
+       "--delays-ms",   "0,150",
+       "--seeds",       "1",
+       "--transport",   "process",
+       "--workers",     "1",
+       "--policies",    std::string(SAIL_TEST_DATA_DIR) + "/policy/checkpoints",
+       "--out",         refused},
+      log_ + ".sweep_inference_refused.log");
+  ASSERT_TRUE(stale.Wait(60.0));
+  EXPECT_NE(stale.exit_code(), 0);
+  EXPECT_NE(stale.log().find("spans 6 action intervals"), std::string::npos) << stale.log();
+  EXPECT_FALSE(std::filesystem::exists(refused + "/inference_0ms.jsonl"));
+  std::filesystem::remove_all(refused);
 }
 
 }  // namespace
