@@ -1,5 +1,6 @@
 // The single `sail` executable: one subcommand per product capability.
 #include <iostream>
+#include <new>
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
@@ -30,6 +31,20 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const sail::Error& e) {
     std::cerr << "sail: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // A size read from an input that slipped past its bound check.
+    std::cerr << "sail: error: out of memory (an input asked for more than this machine has; "
+                 "please report which file and command)\n";
+    return 1;
+  } catch (const std::exception& e) {
+    // Foreign exceptions (yaml-cpp, iostreams, c10, TorchScript) that no
+    // input boundary turned into a sail::Error: still a message, never an
+    // abort.
+    std::cerr << "sail: error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "sail: error: an unknown exception ended the command\n";
     return 1;
   }
   return 0;

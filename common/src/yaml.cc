@@ -7,11 +7,15 @@ namespace sail::yaml {
 
 YAML::Node LoadFile(const std::string& path, const char* what) {
   SAIL_THROW_UNLESS(std::filesystem::exists(path), what << " '" << path << "' does not exist");
+  SAIL_THROW_UNLESS(std::filesystem::is_regular_file(path),
+                    what << " '" << path << "' is not a file (a directory?)");
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     SAIL_THROW(what << " '" << path << "' is not valid YAML: line " << e.mark.line + 1 << ": "
                     << e.msg);
+  } catch (const std::exception& e) {
+    SAIL_THROW(what << " '" << path << "' could not be read: " << e.what());
   }
 }
 

@@ -199,6 +199,16 @@ CheckpointMeta ReadMeta(const std::string& dir) {
   } catch (const Error& e) {
     SAIL_THROW("checkpoint '" << path.string() << "': " << e.what());
   }
+  // The layout sizes the networks too: bounded before anything allocates.
+  SAIL_THROW_UNLESS(m.layout.obs_dim >= 0 && m.layout.obs_dim <= 4096 && m.layout.action_dim >= 1 &&
+                        m.layout.action_dim <= 256 && m.layout.image_height_px >= 0 &&
+                        m.layout.image_height_px <= 1024 && m.layout.image_width_px >= 0 &&
+                        m.layout.image_width_px <= 1024,
+                    "checkpoint '" << path.string() << "': layout sizes out of range (obs_dim "
+                                   << m.layout.obs_dim << " of at most 4096, action_dim "
+                                   << m.layout.action_dim << " of 1..256, images "
+                                   << m.layout.image_width_px << "x" << m.layout.image_height_px
+                                   << " of at most 1024x1024)");
   SAIL_THROW_UNLESS(
       m.action_normalizer.dims() == m.layout.action_dim &&
           (m.layout.obs_dim == 0 || m.obs_normalizer.dims() == m.layout.obs_dim),

@@ -6,6 +6,26 @@
 namespace sail::policy {
 
 void CheckPolicyConfig(const PolicyConfig& c) {
+  // Every size that allocates is bounded first, so a corrupt or hostile
+  // policy.json or config fails here with its field named instead of asking
+  // the allocator for terabytes. The bounds are far above any policy that
+  // trains or runs on this class of machine.
+  const auto in_range = [](const char* field, long long value, long long lo, long long hi) {
+    SAIL_THROW_UNLESS(value >= lo && value <= hi,
+                      field << " must be in [" << lo << ", " << hi << "], got " << value);
+  };
+  in_range("pred_horizon", c.pred_horizon, 4, 256);
+  in_range("the number of down_dims levels", static_cast<long long>(c.down_dims.size()), 2, 6);
+  for (int d : c.down_dims) in_range("down_dims entries", d, 1, 4096);
+  in_range("kernel_size", c.kernel_size, 1, 31);
+  in_range("group_norm_groups", c.group_norm_groups, 1, 64);
+  in_range("step_embed_dim", c.step_embed_dim, 8, 4096);
+  in_range("image_feature_dim", c.image_feature_dim, 1, 4096);
+  in_range("the number of cameras", static_cast<long long>(c.cameras.size()), 0, 8);
+  in_range("the number of obs_keys", static_cast<long long>(c.obs_keys.size()), 0, 64);
+  in_range("train_diffusion_steps", c.train_diffusion_steps, 1, 10000);
+  in_range("batch_size", c.batch_size, 1, 65536);
+  in_range("gripper_event_window", c.gripper_event_window, 0, 1000);
   SAIL_THROW_UNLESS(!c.obs_keys.empty() || !c.cameras.empty(), "policy observes nothing");
   SAIL_THROW_UNLESS(c.obs_horizon >= 1 && c.obs_horizon <= 16, "obs_horizon must be in [1, 16]");
   SAIL_THROW_UNLESS(c.pred_horizon >= 4 && c.pred_horizon % 4 == 0,

@@ -369,6 +369,9 @@ void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig&
     source->load(archive);
   } catch (const c10::Error& e) {
     SAIL_THROW(where << ": " << e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    // TorchScript's own errors (a corrupt archive's code) are not c10::Error.
+    SAIL_THROW(where << ": " << e.what());
   }
   // Then copy, every parameter present with its shape.
   const auto from = source->named_parameters();
@@ -399,6 +402,8 @@ void LoadParameters(const std::string& path, const PolicyConfig& config, const P
     archive.load_from(path);
   } catch (const c10::Error& e) {
     SAIL_THROW(where << ": " << e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    SAIL_THROW(where << ": " << e.what());
   }
   LoadParameters(archive, config, layout, to, where, stored);
 }

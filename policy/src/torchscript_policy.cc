@@ -127,6 +127,8 @@ std::unique_ptr<Policy> LoadTorchScriptPolicy(const std::string& dir) {
   } catch (const c10::Error& e) {
     SAIL_THROW("TorchScript policy '"
                << dir << "': policy.ts cannot be loaded: " << e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    SAIL_THROW("TorchScript policy '" << dir << "': policy.ts cannot be loaded: " << e.what());
   }
   return std::make_unique<TorchScriptPolicy>(std::move(module), std::move(l), std::move(c));
 }

@@ -4,6 +4,9 @@
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -114,8 +117,23 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                                              << "', ...); URDF must be one tree");
 }
 
+// A pose that places a body at most 100 m away: anything beyond is a typo or
+// a corrupt file, and 1e308 turns every dynamics term into inf or NaN.
+void CheckPose(const std::string& where, const char* what, const urdf::Pose& p) {
+  constexpr double kMaxOffset_m = 100.0;
+  const double v[] = {p.position.x, p.position.y, p.position.z, p.rotation.x,
+                      p.rotation.y, p.rotation.z, p.rotation.w};
+  for (double x : v)
+    SAIL_THROW_UNLESS(std::isfinite(x), where << ": " << what << " has a non-finite value");
+  const double r = std::sqrt(p.position.x * p.position.x + p.position.y * p.position.y +
+                             p.position.z * p.position.z);
+  SAIL_THROW_UNLESS(r <= kMaxOffset_m, where << ": " << what << " is " << r << " m away, more than "
+                                             << kMaxOffset_m << " m");
+}
+
 void CheckJoint(const std::string& path, const urdf::Joint& joint) {
   const std::string where = "robot description '" + path + "', joint '" + joint.name + "'";
+  CheckPose(where, "<origin>", joint.parent_to_joint_origin_transform);
   switch (joint.type) {
     case urdf::Joint::FIXED:
       return;
@@ -129,9 +147,9 @@ void CheckJoint(const std::string& path, const urdf::Joint& joint) {
   }
   SAIL_THROW_UNLESS(joint.limits != nullptr,
                     where << ": movable joint has no <limit> (effort and velocity are required)");
-  SAIL_THROW_UNLESS(joint.limits->effort > 0,
+  SAIL_THROW_UNLESS(std::isfinite(joint.limits->effort) && joint.limits->effort > 0,
                     where << ": <limit effort> must be positive, got " << joint.limits->effort);
-  SAIL_THROW_UNLESS(joint.limits->velocity > 0,
+  SAIL_THROW_UNLESS(std::isfinite(joint.limits->velocity) && joint.limits->velocity > 0,
                     where << ": <limit velocity> must be positive, got " << joint.limits->velocity);
   if (joint.type != urdf::Joint::CONTINUOUS) {
     SAIL_THROW_UNLESS(joint.limits->lower < joint.limits->upper,
@@ -139,7 +157,39 @@ void CheckJoint(const std::string& path, const urdf::Joint& joint) {
                             << ") must be below upper (" << joint.limits->upper << ")");
   }
   const auto& a = joint.axis;
+  SAIL_THROW_UNLESS(std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z),
+                    where << ": <axis> has a non-finite value");
   SAIL_THROW_UNLESS(a.x * a.x + a.y * a.y + a.z * a.z > 1e-12, where << ": <axis> is zero");
+}
+
+// A link's mass and inertia must be physical: positive finite mass, a
+// symmetric positive-definite inertia whose principal moments satisfy the
+// triangle inequality (each at most the sum of the other two). A link
+// without <inertial> is massless and allowed (urdf's default for fixed
+// frames).
+void CheckLink(const std::string& path, const urdf::Link& link) {
+  const std::string where = "robot description '" + path + "', link '" + link.name + "'";
+  for (const auto& v : link.visual_array)
+    if (v) SAIL_THROW_UNLESS(v->geometry, where << ": a <visual> without <geometry>");
+  for (const auto& c : link.collision_array)
+    if (c) SAIL_THROW_UNLESS(c->geometry, where << ": a <collision> without <geometry>");
+  if (!link.inertial) return;
+  const urdf::Inertial& in = *link.inertial;
+  CheckPose(where, "<inertial><origin>", in.origin);
+  SAIL_THROW_UNLESS(std::isfinite(in.mass) && in.mass > 0 && in.mass <= 1e4,
+                    where << ": <mass value> must be in (0, 10000] kg, got " << in.mass);
+  Eigen::Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  SAIL_THROW_UNLESS(I.allFinite(), where << ": <inertia> has a non-finite value");
+  const Eigen::Vector3d m = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+  SAIL_THROW_UNLESS(m.minCoeff() > 0, where << ": <inertia> is not positive definite (principal "
+                                               "moments "
+                                            << m.transpose() << " kg m^2)");
+  const double tol = 1e-9 * m.sum();
+  SAIL_THROW_UNLESS(m[2] <= m[0] + m[1] + tol,
+                    where << ": <inertia> violates the triangle inequality (principal moments "
+                          << m.transpose()
+                          << " kg m^2: the largest exceeds the sum of the others)");
 }
 
 template <typename Element>
@@ -165,11 +215,21 @@ std::string ResolveMeshPath(const Urdf& urdf, const std::string& filename) {
                     "robot description '" << urdf.path << "': mesh '" << filename
                                           << "' uses package://, which needs ROS; use a path "
                                              "relative to the URDF file");
+  SAIL_THROW_UNLESS(!filename.empty(),
+                    "robot description '" << urdf.path << "': a mesh has an empty filename");
   std::string name = filename;
   if (name.rfind("file://", 0) == 0) name = name.substr(7);
   fs::path p(name);
   if (p.is_relative()) p = fs::path(urdf.directory) / p;
-  return p.lexically_normal().string();
+  p = p.lexically_normal();
+  // A robot's meshes live in its own folder: a description must not make
+  // the server read arbitrary files (file:///etc/passwd, ../../..).
+  const fs::path rel = p.lexically_relative(fs::path(urdf.directory).lexically_normal());
+  SAIL_THROW_UNLESS(!rel.empty() && *rel.begin() != "..",
+                    "robot description '" << urdf.path << "': mesh '" << filename
+                                          << "' is outside the robot's folder " << urdf.directory
+                                          << " (meshes must be under it)");
+  return p.string();
 }
 
 std::vector<std::string> MeshPaths(const Urdf& urdf) {
@@ -189,6 +249,7 @@ Urdf LoadUrdf(const std::string& path) {
   CheckTreeStructure(path, xml);
   urdf::ModelInterfaceSharedPtr model = Parse(path, xml);
   for (const auto& [name, joint] : model->joints_) CheckJoint(path, *joint);
+  for (const auto& [name, link] : model->links_) CheckLink(path, *link);
   urdf.model = model;
   MeshPaths(urdf);  // throws on the first missing mesh
   return urdf;

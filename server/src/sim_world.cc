@@ -90,7 +90,9 @@ struct SimWorld::Scene {
 
   ~Scene() {
     // Robots first (they remove their multibodies), then the rigid bodies.
+    // A scene whose physics world failed to build has nothing to remove.
     robots.clear();
+    if (!physics) return;
     auto* w = physics->world();
     for (auto* list : {&objects, &scenery})
       for (auto& b : *list) w->removeRigidBody(b.rigid.get());

@@ -575,6 +575,38 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   const std::string levels_error =
       edited_error("\"gripper_levels_m\": []", "\"gripper_levels_m\": [[0.0, 0.08]]");
   EXPECT_NE(levels_error.find("lists 1 arms for 2 action dims"), std::string::npos) << levels_error;
+  // Sizes that would allocate terabytes or run for hours are refused before
+  // anything is allocated, naming the field.
+  const std::string dims_error =
+      edited_error("\"down_dims\": [\n      32,\n      64\n    ]", "\"down_dims\": [32, 1048576]");
+  EXPECT_NE(dims_error.find("down_dims entries must be in [1, 4096], got 1048576"),
+            std::string::npos)
+      << dims_error;
+  const std::string steps_error =
+      edited_error("\"train_diffusion_steps\": 100", "\"train_diffusion_steps\": 2000000000");
+  EXPECT_NE(steps_error.find("train_diffusion_steps must be in [1, 10000], got 2000000000"),
+            std::string::npos)
+      << steps_error;
+  // TorchScript code inside model.pt that does not parse (the archive's own
+  // kind of corruption: its parser throws std::runtime_error, which used to
+  // abort the process).
+  {
+    const std::string mangled = TempDir("mangled");
+    fs::copy(dir, mangled);
+    const fs::path weights = fs::path(mangled) / "model.pt";
+    std::ifstream in(weights, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    const size_t at = bytes.find("class ");
+    ASSERT_NE(at, std::string::npos) << "no TorchScript code in model.pt";
+    bytes.replace(at, 6, "def ((");
+    std::ofstream(weights, std::ios::binary | std::ios::trunc) << bytes;
+    const std::string code_error = error_of(mangled);
+    EXPECT_NE(code_error.find("model.pt does not match policy.json or is corrupt"),
+              std::string::npos)
+        << code_error;
+    fs::remove_all(mangled);
+  }
   // Not JSON.
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);

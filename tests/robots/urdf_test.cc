@@ -122,6 +122,70 @@ TEST_F(BadUrdfTest, InvertedPositionLimits) {
       << e;
 }
 
+std::string Inertial(const std::string& mass, const std::string& inertia,
+                     const std::string& origin = "0 0 0") {
+  return "<inertial><origin xyz=\"" + origin + "\"/><mass value=\"" + mass + "\"/><inertia " +
+         inertia + "/></inertial>";
+}
+const char* kUnitInertia = "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"";
+
+TEST_F(BadUrdfTest, APhysicalInertialLoads) {
+  EXPECT_NO_THROW(LoadUrdf(Write(Link("a", Inertial("2", kUnitInertia)))));
+}
+
+TEST_F(BadUrdfTest, MassesThatAreNotPositiveAndFiniteAreRefusedAtLoad) {
+  for (const char* mass : {"-1e308", "0", "-1", "nan", "inf", "1e9"}) {
+    const std::string e = ErrorOf(Link("a", Inertial(mass, kUnitInertia)));
+    EXPECT_NE(e.find("link 'a': <mass value> must be in (0, 10000] kg"), std::string::npos)
+        << mass << ": " << e;
+  }
+}
+
+TEST_F(BadUrdfTest, InertiasThatNoBodyCanHaveAreRefused) {
+  // Not positive definite, non-finite, and a triangle-inequality violation
+  // (izz 3 > ixx 1 + iyy 1).
+  EXPECT_NE(ErrorOf(Link("a", Inertial("1",
+                                       "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" "
+                                       "izz=\"1\"")))
+                .find("is not positive definite"),
+            std::string::npos);
+  // urdfdom itself reads "nan" for inf: either way it is refused, naming the file.
+  EXPECT_NE(ErrorOf(Link("a", Inertial("1",
+                                       "ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"1\" "
+                                       "iyz=\"0\" izz=\"1\"")))
+                .find("link 'a'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Link("a", Inertial("1",
+                                       "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" "
+                                       "iyz=\"0\" izz=\"3\"")))
+                .find("triangle inequality"),
+            std::string::npos);
+}
+
+TEST_F(BadUrdfTest, FarAwayOrNonFiniteOriginsAreRefusedAtLoad) {
+  // A joint origin at -1e308 made the gravity torques NaN on the server's
+  // tick thread; it must fail here, naming the joint.
+  std::string body = Link("a") + Link("b") + Joint("j", "a", "b");
+  body.replace(body.find("<axis"), 0, "<origin xyz=\"0 0 -1e308\"/>");
+  EXPECT_NE(ErrorOf(body).find("joint 'j': <origin> is"), std::string::npos);
+  EXPECT_NE(ErrorOf(Link("a", Inertial("1", kUnitInertia, "0 1e5 0")))
+                .find("link 'a': <inertial><origin> is 100000 m away"),
+            std::string::npos);
+}
+
+TEST_F(BadUrdfTest, MeshesOutsideTheRobotsFolderOrUnnamedAreRefused) {
+  EXPECT_NE(ErrorOf(Link("a",
+                         "<visual><geometry><mesh filename=\"file:///etc/passwd\"/></geometry>"
+                         "</visual>"))
+                .find("mesh 'file:///etc/passwd' is outside the robot's folder"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Link("a",
+                         "<visual><geometry><mesh filename=\"../meshes/ok.obj\"/>"
+                         "</geometry></visual>"))
+                .find("is outside the robot's folder"),
+            std::string::npos);
+}
+
 TEST_F(BadUrdfTest, KinematicLoop) {
   const std::string e = ErrorOf(Link("a") + Link("b") + Link("c") + Joint("j1", "a", "b") +
                                 Joint("j2", "b", "c") + Joint("j3", "a", "c"));

@@ -16,6 +16,21 @@ worlds::WorldSpec World(const std::string& name) {
   return worlds::LoadWorldSpec(kData + "/worlds/" + name + ".yaml");
 }
 
+// A physics world that fails to build (the loader refuses these settings,
+// but a program can still fill a WorldSpec by hand) throws with the reason,
+// and the partly built scene is torn down without touching it.
+TEST(SimWorld, AWorldWhosePhysicsCannotBeBuiltThrowsInsteadOfCrashing) {
+  worlds::WorldSpec spec = World("lift");
+  spec.physics.solver_iterations = 0;
+  try {
+    SimWorld world(spec);
+    ADD_FAILURE() << "a world with 0 solver iterations was built";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_iterations must be positive"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SimWorld, ShippedWorldsBuildAndRestQuietly) {
   for (const std::string name : {"franka_table", "dual_ur5_table"}) {
     SimWorld w(World(name));

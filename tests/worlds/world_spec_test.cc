@@ -95,7 +95,52 @@ TEST_F(BadWorld, DuplicateNames) {
 }
 TEST_F(BadWorld, BadNamesForTopics) {
   const std::string e = ErrorOf("name: w\nrobots: [{name: Arm-1, robot: ur5e}]\n");
-  EXPECT_NE(e.find("must be lower-case letters"), std::string::npos) << e;
+  EXPECT_NE(e.find("robot name 'Arm-1' (5 characters) must be 1 to 63 lower-case letters"),
+            std::string::npos)
+      << e;
+}
+TEST_F(BadWorld, WorldNamesThatCannotNameATopicAreRefused) {
+  for (const std::string& name :
+       {std::string("''"), std::string("a/b"), std::string("Lift"), std::string("9lives"),
+        std::string("a__b"), std::string(65500, 'a')}) {
+    const std::string e = ErrorOf("name: " + name + "\n" + robot_);
+    EXPECT_NE(e.find("world name"), std::string::npos) << name.substr(0, 20) << ": " << e;
+    EXPECT_NE(e.find("DDS topics and ROS 2 names"), std::string::npos) << e;
+    EXPECT_LT(e.size(), 1000u) << "the message repeats a 65 500-character name";
+  }
+}
+TEST_F(BadWorld, PhysicsSettingsOutOfRangeAreRefused) {
+  for (const char* v : {"0", "-3", "1000000000"})
+    EXPECT_NE(ErrorOf("name: w\n" + robot_ + "physics: {solver_iterations: " + v + "}\n")
+                  .find("solver_iterations must be in 1..10000"),
+              std::string::npos)
+        << v;
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "physics: {control_period_ticks: 1000000000}\n")
+                .find("control_period_ticks must be in 1..1000"),
+            std::string::npos);
+}
+TEST_F(BadWorld, ListsWrittenAsMapsAreRefusedNotIterated) {
+  for (const char* key : {"objects", "scenery", "cameras"}) {
+    const std::string e =
+        ErrorOf("name: w\n" + robot_ + key + ": {name: c, shape: {sphere: {radius_m: 1}}}\n");
+    EXPECT_NE(e.find(std::string("'") + key + "' must be a list"), std::string::npos) << e;
+  }
+  EXPECT_NE(ErrorOf("name: w\nrobots: {name: r, robot: franka_panda}\n")
+                .find("'robots' must be a list ('- name: ...' per entry), got a map"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "scenery: 5\n").find("got a single value"),
+            std::string::npos);
+}
+TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("sail_world_dir_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  try {
+    LoadWorldSpec(dir.string());
+    ADD_FAILURE() << "a directory loaded as a world";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not a file"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 TEST_F(BadWorld, UnknownSuccessKindAndObject) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")

@@ -287,16 +287,41 @@ SuccessSpec ReadSuccess(const YAML::Node& node, const std::string& file) {
   return s;
 }
 
+// What a DDS topic segment and a ROS 2 name token can both hold: a lower-case
+// letter first, then lower-case letters, digits and single '_', at most 63
+// characters (the world name becomes rt/<world>/<robot>/..., which must stay
+// well inside Cyclone's and ROS's limits).
+void CheckTopicName(const std::string& name, const std::string& what, const std::string& file) {
+  constexpr size_t kMaxChars = 63;
+  const bool ok =
+      !name.empty() && name.size() <= kMaxChars && name[0] >= 'a' && name[0] <= 'z' &&
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos &&
+      name.find("__") == std::string::npos && name.back() != '_';
+  SAIL_THROW_UNLESS(ok, "world '" << file << "': " << what << " name '"
+                                  << (name.size() > 80 ? name.substr(0, 80) + "..." : name) << "' ("
+                                  << name.size()
+                                  << " characters) must be 1 to 63 lower-case letters, digits "
+                                     "and single '_', starting with a letter and not ending in "
+                                     "'_' (it names DDS topics and ROS 2 names)");
+}
+
+// root[key] as a list (absent or null: empty); a map or scalar in its place
+// is refused instead of being iterated as pairs.
+YAML::Node List(const YAML::Node& root, const std::string& key, const std::string& file) {
+  const YAML::Node n = root[key];
+  if (!n || n.IsNull()) return YAML::Node(YAML::NodeType::Sequence);
+  SAIL_THROW_UNLESS(n.IsSequence(), Where(file, n) << ": '" << key
+                                                   << "' must be a list ('- name: ...' per "
+                                                      "entry), got a "
+                                                   << (n.IsMap() ? "map" : "single value"));
+  return n;
+}
+
 template <typename T>
 void CheckUniqueNames(const std::vector<T>& items, const char* what, const std::string& file,
                       std::set<std::string>* seen) {
   for (const auto& item : items) {
-    SAIL_THROW_UNLESS(!item.name.empty(),
-                      "world '" << file << "': a " << what << " has an empty name");
-    SAIL_THROW_UNLESS(
-        item.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos,
-        "world '" << file << "': " << what << " name '" << item.name
-                  << "' must be lower-case letters, digits and '_' (it names DDS topics)");
+    CheckTopicName(item.name, what, file);
     SAIL_THROW_UNLESS(seen->insert(item.name).second,
                       "world '" << file << "': name '" << item.name << "' is used twice");
   }
@@ -314,7 +339,10 @@ std::vector<std::string> BuiltinWorlds() {
   return names;
 }
 
-WorldSpec LoadWorldSpec(const std::string& name_or_path) {
+namespace {
+
+// LoadWorldSpec's body; the wrapper names the file in foreign exceptions.
+WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   std::string file = name_or_path;
   const fs::path builtin = fs::path(DataPath("worlds")) / (name_or_path + ".yaml");
   if (name_or_path.find('/') == std::string::npos && fs::exists(builtin)) file = builtin.string();
@@ -330,6 +358,7 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
   WorldSpec w;
   w.file = file;
   w.name = Get<std::string>(root, "name", file);
+  CheckTopicName(w.name, "world", file);
   if (const YAML::Node p = root["physics"]) {
     yaml::CheckKeys(p, {"dt_s", "solver_iterations", "control_period_ticks"}, file, "physics");
     w.physics.dt_s = GetOr<double>(p, "dt_s", file, w.physics.dt_s);
@@ -339,21 +368,26 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
         GetOr<int>(p, "control_period_ticks", file, w.physics.control_period_ticks);
     SAIL_THROW_UNLESS(w.physics.dt_s > 0 && w.physics.dt_s <= 0.01,
                       Where(file, p) << ": dt_s must be in (0, 0.01]");
-    SAIL_THROW_UNLESS(w.physics.control_period_ticks >= 1,
-                      Where(file, p) << ": control_period_ticks must be >= 1");
+    SAIL_THROW_UNLESS(w.physics.control_period_ticks >= 1 && w.physics.control_period_ticks <= 1000,
+                      Where(file, p) << ": control_period_ticks must be in 1..1000, got "
+                                     << w.physics.control_period_ticks);
+    SAIL_THROW_UNLESS(w.physics.solver_iterations >= 1 && w.physics.solver_iterations <= 10000,
+                      Where(file, p) << ": solver_iterations must be in 1..10000, got "
+                                     << w.physics.solver_iterations);
   }
   w.t_max_s = GetOr<double>(root, "t_max_s", file, w.t_max_s);
   SAIL_THROW_UNLESS(w.t_max_s > 0, "world '" << file << "': t_max_s must be positive");
   w.floor_z_m = GetOr<double>(root, "floor_z_m", file, w.floor_z_m);
-  for (const auto& n : root["scenery"]) {
+  for (const auto& n : List(root, "scenery", file)) {
     yaml::CheckKeys(n, kBodyKeys, file, "scenery");
     BodySpec b;
     ReadBody(n, file, &b);
     w.scenery.push_back(b);
   }
-  for (const auto& n : yaml::Require(root, "robots", file)) w.robots.push_back(ReadRobot(n, file));
-  for (const auto& n : root["objects"]) w.objects.push_back(ReadObject(n, file));
-  for (const auto& n : root["cameras"]) w.cameras.push_back(ReadCamera(n, file));
+  yaml::Require(root, "robots", file);
+  for (const auto& n : List(root, "robots", file)) w.robots.push_back(ReadRobot(n, file));
+  for (const auto& n : List(root, "objects", file)) w.objects.push_back(ReadObject(n, file));
+  for (const auto& n : List(root, "cameras", file)) w.cameras.push_back(ReadCamera(n, file));
   if (root["success"]) w.success = ReadSuccess(root["success"], file);
 
   std::set<std::string> names;
@@ -378,6 +412,20 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
                                        << "' attaches to unknown robot '" << c.attach_robot << "'");
   }
   return w;
+}
+
+}  // namespace
+
+WorldSpec LoadWorldSpec(const std::string& name_or_path) {
+  try {
+    return ReadWorldSpec(name_or_path);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // yaml-cpp, iostreams and the standard library throw their own types;
+    // the caller learns which file was being read.
+    SAIL_THROW("world '" << name_or_path << "' could not be read: " << e.what());
+  }
 }
 
 const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name) {
