@@ -522,15 +522,19 @@ void RegisterEvalCommands(CLI::App& app) {
 
   auto d = std::make_shared<EvalOptions>();
   d->out = "out/demo";
-  d->config.scenarios = 3;
+  // The default (Lift, 10 scenarios, c 0.5, 100 ms) is where the shipped
+  // checkpoints show what SAIL is for: faster than the demonstrations (SOD
+  // above 1.5) and at least as reliable as DP-Fast (docs/sail.md, "The main
+  // job").
+  d->config.scenarios = 10;
   d->config.workers = 2;
-  auto world = std::make_shared<std::string>("stacking_cups");
+  auto world = std::make_shared<std::string>("lift");
   CLI::App* demo = app.add_subcommand(
       "demo",
-      "The main job: DP-Fast against SAIL on the default world (Franka Stacking Cups) with the "
-      "shipped checkpoints, a few seeds at a fixed modelled delay: lockstep `sail server` "
-      "processes driven by the client runtime over DDS; prints the comparison table, writes a "
-      "video and a film strip per method and a report.");
+      "The main job: DP-Fast against SAIL on the default world (Franka Lift) with the shipped "
+      "checkpoints, ten seeds at a fixed modelled delay: lockstep `sail server` processes "
+      "driven by the client runtime over DDS; prints the comparison table, writes a video and a "
+      "film strip per method and a report.");
   demo->add_option("--world", *world,
                    "a task world with shipped checkpoints (stacking_cups, stack, lift, "
                    "bimanual_serve; dual_ur5_serve is another name for bimanual_serve)")
