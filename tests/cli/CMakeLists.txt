@@ -158,6 +158,18 @@ set_tests_properties(cli.eval_teb_sweep_outputs PROPERTIES DEPENDS cli.eval_teb_
   LABELS integration)
 
 # The paper's protocol on Lift: a delay of 4 actions, per task c and gains.
+# The main job with its defaults (Lift, c 0.5, 100 ms, DP-Fast against SAIL),
+# cut to one scenario and run in process.
+set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_default)
+add_test(NAME cli.demo_default_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${demo_dir})
+set_tests_properties(cli.demo_default_clean PROPERTIES FIXTURES_SETUP demo_default LABELS integration)
+add_test(NAME cli.demo_default
+         COMMAND sail demo --seeds 1 --transport process --workers 1
+                 --policies ${CMAKE_SOURCE_DIR}/policy/checkpoints --out ${demo_dir})
+set_tests_properties(cli.demo_default PROPERTIES FIXTURES_REQUIRED demo_default
+  PASS_REGULAR_EXPRESSION "\\| method \\| lift SR .*\\| dp_fast \\| [01]/1 \\|.*\\| sail \\| [01]/1 \\|"
+  LABELS integration)
+
 set(paper_dir ${CMAKE_CURRENT_BINARY_DIR}/eval_paper)
 add_test(NAME cli.eval_paper_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${paper_dir})
 set_tests_properties(cli.eval_paper_clean PROPERTIES FIXTURES_SETUP eval_paper LABELS integration)
