@@ -38,6 +38,14 @@ struct CollectOptions {
 
 void RunCollect(const CollectOptions& o) {
   SAIL_THROW_UNLESS(o.demos > 0, "--demos must be positive");
+  // A dataset is never overwritten: writing starts by truncating the file,
+  // and the demos in it may have taken hours.
+  SAIL_THROW_UNLESS(!std::filesystem::exists(o.out),
+                    "collect: '" << o.out
+                                 << "' already exists; sail collect does not overwrite a dataset. "
+                                    "Remove it, or write to another --out (to add demos, collect "
+                                    "them with --seed past the last seed used and train on both "
+                                    "files' demos merged)");
   rollout::LocalEpisode episode(worlds::LoadWorldSpec(o.world.empty() ? o.task : o.world),
                                 controller::TeleopGains());
   rollout::CollectOptions copts;
@@ -246,7 +254,7 @@ void RegisterDemoCommands(CLI::App& app) {
       ->capture_default_str();
   collect->add_option("--cameras", collect_opts->cameras,
                       "cameras to record at 20 Hz (obs/<camera>_image)");
-  collect->add_option("--out", collect_opts->out, "output .hdf5 file")->required();
+  collect->add_option("--out", collect_opts->out, "output .hdf5 file (must not exist)")->required();
   collect->add_flag("--keep-failed", collect_opts->keep_failed,
                     "also write failed demos (success = 0)");
   collect->add_option("--max-attempts", collect_opts->max_attempts,

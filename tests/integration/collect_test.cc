@@ -29,6 +29,16 @@ TEST(Collect, WritesADatasetThatInfoReads) {
   EXPECT_EQ(info.exit_code(), 0) << info.log();
   EXPECT_NE(info.log().find("task lift, world lift, 2 demos"), std::string::npos) << info.log();
   EXPECT_NE(info.log().find("robot0_eef_pos"), std::string::npos) << info.log();
+  // Collecting again onto the same file is refused and loses nothing.
+  testing::ChildProcess again(
+      {SAIL_EXECUTABLE, "collect", "--task", "lift", "--demos", "1", "--out", out},
+      Temp("again.log"));
+  ASSERT_TRUE(again.Wait(60.0)) << again.log();
+  EXPECT_NE(again.exit_code(), 0);
+  EXPECT_NE(again.log().find("already exists; sail collect does not overwrite a dataset"),
+            std::string::npos)
+      << again.log();
+  EXPECT_EQ(dataset::DatasetReader(out).demo_names().size(), 2u);
   std::filesystem::remove(out);
 }
 
