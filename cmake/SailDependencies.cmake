@@ -13,6 +13,7 @@ find_package(assimp REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(CycloneDDS REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)

@@ -24,8 +24,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # network namespaces standing in for a second host (remote eval worker test)
   iproute2
-  # keys for a secured evaluation channel (scripts/make-eval-keys.sh)
-  openssl
+  # keys for a secured evaluation channel (scripts/make-eval-keys.sh), and
+  # SHA-256 digests of checkpoint weights
+  openssl libssl-dev
 )
 
 missing=()

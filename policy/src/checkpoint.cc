@@ -1,10 +1,13 @@
 #include "checkpoint.h"
 
+#include <openssl/evp.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <vector>
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
@@ -135,6 +138,43 @@ json NormalizerJson(const LimitsNormalizer& n) {
 
 }  // namespace
 
+std::string FileSha256(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  SAIL_THROW_UNLESS(in, "cannot read '" << path << "'");
+  std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  SAIL_THROW_UNLESS(ctx && EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) == 1,
+                    "OpenSSL cannot start a SHA-256 digest");
+  std::vector<char> buffer(1 << 16);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)
+    SAIL_THROW_UNLESS(
+        EVP_DigestUpdate(ctx.get(), buffer.data(), static_cast<size_t>(in.gcount())) == 1,
+        "OpenSSL SHA-256 failed on '" << path << "'");
+  SAIL_THROW_UNLESS(in.eof(), "reading '" << path << "' failed");
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  SAIL_THROW_UNLESS(EVP_DigestFinal_ex(ctx.get(), digest, &n) == 1,
+                    "OpenSSL SHA-256 failed on '" << path << "'");
+  static const char* kHex = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < n; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 15];
+  }
+  return hex;
+}
+
+void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta) {
+  if (meta.weights_sha256.empty()) return;
+  const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
+  const std::string actual = FileSha256(weights);
+  SAIL_THROW_UNLESS(actual == meta.weights_sha256,
+                    "checkpoint '" << dir << "': model.pt is not the file its policy.json was "
+                                   << "written with (SHA-256 " << actual.substr(0, 16)
+                                   << "..., policy.json records "
+                                   << meta.weights_sha256.substr(0, 16)
+                                   << "...): corrupt, or another checkpoint's weights");
+}
+
 void WriteMeta(const std::string& dir, const CheckpointMeta& m) {
   json j = {{"format", kCheckpointFormat},
             {"version", kCheckpointVersion},
@@ -146,6 +186,10 @@ void WriteMeta(const std::string& dir, const CheckpointMeta& m) {
             {"val_loss", m.val_loss},
             {"weights", m.weights}};
   if (m.obs_normalizer.dims() > 0) j["obs_normalizer"] = NormalizerJson(m.obs_normalizer);
+  // The weights are always written before their policy.json: the digest is
+  // of the model.pt beside it now.
+  const std::filesystem::path weights = std::filesystem::path(dir) / "model.pt";
+  if (std::filesystem::exists(weights)) j["weights_sha256"] = FileSha256(weights.string());
   const std::filesystem::path final_path = std::filesystem::path(dir) / "policy.json";
   const std::filesystem::path tmp = final_path.string() + ".tmp";
   {
@@ -187,6 +231,11 @@ CheckpointMeta ReadMeta(const std::string& dir) {
     m.parameters = j.at("parameters").get<long long>();
     m.val_loss = j.value("val_loss", -1.0);
     m.weights = j.value("weights", std::string("float32"));
+    m.weights_sha256 = j.value("weights_sha256", std::string());
+    SAIL_THROW_UNLESS(m.weights_sha256.empty() || (m.weights_sha256.size() == 64 &&
+                                                   m.weights_sha256.find_first_not_of(
+                                                       "0123456789abcdef") == std::string::npos),
+                      "weights_sha256 must be 64 lower-case hex digits");
     SAIL_THROW_UNLESS(m.weights == "float32" || m.weights == "float16",
                       "weights must be float32 or float16, got '" << m.weights << "'");
   } catch (const json::exception& e) {

@@ -23,7 +23,18 @@ struct CheckpointMeta {
   // How model.pt stores the weights: "float32" (as trained) or "float16"
   // (PackPolicy); they are single precision in memory either way.
   std::string weights = "float32";
+  // SHA-256 of model.pt as hex, written with policy.json and checked before
+  // the weights load, so flipped bytes or another checkpoint's model.pt are
+  // refused. Empty in checkpoints written before it was recorded.
+  std::string weights_sha256;
 };
+
+// SHA-256 of a file's bytes as 64 hex digits; throws sail::Error when the
+// file cannot be read.
+std::string FileSha256(const std::string& path);
+
+// Throws sail::Error when dir/model.pt does not have meta's recorded digest
+// (nothing to check when none is recorded).
 
 // Writes dir/policy.json (through a temporary file and a rename, so a crash
 // never leaves half a file). Throws sail::Error when it cannot.
@@ -31,5 +42,6 @@ void WriteMeta(const std::string& dir, const CheckpointMeta& meta);
 // Reads dir/policy.json; throws sail::Error naming the file and what is
 // wrong (missing, not JSON, other format or version, missing fields).
 CheckpointMeta ReadMeta(const std::string& dir);
+void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta);
 
 }  // namespace sail::policy::detail

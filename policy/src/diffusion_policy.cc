@@ -118,6 +118,7 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   detail::DiffusionModel model(meta.config, meta.layout);
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
+  detail::CheckWeightsDigest(dir, meta);
   detail::LoadParameters(
       weights, meta.config, meta.layout, model,
       "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt",
@@ -130,6 +131,7 @@ void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
       !detail::IsTorchScriptPolicy(from_dir),
       "pack: '" << from_dir << "' is a TorchScript policy (pack its module in Python)");
   CheckpointMeta meta = detail::ReadMeta(from_dir);
+  detail::CheckWeightsDigest(from_dir, meta);
   detail::DiffusionModel model(meta.config, meta.layout);
   detail::LoadParameters((std::filesystem::path(from_dir) / "model.pt").string(), meta.config,
                          meta.layout, model, "pack: checkpoint '" + from_dir + "'",

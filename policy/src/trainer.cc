@@ -224,6 +224,7 @@ std::vector<CurvePoint> ReadCurve(const std::string& path) {
 void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
                detail::DiffusionModel& model) {
   const detail::CheckpointMeta init = detail::ReadMeta(init_dir);
+  detail::CheckWeightsDigest(init_dir, init);
   SAIL_THROW_UNLESS(init.layout.obs_keys == meta.layout.obs_keys &&
                         init.layout.obs_dim == meta.layout.obs_dim &&
                         init.layout.action_dim == meta.layout.action_dim &&

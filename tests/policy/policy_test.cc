@@ -539,13 +539,45 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
     return "";
   };
   EXPECT_NE(error_of("/nonexistent/ckpt").find("is not a directory"), std::string::npos);
-  // Corrupt weights.
+  // policy.json records the SHA-256 of the model.pt written with it.
+  const auto read_text = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  const std::string meta_text = read_text(fs::path(dir) / "policy.json");
+  ASSERT_NE(meta_text.find("\"weights_sha256\": \""), std::string::npos) << meta_text;
+  // A checkpoint whose policy.json records no digest (written before it was
+  // recorded) loads without the check: the loader's own checks then apply.
+  const auto forget_digest = [&](const std::string& d) {
+    std::string text = read_text(fs::path(d) / "policy.json");
+    const size_t at = text.find("\"weights_sha256\": \"");
+    ASSERT_NE(at, std::string::npos);
+    const size_t start = at + std::string("\"weights_sha256\": \"").size();
+    text.erase(start, text.find('"', start) - start);
+    std::ofstream(fs::path(d) / "policy.json", std::ios::trunc) << text;
+  };
+  // Corrupt weights: refused by the digest, and without one by the loader.
   const std::string corrupt = TempDir("corrupt");
   fs::copy(dir, corrupt);
   std::ofstream(fs::path(corrupt) / "model.pt", std::ios::trunc) << "garbage";
+  EXPECT_NE(error_of(corrupt).find("model.pt is not the file its policy.json was written with"),
+            std::string::npos)
+      << error_of(corrupt);
+  forget_digest(corrupt);
   EXPECT_NE(error_of(corrupt).find("model.pt does not match policy.json or is corrupt"),
             std::string::npos)
       << error_of(corrupt);
+  // One flipped byte in the weights, which the loader alone cannot see.
+  {
+    const std::string flipped = TempDir("flipped");
+    fs::copy(dir, flipped);
+    std::string bytes = read_text(fs::path(flipped) / "model.pt");
+    bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+    std::ofstream(fs::path(flipped) / "model.pt", std::ios::binary | std::ios::trunc) << bytes;
+    EXPECT_NE(error_of(flipped).find("corrupt, or another checkpoint's weights"), std::string::npos)
+        << error_of(flipped);
+    fs::remove_all(flipped);
+  }
   // Weights of another architecture (kernel size 5 against 3) beside this policy.json:
   // every parameter is there, some of another shape.
   const std::string narrow = TempDir("narrow"), swapped = TempDir("swapped");
@@ -556,6 +588,10 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   fs::copy(dir, swapped);
   fs::copy_file(fs::path(narrow) / "model.pt", fs::path(swapped) / "model.pt",
                 fs::copy_options::overwrite_existing);
+  EXPECT_NE(error_of(swapped).find("is not the file its policy.json was written with"),
+            std::string::npos)
+      << error_of(swapped);
+  forget_digest(swapped);
   EXPECT_NE(error_of(swapped).find("another architecture"), std::string::npos) << error_of(swapped);
   // The checkpoint with `from` in its policy.json replaced by `to`: the load error.
   const std::string versioned = TempDir("version");
@@ -601,6 +637,7 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
     ASSERT_NE(at, std::string::npos) << "no TorchScript code in model.pt";
     bytes.replace(at, 6, "def ((");
     std::ofstream(weights, std::ios::binary | std::ios::trunc) << bytes;
+    forget_digest(mangled);
     const std::string code_error = error_of(mangled);
     EXPECT_NE(code_error.find("model.pt does not match policy.json or is corrupt"),
               std::string::npos)
@@ -611,6 +648,22 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);
   for (const auto& d : {dir, corrupt, versioned, narrow, swapped}) fs::remove_all(d);
+}
+
+// Every shipped checkpoint records its weights' digest and loads with it
+// checked, so a clone with a damaged or swapped model.pt fails loudly.
+TEST(Checkpoint, EveryShippedCheckpointRecordsItsWeightsDigestAndLoads) {
+  const fs::path root = fs::path(SAIL_TEST_DATA_DIR) / "policy" / "checkpoints";
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (!fs::exists(entry.path() / "model.pt")) continue;
+    std::ifstream in(entry.path() / "policy.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(text.find("\"weights_sha256\": \""), std::string::npos) << entry.path();
+    EXPECT_NO_THROW(LoadPolicy(entry.path().string())) << entry.path();
+    ++checked;
+  }
+  EXPECT_GE(checked, 17);
 }
 
 TEST(DiffusionPolicy, ImagePoliciesTrainAndPredict) {
