@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "sail/common/check.h"
@@ -52,11 +53,29 @@ bool Exists(hid_t parent, const std::string& name) {
 
 // ------------------------------------------------------------ writing
 
+// Every non-empty array is chunked and carries HDF5's Fletcher-32 checksum
+// filter, which H5Dread verifies: a zeroed block or flipped bit fails the
+// read instead of reaching training. Chunks hold whole rows, about 1 MiB.
+Handle ChecksummedLayout(const std::vector<hsize_t>& dims, hid_t type) {
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  SAIL_THROW_UNLESS(dcpl.ok(), "dataset: cannot create an array property list");
+  if (std::find(dims.begin(), dims.end(), hsize_t{0}) != dims.end()) return dcpl;
+  hsize_t row_bytes = H5Tget_size(type);
+  for (size_t i = 1; i < dims.size(); ++i) row_bytes *= dims[i];
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::clamp<hsize_t>((hsize_t{1} << 20) / std::max<hsize_t>(row_bytes, 1), 1, dims[0]);
+  SAIL_THROW_UNLESS(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) >= 0 &&
+                        H5Pset_fletcher32(dcpl.get()) >= 0,
+                    "dataset: cannot set the checksum filter");
+  return dcpl;
+}
+
 void WriteArray(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, hid_t type,
                 const void* data) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  const Handle layout = ChecksummedLayout(dims, type);
   Handle set(
-      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, layout.get(), H5P_DEFAULT),
       H5Dclose);
   SAIL_THROW_UNLESS(set.ok(), "dataset: cannot create array '" << name << "'");
   SAIL_THROW_UNLESS(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0,
@@ -154,7 +173,9 @@ RowMatrix ReadMatrix(hid_t parent, const std::string& name, const std::string& w
   SAIL_THROW_UNLESS(
       m.size() == 0 ||
           H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()) >= 0,
-      where << ": array '" << name << "' cannot be read (truncated or corrupt file?)");
+      where << ": array '" << name
+            << "' cannot be read (its checksum does not match, or the file is truncated or "
+               "corrupt)");
   return m;
 }
 
@@ -169,7 +190,9 @@ ImageStack ReadImages(hid_t parent, const std::string& name, const std::string& 
   s.rgb.resize(dims[0] * dims[1] * dims[2] * 3);
   SAIL_THROW_UNLESS(s.rgb.empty() || H5Dread(set.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL,
                                              H5P_DEFAULT, s.rgb.data()) >= 0,
-                    where << ": image array '" << name << "' cannot be read");
+                    where << ": image array '" << name
+                          << "' cannot be read (its checksum does not match, or the file is "
+                             "truncated or corrupt)");
   return s;
 }
 
@@ -206,6 +229,18 @@ void Demo::Validate() const {
   for (const auto& [key, m] : obs)
     SAIL_THROW_UNLESS(m.rows() == n, "demo: observation '" << key << "' has " << m.rows()
                                                            << " rows, expected " << n);
+  // Non-finite values would reach the normalisers and every gradient.
+  const auto finite = [](const char* what, const std::string& key, const RowMatrix& m) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      SAIL_THROW_UNLESS(m.row(r).allFinite(),
+                        "demo: " << what << key << " row " << r << " has a non-finite value");
+  };
+  for (size_t i = 0; i < timestamps_s.size(); ++i)
+    SAIL_THROW_UNLESS(std::isfinite(timestamps_s[i]),
+                      "demo: timestamps_s row " << i << " is not finite");
+  finite("actions", "", actions);
+  finite("actions_reached", "", actions_reached);
+  for (const auto& [key, m] : obs) finite("observation ", "'" + key + "'", m);
   for (const auto& [camera, s] : images)
     SAIL_THROW_UNLESS(s.frames() == n, "demo: camera '" << camera << "' has " << s.frames()
                                                         << " frames, expected " << n);

@@ -9,6 +9,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 
 #include "sail/common/check.h"
 
@@ -152,6 +154,58 @@ TEST(Dataset, BadFilesGiveClearErrors) {
   H5Fclose(H5Fcreate(other.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
   EXPECT_NE(ReadError(other).find("not a robomimic-layout dataset"), std::string::npos);
   for (const auto& p : {garbage, path, other}) std::filesystem::remove(p);
+}
+
+// HDF5's Fletcher-32 checksum on every array: one flipped bit in the
+// actions, which no shape or range check could see, fails the read.
+TEST(Dataset, AFlippedBitInTheActionsFailsItsChecksum) {
+  const std::string path = TempPath("flipped.hdf5");
+  Demo d = MakeDemo(50, 0, false);
+  d.actions.setConstant(0.123456789);  // a byte pattern to find in the file
+  {
+    DatasetWriter w(path, "{}");
+    w.Append(d);
+  }
+  EXPECT_EQ(DatasetReader(path).Read("demo_0").actions, d.actions);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const double value = 0.123456789;
+  const std::string pattern(reinterpret_cast<const char*>(&value), sizeof value);
+  const size_t at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 3] = static_cast<char>(bytes[at + 3] ^ 0x04);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    DatasetReader(path).Read("demo_0");
+    ADD_FAILURE() << "a flipped bit read back silently";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("array 'actions' cannot be read (its checksum does not "
+                                         "match"),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, NonFiniteValuesAreRefusedWhenWritten) {
+  const std::string path = TempPath("nan.hdf5");
+  DatasetWriter w(path, "{}");
+  Demo d = MakeDemo(5, 0, false);
+  d.obs["object"](3, 2) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    w.Append(d);
+    ADD_FAILURE() << "a NaN observation was written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("observation 'object' row 3 has a non-finite value"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(w.demos(), 0);
+  w.Close();
+  std::filesystem::remove(path);
 }
 
 TEST(Dataset, InconsistentDemosAreRefused) {
