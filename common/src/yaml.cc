@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <set>
 
 namespace sail::yaml {
 
@@ -62,8 +63,14 @@ Eigen::Isometry3d GetPose(const YAML::Node& node, const std::string& key, const 
 void CheckKeys(const YAML::Node& node, const std::vector<std::string>& allowed,
                const std::string& file, const std::string& what) {
   SAIL_THROW_UNLESS(node.IsMap(), Where(file, node) << ": '" << what << "' must be a map");
+  std::set<std::string> seen;
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
+    // yaml-cpp keeps both entries of a repeated key and node[key] returns the
+    // first: the second, usually the intended edit, would be ignored.
+    SAIL_THROW_UNLESS(seen.insert(key).second, Where(file, kv.first)
+                                                   << ": field '" << key << "' appears twice in '"
+                                                   << what << "'");
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string list;
     for (const auto& a : allowed) list += " " + a;

@@ -131,6 +131,40 @@ TEST_F(BadWorld, ListsWrittenAsMapsAreRefusedNotIterated) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "scenery: 5\n").find("got a single value"),
             std::string::npos);
 }
+TEST_F(BadWorld, ARepeatedKeyIsRefusedInsteadOfTheFirstWinning) {
+  EXPECT_NE(ErrorOf("name: w\nt_max_s: 5\nt_max_s: 9\n" + robot_)
+                .find("line 3: field 't_max_s' appears twice in 'world'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "objects: [{name: c, shape: {sphere: {radius_m: 0.1}}, mass_kg: 1, "
+                    "mass_kg: 2}]\n")
+                .find("field 'mass_kg' appears twice in 'object'"),
+            std::string::npos);
+}
+TEST_F(BadWorld, ValuesNoWorldCanHoldAreRefused) {
+  const std::string object = "name: w\n" + robot_ + "objects: [{name: c, shape: ";
+  const auto sphere = [&](const std::string& extra, const std::string& radius = "0.1") {
+    return ErrorOf(object + "{sphere: {radius_m: " + radius + "}}, mass_kg: 1" + extra + "}]\n");
+  };
+  EXPECT_NE(sphere(", color: [1.5, 0, 0, 1]").find("'c' color components must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(sphere(", pose: {xyz: [1e12, 0, 0]}").find("'c' pose is 1e+12 m from the world"),
+            std::string::npos);
+  EXPECT_NE(sphere("", ".inf").find("radius_m must be in"), std::string::npos);
+  EXPECT_NE(sphere("", ".nan").find("radius_m must be in"), std::string::npos);
+  EXPECT_NE(sphere(", friction: .inf").find("friction must be in [0, 100]"), std::string::npos);
+  EXPECT_NE(sphere(", texture: marble").find("unknown texture 'marble' (known: wood, checker)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(object + "{box: [0.1, 0.1, 0.1]}, mass_kg: .inf}]\n")
+                .find("mass_kg must be positive"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\nfloor_z_m: .nan\n" + robot_).find("floor_z_m must be in"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ +
+                    "cameras: [{name: cam, look_at: {eye: [1, 0, 1], target: [1, 0, 1]}}]\n")
+                .find("camera 'cam' looks at its own eye"),
+            std::string::npos);
+}
 TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
   const fs::path dir = fs::temp_directory_path() / ("sail_world_dir_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -1,6 +1,7 @@
 #include "sail/worlds/world_spec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -17,6 +18,27 @@ using yaml::Get;
 using yaml::GetOr;
 using yaml::Where;
 
+// Everything in a world lies within this distance of its origin: a pose at
+// 1e12 m is a typo or a corrupt file, and the physics would lose every
+// digit of precision there.
+constexpr double kMaxWorldOffset_m = 100.0;
+
+void CheckPlace(const Eigen::Isometry3d& pose, const std::string& where, const std::string& what) {
+  SAIL_THROW_UNLESS(
+      pose.translation().allFinite() && pose.translation().norm() <= kMaxWorldOffset_m,
+      where << ": " << what << " is " << pose.translation().norm()
+            << " m from the world origin, more than " << kMaxWorldOffset_m << " m");
+}
+
+// A finite number in [lo, hi] (yaml reads .inf and .nan as numbers).
+double InRange(double value, double lo, double hi, const std::string& where,
+               const std::string& what) {
+  SAIL_THROW_UNLESS(
+      std::isfinite(value) && value >= lo && value <= hi,
+      where << ": " << what << " must be in [" << lo << ", " << hi << "], got " << value);
+  return value;
+}
+
 ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
   yaml::CheckKeys(node, {"box", "cylinder", "sphere", "cup", "mesh", "boxes"}, file, "shape");
   SAIL_THROW_UNLESS(node.size() == 1, Where(file, node)
@@ -26,8 +48,8 @@ ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
   if (node["box"]) {
     s.kind = ShapeSpec::Kind::kBox;
     s.box_size_m = yaml::GetVector(node, "box", file, 3);
-    SAIL_THROW_UNLESS(s.box_size_m.minCoeff() > 0, Where(file, node["box"])
-                                                       << ": box sizes must be positive");
+    SAIL_THROW_UNLESS(s.box_size_m.minCoeff() > 0 && s.box_size_m.maxCoeff() <= 100,
+                      Where(file, node["box"]) << ": box sizes must be positive and at most 100 m");
   } else if (node["boxes"]) {
     s.kind = ShapeSpec::Kind::kBoxes;
     const YAML::Node list = node["boxes"];
@@ -52,20 +74,20 @@ ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
     s.kind = ShapeSpec::Kind::kSphere;
     const YAML::Node n = node["sphere"];
     yaml::CheckKeys(n, {"radius_m"}, file, "sphere");
-    s.radius_m = Get<double>(n, "radius_m", file);
+    s.radius_m = InRange(Get<double>(n, "radius_m", file), 1e-4, 10, Where(file, n), "radius_m");
   } else if (node["cylinder"]) {
     s.kind = ShapeSpec::Kind::kCylinder;
     const YAML::Node n = node["cylinder"];
     yaml::CheckKeys(n, {"radius_m", "length_m"}, file, "cylinder");
-    s.radius_m = Get<double>(n, "radius_m", file);
-    s.length_m = Get<double>(n, "length_m", file);
+    s.radius_m = InRange(Get<double>(n, "radius_m", file), 1e-4, 10, Where(file, n), "radius_m");
+    s.length_m = InRange(Get<double>(n, "length_m", file), 1e-4, 10, Where(file, n), "length_m");
   } else if (node["cup"]) {
     s.kind = ShapeSpec::Kind::kCup;
     const YAML::Node n = node["cup"];
     yaml::CheckKeys(n, {"radius_m", "height_m", "wall_m"}, file, "cup");
-    s.radius_m = Get<double>(n, "radius_m", file);
-    s.length_m = Get<double>(n, "height_m", file);
-    s.wall_m = Get<double>(n, "wall_m", file);
+    s.radius_m = InRange(Get<double>(n, "radius_m", file), 1e-4, 10, Where(file, n), "radius_m");
+    s.length_m = InRange(Get<double>(n, "height_m", file), 1e-4, 10, Where(file, n), "height_m");
+    s.wall_m = InRange(Get<double>(n, "wall_m", file), 1e-5, 10, Where(file, n), "wall_m");
     SAIL_THROW_UNLESS(s.wall_m > 0 && 2 * s.wall_m < s.radius_m && s.wall_m < s.length_m,
                       Where(file, n)
                           << ": cup wall_m must be positive and thinner than radius and height");
@@ -76,7 +98,8 @@ ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
     const fs::path p = Get<std::string>(n, "file", file);
     s.mesh_path =
         (p.is_relative() ? fs::path(file).parent_path() / p : p).lexically_normal().string();
-    s.mesh_scale = GetOr<double>(n, "scale", file, 1.0);
+    s.mesh_scale =
+        InRange(GetOr<double>(n, "scale", file, 1.0), 1e-4, 1e4, Where(file, n), "scale");
     SAIL_THROW_UNLESS(fs::exists(s.mesh_path),
                       Where(file, n) << ": mesh file '" << s.mesh_path << "' does not exist");
     SAIL_THROW_UNLESS(s.mesh_scale > 0, Where(file, n) << ": mesh scale must be positive");
@@ -99,17 +122,28 @@ Range ReadRange(const YAML::Node& node, const std::string& key, const std::strin
   return {v[0], v[1]};
 }
 
+const std::vector<std::string> kTextures = {"wood", "checker"};
+
 void ReadBody(const YAML::Node& node, const std::string& file, BodySpec* b) {
   b->name = Get<std::string>(node, "name", file);
   b->shape = ReadShape(yaml::Require(node, "shape", file), file);
   if (node["pose"]) b->pose = yaml::GetPose(node, "pose", file);
+  CheckPlace(b->pose, Where(file, node), "'" + b->name + "' pose");
   if (node["color"]) b->color_rgba = yaml::GetVector(node, "color", file, 4);
+  SAIL_THROW_UNLESS(b->color_rgba.minCoeff() >= 0 && b->color_rgba.maxCoeff() <= 1,
+                    Where(file, node["color"])
+                        << ": '" << b->name << "' color components must be in [0, 1]");
   b->friction = GetOr<double>(node, "friction", file, b->friction);
   b->rolling_friction = GetOr<double>(node, "rolling_friction", file, b->rolling_friction);
   b->restitution = GetOr<double>(node, "restitution", file, b->restitution);
   b->texture = GetOr<std::string>(node, "texture", file, "");
-  SAIL_THROW_UNLESS(b->friction >= 0 && b->restitution >= 0 && b->restitution <= 1,
-                    Where(file, node) << ": friction must be >= 0 and restitution in [0, 1]");
+  SAIL_THROW_UNLESS(b->texture.empty() || std::find(kTextures.begin(), kTextures.end(),
+                                                    b->texture) != kTextures.end(),
+                    Where(file, node["texture"]) << ": unknown texture '" << b->texture
+                                                 << "' (known: " << Join(kTextures) << ")");
+  InRange(b->friction, 0, 100, Where(file, node), "friction");
+  InRange(b->rolling_friction, 0, 100, Where(file, node), "rolling_friction");
+  InRange(b->restitution, 0, 1, Where(file, node), "restitution");
 }
 
 const std::vector<std::string> kBodyKeys = {
@@ -126,8 +160,10 @@ ObjectSpec ReadObject(const YAML::Node& node, const std::string& file) {
   ObjectSpec o;
   ReadBody(node, file, &o);
   o.mass_kg = Get<double>(node, "mass_kg", file);
-  SAIL_THROW_UNLESS(o.mass_kg > 0, Where(file, node)
-                                       << ": object '" << o.name << "' mass_kg must be positive");
+  SAIL_THROW_UNLESS(std::isfinite(o.mass_kg) && o.mass_kg > 0 && o.mass_kg <= 1000,
+                    Where(file, node)
+                        << ": object '" << o.name
+                        << "' mass_kg must be positive (at most 1000), got " << o.mass_kg);
   if (const YAML::Node r = node["randomize"]) {
     yaml::CheckKeys(r, {"x_m", "y_m", "z_m", "yaw_rad", "mass_scale", "color_jitter", "swap_group"},
                     file, "randomize");
@@ -151,6 +187,7 @@ RobotSpec ReadRobot(const YAML::Node& node, const std::string& file) {
   r.name = Get<std::string>(node, "name", file);
   r.robot = Get<std::string>(node, "robot", file);
   if (node["base_pose"]) r.base_pose = yaml::GetPose(node, "base_pose", file);
+  CheckPlace(r.base_pose, Where(file, node), "robot base_pose");
   if (node["initial_q_rad"]) r.initial_q_rad = yaml::GetVector(node, "initial_q_rad", file);
   r.initial_gripper_width_m = GetOr<double>(node, "initial_gripper_width_m", file, -1.0);
   return r;
@@ -183,13 +220,19 @@ CameraSpec ReadCamera(const YAML::Node& node, const std::string& file) {
   if (node["pose"]) c.pose = yaml::GetPose(node, "pose", file);
   if (const YAML::Node l = node["look_at"]) {
     yaml::CheckKeys(l, {"eye", "target"}, file, "look_at");
-    c.pose = LookAt(yaml::GetVector(l, "eye", file, 3), yaml::GetVector(l, "target", file, 3));
+    const Eigen::Vector3d eye = yaml::GetVector(l, "eye", file, 3);
+    const Eigen::Vector3d target = yaml::GetVector(l, "target", file, 3);
+    SAIL_THROW_UNLESS((target - eye).norm() > 1e-3,
+                      Where(file, l) << ": camera '" << c.name
+                                     << "' looks at its own eye (eye and target closer than 1 mm)");
+    c.pose = LookAt(eye, target);
   }
   if (const YAML::Node a = node["attach_to"]) {
     yaml::CheckKeys(a, {"robot", "link"}, file, "attach_to");
     c.attach_robot = Get<std::string>(a, "robot", file);
     c.attach_link = Get<std::string>(a, "link", file);
   }
+  CheckPlace(c.pose, Where(file, node), "camera '" + c.name + "'");
   c.width_px = GetOr<int>(node, "width_px", file, c.width_px);
   c.height_px = GetOr<int>(node, "height_px", file, c.height_px);
   c.vertical_fov_rad = GetOr<double>(node, "vertical_fov_rad", file, c.vertical_fov_rad);
@@ -376,8 +419,9 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
                                      << w.physics.solver_iterations);
   }
   w.t_max_s = GetOr<double>(root, "t_max_s", file, w.t_max_s);
-  SAIL_THROW_UNLESS(w.t_max_s > 0, "world '" << file << "': t_max_s must be positive");
-  w.floor_z_m = GetOr<double>(root, "floor_z_m", file, w.floor_z_m);
+  InRange(w.t_max_s, 1e-3, 86400, "world '" + file + "'", "t_max_s");
+  w.floor_z_m = InRange(GetOr<double>(root, "floor_z_m", file, w.floor_z_m), -kMaxWorldOffset_m,
+                        kMaxWorldOffset_m, "world '" + file + "'", "floor_z_m");
   for (const auto& n : List(root, "scenery", file)) {
     yaml::CheckKeys(n, kBodyKeys, file, "scenery");
     BodySpec b;
