@@ -103,6 +103,19 @@ struct SimWorld::Scene {
 SimWorld::SimWorld(worlds::WorldSpec spec) : spec_(std::move(spec)) {
   success_ = MakeSuccessPredicate(spec_);
   Reset(0);
+  // A camera on a link its robot lacks is refused here, at load, not when
+  // the first frame renders on the server's tick thread.
+  for (const worlds::CameraSpec& c : spec_.cameras) {
+    if (c.attach_robot.empty()) continue;
+    const SimRobot& r = robot(RobotIndex(c.attach_robot));
+    try {
+      r.LinkPose(c.attach_link);
+    } catch (const Error&) {
+      SAIL_THROW("world '" << spec_.file << "': camera '" << c.name << "' attaches to link '"
+                           << c.attach_link << "', which robot '" << c.attach_robot
+                           << "' does not have");
+    }
+  }
 }
 
 SimWorld::~SimWorld() = default;

@@ -31,6 +31,24 @@ TEST(SimWorld, AWorldWhosePhysicsCannotBeBuiltThrowsInsteadOfCrashing) {
   }
 }
 
+TEST(SimWorld, ACameraOnALinkTheRobotLacksIsRefusedAtLoad) {
+  worlds::WorldSpec spec = World("franka_table");
+  ASSERT_FALSE(spec.cameras.empty());
+  worlds::CameraSpec* wrist = nullptr;
+  for (auto& c : spec.cameras)
+    if (!c.attach_robot.empty()) wrist = &c;
+  ASSERT_NE(wrist, nullptr) << "franka_table has a wrist camera";
+  wrist->attach_link = "panda_elbow_of_nowhere";
+  try {
+    SimWorld world(spec);
+    ADD_FAILURE() << "a camera on a missing link was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("attaches to link 'panda_elbow_of_nowhere', which robot"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SimWorld, ShippedWorldsBuildAndRestQuietly) {
   for (const std::string name : {"franka_table", "dual_ur5_table"}) {
     SimWorld w(World(name));
