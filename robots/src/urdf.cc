@@ -169,10 +169,45 @@ void CheckJoint(const std::string& path, const urdf::Joint& joint) {
 // frames).
 void CheckLink(const std::string& path, const urdf::Link& link) {
   const std::string where = "robot description '" + path + "', link '" + link.name + "'";
+  // Every shape has a geometry with positive, finite sizes (a zero box
+  // collides with nothing and renders as nothing).
+  const auto check_geometry = [&where](const urdf::GeometrySharedPtr& g, const char* kind) {
+    SAIL_THROW_UNLESS(g, where << ": a <" << kind << "> without <geometry>");
+    const auto positive = [](double x) { return std::isfinite(x) && x > 0 && x <= 100; };
+    bool ok = true;
+    switch (g->type) {
+      case urdf::Geometry::BOX: {
+        const auto& b = static_cast<const urdf::Box&>(*g);
+        ok = positive(b.dim.x) && positive(b.dim.y) && positive(b.dim.z);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(*g);
+        ok = positive(c.radius) && positive(c.length);
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        ok = positive(static_cast<const urdf::Sphere&>(*g).radius);
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*g);
+        ok = positive(m.scale.x) && positive(m.scale.y) && positive(m.scale.z);
+        break;
+      }
+    }
+    SAIL_THROW_UNLESS(ok, where << ": <" << kind
+                                << "> geometry sizes (or mesh scale) must be positive and finite");
+  };
   for (const auto& v : link.visual_array)
-    if (v) SAIL_THROW_UNLESS(v->geometry, where << ": a <visual> without <geometry>");
+    if (v) {
+      check_geometry(v->geometry, "visual");
+      CheckPose(where, "<visual><origin>", v->origin);
+    }
   for (const auto& c : link.collision_array)
-    if (c) SAIL_THROW_UNLESS(c->geometry, where << ": a <collision> without <geometry>");
+    if (c) {
+      check_geometry(c->geometry, "collision");
+      CheckPose(where, "<collision><origin>", c->origin);
+    }
   if (!link.inertial) return;
   const urdf::Inertial& in = *link.inertial;
   CheckPose(where, "<inertial><origin>", in.origin);

@@ -173,6 +173,17 @@ TEST_F(BadUrdfTest, FarAwayOrNonFiniteOriginsAreRefusedAtLoad) {
             std::string::npos);
 }
 
+TEST_F(BadUrdfTest, ShapesOfZeroOrNonFiniteSizeAreRefused) {
+  for (const char* geometry :
+       {"<box size=\"0 0.1 0.1\"/>", "<cylinder radius=\"0.1\" length=\"0\"/>",
+        "<sphere radius=\"-1\"/>"}) {
+    const std::string e = ErrorOf(
+        Link("a", std::string("<collision><geometry>") + geometry + "</geometry></collision>"));
+    EXPECT_NE(e.find("link 'a': <collision> geometry sizes"), std::string::npos)
+        << geometry << ": " << e;
+  }
+}
+
 TEST_F(BadUrdfTest, MeshesOutsideTheRobotsFolderOrUnnamedAreRefused) {
   EXPECT_NE(ErrorOf(Link("a",
                          "<visual><geometry><mesh filename=\"file:///etc/passwd\"/></geometry>"
