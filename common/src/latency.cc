@@ -12,10 +12,16 @@ namespace sail {
 
 void ValidateLatencySpec(const LatencySpec& s, const std::string& stream) {
   const std::string where = "latency of stream '" + stream + "'";
-  SAIL_THROW_UNLESS(std::isfinite(s.fixed_s) && s.fixed_s >= 0,
-                    where << ": fixed delay must be >= 0 s, got " << s.fixed_s);
-  SAIL_THROW_UNLESS(std::isfinite(s.jitter_s) && s.jitter_s >= 0,
-                    where << ": jitter must be >= 0 s, got " << s.jitter_s);
+  // A delay longer than a minute is a unit mistake (ms written as s), and
+  // would hold every sample of an episode in the delay line.
+  constexpr double kMaxDelay_s = 60.0;
+  SAIL_THROW_UNLESS(std::isfinite(s.fixed_s) && s.fixed_s >= 0 && s.fixed_s <= kMaxDelay_s,
+                    where << ": fixed delay must be in [0, 60] s, got " << s.fixed_s);
+  SAIL_THROW_UNLESS(std::isfinite(s.jitter_s) && s.jitter_s >= 0 && s.jitter_s <= kMaxDelay_s,
+                    where << ": jitter must be in [0, 60] s, got " << s.jitter_s);
+  SAIL_THROW_UNLESS(
+      s.burst_length >= 0 && s.burst_length <= 1000000,
+      where << ": burst length must be in [0, 1000000] samples, got " << s.burst_length);
   SAIL_THROW_UNLESS(s.drop_probability >= 0 && s.drop_probability <= 1,
                     where << ": drop probability must be in [0, 1], got " << s.drop_probability);
   SAIL_THROW_UNLESS(s.burst_probability >= 0 && s.burst_probability <= 1,
@@ -25,8 +31,8 @@ void ValidateLatencySpec(const LatencySpec& s, const std::string& stream) {
   if (s.jitter == LatencySpec::Jitter::kHistogram) {
     SAIL_THROW_UNLESS(!s.histogram_s.empty(), where << ": the histogram has no samples");
     for (double v : s.histogram_s)
-      SAIL_THROW_UNLESS(std::isfinite(v) && v >= 0,
-                        where << ": histogram latencies must be >= 0 s, got " << v);
+      SAIL_THROW_UNLESS(std::isfinite(v) && v >= 0 && v <= kMaxDelay_s,
+                        where << ": histogram latencies must be in [0, 60] s, got " << v);
   }
 }
 
@@ -41,6 +47,8 @@ std::vector<double> LoadLatencyHistogram(const std::string& path) {
     const auto hash = line.find('#');
     if (hash != std::string::npos) line = line.substr(0, hash);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    SAIL_THROW_UNLESS(samples.size() < 1000000,
+                      "latency histogram '" << path << "' has more than 1 000 000 samples");
     try {
       size_t used = 0;
       samples.push_back(std::stod(line, &used));

@@ -114,13 +114,17 @@ TEST(Latency, BadSpecsAreNamed) {
     }
     return std::string();
   };
-  EXPECT_NE(error("fixed_s=-0.01").find("stream 'state': fixed delay must be >= 0"),
+  EXPECT_NE(error("fixed_s=-0.01").find("stream 'state': fixed delay must be in [0, 60] s"),
             std::string::npos);
   EXPECT_NE(error("drop=1.5").find("drop probability must be in [0, 1]"), std::string::npos);
   EXPECT_NE(error("speed=3").find("unknown key 'speed'"), std::string::npos);
   EXPECT_NE(error("fixed_s=abc").find("'abc' is not a number"), std::string::npos);
   EXPECT_NE(error("burst=0.1").find("burst needs"), std::string::npos);
   EXPECT_NE(error("histogram=/nonexistent").find("cannot be read"), std::string::npos);
+  // Out of range: a delay of 100 s (ms written as s) or infinite.
+  EXPECT_NE(error("fixed_s=100").find("fixed delay must be in [0, 60] s"), std::string::npos);
+  EXPECT_NE(error("fixed_s=inf").find("fixed delay must be in [0, 60] s"), std::string::npos);
+  EXPECT_NE(error("uniform_s=1e9").find("jitter must be in [0, 60] s"), std::string::npos);
 }
 
 TEST(DelayLine, ReleasesItemsExactlyAfterTheirDelay) {
@@ -221,7 +225,8 @@ TEST(LatencyConfig, OneFileGivesEveryStream) {
             std::string::npos);
   const std::string bad = error_of("state: \"fixed_s=0.01\"\ncommand: \"fixed_s=-1\"\n");
   EXPECT_NE(bad.find("line 2"), std::string::npos) << bad;
-  EXPECT_NE(bad.find("stream 'command': fixed delay must be >= 0"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("stream 'command': fixed delay must be in [0, 60] s"), std::string::npos)
+      << bad;
   EXPECT_NE(error_of("cameras: [1, 2]\n").find("cameras is a map"), std::string::npos);
   EXPECT_NE(error_of("state: {fixed_s: 1}\n").find("needs a SPEC string"), std::string::npos);
   std::filesystem::remove_all(dir);

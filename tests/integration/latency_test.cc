@@ -168,7 +168,7 @@ TEST_F(LatencyTest, BadLatencySpecsStopTheServerWithAReason) {
       log_ + ".bad");
   ASSERT_TRUE(bad.Wait(20.0));
   EXPECT_NE(bad.exit_code(), 0);
-  EXPECT_NE(bad.log().find("stream 'state': fixed delay must be >= 0"), std::string::npos)
+  EXPECT_NE(bad.log().find("stream 'state': fixed delay must be in [0, 60] s"), std::string::npos)
       << bad.log();
   testing::ChildProcess camera({SAIL_EXECUTABLE, "server", "--render", "--camera-latency",
                                 "side:fixed_s=0.1", "--duration-s", "1"},
