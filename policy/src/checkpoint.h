@@ -33,15 +33,14 @@ struct CheckpointMeta {
 // file cannot be read.
 std::string FileSha256(const std::string& path);
 
-// Throws sail::Error when dir/model.pt does not have meta's recorded digest
-// (nothing to check when none is recorded).
-
 // Writes dir/policy.json (through a temporary file and a rename, so a crash
 // never leaves half a file). Throws sail::Error when it cannot.
 void WriteMeta(const std::string& dir, const CheckpointMeta& meta);
 // Reads dir/policy.json; throws sail::Error naming the file and what is
 // wrong (missing, not JSON, other format or version, missing fields).
 CheckpointMeta ReadMeta(const std::string& dir);
+// Throws sail::Error when dir/model.pt does not have meta's recorded digest
+// (nothing to check when none is recorded).
 void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta);
 
 }  // namespace sail::policy::detail

@@ -275,18 +275,21 @@ TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
 // shipped Lift checkpoint, success rate against delay.
 TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
   const std::string out = log_ + ".sweep_inference";
-  testing::ChildProcess sweep(
-      {SAIL_EXECUTABLE, "sweep",
-       "--stream",      "inference",
-       "--task",        "lift",
-       "--methods",     "sail",
-       "--delays-ms",   "0,100",
-       "--seeds",       "1",
-       "--transport",   "process",
-       "--workers",     "1",
-       "--policies",    std::string(SAIL_TEST_DATA_DIR) + "/policy/checkpoints",
-       "--out",         out},
-      log_ + ".sweep_inference.log");
+  // SAIL on Lift, one episode per delay, in process.
+  const auto sweep_args = [](const std::string& delays_ms, const std::string& to) {
+    return std::vector<std::string>{
+        SAIL_EXECUTABLE, "sweep",
+        "--stream",      "inference",
+        "--task",        "lift",
+        "--methods",     "sail",
+        "--delays-ms",   delays_ms,
+        "--seeds",       "1",
+        "--transport",   "process",
+        "--workers",     "1",
+        "--policies",    std::string(SAIL_TEST_DATA_DIR) + "/policy/checkpoints",
+        "--out",         to};
+  };
+  testing::ChildProcess sweep(sweep_args("0,100", out), log_ + ".sweep_inference.log");
   ASSERT_TRUE(sweep.Wait(300.0));
   ASSERT_EQ(sweep.exit_code(), 0) << sweep.log();
   std::ifstream csv(out + "/sweep.csv");
@@ -313,18 +316,7 @@ TEST_F(LatencyTest, TheInferenceSweepReportsSuccessAgainstDelay) {
   // 150 ms at c 0.5 spans 6 intervals, more than SAIL's guidance conditions
   // on: the sweep refuses before its first point runs.
   const std::string refused = log_ + ".sweep_inference_refused";
-  testing::ChildProcess stale(
-      {SAIL_EXECUTABLE, "sweep",
-       "--stream",      "inference",
-       "--task",        "lift",
-       "--methods",     "sail",
-       "--delays-ms",   "0,150",
-       "--seeds",       "1",
-       "--transport",   "process",
-       "--workers",     "1",
-       "--policies",    std::string(SAIL_TEST_DATA_DIR) + "/policy/checkpoints",
-       "--out",         refused},
-      log_ + ".sweep_inference_refused.log");
+  testing::ChildProcess stale(sweep_args("0,150", refused), log_ + ".sweep_inference_refused.log");
   ASSERT_TRUE(stale.Wait(60.0));
   EXPECT_NE(stale.exit_code(), 0);
   EXPECT_NE(stale.log().find("spans 6 action intervals"), std::string::npos) << stale.log();

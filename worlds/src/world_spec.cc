@@ -102,7 +102,6 @@ ShapeSpec ReadShape(const YAML::Node& node, const std::string& file) {
         InRange(GetOr<double>(n, "scale", file, 1.0), 1e-4, 1e4, Where(file, n), "scale");
     SAIL_THROW_UNLESS(fs::exists(s.mesh_path),
                       Where(file, n) << ": mesh file '" << s.mesh_path << "' does not exist");
-    SAIL_THROW_UNLESS(s.mesh_scale > 0, Where(file, n) << ": mesh scale must be positive");
   }
   if (s.kind != ShapeSpec::Kind::kBox && s.kind != ShapeSpec::Kind::kMesh &&
       s.kind != ShapeSpec::Kind::kBoxes) {
