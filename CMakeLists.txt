@@ -15,6 +15,7 @@ option(SAIL_WERROR "Treat warnings as errors" OFF)
 option(SAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SAIL_BUILD_TESTS "Build the tests" ON)
 option(SAIL_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SAIL_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; instruments everything for coverage)" OFF)
 
 include(cmake/SailCompiler.cmake)
 include(cmake/SailDependencies.cmake)
@@ -48,4 +49,8 @@ endif()
 
 if(SAIL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(SAIL_FUZZ)
+  add_subdirectory(fuzz)
 endif()

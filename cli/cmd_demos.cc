@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
@@ -108,12 +107,11 @@ void RunCollect(const CollectOptions& o) {
 
 void RunInfo(const std::string& path) {
   dataset::DatasetReader r(path);
-  const nlohmann::json env = nlohmann::json::parse(r.env_args_json(), nullptr, false);
-  SAIL_THROW_UNLESS(!env.is_discarded(), "dataset '" << path << "': env_args is not valid JSON");
+  const dataset::DatasetReader::Origin origin = r.origin();
   std::printf("dataset %s\n", path.c_str());
   std::printf("  task %s, world %s, %zu demos, %lld samples\n",
-              env.value("env_name", std::string("?")).c_str(),
-              env["env_kwargs"].value("world", std::string("?")).c_str(), r.demo_names().size(),
+              origin.task.empty() ? "?" : origin.task.c_str(),
+              origin.world.empty() ? "?" : origin.world.c_str(), r.demo_names().size(),
               r.total_samples());
   if (r.demo_names().empty()) return;
   double min_s = 1e9, max_s = 0, sum_s = 0;
@@ -184,10 +182,9 @@ void RunReplay(const ReplayOptions& o) {
   SAIL_THROW_UNLESS(o.target == "commanded" || o.target == "reached" || o.target == "both",
                     "--target must be commanded, reached or both, got '" << o.target << "'");
   dataset::DatasetReader r(o.dataset);
-  const nlohmann::json env = nlohmann::json::parse(r.env_args_json(), nullptr, false);
-  SAIL_THROW_UNLESS(!env.is_discarded() && env.contains("env_kwargs"),
-                    "dataset '" << o.dataset << "': env_args is not sail-sim JSON");
-  const std::string world = env["env_kwargs"].value("world", std::string());
+  const std::string world = r.origin().world;
+  SAIL_THROW_UNLESS(!world.empty(),
+                    "dataset '" << o.dataset << "': env_args names no world (env_kwargs.world)");
   rollout::LocalEpisode episode(worlds::LoadWorldSpec(world), controller::TeleopGains());
   std::vector<std::string> names = r.demo_names();
   if (o.demos > 0 && static_cast<size_t>(o.demos) < names.size())

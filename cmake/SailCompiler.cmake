@@ -6,9 +6,27 @@ if(SAIL_CCACHE)
 endif()
 
 add_library(sail_warnings INTERFACE)
-target_compile_options(sail_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+target_compile_options(sail_warnings INTERFACE -Wall -Wextra -Wpedantic -Wnon-virtual-dtor)
+# A local that shadows another local; clang spells the same check differently.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(sail_warnings INTERFACE -Wshadow-uncaptured-local)
+else()
+  target_compile_options(sail_warnings INTERFACE -Wshadow=local)
+endif()
 if(SAIL_WERROR)
   target_compile_options(sail_warnings INTERFACE -Werror)
+endif()
+
+# Fuzzing: every translation unit carries libFuzzer's coverage hooks and the
+# sanitizers; only the fuzz targets link libFuzzer's main (fuzz/CMakeLists.txt).
+if(SAIL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SAIL_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(SAIL_SANITIZE)

@@ -123,4 +123,47 @@ std::string ChildProcess::log() const {
 
 std::string SelfExecutable() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
+// The child's exit code when `work` threw; unlike 1 (a sanitizer's report)
+// nothing else in this project exits with it.
+constexpr int kIsolatedThrew = 97;
+
+IsolatedRun RunIsolated(const std::function<void()>& work, double timeout_s) {
+  IsolatedRun run;
+  const pid_t pid = ::fork();
+  if (pid < 0) return run;
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    try {
+      work();
+    } catch (...) {
+      ::_exit(kIsolatedThrew);
+    }
+    ::_exit(0);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return run;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      run.end = IsolatedRun::End::kTimedOut;
+      return run;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (WIFSIGNALED(status)) {
+    run.end = IsolatedRun::End::kCrashed;
+    run.signal = WTERMSIG(status);
+    return run;
+  }
+  run.exit_code = WEXITSTATUS(status);
+  run.end = run.exit_code == 0                ? IsolatedRun::End::kReturned
+            : run.exit_code == kIsolatedThrew ? IsolatedRun::End::kThrew
+                                              : IsolatedRun::End::kCrashed;
+  return run;
+}
+
 }  // namespace sail

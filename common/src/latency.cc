@@ -12,12 +12,9 @@ namespace sail {
 
 void ValidateLatencySpec(const LatencySpec& s, const std::string& stream) {
   const std::string where = "latency of stream '" + stream + "'";
-  // A delay longer than a minute is a unit mistake (ms written as s), and
-  // would hold every sample of an episode in the delay line.
-  constexpr double kMaxDelay_s = 60.0;
-  SAIL_THROW_UNLESS(std::isfinite(s.fixed_s) && s.fixed_s >= 0 && s.fixed_s <= kMaxDelay_s,
+  SAIL_THROW_UNLESS(std::isfinite(s.fixed_s) && s.fixed_s >= 0 && s.fixed_s <= kMaxLatency_s,
                     where << ": fixed delay must be in [0, 60] s, got " << s.fixed_s);
-  SAIL_THROW_UNLESS(std::isfinite(s.jitter_s) && s.jitter_s >= 0 && s.jitter_s <= kMaxDelay_s,
+  SAIL_THROW_UNLESS(std::isfinite(s.jitter_s) && s.jitter_s >= 0 && s.jitter_s <= kMaxLatency_s,
                     where << ": jitter must be in [0, 60] s, got " << s.jitter_s);
   SAIL_THROW_UNLESS(
       s.burst_length >= 0 && s.burst_length <= 1000000,
@@ -31,7 +28,7 @@ void ValidateLatencySpec(const LatencySpec& s, const std::string& stream) {
   if (s.jitter == LatencySpec::Jitter::kHistogram) {
     SAIL_THROW_UNLESS(!s.histogram_s.empty(), where << ": the histogram has no samples");
     for (double v : s.histogram_s)
-      SAIL_THROW_UNLESS(std::isfinite(v) && v >= 0 && v <= kMaxDelay_s,
+      SAIL_THROW_UNLESS(std::isfinite(v) && v >= 0 && v <= kMaxLatency_s,
                         where << ": histogram latencies must be in [0, 60] s, got " << v);
   }
 }
@@ -57,6 +54,10 @@ std::vector<double> LoadLatencyHistogram(const std::string& path) {
       SAIL_THROW("latency histogram '" << path << "', line " << number << ": '" << line
                                        << "' is not a number");
     }
+    const double v = samples.back();
+    SAIL_THROW_UNLESS(std::isfinite(v) && v >= 0 && v <= kMaxLatency_s,
+                      "latency histogram '" << path << "', line " << number << ": " << line
+                                            << " s is outside [0, " << kMaxLatency_s << "] s");
   }
   SAIL_THROW_UNLESS(!samples.empty(), "latency histogram '" << path << "' has no samples");
   return samples;
@@ -155,7 +156,7 @@ LatencySampler::Draw LatencySampler::Next() {
           static_cast<size_t>(u1 * static_cast<double>(spec_.histogram_s.size())))];
       break;
   }
-  d.delay_s = spec_.fixed_s + jitter;
+  d.delay_s = std::min(spec_.fixed_s + jitter, kMaxLatency_s);
   return d;
 }
 

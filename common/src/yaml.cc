@@ -65,6 +65,10 @@ void CheckKeys(const YAML::Node& node, const std::vector<std::string>& allowed,
   SAIL_THROW_UNLESS(node.IsMap(), Where(file, node) << ": '" << what << "' must be a map");
   std::set<std::string> seen;
   for (const auto& kv : node) {
+    // A complex key (`? {a: 1}: ...`) or a sequence as a key names no field.
+    SAIL_THROW_UNLESS(kv.first.IsScalar(), Where(file, kv.first)
+                                               << ": a field name in '" << what
+                                               << "' must be a plain word, not a map or list");
     const std::string key = kv.first.as<std::string>();
     // yaml-cpp keeps both entries of a repeated key and node[key] returns the
     // first: the second, usually the intended edit, would be ignored.

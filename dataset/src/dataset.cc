@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "sail/common/check.h"
 
 namespace sail::dataset {
@@ -154,6 +156,62 @@ std::vector<hsize_t> Dims(hid_t set) {
   return dims;
 }
 
+// Checks, before anything is allocated or read, that the array's header is
+// one a reader can trust HDF5 with:
+// - its element type is of `type_class` (numbers as numbers: no strings or
+//   compounds to convert; images are bytes);
+// - it claims no more than 1024x its file's size plus 1 MiB (our writer
+//   stores arrays uncompressed, and compressed robomimic files shrink by far
+//   less than 1000x);
+// - stored compact or contiguous (never compressed), it holds every byte it
+//   claims. HDF5 1.10 reads past its own buffer for a compact array whose
+//   shape claims more than it stores (found by fuzz/dataset_fuzzer).
+enum class Elements { kNumbers, kBytes };  // floats or integers; uint8 (images)
+
+void CheckArrayHeader(hid_t set, const std::vector<hsize_t>& dims, Elements elements,
+                      const std::string& where, const std::string& name) {
+  Handle type(H5Dget_type(set), H5Tclose);
+  const H5T_class_t type_class = type.ok() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+  const size_t element_bytes = type.ok() ? H5Tget_size(type.get()) : 0;
+  const bool fits = elements == Elements::kNumbers
+                        ? (type_class == H5T_FLOAT || type_class == H5T_INTEGER) &&
+                              element_bytes >= 1 && element_bytes <= 16
+                        : type_class == H5T_INTEGER && element_bytes == 1;
+  SAIL_THROW_UNLESS(
+      fits, where << ": array '" << name << "' holds "
+                  << (elements == Elements::kNumbers ? "no numbers of 1-16 bytes" : "no bytes")
+                  << ": the file is not a dataset of this layout, or corrupt");
+  Handle file(H5Iget_file_id(set), H5Fclose);
+  hsize_t file_bytes = 0;
+  SAIL_THROW_UNLESS(
+      file.ok() && H5Fget_filesize(file.get(), &file_bytes) >= 0,
+      where << ": the size of the file holding array '" << name << "' cannot be read");
+  double bytes = static_cast<double>(element_bytes);
+  std::string shape;
+  for (hsize_t d : dims) {
+    bytes *= static_cast<double>(d);
+    shape += (shape.empty() ? "" : " x ") + std::to_string(d);
+  }
+  const double limit = 1024.0 * static_cast<double>(file_bytes) + double(1 << 20);
+  SAIL_THROW_UNLESS(bytes <= limit, where << ": array '" << name << "' claims " << shape << " ("
+                                          << bytes / 1e9 << " GB), more than a file of "
+                                          << file_bytes
+                                          << " bytes can hold: its header is corrupt");
+  Handle plist(H5Dget_create_plist(set), H5Pclose);
+  const H5D_layout_t layout = plist.ok() ? H5Pget_layout(plist.get()) : H5D_LAYOUT_ERROR;
+  SAIL_THROW_UNLESS(layout == H5D_COMPACT || layout == H5D_CONTIGUOUS || layout == H5D_CHUNKED,
+                    where << ": array '" << name
+                          << "' has a storage layout this reader does not "
+                             "take (virtual or unreadable)");
+  if (layout != H5D_CHUNKED && bytes > 0) {
+    const hsize_t stored = H5Dget_storage_size(set);
+    SAIL_THROW_UNLESS(static_cast<double>(stored) == bytes,
+                      where << ": array '" << name << "' claims " << shape << " ("
+                            << static_cast<size_t>(bytes) << " bytes) but stores " << stored
+                            << ": its header is corrupt or the file truncated");
+  }
+}
+
 Handle OpenArray(hid_t parent, const std::string& name, const std::string& where) {
   SAIL_THROW_UNLESS(Exists(parent, name), where << ": array '" << name << "' is missing");
   Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
@@ -168,6 +226,7 @@ RowMatrix ReadMatrix(hid_t parent, const std::string& name, const std::string& w
   SAIL_THROW_UNLESS(dims.size() == 1 || dims.size() == 2, where << ": array '" << name
                                                                 << "' has rank " << dims.size()
                                                                 << ", expected 1 or 2");
+  CheckArrayHeader(set.get(), dims, Elements::kNumbers, where, name);
   RowMatrix m(static_cast<Eigen::Index>(dims[0]),
               dims.size() == 2 ? static_cast<Eigen::Index>(dims[1]) : 1);
   SAIL_THROW_UNLESS(
@@ -184,6 +243,10 @@ ImageStack ReadImages(hid_t parent, const std::string& name, const std::string& 
   const std::vector<hsize_t> dims = Dims(set.get());
   SAIL_THROW_UNLESS(dims.size() == 4 && dims[3] == 3,
                     where << ": image array '" << name << "' must be (N, H, W, 3)");
+  CheckArrayHeader(set.get(), dims, Elements::kBytes, where, name);
+  SAIL_THROW_UNLESS(dims[1] <= 65536 && dims[2] <= 65536,
+                    where << ": image array '" << name << "' has " << dims[2] << " x " << dims[1]
+                          << " pixel frames; at most 65536 on a side");
   ImageStack s;
   s.height_px = static_cast<int>(dims[1]);
   s.width_px = static_cast<int>(dims[2]);
@@ -393,6 +456,26 @@ Demo DatasetReader::Read(const std::string& name, bool with_images) const {
     SAIL_THROW(where << ": " << e.what());
   }
   return d;
+}
+
+DatasetReader::Origin DatasetReader::origin() const {
+  const nlohmann::json env = nlohmann::json::parse(env_args_, nullptr, false);
+  SAIL_THROW_UNLESS(!env.is_discarded() && env.is_object(),
+                    "dataset '" << path_ << "': env_args is not a JSON object");
+  Origin o;
+  const auto text = [&](const nlohmann::json& j, const char* key, const std::string& field) {
+    if (!j.contains(key)) return std::string();
+    SAIL_THROW_UNLESS(j[key].is_string(),
+                      "dataset '" << path_ << "': env_args " << field << " is not a string");
+    return j[key].get<std::string>();
+  };
+  o.task = text(env, "env_name", "env_name");
+  if (env.contains("env_kwargs")) {
+    SAIL_THROW_UNLESS(env["env_kwargs"].is_object(),
+                      "dataset '" << path_ << "': env_args env_kwargs is not a JSON object");
+    o.world = text(env["env_kwargs"], "world", "env_kwargs.world");
+  }
+  return o;
 }
 
 }  // namespace sail::dataset

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sail/common/check.h"
+#include "sail/common/child_process.h"
 #include "sail/policy/action_encoding.h"
 
 namespace sail::policy::detail {
@@ -161,6 +162,20 @@ std::string FileSha256(const std::string& path) {
     hex += kHex[digest[i] & 15];
   }
   return hex;
+}
+
+void ReadUntrustedArchiveInChild(const std::string& file, const std::function<void()>& read) {
+  constexpr double kTimeout_s = 120.0;
+  const IsolatedRun run = RunIsolated(read, kTimeout_s);
+  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kCrashed,
+                    "'" << file << "' crashed LibTorch's reader ("
+                        << (run.signal != 0 ? "signal " + std::to_string(run.signal)
+                                            : "exit code " + std::to_string(run.exit_code))
+                        << ", in a child process): the archive is corrupt; restore it or "
+                           "retrain");
+  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
+                    "'" << file << "': LibTorch's reader did not finish within " << kTimeout_s
+                        << " s (in a child process): the archive is corrupt");
 }
 
 void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta) {

@@ -2,6 +2,7 @@
 // normalisers, training step. Private to policy/src; no LibTorch.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "sail/policy/config.h"
@@ -39,6 +40,14 @@ void WriteMeta(const std::string& dir, const CheckpointMeta& meta);
 // Reads dir/policy.json; throws sail::Error naming the file and what is
 // wrong (missing, not JSON, other format or version, missing fields).
 CheckpointMeta ReadMeta(const std::string& dir);
+// Runs `read` (a LibTorch read of `file`, a weights archive no digest vouches
+// for) in a child process first: LibTorch's TorchScript parser crashes on
+// some corrupt archives (found by fuzz/checkpoint_weights_fuzzer), and such a
+// crash must end in an error naming the file, not in the caller. Throws
+// sail::Error when the child crashed or did not finish in 120 s; returns when
+// it read the file or threw (the caller's own read then gives that error).
+void ReadUntrustedArchiveInChild(const std::string& file, const std::function<void()>& read);
+
 // Throws sail::Error when dir/model.pt does not have meta's recorded digest
 // (nothing to check when none is recorded).
 void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta);

@@ -86,6 +86,12 @@ class DiffusionPolicy : public Policy {
       const torch::Tensor p = torch::sigmoid(model_->critical->forward(features))[0];
       for (int k = 0; k < c.pred_horizon; ++k) out.critical[k] = p[k].item<float>();
     }
+    // Finite weights can still overflow single precision on the way (weights
+    // near 1e38, a corrupt normaliser): such an output never reaches a robot.
+    SAIL_THROW_UNLESS(out.actions.allFinite() && out.critical.allFinite(),
+                      "policy output: the checkpoint's model predicted non-finite actions or "
+                      "critical probabilities (its weights or normalisers overflow); retrain or "
+                      "restore the checkpoint");
     return out;
   }
   const PolicyLayout& layout() const override { return meta_.layout; }
@@ -119,10 +125,16 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
   detail::CheckWeightsDigest(dir, meta);
-  detail::LoadParameters(
-      weights, meta.config, meta.layout, model,
-      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt",
-      meta.weights == "float16" ? torch::kHalf : torch::kFloat);
+  const std::string where =
+      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt";
+  const torch::Dtype stored = meta.weights == "float16" ? torch::kHalf : torch::kFloat;
+  // Weights no digest vouches for are untrusted bytes.
+  if (meta.weights_sha256.empty())
+    detail::ReadUntrustedArchiveInChild(weights, [&] {
+      detail::DiffusionModel probe(meta.config, meta.layout);
+      detail::LoadParameters(weights, meta.config, meta.layout, probe, where, stored);
+    });
+  detail::LoadParameters(weights, meta.config, meta.layout, model, where, stored);
   return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(model));
 }
 

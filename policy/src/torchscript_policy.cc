@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "checkpoint.h"
 #include "sail/common/check.h"
 #include "tensor_convert.h"
 #include "torchscript_policy.h"
@@ -64,9 +65,16 @@ class TorchScriptPolicy : public Policy {
     SAIL_THROW_UNLESS(out.actions.allFinite(), "TorchScript policy returned NaN or inf");
     out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
     if (has_critical_) {
-      const torch::Tensor p = module_.get_method("critical")({obs}).toTensor().reshape({-1});
+      torch::Tensor p;
+      try {
+        p = module_.get_method("critical")({obs}).toTensor().reshape({-1});
+      } catch (const c10::Error& e) {
+        SAIL_THROW("TorchScript policy's critical() failed: " << e.what_without_backtrace());
+      }
       for (int k = 0; k < config_.pred_horizon && k < p.size(0); ++k)
         out.critical[k] = p[k].item<double>();
+      SAIL_THROW_UNLESS(out.critical.allFinite(),
+                        "TorchScript policy's critical() returned NaN or inf");
     }
     return out;
   }
@@ -121,9 +129,12 @@ std::unique_ptr<Policy> LoadTorchScriptPolicy(const std::string& dir) {
   c.action_source = l.action_source;
   c.critical_head = false;
   SAIL_THROW_UNLESS(l.cameras.empty(), "TorchScript policies with cameras are not supported yet");
+  // policy.ts comes from elsewhere (Python) with no digest: untrusted bytes.
+  const std::string file = (std::filesystem::path(dir) / "policy.ts").string();
+  ReadUntrustedArchiveInChild(file, [&] { torch::jit::load(file); });
   torch::jit::Module module;
   try {
-    module = torch::jit::load((std::filesystem::path(dir) / "policy.ts").string());
+    module = torch::jit::load(file);
   } catch (const c10::Error& e) {
     SAIL_THROW("TorchScript policy '"
                << dir << "': policy.ts cannot be loaded: " << e.what_without_backtrace());

@@ -1,7 +1,5 @@
 #include "sail/policy/training_set.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 
@@ -81,12 +79,10 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
   CheckPolicyConfig(config);
   dataset::DatasetReader reader(path);
   SAIL_THROW_UNLESS(!reader.demo_names().empty(), "dataset '" << path << "' has no demos");
-  const nlohmann::json env = nlohmann::json::parse(reader.env_args_json(), nullptr, false);
+  const dataset::DatasetReader::Origin origin = reader.origin();
   PolicyLayout layout;
-  if (!env.is_discarded()) {
-    layout.task = env.value("env_name", std::string());
-    if (env.contains("env_kwargs")) layout.world = env["env_kwargs"].value("world", std::string());
-  }
+  layout.task = origin.task;
+  layout.world = origin.world;
   layout.obs_keys = config.obs_keys;
   layout.cameras = config.cameras;
   layout.action_source = config.action_source;

@@ -12,6 +12,8 @@
 #include <mutex>
 #include <sstream>
 
+#include <dds/ddsi/ddsi_cdrstream.h>
+
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
 #include "sail_msgs.h"
@@ -723,6 +725,90 @@ void WaitSet::AttachReader(int32_t reader) {
 bool WaitSet::Wait(double timeout_s) {
   return SpinThenWait(waitset_, conditions_.data(), conditions_.size(), spin_wait_s_, timeout_s);
 }
+
+// ---------------------------------------------------------------- wire form
+
+namespace {
+
+// The second byte of the encapsulation identifier (DDS-RTPS 10.5, DDS-XTypes
+// 7.6.3.1.2); the first is 0 for these four.
+constexpr uint8_t kCdrBe = 0x00, kCdrLe = 0x01, kCdr2Be = 0x06, kCdr2Le = 0x07;
+constexpr uint32_t kXcdr1 = 1, kXcdr2 = 2;  // Cyclone's CDR_ENC_VERSION_1 and _2
+
+}  // namespace
+
+template <typename Msg>
+std::vector<uint8_t> SerializeSample(const Msg& msg) {
+  const dds_topic_descriptor_t* desc = Traits<Msg>::desc();
+  const uint32_t xcdr = dds_stream_minimum_xcdr_version(desc->m_ops);
+  typename Traits<Msg>::Out out;
+  Traits<Msg>::ToC(msg, &out);
+  dds_ostreamLE_t os;
+  dds_ostreamLE_init(&os, 256, xcdr);
+  dds_stream_writeLE(&os, reinterpret_cast<const char*>(&out.c), desc->m_ops);
+  std::vector<uint8_t> bytes = {0x00, xcdr == kXcdr2 ? kCdr2Le : kCdrLe, 0x00, 0x00};
+  bytes.insert(bytes.end(), os.x.m_buffer, os.x.m_buffer + os.x.m_index);
+  dds_ostreamLE_fini(&os);
+  return bytes;
+}
+
+template <typename Msg>
+Msg DeserializeSample(const uint8_t* data, size_t size) {
+  const dds_topic_descriptor_t* desc = Traits<Msg>::desc();
+  const std::string type = desc->m_typename;
+  SAIL_THROW_UNLESS(data != nullptr && size >= 4, "a serialized " << type
+                                                                  << " sample starts with a 4-byte "
+                                                                     "encapsulation header; got "
+                                                                  << size << " bytes");
+  SAIL_THROW_UNLESS(size - 4 <= kMaxSampleBytes,
+                    "a serialized " << type << " sample of " << size - 4 << " bytes exceeds the "
+                                    << kMaxSampleBytes << " allowed");
+  const uint8_t id = data[1];
+  SAIL_THROW_UNLESS(
+      data[0] == 0x00 && (id == kCdrBe || id == kCdrLe || id == kCdr2Be || id == kCdr2Le),
+      "a serialized " << type << " sample has encapsulation 0x" << std::hex
+                      << static_cast<int>(data[0]) * 256 + id << std::dec
+                      << "; only CDR and XCDR2 (0x0000, 0x0001, 0x0006, 0x0007) "
+                         "carry this type");
+  const uint32_t xcdr = (id == kCdr2Be || id == kCdr2Le) ? kXcdr2 : kXcdr1;
+  SAIL_THROW_UNLESS(xcdr >= dds_stream_minimum_xcdr_version(desc->m_ops),
+                    "a serialized " << type << " sample is XCDR1; the type needs XCDR2");
+  const bool swap = id == kCdrBe || id == kCdr2Be;  // this host is little-endian (x86-64, arm64)
+  // Normalisation byte-swaps in place: work on a copy (never empty, so the
+  // pointer is valid even for an empty body).
+  const uint32_t body_size = static_cast<uint32_t>(size - 4);
+  std::vector<char> body(std::max<uint32_t>(body_size, 1));
+  std::copy(data + 4, data + size, body.begin());
+  uint32_t used = 0;
+  SAIL_THROW_UNLESS(
+      dds_stream_normalize_data(body.data(), &used, body_size, swap, xcdr, desc->m_ops) != nullptr,
+      "a serialized " << type << " sample of " << body_size
+                      << " bytes is not a valid sample of its type (a length, "
+                         "bound or value that Cyclone's CDR check refuses)");
+  typename Traits<Msg>::C c{};
+  dds_istream_t is;
+  dds_istream_init(&is, used, body.data(), xcdr);
+  dds_stream_read(&is, reinterpret_cast<char*>(&c), desc->m_ops);
+  dds_istream_fini(&is);
+  Msg msg;
+  Traits<Msg>::FromC(c, &msg);
+  dds_stream_free_sample(&c, desc->m_ops);
+  return msg;
+}
+
+#define SAIL_WIRE_FORM(Msg)                                       \
+  template std::vector<uint8_t> SerializeSample<Msg>(const Msg&); \
+  template Msg DeserializeSample<Msg>(const uint8_t*, size_t);
+SAIL_WIRE_FORM(ClockMsg)
+SAIL_WIRE_FORM(RobotStateMsg)
+SAIL_WIRE_FORM(JointCommandMsg)
+SAIL_WIRE_FORM(ObjectStatesMsg)
+SAIL_WIRE_FORM(EpisodeControlMsg)
+SAIL_WIRE_FORM(EpisodeStatusMsg)
+SAIL_WIRE_FORM(ImageMsg)
+SAIL_WIRE_FORM(CameraInfoMsg)
+SAIL_WIRE_FORM(ClientHealthMsg)
+#undef SAIL_WIRE_FORM
 
 template class Publisher<ClockMsg>;
 template class Publisher<RobotStateMsg>;

@@ -28,8 +28,7 @@ SimRobot::SimRobot(std::string name, const std::string& robot, const Eigen::Isom
       description_(robots::LoadRobotDescription(robot)),
       urdf_(robots::LoadUrdf(description_.urdf_path)),
       model_(MakeModel(urdf_, description_, base_pose, world->config().gravity_m_s2)),
-      base_pose_(base_pose),
-      world_(world) {
+      base_pose_(base_pose) {
   UrdfMultibodyOptions options;
   options.base_pose = base_pose;
   body_ = std::make_unique<UrdfMultibody>(urdf_, world->world(), options);

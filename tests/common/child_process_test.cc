@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -89,6 +90,29 @@ TEST(ChildProcess, EndsWhenItsParentIsKilled) {
   EXPECT_TRUE(ended) << "pid " << grandchild << " outlived its killed parent";
   if (!ended) ::kill(grandchild, SIGKILL);
   std::remove(pid_file.c_str());
+}
+
+TEST(RunIsolated, TellsAReturnAThrowACrashAndAHangApart) {
+  EXPECT_EQ(RunIsolated([] {}, 10).end, IsolatedRun::End::kReturned);
+  EXPECT_EQ(RunIsolated([] { throw std::runtime_error("refused"); }, 10).end,
+            IsolatedRun::End::kThrew);
+  const IsolatedRun crashed = RunIsolated([] { ::raise(SIGSEGV); }, 10);
+  EXPECT_EQ(crashed.end, IsolatedRun::End::kCrashed);
+  EXPECT_EQ(crashed.signal, SIGSEGV);
+  // A sanitizer reports by exiting 1: a crash too, not a thrown error.
+  const IsolatedRun reported = RunIsolated([] { ::_exit(1); }, 10);
+  EXPECT_EQ(reported.end, IsolatedRun::End::kCrashed);
+  EXPECT_EQ(reported.exit_code, 1);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(RunIsolated([] { ::pause(); }, 0.2).end, IsolatedRun::End::kTimedOut);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+// Nothing the child does reaches this process: its memory is its own.
+TEST(RunIsolated, TheChildsWritesStayInTheChild) {
+  int value = 1;
+  RunIsolated([&] { value = 2; }, 10);
+  EXPECT_EQ(value, 1);
 }
 
 }  // namespace

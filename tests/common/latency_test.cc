@@ -73,6 +73,34 @@ TEST(Latency, HistogramDrawsComeFromTheFile) {
   std::filesystem::remove(path);
 }
 
+// Found by fuzz/latency_histogram_fuzzer: a 120 s line was read without
+// complaint, and only a spec built from it would have refused it.
+TEST(Latency, AHistogramLineOutsideTheBoundIsRefusedWithItsLineNumber) {
+  const std::string path =
+      std::filesystem::temp_directory_path() / ("sail_hist_far_" + std::to_string(::getpid()));
+  std::ofstream(path) << "# measured\n0.081\n120\n";
+  try {
+    LoadLatencyHistogram(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 3: 120 s is outside [0, 60] s"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+// Found by fuzz/latency_config_fuzzer: a normal jitter of 50 s drew 80 s.
+TEST(Latency, NoDrawExceedsTheLongestDelay) {
+  LatencySpec spec;
+  spec.fixed_s = 30.0;
+  spec.jitter = LatencySpec::Jitter::kNormal;
+  spec.jitter_s = 50.0;
+  LatencySampler s(spec, 5);
+  double longest = 0;
+  for (int i = 0; i < 1000; ++i) longest = std::max(longest, s.Next().delay_s);
+  EXPECT_EQ(longest, kMaxLatency_s) << "a third of the draws lie past 60 s before the bound";
+}
+
 TEST(Latency, BurstsDropRunsOfSamples) {
   LatencySpec spec;
   spec.burst_probability = 0.01;

@@ -190,6 +190,90 @@ TEST(Dataset, AFlippedBitInTheActionsFailsItsChecksum) {
   std::filesystem::remove(path);
 }
 
+// Found by fuzz/dataset_fuzzer: an array header claiming 15 GB made the
+// reader allocate it. Here a valid file's actions are replaced by a chunked
+// array of 2^30 x 10 doubles with no chunk written: legal HDF5, 86 GB
+// claimed in a file of a few kB.
+TEST(Dataset, AnArrayClaimingMoreThanItsFileCanHoldIsRefusedBeforeAllocating) {
+  const std::string path = TempPath("claims.hdf5");
+  {
+    DatasetWriter w(path, "{}");
+    w.Append(MakeDemo(5, 0, false));
+  }
+  {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    ASSERT_GE(H5Ldelete(file, "data/demo_0/actions", H5P_DEFAULT), 0);
+    const hsize_t dims[2] = {hsize_t(1) << 30, 10}, chunk[2] = {1024, 10};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 2, chunk);
+    const hid_t set = H5Dcreate2(file, "data/demo_0/actions", H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                                 dcpl, H5P_DEFAULT);
+    ASSERT_GE(set, 0);
+    H5Dclose(set);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(file);
+  }
+  ASSERT_LT(std::filesystem::file_size(path), 1u << 20);
+  try {
+    DatasetReader(path).Read("demo_0");
+    ADD_FAILURE() << "an 86 GB array was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("array 'actions' claims 1073741824 x 10"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("its header is corrupt"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+// A file fuzz/dataset_fuzzer made: the actions' element type claims 4 MB
+// per number, and HDF5 1.10's H5Dread then copied 4 MB out of a 404-byte
+// buffer (AddressSanitizer: heap-buffer-overflow in H5VM_memcpyvv). The
+// header checks refuse it before HDF5 reads a byte of it.
+TEST(Dataset, AFuzzedFileThatMadeHdf5OverreadIsRefusedFirst) {
+  const std::string path =
+      std::string(SAIL_TEST_DATA_DIR) + "/tests/data/fuzz/dataset_overread.hdf5";
+  try {
+    DatasetReader reader(path);
+    for (const std::string& name : reader.demo_names()) reader.Read(name, true);
+    ADD_FAILURE() << "read without complaint";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("array 'actions' holds no numbers of 1-16 bytes"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// env_args must be a JSON object; JSON of another kind (a number, a list)
+// made `sail dataset info` end in nlohmann's own exception (fuzz/dataset_fuzzer).
+TEST(Dataset, EnvArgsOfTheWrongKindAreNamedErrors) {
+  const auto error_of = [](const std::string& env) {
+    const std::string path = TempPath("env.hdf5");
+    {
+      DatasetWriter w(path, env);
+      w.Append(MakeDemo(2, 0, false));
+    }
+    std::string message;
+    try {
+      DatasetReader(path).origin();
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    std::filesystem::remove(path);
+    return message;
+  };
+  EXPECT_NE(error_of("7").find("env_args is not a JSON object"), std::string::npos);
+  EXPECT_NE(error_of("[1, 2]").find("env_args is not a JSON object"), std::string::npos);
+  EXPECT_NE(error_of(R"({"env_name": 3})").find("env_args env_name is not a string"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"env_kwargs": 3})").find("env_kwargs is not a JSON object"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"env_name": "lift", "env_kwargs": {"world": "franka_table"}})"), "");
+}
+
 TEST(Dataset, NonFiniteValuesAreRefusedWhenWritten) {
   const std::string path = TempPath("nan.hdf5");
   DatasetWriter w(path, "{}");

@@ -644,6 +644,24 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
         << code_error;
     fs::remove_all(mangled);
   }
+  // Code that crashes LibTorch's TorchScript parser itself (a segfault in
+  // parseClassConstant, found by fuzz/checkpoint_weights_fuzzer): read in a
+  // child process first, so the crash becomes an error naming the file.
+  {
+    const std::string crashing = TempDir("crashing");
+    fs::copy(dir, crashing);
+    const fs::path weights = fs::path(crashing) / "model.pt";
+    std::string bytes = read_text(weights);
+    const size_t at = bytes.find("__buffers__ = []");
+    ASSERT_NE(at, std::string::npos) << "no class constants in model.pt's code";
+    bytes.replace(at, 11, "__bUffers__");
+    std::ofstream(weights, std::ios::binary | std::ios::trunc) << bytes;
+    forget_digest(crashing);
+    const std::string crash_error = error_of(crashing);
+    EXPECT_NE(crash_error.find("model.pt' crashed LibTorch's reader"), std::string::npos)
+        << crash_error;
+    fs::remove_all(crashing);
+  }
   // Not JSON.
   std::ofstream(fs::path(versioned) / "policy.json", std::ios::trunc) << "{ not json";
   EXPECT_NE(error_of(versioned).find("not valid JSON"), std::string::npos);

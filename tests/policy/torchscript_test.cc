@@ -10,6 +10,8 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/policy.h"
+#include "sail/policy/trainer.h"
+#include "tiny_policy.h"
 
 namespace sail::policy {
 namespace {
@@ -90,6 +92,63 @@ def forward(self, obs, condition, guidance: float, seed: int):
   }
   fs::remove_all(bad);
   fs::remove_all(old);
+}
+
+TEST(TorchScriptPolicy, NonFiniteCriticalProbabilitiesAreRefused) {
+  const std::string dir = MakePolicyDir("nan_critical", R"(
+def forward(self, obs, condition, guidance: float, seed: int):
+    return torch.zeros(1, 8, 3)
+def critical(self, obs):
+    return torch.ones(1, 8) * float('nan')
+)");
+  try {
+    LoadPolicy(dir)->Predict({Eigen::MatrixXd::Zero(2, 3), {}}, nullptr, 0, 1);
+    FAIL() << "a NaN critical probability was passed on";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("critical() returned NaN or inf"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// Found by fuzz/checkpoint_weights_fuzzer: finite weights of 9e26 (a corrupt
+// model.pt with no digest to catch it) loaded, and every prediction was NaN.
+TEST(DiffusionCheckpoint, WeightsThatOverflowGiveAnErrorNotNaNActions) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("sail_ts_" + std::to_string(getpid()) + "_overflow");
+  fs::remove_all(dir);
+  PolicyConfig c = test_support::TinyConfig();
+  c.train_steps = 1;
+  PolicyLayout layout = test_support::SyntheticLayout({"o"}, {1}, 2);
+  DemoArrays demo;
+  demo.obs = Eigen::MatrixXd::Constant(6, 1, 0.5);
+  demo.actions = Eigen::MatrixXd::Constant(6, 2, 0.25);
+  demo.critical = Eigen::VectorXd::Zero(6);
+  TrainPolicy(TrainingSet::FromDemos({demo}, layout, c, 0), c, dir.string(), false);
+  {
+    // Scale every weight of the saved module by 1e27, and drop the digest
+    // that would otherwise refuse the changed file.
+    torch::jit::Module m = torch::jit::load((dir / "model.pt").string());
+    torch::NoGradGuard no_grad;
+    for (const auto& p : m.named_parameters()) p.value.mul_(1e27);
+    m.save((dir / "model.pt").string());
+    std::ifstream in(dir / "policy.json");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    const size_t at = text.find("\"weights_sha256\": \"");
+    ASSERT_NE(at, std::string::npos);
+    const size_t start = at + std::string("\"weights_sha256\": \"").size();
+    text.erase(start, text.find('"', start) - start);
+    std::ofstream(dir / "policy.json", std::ios::trunc) << text;
+  }
+  auto policy = LoadPolicy(dir.string());
+  try {
+    policy->Predict({Eigen::MatrixXd::Constant(1, 1, 0.5), {}}, nullptr, 0, 1);
+    FAIL() << "non-finite actions were returned";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("predicted non-finite actions"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

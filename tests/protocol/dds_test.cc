@@ -104,5 +104,111 @@ TEST(Dds, BadConfigurationIsAClearError) {
   EXPECT_THROW(Participant p(c), Error);
 }
 
+// ---------------------------------------------------------------- wire form
+
+JointCommandMsg SomeCommand() {
+  JointCommandMsg c;
+  c.robot = "panda";
+  c.tick = 4242;
+  c.seq = 7;
+  c.stamp_s = 4.242;
+  c.tau_nm = {1.5, -2.25, 0.0, 3.0, -4.0, 5.5, -6.0};
+  c.gripper_width_m = 0.04;
+  return c;
+}
+
+TEST(WireForm, ACommandSurvivesSerializationFieldByField) {
+  const JointCommandMsg sent = SomeCommand();
+  const std::vector<uint8_t> bytes = SerializeSample(sent);
+  ASSERT_GE(bytes.size(), 4u);
+  EXPECT_EQ(bytes[0], 0x00);
+  EXPECT_EQ(bytes[1], 0x01) << "little-endian CDR";
+  const JointCommandMsg got = DeserializeSample<JointCommandMsg>(bytes.data(), bytes.size());
+  EXPECT_EQ(got.robot, sent.robot);
+  EXPECT_EQ(got.tick, sent.tick);
+  EXPECT_EQ(got.seq, sent.seq);
+  EXPECT_EQ(got.stamp_s, sent.stamp_s);
+  EXPECT_EQ(got.tau_nm, sent.tau_nm);
+  EXPECT_EQ(got.gripper_width_m, sent.gripper_width_m);
+  EXPECT_EQ(got.gripper_speed_m_s, sent.gripper_speed_m_s);
+  EXPECT_EQ(got.gripper_force_n, sent.gripper_force_n);
+}
+
+// Every prefix of a valid sample is refused with the type's name: no length
+// field may lead the reader past the bytes it was given.
+TEST(WireForm, EveryTruncationOfASampleIsRefused) {
+  const std::vector<uint8_t> bytes = SerializeSample(SomeCommand());
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    try {
+      DeserializeSample<JointCommandMsg>(bytes.data(), n);
+      ADD_FAILURE() << "a " << n << "-byte prefix of " << bytes.size() << " bytes was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("JointCommand_"), std::string::npos) << e.what();
+    }
+  }
+}
+
+std::string DecodeError(const std::vector<uint8_t>& bytes) {
+  try {
+    DeserializeSample<JointCommandMsg>(bytes.data(), bytes.size());
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(WireForm, AStringLengthPastTheEndIsRefused) {
+  std::vector<uint8_t> bytes = SerializeSample(SomeCommand());
+  // The body starts with the robot name's length (uint32, little-endian).
+  bytes[4] = 0xff;
+  bytes[5] = 0xff;
+  EXPECT_NE(DecodeError(bytes).find("not a valid sample"), std::string::npos) << DecodeError(bytes);
+}
+
+TEST(WireForm, AnUnknownEncapsulationIsRefused) {
+  std::vector<uint8_t> bytes = SerializeSample(SomeCommand());
+  bytes[1] = 0x02;  // parameter-list CDR: not how this type travels
+  EXPECT_NE(DecodeError(bytes).find("encapsulation 0x2"), std::string::npos) << DecodeError(bytes);
+}
+
+// A big-endian writer's sample reads the same: the reader swaps.
+TEST(WireForm, ABigEndianSampleReadsTheSame) {
+  std::vector<uint8_t> bytes = SerializeSample(SomeCommand());
+  // Swap the little-endian body to big-endian by hand for the fields of
+  // JointCommand_: string robot (u32 length + chars + padding), int64 tick,
+  // uint64 seq, double stamp, sequence<double> tau (u32 length, padding,
+  // doubles), then three doubles.
+  std::vector<uint8_t> be(bytes.begin(), bytes.begin() + 4);
+  be[1] = 0x00;
+  size_t i = 4;
+  auto swap = [&](size_t width) {
+    for (size_t k = 0; k < width; ++k) be.push_back(bytes[i + width - 1 - k]);
+    i += width;
+  };
+  auto copy = [&](size_t n) {
+    be.insert(be.end(), bytes.begin() + static_cast<long>(i),
+              bytes.begin() + static_cast<long>(i + n));
+    i += n;
+  };
+  auto align = [&](size_t a) {
+    while ((i - 4) % a != 0) copy(1);
+  };
+  swap(4);
+  copy(6);  // "panda" and its terminating zero
+  align(8);
+  swap(8);
+  swap(8);
+  swap(8);
+  swap(4);
+  align(8);
+  for (int k = 0; k < 7; ++k) swap(8);
+  for (int k = 0; k < 3; ++k) swap(8);
+  ASSERT_EQ(i, bytes.size());
+  const JointCommandMsg got = DeserializeSample<JointCommandMsg>(be.data(), be.size());
+  EXPECT_EQ(got.robot, "panda");
+  EXPECT_EQ(got.tick, 4242);
+  EXPECT_EQ(got.tau_nm, SomeCommand().tau_nm);
+}
+
 }  // namespace
 }  // namespace sail::protocol

@@ -141,6 +141,15 @@ TEST_F(BadWorld, ARepeatedKeyIsRefusedInsteadOfTheFirstWinning) {
                 .find("field 'mass_kg' appears twice in 'object'"),
             std::string::npos);
 }
+// Found by fuzz/latency_config_fuzzer: a complex key (`? key: value`) made
+// the key check throw yaml-cpp's own exception, which ended the process.
+TEST_F(BadWorld, AMapOrListAsAFieldNameIsRefused) {
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "? {t_max_s: 5}\n: 9\n")
+                .find("a field name in 'world' must be a plain word, not a map or list"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "? [a, b]\n: 9\n").find("must be a plain word"),
+            std::string::npos);
+}
 TEST_F(BadWorld, ValuesNoWorldCanHoldAreRefused) {
   const std::string object = "name: w\n" + robot_ + "objects: [{name: c, shape: ";
   const auto sphere = [&](const std::string& extra, const std::string& radius = "0.1") {

@@ -5,6 +5,7 @@
 
 #include <sys/types.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,24 @@ class ChildProcess {
   bool reaped_ = false;
   std::string log_path_;
 };
+
+// How RunIsolated's child ended.
+struct IsolatedRun {
+  // kCrashed: a signal, or an exit code `work` cannot give (a sanitizer's).
+  enum class End { kReturned, kThrew, kCrashed, kTimedOut, kNotStarted };
+  End end = End::kNotStarted;
+  int signal = 0;     // the signal that ended it (0 when it exited)
+  int exit_code = 0;  // its exit code (when it exited)
+};
+
+// Runs `work` in a forked copy of this process and waits up to timeout_s
+// (then kills it). For readers of untrusted files inside third-party
+// libraries that can crash on malformed input, such as LibTorch's
+// TorchScript parser: a crash there ends the child, and the caller turns it
+// into an error. The child ends with _exit, so nothing of it (atexit
+// handlers, destructors, buffered output) reaches this process. Only the
+// calling thread exists in the child: `work` must not need the others.
+IsolatedRun RunIsolated(const std::function<void()>& work, double timeout_s);
 
 // This executable's path (/proc/self/exe), to start siblings of the same build.
 std::string SelfExecutable();

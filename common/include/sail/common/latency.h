@@ -32,8 +32,13 @@ struct LatencySpec {
   }
 };
 
-// Throws sail::Error for negative delays, probabilities outside [0, 1], a
-// burst probability without a positive length, or an empty histogram.
+// The longest delay any stream models, s: a delay longer than a minute is a
+// unit mistake (ms written as s), and would hold every sample of an episode
+// in the delay line. Specs, histograms and every draw stay within [0, it].
+constexpr double kMaxLatency_s = 60.0;
+
+// Throws sail::Error for delays outside [0, kMaxLatency_s], negative delays, probabilities outside
+// [0, 1], a burst probability without a positive length, or an empty histogram.
 void ValidateLatencySpec(const LatencySpec& spec, const std::string& stream);
 
 // Parses "fixed_s=0.03,uniform_s=0.01,drop=0.02,burst=0.001:5" (keys: fixed_s,
@@ -59,7 +64,8 @@ struct LatencyConfig {
 LatencyConfig LoadLatencyConfig(const std::string& path);
 
 // One latency in seconds per line ('#' comments allowed); throws for an
-// unreadable file, a bad line (with its number) or no samples.
+// unreadable file, a bad line or a latency outside [0, kMaxLatency_s] (with
+// its line number), or no samples.
 std::vector<double> LoadLatencyHistogram(const std::string& path);
 
 // Seeded draws from a LatencySpec; the same spec and seed give the same sequence.
@@ -70,6 +76,7 @@ class LatencySampler {
     bool dropped = false;
     double delay_s = 0.0;
   };
+  // A fixed delay plus its jitter, at most kMaxLatency_s.
   Draw Next();
   const LatencySpec& spec() const { return spec_; }
 

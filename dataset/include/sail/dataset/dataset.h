@@ -82,6 +82,14 @@ class DatasetReader {
   DatasetReader& operator=(const DatasetReader&) = delete;
 
   const std::string& env_args_json() const { return env_args_; }
+  // What env_args says of the demos' origin: robomimic's env_name and
+  // env_kwargs.world ("" where it says nothing). Throws sail::Error naming
+  // the dataset when env_args is not a JSON object or those fields are not
+  // strings.
+  struct Origin {
+    std::string task, world;
+  };
+  Origin origin() const;
   long long total_samples() const { return total_; }
   // demo_0, demo_1, ... in index order.
   const std::vector<std::string>& demo_names() const { return names_; }

@@ -96,6 +96,20 @@ class Subscriber {
   double spin_wait_s_ = 0.0;
 };
 
+// One sample in the serialized form it travels in between participants: the
+// 4-byte encapsulation header of DDS-RTPS (CDR or XCDR2, little or big
+// endian) and the CDR body. Serialize writes little-endian CDR in the XCDR
+// version the type needs. Deserialize is what a DataReader does with a
+// remote writer's bytes: Cyclone's CDR normalisation checks every length,
+// bound and alignment against the type before anything is read. It throws
+// sail::Error naming the type and what is wrong: a short or unknown header,
+// a body over kMaxSampleBytes, or bytes that are not a valid sample.
+constexpr size_t kMaxSampleBytes = 64u << 20;
+template <typename Msg>
+std::vector<uint8_t> SerializeSample(const Msg& msg);
+template <typename Msg>
+Msg DeserializeSample(const uint8_t* data, size_t size);
+
 // Waits on several subscribers at once.
 class WaitSet {
  public:

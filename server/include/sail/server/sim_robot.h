@@ -87,7 +87,6 @@ class SimRobot {
   robots::Urdf urdf_;
   robots::RobotModel model_;
   Eigen::Isometry3d base_pose_;
-  PhysicsWorld* world_;
   std::unique_ptr<UrdfMultibody> body_;
   std::vector<int> arm_joint_, finger_joint_;
   Eigen::VectorXd damping_, friction_;  // per multibody joint, from the URDF
