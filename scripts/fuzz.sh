@@ -62,7 +62,7 @@ run_one() {
   mkdir -p "$corpus" "$findings" "$build/logs"
   local rc=0
   "$build/fuzz/${t}_fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
-    -malloc_limit_mb=2048 -max_len="${max_len[$t]}" -print_final_stats=1 \
+    -malloc_limit_mb=2048 -max_len="${max_len[$t]}" -print_final_stats=1 -seed=1 \
     -artifact_prefix="$findings/" "$corpus" "$seeds/$t" >"$log" 2>&1 || rc=$?
   local runs cov
   runs=$(grep -a -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)

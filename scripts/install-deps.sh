@@ -20,8 +20,8 @@ packages=(
   libtorch-dev libopenblas0-pthread
   # configuration, CLI, logging, data
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libhdf5-dev libtinyxml2-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; clang and its libFuzzer runtime for fuzz/
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # network namespaces standing in for a second host (remote eval worker test)
   iproute2
   # keys for a secured evaluation channel (scripts/make-eval-keys.sh), and

@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
 # The README's test command: installs dependencies, checks formatting, builds
 # the release and the AddressSanitizer+UBSan configurations with warnings as
-# errors, and runs the test suite in both.
-# SAIL_TEST_CONFIGS="release" limits the configurations (default "release asan").
+# errors, runs the test suite in both, then builds the libFuzzer targets and
+# fuzzes each for a bounded time (scripts/fuzz.sh; any finding fails).
+# SAIL_TEST_CONFIGS limits the configurations (default "release asan fuzz");
+# SAIL_FUZZ_SECONDS sets the time per fuzz target (default 30).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/check-format.sh
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-for config in ${SAIL_TEST_CONFIGS:-release asan}; do
+for config in ${SAIL_TEST_CONFIGS:-release asan fuzz}; do
   start=$(date +%s)
+  if [ "$config" = fuzz ]; then
+    scripts/fuzz.sh --seconds "${SAIL_FUZZ_SECONDS:-30}"
+    echo "test.sh: fuzzed in $(( $(date +%s) - start )) s"
+    continue
+  fi
   scripts/build.sh "$config"
   echo "test.sh: built $config in $(( $(date +%s) - start )) s"
   start=$(date +%s)

@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdlib>
 
 #include <filesystem>
 #include <fstream>
@@ -68,6 +69,31 @@ urdf::ModelInterfaceSharedPtr Parse(const std::string& path, const std::string& 
 // The link/joint graph must be a tree. Checked on the raw XML, before
 // urdfdom builds its model: urdfdom leaks its half-built link graph when it
 // meets a cycle, and it cannot say on which line the problem is.
+// Every number the model reads must be a finite number as written: urdfdom
+// reads "nan", "inf" or "1e999" as 0 or infinity without a word, so a link
+// whose mass says nan would be refused as "mass 0", or not at all.
+void CheckNumbers(const std::string& path, const tinyxml2::XMLElement* e) {
+  static const std::set<std::string> kNumeric = {
+      "value",    "xyz",     "rpy",      "ixx",        "ixy",    "ixz",   "iyy",   "iyz",
+      "izz",      "radius",  "length",   "size",       "scale",  "lower", "upper", "effort",
+      "velocity", "damping", "friction", "multiplier", "offset", "rgba"};
+  for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+    if (!kNumeric.count(a->Name()) || std::string(e->Name()) == "texture") continue;
+    std::istringstream tokens(a->Value());
+    std::string token;
+    while (tokens >> token) {
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      SAIL_THROW_UNLESS(end && *end == '\0' && std::isfinite(v),
+                        "robot description '" << path << "', line " << e->GetLineNum() << ": <"
+                                              << e->Name() << " " << a->Name() << "=\""
+                                              << a->Value() << "\">: '" << token
+                                              << "' is not a finite number");
+    }
+  }
+  for (auto* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) CheckNumbers(path, c);
+}
+
 void CheckTreeStructure(const std::string& path, const std::string& xml) {
   tinyxml2::XMLDocument doc;
   SAIL_THROW_UNLESS(doc.Parse(xml.c_str(), xml.size()) == tinyxml2::XML_SUCCESS,
@@ -75,6 +101,7 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                           << doc.ErrorLineNum() << ": " << doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   SAIL_THROW_UNLESS(robot != nullptr, "robot description '" << path << "' has no <robot> element");
+  CheckNumbers(path, robot);
   std::set<std::string> links;
   for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
     const char* name = l->Attribute("name");
@@ -82,6 +109,27 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                                              << l->GetLineNum()
                                                              << ": <link> without a name");
     links.insert(name);
+    // urdfdom drops a <visual> or <collision> whose <geometry> it cannot read
+    // (empty, or an unknown shape) and accepts the link without it: a part
+    // of the robot would silently vanish from collisions or images.
+    for (const char* kind : {"visual", "collision"})
+      for (auto* e = l->FirstChildElement(kind); e; e = e->NextSiblingElement(kind)) {
+        const tinyxml2::XMLElement* g = e->FirstChildElement("geometry");
+        int shapes = 0;
+        for (auto* c = g ? g->FirstChildElement() : nullptr; c; c = c->NextSiblingElement()) {
+          const std::string shape = c->Name();
+          SAIL_THROW_UNLESS(
+              shape == "box" || shape == "cylinder" || shape == "sphere" || shape == "mesh",
+              "robot description '" << path << "', line " << c->GetLineNum() << ", link '" << name
+                                    << "': unknown shape <" << shape
+                                    << "> (box, cylinder, sphere or mesh)");
+          ++shapes;
+        }
+        SAIL_THROW_UNLESS(shapes == 1, "robot description '"
+                                           << path << "', line " << e->GetLineNum() << ", link '"
+                                           << name << "': a <" << kind << "> needs a <geometry> "
+                                           << "with one shape, it has " << shapes);
+      }
   }
   std::map<std::string, std::string> parent_joint_of;
   for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {

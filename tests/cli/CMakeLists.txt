@@ -230,3 +230,4 @@ add_test(NAME cli.train_curve_outputs
 set_tests_properties(cli.train_curve_outputs PROPERTIES DEPENDS cli.train_curve
   FIXTURES_REQUIRED "train_curve;train_curve_data"
   PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,[01].000000\n" LABELS integration)
+include(bad_inputs.cmake)
