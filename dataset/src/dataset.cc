@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sail/common/check.h"
+#include "sail/common/child_process.h"
 
 namespace sail::dataset {
 namespace {
@@ -376,10 +377,38 @@ struct DatasetReader::Impl {
   Handle file, data;
 };
 
-DatasetReader::DatasetReader(const std::string& path)
+DatasetReader::DatasetReader(const std::string& path) : DatasetReader(path, true) {}
+
+DatasetReader::DatasetReader(const std::string& path, bool read_in_child_first)
     : impl_(std::make_unique<Impl>()), path_(path) {
   SilenceHdf5();
   SAIL_THROW_UNLESS(std::filesystem::exists(path), "dataset '" << path << "' does not exist");
+  if (read_in_child_first) {
+    // HDF5 1.10's object-header parsers have memory-safety bugs on corrupt
+    // files (fuzz/dataset_fuzzer: a heap over-read inside H5Aexists), which
+    // no check of ours can run before. A forked child first reads what the
+    // callers will (every demo's layout and low-dimensional arrays); a crash
+    // there is an error naming the file. Images are read once, here.
+    constexpr double kTimeout_s = 600.0;
+    const IsolatedRun run = RunIsolated(
+        [&path] {
+          DatasetReader probe(path, false);
+          for (const std::string& name : probe.demo_names()) {
+            probe.ObsKeys(name);
+            probe.Read(name, false);
+          }
+        },
+        kTimeout_s);
+    SAIL_THROW_UNLESS(
+        run.end != IsolatedRun::End::kCrashed,
+        "dataset '" << path << "' crashed HDF5's reader ("
+                    << (run.signal != 0 ? "signal " + std::to_string(run.signal)
+                                        : "exit code " + std::to_string(run.exit_code))
+                    << ", in a child process): the file is corrupt");
+    SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
+                      "dataset '" << path << "': HDF5's reader did not finish within " << kTimeout_s
+                                  << " s (in a child process): the file is corrupt");
+  }
   SAIL_THROW_UNLESS(H5Fis_hdf5(path.c_str()) > 0,
                     "dataset '" << path << "' is not an HDF5 file (or is truncated)");
   impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);

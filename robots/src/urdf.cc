@@ -94,6 +94,8 @@ void CheckNumbers(const std::string& path, const tinyxml2::XMLElement* e) {
   for (auto* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) CheckNumbers(path, c);
 }
 
+constexpr size_t kMaxLinks = 512;
+
 void CheckTreeStructure(const std::string& path, const std::string& xml) {
   tinyxml2::XMLDocument doc;
   SAIL_THROW_UNLESS(doc.Parse(xml.c_str(), xml.size()) == tinyxml2::XML_SUCCESS,
@@ -109,6 +111,11 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                                              << l->GetLineNum()
                                                              << ": <link> without a name");
     links.insert(name);
+    // Robots have tens of links; the model and the simulator walk the tree
+    // recursively, so a chain of many thousands would overflow the stack
+    // (found by fuzz/urdf_fuzzer).
+    SAIL_THROW_UNLESS(links.size() <= kMaxLinks,
+                      "robot description '" << path << "' has more than " << kMaxLinks << " links");
     // urdfdom drops a <visual> or <collision> whose <geometry> it cannot read
     // (empty, or an unknown shape) and accepts the link without it: a part
     // of the robot would silently vanish from collisions or images.

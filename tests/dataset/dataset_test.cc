@@ -247,6 +247,25 @@ TEST(Dataset, AFuzzedFileThatMadeHdf5OverreadIsRefusedFirst) {
   }
 }
 
+// Another file fuzz/dataset_fuzzer made: a corrupt attribute message that
+// HDF5 1.10's H5Aexists reads past its buffer for (heap-buffer-overflow
+// under AddressSanitizer), before any check of ours can look at it. The
+// reader's child process meets it first: under the sanitizer that child
+// dies and the error says so; without it HDF5 reads garbage and a later
+// check refuses the file. Either way an error names the file.
+TEST(Dataset, AFileThatCrashesHdf5ItselfIsAnErrorNamingIt) {
+  const std::string path =
+      std::string(SAIL_TEST_DATA_DIR) + "/tests/data/fuzz/dataset_attribute_overread.hdf5";
+  try {
+    DatasetReader reader(path);
+    for (const std::string& name : reader.demo_names()) reader.Read(name, true);
+    ADD_FAILURE() << "read without complaint";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dataset_attribute_overread.hdf5"), std::string::npos)
+        << e.what();
+  }
+}
+
 // env_args must be a JSON object; JSON of another kind (a number, a list)
 // made `sail dataset info` end in nlohmann's own exception (fuzz/dataset_fuzzer).
 TEST(Dataset, EnvArgsOfTheWrongKindAreNamedErrors) {

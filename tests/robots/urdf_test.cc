@@ -205,6 +205,17 @@ TEST_F(BadUrdfTest, KinematicLoop) {
       << e;
 }
 
+// Found by fuzz/urdf_fuzzer: a chain of thousands of links overflowed the
+// stack in the model's recursive tree walk.
+TEST_F(BadUrdfTest, AChainOfThousandsOfLinksIsRefusedBeforeAnyTreeWalk) {
+  std::string chain = Link("l0");
+  for (int i = 1; i <= 5000; ++i)
+    chain += Link("l" + std::to_string(i)) +
+             Joint("j" + std::to_string(i), "l" + std::to_string(i - 1), "l" + std::to_string(i));
+  const std::string e = ErrorOf(chain);
+  EXPECT_NE(e.find("has more than 512 links"), std::string::npos) << e;
+}
+
 TEST_F(BadUrdfTest, CycleWithoutRoot) {
   const std::string e =
       ErrorOf(Link("a") + Link("b") + Joint("j1", "a", "b") + Joint("j2", "b", "a"));

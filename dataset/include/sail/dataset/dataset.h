@@ -76,6 +76,8 @@ class DatasetReader {
  public:
   // Opens `path` read-only. Throws sail::Error saying what is wrong for a
   // missing, non-HDF5 or truncated file, or one without the layout above.
+  // The file is first read in a child process (every demo's low-dimensional
+  // arrays): a corrupt file that crashes HDF5 itself is an error here.
   explicit DatasetReader(const std::string& path);
   ~DatasetReader();
   DatasetReader(const DatasetReader&) = delete;
@@ -100,6 +102,7 @@ class DatasetReader {
   std::vector<std::string> ObsKeys(const std::string& name) const;
 
  private:
+  DatasetReader(const std::string& path, bool read_in_child_first);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_, env_args_;
