@@ -1,5 +1,4 @@
 // World files (YAML): the loader, and the simulator built from what it accepts.
-#include <cmath>
 #include <cstdint>
 
 #include "fuzz_support.h"

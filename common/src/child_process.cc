@@ -6,10 +6,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <thread>
 
 extern char** environ;
@@ -129,31 +131,57 @@ constexpr int kIsolatedThrew = 97;
 
 IsolatedRun RunIsolated(const std::function<void()>& work, double timeout_s) {
   IsolatedRun run;
+  // The child writes what it threw here (at most kMaxError bytes, well
+  // within a pipe's buffer, so the write never blocks).
+  constexpr size_t kMaxError = 4096;
+  int error_pipe[2];
+  if (::pipe2(error_pipe, O_CLOEXEC) != 0) return run;
   const pid_t pid = ::fork();
-  if (pid < 0) return run;
+  if (pid < 0) {
+    ::close(error_pipe[0]);
+    ::close(error_pipe[1]);
+    return run;
+  }
   if (pid == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    ::close(error_pipe[0]);
+    std::string error;
     try {
       work();
+      ::_exit(0);
+    } catch (const std::exception& e) {
+      error = e.what();
     } catch (...) {
-      ::_exit(kIsolatedThrew);
+      error = "an exception that is not a std::exception";
     }
-    ::_exit(0);
+    const ssize_t unused = ::write(error_pipe[1], error.data(), std::min(error.size(), kMaxError));
+    (void)unused;
+    ::_exit(kIsolatedThrew);
   }
+  ::close(error_pipe[1]);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
   for (;;) {
     const pid_t done = ::waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
-    if (done < 0 && errno != EINTR) return run;
+    if (done < 0 && errno != EINTR) {
+      ::close(error_pipe[0]);
+      return run;
+    }
     if (std::chrono::steady_clock::now() > deadline) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
+      ::close(error_pipe[0]);
       run.end = IsolatedRun::End::kTimedOut;
       return run;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  char buffer[kMaxError];
+  ssize_t n = 0;
+  while ((n = ::read(error_pipe[0], buffer, sizeof buffer)) > 0)
+    run.error.append(buffer, static_cast<size_t>(n));
+  ::close(error_pipe[0]);
   if (WIFSIGNALED(status)) {
     run.end = IsolatedRun::End::kCrashed;
     run.signal = WTERMSIG(status);

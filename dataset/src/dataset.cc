@@ -408,6 +408,8 @@ DatasetReader::DatasetReader(const std::string& path, bool read_in_child_first)
     SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
                       "dataset '" << path << "': HDF5's reader did not finish within " << kTimeout_s
                                   << " s (in a child process): the file is corrupt");
+    // Refused there: the same error, without reading the file again here.
+    if (run.end == IsolatedRun::End::kThrew) throw Error(run.error);
   }
   SAIL_THROW_UNLESS(H5Fis_hdf5(path.c_str()) > 0,
                     "dataset '" << path << "' is not an HDF5 file (or is truncated)");

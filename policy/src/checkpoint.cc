@@ -176,6 +176,9 @@ void ReadUntrustedArchiveInChild(const std::string& file, const std::function<vo
   SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
                     "'" << file << "': LibTorch's reader did not finish within " << kTimeout_s
                         << " s (in a child process): the archive is corrupt");
+  // Refused there: the same error, without reading the bytes again here
+  // (the parser's crashes on such archives vary from one process to the next).
+  if (run.end == IsolatedRun::End::kThrew) throw Error(run.error);
 }
 
 void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta) {

@@ -44,8 +44,8 @@ CheckpointMeta ReadMeta(const std::string& dir);
 // for) in a child process first: LibTorch's TorchScript parser crashes on
 // some corrupt archives (found by fuzz/checkpoint_weights_fuzzer), and such a
 // crash must end in an error naming the file, not in the caller. Throws
-// sail::Error when the child crashed or did not finish in 120 s; returns when
-// it read the file or threw (the caller's own read then gives that error).
+// sail::Error when the child crashed, did not finish in 120 s, or threw (its
+// message); returns when it read the file.
 void ReadUntrustedArchiveInChild(const std::string& file, const std::function<void()>& read);
 
 // Throws sail::Error when dir/model.pt does not have meta's recorded digest

@@ -129,18 +129,20 @@ std::unique_ptr<Policy> LoadTorchScriptPolicy(const std::string& dir) {
   c.action_source = l.action_source;
   c.critical_head = false;
   SAIL_THROW_UNLESS(l.cameras.empty(), "TorchScript policies with cameras are not supported yet");
-  // policy.ts comes from elsewhere (Python) with no digest: untrusted bytes.
   const std::string file = (std::filesystem::path(dir) / "policy.ts").string();
-  ReadUntrustedArchiveInChild(file, [&] { torch::jit::load(file); });
-  torch::jit::Module module;
-  try {
-    module = torch::jit::load(file);
-  } catch (const c10::Error& e) {
-    SAIL_THROW("TorchScript policy '"
-               << dir << "': policy.ts cannot be loaded: " << e.what_without_backtrace());
-  } catch (const std::exception& e) {
-    SAIL_THROW("TorchScript policy '" << dir << "': policy.ts cannot be loaded: " << e.what());
-  }
+  const auto load = [&] {
+    try {
+      return torch::jit::load(file);
+    } catch (const c10::Error& e) {
+      SAIL_THROW("TorchScript policy '"
+                 << dir << "': policy.ts cannot be loaded: " << e.what_without_backtrace());
+    } catch (const std::exception& e) {
+      SAIL_THROW("TorchScript policy '" << dir << "': policy.ts cannot be loaded: " << e.what());
+    }
+  };
+  // policy.ts comes from elsewhere (Python) with no digest: untrusted bytes.
+  ReadUntrustedArchiveInChild(file, [&] { load(); });
+  torch::jit::Module module = load();
   return std::make_unique<TorchScriptPolicy>(std::move(module), std::move(l), std::move(c));
 }
 

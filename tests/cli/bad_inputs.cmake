@@ -183,7 +183,7 @@ string(REGEX REPLACE "\"weights_sha256\": \"[0-9a-f]+\"" "\"weights_sha256\": \"
        "${LIFT_META}")
 sail_checkpoint_copy(bad_code_undigested "${undigested}")
 sail_bad_corrupted(checkpoint_bad_code_undigested_run ${BAD}/checkpoint_bad_code_undigested
-                   "model.pt' crashed LibTorch's reader" bad-code
+                   "model.pt' crashed LibTorch's reader|model.pt does not match policy.json or is corrupt" bad-code
                    ${SHIPPED}/lift_commanded/model.pt ${BAD}/checkpoint_bad_code_undigested/model.pt
                    rollout --policy ${BAD}/checkpoint_bad_code_undigested --method dp --seeds 1)
 

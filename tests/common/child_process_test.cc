@@ -94,8 +94,9 @@ TEST(ChildProcess, EndsWhenItsParentIsKilled) {
 
 TEST(RunIsolated, TellsAReturnAThrowACrashAndAHangApart) {
   EXPECT_EQ(RunIsolated([] {}, 10).end, IsolatedRun::End::kReturned);
-  EXPECT_EQ(RunIsolated([] { throw std::runtime_error("refused"); }, 10).end,
-            IsolatedRun::End::kThrew);
+  const IsolatedRun threw = RunIsolated([] { throw std::runtime_error("refused: bad file"); }, 10);
+  EXPECT_EQ(threw.end, IsolatedRun::End::kThrew);
+  EXPECT_EQ(threw.error, "refused: bad file");
   const IsolatedRun crashed = RunIsolated([] { ::raise(SIGSEGV); }, 10);
   EXPECT_EQ(crashed.end, IsolatedRun::End::kCrashed);
   EXPECT_EQ(crashed.signal, SIGSEGV);

@@ -646,7 +646,8 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   }
   // Code that crashes LibTorch's TorchScript parser itself (a segfault in
   // parseClassConstant, found by fuzz/checkpoint_weights_fuzzer): read in a
-  // child process first, so the crash becomes an error naming the file.
+  // child process first, so the crash becomes an error naming the file, and
+  // never read again here.
   {
     const std::string crashing = TempDir("crashing");
     fs::copy(dir, crashing);
@@ -657,8 +658,12 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
     bytes.replace(at, 11, "__bUffers__");
     std::ofstream(weights, std::ios::binary | std::ios::trunc) << bytes;
     forget_digest(crashing);
+    // Whether LibTorch's parser crashes on it or refuses it varies from one
+    // process to the next; either way this process gets an error.
     const std::string crash_error = error_of(crashing);
-    EXPECT_NE(crash_error.find("model.pt' crashed LibTorch's reader"), std::string::npos)
+    EXPECT_TRUE(crash_error.find("model.pt' crashed LibTorch's reader") != std::string::npos ||
+                crash_error.find("model.pt does not match policy.json or is corrupt") !=
+                    std::string::npos)
         << crash_error;
     fs::remove_all(crashing);
   }

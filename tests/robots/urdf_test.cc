@@ -134,9 +134,17 @@ TEST_F(BadUrdfTest, APhysicalInertialLoads) {
 }
 
 TEST_F(BadUrdfTest, MassesThatAreNotPositiveAndFiniteAreRefusedAtLoad) {
-  for (const char* mass : {"-1e308", "0", "-1", "nan", "inf", "1e9"}) {
+  for (const char* mass : {"-1e308", "0", "-1", "1e9"}) {
     const std::string e = ErrorOf(Link("a", Inertial(mass, kUnitInertia)));
     EXPECT_NE(e.find("link 'a': <mass value> must be in (0, 10000] kg"), std::string::npos)
+        << mass << ": " << e;
+  }
+  // Not a finite number as written: refused quoting it (urdfdom itself reads
+  // these as 0, which made the message say "got 0").
+  for (const std::string mass : {"nan", "inf", "1e999", "2kg"}) {
+    const std::string e = ErrorOf(Link("a", Inertial(mass, kUnitInertia)));
+    EXPECT_NE(e.find("<mass value=\"" + mass + "\">: '" + mass + "' is not a finite number"),
+              std::string::npos)
         << mass << ": " << e;
   }
 }
@@ -149,11 +157,10 @@ TEST_F(BadUrdfTest, InertiasThatNoBodyCanHaveAreRefused) {
                                        "izz=\"1\"")))
                 .find("is not positive definite"),
             std::string::npos);
-  // urdfdom itself reads "nan" for inf: either way it is refused, naming the file.
   EXPECT_NE(ErrorOf(Link("a", Inertial("1",
                                        "ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"1\" "
                                        "iyz=\"0\" izz=\"1\"")))
-                .find("link 'a'"),
+                .find("<inertia ixx=\"inf\">: 'inf' is not a finite number"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Link("a", Inertial("1",
                                        "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" "

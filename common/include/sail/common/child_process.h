@@ -52,11 +52,12 @@ struct IsolatedRun {
   End end = End::kNotStarted;
   int signal = 0;     // the signal that ended it (0 when it exited)
   int exit_code = 0;  // its exit code (when it exited)
+  std::string error;  // what `work` threw (kThrew), at most 4 kB of it
 };
 
 // Runs `work` in a forked copy of this process and waits up to timeout_s
-// (then kills it). For readers of untrusted files inside third-party
-// libraries that can crash on malformed input, such as LibTorch's
+// (then kills it); what `work` throws comes back as IsolatedRun::error. For readers of untrusted
+// files inside third-party libraries that can crash on malformed input, such as LibTorch's
 // TorchScript parser: a crash there ends the child, and the caller turns it
 // into an error. The child ends with _exit, so nothing of it (atexit
 // handlers, destructors, buffered output) reaches this process. Only the
