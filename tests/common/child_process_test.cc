@@ -99,7 +99,10 @@ TEST(RunIsolated, TellsAReturnAThrowACrashAndAHangApart) {
   EXPECT_EQ(threw.error, "refused: bad file");
   const IsolatedRun crashed = RunIsolated([] { ::raise(SIGSEGV); }, 10);
   EXPECT_EQ(crashed.end, IsolatedRun::End::kCrashed);
-  EXPECT_EQ(crashed.signal, SIGSEGV);
+  // Under AddressSanitizer its handler reports the SIGSEGV and aborts
+  // (abort_on_error=1) or exits 1; without it the signal ends the child.
+  EXPECT_TRUE(crashed.signal == SIGSEGV || crashed.signal == SIGABRT || crashed.exit_code == 1)
+      << "signal " << crashed.signal << ", exit code " << crashed.exit_code;
   // A sanitizer reports by exiting 1: a crash too, not a thrown error.
   const IsolatedRun reported = RunIsolated([] { ::_exit(1); }, 10);
   EXPECT_EQ(reported.end, IsolatedRun::End::kCrashed);
