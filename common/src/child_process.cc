@@ -14,6 +14,8 @@
 #include <string>
 #include <thread>
 
+#include "sail/common/check.h"
+
 extern char** environ;
 
 namespace sail {
@@ -192,6 +194,20 @@ IsolatedRun RunIsolated(const std::function<void()>& work, double timeout_s) {
             : run.exit_code == kIsolatedThrew ? IsolatedRun::End::kThrew
                                               : IsolatedRun::End::kCrashed;
   return run;
+}
+
+void ReadInChildFirst(const std::function<void()>& read, const std::string& subject,
+                      const std::string& reader, const std::string& verdict, double timeout_s) {
+  const IsolatedRun run = RunIsolated(read, timeout_s);
+  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kCrashed,
+                    subject << " crashed " << reader << " ("
+                            << (run.signal != 0 ? "signal " + std::to_string(run.signal)
+                                                : "exit code " + std::to_string(run.exit_code))
+                            << ", in a child process): " << verdict);
+  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
+                    subject << ": " << reader << " did not finish within " << timeout_s
+                            << " s (in a child process): " << verdict);
+  if (run.end == IsolatedRun::End::kThrew) throw Error(run.error);
 }
 
 }  // namespace sail

@@ -389,8 +389,7 @@ DatasetReader::DatasetReader(const std::string& path, bool read_in_child_first)
     // no check of ours can run before. A forked child first reads what the
     // callers will (every demo's layout and low-dimensional arrays); a crash
     // there is an error naming the file. Images are read once, here.
-    constexpr double kTimeout_s = 600.0;
-    const IsolatedRun run = RunIsolated(
+    ReadInChildFirst(
         [&path] {
           DatasetReader probe(path, false);
           for (const std::string& name : probe.demo_names()) {
@@ -398,18 +397,7 @@ DatasetReader::DatasetReader(const std::string& path, bool read_in_child_first)
             probe.Read(name, false);
           }
         },
-        kTimeout_s);
-    SAIL_THROW_UNLESS(
-        run.end != IsolatedRun::End::kCrashed,
-        "dataset '" << path << "' crashed HDF5's reader ("
-                    << (run.signal != 0 ? "signal " + std::to_string(run.signal)
-                                        : "exit code " + std::to_string(run.exit_code))
-                    << ", in a child process): the file is corrupt");
-    SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
-                      "dataset '" << path << "': HDF5's reader did not finish within " << kTimeout_s
-                                  << " s (in a child process): the file is corrupt");
-    // Refused there: the same error, without reading the file again here.
-    if (run.end == IsolatedRun::End::kThrew) throw Error(run.error);
+        "dataset '" + path + "'", "HDF5's reader", "the file is corrupt", 600.0);
   }
   SAIL_THROW_UNLESS(H5Fis_hdf5(path.c_str()) > 0,
                     "dataset '" << path << "' is not an HDF5 file (or is truncated)");

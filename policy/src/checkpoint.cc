@@ -165,20 +165,10 @@ std::string FileSha256(const std::string& path) {
 }
 
 void ReadUntrustedArchiveInChild(const std::string& file, const std::function<void()>& read) {
-  constexpr double kTimeout_s = 120.0;
-  const IsolatedRun run = RunIsolated(read, kTimeout_s);
-  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kCrashed,
-                    "'" << file << "' crashed LibTorch's reader ("
-                        << (run.signal != 0 ? "signal " + std::to_string(run.signal)
-                                            : "exit code " + std::to_string(run.exit_code))
-                        << ", in a child process): the archive is corrupt; restore it or "
-                           "retrain");
-  SAIL_THROW_UNLESS(run.end != IsolatedRun::End::kTimedOut,
-                    "'" << file << "': LibTorch's reader did not finish within " << kTimeout_s
-                        << " s (in a child process): the archive is corrupt");
-  // Refused there: the same error, without reading the bytes again here
-  // (the parser's crashes on such archives vary from one process to the next).
-  if (run.end == IsolatedRun::End::kThrew) throw Error(run.error);
+  // A refusal there is the error: the parser's crashes on such archives vary
+  // from one process to the next, so the bytes are not read again here.
+  ReadInChildFirst(read, "'" + file + "'", "LibTorch's reader",
+                   "the archive is corrupt; restore it or retrain", 120.0);
 }
 
 void CheckWeightsDigest(const std::string& dir, const CheckpointMeta& meta) {

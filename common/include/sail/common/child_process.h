@@ -64,6 +64,15 @@ struct IsolatedRun {
 // calling thread exists in the child: `work` must not need the others.
 IsolatedRun RunIsolated(const std::function<void()>& work, double timeout_s);
 
+// Runs `read` (a third-party reader of an untrusted file) with RunIsolated
+// and turns how it ended into errors: "<subject> crashed <reader> (signal N,
+// in a child process): <verdict>", the same for a read still running after
+// timeout_s, and what `read` threw there as it was (so a refused file is
+// never read again in this process). Returns when the child read the file
+// (or could not be started).
+void ReadInChildFirst(const std::function<void()>& read, const std::string& subject,
+                      const std::string& reader, const std::string& verdict, double timeout_s);
+
 // This executable's path (/proc/self/exe), to start siblings of the same build.
 std::string SelfExecutable();
 
