@@ -138,7 +138,7 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                            << "with one shape, it has " << shapes);
       }
   }
-  std::map<std::string, std::string> parent_joint_of;
+  std::map<std::string, std::string> parent_joint_of, parent_link_of;
   for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     const char* name = j->Attribute("name");
     const std::string where = "robot description '" + path + "', line " +
@@ -155,6 +155,7 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                       where << ": parent link '" << parent_link << "' does not exist");
     SAIL_THROW_UNLESS(links.count(child_link),
                       where << ": child link '" << child_link << "' does not exist");
+    parent_link_of[child_link] = parent_link;
     auto [it, inserted] = parent_joint_of.emplace(child_link, name);
     SAIL_THROW_UNLESS(inserted, where << ": link '" << child_link
                                       << "' is already the child of joint '" << it->second
@@ -170,6 +171,26 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                                              << " root links ('" << roots[0]
                                                              << "', '" << roots[1]
                                                              << "', ...); URDF must be one tree");
+  // One root and one parent per link still allows a loop beside the tree
+  // (a -> b -> a, neither reachable from the root); the model's recursive
+  // walk from a base link inside it would never end. Every link must hang
+  // below the root.
+  std::map<std::string, std::vector<std::string>> children_of;
+  for (const auto& [child, parent] : parent_link_of) children_of[parent].push_back(child);
+  std::set<std::string> reached;
+  std::vector<std::string> todo = {roots[0]};
+  while (!todo.empty()) {
+    const std::string l = todo.back();
+    todo.pop_back();
+    reached.insert(l);
+    for (const auto& c : children_of[l]) todo.push_back(c);
+  }
+  for (const auto& l : links)
+    SAIL_THROW_UNLESS(reached.count(l),
+                      "robot description '"
+                          << path << "': link '" << l << "' is not below the root link '"
+                          << roots[0] << "' (a kinematic loop beside the tree, through joint '"
+                          << parent_joint_of.at(l) << "'); URDF must be one tree");
 }
 
 // A pose that places a body at most 100 m away: anything beyond is a typo or

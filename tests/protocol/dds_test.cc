@@ -210,5 +210,65 @@ TEST(WireForm, ABigEndianSampleReadsTheSame) {
   EXPECT_EQ(got.tau_nm, SomeCommand().tau_nm);
 }
 
+// SomeCommand() laid out as XCDR2 (8-byte members aligned to 4, DDS-XTypes
+// 7.4.1.1) in either byte order, written field by field.
+std::vector<uint8_t> SomeCommandAsXcdr2(bool big_endian) {
+  const JointCommandMsg c = SomeCommand();
+  std::vector<uint8_t> out = {0x00, static_cast<uint8_t>(big_endian ? 0x06 : 0x07), 0x00, 0x00};
+  auto put = [&](const void* p, size_t width) {
+    const auto* b = static_cast<const uint8_t*>(p);
+    for (size_t k = 0; k < width; ++k) out.push_back(b[big_endian ? width - 1 - k : k]);
+  };
+  auto align4 = [&] {
+    while ((out.size() - 4) % 4 != 0) out.push_back(0);
+  };
+  const uint32_t name_length = static_cast<uint32_t>(c.robot.size() + 1);
+  put(&name_length, 4);
+  out.insert(out.end(), c.robot.begin(), c.robot.end());
+  out.push_back(0);
+  align4();
+  put(&c.tick, 8);
+  put(&c.seq, 8);
+  put(&c.stamp_s, 8);
+  const uint32_t n = static_cast<uint32_t>(c.tau_nm.size());
+  put(&n, 4);
+  for (double t : c.tau_nm) put(&t, 8);
+  put(&c.gripper_width_m, 8);
+  put(&c.gripper_speed_m_s, 8);
+  put(&c.gripper_force_n, 8);
+  return out;
+}
+
+TEST(WireForm, AnXcdr2LittleEndianSampleReadsTheSame) {
+  const std::vector<uint8_t> bytes = SomeCommandAsXcdr2(/*big_endian=*/false);
+  const JointCommandMsg got = DeserializeSample<JointCommandMsg>(bytes.data(), bytes.size());
+  EXPECT_EQ(got.robot, "panda");
+  EXPECT_EQ(got.tick, 4242);
+  EXPECT_EQ(got.seq, 7u);
+  EXPECT_EQ(got.stamp_s, 4.242);
+  EXPECT_EQ(got.tau_nm, SomeCommand().tau_nm);
+  EXPECT_EQ(got.gripper_width_m, 0.04);
+}
+
+TEST(WireForm, EveryTruncationOfAnXcdr2SampleIsRefused) {
+  const std::vector<uint8_t> bytes = SomeCommandAsXcdr2(/*big_endian=*/false);
+  for (size_t n = 0; n < bytes.size(); ++n)
+    EXPECT_NE(DecodeError({bytes.begin(), bytes.begin() + static_cast<long>(n)}), "accepted")
+        << "a " << n << "-byte prefix of " << bytes.size() << " bytes";
+}
+
+// Cyclone 0.10.2 checks an XCDR2 8-byte member for 4 bytes of room (its
+// alignment) and then byte-swaps all 8: a big-endian sample cut inside its
+// last double is swapped one to four bytes past its end (the heap corruption
+// that fuzz/joint_command_fuzzer found; valgrind shows the write inside
+// dds_stream_normalize_data). The decoder refuses the form with a reason
+// instead of handing it to Cyclone.
+TEST(WireForm, AnXcdr2BigEndianSampleIsRefusedBeforeCycloneSwapsIt) {
+  const std::vector<uint8_t> bytes = SomeCommandAsXcdr2(/*big_endian=*/true);
+  const std::string error = DecodeError(bytes);
+  EXPECT_NE(error.find("JointCommand_"), std::string::npos) << error;
+  EXPECT_NE(error.find("XCDR2 big-endian"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace sail::protocol

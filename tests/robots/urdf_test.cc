@@ -229,6 +229,19 @@ TEST_F(BadUrdfTest, CycleWithoutRoot) {
   EXPECT_NE(e.find("every link has a parent"), std::string::npos) << e;
 }
 
+// Found by fuzz/urdf_fuzzer: one root and one parent per link, but b and c
+// hold each other beside the tree; a model based at b recursed for ever.
+TEST_F(BadUrdfTest, ALoopBesideTheTreeIsRefused) {
+  const std::string e =
+      ErrorOf(Link("a") + Link("b") + Link("c") + Joint("j1", "b", "c") + Joint("j2", "c", "b"));
+  EXPECT_NE(e.find("link 'b' is not below the root link 'a'"), std::string::npos) << e;
+}
+
+TEST_F(BadUrdfTest, TwoLinksWithOneNameAreRefused) {
+  const std::string e = ErrorOf(Link("a") + Link("b") + Link("b") + Joint("j1", "a", "b"));
+  EXPECT_NE(e.find("link 'b' is not unique"), std::string::npos) << e;
+}
+
 TEST_F(BadUrdfTest, TwoRoots) {
   const std::string e = ErrorOf(Link("a") + Link("b"));
   EXPECT_NE(e.find("2 root links"), std::string::npos) << e;
