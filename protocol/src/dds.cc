@@ -770,25 +770,28 @@ Msg DeserializeSample(const uint8_t* data, size_t size) {
                       << static_cast<int>(data[0]) * 256 + id << std::dec
                       << "; only CDR (0x0000, 0x0001) and XCDR2 (0x0006, 0x0007) "
                          "carry this type");
-  // Cyclone 0.10.2 (Debian 12) bounds-checks an XCDR2 8-byte member for 4
-  // bytes of room (its XCDR2 alignment) and then takes all 8: a sample cut
-  // inside its last 8-byte member passes its check, is read 1 to 4 bytes past
-  // its end and, when big-endian, byte-swapped there (heap corruption found by
-  // fuzz/joint_command_fuzzer). Big-endian XCDR2 is refused before Cyclone
-  // touches it (no writer of these @final types produces it: Cyclone writes
-  // XCDR1 for them); for little-endian XCDR2 the copy has slack past the end
-  // and a sample whose members end beyond its bytes is refused below.
+  // Cyclone 0.10.2 (Debian 12) bounds-checks XCDR2 8-byte data for 4 bytes
+  // of room per value (their XCDR2 alignment) and then takes all 8: a sample
+  // cut inside its last double, or inside an array or sequence of them
+  // (`tau_nm`), passes its check with `used` past its end, and is then read up
+  // to half of that data past the end and, when big-endian, byte-swapped
+  // there (heap corruption found by fuzz/joint_command_fuzzer). Big-endian
+  // XCDR2 is refused before Cyclone touches it (no writer of these @final
+  // types produces it: Cyclone writes XCDR1 for them); little-endian
+  // normalisation writes nothing to 8-byte data, and a sample whose members
+  // end beyond its bytes is refused below, before anything reads it.
   SAIL_THROW_UNLESS(id != kCdr2Be, "a serialized "
                                        << type
                                        << " sample is XCDR2 big-endian (encapsulation 0x0006), "
                                           "which Cyclone DDS 0.10 cannot decode safely; send "
                                           "CDR (0x0000 or 0x0001) or XCDR2 little-endian (0x0007)");
-  const uint32_t xcdr = (id == kCdr2Be || id == kCdr2Le) ? kXcdr2 : kXcdr1;
+  const uint32_t xcdr = id == kCdr2Le ? kXcdr2 : kXcdr1;
   SAIL_THROW_UNLESS(xcdr >= dds_stream_minimum_xcdr_version(desc->m_ops),
                     "a serialized " << type << " sample is XCDR1; the type needs XCDR2");
-  const bool swap = id == kCdrBe || id == kCdr2Be;  // this host is little-endian (x86-64, arm64)
-  // Normalisation byte-swaps in place: work on a copy, with zeroed slack for
-  // Cyclone's over-read above (so never empty either).
+  const bool swap = id == kCdrBe;  // this host is little-endian (x86-64, arm64)
+  // Normalisation byte-swaps in place: work on a copy. A little zeroed slack
+  // past the end keeps the buffer non-empty and is defence in depth; the
+  // check of `used` below is what keeps every read inside the sample.
   constexpr uint32_t kSlackBytes = 8;
   const uint32_t body_size = static_cast<uint32_t>(size - 4);
   std::vector<char> body(body_size + kSlackBytes, 0);

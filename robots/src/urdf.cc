@@ -182,15 +182,25 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
   while (!todo.empty()) {
     const std::string l = todo.back();
     todo.pop_back();
-    reached.insert(l);
+    if (!reached.insert(l).second) continue;
     for (const auto& c : children_of[l]) todo.push_back(c);
   }
-  for (const auto& l : links)
-    SAIL_THROW_UNLESS(reached.count(l),
-                      "robot description '"
-                          << path << "': link '" << l << "' is not below the root link '"
-                          << roots[0] << "' (a kinematic loop beside the tree, through joint '"
-                          << parent_joint_of.at(l) << "'); URDF must be one tree");
+  for (const auto& l : links) {
+    if (reached.count(l)) continue;
+    // Up the parents from an unreached link: none leads to the root, so the
+    // walk meets a link twice, and that link is on the loop.
+    std::set<std::string> seen = {l};
+    std::string on_loop = parent_link_of.at(l);
+    while (seen.insert(on_loop).second) on_loop = parent_link_of.at(on_loop);
+    std::string loop = "'" + on_loop + "'";
+    for (std::string x = parent_link_of.at(on_loop); x != on_loop; x = parent_link_of.at(x))
+      loop += ", '" + x + "'";
+    SAIL_THROW("robot description '" << path << "': links " << loop
+                                     << " form a kinematic loop beside the tree, not below the "
+                                        "root link '"
+                                     << roots[0] << "' (through joint '"
+                                     << parent_joint_of.at(on_loop) << "'); URDF must be one tree");
+  }
 }
 
 // A pose that places a body at most 100 m away: anything beyond is a typo or

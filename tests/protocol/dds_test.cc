@@ -114,6 +114,8 @@ JointCommandMsg SomeCommand() {
   c.stamp_s = 4.242;
   c.tau_nm = {1.5, -2.25, 0.0, 3.0, -4.0, 5.5, -6.0};
   c.gripper_width_m = 0.04;
+  c.gripper_speed_m_s = 0.1;
+  c.gripper_force_n = 20.0;
   return c;
 }
 
@@ -248,6 +250,8 @@ TEST(WireForm, AnXcdr2LittleEndianSampleReadsTheSame) {
   EXPECT_EQ(got.stamp_s, 4.242);
   EXPECT_EQ(got.tau_nm, SomeCommand().tau_nm);
   EXPECT_EQ(got.gripper_width_m, 0.04);
+  EXPECT_EQ(got.gripper_speed_m_s, SomeCommand().gripper_speed_m_s);
+  EXPECT_EQ(got.gripper_force_n, SomeCommand().gripper_force_n);
 }
 
 TEST(WireForm, EveryTruncationOfAnXcdr2SampleIsRefused) {
@@ -257,12 +261,12 @@ TEST(WireForm, EveryTruncationOfAnXcdr2SampleIsRefused) {
         << "a " << n << "-byte prefix of " << bytes.size() << " bytes";
 }
 
-// Cyclone 0.10.2 checks an XCDR2 8-byte member for 4 bytes of room (its
+// Cyclone 0.10.2 checks XCDR2 8-byte data for 4 bytes of room per value (its
 // alignment) and then byte-swaps all 8: a big-endian sample cut inside its
-// last double is swapped one to four bytes past its end (the heap corruption
-// that fuzz/joint_command_fuzzer found; valgrind shows the write inside
-// dds_stream_normalize_data). The decoder refuses the form with a reason
-// instead of handing it to Cyclone.
+// last double (or its sequence of doubles) is swapped past its end (the heap
+// corruption that fuzz/joint_command_fuzzer found; valgrind shows the write
+// inside dds_stream_normalize_data). The decoder refuses the form with a
+// reason instead of handing it to Cyclone.
 TEST(WireForm, AnXcdr2BigEndianSampleIsRefusedBeforeCycloneSwapsIt) {
   const std::vector<uint8_t> bytes = SomeCommandAsXcdr2(/*big_endian=*/true);
   const std::string error = DecodeError(bytes);

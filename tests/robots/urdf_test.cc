@@ -234,7 +234,18 @@ TEST_F(BadUrdfTest, CycleWithoutRoot) {
 TEST_F(BadUrdfTest, ALoopBesideTheTreeIsRefused) {
   const std::string e =
       ErrorOf(Link("a") + Link("b") + Link("c") + Joint("j1", "b", "c") + Joint("j2", "c", "b"));
-  EXPECT_NE(e.find("link 'b' is not below the root link 'a'"), std::string::npos) << e;
+  EXPECT_NE(e.find("links 'b', 'c' form a kinematic loop beside the tree, not below the root "
+                   "link 'a'"),
+            std::string::npos)
+      << e;
+}
+
+// A link hanging off such a loop is not on it; the message names the loop.
+TEST_F(BadUrdfTest, ALoopBesideTheTreeIsNamedByItsOwnLinks) {
+  const std::string e =
+      ErrorOf(Link("a") + Link("b") + Link("x") + Link("y") + Joint("j1", "x", "y") +
+              Joint("j2", "y", "x") + Joint("j3", "x", "b"));
+  EXPECT_NE(e.find("links 'x', 'y' form a kinematic loop"), std::string::npos) << e;
 }
 
 TEST_F(BadUrdfTest, TwoLinksWithOneNameAreRefused) {
