@@ -217,12 +217,18 @@ CheckpointMeta ReadMeta(const std::string& dir) {
   const json j = json::parse(in, nullptr, false);
   SAIL_THROW_UNLESS(!j.is_discarded() && j.is_object(),
                     "checkpoint '" << path.string() << "' is not valid JSON (corrupt?)");
+  // "format" and "version" of another JSON kind fail like a wrong value
+  // (found by fuzz/checkpoint_json_fuzzer: a string version escaped as
+  // nlohmann's type_error).
+  const auto format = j.find("format");
   SAIL_THROW_UNLESS(
-      j.value("format", std::string()) == kCheckpointFormat,
+      format != j.end() && format->is_string() && format->get<std::string>() == kCheckpointFormat,
       "checkpoint '" << path.string() << "' is not a " << kCheckpointFormat << " checkpoint");
-  const int version = j.value("version", -1);
-  SAIL_THROW_UNLESS(version == kCheckpointVersion,
-                    "checkpoint '" << path.string() << "' has format version " << version
+  const auto version = j.find("version");
+  SAIL_THROW_UNLESS(version != j.end() && version->is_number_integer() &&
+                        version->get<long long>() == kCheckpointVersion,
+                    "checkpoint '" << path.string() << "' has format version "
+                                   << (version == j.end() ? std::string("(none)") : version->dump())
                                    << ", this build reads version " << kCheckpointVersion);
   CheckpointMeta m;
   try {

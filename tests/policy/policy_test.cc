@@ -607,6 +607,15 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   // Another format version.
   const std::string version_error = edited_error("\"version\": 1", "\"version\": 99");
   EXPECT_NE(version_error.find("format version 99"), std::string::npos) << version_error;
+  // A version or format of another JSON kind is the same refusal, not an
+  // escaped nlohmann type_error (found by fuzz/checkpoint_json_fuzzer).
+  const std::string string_version_error = edited_error("\"version\": 1", "\"version\": \"1\"");
+  EXPECT_NE(string_version_error.find("format version \"1\", this build reads version 1"),
+            std::string::npos)
+      << string_version_error;
+  const std::string number_format_error =
+      edited_error("\"format\": \"", "\"format\": 7, \"x\": \"");
+  EXPECT_NE(number_format_error.find("is not a"), std::string::npos) << number_format_error;
   // Gripper widths listed for another number of arms (a 2-D action lists none).
   const std::string levels_error =
       edited_error("\"gripper_levels_m\": []", "\"gripper_levels_m\": [[0.0, 0.08]]");
