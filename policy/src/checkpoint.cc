@@ -209,6 +209,27 @@ void WriteMeta(const std::string& dir, const CheckpointMeta& m) {
   std::filesystem::rename(tmp, final_path);
 }
 
+namespace {
+
+// nlohmann converts a floating-point number read into an integer field with a
+// plain cast, undefined beyond the integer's range (found by
+// fuzz/checkpoint_json_fuzzer: 1e300 as a size). No floating-point quantity of
+// a checkpoint comes near 2^31, so any beyond it is refused, with its key.
+void CheckFloatMagnitudes(const json& j, const std::string& key, const std::string& file) {
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    SAIL_THROW_UNLESS(std::abs(v) < 2147483648.0,
+                      "checkpoint '" << file << "': '" << key << "' is " << v << ", out of range");
+  } else if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) CheckFloatMagnitudes(v, key + "/" + k, file);
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i)
+      CheckFloatMagnitudes(j[i], key + "/" + std::to_string(i), file);
+  }
+}
+
+}  // namespace
+
 CheckpointMeta ReadMeta(const std::string& dir) {
   const std::filesystem::path path = std::filesystem::path(dir) / "policy.json";
   SAIL_THROW_UNLESS(std::filesystem::exists(path),
@@ -217,6 +238,7 @@ CheckpointMeta ReadMeta(const std::string& dir) {
   const json j = json::parse(in, nullptr, false);
   SAIL_THROW_UNLESS(!j.is_discarded() && j.is_object(),
                     "checkpoint '" << path.string() << "' is not valid JSON (corrupt?)");
+  CheckFloatMagnitudes(j, "", path.string());
   // "format" and "version" of another JSON kind fail like a wrong value
   // (found by fuzz/checkpoint_json_fuzzer: a string version escaped as
   // nlohmann's type_error).

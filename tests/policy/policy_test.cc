@@ -627,6 +627,13 @@ TEST(Checkpoint, RoundTripsAndRefusesBadFiles) {
   EXPECT_NE(dims_error.find("down_dims entries must be in [1, 4096], got 1048576"),
             std::string::npos)
       << dims_error;
+  // A size written as a huge float would be cast to int (undefined); found by
+  // fuzz/checkpoint_json_fuzzer.
+  const std::string float_error =
+      edited_error("\"train_diffusion_steps\": 100", "\"train_diffusion_steps\": 1e300");
+  EXPECT_NE(float_error.find("'/config/train_diffusion_steps' is 1e+300, out of range"),
+            std::string::npos)
+      << float_error;
   const std::string steps_error =
       edited_error("\"train_diffusion_steps\": 100", "\"train_diffusion_steps\": 2000000000");
   EXPECT_NE(steps_error.find("train_diffusion_steps must be in [1, 10000], got 2000000000"),
