@@ -173,25 +173,18 @@ void CheckTreeStructure(const std::string& path, const std::string& xml) {
                                                              << "', ...); URDF must be one tree");
   // One root and one parent per link still allows a loop beside the tree
   // (a -> b -> a, neither reachable from the root); the model's recursive
-  // walk from a base link inside it would never end. Every link must hang
-  // below the root.
-  std::map<std::string, std::vector<std::string>> children_of;
-  for (const auto& [child, parent] : parent_link_of) children_of[parent].push_back(child);
-  std::set<std::string> reached;
-  std::vector<std::string> todo = {roots[0]};
-  while (!todo.empty()) {
-    const std::string l = todo.back();
-    todo.pop_back();
-    if (!reached.insert(l).second) continue;
-    for (const auto& c : children_of[l]) todo.push_back(c);
-  }
+  // walk from a base link inside it would never end. Up the parents from
+  // every link: each walk must end at the root, and a link met twice is on
+  // a loop.
   for (const auto& l : links) {
-    if (reached.count(l)) continue;
-    // Up the parents from an unreached link: none leads to the root, so the
-    // walk meets a link twice, and that link is on the loop.
     std::set<std::string> seen = {l};
-    std::string on_loop = parent_link_of.at(l);
-    while (seen.insert(on_loop).second) on_loop = parent_link_of.at(on_loop);
+    std::string on_loop = l;
+    bool loops = false;
+    while (!loops && parent_link_of.count(on_loop)) {
+      on_loop = parent_link_of.at(on_loop);
+      loops = !seen.insert(on_loop).second;
+    }
+    if (!loops) continue;
     std::string loop = "'" + on_loop + "'";
     for (std::string x = parent_link_of.at(on_loop); x != on_loop; x = parent_link_of.at(x))
       loop += ", '" + x + "'";
