@@ -218,4 +218,30 @@ long long DelayTicks(double delay_s, double dt_s) {
   return std::llround(delay_s / dt_s);
 }
 
+uint64_t LatencyStreamSeed(uint64_t episode_seed, LatencyStream stream, int index) {
+  const bool robot_stream = stream != LatencyStream::kCamera;
+  SAIL_THROW_UNLESS(index >= 0 && index < (robot_stream ? 256 : 1000),
+                    "LatencyStreamSeed: " << (robot_stream ? "robot" : "camera") << " index "
+                                          << index << " is outside [0, "
+                                          << (robot_stream ? 256 : 1000)
+                                          << "), where stream seeds would collide");
+  const auto i = static_cast<uint64_t>(index);
+  uint64_t slot = 0;
+  switch (stream) {
+    case LatencyStream::kRobotState:
+      slot = 2 * i + 1;
+      break;
+    case LatencyStream::kRobotCommand:
+      slot = 2 * i + 2;
+      break;
+    case LatencyStream::kGripper:
+      slot = 1000 + i;
+      break;
+    case LatencyStream::kCamera:
+      slot = 2000 + i;
+      break;
+  }
+  return episode_seed * 1000003ull + slot;
+}
+
 }  // namespace sail

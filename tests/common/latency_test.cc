@@ -2,11 +2,14 @@
 #include "sail/common/latency_stats.h"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 namespace sail {
 namespace {
@@ -178,6 +181,78 @@ TEST(DelayLine, ReleasesItemsExactlyAfterTheirDelay) {
   out.clear();
   line.PopDue(40, &out);
   EXPECT_EQ(out, (std::vector<int>{2, 1, 3}));
+}
+
+TEST(DelayedStream, WithoutLatencyEveryItemArrivesAtTheTickItIsSent) {
+  DelayedStream<int> stream;  // never reset: no latency
+  EXPECT_FALSE(stream.delays());
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_TRUE(stream.Send(k, 10 * k));
+    EXPECT_EQ(stream.Arrived(k), (std::vector<int>{10 * k}));
+    EXPECT_TRUE(stream.Arrived(k).empty());  // taken once
+  }
+  stream.Reset(LatencySpec{}, 1, 0.001);
+  EXPECT_FALSE(stream.delays());
+  EXPECT_THROW(stream.Reset(LatencySpec{}, 1, 0.0), Error);
+}
+
+TEST(DelayedStream, ItemsArriveAfterTheirDrawnDelayAndDroppedOnesNever) {
+  DelayedStream<long long> stream;
+  stream.Reset(ParseLatencySpec("fixed_s=0.003,drop=0.3", "t"), 7, 0.001);
+  EXPECT_TRUE(stream.delays());
+  int sent = 0, dropped = 0, arrived = 0;
+  for (long long k = 0; k < 1000; ++k) {
+    ++sent;
+    if (!stream.Send(k, k)) ++dropped;
+    for (long long item : stream.Arrived(k)) {
+      EXPECT_EQ(item, k - 3) << "sent at " << item << ", arrived at " << k;
+      ++arrived;
+    }
+  }
+  EXPECT_NEAR(dropped, 300, 60);
+  EXPECT_EQ(arrived + dropped + static_cast<int>(stream.in_flight()), sent);
+  EXPECT_LE(stream.in_flight(), 3u);  // at most the last three are still on their way
+  // A new episode forgets them.
+  stream.Reset(ParseLatencySpec("fixed_s=0.003", "t"), 7, 0.001);
+  EXPECT_EQ(stream.in_flight(), 0u);
+  EXPECT_TRUE(stream.Arrived(5000).empty());
+}
+
+TEST(DelayedStream, JitterCanDeliverALaterItemFirstAndTheSameSeedTheSameOrder) {
+  const LatencySpec spec = ParseLatencySpec("uniform_s=0.02", "t");
+  auto order = [&](uint64_t seed) {
+    DelayedStream<int> stream;
+    stream.Reset(spec, seed, 0.001);
+    std::vector<int> out;
+    for (int k = 0; k < 200; ++k) {
+      stream.Send(k, k);
+      for (int item : stream.Arrived(k)) out.push_back(item);
+    }
+    return out;
+  };
+  const std::vector<int> a = order(3);
+  EXPECT_FALSE(std::is_sorted(a.begin(), a.end())) << "20 ms of jitter over 1 ms sends reorders";
+  EXPECT_EQ(a, order(3));
+  EXPECT_NE(a, order(4));
+}
+
+TEST(LatencyStreamSeed, EveryStreamOfAnEpisodeDrawsFromItsOwnSeed) {
+  std::set<uint64_t> seeds;
+  size_t n = 0;
+  for (int i = 0; i < 256; ++i)
+    for (LatencyStream s :
+         {LatencyStream::kRobotState, LatencyStream::kRobotCommand, LatencyStream::kGripper}) {
+      seeds.insert(LatencyStreamSeed(42, s, i));
+      ++n;
+    }
+  for (int i = 0; i < 1000; ++i, ++n)
+    seeds.insert(LatencyStreamSeed(42, LatencyStream::kCamera, i));
+  EXPECT_EQ(seeds.size(), n);
+  EXPECT_NE(LatencyStreamSeed(42, LatencyStream::kRobotState, 0),
+            LatencyStreamSeed(43, LatencyStream::kRobotState, 0));
+  EXPECT_THROW(LatencyStreamSeed(1, LatencyStream::kRobotCommand, 256), Error);
+  EXPECT_THROW(LatencyStreamSeed(1, LatencyStream::kCamera, 1000), Error);
+  EXPECT_THROW(LatencyStreamSeed(1, LatencyStream::kGripper, -1), Error);
 }
 
 TEST(LatencyStats, PercentilesOverTheNewestWindow) {

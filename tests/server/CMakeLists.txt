@@ -17,3 +17,8 @@ sail_add_test(server_mesh_lod_test
   SOURCES mesh_lod_test.cc
   DEPS sail_server
   LABELS unit)
+
+sail_add_test(server_served_world_test
+  SOURCES served_world_test.cc
+  DEPS sail_server
+  LABELS unit)

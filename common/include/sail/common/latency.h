@@ -8,6 +8,7 @@
 #include <deque>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -115,12 +116,73 @@ class DelayLine {
   std::deque<std::pair<long long, T>> items_;
 };
 
+// Delay in whole ticks of dt_s (rounded to the nearest).
+long long DelayTicks(double delay_s, double dt_s);
+
+// The streams a served world delays, each drawing its own sequence per episode.
+enum class LatencyStream { kRobotState, kRobotCommand, kGripper, kCamera };
+
+// The one seed rule of injected latency: the draws of a stream in the episode
+// seeded `episode_seed` are seeded episode_seed x 1000003 + the stream's slot,
+// where robot i's state has slot 2i+1 and its command 2i+2, its gripper
+// 1000+i and camera i 2000+i. Slots never collide: throws sail::Error for a
+// robot index outside [0, 256) or a camera index outside [0, 1000).
+uint64_t LatencyStreamSeed(uint64_t episode_seed, LatencyStream stream, int index);
+
+// One latency-injected stream: an item sent at tick k arrives at k + a delay
+// drawn from the stream's spec (in whole ticks), or is dropped. With a zero
+// spec nothing is drawn and every item arrives at the tick it is sent.
+// Arrival order is release order, ties in send order, so with jitter a later
+// item can arrive before an earlier one, as over a real network.
+template <typename T>
+class DelayedStream {
+ public:
+  // Starts an episode: forgets the items in flight and draws from `spec`
+  // seeded with `seed`; delays count ticks of dt_s (> 0). Precondition: the
+  // spec passed ValidateLatencySpec.
+  void Reset(const LatencySpec& spec, uint64_t seed, double dt_s) {
+    SAIL_THROW_UNLESS(dt_s > 0, "DelayedStream: the tick period must be positive, got " << dt_s);
+    line_.Clear();
+    arrived_.clear();
+    dt_s_ = dt_s;
+    if (spec.is_zero()) {
+      sampler_.reset();
+    } else {
+      sampler_.emplace(spec, seed);
+    }
+  }
+  // False for a zero spec: every item arrives when it is sent.
+  bool delays() const { return sampler_.has_value(); }
+  // Sends `item` at `tick`; false when the draw dropped it (it never arrives).
+  bool Send(long long tick, T item) {
+    long long release_tick = tick;
+    if (sampler_) {
+      const LatencySampler::Draw d = sampler_->Next();
+      if (d.dropped) return false;
+      release_tick += DelayTicks(d.delay_s, dt_s_);
+    }
+    line_.Push(release_tick, std::move(item));
+    return true;
+  }
+  // The items that arrive by `tick` and were not taken yet, in arrival
+  // order. The vector is the stream's own and is reused by the next call.
+  std::vector<T>& Arrived(long long tick) {
+    arrived_.clear();
+    line_.PopDue(tick, &arrived_);
+    return arrived_;
+  }
+  size_t in_flight() const { return line_.size(); }
+
+ private:
+  std::optional<LatencySampler> sampler_;
+  DelayLine<T> line_;
+  std::vector<T> arrived_;
+  double dt_s_ = 1.0;
+};
+
 // A delay that draws from `spec` rarely exceed, for planning around it:
 // fixed + the uniform width, + 3 sigma of a normal, or the histogram's
 // maximum. Drops are not counted.
 double LatencyPlanningBound(const LatencySpec& spec);
-
-// Delay in whole ticks of dt_s (rounded to the nearest).
-long long DelayTicks(double delay_s, double dt_s);
 
 }  // namespace sail

@@ -1,0 +1,112 @@
+// One world served behind its topics, advanced a tick at a time: episode
+// control, sensors (cameras, object poses, clock, robot states through their
+// injected latency), commands (gathered in lockstep or taken as they come,
+// through their latency), physics, the task's judgement and pacing to the
+// wall clock. The topics are an interface (world_topics.h), so every phase
+// runs without DDS; WorldRunner runs a ServedWorld over DDS on a thread.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sail/common/latency.h"
+#include "sail/server/renderer.h"
+#include "sail/server/sim_world.h"
+#include "sail/server/world_topics.h"
+
+namespace sail::server {
+
+enum class ClockMode {
+  kLockstep,  // tick k advances once every commanded robot's command for tick k arrived
+  kRealTime,  // ticks paced to the wall clock; the latest command applies
+};
+
+struct RunnerConfig {
+  ClockMode clock = ClockMode::kLockstep;
+  // Watchdog: a robot without a valid command for this long is held (safe
+  // stop). Lockstep: wall time spent waiting for the command of one tick.
+  // Real time: sim (= wall) time since the last valid command.
+  double command_timeout_s = 0.5;
+  // Lockstep: re-publish the state of a tick whose command has not come after
+  // this long (a best-effort state sample may have been lost).
+  double state_resend_s = 0.02;
+  bool autostart = false;  // start an episode with `seed` at once
+  uint64_t seed = 0;
+  double idle_publish_period_s = 0.05;  // state rate (wall) while no episode runs
+  // Privileged object poses, like a motion-capture system: published on the
+  // control ticks closest to this rate.
+  double object_rate_hz = 100.0;
+  // Render every camera of the world at its rate and publish the frames
+  // (and camera info); `publish_depth` adds a depth stream per camera.
+  bool render = false;
+  bool publish_depth = false;
+  RendererOptions renderer;             // level-of-detail bound, culling
+  std::string image_encoding = "rgb8";  // "rgb8" (raw), "jpeg" or "png" (OpenCV)
+  // Injected latency in sim time (drawn per sample from the episode seed):
+  // a robot state measured at tick k reaches its topic at k + delay; a
+  // command answering tick k acts from k + delay on. Lockstep still waits
+  // for the command of every tick, so rollouts stay pure functions.
+  LatencySpec state_latency;
+  LatencySpec command_latency;
+  // The gripper part of a command (width, speed, force) through its own
+  // delay: it acts from k + delay, while the torques follow command_latency.
+  LatencySpec gripper_latency;
+  // Camera frames: rendered for the tick they claim (stamp), published
+  // `delay` later; a dropped frame is never published (its seq is skipped).
+  // Keyed by camera name; "" applies to every camera without its own entry.
+  std::map<std::string, LatencySpec> camera_latency;
+};
+
+// Counters a benchmark or a person can read while the runner works.
+struct RunnerStats {
+  std::atomic<long long> ticks{0};
+  std::atomic<long long> late_ticks{0};
+  std::atomic<double> step_time_s{0.0};  // total time inside SimWorld::Step
+  std::atomic<double> tick_time_s{0.0};  // total time of whole ticks (minus waiting for commands)
+  std::atomic<double> wait_time_s{0.0};  // total time waiting for commands (lockstep)
+  std::atomic<double> publish_time_s{0.0};  // total time publishing state, objects and clock
+  std::atomic<double> real_time_factor{0.0};
+  std::atomic<double> render_time_s{0.0};  // total time rendering and publishing frames
+  std::atomic<long long> frames{0};
+};
+
+// Per control tick, lockstep: wall time from publishing the state to having
+// every command (the round trip through the clients), in microseconds. Kept
+// for the first `capacity` ticks; read it after Stop().
+struct RoundTripLog {
+  size_t capacity = 0;  // 0: not recorded
+  std::vector<float> samples_us;
+};
+
+class ServedWorld {
+ public:
+  // `topics`, `stats` and `round_trips` outlive the ServedWorld. Throws
+  // sail::Error for a bad config (timeouts, rates, latency specs, a camera
+  // latency naming no camera of the world, an unknown image encoding).
+  ServedWorld(worlds::WorldSpec spec, const RunnerConfig& config, WorldTopics* topics,
+              RunnerStats* stats, RoundTripLog* round_trips);
+  ~ServedWorld();
+  ServedWorld(const ServedWorld&) = delete;
+  ServedWorld& operator=(const ServedWorld&) = delete;
+
+  // Before the first Tick: the autostart episode, and the first publication.
+  void Begin();
+
+  // One pass of the server loop. Between episodes: publish the current
+  // states and wait up to idle_publish_period_s for control. In an episode:
+  // the phases below, advancing the world by one physics tick, unless the
+  // episode ended, was reset or `stop` was set while waiting for commands.
+  void Tick(const std::atomic<bool>& stop);
+
+  const SimWorld& world() const;
+  protocol::EpisodeState state() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sail::server

@@ -1,0 +1,275 @@
+// ServedWorld, the server's tick, driven through fake topics (no DDS): a
+// lockstep tick publishes sensors, waits for the command of its tick and
+// steps; injected latency delays states and commands by what was drawn,
+// never shows a robot state older than one already shown, and follows the
+// episode seed; a robot whose commands stop is held by the watchdog; an
+// episode reset while a command is awaited is not stepped.
+#include "sail/server/served_world.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <deque>
+#include <functional>
+
+#include "sail/common/check.h"
+
+namespace sail::server {
+namespace {
+
+using protocol::EpisodeAction;
+using protocol::EpisodeState;
+
+const std::string kData = SAIL_TEST_DATA_DIR;
+
+worlds::WorldSpec Lift() { return worlds::LoadWorldSpec(kData + "/worlds/lift.yaml"); }
+
+// The topics of one world, in memory. With `answer`, a client that answers
+// every robot state with a zero-torque command for its tick.
+class FakeTopics final : public WorldTopics {
+ public:
+  std::vector<protocol::RobotStateMsg> states;
+  std::vector<protocol::EpisodeStatusMsg> statuses;
+  int objects = 0, clocks = 0;
+  std::deque<protocol::EpisodeControlMsg> control;
+  std::vector<protocol::JointCommandMsg> commands;
+  bool answer = false;
+  int dof = 7;
+  std::function<void()> on_wait;  // called while the world waits for input
+
+  void Request(EpisodeAction action, uint64_t seed = 0) {
+    protocol::EpisodeControlMsg c;
+    c.request_id = ++requests_;
+    c.action = action;
+    c.seed = seed;
+    control.push_back(c);
+  }
+
+  void PublishClock(const protocol::ClockMsg&) override { ++clocks; }
+  void PublishObjects(const protocol::ObjectStatesMsg&) override { ++objects; }
+  void PublishStatus(const protocol::EpisodeStatusMsg& m) override { statuses.push_back(m); }
+  void PublishRobotState(int robot, const protocol::RobotStateMsg& m) override {
+    EXPECT_EQ(robot, 0);
+    states.push_back(m);
+    if (!answer) return;
+    protocol::JointCommandMsg c;
+    c.robot = m.robot;
+    c.tick = m.tick;
+    c.seq = ++seq_;
+    c.stamp_s = m.stamp_s;
+    c.tau_nm.assign(static_cast<size_t>(dof), 0.0);
+    c.gripper_width_m = 0.08;
+    commands.push_back(c);
+  }
+  void PublishFrame(int, const protocol::ImageMsg&, const protocol::ImageMsg*,
+                    const protocol::CameraInfoMsg&) override {
+    ADD_FAILURE() << "no camera renders in these tests";
+  }
+  void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override {
+    out->insert(out->end(), control.begin(), control.end());
+    control.clear();
+  }
+  void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) override {
+    EXPECT_EQ(robot, 0);
+    out->insert(out->end(), commands.begin(), commands.end());
+    commands.clear();
+  }
+  void WaitForInput(double) override {
+    if (on_wait) on_wait();
+  }
+  void WaitForControl(double) override {}
+
+  // The states published while an episode ran (after the last reset).
+  std::vector<protocol::RobotStateMsg> EpisodeStates() const {
+    std::vector<protocol::RobotStateMsg> out;
+    for (const auto& s : states)
+      if (s.episode == states.back().episode) out.push_back(s);
+    return out;
+  }
+
+ private:
+  uint64_t requests_ = 0, seq_ = 0;
+};
+
+// A lift world served through fake topics, reset with `seed` and started.
+struct Served {
+  explicit Served(const RunnerConfig& config, uint64_t seed = 3, bool answer = true)
+      : world(Lift(), config, &topics, &stats, &round_trips) {
+    topics.answer = answer;
+    world.Begin();
+    topics.Request(EpisodeAction::kReset, seed);
+    topics.Request(EpisodeAction::kStart);
+  }
+  // Ticks until the world reached `tick` (or gave up after twice as many tries).
+  void TickTo(int64_t tick) {
+    for (int64_t n = 0; world.world().tick() < tick && n < 2 * tick + 10; ++n) world.Tick(stop);
+    ASSERT_EQ(world.world().tick(), tick);
+  }
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  std::atomic<bool> stop{false};
+  ServedWorld world;
+};
+
+// The episode's state stamps minus the tick time they were published at, s.
+std::vector<double> Ages(const std::vector<protocol::RobotStateMsg>& states, double dt_s) {
+  std::vector<double> ages;
+  for (const auto& s : states) ages.push_back(static_cast<double>(s.tick) * dt_s - s.stamp_s);
+  return ages;
+}
+
+TEST(ServedWorld, BetweenEpisodesATickPublishesTheStatesAndDoesNotStep) {
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  ServedWorld served(Lift(), RunnerConfig{}, &topics, &stats, &round_trips);
+  served.Begin();
+  const std::atomic<bool> stop{false};
+  served.Tick(stop);
+  served.Tick(stop);
+  EXPECT_EQ(served.world().tick(), 0);
+  EXPECT_EQ(served.state(), EpisodeState::kIdle);
+  EXPECT_EQ(topics.states.size(), 3u);  // Begin and each idle tick
+  EXPECT_GE(topics.statuses.size(), 3u);
+  EXPECT_EQ(stats.ticks.load(), 0);
+}
+
+TEST(ServedWorld, ALockstepTickPublishesSensorsTakesTheCommandOfItsTickAndSteps) {
+  Served s(RunnerConfig{});
+  const size_t idle_states = s.topics.states.size();
+  s.world.Tick(s.stop);  // tick 0: a control tick (control period 2)
+  EXPECT_EQ(s.world.state(), EpisodeState::kRunning);
+  EXPECT_EQ(s.world.world().tick(), 1);
+  ASSERT_EQ(s.topics.states.size(), idle_states + 1);
+  EXPECT_EQ(s.topics.states.back().tick, 0);
+  EXPECT_GE(s.topics.objects, 1);
+  EXPECT_GE(s.topics.clocks, 1);
+  s.world.Tick(s.stop);  // tick 1: the command of tick 0 holds; no state asked for
+  EXPECT_EQ(s.world.world().tick(), 2);
+  EXPECT_EQ(s.topics.states.size(), idle_states + 1);
+  s.TickTo(100);
+  EXPECT_EQ(s.stats.ticks.load(), 100);
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_EQ(health.commands_accepted, 50u);  // one per control tick
+  EXPECT_EQ(health.reason, "");
+  EXPECT_FALSE(health.safe_stop);
+  EXPECT_DOUBLE_EQ(health.actuation_latency_max_s, 0.0);  // no latency: acts at once
+}
+
+TEST(ServedWorld, AStateLatencyPublishesTheMeasurementOfThatManyTicksBefore) {
+  RunnerConfig config;
+  config.state_latency = ParseLatencySpec("fixed_s=0.004", "state");
+  Served s(config);
+  s.TickTo(60);
+  const double dt = s.world.world().dt_s();
+  const std::vector<protocol::RobotStateMsg> states = s.topics.EpisodeStates();
+  ASSERT_EQ(states.size(), 30u);
+  for (const auto& m : states) {
+    // Before the first sample arrives, the state measured at reset shows.
+    const double expected_stamp_s = m.tick < 4 ? 0.0 : static_cast<double>(m.tick - 4) * dt;
+    EXPECT_NEAR(m.stamp_s, expected_stamp_s, 1e-12) << "tick " << m.tick;
+  }
+}
+
+TEST(ServedWorld, JitteredStatesNeverGoBackInTime) {
+  RunnerConfig config;
+  // 2 to 12 ms against a 2 ms control period: samples overtake each other.
+  config.state_latency = ParseLatencySpec("fixed_s=0.002,uniform_s=0.010,drop=0.1", "state");
+  Served s(config);
+  s.TickTo(800);
+  const std::vector<protocol::RobotStateMsg> states = s.topics.EpisodeStates();
+  ASSERT_EQ(states.size(), 400u);
+  for (size_t i = 1; i < states.size(); ++i)
+    ASSERT_GE(states[i].stamp_s, states[i - 1].stamp_s)
+        << "tick " << states[i].tick << " shows an older state than tick " << states[i - 1].tick;
+  const std::vector<double> ages = Ages(states, s.world.world().dt_s());
+  EXPECT_GT(*std::max_element(ages.begin(), ages.end()), 0.008) << "the jitter is there";
+  EXPECT_GT(s.topics.statuses.back().robots.at(0).states_dropped, 10u);
+}
+
+TEST(ServedWorld, ACommandLatencyActsThatMuchLater) {
+  RunnerConfig config;
+  config.command_latency = ParseLatencySpec("fixed_s=0.010", "command");
+  Served s(config);
+  s.TickTo(200);
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_NEAR(health.actuation_latency_median_s, 0.010, 1e-9);
+  EXPECT_NEAR(health.actuation_latency_max_s, 0.010, 1e-9);
+  EXPECT_EQ(health.commands_accepted, 95u);  // the last five are still on their way
+}
+
+TEST(ServedWorld, TheEpisodeSeedDecidesTheDrawnDelays) {
+  RunnerConfig config;
+  config.state_latency = ParseLatencySpec("uniform_s=0.008,drop=0.2", "state");
+  auto ages = [&](uint64_t seed) {
+    Served s(config, seed);
+    s.TickTo(200);
+    return Ages(s.topics.EpisodeStates(), s.world.world().dt_s());
+  };
+  const std::vector<double> a = ages(5);
+  EXPECT_EQ(a, ages(5));
+  EXPECT_NE(a, ages(6));
+}
+
+TEST(ServedWorld, ARobotWhoseCommandsStopIsHeldByTheWatchdog) {
+  RunnerConfig config;
+  config.command_timeout_s = 0.05;
+  Served s(config, 3, /*answer=*/false);
+  const auto start = std::chrono::steady_clock::now();
+  s.world.Tick(s.stop);  // waits out the timeout for the command of tick 0
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0.05);
+  EXPECT_EQ(s.world.world().tick(), 1);
+  EXPECT_TRUE(s.world.world().robot(0).safe_stop());
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_NE(health.reason.find("no command for tick 0"), std::string::npos) << health.reason;
+  EXPECT_NE(health.reason.find("client gone?"), std::string::npos) << health.reason;
+  EXPECT_TRUE(health.safe_stop);
+  // Held, the world no longer waits for that robot: it is paced to the wall clock instead.
+  s.TickTo(20);
+  // A client that comes back rejoins: its commands act again.
+  s.topics.answer = true;
+  s.TickTo(40);
+  EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+  EXPECT_EQ(s.topics.statuses.back().robots.at(0).reason, "");
+}
+
+TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {
+  Served s(RunnerConfig{}, 3, /*answer=*/false);
+  s.topics.on_wait = [&] {
+    s.topics.on_wait = nullptr;
+    s.topics.Request(EpisodeAction::kReset, 9);
+  };
+  s.world.Tick(s.stop);
+  EXPECT_EQ(s.world.world().tick(), 0);
+  EXPECT_EQ(s.world.state(), EpisodeState::kIdle);
+  EXPECT_EQ(s.topics.statuses.back().seed, 9u);
+  EXPECT_EQ(s.stats.ticks.load(), 0);
+}
+
+TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  auto error = [&](const RunnerConfig& c) -> std::string {
+    try {
+      ServedWorld served(Lift(), c, &topics, &stats, &round_trips);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  RunnerConfig c;
+  c.command_timeout_s = 0;
+  EXPECT_NE(error(c).find("command_timeout_s must be positive"), std::string::npos);
+  c = RunnerConfig{};
+  c.camera_latency["nope"] = ParseLatencySpec("fixed_s=0.01", "camera");
+  EXPECT_NE(error(c).find("camera latency for 'nope'"), std::string::npos);
+  c = RunnerConfig{};
+  c.image_encoding = "bmp";
+  EXPECT_NE(error(c).find("image encoding must be rgb8, jpeg or png"), std::string::npos);
+  EXPECT_THROW((ServedWorld{Lift(), RunnerConfig{}, nullptr, &stats, &round_trips}), Error);
+}
+
+}  // namespace
+}  // namespace sail::server
