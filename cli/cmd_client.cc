@@ -119,7 +119,8 @@ ClientRun DriveClient(const ClientOptions& o) {
     SAIL_THROW_UNLESS(robot_spec, "world '" << world.name << "' has no robot '" << o.robot << "'");
   }
   const robots::RobotDescription description = robots::LoadRobotDescription(robot_spec->robot);
-  const robots::RobotModel model = robots::RobotModel::FromDescription(description);
+  robots::RobotModel model = robots::RobotModel::FromDescription(description);
+  model.SetGravity(worlds::GravityInBase(world, *robot_spec));
   controller::OscLimits limits;
   if (o.torque_rate_nm_s > 0) limits.torque_rate_nm_s = o.torque_rate_nm_s;
   controller::OperationalSpaceController osc(

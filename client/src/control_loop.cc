@@ -146,6 +146,21 @@ double TrackingStats::rms_rot_rad() const {
 
 // ------------------------------------------------------------ loop
 
+protocol::JointCommandMsg ControlStep(controller::OperationalSpaceController& osc,
+                                      const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rad,
+                                      const Eigen::VectorXd& qd_rad_s, const ControlTarget& target,
+                                      double dt_s, int64_t tick, double stamp_s) {
+  const Eigen::VectorXd tau = osc.Compute(q_rad, qd_rad_s, ToBaseFrame(base, target), dt_s);
+  protocol::JointCommandMsg c;
+  c.tick = tick;
+  c.stamp_s = stamp_s;
+  c.tau_nm.assign(tau.data(), tau.data() + tau.size());
+  c.gripper_width_m = target.gripper.width_m;
+  c.gripper_speed_m_s = target.gripper.speed_m_s;
+  c.gripper_force_n = target.gripper.force_n;
+  return c;
+}
+
 ControlLoop::ControlLoop(RobotInterface* robot, const robots::RobotModel* model,
                          controller::OperationalSpaceController* osc, TargetProvider* targets)
     : robot_(robot), model_(model), osc_(osc), targets_(targets) {}
@@ -165,7 +180,7 @@ protocol::JointCommandMsg ControlLoop::Step(const protocol::RobotStateMsg& s, do
   }
   const double t = s.stamp_s - t0_s_;
   const ControlTarget target = targets_->At(t);
-  const Eigen::VectorXd tau = osc_->Compute(q, qd, ToBaseFrame(base_, target), dt_s);
+  protocol::JointCommandMsg c = ControlStep(*osc_, base_, q, qd, target, dt_s, s.tick, s.stamp_s);
   // Tracking error of the state against the target for this instant.
   controller::Vector6d error;
   error.head<3>() = target.pose.translation() - reached.translation();
@@ -177,14 +192,6 @@ protocol::JointCommandMsg ControlLoop::Step(const protocol::RobotStateMsg& s, do
       ++stats->joint_limit_hits;
   if (s.safe_stop && stats->samples > 1) ++stats->safe_stop_states;
   log_.push_back({t, target.pose.translation(), reached.translation(), s.gripper_width_m});
-
-  protocol::JointCommandMsg c;
-  c.tick = s.tick;
-  c.stamp_s = s.stamp_s;
-  c.tau_nm.assign(tau.data(), tau.data() + tau.size());
-  c.gripper_width_m = target.gripper.width_m;
-  c.gripper_speed_m_s = target.gripper.speed_m_s;
-  c.gripper_force_n = target.gripper.force_n;
   return c;
 }
 

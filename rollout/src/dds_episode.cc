@@ -27,19 +27,16 @@ bool Ended(const protocol::EpisodeStatusMsg& s) {
          s.state == protocol::EpisodeState::kTimedOut;
 }
 
-// Gravity as the server's physics applies it (world frame), seen from a base.
-constexpr double kGravity_m_s2 = 9.81;
-
 }  // namespace
 
 // One served arm: its topics, model, controller and newest state.
 struct DdsEpisode::Arm {
-  Arm(const protocol::Participant& p, const std::string& world, const worlds::RobotSpec& spec)
-      : robot(p, world, spec.name),
+  Arm(const protocol::Participant& p, const worlds::WorldSpec& world, const worlds::RobotSpec& spec)
+      : robot(p, world.name, spec.name),
         description(robots::LoadRobotDescription(spec.robot)),
         model(robots::RobotModel::FromDescription(description)),
         base(spec.base_pose) {
-    model.SetGravity(base.linear().transpose() * Eigen::Vector3d(0, 0, -kGravity_m_s2));
+    model.SetGravity(worlds::GravityInBase(world, spec));
   }
   client::DdsRobot robot;
   robots::RobotDescription description;
@@ -62,7 +59,7 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
                     "dds episode: world '" << spec_.name << "' has no robot");
   if (config_.client_name.empty()) config_.client_name = client::DefaultClientName();
   for (const auto& r : spec_.robots) {
-    robots_.push_back(std::make_unique<Arm>(p, spec_.name, r));
+    robots_.push_back(std::make_unique<Arm>(p, spec_, r));
     robots_.back()->robot.set_tick_period_s(spec_.physics.dt_s);
   }
   max_error_m_.assign(robots_.size(), 0.0);
@@ -195,16 +192,9 @@ void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
   for (size_t i = 0; i < robots_.size(); ++i) {
     Arm& a = *robots_[i];
     const client::ControlTarget& t = targets[i];
-    const Eigen::VectorXd tau = a.osc->Compute(ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s),
-                                               client::ToBaseFrame(a.base, t), dt);
-    protocol::JointCommandMsg c;
-    c.tick = a.state.tick;
-    c.stamp_s = a.state.stamp_s;
-    c.tau_nm.assign(tau.data(), tau.data() + tau.size());
-    c.gripper_width_m = t.gripper.width_m;
-    c.gripper_speed_m_s = t.gripper.speed_m_s;
-    c.gripper_force_n = t.gripper.force_n;
-    a.robot.write(std::move(c));
+    a.robot.write(client::ControlStep(*a.osc, a.base, ToVector(a.state.q_rad),
+                                      ToVector(a.state.qd_rad_s), t, dt, a.state.tick,
+                                      a.state.stamp_s));
     const Eigen::Vector3d reached(a.state.ee_position_m[0], a.state.ee_position_m[1],
                                   a.state.ee_position_m[2]);
     max_error_m_[i] = std::max(max_error_m_[i], (t.pose.translation() - reached).norm());

@@ -47,10 +47,13 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     const server::RobotState s = robot.State();
     const Eigen::Isometry3d& base = world_->spec().robots[static_cast<size_t>(i)].base_pose;
     const client::ControlTarget& t = targets[static_cast<size_t>(i)];
+    const protocol::JointCommandMsg m =
+        client::ControlStep(*osc_[static_cast<size_t>(i)], base, s.q_rad, s.qd_rad_s, t, dt,
+                            world_->tick(), world_->time_s());
     server::RobotCommand c;
-    c.tau_nm = osc_[static_cast<size_t>(i)]->Compute(s.q_rad, s.qd_rad_s,
-                                                     client::ToBaseFrame(base, t), dt);
-    c.gripper = {t.gripper.width_m, t.gripper.speed_m_s, t.gripper.force_n};
+    c.tau_nm = Eigen::Map<const Eigen::VectorXd>(m.tau_nm.data(),
+                                                 static_cast<Eigen::Index>(m.tau_nm.size()));
+    c.gripper = {m.gripper_width_m, m.gripper_speed_m_s, m.gripper_force_n};
     const server::CommandCheck check = robot.SetCommand(c);
     SAIL_THROW_UNLESS(check.accepted, "local episode: arm "
                                           << robot.name()

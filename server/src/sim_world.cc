@@ -126,6 +126,7 @@ void SimWorld::Reset(uint64_t seed) {
   PhysicsConfig physics;
   physics.dt_s = spec_.physics.dt_s;
   physics.solver_iterations = spec_.physics.solver_iterations;
+  physics.gravity_m_s2 = spec_.physics.gravity_m_s2;
   scene->physics = std::make_unique<PhysicsWorld>(physics);
   btMultiBodyDynamicsWorld* w = scene->physics->world();
 

@@ -136,6 +136,35 @@ TEST(SimWorld, TorquesBeyondLimitsAreClampedAndReported) {
   EXPECT_DOUBLE_EQ(robot.State().tau_nm[6], -12.0);
 }
 
+// Gravity comes from the world file: the physics applies it and the robot
+// models' gravity torques use it, seen from each base.
+TEST(SimWorld, TheWorldFilesGravityActsOnThePhysicsAndTheRobotModels) {
+  worlds::WorldSpec spec = World("dual_ur5_table");
+  spec.physics.gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, -3.71);
+  const SimWorld mars(spec);
+  for (int i = 0; i < mars.num_robots(); ++i)
+    EXPECT_TRUE(mars.robot(i).model().gravity().isApprox(
+        worlds::GravityInBase(spec, spec.robots[static_cast<size_t>(i)])))
+        << mars.robot(i).model().gravity().transpose();
+  // An arm commanded zero torque for 0.2 s stays put without gravity and sags with it.
+  auto sag_rad = [](const Eigen::Vector3d& gravity_m_s2) {
+    worlds::WorldSpec s = World("franka_table");
+    s.physics.gravity_m_s2 = gravity_m_s2;
+    SimWorld w(s);
+    const Eigen::VectorXd q0 = w.robot(0).State().q_rad;
+    RobotCommand c;
+    c.tau_nm = Eigen::VectorXd::Zero(q0.size());
+    c.gripper.width_m = 0.08;
+    for (int k = 0; k < 200; ++k) {
+      EXPECT_TRUE(w.robot(0).SetCommand(c).accepted);
+      w.Step();
+    }
+    return (w.robot(0).State().q_rad - q0).norm();
+  };
+  EXPECT_LT(sag_rad(Eigen::Vector3d::Zero()), 1e-3);
+  EXPECT_GT(sag_rad(Eigen::Vector3d(0.0, 0.0, -worlds::kStandardGravity_m_s2)), 1e-2);
+}
+
 TEST(SimWorld, BadCommandsAreRejectedAndKeepTheRobotSafe) {
   SimWorld w(World("franka_table"));
   SimRobot& robot = w.robot(0);

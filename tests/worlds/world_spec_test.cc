@@ -119,6 +119,12 @@ TEST_F(BadWorld, PhysicsSettingsOutOfRangeAreRefused) {
                 .find("control_period_ticks must be in 1..1000"),
             std::string::npos);
 }
+TEST_F(BadWorld, GravityThatIsNoPlanetsIsRefused) {
+  for (const char* v : {"[0, 0, -981]", "[0, 0, .nan]", "[0, -9.81]"}) {
+    const std::string e = ErrorOf("name: w\n" + robot_ + "physics: {gravity_m_s2: " + v + "}\n");
+    EXPECT_NE(e.find("gravity_m_s2"), std::string::npos) << v << ": " << e;
+  }
+}
 TEST_F(BadWorld, ListsWrittenAsMapsAreRefusedNotIterated) {
   for (const char* key : {"objects", "scenery", "cameras"}) {
     const std::string e =

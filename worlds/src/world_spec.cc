@@ -402,7 +402,8 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   w.name = Get<std::string>(root, "name", file);
   CheckTopicName(w.name, "world", file);
   if (const YAML::Node p = root["physics"]) {
-    yaml::CheckKeys(p, {"dt_s", "solver_iterations", "control_period_ticks"}, file, "physics");
+    yaml::CheckKeys(p, {"dt_s", "solver_iterations", "control_period_ticks", "gravity_m_s2"}, file,
+                    "physics");
     w.physics.dt_s = GetOr<double>(p, "dt_s", file, w.physics.dt_s);
     w.physics.solver_iterations =
         GetOr<int>(p, "solver_iterations", file, w.physics.solver_iterations);
@@ -416,6 +417,16 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
     SAIL_THROW_UNLESS(w.physics.solver_iterations >= 1 && w.physics.solver_iterations <= 10000,
                       Where(file, p) << ": solver_iterations must be in 1..10000, got "
                                      << w.physics.solver_iterations);
+    if (p["gravity_m_s2"]) {
+      w.physics.gravity_m_s2 = yaml::GetVector(p, "gravity_m_s2", file, 3);
+      // A planet's gravity, not a typo (cm/s^2) or a corrupt number.
+      SAIL_THROW_UNLESS(
+          w.physics.gravity_m_s2.allFinite() && w.physics.gravity_m_s2.norm() <= 100,
+          Where(file, p["gravity_m_s2"])
+              << ": gravity_m_s2 must be finite with a magnitude of at most 100 m/s^2, "
+                 "got ["
+              << w.physics.gravity_m_s2.transpose() << "]");
+    }
   }
   w.t_max_s = GetOr<double>(root, "t_max_s", file, w.t_max_s);
   InRange(w.t_max_s, 1e-3, 86400, "world '" + file + "'", "t_max_s");
@@ -481,6 +492,10 @@ std::string CameraNames(const WorldSpec& spec) {
   std::vector<std::string> names;
   for (const CameraSpec& c : spec.cameras) names.push_back(c.name);
   return names.empty() ? "none" : Join(names);
+}
+
+Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot) {
+  return robot.base_pose.linear().transpose() * world.physics.gravity_m_s2;
 }
 
 }  // namespace sail::worlds

@@ -30,7 +30,17 @@ struct ControlTarget {
 // `base` (world pose), as the controller works.
 controller::OscTarget ToBaseFrame(const Eigen::Isometry3d& base, const ControlTarget& target);
 
-// Where targets come from: a fixed pose, a trajectory, later the SAIL scheduler.
+// The one control step of every robot-side loop (ControlLoop, DdsEpisode,
+// LocalEpisode): the operational-space controller's torques that track
+// `target` (world frame) from the arm's joint state, for an arm whose base
+// is at `base` (world pose), with the target's gripper command, as the
+// command answering the state of `tick` measured at `stamp_s`.
+protocol::JointCommandMsg ControlStep(controller::OperationalSpaceController& osc,
+                                      const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rad,
+                                      const Eigen::VectorXd& qd_rad_s, const ControlTarget& target,
+                                      double dt_s, int64_t tick, double stamp_s);
+
+// Where targets come from: a fixed pose, a trajectory or the SAIL runtime's scheduler.
 class TargetProvider {
  public:
   virtual ~TargetProvider() = default;
@@ -109,7 +119,7 @@ class ControlLoop {
   const std::vector<Sample>& log() const { return log_; }
 
  private:
-  // One control step on `state`; returns the command to send.
+  // One control step on `state` (ControlStep, with the tracking statistics).
   protocol::JointCommandMsg Step(const protocol::RobotStateMsg& state, double dt_s,
                                  TrackingStats* stats);
 

@@ -6,14 +6,17 @@
 
 #include <Eigen/Core>
 
+#include "sail/worlds/world_spec.h"
+
 class btMultiBodyDynamicsWorld;
 
 namespace sail::server {
 
 struct PhysicsConfig {
-  double dt_s = 0.001;                            // fixed physics step
-  int solver_iterations = 50;                     // at most; stops early once converged
-  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -9.81};  // world frame
+  double dt_s = 0.001;         // fixed physics step
+  int solver_iterations = 50;  // at most; stops early once converged
+  // World frame; a SimWorld passes its world file's (worlds::PhysicsSpec).
+  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -worlds::kStandardGravity_m_s2};
 };
 
 class PhysicsWorld {

@@ -107,10 +107,17 @@ struct SuccessSpec {
   bool none() const { return all.empty(); }
 };
 
+// Standard gravity, m/s^2: the default of every world (PhysicsSpec).
+inline constexpr double kStandardGravity_m_s2 = 9.81;
+
 struct PhysicsSpec {
   double dt_s = 0.001;
   int solver_iterations = 50;
   int control_period_ticks = 1;  // a command holds for this many physics ticks
+  // Gravity in the world frame (`gravity_m_s2: [x, y, z]`). The physics, the
+  // server's robot models and a client's gravity compensation all take it
+  // from here (GravityInBase).
+  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -kStandardGravity_m_s2};
 };
 
 struct WorldSpec {
@@ -125,6 +132,10 @@ struct WorldSpec {
   std::vector<CameraSpec> cameras;
   SuccessSpec success;
 };
+
+// The world's gravity as seen from a robot's base frame (what its model's
+// gravity torques need).
+Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot);
 
 // Names of the world files shipped in worlds/ (without .yaml).
 std::vector<std::string> BuiltinWorlds();
