@@ -26,8 +26,8 @@ set(SAIL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH "Root of sail-sim's d
 
 # Dependency direction, bottom to top:
 #   common <- robots <- worlds <- controller <- server
-#   dataset <- policy <- client (the SAIL runtime; DDS only in sail_client)
-#   server + client + policy <- rollout <- eval <- cli
+#   dataset <- policy <- client (the robot-side runtime; DDS only in sail_client)
+#   server + client <- rollout (the simulator in process) <- eval <- cli
 add_subdirectory(common)
 add_subdirectory(robots)
 add_subdirectory(worlds)

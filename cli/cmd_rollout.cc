@@ -7,14 +7,15 @@
 
 #include "cli/commands.h"
 #include "cli/stream_table.h"
+#include "sail/client/dds_episode.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/common/latency.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/eval/protocol.h"
 #include "sail/protocol/dds.h"
-#include "sail/rollout/dds_episode.h"
-#include "sail/rollout/policy_rollout.h"
+#include "sail/rollout/local_episode.h"
 
 namespace sail::cli {
 namespace {
@@ -58,8 +59,8 @@ void RunRollout(const RolloutOptions& o) {
   worlds::WorldSpec spec = worlds::LoadWorldSpec(o.world.empty() ? task : o.world);
   // In process, or the client of a served world of the same file.
   std::unique_ptr<protocol::Participant> participant;
-  std::unique_ptr<rollout::RobotEpisode> episode;
-  rollout::DdsEpisode* dds_episode = nullptr;  // the same, over DDS
+  std::unique_ptr<client::RobotEpisode> episode;
+  client::DdsEpisode* dds_episode = nullptr;  // the same, over DDS
   if (o.transport == "process") {
     episode = std::make_unique<rollout::LocalEpisode>(std::move(spec), controller::TeleopGains());
   } else {
@@ -69,16 +70,16 @@ void RunRollout(const RolloutOptions& o) {
     config.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
     config.config_file = o.dds_config;
     participant = std::make_unique<protocol::Participant>(config);
-    rollout::DdsEpisodeConfig dds;
+    client::DdsEpisodeConfig dds;
     // Real time: the states do not wait for object poses, so neither do we.
     if (o.realtime) dds.object_wait_s = 0.002;
-    auto remote = std::make_unique<rollout::DdsEpisode>(*participant, std::move(spec),
-                                                        controller::TeleopGains(), dds);
+    auto remote = std::make_unique<client::DdsEpisode>(*participant, std::move(spec),
+                                                       controller::TeleopGains(), dds);
     dds_episode = remote.get();
     episode = std::move(remote);
   }
-  rollout::RobotEpisode& ep = *episode;
-  rollout::PolicyRolloutOptions opts;
+  client::RobotEpisode& ep = *episode;
+  client::PolicyRolloutOptions opts;
   const eval::EvalProtocol protocol = eval::LoadProtocol(o.protocol);
   opts.method = eval::MethodFor(protocol, o.guidance, task, o.method, o.speed);
   if (o.action_steps >= 0) opts.method.action_steps = o.action_steps;
@@ -125,8 +126,8 @@ void RunRollout(const RolloutOptions& o) {
   int ok = 0, exhaustions = 0, stale_guided = 0;
   double time_ok = 0, infer = 0, guided = 0, speed = 0;
   for (int k = 0; k < o.seeds; ++k) {
-    const rollout::PolicyRolloutResult r =
-        rollout::RunPolicyEpisode(&ep, policy.get(), o.first_seed + static_cast<uint64_t>(k), opts);
+    const client::PolicyRolloutResult r =
+        client::RunPolicyEpisode(&ep, policy.get(), o.first_seed + static_cast<uint64_t>(k), opts);
     ok += r.success;
     if (r.success) time_ok += r.time_s;
     infer += r.mean_inference_s;

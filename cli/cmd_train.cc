@@ -7,12 +7,12 @@
 
 #include "cli/commands.h"
 #include "sail/client/method.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/policy/probe.h"
 #include "sail/policy/trainer.h"
 #include "sail/rollout/local_episode.h"
-#include "sail/rollout/policy_rollout.h"
 
 namespace sail::cli {
 namespace {
@@ -45,12 +45,12 @@ std::string DefaultRolloutMethod(const std::string& action_source) {
 double RolloutSuccess(const std::string& dir, const TrainOptions& o, const std::string& method) {
   const std::unique_ptr<policy::Policy> pi = policy::LoadPolicy(dir);
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(pi->layout().task), controller::TeleopGains());
-  rollout::PolicyRolloutOptions opts;
+  client::PolicyRolloutOptions opts;
   opts.method = client::MethodByName(method, o.rollout_speed);
   opts.inference_delay_s = o.rollout_delay_ms / 1000.0;
   int ok = 0;
   for (int k = 0; k < o.rollout_episodes; ++k)
-    ok += rollout::RunPolicyEpisode(&ep, pi.get(), o.rollout_seed + static_cast<uint64_t>(k), opts)
+    ok += client::RunPolicyEpisode(&ep, pi.get(), o.rollout_seed + static_cast<uint64_t>(k), opts)
               .success;
   return static_cast<double>(ok) / o.rollout_episodes;
 }

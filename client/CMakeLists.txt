@@ -1,10 +1,15 @@
-# The client runtime. sail_runtime: the SAIL stack without transport (action
-# scheduler, error-adaptive guidance, speed modulation, the methods), used by
-# in-process rollouts and by the DDS client. sail_client: the robot interface
-# over DDS, the control loop and trajectories.
+# The robot-side runtime: everything a robot needs to run SAIL, in the
+# simulator's client or on a real robot. sail_runtime has no transport: the
+# robot episode interface (robot_episode.h), the policy runtime on it
+# (policy_runtime.h), the control step, the action scheduler, error-adaptive
+# guidance, speed modulation and the methods. sail_client puts it on the
+# topic contract: the DDS robot and camera, DdsEpisode, the control loop and
+# trajectories.
 sail_add_library(sail_runtime
-  SOURCES src/action_scheduler.cc src/guidance.cc src/speed_modulation.cc src/method.cc
-  PUBLIC_DEPS sail_controller sail_policy)
+  SOURCES src/control_target.cc src/robot_episode.cc src/policy_runtime.cc
+          src/action_scheduler.cc src/guidance.cc src/speed_modulation.cc src/method.cc
+  PUBLIC_DEPS sail_controller sail_policy sail_worlds)
 sail_add_library(sail_client
-  SOURCES src/dds_robot.cc src/dds_camera.cc src/control_loop.cc src/trajectories.cc
-  PUBLIC_DEPS sail_protocol sail_controller sail_runtime)
+  SOURCES src/dds_robot.cc src/dds_camera.cc src/dds_episode.cc src/control_loop.cc
+          src/trajectories.cc
+  PUBLIC_DEPS sail_protocol sail_controller sail_runtime sail_robots)

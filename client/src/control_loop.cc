@@ -15,13 +15,6 @@
 
 namespace sail::client {
 
-controller::OscTarget ToBaseFrame(const Eigen::Isometry3d& base, const ControlTarget& target) {
-  controller::OscTarget local;
-  local.pose = base.inverse() * target.pose;
-  local.twist.head<3>() = base.linear().transpose() * target.twist.head<3>();
-  local.twist.tail<3>() = base.linear().transpose() * target.twist.tail<3>();
-  return local;
-}
 namespace {
 
 Eigen::VectorXd ToVector(const std::vector<double>& v) {
@@ -146,18 +139,14 @@ double TrackingStats::rms_rot_rad() const {
 
 // ------------------------------------------------------------ loop
 
-protocol::JointCommandMsg ControlStep(controller::OperationalSpaceController& osc,
-                                      const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rad,
-                                      const Eigen::VectorXd& qd_rad_s, const ControlTarget& target,
-                                      double dt_s, int64_t tick, double stamp_s) {
-  const Eigen::VectorXd tau = osc.Compute(q_rad, qd_rad_s, ToBaseFrame(base, target), dt_s);
+protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s) {
   protocol::JointCommandMsg c;
   c.tick = tick;
   c.stamp_s = stamp_s;
-  c.tau_nm.assign(tau.data(), tau.data() + tau.size());
-  c.gripper_width_m = target.gripper.width_m;
-  c.gripper_speed_m_s = target.gripper.speed_m_s;
-  c.gripper_force_n = target.gripper.force_n;
+  c.tau_nm.assign(command.tau_nm.data(), command.tau_nm.data() + command.tau_nm.size());
+  c.gripper_width_m = command.gripper.width_m;
+  c.gripper_speed_m_s = command.gripper.speed_m_s;
+  c.gripper_force_n = command.gripper.force_n;
   return c;
 }
 
@@ -180,7 +169,8 @@ protocol::JointCommandMsg ControlLoop::Step(const protocol::RobotStateMsg& s, do
   }
   const double t = s.stamp_s - t0_s_;
   const ControlTarget target = targets_->At(t);
-  protocol::JointCommandMsg c = ControlStep(*osc_, base_, q, qd, target, dt_s, s.tick, s.stamp_s);
+  protocol::JointCommandMsg c =
+      ToJointCommand(ControlStep(*osc_, base_, q, qd, target, dt_s), s.tick, s.stamp_s);
   // Tracking error of the state against the target for this instant.
   controller::Vector6d error;
   error.head<3>() = target.pose.translation() - reached.translation();

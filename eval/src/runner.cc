@@ -18,14 +18,14 @@
 
 #include "coordinator.h"
 #include "job_queue.h"
+#include "sail/client/dds_episode.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/data_paths.h"
 #include "sail/eval/remote.h"
 #include "sail/protocol/dds.h"
-#include "sail/rollout/dds_episode.h"
 #include "sail/rollout/demos.h"
-#include "sail/rollout/policy_rollout.h"
 #include "sail/server/renderer.h"
 #include "worker.h"
 
@@ -302,7 +302,7 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   const std::unique_ptr<policy::Policy> pi =
       policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
-  rollout::PolicyRolloutOptions o = detail::OptionsFor(c, m, 0);
+  client::PolicyRolloutOptions o = detail::OptionsFor(c, m, 0);
   std::unique_ptr<policy::Policy> weak;
   if (m.bid.samples >= 2) {
     weak = policy::LoadPolicy(CheckpointFor(c, task, WeakSource(m)));
@@ -310,13 +310,14 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   }
   o.record = false;
   std::unique_ptr<Film> film;
-  o.on_step = [&](const server::SimWorld& w) {
+  o.on_step = [&] {
+    const server::SimWorld& w = ep.world();
     if (!film)
       film = std::make_unique<Film>(w, video_dir + "/" + VideoName(task, method),
                                     video_dir + "/" + FilmStripName(task, method));
     film->Capture(w);
   };
-  rollout::RunPolicyEpisode(&ep, pi.get(), c.first_seed, o);
+  client::RunPolicyEpisode(&ep, pi.get(), c.first_seed, o);
   if (film) film->WriteStrip();
 }
 
@@ -360,7 +361,7 @@ void CheckEvaluation(const EvalConfig& c) {
       const std::unique_ptr<policy::Policy> pi =
           policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
       try {
-        rollout::CheckRolloutOptions(m, pi->config(), detail::OptionsFor(c, m, 0));
+        client::CheckRolloutOptions(m, pi->config(), detail::OptionsFor(c, m, 0));
       } catch (const Error& e) {
         SAIL_THROW("eval: " << task << " / " << method << ": " << e.what());
       }

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "sail/client/dds_episode.h"
 #include "sail/common/check.h"
-#include "sail/rollout/dds_episode.h"
 #include "sail/rollout/local_episode.h"
 
 namespace sail::eval::detail {
@@ -21,9 +21,9 @@ int FirstDomain(const EvalConfig& c) {
 }
 
 // The first arm's executed chunks, for CON and WED.
-std::vector<TimedChunk> Chunks(const rollout::PolicyRolloutResult& r) {
+std::vector<TimedChunk> Chunks(const client::PolicyRolloutResult& r) {
   std::vector<TimedChunk> out;
-  for (const rollout::ChunkRecord& c : r.chunks) {
+  for (const client::ChunkRecord& c : r.chunks) {
     TimedChunk t;
     t.times_s = c.times_s;
     t.positions_m = c.actions.leftCols(3);
@@ -35,7 +35,7 @@ std::vector<TimedChunk> Chunks(const rollout::PolicyRolloutResult& r) {
 
 // Smoothness of the first arm's tool speed over the episode (left NaN
 // without a profile to measure).
-void Smoothness(const rollout::PolicyRolloutResult& r, double fs_hz, EpisodeRecord* e) {
+void Smoothness(const client::PolicyRolloutResult& r, double fs_hz, EpisodeRecord* e) {
   if (r.tool_positions_m.size() < 4) return;
   Eigen::MatrixXd p(static_cast<Eigen::Index>(r.tool_positions_m.size()), 3);
   for (size_t k = 0; k < r.tool_positions_m.size(); ++k)
@@ -47,7 +47,7 @@ void Smoothness(const rollout::PolicyRolloutResult& r, double fs_hz, EpisodeReco
 }
 
 // The record of one finished episode.
-EpisodeRecord MakeRecord(const Job& j, const rollout::PolicyRolloutResult& r, double t_max_s,
+EpisodeRecord MakeRecord(const Job& j, const client::PolicyRolloutResult& r, double t_max_s,
                          double control_dt_s) {
   EpisodeRecord e;
   e.task = j.task;
@@ -72,9 +72,9 @@ std::string JobKey(const std::string& task, const std::string& method, int scena
   return task + "|" + method + "|" + std::to_string(scenario) + "|" + std::to_string(trial);
 }
 
-rollout::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,
-                                         int trial) {
-  rollout::PolicyRolloutOptions o;
+client::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,
+                                        int trial) {
+  client::PolicyRolloutOptions o;
   o.method = m;
   o.inference_delay_s = c.protocol.delay_actions > 0 ? 0.0 : c.delay_s;
   o.delay_actions = c.protocol.delay_actions;
@@ -93,13 +93,13 @@ Worker::Worker(EvalConfig c, int index) : c_(std::move(c)), index_(index) {
 EpisodeRecord Worker::Run(const Job& j) {
   const client::MethodSpec m = MethodFor(c_.protocol, c_.guidance, j.task, j.method, c_.speed);
   policy::Policy* pi = PolicyFor(j.task, m.action_source);
-  rollout::PolicyRolloutOptions o = OptionsFor(c_, m, j.trial);
+  client::PolicyRolloutOptions o = OptionsFor(c_, m, j.trial);
   if (m.bid.samples >= 2) o.bid_weak = PolicyFor(j.task, WeakSource(m));
   for (int attempt = 1;; ++attempt) {
-    rollout::RobotEpisode* ep = EpisodeFor(j.task);
+    client::RobotEpisode* ep = EpisodeFor(j.task);
     try {
-      const rollout::PolicyRolloutResult r =
-          rollout::RunPolicyEpisode(ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), o);
+      const client::PolicyRolloutResult r =
+          client::RunPolicyEpisode(ep, pi, c_.first_seed + static_cast<uint64_t>(j.scenario), o);
       return MakeRecord(j, r, specs_.at(j.task).t_max_s, ep->control_dt_s());
     } catch (const Error& e) {
       if (server_ && !server_->running())
@@ -108,7 +108,7 @@ EpisodeRecord Worker::Run(const Job& j) {
                                   << server_->log());
       // A live server this client never heard from: start both afresh
       // (seen rarely under ASan: one worker's client receives nothing).
-      const auto* dds = dynamic_cast<const rollout::DdsEpisode*>(ep);
+      const auto* dds = dynamic_cast<const client::DdsEpisode*>(ep);
       if (!dds || dds->connected() || attempt >= kConnectAttempts) throw;
       std::fprintf(stderr, "eval worker %d: %s; restarting its server and client (attempt %d)\n",
                    index_, e.what(), attempt + 1);
@@ -165,17 +165,17 @@ const worlds::WorldSpec& Worker::Spec(const std::string& task) {
   return it->second;
 }
 
-rollout::RobotEpisode* Worker::EpisodeFor(const std::string& task) {
+client::RobotEpisode* Worker::EpisodeFor(const std::string& task) {
   auto& ep = episodes_[task];
   if (ep) return ep.get();
   if (server_) {
     // The server this worker started may be slow to come up (a loaded
     // machine, sanitizers): wait for it as long as it lives.
-    rollout::DdsEpisodeConfig dc;
+    client::DdsEpisodeConfig dc;
     dc.connect_timeout_s = c_.connect_timeout_s;
     dc.server_alive = [this] { return server_->running(); };
-    ep = std::make_unique<rollout::DdsEpisode>(*participant_, Spec(task), controller::TeleopGains(),
-                                               dc);
+    ep = std::make_unique<client::DdsEpisode>(*participant_, Spec(task), controller::TeleopGains(),
+                                              dc);
   } else
     ep = std::make_unique<rollout::LocalEpisode>(Spec(task), controller::TeleopGains());
   return ep.get();

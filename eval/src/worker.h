@@ -7,13 +7,13 @@
 #include <memory>
 #include <string>
 
+#include "sail/client/policy_runtime.h"
+#include "sail/client/robot_episode.h"
 #include "sail/common/child_process.h"
 #include "sail/eval/metrics.h"
 #include "sail/eval/runner.h"
 #include "sail/policy/policy.h"
 #include "sail/protocol/dds.h"
-#include "sail/rollout/policy_rollout.h"
-#include "sail/rollout/robot_episode.h"
 #include "sail/worlds/world_spec.h"
 
 namespace sail::eval::detail {
@@ -26,8 +26,8 @@ struct Job {
 std::string JobKey(const std::string& task, const std::string& method, int scenario, int trial);
 
 // Rollout options of `method` for `trial` under the evaluation's settings.
-rollout::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,
-                                         int trial);
+client::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,
+                                        int trial);
 
 // Runs jobs of the evaluation `c` (tasks, speed, delay, seeds, checkpoints,
 // transport). With transport "dds" it starts a lockstep `sail server`
@@ -45,7 +45,7 @@ class Worker {
   void Restart();
   void StartServer();
   const worlds::WorldSpec& Spec(const std::string& task);
-  rollout::RobotEpisode* EpisodeFor(const std::string& task);
+  client::RobotEpisode* EpisodeFor(const std::string& task);
   policy::Policy* PolicyFor(const std::string& task, const std::string& source);
 
   EvalConfig c_;
@@ -54,7 +54,7 @@ class Worker {
   std::unique_ptr<protocol::Participant> participant_;
   int restarts_ = 0;
   std::map<std::string, worlds::WorldSpec> specs_;
-  std::map<std::string, std::unique_ptr<rollout::RobotEpisode>> episodes_;
+  std::map<std::string, std::unique_ptr<client::RobotEpisode>> episodes_;
   std::map<std::string, std::unique_ptr<policy::Policy>> policies_;
 };
 

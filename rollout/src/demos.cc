@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/server/renderer.h"
 
@@ -21,9 +22,9 @@ double* Row(std::map<std::string, RowMatrix>* obs, const std::string& key, int r
 }
 
 // Appends one 20 Hz observation of every key as row `row`.
-void RecordObservation(const LocalEpisode& ep, int rows, int row, ObservationKeys* previous,
-                       dataset::Demo* d) {
-  ObservationKeys now = ObserveKeys(ep.world(), row > 0 ? previous : nullptr);
+void RecordObservation(const LocalEpisode& ep, int rows, int row,
+                       client::ObservationValues* previous, dataset::Demo* d) {
+  client::ObservationValues now = ObserveValues(ep.world(), row > 0 ? previous : nullptr);
   for (const auto& [key, v] : now) {
     double* out = Row(&d->obs, key, rows, static_cast<int>(v.size()), row);
     std::copy(v.data(), v.data() + v.size(), out);
@@ -57,15 +58,16 @@ class RendererFrames : public FrameSource {
 
 }  // namespace
 
-ObservationKeys ObserveKeys(const server::SimWorld& w, const ObservationKeys* previous) {
-  std::vector<ArmReading> arms;
+client::ObservationValues ObserveValues(const server::SimWorld& w,
+                                        const client::ObservationValues* previous) {
+  std::vector<client::ArmReading> arms;
   for (int i = 0; i < w.num_robots(); ++i) {
     const server::RobotState s = w.robot(i).State();
     arms.push_back({s.ee_pose, s.gripper_width_m, s.q_rad, s.qd_rad_s});
   }
   std::vector<Eigen::Isometry3d> objects;
   for (int k = 0; k < w.num_objects(); ++k) objects.push_back(w.object_state(k).pose);
-  return MakeObservationKeys(arms, objects, previous);
+  return client::MakeObservationValues(arms, objects, previous);
 }
 
 std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {
@@ -121,7 +123,7 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
   d.actions_reached = d.actions;
   d.timestamps_s.resize(static_cast<size_t>(capacity));
   double script_end_s = -1.0;
-  ObservationKeys previous_obs;
+  client::ObservationValues previous_obs;
   int rows = 0;
   while (rows < capacity) {
     const worlds::DemoObservation obs = ep->Observe();
@@ -235,6 +237,12 @@ ReplayResult ReplayDemo(LocalEpisode* ep, const dataset::Demo& demo, ReplayTarge
   result.time_s = ep->time_s();
   result.rms_tracking_m = samples ? std::sqrt(sum_sq / samples) : 0.0;
   return result;
+}
+
+policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
+                                 const std::string& task) {
+  return client::LayoutFromValues(ObserveValues(world, nullptr), world.name(), world.num_robots(),
+                                  config, task);
 }
 
 }  // namespace sail::rollout

@@ -47,13 +47,11 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     const server::RobotState s = robot.State();
     const Eigen::Isometry3d& base = world_->spec().robots[static_cast<size_t>(i)].base_pose;
     const client::ControlTarget& t = targets[static_cast<size_t>(i)];
-    const protocol::JointCommandMsg m =
-        client::ControlStep(*osc_[static_cast<size_t>(i)], base, s.q_rad, s.qd_rad_s, t, dt,
-                            world_->tick(), world_->time_s());
+    const client::ArmCommand a =
+        client::ControlStep(*osc_[static_cast<size_t>(i)], base, s.q_rad, s.qd_rad_s, t, dt);
     server::RobotCommand c;
-    c.tau_nm = Eigen::Map<const Eigen::VectorXd>(m.tau_nm.data(),
-                                                 static_cast<Eigen::Index>(m.tau_nm.size()));
-    c.gripper = {m.gripper_width_m, m.gripper_speed_m_s, m.gripper_force_n};
+    c.tau_nm = a.tau_nm;
+    c.gripper = {a.gripper.width_m, a.gripper.speed_m_s, a.gripper.force_n};
     const server::CommandCheck check = robot.SetCommand(c);
     SAIL_THROW_UNLESS(check.accepted, "local episode: arm "
                                           << robot.name()
@@ -64,8 +62,9 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
   for (int k = 0; k < world_->spec().physics.control_period_ticks; ++k) world_->Step();
 }
 
-ObservationKeys LocalEpisode::Keys(const ObservationKeys* previous) const {
-  return ObserveKeys(*world_, previous);
+client::ObservationValues LocalEpisode::ObserveValues(
+    const client::ObservationValues* previous) const {
+  return rollout::ObserveValues(*world_, previous);
 }
 
 double LocalEpisode::gripper_open_m(int arm) const {

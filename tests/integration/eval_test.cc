@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "process.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
 #include "sail/dataset/dataset.h"
@@ -23,7 +24,6 @@
 #include "sail/protocol/dds.h"
 #include "sail/protocol/topics.h"
 #include "sail/rollout/demos.h"
-#include "sail/rollout/policy_rollout.h"
 
 namespace sail {
 namespace {

@@ -10,17 +10,17 @@
 #include <optional>
 
 #include "../rollout/demo_oracle.h"
+#include "sail/client/dds_episode.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
-#include "sail/rollout/dds_episode.h"
 #include "sail/rollout/demos.h"
-#include "sail/rollout/policy_rollout.h"
 #include "server_fixture.h"
 
 namespace sail {
 namespace {
 
+using client::PolicyRolloutResult;
 using rollout::DemoOracle;
-using rollout::PolicyRolloutResult;
 
 // Lift, and a demo of seed 4 in process for the stand-in policy.
 class PolicyOverDds : public testing::ServerProcessTest {
@@ -47,18 +47,18 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
   const dataset::Demo& demo = this->demo();
   ASSERT_TRUE(demo.success);
   const policy::PolicyLayout layout = rollout::WorldLayout(local_.world(), config_, "lift");
-  rollout::PolicyRolloutOptions o;
+  client::PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
   o.inference_delay_s = 0.1;
   o.record = true;
 
   DemoOracle in_process(demo, layout, config_);
-  const PolicyRolloutResult a = rollout::RunPolicyEpisode(&local_, &in_process, 4, o);
+  const PolicyRolloutResult a = client::RunPolicyEpisode(&local_, &in_process, 4, o);
   ASSERT_TRUE(a.success);
 
-  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains());
+  client::DdsEpisode remote(*participant_, spec_, controller::TeleopGains());
   DemoOracle over_dds(demo, layout, config_);
-  const PolicyRolloutResult b = rollout::RunPolicyEpisode(&remote, &over_dds, 4, o);
+  const PolicyRolloutResult b = client::RunPolicyEpisode(&remote, &over_dds, 4, o);
   EXPECT_TRUE(b.success);
   // The server judges success after the tick that achieves it, the
   // in-process loop after the control period: at most one period apart.
@@ -78,7 +78,7 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
   // A second episode on the same client and server (reset, start, run)
   // repeats the first.
   DemoOracle again(demo, layout, config_);
-  const PolicyRolloutResult c = rollout::RunPolicyEpisode(&remote, &again, 4, o);
+  const PolicyRolloutResult c = client::RunPolicyEpisode(&remote, &again, 4, o);
   EXPECT_EQ(c.success, b.success);
   EXPECT_EQ(c.time_s, b.time_s);
   EXPECT_EQ(c.inferences, b.inferences);
@@ -99,16 +99,16 @@ TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
   ASSERT_TRUE(demo().success);
   DemoOracle slow(demo(), rollout::WorldLayout(local_.world(), config_, "lift"), config_);
   slow.sleep_s = 0.35;
-  rollout::PolicyRolloutOptions o;
+  client::PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
   o.async_inference = true;
   o.record = true;
-  EXPECT_THROW(rollout::RunPolicyEpisode(&local_, &slow, 4, o), Error)
+  EXPECT_THROW(client::RunPolicyEpisode(&local_, &slow, 4, o), Error)
       << "in process the world waits; asynchronous inference is refused";
-  rollout::DdsEpisodeConfig dc;
+  client::DdsEpisodeConfig dc;
   dc.object_wait_s = 0.002;
-  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), dc);
-  const PolicyRolloutResult r = rollout::RunPolicyEpisode(&remote, &slow, 4, o);
+  client::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), dc);
+  const PolicyRolloutResult r = client::RunPolicyEpisode(&remote, &slow, 4, o);
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.inferences, 5);
   ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
@@ -130,9 +130,9 @@ TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
 
 TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
   participant_ = std::make_unique<protocol::Participant>(domain_);
-  rollout::DdsEpisodeConfig c;
+  client::DdsEpisodeConfig c;
   c.connect_timeout_s = 0.5;
-  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
+  client::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
   try {
     remote.Reset(1);
     FAIL() << "an episode started without a server";
@@ -145,11 +145,11 @@ TEST_F(PolicyOverDds, WithoutAServerTheClientSaysSo) {
 // once the server has gone.
 TEST_F(PolicyOverDds, AClientStopsWaitingOnceItsServerHasGone) {
   participant_ = std::make_unique<protocol::Participant>(domain_);
-  rollout::DdsEpisodeConfig c;
+  client::DdsEpisodeConfig c;
   c.connect_timeout_s = 60.0;
   int asked = 0;
   c.server_alive = [&asked] { return ++asked < 3; };
-  rollout::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
+  client::DdsEpisode remote(*participant_, spec_, controller::TeleopGains(), c);
   const auto start = std::chrono::steady_clock::now();
   EXPECT_THROW(remote.Reset(1), Error);
   EXPECT_EQ(asked, 3);

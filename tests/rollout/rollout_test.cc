@@ -6,11 +6,11 @@
 #include <cmath>
 
 #include "demo_oracle.h"
+#include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
 #include "sail/policy/observation_keys.h"
 #include "sail/rollout/demos.h"
-#include "sail/rollout/policy_rollout.h"
 
 namespace sail::rollout {
 namespace {
@@ -157,8 +157,14 @@ TEST(Replay, MismatchedDemoIsRefused) {
 }  // namespace
 }  // namespace sail::rollout
 
+// The policy runtime (client/policy_runtime.h) on episodes in this process.
 namespace sail::rollout {
 namespace {
+
+using client::ChunkRecord;
+using client::PolicyRolloutOptions;
+using client::PolicyRolloutResult;
+using client::RunPolicyEpisode;
 
 TEST(PolicyRollout, ExecutesChunksAtTheDemoRate) {
   LocalEpisode ep(World("lift"), controller::TeleopGains());

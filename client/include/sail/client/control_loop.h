@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/client/control_target.h"
 #include "sail/client/robot_interface.h"
 #include "sail/controller/gripper.h"
 #include "sail/controller/osc.h"
@@ -19,26 +20,8 @@ namespace sail::client {
 // The world-frame tool pose a state reports.
 Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& state);
 
-// What the arm should do at one instant, in the world frame.
-struct ControlTarget {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  controller::Vector6d twist = controller::Vector6d::Zero();  // feed-forward [v; w]
-  controller::GripperTarget gripper;
-};
-
-// The pose and twist of a world-frame target in the frame of a robot base at
-// `base` (world pose), as the controller works.
-controller::OscTarget ToBaseFrame(const Eigen::Isometry3d& base, const ControlTarget& target);
-
-// The one control step of every robot-side loop (ControlLoop, DdsEpisode,
-// LocalEpisode): the operational-space controller's torques that track
-// `target` (world frame) from the arm's joint state, for an arm whose base
-// is at `base` (world pose), with the target's gripper command, as the
-// command answering the state of `tick` measured at `stamp_s`.
-protocol::JointCommandMsg ControlStep(controller::OperationalSpaceController& osc,
-                                      const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rad,
-                                      const Eigen::VectorXd& qd_rad_s, const ControlTarget& target,
-                                      double dt_s, int64_t tick, double stamp_s);
+// An arm's command as the answer to the state of `tick` measured at `stamp_s`.
+protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s);
 
 // Where targets come from: a fixed pose, a trajectory or the SAIL runtime's scheduler.
 class TargetProvider {

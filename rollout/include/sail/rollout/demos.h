@@ -11,21 +11,28 @@
 
 #include "sail/dataset/dataset.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/policy.h"
 #include "sail/rollout/local_episode.h"
 
 namespace sail::rollout {
 
 // Demonstrations are sampled at 20 Hz (delta* = 50 ms), as in the paper.
-constexpr double kDemoPeriodS = 0.05;
+using client::kDemoPeriodS;
 
 // The action layout per arm (policy/action_encoding.h).
 using policy::kActionDimsPerArm;
 using policy::PackAction;
 using policy::UnpackPose;
 
-// One sample of every observation key of a world (robot_episode.h);
+// One sample of every observation of a world by key (client/robot_episode.h);
 // `previous` (may be null) keeps quaternion signs continuous.
-ObservationKeys ObserveKeys(const server::SimWorld& world, const ObservationKeys* previous);
+client::ObservationValues ObserveValues(const server::SimWorld& world,
+                                        const client::ObservationValues* previous);
+
+// The layout a world offers a policy trained with `config` (keys and their
+// dimensions from a live observation, 10 action values per arm).
+policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
+                                 const std::string& task);
 
 struct CollectOptions {
   std::vector<std::string> cameras;    // rendered at 20 Hz into obs/<camera>_image

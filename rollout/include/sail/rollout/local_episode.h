@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "sail/client/control_loop.h"
+#include "sail/client/robot_episode.h"
 #include "sail/controller/osc.h"
-#include "sail/rollout/robot_episode.h"
 #include "sail/server/sim_world.h"
 #include "sail/worlds/demonstrator.h"
 
 namespace sail::rollout {
 
-class LocalEpisode : public RobotEpisode {
+class LocalEpisode : public client::RobotEpisode {
  public:
   // Every arm gets an OSC with `gains`, its posture at the robot's initial
   // configuration. Throws sail::Error for worlds that cannot be built.
@@ -32,7 +32,7 @@ class LocalEpisode : public RobotEpisode {
 
   // What an operator sees now (tool poses, gripper widths, object poses).
   worlds::DemoObservation Observe() const override;
-  ObservationKeys Keys(const ObservationKeys* previous) const override;
+  client::ObservationValues ObserveValues(const client::ObservationValues* previous) const override;
 
   void set_gains(const controller::OscGains& gains) override;
   server::SimWorld& world() { return *world_; }
@@ -46,7 +46,7 @@ class LocalEpisode : public RobotEpisode {
   bool success() const override { return world_->status().success; }
   // Largest tracking error (position, m) seen since the reset, per arm.
   const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
-  const server::SimWorld* sim_world() const override { return world_.get(); }
+  bool in_process() const override { return true; }
 
  private:
   void BuildControllers();

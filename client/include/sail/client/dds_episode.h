@@ -15,13 +15,13 @@
 #include <vector>
 
 #include "sail/client/dds_robot.h"
+#include "sail/client/robot_episode.h"
 #include "sail/controller/osc.h"
 #include "sail/protocol/dds.h"
 #include "sail/robots/robot_model.h"
-#include "sail/rollout/robot_episode.h"
 #include "sail/worlds/world_spec.h"
 
-namespace sail::rollout {
+namespace sail::client {
 
 struct DdsEpisodeConfig {
   double connect_timeout_s = 10.0;  // for the server to appear
@@ -54,10 +54,10 @@ class DdsEpisode : public RobotEpisode {
   void Reset(uint64_t seed) override;
   void set_gains(const controller::OscGains& gains) override;
   // Answers the current state of every arm, then waits for the next one.
-  void Step(const std::vector<client::ControlTarget>& targets) override;
+  void Step(const std::vector<ControlTarget>& targets) override;
 
   worlds::DemoObservation Observe() const override;
-  ObservationKeys Keys(const ObservationKeys* previous) const override;
+  ObservationValues ObserveValues(const ObservationValues* previous) const override;
 
   std::string world_name() const override { return spec_.name; }
   int num_arms() const override { return static_cast<int>(robots_.size()); }
@@ -106,4 +106,4 @@ class DdsEpisode : public RobotEpisode {
   std::vector<double> max_error_m_;
 };
 
-}  // namespace sail::rollout
+}  // namespace sail::client

@@ -1,4 +1,5 @@
-// A learned policy driving an in-process episode in lockstep, run the way a
+// The policy runtime: a learned policy driving an episode (robot_episode.h:
+// in process, over DDS or on a real robot), run the way a
 // method of the paper runs it (client/method.h): DP and DP-Fast start each
 // chunk when it arrives and wait for the next one; SAIL schedules chunks
 // against their observation time, keeps executing the old plan while
@@ -19,14 +20,14 @@
 
 #include "sail/client/action_scheduler.h"
 #include "sail/client/method.h"
+#include "sail/client/robot_episode.h"
 #include "sail/common/latency.h"
 #include "sail/policy/policy.h"
-#include "sail/rollout/local_episode.h"
 
-namespace sail::rollout {
+namespace sail::client {
 
 struct PolicyRolloutOptions {
-  client::MethodSpec method = client::MethodByName("dp");
+  MethodSpec method = MethodByName("dp");
   double inference_delay_s = 0.0;  // modelled sensing-to-action delay, sim time
   // > 0: the paper's simulated delay instead (its appendix: "4 more actions
   // while inference is running"): a chunk arrives once the robot has
@@ -67,8 +68,8 @@ struct PolicyRolloutOptions {
   bool record = false;
   // Trials of one scenario: same world seed, other policy noise.
   uint64_t trial = 0;
-  // Called before every control step of an in-process episode (e.g. to film it).
-  std::function<void(const server::SimWorld&)> on_step;
+  // Called before every control step (e.g. to film an in-process episode).
+  std::function<void()> on_step;
   // Called after each inference with the observation time, the input, the
   // predicted chunk and the guidance weight used.
   std::function<void(double t_s, const policy::PolicyInput&, const policy::PolicyOutput&, double)>
@@ -102,7 +103,7 @@ struct PolicyRolloutResult {
   double mean_inference_s = 0.0;   // wall clock per Predict
   double mean_speed_factor = 1.0;  // time-average of the executed c_t
   double max_tracking_error_m = 0.0;
-  client::ScheduleStats schedule;
+  ScheduleStats schedule;
   // With options.record: tool positions of every arm (3 per arm) per control step.
   std::vector<double> t_s;
   std::vector<Eigen::VectorXd> tool_positions_m;
@@ -125,14 +126,16 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* episode, policy::Policy* poli
 // that must reach the executed actions: a planned delay of more than H_c
 // intervals at the fastest speed is refused). Throws sail::Error saying
 // what would do instead.
-void CheckRolloutOptions(const client::MethodSpec& method, const policy::PolicyConfig& config,
+void CheckRolloutOptions(const MethodSpec& method, const policy::PolicyConfig& config,
                          const PolicyRolloutOptions& options);
 
-// The layout a world offers a policy trained with `config` (keys and their
-// dimensions from a live observation, 10 action values per arm).
-policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
-                                 const std::string& task);
+// The layout an episode offers a policy trained with `config` (keys and
+// their dimensions from a live observation, 10 action values per arm).
 policy::PolicyLayout EpisodeLayout(const RobotEpisode& episode, const policy::PolicyConfig& config,
                                    const std::string& task);
+// The same from one observation of a world named `world` with `num_arms` arms.
+policy::PolicyLayout LayoutFromValues(const ObservationValues& values, const std::string& world,
+                                      int num_arms, const policy::PolicyConfig& config,
+                                      const std::string& task);
 
-}  // namespace sail::rollout
+}  // namespace sail::client

@@ -1,15 +1,15 @@
-#include "sail/rollout/robot_episode.h"
+#include "sail/client/robot_episode.h"
 
 #include <Eigen/Geometry>
 
 #include "sail/policy/observation_keys.h"
 
-namespace sail::rollout {
+namespace sail::client {
 
-ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
-                                    const std::vector<Eigen::Isometry3d>& object_poses,
-                                    const ObservationKeys* previous) {
-  ObservationKeys out;
+ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
+                                        const std::vector<Eigen::Isometry3d>& object_poses,
+                                        const ObservationValues* previous) {
+  ObservationValues out;
   std::vector<dataset::RowMatrix> eef;  // per arm, for object_rel_pos
   for (size_t i = 0; i < arms.size(); ++i) {
     const ArmReading& a = arms[i];
@@ -42,4 +42,4 @@ ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
   return out;
 }
 
-}  // namespace sail::rollout
+}  // namespace sail::client

@@ -1,4 +1,4 @@
-#include "sail/rollout/policy_rollout.h"
+#include "sail/client/policy_runtime.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,24 +12,24 @@
 #include "sail/policy/action_encoding.h"
 #include "sail/policy/bid.h"
 #include "sail/policy/waypoints.h"
-#include "sail/rollout/demos.h"
+#include "sail/worlds/demonstrator.h"
 
-namespace sail::rollout {
+namespace sail::client {
 namespace {
 
 constexpr double kEps = 1e-9;
 
 // The delay the schedule plans for before anything is measured: the
 // modelled one (a delay in actions, at c_fast) and the jitter's bound.
-double PlannedDelay(const PolicyRolloutOptions& o, const client::MethodSpec& m) {
-  const double modelled_s =
-      o.delay_actions > 0 ? o.delay_actions * client::IntervalFor(m.speed.c_fast, kDemoPeriodS, 0.0)
-                          : o.inference_delay_s;
+double PlannedDelay(const PolicyRolloutOptions& o, const MethodSpec& m) {
+  const double modelled_s = o.delay_actions > 0
+                                ? o.delay_actions * IntervalFor(m.speed.c_fast, kDemoPeriodS, 0.0)
+                                : o.inference_delay_s;
   return modelled_s + LatencyPlanningBound(o.inference_jitter);
 }
 
 // The policy's observation row: its keys, concatenated in layout order.
-Eigen::VectorXd ObservationRow(const ObservationKeys& keys, const policy::PolicyLayout& l) {
+Eigen::VectorXd ObservationRow(const ObservationValues& keys, const policy::PolicyLayout& l) {
   Eigen::VectorXd row(l.obs_dim);
   Eigen::Index at = 0;
   for (size_t k = 0; k < l.obs_keys.size(); ++k) {
@@ -67,11 +67,11 @@ class Runner {
         o_(o),
         m_(o.method),
         layout_(pi->layout()),
-        scheduler_(client::ScheduleConfig{ep->num_arms(), kDemoPeriodS, m_.placement, 0.25}) {
+        scheduler_(ScheduleConfig{ep->num_arms(), kDemoPeriodS, m_.placement, 0.25}) {
     const policy::PolicyConfig& c = pi->config();
     planned_delay_s_ = PlannedDelay(o, m_);
     delta_lb_s_ = m_.bound_interval
-                      ? client::IntervalLowerBound(planned_delay_s_, c.pred_horizon, c.cond_horizon)
+                      ? IntervalLowerBound(planned_delay_s_, c.pred_horizon, c.cond_horizon)
                       : 0.0;
     if (!o.inference_jitter.is_zero())
       jitter_ = std::make_unique<LatencySampler>(o.inference_jitter,
@@ -105,15 +105,15 @@ class Runner {
   double DelayOfActions(double t_obs_s) const;
   bool ReachedPoses() const { return layout_.action_source == "reached"; }
   double FirstInterval(double interval_s) const;
-  std::vector<client::ControlTarget> Targets(double now) const;
+  std::vector<ControlTarget> Targets(double now) const;
 
   RobotEpisode* ep_;
   policy::Policy* pi_;
   uint64_t seed_;
   const PolicyRolloutOptions& o_;
-  const client::MethodSpec& m_;
+  const MethodSpec& m_;
   const policy::PolicyLayout& layout_;
-  client::ActionScheduler scheduler_;
+  ActionScheduler scheduler_;
   double delta_lb_s_ = 0.0;
   double planned_delay_s_ = 0.0;  // the delay the schedule plans for
   std::unique_ptr<LatencySampler> jitter_;
@@ -133,7 +133,7 @@ class Runner {
   std::vector<double> open_m_;
 
   std::deque<std::pair<double, Eigen::VectorXd>> history_;  // (t, observation row), ~1 s
-  ObservationKeys previous_;
+  ObservationValues previous_;
   std::deque<InFlight> in_flight_;
   // BID: the last chunk as predicted (all H_p rows) and the time of each row.
   Eigen::MatrixXd bid_plan_;
@@ -147,7 +147,7 @@ class Runner {
 // One observation row per control step; the policy's T_o rows are picked
 // from them at the action interval in effect.
 void Runner::RecordObservation() {
-  ObservationKeys keys = ep_->Keys(previous_.empty() ? nullptr : &previous_);
+  ObservationValues keys = ep_->ObserveValues(previous_.empty() ? nullptr : &previous_);
   history_.emplace_back(ep_->time_s(), ObservationRow(keys, layout_));
   previous_ = std::move(keys);
   while (history_.size() > 2 && history_.front().first < ep_->time_s() - 2.0) history_.pop_front();
@@ -157,7 +157,7 @@ void Runner::RecordObservation() {
 // c * delta* apart in the robot's time.
 double Runner::HistoryInterval(double now) const {
   const bool slow = scheduler_.CriticalAt(now);
-  return client::IntervalFor(slow ? m_.speed.c_slow : m_.speed.c_fast, kDemoPeriodS, delta_lb_s_);
+  return IntervalFor(slow ? m_.speed.c_slow : m_.speed.c_fast, kDemoPeriodS, delta_lb_s_);
 }
 
 // A reached pose is where the robot was one interval after the observation
@@ -170,7 +170,7 @@ double Runner::FirstInterval(double interval_s) const { return ReachedPoses() ? 
 double Runner::DelayOfActions(double t_obs_s) const {
   int n = 0;
   double last_s = t_obs_s;
-  for (const client::ScheduledAction& a : scheduler_.plan()) {
+  for (const ScheduledAction& a : scheduler_.plan()) {
     if (a.chunk < 0 || a.t_s <= t_obs_s + kEps) continue;
     last_s = a.t_s;
     if (++n == o_.delay_actions) return last_s - t_obs_s;
@@ -182,7 +182,7 @@ bool Runner::ShouldObserve(double now) const {
   if (worker_.valid()) return false;  // one inference at a time
   if (call_ == 0) return true;
   // Diffusion Policy: the next chunk when this one is used up.
-  if (m_.placement == client::ChunkPlacement::kAtArrival)
+  if (m_.placement == ChunkPlacement::kAtArrival)
     return in_flight_.empty() && scheduler_.stats().chunks > 0 &&
            now >= scheduler_.plan_end_s() - kEps;
   // SAIL: on its schedule, also while earlier requests are still in flight.
@@ -206,13 +206,13 @@ void Runner::Request(double now) {
   // Guidance: the old plan's next H_c actions from where the new chunk's
   // action 0 falls, if the arms track their targets.
   const Eigen::MatrixXd condition = scheduler_.Upcoming(now + FirstInterval(step), hc);
-  std::vector<client::TrackingError> errors;
+  std::vector<TrackingError> errors;
   const worlds::DemoObservation seen = ep_->Observe();
   for (int i = 0; i < ep_->num_arms(); ++i)
-    errors.push_back(client::PoseError(scheduler_.Target(i, now).pose,
-                                       seen.arms[static_cast<size_t>(i)].tcp_pose));
+    errors.push_back(
+        PoseError(scheduler_.Target(i, now).pose, seen.arms[static_cast<size_t>(i)].tcp_pose));
   const bool have = scheduler_.stats().chunks > 0 && condition.rows() == hc;
-  const double w = client::GuidanceWeight(m_.guidance, errors, have);
+  const double w = GuidanceWeight(m_.guidance, errors, have);
 
   pending_.t_obs_s = now;
   pending_.guidance = w;
@@ -254,8 +254,7 @@ policy::BidOverlap Runner::BidOverlapAt(double now) const {
   policy::BidOverlap o;
   if (bid_plan_times_s_.empty()) return o;
   const int hp = pi_->config().pred_horizon;
-  const double t0 =
-      m_.placement == client::ChunkPlacement::kAtArrival ? now + o_.inference_delay_s : now;
+  const double t0 = m_.placement == ChunkPlacement::kAtArrival ? now + o_.inference_delay_s : now;
   const double step = HistoryInterval(now);
   o.planned.resize(hp, bid_plan_.cols());
   for (int i = 0; i < hp; ++i) {
@@ -295,8 +294,8 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
     measured_max_s_ = std::max(measured_max_s_, wall_s);
     planned_delay_s_ = PlannedDelay(o_, m_) + measured_max_s_;
     if (m_.bound_interval)
-      delta_lb_s_ = client::IntervalLowerBound(planned_delay_s_, pi_->config().pred_horizon,
-                                               pi_->config().cond_horizon);
+      delta_lb_s_ = IntervalLowerBound(planned_delay_s_, pi_->config().pred_horizon,
+                                       pi_->config().cond_horizon);
   }
   last_arrival_s_ = std::max(last_arrival_s_, (o_.async_inference ? now : p.t_obs_s) + delay_s);
   if (o_.async_inference) {
@@ -307,8 +306,8 @@ void Runner::Finish(double now, const policy::PolicyOutput& out) {
     measured_max_s_ = std::max(measured_max_s_, now - p.t_obs_s);
     planned_delay_s_ = PlannedDelay(o_, m_) + measured_max_s_;
     if (m_.bound_interval)
-      delta_lb_s_ = client::IntervalLowerBound(2 * planned_delay_s_, pi_->config().pred_horizon,
-                                               pi_->config().cond_horizon);
+      delta_lb_s_ = IntervalLowerBound(2 * planned_delay_s_, pi_->config().pred_horizon,
+                                       pi_->config().cond_horizon);
   }
   in_flight_.push_back(Prepare(p.t_obs_s, last_arrival_s_, out, p.guidance));
 }
@@ -348,22 +347,22 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   if (o_.record) f.predicted = f.actions;
   // DP executes the first action_steps intervals of a chunk, then waits
   // (commanded: action 0 is the target at the arrival, so one more row).
-  if (m_.placement == client::ChunkPlacement::kAtArrival)
+  if (m_.placement == ChunkPlacement::kAtArrival)
     f.actions.conservativeResize(
         std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + (ReachedPoses() ? 0 : 1)),
         Eigen::NoChange);
   const Eigen::Index n = f.actions.rows();
   const Eigen::VectorXd p =
       out.critical.size() >= n ? Eigen::VectorXd(out.critical.head(n)) : Eigen::VectorXd();
-  f.critical = client::CriticalFlags(m_.speed.source, f.actions, p, open_m_);
-  const Eigen::VectorXd speeds = client::SpeedFactors(m_.speed, f.critical);
-  f.intervals_s = client::IntervalsFor(speeds, kDemoPeriodS, delta_lb_s_);
+  f.critical = CriticalFlags(m_.speed.source, f.actions, p, open_m_);
+  const Eigen::VectorXd speeds = SpeedFactors(m_.speed, f.critical);
+  f.intervals_s = IntervalsFor(speeds, kDemoPeriodS, delta_lb_s_);
   // The interval ending at action 0 takes action 0's speed (IntervalsFor's rule).
-  f.first_interval_s = FirstInterval(client::IntervalFor(speeds[0], kDemoPeriodS, delta_lb_s_));
+  f.first_interval_s = FirstInterval(IntervalFor(speeds[0], kDemoPeriodS, delta_lb_s_));
   // BID: remember the whole prediction and when each row falls.
   if (m_.bid.samples >= 2) {
     bid_plan_ = out.actions;
-    bid_plan_times_s_.assign(1, m_.placement == client::ChunkPlacement::kAtArrival ? arrive : now);
+    bid_plan_times_s_.assign(1, m_.placement == ChunkPlacement::kAtArrival ? arrive : now);
     for (Eigen::Index j = 1; j < bid_plan_.rows(); ++j)
       bid_plan_times_s_.push_back(
           bid_plan_times_s_.back() +
@@ -376,20 +375,19 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   // actions lasts as long as this chunk's next ones.
   double plan_delay_s = planned_delay_s_;
   if (o_.delay_actions > 0) {
-    plan_delay_s -= o_.delay_actions * client::IntervalFor(m_.speed.c_fast, kDemoPeriodS, 0.0);
+    plan_delay_s -= o_.delay_actions * IntervalFor(m_.speed.c_fast, kDemoPeriodS, 0.0);
     for (int k = 0; k < o_.delay_actions; ++k)
       plan_delay_s += f.intervals_s[std::min<size_t>(static_cast<size_t>(m_.action_steps + k),
                                                      f.intervals_s.size() - 1)];
   }
-  next_obs_s_ =
-      client::NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
-                                  plan_delay_s, ep_->control_dt_s());
+  next_obs_s_ = NextObservationTime(now, f.intervals_s, m_.action_steps, pi_->config().cond_horizon,
+                                    plan_delay_s, ep_->control_dt_s());
   // When the next request is planned after this chunk lands, it is timed
   // from where the scheduler puts the chunk: a chunk shifted for time the
   // robot held, or for actions that ran at other intervals than its own,
   // would otherwise be observed again too early (requests piling up behind
   // a delay longer than planned) or too late.
-  if (m_.placement == client::ChunkPlacement::kLatencyAware && next_obs_s_ >= now + plan_delay_s) {
+  if (m_.placement == ChunkPlacement::kLatencyAware && next_obs_s_ >= now + plan_delay_s) {
     f.next_obs_delay_s = plan_delay_s;
     next_obs_s_ = std::numeric_limits<double>::infinity();
   }
@@ -412,9 +410,9 @@ void Runner::Place(const InFlight& f) {
     // The chunk's observation time as placed (its action 0 is due
     // first_interval_s after it).
     const double placed_obs_s = times.front() - f.first_interval_s;
-    next_obs_s_ = client::NextObservationTime(placed_obs_s, f.intervals_s, m_.action_steps,
-                                              pi_->config().cond_horizon, f.next_obs_delay_s,
-                                              ep_->control_dt_s());
+    next_obs_s_ =
+        NextObservationTime(placed_obs_s, f.intervals_s, m_.action_steps,
+                            pi_->config().cond_horizon, f.next_obs_delay_s, ep_->control_dt_s());
   }
   if (!o_.record) return;
   // The robot held from the previous plan's end until this arrival (DP
@@ -447,11 +445,11 @@ void Runner::ReceiveArrived(double now) {
   }
 }
 
-std::vector<client::ControlTarget> Runner::Targets(double now) const {
-  std::vector<client::ControlTarget> targets(static_cast<size_t>(ep_->num_arms()));
+std::vector<ControlTarget> Runner::Targets(double now) const {
+  std::vector<ControlTarget> targets(static_cast<size_t>(ep_->num_arms()));
   for (int i = 0; i < ep_->num_arms(); ++i) {
-    const client::ArmTarget a = scheduler_.Target(i, now);
-    client::ControlTarget& t = targets[static_cast<size_t>(i)];
+    const ArmTarget a = scheduler_.Target(i, now);
+    ControlTarget& t = targets[static_cast<size_t>(i)];
     t.pose = a.pose;
     if (m_.feed_forward) t.twist = a.twist;
     t.gripper.width_m = a.gripper_width_m;
@@ -489,7 +487,7 @@ PolicyRolloutResult Runner::Run() {
       result_.t_s.push_back(now);
       result_.tool_positions_m.push_back(std::move(p));
     }
-    if (o_.on_step && ep_->sim_world()) o_.on_step(*ep_->sim_world());
+    if (o_.on_step) o_.on_step();
     // Track the plan for one control period.
     ep_->Step(Targets(now));
   }
@@ -504,37 +502,17 @@ PolicyRolloutResult Runner::Run() {
   return result_;
 }
 
-policy::PolicyLayout LayoutFromKeys(const ObservationKeys& keys, const std::string& world,
-                                    int num_arms, const policy::PolicyConfig& config,
-                                    const std::string& task) {
-  policy::PolicyLayout l;
-  l.task = task;
-  l.world = world;
-  l.obs_keys = config.obs_keys;
-  for (const auto& k : config.obs_keys) {
-    const auto it = keys.find(k);
-    SAIL_THROW_UNLESS(it != keys.end(), "world '" << world << "' has no observation '" << k << "'");
-    l.obs_key_dims.push_back(static_cast<int>(it->second.size()));
-    l.obs_dim += static_cast<int>(it->second.size());
-  }
-  l.action_dim = kActionDimsPerArm * num_arms;
-  l.cameras = config.cameras;
-  l.action_source = config.action_source;
-  return l;
-}
-
 // Guidance conditions a chunk's first H_c actions on what the old plan holds
 // there (the paper's H_c actions executed during the delay). When the delay
 // spans more than H_c intervals, they are all past on arrival and the
 // executed actions follow unguided ones: refused, saying what would do.
-void CheckGuidanceReachesExecution(const client::MethodSpec& m, const policy::PolicyConfig& c,
+void CheckGuidanceReachesExecution(const MethodSpec& m, const policy::PolicyConfig& c,
                                    double planned_delay_s) {
-  if (m.guidance.weight <= 0 || m.placement != client::ChunkPlacement::kLatencyAware) return;
+  if (m.guidance.weight <= 0 || m.placement != ChunkPlacement::kLatencyAware) return;
   const double lb_s =
-      m.bound_interval ? client::IntervalLowerBound(planned_delay_s, c.pred_horizon, c.cond_horizon)
-                       : 0.0;
+      m.bound_interval ? IntervalLowerBound(planned_delay_s, c.pred_horizon, c.cond_horizon) : 0.0;
   const double c_min = std::min(m.speed.c_fast, m.speed.c_slow);
-  const double fastest_s = client::IntervalFor(c_min, kDemoPeriodS, lb_s);
+  const double fastest_s = IntervalFor(c_min, kDemoPeriodS, lb_s);
   const double spans = planned_delay_s / fastest_s;
   SAIL_THROW_UNLESS(
       spans <= c.cond_horizon + 1e-6,
@@ -552,7 +530,7 @@ void CheckGuidanceReachesExecution(const client::MethodSpec& m, const policy::Po
 
 }  // namespace
 
-void CheckRolloutOptions(const client::MethodSpec& m, const policy::PolicyConfig& c,
+void CheckRolloutOptions(const MethodSpec& m, const policy::PolicyConfig& c,
                          const PolicyRolloutOptions& o) {
   SAIL_THROW_UNLESS(o.delay_actions >= 0 && o.delay_actions < c.pred_horizon,
                     "policy rollout: a delay of " << o.delay_actions << " actions must be in [0, "
@@ -560,21 +538,34 @@ void CheckRolloutOptions(const client::MethodSpec& m, const policy::PolicyConfig
   CheckGuidanceReachesExecution(m, c, PlannedDelay(o, m));
 }
 
-policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::PolicyConfig& config,
-                                 const std::string& task) {
-  return LayoutFromKeys(ObserveKeys(world, nullptr), world.name(), world.num_robots(), config,
-                        task);
+policy::PolicyLayout LayoutFromValues(const ObservationValues& keys, const std::string& world,
+                                      int num_arms, const policy::PolicyConfig& config,
+                                      const std::string& task) {
+  policy::PolicyLayout l;
+  l.task = task;
+  l.world = world;
+  l.obs_keys = config.obs_keys;
+  for (const auto& k : config.obs_keys) {
+    const auto it = keys.find(k);
+    SAIL_THROW_UNLESS(it != keys.end(), "world '" << world << "' has no observation '" << k << "'");
+    l.obs_key_dims.push_back(static_cast<int>(it->second.size()));
+    l.obs_dim += static_cast<int>(it->second.size());
+  }
+  l.action_dim = policy::kActionDimsPerArm * num_arms;
+  l.cameras = config.cameras;
+  l.action_source = config.action_source;
+  return l;
 }
 
 policy::PolicyLayout EpisodeLayout(const RobotEpisode& episode, const policy::PolicyConfig& config,
                                    const std::string& task) {
-  return LayoutFromKeys(episode.Keys(nullptr), episode.world_name(), episode.num_arms(), config,
-                        task);
+  return LayoutFromValues(episode.ObserveValues(nullptr), episode.world_name(), episode.num_arms(),
+                          config, task);
 }
 
 PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint64_t seed,
                                      const PolicyRolloutOptions& o) {
-  const client::MethodSpec& m = o.method;
+  const MethodSpec& m = o.method;
   SAIL_THROW_UNLESS(
       m.action_steps >= 1 && o.inference_delay_s >= 0 && std::isfinite(o.inference_delay_s),
       "policy rollout: action steps must be >= 1 and the delay >= 0");
@@ -594,7 +585,7 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                                << m.bid.samples << " samples of " << m.action_source << " actions");
   if (o.bid_weak) policy::CheckLayoutMatches(o.bid_weak->layout(), pi->layout());
   CheckRolloutOptions(m, pi->config(), o);
-  SAIL_THROW_UNLESS(!o.async_inference || ep->sim_world() == nullptr,
+  SAIL_THROW_UNLESS(!o.async_inference || !ep->in_process(),
                     "policy rollout: asynchronous inference is for a real-time robot (a served "
                     "world with a real-time clock); in process the world waits for the policy");
   ep->Reset(seed);
@@ -604,4 +595,4 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
   return runner.Run();
 }
 
-}  // namespace sail::rollout
+}  // namespace sail::client

@@ -1,9 +1,12 @@
-// An episode as a policy runtime sees it, whichever side of the topic
+// An episode as the robot-side runtime sees it, whichever side of the topic
 // contract the robot is on: reset with a seed, observe, send one control
-// period of targets, ask whether the task is done. LocalEpisode steps a
-// SimWorld in this process; DdsEpisode drives a served world (or a real
-// robot bridge) over DDS. The runtime (policy_rollout.h) is written against
-// this interface only, so the same code runs in-process and as a client.
+// period of targets, ask whether the task is done. DdsEpisode drives a
+// served world (or a real robot speaking the same topics) over DDS;
+// rollout::LocalEpisode steps a SimWorld in this process. The policy runtime
+// (policy_runtime.h) is written against this interface only, so the same
+// code runs in process, as a client of the simulator and on a real robot: a
+// bridge to another robot implements this interface (docs/dds.md, "On a
+// real robot").
 #pragma once
 
 #include <cstdint>
@@ -13,20 +16,20 @@
 
 #include <Eigen/Core>
 
-#include "sail/client/control_loop.h"
+#include "sail/client/control_target.h"
 #include "sail/controller/osc.h"
 #include "sail/worlds/demonstrator.h"
 
-namespace sail::server {
-class SimWorld;
-}
+namespace sail::client {
 
-namespace sail::rollout {
+// The period of the demonstrations' actions (delta*, 20 Hz): what speed
+// factors scale and what policies were trained at.
+inline constexpr double kDemoPeriodS = 0.05;
 
-// One sample of every low-dimensional observation as datasets store it:
+// One sample of every low-dimensional observation, by the key datasets store it under:
 // robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
 // _joint_vel, and object (x y z qx qy qz qw per object).
-using ObservationKeys = std::map<std::string, Eigen::VectorXd>;
+using ObservationValues = std::map<std::string, Eigen::VectorXd>;
 
 // What one arm reports (world frame, SI).
 struct ArmReading {
@@ -35,11 +38,11 @@ struct ArmReading {
   Eigen::VectorXd q_rad, qd_rad_s;
 };
 
-// The observation keys of arm readings and object poses; `previous` (may be
+// The observation values of arm readings and object poses; `previous` (may be
 // null) keeps quaternion signs continuous from sample to sample.
-ObservationKeys MakeObservationKeys(const std::vector<ArmReading>& arms,
-                                    const std::vector<Eigen::Isometry3d>& object_poses,
-                                    const ObservationKeys* previous);
+ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
+                                        const std::vector<Eigen::Isometry3d>& object_poses,
+                                        const ObservationValues* previous);
 
 class RobotEpisode {
  public:
@@ -50,12 +53,12 @@ class RobotEpisode {
   virtual void set_gains(const controller::OscGains& gains) = 0;
   // One control period: arm i tracks targets[i] (world frame).
   // Precondition: one target per arm.
-  virtual void Step(const std::vector<client::ControlTarget>& targets) = 0;
+  virtual void Step(const std::vector<ControlTarget>& targets) = 0;
 
   // What an operator sees now (tool poses, gripper widths, object poses).
   virtual worlds::DemoObservation Observe() const = 0;
-  // The same as dataset keys (see MakeObservationKeys).
-  virtual ObservationKeys Keys(const ObservationKeys* previous) const = 0;
+  // The same by dataset key (see MakeObservationValues).
+  virtual ObservationValues ObserveValues(const ObservationValues* previous) const = 0;
 
   virtual std::string world_name() const = 0;
   virtual int num_arms() const = 0;
@@ -68,11 +71,12 @@ class RobotEpisode {
   virtual bool success() const = 0;
   // Largest position tracking error (m) since the reset, per arm.
   virtual const std::vector<double>& max_tracking_error_m() const = 0;
-  // The simulated world when it lives in this process (filming), else null.
-  virtual const server::SimWorld* sim_world() const { return nullptr; }
+  // True when the world steps in this process (it waits for the policy, so
+  // asynchronous inference is refused).
+  virtual bool in_process() const { return false; }
   // Told the wall-clock time of each policy inference, for an episode that
   // reports what its client experienced (over DDS).
   virtual void RecordInference(double /*wall_s*/) {}
 };
 
-}  // namespace sail::rollout
+}  // namespace sail::client

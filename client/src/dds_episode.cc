@@ -1,4 +1,4 @@
-#include "sail/rollout/dds_episode.h"
+#include "sail/client/dds_episode.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,11 +6,12 @@
 
 #include <Eigen/Geometry>
 
+#include "sail/client/control_loop.h"
 #include "sail/common/check.h"
 #include "sail/protocol/topics.h"
 #include "sail/robots/robot_description.h"
 
-namespace sail::rollout {
+namespace sail::client {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -38,7 +39,7 @@ struct DdsEpisode::Arm {
         base(spec.base_pose) {
     model.SetGravity(worlds::GravityInBase(world, spec));
   }
-  client::DdsRobot robot;
+  DdsRobot robot;
   robots::RobotDescription description;
   robots::RobotModel model;
   Eigen::Isometry3d base;
@@ -57,7 +58,7 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
       health_pub_(p, protocol::topics::ClientHealth(spec_.name), protocol::Qos::kLatched) {
   SAIL_THROW_UNLESS(!spec_.robots.empty(),
                     "dds episode: world '" << spec_.name << "' has no robot");
-  if (config_.client_name.empty()) config_.client_name = client::DefaultClientName();
+  if (config_.client_name.empty()) config_.client_name = DefaultClientName();
   for (const auto& r : spec_.robots) {
     robots_.push_back(std::make_unique<Arm>(p, spec_, r));
     robots_.back()->robot.set_tick_period_s(spec_.physics.dt_s);
@@ -183,7 +184,7 @@ void DdsEpisode::ReadObjects(int64_t tick) {
   ++late_objects_;
 }
 
-void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
+void DdsEpisode::Step(const std::vector<ControlTarget>& targets) {
   SAIL_THROW_UNLESS(
       targets.size() == robots_.size(),
       "dds episode: " << targets.size() << " targets for " << robots_.size() << " arm(s)");
@@ -191,10 +192,10 @@ void DdsEpisode::Step(const std::vector<client::ControlTarget>& targets) {
   const double dt = control_dt_s();
   for (size_t i = 0; i < robots_.size(); ++i) {
     Arm& a = *robots_[i];
-    const client::ControlTarget& t = targets[i];
-    a.robot.write(client::ControlStep(*a.osc, a.base, ToVector(a.state.q_rad),
-                                      ToVector(a.state.qd_rad_s), t, dt, a.state.tick,
-                                      a.state.stamp_s));
+    const ControlTarget& t = targets[i];
+    a.robot.write(ToJointCommand(
+        ControlStep(*a.osc, a.base, ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s), t, dt),
+        a.state.tick, a.state.stamp_s));
     const Eigen::Vector3d reached(a.state.ee_position_m[0], a.state.ee_position_m[1],
                                   a.state.ee_position_m[2]);
     max_error_m_[i] = std::max(max_error_m_[i], (t.pose.translation() - reached).norm());
@@ -225,8 +226,7 @@ void DdsEpisode::PublishHealth() {
 worlds::DemoObservation DdsEpisode::Observe() const {
   worlds::DemoObservation o;
   o.t_s = robots_.front()->state.stamp_s;
-  for (const auto& a : robots_)
-    o.arms.push_back({client::ToolPose(a->state), a->state.gripper_width_m});
+  for (const auto& a : robots_) o.arms.push_back({ToolPose(a->state), a->state.gripper_width_m});
   for (const auto& s : objects_.objects) {
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.translation() = Eigen::Vector3d(s.position_m[0], s.position_m[1], s.position_m[2]);
@@ -239,17 +239,17 @@ worlds::DemoObservation DdsEpisode::Observe() const {
   return o;
 }
 
-ObservationKeys DdsEpisode::Keys(const ObservationKeys* previous) const {
+ObservationValues DdsEpisode::ObserveValues(const ObservationValues* previous) const {
   const worlds::DemoObservation o = Observe();
   std::vector<ArmReading> arms;
   for (size_t i = 0; i < robots_.size(); ++i)
     arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
                     ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
-  return MakeObservationKeys(arms, o.object_poses, previous);
+  return MakeObservationValues(arms, o.object_poses, previous);
 }
 
 void DdsEpisode::Stop() {
   if (!done_) status_ = episode_.Stop();
 }
 
-}  // namespace sail::rollout
+}  // namespace sail::client
