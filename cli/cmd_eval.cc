@@ -20,6 +20,7 @@
 #include "sail/common/strings.h"
 #include "sail/eval/remote.h"
 #include "sail/eval/runner.h"
+#include "sail/protocol/dds.h"
 #include "sail/plot/line_plot.h"
 
 namespace sail::cli {
@@ -374,7 +375,7 @@ void AddWorkerChannelOptions(CLI::App* c, int* domain, std::string* dds_config,
                              std::string* security_dir, const std::string& domain_help) {
   c->add_option("--eval-domain", *domain, domain_help)
       ->capture_default_str()
-      ->check(CLI::Range(0, 232));
+      ->check(CLI::Range(0, protocol::kMaxDomainId));
   c->add_option("--eval-dds-config", *dds_config,
                 "Cyclone XML of the worker channel, e.g. protocol/config/cyclonedds-network.xml "
                 "with SAIL_DDS_INTERFACE set (default: $SAIL_DDS_CONFIG or loopback)");

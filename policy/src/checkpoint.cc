@@ -128,7 +128,7 @@ PolicyLayout JsonLayout(const json& j) {
   j.at("image_height_px").get_to(l.image_height_px);
   j.at("image_width_px").get_to(l.image_width_px);
   j.at("action_source").get_to(l.action_source);
-  // Optional: checkpoints before 2026-12-17 have none.
+  // Optional: checkpoints written before the levels were recorded have none.
   if (j.contains("gripper_levels_m")) j.at("gripper_levels_m").get_to(l.gripper_levels_m);
   return l;
 }

@@ -113,13 +113,22 @@ struct Traits<ClockMsg> {
   using C = sail_msgs_msg_dds__Clock_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__Clock__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const ClockMsg& m, Out* o) {
-    o->c = {Str(m.world), m.tick, m.sim_time_s, m.real_time_factor, m.late_ticks};
+    C& c = o->c;
+    c.world = Str(m.world);
+    c.tick = m.tick;
+    c.sim_time_s = m.sim_time_s;
+    c.real_time_factor = m.real_time_factor;
+    c.late_ticks = m.late_ticks;
   }
   static void FromC(const C& c, ClockMsg* m) {
-    *m = {Str(c.world), c.tick, c.sim_time_s, c.real_time_factor, c.late_ticks};
+    m->world = Str(c.world);
+    m->tick = c.tick;
+    m->sim_time_s = c.sim_time_s;
+    m->real_time_factor = c.real_time_factor;
+    m->late_ticks = c.late_ticks;
   }
 };
 
@@ -128,7 +137,7 @@ struct Traits<RobotStateMsg> {
   using C = sail_msgs_msg_dds__RobotState_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__RobotState__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const RobotStateMsg& m, Out* o) {
     C& c = o->c;
@@ -168,17 +177,18 @@ struct Traits<JointCommandMsg> {
   using C = sail_msgs_msg_dds__JointCommand_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__JointCommand__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const JointCommandMsg& m, Out* o) {
-    o->c = {Str(m.robot),
-            m.tick,
-            m.seq,
-            m.stamp_s,
-            View<dds_sequence_double>(m.tau_nm),
-            m.gripper_width_m,
-            m.gripper_speed_m_s,
-            m.gripper_force_n};
+    C& c = o->c;
+    c.robot = Str(m.robot);
+    c.tick = m.tick;
+    c.seq = m.seq;
+    c.stamp_s = m.stamp_s;
+    c.tau_nm = View<dds_sequence_double>(m.tau_nm);
+    c.gripper_width_m = m.gripper_width_m;
+    c.gripper_speed_m_s = m.gripper_speed_m_s;
+    c.gripper_force_n = m.gripper_force_n;
   }
   static void FromC(const C& c, JointCommandMsg* m) {
     m->robot = Str(c.robot);
@@ -197,7 +207,7 @@ struct Traits<ObjectStatesMsg> {
   using C = sail_msgs_msg_dds__ObjectStates_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__ObjectStates__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
     std::vector<sail_msgs_msg_dds__ObjectState_> objects;
   };
   static void ToC(const ObjectStatesMsg& m, Out* o) {
@@ -232,12 +242,19 @@ struct Traits<ImageMsg> {
   using C = sail_msgs_msg_dds__Image_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__Image__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const ImageMsg& m, Out* o) {
-    o->c = {Str(m.camera), m.episode,       m.tick,
-            m.stamp_s,     m.seq,           m.width,
-            m.height,      Str(m.encoding), View<dds_sequence_octet>(m.data)};
+    C& c = o->c;
+    c.camera = Str(m.camera);
+    c.episode = m.episode;
+    c.tick = m.tick;
+    c.stamp_s = m.stamp_s;
+    c.seq = m.seq;
+    c.width = m.width;
+    c.height = m.height;
+    c.encoding = Str(m.encoding);
+    c.data = View<dds_sequence_octet>(m.data);
   }
   static void FromC(const C& c, ImageMsg* m) {
     m->camera = Str(c.camera);
@@ -257,7 +274,7 @@ struct Traits<CameraInfoMsg> {
   using C = sail_msgs_msg_dds__CameraInfo_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__CameraInfo__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const CameraInfoMsg& m, Out* o) {
     C& c = o->c;
@@ -299,13 +316,17 @@ struct Traits<EpisodeControlMsg> {
   using C = sail_msgs_msg_dds__EpisodeControl_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EpisodeControl__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const EpisodeControlMsg& m, Out* o) {
-    o->c = {m.request_id, static_cast<uint8_t>(m.action), m.seed};
+    o->c.request_id = m.request_id;
+    o->c.action = static_cast<uint8_t>(m.action);
+    o->c.seed = m.seed;
   }
   static void FromC(const C& c, EpisodeControlMsg* m) {
-    *m = {c.request_id, static_cast<EpisodeAction>(c.action), c.seed};
+    m->request_id = c.request_id;
+    m->action = static_cast<EpisodeAction>(c.action);
+    m->seed = c.seed;
   }
 };
 
@@ -316,8 +337,13 @@ void StreamsToC(const std::vector<StreamHealthMsg>& in, std::vector<StreamHealth
   out->resize(in.size());
   for (size_t i = 0; i < in.size(); ++i) {
     const StreamHealthMsg& h = in[i];
-    (*out)[i] = {Str(h.stream),   h.latency_median_s, h.latency_p99_s,
-                 h.latency_max_s, h.samples,          h.dropped};
+    StreamHealthC& c = (*out)[i];
+    c.stream = Str(h.stream);
+    c.latency_median_s = h.latency_median_s;
+    c.latency_p99_s = h.latency_p99_s;
+    c.latency_max_s = h.latency_max_s;
+    c.samples = h.samples;
+    c.dropped = h.dropped;
   }
 }
 
@@ -325,8 +351,13 @@ void StreamsFromC(const StreamHealthSeq& in, std::vector<StreamHealthMsg>* out) 
   out->resize(in._length);
   for (uint32_t i = 0; i < in._length; ++i) {
     const StreamHealthC& h = in._buffer[i];
-    (*out)[i] = {Str(h.stream),   h.latency_median_s, h.latency_p99_s,
-                 h.latency_max_s, h.samples,          h.dropped};
+    StreamHealthMsg& m = (*out)[i];
+    m.stream = Str(h.stream);
+    m.latency_median_s = h.latency_median_s;
+    m.latency_p99_s = h.latency_p99_s;
+    m.latency_max_s = h.latency_max_s;
+    m.samples = h.samples;
+    m.dropped = h.dropped;
   }
 }
 
@@ -335,7 +366,7 @@ struct Traits<EpisodeStatusMsg> {
   using C = sail_msgs_msg_dds__EpisodeStatus_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EpisodeStatus__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
     std::vector<sail_msgs_msg_dds__RobotHealth_> robots;
     std::vector<StreamHealthC> streams;
   };
@@ -343,32 +374,33 @@ struct Traits<EpisodeStatusMsg> {
     o->robots.resize(m.robots.size());
     for (size_t i = 0; i < m.robots.size(); ++i) {
       const RobotHealthMsg& r = m.robots[i];
-      o->robots[i] = {Str(r.robot),
-                      r.safe_stop,
-                      Str(r.reason),
-                      r.commands_accepted,
-                      r.commands_rejected,
-                      r.torques_clamped,
-                      r.actuation_latency_median_s,
-                      r.actuation_latency_p99_s,
-                      r.actuation_latency_max_s,
-                      r.states_dropped,
-                      r.commands_dropped};
+      sail_msgs_msg_dds__RobotHealth_& h = o->robots[i];
+      h.robot = Str(r.robot);
+      h.safe_stop = r.safe_stop;
+      h.reason = Str(r.reason);
+      h.commands_accepted = r.commands_accepted;
+      h.commands_rejected = r.commands_rejected;
+      h.torques_clamped = r.torques_clamped;
+      h.actuation_latency_median_s = r.actuation_latency_median_s;
+      h.actuation_latency_p99_s = r.actuation_latency_p99_s;
+      h.actuation_latency_max_s = r.actuation_latency_max_s;
+      h.states_dropped = r.states_dropped;
+      h.commands_dropped = r.commands_dropped;
     }
-    o->c = {Str(m.world),
-            m.last_request_id,
-            static_cast<uint8_t>(m.state),
-            m.episode,
-            m.seed,
-            m.tick,
-            m.time_s,
-            m.t_max_s,
-            m.success,
-            Str(m.message),
-            View<dds_sequence_sail_msgs_msg_dds__RobotHealth_>(o->robots),
-            {}};
+    C& c = o->c;
+    c.world = Str(m.world);
+    c.last_request_id = m.last_request_id;
+    c.state = static_cast<uint8_t>(m.state);
+    c.episode = m.episode;
+    c.seed = m.seed;
+    c.tick = m.tick;
+    c.time_s = m.time_s;
+    c.t_max_s = m.t_max_s;
+    c.success = m.success;
+    c.message = Str(m.message);
+    c.robots = View<dds_sequence_sail_msgs_msg_dds__RobotHealth_>(o->robots);
     StreamsToC(m.streams, &o->streams);
-    o->c.streams = View<StreamHealthSeq>(o->streams);
+    c.streams = View<StreamHealthSeq>(o->streams);
   }
   static void FromC(const C& c, EpisodeStatusMsg* m) {
     m->world = Str(c.world);
@@ -384,17 +416,18 @@ struct Traits<EpisodeStatusMsg> {
     m->robots.resize(c.robots._length);
     for (uint32_t i = 0; i < c.robots._length; ++i) {
       const auto& r = c.robots._buffer[i];
-      m->robots[i] = {Str(r.robot),
-                      r.safe_stop,
-                      Str(r.reason),
-                      r.commands_accepted,
-                      r.commands_rejected,
-                      r.torques_clamped,
-                      r.actuation_latency_median_s,
-                      r.actuation_latency_p99_s,
-                      r.actuation_latency_max_s,
-                      r.states_dropped,
-                      r.commands_dropped};
+      RobotHealthMsg& h = m->robots[i];
+      h.robot = Str(r.robot);
+      h.safe_stop = r.safe_stop;
+      h.reason = Str(r.reason);
+      h.commands_accepted = r.commands_accepted;
+      h.commands_rejected = r.commands_rejected;
+      h.torques_clamped = r.torques_clamped;
+      h.actuation_latency_median_s = r.actuation_latency_median_s;
+      h.actuation_latency_p99_s = r.actuation_latency_p99_s;
+      h.actuation_latency_max_s = r.actuation_latency_max_s;
+      h.states_dropped = r.states_dropped;
+      h.commands_dropped = r.commands_dropped;
     }
     StreamsFromC(c.streams, &m->streams);
   }
@@ -405,12 +438,17 @@ struct Traits<ClientHealthMsg> {
   using C = sail_msgs_msg_dds__ClientHealth_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__ClientHealth__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
     std::vector<StreamHealthC> streams;
   };
   static void ToC(const ClientHealthMsg& m, Out* o) {
     StreamsToC(m.streams, &o->streams);
-    o->c = {Str(m.world), Str(m.client), m.episode, m.time_s, View<StreamHealthSeq>(o->streams)};
+    C& c = o->c;
+    c.world = Str(m.world);
+    c.client = Str(m.client);
+    c.episode = m.episode;
+    c.time_s = m.time_s;
+    c.streams = View<StreamHealthSeq>(o->streams);
   }
   static void FromC(const C& c, ClientHealthMsg* m) {
     m->world = Str(c.world);
@@ -426,13 +464,22 @@ struct Traits<EvalWorkerMsg> {
   using C = sail_msgs_msg_dds__EvalWorker_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalWorker__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const EvalWorkerMsg& m, Out* o) {
-    o->c = {Str(m.worker), Str(m.host), m.heartbeat, m.busy, m.jobs_done};
+    C& c = o->c;
+    c.worker = Str(m.worker);
+    c.host = Str(m.host);
+    c.heartbeat = m.heartbeat;
+    c.busy = m.busy;
+    c.jobs_done = m.jobs_done;
   }
   static void FromC(const C& c, EvalWorkerMsg* m) {
-    *m = {Str(c.worker), Str(c.host), c.heartbeat, c.busy, c.jobs_done};
+    m->worker = Str(c.worker);
+    m->host = Str(c.host);
+    m->heartbeat = c.heartbeat;
+    m->busy = c.busy;
+    m->jobs_done = c.jobs_done;
   }
 };
 
@@ -441,13 +488,20 @@ struct Traits<EvalJobMsg> {
   using C = sail_msgs_msg_dds__EvalJob_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalJob__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const EvalJobMsg& m, Out* o) {
-    o->c = {Str(m.worker), Str(m.coordinator), m.job_id, Str(m.spec_json)};
+    C& c = o->c;
+    c.worker = Str(m.worker);
+    c.coordinator = Str(m.coordinator);
+    c.job_id = m.job_id;
+    c.spec_json = Str(m.spec_json);
   }
   static void FromC(const C& c, EvalJobMsg* m) {
-    *m = {Str(c.worker), Str(c.coordinator), c.job_id, Str(c.spec_json)};
+    m->worker = Str(c.worker);
+    m->coordinator = Str(c.coordinator);
+    m->job_id = c.job_id;
+    m->spec_json = Str(c.spec_json);
   }
 };
 
@@ -456,19 +510,30 @@ struct Traits<EvalResultMsg> {
   using C = sail_msgs_msg_dds__EvalResult_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__EvalResult__desc; }
   struct Out {
-    C c;
+    C c{};  // zero until each field is set by name
   };
   static void ToC(const EvalResultMsg& m, Out* o) {
-    o->c = {Str(m.coordinator), Str(m.worker), m.job_id, m.ok, Str(m.record_json), Str(m.error)};
+    C& c = o->c;
+    c.coordinator = Str(m.coordinator);
+    c.worker = Str(m.worker);
+    c.job_id = m.job_id;
+    c.ok = m.ok;
+    c.record_json = Str(m.record_json);
+    c.error = Str(m.error);
   }
   static void FromC(const C& c, EvalResultMsg* m) {
-    *m = {Str(c.coordinator), Str(c.worker), c.job_id, c.ok, Str(c.record_json), Str(c.error)};
+    m->coordinator = Str(c.coordinator);
+    m->worker = Str(c.worker);
+    m->job_id = c.job_id;
+    m->ok = c.ok;
+    m->record_json = Str(c.record_json);
+    m->error = Str(c.error);
   }
 };
 
-// Sleeping on a waitset costs a wake-up of ~30 us per hop on these VMs; a
-// lockstep peer usually answers sooner. Poll the conditions for up to
-// `spin_s` first (DdsConfig::spin_wait_s).
+// Sleeping on a waitset costs a thread wake-up per hop, and a lockstep peer
+// usually answers sooner than that (docs/performance.md, DDS). Poll the
+// conditions for up to `spin_s` first (DdsConfig::spin_wait_s).
 bool SpinUntilTriggered(const dds_entity_t* conditions, size_t n, double spin_s, double timeout_s) {
   if (spin_s <= 0.0) return false;
   const auto start = std::chrono::steady_clock::now();
@@ -518,8 +583,9 @@ int DomainFromEnvironment(int fallback) {
   if (!env || !env[0]) return fallback;
   char* end = nullptr;
   const long d = std::strtol(env, &end, 10);
-  SAIL_THROW_UNLESS(end && *end == '\0' && d >= 0 && d <= 232,
-                    "SAIL_DDS_DOMAIN must be a DDS domain id in 0..232, got '" << env << "'");
+  SAIL_THROW_UNLESS(
+      end && *end == '\0' && d >= 0 && d <= kMaxDomainId,
+      "SAIL_DDS_DOMAIN must be a DDS domain id in 0.." << kMaxDomainId << ", got '" << env << "'");
   return static_cast<int>(d);
 }
 
@@ -567,8 +633,8 @@ QosPtr SecurityQos(const std::string& dir) {
 }  // namespace
 
 Participant::Participant(const DdsConfig& config) {
-  SAIL_THROW_UNLESS(config.domain_id >= 0 && config.domain_id <= 232,
-                    "DDS domain id must be in 0..232, got " << config.domain_id);
+  SAIL_THROW_UNLESS(config.domain_id >= 0 && config.domain_id <= kMaxDomainId,
+                    "DDS domain id must be in 0.." << kMaxDomainId << ", got " << config.domain_id);
   SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
                     "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
   SAIL_THROW_UNLESS(config.security_dir.empty() || config.domain_id <= kMaxSecuredDomainId,
@@ -829,6 +895,9 @@ SAIL_WIRE_FORM(EpisodeStatusMsg)
 SAIL_WIRE_FORM(ImageMsg)
 SAIL_WIRE_FORM(CameraInfoMsg)
 SAIL_WIRE_FORM(ClientHealthMsg)
+SAIL_WIRE_FORM(EvalWorkerMsg)
+SAIL_WIRE_FORM(EvalJobMsg)
+SAIL_WIRE_FORM(EvalResultMsg)
 #undef SAIL_WIRE_FORM
 
 template class Publisher<ClockMsg>;

@@ -112,10 +112,10 @@ class EnteredInOrder : public Condition {
       entered_s_[k] = inside_[k] ? 0.0 : kNever;
     }
   }
-  bool Update(const TaskView& now, double time_s) override {
+  bool Update(const TaskView& now, double since_reset_s) override {
     for (int k = 0; k < 2; ++k) {
       const bool in = Inside(Position(now, k == 0 ? first_ : second_), s_);
-      if (in && !inside_[k]) entered_s_[k] = time_s;
+      if (in && !inside_[k]) entered_s_[k] = since_reset_s;
       inside_[k] = in;
     }
     return inside_[0] && inside_[1] && entered_s_[0] < entered_s_[1] &&
@@ -155,13 +155,13 @@ class AllFor : public SuccessPredicate {
       : conditions_(std::move(conditions)), hold_s_(hold_s) {}
   void Reset(const TaskView& initial) override {
     for (auto& c : conditions_) c->Reset(initial);
-    time_s_ = held_s_ = 0.0;
+    since_reset_s_ = held_s_ = 0.0;
   }
-  bool Update(const TaskView& now, double dt_s) override {
-    time_s_ += dt_s;
+  bool Update(const TaskView& now, double tick_s) override {
+    since_reset_s_ += tick_s;
     bool all = !conditions_.empty();
-    for (auto& c : conditions_) all = c->Update(now, time_s_) && all;  // every one updates
-    held_s_ = all ? held_s_ + dt_s : 0.0;
+    for (auto& c : conditions_) all = c->Update(now, since_reset_s_) && all;  // every one updates
+    held_s_ = all ? held_s_ + tick_s : 0.0;
     return all && held_s_ + 1e-12 >= hold_s_;
   }
   bool needs_contacts() const override {
@@ -172,7 +172,7 @@ class AllFor : public SuccessPredicate {
 
  private:
   std::vector<std::unique_ptr<Condition>> conditions_;
-  double hold_s_, time_s_ = 0.0, held_s_ = 0.0;
+  double hold_s_, since_reset_s_ = 0.0, held_s_ = 0.0;
 };
 
 }  // namespace

@@ -435,8 +435,17 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(awe.guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("aggregated_actions").action_source, "aggregated");
   EXPECT_EQ(MethodByName("aggregated_actions").speed.c_fast, 1.0);
-  for (const std::string& n : MethodNames()) EXPECT_EQ(MethodByName(n).name, n);
-  EXPECT_THROW(MethodByName("dp_turbo"), Error);
+  for (const std::string& n : MethodNames()) {
+    EXPECT_EQ(MethodByName(n).name, n);
+    EXPECT_FALSE(MethodByName(n).summary.empty()) << n;
+  }
+  try {
+    MethodByName("dp_turbo");
+    ADD_FAILURE() << "an unknown method was accepted";
+  } catch (const Error& e) {
+    for (const std::string& n : MethodNames())
+      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+  }
   EXPECT_THROW(MethodByName("dp_fast", 0.0), Error);
 }
 

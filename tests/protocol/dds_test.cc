@@ -2,10 +2,12 @@
 #include "sail/protocol/dds.h"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
 
 #include <chrono>
 #include <thread>
+#include <tuple>
 
 #include "../test_domain.h"
 #include "sail/common/check.h"
@@ -134,6 +136,115 @@ TEST(WireForm, ACommandSurvivesSerializationFieldByField) {
   EXPECT_EQ(got.gripper_width_m, sent.gripper_width_m);
   EXPECT_EQ(got.gripper_speed_m_s, sent.gripper_speed_m_s);
   EXPECT_EQ(got.gripper_force_n, sent.gripper_force_n);
+}
+
+template <typename Msg>
+Msg ThroughTheWire(const Msg& m) {
+  const std::vector<uint8_t> bytes = SerializeSample(m);
+  return DeserializeSample<Msg>(bytes.data(), bytes.size());
+}
+
+// Every field of every type is filled by name on both sides: with a distinct
+// value in each, a field that went into another's place would show.
+TEST(WireForm, EveryFieldOfEveryTypeArrivesInItsOwnPlace) {
+  ClockMsg clock{"w", 11, 12.5, 13.5, 14};
+  const ClockMsg c = ThroughTheWire(clock);
+  EXPECT_EQ(c.world, "w");
+  EXPECT_EQ(c.tick, 11);
+  EXPECT_EQ(c.sim_time_s, 12.5);
+  EXPECT_EQ(c.real_time_factor, 13.5);
+  EXPECT_EQ(c.late_ticks, 14u);
+
+  EpisodeControlMsg control{21, EpisodeAction::kStop, 23};
+  const EpisodeControlMsg e = ThroughTheWire(control);
+  EXPECT_EQ(e.request_id, 21u);
+  EXPECT_EQ(e.action, EpisodeAction::kStop);
+  EXPECT_EQ(e.seed, 23u);
+
+  ImageMsg image;
+  image.camera = "cam";
+  image.episode = 31;
+  image.tick = 32;
+  image.stamp_s = 33.5;
+  image.seq = 34;
+  image.width = 35;
+  image.height = 36;
+  image.encoding = "jpeg";
+  image.data = {37, 38};
+  const ImageMsg i = ThroughTheWire(image);
+  EXPECT_EQ(std::make_tuple(i.camera, i.episode, i.tick, i.stamp_s, i.seq, i.width, i.height,
+                            i.encoding, i.data),
+            std::make_tuple(image.camera, image.episode, image.tick, image.stamp_s, image.seq,
+                            image.width, image.height, image.encoding, image.data));
+
+  EpisodeStatusMsg status;
+  status.world = "w";
+  status.last_request_id = 41;
+  status.state = EpisodeState::kTimedOut;
+  status.episode = 42;
+  status.seed = 43;
+  status.tick = 44;
+  status.time_s = 45.5;
+  status.t_max_s = 46.5;
+  status.success = true;
+  status.message = "m";
+  RobotHealthMsg h;
+  h.robot = "r";
+  h.safe_stop = true;
+  h.reason = "why";
+  h.commands_accepted = 51;
+  h.commands_rejected = 52;
+  h.torques_clamped = 53;
+  h.actuation_latency_median_s = 54.5;
+  h.actuation_latency_p99_s = 55.5;
+  h.actuation_latency_max_s = 56.5;
+  h.states_dropped = 57;
+  h.commands_dropped = 58;
+  status.robots = {h};
+  status.streams = {{"s", 61.5, 62.5, 63.5, 64, 65}};
+  const EpisodeStatusMsg st = ThroughTheWire(status);
+  EXPECT_EQ(std::make_tuple(st.world, st.last_request_id, st.state, st.episode, st.seed, st.tick,
+                            st.time_s, st.t_max_s, st.success, st.message),
+            std::make_tuple(status.world, status.last_request_id, status.state, status.episode,
+                            status.seed, status.tick, status.time_s, status.t_max_s, status.success,
+                            status.message));
+  ASSERT_EQ(st.robots.size(), 1u);
+  const RobotHealthMsg& g = st.robots[0];
+  EXPECT_EQ(
+      std::make_tuple(g.robot, g.safe_stop, g.reason, g.commands_accepted, g.commands_rejected,
+                      g.torques_clamped, g.actuation_latency_median_s, g.actuation_latency_p99_s,
+                      g.actuation_latency_max_s, g.states_dropped, g.commands_dropped),
+      std::make_tuple(h.robot, h.safe_stop, h.reason, h.commands_accepted, h.commands_rejected,
+                      h.torques_clamped, h.actuation_latency_median_s, h.actuation_latency_p99_s,
+                      h.actuation_latency_max_s, h.states_dropped, h.commands_dropped));
+  ASSERT_EQ(st.streams.size(), 1u);
+  const StreamHealthMsg& sh = st.streams[0];
+  EXPECT_EQ(std::make_tuple(sh.stream, sh.latency_median_s, sh.latency_p99_s, sh.latency_max_s,
+                            sh.samples, sh.dropped),
+            std::make_tuple(std::string("s"), 61.5, 62.5, 63.5, uint64_t{64}, uint64_t{65}));
+
+  ClientHealthMsg client{"w", "c", 71, 72.5, {{"s", 73.5, 74.5, 75.5, 76, 77}}};
+  const ClientHealthMsg ch = ThroughTheWire(client);
+  EXPECT_EQ(std::make_tuple(ch.world, ch.client, ch.episode, ch.time_s),
+            std::make_tuple(client.world, client.client, client.episode, client.time_s));
+  ASSERT_EQ(ch.streams.size(), 1u);
+  EXPECT_EQ(ch.streams[0].dropped, 77u);
+  EXPECT_EQ(ch.streams[0].latency_p99_s, 74.5);
+
+  EvalWorkerMsg worker{"wk", "host", 81, true, 83};
+  const EvalWorkerMsg w = ThroughTheWire(worker);
+  EXPECT_EQ(
+      std::make_tuple(w.worker, w.host, w.heartbeat, w.busy, w.jobs_done),
+      std::make_tuple(worker.worker, worker.host, worker.heartbeat, worker.busy, worker.jobs_done));
+  EvalJobMsg job{"wk", "co", 91, "{}"};
+  const EvalJobMsg j = ThroughTheWire(job);
+  EXPECT_EQ(std::make_tuple(j.worker, j.coordinator, j.job_id, j.spec_json),
+            std::make_tuple(job.worker, job.coordinator, job.job_id, job.spec_json));
+  EvalResultMsg result{"co", "wk", 101, true, "{\"a\":1}", "none"};
+  const EvalResultMsg r = ThroughTheWire(result);
+  EXPECT_EQ(std::make_tuple(r.coordinator, r.worker, r.job_id, r.ok, r.record_json, r.error),
+            std::make_tuple(result.coordinator, result.worker, result.job_id, result.ok,
+                            result.record_json, result.error));
 }
 
 // Every prefix of a valid sample is refused with the type's name: no length

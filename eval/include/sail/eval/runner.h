@@ -115,8 +115,8 @@ struct EvalProgress {
 
 // Runs what is missing from config.results_path on config.workers workers,
 // after checking the settings of the records already there
-// (MergeResultSettings; a results file without a settings file, from before
-// 2026-12-18, is taken as it is).
+// (MergeResultSettings; a results file without a settings file, written
+// before settings were recorded, is taken as it is).
 // `video_dir`, when set, gets one MP4 per (task, method) (VideoName): its
 // first scenario and trial, filmed from an in-process run of the same
 // episode (the world's first camera, 20 frames per second of sim time), and

@@ -29,8 +29,9 @@ struct PolicyLayout {
   int image_height_px = 0, image_width_px = 0;
   std::string action_source;
   // Per arm, the gripper widths the training demos command (GripperLevels),
-  // m; the runtime snaps predicted widths to them. Empty in checkpoints from
-  // before 2026-12-17: the runtime then snaps to open or closed.
+  // m; the runtime snaps predicted widths to them. Empty in checkpoints
+  // written before the levels were recorded: the runtime then snaps to open
+  // or closed.
   std::vector<std::vector<double>> gripper_levels_m;
 };
 

@@ -18,8 +18,9 @@ struct DdsConfig {
   // protocol/config/cyclonedds-loopback.xml (loopback only).
   std::string config_file;
   // Before sleeping on a waitset, poll for data for up to this long. A
-  // wake-up from a waitset costs ~30 us on these VMs, so the lockstep server
-  // (which has nothing else to do while it waits) polls 100 us. Clients keep
+  // wake-up from a waitset costs more than a lockstep peer takes to answer
+  // (docs/performance.md, DDS), so the lockstep server (which has nothing
+  // else to do while it waits) polls 100 us. Clients keep
   // 0: on a 2-core machine a second polling peer takes the core that the
   // other side's receive thread needs, and a policy needs it for inference.
   double spin_wait_s = 0.0;
@@ -32,12 +33,16 @@ struct DdsConfig {
   std::string security_dir;
 };
 
+// The highest DDS domain id: the RTPS port mapping (7400 + 250 * domain + ...)
+// leaves none above it in the 16-bit port range.
+constexpr int kMaxDomainId = 232;
+
 // The highest domain id a secured participant can use: Cyclone's
 // access-control plugin reads governance and permissions domain ids up to
 // 230 only.
 constexpr int kMaxSecuredDomainId = 230;
 
-// Reads SAIL_DDS_DOMAIN (0-232) from the environment; `fallback` otherwise.
+// Reads SAIL_DDS_DOMAIN (0..kMaxDomainId) from the environment; `fallback` otherwise.
 int DomainFromEnvironment(int fallback = 0);
 
 class Participant {

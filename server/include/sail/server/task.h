@@ -27,8 +27,9 @@ class Condition {
   virtual ~Condition() = default;
   // Called after reset with the initial object states.
   virtual void Reset(const TaskView& initial) { (void)initial; }
-  // Whether the condition holds now (`time_s` since the reset).
-  virtual bool Update(const TaskView& now, double time_s) = 0;
+  // Whether the condition holds in `now`, `since_reset_s` after the reset
+  // (the sim time of the view, not a step).
+  virtual bool Update(const TaskView& now, double since_reset_s) = 0;
   // Whether Update reads TaskView::touched_by_robot.
   virtual bool needs_contacts() const { return false; }
 };
@@ -38,8 +39,9 @@ class SuccessPredicate {
   virtual ~SuccessPredicate() = default;
   // Called after reset with the initial object states.
   virtual void Reset(const TaskView& initial) = 0;
-  // Called after every tick; returns true once the task is achieved.
-  virtual bool Update(const TaskView& now, double dt_s) = 0;
+  // Called after every tick of `tick_s` seconds that led to `now`; returns
+  // true once the task is achieved.
+  virtual bool Update(const TaskView& now, double tick_s) = 0;
   // Whether the views passed to Update must carry touched_by_robot.
   virtual bool needs_contacts() const { return false; }
 };
