@@ -20,8 +20,8 @@
 #include "sail/common/strings.h"
 #include "sail/eval/remote.h"
 #include "sail/eval/runner.h"
-#include "sail/protocol/dds.h"
 #include "sail/plot/line_plot.h"
+#include "sail/protocol/dds.h"
 
 namespace sail::cli {
 namespace {

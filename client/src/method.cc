@@ -14,6 +14,13 @@ MethodSpec Dp(double c) {
   return m;
 }
 
+// Diffusion Policy at demo speed trained on other action labels.
+MethodSpec Relabelled(const char* action_source) {
+  MethodSpec m = Dp(1.0);
+  m.action_source = action_source;
+  return m;
+}
+
 MethodSpec Sail(double c_fast) {
   MethodSpec m;
   m.action_source = "reached";
@@ -51,19 +58,11 @@ const MethodRow kMethods[] = {
     // or each action a waypoint ahead.
     {"awe",
      "AWE: Diffusion Policy trained on AWE waypoint labels, at demo speed, teleop controller",
-     [](double) {
-       MethodSpec m = Dp(1.0);
-       m.action_source = "awe";
-       return m;
-     }},
+     [](double) { return Relabelled("awe"); }},
     {"aggregated_actions",
      "Aggregated Actions: Diffusion Policy on merged delta poses, at demo speed, teleop "
      "controller",
-     [](double) {
-       MethodSpec m = Dp(1.0);
-       m.action_source = "aggregated";
-       return m;
-     }},
+     [](double) { return Relabelled("aggregated"); }},
     {"sail",
      "SAIL: reached poses, high-gain OSC with feed-forward, latency-aware scheduling, "
      "error-adaptive guidance, adaptive speed",
