@@ -24,10 +24,8 @@ include(cmake/SailDependencies.cmake)
 # SAIL_DATA_DIR environment variable overrides it.
 set(SAIL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH "Root of sail-sim's data files")
 
-# Dependency direction, bottom to top:
-#   common <- robots <- worlds <- controller <- server
-#   dataset <- policy <- client (the robot-side runtime; DDS only in sail_client)
-#   server + client <- rollout (the simulator in process) <- eval <- cli
+# Each folder depends only on the folders docs/dependencies.md lists for it
+# (generated from these targets, checked by a test).
 add_subdirectory(common)
 add_subdirectory(robots)
 add_subdirectory(worlds)
@@ -41,6 +39,7 @@ add_subdirectory(client)
 add_subdirectory(rollout)
 add_subdirectory(eval)
 add_subdirectory(cli)
+sail_write_dependency_graph("${CMAKE_BINARY_DIR}/dependencies.md")
 
 if(SAIL_BUILD_TESTS)
   enable_testing()

@@ -36,9 +36,12 @@ endif()
 
 # sail_add_library(name SOURCES ... DEPS ...): a project library whose public
 # headers live in <folder>/include/sail/<folder>/.
+include(${CMAKE_CURRENT_LIST_DIR}/SailDependencyGraph.cmake)
+
 function(sail_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE sail_warnings ${ARG_PRIVATE_DEPS})
+  sail_record_library(${name})
 endfunction()

@@ -22,3 +22,15 @@ add_subdirectory(eval)
 add_subdirectory(policy)
 add_subdirectory(cli)
 add_subdirectory(integration)
+
+# The checked-in dependency graph is the one the build generates, and the
+# README's layout table names every folder in it.
+add_test(NAME docs.dependency_graph_is_current
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/dependencies.md
+                 ${PROJECT_SOURCE_DIR}/docs/dependencies.md)
+add_test(NAME docs.readme_layout_names_every_folder
+         COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+                 -DGRAPH=${PROJECT_SOURCE_DIR}/docs/dependencies.md
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckReadmeLayout.cmake)
+set_tests_properties(docs.dependency_graph_is_current docs.readme_layout_names_every_folder
+                     PROPERTIES LABELS unit)
