@@ -13,7 +13,7 @@
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/rollout/demos.h"
-#include "sail/server/renderer.h"
+#include "sail/server/image_io.h"
 
 namespace sail::cli {
 namespace {

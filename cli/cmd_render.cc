@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "sail/common/check.h"
+#include "sail/server/image_io.h"
 #include "sail/server/renderer.h"
 
 namespace sail::cli {

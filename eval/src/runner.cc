@@ -26,7 +26,7 @@
 #include "sail/eval/remote.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/demos.h"
-#include "sail/server/renderer.h"
+#include "sail/server/image_io.h"
 #include "worker.h"
 
 namespace sail::eval {

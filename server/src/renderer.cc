@@ -11,9 +11,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <sstream>
 #include <tuple>
 #include <unordered_map>
@@ -616,6 +613,236 @@ struct Renderer::Impl {
     glBindVertexArray(0);
     return submitted;
   }
+
+  // ------------------------------------------------------------ building
+
+  // The shaders, for as many drawables per call as the driver's largest
+  // uniform block holds, and the texture array.
+  void CompilePrograms() {
+    // As many drawables per call as the driver's largest uniform block holds
+    // (llvmpipe: 64 KiB), at most 256.
+    GLint block_bytes = 0;
+    glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
+    max_drawables = std::clamp(block_bytes / static_cast<int>(kBlockBytesPerDrawable), 1, 256);
+    if (options.max_drawables_per_call > 0)
+      max_drawables = std::min(max_drawables, options.max_drawables_per_call);
+    program = Link(kVertexShader, kFragmentShader, max_drawables);
+    shadow_program = Link(kShadowVertexShader, kShadowFragmentShader, max_drawables);
+    textures = UploadTextureArray({WoodTexture(256), CheckerTexture(256)}, 256);
+  }
+
+  // One drawable per robot link, object, scenery body and the floor.
+  void BuildDrawables(const SimWorld& world) {
+    const worlds::WorldSpec& spec = world.spec();
+    // Robot links, objects, scenery, floor: nearer and smaller things first,
+    // so that the depth test rejects the pixels of what lies behind them
+    // before they are shaded.
+    for (int r = 0; r < world.num_robots(); ++r) {
+      const robots::Urdf& urdf = world.robot(r).urdf();
+      int link_index = 0;
+      for (const auto& [name, link] : urdf.model->links_) {
+        ++link_index;
+        Drawable d;
+        d.mesh = LinkMesh(urdf, *link);
+        if (d.mesh < 0) continue;
+        d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
+        d.source = Source::kRobotLink;
+        d.index = r;
+        d.link = name;
+        d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
+        drawables.push_back(d);
+      }
+    }
+    file_meshes.clear();  // merged into the links' meshes
+    for (int i = 0; i < world.num_objects(); ++i) {
+      Drawable d;
+      d.mesh = AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
+      d.source = Source::kObject;
+      d.index = i;
+      d.segment = static_cast<uint16_t>(100 + i);
+      d.texture = TextureFor(spec.objects[static_cast<size_t>(i)].texture);
+      drawables.push_back(d);
+    }
+    for (size_t i = 0; i < spec.scenery.size(); ++i) {
+      const auto& s = spec.scenery[i];
+      Drawable d;
+      d.mesh = AddMesh(ShapeRenderMesh(s.shape));
+      d.color = s.color_rgba.cast<float>();
+      d.texture = TextureFor(s.texture);
+      d.segment = static_cast<uint16_t>(1 + i);
+      d.local = s.pose;
+      drawables.push_back(d);
+    }
+    worlds::ShapeSpec floor;
+    floor.box_size_m = Eigen::Vector3d(8.0, 8.0, 0.01);
+    Drawable f;
+    f.mesh = AddMesh(ShapeRenderMesh(floor));
+    f.color = Eigen::Vector4f(0.42f, 0.43f, 0.45f, 1.0f);
+    f.local = Eigen::Isometry3d(Eigen::Translation3d(0, 0, spec.floor_z_m - 0.005));
+    f.casts_shadow = false;
+    drawables.push_back(f);
+  }
+
+  // The uniform buffer that carries every drawable's block.
+  void CreateDrawableBuffer() {
+    glGenBuffers(1, &ubo);
+    glBindBuffer(GL_UNIFORM_BUFFER, ubo);
+    glBufferData(
+        GL_UNIFORM_BUFFER,
+        static_cast<GLsizeiptr>(static_cast<size_t>(max_drawables) * kBlockBytesPerDrawable),
+        nullptr, GL_DYNAMIC_DRAW);
+  }
+
+  // The light's shadow map, sized for the largest camera.
+  void BuildShadowMap(const SimWorld& world) {
+    const worlds::WorldSpec& spec = world.spec();
+    // The light's shadow box centres on the objects and robots.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i = 0; i < world.num_objects(); ++i) sum += world.object_state(i).pose.translation();
+    for (const auto& r : spec.robots) sum += r.base_pose.translation();
+    scene_centre =
+        sum / std::max<size_t>(1, static_cast<size_t>(world.num_objects()) + spec.robots.size());
+
+    // Shadow map.
+    int largest = 0;
+    for (const auto& c : cameras) largest = std::max({largest, c.width_px, c.height_px});
+    shadow_size = std::clamp(largest, 128, 1024);
+    glGenTextures(1, &shadow_map);
+    glBindTexture(GL_TEXTURE_2D, shadow_map);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, shadow_size, shadow_size, 0,
+                 GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glGenFramebuffers(1, &shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_map, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    SAIL_THROW_UNLESS(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE,
+                      "renderer: shadow framebuffer is incomplete");
+  }
+
+  // ------------------------------------------------------------ passes
+
+  // The shadow map from the light (light: its view-projection).
+  void ShadowPass(const Matrix4f& light) {
+    // Shadow pass from the light, only when something moved since the last
+    // one: every camera of the same tick shares it.
+    const bool moved = shadow_data.size() != data.size() ||
+                       !std::equal(data.begin(), data.end(), shadow_data.begin(),
+                                   [](const DrawableData& a, const DrawableData& b) {
+                                     return a.model == b.model;
+                                   });
+    if (moved) {
+      glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+      glViewport(0, 0, shadow_size, shadow_size);
+      glClear(GL_DEPTH_BUFFER_BIT);
+      glEnable(GL_POLYGON_OFFSET_FILL);
+      glPolygonOffset(2.0f, 4.0f);
+      glUseProgram(shadow_program);
+      glUniformMatrix4fv(glGetUniformLocation(shadow_program, "u_light_view_proj"), 1, GL_FALSE,
+                         light.data());
+      PassView shadow_view;
+      shadow_view.perspective = false;
+      shadow_view.texels_per_m = shadow_size / (2.0 * shadow_half_m);
+      stats.shadow_triangles = DrawScene(shadow_program, shadow_view);
+      glDisable(GL_POLYGON_OFFSET_FILL);
+      shadow_data = data;
+    }
+    stats.shadow_reused = !moved;
+  }
+
+  // The camera's view into its target: colour, and segment ids when asked.
+  void CameraPass(const CameraModel& cam, const Matrix4f& light, RenderOutputs outputs) {
+    Target& t = TargetFor(cam.width_px, cam.height_px);
+    glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    glViewport(0, 0, cam.width_px, cam.height_px);
+    const GLfloat sky[] = {0.80f, 0.84f, 0.90f, 1.0f};
+    const GLuint none[] = {0, 0, 0, 0};
+    // Segment ids are written only when asked for: one target less to store.
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(outputs.segmentation ? 2 : 1, buffers);
+    glClearBufferfv(GL_COLOR, 0, sky);
+    if (outputs.segmentation) glClearBufferuiv(GL_COLOR, 1, none);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glUseProgram(program);
+    const Matrix4f view_proj = Projection(cam) * View(cam);
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_light_view_proj"), 1, GL_FALSE,
+                       light.data());
+    const Eigen::Vector3f light_direction = light_dir.normalized().cast<float>();
+    glUniform3fv(glGetUniformLocation(program, "u_light_dir"), 1, light_direction.data());
+    // A viewer at infinity along the optical axis (OpenGL's fixed-function
+    // default): one half vector per frame instead of two normalisations per
+    // pixel, an eighth of a small frame's cost in software.
+    const Eigen::Vector3f half =
+        (-light_direction - cam.pose.rotation().col(2).cast<float>()).normalized();
+    glUniform3fv(glGetUniformLocation(program, "u_half"), 1, half.data());
+    glUniform1i(glGetUniformLocation(program, "u_textures"), 0);
+    glUniform1i(glGetUniformLocation(program, "u_shadow"), 1);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, textures);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, shadow_map);
+    stats.camera_triangles = DrawScene(program, CameraPassView(cam));
+  }
+
+  // The camera's target into `out`, stamped `stamp_s`.
+  void ReadBack(const CameraModel& cam, double stamp_s, RenderOutputs outputs, CameraImage* out) {
+    // Read back what was asked for; rows flipped so that the top row is first.
+    const int w = cam.width_px, h = cam.height_px;
+    const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h), row = static_cast<size_t>(w);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    rgba.resize(n * 4);  // RGBA: Mesa's RGB read-back converts slowly
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    if (outputs.segmentation) {
+      segment.resize(n);
+      glReadBuffer(GL_COLOR_ATTACHMENT1);
+      glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, segment.data());
+    }
+    if (outputs.depth) {
+      depth.resize(n);
+      glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    }
+    SAIL_THROW_UNLESS(glGetError() == GL_NO_ERROR,
+                      "renderer: OpenGL error while rendering camera " << cam.name);
+    out->width_px = w;
+    out->height_px = h;
+    out->stamp_s = stamp_s;
+    out->rgb.resize(n * 3);
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* src = &rgba[static_cast<size_t>(h - 1 - y) * row * 4];
+      uint8_t* dst = &out->rgb[static_cast<size_t>(y) * row * 3];
+      for (size_t x = 0; x < row; ++x, src += 4, dst += 3) {
+        dst[0] = src[0];
+        dst[1] = src[1];
+        dst[2] = src[2];
+      }
+    }
+    out->segmentation.resize(outputs.segmentation ? n : 0);
+    if (outputs.segmentation)
+      for (int y = 0; y < h; ++y)
+        std::memcpy(&out->segmentation[static_cast<size_t>(y) * row],
+                    &segment[static_cast<size_t>(h - 1 - y) * row], row * sizeof(uint16_t));
+    out->depth_m.resize(outputs.depth ? n : 0);
+    if (outputs.depth) {
+      // Window depth d in [0, 1] -> metres along the optical axis:
+      // z = n f / (f - d (f - n)) for a perspective projection.
+      const double near = cam.near_m, far = cam.far_m;
+      for (int y = 0; y < h; ++y) {
+        const float* src = &depth[static_cast<size_t>(h - 1 - y) * row];
+        float* dst = &out->depth_m[static_cast<size_t>(y) * row];
+        for (size_t x = 0; x < row; ++x)
+          dst[x] = src[x] >= 1.0f ? static_cast<float>(far)
+                                  : static_cast<float>(near * far / (far - src[x] * (far - near)));
+      }
+    }
+  }
 };
 
 Renderer::Renderer(const SimWorld& world, RendererOptions options)
@@ -623,106 +850,16 @@ Renderer::Renderer(const SimWorld& world, RendererOptions options)
   Impl& m = *impl_;
   SAIL_THROW_UNLESS(options.lod_max_error_px >= 0.0,
                     "renderer: lod_max_error_px must be >= 0, got " << options.lod_max_error_px);
-  m.options = options;
-  // As many drawables per call as the driver's largest uniform block holds
-  // (llvmpipe: 64 KiB), at most 256.
-  GLint block_bytes = 0;
-  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
-  m.max_drawables = std::clamp(block_bytes / static_cast<int>(kBlockBytesPerDrawable), 1, 256);
   SAIL_THROW_UNLESS(
       options.max_drawables_per_call >= 0,
       "renderer: max_drawables_per_call must be >= 0, got " << options.max_drawables_per_call);
-  if (options.max_drawables_per_call > 0)
-    m.max_drawables = std::min(m.max_drawables, options.max_drawables_per_call);
-  m.program = Link(kVertexShader, kFragmentShader, m.max_drawables);
-  m.shadow_program = Link(kShadowVertexShader, kShadowFragmentShader, m.max_drawables);
-  m.textures = UploadTextureArray({WoodTexture(256), CheckerTexture(256)}, 256);
-  const worlds::WorldSpec& spec = world.spec();
-  m.cameras = spec.cameras;
-
-  // Robot links, objects, scenery, floor: nearer and smaller things first,
-  // so that the depth test rejects the pixels of what lies behind them
-  // before they are shaded.
-  for (int r = 0; r < world.num_robots(); ++r) {
-    const robots::Urdf& urdf = world.robot(r).urdf();
-    int link_index = 0;
-    for (const auto& [name, link] : urdf.model->links_) {
-      ++link_index;
-      Drawable d;
-      d.mesh = m.LinkMesh(urdf, *link);
-      if (d.mesh < 0) continue;
-      d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
-      d.source = Source::kRobotLink;
-      d.index = r;
-      d.link = name;
-      d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
-      m.drawables.push_back(d);
-    }
-  }
-  m.file_meshes.clear();  // merged into the links' meshes
-  for (int i = 0; i < world.num_objects(); ++i) {
-    Drawable d;
-    d.mesh = m.AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
-    d.source = Source::kObject;
-    d.index = i;
-    d.segment = static_cast<uint16_t>(100 + i);
-    d.texture = m.TextureFor(spec.objects[static_cast<size_t>(i)].texture);
-    m.drawables.push_back(d);
-  }
-  for (size_t i = 0; i < spec.scenery.size(); ++i) {
-    const auto& s = spec.scenery[i];
-    Drawable d;
-    d.mesh = m.AddMesh(ShapeRenderMesh(s.shape));
-    d.color = s.color_rgba.cast<float>();
-    d.texture = m.TextureFor(s.texture);
-    d.segment = static_cast<uint16_t>(1 + i);
-    d.local = s.pose;
-    m.drawables.push_back(d);
-  }
-  worlds::ShapeSpec floor;
-  floor.box_size_m = Eigen::Vector3d(8.0, 8.0, 0.01);
-  Drawable f;
-  f.mesh = m.AddMesh(ShapeRenderMesh(floor));
-  f.color = Eigen::Vector4f(0.42f, 0.43f, 0.45f, 1.0f);
-  f.local = Eigen::Isometry3d(Eigen::Translation3d(0, 0, spec.floor_z_m - 0.005));
-  f.casts_shadow = false;
-  m.drawables.push_back(f);
+  m.options = options;
+  m.cameras = world.spec().cameras;
+  m.CompilePrograms();
+  m.BuildDrawables(world);
   m.UploadScene();
-  glGenBuffers(1, &m.ubo);
-  glBindBuffer(GL_UNIFORM_BUFFER, m.ubo);
-  glBufferData(
-      GL_UNIFORM_BUFFER,
-      static_cast<GLsizeiptr>(static_cast<size_t>(m.max_drawables) * kBlockBytesPerDrawable),
-      nullptr, GL_DYNAMIC_DRAW);
-
-  // The light's shadow box centres on the objects and robots.
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int i = 0; i < world.num_objects(); ++i) sum += world.object_state(i).pose.translation();
-  for (const auto& r : spec.robots) sum += r.base_pose.translation();
-  m.scene_centre =
-      sum / std::max<size_t>(1, static_cast<size_t>(world.num_objects()) + spec.robots.size());
-
-  // Shadow map.
-  int largest = 0;
-  for (const auto& c : m.cameras) largest = std::max({largest, c.width_px, c.height_px});
-  m.shadow_size = std::clamp(largest, 128, 1024);
-  glGenTextures(1, &m.shadow_map);
-  glBindTexture(GL_TEXTURE_2D, m.shadow_map);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, m.shadow_size, m.shadow_size, 0,
-               GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glGenFramebuffers(1, &m.shadow_fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m.shadow_map, 0);
-  glDrawBuffer(GL_NONE);
-  glReadBuffer(GL_NONE);
-  SAIL_THROW_UNLESS(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE,
-                    "renderer: shadow framebuffer is incomplete");
+  m.CreateDrawableBuffer();
+  m.BuildShadowMap(world);
   glEnable(GL_DEPTH_TEST);
   // Back faces are never seen on closed meshes (open ones, such as cups, model
   // their inner walls): culling them halves the triangles set up per pass,
@@ -770,117 +907,13 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   const CameraModel cam = Camera(world, camera);
   const Matrix4f light = LightViewProjection(m.light_dir, m.scene_centre, m.shadow_half_m);
   m.stats = RenderStats{};
-
   // Every drawable's pose, colour and ids, uploaded once for both passes.
   m.UpdateData(world);
   if (m.drawables.size() <= static_cast<size_t>(m.max_drawables))
     m.UploadBlock(0, m.drawables.size());
-
-  // Shadow pass from the light, only when something moved since the last
-  // one: every camera of the same tick shares it.
-  const bool moved =
-      m.shadow_data.size() != m.data.size() ||
-      !std::equal(m.data.begin(), m.data.end(), m.shadow_data.begin(),
-                  [](const DrawableData& a, const DrawableData& b) { return a.model == b.model; });
-  if (moved) {
-    glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
-    glViewport(0, 0, m.shadow_size, m.shadow_size);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(2.0f, 4.0f);
-    glUseProgram(m.shadow_program);
-    glUniformMatrix4fv(glGetUniformLocation(m.shadow_program, "u_light_view_proj"), 1, GL_FALSE,
-                       light.data());
-    PassView shadow_view;
-    shadow_view.perspective = false;
-    shadow_view.texels_per_m = m.shadow_size / (2.0 * m.shadow_half_m);
-    m.stats.shadow_triangles = m.DrawScene(m.shadow_program, shadow_view);
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    m.shadow_data = m.data;
-  }
-  m.stats.shadow_reused = !moved;
-
-  // Camera pass.
-  Target& t = m.TargetFor(cam.width_px, cam.height_px);
-  glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
-  glViewport(0, 0, cam.width_px, cam.height_px);
-  const GLfloat sky[] = {0.80f, 0.84f, 0.90f, 1.0f};
-  const GLuint none[] = {0, 0, 0, 0};
-  // Segment ids are written only when asked for: one target less to store.
-  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glDrawBuffers(outputs.segmentation ? 2 : 1, buffers);
-  glClearBufferfv(GL_COLOR, 0, sky);
-  if (outputs.segmentation) glClearBufferuiv(GL_COLOR, 1, none);
-  glClear(GL_DEPTH_BUFFER_BIT);
-  glUseProgram(m.program);
-  const Matrix4f view_proj = Projection(cam) * View(cam);
-  glUniformMatrix4fv(glGetUniformLocation(m.program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  glUniformMatrix4fv(glGetUniformLocation(m.program, "u_light_view_proj"), 1, GL_FALSE,
-                     light.data());
-  const Eigen::Vector3f light_dir = m.light_dir.normalized().cast<float>();
-  glUniform3fv(glGetUniformLocation(m.program, "u_light_dir"), 1, light_dir.data());
-  // A viewer at infinity along the optical axis (OpenGL's fixed-function
-  // default): one half vector per frame instead of two normalisations per
-  // pixel, an eighth of a small frame's cost in software.
-  const Eigen::Vector3f half = (-light_dir - cam.pose.rotation().col(2).cast<float>()).normalized();
-  glUniform3fv(glGetUniformLocation(m.program, "u_half"), 1, half.data());
-  glUniform1i(glGetUniformLocation(m.program, "u_textures"), 0);
-  glUniform1i(glGetUniformLocation(m.program, "u_shadow"), 1);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D_ARRAY, m.textures);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, m.shadow_map);
-  m.stats.camera_triangles = m.DrawScene(m.program, CameraPassView(cam));
-
-  // Read back what was asked for; rows flipped so that the top row is first.
-  const int w = cam.width_px, h = cam.height_px;
-  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h), row = static_cast<size_t>(w);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadBuffer(GL_COLOR_ATTACHMENT0);
-  m.rgba.resize(n * 4);  // RGBA: Mesa's RGB read-back converts slowly
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, m.rgba.data());
-  if (outputs.segmentation) {
-    m.segment.resize(n);
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, m.segment.data());
-  }
-  if (outputs.depth) {
-    m.depth.resize(n);
-    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, m.depth.data());
-  }
-  SAIL_THROW_UNLESS(glGetError() == GL_NO_ERROR,
-                    "renderer: OpenGL error while rendering camera " << cam.name);
-  out->width_px = w;
-  out->height_px = h;
-  out->stamp_s = world.time_s();
-  out->rgb.resize(n * 3);
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* src = &m.rgba[static_cast<size_t>(h - 1 - y) * row * 4];
-    uint8_t* dst = &out->rgb[static_cast<size_t>(y) * row * 3];
-    for (size_t x = 0; x < row; ++x, src += 4, dst += 3) {
-      dst[0] = src[0];
-      dst[1] = src[1];
-      dst[2] = src[2];
-    }
-  }
-  out->segmentation.resize(outputs.segmentation ? n : 0);
-  if (outputs.segmentation)
-    for (int y = 0; y < h; ++y)
-      std::memcpy(&out->segmentation[static_cast<size_t>(y) * row],
-                  &m.segment[static_cast<size_t>(h - 1 - y) * row], row * sizeof(uint16_t));
-  out->depth_m.resize(outputs.depth ? n : 0);
-  if (outputs.depth) {
-    // Window depth d in [0, 1] -> metres along the optical axis:
-    // z = n f / (f - d (f - n)) for a perspective projection.
-    const double near = cam.near_m, far = cam.far_m;
-    for (int y = 0; y < h; ++y) {
-      const float* src = &m.depth[static_cast<size_t>(h - 1 - y) * row];
-      float* dst = &out->depth_m[static_cast<size_t>(y) * row];
-      for (size_t x = 0; x < row; ++x)
-        dst[x] = src[x] >= 1.0f ? static_cast<float>(far)
-                                : static_cast<float>(near * far / (far - src[x] * (far - near)));
-    }
-  }
+  m.ShadowPass(light);
+  m.CameraPass(cam, light, outputs);
+  m.ReadBack(cam, world.time_s(), outputs, out);
 }
 
 const RenderStats& Renderer::last_stats() const { return impl_->stats; }
@@ -922,146 +955,5 @@ void SetSoftwareRenderThreads(int threads) {
 
 size_t Renderer::triangles_per_frame() const { return impl_->triangles; }
 const std::string& Renderer::gl_description() const { return impl_->egl.description(); }
-
-struct VideoRecorder::Impl {
-  cv::VideoWriter writer;
-  int width = 0, height = 0;
-  cv::Mat bgr;
-};
-
-VideoRecorder::VideoRecorder(const std::string& path, int width_px, int height_px, double fps)
-    : impl_(std::make_unique<Impl>()) {
-  const bool mp4 = path.size() > 4 && path.substr(path.size() - 4) == ".mp4";
-  const int fourcc = mp4 ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
-                         : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  impl_->writer.open(path, fourcc, fps, cv::Size(width_px, height_px));
-  SAIL_THROW_UNLESS(impl_->writer.isOpened(), "cannot open video '" << path << "' for writing");
-  impl_->width = width_px;
-  impl_->height = height_px;
-}
-
-VideoRecorder::~VideoRecorder() { impl_->writer.release(); }
-
-void VideoRecorder::Add(const CameraImage& frame) {
-  SAIL_THROW_UNLESS(frame.width_px == impl_->width && frame.height_px == impl_->height,
-                    "video frame is " << frame.width_px << "x" << frame.height_px << ", the video "
-                                      << impl_->width << "x" << impl_->height);
-  cv::Mat rgb(frame.height_px, frame.width_px, CV_8UC3, const_cast<uint8_t*>(frame.rgb.data()));
-  cv::cvtColor(rgb, impl_->bgr, cv::COLOR_RGB2BGR);
-  impl_->writer.write(impl_->bgr);
-  ++frames_;
-}
-
-FilmStrip::FilmStrip(int tiles) : tiles_(tiles) {
-  SAIL_THROW_UNLESS(tiles >= 2, "a film strip needs at least 2 tiles, got " << tiles);
-}
-
-void FilmStrip::Add(const CameraImage& frame, double time_s) {
-  // The first frame fixes the size; time runs forward.
-  if (added_ == 0) {
-    width_px_ = frame.width_px;
-    height_px_ = frame.height_px;
-  }
-  SAIL_THROW_UNLESS(frame.width_px == width_px_ && frame.height_px == height_px_ &&
-                        frame.rgb.size() == static_cast<size_t>(width_px_) * height_px_ * 3,
-                    "film strip frame is " << frame.width_px << "x" << frame.height_px << " with "
-                                           << frame.rgb.size() << " RGB bytes, the strip "
-                                           << width_px_ << "x" << height_px_);
-  SAIL_THROW_UNLESS(std::isfinite(time_s) && (added_ == 0 || time_s >= newest_.time_s),
-                    "film strip frames must come in time order, got " << time_s << " s after "
-                                                                      << newest_.time_s << " s");
-  newest_ = {time_s, frame.rgb};
-  // Every stride-th frame is kept; when full, every other kept one goes.
-  if (added_ % stride_ == 0) {
-    kept_.push_back(newest_);
-    if (kept_.size() > static_cast<size_t>(4 * tiles_)) {
-      std::vector<Kept> half;
-      for (size_t i = 0; i < kept_.size(); i += 2) half.push_back(std::move(kept_[i]));
-      kept_ = std::move(half);
-      stride_ *= 2;
-    }
-  }
-  ++added_;
-}
-
-// The frames nearest to evenly spaced times from the first frame to the
-// newest (which is kept_'s last unless it fell between strides).
-std::vector<const FilmStrip::Kept*> FilmStrip::Picks() const {
-  std::vector<const Kept*> frames;
-  for (const Kept& k : kept_) frames.push_back(&k);
-  if (added_ > 0 && (added_ - 1) % stride_ != 0) frames.push_back(&newest_);
-  if (frames.size() <= static_cast<size_t>(tiles_)) return frames;
-  const double t0 = frames.front()->time_s, t1 = frames.back()->time_s;
-  std::vector<const Kept*> out;
-  size_t next = 0;  // picks are distinct and in order
-  for (int i = 0; i < tiles_; ++i) {
-    const double want = t0 + (t1 - t0) * i / (tiles_ - 1);
-    size_t best = next;
-    for (size_t j = next; j + (tiles_ - 1 - i) < frames.size(); ++j)
-      if (std::abs(frames[j]->time_s - want) < std::abs(frames[best]->time_s - want)) best = j;
-    out.push_back(frames[best]);
-    next = best + 1;
-  }
-  return out;
-}
-
-std::vector<double> FilmStrip::TileTimes() const {
-  std::vector<double> out;
-  for (const Kept* k : Picks()) out.push_back(k->time_s);
-  return out;
-}
-
-void FilmStrip::Write(const std::string& path) const {
-  SAIL_THROW_UNLESS(added_ > 0, "film strip '" << path << "' has no frames");
-  const std::vector<const Kept*> picks = Picks();
-  const int gap_px = 4, n = static_cast<int>(picks.size());
-  cv::Mat strip(height_px_, n * width_px_ + (n - 1) * gap_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double font_scale = std::max(0.35, height_px_ / 480.0);
-  for (int i = 0; i < n; ++i) {
-    const Kept& k = *picks[i];
-    cv::Mat rgb(height_px_, width_px_, CV_8UC3, const_cast<uint8_t*>(k.rgb.data()));
-    cv::Mat tile = strip(cv::Rect(i * (width_px_ + gap_px), 0, width_px_, height_px_));
-    cv::cvtColor(rgb, tile, cv::COLOR_RGB2BGR);
-    // The tile's sim time, white on a dark outline so it reads on any scene.
-    char label[32];
-    std::snprintf(label, sizeof label, "%.1f s", k.time_s);
-    const cv::Point at(6, static_cast<int>(6 + 22 * font_scale));
-    cv::putText(tile, label, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3,
-                cv::LINE_AA);
-    cv::putText(tile, label, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(255, 255, 255), 1,
-                cv::LINE_AA);
-  }
-  SAIL_THROW_UNLESS(cv::imwrite(path, strip, {cv::IMWRITE_JPEG_QUALITY, 85}),
-                    "cannot write film strip '" << path << "'");
-}
-
-void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out) {
-  SAIL_THROW_UNLESS(encoding == "jpeg" || encoding == "png",
-                    "image encoding must be rgb8, jpeg or png, got '" << encoding << "'");
-  cv::Mat rgb(image.height_px, image.width_px, CV_8UC3, const_cast<uint8_t*>(image.rgb.data())),
-      bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  const std::vector<int> params = encoding == "jpeg"
-                                      ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 90}
-                                      : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
-  SAIL_THROW_UNLESS(cv::imencode(encoding == "jpeg" ? ".jpg" : ".png", bgr, *out, params),
-                    "cannot encode " << encoding);
-}
-
-void WriteImage(const CameraImage& image, const std::string& path) {
-  cv::Mat rgb(image.height_px, image.width_px, CV_8UC3, const_cast<uint8_t*>(image.rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  SAIL_THROW_UNLESS(cv::imwrite(path, bgr), "cannot write image '" << path << "'");
-}
-
-void WriteDepthImage(const CameraImage& image, const std::string& path) {
-  cv::Mat mm(image.height_px, image.width_px, CV_16UC1);
-  for (int y = 0; y < image.height_px; ++y)
-    for (int x = 0; x < image.width_px; ++x)
-      mm.at<uint16_t>(y, x) = static_cast<uint16_t>(
-          std::min(65535.0, 1000.0 * image.depth_m[static_cast<size_t>(y * image.width_px + x)]));
-  SAIL_THROW_UNLESS(cv::imwrite(path, mm), "cannot write depth image '" << path << "'");
-}
 
 }  // namespace sail::server

@@ -8,6 +8,7 @@
 
 #include "sail/common/check.h"
 #include "sail/common/latency_stats.h"
+#include "sail/server/image_io.h"
 
 namespace sail::server {
 namespace {

@@ -3,6 +3,7 @@
 // camera moves with its link, and a golden image matches within a tolerance
 // that allows for rasteriser differences.
 #include "sail/server/renderer.h"
+#include "sail/server/image_io.h"
 
 #include <gtest/gtest.h>
 

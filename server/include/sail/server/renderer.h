@@ -19,6 +19,7 @@
 
 #include <Eigen/Geometry>
 
+#include "sail/server/camera_image.h"
 #include "sail/server/sim_world.h"
 
 namespace sail::server {
@@ -33,16 +34,6 @@ struct CameraModel {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // optical frame in the world
   // Continuous pixel coordinates of a world point (behind the camera: z < 0).
   Eigen::Vector3d Project(const Eigen::Vector3d& world_point) const;  // (u, v, depth along z)
-};
-
-// Segmentation ids: 0 background/floor, 1..S scenery, 100 + object index,
-// 1000 * (robot index + 1) + link index.
-struct CameraImage {
-  int width_px = 0, height_px = 0;
-  double stamp_s = 0.0;
-  std::vector<uint8_t> rgb;            // row-major, top row first, 3 bytes per pixel
-  std::vector<float> depth_m;          // metres along the optical axis; far_m where nothing was hit
-  std::vector<uint16_t> segmentation;  // empty when not requested
 };
 
 // Which images a render reads back besides RGB (each costs a read-back and a
@@ -117,62 +108,5 @@ int SuggestedSoftwareRenderThreads(const std::vector<worlds::CameraSpec>& camera
 int ParseSoftwareRenderThreads(const std::string& text,
                                const std::vector<worlds::CameraSpec>& cameras,
                                const std::string& what);
-
-// Appends frames to a video file (OpenCV; MJPG in .avi, mp4v in .mp4).
-class VideoRecorder {
- public:
-  // Throws sail::Error when the file cannot be opened for writing.
-  VideoRecorder(const std::string& path, int width_px, int height_px, double fps);
-  ~VideoRecorder();
-  void Add(const CameraImage& frame);  // frame must have the recorder's size
-  int frames() const { return frames_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  int frames_ = 0;
-};
-
-// A still of an episode for a person to glance at: `tiles` frames at
-// evenly spaced sim times from the first frame added to the last, side by
-// side, each labelled with its time. Keeps at most 4 * tiles + 1 frames and
-// the newest however long the episode (every other kept frame is dropped
-// when full), so filming a 40 s episode at 320x240 costs about 6 MB.
-class FilmStrip {
- public:
-  // Precondition: tiles >= 2. Throws sail::Error otherwise.
-  explicit FilmStrip(int tiles = 6);
-  // Frames must all have the first one's size and come in time order.
-  void Add(const CameraImage& frame, double time_s);
-  int tiles() const { return tiles_; }
-  // The sim times of the frames Write would tile (fewer than tiles() when
-  // fewer frames were added).
-  std::vector<double> TileTimes() const;
-  // Writes the strip (JPEG at quality 85, PNG, or what OpenCV infers from
-  // the name): tiles separated by 4 px, a time label in each. Throws
-  // sail::Error when no frame was added or the file cannot be written.
-  void Write(const std::string& path) const;
-
- private:
-  struct Kept {
-    double time_s;
-    std::vector<uint8_t> rgb;
-  };
-  std::vector<const Kept*> Picks() const;
-  int tiles_;
-  int width_px_ = 0, height_px_ = 0;
-  std::vector<Kept> kept_;  // every stride_-th frame added, oldest first
-  Kept newest_{0.0, {}};
-  long added_ = 0, stride_ = 1;
-};
-
-// Encodes an RGB image as "jpeg" or "png" bytes into `out` (OpenCV). Throws
-// sail::Error for other encodings.
-void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out);
-
-// Writes an RGB image as PNG (or any format OpenCV infers from the name).
-void WriteImage(const CameraImage& image, const std::string& path);
-// Depth as a 16-bit PNG in millimetres.
-void WriteDepthImage(const CameraImage& image, const std::string& path);
 
 }  // namespace sail::server
