@@ -19,8 +19,8 @@
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/eval/remote.h"
+#include "sail/eval/report.h"
 #include "sail/eval/runner.h"
-#include "sail/plot/line_plot.h"
 #include "sail/protocol/dds.h"
 
 namespace sail::cli {
@@ -115,172 +115,11 @@ EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
   WriteFile(o.out + "/table1.csv", tables.table1_csv);
   WriteFile(o.out + "/smoothness.md", tables.smoothness_md);
   if (!tables.ablation_md.empty()) WriteFile(o.out + "/ablation.md", tables.ablation_md);
-  std::ostringstream report;
-  char setup[320];
-  std::snprintf(setup, sizeof setup,
-                "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
-                "local worker(s)%s), ",
-                c.scenarios, c.trials,
-                c.transport == "dds" ? "server/client over DDS" : "in process", c.workers,
-                c.remote ? " and remote workers" : "");
-  std::string settings = setup;
-  if (c.protocol.delay_actions > 0) {
-    settings += "the " + c.protocol.name + " protocol (" + c.protocol.file +
-                "): the delay is the " + std::to_string(c.protocol.delay_actions) +
-                " actions the robot executes while inference runs, every method keeps "
-                "executing meanwhile, per task c (DP-Fast; SAIL's c_fast):";
-    for (const auto& t : c.tasks) {
-      const eval::TaskProtocol& p = c.protocol.tasks.at(t);
-      char line[160];
-      std::snprintf(line, sizeof line,
-                    " %s c %.2f, SAIL gains %s, CFG w %.1f, TEB %.3f m / %.3f rad;", t.c_str(),
-                    p.speed, p.sail_gains.c_str(), p.guidance_weight, p.teb_pos_m, p.teb_ori_rad);
-      settings += line;
-    }
-  } else {
-    char line[160];
-    std::snprintf(line, sizeof line,
-                  "modelled sensing-to-action delay %.0f ms, speed factor c = %.2f (DP-Fast; "
-                  "SAIL's c_fast).",
-                  o.delay_ms, c.speed);
-    settings += line;
-  }
-  if (!c.guidance.empty()) {
-    char line[160];
-    std::snprintf(
-        line, sizeof line,
-        " Guided methods with CFG weight %s, TEB %s m / %s rad (given on the command "
-        "line).",
-        c.guidance.weight >= 0 ? std::to_string(c.guidance.weight).c_str() : "as above",
-        c.guidance.teb_pos_m > 0 ? std::to_string(c.guidance.teb_pos_m).c_str() : "as above",
-        c.guidance.teb_ori_rad > 0 ? std::to_string(c.guidance.teb_ori_rad).c_str() : "as above");
-    settings += line;
-  }
-  report << "# " << title << "\n\n"
-         << settings << "\n\n## Table 1 (SR = successes/episodes)\n\n"
-         << tables.table1_md << "\nMean scripted demo length (SOD):";
-  for (const auto& [t, s] : demo_s) report << " " << t << " " << s << " s;";
-  report << "\n\n## Smoothness and runtime\n\n" << tables.smoothness_md;
-  if (!tables.ablation_md.empty())
-    report << "\n## Ablation (the paper's appendix layout)\n\n" << tables.ablation_md;
-  if (o.video) {
-    report << "\n## Videos (first scenario of each method, 20 fps of sim time)\n\n";
-    for (const auto& t : c.tasks)
-      for (const auto& m : c.methods) {
-        const std::string v = "videos/" + eval::VideoName(t, m);
-        if (!std::filesystem::exists(o.out + "/" + v)) continue;
-        report << "- [" << t << " " << m << "](" << v << ")\n";
-        const std::string still = "videos/" + eval::FilmStripName(t, m);
-        if (std::filesystem::exists(o.out + "/" + still))
-          report << "\n  ![" << t << " " << m << ", six instants of the episode](" << still
-                 << ")\n\n";
-      }
-  }
-  report << "\nRecords: results.jsonl (one line per episode; rerun to resume), the settings and "
-            "checkpoint digests they were recorded with in results.settings.json (a rerun with "
-            "others is refused).\n";
-  WriteFile(o.out + "/report.md", report.str());
+  WriteFile(o.out + "/report.md",
+            eval::EvalReport(title, c, o.delay_ms, tables, demo_s, o.out, o.video));
   std::printf("\n%s\n%s\nreport: %s/report.md\n", tables.table1_md.c_str(),
               tables.smoothness_md.c_str(), o.out.c_str());
   return {records, demo_s};
-}
-
-// The values of a --speeds, --delays-ms or --teb-pos-m list.
-std::vector<double> SweepValues(const std::string& list, const char* option,
-                                eval::Sweep::Setting setting) {
-  std::vector<double> out;
-  for (const auto& v : SplitList(list)) {
-    double x = 0.0;
-    try {
-      x = std::stod(v);
-    } catch (const std::exception&) {
-      SAIL_THROW(option << ": '" << v << "' is not a number");
-    }
-    switch (setting) {
-      case eval::Sweep::Setting::kSpeed:
-        SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": c must be in (0, 1], got " << v);
-        break;
-      case eval::Sweep::Setting::kDelay:
-        SAIL_THROW_UNLESS(x >= 0 && x <= 10000,
-                          option << ": a delay must be in [0, 10000] ms, got " << v);
-        break;
-      case eval::Sweep::Setting::kTebPos:
-        SAIL_THROW_UNLESS(x > 0 && x <= 1, option << ": a bound must be in (0, 1] m, got " << v);
-        break;
-    }
-    out.push_back(x);
-  }
-  SAIL_THROW_UNLESS(!out.empty(), option << " is empty");
-  return out;
-}
-
-// One plot per task: `metric` of every method against the swept setting.
-void PlotSweep(const eval::Sweep& sweep, const std::string& task, bool tpr,
-               const std::string& path) {
-  plot::LinePlot p;
-  const char* against = "sensing-to-action delay";
-  p.x_label = "modelled sensing-to-action delay (ms)";
-  if (sweep.setting == eval::Sweep::Setting::kSpeed) {
-    against = "speed factor";
-    p.x_label = "speed factor c (< 1 is faster)";
-  } else if (sweep.setting == eval::Sweep::Setting::kTebPos) {
-    against = "guidance's tracking-error bound";
-    p.x_label = "position tracking-error bound of guidance (m)";
-  }
-  p.title =
-      task + ": " + (tpr ? "throughput with regret" : "success rate") + " against the " + against;
-  p.y_label = tpr ? "TPR (1/s)" : "SR";
-  for (size_t i = 0; i < sweep.methods.size(); ++i) {
-    plot::Series s{
-        sweep.methods[i], sweep.values, {}, plot::SeriesColor(static_cast<int>(i)), true};
-    for (const eval::Summary& summary : sweep.summaries.at(task).at(sweep.methods[i]))
-      s.y.push_back(summary.episodes == 0 ? std::nan("")
-                    : tpr                 ? summary.tpr.value
-                          : static_cast<double>(summary.successes) / summary.episodes);
-    p.series.push_back(std::move(s));
-  }
-  plot::SavePlot(p, path);
-}
-
-// "speed" or "delay": the sweep's files are <name>_sweep.md and
-// SweepPlotName's.
-std::string SweepName(const eval::Sweep& sweep) {
-  switch (sweep.setting) {
-    case eval::Sweep::Setting::kSpeed:
-      return "speed";
-    case eval::Sweep::Setting::kTebPos:
-      return "teb";
-    case eval::Sweep::Setting::kDelay:
-      break;
-  }
-  return "delay";
-}
-
-// The SR or TPR plot of a task in a sweep's directory.
-std::string SweepPlotName(const eval::Sweep& sweep, const std::string& task, bool tpr) {
-  return std::string(tpr ? "tpr" : "sr") + "_vs_" + SweepName(sweep) + "_" + task + ".png";
-}
-
-// <out>/report.md of a sweep: its table, the SR and TPR plots per task and a
-// link to the report of each value that ran.
-void WriteSweepReport(const EvalOptions& o, const eval::Sweep& sweep, const std::string& title,
-                      const std::string& table, const std::vector<std::string>& value_dirs) {
-  const std::string against = sweep.setting == eval::Sweep::Setting::kSpeed ? "the speed factor c"
-                              : sweep.setting == eval::Sweep::Setting::kTebPos
-                                  ? "guidance's tracking-error bound"
-                                  : "the modelled delay";
-  std::ostringstream r;
-  r << "# " << title << ": " << SweepName(sweep) << " sweep\n\n" << table << "\n## Plots\n\n";
-  for (const auto& t : sweep.tasks)
-    r << "### " << t << "\n\n![" << t << ": TPR against " << against << "]("
-      << SweepPlotName(sweep, t, true) << ")\n![" << t << ": SR against " << against << "]("
-      << SweepPlotName(sweep, t, false) << ")\n\n";
-  r << "## Per value\n\nTables, smoothness and (at the first value) videos:";
-  for (size_t k = 0; k < value_dirs.size(); ++k)
-    if (std::filesystem::exists(o.out + "/" + value_dirs[k] + "/report.md"))
-      r << " [" << eval::SweepLabel(sweep, k) << "](" << value_dirs[k] << "/report.md)";
-  r << "\n";
-  WriteFile(o.out + "/report.md", r.str());
 }
 
 // --speeds / --delays-ms: one evaluation per value in <out>/c<c>/ or
@@ -293,13 +132,13 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
   sweep.setting = setting;
   switch (setting) {
     case eval::Sweep::Setting::kSpeed:
-      sweep.values = SweepValues(o.speeds, "--speeds", setting);
+      sweep.values = eval::SweepValues(o.speeds, "--speeds", setting);
       break;
     case eval::Sweep::Setting::kDelay:
-      sweep.values = SweepValues(o.delays_ms, "--delays-ms", setting);
+      sweep.values = eval::SweepValues(o.delays_ms, "--delays-ms", setting);
       break;
     case eval::Sweep::Setting::kTebPos:
-      sweep.values = SweepValues(o.teb_pos_m, "--teb-pos-m", setting);
+      sweep.values = eval::SweepValues(o.teb_pos_m, "--teb-pos-m", setting);
       break;
   }
   SAIL_THROW_UNLESS(
@@ -357,14 +196,14 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
                           : eval::SummaryOf(ran.records, t, m, ran.demo_s));
       }
   }
-  const std::string name = SweepName(sweep);
+  const std::string name = eval::SweepName(sweep);
   const std::string table = eval::SweepTable(sweep);
   WriteFile(o.out + "/" + name + "_sweep.md", "# " + title + ": " + name + " sweep\n\n" + table);
   for (const auto& t : sweep.tasks) {
-    PlotSweep(sweep, t, true, o.out + "/" + SweepPlotName(sweep, t, true));
-    PlotSweep(sweep, t, false, o.out + "/" + SweepPlotName(sweep, t, false));
+    eval::PlotSweep(sweep, t, true, o.out + "/" + eval::SweepPlotName(sweep, t, true));
+    eval::PlotSweep(sweep, t, false, o.out + "/" + eval::SweepPlotName(sweep, t, false));
   }
-  WriteSweepReport(o, sweep, title, table, value_dirs);
+  WriteFile(o.out + "/report.md", eval::SweepReport(sweep, title, table, value_dirs, o.out));
   std::printf("\n%s sweep (%s/report.md, %s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s",
               name.c_str(), o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }

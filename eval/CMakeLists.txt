@@ -6,5 +6,6 @@ sail_add_library(sail_metrics
   PUBLIC_DEPS sail_common Eigen3::Eigen
   PRIVATE_DEPS opencv_core)
 sail_add_library(sail_eval
-  SOURCES src/runner.cc src/tables.cc src/worker.cc src/remote.cc src/protocol.cc
-  PUBLIC_DEPS sail_metrics sail_rollout nlohmann_json::nlohmann_json)
+  SOURCES src/runner.cc src/tables.cc src/report.cc src/worker.cc src/remote.cc src/protocol.cc
+  PUBLIC_DEPS sail_metrics sail_rollout nlohmann_json::nlohmann_json
+  PRIVATE_DEPS sail_plot)

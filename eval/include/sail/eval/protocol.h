@@ -43,7 +43,7 @@ struct EvalProtocol {
   std::string name = "fixed-delay";
   std::string file;  // where it was loaded from (empty: built in)
   // > 0: the delay is this many actions of the robot's plan
-  // (rollout::PolicyRolloutOptions::delay_actions); 0: the evaluation's delay.
+  // (client::PolicyRolloutOptions::delay_actions); 0: the evaluation's delay.
   int delay_actions = 0;
   int action_steps = 8;  // actions executed per chunk before the next observation
   // Diffusion Policy and its relatives keep executing their plan while
