@@ -37,15 +37,6 @@ struct EvalOptions {
   bool video = true;
 };
 
-std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream f(path);
   SAIL_THROW_UNLESS(f << text, "cannot write " << path);

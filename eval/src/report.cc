@@ -6,22 +6,10 @@
 #include <sstream>
 
 #include "sail/common/check.h"
+#include "sail/common/strings.h"
 #include "sail/plot/line_plot.h"
 
 namespace sail::eval {
-namespace {
-
-std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-}  // namespace
-
 std::string SettingsText(const EvalConfig& c, double delay_ms) {
   char setup[320];
   std::snprintf(setup, sizeof setup,

@@ -12,5 +12,12 @@ TEST(Join, PutsTheSeparatorBetweenItemsOnly) {
   EXPECT_EQ(Join({"a", "", "c"}, ","), "a,,c") << "empty items keep their place";
 }
 
+TEST(SplitList, KeepsTheNonEmptyItemsInOrder) {
+  EXPECT_EQ(SplitList("dp,sail"), (std::vector<std::string>{"dp", "sail"}));
+  EXPECT_EQ(SplitList("a,,b,"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_TRUE(SplitList("").empty());
+  EXPECT_TRUE(SplitList(",").empty());
+}
+
 }  // namespace
 }  // namespace sail
