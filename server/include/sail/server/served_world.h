@@ -97,8 +97,9 @@ class ServedWorld {
 
   // One pass of the server loop. Between episodes: publish the current
   // states and wait up to idle_publish_period_s for control. In an episode:
-  // the phases below, advancing the world by one physics tick, unless the
-  // episode ended, was reset or `stop` was set while waiting for commands.
+  // the phases named at the top of this file, in that order, advancing the
+  // world by one physics tick, unless the episode was stopped, reset or
+  // ended, or `stop` was set, while it waited for commands.
   void Tick(const std::atomic<bool>& stop);
 
   const SimWorld& world() const;
