@@ -97,12 +97,102 @@ void CopyArray(const double (&in)[N], std::array<double, N>* out) {
 }
 
 template <size_t N>
-void CopyArray(const std::array<double, N>& in, double (&out)[N]) {
-  std::copy(in.begin(), in.end(), out);
+void CopyArray(const std::array<double, N>& in, double (*out)[N]) {
+  std::copy(in.begin(), in.end(), *out);
 }
 
 char* Str(const std::string& s) { return const_cast<char*>(s.c_str()); }
 std::string Str(const char* s) { return s ? s : ""; }
+
+// Each type's fields that are numbers, strings or fixed arrays, listed once
+// and copied by name in either direction (C++ message to C sample and back:
+// Str and CopyArray convert each way).
+template <typename From, typename To>
+void CopyClockFields(const From& f, To* t) {
+  t->world = Str(f.world);
+  t->tick = f.tick;
+  t->sim_time_s = f.sim_time_s;
+  t->real_time_factor = f.real_time_factor;
+  t->late_ticks = f.late_ticks;
+}
+
+template <typename From, typename To>
+void CopyObjectFields(const From& f, To* t) {
+  t->name = Str(f.name);
+  CopyArray(f.position_m, &t->position_m);
+  CopyArray(f.orientation_xyzw, &t->orientation_xyzw);
+  CopyArray(f.twist, &t->twist);
+}
+
+template <typename From, typename To>
+void CopyCameraInfoFields(const From& f, To* t) {
+  t->camera = Str(f.camera);
+  t->tick = f.tick;
+  t->stamp_s = f.stamp_s;
+  t->width = f.width;
+  t->height = f.height;
+  t->fx = f.fx;
+  t->fy = f.fy;
+  t->cx = f.cx;
+  t->cy = f.cy;
+  t->near_m = f.near_m;
+  t->far_m = f.far_m;
+  CopyArray(f.position_m, &t->position_m);
+  CopyArray(f.orientation_xyzw, &t->orientation_xyzw);
+  t->attached_to = Str(f.attached_to);
+}
+
+template <typename From, typename To>
+void CopyStreamHealthFields(const From& f, To* t) {
+  t->stream = Str(f.stream);
+  t->latency_median_s = f.latency_median_s;
+  t->latency_p99_s = f.latency_p99_s;
+  t->latency_max_s = f.latency_max_s;
+  t->samples = f.samples;
+  t->dropped = f.dropped;
+}
+
+template <typename From, typename To>
+void CopyRobotHealthFields(const From& f, To* t) {
+  t->robot = Str(f.robot);
+  t->safe_stop = f.safe_stop;
+  t->reason = Str(f.reason);
+  t->commands_accepted = f.commands_accepted;
+  t->commands_rejected = f.commands_rejected;
+  t->torques_clamped = f.torques_clamped;
+  t->actuation_latency_median_s = f.actuation_latency_median_s;
+  t->actuation_latency_p99_s = f.actuation_latency_p99_s;
+  t->actuation_latency_max_s = f.actuation_latency_max_s;
+  t->states_dropped = f.states_dropped;
+  t->commands_dropped = f.commands_dropped;
+}
+
+template <typename From, typename To>
+void CopyEvalWorkerFields(const From& f, To* t) {
+  t->worker = Str(f.worker);
+  t->host = Str(f.host);
+  t->heartbeat = f.heartbeat;
+  t->busy = f.busy;
+  t->jobs_done = f.jobs_done;
+}
+
+template <typename From, typename To>
+void CopyEvalJobFields(const From& f, To* t) {
+  t->worker = Str(f.worker);
+  t->coordinator = Str(f.coordinator);
+  t->job_id = f.job_id;
+  t->spec_json = Str(f.spec_json);
+}
+
+template <typename From, typename To>
+void CopyEvalResultFields(const From& f, To* t) {
+  t->coordinator = Str(f.coordinator);
+  t->worker = Str(f.worker);
+  t->job_id = f.job_id;
+  t->ok = f.ok;
+  t->record_json = Str(f.record_json);
+  t->error = Str(f.error);
+}
 
 // Per message type: the C type, its descriptor, and the two conversions.
 template <typename Msg>
@@ -115,21 +205,8 @@ struct Traits<ClockMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
   };
-  static void ToC(const ClockMsg& m, Out* o) {
-    C& c = o->c;
-    c.world = Str(m.world);
-    c.tick = m.tick;
-    c.sim_time_s = m.sim_time_s;
-    c.real_time_factor = m.real_time_factor;
-    c.late_ticks = m.late_ticks;
-  }
-  static void FromC(const C& c, ClockMsg* m) {
-    m->world = Str(c.world);
-    m->tick = c.tick;
-    m->sim_time_s = c.sim_time_s;
-    m->real_time_factor = c.real_time_factor;
-    m->late_ticks = c.late_ticks;
-  }
+  static void ToC(const ClockMsg& m, Out* o) { CopyClockFields(m, &o->c); }
+  static void FromC(const C& c, ClockMsg* m) { CopyClockFields(c, m); }
 };
 
 template <>
@@ -148,9 +225,9 @@ struct Traits<RobotStateMsg> {
     c.q_rad = View<dds_sequence_double>(m.q_rad);
     c.qd_rad_s = View<dds_sequence_double>(m.qd_rad_s);
     c.tau_nm = View<dds_sequence_double>(m.tau_nm);
-    CopyArray(m.ee_position_m, c.ee_position_m);
-    CopyArray(m.ee_orientation_xyzw, c.ee_orientation_xyzw);
-    CopyArray(m.ee_twist, c.ee_twist);
+    CopyArray(m.ee_position_m, &c.ee_position_m);
+    CopyArray(m.ee_orientation_xyzw, &c.ee_orientation_xyzw);
+    CopyArray(m.ee_twist, &c.ee_twist);
     c.gripper_width_m = m.gripper_width_m;
     c.gripper_setpoint_m = m.gripper_setpoint_m;
     c.safe_stop = m.safe_stop;
@@ -212,13 +289,7 @@ struct Traits<ObjectStatesMsg> {
   };
   static void ToC(const ObjectStatesMsg& m, Out* o) {
     o->objects.resize(m.objects.size());
-    for (size_t i = 0; i < m.objects.size(); ++i) {
-      auto& d = o->objects[i];
-      d.name = Str(m.objects[i].name);
-      CopyArray(m.objects[i].position_m, d.position_m);
-      CopyArray(m.objects[i].orientation_xyzw, d.orientation_xyzw);
-      CopyArray(m.objects[i].twist, d.twist);
-    }
+    for (size_t i = 0; i < m.objects.size(); ++i) CopyObjectFields(m.objects[i], &o->objects[i]);
     o->c.tick = m.tick;
     o->c.stamp_s = m.stamp_s;
     o->c.objects = View<dds_sequence_sail_msgs_msg_dds__ObjectState_>(o->objects);
@@ -227,13 +298,8 @@ struct Traits<ObjectStatesMsg> {
     m->tick = c.tick;
     m->stamp_s = c.stamp_s;
     m->objects.resize(c.objects._length);
-    for (uint32_t i = 0; i < c.objects._length; ++i) {
-      const auto& s = c.objects._buffer[i];
-      m->objects[i].name = Str(s.name);
-      CopyArray(s.position_m, &m->objects[i].position_m);
-      CopyArray(s.orientation_xyzw, &m->objects[i].orientation_xyzw);
-      CopyArray(s.twist, &m->objects[i].twist);
-    }
+    for (uint32_t i = 0; i < c.objects._length; ++i)
+      CopyObjectFields(c.objects._buffer[i], &m->objects[i]);
   }
 };
 
@@ -276,39 +342,8 @@ struct Traits<CameraInfoMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
   };
-  static void ToC(const CameraInfoMsg& m, Out* o) {
-    C& c = o->c;
-    c.camera = Str(m.camera);
-    c.tick = m.tick;
-    c.stamp_s = m.stamp_s;
-    c.width = m.width;
-    c.height = m.height;
-    c.fx = m.fx;
-    c.fy = m.fy;
-    c.cx = m.cx;
-    c.cy = m.cy;
-    c.near_m = m.near_m;
-    c.far_m = m.far_m;
-    CopyArray(m.position_m, c.position_m);
-    CopyArray(m.orientation_xyzw, c.orientation_xyzw);
-    c.attached_to = Str(m.attached_to);
-  }
-  static void FromC(const C& c, CameraInfoMsg* m) {
-    m->camera = Str(c.camera);
-    m->tick = c.tick;
-    m->stamp_s = c.stamp_s;
-    m->width = c.width;
-    m->height = c.height;
-    m->fx = c.fx;
-    m->fy = c.fy;
-    m->cx = c.cx;
-    m->cy = c.cy;
-    m->near_m = c.near_m;
-    m->far_m = c.far_m;
-    CopyArray(c.position_m, &m->position_m);
-    CopyArray(c.orientation_xyzw, &m->orientation_xyzw);
-    m->attached_to = Str(c.attached_to);
-  }
+  static void ToC(const CameraInfoMsg& m, Out* o) { CopyCameraInfoFields(m, &o->c); }
+  static void FromC(const C& c, CameraInfoMsg* m) { CopyCameraInfoFields(c, m); }
 };
 
 template <>
@@ -335,30 +370,12 @@ using StreamHealthSeq = dds_sequence_sail_msgs_msg_dds__StreamHealth_;
 
 void StreamsToC(const std::vector<StreamHealthMsg>& in, std::vector<StreamHealthC>* out) {
   out->resize(in.size());
-  for (size_t i = 0; i < in.size(); ++i) {
-    const StreamHealthMsg& h = in[i];
-    StreamHealthC& c = (*out)[i];
-    c.stream = Str(h.stream);
-    c.latency_median_s = h.latency_median_s;
-    c.latency_p99_s = h.latency_p99_s;
-    c.latency_max_s = h.latency_max_s;
-    c.samples = h.samples;
-    c.dropped = h.dropped;
-  }
+  for (size_t i = 0; i < in.size(); ++i) CopyStreamHealthFields(in[i], &(*out)[i]);
 }
 
 void StreamsFromC(const StreamHealthSeq& in, std::vector<StreamHealthMsg>* out) {
   out->resize(in._length);
-  for (uint32_t i = 0; i < in._length; ++i) {
-    const StreamHealthC& h = in._buffer[i];
-    StreamHealthMsg& m = (*out)[i];
-    m.stream = Str(h.stream);
-    m.latency_median_s = h.latency_median_s;
-    m.latency_p99_s = h.latency_p99_s;
-    m.latency_max_s = h.latency_max_s;
-    m.samples = h.samples;
-    m.dropped = h.dropped;
-  }
+  for (uint32_t i = 0; i < in._length; ++i) CopyStreamHealthFields(in._buffer[i], &(*out)[i]);
 }
 
 template <>
@@ -372,21 +389,7 @@ struct Traits<EpisodeStatusMsg> {
   };
   static void ToC(const EpisodeStatusMsg& m, Out* o) {
     o->robots.resize(m.robots.size());
-    for (size_t i = 0; i < m.robots.size(); ++i) {
-      const RobotHealthMsg& r = m.robots[i];
-      sail_msgs_msg_dds__RobotHealth_& h = o->robots[i];
-      h.robot = Str(r.robot);
-      h.safe_stop = r.safe_stop;
-      h.reason = Str(r.reason);
-      h.commands_accepted = r.commands_accepted;
-      h.commands_rejected = r.commands_rejected;
-      h.torques_clamped = r.torques_clamped;
-      h.actuation_latency_median_s = r.actuation_latency_median_s;
-      h.actuation_latency_p99_s = r.actuation_latency_p99_s;
-      h.actuation_latency_max_s = r.actuation_latency_max_s;
-      h.states_dropped = r.states_dropped;
-      h.commands_dropped = r.commands_dropped;
-    }
+    for (size_t i = 0; i < m.robots.size(); ++i) CopyRobotHealthFields(m.robots[i], &o->robots[i]);
     C& c = o->c;
     c.world = Str(m.world);
     c.last_request_id = m.last_request_id;
@@ -414,21 +417,8 @@ struct Traits<EpisodeStatusMsg> {
     m->success = c.success;
     m->message = Str(c.message);
     m->robots.resize(c.robots._length);
-    for (uint32_t i = 0; i < c.robots._length; ++i) {
-      const auto& r = c.robots._buffer[i];
-      RobotHealthMsg& h = m->robots[i];
-      h.robot = Str(r.robot);
-      h.safe_stop = r.safe_stop;
-      h.reason = Str(r.reason);
-      h.commands_accepted = r.commands_accepted;
-      h.commands_rejected = r.commands_rejected;
-      h.torques_clamped = r.torques_clamped;
-      h.actuation_latency_median_s = r.actuation_latency_median_s;
-      h.actuation_latency_p99_s = r.actuation_latency_p99_s;
-      h.actuation_latency_max_s = r.actuation_latency_max_s;
-      h.states_dropped = r.states_dropped;
-      h.commands_dropped = r.commands_dropped;
-    }
+    for (uint32_t i = 0; i < c.robots._length; ++i)
+      CopyRobotHealthFields(c.robots._buffer[i], &m->robots[i]);
     StreamsFromC(c.streams, &m->streams);
   }
 };
@@ -466,21 +456,8 @@ struct Traits<EvalWorkerMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
   };
-  static void ToC(const EvalWorkerMsg& m, Out* o) {
-    C& c = o->c;
-    c.worker = Str(m.worker);
-    c.host = Str(m.host);
-    c.heartbeat = m.heartbeat;
-    c.busy = m.busy;
-    c.jobs_done = m.jobs_done;
-  }
-  static void FromC(const C& c, EvalWorkerMsg* m) {
-    m->worker = Str(c.worker);
-    m->host = Str(c.host);
-    m->heartbeat = c.heartbeat;
-    m->busy = c.busy;
-    m->jobs_done = c.jobs_done;
-  }
+  static void ToC(const EvalWorkerMsg& m, Out* o) { CopyEvalWorkerFields(m, &o->c); }
+  static void FromC(const C& c, EvalWorkerMsg* m) { CopyEvalWorkerFields(c, m); }
 };
 
 template <>
@@ -490,19 +467,8 @@ struct Traits<EvalJobMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
   };
-  static void ToC(const EvalJobMsg& m, Out* o) {
-    C& c = o->c;
-    c.worker = Str(m.worker);
-    c.coordinator = Str(m.coordinator);
-    c.job_id = m.job_id;
-    c.spec_json = Str(m.spec_json);
-  }
-  static void FromC(const C& c, EvalJobMsg* m) {
-    m->worker = Str(c.worker);
-    m->coordinator = Str(c.coordinator);
-    m->job_id = c.job_id;
-    m->spec_json = Str(c.spec_json);
-  }
+  static void ToC(const EvalJobMsg& m, Out* o) { CopyEvalJobFields(m, &o->c); }
+  static void FromC(const C& c, EvalJobMsg* m) { CopyEvalJobFields(c, m); }
 };
 
 template <>
@@ -512,23 +478,8 @@ struct Traits<EvalResultMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
   };
-  static void ToC(const EvalResultMsg& m, Out* o) {
-    C& c = o->c;
-    c.coordinator = Str(m.coordinator);
-    c.worker = Str(m.worker);
-    c.job_id = m.job_id;
-    c.ok = m.ok;
-    c.record_json = Str(m.record_json);
-    c.error = Str(m.error);
-  }
-  static void FromC(const C& c, EvalResultMsg* m) {
-    m->coordinator = Str(c.coordinator);
-    m->worker = Str(c.worker);
-    m->job_id = c.job_id;
-    m->ok = c.ok;
-    m->record_json = Str(c.record_json);
-    m->error = Str(c.error);
-  }
+  static void ToC(const EvalResultMsg& m, Out* o) { CopyEvalResultFields(m, &o->c); }
+  static void FromC(const C& c, EvalResultMsg* m) { CopyEvalResultFields(c, m); }
 };
 
 // Sleeping on a waitset costs a thread wake-up per hop, and a lockstep peer
