@@ -15,13 +15,9 @@
 
 namespace sail::client {
 
-namespace {
-
 Eigen::VectorXd ToVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
-
-}  // namespace
 
 Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& s) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();

@@ -19,10 +19,6 @@ double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-Eigen::VectorXd ToVector(const std::vector<double>& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
-
 bool Ended(const protocol::EpisodeStatusMsg& s) {
   return s.state == protocol::EpisodeState::kSucceeded ||
          s.state == protocol::EpisodeState::kTimedOut;

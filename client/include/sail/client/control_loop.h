@@ -19,6 +19,8 @@ namespace sail::client {
 
 // The world-frame tool pose a state reports.
 Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& state);
+// A message's joint values (q_rad, qd_rad_s, tau_nm) as a vector.
+Eigen::VectorXd ToVector(const std::vector<double>& values);
 
 // An arm's command as the answer to the state of `tick` measured at `stamp_s`.
 protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s);
