@@ -218,23 +218,18 @@ struct ServedWorld::Impl {
     f.image.seq = c.seq;
     f.image.width = static_cast<uint32_t>(frame.width_px);
     f.image.height = static_cast<uint32_t>(frame.height_px);
+    if (config.publish_depth) {
+      // The same header as the image (its data not yet filled in).
+      f.depth = f.image;
+      f.depth.encoding = "32FC1";
+      f.depth.data.resize(frame.depth_m.size() * sizeof(float));
+      std::memcpy(f.depth.data.data(), frame.depth_m.data(), f.depth.data.size());
+    }
     f.image.encoding = config.image_encoding;
     if (config.image_encoding == "rgb8") {
       f.image.data = frame.rgb;
     } else {
       EncodeImage(frame, config.image_encoding, &f.image.data);
-    }
-    if (config.publish_depth) {
-      f.depth.camera = f.image.camera;
-      f.depth.episode = f.image.episode;
-      f.depth.tick = f.image.tick;
-      f.depth.stamp_s = f.image.stamp_s;
-      f.depth.seq = f.image.seq;
-      f.depth.width = f.image.width;
-      f.depth.height = f.image.height;
-      f.depth.encoding = "32FC1";
-      f.depth.data.resize(frame.depth_m.size() * sizeof(float));
-      std::memcpy(f.depth.data.data(), frame.depth_m.data(), f.depth.data.size());
     }
     f.info.camera = c.name;
     f.info.tick = world.tick();

@@ -3,14 +3,17 @@
 // steps; injected latency delays states and commands by what was drawn,
 // never shows a robot state older than one already shown, and follows the
 // episode seed; a robot whose commands stop is held by the watchdog; an
-// episode reset while a command is awaited is not stepped.
+// episode reset while a command is awaited is not stepped; rendered frames
+// carry their depth and camera info.
 #include "sail/server/served_world.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
 #include <deque>
 #include <functional>
+#include <tuple>
 
 #include "sail/common/check.h"
 
@@ -61,9 +64,19 @@ class FakeTopics final : public WorldTopics {
     c.gripper_width_m = 0.08;
     commands.push_back(c);
   }
-  void PublishFrame(int, const protocol::ImageMsg&, const protocol::ImageMsg*,
-                    const protocol::CameraInfoMsg&) override {
-    ADD_FAILURE() << "no camera renders in these tests";
+  // Frames published (image, depth when given), in order.
+  struct Frame {
+    int camera = 0;
+    protocol::ImageMsg image;
+    bool has_depth = false;
+    protocol::ImageMsg depth;
+    protocol::CameraInfoMsg info;
+  };
+  std::vector<Frame> frames;
+  void PublishFrame(int camera, const protocol::ImageMsg& image, const protocol::ImageMsg* depth,
+                    const protocol::CameraInfoMsg& info) override {
+    frames.push_back(
+        {camera, image, depth != nullptr, depth ? *depth : protocol::ImageMsg{}, info});
   }
   void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override {
     out->insert(out->end(), control.begin(), control.end());
@@ -245,6 +258,40 @@ TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {
   EXPECT_EQ(s.world.state(), EpisodeState::kIdle);
   EXPECT_EQ(s.topics.statuses.back().seed, 9u);
   EXPECT_EQ(s.stats.ticks.load(), 0);
+}
+
+// Rendering through the tick: every camera's first frame at tick 0, the
+// depth frame with the image's header, in metres, and the camera info.
+TEST(ServedWorld, ARenderedFrameComesWithItsDepthAndCameraInfo) {
+  RunnerConfig config;
+  config.render = true;
+  config.publish_depth = true;
+  Served s(config);
+  s.world.Tick(s.stop);
+  const worlds::WorldSpec spec = Lift();
+  ASSERT_EQ(s.topics.frames.size(), spec.cameras.size());
+  for (const FakeTopics::Frame& f : s.topics.frames) {
+    const worlds::CameraSpec& cam = spec.cameras.at(static_cast<size_t>(f.camera));
+    const size_t pixels = static_cast<size_t>(cam.width_px) * static_cast<size_t>(cam.height_px);
+    EXPECT_EQ(f.image.camera, cam.name);
+    EXPECT_EQ(f.image.tick, 0);
+    EXPECT_EQ(f.image.seq, 1u);
+    EXPECT_EQ(f.image.encoding, "rgb8");
+    EXPECT_EQ(f.image.data.size(), 3 * pixels);
+    ASSERT_TRUE(f.has_depth);
+    EXPECT_EQ(std::make_tuple(f.depth.camera, f.depth.episode, f.depth.tick, f.depth.stamp_s,
+                              f.depth.seq, f.depth.width, f.depth.height),
+              std::make_tuple(f.image.camera, f.image.episode, f.image.tick, f.image.stamp_s,
+                              f.image.seq, f.image.width, f.image.height));
+    EXPECT_EQ(f.depth.encoding, "32FC1");
+    ASSERT_EQ(f.depth.data.size(), 4 * pixels);
+    float centre_m = 0;
+    std::memcpy(&centre_m, f.depth.data.data() + 4 * (pixels / 2 + cam.width_px / 2), 4);
+    EXPECT_GT(centre_m, cam.near_m);
+    EXPECT_LE(centre_m, cam.far_m);
+    EXPECT_EQ(f.info.camera, cam.name);
+    EXPECT_EQ(f.info.width, static_cast<uint32_t>(cam.width_px));
+  }
 }
 
 TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
