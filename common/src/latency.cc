@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "sail/common/strings.h"
 #include "sail/common/yaml.h"
 
 namespace sail {
@@ -66,10 +67,7 @@ std::vector<double> LoadLatencyHistogram(const std::string& path) {
 LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream,
                              const std::string& base_dir) {
   LatencySpec s;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (item.empty()) continue;
+  for (const std::string& item : SplitList(text)) {
     const auto eq = item.find('=');
     SAIL_THROW_UNLESS(eq != std::string::npos,
                       "latency of stream '" << stream << "': '" << item << "' is not key=value");
