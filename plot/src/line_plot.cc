@@ -47,6 +47,8 @@ cv::Mat Draw(const LinePlot& p) {
     }
   }
   SAIL_THROW_UNLESS(std::isfinite(x0) && std::isfinite(y0), "plot '" << p.title << "': no points");
+  if (std::isfinite(p.x_min) && std::isfinite(p.x_max) && p.x_max > p.x_min)
+    x0 = p.x_min, x1 = p.x_max;
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
   if (!p.log_y && std::isfinite(p.y_min) && std::isfinite(p.y_max) && p.y_max > p.y_min)
     y0 = p.y_min, y1 = p.y_max;

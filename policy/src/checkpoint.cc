@@ -53,10 +53,15 @@ json ConfigJson(const PolicyConfig& c) {
           {"train_steps", c.train_steps},
           {"learning_rate", c.learning_rate},
           {"weight_decay", c.weight_decay},
+          {"adam_betas", c.adam_betas},
           {"warmup_steps", c.warmup_steps},
+          {"critical_loss_weight", c.critical_loss_weight},
           {"ema_power", c.ema_power},
+          {"ema_max_decay", c.ema_max_decay},
           {"val_fraction", c.val_fraction},
           {"val_every", c.val_every},
+          {"val_windows", c.val_windows},
+          {"log_every", c.log_every},
           {"checkpoint_every", c.checkpoint_every},
           {"seed", c.seed},
           {"threads", c.threads}};
@@ -96,6 +101,12 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("ema_power").get_to(c.ema_power);
   j.at("val_fraction").get_to(c.val_fraction);
   j.at("val_every").get_to(c.val_every);
+  // Checkpoints written before these were configurable: the values they were trained with.
+  c.adam_betas = j.value("adam_betas", c.adam_betas);
+  c.critical_loss_weight = j.value("critical_loss_weight", c.critical_loss_weight);
+  c.ema_max_decay = j.value("ema_max_decay", c.ema_max_decay);
+  c.val_windows = j.value("val_windows", c.val_windows);
+  c.log_every = j.value("log_every", c.log_every);
   j.at("checkpoint_every").get_to(c.checkpoint_every);
   j.at("seed").get_to(c.seed);
   j.at("threads").get_to(c.threads);

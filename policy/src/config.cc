@@ -58,6 +58,14 @@ void CheckPolicyConfig(const PolicyConfig& c) {
                     "need 1 <= inference_steps <= train_diffusion_steps");
   SAIL_THROW_UNLESS(c.batch_size >= 1 && c.train_steps >= 1, "batch_size and train_steps >= 1");
   SAIL_THROW_UNLESS(c.learning_rate > 0 && c.weight_decay >= 0, "bad learning rate or decay");
+  SAIL_THROW_UNLESS(c.adam_betas.size() == 2 && c.adam_betas[0] >= 0 && c.adam_betas[0] < 1 &&
+                        c.adam_betas[1] >= 0 && c.adam_betas[1] < 1,
+                    "adam_betas must be two numbers in [0, 1) (beta1, beta2)");
+  SAIL_THROW_UNLESS(c.critical_loss_weight >= 0, "critical_loss_weight must be >= 0");
+  SAIL_THROW_UNLESS(c.ema_power > 0, "ema_power must be positive");
+  SAIL_THROW_UNLESS(c.ema_max_decay >= 0 && c.ema_max_decay < 1, "ema_max_decay must be in [0, 1)");
+  in_range("val_windows", c.val_windows, 1, 65536);
+  in_range("log_every", c.log_every, 1, 1000000);
   SAIL_THROW_UNLESS(c.val_fraction >= 0 && c.val_fraction < 1, "val_fraction must be in [0, 1)");
   SAIL_THROW_UNLESS(c.crop_fraction > 0.5 && c.crop_fraction <= 1.0,
                     "crop_fraction must be in (0.5, 1]");
@@ -102,10 +110,15 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
                    "train_steps",
                    "learning_rate",
                    "weight_decay",
+                   "adam_betas",
                    "warmup_steps",
+                   "critical_loss_weight",
                    "ema_power",
+                   "ema_max_decay",
                    "val_fraction",
                    "val_every",
+                   "val_windows",
+                   "log_every",
                    "checkpoint_every",
                    "seed",
                    "threads"},
@@ -138,10 +151,15 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
   c.train_steps = GetOr(n, "train_steps", path, c.train_steps);
   c.learning_rate = GetOr(n, "learning_rate", path, c.learning_rate);
   c.weight_decay = GetOr(n, "weight_decay", path, c.weight_decay);
+  c.adam_betas = GetOr(n, "adam_betas", path, c.adam_betas);
   c.warmup_steps = GetOr(n, "warmup_steps", path, c.warmup_steps);
+  c.critical_loss_weight = GetOr(n, "critical_loss_weight", path, c.critical_loss_weight);
   c.ema_power = GetOr(n, "ema_power", path, c.ema_power);
+  c.ema_max_decay = GetOr(n, "ema_max_decay", path, c.ema_max_decay);
   c.val_fraction = GetOr(n, "val_fraction", path, c.val_fraction);
   c.val_every = GetOr(n, "val_every", path, c.val_every);
+  c.val_windows = GetOr(n, "val_windows", path, c.val_windows);
+  c.log_every = GetOr(n, "log_every", path, c.log_every);
   c.checkpoint_every = GetOr(n, "checkpoint_every", path, c.checkpoint_every);
   c.seed = GetOr(n, "seed", path, c.seed);
   c.threads = GetOr(n, "threads", path, c.threads);

@@ -11,8 +11,8 @@
 #include "checkpoint.h"
 #include "model.h"
 #include "sail/common/check.h"
-#include "sail/plot/line_plot.h"
 #include "sail/policy/action_frame.h"
+#include "sail/policy/learning_curve.h"
 #include "sail/policy/policy.h"
 
 namespace sail::policy {
@@ -117,9 +117,9 @@ double LearningRate(const PolicyConfig& c, int step) {
   return c.learning_rate * 0.5 * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
 }
 
-// EMA decay of Diffusion Policy's EMAModel: 1 - (1 + step)^-power, at most 0.9999.
+// EMA decay of Diffusion Policy's EMAModel: 1 - (1 + step)^-power, at most ema_max_decay.
 double EmaDecay(const PolicyConfig& c, int step) {
-  return std::clamp(1.0 - std::pow(1.0 + step, -c.ema_power), 0.0, 0.9999);
+  return std::clamp(1.0 - std::pow(1.0 + step, -c.ema_power), 0.0, c.ema_max_decay);
 }
 
 void UpdateEma(detail::DiffusionModel& ema, detail::DiffusionModel& model, double decay) {
@@ -142,128 +142,306 @@ void SaveModule(torch::nn::Module& m, const std::string& path) {
   fs::rename(tmp, path);
 }
 
-struct CurvePoint {
-  int step = 0;
-  double loss = 0.0, val_loss = -1.0, lr = 0.0;
-  double success = -1.0;  // rollout success rate (< 0: not evaluated at this step)
-};
-
-// loss.csv (step, loss, val_loss, learning_rate, success; empty where not
-// measured) and loss.png: the losses, and below them the success rate when
-// rollouts were run.
-void WriteCurve(const std::vector<CurvePoint>& curve, const std::string& dir) {
-  std::ofstream csv(fs::path(dir) / "loss.csv");
-  csv << "step,loss,val_loss,learning_rate,success\n";
-  plot::LinePlot p;
-  p.title = "training loss";
-  p.x_label = "step";
-  p.y_label = "loss (log)";
-  p.log_y = true;
-  plot::Series train{"train", {}, {}, plot::SeriesColor(0)},
-      val{"validation", {}, {}, plot::SeriesColor(1), true};
-  plot::LinePlot s;
-  s.title = "success of rollouts of the checkpoint";
-  s.x_label = "step";
-  s.y_label = "success rate";
-  s.y_min = 0.0, s.y_max = 1.0;
-  plot::Series success{"rollouts", {}, {}, plot::SeriesColor(2), true};
-  for (const auto& c : curve) {
-    csv << c.step << "," << c.loss << "," << (c.val_loss >= 0 ? std::to_string(c.val_loss) : "")
-        << "," << c.lr << "," << (c.success >= 0 ? std::to_string(c.success) : "") << "\n";
-    train.x.push_back(c.step), train.y.push_back(c.loss);
-    if (c.val_loss >= 0) val.x.push_back(c.step), val.y.push_back(c.val_loss);
-    if (c.success >= 0) success.x.push_back(c.step), success.y.push_back(c.success);
-  }
-  p.series = {train};
-  if (!val.x.empty()) p.series.push_back(val);
-  if (train.x.empty()) return;
-  const std::string png = (fs::path(dir) / "loss.png").string();
-  if (success.x.empty()) {
-    plot::SavePlot(p, png);
-    return;
-  }
-  // The same step axis in both panels.
-  train.x.front() = std::min(train.x.front(), success.x.front());
-  s.series = {success};
-  plot::SaveStackedPlots({p, s}, png);
+// Printable values for CheckSameModel's message.
+template <typename T>
+std::string Text(const T& v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+template <typename T>
+std::string Text(const std::vector<T>& v) {
+  std::ostringstream out;
+  out << "[";
+  for (size_t i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
+  out << "]";
+  return out.str();
 }
 
-// The rows of a loss.csv written by WriteCurve (also of the older files
-// without the success column): each field by position, empty is -1.
-std::vector<CurvePoint> ReadCurve(const std::string& path) {
-  std::vector<CurvePoint> out;
-  std::ifstream csv(path);
-  std::string line;
-  std::getline(csv, line);  // header
-  while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    std::stringstream row(line);
-    std::string field;
-    while (std::getline(row, field, ',')) f.push_back(field);
-    if (f.size() < 4) continue;
-    auto number = [&](size_t i) { return i < f.size() && !f[i].empty() ? std::stod(f[i]) : -1.0; };
-    CurvePoint p;
-    try {
-      p.step = std::stoi(f[0]);
-      p.loss = number(1);
-      p.val_loss = number(2);
-      p.lr = number(3);
-      p.success = number(4);
-    } catch (const std::exception&) {
-      SAIL_THROW(path << ": not a loss curve row: '" << line << "'");
-    }
-    out.push_back(p);
-  }
-  return out;
-}
-
-// Loads the EMA weights of the checkpoint in `init_dir` into `model` and
-// takes over its normalisers (its weights expect inputs scaled that way). The
-// checkpoint must describe the dataset's layout, and the dataset must lie
-// within (about) the ranges the checkpoint was fitted on.
-void WarmStart(const std::string& init_dir, detail::CheckpointMeta& meta,
-               detail::DiffusionModel& model) {
-  const detail::CheckpointMeta init = detail::ReadMeta(init_dir);
-  detail::CheckWeightsDigest(init_dir, init);
-  SAIL_THROW_UNLESS(init.layout.obs_keys == meta.layout.obs_keys &&
-                        init.layout.obs_dim == meta.layout.obs_dim &&
-                        init.layout.action_dim == meta.layout.action_dim &&
-                        init.layout.action_source == meta.layout.action_source &&
-                        init.config.action_positions == meta.config.action_positions &&
-                        init.layout.cameras == meta.layout.cameras,
-                    "cannot start from '"
-                        << init_dir
-                        << "': its observation/action layout differs from the dataset's (obs keys, "
-                           "dims, action source and positions, cameras)");
-  // The dataset's limits, [-1, 1] under its own normaliser, may reach
-  // [-kReach, kReach] under the checkpoint's.
-  constexpr double kReach = 1.5;
-  auto check_covers = [&](const LimitsNormalizer& theirs, const LimitsNormalizer& ours,
-                          const char* what) {
-    SAIL_THROW_UNLESS(theirs.dims() == ours.dims(),
-                      "cannot start from '" << init_dir << "': " << what << " has " << theirs.dims()
-                                            << " dims there, " << ours.dims() << " here");
-    if (ours.dims() == 0) return;
-    Eigen::MatrixXd limits(2, ours.dims());
-    limits.row(0).setConstant(-1.0);
-    limits.row(1).setConstant(1.0);
-    const Eigen::MatrixXd reach = theirs.Normalize(ours.Unnormalize(limits)).cwiseAbs();
-    Eigen::Index row = 0, dim = 0;
-    const double worst = reach.maxCoeff(&row, &dim);
-    SAIL_THROW_UNLESS(worst <= kReach, "cannot start from '"
-                                           << init_dir << "': this dataset's " << what << " dim "
-                                           << dim << " reaches " << worst
-                                           << " under that checkpoint's normaliser (at most "
-                                           << kReach << "): fine-tune on data like its own");
+// Throws unless the checkpoint `theirs` holds a model that `config` and
+// `layout` build and feed the same way: the same observations and actions,
+// horizons and architecture. The one check before weights are carried over,
+// by a resume and by a warm start alike; `doing` begins the message
+// ("cannot resume '<dir>'").
+void CheckSameModel(const detail::CheckpointMeta& theirs, const PolicyConfig& config,
+                    const PolicyLayout& layout, const std::string& doing) {
+  const PolicyConfig& tc = theirs.config;
+  const PolicyLayout& tl = theirs.layout;
+  const auto same = [&](const char* field, const auto& there, const auto& here) {
+    SAIL_THROW_UNLESS(there == here, doing << ": it has another architecture or layout: " << field
+                                           << " is " << Text(there) << " there and " << Text(here)
+                                           << " here");
   };
-  check_covers(init.obs_normalizer, meta.obs_normalizer, "observation");
-  check_covers(init.action_normalizer, meta.action_normalizer, "action");
-  meta.obs_normalizer = init.obs_normalizer;
-  meta.action_normalizer = init.action_normalizer;
-  detail::LoadParameters((fs::path(init_dir) / "model.pt").string(), init.config, init.layout,
-                         model, "cannot start from '" + init_dir + "'",
-                         init.weights == "float16" ? torch::kHalf : torch::kFloat);
+  same("obs_keys", tl.obs_keys, layout.obs_keys);
+  same("obs_key_dims", tl.obs_key_dims, layout.obs_key_dims);
+  same("obs_dim", tl.obs_dim, layout.obs_dim);
+  same("action_dim", tl.action_dim, layout.action_dim);
+  same("action_source", tl.action_source, layout.action_source);
+  same("cameras", tl.cameras, layout.cameras);
+  same("image_height_px", tl.image_height_px, layout.image_height_px);
+  same("image_width_px", tl.image_width_px, layout.image_width_px);
+  same("action_positions", tc.action_positions, config.action_positions);
+  same("obs_horizon", tc.obs_horizon, config.obs_horizon);
+  same("pred_horizon", tc.pred_horizon, config.pred_horizon);
+  same("cond_horizon", tc.cond_horizon, config.cond_horizon);
+  same("condition_input", tc.condition_input, config.condition_input);
+  same("down_dims", tc.down_dims, config.down_dims);
+  same("kernel_size", tc.kernel_size, config.kernel_size);
+  same("group_norm_groups", tc.group_norm_groups, config.group_norm_groups);
+  same("step_embed_dim", tc.step_embed_dim, config.step_embed_dim);
+  same("image_feature_dim", tc.image_feature_dim, config.image_feature_dim);
+  same("critical_head", tc.critical_head, config.critical_head);
 }
+
+// Throws unless the data, scaled by `ours` to [-1, 1], lies within
+// [-kReach, kReach] under the checkpoint's normaliser `theirs`: a
+// fine-tune keeps the checkpoint's normalisers (its weights expect inputs
+// scaled that way), so its data must be like the checkpoint's own.
+void CheckNormalizerCovers(const LimitsNormalizer& theirs, const LimitsNormalizer& ours,
+                           const char* what, const std::string& init_dir) {
+  constexpr double kReach = 1.5;
+  SAIL_THROW_UNLESS(theirs.dims() == ours.dims(),
+                    "cannot start from '" << init_dir << "': " << what << " has " << theirs.dims()
+                                          << " dims there, " << ours.dims() << " here");
+  if (ours.dims() == 0) return;
+  Eigen::MatrixXd limits(2, ours.dims());
+  limits.row(0).setConstant(-1.0);
+  limits.row(1).setConstant(1.0);
+  const Eigen::MatrixXd reach = theirs.Normalize(ours.Unnormalize(limits)).cwiseAbs();
+  Eigen::Index row = 0, dim = 0;
+  const double worst = reach.maxCoeff(&row, &dim);
+  SAIL_THROW_UNLESS(worst <= kReach, "cannot start from '"
+                                         << init_dir << "': this dataset's " << what << " dim "
+                                         << dim << " reaches " << worst
+                                         << " under that checkpoint's normaliser (at most "
+                                         << kReach << "): fine-tune on data like its own");
+}
+
+bool Every(int period, int step) { return period > 0 && step % period == 0; }
+
+// One training run and its phases: start (fresh, warm or resumed), a
+// gradient step, validation, a checkpoint, rollouts of the checkpoint.
+class TrainingRun {
+ public:
+  TrainingRun(const TrainingSet& data, const PolicyConfig& c, const std::string& dir,
+              const TrainEvaluation& evaluation)
+      : data_(data),
+        c_(c),
+        dir_(dir),
+        evaluation_(evaluation),
+        model_(c, data.layout()),
+        ema_(c, data.layout()),
+        diffusion_(c),
+        optimizer_(model_->parameters(), torch::optim::AdamWOptions(c.learning_rate)
+                                             .betas({c.adam_betas[0], c.adam_betas[1]})
+                                             .weight_decay(c.weight_decay)) {
+    meta_.config = c;
+    meta_.layout = data.layout();
+    meta_.obs_normalizer = data.obs_normalizer();
+    meta_.action_normalizer = data.action_normalizer();
+    for (const auto& p : model_->parameters()) meta_.parameters += p.numel();
+    // A fixed validation batch spread over the held-out windows.
+    const auto& held_out = data.val_windows();
+    const size_t most = static_cast<size_t>(c.val_windows);
+    for (size_t i = 0; i < held_out.size() && val_windows_.size() < most;
+         i += std::max<size_t>(1, held_out.size() / most))
+      val_windows_.push_back(held_out[i]);
+  }
+
+  std::string StatePath() const { return (fs::path(dir_) / "train_state.pt").string(); }
+  int start_step() const { return start_; }
+
+  // A fresh run: random weights, or those of the checkpoint in `init_dir`
+  // (a warm start, which also takes over its normalisers).
+  void Start(const std::string& init_dir) {
+    if (!init_dir.empty()) WarmStart(init_dir);
+    CopyWeights(ema_, model_);
+    Seed();
+  }
+
+  // Continues from dir's train_state.pt (model and optimiser), model.pt
+  // (the EMA) and loss.csv.
+  void Resume() {
+    const detail::CheckpointMeta old = detail::ReadMeta(dir_);
+    const std::string where = "cannot resume '" + dir_ + "'";
+    CheckSameModel(old, c_, data_.layout(), where);
+    // Its weights expect its normalisers (a fine-tune's are its init's).
+    meta_.obs_normalizer = old.obs_normalizer;
+    meta_.action_normalizer = old.action_normalizer;
+    // The model and its EMA through their checked load (each parameter of
+    // this configuration's shape); the optimizer's state follows the model's.
+    torch::serialize::InputArchive state, ma, oa;
+    try {
+      state.load_from(StatePath());
+      state.read("model", ma);
+      state.read("optimizer", oa);
+    } catch (const c10::Error& e) {
+      SAIL_THROW(where << ": " << e.what_without_backtrace());
+    }
+    detail::LoadParameters(ma, old.config, old.layout, model_, where + " (train_state.pt)");
+    detail::LoadParameters((fs::path(dir_) / "model.pt").string(), old.config, old.layout, ema_,
+                           where + " (model.pt)");
+    try {
+      optimizer_.load(oa);
+    } catch (const c10::Error& e) {
+      SAIL_THROW(where << ": optimizer state: " << e.what_without_backtrace());
+    }
+    start_ = old.step;
+    for (const CurvePoint& p : ReadLearningCurve((fs::path(dir_) / "loss.csv").string()))
+      if (p.step <= start_) curve_.push_back(p);
+    if (!curve_.empty()) last_val_ = curve_.back().val_loss;
+    // The best and latest rollouts so far.
+    for (const CurvePoint& p : curve_)
+      if (p.success >= 0) {
+        last_success_ = p.success;
+        if (p.success >= result_.best_success)
+          result_.best_success = p.success, result_.best_step = p.step;
+      }
+    torch::manual_seed(c_.seed + static_cast<uint64_t>(start_));
+    Seed();
+  }
+
+  // One gradient step on a random batch, and the EMA update.
+  void Step(int step) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::pair<int, int>> picks(static_cast<size_t>(c_.batch_size));
+    const auto& windows = data_.train_windows();
+    for (auto& p : picks) p = windows[rng_() % windows.size()];
+    const Batch batch = MakeBatch(data_, meta_, c_, picks, &rng_, true);
+    lr_ = LearningRate(c_, step);
+    for (auto& g : optimizer_.param_groups())
+      static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr_);
+    const Losses l = Loss(model_, diffusion_, batch, c_);
+    const torch::Tensor total = l.diffusion + c_.critical_loss_weight * l.critical;
+    optimizer_.zero_grad();
+    total.backward();
+    optimizer_.step();
+    UpdateEma(ema_, model_, EmaDecay(c_, step));
+    step_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    running_loss_ += l.diffusion.item<double>();
+    ++running_n_;
+  }
+
+  // The diffusion loss of the EMA weights on the fixed validation batch
+  // (fixed crops and noise); < 0 without held-out demos.
+  void Validate() {
+    if (val_windows_.empty()) return;
+    torch::NoGradGuard no_grad;
+    std::mt19937_64 crops(kValidationCropSeed);
+    const Batch vb = MakeBatch(data_, meta_, c_, val_windows_, &crops, false);
+    torch::manual_seed(kValidationNoiseSeed);
+    ema_->eval();
+    last_val_ = Loss(ema_, diffusion_, vb, c_).diffusion.item<double>();
+    ema_->train();
+    torch::manual_seed(c_.seed + static_cast<uint64_t>(rng_()));
+  }
+
+  // A row of the learning curve for the steps since the last one.
+  void Log(int step, bool validated, const std::function<void(const TrainProgress&)>& progress) {
+    const double loss = running_loss_ / running_n_;
+    curve_.push_back({step, loss, validated ? last_val_ : -1.0, lr_});
+    if (progress) progress({step, c_.train_steps, loss, last_val_, lr_, last_success_});
+    result_.final_loss = loss;
+    running_loss_ = 0.0;
+    running_n_ = 0;
+  }
+
+  // policy.json, model.pt (EMA), train_state.pt, loss.csv and loss.png.
+  void Save(int step) {
+    meta_.step = step;
+    meta_.val_loss = last_val_;
+    SaveModule(*ema_, (fs::path(dir_) / "model.pt").string());
+    torch::serialize::OutputArchive a, ma, oa;
+    model_->save(ma);
+    optimizer_.save(oa);
+    a.write("model", ma);
+    a.write("optimizer", oa);
+    a.save_to(StatePath() + ".tmp");
+    fs::rename(StatePath() + ".tmp", StatePath());
+    detail::WriteMeta(dir_, meta_);
+    WriteCurve();
+  }
+
+  // Rolls the checkpoint just saved out, records the rate on the curve and
+  // keeps the best checkpoint in <dir>/best/.
+  void Evaluate(int step) {
+    const double rate = evaluation_.success(dir_, step);
+    SAIL_THROW_UNLESS(rate >= 0 && rate <= 1, "training rollouts gave a success rate of " << rate);
+    // Inference switches oneDNN off; training wants it (and its threads).
+    ConfigureTorchThreads(c_.threads);
+    at::globalContext().setUserEnabledMkldnn(true);
+    last_success_ = rate;
+    if (curve_.empty() || curve_.back().step != step)
+      curve_.push_back({step, curve_.empty() ? 0.0 : curve_.back().loss, last_val_, 0.0});
+    curve_.back().success = rate;
+    if (rate >= result_.best_success) {
+      result_.best_success = rate;
+      result_.best_step = step;
+      const fs::path best = fs::path(dir_) / "best";
+      fs::create_directories(best);
+      for (const char* f : {"policy.json", "model.pt"})
+        fs::copy_file(fs::path(dir_) / f, best / f, fs::copy_options::overwrite_existing);
+      std::ofstream(best / "best.json")
+          << "{\"step\": " << step << ", \"success\": " << rate << "}\n";
+    }
+    WriteCurve();
+  }
+
+  TrainResult Result() const {
+    TrainResult r = result_;
+    r.parameters = meta_.parameters;
+    r.checkpoint_dir = dir_;
+    r.steps = c_.train_steps;
+    r.final_val_loss = last_val_;
+    r.mean_step_s = c_.train_steps > start_ ? step_time_s_ / (c_.train_steps - start_) : 0.0;
+    return r;
+  }
+
+ private:
+  // Seeds of the validation batch: the same crops and noise at every step.
+  static constexpr uint64_t kValidationCropSeed = 1, kValidationNoiseSeed = 12345;
+  // The window sampler's seed, from the config's seed and the first step.
+  static constexpr uint64_t kSamplerSeedFactor = 7919;
+
+  void Seed() { rng_.seed(c_.seed * kSamplerSeedFactor + static_cast<uint64_t>(start_)); }
+
+  // Loads the EMA weights of the checkpoint in `init_dir` into the model and
+  // takes over its normalisers.
+  void WarmStart(const std::string& init_dir) {
+    const detail::CheckpointMeta init = detail::ReadMeta(init_dir);
+    detail::CheckWeightsDigest(init_dir, init);
+    CheckSameModel(init, c_, data_.layout(), "cannot start from '" + init_dir + "'");
+    CheckNormalizerCovers(init.obs_normalizer, meta_.obs_normalizer, "observation", init_dir);
+    CheckNormalizerCovers(init.action_normalizer, meta_.action_normalizer, "action", init_dir);
+    meta_.obs_normalizer = init.obs_normalizer;
+    meta_.action_normalizer = init.action_normalizer;
+    detail::LoadParameters((fs::path(init_dir) / "model.pt").string(), init.config, init.layout,
+                           model_, "cannot start from '" + init_dir + "'",
+                           init.weights == "float16" ? torch::kHalf : torch::kFloat);
+  }
+
+  void WriteCurve() const {
+    WriteLearningCurve(curve_, (fs::path(dir_) / "loss.csv").string());
+    PlotLearningCurve(curve_, (fs::path(dir_) / "loss.png").string());
+  }
+
+  const TrainingSet& data_;
+  const PolicyConfig& c_;
+  const std::string dir_;
+  const TrainEvaluation& evaluation_;
+  detail::DiffusionModel model_, ema_;
+  detail::Diffusion diffusion_;
+  torch::optim::AdamW optimizer_;
+  detail::CheckpointMeta meta_;
+  std::vector<std::pair<int, int>> val_windows_;
+  std::mt19937_64 rng_;
+  std::vector<CurvePoint> curve_;
+  TrainResult result_;
+  int start_ = 0;
+  double lr_ = 0.0, last_val_ = -1.0, last_success_ = -1.0;
+  double running_loss_ = 0.0, step_time_s_ = 0.0;
+  int running_n_ = 0;
+};
 
 }  // namespace
 
@@ -286,174 +464,26 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
   at::globalContext().setUserEnabledMkldnn(true);
   fs::create_directories(dir);
   torch::manual_seed(c.seed);
-  detail::DiffusionModel model(c, data.layout()), ema(c, data.layout());
-  detail::Diffusion diffusion(c);
-  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.learning_rate)
-                                                         .betas({0.95, 0.999})
-                                                         .weight_decay(c.weight_decay));
-  detail::CheckpointMeta meta;
-  meta.config = c;
-  meta.layout = data.layout();
-  meta.obs_normalizer = data.obs_normalizer();
-  meta.action_normalizer = data.action_normalizer();
-  for (const auto& p : model->parameters()) meta.parameters += p.numel();
 
-  // Resume from the last checkpoint of the same configuration.
-  int start = 0;
-  std::vector<CurvePoint> curve;
-  const std::string state_path = (fs::path(dir) / "train_state.pt").string();
-  if (resume && fs::exists(state_path)) {
-    const detail::CheckpointMeta old = detail::ReadMeta(dir);
-    SAIL_THROW_UNLESS(old.layout.obs_keys == meta.layout.obs_keys &&
-                          old.layout.action_dim == meta.layout.action_dim &&
-                          old.config.down_dims == c.down_dims &&
-                          old.config.action_positions == c.action_positions &&
-                          old.config.pred_horizon == c.pred_horizon,
-                      "cannot resume '" << dir << "': it was trained with another configuration");
-    // Its weights expect its normalisers (a fine-tune's are its init's).
-    meta.obs_normalizer = old.obs_normalizer;
-    meta.action_normalizer = old.action_normalizer;
-    // The model and its EMA through their checked load (each parameter of
-    // this configuration's shape); the optimizer's state follows the model's.
-    const std::string where = "cannot resume '" + dir + "'";
-    torch::serialize::InputArchive state, ma, oa;
-    try {
-      state.load_from(state_path);
-      state.read("model", ma);
-      state.read("optimizer", oa);
-    } catch (const c10::Error& e) {
-      SAIL_THROW(where << ": " << e.what_without_backtrace());
-    }
-    detail::LoadParameters(ma, old.config, old.layout, model, where + " (train_state.pt)");
-    detail::LoadParameters((fs::path(dir) / "model.pt").string(), old.config, old.layout, ema,
-                           where + " (model.pt)");
-    try {
-      optimizer.load(oa);
-    } catch (const c10::Error& e) {
-      SAIL_THROW(where << ": optimizer state: " << e.what_without_backtrace());
-    }
-    start = old.step;
-    for (const CurvePoint& p : ReadCurve((fs::path(dir) / "loss.csv").string()))
-      if (p.step <= start) curve.push_back(p);
-    torch::manual_seed(c.seed + static_cast<uint64_t>(start));
-  } else {
-    if (!init_dir.empty()) WarmStart(init_dir, meta, model);
-    CopyWeights(ema, model);
-  }
-
-  std::mt19937_64 rng(c.seed * 7919 + static_cast<uint64_t>(start));
-  const auto& windows = data.train_windows();
-  // A fixed validation batch (up to 256 windows, fixed noise), judged with the EMA weights.
-  std::vector<std::pair<int, int>> val_windows;
-  for (size_t i = 0; i < data.val_windows().size() && val_windows.size() < 256;
-       i += std::max<size_t>(1, data.val_windows().size() / 256))
-    val_windows.push_back(data.val_windows()[i]);
-  auto validate = [&]() -> double {
-    if (val_windows.empty()) return -1.0;
-    torch::NoGradGuard no_grad;
-    std::mt19937_64 vrng(1);
-    const Batch vb = MakeBatch(data, meta, c, val_windows, &vrng, false);
-    torch::manual_seed(12345);
-    ema->eval();
-    const double v = Loss(ema, diffusion, vb, c).diffusion.item<double>();
-    ema->train();
-    torch::manual_seed(c.seed + static_cast<uint64_t>(rng()));
-    return v;
-  };
-  auto save = [&](int step, double val_loss) {
-    meta.step = step;
-    meta.val_loss = val_loss;
-    SaveModule(*ema, (fs::path(dir) / "model.pt").string());
-    torch::serialize::OutputArchive a, ma, oa;
-    model->save(ma);
-    optimizer.save(oa);
-    a.write("model", ma);
-    a.write("optimizer", oa);
-    a.save_to(state_path + ".tmp");
-    fs::rename(state_path + ".tmp", state_path);
-    detail::WriteMeta(dir, meta);
-    WriteCurve(curve, dir);
-  };
-
-  TrainResult result;
-  result.parameters = meta.parameters;
-  result.checkpoint_dir = dir;
-  double running = 0.0, last_val = curve.empty() ? -1.0 : curve.back().val_loss;
-  // The best rollouts so far (a resumed run's curve has them).
-  for (const CurvePoint& p : curve)
-    if (p.success >= 0 && p.success >= result.best_success)
-      result.best_success = p.success, result.best_step = p.step;
-  double last_success = -1.0;
-  for (const CurvePoint& p : curve)
-    if (p.success >= 0) last_success = p.success;
-  // Rolls the checkpoint just written out, records the rate on the curve
-  // and keeps the best checkpoint in <dir>/best/.
-  auto evaluate = [&](int step) {
-    const double rate = evaluation.success(dir, step);
-    SAIL_THROW_UNLESS(rate >= 0 && rate <= 1, "training rollouts gave a success rate of " << rate);
-    // Inference switches oneDNN off; training wants it (and its threads).
-    ConfigureTorchThreads(c.threads);
-    at::globalContext().setUserEnabledMkldnn(true);
-    last_success = rate;
-    if (curve.empty() || curve.back().step != step)
-      curve.push_back({step, curve.empty() ? 0.0 : curve.back().loss, last_val, 0.0});
-    curve.back().success = rate;
-    if (rate >= result.best_success) {
-      result.best_success = rate;
-      result.best_step = step;
-      const fs::path best = fs::path(dir) / "best";
-      fs::create_directories(best);
-      for (const char* f : {"policy.json", "model.pt"})
-        fs::copy_file(fs::path(dir) / f, best / f, fs::copy_options::overwrite_existing);
-      std::ofstream(best / "best.json")
-          << "{\"step\": " << step << ", \"success\": " << rate << "}\n";
-    }
-    WriteCurve(curve, dir);
-  };
-  int running_n = 0;
-  double step_time = 0.0;
-  model->train();
-  std::vector<std::pair<int, int>> picks(static_cast<size_t>(c.batch_size));
-  for (int step = start; step < c.train_steps; ++step) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (auto& p : picks) p = windows[rng() % windows.size()];
-    const Batch batch = MakeBatch(data, meta, c, picks, &rng, true);
-    const double lr = LearningRate(c, step);
-    for (auto& g : optimizer.param_groups())
-      static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
-    const Losses l = Loss(model, diffusion, batch, c);
-    const torch::Tensor total = l.diffusion + 0.1 * l.critical;
-    optimizer.zero_grad();
-    total.backward();
-    optimizer.step();
-    UpdateEma(ema, model, EmaDecay(c, step));
-    step_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    running += l.diffusion.item<double>();
-    ++running_n;
-    const bool last = step + 1 == c.train_steps;
-    const bool log_point = (step + 1) % 10 == 0 || last;
-    if ((c.val_every > 0 && (step + 1) % c.val_every == 0) || last) last_val = validate();
-    if (log_point) {
-      curve.push_back({step + 1, running / running_n,
-                       (c.val_every > 0 && (step + 1) % c.val_every == 0) || last ? last_val : -1.0,
-                       lr});
-      if (progress)
-        progress({step + 1, c.train_steps, running / running_n, last_val, lr, last_success});
-      result.final_loss = running / running_n;
-      running = 0.0;
-      running_n = 0;
-    }
+  TrainingRun run(data, c, dir, evaluation);
+  if (resume && fs::exists(run.StatePath()))
+    run.Resume();
+  else
+    run.Start(init_dir);
+  for (int step = run.start_step(); step < c.train_steps; ++step) {
+    run.Step(step);
+    const int done = step + 1;
+    const bool last = done == c.train_steps;
+    const bool validate = Every(c.val_every, done) || last;
     const bool rollouts =
-        evaluation.every_steps > 0 && ((step + 1) % evaluation.every_steps == 0 || last);
-    if ((c.checkpoint_every > 0 && (step + 1) % c.checkpoint_every == 0) || last || rollouts)
-      save(step + 1, last_val);
-    if (rollouts) evaluate(step + 1);
+        evaluation.every_steps > 0 && (Every(evaluation.every_steps, done) || last);
+    if (validate) run.Validate();
+    if (Every(c.log_every, done) || last) run.Log(done, validate, progress);
+    if (Every(c.checkpoint_every, done) || last || rollouts) run.Save(done);
+    if (rollouts) run.Evaluate(done);
   }
-  result.steps = c.train_steps;
-  result.final_val_loss = last_val;
-  result.mean_step_s = c.train_steps > start ? step_time / (c.train_steps - start) : 0.0;
-  if (start >= c.train_steps) save(start, last_val);
-  return result;
+  if (run.start_step() >= c.train_steps) run.Save(run.start_step());
+  return run.Result();
 }
 
 }  // namespace sail::policy

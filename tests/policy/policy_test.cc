@@ -11,6 +11,7 @@
 
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
+#include "sail/policy/learning_curve.h"
 #include "sail/policy/observation_keys.h"
 #include "sail/policy/policy.h"
 #include "sail/policy/probe.h"
@@ -779,6 +780,71 @@ TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
     EXPECT_NE(std::string(e.what()).find("another architecture"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+TEST(LearningCurve, RoundTripsThroughItsCsvAndNamesABadRow) {
+  const std::vector<CurvePoint> curve = {{10, 1.0 / 3.0, -1.0, 1e-4, -1.0},
+                                         {20, 0.123456789012345, 0.2, 9.2216396275100759e-05, 0.55},
+                                         {30, 0.1, -1.0, 0.0, 1.0}};
+  const std::string csv = TempDir("curve_csv") + ".csv";
+  WriteLearningCurve(curve, csv);
+  const std::vector<CurvePoint> back = ReadLearningCurve(csv);
+  ASSERT_EQ(back.size(), curve.size());
+  for (size_t i = 0; i < curve.size(); ++i) {
+    EXPECT_EQ(back[i].step, curve[i].step);
+    EXPECT_EQ(back[i].loss, curve[i].loss) << "row " << i << ": exact, so a resume continues it";
+    EXPECT_EQ(back[i].val_loss, curve[i].val_loss);
+    EXPECT_EQ(back[i].learning_rate, curve[i].learning_rate);
+    EXPECT_EQ(back[i].success, curve[i].success);
+  }
+  const std::string png = TempDir("curve_png") + ".png";
+  PlotLearningCurve(curve, png);
+  EXPECT_TRUE(fs::exists(png));
+  std::ofstream(csv, std::ios::app) << "40,0.1,x,0.0,\n";
+  try {
+    ReadLearningCurve(csv);
+    ADD_FAILURE() << "read a malformed row";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("row 5"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadLearningCurve(TempDir("no_curve") + ".csv"), Error);
+  fs::remove(csv);
+  fs::remove(png);
+}
+
+// A resume and a warm start carry weights over after the same check, whose
+// message names the field that differs.
+TEST(Trainer, ResumeAndWarmStartRefuseAnotherModelNamingTheField) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 10;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
+  const std::string base = TempDir("same_model");
+  TrainPolicy(data, c, base, false);
+  PolicyConfig other = c;
+  other.cond_horizon = c.cond_horizon + 1;
+  other.train_steps = 20;
+  const TrainingSet other_data =
+      TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), other, 0);
+  const auto message = [](const std::function<void()>& train) -> std::string {
+    try {
+      train();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string resumed = message([&] { TrainPolicy(other_data, other, base, true); });
+  const std::string warm =
+      message([&] { TrainPolicy(other_data, other, TempDir("same_model_warm"), false, {}, base); });
+  for (const std::string& m : {resumed, warm})
+    EXPECT_NE(m.find("cond_horizon is " + std::to_string(c.cond_horizon) + " there and " +
+                     std::to_string(other.cond_horizon) + " here"),
+              std::string::npos)
+        << m;
+  EXPECT_NE(resumed.find("cannot resume"), std::string::npos) << resumed;
+  EXPECT_NE(warm.find("cannot start from"), std::string::npos) << warm;
+  fs::remove_all(base);
+  fs::remove_all(TempDir("same_model_warm"));
 }
 
 TEST(Trainer, FineTunesFromAnotherCheckpointsWeights) {

@@ -144,6 +144,30 @@ TEST(PolicyConfig, BadConfigsAreNamed) {
   EXPECT_NE(error_of("down_dims: [60, 128]\n").find("multiples of group_norm_groups"),
             std::string::npos);
   EXPECT_NE(error_of("condition_input: both\n").find("condition_input must be"), std::string::npos);
+  EXPECT_NE(error_of("adam_betas: [0.9]\n").find("adam_betas must be two numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("ema_max_decay: 1\n").find("ema_max_decay"), std::string::npos);
+  EXPECT_NE(error_of("val_windows: 0\n").find("val_windows must be in"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+TEST(PolicyConfig, TheTrainingConstantsAreFieldsWithTheRecipesValues) {
+  const PolicyConfig d;
+  EXPECT_EQ(d.adam_betas, (std::vector<double>{0.95, 0.999}));
+  EXPECT_DOUBLE_EQ(d.critical_loss_weight, 0.1);
+  EXPECT_DOUBLE_EQ(d.ema_max_decay, 0.9999);
+  EXPECT_EQ(d.val_windows, 256);
+  EXPECT_EQ(d.log_every, 10);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "sail_training_constants.yaml").string();
+  std::ofstream(path, std::ios::trunc) << "adam_betas: [0.9, 0.99]\ncritical_loss_weight: 0.5\n"
+                                          "ema_max_decay: 0.999\nval_windows: 64\nlog_every: 5\n";
+  const PolicyConfig c = LoadPolicyConfig(path);
+  EXPECT_EQ(c.adam_betas, (std::vector<double>{0.9, 0.99}));
+  EXPECT_DOUBLE_EQ(c.critical_loss_weight, 0.5);
+  EXPECT_DOUBLE_EQ(c.ema_max_decay, 0.999);
+  EXPECT_EQ(c.val_windows, 64);
+  EXPECT_EQ(c.log_every, 5);
   std::filesystem::remove(path);
 }
 

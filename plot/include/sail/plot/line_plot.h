@@ -23,6 +23,8 @@ struct LinePlot {
   // A fixed y range (linear axes) when both are finite, e.g. [0, 1] for a
   // success rate; otherwise the data's.
   double y_min = NAN, y_max = NAN;
+  // A fixed x range when both are finite (panels sharing one axis); otherwise the data's.
+  double x_min = NAN, x_max = NAN;
   int width_px = 800, height_px = 500;
 };
 

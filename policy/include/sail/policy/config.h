@@ -54,10 +54,18 @@ struct PolicyConfig {
   int train_steps = 5000;
   double learning_rate = 1e-4;
   double weight_decay = 1e-6;
+  std::vector<double> adam_betas = {0.95, 0.999};  // AdamW's beta1, beta2
   int warmup_steps = 500;
+  // Loss = diffusion loss + critical_loss_weight * the critical head's
+  // binary cross-entropy.
+  double critical_loss_weight = 0.1;
+  // EMA of the weights: decay 1 - (1 + step)^-ema_power, at most ema_max_decay.
   double ema_power = 0.75;
+  double ema_max_decay = 0.9999;
   double val_fraction = 0.1;  // held-out demos for the validation loss
   int val_every = 250;
+  int val_windows = 256;  // held-out windows in the fixed validation batch (at most)
+  int log_every = 10;     // steps per learning-curve row and progress report
   int checkpoint_every = 1000;
   uint64_t seed = 0;
   int threads = 2;  // LibTorch intra-op threads
