@@ -35,7 +35,7 @@ TrainingSet Synthetic(const PolicyConfig& c) {
   l.obs_key_dims = {15};
   l.obs_dim = 15;
   l.action_dim = 10;
-  l.action_source = "reached";
+  l.action_source = ActionSource::kReached;
   std::vector<DemoArrays> demos;
   for (int k = 0; k < 4; ++k) {
     DemoArrays d;

@@ -32,10 +32,17 @@ struct TrainOptions {
 
 // The method a policy's rollouts use by default: Diffusion Policy (or the
 // baseline its labels belong to) at demo speed; SAIL for reached poses.
-std::string DefaultRolloutMethod(const std::string& action_source) {
-  if (action_source == "reached") return "sail";
-  if (action_source == "awe") return "awe";
-  if (action_source == "aggregated") return "aggregated_actions";
+std::string DefaultRolloutMethod(policy::ActionSource action_source) {
+  switch (action_source) {
+    case policy::ActionSource::kReached:
+      return "sail";
+    case policy::ActionSource::kAwe:
+      return "awe";
+    case policy::ActionSource::kAggregated:
+      return "aggregated_actions";
+    case policy::ActionSource::kCommanded:
+      return "dp";
+  }
   return "dp";
 }
 
@@ -67,7 +74,7 @@ void RunTrain(const TrainOptions& o) {
       "train: task %s, %zu demos (%zu training windows, %zu validation), obs %d, actions %d (%s), "
       "%zu camera(s), %lld parameters\n",
       l.task.c_str(), data.demos().size(), data.train_windows().size(), data.val_windows().size(),
-      l.obs_dim, l.action_dim, l.action_source.c_str(), l.cameras.size(),
+      l.obs_dim, l.action_dim, EnumName(l.action_source), l.cameras.size(),
       policy::CountParameters(config, l));
   policy::TrainEvaluation evaluation;
   std::string method;
@@ -78,8 +85,8 @@ void RunTrain(const TrainOptions& o) {
     method = o.rollout_method.empty() ? DefaultRolloutMethod(l.action_source) : o.rollout_method;
     SAIL_THROW_UNLESS(
         client::MethodByName(method, o.rollout_speed).action_source == l.action_source,
-        "--rollout-method " << method << " runs another action source than this " << l.action_source
-                            << " policy");
+        "--rollout-method " << method << " runs another action source than this "
+                            << EnumName(l.action_source) << " policy");
     evaluation.every_steps = o.rollout_every;
     evaluation.success = [&](const std::string& dir, int) {
       return RolloutSuccess(dir, o, method);

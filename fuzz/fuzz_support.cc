@@ -93,7 +93,7 @@ std::string WriteTinyCheckpoint(const std::string& dir) {
   layout.obs_key_dims = {2};
   layout.obs_dim = 2;
   layout.action_dim = 10;
-  layout.action_source = "commanded";
+  layout.action_source = policy::ActionSource::kCommanded;
   policy::DemoArrays demo;
   const int n = 16;
   demo.obs.resize(n, 2);

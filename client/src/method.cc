@@ -15,7 +15,7 @@ MethodSpec Dp(double c) {
 }
 
 // Diffusion Policy at demo speed trained on other action labels.
-MethodSpec Relabelled(const char* action_source) {
+MethodSpec Relabelled(policy::ActionSource action_source) {
   MethodSpec m = Dp(1.0);
   m.action_source = action_source;
   return m;
@@ -23,7 +23,7 @@ MethodSpec Relabelled(const char* action_source) {
 
 MethodSpec Sail(double c_fast) {
   MethodSpec m;
-  m.action_source = "reached";
+  m.action_source = policy::ActionSource::kReached;
   m.gains = "sim";
   m.feed_forward = true;
   m.placement = ChunkPlacement::kLatencyAware;
@@ -58,11 +58,11 @@ const MethodRow kMethods[] = {
     // or each action a waypoint ahead.
     {"awe",
      "AWE: Diffusion Policy trained on AWE waypoint labels, at demo speed, teleop controller",
-     [](double) { return Relabelled("awe"); }},
+     [](double) { return Relabelled(policy::ActionSource::kAwe); }},
     {"aggregated_actions",
      "Aggregated Actions: Diffusion Policy on merged delta poses, at demo speed, teleop "
      "controller",
-     [](double) { return Relabelled("aggregated"); }},
+     [](double) { return Relabelled(policy::ActionSource::kAggregated); }},
     {"sail",
      "SAIL: reached poses, high-gain OSC with feed-forward, latency-aware scheduling, "
      "error-adaptive guidance, adaptive speed",
@@ -89,7 +89,7 @@ const MethodRow kMethods[] = {
     {"sail_commanded", "SAIL trained on commanded instead of reached poses",
      [](double c) {
        MethodSpec m = Sail(c);
-       m.action_source = "commanded";
+       m.action_source = policy::ActionSource::kCommanded;
        return m;
      }},
     // The paper's alternative to the critical head: a chunk whose predicted

@@ -103,7 +103,7 @@ class Runner {
   void Place(const InFlight& chunk);
   double HistoryInterval(double now) const;
   double DelayOfActions(double t_obs_s) const;
-  bool ReachedPoses() const { return layout_.action_source == "reached"; }
+  bool ReachedPoses() const { return layout_.action_source == policy::ActionSource::kReached; }
   double FirstInterval(double interval_s) const;
   std::vector<ControlTarget> Targets(double now) const;
 
@@ -331,7 +331,7 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   f.actions = out.actions;
   // Delta poses (Aggregated Actions): each arm moves on from the target in
   // effect when it was observed.
-  if (layout_.action_source == "aggregated") {
+  if (layout_.action_source == policy::ActionSource::kAggregated) {
     Eigen::VectorXd start(3 * ep_->num_arms());
     for (int i = 0; i < ep_->num_arms(); ++i)
       start.segment<3>(3 * i) = scheduler_.Target(i, now).pose.translation();
@@ -577,12 +577,14 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "policy rollout in-process runs low-dimensional policies (cameras need the "
                     "renderer; use the DDS runtime)");
   SAIL_THROW_UNLESS(!o.check_action_source || pi->config().action_source == m.action_source,
-                    "method '" << m.name << "' runs a policy trained on " << m.action_source
-                               << " poses, this one was trained on " << pi->config().action_source
-                               << " poses");
-  SAIL_THROW_UNLESS(m.bid.samples < 2 || (m.bid.samples <= 64 && m.action_source != "aggregated"),
-                    "method '" << m.name << "': BID compares absolute poses with 2-64 samples, got "
-                               << m.bid.samples << " samples of " << m.action_source << " actions");
+                    "method '" << m.name << "' runs a policy trained on "
+                               << EnumName(m.action_source) << " poses, this one was trained on "
+                               << EnumName(pi->config().action_source) << " poses");
+  SAIL_THROW_UNLESS(
+      m.bid.samples < 2 ||
+          (m.bid.samples <= 64 && m.action_source != policy::ActionSource::kAggregated),
+      "method '" << m.name << "': BID compares absolute poses with 2-64 samples, got "
+                 << m.bid.samples << " samples of " << EnumName(m.action_source) << " actions");
   if (o.bid_weak) policy::CheckLayoutMatches(o.bid_weak->layout(), pi->layout());
   CheckRolloutOptions(m, pi->config(), o);
   SAIL_THROW_UNLESS(!o.async_inference || !ep->in_process(),

@@ -70,7 +70,9 @@ class Film {
 
 }  // namespace
 
-std::string WeakSource(const client::MethodSpec& m) { return m.action_source + "_weak"; }
+std::string WeakSource(const client::MethodSpec& m) {
+  return std::string(EnumName(m.action_source)) + "_weak";
+}
 
 std::string CheckpointName(const std::string& task, const std::string& action_source) {
   return task + "_" + action_source;
@@ -98,7 +100,7 @@ std::string CheckpointFor(const EvalConfig& c, const std::string& task,
 
 std::vector<std::string> CheckpointSources(const std::string& method, double speed) {
   const client::MethodSpec m = client::MethodByName(method, speed);
-  std::vector<std::string> out{m.action_source};
+  std::vector<std::string> out{EnumName(m.action_source)};
   if (m.bid.samples >= 2) out.push_back(WeakSource(m));
   return out;
 }
@@ -301,7 +303,7 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   const std::unique_ptr<policy::Policy> pi =
-      policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
+      policy::LoadPolicy(CheckpointFor(c, task, EnumName(m.action_source)));
   client::PolicyRolloutOptions o = detail::OptionsFor(c, m, 0);
   std::unique_ptr<policy::Policy> weak;
   if (m.bid.samples >= 2) {
@@ -359,7 +361,7 @@ void CheckEvaluation(const EvalConfig& c) {
     for (const std::string& method : c.methods) {
       const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
       const std::unique_ptr<policy::Policy> pi =
-          policy::LoadPolicy(CheckpointFor(c, task, m.action_source));
+          policy::LoadPolicy(CheckpointFor(c, task, EnumName(m.action_source)));
       try {
         client::CheckRolloutOptions(m, pi->config(), detail::OptionsFor(c, m, 0));
       } catch (const Error& e) {

@@ -11,7 +11,7 @@ namespace sail::policy {
 
 ActionFrame::ActionFrame(const PolicyConfig& c, const PolicyLayout& l) {
   CheckActionPositions(c);
-  if (c.action_positions == "world") return;
+  if (c.action_positions == ActionPositions::kWorld) return;
   SAIL_THROW_UNLESS(l.action_dim > 0 && l.action_dim % kActionDimsPerArm == 0,
                     "action_positions 'relative' needs tool-pose actions (10 per arm), the "
                     "policy has "

@@ -34,8 +34,8 @@ json ConfigJson(const PolicyConfig& c) {
           {"obs_horizon", c.obs_horizon},
           {"pred_horizon", c.pred_horizon},
           {"cond_horizon", c.cond_horizon},
-          {"action_source", c.action_source},
-          {"action_positions", c.action_positions},
+          {"action_source", EnumName(c.action_source)},
+          {"action_positions", EnumName(c.action_positions)},
           {"awe_error_m", c.awe_error_m},
           {"normalizer_min_range", c.normalizer_min_range},
           {"down_dims", c.down_dims},
@@ -43,9 +43,9 @@ json ConfigJson(const PolicyConfig& c) {
           {"group_norm_groups", c.group_norm_groups},
           {"step_embed_dim", c.step_embed_dim},
           {"p_cond", c.p_cond},
-          {"condition_input", c.condition_input},
+          {"condition_input", EnumName(c.condition_input)},
           {"critical_head", c.critical_head},
-          {"critical_labels", c.critical_labels},
+          {"critical_labels", EnumName(c.critical_labels)},
           {"gripper_event_window", c.gripper_event_window},
           {"train_diffusion_steps", c.train_diffusion_steps},
           {"inference_steps", c.inference_steps},
@@ -76,9 +76,9 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("obs_horizon").get_to(c.obs_horizon);
   j.at("pred_horizon").get_to(c.pred_horizon);
   j.at("cond_horizon").get_to(c.cond_horizon);
-  j.at("action_source").get_to(c.action_source);
+  c.action_source = ParseEnum<ActionSource>(j.at("action_source").get<std::string>());
   // Checkpoints written before the option existed predict world positions.
-  c.action_positions = j.value("action_positions", std::string("world"));
+  c.action_positions = ParseEnum<ActionPositions>(j.value("action_positions", "world"));
   c.awe_error_m = j.value("awe_error_m", c.awe_error_m);  // older checkpoints: the default
   j.at("normalizer_min_range").get_to(c.normalizer_min_range);
   j.at("down_dims").get_to(c.down_dims);
@@ -87,9 +87,9 @@ PolicyConfig JsonConfig(const json& j) {
   j.at("step_embed_dim").get_to(c.step_embed_dim);
   j.at("p_cond").get_to(c.p_cond);
   // Checkpoints written before the option existed condition through FiLM only.
-  c.condition_input = j.value("condition_input", std::string("global"));
+  c.condition_input = ParseEnum<ConditionInput>(j.value("condition_input", "global"));
   j.at("critical_head").get_to(c.critical_head);
-  j.at("critical_labels").get_to(c.critical_labels);
+  c.critical_labels = ParseEnum<CriticalLabels>(j.at("critical_labels").get<std::string>());
   j.at("gripper_event_window").get_to(c.gripper_event_window);
   j.at("train_diffusion_steps").get_to(c.train_diffusion_steps);
   j.at("inference_steps").get_to(c.inference_steps);
@@ -123,7 +123,7 @@ json LayoutJson(const PolicyLayout& l) {
           {"cameras", l.cameras},
           {"image_height_px", l.image_height_px},
           {"image_width_px", l.image_width_px},
-          {"action_source", l.action_source},
+          {"action_source", EnumName(l.action_source)},
           {"gripper_levels_m", l.gripper_levels_m}};
 }
 
@@ -138,7 +138,7 @@ PolicyLayout JsonLayout(const json& j) {
   j.at("cameras").get_to(l.cameras);
   j.at("image_height_px").get_to(l.image_height_px);
   j.at("image_width_px").get_to(l.image_width_px);
-  j.at("action_source").get_to(l.action_source);
+  l.action_source = ParseEnum<ActionSource>(j.at("action_source").get<std::string>());
   // Optional: checkpoints written before the levels were recorded have none.
   if (j.contains("gripper_levels_m")) j.at("gripper_levels_m").get_to(l.gripper_levels_m);
   return l;

@@ -33,10 +33,6 @@ void CheckPolicyConfig(const PolicyConfig& c) {
                         << c.pred_horizon);
   SAIL_THROW_UNLESS(c.cond_horizon >= 0 && c.cond_horizon < c.pred_horizon,
                     "cond_horizon must be in [0, pred_horizon)");
-  SAIL_THROW_UNLESS(c.action_source == "reached" || c.action_source == "commanded" ||
-                        c.action_source == "awe" || c.action_source == "aggregated",
-                    "action_source must be 'reached', 'commanded', 'awe' or 'aggregated', got '"
-                        << c.action_source << "'");
   CheckActionPositions(c);
   SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
@@ -49,11 +45,6 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.step_embed_dim >= 8 && c.step_embed_dim % 2 == 0,
                     "step_embed_dim must be even and >= 8");
   SAIL_THROW_UNLESS(c.p_cond >= 0 && c.p_cond <= 1, "p_cond must be in [0, 1]");
-  SAIL_THROW_UNLESS(
-      c.condition_input == "global" || c.condition_input == "sequence",
-      "condition_input must be 'global' or 'sequence', got '" << c.condition_input << "'");
-  SAIL_THROW_UNLESS(c.critical_labels == "gripper" || c.critical_labels == "dataset",
-                    "critical_labels must be 'gripper' or 'dataset'");
   SAIL_THROW_UNLESS(c.inference_steps >= 1 && c.inference_steps <= c.train_diffusion_steps,
                     "need 1 <= inference_steps <= train_diffusion_steps");
   SAIL_THROW_UNLESS(c.batch_size >= 1 && c.train_steps >= 1, "batch_size and train_steps >= 1");
@@ -74,11 +65,9 @@ void CheckPolicyConfig(const PolicyConfig& c) {
 
 void CheckActionPositions(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(
-      c.action_positions == "world" || c.action_positions == "relative",
-      "action_positions must be 'world' or 'relative', got '" << c.action_positions << "'");
-  SAIL_THROW_UNLESS(c.action_positions == "world" || c.action_source != "aggregated",
-                    "action_positions 'relative' does not apply to 'aggregated' actions (they are "
-                    "displacements already)");
+      c.action_positions == ActionPositions::kWorld || c.action_source != ActionSource::kAggregated,
+      "action_positions 'relative' does not apply to 'aggregated' actions (they are "
+      "displacements already)");
 }
 
 PolicyConfig LoadPolicyConfig(const std::string& path) {

@@ -244,7 +244,7 @@ DiffusionModelImpl::DiffusionModelImpl(const PolicyConfig& c, const PolicyLayout
   for (size_t i = 0; i < l.cameras.size(); ++i)
     encoders.push_back(register_module("camera" + std::to_string(i),
                                        ImageEncoder(c.image_feature_dim, c.group_norm_groups)));
-  const int local_dim = c.condition_input == "sequence" ? l.action_dim + 1 : 0;
+  const int local_dim = c.condition_input == ConditionInput::kSequence ? l.action_dim + 1 : 0;
   unet = register_module("unet", Unet(l.action_dim, feature_dim + condition_dim, local_dim, c));
   if (c.critical_head)
     critical = register_module("critical",
@@ -273,7 +273,7 @@ torch::Tensor DiffusionModelImpl::GlobalCondition(const torch::Tensor& features,
 
 torch::Tensor DiffusionModelImpl::LocalCondition(const torch::Tensor& condition,
                                                  const torch::Tensor& flag) const {
-  if (config.condition_input != "sequence") return {};
+  if (config.condition_input != ConditionInput::kSequence) return {};
   const int64_t b = condition.size(0), hc = config.cond_horizon;
   const torch::Tensor head = torch::cat(
       {condition.view({b, hc, layout.action_dim}), flag.view({b, 1, 1}).expand({b, hc, 1})}, 2);

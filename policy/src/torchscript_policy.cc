@@ -117,7 +117,7 @@ std::unique_ptr<Policy> LoadTorchScriptPolicy(const std::string& dir) {
     jl.at("obs_dim").get_to(l.obs_dim);
     jl.at("action_dim").get_to(l.action_dim);
     l.cameras = jl.value("cameras", std::vector<std::string>{});
-    l.action_source = jl.value("action_source", std::string("reached"));
+    l.action_source = ParseEnum<ActionSource>(jl.value("action_source", "reached"));
     j.at("obs_horizon").get_to(c.obs_horizon);
     j.at("pred_horizon").get_to(c.pred_horizon);
     j.at("cond_horizon").get_to(c.cond_horizon);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include "checkpoint.h"
 #include "model.h"
@@ -146,7 +147,10 @@ void SaveModule(torch::nn::Module& m, const std::string& path) {
 template <typename T>
 std::string Text(const T& v) {
   std::ostringstream out;
-  out << v;
+  if constexpr (std::is_enum_v<T>)
+    out << EnumName(v);
+  else
+    out << v;
   return out.str();
 }
 template <typename T>

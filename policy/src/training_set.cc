@@ -108,13 +108,13 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
       a.obs.middleCols(at, m.cols()) = m;
       at += m.cols();
     }
-    if (config.action_source == "reached")
+    if (config.action_source == ActionSource::kReached)
       a.actions = d.actions_reached;
-    else if (config.action_source == "awe")
+    else if (config.action_source == ActionSource::kAwe)
       a.actions = AweWaypointActions(d.actions, config.awe_error_m);
     else
       a.actions = d.actions;
-    if (config.critical_labels == "dataset") {
+    if (config.critical_labels == CriticalLabels::kDataset) {
       const auto it = d.obs.find("critical");
       SAIL_THROW_UNLESS(it != d.obs.end(), where << ": no obs/critical labels (run 'sail label' "
                                                     "first, or use critical_labels: gripper)");
@@ -127,7 +127,7 @@ TrainingSet TrainingSet::Load(const std::string& path, const PolicyConfig& confi
       SAIL_THROW_UNLESS(it != d.images.end(), where << ": no images of camera '" << camera << "'");
       a.images.push_back(it->second);
     }
-    if (config.action_source == "aggregated") a = AggregateDemo(a);
+    if (config.action_source == ActionSource::kAggregated) a = AggregateDemo(a);
     if (demos.empty()) {
       layout.obs_key_dims = dims;
       layout.obs_dim = static_cast<int>(cols);

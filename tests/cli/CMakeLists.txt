@@ -229,5 +229,5 @@ add_test(NAME cli.train_curve_outputs
                  ${train_dir}/ckpt/best/model.pt ${train_dir}/ckpt/best/best.json)
 set_tests_properties(cli.train_curve_outputs PROPERTIES DEPENDS cli.train_curve
   FIXTURES_REQUIRED "train_curve;train_curve_data"
-  PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,[01].000000\n" LABELS integration)
+  PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,(0|1|0\\.[0-9]+)\n" LABELS integration)
 include(bad_inputs.cmake)

@@ -101,7 +101,7 @@ class PickAndLift final : public policy::Policy {
  public:
   explicit PickAndLift(const RobotEpisode& ep) {
     config_.obs_keys = {"robot0_eef_pos", "robot0_gripper_width", policy::kObjectKey};
-    config_.action_source = "reached";
+    config_.action_source = policy::ActionSource::kReached;
     layout_ = EpisodeLayout(ep, config_, "fake_lift");
   }
   policy::PolicyOutput Predict(const policy::PolicyInput& in, const Eigen::MatrixXd*, double,

@@ -411,9 +411,9 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(dp.placement, ChunkPlacement::kAtArrival);
   const MethodSpec fast = MethodByName("dp_fast", 0.25);
   EXPECT_EQ(fast.speed.c_fast, 0.25);
-  EXPECT_EQ(fast.action_source, "commanded");
+  EXPECT_EQ(fast.action_source, policy::ActionSource::kCommanded);
   const MethodSpec sail = MethodByName("sail", 0.3);
-  EXPECT_EQ(sail.action_source, "reached");
+  EXPECT_EQ(sail.action_source, policy::ActionSource::kReached);
   EXPECT_TRUE(sail.feed_forward);
   EXPECT_TRUE(sail.bound_interval);
   EXPECT_EQ(sail.guidance.weight, 1.0);
@@ -422,18 +422,18 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(MethodByName("sail_no_hg").gains, "teleop");
   EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);
   EXPECT_EQ(MethodByName("sail_no_c").guidance.weight, 0.0);
-  EXPECT_EQ(MethodByName("sail_commanded").action_source, "commanded");
+  EXPECT_EQ(MethodByName("sail_commanded").action_source, policy::ActionSource::kCommanded);
   const MethodSpec gripper = MethodByName("sail_gripper", 0.4);
   EXPECT_EQ(gripper.speed.source, CriticalSource::kGripperEvent);
   EXPECT_EQ(gripper.speed.c_fast, 0.4);
   EXPECT_EQ(gripper.speed.c_slow, 1.0);
-  EXPECT_EQ(gripper.action_source, "reached");
+  EXPECT_EQ(gripper.action_source, policy::ActionSource::kReached);
   const MethodSpec awe = MethodByName("awe", 0.25);
-  EXPECT_EQ(awe.action_source, "awe");
+  EXPECT_EQ(awe.action_source, policy::ActionSource::kAwe);
   EXPECT_EQ(awe.speed.c_fast, 1.0) << "AWE runs at demo speed";
   EXPECT_EQ(awe.gains, "teleop");
   EXPECT_EQ(awe.guidance.weight, 0.0);
-  EXPECT_EQ(MethodByName("aggregated_actions").action_source, "aggregated");
+  EXPECT_EQ(MethodByName("aggregated_actions").action_source, policy::ActionSource::kAggregated);
   EXPECT_EQ(MethodByName("aggregated_actions").speed.c_fast, 1.0);
   for (const std::string& n : MethodNames()) {
     EXPECT_EQ(MethodByName(n).name, n);

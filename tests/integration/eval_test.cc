@@ -44,14 +44,14 @@ std::string TinyLiftPolicy(const std::string& root, const std::string& source = 
   }
   policy::PolicyConfig c;
   c.obs_keys = {"robot0_eef_pos", "robot0_gripper_width", "object"};
-  c.action_source = source;
+  c.action_source = ParseEnum<policy::ActionSource>(source);
   c.down_dims = {16, 32};
   c.train_steps = 3;
   c.batch_size = 4;
   c.warmup_steps = 1;
   c.val_fraction = 0.0;
   c.threads = 1;
-  c.critical_labels = "gripper";
+  c.critical_labels = policy::CriticalLabels::kGripper;
   policy::TrainPolicy(policy::TrainingSet::Load(data, c), c, root + "/lift_" + name, false);
   return root;
 }

@@ -27,7 +27,7 @@ class PolicyOverDds : public testing::ServerProcessTest {
  protected:
   PolicyOverDds() {
     config_.obs_keys = {"robot0_eef_pos", "object"};
-    config_.action_source = "reached";
+    config_.action_source = policy::ActionSource::kReached;
   }
   // Collected on first use (not every test needs it).
   const dataset::Demo& demo() {

@@ -24,7 +24,7 @@ PolicyLayout TwoArmLayout() {
 
 PolicyConfig Relative() {
   PolicyConfig c;
-  c.action_positions = "relative";
+  c.action_positions = policy::ActionPositions::kRelative;
   return c;
 }
 
@@ -73,10 +73,8 @@ TEST(ActionFrame, WorldIsTheIdentityAndMistakesAreNamed) {
   odd.action_dim = 7;
   EXPECT_THROW(ActionFrame(Relative(), odd), Error);
   PolicyConfig bad;
-  bad.action_positions = "tool";
-  EXPECT_THROW(CheckPolicyConfig(bad), Error);
-  bad.action_positions = "relative";
-  bad.action_source = "aggregated";
+  bad.action_positions = policy::ActionPositions::kRelative;
+  bad.action_source = policy::ActionSource::kAggregated;
   EXPECT_THROW(CheckPolicyConfig(bad), Error);
   // Wrong widths at run time.
   const ActionFrame frame(Relative(), TwoArmLayout());
@@ -107,7 +105,7 @@ PolicyLayout OneArmLayout() { return test_support::SyntheticLayout({"robot0_eef_
 PolicyConfig TinyRelative() {
   PolicyConfig c = test_support::TinyConfig();
   c.obs_keys = {"robot0_eef_pos"};
-  c.action_positions = "relative";
+  c.action_positions = policy::ActionPositions::kRelative;
   c.critical_head = false;
   return c;
 }
@@ -129,7 +127,7 @@ TEST(ActionFrame, TheActionNormaliserSpansTheOffsetsNotTheWorkspace) {
   EXPECT_NEAR(span(1, 1), 0.025, 1e-12);
   // World positions would have spanned the metre between the starts.
   PolicyConfig world = TinyRelative();
-  world.action_positions = "world";
+  world.action_positions = policy::ActionPositions::kWorld;
   const TrainingSet absolute = TrainingSet::FromDemos(
       {Reach({-0.5, 0.1, 0.2}, 20), Reach({0.5, -0.1, 0.3}, 20)}, OneArmLayout(), world, 0);
   EXPECT_NEAR(absolute.action_normalizer().Unnormalize(limits)(0, 0), -0.48, 1e-12);
@@ -154,7 +152,7 @@ TEST(ActionFrame, APolicyTrainedOnOffsetsPredictsAndIsGuidedInWorldPositions) {
   fs::remove_all(dir);
   const TrainResult r = TrainPolicy(data, c, dir.string(), false);
   auto policy = LoadPolicy(dir.string());
-  EXPECT_EQ(policy->config().action_positions, "relative");
+  EXPECT_EQ(policy->config().action_positions, policy::ActionPositions::kRelative);
   Eigen::MatrixXd obs, expected;
   Eigen::VectorXd critical;
   for (int t : {0, 5}) {

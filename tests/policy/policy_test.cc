@@ -382,13 +382,13 @@ TEST(DiffusionPolicy, SequenceConditionIsFollowedClosely) {
   c.train_steps = 1500;
   c.p_cond = 0.5;
   c.critical_head = false;
-  c.condition_input = "sequence";
+  c.condition_input = policy::ConditionInput::kSequence;
   c.val_fraction = 0.25;
   const TrainingSet data = TrainingSet::FromDemos(OffsetDemos(), TinyLayout(1, 3), c, 4);
   const std::string dir = TempDir("seqcond");
   TrainPolicy(data, c, dir, false);
   auto policy = LoadPolicy(dir);
-  EXPECT_EQ(policy->config().condition_input, "sequence");  // kept in the checkpoint
+  EXPECT_EQ(policy->config().condition_input, ConditionInput::kSequence);  // kept in the checkpoint
   ProbeConfig pc;
   pc.windows = 24;
   pc.use_training_demos = true;

@@ -101,12 +101,13 @@ namespace {
 TEST(PolicyConfig, ShippedConfigsLoad) {
   const std::string dir = std::string(SAIL_TEST_DATA_DIR) + "/policy/configs/";
   const PolicyConfig reached = LoadPolicyConfig(dir + "lowdim_small.yaml");
-  EXPECT_EQ(reached.action_source, "reached");
+  EXPECT_EQ(reached.action_source, policy::ActionSource::kReached);
   EXPECT_EQ(reached.down_dims, (std::vector<int>{64, 128, 256}));
   EXPECT_EQ(reached.pred_horizon, 16);
   EXPECT_EQ(reached.cond_horizon, 4);
   EXPECT_DOUBLE_EQ(reached.p_cond, 0.3);
-  EXPECT_EQ(LoadPolicyConfig(dir + "lowdim_commanded.yaml").action_source, "commanded");
+  EXPECT_EQ(LoadPolicyConfig(dir + "lowdim_commanded.yaml").action_source,
+            policy::ActionSource::kCommanded);
   // Every shipped config loads and passes validation.
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -115,13 +116,15 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
     ++loaded;
   }
   EXPECT_GE(loaded, 10);
-  EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions, "relative");
-  EXPECT_EQ(LoadPolicyConfig(dir + "stack_reached.yaml").action_positions, "world");
+  EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions,
+            policy::ActionPositions::kRelative);
+  EXPECT_EQ(LoadPolicyConfig(dir + "stack_reached.yaml").action_positions,
+            policy::ActionPositions::kWorld);
   // The Lift, Can and Square policies observe the objects' offsets from the
   // tool and predict relative positions.
   for (const char* f : {"lift_reached.yaml", "can_commanded.yaml", "square_reached.yaml"}) {
     const PolicyConfig c = LoadPolicyConfig(dir + f);
-    EXPECT_EQ(c.action_positions, "relative") << f;
+    EXPECT_EQ(c.action_positions, policy::ActionPositions::kRelative) << f;
     EXPECT_EQ(c.obs_keys.back(), "object_rel_pos") << f;
   }
 }

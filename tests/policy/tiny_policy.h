@@ -42,7 +42,7 @@ inline PolicyLayout SyntheticLayout(std::vector<std::string> keys, std::vector<i
   l.obs_dim = 0;
   for (int d : l.obs_key_dims) l.obs_dim += d;
   l.action_dim = action_dim;
-  l.action_source = "reached";
+  l.action_source = policy::ActionSource::kReached;
   return l;
 }
 

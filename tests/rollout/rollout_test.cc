@@ -237,7 +237,7 @@ P LiftScripted(LocalEpisode* ep, uint64_t seed, const std::string& source) {
   ep->Reset(seed);
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos"};
-  config.action_source = source;
+  config.action_source = ParseEnum<policy::ActionSource>(source);
   return P(WorldLayout(ep->world(), config, "lift"), config, ep->Observe().arms[0].tcp_pose);
 }
 
@@ -433,7 +433,7 @@ TEST(SailRollout, RunsFasterThanTheDemoUnderDelayWithoutRunningOut) {
   ASSERT_TRUE(demo.success);
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
+  config.action_source = policy::ActionSource::kReached;
   DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
   PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
@@ -497,7 +497,7 @@ TEST(SailRollout, ADelayInActionsLastsAsLongAsTheRobotsNextActions) {
   const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
+  config.action_source = policy::ActionSource::kReached;
   DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
   PolicyRolloutOptions o;
   o.method = client::MethodByName("sail_no_as", 0.5);  // 25 ms intervals throughout
@@ -539,7 +539,7 @@ TEST(SailRollout, RefusesADelayThatLeavesTheGuidedActionsStale) {
   const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
+  config.action_source = policy::ActionSource::kReached;
   DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
   PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.25);
@@ -584,7 +584,7 @@ TEST(SailRollout, AMeasuredDelayInLockstepMovesTheNextRequestEarlier) {
   const dataset::Demo demo = CollectDemo(&full, "lift", 4, {});
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
+  config.action_source = policy::ActionSource::kReached;
   DemoOracle oracle(demo, WorldLayout(ep.world(), config, "lift"), config);
   oracle.sleep_s = 0.1;
   PolicyRolloutOptions o;
@@ -609,7 +609,7 @@ TEST(SailRollout, JitteredDelaysAreDrawnFromTheSeedAndKeepChunksInOrder) {
   const dataset::Demo demo = CollectDemo(&ep, "lift", 4, {});
   policy::PolicyConfig config;
   config.obs_keys = {"robot0_eef_pos", "object"};
-  config.action_source = "reached";
+  config.action_source = policy::ActionSource::kReached;
   PolicyRolloutOptions o;
   o.method = client::MethodByName("sail", 0.5);
   // At most 100 ms in all: 4 intervals of 25 ms, as many as guidance covers.

@@ -12,15 +12,15 @@
 #include "sail/client/guidance.h"
 #include "sail/client/speed_modulation.h"
 #include "sail/policy/bid.h"
+#include "sail/policy/config.h"
 
 namespace sail::client {
 
 struct MethodSpec {
   std::string name;
   std::string summary;
-  // The policy's training target: "commanded" or "reached" (the checkpoint
-  // must match; runners check it).
-  std::string action_source = "commanded";
+  // The policy's training target (the checkpoint must match; runners check it).
+  policy::ActionSource action_source = policy::ActionSource::kCommanded;
   std::string gains = "teleop";  // controller::GainsByName
   bool feed_forward = false;     // spline velocity as feed-forward
   ChunkPlacement placement = ChunkPlacement::kAtArrival;

@@ -7,9 +7,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "sail/common/check.h"
+#include "sail/common/enum_names.h"
 
 namespace sail::yaml {
 
@@ -22,14 +24,24 @@ std::string Where(const std::string& file, const YAML::Node& node);
 // node[key], which must exist.
 YAML::Node Require(const YAML::Node& node, const std::string& key, const std::string& file);
 
-// node[key] as T; throws when missing or of the wrong type.
+// node[key] as T; throws when missing or of the wrong type. An enum with
+// EnumNames is read by name, and an unknown name lists the valid ones.
 template <typename T>
 T Get(const YAML::Node& node, const std::string& key, const std::string& file) {
   YAML::Node value = Require(node, key, file);
-  try {
-    return value.as<T>();
-  } catch (const YAML::Exception& e) {
-    SAIL_THROW(Where(file, value) << ": field '" << key << "' has the wrong type: " << e.msg);
+  if constexpr (std::is_enum_v<T>) {
+    const std::string name = Get<std::string>(node, key, file);
+    try {
+      return ParseEnum<T>(name);
+    } catch (const Error& e) {
+      SAIL_THROW(Where(file, value) << ": " << e.what());
+    }
+  } else {
+    try {
+      return value.as<T>();
+    } catch (const YAML::Exception& e) {
+      SAIL_THROW(Where(file, value) << ": field '" << key << "' has the wrong type: " << e.msg);
+    }
   }
 }
 

@@ -8,7 +8,27 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/enum_names.h"
+
 namespace sail::policy {
+
+// Which poses the actions are: "reached" (the poses the robot reached,
+// SAIL), "commanded", "awe" (the commanded actions relabelled as the next
+// AWE waypoint: the AWE baseline) or "aggregated" (merged commanded
+// displacements: the Aggregated Actions baseline, delta poses).
+enum class ActionSource { kReached, kCommanded, kAwe, kAggregated };
+// "world" (absolute tool positions) or "relative" (each arm's positions as
+// offsets from its tool position in the latest observation; needs
+// robot<i>_eef_pos observed). See action_frame.h.
+enum class ActionPositions { kWorld, kRelative };
+// How the future-action condition enters the UNet: "global" (with the
+// observation features, through FiLM) or "sequence" (also as input channels
+// at the time steps of the actions it gives; follows the condition far
+// closer).
+enum class ConditionInput { kGlobal, kSequence };
+// Where the critical head's labels come from: "gripper" events, or
+// "dataset" (obs/critical, written by `sail label`).
+enum class CriticalLabels { kGripper, kDataset };
 
 struct PolicyConfig {
   // Observation: low-dimensional keys (dataset obs/<key>, concatenated) and cameras.
@@ -20,14 +40,8 @@ struct PolicyConfig {
   int obs_horizon = 2;               // T_o: frames stacked
   int pred_horizon = 16;             // H_p: actions per chunk, the first at the observation time
   int cond_horizon = 4;              // H_c: future actions given as the CFG condition
-  // "reached" (SAIL), "commanded", "awe" (the commanded actions relabelled
-  // as the next AWE waypoint: the AWE baseline) or "aggregated" (merged
-  // commanded displacements: the Aggregated Actions baseline, delta poses).
-  std::string action_source = "reached";
-  // "world" (absolute tool positions) or "relative" (each arm's positions as
-  // offsets from its tool position in the latest observation; needs
-  // robot<i>_eef_pos observed). See action_frame.h.
-  std::string action_positions = "world";
+  ActionSource action_source = ActionSource::kReached;
+  ActionPositions action_positions = ActionPositions::kWorld;
   double awe_error_m = 0.005;          // AWE's error budget for "awe" labels
   double normalizer_min_range = 0.05;  // see LimitsNormalizer
 
@@ -37,12 +51,9 @@ struct PolicyConfig {
   int group_norm_groups = 8;
   int step_embed_dim = 128;
   double p_cond = 0.3;  // probability of training with the future-action condition
-  // How the condition enters the UNet: "global" (with the observation
-  // features, through FiLM) or "sequence" (also as input channels at the
-  // time steps of the actions it gives; follows the condition far closer).
-  std::string condition_input = "global";
-  bool critical_head = true;                // predict per-step critical flags
-  std::string critical_labels = "gripper";  // "gripper" events, or "dataset" (obs/critical)
+  ConditionInput condition_input = ConditionInput::kGlobal;
+  bool critical_head = true;  // predict per-step critical flags
+  CriticalLabels critical_labels = CriticalLabels::kGripper;
   int gripper_event_window = 3;  // samples either side of a gripper change labelled critical
 
   // Diffusion.
@@ -75,8 +86,41 @@ struct PolicyConfig {
 PolicyConfig LoadPolicyConfig(const std::string& path);
 // Validates ranges (horizons, dims, probabilities); throws sail::Error.
 void CheckPolicyConfig(const PolicyConfig& c);
-// The part of CheckPolicyConfig about action_positions ("world" or
-// "relative", and not "relative" with "aggregated" actions).
+// The part of CheckPolicyConfig about action_positions (not "relative"
+// with "aggregated" actions).
 void CheckActionPositions(const PolicyConfig& c);
 
 }  // namespace sail::policy
+
+namespace sail {
+template <>
+struct EnumNames<policy::ActionSource> {
+  static constexpr const char* kWhat = "action_source";
+  static constexpr std::array<std::pair<policy::ActionSource, const char*>, 4> kNames = {
+      {{policy::ActionSource::kReached, "reached"},
+       {policy::ActionSource::kCommanded, "commanded"},
+       {policy::ActionSource::kAwe, "awe"},
+       {policy::ActionSource::kAggregated, "aggregated"}}};
+};
+template <>
+struct EnumNames<policy::ActionPositions> {
+  static constexpr const char* kWhat = "action_positions";
+  static constexpr std::array<std::pair<policy::ActionPositions, const char*>, 2> kNames = {
+      {{policy::ActionPositions::kWorld, "world"},
+       {policy::ActionPositions::kRelative, "relative"}}};
+};
+template <>
+struct EnumNames<policy::ConditionInput> {
+  static constexpr const char* kWhat = "condition_input";
+  static constexpr std::array<std::pair<policy::ConditionInput, const char*>, 2> kNames = {
+      {{policy::ConditionInput::kGlobal, "global"},
+       {policy::ConditionInput::kSequence, "sequence"}}};
+};
+template <>
+struct EnumNames<policy::CriticalLabels> {
+  static constexpr const char* kWhat = "critical_labels";
+  static constexpr std::array<std::pair<policy::CriticalLabels, const char*>, 2> kNames = {
+      {{policy::CriticalLabels::kGripper, "gripper"},
+       {policy::CriticalLabels::kDataset, "dataset"}}};
+};
+}  // namespace sail

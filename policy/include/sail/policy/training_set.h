@@ -27,7 +27,7 @@ struct PolicyLayout {
   int action_dim = 0;  // 10 per arm
   std::vector<std::string> cameras;
   int image_height_px = 0, image_width_px = 0;
-  std::string action_source;
+  ActionSource action_source = ActionSource::kReached;
   // Per arm, the gripper widths the training demos command (GripperLevels),
   // m; the runtime snaps predicted widths to them. Empty in checkpoints
   // written before the levels were recorded: the runtime then snaps to open
