@@ -8,6 +8,7 @@
 
 #include "sail/client/control_loop.h"
 #include "sail/client/dds_robot.h"
+#include "sail/server/served_world.h"
 
 namespace sail::cli {
 
@@ -23,7 +24,7 @@ struct ClientOptions {
   std::vector<double> step_m;
   double speed_factor = 1.0;
   double duration_s = 0.0;
-  std::string clock = "lockstep";
+  server::ClockMode clock = server::ClockMode::kLockstep;
   double rate_hz = 500.0;
   bool no_reset = false;
   uint64_t seed = 0;

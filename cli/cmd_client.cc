@@ -13,6 +13,7 @@
 
 #include "cli/client_run.h"
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "cli/stream_table.h"
 #include "sail/client/control_loop.h"
 #include "sail/client/dds_camera.h"
@@ -180,10 +181,8 @@ ClientRun DriveClient(const ClientOptions& o) {
   reporter.Start(episode_id);
 
   client::ControlLoop loop(&robot, &model, &osc, &targets);
-  SAIL_THROW_UNLESS(o.clock == "lockstep" || o.clock == "realtime",
-                    "--clock must be lockstep or realtime");
-  run.stats =
-      o.clock == "lockstep" ? loop.RunLockstep(duration) : loop.RunRealTime(duration, o.rate_hz);
+  run.stats = o.clock == server::ClockMode::kLockstep ? loop.RunLockstep(duration)
+                                                      : loop.RunRealTime(duration, o.rate_hz);
   run.world = world.name;
   run.robot = robot_spec->name;
   run.duration_s = duration;
@@ -292,9 +291,8 @@ void RegisterClientCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--duration-s", o->duration_s,
                   "Sim time to run (default: the trajectory plus 1 s)");
-  cmd->add_option("--clock", o->clock,
-                  "lockstep (answer every state) or realtime (own loop at --rate-hz)")
-      ->capture_default_str();
+  AddEnumOption(cmd, "--clock", &o->clock,
+                "lockstep (answer every state) or realtime (own loop at --rate-hz)");
   cmd->add_option("--rate-hz", o->rate_hz, "Real-time control rate")->capture_default_str();
   cmd->add_flag("--no-reset", o->no_reset,
                 "Do not reset and start the episode (join a running one)");

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "sail/client/method.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
@@ -258,10 +259,9 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--workers", o->config.workers,
                 "local episodes in parallel (server/client pairs); 0 with --remote")
       ->capture_default_str();
-  c->add_option("--transport", o->config.transport,
+  AddEnumOption(c, "--transport", &o->config.transport,
                 "dds: each worker a lockstep `sail server` process and a client over DDS; "
-                "process: the world stepped in this process (same episodes, no DDS)")
-      ->capture_default_str();
+                "process: the world stepped in this process (same episodes, no DDS)");
   c->add_option("--domain", o->config.first_domain,
                 "DDS domain of worker 0, +1 per worker (default: from the process id)");
   c->add_flag("--remote", o->config.remote,

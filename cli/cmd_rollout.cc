@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "cli/stream_table.h"
 #include "sail/client/dds_episode.h"
 #include "sail/client/policy_runtime.h"
@@ -14,6 +15,7 @@
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/eval/protocol.h"
+#include "sail/eval/runner.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/local_episode.h"
 
@@ -36,7 +38,7 @@ struct RolloutOptions {
   int action_steps = -1;  // < 0: the protocol's
   std::string gain;       // empty: the method's
   bool trace = false;
-  std::string transport = "process";
+  eval::Transport transport = eval::Transport::kProcess;
   int domain = -1;
   std::string dds_config;
 };
@@ -61,11 +63,9 @@ void RunRollout(const RolloutOptions& o) {
   std::unique_ptr<protocol::Participant> participant;
   std::unique_ptr<client::RobotEpisode> episode;
   client::DdsEpisode* dds_episode = nullptr;  // the same, over DDS
-  if (o.transport == "process") {
+  if (o.transport == eval::Transport::kProcess) {
     episode = std::make_unique<rollout::LocalEpisode>(std::move(spec), controller::TeleopGains());
   } else {
-    SAIL_THROW_UNLESS(o.transport == "dds",
-                      "--transport must be process or dds, got '" << o.transport << "'");
     protocol::DdsConfig config;
     config.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
     config.config_file = o.dds_config;
@@ -85,8 +85,9 @@ void RunRollout(const RolloutOptions& o) {
   if (o.action_steps >= 0) opts.method.action_steps = o.action_steps;
   opts.delay_actions = o.delay_actions >= 0 ? o.delay_actions : protocol.delay_actions;
   if (!o.gain.empty()) {
-    opts.method.gains = o.gain;
-    opts.method.feed_forward = o.gain != "teleop";
+    opts.method.gains = controller::GainsSetting::Parse(o.gain);
+    opts.method.feed_forward =
+        opts.method.gains.preset != controller::GainsSetting::Preset::kTeleop;
   }
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   opts.inference_delay_s = o.delay_ms / 1000.0;
@@ -107,7 +108,7 @@ void RunRollout(const RolloutOptions& o) {
     weak = policy::LoadPolicy(o.weak_policy);
     opts.bid_weak = weak.get();
   }
-  SAIL_THROW_UNLESS(!o.realtime || o.transport == "dds",
+  SAIL_THROW_UNLESS(!o.realtime || o.transport == eval::Transport::kDds,
                     "--realtime drives a served world: use it with --transport dds against "
                     "'sail server --clock realtime'");
   opts.async_inference = o.realtime;
@@ -156,8 +157,8 @@ void RunRollout(const RolloutOptions& o) {
              std::to_string(static_cast<int>(1e3 * LatencyPlanningBound(opts.inference_jitter))) +
              " ms")
                 .c_str(),
-      opts.method.gains.c_str(), ok, o.seeds, 100.0 * ok / n, ok ? time_ok / ok : 0.0, speed / n,
-      100 * guided / n, exhaustions, 1000 * infer / n);
+      opts.method.gains.name.c_str(), ok, o.seeds, 100.0 * ok / n, ok ? time_ok / ok : 0.0,
+      speed / n, 100 * guided / n, exhaustions, 1000 * infer / n);
   if (stale_guided > 0)
     std::printf(
         "  %d guided chunks arrived after the action following their H_c conditioned ones was "
@@ -241,10 +242,9 @@ void RegisterRolloutCommand(CLI::App& app) {
                 "or Kp:damping_ratio (e.g. 3000:0.5)");
   c->add_flag("--trace", o->trace,
               "print every predicted chunk (time, newest observation, first and last action)");
-  c->add_option("--transport", o->transport,
+  AddEnumOption(c, "--transport", &o->transport,
                 "process: step the world here; dds: drive a lockstep 'sail server' serving the "
-                "world (start it with --object-rate-hz at the control rate, 500)")
-      ->capture_default_str();
+                "world (start it with --object-rate-hz at the control rate, 500)");
   c->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
   c->add_option("--dds-config", o->dds_config,
                 "Cyclone DDS XML (default: the loopback configuration)");

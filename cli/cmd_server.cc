@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "sail/common/check.h"
 #include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
@@ -19,7 +20,7 @@ void OnSignal(int) { g_stop = 1; }
 
 struct ServerOptions {
   std::vector<std::string> worlds{"franka_table"};
-  std::string clock = "lockstep";
+  server::ClockMode clock = server::ClockMode::kLockstep;
   int domain = -1;
   std::string dds_config;
   uint64_t seed = 0;
@@ -27,7 +28,7 @@ struct ServerOptions {
   double command_timeout_s = 0.5;
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
-  std::string encoding = "rgb8";
+  server::ImageEncoding encoding = server::ImageEncoding::kRgb8;
   std::string render_threads = "auto";
   double render_lod_px = server::RendererOptions{}.lod_max_error_px;
   std::string state_latency, command_latency, gripper_latency;
@@ -44,10 +45,7 @@ void Run(const ServerOptions& o) {
     return;
   }
   server::RunnerConfig config;
-  SAIL_THROW_UNLESS(o.clock == "lockstep" || o.clock == "realtime",
-                    "--clock must be 'lockstep' or 'realtime', got '" << o.clock << "'");
-  config.clock =
-      o.clock == "lockstep" ? server::ClockMode::kLockstep : server::ClockMode::kRealTime;
+  config.clock = o.clock;
   config.command_timeout_s = o.command_timeout_s;
   config.object_rate_hz = o.object_rate_hz;
   config.render = o.render || o.depth;
@@ -110,7 +108,7 @@ void Run(const ServerOptions& o) {
   for (auto& r : runners) r->Start();
   std::cerr << "sail server: serving";
   for (auto& r : runners) std::cerr << " " << r->name();
-  std::cerr << " on DDS domain " << dds.domain_id << " (" << o.clock << " clock)\n";
+  std::cerr << " on DDS domain " << dds.domain_id << " (" << EnumName(o.clock) << " clock)\n";
   const auto start = std::chrono::steady_clock::now();
   auto last_stats = start;
   while (!g_stop) {
@@ -146,9 +144,8 @@ void RegisterServerCommand(CLI::App& app) {
       app.add_subcommand("server", "Host simulated worlds behind the DDS topic contract");
   cmd->add_option("--world", o->worlds, "World name or file; repeat to host several")
       ->capture_default_str();
-  cmd->add_option("--clock", o->clock,
-                  "lockstep (advance when commands arrive) or realtime (wall-clock paced)")
-      ->capture_default_str();
+  AddEnumOption(cmd, "--clock", &o->clock,
+                "lockstep (advance when commands arrive) or realtime (wall-clock paced)");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
   cmd->add_option(
       "--dds-config", o->dds_config,
@@ -166,8 +163,8 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_flag("--render", o->render,
                 "Render every camera at its rate and publish frames and camera info");
   cmd->add_flag("--depth", o->depth, "Also publish depth frames (metres, 32FC1); implies --render");
-  cmd->add_option("--image-encoding", o->encoding, "Camera frames as rgb8 (raw), jpeg or png")
-      ->capture_default_str();
+  AddEnumOption(cmd, "--image-encoding", &o->encoding,
+                "Camera frames: raw, or compressed by OpenCV");
   cmd->add_option("--render-lod-px", o->render_lod_px,
                   "Level-of-detail bound: each mesh is drawn at its coarsest level whose "
                   "geometric error spans at most this many pixels (0: full detail; "

@@ -16,6 +16,7 @@
 
 #include "cli/client_run.h"
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/progress.h"
@@ -40,7 +41,7 @@ struct SweepOptions {
   int seeds = 5;
   double speed = 0.5;
   std::string policies = "policy/checkpoints";
-  std::string transport = "dds";
+  eval::Transport transport = eval::Transport::kDds;
   int workers = 2;
 };
 
@@ -268,8 +269,7 @@ void RegisterSweepCommand(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--policies", o->policies, "inference: checkpoint root (<task>_<source>/)")
       ->capture_default_str();
-  c->add_option("--transport", o->transport, "inference: dds (server/client pairs) or process")
-      ->capture_default_str();
+  AddEnumOption(c, "--transport", &o->transport, "inference: dds (server/client pairs) or process");
   c->add_option("--workers", o->workers, "inference: episodes in parallel")->capture_default_str();
   c->add_option("--delays-ms", o->delays_ms, "fixed delays of the grid")
       ->delimiter(',')

@@ -24,7 +24,7 @@ MethodSpec Relabelled(policy::ActionSource action_source) {
 MethodSpec Sail(double c_fast) {
   MethodSpec m;
   m.action_source = policy::ActionSource::kReached;
-  m.gains = "sim";
+  m.gains = controller::GainsSetting::Parse("sim");
   m.feed_forward = true;
   m.placement = ChunkPlacement::kLatencyAware;
   m.speed = {c_fast, 1.0, CriticalSource::kHead};
@@ -70,7 +70,7 @@ const MethodRow kMethods[] = {
     {"sail_no_hg", "SAIL -HG: SAIL with the low-gain teleop controller",
      [](double c) {
        MethodSpec m = Sail(c);
-       m.gains = "teleop";
+       m.gains = controller::GainsSetting{};
        m.feed_forward = false;
        return m;
      }},

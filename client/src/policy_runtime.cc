@@ -591,7 +591,7 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "policy rollout: asynchronous inference is for a real-time robot (a served "
                     "world with a real-time clock); in process the world waits for the policy");
   ep->Reset(seed);
-  ep->set_gains(controller::GainsByName(m.gains));
+  ep->set_gains(m.gains.Gains());
   policy::CheckLayoutMatches(pi->layout(), EpisodeLayout(*ep, pi->config(), pi->layout().task));
   Runner runner(ep, pi, seed, o);
   return runner.Run();

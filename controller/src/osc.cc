@@ -43,10 +43,18 @@ OscGains TeleopGains() { return OscGains::FromStiffness(150.0, 250.0, 1.0); }
 OscGains HighGains() { return OscGains::FromStiffness(300.0, 400.0, 1.0); }
 OscGains SimHighGains() { return OscGains::FromStiffness(2000.0, 2000.0, 0.75); }
 
-OscGains GainsByName(const std::string& name) {
-  if (name == "teleop") return TeleopGains();
-  if (name == "high") return HighGains();
-  if (name == "sim") return SimHighGains();
+GainsSetting GainsSetting::Parse(const std::string& name) {
+  GainsSetting g;
+  g.name = name;
+  if (name == "teleop") return g;
+  if (name == "high") {
+    g.preset = Preset::kHigh;
+    return g;
+  }
+  if (name == "sim") {
+    g.preset = Preset::kSim;
+    return g;
+  }
   // "<Kp>" (critically damped) or "<Kp>:<damping ratio>".
   const size_t colon = name.find(':');
   const std::string kp_text = name.substr(0, colon);
@@ -65,8 +73,27 @@ OscGains GainsByName(const std::string& name) {
                     "controller gains must be teleop, high, sim, a positive stiffness Kp or "
                     "Kp:damping_ratio (e.g. 3000:0.5), got '"
                         << name << "'");
-  return OscGains::FromStiffness(kp, kp, zeta);
+  g.preset = Preset::kStiffness;
+  g.kp = kp;
+  g.damping_ratio = zeta;
+  return g;
 }
+
+OscGains GainsSetting::Gains() const {
+  switch (preset) {
+    case Preset::kTeleop:
+      return TeleopGains();
+    case Preset::kHigh:
+      return HighGains();
+    case Preset::kSim:
+      return SimHighGains();
+    case Preset::kStiffness:
+      return OscGains::FromStiffness(kp, kp, damping_ratio);
+  }
+  return TeleopGains();
+}
+
+OscGains GainsByName(const std::string& name) { return GainsSetting::Parse(name).Gains(); }
 
 Eigen::Vector3d OrientationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
   const Eigen::AngleAxisd aa(target * current.transpose());

@@ -18,16 +18,16 @@ TaskProtocol ParseTask(const YAML::Node& n, const std::string& file, const std::
                   "protocol task '" + task + "'");
   TaskProtocol t;
   t.speed = yaml::GetOr<double>(n, "speed", file, 0.0);
-  t.sail_gains = yaml::GetOr<std::string>(n, "sail_gains", file, "");
+  const std::string gains = yaml::GetOr<std::string>(n, "sail_gains", file, "");
   t.guidance_weight = yaml::GetOr<double>(n, "guidance_weight", file, -1.0);
   t.teb_pos_m = yaml::GetOr<double>(n, "teb_pos_m", file, -1.0);
   t.teb_ori_rad = yaml::GetOr<double>(n, "teb_ori_rad", file, -1.0);
   const std::string where = yaml::Where(file, n) + ": task '" + task + "': ";
   SAIL_THROW_UNLESS(!n["speed"] || (t.speed > 0 && t.speed <= 1),
                     where << "speed must be in (0, 1] (c < 1 is faster), got " << t.speed);
-  if (!t.sail_gains.empty()) {
+  if (!gains.empty()) {
     try {
-      controller::GainsByName(t.sail_gains);
+      t.sail_gains = controller::GainsSetting::Parse(gains);
     } catch (const Error& e) {
       SAIL_THROW(where << "sail_gains: " << e.what());
     }
@@ -43,7 +43,9 @@ TaskProtocol ParseTask(const YAML::Node& n, const std::string& file, const std::
 
 // Whether a method is one of SAIL's high-gain ones (its controller is not
 // the demonstrations' teleop gains).
-bool HighGain(const client::MethodSpec& m) { return m.gains != "teleop"; }
+bool HighGain(const client::MethodSpec& m) {
+  return m.gains.preset != controller::GainsSetting::Preset::kTeleop;
+}
 
 }  // namespace
 
@@ -114,7 +116,7 @@ client::MethodSpec MethodFor(const EvalProtocol& protocol, const GuidanceOverrid
   const bool guided = m.guidance.weight > 0;
   if (it != protocol.tasks.end()) {
     const TaskProtocol& t = it->second;
-    if (!t.sail_gains.empty() && HighGain(m)) m.gains = t.sail_gains;
+    if (t.sail_gains && HighGain(m)) m.gains = *t.sail_gains;
     if (guided && t.guidance_weight >= 0) m.guidance.weight = t.guidance_weight;
     if (t.teb_pos_m > 0) m.guidance.max_pos_m = t.teb_pos_m;
     if (t.teb_ori_rad > 0) m.guidance.max_rot_rad = t.teb_ori_rad;
@@ -135,7 +137,8 @@ EvalProtocol ProtocolFromJson(const nlohmann::json& j, GuidanceOverride* guidanc
     for (const auto& [name, t] : j.at("tasks").items()) {
       TaskProtocol& task = p.tasks[name];
       task.speed = t.at("speed");
-      task.sail_gains = t.at("sail_gains");
+      const std::string gains = t.at("sail_gains");
+      if (!gains.empty()) task.sail_gains = controller::GainsSetting::Parse(gains);
       task.guidance_weight = t.at("guidance_weight");
       task.teb_pos_m = t.at("teb_pos_m");
       task.teb_ori_rad = t.at("teb_ori_rad");
@@ -156,7 +159,7 @@ nlohmann::json ToJson(const EvalProtocol& protocol, const GuidanceOverride& guid
   nlohmann::json tasks = nlohmann::json::object();
   for (const auto& [name, t] : protocol.tasks)
     tasks[name] = {{"speed", t.speed},
-                   {"sail_gains", t.sail_gains},
+                   {"sail_gains", t.sail_gains ? t.sail_gains->name : ""},
                    {"guidance_weight", t.guidance_weight},
                    {"teb_pos_m", t.teb_pos_m},
                    {"teb_ori_rad", t.teb_ori_rad}};

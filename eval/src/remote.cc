@@ -103,7 +103,7 @@ class JobRunner {
     e.log_dir = c_.log_dir;
     e.first_domain = c_.first_domain;
     e.connect_timeout_s = c_.connect_timeout_s;
-    e.transport = "dds";
+    e.transport = Transport::kDds;
     CheckDigests(e, job.task, s.value("checkpoints", nlohmann::json::object()));
     const std::string setting =
         nlohmann::json{s["tasks"], s["speed"], s["delay_s"], s["first_seed"], s["protocol"]}.dump();

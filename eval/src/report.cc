@@ -16,7 +16,7 @@ std::string SettingsText(const EvalConfig& c, double delay_ms) {
                 "%d scenario(s) x %d trial(s) per task and method, lockstep (%s, %d "
                 "local worker(s)%s), ",
                 c.scenarios, c.trials,
-                c.transport == "dds" ? "server/client over DDS" : "in process", c.workers,
+                c.transport == Transport::kDds ? "server/client over DDS" : "in process", c.workers,
                 c.remote ? " and remote workers" : "");
   std::string settings = setup;
   if (c.protocol.delay_actions > 0) {
@@ -29,7 +29,8 @@ std::string SettingsText(const EvalConfig& c, double delay_ms) {
       char line[160];
       std::snprintf(line, sizeof line,
                     " %s c %.2f, SAIL gains %s, CFG w %.1f, TEB %.3f m / %.3f rad;", t.c_str(),
-                    p.speed, p.sail_gains.c_str(), p.guidance_weight, p.teb_pos_m, p.teb_ori_rad);
+                    p.speed, p.sail_gains ? p.sail_gains->name.c_str() : "", p.guidance_weight,
+                    p.teb_pos_m, p.teb_ori_rad);
       settings += line;
     }
   } else {

@@ -84,10 +84,7 @@ client::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::Metho
 }
 
 Worker::Worker(EvalConfig c, int index) : c_(std::move(c)), index_(index) {
-  if (c_.transport == "process") return;
-  SAIL_THROW_UNLESS(c_.transport == "dds",
-                    "eval: unknown transport '" << c_.transport << "' (dds or process)");
-  StartServer();
+  if (c_.transport == Transport::kDds) StartServer();
 }
 
 EpisodeRecord Worker::Run(const Job& j) {

@@ -123,17 +123,19 @@ void FilmStrip::Write(const std::string& path) const {
                     "cannot write film strip '" << path << "'");
 }
 
-void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out) {
-  SAIL_THROW_UNLESS(encoding == "jpeg" || encoding == "png",
-                    "image encoding must be rgb8, jpeg or png, got '" << encoding << "'");
+void EncodeImage(const CameraImage& image, ImageEncoding encoding, std::vector<uint8_t>* out) {
+  if (encoding == ImageEncoding::kRgb8) {
+    *out = image.rgb;
+    return;
+  }
+  const bool jpeg = encoding == ImageEncoding::kJpeg;
   cv::Mat rgb(image.height_px, image.width_px, CV_8UC3, const_cast<uint8_t*>(image.rgb.data())),
       bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  const std::vector<int> params = encoding == "jpeg"
-                                      ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 90}
-                                      : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
-  SAIL_THROW_UNLESS(cv::imencode(encoding == "jpeg" ? ".jpg" : ".png", bgr, *out, params),
-                    "cannot encode " << encoding);
+  const std::vector<int> params = jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 90}
+                                       : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
+  SAIL_THROW_UNLESS(cv::imencode(jpeg ? ".jpg" : ".png", bgr, *out, params),
+                    "cannot encode a camera image as " << EnumName(encoding));
 }
 
 void WriteImage(const CameraImage& image, const std::string& path) {

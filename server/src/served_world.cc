@@ -109,9 +109,6 @@ struct ServedWorld::Impl {
                                                << worlds::CameraNames(world.spec()) << ")");
       ValidateLatencySpec(latency, camera.empty() ? "camera" : "camera " + camera);
     }
-    SAIL_THROW_UNLESS(
-        c.image_encoding == "rgb8" || c.image_encoding == "jpeg" || c.image_encoding == "png",
-        "image encoding must be rgb8, jpeg or png, got '" << c.image_encoding << "'");
     for (int i = 0; i < world.num_robots(); ++i) {
       ServedRobot r;
       r.index = i;
@@ -225,12 +222,8 @@ struct ServedWorld::Impl {
       f.depth.data.resize(frame.depth_m.size() * sizeof(float));
       std::memcpy(f.depth.data.data(), frame.depth_m.data(), f.depth.data.size());
     }
-    f.image.encoding = config.image_encoding;
-    if (config.image_encoding == "rgb8") {
-      f.image.data = frame.rgb;
-    } else {
-      EncodeImage(frame, config.image_encoding, &f.image.data);
-    }
+    f.image.encoding = EnumName(config.image_encoding);
+    EncodeImage(frame, config.image_encoding, &f.image.data);
     f.info.camera = c.name;
     f.info.tick = world.tick();
     f.info.stamp_s = t;

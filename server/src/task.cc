@@ -181,35 +181,33 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
   std::vector<int> ids;
   for (const auto& o : s.objects) ids.push_back(IndexOf(w, o));
   auto need = [&](size_t n) {
-    SAIL_THROW_UNLESS(ids.size() == n, "world '" << w.file << "': success kind '" << s.kind
-                                                 << "' needs " << n << " object(s), got "
-                                                 << ids.size());
+    SAIL_THROW_UNLESS(ids.size() == n, "world '" << w.file << "': success kind '"
+                                                 << EnumName(s.kind) << "' needs " << n
+                                                 << " object(s), got " << ids.size());
   };
-  if (s.kind == "lifted") {
-    need(1);
-    return std::make_unique<Lifted>(ids[0], s.height_m);
+  using worlds::ConditionKind;
+  switch (s.kind) {
+    case ConditionKind::kLifted:
+      need(1);
+      return std::make_unique<Lifted>(ids[0], s.height_m);
+    case ConditionKind::kStacked:
+      need(2);
+      return std::make_unique<Stacked>(ids[0], ids[1], s);
+    case ConditionKind::kInRegion:
+      SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': in_region needs objects");
+      return std::make_unique<InRegion>(ids, s);
+    case ConditionKind::kPyramid:
+      need(3);
+      return std::make_unique<Pyramid>(ids[0], ids[1], ids[2], s);
+    case ConditionKind::kEnteredInOrder:
+      need(2);
+      return std::make_unique<EnteredInOrder>(ids[0], ids[1], s);
+    case ConditionKind::kReleased:
+      SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': released needs objects");
+      return std::make_unique<Released>(ids);
   }
-  if (s.kind == "stacked") {
-    need(2);
-    return std::make_unique<Stacked>(ids[0], ids[1], s);
-  }
-  if (s.kind == "in_region") {
-    SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': in_region needs objects");
-    return std::make_unique<InRegion>(ids, s);
-  }
-  if (s.kind == "pyramid") {
-    need(3);
-    return std::make_unique<Pyramid>(ids[0], ids[1], ids[2], s);
-  }
-  if (s.kind == "entered_in_order") {
-    need(2);
-    return std::make_unique<EnteredInOrder>(ids[0], ids[1], s);
-  }
-  if (s.kind == "released") {
-    SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': released needs objects");
-    return std::make_unique<Released>(ids);
-  }
-  SAIL_THROW("world '" << w.file << "': unknown success kind '" << s.kind << "'");
+  SAIL_THROW("world '" << w.file << "': internal: success kind " << static_cast<int>(s.kind)
+                       << " has no condition");
 }
 
 std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& w) {

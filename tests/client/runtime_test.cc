@@ -407,7 +407,7 @@ TEST(SpeedModulation, CriticalFlagsFromTheHeadOrGripperEvents) {
 TEST(Methods, NamesSelectThePapersSettings) {
   const MethodSpec dp = MethodByName("dp");
   EXPECT_EQ(dp.speed.c_fast, 1.0);
-  EXPECT_EQ(dp.gains, "teleop");
+  EXPECT_EQ(dp.gains.preset, controller::GainsSetting::Preset::kTeleop);
   EXPECT_EQ(dp.placement, ChunkPlacement::kAtArrival);
   const MethodSpec fast = MethodByName("dp_fast", 0.25);
   EXPECT_EQ(fast.speed.c_fast, 0.25);
@@ -419,7 +419,7 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(sail.guidance.weight, 1.0);
   EXPECT_EQ(sail.speed.c_fast, 0.3);
   EXPECT_EQ(sail.speed.c_slow, 1.0);
-  EXPECT_EQ(MethodByName("sail_no_hg").gains, "teleop");
+  EXPECT_EQ(MethodByName("sail_no_hg").gains.preset, controller::GainsSetting::Preset::kTeleop);
   EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);
   EXPECT_EQ(MethodByName("sail_no_c").guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("sail_commanded").action_source, policy::ActionSource::kCommanded);
@@ -431,7 +431,7 @@ TEST(Methods, NamesSelectThePapersSettings) {
   const MethodSpec awe = MethodByName("awe", 0.25);
   EXPECT_EQ(awe.action_source, policy::ActionSource::kAwe);
   EXPECT_EQ(awe.speed.c_fast, 1.0) << "AWE runs at demo speed";
-  EXPECT_EQ(awe.gains, "teleop");
+  EXPECT_EQ(awe.gains.preset, controller::GainsSetting::Preset::kTeleop);
   EXPECT_EQ(awe.guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("aggregated_actions").action_source, policy::ActionSource::kAggregated);
   EXPECT_EQ(MethodByName("aggregated_actions").speed.c_fast, 1.0);

@@ -191,5 +191,19 @@ TEST(Gains, ByNameIncludingAStiffnessWithADampingRatio) {
     EXPECT_THROW(GainsByName(bad), Error) << "'" << bad << "'";
 }
 
+TEST(Gains, ASettingIsParsedOnceAndKeepsItsName) {
+  const GainsSetting lift = GainsSetting::Parse("3000:0.5");
+  EXPECT_EQ(lift.preset, GainsSetting::Preset::kStiffness);
+  EXPECT_DOUBLE_EQ(lift.kp, 3000);
+  EXPECT_DOUBLE_EQ(lift.damping_ratio, 0.5);
+  EXPECT_EQ(lift.name, "3000:0.5");
+  EXPECT_EQ(GainsSetting::Parse("1000"), GainsSetting::Parse("1000:1.0")) << "the same gains";
+  EXPECT_NE(GainsSetting::Parse("1000"), GainsSetting::Parse("1000:0.5"));
+  EXPECT_EQ(GainsSetting{}.preset, GainsSetting::Preset::kTeleop);
+  EXPECT_EQ(GainsSetting{}.Gains().kp_pos, TeleopGains().kp_pos);
+  EXPECT_EQ(GainsSetting::Parse("sim").Gains().kv_rot, SimHighGains().kv_rot);
+  EXPECT_EQ(GainsSetting::Parse("high").Gains().kp_rot, HighGains().kp_rot);
+}
+
 }  // namespace
 }  // namespace sail::controller

@@ -55,7 +55,8 @@ TEST(Protocol, ThePaperProtocolHasThePapersSettingsPerTask) {
         Row{"stack", 0.2, "3000:0.75", 0, 0.01, 0.03}}) {
     const TaskProtocol& t = p.tasks.at(r.task);
     EXPECT_DOUBLE_EQ(t.speed, r.c) << r.task;
-    EXPECT_EQ(t.sail_gains, r.gains) << r.task;
+    ASSERT_TRUE(t.sail_gains) << r.task;
+    EXPECT_EQ(t.sail_gains->name, r.gains) << r.task;
     EXPECT_DOUBLE_EQ(t.guidance_weight, r.w) << r.task;
     EXPECT_DOUBLE_EQ(t.teb_pos_m, r.pos_m) << r.task;
     EXPECT_DOUBLE_EQ(t.teb_ori_rad, r.ori_rad) << r.task;
@@ -69,21 +70,21 @@ TEST(Protocol, MethodsRunAsTheProtocolSaysOnEachTask) {
   const client::MethodSpec sail = MethodFor(paper, none, "lift", "sail", 0.5);
   EXPECT_DOUBLE_EQ(sail.speed.c_fast, 0.2);
   EXPECT_DOUBLE_EQ(sail.speed.c_slow, 1.0);
-  EXPECT_EQ(sail.gains, "3000:0.5");
+  EXPECT_EQ(sail.gains.name, "3000:0.5");
   EXPECT_DOUBLE_EQ(sail.guidance.weight, 1.0);
   // Can and Stack run SAIL without CFG; Stack with tighter bounds.
   const client::MethodSpec stack = MethodFor(paper, none, "stack", "sail", 0.5);
   EXPECT_DOUBLE_EQ(stack.guidance.weight, 0.0);
   EXPECT_DOUBLE_EQ(stack.guidance.max_pos_m, 0.01);
   EXPECT_DOUBLE_EQ(stack.guidance.max_rot_rad, 0.03);
-  EXPECT_EQ(MethodFor(paper, none, "square", "sail", 0.5).gains, "1000:1.0");
+  EXPECT_EQ(MethodFor(paper, none, "square", "sail", 0.5).gains.name, "1000:1.0");
   // Diffusion Policy keeps its controller and c, executing while it infers.
   const client::MethodSpec dp = MethodFor(paper, none, "lift", "dp", 0.5);
-  EXPECT_EQ(dp.gains, "teleop");
+  EXPECT_EQ(dp.gains.name, "teleop");
   EXPECT_DOUBLE_EQ(dp.speed.c_fast, 1.0);
   EXPECT_EQ(dp.placement, client::ChunkPlacement::kLatencyAware);
   EXPECT_DOUBLE_EQ(MethodFor(paper, none, "lift", "dp_fast", 0.5).speed.c_fast, 0.2);
-  EXPECT_EQ(MethodFor(paper, none, "lift", "sail_no_hg", 0.5).gains, "teleop");
+  EXPECT_EQ(MethodFor(paper, none, "lift", "sail_no_hg", 0.5).gains.name, "teleop");
   // The paper has no values for the real-robot tasks.
   EXPECT_THROW(MethodFor(paper, none, "stacking_cups", "sail", 0.5), Error);
   // Fixed delay: the methods as they are, at the evaluation's c.

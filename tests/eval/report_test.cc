@@ -34,7 +34,7 @@ EvalConfig TwoMethods() {
   c.scenarios = 5;
   c.trials = 2;
   c.speed = 0.5;
-  c.transport = "process";
+  c.transport = eval::Transport::kProcess;
   c.workers = 2;
   return c;
 }
@@ -71,7 +71,7 @@ TEST(EvalReport, AProtocolIsDescribedTaskByTask) {
   c.protocol.delay_actions = 4;
   TaskProtocol lift;
   lift.speed = 0.2;
-  lift.sail_gains = "3000:0.5";
+  lift.sail_gains = controller::GainsSetting::Parse("3000:0.5");
   lift.guidance_weight = 0.0;
   lift.teb_pos_m = 0.02;
   lift.teb_ori_rad = 0.05;

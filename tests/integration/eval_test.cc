@@ -99,7 +99,7 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
   c.first_domain = testing::TestDomain();
 
   // Two server/client pairs over DDS.
-  c.transport = "dds";
+  c.transport = eval::Transport::kDds;
   c.workers = 2;
   c.results_path = root + "/dds.jsonl";
   const std::vector<eval::EpisodeRecord> dds = eval::RunEvaluation(c, {});
@@ -108,7 +108,7 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
 
   // The same grid in process gives the same episodes.
   eval::EvalConfig local = c;
-  local.transport = "process";
+  local.transport = eval::Transport::kProcess;
   local.workers = 1;
   local.results_path = root + "/process.jsonl";
   const std::vector<eval::EpisodeRecord> in_process = eval::RunEvaluation(local, {});
@@ -151,7 +151,7 @@ TEST(EvalRunner, BidFastRunsWithItsWeakCheckpointAndNamesItWhenMissing) {
   TinyLiftPolicy(root, "commanded", "commanded");
   eval::EvalConfig c = OneLiftScenario(root, "bid_fast");
   c.policies_dir = root;
-  c.transport = "process";
+  c.transport = eval::Transport::kProcess;
   try {
     eval::RunEvaluation(c, {});
     FAIL() << "BID-Fast ran without its weaker checkpoint";
@@ -178,7 +178,7 @@ TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
   c.policies_dir = DataPath("policy/checkpoints");
   c.server_executable = mute;
   c.first_domain = testing::TestDomain();
-  c.transport = "dds";
+  c.transport = eval::Transport::kDds;
   c.connect_timeout_s = 0.5;
   try {
     eval::RunEvaluation(c, {});

@@ -375,7 +375,7 @@ TEST(EncodeImage, JpegAndPngDecodeBackToTheFrame) {
   renderer.Render(world, renderer.CameraIndex("wrist"), &frame);
   for (const std::string encoding : {"png", "jpeg"}) {
     std::vector<uint8_t> bytes;
-    EncodeImage(frame, encoding, &bytes);
+    EncodeImage(frame, ParseEnum<ImageEncoding>(encoding), &bytes);
     EXPECT_LT(bytes.size(), frame.rgb.size()) << encoding;
     const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_COLOR);
     ASSERT_EQ(decoded.cols, frame.width_px);
@@ -387,8 +387,15 @@ TEST(EncodeImage, JpegAndPngDecodeBackToTheFrame) {
     const cv::Scalar m = cv::mean(diff);
     EXPECT_LT((m[0] + m[1] + m[2]) / 3, encoding == "png" ? 1e-9 : 3.0) << encoding;
   }
-  std::vector<uint8_t> bytes;
-  EXPECT_THROW(EncodeImage(frame, "bmp", &bytes), Error);
+  std::vector<uint8_t> raw;
+  EncodeImage(frame, ImageEncoding::kRgb8, &raw);
+  EXPECT_EQ(raw, frame.rgb) << "rgb8 is the frame's bytes as they are";
+  try {
+    ParseEnum<ImageEncoding>("bmp");
+    ADD_FAILURE() << "parsed bmp";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "image encoding must be 'rgb8', 'jpeg' or 'png', got 'bmp'");
+  }
 }
 
 TEST(VideoRecorder, WritesAVideoThatReadsBack) {

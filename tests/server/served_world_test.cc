@@ -312,9 +312,6 @@ TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
   c = RunnerConfig{};
   c.camera_latency["nope"] = ParseLatencySpec("fixed_s=0.01", "camera");
   EXPECT_NE(error(c).find("camera latency for 'nope'"), std::string::npos);
-  c = RunnerConfig{};
-  c.image_encoding = "bmp";
-  EXPECT_NE(error(c).find("image encoding must be rgb8, jpeg or png"), std::string::npos);
   EXPECT_THROW((ServedWorld{Lift(), RunnerConfig{}, nullptr, &stats, &round_trips}), Error);
 }
 

@@ -267,10 +267,10 @@ TEST(SimWorld, GripperGraspsAndLiftsACube) {
 TEST(SimWorld, AGraspedObjectIsNotReleased) {
   worlds::WorldSpec spec = World("franka_table");
   worlds::ConditionSpec lifted, released;
-  lifted.kind = "lifted";
+  lifted.kind = worlds::ConditionKind::kLifted;
   lifted.objects = {"cube_red"};
   lifted.height_m = 0.1;
-  released.kind = "released";
+  released.kind = worlds::ConditionKind::kReleased;
   released.objects = {"cube_red"};
   spec.success.all = {lifted, released};
   spec.success.hold_s = 0.3;

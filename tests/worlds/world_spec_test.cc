@@ -24,7 +24,7 @@ TEST(WorldSpec, ShippedWorldsLoad) {
   EXPECT_EQ(f.objects.size(), 6u);
   EXPECT_EQ(f.objects[3].shape.kind, ShapeSpec::Kind::kCup);
   ASSERT_EQ(f.success.all.size(), 1u);
-  EXPECT_EQ(f.success.all[0].kind, "lifted");
+  EXPECT_EQ(f.success.all[0].kind, ConditionKind::kLifted);
   EXPECT_DOUBLE_EQ(f.success.hold_s, 0.5);
   EXPECT_EQ(f.cameras.size(), 2u);
   EXPECT_EQ(f.cameras[1].attach_link, "panda_hand");
@@ -193,7 +193,8 @@ TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
 }
 TEST_F(BadWorld, UnknownSuccessKindAndObject) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")
-                .find("unknown success kind 'juggling'"),
+                .find("success kind must be 'lifted', 'stacked', 'in_region', 'pyramid', "
+                      "'entered_in_order' or 'released', got 'juggling'"),
             std::string::npos);
   EXPECT_NE(
       ErrorOf("name: w\n" + robot_ + "success: {kind: lifted, objects: [ghost]}\n").find("'ghost'"),
@@ -252,13 +253,13 @@ TEST(WorldSpec, TaskWorldsLoad) {
   EXPECT_NEAR(square.objects[0].shape.parts[4].pose.translation().x(), 0.07, 1e-12);
   const WorldSpec serve = LoadWorldSpec(kData + "/worlds/bimanual_serve.yaml");
   ASSERT_EQ(serve.success.all.size(), 3u);
-  EXPECT_EQ(serve.success.all[1].kind, "in_region");
+  EXPECT_EQ(serve.success.all[1].kind, ConditionKind::kInRegion);
   EXPECT_DOUBLE_EQ(serve.success.all[1].region_max_m.y(), 0.41);
-  EXPECT_EQ(serve.success.all[2].kind, "released");
+  EXPECT_EQ(serve.success.all[2].kind, ConditionKind::kReleased);
   // The worlds whose last object is carried need it let go.
   const WorldSpec cups = LoadWorldSpec(kData + "/worlds/stacking_cups.yaml");
   ASSERT_EQ(cups.success.all.size(), 2u);
-  EXPECT_EQ(cups.success.all[1].kind, "released");
+  EXPECT_EQ(cups.success.all[1].kind, ConditionKind::kReleased);
 }
 TEST(WorldSpec, UnknownWorldName) {
   try {

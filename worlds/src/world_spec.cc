@@ -249,14 +249,20 @@ CameraSpec ReadCamera(const YAML::Node& node, const std::string& file) {
   return c;
 }
 
-const std::vector<std::string> kConditionKinds = {"lifted",  "stacked",          "in_region",
-                                                  "pyramid", "entered_in_order", "released"};
-
 // How many objects each condition kind names (0: one or more).
-size_t ObjectsNeeded(const std::string& kind) {
-  if (kind == "lifted") return 1;
-  if (kind == "stacked" || kind == "entered_in_order") return 2;
-  if (kind == "pyramid") return 3;
+size_t ObjectsNeeded(ConditionKind kind) {
+  switch (kind) {
+    case ConditionKind::kLifted:
+      return 1;
+    case ConditionKind::kStacked:
+    case ConditionKind::kEnteredInOrder:
+      return 2;
+    case ConditionKind::kPyramid:
+      return 3;
+    case ConditionKind::kInRegion:
+    case ConditionKind::kReleased:
+      return 0;
+  }
   return 0;
 }
 
@@ -266,16 +272,16 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
                    "region", "still_m_s", "hold_s"},
                   file, "success condition");
   ConditionSpec c;
-  c.kind = Get<std::string>(node, "kind", file);
-  SAIL_THROW_UNLESS(
-      std::find(kConditionKinds.begin(), kConditionKinds.end(), c.kind) != kConditionKinds.end(),
-      Where(file, node) << ": unknown success kind '" << c.kind
-                        << "' (known: none, all, lifted, stacked, in_region, pyramid, "
-                           "entered_in_order, released)");
+  try {
+    c.kind = Get<ConditionKind>(node, "kind", file);
+  } catch (const Error& e) {
+    SAIL_THROW(e.what() << " (or 'none' alone, or 'all: [conditions]')");
+  }
+  const char* kind = EnumName(c.kind);
   c.objects = Get<std::vector<std::string>>(node, "objects", file);
   const size_t need = ObjectsNeeded(c.kind);
   SAIL_THROW_UNLESS(need == 0 ? !c.objects.empty() : c.objects.size() == need,
-                    Where(file, node) << ": success kind '" << c.kind << "' needs "
+                    Where(file, node) << ": success kind '" << kind << "' needs "
                                       << (need == 0 ? "one or more" : std::to_string(need))
                                       << " object(s), got " << c.objects.size());
   c.height_m = GetOr<double>(node, "height_m", file, 0.0);
@@ -285,7 +291,7 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   c.still_m_s = GetOr<double>(node, "still_m_s", file, c.still_m_s);
   SAIL_THROW_UNLESS(c.height_m >= 0 && c.tolerance_m >= 0 && c.spacing_m >= 0 && c.still_m_s > 0,
                     Where(file, node) << ": success distances must be >= 0 and still_m_s > 0");
-  if (c.kind == "in_region" || c.kind == "entered_in_order") {
+  if (c.kind == ConditionKind::kInRegion || c.kind == ConditionKind::kEnteredInOrder) {
     const YAML::Node r = yaml::Require(node, "region", file);
     yaml::CheckKeys(r, {"min", "max"}, file, "region");
     c.region_min_m = yaml::GetVector(r, "min", file, 3);
@@ -293,13 +299,13 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
     SAIL_THROW_UNLESS((c.region_max_m - c.region_min_m).minCoeff() > 0,
                       Where(file, r) << ": region needs min < max on every axis");
   }
-  if (c.kind == "stacked" || c.kind == "pyramid")
-    SAIL_THROW_UNLESS(c.tolerance_m > 0, Where(file, node) << ": success kind '" << c.kind
-                                                           << "' needs tolerance_m > 0");
-  SAIL_THROW_UNLESS(c.max_height_m == 0 || c.kind == "pyramid",
+  if (c.kind == ConditionKind::kStacked || c.kind == ConditionKind::kPyramid)
+    SAIL_THROW_UNLESS(c.tolerance_m > 0,
+                      Where(file, node) << ": success kind '" << kind << "' needs tolerance_m > 0");
+  SAIL_THROW_UNLESS(c.max_height_m == 0 || c.kind == ConditionKind::kPyramid,
                     Where(file, node) << ": max_height_m is for pyramid only (stacked caps the "
                                          "rise with height_m)");
-  if (c.kind == "pyramid")
+  if (c.kind == ConditionKind::kPyramid)
     SAIL_THROW_UNLESS(
         c.spacing_m > 0 && c.height_m > 0 && (c.max_height_m == 0 || c.max_height_m > c.height_m),
         Where(file, node) << ": pyramid needs spacing_m > 0, height_m > 0 and "

@@ -11,6 +11,7 @@
 #include "sail/client/action_scheduler.h"
 #include "sail/client/guidance.h"
 #include "sail/client/speed_modulation.h"
+#include "sail/controller/osc.h"
 #include "sail/policy/bid.h"
 #include "sail/policy/config.h"
 
@@ -21,8 +22,8 @@ struct MethodSpec {
   std::string summary;
   // The policy's training target (the checkpoint must match; runners check it).
   policy::ActionSource action_source = policy::ActionSource::kCommanded;
-  std::string gains = "teleop";  // controller::GainsByName
-  bool feed_forward = false;     // spline velocity as feed-forward
+  controller::GainsSetting gains;  // the demonstrations' teleop gains unless set
+  bool feed_forward = false;       // spline velocity as feed-forward
   ChunkPlacement placement = ChunkPlacement::kAtArrival;
   // Actions executed before the next observation (receding horizon).
   int action_steps = 8;

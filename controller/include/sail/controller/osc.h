@@ -39,9 +39,28 @@ struct OscGains {
 OscGains TeleopGains();   // low gain: the controller demonstrations were recorded with
 OscGains HighGains();     // SAIL's execution controller (300/400)
 OscGains SimHighGains();  // simulated benchmark (Stack / Mug Cleanup): Kp 2000, damping 0.75
-// "teleop", "high", "sim", a stiffness Kp (N/m and Nm/rad, critically
-// damped) or "Kp:zeta" with a damping ratio zeta (e.g. "3000:0.5", the
-// paper's Lift). Throws sail::Error for anything else.
+
+// Gains chosen by name, parsed once where the name enters (a method, a
+// protocol file, --gain): "teleop", "high", "sim" (the presets above), a
+// stiffness Kp (N/m and Nm/rad, critically damped) or "Kp:zeta" with a
+// damping ratio zeta (e.g. "3000:0.5", the paper's Lift).
+struct GainsSetting {
+  enum class Preset { kTeleop, kHigh, kSim, kStiffness };
+  Preset preset = Preset::kTeleop;
+  double kp = 0.0, damping_ratio = 1.0;  // kStiffness only
+  std::string name = "teleop";           // as written, for reports and records
+
+  // Throws sail::Error naming the accepted forms for anything else.
+  static GainsSetting Parse(const std::string& name);
+  OscGains Gains() const;
+  // The same gains (names may differ: "1000" and "1000:1").
+  bool operator==(const GainsSetting& o) const {
+    return preset == o.preset && kp == o.kp && damping_ratio == o.damping_ratio;
+  }
+  bool operator!=(const GainsSetting& o) const { return !(*this == o); }
+};
+
+// GainsSetting::Parse(name).Gains().
 OscGains GainsByName(const std::string& name);
 
 struct OscLimits {

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -32,11 +33,11 @@ namespace sail::eval {
 // What a protocol sets for one task; unset fields keep the evaluation's
 // (speed) or the method's own value.
 struct TaskProtocol {
-  double speed = 0.0;      // c of the fast methods (DP-Fast, BID-Fast, SAIL's c_fast); 0: unset
-  std::string sail_gains;  // controller::GainsByName of SAIL's high-gain methods; empty: unset
-  double guidance_weight = -1;  // SAIL's CFG weight w; < 0: unset
-  double teb_pos_m = -1;        // EAG's position bound; < 0: unset
-  double teb_ori_rad = -1;      // EAG's orientation bound; < 0: unset
+  double speed = 0.0;  // c of the fast methods (DP-Fast, BID-Fast, SAIL's c_fast); 0: unset
+  std::optional<controller::GainsSetting> sail_gains;  // of SAIL's high-gain methods
+  double guidance_weight = -1;                         // SAIL's CFG weight w; < 0: unset
+  double teb_pos_m = -1;                               // EAG's position bound; < 0: unset
+  double teb_ori_rad = -1;                             // EAG's orientation bound; < 0: unset
 };
 
 struct EvalProtocol {

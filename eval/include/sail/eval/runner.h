@@ -7,7 +7,7 @@
 // Episodes run on workers. With transport "dds" a worker is a server/client
 // pair: a `sail server` child process (lockstep, every task's world, a DDS
 // domain of its own) and the policy runtime in a thread of this process
-// driving it over the topic contract (rollout::DdsEpisode). With "process"
+// driving it over the topic contract (client::DdsEpisode). With "process"
 // a worker steps the world in its own thread (rollout::LocalEpisode). Both
 // give the same episodes (tests/integration/policy_dds_test.cc). With
 // `remote`, workers on other hosts (`sail worker`, sail/eval/remote.h) found
@@ -27,6 +27,10 @@
 
 namespace sail::eval {
 
+// How a worker reaches its world: kDds, a lockstep `sail server` child and
+// the client over DDS; kProcess, the world stepped in the worker's thread.
+enum class Transport { kDds, kProcess };
+
 struct EvalConfig {
   std::vector<std::string> tasks{"stacking_cups"};
   std::vector<std::string> methods{"dp_fast", "sail"};
@@ -43,8 +47,8 @@ struct EvalConfig {
   // Checkpoints: <policies_dir>/<task>_<action source>/ (policy.json + model.pt).
   std::string policies_dir = "policy/checkpoints";
   std::string results_path = "eval_results.jsonl";
-  int demo_length_samples = 3;    // scripted demos timed for SOD
-  std::string transport = "dds";  // "dds" (server/client pairs) or "process"
+  int demo_length_samples = 3;  // scripted demos timed for SOD
+  Transport transport = Transport::kDds;
   int workers = 1;                // episodes in parallel (one per core)
   int first_domain = -1;          // DDS domain of worker 0 (+1 per worker); < 0: from the pid
   std::string server_executable;  // `sail` to start servers with; empty: this executable
@@ -183,3 +187,12 @@ std::string SweepLabel(const Sweep& sweep, size_t k);
 std::string SweepTable(const Sweep& sweep);
 
 }  // namespace sail::eval
+
+namespace sail {
+template <>
+struct EnumNames<eval::Transport> {
+  static constexpr const char* kWhat = "transport";
+  static constexpr std::array<std::pair<eval::Transport, const char*>, 2> kNames = {
+      {{eval::Transport::kDds, "dds"}, {eval::Transport::kProcess, "process"}}};
+};
+}  // namespace sail

@@ -9,9 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/enum_names.h"
 #include "sail/server/camera_image.h"
 
 namespace sail::server {
+
+// How a camera frame's bytes are published: "rgb8" (raw, 3 bytes a pixel),
+// "jpeg" or "png" (OpenCV). The name is the Image message's `encoding`.
+enum class ImageEncoding { kRgb8, kJpeg, kPng };
 
 // Appends frames to a video file (OpenCV; MJPG in .avi, mp4v in .mp4).
 class VideoRecorder {
@@ -61,9 +66,9 @@ class FilmStrip {
   long added_ = 0, stride_ = 1;
 };
 
-// Encodes an RGB image as "jpeg" or "png" bytes into `out` (OpenCV). Throws
-// sail::Error for other encodings.
-void EncodeImage(const CameraImage& image, const std::string& encoding, std::vector<uint8_t>* out);
+// The image's bytes in `encoding` into `out`: its RGB rows as they are
+// (kRgb8), or a JPEG (quality 90) or PNG (fast compression) file's bytes.
+void EncodeImage(const CameraImage& image, ImageEncoding encoding, std::vector<uint8_t>* out);
 
 // Writes an RGB image as PNG (or any format OpenCV infers from the name).
 void WriteImage(const CameraImage& image, const std::string& path);
@@ -71,3 +76,14 @@ void WriteImage(const CameraImage& image, const std::string& path);
 void WriteDepthImage(const CameraImage& image, const std::string& path);
 
 }  // namespace sail::server
+
+namespace sail {
+template <>
+struct EnumNames<server::ImageEncoding> {
+  static constexpr const char* kWhat = "image encoding";
+  static constexpr std::array<std::pair<server::ImageEncoding, const char*>, 3> kNames = {
+      {{server::ImageEncoding::kRgb8, "rgb8"},
+       {server::ImageEncoding::kJpeg, "jpeg"},
+       {server::ImageEncoding::kPng, "png"}}};
+};
+}  // namespace sail

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sail/common/latency.h"
+#include "sail/server/image_io.h"
 #include "sail/server/renderer.h"
 #include "sail/server/sim_world.h"
 #include "sail/server/world_topics.h"
@@ -43,8 +44,8 @@ struct RunnerConfig {
   // (and camera info); `publish_depth` adds a depth stream per camera.
   bool render = false;
   bool publish_depth = false;
-  RendererOptions renderer;             // level-of-detail bound, culling
-  std::string image_encoding = "rgb8";  // "rgb8" (raw), "jpeg" or "png" (OpenCV)
+  RendererOptions renderer;  // level-of-detail bound, culling
+  ImageEncoding image_encoding = ImageEncoding::kRgb8;
   // Injected latency in sim time (drawn per sample from the episode seed):
   // a robot state measured at tick k reaches its topic at k + delay; a
   // command answering tick k acts from k + delay on. Lockstep still waits
@@ -111,3 +112,12 @@ class ServedWorld {
 };
 
 }  // namespace sail::server
+
+namespace sail {
+template <>
+struct EnumNames<server::ClockMode> {
+  static constexpr const char* kWhat = "clock";
+  static constexpr std::array<std::pair<server::ClockMode, const char*>, 2> kNames = {
+      {{server::ClockMode::kLockstep, "lockstep"}, {server::ClockMode::kRealTime, "realtime"}}};
+};
+}  // namespace sail

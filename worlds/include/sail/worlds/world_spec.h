@@ -11,6 +11,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sail/common/enum_names.h"
+
 namespace sail::worlds {
 
 // A rigid shape. Exactly one kind; dimensions in metres.
@@ -83,10 +85,12 @@ struct CameraSpec {
   double rate_hz = 30.0;
 };
 
+// What a success condition judges (docs/worlds.md, "Success").
+enum class ConditionKind { kLifted, kStacked, kInRegion, kPyramid, kEnteredInOrder, kReleased };
+
 // One condition on object states, judged every tick (docs/worlds.md, "Success").
 struct ConditionSpec {
-  // lifted | stacked | in_region | pyramid | entered_in_order | released
-  std::string kind;
+  ConditionKind kind = ConditionKind::kLifted;
   std::vector<std::string> objects;
   double height_m = 0.0;      // lifted: rise; stacked: max height of top over bottom (0: any);
                               // pyramid: min rise of the top over the bases
@@ -153,3 +157,17 @@ const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name);
 std::string CameraNames(const WorldSpec& spec);
 
 }  // namespace sail::worlds
+
+namespace sail {
+template <>
+struct EnumNames<worlds::ConditionKind> {
+  static constexpr const char* kWhat = "success kind";
+  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 6> kNames = {
+      {{worlds::ConditionKind::kLifted, "lifted"},
+       {worlds::ConditionKind::kStacked, "stacked"},
+       {worlds::ConditionKind::kInRegion, "in_region"},
+       {worlds::ConditionKind::kPyramid, "pyramid"},
+       {worlds::ConditionKind::kEnteredInOrder, "entered_in_order"},
+       {worlds::ConditionKind::kReleased, "released"}}};
+};
+}  // namespace sail
