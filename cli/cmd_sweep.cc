@@ -54,7 +54,9 @@ struct SweepRow {
 
 // "teleop" tracks poses only (as teleoperation does); the others use the
 // spline's twist as feed-forward.
-bool FeedForward(const std::string& controller) { return controller != "teleop"; }
+bool FeedForward(const std::string& gains) {
+  return controller::GainsSetting::Parse(gains).preset != controller::GainsSetting::Preset::kTeleop;
+}
 
 SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& controller, int domain,
                   const std::string& log_path) {

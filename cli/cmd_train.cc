@@ -100,7 +100,7 @@ void RunTrain(const TrainOptions& o) {
       data, config, o.out, o.resume,
       [&, first = true](const policy::TrainProgress& p) mutable {
         // A resumed run reports its first step after the checkpoint's.
-        if (first && p.step > 10) bar.Resume(p.step - 10);
+        if (first && p.step > config.log_every) bar.Resume(p.step - config.log_every);
         first = false;
         char status[160];
         int at = 0;

@@ -138,7 +138,11 @@ EvalProtocol ProtocolFromJson(const nlohmann::json& j, GuidanceOverride* guidanc
       TaskProtocol& task = p.tasks[name];
       task.speed = t.at("speed");
       const std::string gains = t.at("sail_gains");
-      if (!gains.empty()) task.sail_gains = controller::GainsSetting::Parse(gains);
+      try {
+        if (!gains.empty()) task.sail_gains = controller::GainsSetting::Parse(gains);
+      } catch (const Error& e) {
+        SAIL_THROW("not an evaluation protocol (task '" << name << "': " << e.what() << ")");
+      }
       task.guidance_weight = t.at("guidance_weight");
       task.teb_pos_m = t.at("teb_pos_m");
       task.teb_ori_rad = t.at("teb_ori_rad");

@@ -1,6 +1,7 @@
 #include "sail/policy/learning_curve.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -23,8 +24,11 @@ void WriteField(std::ostream& out, double value, bool measured) {
 }  // namespace
 
 void WriteLearningCurve(const std::vector<CurvePoint>& curve, const std::string& csv_path) {
-  std::ofstream csv(csv_path);
-  SAIL_THROW_UNLESS(csv, "cannot write the learning curve to '" << csv_path << "'");
+  // Through a temporary file and a rename: a crash mid-write leaves the
+  // previous curve whole, so a resume can always read it.
+  const std::string tmp = csv_path + ".tmp";
+  std::ofstream csv(tmp);
+  SAIL_THROW_UNLESS(csv, "cannot write the learning curve to '" << tmp << "'");
   csv << std::setprecision(std::numeric_limits<double>::max_digits10) << kHeader << "\n";
   for (const CurvePoint& p : curve) {
     csv << p.step;
@@ -34,7 +38,12 @@ void WriteLearningCurve(const std::vector<CurvePoint>& curve, const std::string&
     WriteField(csv, p.success, p.success >= 0);
     csv << "\n";
   }
-  SAIL_THROW_UNLESS(csv, "cannot write the learning curve to '" << csv_path << "'");
+  csv.close();
+  SAIL_THROW_UNLESS(csv, "cannot write the learning curve to '" << tmp << "'");
+  std::error_code error;
+  std::filesystem::rename(tmp, csv_path, error);
+  SAIL_THROW_UNLESS(!error,
+                    "cannot write the learning curve to '" << csv_path << "': " << error.message());
 }
 
 std::vector<CurvePoint> ReadLearningCurve(const std::string& csv_path) {

@@ -123,6 +123,8 @@ std::unique_ptr<Policy> LoadTorchScriptPolicy(const std::string& dir) {
     j.at("cond_horizon").get_to(c.cond_horizon);
   } catch (const nlohmann::json::exception& e) {
     SAIL_THROW("'" << meta_path.string() << "': " << e.what());
+  } catch (const Error& e) {
+    SAIL_THROW("'" << meta_path.string() << "': " << e.what());
   }
   c.obs_keys = l.obs_keys;
   c.cameras = l.cameras;

@@ -182,8 +182,6 @@ void CheckSameModel(const detail::CheckpointMeta& theirs, const PolicyConfig& co
   same("action_dim", tl.action_dim, layout.action_dim);
   same("action_source", tl.action_source, layout.action_source);
   same("cameras", tl.cameras, layout.cameras);
-  same("image_height_px", tl.image_height_px, layout.image_height_px);
-  same("image_width_px", tl.image_width_px, layout.image_width_px);
   same("action_positions", tc.action_positions, config.action_positions);
   same("obs_horizon", tc.obs_horizon, config.obs_horizon);
   same("pred_horizon", tc.pred_horizon, config.pred_horizon);
@@ -291,8 +289,11 @@ class TrainingRun {
       SAIL_THROW(where << ": optimizer state: " << e.what_without_backtrace());
     }
     start_ = old.step;
-    for (const CurvePoint& p : ReadLearningCurve((fs::path(dir_) / "loss.csv").string()))
-      if (p.step <= start_) curve_.push_back(p);
+    // The curve so far (a checkpoint without one resumes with an empty curve).
+    const fs::path csv = fs::path(dir_) / "loss.csv";
+    if (fs::exists(csv))
+      for (const CurvePoint& p : ReadLearningCurve(csv.string()))
+        if (p.step <= start_) curve_.push_back(p);
     if (!curve_.empty()) last_val_ = curve_.back().val_loss;
     // The best and latest rollouts so far.
     for (const CurvePoint& p : curve_)
@@ -329,6 +330,7 @@ class TrainingRun {
   // The diffusion loss of the EMA weights on the fixed validation batch
   // (fixed crops and noise); < 0 without held-out demos.
   void Validate() {
+    last_val_ = -1.0;
     if (val_windows_.empty()) return;
     torch::NoGradGuard no_grad;
     std::mt19937_64 crops(kValidationCropSeed);

@@ -768,8 +768,9 @@ TEST(Trainer, ResumesFromItsCheckpointAndWritesTheLossCurve) {
   other.down_dims = {32, 128};
   other.train_steps = 50;
   EXPECT_THROW(TrainPolicy(data, other, dir, true), Error);
-  // Nor one whose parameters differ only in shape (kernel size 5 against 3):
-  // LibTorch's Module::load alone would take them.
+  // Nor one whose parameters differ only in shape (kernel size 5 against 3),
+  // which LibTorch's Module::load alone would take: CheckSameModel names it
+  // before any weight loads.
   PolicyConfig kernel = c;
   kernel.kernel_size = 5;
   kernel.train_steps = 50;
@@ -845,6 +846,43 @@ TEST(Trainer, ResumeAndWarmStartRefuseAnotherModelNamingTheField) {
   EXPECT_NE(warm.find("cannot start from"), std::string::npos) << warm;
   fs::remove_all(base);
   fs::remove_all(TempDir("same_model_warm"));
+}
+
+// The training constants of the config are the ones training uses, and
+// the checkpoint keeps them.
+TEST(Trainer, UsesTheConfigsTrainingConstantsAndKeepsThem) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 10;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(16)}, TinyLayout(1, 2), c, 0);
+  const std::string base = TempDir("constants_base"), weighted = TempDir("constants_weighted"),
+                    other = TempDir("constants_other");
+  TrainPolicy(data, c, base, false);
+  PolicyConfig w = c;
+  w.critical_loss_weight = 0.0;
+  TrainPolicy(data, w, weighted, false);
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  // Low-dimensional features have no weights, so the weight acts on the
+  // critical head only, and since Adam's steps do not scale with the
+  // gradient, only a weight of 0 (an untrained head) shows.
+  const Eigen::VectorXd a = LoadPolicy(base)->Predict({obs, {}}, nullptr, 0, 7).critical;
+  const Eigen::VectorXd b = LoadPolicy(weighted)->Predict({obs, {}}, nullptr, 0, 7).critical;
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-3) << "critical_loss_weight changed nothing";
+  PolicyConfig o = c;
+  o.adam_betas = {0.9, 0.99};
+  o.ema_max_decay = 0.5;
+  o.val_windows = 3;
+  o.log_every = 5;
+  TrainPolicy(data, o, other, false);
+  const PolicyConfig back = LoadPolicy(other)->config();
+  EXPECT_EQ(back.adam_betas, o.adam_betas);
+  EXPECT_DOUBLE_EQ(back.ema_max_decay, 0.5);
+  EXPECT_EQ(back.val_windows, 3);
+  EXPECT_EQ(back.log_every, 5);
+  EXPECT_DOUBLE_EQ(LoadPolicy(weighted)->config().critical_loss_weight, 0.0);
+  EXPECT_EQ(ReadLearningCurve((fs::path(other) / "loss.csv").string()).size(), 2u)
+      << "a row every log_every (5) of 10 steps";
+  for (const auto& d : {base, weighted, other}) fs::remove_all(d);
 }
 
 TEST(Trainer, FineTunesFromAnotherCheckpointsWeights) {

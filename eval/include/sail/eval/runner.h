@@ -126,7 +126,7 @@ struct EvalProgress {
 // episode (the world's first camera, 20 frames per second of sim time), and
 // a film strip of it (FilmStripName). Returns
 // every record of the configured grid (old and new). Throws sail::Error for
-// an unknown transport, a server that does not come up, a missing
+// a server that does not come up, a missing
 // checkpoint, or settings that differ from the recorded ones; records written before the error stay
 // in the file.
 // The files RunEvaluation films (task, method) into, inside `video_dir`:

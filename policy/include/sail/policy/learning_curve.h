@@ -17,7 +17,8 @@ struct CurvePoint {
 };
 
 // loss.csv: "step,loss,val_loss,learning_rate,success", an empty field for
-// a value not measured. Throws sail::Error when the file cannot be written.
+// a value not measured; written through a temporary file and a rename.
+// Throws sail::Error when the file cannot be written.
 void WriteLearningCurve(const std::vector<CurvePoint>& curve, const std::string& csv_path);
 
 // The rows WriteLearningCurve wrote (also those of files without the success

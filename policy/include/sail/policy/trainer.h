@@ -47,7 +47,8 @@ struct TrainResult {
 // Trains on `data` and writes checkpoints into `out_dir` (policy.json,
 // model.pt with the EMA weights, train_state.pt for resuming, loss.csv,
 // loss.png, and with `evaluation` the success column and best/). With
-// `resume`, continues from out_dir's train_state.pt (same config required).
+// `resume`, continues from out_dir's train_state.pt (the same model: the
+// check of a warm start below; other settings, e.g. train_steps, may change).
 // `progress` is called every few steps. A fresh run with
 // `init_dir` starts from that checkpoint's EMA weights (a fine-tune: new
 // optimiser, warm-up and cosine schedule over config.train_steps) and keeps
