@@ -86,8 +86,7 @@ void RunRollout(const RolloutOptions& o) {
   opts.delay_actions = o.delay_actions >= 0 ? o.delay_actions : protocol.delay_actions;
   if (!o.gain.empty()) {
     opts.method.gains = controller::GainsSetting::Parse(o.gain);
-    opts.method.feed_forward =
-        opts.method.gains.preset != controller::GainsSetting::Preset::kTeleop;
+    opts.method.feed_forward = opts.method.gains.high_gain();
   }
   SAIL_THROW_UNLESS(o.delay_ms >= 0, "--delay-ms must be >= 0");
   opts.inference_delay_s = o.delay_ms / 1000.0;

@@ -55,7 +55,7 @@ struct SweepRow {
 // "teleop" tracks poses only (as teleoperation does); the others use the
 // spline's twist as feed-forward.
 bool FeedForward(const std::string& gains) {
-  return controller::GainsSetting::Parse(gains).preset != controller::GainsSetting::Preset::kTeleop;
+  return controller::GainsSetting::Parse(gains).high_gain();
 }
 
 SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& controller, int domain,

@@ -41,12 +41,6 @@ TaskProtocol ParseTask(const YAML::Node& n, const std::string& file, const std::
   return t;
 }
 
-// Whether a method is one of SAIL's high-gain ones (its controller is not
-// the demonstrations' teleop gains).
-bool HighGain(const client::MethodSpec& m) {
-  return m.gains.preset != controller::GainsSetting::Preset::kTeleop;
-}
-
 }  // namespace
 
 EvalProtocol FixedDelayProtocol() { return EvalProtocol{}; }
@@ -116,7 +110,7 @@ client::MethodSpec MethodFor(const EvalProtocol& protocol, const GuidanceOverrid
   const bool guided = m.guidance.weight > 0;
   if (it != protocol.tasks.end()) {
     const TaskProtocol& t = it->second;
-    if (t.sail_gains && HighGain(m)) m.gains = *t.sail_gains;
+    if (t.sail_gains && m.gains.high_gain()) m.gains = *t.sail_gains;  // SAIL's high-gain methods
     if (guided && t.guidance_weight >= 0) m.guidance.weight = t.guidance_weight;
     if (t.teb_pos_m > 0) m.guidance.max_pos_m = t.teb_pos_m;
     if (t.teb_ori_rad > 0) m.guidance.max_rot_rad = t.teb_ori_rad;

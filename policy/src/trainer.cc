@@ -309,10 +309,10 @@ class TrainingRun {
   // One gradient step on a random batch, and the EMA update.
   void Step(int step) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::pair<int, int>> picks(static_cast<size_t>(c_.batch_size));
     const auto& windows = data_.train_windows();
-    for (auto& p : picks) p = windows[rng_() % windows.size()];
-    const Batch batch = MakeBatch(data_, meta_, c_, picks, &rng_, true);
+    picks_.resize(static_cast<size_t>(c_.batch_size));
+    for (auto& p : picks_) p = windows[rng_() % windows.size()];
+    const Batch batch = MakeBatch(data_, meta_, c_, picks_, &rng_, true);
     lr_ = LearningRate(c_, step);
     for (auto& g : optimizer_.param_groups())
       static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr_);
@@ -440,6 +440,7 @@ class TrainingRun {
   torch::optim::AdamW optimizer_;
   detail::CheckpointMeta meta_;
   std::vector<std::pair<int, int>> val_windows_;
+  std::vector<std::pair<int, int>> picks_;  // the training batch's windows, kept allocated
   std::mt19937_64 rng_;
   std::vector<CurvePoint> curve_;
   TrainResult result_;

@@ -53,6 +53,9 @@ struct GainsSetting {
   // Throws sail::Error naming the accepted forms for anything else.
   static GainsSetting Parse(const std::string& name);
   OscGains Gains() const;
+  // Stiffer than the demonstrations' teleop gains (what tracks with a
+  // feed-forward twist and what a protocol's SAIL gains replace).
+  bool high_gain() const { return preset != Preset::kTeleop; }
   // The same gains (names may differ: "1000" and "1000:1").
   bool operator==(const GainsSetting& o) const {
     return preset == o.preset && kp == o.kp && damping_ratio == o.damping_ratio;
