@@ -8,6 +8,7 @@
 
 #include "sail/client/control_loop.h"
 #include "sail/client/dds_robot.h"
+#include "sail/protocol/messages.h"
 #include "sail/server/served_world.h"
 
 namespace sail::cli {
@@ -25,7 +26,6 @@ struct ClientOptions {
   double speed_factor = 1.0;
   double duration_s = 0.0;
   server::ClockMode clock = server::ClockMode::kLockstep;
-  double rate_hz = 500.0;
   bool no_reset = false;
   uint64_t seed = 0;
   std::string log_csv;

@@ -3,156 +3,54 @@
 // factor, and print tracking statistics (the paper's "replay at different
 // speeds and gains" experiment).
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <iostream>
 #include <memory>
-#include <thread>
 
 #include "cli/client_run.h"
 #include "cli/commands.h"
 #include "cli/enum_option.h"
 #include "cli/stream_table.h"
 #include "sail/client/control_loop.h"
-#include "sail/client/dds_camera.h"
-#include "sail/client/dds_robot.h"
+#include "sail/client/dds_episode.h"
 #include "sail/client/trajectories.h"
 #include "sail/common/check.h"
 #include "sail/protocol/topics.h"
 #include "sail/worlds/world_spec.h"
 
 namespace sail::cli {
-namespace {
-
-controller::OscGains Gains(const std::string& name) { return controller::GainsByName(name); }
-
-// Beside the control loop: receives the named cameras' frames (aged
-// against the tick time of the newest state seen, so in lockstep up to one
-// control period less than the injected delay) and publishes what this
-// client experienced on ClientHealth every half second and once at the end.
-class HealthReporter {
- public:
-  HealthReporter(const protocol::Participant& p, const worlds::WorldSpec& world,
-                 const client::DdsRobot* link, const std::vector<std::string>& cameras,
-                 std::string name)
-      : world_(world.name),
-        name_(name.empty() ? client::DefaultClientName() : std::move(name)),
-        dt_s_(world.physics.dt_s),
-        link_(link),
-        pub_(p, protocol::topics::ClientHealth(world.name), protocol::Qos::kLatched) {
-    for (const std::string& c : cameras) {
-      SAIL_THROW_UNLESS(worlds::FindCamera(world, c), "--camera "
-                                                          << c << ": world '" << world.name
-                                                          << "' has no such camera (it has: "
-                                                          << worlds::CameraNames(world) << ")");
-      cameras_.push_back(std::make_unique<client::DdsCamera>(p, world.name, c, 4));
-    }
-  }
-  ~HealthReporter() { Stop(); }
-
-  void Start(uint32_t episode) {
-    episode_ = episode;
-    for (auto& c : cameras_) c->SetEpisode(episode);
-    stop_ = false;
-    thread_ = std::thread([this] { Loop(); });
-  }
-  // Joins the thread and publishes the last report.
-  void Stop() {
-    if (!thread_.joinable()) return;
-    stop_ = true;
-    thread_.join();
-    Publish();
-  }
-  std::vector<protocol::StreamHealthMsg> streams() const {
-    std::vector<protocol::StreamHealthMsg> out = link_->stream_health();
-    for (const auto& c : cameras_) out.push_back(c->health());
-    return out;
-  }
-  uint64_t frames(size_t camera) const { return cameras_[camera]->health().samples; }
-
- private:
-  void Loop() {
-    auto last = std::chrono::steady_clock::now();
-    while (!stop_) {
-      // The newest state's tick time is where the client is.
-      now_s_ = std::max(now_s_, static_cast<double>(link_->newest_tick()) * dt_s_);
-      for (auto& c : cameras_) c->Poll(now_s_);
-      if (std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
-        last = std::chrono::steady_clock::now();
-        Publish();
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-  }
-  void Publish() {
-    protocol::ClientHealthMsg h;
-    h.world = world_;
-    h.client = name_;
-    h.episode = episode_;
-    h.time_s = now_s_;
-    h.streams = streams();
-    pub_.Publish(h);
-  }
-
-  std::string world_, name_;
-  double dt_s_;
-  const client::DdsRobot* link_;
-  protocol::Publisher<protocol::ClientHealthMsg> pub_;
-  std::vector<std::unique_ptr<client::DdsCamera>> cameras_;
-  uint32_t episode_ = 0;
-  double now_s_ = 0.0;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
-}  // namespace
 
 ClientRun DriveClient(const ClientOptions& o) {
   ClientRun run;
   const worlds::WorldSpec world = worlds::LoadWorldSpec(o.world);
-  const worlds::RobotSpec* robot_spec = &world.robots.front();
-  if (!o.robot.empty()) {
-    robot_spec = nullptr;
-    for (const auto& r : world.robots)
-      if (r.name == o.robot) robot_spec = &r;
-    SAIL_THROW_UNLESS(robot_spec, "world '" << world.name << "' has no robot '" << o.robot << "'");
-  }
-  const robots::RobotDescription description = robots::LoadRobotDescription(robot_spec->robot);
-  robots::RobotModel model = robots::RobotModel::FromDescription(description);
-  model.SetGravity(worlds::GravityInBase(world, *robot_spec));
-  controller::OscLimits limits;
-  if (o.torque_rate_nm_s > 0) limits.torque_rate_nm_s = o.torque_rate_nm_s;
-  controller::OperationalSpaceController osc(
-      model, Gains(o.controller), limits,
-      robot_spec->initial_q_rad.value_or(description.home_q_rad));
+  SAIL_THROW_UNLESS(!world.robots.empty(), "world '" << world.name << "' has no robot");
+  const std::string robot_name = o.robot.empty() ? world.robots.front().name : o.robot;
+  SAIL_THROW_UNLESS(worlds::FindRobot(world, robot_name),
+                    "--robot " << robot_name << ": world '" << world.name
+                               << "' has no such robot (it has: " << worlds::RobotNames(world)
+                               << ")");
 
   protocol::DdsConfig dds;
   dds.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
   dds.config_file = o.dds_config;
   protocol::Participant participant(dds);
-  client::DdsRobot robot(participant, world.name, robot_spec->name);
-  robot.set_tick_period_s(world.physics.dt_s);
-  client::EpisodeClient episode(participant, world.name);
-  HealthReporter reporter(participant, world, &robot, o.cameras, o.client_name);
-  // Wait for the server, then (unless told not to) reset the episode and
-  // wait for its first state.
-  const auto connect = [&](double timeout_s) {
-    SAIL_THROW_UNLESS(robot.Connect(timeout_s, o.server_alive),
-                      "no state from robot '"
-                          << robot_spec->name << "' of world '" << world.name << "' within "
-                          << timeout_s << " s: is 'sail server' running on domain " << dds.domain_id
-                          << "?");
-  };
-  connect(o.connect_timeout_s);
-  if (!o.no_reset) {
-    robot.SetEpisode(episode.Reset(o.seed).episode);
-    connect(10.0);
-  }
-  protocol::RobotStateMsg first;
-  robot.Peek(&first, 1.0);
-  const Eigen::Isometry3d start = client::ToolPose(first);
+  // The one robot this client drives, as an episode of the served world.
+  client::DdsEpisodeConfig config;
+  config.connect_timeout_s = o.connect_timeout_s;
+  config.server_alive = o.server_alive;
+  config.client_name = o.client_name;
+  config.robots = {robot_name};
+  // The reference does not depend on the objects: take their poses as they
+  // come (at the server's --object-rate-hz) without waiting for each tick's.
+  config.object_wait_s = 0.0;
+  if (o.torque_rate_nm_s > 0) config.limits.torque_rate_nm_s = o.torque_rate_nm_s;
+  config.cameras = o.cameras;
+  client::DdsEpisode episode(participant, world, controller::GainsByName(o.controller), config);
+  if (o.no_reset)
+    episode.Join();
+  else
+    episode.Reset(o.seed);
+  const Eigen::Isometry3d start = episode.Observe().arms.front().tcp_pose;
 
   // The reference: a file, a circle, a step, or holding still.
   std::vector<controller::TimedPose> poses;
@@ -170,31 +68,25 @@ ClientRun DriveClient(const ClientOptions& o) {
   }
   client::TrajectoryTarget targets(poses, widths, o.speed_factor, !o.no_feed_forward);
   const double duration = o.duration_s > 0 ? o.duration_s : targets.duration_s() + 1.0;
-  // The episode this client reports on: the one it started, or the one
-  // it joined.
-  uint32_t episode_id = 0;
-  protocol::EpisodeStatusMsg joined;
-  if (!o.no_reset)
-    episode_id = episode.Start().episode;
-  else if (episode.Latest(&joined, 1.0))
-    episode_id = joined.episode;
-  reporter.Start(episode_id);
 
-  client::ControlLoop loop(&robot, &model, &osc, &targets);
-  run.stats = o.clock == server::ClockMode::kLockstep ? loop.RunLockstep(duration)
-                                                      : loop.RunRealTime(duration, o.rate_hz);
+  client::ControlLoopOptions loop_options;
+  loop_options.joint_limits = {episode.model(0).limits()};
+  loop_options.measure_periods = o.clock == server::ClockMode::kRealTime;
+  client::ControlLoop loop(&episode, {&targets}, loop_options);
+  run.stats = loop.Run(duration);
+  episode.ReportHealth();
   run.world = world.name;
-  run.robot = robot_spec->name;
+  run.robot = robot_name;
   run.duration_s = duration;
   run.log = loop.log();
-  run.stream = robot.stream_stats();
-  reporter.Stop();
-  run.client_streams = reporter.streams();
-  for (size_t i = 0; i < o.cameras.size(); ++i) run.frames.push_back(reporter.frames(i));
+  run.stream = episode.stream_stats(0);
+  run.client_streams = episode.health().streams;
+  for (size_t i = 0; i < o.cameras.size(); ++i)
+    run.frames.push_back(episode.camera(i).health().samples);
   protocol::EpisodeStatusMsg status;
-  if (episode.Latest(&status, 0.5)) {
+  if (episode.LatestStatus(&status, 0.5)) {
     for (const auto& h : status.robots)
-      if (h.robot == robot_spec->name) {
+      if (h.robot == robot_name) {
         run.server_health = h;
         run.have_server_health = true;
       }
@@ -216,8 +108,7 @@ void Run(const ClientOptions& o) {
   std::printf("tracking error: RMS %.2f mm, max %.2f mm; orientation RMS %.3f deg, max %.3f deg\n",
               1e3 * stats.rms_pos_m(), 1e3 * stats.max_pos_m, stats.rms_rot_rad() * 180 / M_PI,
               stats.max_rot_rad * 180 / M_PI);
-  std::printf("joint-limit contacts: %d, safe-stop states: %d\n", stats.joint_limit_hits,
-              stats.safe_stop_states);
+  std::printf("joint-limit contacts: %d\n", stats.joint_limit_hits);
   if (!stats.periods_s.empty()) {
     std::vector<double> p = stats.periods_s;
     std::sort(p.begin(), p.end());
@@ -292,8 +183,9 @@ void RegisterClientCommand(CLI::App& app) {
   cmd->add_option("--duration-s", o->duration_s,
                   "Sim time to run (default: the trajectory plus 1 s)");
   AddEnumOption(cmd, "--clock", &o->clock,
-                "lockstep (answer every state) or realtime (own loop at --rate-hz)");
-  cmd->add_option("--rate-hz", o->rate_hz, "Real-time control rate")->capture_default_str();
+                "the server's clock: lockstep or realtime (the loop answers every state in "
+                "both; in real time it runs at real-time priority where allowed and reports "
+                "its measured period)");
   cmd->add_flag("--no-reset", o->no_reset,
                 "Do not reset and start the episode (join a running one)");
   cmd->add_option("--seed", o->seed, "Seed of the episode reset")->capture_default_str();

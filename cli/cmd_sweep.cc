@@ -93,12 +93,12 @@ void WriteCsv(const std::vector<SweepRow>& rows, const SweepOptions& o, const st
   std::ofstream f(path);
   SAIL_THROW_UNLESS(f.good(), "cannot write '" << path << "'");
   f << "stream,delay_ms,controller,feed_forward,speed_factor,rms_pos_mm,max_pos_mm,rms_rot_deg,"
-       "max_rot_deg,safe_stop_states,error\n";
+       "max_rot_deg,error\n";
   for (const SweepRow& r : rows)
     f << o.stream << "," << r.delay_ms << "," << r.controller << "," << FeedForward(r.controller)
       << "," << o.speed_factor << "," << 1e3 * r.stats.rms_pos_m() << "," << 1e3 * r.stats.max_pos_m
       << "," << r.stats.rms_rot_rad() * 180 / M_PI << "," << r.stats.max_rot_rad * 180 / M_PI << ","
-      << r.stats.safe_stop_states << ",\"" << r.error << "\"\n";
+      << "\"" << r.error << "\"\n";
 }
 
 // One line per name (controller or method) against delay: y_of(row) of the

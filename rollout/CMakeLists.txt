@@ -3,5 +3,5 @@
 # and replay.
 sail_add_library(sail_rollout
   SOURCES src/local_episode.cc src/demos.cc
-  PUBLIC_DEPS sail_server sail_client sail_worlds sail_dataset sail_policy
+  PUBLIC_DEPS sail_server sail_runtime sail_worlds sail_dataset sail_policy
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -12,21 +12,9 @@
 #include <thread>
 
 #include "sail/common/check.h"
+#include "sail/policy/observation_keys.h"
 
 namespace sail::client {
-
-Eigen::VectorXd ToVector(const std::vector<double>& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
-
-Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& s) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = Eigen::Vector3d(s.ee_position_m[0], s.ee_position_m[1], s.ee_position_m[2]);
-  p.linear() = Eigen::Quaterniond(s.ee_orientation_xyzw[3], s.ee_orientation_xyzw[0],
-                                  s.ee_orientation_xyzw[1], s.ee_orientation_xyzw[2])
-                   .toRotationMatrix();
-  return p;
-}
 
 // ------------------------------------------------------------ targets
 
@@ -135,107 +123,87 @@ double TrackingStats::rms_rot_rad() const {
 
 // ------------------------------------------------------------ loop
 
-protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s) {
-  protocol::JointCommandMsg c;
-  c.tick = tick;
-  c.stamp_s = stamp_s;
-  c.tau_nm.assign(command.tau_nm.data(), command.tau_nm.data() + command.tau_nm.size());
-  c.gripper_width_m = command.gripper.width_m;
-  c.gripper_speed_m_s = command.gripper.speed_m_s;
-  c.gripper_force_n = command.gripper.force_n;
-  return c;
+ControlLoop::ControlLoop(RobotEpisode* episode, std::vector<TargetProvider*> targets,
+                         ControlLoopOptions options)
+    : episode_(episode), targets_(std::move(targets)), options_(std::move(options)) {
+  SAIL_THROW_UNLESS(episode_ != nullptr, "control loop: no episode");
+  SAIL_THROW_UNLESS(static_cast<int>(targets_.size()) == episode_->num_arms(),
+                    "control loop: " << targets_.size() << " target provider(s) for "
+                                     << episode_->num_arms() << " arm(s) of world '"
+                                     << episode_->world_name() << "'");
+  SAIL_THROW_UNLESS(options_.joint_limits.empty() ||
+                        static_cast<int>(options_.joint_limits.size()) == episode_->num_arms(),
+                    "control loop: joint limits for " << options_.joint_limits.size()
+                                                      << " arm(s), the episode has "
+                                                      << episode_->num_arms());
 }
 
-ControlLoop::ControlLoop(RobotInterface* robot, const robots::RobotModel* model,
-                         controller::OperationalSpaceController* osc, TargetProvider* targets)
-    : robot_(robot), model_(model), osc_(osc), targets_(targets) {}
-
-protocol::JointCommandMsg ControlLoop::Step(const protocol::RobotStateMsg& s, double dt_s,
-                                            TrackingStats* stats) {
-  const Eigen::VectorXd q = ToVector(s.q_rad), qd = ToVector(s.qd_rad_s);
-  const Eigen::Isometry3d reached = ToolPose(s);
-  if (!started_) {
-    // The base pose follows from the state: world tool pose = base * FK(q).
-    base_ = reached * model_->TipPose(q).inverse();
-    t0_s_ = s.stamp_s;
-    targets_->Start(reached);
-    osc_->Reset();
-    log_.clear();
-    started_ = true;
-  }
-  const double t = s.stamp_s - t0_s_;
-  const ControlTarget target = targets_->At(t);
-  protocol::JointCommandMsg c =
-      ToJointCommand(ControlStep(*osc_, base_, q, qd, target, dt_s), s.tick, s.stamp_s);
-  // Tracking error of the state against the target for this instant.
-  controller::Vector6d error;
-  error.head<3>() = target.pose.translation() - reached.translation();
-  error.tail<3>() = controller::OrientationError(target.pose.linear(), reached.linear());
-  stats->Add(error);
-  const auto& lim = model_->limits();
-  for (int i = 0; i < q.size(); ++i)
-    if (q[i] < lim.lower_rad[i] + 0.002 || q[i] > lim.upper_rad[i] - 0.002)
-      ++stats->joint_limit_hits;
-  if (s.safe_stop && stats->samples > 1) ++stats->safe_stop_states;
-  log_.push_back({t, target.pose.translation(), reached.translation(), s.gripper_width_m});
-  return c;
-}
-
-TrackingStats ControlLoop::RunLockstep(double duration_s) {
+TrackingStats ControlLoop::RunHere(double duration_s) {
   TrackingStats stats;
-  started_ = false;
-  protocol::RobotStateMsg s;
-  double last_stamp = -1;
-  int silent = 0;
-  while (true) {
-    if (!robot_->read(&s, 1.0)) {
-      // The state or our command was lost: answer again, then give up.
-      SAIL_THROW_UNLESS(++silent < 10,
-                        "control loop: no new robot state for 10 s (has the episode ended, or "
-                        "the server gone?)");
-      robot_->RepeatLast();
-      continue;
+  log_.clear();
+  const size_t arms = targets_.size();
+  const double t0_s = episode_->time_s();
+  {
+    const worlds::DemoObservation first = episode_->Observe();
+    for (size_t i = 0; i < arms; ++i) targets_[i]->Start(first.arms[i].tcp_pose);
+  }
+  std::vector<ControlTarget> targets(arms);
+  using Clock = std::chrono::steady_clock;
+  auto previous = Clock::now();
+  while (!episode_->done()) {
+    const double t_s = episode_->time_s() - t0_s;
+    if (t_s >= duration_s - 1e-9) break;
+    // The targets for this instant, and how far the arms are from them.
+    const worlds::DemoObservation o = episode_->Observe();
+    for (size_t i = 0; i < arms; ++i) {
+      targets[i] = targets_[i]->At(t_s);
+      const Eigen::Isometry3d& reached = o.arms[i].tcp_pose;
+      controller::Vector6d error;
+      error.head<3>() = targets[i].pose.translation() - reached.translation();
+      error.tail<3>() = controller::OrientationError(targets[i].pose.linear(), reached.linear());
+      stats.Add(error);
+      log_.push_back({t_s, static_cast<int>(i), targets[i].pose.translation(),
+                      reached.translation(), o.arms[i].gripper_width_m});
     }
-    silent = 0;
-    if (started_ && s.stamp_s - t0_s_ >= duration_s - 1e-9) break;
-    const double dt = last_stamp < 0 ? 0.001 : std::max(1e-4, s.stamp_s - last_stamp);
-    last_stamp = s.stamp_s;
-    robot_->write(Step(s, dt, &stats));
+    // Near-contacts with the joint limits.
+    if (!options_.joint_limits.empty()) {
+      const ObservationValues values = episode_->ObserveValues(nullptr);
+      for (size_t i = 0; i < arms; ++i) {
+        const Eigen::VectorXd& q = values.at(policy::ArmKeyPrefix(i) + "joint_pos");
+        const robots::JointLimits& lim = options_.joint_limits[i];
+        SAIL_THROW_UNLESS(q.size() == lim.lower_rad.size(), "control loop: arm "
+                                                                << i << " reports " << q.size()
+                                                                << " joints, its limits have "
+                                                                << lim.lower_rad.size());
+        for (Eigen::Index j = 0; j < q.size(); ++j)
+          if (q[j] < lim.lower_rad[j] + 0.002 || q[j] > lim.upper_rad[j] - 0.002)
+            ++stats.joint_limit_hits;
+      }
+    }
+    // One control period: the episode turns the targets into torques.
+    episode_->Step(targets);
+    if (options_.measure_periods) {
+      const auto now = Clock::now();
+      stats.periods_s.push_back(std::chrono::duration<double>(now - previous).count());
+      previous = now;
+    }
   }
   return stats;
 }
 
-TrackingStats ControlLoop::RunRealTime(double duration_s, double rate_hz) {
-  SAIL_THROW_UNLESS(rate_hz > 0 && rate_hz <= 2000, "control rate must be in (0, 2000] Hz");
+TrackingStats ControlLoop::Run(double duration_s) {
+  SAIL_THROW_UNLESS(duration_s >= 0, "control loop: duration must be >= 0 s, got " << duration_s);
+  if (!options_.measure_periods) return RunHere(duration_s);
   TrackingStats stats;
-  started_ = false;
   std::exception_ptr failure;
-  // The loop runs on a thread of its own (real-time priority where the
-  // process may have it), so a caller's other work never delays a tick.
+  // On a thread of its own (real-time priority where the process may have
+  // it), so the caller's other work never delays a period.
   std::thread worker([&] {
     sched_param param{};
     param.sched_priority = 80;
     pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);  // best effort: needs the privilege
     try {
-      using Clock = std::chrono::steady_clock;
-      const auto period =
-          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
-      const auto start = Clock::now();
-      auto next = start, previous = start;
-      protocol::RobotStateMsg s;
-      bool have_state = false;
-      while (Clock::now() - start < std::chrono::duration<double>(duration_s)) {
-        if (robot_->read(&s, 0.0)) have_state = true;
-        const auto now = Clock::now();
-        if (have_state) {
-          const double dt = std::chrono::duration<double>(now - previous).count();
-          if (started_) stats.periods_s.push_back(dt);
-          robot_->write(Step(s, std::max(dt, 1e-4), &stats));
-        }
-        previous = now;
-        next += period;
-        std::this_thread::sleep_until(next);
-      }
+      stats = RunHere(duration_s);
     } catch (...) {
       failure = std::current_exception();
     }

@@ -6,7 +6,6 @@
 
 #include <Eigen/Geometry>
 
-#include "sail/client/control_loop.h"
 #include "sail/common/check.h"
 #include "sail/protocol/topics.h"
 #include "sail/robots/robot_description.h"
@@ -55,18 +54,31 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
   SAIL_THROW_UNLESS(!spec_.robots.empty(),
                     "dds episode: world '" << spec_.name << "' has no robot");
   if (config_.client_name.empty()) config_.client_name = DefaultClientName();
+  for (const std::string& name : config_.robots)
+    SAIL_THROW_UNLESS(worlds::FindRobot(spec_, name),
+                      "dds episode: world '" << spec_.name << "' has no robot '" << name
+                                             << "' (it has: " << worlds::RobotNames(spec_) << ")");
   for (const auto& r : spec_.robots) {
+    if (!config_.robots.empty() &&
+        std::find(config_.robots.begin(), config_.robots.end(), r.name) == config_.robots.end())
+      continue;
     robots_.push_back(std::make_unique<Arm>(p, spec_, r));
     robots_.back()->robot.set_tick_period_s(spec_.physics.dt_s);
+  }
+  for (const std::string& c : config_.cameras) {
+    SAIL_THROW_UNLESS(worlds::FindCamera(spec_, c),
+                      "dds episode: world '" << spec_.name << "' has no camera '" << c
+                                             << "' (it has: " << worlds::CameraNames(spec_) << ")");
+    cameras_.push_back(std::make_unique<DdsCamera>(p, spec_.name, c, 4));
   }
   max_error_m_.assign(robots_.size(), 0.0);
 }
 
 DdsEpisode::~DdsEpisode() = default;
 
-void DdsEpisode::Reset(uint64_t seed) {
-  // The server must be there: every arm's state arrives (once; between
-  // episodes the server repeats the last state, which is not a new one).
+// The server must be there: every arm's state arrives (once; between
+// episodes the server repeats the last state, which is not a new one).
+void DdsEpisode::Connect() {
   for (auto& a : robots_)
     SAIL_THROW_UNLESS(
         connected_ || a->robot.Connect(config_.connect_timeout_s, config_.server_alive),
@@ -77,30 +89,59 @@ void DdsEpisode::Reset(uint64_t seed) {
             << " reader(s) of our commands; " << (a->robot.heard() ? "an old state" : "no state")
             << " arrived)");
   connected_ = true;
-  status_ = episode_.Reset(seed);
-  inference_.Clear();
-  last_health_s_ = -1e9;
+}
+
+// From now on only states, frames and object poses of status_.episode count.
+void DdsEpisode::ForgetOtherEpisodes() {
   for (auto& a : robots_) {
     a->robot.SetEpisode(status_.episode);
     a->commanded = false;
   }
-  // Object poses of the last episode are stale.
+  for (auto& c : cameras_) c->SetEpisode(status_.episode);
   objects_inbox_.clear();
   objects_sub_.Take(&objects_inbox_);
   objects_ = protocol::ObjectStatesMsg{};
   objects_.tick = -1;
+}
+
+void DdsEpisode::Reset(uint64_t seed) {
+  Connect();
+  status_ = episode_.Reset(seed);
+  ForgetOtherEpisodes();
   status_ = episode_.Start();
   SAIL_THROW_UNLESS(status_.state == protocol::EpisodeState::kRunning,
                     "dds episode: world '" << spec_.name << "' did not start: " << status_.message);
+  BeginEpisode();
+}
+
+void DdsEpisode::Join() {
+  Connect();
+  protocol::EpisodeStatusMsg s;
+  SAIL_THROW_UNLESS(episode_.Latest(&s, config_.connect_timeout_s),
+                    "dds episode: world '" << spec_.name << "' published no episode status within "
+                                           << config_.connect_timeout_s << " s");
+  SAIL_THROW_UNLESS(s.state == protocol::EpisodeState::kRunning,
+                    "dds episode: no running episode of world '"
+                        << spec_.name << "' to join (episode " << s.episode << " is "
+                        << protocol::ToString(s.state) << "); reset and start one instead");
+  status_ = s;
+  ForgetOtherEpisodes();
+  BeginEpisode();
+}
+
+// The first states of a running episode, and controllers that start from
+// its first posture, as in process.
+void DdsEpisode::BeginEpisode() {
+  inference_.Clear();
+  last_health_s_ = -1e9;
   done_ = false;
   steps_ = late_objects_ = 0;
   max_error_m_.assign(robots_.size(), 0.0);
   SAIL_THROW_UNLESS(ReadStates(),
                     "dds episode: world '" << spec_.name << "' ended before its first state");
-  // The controllers start from the episode's first posture, as in process.
   for (auto& a : robots_)
     a->osc = std::make_unique<controller::OperationalSpaceController>(
-        a->model, gains_, controller::OscLimits{}, ToVector(a->state.q_rad));
+        a->model, gains_, config_.limits, ToVector(a->state.q_rad));
 }
 
 void DdsEpisode::set_gains(const controller::OscGains& gains) {
@@ -159,6 +200,9 @@ bool DdsEpisode::ReadStates() {
     }
   }
   ReadObjects(robots_.front()->state.tick);
+  // Frames are aged against the newest state's tick time.
+  for (auto& c : cameras_)
+    c->Poll(static_cast<double>(robots_.front()->state.tick) * spec_.physics.dt_s);
   CheckStatus();
   return !done_;
 }
@@ -166,6 +210,7 @@ bool DdsEpisode::ReadStates() {
 // Object poses are published just before the robots' states of a tick;
 // wait briefly for that tick's, else keep the newest and count it.
 void DdsEpisode::ReadObjects(int64_t tick) {
+  if (spec_.objects.empty()) return;  // a world without objects publishes none
   const auto start = Clock::now();
   while (true) {
     objects_inbox_.clear();
@@ -210,7 +255,10 @@ protocol::ClientHealthMsg DdsEpisode::health() const {
   h.time_s = time_s();
   for (const auto& a : robots_)
     for (auto& s : a->robot.stream_health()) h.streams.push_back(std::move(s));
-  h.streams.push_back(protocol::ToStreamHealth("inference", inference_.Summary()));
+  for (const auto& c : cameras_) h.streams.push_back(c->health());
+  // A client that runs a policy reports its inference time.
+  const LatencySummary inference = inference_.Summary();
+  if (inference.samples > 0) h.streams.push_back(protocol::ToStreamHealth("inference", inference));
   return h;
 }
 
@@ -242,6 +290,22 @@ ObservationValues DdsEpisode::ObserveValues(const ObservationValues* previous) c
     arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
                     ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
   return MakeObservationValues(arms, o.object_poses, previous);
+}
+
+const std::string& DdsEpisode::robot_name(int arm) const {
+  return robots_.at(static_cast<size_t>(arm))->robot.robot();
+}
+
+const robots::RobotModel& DdsEpisode::model(int arm) const {
+  return robots_.at(static_cast<size_t>(arm))->model;
+}
+
+StateStreamStats DdsEpisode::stream_stats(int arm) const {
+  return robots_.at(static_cast<size_t>(arm))->robot.stream_stats();
+}
+
+bool DdsEpisode::LatestStatus(protocol::EpisodeStatusMsg* status, double timeout_s) {
+  return episode_.Latest(status, timeout_s);
 }
 
 void DdsEpisode::Stop() {

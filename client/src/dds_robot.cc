@@ -21,6 +21,30 @@ double Since(Clock::time_point t) {
 
 }  // namespace
 
+Eigen::VectorXd ToVector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& s) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(s.ee_position_m[0], s.ee_position_m[1], s.ee_position_m[2]);
+  p.linear() = Eigen::Quaterniond(s.ee_orientation_xyzw[3], s.ee_orientation_xyzw[0],
+                                  s.ee_orientation_xyzw[1], s.ee_orientation_xyzw[2])
+                   .toRotationMatrix();
+  return p;
+}
+
+protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s) {
+  protocol::JointCommandMsg c;
+  c.tick = tick;
+  c.stamp_s = stamp_s;
+  c.tau_nm.assign(command.tau_nm.data(), command.tau_nm.data() + command.tau_nm.size());
+  c.gripper_width_m = command.gripper.width_m;
+  c.gripper_speed_m_s = command.gripper.speed_m_s;
+  c.gripper_force_n = command.gripper.force_n;
+  return c;
+}
+
 DdsRobot::DdsRobot(const protocol::Participant& p, const std::string& world,
                    const std::string& robot)
     : robot_(robot),

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sail/client/control_loop.h"
 #include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/server/renderer.h"

@@ -2,15 +2,18 @@
 // a fake arm implementing client::RobotEpisode (what a bridge to a real
 // robot implements; docs/dds.md, "On a real robot") runs the whole SAIL
 // runtime (scheduler, guidance, speed modulation, the methods) with a
-// scripted pick-and-lift policy. The test links sail_runtime only.
+// scripted pick-and-lift policy, and the control loop for a given reference.
+// The test links sail_runtime only.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
+#include "sail/client/control_loop.h"
 #include "sail/client/policy_runtime.h"
 #include "sail/client/robot_episode.h"
+#include "sail/client/trajectories.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
 #include "sail/policy/observation_keys.h"
@@ -180,6 +183,41 @@ TEST(FakeRobot, EveryMethodLiftsAndSailIsFasterThanDiffusionPolicyAtDemoSpeed) {
     EXPECT_LT(sail.time_s, 0.8 * dp.time_s) << "seed " << seed;
     EXPECT_GT(sail.guided_inferences, 0);
   }
+}
+
+// The other loop of the runtime on the same interface: the control loop for
+// a given reference (what `sail client` runs over DDS) drives the fake arm
+// along a 10 cm step, from the arm's own start pose.
+TEST(FakeRobot, TheControlLoopTracksAStepOnTheSameInterface) {
+  FakeArm arm;
+  arm.Reset(0);
+  const Eigen::Isometry3d start = arm.Observe().arms.front().tcp_pose;
+  TrajectoryTarget step(StepTrajectory(start, Eigen::Vector3d(0, 0, 0.1), 2.0), {}, 1.0, true);
+  robots::JointLimits limits;
+  limits.lower_rad = Eigen::VectorXd::Constant(7, -1.0);  // the fake arm reports q = 0
+  limits.upper_rad = Eigen::VectorXd::Constant(7, 1.0);
+  ControlLoopOptions options;
+  options.joint_limits = {limits};
+  ControlLoop loop(&arm, {&step}, options);
+  const TrackingStats stats = loop.Run(1.0);
+  ASSERT_EQ(loop.log().size(), 500u) << "one sample per 2 ms control period for 1 s";
+  EXPECT_EQ(stats.samples, 500);
+  EXPECT_DOUBLE_EQ(loop.log().front().t_s, 0.0);
+  EXPECT_NEAR(loop.log().back().t_s, 0.998, 1e-9);
+  // The step moves the target up 10 cm at once; the arm's 30 ms lag follows.
+  EXPECT_NEAR(stats.max_pos_m, 0.1, 1e-3);
+  EXPECT_NEAR(loop.log().back().reached_m.z() - start.translation().z(), 0.1, 1e-3);
+  EXPECT_EQ(stats.joint_limit_hits, 0);
+  EXPECT_NEAR(arm.time_s(), 1.0, 1e-9);
+  // Near-contacts come from the joint positions the episode reports.
+  options.joint_limits[0].upper_rad[3] = 0.001;
+  arm.Reset(0);
+  ControlLoop near_limit(&arm, {&step}, options);
+  EXPECT_EQ(near_limit.Run(0.1).joint_limit_hits, 50);
+  // One provider per arm, and joint limits for each or none.
+  EXPECT_THROW(ControlLoop(&arm, {}), Error);
+  options.joint_limits.push_back(limits);
+  EXPECT_THROW(ControlLoop(&arm, {&step}, options), Error);
 }
 
 TEST(FakeRobot, ARolloutIsAPureFunctionOfSeedMethodAndDelay) {

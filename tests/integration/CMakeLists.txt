@@ -17,7 +17,7 @@ sail_add_test(integration_collect_test SOURCES collect_test.cc DEPS sail_dataset
 target_compile_definitions(integration_collect_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
 add_dependencies(integration_collect_test sail)
 
-sail_add_test(integration_policy_dds_test SOURCES policy_dds_test.cc DEPS sail_rollout
+sail_add_test(integration_policy_dds_test SOURCES policy_dds_test.cc DEPS sail_rollout sail_client
   LABELS integration)
 target_compile_definitions(integration_policy_dds_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>")
 add_dependencies(integration_policy_dds_test sail)

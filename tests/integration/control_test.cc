@@ -7,6 +7,7 @@
 #include <random>
 
 #include "sail/client/control_loop.h"
+#include "sail/client/dds_episode.h"
 #include "sail/client/trajectories.h"
 #include "server_fixture.h"
 
@@ -17,40 +18,40 @@ class ControlTest : public testing::ServerProcessTest {
  protected:
   void SetUp() override {
     StartServer();
-    episode_ = std::make_unique<client::EpisodeClient>(*participant_, "franka_table");
-    robot_ = std::make_unique<client::DdsRobot>(*participant_, "franka_table", "panda");
-    robot_->SetEpisode(episode_->Reset(1).episode);
-    ASSERT_TRUE(robot_->Connect(10.0));
-    ASSERT_TRUE(robot_->Peek(&first_, 2.0));
-    start_ = client::ToolPose(first_);
+    Connect(controller::HighGains());
   }
 
-  client::TrackingStats Run(controller::OperationalSpaceController* osc,
-                            client::TargetProvider* targets, double duration_s,
-                            std::vector<client::ControlLoop::Sample>* log = nullptr) {
-    episode_->Start();
-    client::ControlLoop loop(robot_.get(), &panda_, osc, targets);
-    const client::TrackingStats stats = loop.RunLockstep(duration_s);
+  // A client episode of the served world with `gains`, reset from seed 1.
+  void Connect(const controller::OscGains& gains) {
+    client::DdsEpisodeConfig config;
+    config.object_wait_s = 0.0;  // the references ignore the objects
+    episode_ = std::make_unique<client::DdsEpisode>(
+        *participant_, worlds::LoadWorldSpec("franka_table"), gains, config);
+    episode_->Reset(1);
+    start_ = episode_->Observe().arms.front().tcp_pose;
+  }
+
+  client::TrackingStats Run(client::TargetProvider* targets, double duration_s,
+                            std::vector<client::ControlLoop::Sample>* log = nullptr,
+                            bool measure_periods = false) {
+    client::ControlLoopOptions options;
+    options.joint_limits = {episode_->model(0).limits()};
+    options.measure_periods = measure_periods;
+    client::ControlLoop loop(episode_.get(), {targets}, options);
+    const client::TrackingStats stats = loop.Run(duration_s);
     if (log) *log = loop.log();
     return stats;
   }
 
-  std::unique_ptr<client::EpisodeClient> episode_;
-  std::unique_ptr<client::DdsRobot> robot_;
-  protocol::RobotStateMsg first_;
+  std::unique_ptr<client::DdsEpisode> episode_;
   Eigen::Isometry3d start_ = Eigen::Isometry3d::Identity();
-  robots::RobotDescription panda_description_ = robots::LoadRobotDescription(
-      std::string(SAIL_TEST_DATA_DIR) + "/robots/franka_panda/robot.yaml");
-  robots::RobotModel panda_ = robots::RobotModel::FromDescription(panda_description_);
 };
 
 TEST_F(ControlTest, CriticallyDampedStepSettlesWithoutOvershoot) {
-  controller::OperationalSpaceController osc(panda_, controller::HighGains(), {},
-                                             panda_description_.home_q_rad);
   client::TrajectoryTarget step(client::StepTrajectory(start_, Eigen::Vector3d(0.1, 0, 0), 2.0), {},
                                 1.0, true);
   std::vector<client::ControlLoop::Sample> log;
-  const client::TrackingStats stats = Run(&osc, &step, 1.5, &log);
+  const client::TrackingStats stats = Run(&step, 1.5, &log);
   ASSERT_GT(log.size(), 500u);
   const double x0 = log.front().reached_m.x(), goal = x0 + 0.1;
   double overshoot = 0, settled_at = -1;
@@ -71,15 +72,11 @@ TEST_F(ControlTest, CriticallyDampedStepSettlesWithoutOvershoot) {
 
 TEST_F(ControlTest, HighGainsWithFeedForwardTrackACircleBetterThanTheTeleopController) {
   const auto circle = client::CircleTrajectory(start_, 0.1, 0.5, 1.0);
-  controller::OperationalSpaceController high(panda_, controller::HighGains(), {},
-                                              panda_description_.home_q_rad);
   client::TrajectoryTarget with_ff(circle, {}, 1.0, true);
-  const client::TrackingStats a = Run(&high, &with_ff, with_ff.duration_s());
-  robot_->SetEpisode(episode_->Reset(1).episode);
-  controller::OperationalSpaceController teleop(panda_, controller::TeleopGains(), {},
-                                                panda_description_.home_q_rad);
+  const client::TrackingStats a = Run(&with_ff, with_ff.duration_s());
+  Connect(controller::TeleopGains());
   client::TrajectoryTarget without_ff(circle, {}, 1.0, false);
-  const client::TrackingStats b = Run(&teleop, &without_ff, without_ff.duration_s());
+  const client::TrackingStats b = Run(&without_ff, without_ff.duration_s());
   std::cerr << "circle r=10 cm at 0.5 m/s: high gains + feed-forward RMS " << a.rms_pos_m() * 1e3
             << " mm, teleop gains without feed-forward RMS " << b.rms_pos_m() * 1e3 << " mm\n";
   EXPECT_LT(a.rms_pos_m(), 0.5 * b.rms_pos_m());
@@ -88,22 +85,15 @@ TEST_F(ControlTest, HighGainsWithFeedForwardTrackACircleBetterThanTheTeleopContr
 
 TEST_F(ControlTest, RealTimeLoopKeepsItsPeriodAgainstARealTimeServer) {
   StartServer({"--clock", "realtime"});  // replaces the lockstep server of SetUp
-  episode_ = std::make_unique<client::EpisodeClient>(*participant_, "franka_table");
-  robot_ = std::make_unique<client::DdsRobot>(*participant_, "franka_table", "panda");
-  robot_->SetEpisode(episode_->Reset(1).episode);
-  ASSERT_TRUE(robot_->Connect(10.0));
-  episode_->Start();
-  controller::OperationalSpaceController osc(panda_, controller::HighGains(), {},
-                                             panda_description_.home_q_rad);
+  Connect(controller::HighGains());
   client::FixedTarget hold({start_, controller::Vector6d::Zero(), {}});
-  client::ControlLoop loop(robot_.get(), &panda_, &osc, &hold);
-  const client::TrackingStats stats = loop.RunRealTime(1.0, 500.0);
+  const client::TrackingStats stats = Run(&hold, 1.0, nullptr, /*measure_periods=*/true);
   ASSERT_GT(stats.periods_s.size(), 400u);
   std::vector<double> p = stats.periods_s;
   std::sort(p.begin(), p.end());
-  std::cerr << "real-time loop at 500 Hz: median period " << p[p.size() / 2] * 1e3 << " ms, p99 "
-            << p[p.size() * 99 / 100] * 1e3 << " ms; tracking RMS " << stats.rms_pos_m() * 1e3
-            << " mm\n";
+  std::cerr << "real-time loop against the 500 Hz server: median period " << p[p.size() / 2] * 1e3
+            << " ms, p99 " << p[p.size() * 99 / 100] * 1e3 << " ms; tracking RMS "
+            << stats.rms_pos_m() * 1e3 << " mm\n";
   EXPECT_NEAR(p[p.size() / 2], 0.002, 0.0003);
   EXPECT_LT(stats.max_pos_m, 0.005) << "the held pose drifted";
 }
@@ -139,15 +129,13 @@ class RandomTargets : public client::TargetProvider {
 };
 
 TEST_F(ControlTest, TwoHundredRandomTargetsNeverReachAJointLimit) {
-  controller::OperationalSpaceController osc(panda_, controller::HighGains(), {},
-                                             panda_description_.home_q_rad);
   // 0.14 s per target: the arm is always on the move, and 200 targets fit in
   // the world's 30 s episode.
   RandomTargets targets(start_, 0.14);
-  const client::TrackingStats stats = Run(&osc, &targets, 200 * 0.14);
+  // A robot the server held would end the run with an error.
+  const client::TrackingStats stats = Run(&targets, 200 * 0.14);
   EXPECT_GE(targets.count(), 200u);
   EXPECT_EQ(stats.joint_limit_hits, 0);
-  EXPECT_EQ(stats.safe_stop_states, 0) << "the server held the robot during the soak";
 }
 
 }  // namespace

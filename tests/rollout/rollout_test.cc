@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "demo_oracle.h"
+#include "sail/client/control_loop.h"
 #include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"

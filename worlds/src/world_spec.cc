@@ -500,6 +500,18 @@ std::string CameraNames(const WorldSpec& spec) {
   return names.empty() ? "none" : Join(names);
 }
 
+const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name) {
+  for (const RobotSpec& r : spec.robots)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+std::string RobotNames(const WorldSpec& spec) {
+  std::vector<std::string> names;
+  for (const RobotSpec& r : spec.robots) names.push_back(r.name);
+  return names.empty() ? "none" : Join(names);
+}
+
 Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot) {
   return robot.base_pose.linear().transpose() * world.physics.gravity_m_s2;
 }

@@ -1,8 +1,12 @@
-// The client's control loop: read the robot state, ask the current target
-// provider for the tool pose and twist at that time, compute torques with the
-// operational-space controller, write them. In lockstep it answers every
-// state the server publishes; in real time it runs at its own rate and
-// reports its measured period.
+// The control loop for a given reference (hold, step, circle, a trajectory
+// file): every control period it asks each arm's target provider for the
+// world-frame target at the episode's time since the loop started, and steps
+// the episode with those targets (RobotEpisode::Step turns them into torques
+// with the operational-space controller, client::ControlStep), recording how
+// well the arms track. It runs on any RobotEpisode: a served world over DDS
+// (DdsEpisode), one stepped in process (rollout::LocalEpisode) or a
+// real-robot bridge, the same interface the policy runtime drives. The robot
+// sets the pace: the loop answers every state, in lockstep and in real time.
 #pragma once
 
 #include <memory>
@@ -10,20 +14,13 @@
 #include <vector>
 
 #include "sail/client/control_target.h"
-#include "sail/client/robot_interface.h"
+#include "sail/client/robot_episode.h"
 #include "sail/controller/gripper.h"
 #include "sail/controller/osc.h"
 #include "sail/controller/pose_spline.h"
+#include "sail/robots/robot_model.h"
 
 namespace sail::client {
-
-// The world-frame tool pose a state reports.
-Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& state);
-// A message's joint values (q_rad, qd_rad_s, tau_nm) as a vector.
-Eigen::VectorXd ToVector(const std::vector<double>& values);
-
-// An arm's command as the answer to the state of `tick` measured at `stamp_s`.
-protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s);
 
 // Where targets come from: a fixed pose, a trajectory or the SAIL runtime's scheduler.
 class TargetProvider {
@@ -71,50 +68,54 @@ void LoadTrajectoryCsv(const std::string& path, std::vector<controller::TimedPos
                        std::vector<double>* gripper_widths_m);
 
 struct TrackingStats {
-  long long samples = 0;
+  long long samples = 0;  // arm-periods recorded (every arm, every control period)
   double sum_sq_pos_m2 = 0.0, max_pos_m = 0.0;
   double sum_sq_rot_rad2 = 0.0, max_rot_rad = 0.0;
-  std::vector<double> periods_s;  // real time: measured loop periods
-  int joint_limit_hits = 0;       // states within 2 mrad of a joint limit
-  int safe_stop_states = 0;       // states (after the first) in which the server held the robot
+  std::vector<double> periods_s;  // with ControlLoopOptions::measure_periods: wall time per period
+  int joint_limit_hits = 0;       // arm-periods within 2 mrad of a joint limit
   void Add(const controller::Vector6d& error);
   double rms_pos_m() const;
   double rms_rot_rad() const;
 };
 
+struct ControlLoopOptions {
+  // Per arm (empty: not checked): the joint limits TrackingStats counts
+  // near-contacts with, read from the episode's joint positions.
+  std::vector<robots::JointLimits> joint_limits;
+  // Run on a thread of its own at real-time priority (SCHED_FIFO where the
+  // process may have it) and record the wall-clock period of every control
+  // step: for a robot or server on the wall clock.
+  bool measure_periods = false;
+};
+
 class ControlLoop {
  public:
-  // All references must outlive the loop.
-  ControlLoop(RobotInterface* robot, const robots::RobotModel* model,
-              controller::OperationalSpaceController* osc, TargetProvider* targets);
+  // `episode` has been reset or joined (its arms at their first state);
+  // `targets` holds one provider per arm of it. All outlive the loop.
+  ControlLoop(RobotEpisode* episode, std::vector<TargetProvider*> targets,
+              ControlLoopOptions options = {});
 
-  // Lockstep: answers every state for `duration_s` of sim time. Returns the
-  // tracking statistics; throws sail::Error when the robot stops answering.
-  TrackingStats RunLockstep(double duration_s);
-  // Real time: runs at rate_hz against the wall clock for duration_s, on a
-  // thread of its own; the measured periods are in the statistics.
-  TrackingStats RunRealTime(double duration_s, double rate_hz);
+  // Runs for duration_s of the episode's time, or until it is done. Returns
+  // the tracking statistics; throws sail::Error when the robot stops
+  // answering (as the episode reports it).
+  TrackingStats Run(double duration_s);
 
-  // Per-tick record of the last run: time, target and reached positions.
+  // Per control period and arm, of the last run: the time since the start,
+  // the arm's target and reached positions and its gripper width.
   struct Sample {
     double t_s;
+    int arm;
     Eigen::Vector3d target_m, reached_m;
     double gripper_width_m;
   };
   const std::vector<Sample>& log() const { return log_; }
 
  private:
-  // One control step on `state` (ControlStep, with the tracking statistics).
-  protocol::JointCommandMsg Step(const protocol::RobotStateMsg& state, double dt_s,
-                                 TrackingStats* stats);
+  TrackingStats RunHere(double duration_s);
 
-  RobotInterface* robot_;
-  const robots::RobotModel* model_;
-  controller::OperationalSpaceController* osc_;
-  TargetProvider* targets_;
-  bool started_ = false;
-  double t0_s_ = 0.0;
-  Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();  // robot base in the world
+  RobotEpisode* episode_;
+  std::vector<TargetProvider*> targets_;
+  ControlLoopOptions options_;
   std::vector<Sample> log_;
 };
 

@@ -1,6 +1,6 @@
 // What one arm should do at an instant, and the one control step that turns
-// it into joint torques: the part of the robot-side runtime that every loop
-// shares (ControlLoop and DdsEpisode over the topics, LocalEpisode in
+// it into joint torques: the part of the robot-side runtime that every
+// RobotEpisode shares (DdsEpisode over the topics, rollout::LocalEpisode in
 // process, a real-robot bridge). No transport here.
 #pragma once
 

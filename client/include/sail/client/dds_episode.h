@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/client/dds_camera.h"
 #include "sail/client/dds_robot.h"
 #include "sail/client/robot_episode.h"
 #include "sail/controller/osc.h"
@@ -38,6 +39,14 @@ struct DdsEpisodeConfig {
   // in sim time (also once when the episode ends).
   std::string client_name;
   double health_period_s = 0.5;
+  // The robots of the world this client drives, by name (empty: every
+  // robot). The server's watchdog holds the others.
+  std::vector<std::string> robots;
+  // The controllers' limits (torque rate and the like).
+  controller::OscLimits limits;
+  // Cameras whose frames this client receives; their age on arrival and
+  // drops go into the health report (ClientHealth).
+  std::vector<std::string> cameras;
 };
 
 class DdsEpisode : public RobotEpisode {
@@ -52,6 +61,10 @@ class DdsEpisode : public RobotEpisode {
   // Resets (with the seed) and starts the served episode; waits for every
   // arm's first state. Throws sail::Error when the server does not answer.
   void Reset(uint64_t seed) override;
+  // Joins the episode the server is running, without a reset: waits for
+  // every arm's next state. Throws sail::Error when no server answers or no
+  // episode is running.
+  void Join();
   void set_gains(const controller::OscGains& gains) override;
   // Answers the current state of every arm, then waits for the next one.
   void Step(const std::vector<ControlTarget>& targets) override;
@@ -81,9 +94,24 @@ class DdsEpisode : public RobotEpisode {
   long long late_object_states() const { return late_objects_; }
   // Stops the served episode (safe stop of the robots).
   void Stop();
+  // Publishes the health report now (Step does every health_period_s and
+  // when the episode ends).
+  void ReportHealth() { PublishHealth(); }
+
+  // Arm i's robot name, model and state stream as this client saw it.
+  const std::string& robot_name(int arm) const;
+  const robots::RobotModel& model(int arm) const;
+  StateStreamStats stream_stats(int arm) const;
+  // Camera k of DdsEpisodeConfig::cameras.
+  const DdsCamera& camera(size_t k) const { return *cameras_.at(k); }
+  // The newest EpisodeStatus the server published, waiting up to timeout_s.
+  bool LatestStatus(protocol::EpisodeStatusMsg* status, double timeout_s);
 
  private:
   struct Arm;
+  void Connect();
+  void ForgetOtherEpisodes();
+  void BeginEpisode();
   bool ReadStates();
   void ReadObjects(int64_t tick);
   void CheckStatus();
@@ -94,6 +122,7 @@ class DdsEpisode : public RobotEpisode {
   DdsEpisodeConfig config_;
   client::EpisodeClient episode_;
   std::vector<std::unique_ptr<Arm>> robots_;
+  std::vector<std::unique_ptr<DdsCamera>> cameras_;
   protocol::Subscriber<protocol::ObjectStatesMsg> objects_sub_;
   std::vector<protocol::ObjectStatesMsg> objects_inbox_;
   protocol::ObjectStatesMsg objects_;

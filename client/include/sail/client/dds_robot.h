@@ -1,4 +1,7 @@
-// RobotInterface over the DDS topic contract.
+// One arm over the DDS topic contract, as DdsEpisode drives it: read() the
+// newest state, write() a command (ros2_control's hardware-interface split),
+// with the stream statistics the client reports; and the conversions between
+// the contract's messages and the controller's types.
 #pragma once
 
 #include <chrono>
@@ -8,11 +11,21 @@
 #include <string>
 #include <vector>
 
-#include "sail/client/robot_interface.h"
+#include <Eigen/Geometry>
+
+#include "sail/client/control_target.h"
 #include "sail/common/latency_stats.h"
 #include "sail/protocol/dds.h"
+#include "sail/protocol/messages.h"
 
 namespace sail::client {
+
+// The world-frame tool pose a state reports.
+Eigen::Isometry3d ToolPose(const protocol::RobotStateMsg& state);
+// A message's joint values (q_rad, qd_rad_s, tau_nm) as a vector.
+Eigen::VectorXd ToVector(const std::vector<double>& values);
+// An arm's command as the answer to the state of `tick` measured at `stamp_s`.
+protocol::JointCommandMsg ToJointCommand(const ArmCommand& command, int64_t tick, double stamp_s);
 
 // What the client saw of its robot's state stream: how regularly states
 // arrived (wall clock), how many ticks it never saw, and how many new ticks
@@ -28,17 +41,24 @@ struct StateStreamStats {
   uint64_t stale = 0;         // a new tick carrying the previous measurement's stamp
 };
 
-class DdsRobot : public RobotInterface {
+class DdsRobot {
  public:
   DdsRobot(const protocol::Participant& participant, const std::string& world,
            const std::string& robot);
-  bool Connect(double timeout_s) override;
+  // Waits until the robot is reachable (a state arrived and our commands'
+  // reader was discovered); false on timeout.
+  bool Connect(double timeout_s);
   // Connect, giving up early once `alive` answers false (a server process
   // the caller started has exited), so a slow start can have a long timeout.
   bool Connect(double timeout_s, const std::function<bool()>& alive);
-  bool read(protocol::RobotStateMsg* state, double timeout_s) override;
-  void write(protocol::JointCommandMsg command) override;
-  void RepeatLast() override;
+  // The newest state, waiting up to timeout_s for one newer than the last
+  // read (tick increased); false on timeout (`state` then holds the last one).
+  bool read(protocol::RobotStateMsg* state, double timeout_s);
+  // Sends a command; the sequence number is filled in.
+  void write(protocol::JointCommandMsg command);
+  // Sends the last command again (a lockstep server re-publishes a state
+  // whose answer it did not get).
+  void RepeatLast();
   // From now on, states of episodes before `episode` are stale and skipped
   // (pass EpisodeStatusMsg::episode after a reset).
   void SetEpisode(uint32_t episode);

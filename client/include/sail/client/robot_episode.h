@@ -2,11 +2,12 @@
 // contract the robot is on: reset with a seed, observe, send one control
 // period of targets, ask whether the task is done. DdsEpisode drives a
 // served world (or a real robot speaking the same topics) over DDS;
-// rollout::LocalEpisode steps a SimWorld in this process. The policy runtime
-// (policy_runtime.h) is written against this interface only, so the same
-// code runs in process, as a client of the simulator and on a real robot: a
-// bridge to another robot implements this interface (docs/dds.md, "On a
-// real robot").
+// rollout::LocalEpisode steps a SimWorld in this process. Both loops of the
+// robot-side runtime, the policy runtime (policy_runtime.h) and the control
+// loop for a given reference (control_loop.h), are written against this
+// interface only, so the same code runs in process, as a client of the
+// simulator and on a real robot: a bridge to another robot implements this
+// interface (docs/dds.md, "On a real robot").
 #pragma once
 
 #include <cstdint>

@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "sail/client/control_loop.h"
+#include "sail/client/control_target.h"
 #include "sail/client/robot_episode.h"
 #include "sail/controller/osc.h"
 #include "sail/server/sim_world.h"

@@ -155,6 +155,9 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path);
 const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name);
 // The world's camera names as "a, b" ("none" without cameras), for messages.
 std::string CameraNames(const WorldSpec& spec);
+// The robot called `name`, or nullptr; the robots' names as "a, b".
+const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name);
+std::string RobotNames(const WorldSpec& spec);
 
 }  // namespace sail::worlds
 
