@@ -46,6 +46,7 @@ struct DdsEpisode::Arm {
 DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
                        const controller::OscGains& gains, DdsEpisodeConfig config)
     : spec_(std::move(spec)),
+      domain_id_(p.domain_id()),
       gains_(gains),
       config_(config),
       episode_(p, spec_.name),
@@ -84,8 +85,8 @@ void DdsEpisode::Connect() {
         connected_ || a->robot.Connect(config_.connect_timeout_s, config_.server_alive),
         "dds episode: no state from robot '"
             << a->robot.robot() << "' of world '" << spec_.name << "' within "
-            << config_.connect_timeout_s << " s (is the server running, on this "
-            << "DDS domain, serving this world? discovery found " << a->robot.command_readers()
+            << config_.connect_timeout_s << " s (is the server running, on DDS domain "
+            << domain_id_ << ", serving this world? discovery found " << a->robot.command_readers()
             << " reader(s) of our commands; " << (a->robot.heard() ? "an old state" : "no state")
             << " arrived)");
   connected_ = true;

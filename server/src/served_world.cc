@@ -517,20 +517,59 @@ struct ServedWorld::Impl {
     }
   }
 
-  // Sorts what arrived for robot `r` at tick k: stale commands are rejected,
-  // future ones kept, this tick's accepted (lockstep); real time accepts all.
+  // What is wrong with a command received on robot r's topic, or "" when
+  // it may act: every field finite, the robot's own name, its number of
+  // torques, a control tick, no negative gripper speed or force. Values
+  // beyond a limit (torque effort, gripper width, speed, force) are
+  // saturated where they act, as a real arm's are.
+  std::string CommandProblem(const ServedRobot& r, const protocol::JointCommandMsg& c) const {
+    const SimRobot& robot = world.robot(r.index);
+    if (c.robot != r.name)
+      return "addressed to robot '" + c.robot + "', sent on the topic of '" + r.name + "'";
+    if (c.tick < 0 || c.tick % control_period != 0)
+      return "tick " + std::to_string(c.tick) + " is not a control tick (a multiple of " +
+             std::to_string(control_period) + " physics ticks)";
+    if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite";
+    if (c.tau_nm.size() != static_cast<size_t>(robot.dof()))
+      return "tau_nm has " + std::to_string(c.tau_nm.size()) + " values, robot '" + r.name +
+             "' has " + std::to_string(robot.dof()) + " joints";
+    for (size_t i = 0; i < c.tau_nm.size(); ++i)
+      if (!std::isfinite(c.tau_nm[i])) return "tau_nm[" + std::to_string(i) + "] is not finite";
+    if (!std::isfinite(c.gripper_width_m)) return "gripper_width_m is not finite";
+    if (!std::isfinite(c.gripper_speed_m_s) || c.gripper_speed_m_s < 0)
+      return "gripper_speed_m_s must be finite and >= 0 (0: the gripper's maximum), got " +
+             std::to_string(c.gripper_speed_m_s);
+    if (!std::isfinite(c.gripper_force_n) || c.gripper_force_n < 0)
+      return "gripper_force_n must be finite and >= 0, got " + std::to_string(c.gripper_force_n);
+    return "";
+  }
+
+  // A command that may not act: counted, the robot held with the reason
+  // (EpisodeStatus robots[i].reason and message). In lockstep it answers the
+  // tick the world is waiting for, so a client sending bad commands never
+  // makes the world wait; the robot stays held until a valid one acts.
+  void Reject(ServedRobot& r, const protocol::JointCommandMsg& c, const std::string& why) {
+    ++r.health.commands_rejected;
+    message =
+        "robot '" + r.name + "': command for tick " + std::to_string(c.tick) + " rejected: " + why;
+    Hold(r, "rejected command: " + why);
+    status_dirty = true;
+    r.answered = true;
+  }
+
+  // Sorts what arrived for robot `r` at tick k: invalid and stale commands
+  // are rejected, future ones kept, this tick's accepted (lockstep: the first
+  // for a tick acts, later ones for it are ignored); real time accepts every
+  // valid command as it comes.
   void TakeCommands(ServedRobot& r, int64_t k) {
     r.inbox.clear();
     topics.TakeCommands(r.index, &r.inbox);
     for (auto& c : r.inbox) {
-      if (c.robot != r.name) {
-        ++r.health.commands_rejected;
-        message =
-            "command for robot '" + c.robot + "' arrived on the topic of '" + r.name + "'; dropped";
-        status_dirty = true;
+      if (c.seq != 0 && c.seq == r.last_seq) continue;  // a duplicate of what was accepted
+      if (const std::string problem = CommandProblem(r, c); !problem.empty()) {
+        Reject(r, c, problem);
         continue;
       }
-      if (c.seq != 0 && c.seq == r.last_seq) continue;  // a duplicate of what was accepted
       if (config.clock == ClockMode::kRealTime) {
         Accept(r, std::move(c), k);
         r.answered = true;
@@ -544,8 +583,8 @@ struct ServedWorld::Impl {
         message = "robot '" + r.name + "': command for past tick " + std::to_string(c.tick) +
                   " (now " + std::to_string(k) + ") dropped";
         status_dirty = true;
-      } else {
-        r.pending[c.tick] = std::move(c);
+      } else if (c.tick > k || !r.answered) {
+        r.pending.emplace(c.tick, std::move(c));  // the first for its tick is the one that acts
       }
     }
     auto it = r.pending.find(k);

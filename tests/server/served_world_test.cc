@@ -13,6 +13,7 @@
 #include <cstring>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <tuple>
 
 #include "sail/common/check.h"
@@ -38,6 +39,10 @@ class FakeTopics final : public WorldTopics {
   std::vector<protocol::JointCommandMsg> commands;
   bool answer = false;
   int dof = 7;
+  // Applied to each answer before it is sent (a client's bad field), and
+  // further answers sent with it (a second answer for the same tick).
+  std::function<void(protocol::JointCommandMsg*)> mutate;
+  std::vector<std::function<void(protocol::JointCommandMsg*)>> extra_answers;
   std::function<void()> on_wait;  // called while the world waits for input
 
   void Request(EpisodeAction action, uint64_t seed = 0) {
@@ -62,7 +67,14 @@ class FakeTopics final : public WorldTopics {
     c.stamp_s = m.stamp_s;
     c.tau_nm.assign(static_cast<size_t>(dof), 0.0);
     c.gripper_width_m = 0.08;
+    if (mutate) mutate(&c);
     commands.push_back(c);
+    for (const auto& extra : extra_answers) {
+      protocol::JointCommandMsg e = c;
+      e.seq = ++seq_;
+      extra(&e);
+      commands.push_back(e);
+    }
   }
   // Frames published (image, depth when given), in order.
   struct Frame {
@@ -245,6 +257,84 @@ TEST(ServedWorld, ARobotWhoseCommandsStopIsHeldByTheWatchdog) {
   s.TickTo(40);
   EXPECT_FALSE(s.world.world().robot(0).safe_stop());
   EXPECT_EQ(s.topics.statuses.back().robots.at(0).reason, "");
+}
+
+// Every field of a command is checked on receipt: a bad one is rejected with
+// the field named, counted, the robot held for that tick, and the world does
+// not wait for it; the next good command releases the robot.
+TEST(ServedWorld, ACommandWithABadFieldIsRejectedNamingItAndTheWorldGoesOn) {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const double kInf = std::numeric_limits<double>::infinity();
+  using Msg = protocol::JointCommandMsg;
+  const std::vector<std::tuple<std::string, std::function<void(Msg*)>>> cases = {
+      {"addressed to robot 'other'", [](Msg* c) { c->robot = "other"; }},
+      {"tick 1 is not a control tick", [](Msg* c) { c->tick += 1; }},
+      {"tick -2 is not a control tick", [](Msg* c) { c->tick = -2; }},
+      {"stamp_s is not finite", [&](Msg* c) { c->stamp_s = kNaN; }},
+      {"tau_nm has 6 values", [](Msg* c) { c->tau_nm.pop_back(); }},
+      {"tau_nm[3] is not finite", [&](Msg* c) { c->tau_nm[3] = kInf; }},
+      {"gripper_width_m is not finite", [&](Msg* c) { c->gripper_width_m = kNaN; }},
+      {"gripper_speed_m_s must be finite", [&](Msg* c) { c->gripper_speed_m_s = kInf; }},
+      {"gripper_speed_m_s must be finite and >= 0", [](Msg* c) { c->gripper_speed_m_s = -0.1; }},
+      {"gripper_force_n must be finite", [&](Msg* c) { c->gripper_force_n = kNaN; }},
+      {"gripper_force_n must be finite and >= 0", [](Msg* c) { c->gripper_force_n = -1.0; }},
+  };
+  for (const auto& [why, mutate] : cases) {
+    SCOPED_TRACE(why);
+    RunnerConfig config;
+    config.command_timeout_s = 5.0;  // waiting for the robot would show
+    Served s(config);
+    s.topics.mutate = mutate;
+    const auto start = std::chrono::steady_clock::now();
+    s.world.Tick(s.stop);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0)
+        << "the world waited for a robot whose command was rejected";
+    EXPECT_EQ(s.world.world().tick(), 1);
+    EXPECT_TRUE(s.world.world().robot(0).safe_stop());
+    const protocol::EpisodeStatusMsg& status = s.topics.statuses.back();
+    const protocol::RobotHealthMsg& health = status.robots.at(0);
+    EXPECT_EQ(health.commands_rejected, 1u);
+    EXPECT_EQ(health.commands_accepted, 0u);
+    EXPECT_NE(health.reason.find("rejected command: " + why), std::string::npos) << health.reason;
+    EXPECT_NE(status.message.find("command for tick"), std::string::npos) << status.message;
+    // Good commands again: the robot is released.
+    s.topics.mutate = nullptr;
+    s.TickTo(10);
+    EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+    EXPECT_EQ(s.topics.statuses.back().robots.at(0).reason, "");
+  }
+}
+
+// Values beyond a limit are saturated where they act, not rejected; a zero
+// gripper speed means the gripper's maximum.
+TEST(ServedWorld, ACommandBeyondTheGripperLimitsIsSaturated) {
+  Served s(RunnerConfig{});
+  s.topics.mutate = [](protocol::JointCommandMsg* c) {
+    c->gripper_width_m = 0.5;
+    c->gripper_speed_m_s = 0.0;
+    c->gripper_force_n = 1e6;
+  };
+  s.TickTo(4);
+  const GripperCommand& g = s.world.world().robot(0).gripper_command();
+  EXPECT_DOUBLE_EQ(g.width_m, 0.08);  // the Panda gripper's stroke
+  EXPECT_DOUBLE_EQ(g.speed_m_s, GripperLimits{}.max_speed_m_s);
+  EXPECT_DOUBLE_EQ(g.force_n, GripperLimits{}.max_force_n);
+  EXPECT_EQ(s.topics.statuses.back().robots.at(0).commands_rejected, 0u);
+  EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+}
+
+// In lockstep the first command for a tick is the one that acts; a second
+// one for the same tick (another seq) is ignored, before and after the step.
+TEST(ServedWorld, InLockstepTheFirstCommandForATickActs) {
+  Served s(RunnerConfig{});
+  s.topics.mutate = [](protocol::JointCommandMsg* c) { c->gripper_width_m = 0.02; };
+  s.topics.extra_answers = {[](protocol::JointCommandMsg* c) { c->gripper_width_m = 0.07; }};
+  s.TickTo(100);
+  EXPECT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.02);
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_EQ(health.commands_accepted, 50u);  // one per control tick
+  EXPECT_EQ(health.commands_rejected, 0u);
+  EXPECT_FALSE(s.world.world().robot(0).safe_stop());
 }
 
 TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {

@@ -118,6 +118,7 @@ class DdsEpisode : public RobotEpisode {
   void PublishHealth();
 
   worlds::WorldSpec spec_;
+  int domain_id_;
   controller::OscGains gains_;
   DdsEpisodeConfig config_;
   client::EpisodeClient episode_;

@@ -54,6 +54,7 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
   int32_t handle() const { return participant_; }
+  int domain_id() const { return domain_; }
   double spin_wait_s() const { return spin_wait_s_; }
 
  private:
