@@ -399,6 +399,8 @@ struct Traits<EpisodeStatusMsg> {
     c.tick = m.tick;
     c.time_s = m.time_s;
     c.t_max_s = m.t_max_s;
+    c.physics_dt_s = m.physics_dt_s;
+    c.control_period_ticks = m.control_period_ticks;
     c.success = m.success;
     c.message = Str(m.message);
     c.robots = View<dds_sequence_sail_msgs_msg_dds__RobotHealth_>(o->robots);
@@ -414,6 +416,8 @@ struct Traits<EpisodeStatusMsg> {
     m->tick = c.tick;
     m->time_s = c.time_s;
     m->t_max_s = c.t_max_s;
+    m->physics_dt_s = c.physics_dt_s;
+    m->control_period_ticks = c.control_period_ticks;
     m->success = c.success;
     m->message = Str(c.message);
     m->robots.resize(c.robots._length);

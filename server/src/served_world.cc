@@ -340,6 +340,8 @@ struct ServedWorld::Impl {
     status_msg.tick = s.tick;
     status_msg.time_s = s.time_s;
     status_msg.t_max_s = s.t_max_s;
+    status_msg.physics_dt_s = world.dt_s();
+    status_msg.control_period_ticks = control_period;
     status_msg.success = s.success;
     status_msg.message = message;
     status_msg.robots.clear();
@@ -529,13 +531,14 @@ struct ServedWorld::Impl {
     if (c.tick < 0 || c.tick % control_period != 0)
       return "tick " + std::to_string(c.tick) + " is not a control tick (a multiple of " +
              std::to_string(control_period) + " physics ticks)";
-    if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite";
+    if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite (NaN or inf)";
     if (c.tau_nm.size() != static_cast<size_t>(robot.dof()))
       return "tau_nm has " + std::to_string(c.tau_nm.size()) + " values, robot '" + r.name +
              "' has " + std::to_string(robot.dof()) + " joints";
     for (size_t i = 0; i < c.tau_nm.size(); ++i)
-      if (!std::isfinite(c.tau_nm[i])) return "tau_nm[" + std::to_string(i) + "] is not finite";
-    if (!std::isfinite(c.gripper_width_m)) return "gripper_width_m is not finite";
+      if (!std::isfinite(c.tau_nm[i]))
+        return "tau_nm[" + std::to_string(i) + "] is not finite (NaN or inf)";
+    if (!std::isfinite(c.gripper_width_m)) return "gripper_width_m is not finite (NaN or inf)";
     if (!std::isfinite(c.gripper_speed_m_s) || c.gripper_speed_m_s < 0)
       return "gripper_speed_m_s must be finite and >= 0 (0: the gripper's maximum), got " +
              std::to_string(c.gripper_speed_m_s);
@@ -709,9 +712,15 @@ struct ServedWorld::Impl {
     if (config.clock == ClockMode::kRealTime || AllHeldByWatchdog()) {
       const auto due = pace_origin + Duration((world.tick() - pace_tick) * dt);
       const auto now = Clock::now();
-      if (now > due + Duration(dt)) stats.late_ticks.fetch_add(1, std::memory_order_relaxed);
-      if (now < due)
+      if (now > due + Duration(dt)) {
+        // Behind by more than a tick (a slow step, or the watchdog's wait):
+        // go on at 1x from now. Sim time never catches up by running faster
+        // than the wall clock.
+        stats.late_ticks.fetch_add(1, std::memory_order_relaxed);
+        RestartPacing();
+      } else if (now < due) {
         std::this_thread::sleep_until(due);  // not a wait on topics: unread commands would wake it
+      }
     } else {
       RestartPacing();
     }

@@ -112,8 +112,10 @@ TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.inferences, 5);
   ASSERT_EQ(static_cast<int>(r.chunks.size()), r.inferences);
-  // Chunks arrive when the inference is done: at least its 0.35 s later.
-  for (const auto& c : r.chunks) EXPECT_GE(c.t_arrive_s - c.t_obs_s, 0.3) << c.t_obs_s;
+  // Chunks arrive when the inference is done, 0.35 s of wall time later:
+  // as much sim time on an idle machine, less on a loaded one, where the
+  // real-time server falls behind the wall clock rather than catch up.
+  for (const auto& c : r.chunks) EXPECT_GE(c.t_arrive_s - c.t_obs_s, 0.1) << c.t_obs_s;
   // The client reports it: every inference's wall time, and the state stream.
   const protocol::ClientHealthMsg h = remote.health();
   const protocol::StreamHealthMsg* inference = protocol::FindStream(h.streams, "inference");

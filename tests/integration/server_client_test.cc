@@ -261,9 +261,9 @@ TEST_F(ServerTest, BadCommandsAreRejectedWithAReasonAndTheRobotIsHeld) {
       &episode,
       [](const auto& x) { return !x.robots.empty() && x.robots[0].commands_rejected >= 2; }, 5.0);
   EXPECT_NE(st.message.find("3 values"), std::string::npos) << st.message;
-  // A command for a past tick is dropped, the current one still applies.
+  // A command for a past control tick is dropped, the current one still applies.
   ASSERT_TRUE(robot.read(&s, 2.0));
-  c.tick = s.tick - 1;
+  c.tick = s.tick - 2;
   c.tau_nm.assign(7, 0.0);
   robot.write(c);
   st = WaitForStatus(

@@ -186,6 +186,8 @@ TEST(WireForm, EveryFieldOfEveryTypeArrivesInItsOwnPlace) {
   status.tick = 44;
   status.time_s = 45.5;
   status.t_max_s = 46.5;
+  status.physics_dt_s = 0.001;
+  status.control_period_ticks = 47;
   status.success = true;
   status.message = "m";
   RobotHealthMsg h;
@@ -203,11 +205,13 @@ TEST(WireForm, EveryFieldOfEveryTypeArrivesInItsOwnPlace) {
   status.robots = {h};
   status.streams = {{"s", 61.5, 62.5, 63.5, 64, 65}};
   const EpisodeStatusMsg st = ThroughTheWire(status);
-  EXPECT_EQ(std::make_tuple(st.world, st.last_request_id, st.state, st.episode, st.seed, st.tick,
-                            st.time_s, st.t_max_s, st.success, st.message),
-            std::make_tuple(status.world, status.last_request_id, status.state, status.episode,
-                            status.seed, status.tick, status.time_s, status.t_max_s, status.success,
-                            status.message));
+  EXPECT_EQ(
+      std::make_tuple(st.world, st.last_request_id, st.state, st.episode, st.seed, st.tick,
+                      st.time_s, st.t_max_s, st.physics_dt_s, st.control_period_ticks, st.success,
+                      st.message),
+      std::make_tuple(status.world, status.last_request_id, status.state, status.episode,
+                      status.seed, status.tick, status.time_s, status.t_max_s, status.physics_dt_s,
+                      status.control_period_ticks, status.success, status.message));
   ASSERT_EQ(st.robots.size(), 1u);
   const RobotHealthMsg& g = st.robots[0];
   EXPECT_EQ(

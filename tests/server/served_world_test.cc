@@ -179,6 +179,9 @@ TEST(ServedWorld, ALockstepTickPublishesSensorsTakesTheCommandOfItsTickAndSteps)
   EXPECT_EQ(health.commands_accepted, 50u);  // one per control tick
   EXPECT_EQ(health.reason, "");
   EXPECT_FALSE(health.safe_stop);
+  // The status tells a client the clock: 1 ms ticks, a control period of 2.
+  EXPECT_DOUBLE_EQ(s.topics.statuses.back().physics_dt_s, 0.001);
+  EXPECT_EQ(s.topics.statuses.back().control_period_ticks, 2);
   EXPECT_DOUBLE_EQ(health.actuation_latency_max_s, 0.0);  // no latency: acts at once
 }
 
@@ -250,8 +253,13 @@ TEST(ServedWorld, ARobotWhoseCommandsStopIsHeldByTheWatchdog) {
   EXPECT_NE(health.reason.find("no command for tick 0"), std::string::npos) << health.reason;
   EXPECT_NE(health.reason.find("client gone?"), std::string::npos) << health.reason;
   EXPECT_TRUE(health.safe_stop);
-  // Held, the world no longer waits for that robot: it is paced to the wall clock instead.
+  // Held, the world no longer waits for that robot: it is paced to the wall
+  // clock instead, at 1x from the hold on (the 50 ms it waited are not
+  // caught up by running faster).
+  const auto held = std::chrono::steady_clock::now();
   s.TickTo(20);
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - held).count(), 0.018)
+      << "19 ticks of 1 ms took less than 19 ms of wall time";
   // A client that comes back rejoins: its commands act again.
   s.topics.answer = true;
   s.TickTo(40);

@@ -134,6 +134,9 @@ struct EpisodeStatusMsg {
   int64_t tick = 0;
   double time_s = 0.0;
   double t_max_s = 0.0;
+  // The world's clock: sim seconds per tick, and ticks per control period.
+  double physics_dt_s = 0.0;
+  int32_t control_period_ticks = 0;
   bool success = false;
   std::string message;
   std::vector<RobotHealthMsg> robots;
