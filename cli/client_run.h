@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/dds_options.h"
 #include "sail/client/control_loop.h"
 #include "sail/client/dds_robot.h"
 #include "sail/protocol/messages.h"
@@ -16,8 +17,7 @@ namespace sail::cli {
 struct ClientOptions {
   std::string world = "franka_table";
   std::string robot;
-  int domain = -1;
-  std::string dds_config;
+  DdsOptions dds;
   std::string controller = "high";
   bool no_feed_forward = false;
   std::string track;

@@ -30,10 +30,7 @@ ClientRun DriveClient(const ClientOptions& o) {
                                << "' has no such robot (it has: " << worlds::RobotNames(world)
                                << ")");
 
-  protocol::DdsConfig dds;
-  dds.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
-  dds.config_file = o.dds_config;
-  protocol::Participant participant(dds);
+  protocol::Participant participant(MakeDdsConfig(o.dds));
   // The one robot this client drives, as an episode of the served world.
   client::DdsEpisodeConfig config;
   config.connect_timeout_s = o.connect_timeout_s;
@@ -157,9 +154,7 @@ void RegisterClientCommand(CLI::App& app) {
       "Drive a served robot with the operational-space controller and report tracking errors");
   cmd->add_option("--world", o->world, "World name or file (as served)")->capture_default_str();
   cmd->add_option("--robot", o->robot, "Robot of the world (default: its first)");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
-  cmd->add_option("--dds-config", o->dds_config,
-                  "Cyclone DDS XML (default: the loopback configuration)");
+  AddDdsOptions(cmd, &o->dds, "commander");
   cmd->add_option("--controller", o->controller,
                   "high (300/400), teleop (150/250) or sim (2000, damping 0.75)")
       ->capture_default_str();

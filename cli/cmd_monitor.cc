@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/dds_options.h"
 #include "cli/stream_table.h"
 #include "sail/common/check.h"
 #include "sail/protocol/dds.h"
@@ -19,8 +20,7 @@ namespace {
 
 struct MonitorOptions {
   std::string world = "franka_table";
-  int domain = -1;
-  std::string dds_config;
+  DdsOptions dds;
   double period_s = 1.0;
   double duration_s = 0.0;
   double wait_s = 10.0;
@@ -43,9 +43,7 @@ void PrintReport(const protocol::EpisodeStatusMsg& status,
 
 void Run(const MonitorOptions& o) {
   SAIL_THROW_UNLESS(o.period_s > 0, "--period-s must be positive");
-  protocol::DdsConfig dds;
-  dds.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
-  dds.config_file = o.dds_config;
+  const protocol::DdsConfig dds = MakeDdsConfig(o.dds);
   protocol::Participant participant(dds);
   protocol::Subscriber<protocol::EpisodeStatusMsg> status_sub(
       participant, protocol::topics::EpisodeStatus(o.world), protocol::Qos::kLatched);
@@ -91,9 +89,7 @@ void RegisterMonitorCommand(CLI::App& app) {
       "Print a served world's measured latency per stream, as the server and each client "
       "report it (EpisodeStatus and ClientHealth topics)");
   cmd->add_option("--world", o->world, "World name (as served)")->capture_default_str();
-  cmd->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
-  cmd->add_option("--dds-config", o->dds_config,
-                  "Cyclone DDS XML (default: the loopback configuration)");
+  AddDdsOptions(cmd, &o->dds, "observer");
   cmd->add_option("--period-s", o->period_s, "Seconds between reports")->capture_default_str();
   cmd->add_option("--duration-s", o->duration_s, "Stop after this long (0: until Ctrl-C)")
       ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "cli/dds_options.h"
 #include "cli/enum_option.h"
 #include "cli/stream_table.h"
 #include "sail/client/dds_episode.h"
@@ -39,8 +40,7 @@ struct RolloutOptions {
   std::string gain;       // empty: the method's
   bool trace = false;
   eval::Transport transport = eval::Transport::kProcess;
-  int domain = -1;
-  std::string dds_config;
+  DdsOptions dds;  // --transport dds
 };
 
 // The first `count` values of a row, comma-separated (all of them by default).
@@ -66,10 +66,7 @@ void RunRollout(const RolloutOptions& o) {
   if (o.transport == eval::Transport::kProcess) {
     episode = std::make_unique<rollout::LocalEpisode>(std::move(spec), controller::TeleopGains());
   } else {
-    protocol::DdsConfig config;
-    config.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
-    config.config_file = o.dds_config;
-    participant = std::make_unique<protocol::Participant>(config);
+    participant = std::make_unique<protocol::Participant>(MakeDdsConfig(o.dds));
     client::DdsEpisodeConfig dds;
     // Real time: the states do not wait for object poses, so neither do we.
     if (o.realtime) dds.object_wait_s = 0.002;
@@ -244,9 +241,7 @@ void RegisterRolloutCommand(CLI::App& app) {
   AddEnumOption(c, "--transport", &o->transport,
                 "process: step the world here; dds: drive a lockstep 'sail server' serving the "
                 "world (start it with --object-rate-hz at the control rate, 500)");
-  c->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
-  c->add_option("--dds-config", o->dds_config,
-                "Cyclone DDS XML (default: the loopback configuration)");
+  AddDdsOptions(c, &o->dds, "commander");
   c->callback([o] { RunRollout(*o); });
 }
 

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/dds_options.h"
 #include "cli/enum_option.h"
 #include "sail/common/check.h"
 #include "sail/server/renderer.h"
@@ -21,11 +22,10 @@ void OnSignal(int) { g_stop = 1; }
 struct ServerOptions {
   std::vector<std::string> worlds{"franka_table"};
   server::ClockMode clock = server::ClockMode::kLockstep;
-  int domain = -1;
-  std::string dds_config;
+  DdsOptions dds;
   uint64_t seed = 0;
   bool autostart = false;
-  double command_timeout_s = 0.5;
+  double command_timeout_s = -1.0;  // < 0: the clock's default
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
   server::ImageEncoding encoding = server::ImageEncoding::kRgb8;
@@ -46,7 +46,13 @@ void Run(const ServerOptions& o) {
   }
   server::RunnerConfig config;
   config.clock = o.clock;
-  config.command_timeout_s = o.command_timeout_s;
+  if (o.command_timeout_s >= 0) {
+    config.command_timeout_s = o.command_timeout_s;
+  } else {
+    config.command_timeout_s = o.clock == server::ClockMode::kRealTime
+                                   ? server::kRealTimeCommandTimeout_s
+                                   : server::kLockstepCommandTimeout_s;
+  }
   config.object_rate_hz = o.object_rate_hz;
   config.render = o.render || o.depth;
   SAIL_THROW_UNLESS(std::isfinite(o.render_lod_px) && o.render_lod_px >= 0.0,
@@ -84,9 +90,7 @@ void Run(const ServerOptions& o) {
   }
   config.autostart = o.autostart;
   config.seed = o.seed;
-  protocol::DdsConfig dds;
-  dds.domain_id = o.domain >= 0 ? o.domain : protocol::DomainFromEnvironment(0);
-  dds.config_file = o.dds_config;
+  protocol::DdsConfig dds = MakeDdsConfig(o.dds);
   dds.spin_wait_s = 100e-6;  // a lockstep world polls briefly for its commands
   // Load every world before serving any, so a bad file fails fast.
   std::vector<worlds::WorldSpec> specs;
@@ -108,7 +112,10 @@ void Run(const ServerOptions& o) {
   for (auto& r : runners) r->Start();
   std::cerr << "sail server: serving";
   for (auto& r : runners) std::cerr << " " << r->name();
-  std::cerr << " on DDS domain " << dds.domain_id << " (" << EnumName(o.clock) << " clock)\n";
+  std::cerr << " on DDS domain " << dds.domain_id << " (" << EnumName(o.clock) << " clock, "
+            << (dds.security_dir.empty() ? "open: any participant on the domain may command"
+                                         : "secured, keys " + dds.security_dir)
+            << ")\n";
   const auto start = std::chrono::steady_clock::now();
   auto last_stats = start;
   while (!g_stop) {
@@ -146,17 +153,17 @@ void RegisterServerCommand(CLI::App& app) {
       ->capture_default_str();
   AddEnumOption(cmd, "--clock", &o->clock,
                 "lockstep (advance when commands arrive) or realtime (wall-clock paced)");
-  cmd->add_option("--domain", o->domain, "DDS domain id (default: $SAIL_DDS_DOMAIN or 0)");
-  cmd->add_option(
-      "--dds-config", o->dds_config,
-      "Cyclone DDS XML (default: $SAIL_DDS_CONFIG or protocol/config/cyclonedds-loopback.xml)");
+  AddDdsOptions(cmd, &o->dds, "server");
   cmd->add_option("--seed", o->seed, "Seed of the first episode when --autostart")
       ->capture_default_str();
   cmd->add_flag("--autostart", o->autostart,
                 "Start an episode at once instead of waiting for a start request");
   cmd->add_option("--command-timeout-s", o->command_timeout_s,
-                  "Watchdog: hold a robot after this long without commands")
-      ->capture_default_str();
+                  "Watchdog: hold a robot after this long without a valid command. Lockstep: "
+                  "wall seconds the world waits for a tick's command (default 0.5; sim time "
+                  "stands still meanwhile). Real time: seconds the last torques stay applied "
+                  "(default 0.05; libfranka stops a Franka after 20 missed 1 kHz commands, "
+                  "docs/dds.md)");
   cmd->add_option("--object-rate-hz", o->object_rate_hz,
                   "Rate of the privileged object-state stream")
       ->capture_default_str();

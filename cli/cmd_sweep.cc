@@ -71,7 +71,7 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
   SAIL_THROW_UNLESS(server.started(), "sweep: cannot start 'sail server' (log " << log_path << ")");
   ClientOptions c;
   c.world = o.world;
-  c.domain = domain;
+  c.dds.domain = domain;
   c.controller = controller;
   c.no_feed_forward = !FeedForward(controller);
   c.circle_radius_m = o.circle_radius_m;

@@ -195,9 +195,14 @@ bool DdsEpisode::ReadStates() {
       for (CheckStatus(); !done_ && Since(held) < 1.0; CheckStatus())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       if (done_) return false;
+      std::string reason = "commands too late for its watchdog, or refused";
+      for (const auto& h : status_.robots)
+        if (h.robot == a->robot.robot() && !h.reason.empty()) reason = h.reason;
       SAIL_THROW("dds episode: the server holds robot '"
-                 << a->robot.robot() << "' in a safe stop at t = " << a->state.stamp_s
-                 << " s (commands too late for its watchdog, or refused)");
+                 << a->robot.robot() << "' in a safe stop at t = " << a->state.stamp_s << " s ("
+                 << reason
+                 << "; a real-time server holds a robot whose commands stop for "
+                    "--command-timeout-s, 0.05 s by default, docs/dds.md)");
     }
   }
   ReadObjects(robots_.front()->state.tick);

@@ -70,6 +70,11 @@ dds_qos_t* MakeQos(Qos kind) {
 }
 
 dds_entity_t Check(dds_entity_t e, const std::string& what) {
+  SAIL_THROW_UNLESS(e != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY,
+                    "DDS: " << what
+                            << " failed: not allowed by this participant's DDS Security "
+                               "permissions (permissions.p7s of its --security keys); to command "
+                               "a robot use a commander bundle of scripts/make-robot-keys.sh");
   SAIL_THROW_UNLESS(e >= 0, "DDS: " << what << " failed: " << dds_strretcode(e));
   return e;
 }
@@ -559,8 +564,9 @@ QosPtr SecurityQos(const std::string& dir) {
     const std::string path = std::filesystem::absolute(dir + "/" + name).string();
     SAIL_THROW_UNLESS(std::ifstream(path).good(),
                       "DDS Security: '" << path
-                                        << "' is missing (scripts/make-eval-keys.sh makes the "
-                                           "keys of a secured channel)");
+                                        << "' is missing (scripts/make-robot-keys.sh and "
+                                           "scripts/make-eval-keys.sh make the keys of a "
+                                           "secured domain)");
     return "file:" + path;
   };
   const std::pair<const char*, std::string> props[] = {
@@ -628,7 +634,8 @@ Participant::Participant(const DdsConfig& config) {
                         << "): identity.pem must be signed by identity_ca.pem, and permissions.p7s "
                            "and governance.p7s by permissions_ca.pem, with a grant for "
                            "identity.pem's subject on domain "
-                        << config.domain_id << " (scripts/make-eval-keys.sh makes such a set)");
+                        << config.domain_id
+                        << " (scripts/make-robot-keys.sh and make-eval-keys.sh make such sets)");
   Check(participant_, "create participant");
   ++it->second.second;
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <thread>
 
 #include "sail/common/check.h"
@@ -638,8 +639,8 @@ struct ServedWorld::Impl {
         for (auto& r : robots) {
           if (r.answered || r.watchdog_hold) continue;
           r.watchdog_hold = true;
-          Hold(r, "no command for tick " + std::to_string(k) + " within " +
-                      std::to_string(config.command_timeout_s) + " s (client gone?)");
+          Hold(r, "no command for tick " + std::to_string(k) + " within " + timeout_text +
+                      " s (client gone?)");
           message = "robot '" + r.name + "' held by the watchdog";
         }
         break;
@@ -665,7 +666,7 @@ struct ServedWorld::Impl {
       TakeCommands(r, k);
       const bool silent = world.time_s() - r.last_valid_command_s > config.command_timeout_s;
       if (silent && !world.robot(r.index).safe_stop()) {
-        Hold(r, "no valid command for " + std::to_string(config.command_timeout_s) + " s");
+        Hold(r, "no valid command for " + timeout_text + " s");
         message = "robot '" + r.name + "' held by the watchdog";
       }
     }
@@ -740,6 +741,12 @@ struct ServedWorld::Impl {
 
   SimWorld world;
   RunnerConfig config;
+  // The watchdog's timeout as the hold reasons print it ("0.05").
+  std::string timeout_text = [this] {
+    std::ostringstream t;
+    t << config.command_timeout_s;
+    return t.str();
+  }();
   WorldTopics& topics;
   RunnerStats& stats;
   RoundTripLog& round_trips;

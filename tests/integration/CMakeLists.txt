@@ -32,3 +32,13 @@ add_test(NAME integration_remote_worker_netns
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_worker_netns.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_remote_worker_netns PROPERTIES
   LABELS "integration;netns" SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# DDS Security on the robot command path: the server and a would-be
+# commander with various keys as processes of their own.
+add_executable(sail_robot_command_peer robot_command_peer.cc)
+target_link_libraries(sail_robot_command_peer PRIVATE sail_warnings sail_protocol)
+sail_add_test(integration_robot_security_test SOURCES robot_security_test.cc DEPS sail_client
+  LABELS integration)
+target_compile_definitions(integration_robot_security_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>"
+  SAIL_ROBOT_COMMAND_PEER="$<TARGET_FILE:sail_robot_command_peer>")
+add_dependencies(integration_robot_security_test sail sail_robot_command_peer)

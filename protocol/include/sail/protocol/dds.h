@@ -27,9 +27,10 @@ struct DdsConfig {
   // DDS Security (authentication, access control, encryption) for this
   // participant: a directory holding identity_ca.pem, identity.pem,
   // identity_key.pem, permissions_ca.pem, governance.p7s and permissions.p7s,
-  // as scripts/make-eval-keys.sh makes them. A secured participant only
-  // talks to peers whose identity and permissions the same CA signed. Empty:
-  // none.
+  // as scripts/make-robot-keys.sh (the robot command path) and
+  // scripts/make-eval-keys.sh (the evaluation channel) make them. A secured
+  // participant only talks to peers whose identity and permissions the same
+  // CA signed, and only on the topics its permissions grant. Empty: none.
   std::string security_dir;
 };
 

@@ -25,12 +25,25 @@ enum class ClockMode {
   kRealTime,  // ticks paced to the wall clock; the latest command applies
 };
 
+// The watchdog's defaults (`sail server --command-timeout-s`). Lockstep: how
+// long the world waits for a tick's command before it holds the robot; sim
+// time stands still meanwhile, so nothing acts on the robot and a slow
+// inference is no danger. Real time: how long the last torques stay applied
+// after commands stop. A real Franka's controller (libfranka) stops the arm
+// with communication_constraints_violation after 20 missed 1 kHz commands
+// (20 ms) and a bridge holds the last command for as long as it lets the
+// arm run on; 50 ms is 25 of our 2 ms control periods: long enough for DDS
+// jitter and a late control thread on a loaded 2-core host, and 10 times
+// shorter than the lockstep wait.
+constexpr double kLockstepCommandTimeout_s = 0.5;
+constexpr double kRealTimeCommandTimeout_s = 0.05;
+
 struct RunnerConfig {
   ClockMode clock = ClockMode::kLockstep;
   // Watchdog: a robot without a valid command for this long is held (safe
   // stop). Lockstep: wall time spent waiting for the command of one tick.
   // Real time: sim (= wall) time since the last valid command.
-  double command_timeout_s = 0.5;
+  double command_timeout_s = kLockstepCommandTimeout_s;
   // Lockstep: re-publish the state of a tick whose command has not come after
   // this long (a best-effort state sample may have been lost).
   double state_resend_s = 0.02;

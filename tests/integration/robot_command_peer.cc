@@ -1,0 +1,75 @@
+// A would-be commander for robot_security_test in a process of its own
+// (within one process Cyclone matches participants locally, without
+// authenticating them): with the keys of `bundle` ("-": none), it publishes
+// joint commands that drive joint 2 of `robot` with +40 N m, at 500 Hz for
+// `seconds`. Every command is valid for a real-time world (tick 0, finite
+// fields), so a server that accepts the writer moves the arm.
+//
+// Prints "publishing" once its writer exists, then "published N matched M"
+// (M: the most subscriptions the writer ever matched). Exit code 0; 3 when
+// DDS refuses the writer itself (no permission to publish the topic); 1 on
+// any other error.
+//
+// usage: sail_robot_command_peer <domain> <dds config> <bundle|-> <world> <robot> <seconds>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "sail/common/check.h"
+#include "sail/protocol/dds.h"
+#include "sail/protocol/topics.h"
+
+int main(int argc, char** argv) {
+  using namespace sail::protocol;
+  if (argc != 7) {
+    std::fprintf(stderr, "usage: %s <domain> <dds config> <bundle|-> <world> <robot> <seconds>\n",
+                 argv[0]);
+    return 2;
+  }
+  try {
+    DdsConfig c;
+    c.domain_id = std::atoi(argv[1]);
+    c.config_file = argv[2];
+    if (std::string(argv[3]) != "-") c.security_dir = argv[3];
+    const std::string world = argv[4], robot = argv[5];
+    Participant p(c);
+    std::unique_ptr<Publisher<JointCommandMsg>> pub;
+    try {
+      pub = std::make_unique<Publisher<JointCommandMsg>>(p, topics::JointCommand(world, robot),
+                                                         Qos::kReliable);
+    } catch (const sail::Error& e) {
+      std::printf("writer refused: %s\n", e.what());
+      return 3;
+    }
+    std::printf("publishing\n");
+    std::fflush(stdout);
+    JointCommandMsg m;
+    m.robot = robot;
+    m.tick = 0;
+    m.stamp_s = 0.0;
+    m.tau_nm.assign(7, 0.0);
+    m.tau_nm[1] = 40.0;
+    m.gripper_width_m = 0.04;
+    m.gripper_speed_m_s = 0.1;
+    m.gripper_force_n = 20.0;
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[6]));
+    long published = 0;
+    int matched = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      matched = std::max(matched, pub->matched());
+      m.seq = static_cast<uint64_t>(++published);
+      pub->Publish(m);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    std::printf("published %ld matched %d\n", published, matched);
+    return 0;
+  } catch (const sail::Error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+}
