@@ -1,23 +1,25 @@
-# The shipped Stack SAIL policy (policy/checkpoints/stack_reached): as
-# lift_reached.yaml (the object key holds both cubes), 10000 steps.
-obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object]
+# The shipped Stack SAIL policy (policy/checkpoints/stack_reached): SAIL and its
+# ablations.
+# The Square recipe on Stack: both cubes by pose and by their offsets from the
+# tool (object_rel_pos), each action's position as an offset from the tool
+# (action_positions: relative), 24 000 steps at batch 64 (about 25 passes over
+# the 61 659 training windows of 300 demos), critical head on the AWE + DBSCAN
+# labels of 'sail label'.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object, object_rel_pos]
 obs_horizon: 2
 pred_horizon: 16
 cond_horizon: 4
 action_source: reached
+action_positions: relative
 down_dims: [64, 128, 256]
 kernel_size: 5
 p_cond: 0.3
 critical_head: true
 critical_labels: dataset
-train_diffusion_steps: 100
-inference_steps: 10
 batch_size: 64
-train_steps: 10000
+train_steps: 24000
 learning_rate: 3.0e-4
-warmup_steps: 300
-val_fraction: 0.1
-val_every: 1000
+warmup_steps: 500
+val_every: 2000
 checkpoint_every: 2000
-seed: 0
 threads: 1
