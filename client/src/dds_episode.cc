@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
 #include <thread>
 
 #include <Eigen/Geometry>
 
 #include "sail/common/check.h"
+#include "sail/common/strings.h"
 #include "sail/protocol/topics.h"
 #include "sail/robots/robot_description.h"
 
@@ -51,6 +53,7 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
       config_(config),
       episode_(p, spec_.name),
       objects_sub_(p, protocol::topics::ObjectStates(spec_.name), protocol::Qos::kSensor),
+      description_sub_(p, protocol::topics::WorldDescription(spec_.name), protocol::Qos::kLatched),
       health_pub_(p, protocol::topics::ClientHealth(spec_.name), protocol::Qos::kLatched) {
   SAIL_THROW_UNLESS(!spec_.robots.empty(),
                     "dds episode: world '" << spec_.name << "' has no robot");
@@ -89,7 +92,54 @@ void DdsEpisode::Connect() {
             << domain_id_ << ", serving this world? discovery found " << a->robot.command_readers()
             << " reader(s) of our commands; " << (a->robot.heard() ? "an old state" : "no state")
             << " arrived)");
+  CheckDescription();
   connected_ = true;
+}
+
+// The served world must be the one this client models: same clock, same
+// gravity, and each of our robots with the same joints and base. A server
+// (or bridge) that publishes no description is taken at its word.
+void DdsEpisode::CheckDescription() {
+  std::vector<protocol::WorldDescriptionMsg> got;
+  // Latched and published before the first state: here by now, or soon.
+  for (int i = 0; i < 10 && got.empty(); ++i) {
+    description_sub_.Wait(0.05);
+    description_sub_.Take(&got);
+  }
+  if (got.empty()) return;
+  const protocol::WorldDescriptionMsg& d = got.back();
+  const std::string here = spec_.file.empty() ? "the built-in '" + spec_.name + "'" : spec_.file;
+  auto differs = [&](const std::string& what, const auto& served, const auto& ours) {
+    std::ostringstream m;
+    m << "dds episode: the served world '" << spec_.name << "' differs from this client's (" << here
+      << "): " << what << " is " << served << " there, " << ours
+      << " here; give the client the world file the server loaded";
+    return m.str();
+  };
+  SAIL_THROW_UNLESS(d.physics_dt_s == spec_.physics.dt_s,
+                    differs("physics_dt_s", d.physics_dt_s, spec_.physics.dt_s));
+  SAIL_THROW_UNLESS(
+      d.control_period_ticks == spec_.physics.control_period_ticks,
+      differs("control_period_ticks", d.control_period_ticks, spec_.physics.control_period_ticks));
+  const Eigen::Vector3d g(d.gravity_m_s2[0], d.gravity_m_s2[1], d.gravity_m_s2[2]);
+  SAIL_THROW_UNLESS((g - spec_.physics.gravity_m_s2).norm() < 1e-9,
+                    differs("gravity_m_s2", g.transpose(), spec_.physics.gravity_m_s2.transpose()));
+  for (const auto& a : robots_) {
+    const std::string& name = a->robot.robot();
+    const auto r =
+        std::find_if(d.robots.begin(), d.robots.end(),
+                     [&](const protocol::RobotDescriptionMsg& m) { return m.robot == name; });
+    SAIL_THROW_UNLESS(r != d.robots.end(), differs("robot '" + name + "'", "absent", "present"));
+    std::vector<std::string> joints;
+    for (const auto& j : r->joints) joints.push_back(j.name);
+    SAIL_THROW_UNLESS(joints == a->model.joint_names(),
+                      differs("the joints of robot '" + name + "'", sail::Join(joints),
+                              sail::Join(a->model.joint_names())));
+    const Eigen::Vector3d base(r->base_position_m[0], r->base_position_m[1], r->base_position_m[2]);
+    SAIL_THROW_UNLESS((base - a->base.translation()).norm() < 1e-9,
+                      differs("the base position of robot '" + name + "'", base.transpose(),
+                              a->base.translation().transpose()));
+  }
 }
 
 // From now on only states, frames and object poses of status_.episode count.

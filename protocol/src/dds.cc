@@ -432,6 +432,99 @@ struct Traits<EpisodeStatusMsg> {
   }
 };
 
+// The description's joints, copied field by field in either direction.
+template <typename From, typename To>
+void CopyJointFields(const From& f, To* t) {
+  t->name = Str(f.name);
+  t->lower_rad = f.lower_rad;
+  t->upper_rad = f.upper_rad;
+  t->velocity_rad_s = f.velocity_rad_s;
+  t->effort_nm = f.effort_nm;
+}
+
+// A robot's description without its joints (the caller converts those).
+template <typename From, typename To>
+void CopyRobotDescriptionFields(const From& f, To* t) {
+  t->robot = Str(f.robot);
+  t->model = Str(f.model);
+  t->base_link = Str(f.base_link);
+  t->tool_link = Str(f.tool_link);
+  CopyArray(f.base_position_m, &t->base_position_m);
+  CopyArray(f.base_orientation_xyzw, &t->base_orientation_xyzw);
+  t->gripper_max_width_m = f.gripper_max_width_m;
+  t->gripper_max_force_n = f.gripper_max_force_n;
+  t->urdf_path = Str(f.urdf_path);
+  t->urdf = Str(f.urdf);
+}
+
+std::vector<char*> StrViews(const std::vector<std::string>& v) {
+  std::vector<char*> out;
+  out.reserve(v.size());
+  for (const std::string& s : v) out.push_back(Str(s));
+  return out;
+}
+
+std::vector<std::string> Strings(const dds_sequence_string& s) {
+  std::vector<std::string> out;
+  for (uint32_t i = 0; i < s._length; ++i) out.push_back(Str(s._buffer[i]));
+  return out;
+}
+
+template <>
+struct Traits<WorldDescriptionMsg> {
+  using C = sail_msgs_msg_dds__WorldDescription_;
+  using RobotC = sail_msgs_msg_dds__RobotDescription_;
+  using JointC = sail_msgs_msg_dds__JointDescription_;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__WorldDescription__desc; }
+  struct Out {
+    C c{};  // zero until each field is set by name
+    std::vector<RobotC> robots;
+    std::vector<std::vector<JointC>> joints;  // per robot
+    std::vector<char*> cameras, objects;
+  };
+  static void ToC(const WorldDescriptionMsg& m, Out* o) {
+    o->robots.assign(m.robots.size(), RobotC{});
+    o->joints.resize(m.robots.size());
+    for (size_t i = 0; i < m.robots.size(); ++i) {
+      const RobotDescriptionMsg& r = m.robots[i];
+      CopyRobotDescriptionFields(r, &o->robots[i]);
+      o->joints[i].assign(r.joints.size(), JointC{});
+      for (size_t j = 0; j < r.joints.size(); ++j) CopyJointFields(r.joints[j], &o->joints[i][j]);
+      o->robots[i].joints = View<dds_sequence_sail_msgs_msg_dds__JointDescription_>(o->joints[i]);
+    }
+    o->cameras = StrViews(m.cameras);
+    o->objects = StrViews(m.objects);
+    C& c = o->c;
+    c.world = Str(m.world);
+    CopyArray(m.gravity_m_s2, &c.gravity_m_s2);
+    c.physics_dt_s = m.physics_dt_s;
+    c.control_period_ticks = m.control_period_ticks;
+    c.command_timeout_s = m.command_timeout_s;
+    c.lockstep = m.lockstep;
+    c.robots = View<dds_sequence_sail_msgs_msg_dds__RobotDescription_>(o->robots);
+    c.cameras = View<dds_sequence_string>(o->cameras);
+    c.objects = View<dds_sequence_string>(o->objects);
+  }
+  static void FromC(const C& c, WorldDescriptionMsg* m) {
+    m->world = Str(c.world);
+    CopyArray(c.gravity_m_s2, &m->gravity_m_s2);
+    m->physics_dt_s = c.physics_dt_s;
+    m->control_period_ticks = c.control_period_ticks;
+    m->command_timeout_s = c.command_timeout_s;
+    m->lockstep = c.lockstep;
+    m->robots.resize(c.robots._length);
+    for (uint32_t i = 0; i < c.robots._length; ++i) {
+      const RobotC& r = c.robots._buffer[i];
+      CopyRobotDescriptionFields(r, &m->robots[i]);
+      m->robots[i].joints.resize(r.joints._length);
+      for (uint32_t j = 0; j < r.joints._length; ++j)
+        CopyJointFields(r.joints._buffer[j], &m->robots[i].joints[j]);
+    }
+    m->cameras = Strings(c.cameras);
+    m->objects = Strings(c.objects);
+  }
+};
+
 template <>
 struct Traits<ClientHealthMsg> {
   using C = sail_msgs_msg_dds__ClientHealth_;
@@ -857,6 +950,7 @@ SAIL_WIRE_FORM(EpisodeStatusMsg)
 SAIL_WIRE_FORM(ImageMsg)
 SAIL_WIRE_FORM(CameraInfoMsg)
 SAIL_WIRE_FORM(ClientHealthMsg)
+SAIL_WIRE_FORM(WorldDescriptionMsg)
 SAIL_WIRE_FORM(EvalWorkerMsg)
 SAIL_WIRE_FORM(EvalJobMsg)
 SAIL_WIRE_FORM(EvalResultMsg)
@@ -871,6 +965,8 @@ template class Publisher<EpisodeStatusMsg>;
 template class Publisher<ImageMsg>;
 template class Publisher<CameraInfoMsg>;
 template class Publisher<ClientHealthMsg>;
+template class Publisher<WorldDescriptionMsg>;
+template class Subscriber<WorldDescriptionMsg>;
 template class Subscriber<ClientHealthMsg>;
 template class Subscriber<ImageMsg>;
 template class Subscriber<CameraInfoMsg>;

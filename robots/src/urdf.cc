@@ -355,11 +355,12 @@ std::vector<std::string> MeshPaths(const Urdf& urdf) {
   return paths;
 }
 
-Urdf LoadUrdf(const std::string& path) {
+Urdf LoadUrdf(const std::string& path) { return ParseUrdf(ReadFile(path), path); }
+
+Urdf ParseUrdf(const std::string& xml, const std::string& path) {
   Urdf urdf;
   urdf.path = path;
   urdf.directory = fs::absolute(fs::path(path)).parent_path().string();
-  const std::string xml = ReadFile(path);
   CheckTreeStructure(path, xml);
   urdf::ModelInterfaceSharedPtr model = Parse(path, xml);
   for (const auto& [name, joint] : model->joints_) CheckJoint(path, *joint);

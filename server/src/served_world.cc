@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -305,6 +307,46 @@ struct ServedWorld::Impl {
   void PublishCurrentState(ServedRobot& r) {
     r.state_msg = MeasureRobotState(r);
     topics.PublishRobotState(r.index, r.state_msg);
+  }
+
+  // The latched description: the robots' models and limits, base poses,
+  // the clock and gravity, the cameras' and objects' names.
+  protocol::WorldDescriptionMsg Describe() const {
+    const worlds::WorldSpec& spec = world.spec();
+    protocol::WorldDescriptionMsg d;
+    d.world = spec.name;
+    Fill(spec.physics.gravity_m_s2, &d.gravity_m_s2);
+    d.physics_dt_s = spec.physics.dt_s;
+    d.control_period_ticks = spec.physics.control_period_ticks;
+    d.command_timeout_s = config.command_timeout_s;
+    d.lockstep = config.clock == ClockMode::kLockstep;
+    for (int i = 0; i < world.num_robots(); ++i) {
+      const SimRobot& robot = world.robot(i);
+      const robots::RobotDescription& rd = robot.description();
+      const robots::JointLimits& limits = robot.model().limits();
+      protocol::RobotDescriptionMsg r;
+      r.robot = robot.name();
+      r.model = rd.name;
+      r.base_link = rd.base_link;
+      r.tool_link = rd.ee_link;
+      for (int j = 0; j < robot.dof(); ++j)
+        r.joints.push_back({robot.model().joint_names()[static_cast<size_t>(j)],
+                            limits.lower_rad[j], limits.upper_rad[j], limits.velocity_rad_s[j],
+                            limits.effort_nm[j]});
+      const Eigen::Isometry3d& base = spec.robots[static_cast<size_t>(i)].base_pose;
+      Fill(base.translation(), &r.base_position_m);
+      FillQuaternion(base.linear(), &r.base_orientation_xyzw);
+      r.gripper_max_width_m = rd.gripper.max_width_m;
+      r.gripper_max_force_n = rd.gripper.max_force_n;
+      r.urdf_path = rd.urdf_path;
+      std::ifstream in(rd.urdf_path);
+      SAIL_THROW_UNLESS(in, "robot '" << r.robot << "': cannot read its URDF " << rd.urdf_path);
+      r.urdf.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      d.robots.push_back(std::move(r));
+    }
+    for (const worlds::CameraSpec& c : spec.cameras) d.cameras.push_back(c.name);
+    for (int i = 0; i < world.num_objects(); ++i) d.objects.push_back(world.object_state(i).name);
+    return d;
   }
 
   void PublishObjects() {
@@ -786,6 +828,7 @@ void ServedWorld::Begin() {
     m.state = EpisodeState::kRunning;
     m.message = "started (autostart)";
   }
+  m.topics.PublishDescription(m.Describe());
   m.PublishAll();
   m.RestartPacing();
   m.rtf_wall = Clock::now();

@@ -13,7 +13,8 @@ class DdsWorldTopics final : public WorldTopics {
  public:
   DdsWorldTopics(const protocol::Participant& p, const worlds::WorldSpec& spec,
                  const RunnerConfig& config)
-      : clock_(p, protocol::topics::Clock(spec.name), Qos::kSensor),
+      : description_(p, protocol::topics::WorldDescription(spec.name), Qos::kLatched),
+        clock_(p, protocol::topics::Clock(spec.name), Qos::kSensor),
         objects_(p, protocol::topics::ObjectStates(spec.name), Qos::kSensor),
         status_(p, protocol::topics::EpisodeStatus(spec.name), Qos::kLatched),
         control_(p, protocol::topics::EpisodeControl(spec.name), Qos::kReliable),
@@ -42,6 +43,9 @@ class DdsWorldTopics final : public WorldTopics {
     }
   }
 
+  void PublishDescription(const protocol::WorldDescriptionMsg& m) override {
+    description_.Publish(m);
+  }
   void PublishClock(const protocol::ClockMsg& m) override { clock_.Publish(m); }
   void PublishObjects(const protocol::ObjectStatesMsg& m) override { objects_.Publish(m); }
   void PublishStatus(const protocol::EpisodeStatusMsg& m) override { status_.Publish(m); }
@@ -71,6 +75,7 @@ class DdsWorldTopics final : public WorldTopics {
     std::unique_ptr<protocol::Publisher<protocol::ImageMsg>> image, depth;
     std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info;
   };
+  protocol::Publisher<protocol::WorldDescriptionMsg> description_;
   protocol::Publisher<protocol::ClockMsg> clock_;
   protocol::Publisher<protocol::ObjectStatesMsg> objects_;
   protocol::Publisher<protocol::EpisodeStatusMsg> status_;

@@ -70,6 +70,24 @@ TEST_F(ControlTest, CriticallyDampedStepSettlesWithoutOvershoot) {
   EXPECT_LT(stats.max_rot_rad, 0.02);
 }
 
+TEST_F(ControlTest, AClientWhoseWorldFileDiffersFromTheServersIsToldWhatDiffers) {
+  worlds::WorldSpec moon = worlds::LoadWorldSpec("franka_table");
+  moon.physics.gravity_m_s2 = {0.0, 0.0, -1.62};
+  moon.file = "moon_table.yaml";
+  client::DdsEpisodeConfig config;
+  config.object_wait_s = 0.0;
+  client::DdsEpisode other(*participant_, moon, controller::HighGains(), config);
+  try {
+    other.Reset(1);
+    FAIL() << "a client with another gravity was served";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("gravity_m_s2"), std::string::npos) << what;
+    EXPECT_NE(what.find("moon_table.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("-1.62"), std::string::npos) << what;
+  }
+}
+
 TEST_F(ControlTest, HighGainsWithFeedForwardTrackACircleBetterThanTheTeleopController) {
   const auto circle = client::CircleTrajectory(start_, 0.1, 0.5, 1.0);
   client::TrajectoryTarget with_ff(circle, {}, 1.0, true);

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "sail/client/dds_robot.h"
+#include "sail/protocol/topics.h"
 #include "sail/robots/robot_model.h"
 #include "server_fixture.h"
 
@@ -163,6 +164,32 @@ TEST_F(ServerTest, LockstepEpisodesRepeatAcrossServerRestarts) {
   EXPECT_EQ(a.q_rad, b.q_rad);
   EXPECT_EQ(a.qd_rad_s, b.qd_rad_s);
   EXPECT_EQ(a.ee_position_m, b.ee_position_m);
+}
+
+TEST_F(ServerTest, AClientThatJoinsLateGetsTheWorldDescription) {
+  StartServer();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // well after it was published
+  protocol::Subscriber<protocol::WorldDescriptionMsg> sub(
+      *participant_, protocol::topics::WorldDescription("franka_table"), protocol::Qos::kLatched);
+  std::vector<protocol::WorldDescriptionMsg> got;
+  for (int i = 0; i < 100 && got.empty(); ++i) {
+    sub.Wait(0.1);
+    sub.Take(&got);
+  }
+  ASSERT_EQ(got.size(), 1u);
+  const protocol::WorldDescriptionMsg& d = got.front();
+  EXPECT_EQ(d.world, "franka_table");
+  EXPECT_TRUE(d.lockstep);
+  EXPECT_EQ(d.command_timeout_s, 0.3);  // the fixture's --command-timeout-s
+  ASSERT_EQ(d.robots.size(), 1u);
+  EXPECT_EQ(d.robots[0].robot, "panda");
+  ASSERT_EQ(d.robots[0].joints.size(), 7u);
+  EXPECT_EQ(d.robots[0].joints[0].name, "panda_joint1");
+  // Enough to build the client's model from the sample alone.
+  const robots::Urdf urdf = robots::ParseUrdf(d.robots[0].urdf, d.robots[0].urdf_path);
+  const robots::RobotModel model(urdf, d.robots[0].base_link, d.robots[0].tool_link);
+  EXPECT_EQ(model.dof(), 7);
+  EXPECT_EQ(model.joint_names(), panda_.joint_names());
 }
 
 TEST_F(ServerTest, RealTimeClockPacesToTheWallAndTheWatchdogHoldsASilentRobot) {

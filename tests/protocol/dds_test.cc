@@ -251,6 +251,55 @@ TEST(WireForm, EveryFieldOfEveryTypeArrivesInItsOwnPlace) {
                             result.record_json, result.error));
 }
 
+TEST(WireForm, AWorldDescriptionArrivesWithEachRobotsOwnJoints) {
+  WorldDescriptionMsg d;
+  d.world = "w";
+  d.gravity_m_s2 = {1.5, 2.5, -9.5};
+  d.physics_dt_s = 0.002;
+  d.control_period_ticks = 3;
+  d.command_timeout_s = 0.05;
+  d.lockstep = false;
+  for (int k = 0; k < 2; ++k) {
+    RobotDescriptionMsg r;
+    r.robot = "arm_" + std::to_string(k);
+    r.model = "m" + std::to_string(k);
+    r.base_link = "base" + std::to_string(k);
+    r.tool_link = "tool" + std::to_string(k);
+    for (int j = 0; j < 6 + k; ++j)
+      r.joints.push_back({"j" + std::to_string(10 * k + j), -1.0 - j, 1.0 + j, 2.0 + j, 80.0 + j});
+    r.base_position_m = {0.1 * k, 0.2, 0.3};
+    r.base_orientation_xyzw = {0, 0, 0.6, 0.8};
+    r.gripper_max_width_m = 0.08 + k;
+    r.gripper_max_force_n = 70.0 + k;
+    r.urdf_path = "/r" + std::to_string(k) + ".urdf";
+    r.urdf = "<robot name=\"m" + std::to_string(k) + "\"/>";
+    d.robots.push_back(r);
+  }
+  d.cameras = {"front", "wrist"};
+  d.objects = {"cube", "bin", "peg"};
+  const WorldDescriptionMsg e = ThroughTheWire(d);
+  EXPECT_EQ(std::make_tuple(e.world, e.gravity_m_s2, e.physics_dt_s, e.control_period_ticks,
+                            e.command_timeout_s, e.lockstep, e.cameras, e.objects),
+            std::make_tuple(d.world, d.gravity_m_s2, d.physics_dt_s, d.control_period_ticks,
+                            d.command_timeout_s, d.lockstep, d.cameras, d.objects));
+  ASSERT_EQ(e.robots.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const RobotDescriptionMsg &a = e.robots[k], &b = d.robots[k];
+    EXPECT_EQ(std::make_tuple(a.robot, a.model, a.base_link, a.tool_link, a.base_position_m,
+                              a.base_orientation_xyzw, a.gripper_max_width_m, a.gripper_max_force_n,
+                              a.urdf_path, a.urdf),
+              std::make_tuple(b.robot, b.model, b.base_link, b.tool_link, b.base_position_m,
+                              b.base_orientation_xyzw, b.gripper_max_width_m, b.gripper_max_force_n,
+                              b.urdf_path, b.urdf));
+    ASSERT_EQ(a.joints.size(), b.joints.size());
+    for (size_t j = 0; j < a.joints.size(); ++j)
+      EXPECT_EQ(std::make_tuple(a.joints[j].name, a.joints[j].lower_rad, a.joints[j].upper_rad,
+                                a.joints[j].velocity_rad_s, a.joints[j].effort_nm),
+                std::make_tuple(b.joints[j].name, b.joints[j].lower_rad, b.joints[j].upper_rad,
+                                b.joints[j].velocity_rad_s, b.joints[j].effort_nm));
+  }
+}
+
 // Every prefix of a valid sample is refused with the type's name: no length
 // field may lead the reader past the bytes it was given.
 TEST(WireForm, EveryTruncationOfASampleIsRefused) {

@@ -12,11 +12,15 @@
 #include <chrono>
 #include <cstring>
 #include <deque>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <tuple>
 
 #include "sail/common/check.h"
+#include "sail/robots/robot_description.h"
+#include "sail/robots/robot_model.h"
 
 namespace sail::server {
 namespace {
@@ -34,6 +38,7 @@ class FakeTopics final : public WorldTopics {
  public:
   std::vector<protocol::RobotStateMsg> states;
   std::vector<protocol::EpisodeStatusMsg> statuses;
+  std::vector<protocol::WorldDescriptionMsg> descriptions;
   int objects = 0, clocks = 0;
   std::deque<protocol::EpisodeControlMsg> control;
   std::vector<protocol::JointCommandMsg> commands;
@@ -53,6 +58,9 @@ class FakeTopics final : public WorldTopics {
     control.push_back(c);
   }
 
+  void PublishDescription(const protocol::WorldDescriptionMsg& m) override {
+    descriptions.push_back(m);
+  }
   void PublishClock(const protocol::ClockMsg&) override { ++clocks; }
   void PublishObjects(const protocol::ObjectStatesMsg&) override { ++objects; }
   void PublishStatus(const protocol::EpisodeStatusMsg& m) override { statuses.push_back(m); }
@@ -158,6 +166,58 @@ TEST(ServedWorld, BetweenEpisodesATickPublishesTheStatesAndDoesNotStep) {
   EXPECT_EQ(topics.states.size(), 3u);  // Begin and each idle tick
   EXPECT_GE(topics.statuses.size(), 3u);
   EXPECT_EQ(stats.ticks.load(), 0);
+}
+
+TEST(ServedWorld, TheDescriptionIsPublishedOnceFirstWithTheModelALocalClientWouldLoad) {
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  RunnerConfig config;
+  config.clock = ClockMode::kRealTime;
+  config.command_timeout_s = 0.05;
+  worlds::WorldSpec spec = Lift();
+  spec.physics.gravity_m_s2 = {0.1, -0.2, -9.7};
+  ServedWorld served(spec, config, &topics, &stats, &round_trips);
+  served.Begin();
+  const std::atomic<bool> stop{false};
+  served.Tick(stop);
+  ASSERT_EQ(topics.descriptions.size(), 1u);
+  const protocol::WorldDescriptionMsg& d = topics.descriptions.front();
+  EXPECT_EQ(d.world, "lift");
+  EXPECT_EQ(d.gravity_m_s2, (std::array<double, 3>{0.1, -0.2, -9.7}));
+  EXPECT_EQ(d.physics_dt_s, spec.physics.dt_s);
+  EXPECT_EQ(d.control_period_ticks, spec.physics.control_period_ticks);
+  EXPECT_EQ(d.command_timeout_s, 0.05);
+  EXPECT_FALSE(d.lockstep);
+  // The robot as a client would load it from the same files.
+  ASSERT_EQ(d.robots.size(), 1u);
+  const protocol::RobotDescriptionMsg& r = d.robots.front();
+  const robots::RobotDescription local = robots::LoadRobotDescription(spec.robots[0].robot);
+  const robots::RobotModel model = robots::RobotModel::FromDescription(local);
+  EXPECT_EQ(r.robot, spec.robots[0].name);
+  EXPECT_EQ(r.model, "franka_panda");
+  EXPECT_EQ(r.tool_link, local.ee_link);
+  ASSERT_EQ(r.joints.size(), 7u);
+  for (int j = 0; j < 7; ++j) {
+    const auto& joint = r.joints[static_cast<size_t>(j)];
+    EXPECT_EQ(joint.name, model.joint_names()[static_cast<size_t>(j)]);
+    EXPECT_EQ(joint.lower_rad, model.limits().lower_rad[j]);
+    EXPECT_EQ(joint.upper_rad, model.limits().upper_rad[j]);
+    EXPECT_EQ(joint.velocity_rad_s, model.limits().velocity_rad_s[j]);
+    EXPECT_EQ(joint.effort_nm, model.limits().effort_nm[j]);
+  }
+  EXPECT_EQ(r.joints[3].name, "panda_joint4");
+  EXPECT_LT(r.joints[3].upper_rad, 0.0);  // the Panda's elbow never straightens
+  const Eigen::Vector3d base = spec.robots[0].base_pose.translation();
+  EXPECT_EQ(r.base_position_m, (std::array<double, 3>{base.x(), base.y(), base.z()}));
+  EXPECT_EQ(r.gripper_max_width_m, local.gripper.max_width_m);
+  EXPECT_GT(r.gripper_max_width_m, 0.07);
+  std::ifstream urdf(local.urdf_path);
+  const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(r.urdf, text);
+  EXPECT_NE(r.urdf.find("<robot"), std::string::npos);
+  EXPECT_EQ(d.cameras.size(), spec.cameras.size());
+  EXPECT_EQ(d.objects, (std::vector<std::string>{"cube"}));
 }
 
 TEST(ServedWorld, ALockstepTickPublishesSensorsTakesTheCommandOfItsTickAndSteps) {

@@ -110,6 +110,7 @@ class DdsEpisode : public RobotEpisode {
  private:
   struct Arm;
   void Connect();
+  void CheckDescription();
   void ForgetOtherEpisodes();
   void BeginEpisode();
   bool ReadStates();
@@ -125,6 +126,7 @@ class DdsEpisode : public RobotEpisode {
   std::vector<std::unique_ptr<Arm>> robots_;
   std::vector<std::unique_ptr<DdsCamera>> cameras_;
   protocol::Subscriber<protocol::ObjectStatesMsg> objects_sub_;
+  protocol::Subscriber<protocol::WorldDescriptionMsg> description_sub_;
   std::vector<protocol::ObjectStatesMsg> objects_inbox_;
   protocol::ObjectStatesMsg objects_;
   protocol::EpisodeStatusMsg status_;

@@ -152,6 +152,39 @@ struct ClientHealthMsg {
 };
 
 // Evaluation workers and their coordinator (protocol/idl/sail_msgs.idl).
+// A world's latched description (the IDL's WorldDescription_).
+struct JointDescriptionMsg {
+  std::string name;
+  double lower_rad = 0.0, upper_rad = 0.0;
+  double velocity_rad_s = 0.0;
+  double effort_nm = 0.0;
+};
+
+struct RobotDescriptionMsg {
+  std::string robot;
+  std::string model;
+  std::string base_link, tool_link;
+  std::vector<JointDescriptionMsg> joints;
+  std::array<double, 3> base_position_m{};
+  std::array<double, 4> base_orientation_xyzw{0, 0, 0, 1};
+  double gripper_max_width_m = 0.0;
+  double gripper_max_force_n = 0.0;
+  std::string urdf_path;
+  std::string urdf;
+};
+
+struct WorldDescriptionMsg {
+  std::string world;
+  std::array<double, 3> gravity_m_s2{};
+  double physics_dt_s = 0.0;
+  int32_t control_period_ticks = 0;
+  double command_timeout_s = 0.0;
+  bool lockstep = true;
+  std::vector<RobotDescriptionMsg> robots;
+  std::vector<std::string> cameras;
+  std::vector<std::string> objects;
+};
+
 struct EvalWorkerMsg {
   std::string worker, host;
   uint64_t heartbeat = 0;

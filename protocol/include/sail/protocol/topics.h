@@ -12,6 +12,9 @@ inline std::string ObjectStates(const std::string& world) {
 inline std::string EpisodeControl(const std::string& world) {
   return "rt/" + world + "/episode_control";
 }
+inline std::string WorldDescription(const std::string& world) {
+  return "rt/" + world + "/description";
+}
 inline std::string EpisodeStatus(const std::string& world) {
   return "rt/" + world + "/episode_status";
 }

@@ -24,6 +24,11 @@ struct Urdf {
 // continuous or prismatic appears, or a mesh file does not exist.
 Urdf LoadUrdf(const std::string& path);
 
+// The same checks on URDF text that came from elsewhere (a world's
+// description topic), as if read from `path`: errors name it, and mesh file
+// names resolve against its folder, where the meshes must exist.
+Urdf ParseUrdf(const std::string& xml, const std::string& path);
+
 // Absolute path of a <mesh filename="..."> of `urdf`: relative names resolve
 // against the URDF's folder, "file://" prefixes are stripped. Throws for
 // "package://" names (no ROS package path exists here).

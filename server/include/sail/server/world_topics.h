@@ -14,6 +14,8 @@ class WorldTopics {
  public:
   virtual ~WorldTopics() = default;
 
+  // Once, before anything else (latched: late joiners get it too).
+  virtual void PublishDescription(const protocol::WorldDescriptionMsg& msg) = 0;
   virtual void PublishClock(const protocol::ClockMsg& msg) = 0;
   virtual void PublishObjects(const protocol::ObjectStatesMsg& msg) = 0;
   virtual void PublishStatus(const protocol::EpisodeStatusMsg& msg) = 0;
