@@ -48,7 +48,7 @@ void Run(const MonitorOptions& o) {
   protocol::Subscriber<protocol::EpisodeStatusMsg> status_sub(
       participant, protocol::topics::EpisodeStatus(o.world), protocol::Qos::kLatched);
   protocol::Subscriber<protocol::ClientHealthMsg> health_sub(
-      participant, protocol::topics::ClientHealth(o.world), protocol::Qos::kLatched);
+      participant, protocol::topics::ClientHealth(o.world), protocol::Qos::kLatchedPerWriter);
   std::vector<protocol::EpisodeStatusMsg> statuses;
   std::vector<protocol::ClientHealthMsg> reports;
   protocol::EpisodeStatusMsg status;

@@ -54,7 +54,7 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
       episode_(p, spec_.name),
       objects_sub_(p, protocol::topics::ObjectStates(spec_.name), protocol::Qos::kSensor),
       description_sub_(p, protocol::topics::WorldDescription(spec_.name), protocol::Qos::kLatched),
-      health_pub_(p, protocol::topics::ClientHealth(spec_.name), protocol::Qos::kLatched) {
+      health_pub_(p, protocol::topics::ClientHealth(spec_.name), protocol::Qos::kLatchedPerWriter) {
   SAIL_THROW_UNLESS(!spec_.robots.empty(),
                     "dds episode: world '" << spec_.name << "' has no robot");
   if (config_.client_name.empty()) config_.client_name = DefaultClientName();

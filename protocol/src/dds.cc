@@ -49,7 +49,8 @@ std::string ReadConfig(const DdsConfig& config) {
 
 // ---------------------------------------------------------------- QoS
 
-dds_qos_t* MakeQos(Qos kind) {
+// `reader`: the QoS of a reader (kLatchedPerWriter keeps more there).
+dds_qos_t* MakeQos(Qos kind, bool reader) {
   dds_qos_t* q = dds_create_qos();
   switch (kind) {
     case Qos::kSensor:
@@ -64,6 +65,11 @@ dds_qos_t* MakeQos(Qos kind) {
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      break;
+    case Qos::kLatchedPerWriter:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, reader ? 64 : 1);
       break;
   }
   return q;
@@ -749,7 +755,7 @@ Participant::~Participant() {
 template <typename Msg>
 Publisher<Msg>::Publisher(const Participant& p, const std::string& topic, Qos qos) {
   topic_ = MakeTopic(p, Traits<Msg>::desc(), topic);
-  dds_qos_t* q = MakeQos(qos);
+  dds_qos_t* q = MakeQos(qos, false);
   writer_ = dds_create_writer(p.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
   Check(writer_, "create writer for '" + topic + "'");
@@ -782,7 +788,7 @@ template <typename Msg>
 Subscriber<Msg>::Subscriber(const Participant& p, const std::string& topic, Qos qos)
     : spin_wait_s_(p.spin_wait_s()) {
   topic_ = MakeTopic(p, Traits<Msg>::desc(), topic);
-  dds_qos_t* q = MakeQos(qos);
+  dds_qos_t* q = MakeQos(qos, true);
   reader_ = dds_create_reader(p.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
   Check(reader_, "create reader for '" + topic + "'");

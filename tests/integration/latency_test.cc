@@ -194,7 +194,8 @@ TEST_F(LatencyTest, RealTimeLatencyStatisticsIncludeTheInjectedDelay) {
       log_ + ".rt_client.log");
   // The client publishes what it experiences while it runs.
   protocol::Subscriber<protocol::ClientHealthMsg> health(
-      *participant_, protocol::topics::ClientHealth("franka_table"), protocol::Qos::kLatched);
+      *participant_, protocol::topics::ClientHealth("franka_table"),
+      protocol::Qos::kLatchedPerWriter);
   std::vector<protocol::ClientHealthMsg> reports, got;
   const auto start = std::chrono::steady_clock::now();
   while (client.running() && std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {

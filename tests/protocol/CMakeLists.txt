@@ -8,3 +8,4 @@ sail_add_test(protocol_security_test SOURCES dds_security_test.cc DEPS sail_prot
 target_compile_definitions(protocol_security_test PRIVATE
   SAIL_DDS_SECURITY_PEER="$<TARGET_FILE:sail_dds_security_peer>")
 add_dependencies(protocol_security_test sail_dds_security_peer)
+add_subdirectory(ros)

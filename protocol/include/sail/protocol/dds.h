@@ -66,7 +66,10 @@ class Participant {
 // Sensor: best-effort, keep last 1 (state, objects, clock, frames).
 // Reliable: reliable, keep last 64 (commands, episode control).
 // Latched: reliable, transient-local, keep last 1 (episode status).
-enum class Qos { kSensor, kReliable, kLatched };
+// LatchedPerWriter: as Latched for each writer, readers keep the last 64
+// samples, so a late reader gets the newest of every writer of a keyless
+// topic (client health: one writer per client).
+enum class Qos { kSensor, kReliable, kLatched, kLatchedPerWriter };
 
 template <typename Msg>
 class Publisher {

@@ -1,0 +1,149 @@
+// A foreign client of the topic contract, built only from generated types:
+// with the types idlc makes of protocol/ros/sail_msgs/msg (what a ROS 2 node
+// gets from the shipped .msg files) or of protocol/idl/sail_msgs.idl (the
+// server's), and nothing of sail-sim's own code. It reads its Cyclone
+// configuration from CYCLONEDDS_URI, as any Cyclone or ROS 2 program does.
+// Unlike the product (where only protocol/src includes DDS headers), this is
+// a stand-in for someone else's program, so it uses Cyclone's C API directly.
+//
+// usage: sail_msg_peer_* types
+//          prints "<Type> <hex of its XTypes type information>" per type
+//        sail_msg_peer_* listen <domain> <RobotState|Clock|Image> <topic> <timeout_s>
+//          takes one sample (best effort, like ROS 2's sensor-data QoS) and
+//          prints its fields, one "name value" per line
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "sail_msgs.h"
+
+namespace {
+
+struct Type {
+  const char* name;
+  const dds_topic_descriptor_t* desc;
+};
+
+const Type kTypes[] = {
+    {"Clock", &sail_msgs_msg_dds__Clock__desc},
+    {"RobotState", &sail_msgs_msg_dds__RobotState__desc},
+    {"JointCommand", &sail_msgs_msg_dds__JointCommand__desc},
+    {"ObjectState", &sail_msgs_msg_dds__ObjectState__desc},
+    {"ObjectStates", &sail_msgs_msg_dds__ObjectStates__desc},
+    {"EpisodeControl", &sail_msgs_msg_dds__EpisodeControl__desc},
+    {"Image", &sail_msgs_msg_dds__Image__desc},
+    {"CameraInfo", &sail_msgs_msg_dds__CameraInfo__desc},
+    {"RobotHealth", &sail_msgs_msg_dds__RobotHealth__desc},
+    {"StreamHealth", &sail_msgs_msg_dds__StreamHealth__desc},
+    {"EpisodeStatus", &sail_msgs_msg_dds__EpisodeStatus__desc},
+    {"ClientHealth", &sail_msgs_msg_dds__ClientHealth__desc},
+    {"JointDescription", &sail_msgs_msg_dds__JointDescription__desc},
+    {"RobotDescription", &sail_msgs_msg_dds__RobotDescription__desc},
+    {"WorldDescription", &sail_msgs_msg_dds__WorldDescription__desc},
+};
+
+int PrintTypes() {
+  for (const Type& t : kTypes) {
+    std::printf("%s %u %s ", t.name, t.desc->m_nkeys, t.desc->m_typename);
+    for (uint32_t i = 0; i < t.desc->type_information.sz; ++i)
+      std::printf("%02x", t.desc->type_information.data[i]);
+    std::printf("\n");
+  }
+  return 0;
+}
+
+void Print(const sail_msgs_msg_dds__RobotState_& s) {
+  std::printf("robot %s\ntick %lld\nstamp_s %.17g\n", s.robot, static_cast<long long>(s.tick),
+              s.stamp_s);
+  for (uint32_t i = 0; i < s.q_rad._length; ++i) std::printf("q_rad %.17g\n", s.q_rad._buffer[i]);
+  std::printf("ee_position_m %.17g %.17g %.17g\n", s.ee_position_m[0], s.ee_position_m[1],
+              s.ee_position_m[2]);
+  std::printf("gripper_width_m %.17g\nsafe_stop %d\n", s.gripper_width_m, s.safe_stop ? 1 : 0);
+}
+
+void Print(const sail_msgs_msg_dds__Clock_& c) {
+  std::printf("world %s\ntick %lld\nsim_time_s %.17g\n", c.world, static_cast<long long>(c.tick),
+              c.sim_time_s);
+}
+
+void Print(const sail_msgs_msg_dds__Image_& m) {
+  unsigned long sum = 0;
+  for (uint32_t i = 0; i < m.data._length; ++i) sum += m.data._buffer[i];
+  std::printf("camera %s\nwidth %u\nheight %u\nencoding %s\nbytes %u\nbyte_sum %lu\n", m.camera,
+              m.width, m.height, m.encoding, m.data._length, sum);
+}
+
+template <typename T>
+int Listen(dds_entity_t participant, const dds_topic_descriptor_t* desc, const char* topic_name,
+           double timeout_s) {
+  const dds_entity_t topic = dds_create_topic(participant, desc, topic_name, nullptr, nullptr);
+  if (topic < 0) {
+    std::fprintf(stderr, "create topic: %s\n", dds_strretcode(topic));
+    return 1;
+  }
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t reader = dds_create_reader(participant, topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (reader < 0) {
+    std::fprintf(stderr, "create reader: %s\n", dds_strretcode(reader));
+    return 1;
+  }
+  std::printf("listening\n");
+  std::fflush(stdout);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < until) {
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    const dds_return_t n = dds_take(reader, samples, info, 1, 1);
+    if (n > 0 && info[0].valid_data) {
+      Print(*static_cast<const T*>(samples[0]));
+      dds_return_loan(reader, samples, n);
+      return 0;
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::fprintf(stderr, "no sample on %s within %g s\n", topic_name, timeout_s);
+  return 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "types" && argc == 2) return PrintTypes();
+  if (mode != "listen" || argc != 6) {
+    std::fprintf(stderr,
+                 "usage: %s types | listen <domain> <RobotState|Clock|Image> <topic> <timeout_s>\n",
+                 argv[0]);
+    return 2;
+  }
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(std::atoi(argv[2])), nullptr, nullptr);
+  if (participant < 0) {
+    std::fprintf(stderr, "create participant: %s\n", dds_strretcode(participant));
+    return 1;
+  }
+  const std::string type = argv[3];
+  const double timeout_s = std::atof(argv[5]);
+  int rc = 2;
+  if (type == "RobotState")
+    rc = Listen<sail_msgs_msg_dds__RobotState_>(participant, &sail_msgs_msg_dds__RobotState__desc,
+                                                argv[4], timeout_s);
+  else if (type == "Clock")
+    rc = Listen<sail_msgs_msg_dds__Clock_>(participant, &sail_msgs_msg_dds__Clock__desc, argv[4],
+                                           timeout_s);
+  else if (type == "Image")
+    rc = Listen<sail_msgs_msg_dds__Image_>(participant, &sail_msgs_msg_dds__Image__desc, argv[4],
+                                           timeout_s);
+  else
+    std::fprintf(stderr, "unknown type '%s'\n", type.c_str());
+  dds_delete(participant);
+  return rc;
+}
