@@ -25,6 +25,7 @@ struct ServerOptions {
   DdsOptions dds;
   uint64_t seed = 0;
   bool autostart = false;
+  bool ros = false;
   double command_timeout_s = -1.0;  // < 0: the clock's default
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
@@ -89,6 +90,7 @@ void Run(const ServerOptions& o) {
         ParseLatencySpec(spec, camera.empty() ? "camera" : "camera " + camera);
   }
   config.autostart = o.autostart;
+  config.ros_images = o.ros;
   config.seed = o.seed;
   protocol::DdsConfig dds = MakeDdsConfig(o.dds);
   dds.spin_wait_s = 100e-6;  // a lockstep world polls briefly for its commands
@@ -105,8 +107,11 @@ void Run(const ServerOptions& o) {
   if (config.render && threads >= 0) server::SetSoftwareRenderThreads(threads);
   protocol::Participant participant(dds);
   std::vector<std::unique_ptr<server::WorldRunner>> runners;
-  for (auto& spec : specs)
-    runners.push_back(std::make_unique<server::WorldRunner>(spec, participant, config));
+  for (auto& spec : specs) {
+    server::RunnerConfig world_config = config;
+    world_config.ros_clock = o.ros && runners.empty();  // ROS has one clock: the first world's
+    runners.push_back(std::make_unique<server::WorldRunner>(spec, participant, world_config));
+  }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   for (auto& r : runners) r->Start();
@@ -204,6 +209,11 @@ void RegisterServerCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--stats-period-s", o->stats_period_s,
                   "Print tick statistics this often (0: never)");
+  cmd->add_flag("--ros", o->ros,
+                "Also publish in ROS 2's layouts: rt/clock (rosgraph_msgs/msg/Clock, the first "
+                "world's sim time, for use_sim_time) and, with --render and rgb8 frames, "
+                "rt/<world>/<camera>/image_raw (sensor_msgs/msg/Image, frame_id "
+                "<world>/<camera>)");
   cmd->add_flag("--list-worlds", o->list, "List the built-in worlds and exit");
   cmd->callback([o] { Run(*o); });
 }

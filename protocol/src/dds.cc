@@ -532,6 +532,55 @@ struct Traits<WorldDescriptionMsg> {
 };
 
 template <>
+struct Traits<RosClockMsg> {
+  using C = rosgraph_msgs_msg_dds__Clock_;
+  static const dds_topic_descriptor_t* desc() { return &rosgraph_msgs_msg_dds__Clock__desc; }
+  struct Out {
+    C c{};
+  };
+  static void ToC(const RosClockMsg& m, Out* o) {
+    o->c.clock.sec = m.sec;
+    o->c.clock.nanosec = m.nanosec;
+  }
+  static void FromC(const C& c, RosClockMsg* m) {
+    m->sec = c.clock.sec;
+    m->nanosec = c.clock.nanosec;
+  }
+};
+
+template <>
+struct Traits<RosImageMsg> {
+  using C = sensor_msgs_msg_dds__Image_;
+  static const dds_topic_descriptor_t* desc() { return &sensor_msgs_msg_dds__Image__desc; }
+  struct Out {
+    C c{};  // zero until each field is set by name
+  };
+  static void ToC(const RosImageMsg& m, Out* o) {
+    C& c = o->c;
+    c.header.stamp.sec = m.sec;
+    c.header.stamp.nanosec = m.nanosec;
+    c.header.frame_id = Str(m.frame_id);
+    c.height = m.height;
+    c.width = m.width;
+    c.encoding = Str(m.encoding);
+    c.is_bigendian = m.is_bigendian;
+    c.step = m.step;
+    c.data = View<dds_sequence_uint8>(m.data);
+  }
+  static void FromC(const C& c, RosImageMsg* m) {
+    m->sec = c.header.stamp.sec;
+    m->nanosec = c.header.stamp.nanosec;
+    m->frame_id = Str(c.header.frame_id);
+    m->height = c.height;
+    m->width = c.width;
+    m->encoding = Str(c.encoding);
+    m->is_bigendian = c.is_bigendian;
+    m->step = c.step;
+    Copy(c.data, &m->data);
+  }
+};
+
+template <>
 struct Traits<ClientHealthMsg> {
   using C = sail_msgs_msg_dds__ClientHealth_;
   static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__ClientHealth__desc; }
@@ -957,6 +1006,8 @@ SAIL_WIRE_FORM(ImageMsg)
 SAIL_WIRE_FORM(CameraInfoMsg)
 SAIL_WIRE_FORM(ClientHealthMsg)
 SAIL_WIRE_FORM(WorldDescriptionMsg)
+SAIL_WIRE_FORM(RosClockMsg)
+SAIL_WIRE_FORM(RosImageMsg)
 SAIL_WIRE_FORM(EvalWorkerMsg)
 SAIL_WIRE_FORM(EvalJobMsg)
 SAIL_WIRE_FORM(EvalResultMsg)
@@ -973,6 +1024,10 @@ template class Publisher<CameraInfoMsg>;
 template class Publisher<ClientHealthMsg>;
 template class Publisher<WorldDescriptionMsg>;
 template class Subscriber<WorldDescriptionMsg>;
+template class Publisher<RosClockMsg>;
+template class Subscriber<RosClockMsg>;
+template class Publisher<RosImageMsg>;
+template class Subscriber<RosImageMsg>;
 template class Subscriber<ClientHealthMsg>;
 template class Subscriber<ImageMsg>;
 template class Subscriber<CameraInfoMsg>;

@@ -1,6 +1,7 @@
 #include "sail/server/world_runner.h"
 
 #include "sail/common/check.h"
+#include "sail/protocol/ros_layout.h"
 #include "sail/protocol/topics.h"
 
 namespace sail::server {
@@ -19,6 +20,9 @@ class DdsWorldTopics final : public WorldTopics {
         status_(p, protocol::topics::EpisodeStatus(spec.name), Qos::kLatched),
         control_(p, protocol::topics::EpisodeControl(spec.name), Qos::kReliable),
         input_(p) {
+    if (config.ros_clock)
+      ros_clock_ = std::make_unique<protocol::Publisher<protocol::RosClockMsg>>(
+          p, protocol::topics::RosClock(), Qos::kSensor);
     for (const worlds::RobotSpec& robot : spec.robots) {
       Robot r;
       r.state = std::make_unique<protocol::Publisher<protocol::RobotStateMsg>>(
@@ -36,6 +40,11 @@ class DdsWorldTopics final : public WorldTopics {
           p, protocol::topics::Image(spec.name, camera.name), Qos::kSensor);
       c.info = std::make_unique<protocol::Publisher<protocol::CameraInfoMsg>>(
           p, protocol::topics::CameraInfo(spec.name, camera.name), Qos::kSensor);
+      if (config.ros_images && config.image_encoding == ImageEncoding::kRgb8) {
+        c.ros_image = std::make_unique<protocol::Publisher<protocol::RosImageMsg>>(
+            p, protocol::topics::RosImage(spec.name, camera.name), Qos::kSensor);
+        c.ros_frame_id = spec.name + "/" + camera.name;
+      }
       if (config.publish_depth)
         c.depth = std::make_unique<protocol::Publisher<protocol::ImageMsg>>(
             p, protocol::topics::Depth(spec.name, camera.name), Qos::kSensor);
@@ -46,7 +55,10 @@ class DdsWorldTopics final : public WorldTopics {
   void PublishDescription(const protocol::WorldDescriptionMsg& m) override {
     description_.Publish(m);
   }
-  void PublishClock(const protocol::ClockMsg& m) override { clock_.Publish(m); }
+  void PublishClock(const protocol::ClockMsg& m) override {
+    clock_.Publish(m);
+    if (ros_clock_) ros_clock_->Publish(protocol::ToRosClock(m));
+  }
   void PublishObjects(const protocol::ObjectStatesMsg& m) override { objects_.Publish(m); }
   void PublishStatus(const protocol::EpisodeStatusMsg& m) override { status_.Publish(m); }
   void PublishRobotState(int robot, const protocol::RobotStateMsg& m) override {
@@ -58,6 +70,7 @@ class DdsWorldTopics final : public WorldTopics {
     c.image->Publish(image);
     if (depth && c.depth) c.depth->Publish(*depth);
     c.info->Publish(info);
+    if (c.ros_image) c.ros_image->Publish(protocol::ToRosImage(image, c.ros_frame_id));
   }
   void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override { control_.Take(out); }
   void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) override {
@@ -74,9 +87,12 @@ class DdsWorldTopics final : public WorldTopics {
   struct Camera {
     std::unique_ptr<protocol::Publisher<protocol::ImageMsg>> image, depth;
     std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info;
+    std::unique_ptr<protocol::Publisher<protocol::RosImageMsg>> ros_image;  // --ros
+    std::string ros_frame_id;
   };
   protocol::Publisher<protocol::WorldDescriptionMsg> description_;
   protocol::Publisher<protocol::ClockMsg> clock_;
+  std::unique_ptr<protocol::Publisher<protocol::RosClockMsg>> ros_clock_;  // --ros
   protocol::Publisher<protocol::ObjectStatesMsg> objects_;
   protocol::Publisher<protocol::EpisodeStatusMsg> status_;
   protocol::Subscriber<protocol::EpisodeControlMsg> control_;

@@ -117,6 +117,31 @@ TEST_F(CameraStreamTest, FramesArriveAtTheirRateWithoutStallingTheServer) {
   EXPECT_GT(infos.back().fx, 100.0);
 }
 
+TEST_F(CameraStreamTest, WithRosTheClockAndRawFramesComeInRos2sLayouts) {
+  StartServer({"--render", "--ros"});
+  protocol::Subscriber<protocol::RosClockMsg> clock(*participant_, protocol::topics::RosClock(),
+                                                    protocol::Qos::kSensor);
+  protocol::Subscriber<protocol::RosImageMsg> frames(
+      *participant_, protocol::topics::RosImage("franka_table", "front"), protocol::Qos::kSensor);
+  std::vector<protocol::RosClockMsg> clocks;
+  std::vector<protocol::RosImageMsg> images;
+  HoldPanda(0.5, [&](const protocol::RobotStateMsg&) {
+    clock.Take(&clocks);
+    frames.Take(&images);
+  });
+  ASSERT_FALSE(clocks.empty());
+  ASSERT_FALSE(images.empty());
+  const double t_s = clocks.back().sec + 1e-9 * clocks.back().nanosec;
+  EXPECT_GT(t_s, 0.3);
+  EXPECT_LE(t_s, 0.5 + 1e-9);
+  const protocol::RosImageMsg& f = images.back();
+  EXPECT_EQ(f.frame_id, "franka_table/front");
+  EXPECT_EQ(f.encoding, "rgb8");
+  EXPECT_EQ(f.step, f.width * 3);
+  EXPECT_EQ(f.data.size(), static_cast<size_t>(f.step) * f.height);
+  EXPECT_GT(f.sec + 1e-9 * f.nanosec, 0.0);
+}
+
 TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
   // The front camera 100 ms late and one frame in ten dropped; the wrist
   // camera (60 Hz) on time.

@@ -2,7 +2,9 @@
 # IDL: the IDL that ROS 2 makes of the .msg files, through Cyclone's idlc,
 # must give every type the XTypes type information of
 # protocol/idl/sail_msgs.idl, and a client built from it alone must decode
-# what sail-sim publishes.
+# what sail-sim publishes. The same holds for the ROS 2 layouts the server
+# publishes with --ros (rosgraph_msgs/Clock, sensor_msgs/Image): ros2/ holds
+# those packages' field layouts as .msg files.
 set(msg_types Clock RobotState JointCommand ObjectState ObjectStates EpisodeControl Image
   CameraInfo RobotHealth StreamHealth EpisodeStatus ClientHealth JointDescription
   RobotDescription WorldDescription)
@@ -12,10 +14,22 @@ set(msg_files ${msg_types})
 list(TRANSFORM msg_files PREPEND ${msg_dir}/)
 list(TRANSFORM msg_files APPEND .msg)
 string(REPLACE ";" "," msg_type_list "${msg_types}")
+set(to_idl ${PROJECT_SOURCE_DIR}/protocol/ros/msg_to_idl.cmake)
+set(ros2 ${CMAKE_CURRENT_SOURCE_DIR}/ros2)
 add_custom_command(OUTPUT ${from_msg}
   COMMAND ${CMAKE_COMMAND} -DMSG_DIR=${msg_dir} -DPACKAGE=sail_msgs -DTYPES=${msg_type_list}
-    -DOUT=${from_msg} -P ${PROJECT_SOURCE_DIR}/protocol/ros/msg_to_idl.cmake
-  DEPENDS ${msg_files} ${PROJECT_SOURCE_DIR}/protocol/ros/msg_to_idl.cmake
+    -DOUT=${from_msg} -P ${to_idl}
+  COMMAND ${CMAKE_COMMAND} -DMSG_DIR=${ros2}/builtin_interfaces/msg -DPACKAGE=builtin_interfaces
+    -DTYPES=Time -DOUT=${from_msg} -DAPPEND=ON -P ${to_idl}
+  COMMAND ${CMAKE_COMMAND} -DMSG_DIR=${ros2}/std_msgs/msg -DPACKAGE=std_msgs -DTYPES=Header
+    -DOUT=${from_msg} -DAPPEND=ON -P ${to_idl}
+  COMMAND ${CMAKE_COMMAND} -DMSG_DIR=${ros2}/rosgraph_msgs/msg -DPACKAGE=rosgraph_msgs
+    -DTYPES=Clock -DOUT=${from_msg} -DAPPEND=ON -P ${to_idl}
+  COMMAND ${CMAKE_COMMAND} -DMSG_DIR=${ros2}/sensor_msgs/msg -DPACKAGE=sensor_msgs -DTYPES=Image
+    -DOUT=${from_msg} -DAPPEND=ON -P ${to_idl}
+  DEPENDS ${msg_files} ${to_idl} ${ros2}/builtin_interfaces/msg/Time.msg
+    ${ros2}/std_msgs/msg/Header.msg ${ros2}/rosgraph_msgs/msg/Clock.msg
+    ${ros2}/sensor_msgs/msg/Image.msg
   COMMENT "IDL of the ROS 2 .msg files")
 idlc_generate(TARGET sail_msgs_from_msg FILES ${from_msg} WARNINGS no-implicit-extensibility)
 

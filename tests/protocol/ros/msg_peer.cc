@@ -8,7 +8,8 @@
 //
 // usage: sail_msg_peer_* types
 //          prints "<Type> <hex of its XTypes type information>" per type
-//        sail_msg_peer_* listen <domain> <RobotState|Clock|Image> <topic> <timeout_s>
+//        sail_msg_peer_* listen <domain> <type> <topic> <timeout_s>
+//          type: RobotState, Clock, Image, rosgraph_msgs/Clock or sensor_msgs/Image
 //          takes one sample (best effort, like ROS 2's sensor-data QoS) and
 //          prints its fields, one "name value" per line
 #include <dds/dds.h>
@@ -44,6 +45,10 @@ const Type kTypes[] = {
     {"JointDescription", &sail_msgs_msg_dds__JointDescription__desc},
     {"RobotDescription", &sail_msgs_msg_dds__RobotDescription__desc},
     {"WorldDescription", &sail_msgs_msg_dds__WorldDescription__desc},
+    {"builtin_interfaces/Time", &builtin_interfaces_msg_dds__Time__desc},
+    {"std_msgs/Header", &std_msgs_msg_dds__Header__desc},
+    {"rosgraph_msgs/Clock", &rosgraph_msgs_msg_dds__Clock__desc},
+    {"sensor_msgs/Image", &sensor_msgs_msg_dds__Image__desc},
 };
 
 int PrintTypes() {
@@ -75,6 +80,20 @@ void Print(const sail_msgs_msg_dds__Image_& m) {
   for (uint32_t i = 0; i < m.data._length; ++i) sum += m.data._buffer[i];
   std::printf("camera %s\nwidth %u\nheight %u\nencoding %s\nbytes %u\nbyte_sum %lu\n", m.camera,
               m.width, m.height, m.encoding, m.data._length, sum);
+}
+
+void Print(const rosgraph_msgs_msg_dds__Clock_& c) {
+  std::printf("sec %d\nnanosec %u\n", c.clock.sec, c.clock.nanosec);
+}
+
+void Print(const sensor_msgs_msg_dds__Image_& m) {
+  unsigned long sum = 0;
+  for (uint32_t i = 0; i < m.data._length; ++i) sum += m.data._buffer[i];
+  std::printf(
+      "sec %d\nnanosec %u\nframe_id %s\nwidth %u\nheight %u\nencoding %s\nstep %u\n"
+      "bytes %u\nbyte_sum %lu\n",
+      m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.width, m.height, m.encoding,
+      m.step, m.data._length, sum);
 }
 
 template <typename T>
@@ -119,9 +138,7 @@ int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "";
   if (mode == "types" && argc == 2) return PrintTypes();
   if (mode != "listen" || argc != 6) {
-    std::fprintf(stderr,
-                 "usage: %s types | listen <domain> <RobotState|Clock|Image> <topic> <timeout_s>\n",
-                 argv[0]);
+    std::fprintf(stderr, "usage: %s types | listen <domain> <type> <topic> <timeout_s>\n", argv[0]);
     return 2;
   }
   const dds_entity_t participant =
@@ -142,6 +159,12 @@ int main(int argc, char** argv) {
   else if (type == "Image")
     rc = Listen<sail_msgs_msg_dds__Image_>(participant, &sail_msgs_msg_dds__Image__desc, argv[4],
                                            timeout_s);
+  else if (type == "rosgraph_msgs/Clock")
+    rc = Listen<rosgraph_msgs_msg_dds__Clock_>(participant, &rosgraph_msgs_msg_dds__Clock__desc,
+                                               argv[4], timeout_s);
+  else if (type == "sensor_msgs/Image")
+    rc = Listen<sensor_msgs_msg_dds__Image_>(participant, &sensor_msgs_msg_dds__Image__desc,
+                                             argv[4], timeout_s);
   else
     std::fprintf(stderr, "unknown type '%s'\n", type.c_str());
   dds_delete(participant);

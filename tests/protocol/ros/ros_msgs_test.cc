@@ -17,6 +17,7 @@
 #include "../../test_domain.h"
 #include "sail/common/child_process.h"
 #include "sail/protocol/dds.h"
+#include "sail/protocol/ros_layout.h"
 
 namespace sail::protocol {
 namespace {
@@ -37,11 +38,16 @@ std::map<std::string, std::string> Types(const std::string& peer) {
 TEST(RosMsgs, TheMsgFilesGiveEveryTypeTheContractsTypeInformation) {
   const auto from_msg = Types(SAIL_MSG_PEER_FROM_MSG);
   const auto from_idl = Types(SAIL_MSG_PEER_FROM_IDL);
-  ASSERT_EQ(from_msg.size(), 15u);
+  ASSERT_EQ(from_msg.size(), 19u);
   for (const auto& [type, info] : from_idl) {
     ASSERT_TRUE(from_msg.count(type)) << type;
     EXPECT_EQ(from_msg.at(type), info) << type << ": the .msg file and the IDL have drifted apart";
-    EXPECT_NE(info.find("sail_msgs::msg::dds_::" + type + "_"), std::string::npos) << info;
+    const size_t slash = type.find('/');
+    const std::string dds_name =
+        slash == std::string::npos
+            ? "sail_msgs::msg::dds_::" + type + "_"
+            : type.substr(0, slash) + "::msg::dds_::" + type.substr(slash + 1) + "_";
+    EXPECT_NE(info.find(dds_name), std::string::npos) << info;
   }
 }
 
@@ -101,6 +107,52 @@ TEST(RosMsgs, AClientBuiltFromTheMsgFilesDecodesAClockAndAnImage) {
   EXPECT_NE(m.find("camera front\nwidth 4\nheight 2\nencoding rgb8\nbytes 24\nbyte_sum 2760\n"),
             std::string::npos)
       << m;
+}
+
+TEST(RosMsgs, ARosToolDecodesTheServersRosClockAndImage) {
+  const std::string c =
+      Decoded("rosgraph_msgs/Clock", "rt/clock", ToRosClock(ClockMsg{"w", 1500, 1.5, 1.0, 0}));
+  EXPECT_NE(c.find("sec 1\nnanosec 500000000\n"), std::string::npos) << c;
+  ImageMsg image;
+  image.camera = "front";
+  image.stamp_s = 2.25;
+  image.width = 4;
+  image.height = 2;
+  image.encoding = "rgb8";
+  for (int i = 0; i < 24; ++i) image.data.push_back(static_cast<uint8_t>(10 * i));
+  const std::string m = Decoded("sensor_msgs/Image", "rt/ros_test/front/image_raw",
+                                ToRosImage(image, "ros_test/front"));
+  EXPECT_NE(m.find("sec 2\nnanosec 250000000\nframe_id ros_test/front\nwidth 4\nheight 2\n"
+                   "encoding rgb8\nstep 12\nbytes 24\nbyte_sum 2760\n"),
+            std::string::npos)
+      << m;
+}
+
+TEST(RosLayout, TimesSplitIntoSecondsAndNanosecondsAndBadFramesAreRefused) {
+  int32_t sec = 0;
+  uint32_t ns = 0;
+  ToRosTime(0.9999999999, &sec, &ns);  // rounds up to the next second, never to 1e9 ns
+  EXPECT_EQ(sec, 1);
+  EXPECT_EQ(ns, 0u);
+  ToRosTime(12.000000001, &sec, &ns);
+  EXPECT_EQ(sec, 12);
+  EXPECT_EQ(ns, 1u);
+  EXPECT_THROW(ToRosTime(-0.001, &sec, &ns), Error);
+  ImageMsg jpeg;
+  jpeg.camera = "front";
+  jpeg.encoding = "jpeg";
+  try {
+    ToRosImage(jpeg, "w/front");
+    FAIL() << "a jpeg frame became a raw image";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rgb8 only"), std::string::npos) << e.what();
+  }
+  ImageMsg short_frame;
+  short_frame.encoding = "rgb8";
+  short_frame.width = 2;
+  short_frame.height = 2;
+  short_frame.data.assign(11, 0);
+  EXPECT_THROW(ToRosImage(short_frame, "w/front"), Error);
 }
 
 }  // namespace

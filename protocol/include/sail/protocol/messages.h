@@ -185,6 +185,24 @@ struct WorldDescriptionMsg {
   std::vector<std::string> objects;
 };
 
+// ROS 2's rosgraph_msgs/msg/Clock and sensor_msgs/msg/Image (the IDL's
+// modules of those names), flattened: sec + nanosec is the stamp.
+struct RosClockMsg {
+  int32_t sec = 0;
+  uint32_t nanosec = 0;
+};
+
+struct RosImageMsg {
+  int32_t sec = 0;  // header.stamp
+  uint32_t nanosec = 0;
+  std::string frame_id;  // header.frame_id
+  uint32_t height = 0, width = 0;
+  std::string encoding;
+  uint8_t is_bigendian = 0;
+  uint32_t step = 0;  // bytes per row
+  std::vector<uint8_t> data;
+};
+
 struct EvalWorkerMsg {
   std::string worker, host;
   uint64_t heartbeat = 0;

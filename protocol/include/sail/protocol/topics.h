@@ -15,6 +15,12 @@ inline std::string EpisodeControl(const std::string& world) {
 inline std::string WorldDescription(const std::string& world) {
   return "rt/" + world + "/description";
 }
+// ROS 2 layouts (`sail server --ros`): the ROS sim-time clock and a camera's
+// raw frames as ROS image tools expect them.
+inline std::string RosClock() { return "rt/clock"; }
+inline std::string RosImage(const std::string& world, const std::string& camera) {
+  return "rt/" + world + "/" + camera + "/image_raw";
+}
 inline std::string EpisodeStatus(const std::string& world) {
   return "rt/" + world + "/episode_status";
 }

@@ -48,6 +48,11 @@ struct RunnerConfig {
   // this long (a best-effort state sample may have been lost).
   double state_resend_s = 0.02;
   bool autostart = false;  // start an episode with `seed` at once
+  // ROS 2 layouts (`sail server --ros`): this world's sim time on rt/clock
+  // (rosgraph_msgs/msg/Clock; one world of a server), and its rgb8 frames on
+  // rt/<world>/<camera>/image_raw (sensor_msgs/msg/Image).
+  bool ros_clock = false;
+  bool ros_images = false;
   uint64_t seed = 0;
   double idle_publish_period_s = 0.05;  // state rate (wall) while no episode runs
   // Privileged object poses, like a motion-capture system: published on the
