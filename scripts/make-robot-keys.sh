@@ -16,10 +16,11 @@
 #
 # Roles, given as <role>:<name>:
 #
-#   server:<name>              serves worlds: publishes the clock, robot states,
-#                              camera frames, object states and episode status
-#                              of every world, reads everything; may not
-#                              publish commands
+#   server:<name>              serves worlds: publishes the description, clock,
+#                              robot states, camera frames, object states and
+#                              episode status of every world (and the ROS 2
+#                              clock and raw frames of --ros), reads
+#                              everything; may not publish commands
 #   commander:<name>[@<world>] commands robots: publishes joint_command
 #                              (torques and gripper), episode_control and
 #                              client_health of <world> (default every world),
@@ -91,6 +92,7 @@ governance_xml=$robot/ca/governance.xml
   keys_topic_rule 'rt/*/joint_command' ENCRYPT ENCRYPT
   keys_topic_rule 'rt/*/episode_control' ENCRYPT ENCRYPT
   keys_topic_rule 'rt/*/image' NONE NONE
+  keys_topic_rule 'rt/*/image_raw' NONE NONE
   keys_topic_rule 'rt/*/depth' NONE NONE
   keys_topic_rule '*' SIGN NONE
   keys_governance_tail
@@ -106,8 +108,8 @@ rules_for() {
   local role=$1 world=${2:-*} publish=""
   case "$role" in
     server)
-      publish=$(topics 'rt/*/clock' 'rt/*/state' 'rt/*/image' 'rt/*/depth' 'rt/*/camera_info' \
-        'rt/*/object_states' 'rt/*/episode_status')
+      publish=$(topics 'rt/*/description' 'rt/*/clock' 'rt/*/state' 'rt/*/image' 'rt/*/depth' \
+        'rt/*/camera_info' 'rt/*/object_states' 'rt/*/episode_status' 'rt/clock' 'rt/*/image_raw')
       ;;
     commander)
       publish=$(topics "rt/$world/*/joint_command" "rt/$world/episode_control" \

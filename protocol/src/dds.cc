@@ -79,8 +79,9 @@ dds_entity_t Check(dds_entity_t e, const std::string& what) {
   SAIL_THROW_UNLESS(e != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY,
                     "DDS: " << what
                             << " failed: not allowed by this participant's DDS Security "
-                               "permissions (permissions.p7s of its --security keys); to command "
-                               "a robot use a commander bundle of scripts/make-robot-keys.sh");
+                               "permissions (permissions.p7s of its --security keys; in the "
+                               "bundles of scripts/make-robot-keys.sh a server publishes the "
+                               "worlds' streams, a commander the commands, an observer nothing)");
   SAIL_THROW_UNLESS(e >= 0, "DDS: " << what << " failed: " << dds_strretcode(e));
   return e;
 }

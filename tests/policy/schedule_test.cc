@@ -118,11 +118,12 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
   EXPECT_GE(loaded, 10);
   EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions,
             policy::ActionPositions::kRelative);
-  EXPECT_EQ(LoadPolicyConfig(dir + "stack_reached.yaml").action_positions,
+  EXPECT_EQ(LoadPolicyConfig(dir + "stack_aggregated.yaml").action_positions,
             policy::ActionPositions::kWorld);
-  // The Lift, Can and Square policies observe the objects' offsets from the
-  // tool and predict relative positions.
-  for (const char* f : {"lift_reached.yaml", "can_commanded.yaml", "square_reached.yaml"}) {
+  // The Lift, Can, Square and Stack policies observe the objects' offsets
+  // from the tool and predict relative positions.
+  for (const char* f : {"lift_reached.yaml", "can_commanded.yaml", "square_reached.yaml",
+                        "stack_reached.yaml", "stack_commanded.yaml"}) {
     const PolicyConfig c = LoadPolicyConfig(dir + f);
     EXPECT_EQ(c.action_positions, policy::ActionPositions::kRelative) << f;
     EXPECT_EQ(c.obs_keys.back(), "object_rel_pos") << f;
