@@ -34,8 +34,7 @@ fleet=$1
 shift
 keys_check_names "$@"
 org="sail-sim evaluation fleet"
-mkdir -p "$fleet"
-keys_ca "$fleet" "$org" "sail-sim eval CA $(basename "$(realpath "$fleet")")"
+keys_ca "$fleet" "$org" "sail-sim eval CA"
 
 # Governance: every domain closed to unauthenticated participants, joins
 # checked against permissions, discovery, liveliness, messages and data

@@ -82,8 +82,7 @@ for spec in "$@"; do
 done
 
 org="sail-sim robot"
-mkdir -p "$robot"
-keys_ca "$robot" "$org" "sail-sim robot CA $(basename "$(realpath "$robot")")"
+keys_ca "$robot" "$org" "sail-sim robot CA"
 
 # The first topic rule that matches a topic applies.
 governance_xml=$robot/ca/governance.xml

@@ -108,6 +108,7 @@ void DdsEpisode::CheckDescription() {
   }
   if (got.empty()) return;
   const protocol::WorldDescriptionMsg& d = got.back();
+  served_timeout_s_ = d.command_timeout_s;
   const std::string here = spec_.file.empty() ? "the built-in '" + spec_.name + "'" : spec_.file;
   auto differs = [&](const std::string& what, const auto& served, const auto& ours) {
     std::ostringstream m;
@@ -248,11 +249,12 @@ bool DdsEpisode::ReadStates() {
       std::string reason = "commands too late for its watchdog, or refused";
       for (const auto& h : status_.robots)
         if (h.robot == a->robot.robot() && !h.reason.empty()) reason = h.reason;
+      std::ostringstream served_timeout;
+      if (served_timeout_s_ > 0) served_timeout << served_timeout_s_ << " s, ";
       SAIL_THROW("dds episode: the server holds robot '"
                  << a->robot.robot() << "' in a safe stop at t = " << a->state.stamp_s << " s ("
-                 << reason
-                 << "; a real-time server holds a robot whose commands stop for "
-                    "--command-timeout-s, 0.05 s by default, docs/dds.md)");
+                 << reason << "; the server holds a robot whose valid commands stop for "
+                 << served_timeout.str() << "its --command-timeout-s, docs/dds.md)");
     }
   }
   ReadObjects(robots_.front()->state.tick);

@@ -361,6 +361,7 @@ Urdf ParseUrdf(const std::string& xml, const std::string& path) {
   Urdf urdf;
   urdf.path = path;
   urdf.directory = fs::absolute(fs::path(path)).parent_path().string();
+  urdf.xml = xml;
   CheckTreeStructure(path, xml);
   urdf::ModelInterfaceSharedPtr model = Parse(path, xml);
   for (const auto& [name, joint] : model->joints_) CheckJoint(path, *joint);

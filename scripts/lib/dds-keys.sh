@@ -4,7 +4,8 @@
 # KEYS_TOOL (the name errors start with), then call:
 #
 #   keys_check_names <name> ...           names usable as file names and CNs
-#   keys_ca <dir> <organisation> <cn>     <dir>/ca/ca.pem + ca_key.pem, made once
+#   keys_ca <dir> <organisation> <cn>     <dir>/ca/ca.pem + ca_key.pem, made once;
+#                                         the CA's CN is <cn> and <dir>'s name
 #   keys_sign <in.xml> <out.p7s> <dir>    S/MIME-sign a document with <dir>'s CA
 #   keys_governance_head <rtps protection>  a governance document's opening:
 #       every domain 0-230 closed to unauthenticated participants, joins
@@ -50,8 +51,9 @@ keys_check_names() {
 }
 
 keys_ca() {
-  local dir=$1 org=$2 cn=$3
+  local dir=$1 org=$2 cn
   mkdir -p "$dir/ca"
+  cn="$3 $(basename "$(realpath "$dir")")"
   if [ ! -f "$dir/ca/ca.pem" ]; then
     keys_run openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca/ca_key.pem"
     chmod 600 "$dir/ca/ca_key.pem"

@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -339,9 +337,7 @@ struct ServedWorld::Impl {
       r.gripper_max_width_m = rd.gripper.max_width_m;
       r.gripper_max_force_n = rd.gripper.max_force_n;
       r.urdf_path = rd.urdf_path;
-      std::ifstream in(rd.urdf_path);
-      SAIL_THROW_UNLESS(in, "robot '" << r.robot << "': cannot read its URDF " << rd.urdf_path);
-      r.urdf.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      r.urdf = robot.urdf().xml;
       d.robots.push_back(std::move(r));
     }
     for (const worlds::CameraSpec& c : spec.cameras) d.cameras.push_back(c.name);

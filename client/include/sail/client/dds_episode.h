@@ -133,6 +133,7 @@ class DdsEpisode : public RobotEpisode {
   protocol::Publisher<protocol::ClientHealthMsg> health_pub_;
   LatencyStats inference_;
   double last_health_s_ = -1e9;
+  double served_timeout_s_ = -1.0;  // the server's watchdog, from its description
   bool connected_ = false, done_ = false;
   long long steps_ = 0, late_objects_ = 0;
   std::vector<double> max_error_m_;

@@ -13,6 +13,7 @@ namespace sail::robots {
 struct Urdf {
   std::string path;       // the file it came from
   std::string directory;  // mesh file names resolve against this
+  std::string xml;        // the text it was parsed from
   std::shared_ptr<const urdf::ModelInterface> model;
 };
 
