@@ -95,7 +95,7 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
 // server's 0.3 s watchdog: a runtime that blocked its control loop on
 // inference would have its robot held; this one keeps tracking.
 TEST_F(PolicyOverDds, RealTimeInferenceRunsBesideTheControlLoop) {
-  StartServer({"--world", "lift", "--clock", "realtime", "--object-rate-hz", "500"});
+  StartServer({"--world", "lift", "--clock", "realtime", "--object-rate-hz", "500"}, 0.3);
   ASSERT_TRUE(demo().success);
   DemoOracle slow(demo(), rollout::WorldLayout(local_.world(), config_, "lift"), config_);
   slow.sleep_s = 0.35;

@@ -180,7 +180,7 @@ TEST_F(ServerTest, AClientThatJoinsLateGetsTheWorldDescription) {
   const protocol::WorldDescriptionMsg& d = got.front();
   EXPECT_EQ(d.world, "franka_table");
   EXPECT_TRUE(d.lockstep);
-  EXPECT_EQ(d.command_timeout_s, 0.3);  // the fixture's --command-timeout-s
+  EXPECT_EQ(d.command_timeout_s, kCommandTimeout_s);  // the fixture's --command-timeout-s
   ASSERT_EQ(d.robots.size(), 1u);
   EXPECT_EQ(d.robots[0].robot, "panda");
   ASSERT_EQ(d.robots[0].joints.size(), 7u);
@@ -193,7 +193,7 @@ TEST_F(ServerTest, AClientThatJoinsLateGetsTheWorldDescription) {
 }
 
 TEST_F(ServerTest, RealTimeClockPacesToTheWallAndTheWatchdogHoldsASilentRobot) {
-  StartServer({"--clock", "realtime"});
+  StartServer({"--clock", "realtime"}, 0.3);
   client::EpisodeClient episode(*participant_, "franka_table");
   client::DdsRobot robot(*participant_, "franka_table", "panda");
   episode.Reset(6);

@@ -15,13 +15,24 @@ namespace sail::testing {
 
 class ServerProcessTest : public ::testing::Test {
  protected:
-  // Starts the server (franka_table unless `extra` names worlds) with a
-  // 0.3 s command timeout, and waits until it serves (a previous one of this
+  // The fixture's command timeout. A test client shares two cores with
+  // another test (an EGL render, a sanitizer build) and can stall for a few
+  // hundred milliseconds of wall time between two commands; 0.3 s held the
+  // robot of a healthy lockstep client under that load. Tests of the watchdog
+  // itself pass a shorter one.
+  static constexpr double kCommandTimeout_s = 1.5;
+
+  // Starts the server (franka_table unless `extra` names worlds) with
+  // `command_timeout_s`, and waits until it serves (a previous one of this
   // test is stopped first).
-  void StartServer(const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> argv = {
-        SAIL_EXECUTABLE,       "server", "--domain", std::to_string(domain_.domain_id),
-        "--command-timeout-s", "0.3"};
+  void StartServer(const std::vector<std::string>& extra = {},
+                   double command_timeout_s = kCommandTimeout_s) {
+    std::vector<std::string> argv = {SAIL_EXECUTABLE,
+                                     "server",
+                                     "--domain",
+                                     std::to_string(domain_.domain_id),
+                                     "--command-timeout-s",
+                                     std::to_string(command_timeout_s)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     server_.reset();  // a previous server of this test ends first
     server_ = std::make_unique<ChildProcess>(argv, log_);
