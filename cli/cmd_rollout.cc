@@ -36,8 +36,10 @@ struct RolloutOptions {
   std::string latency_file;
   bool measured_delay = false;
   bool realtime = false;
-  int action_steps = -1;  // < 0: the protocol's
-  std::string gain;       // empty: the method's
+  int action_steps = -1;                     // < 0: the protocol's
+  double max_tool_speed_m_s = -1;            // < 0: the method's
+  double max_tool_angular_speed_rad_s = -1;  // < 0: the method's
+  std::string gain;                          // empty: the method's
   bool trace = false;
   eval::Transport transport = eval::Transport::kProcess;
   DdsOptions dds;  // --transport dds
@@ -80,6 +82,9 @@ void RunRollout(const RolloutOptions& o) {
   const eval::EvalProtocol protocol = eval::LoadProtocol(o.protocol);
   opts.method = eval::MethodFor(protocol, o.guidance, task, o.method, o.speed);
   if (o.action_steps >= 0) opts.method.action_steps = o.action_steps;
+  if (o.max_tool_speed_m_s >= 0) opts.method.speed.max_tool_speed_m_s = o.max_tool_speed_m_s;
+  if (o.max_tool_angular_speed_rad_s >= 0)
+    opts.method.speed.max_tool_angular_speed_rad_s = o.max_tool_angular_speed_rad_s;
   opts.delay_actions = o.delay_actions >= 0 ? o.delay_actions : protocol.delay_actions;
   if (!o.gain.empty()) {
     opts.method.gains = controller::GainsSetting::Parse(o.gain);
@@ -120,7 +125,7 @@ void RunRollout(const RolloutOptions& o) {
       std::printf("\n");
     };
   ProgressBar bar("rollout " + task, o.seeds, std::max(1, o.seeds / 10));
-  int ok = 0, exhaustions = 0, stale_guided = 0;
+  int ok = 0, exhaustions = 0, stale_guided = 0, speed_bounded = 0;
   double time_ok = 0, infer = 0, guided = 0, speed = 0;
   for (int k = 0; k < o.seeds; ++k) {
     const client::PolicyRolloutResult r =
@@ -132,6 +137,7 @@ void RunRollout(const RolloutOptions& o) {
     speed += r.mean_speed_factor;
     exhaustions += r.schedule.exhaustions;
     stale_guided += r.stale_guided_inferences;
+    speed_bounded += r.speed_bounded_intervals;
     char status[96];
     std::snprintf(status, sizeof status, "success %d/%d", ok, k + 1);
     bar.Update(k + 1, status);
@@ -161,6 +167,10 @@ void RunRollout(const RolloutOptions& o) {
         "due, so their executed actions were unguided (a measured delay longer than guidance "
         "covers, or a chunk whose actions run faster than those of the plan it replaced)\n",
         stale_guided);
+  if (speed_bounded > 0)
+    std::printf("  %d intervals stretched to keep the tool within %.2f m/s and %.2f rad/s\n",
+                speed_bounded, opts.method.speed.max_tool_speed_m_s,
+                opts.method.speed.max_tool_angular_speed_rad_s);
   // Over DDS: the last episode's latency per stream, as both sides measured it.
   if (dds_episode) {
     PrintStreamHeader(stdout);
@@ -233,6 +243,13 @@ void RegisterRolloutCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   c->add_option("--action-steps", o->action_steps,
                 "actions executed per chunk (default: the protocol's, 8)");
+  c->add_option("--max-tool-speed", o->max_tool_speed_m_s,
+                "m/s: stretch the intervals of any chunk whose tool targets would move faster "
+                "(0: unbounded; default: the method's)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--max-tool-angular-speed", o->max_tool_angular_speed_rad_s,
+                "rad/s: the same for the tool's rotation (0: unbounded; default: the method's)")
+      ->check(CLI::NonNegativeNumber);
   c->add_option("--gain", o->gain,
                 "override the method's controller: teleop (low gain), high, sim, a stiffness Kp "
                 "or Kp:damping_ratio (e.g. 3000:0.5)");

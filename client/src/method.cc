@@ -28,6 +28,14 @@ MethodSpec Sail(double c_fast) {
   m.feed_forward = true;
   m.placement = ChunkPlacement::kLatencyAware;
   m.speed = {c_fast, 1.0, CriticalSource::kHead};
+  // Adaptive speed keeps the targets within half the arm's Cartesian
+  // limits (controller::OscLimits, the Franka Panda's), leaving the other
+  // half to the feedback that corrects the tracking error: at c 0.2 the
+  // demonstrations' motion would otherwise ask for more than the arm can
+  // give, the reached states lag the plan and guidance turns off.
+  const controller::OscLimits arm;
+  m.speed.max_tool_speed_m_s = 0.5 * arm.max_speed_m_s;
+  m.speed.max_tool_angular_speed_rad_s = 0.5 * arm.max_angular_speed_rad_s;
   m.guidance = {1.0, 0.02, 0.05, true};
   m.bound_interval = true;
   return m;
@@ -74,7 +82,7 @@ const MethodRow kMethods[] = {
        m.feed_forward = false;
        return m;
      }},
-    {"sail_no_as", "SAIL -AS: SAIL at a fixed speed (no adaptive speed)",
+    {"sail_no_as", "SAIL -AS: SAIL at a fixed speed (no adaptive speed, no tool speed bound)",
      [](double c) {
        MethodSpec m = Sail(c);
        m.speed = {c, c, CriticalSource::kNone};

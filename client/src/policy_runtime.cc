@@ -359,6 +359,13 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   f.intervals_s = IntervalsFor(speeds, kDemoPeriodS, delta_lb_s_);
   // The interval ending at action 0 takes action 0's speed (IntervalsFor's rule).
   f.first_interval_s = FirstInterval(IntervalFor(speeds[0], kDemoPeriodS, delta_lb_s_));
+  // No interval asks a target to outrun the arm's speed bounds.
+  if (m_.speed.max_tool_speed_m_s > 0 || m_.speed.max_tool_angular_speed_rad_s > 0) {
+    std::vector<Eigen::Isometry3d> start;
+    for (int i = 0; i < ep_->num_arms(); ++i) start.push_back(scheduler_.Target(i, now).pose);
+    result_.speed_bounded_intervals +=
+        BoundIntervalsByToolSpeed(m_.speed, f.actions, start, &f.intervals_s, &f.first_interval_s);
+  }
   // BID: remember the whole prediction and when each row falls.
   if (m_.bid.samples >= 2) {
     bid_plan_ = out.actions;

@@ -404,6 +404,55 @@ TEST(SpeedModulation, CriticalFlagsFromTheHeadOrGripperEvents) {
   EXPECT_THROW(ParseCriticalSource("sometimes"), Error);
 }
 
+TEST(SpeedModulation, IntervalsStretchWhereTheToolWouldOutrunItsSpeedBound) {
+  // 1 cm per action at c 0.2 of 50 ms: 1 m/s, twice the 0.5 m/s bound.
+  const Eigen::MatrixXd chunk = LineChunk(5, 0.0, 0.01);
+  Eigen::VectorXd c = Eigen::VectorXd::Constant(5, 0.2);
+  std::vector<double> d = IntervalsFor(c, kDelta, 0.0);
+  double first_s = 0.01;
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+  start.translation() = Eigen::Vector3d(-0.002, 0.0, 0.3);  // 2 mm behind action 0
+  SpeedConfig bound{0.2, 1.0, CriticalSource::kNone, 0.5, 0.0};
+  EXPECT_EQ(BoundIntervalsByToolSpeed(bound, chunk, {start}, &d, &first_s), 4);
+  for (double interval_s : d) EXPECT_NEAR(interval_s, 0.02, 1e-12);
+  EXPECT_NEAR(first_s, 0.01, 1e-12) << "2 mm in 10 ms is within the bound";
+  // Within the bound nothing changes; unbounded leaves every interval.
+  d = IntervalsFor(c, kDelta, 0.0);
+  bound.max_tool_speed_m_s = 2.0;
+  EXPECT_EQ(BoundIntervalsByToolSpeed(bound, chunk, {start}, &d, &first_s), 0);
+  EXPECT_NEAR(d[0], 0.01, 1e-12);
+  bound.max_tool_speed_m_s = 0.0;
+  EXPECT_EQ(BoundIntervalsByToolSpeed(bound, chunk, {start}, &d, &first_s), 0);
+  // A rotation of 0.1 rad per action under a 2 rad/s bound: 50 ms each.
+  Eigen::MatrixXd turning = chunk;
+  for (Eigen::Index j = 0; j < turning.rows(); ++j) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear() = Eigen::AngleAxisd(0.1 * static_cast<double>(j), Eigen::Vector3d::UnitZ()).matrix();
+    Eigen::Matrix<double, 1, policy::kActionDimsPerArm> row;
+    policy::PackAction(p, 0.08, row.data());
+    turning.row(j) = row;
+  }
+  bound.max_tool_angular_speed_rad_s = 2.0;
+  first_s = 0.0;  // commanded poses: no interval ends at action 0
+  EXPECT_EQ(BoundIntervalsByToolSpeed(bound, turning, {start}, &d, &first_s), 4);
+  EXPECT_NEAR(d[3], 0.05, 1e-9);
+  EXPECT_EQ(first_s, 0.0);
+  // Two arms: each interval as slow as the faster-moving arm needs.
+  Eigen::MatrixXd two(5, 2 * policy::kActionDimsPerArm);
+  two << LineChunk(5, 0.0, 0.001), LineChunk(5, 0.0, 0.02);
+  d = IntervalsFor(c, kDelta, 0.0);
+  bound = {0.2, 1.0, CriticalSource::kNone, 1.0, 0.0};
+  EXPECT_EQ(BoundIntervalsByToolSpeed(bound, two, {start, start}, &d, nullptr), 4);
+  EXPECT_NEAR(d[0], 0.02, 1e-12);
+  // Bad bounds and shapes are named.
+  bound.max_tool_speed_m_s = -1.0;
+  EXPECT_THROW(BoundIntervalsByToolSpeed(bound, chunk, {start}, &d, nullptr), Error);
+  bound.max_tool_speed_m_s = 1.0;
+  EXPECT_THROW(BoundIntervalsByToolSpeed(bound, chunk, {start, start}, &d, nullptr), Error);
+  d.pop_back();
+  EXPECT_THROW(BoundIntervalsByToolSpeed(bound, chunk, {start}, &d, nullptr), Error);
+}
+
 TEST(Methods, NamesSelectThePapersSettings) {
   const MethodSpec dp = MethodByName("dp");
   EXPECT_EQ(dp.speed.c_fast, 1.0);
@@ -418,6 +467,13 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_TRUE(sail.bound_interval);
   EXPECT_EQ(sail.guidance.weight, 1.0);
   EXPECT_EQ(sail.speed.c_fast, 0.3);
+  // Adaptive speed keeps the tool within half the arm's Cartesian limits;
+  // the fixed-speed ablation and the baselines do not bound it.
+  EXPECT_EQ(sail.speed.max_tool_speed_m_s, 0.85);
+  EXPECT_EQ(sail.speed.max_tool_angular_speed_rad_s, 1.25);
+  EXPECT_EQ(MethodByName("sail_no_as", 0.3).speed.max_tool_speed_m_s, 0.0);
+  EXPECT_EQ(MethodByName("sail_no_c", 0.3).speed.max_tool_speed_m_s, 0.85);
+  EXPECT_EQ(fast.speed.max_tool_speed_m_s, 0.0);
   EXPECT_EQ(sail.speed.c_slow, 1.0);
   EXPECT_EQ(MethodByName("sail_no_hg").gains.preset, controller::GainsSetting::Preset::kTeleop);
   EXPECT_EQ(MethodByName("sail_no_as").speed.source, CriticalSource::kNone);

@@ -100,6 +100,9 @@ struct PolicyRolloutResult {
   // faster than those of the plan it replaces (its critical head disagrees
   // about the actions executed during the delay: times count from t_obs).
   int stale_guided_inferences = 0;
+  // Intervals stretched so the target keeps to the tool speed bounds
+  // (SpeedConfig::max_tool_speed_m_s, BoundIntervalsByToolSpeed).
+  int speed_bounded_intervals = 0;
   double mean_inference_s = 0.0;   // wall clock per Predict
   double mean_speed_factor = 1.0;  // time-average of the executed c_t
   double max_tracking_error_m = 0.0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace sail::client {
 
@@ -25,6 +26,14 @@ struct SpeedConfig {
   double c_fast = 1.0;
   double c_slow = 1.0;
   CriticalSource source = CriticalSource::kNone;
+  // The fastest a scheduled tool target may move between two consecutive
+  // actions, m/s and rad/s (0: unbounded). A speed factor that would ask
+  // for more stretches that interval (BoundIntervalsByToolSpeed): the arm
+  // cannot follow a target faster than its own Cartesian limits
+  // (controller::OscLimits), and a policy fed states that lag its plan sees
+  // what it was never shown.
+  double max_tool_speed_m_s = 0.0;
+  double max_tool_angular_speed_rad_s = 0.0;
 };
 
 // Per-action flags for a chunk (n rows, num_arms * 10 values) and its critical
@@ -37,5 +46,17 @@ std::vector<bool> CriticalFlags(CriticalSource source, const Eigen::MatrixXd& ac
 
 // c_j for each action from its flag.
 Eigen::VectorXd SpeedFactors(const SpeedConfig& config, const std::vector<bool>& flags);
+
+// Stretches the intervals of a chunk (n rows, num_arms * 10 values, tool
+// poses in the world frame) so that no arm's target moves faster than
+// config's bounds: intervals_s[j] (action j to j + 1, n - 1 of them) to at
+// least the distance and the rotation between the two actions over the
+// bounds, and *first_interval_s, when > 0 (reached poses: the interval that
+// ends at action 0), to at least the motion from `start_poses` (each arm's
+// target at the observation) to action 0. Unbounded (0) bounds leave them
+// as they are. Returns how many intervals were stretched.
+int BoundIntervalsByToolSpeed(const SpeedConfig& config, const Eigen::MatrixXd& actions,
+                              const std::vector<Eigen::Isometry3d>& start_poses,
+                              std::vector<double>* intervals_s, double* first_interval_s);
 
 }  // namespace sail::client
