@@ -8,6 +8,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -22,6 +23,7 @@
 #include "sail/eval/remote.h"
 #include "sail/eval/report.h"
 #include "sail/eval/runner.h"
+#include "sail/eval/slurm.h"
 #include "sail/protocol/dds.h"
 
 namespace sail::cli {
@@ -36,6 +38,11 @@ struct EvalOptions {
   eval::EvalConfig config;
   double delay_ms = 100.0;
   bool video = true;
+  // --slurm: the episodes go out as a Slurm job array (sail/eval/slurm.h).
+  bool slurm = false;
+  eval::SlurmOptions slurm_options;
+  std::string slurm_shard;  // --slurm-shard: run one array task of this job folder
+  int slurm_task = -1;      // its index (default: $SLURM_ARRAY_TASK_ID)
 };
 
 void WriteFile(const std::string& path, const std::string& text) {
@@ -79,6 +86,34 @@ eval::EvalConfig ConfigOf(const EvalOptions& o) {
 EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
   const eval::EvalConfig c = ConfigOf(o);
   std::filesystem::create_directories(o.out);
+  // On Slurm: the episodes without a record run as a job array; once every
+  // one is recorded, the tables, videos and report are made as below.
+  if (o.slurm) {
+    const eval::SlurmOptions& so = o.slurm_options;
+    const eval::SlurmJob job = eval::SubmitToSlurm(c, so, [](const std::string& line) {
+      std::fprintf(stderr, "sail eval --slurm: %s\n", line.c_str());
+    });
+    if (so.dry_run) {
+      if (job.complete)
+        std::printf("every episode has a record: nothing to submit\n");
+      else
+        std::printf("%d episodes in %d array tasks; the batch script (%s/eval.sbatch):\n\n%s\n%s\n",
+                    job.episodes, job.array_tasks, job.dir.c_str(), job.script.c_str(),
+                    Join(job.sbatch, " ").c_str());
+      return {};
+    }
+    if (!job.complete) {
+      SAIL_THROW_UNLESS(!so.wait, "eval --slurm: job array "
+                                      << job.job_id << " ended with episodes still unrecorded ("
+                                      << Join(job.failed, "; ")
+                                      << "); rerun the same command to submit the rest");
+      std::printf(
+          "job array %s submitted (%d episodes); rerun the same command once it has ended "
+          "(squeue -j %s) to merge its records and write the tables\n",
+          job.job_id.c_str(), job.episodes, job.job_id.c_str());
+      return {};
+    }
+  }
 
   const int total = static_cast<int>(c.tasks.size() * c.methods.size()) * c.scenarios * c.trials;
   ProgressBar bar("eval", total, std::max(1, total / 20));
@@ -309,6 +344,73 @@ void RegisterWorkerCommand(CLI::App& app) {
   });
 }
 
+// --slurm-shard: one array task of a submitted job array.
+void RunShard(const EvalOptions& o) {
+  int task = o.slurm_task;
+  if (task < 0) {
+    const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+    SAIL_THROW_UNLESS(id && *id,
+                      "--slurm-shard runs inside a Slurm array task "
+                      "($SLURM_ARRAY_TASK_ID unset); give --slurm-task to run one by "
+                      "hand");
+    task = std::atoi(id);
+  }
+  const std::vector<eval::EpisodeRecord> records =
+      eval::RunSlurmShard(o.slurm_shard, task, [](const eval::EvalProgress& p) {
+        if (p.last)
+          std::printf("%d/%d %s %s scenario %d trial %d: %s in %.2f s\n", p.done, p.total,
+                      p.last->task.c_str(), p.last->method.c_str(), p.last->scenario, p.last->trial,
+                      p.last->success ? "success" : "failure", p.last->time_s);
+        else if (p.to_film == 0)
+          std::printf("array task: %d episodes, %d of them recorded before\n", p.total, p.done);
+        std::fflush(stdout);
+      });
+  std::printf("array task %d: %zu episodes recorded\n", task, records.size());
+}
+
+void AddSlurmOptions(CLI::App* c, EvalOptions* o) {
+  c->add_flag("--slurm", o->slurm,
+              "run the episodes without a record as a Slurm job array (sbatch --array): each "
+              "array task runs a shard of them on its own server/client pairs into a shard file; "
+              "waits for the array, merges the shards into results.jsonl and writes the same "
+              "tables, videos and report as a local run (docs/evaluation.md). Rerun to submit "
+              "what a cancelled or failed task left");
+  c->add_option("--slurm-partition", o->slurm_options.partition, "sbatch --partition");
+  c->add_option("--slurm-time", o->slurm_options.time_limit,
+                "sbatch --time of each array task (e.g. 2:00:00)");
+  c->add_option("--slurm-cpus-per-task", o->slurm_options.cpus_per_task,
+                "sbatch --cpus-per-task; each array task runs as many server/client pairs")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  c->add_option("--slurm-array-tasks", o->slurm_options.array_tasks,
+                "array tasks to split the episodes into (0: one per episode, at most 64)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--slurm-concurrency", o->slurm_options.max_concurrent,
+                "at most this many array tasks at once (the array's %N; 0: Slurm decides)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--sbatch-arg", o->slurm_options.sbatch_args,
+                "an extra sbatch argument, passed as it is (repeatable; e.g. "
+                "--sbatch-arg=--qos=long)")
+      ->allow_extra_args(false);
+  c->add_option("--slurm-sail", o->slurm_options.sail_executable,
+                "the sail executable array tasks run (default: this one; it, the checkpoints "
+                "and --out must be at the same paths on every node)");
+  c->add_flag("--slurm-dry-run", o->slurm_options.dry_run,
+              "print the batch script and the sbatch command, submit nothing");
+  c->add_flag("!--slurm-no-wait", o->slurm_options.wait,
+              "return once the array is submitted; rerun the same command after it ends to "
+              "merge and write the tables");
+  c->add_option("--slurm-shard", o->slurm_shard,
+                "(what the batch script runs) one array task of a submitted job folder "
+                "<out>/slurm/job_<n>: its shard of the episodes into shard_<k>.jsonl")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--slurm-task", o->slurm_task,
+                "with --slurm-shard: the array task index (default: $SLURM_ARRAY_TASK_ID)")
+      ->check(CLI::NonNegativeNumber);
+}
+
 }  // namespace
 
 void RegisterEvalCommands(CLI::App& app) {
@@ -336,8 +438,13 @@ void RegisterEvalCommands(CLI::App& app) {
                 "TPR against the delay per task and a report.md linking them (instead of "
                 "--delay-ms)");
   AddCommonOptions(c, e.get());
+  AddSlurmOptions(c, e.get());
   c->callback([e] {
+    if (!e->slurm_shard.empty()) return RunShard(*e);
     const bool teb_sweep = e->teb_pos_m.find(',') != std::string::npos;
+    SAIL_THROW_UNLESS(!e->slurm || (e->speeds.empty() && e->delays_ms.empty() && !teb_sweep),
+                      "--slurm runs one evaluation: submit each value of a sweep with its own "
+                      "--out");
     SAIL_THROW_UNLESS(!e->speeds.empty() + !e->delays_ms.empty() + teb_sweep <= 1,
                       "--speeds, --delays-ms and a --teb-pos-m list sweep one setting at a time");
     e->config.protocol = eval::LoadProtocol(e->protocol);

@@ -27,6 +27,9 @@ packages=(
   # keys for a secured evaluation channel (scripts/make-eval-keys.sh), and
   # SHA-256 digests of checkpoint weights
   openssl libssl-dev
+  # Slurm, for `sail eval --slurm` and its test against a one-node cluster
+  # (scripts/slurm/local-cluster.sh)
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -24,6 +24,7 @@
 #include "sail/common/child_process.h"
 #include "sail/common/data_paths.h"
 #include "sail/eval/remote.h"
+#include "sail/eval/slurm.h"
 #include "sail/protocol/dds.h"
 #include "sail/rollout/demos.h"
 #include "sail/server/image_io.h"
@@ -323,6 +324,8 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   if (film) film->WriteStrip();
 }
 
+}  // namespace
+
 // Records of another setting in the results file are refused before
 // anything is touched. Returns the settings to write: the recorded ones
 // with this run's further checkpoints.
@@ -353,8 +356,6 @@ void WriteSettings(const EvalConfig& c, const nlohmann::json& settings) {
   }
   std::filesystem::rename(tmp, path);
 }
-
-}  // namespace
 
 void CheckEvaluation(const EvalConfig& c) {
   for (const std::string& task : c.tasks)
@@ -397,16 +398,19 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
   for (const auto& r : all) done.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial));
   std::vector<Job> pending;
   EvalProgress p;
-  for (const std::string& task : c.tasks)
-    for (const std::string& method : c.methods)
-      for (int s = 0; s < c.scenarios; ++s)
-        for (int t = 0; t < c.trials; ++t) {
-          ++p.total;
-          if (done.count(detail::JobKey(task, method, s, t)))
-            ++p.done;
-          else
-            pending.push_back({task, method, s, t});
-        }
+  for (const EpisodeId& e : c.episodes.empty() ? GridEpisodes(c) : c.episodes) {
+    SAIL_THROW_UNLESS(
+        std::find(c.tasks.begin(), c.tasks.end(), e.task) != c.tasks.end() &&
+            std::find(c.methods.begin(), c.methods.end(), e.method) != c.methods.end() &&
+            e.scenario >= 0 && e.scenario < c.scenarios && e.trial >= 0 && e.trial < c.trials,
+        "eval: episode " << e.task << " / " << e.method << " scenario " << e.scenario << " trial "
+                         << e.trial << " is not in the configured grid");
+    ++p.total;
+    if (done.count(detail::JobKey(e.task, e.method, e.scenario, e.trial)))
+      ++p.done;
+    else
+      pending.push_back({e.task, e.method, e.scenario, e.trial});
+  }
   if (progress) progress(p);
   std::ofstream out(c.results_path, std::ios::app);
   SAIL_THROW_UNLESS(out, "eval: cannot write " << c.results_path);
@@ -457,12 +461,17 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
     }
   }
 
-  // Only the configured grid, in a stable order.
+  // Only the configured grid (or episodes), in a stable order.
+  std::set<std::string> configured;
+  for (const EpisodeId& e : c.episodes)
+    configured.insert(detail::JobKey(e.task, e.method, e.scenario, e.trial));
   std::vector<EpisodeRecord> grid;
   for (const auto& r : all)
     if (std::find(c.tasks.begin(), c.tasks.end(), r.task) != c.tasks.end() &&
         std::find(c.methods.begin(), c.methods.end(), r.method) != c.methods.end() &&
-        r.scenario < c.scenarios && r.trial < c.trials)
+        r.scenario < c.scenarios && r.trial < c.trials &&
+        (configured.empty() ||
+         configured.count(detail::JobKey(r.task, r.method, r.scenario, r.trial))))
       grid.push_back(r);
   std::sort(grid.begin(), grid.end(), [](const EpisodeRecord& a, const EpisodeRecord& b) {
     return std::tie(a.task, a.method, a.scenario, a.trial) <

@@ -33,6 +33,13 @@ add_test(NAME integration_remote_worker_netns
 set_tests_properties(integration_remote_worker_netns PROPERTIES
   LABELS "integration;netns" SKIP_RETURN_CODE 77 TIMEOUT 900)
 
+# `sail eval --slurm` against a one-node Slurm cluster started from Debian's
+# packages (skipped only where its daemons cannot start).
+add_test(NAME integration_slurm_eval
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_eval_test.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_slurm_eval PROPERTIES
+  LABELS "integration;slurm" SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # DDS Security on the robot command path: the server and a would-be
 # commander with various keys as processes of their own.
 add_executable(sail_robot_command_peer robot_command_peer.cc)

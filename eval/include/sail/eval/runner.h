@@ -27,6 +27,15 @@
 
 namespace sail::eval {
 
+// One episode of an evaluation's grid.
+struct EpisodeId {
+  std::string task, method;
+  int scenario = 0, trial = 0;  // scenario k has world seed first_seed + k
+  bool operator==(const EpisodeId& o) const {
+    return task == o.task && method == o.method && scenario == o.scenario && trial == o.trial;
+  }
+};
+
 // How a worker reaches its world: kDds, a lockstep `sail server` child and
 // the client over DDS; kProcess, the world stepped in the worker's thread.
 enum class Transport { kDds, kProcess };
@@ -36,6 +45,9 @@ struct EvalConfig {
   std::vector<std::string> methods{"dp_fast", "sail"};
   int scenarios = 5;  // world seeds first_seed, first_seed + 1, ...
   int trials = 1;     // policy-noise seeds per scenario
+  // Empty: every episode of the grid above; else only these of it (a Slurm
+  // array task's shard, sail/eval/slurm.h).
+  std::vector<EpisodeId> episodes;
   uint64_t first_seed = 1000;
   double speed = 0.5;    // c of dp_fast, c_fast of SAIL (a protocol may set it per task)
   double delay_s = 0.1;  // modelled sensing-to-action delay (sim time; unused when the
@@ -103,6 +115,13 @@ std::string SettingsPathFor(const std::string& results_path);
 // methods or tasks). Returns `recorded` with `now`'s further checkpoints.
 nlohmann::json MergeResultSettings(const nlohmann::json& recorded, const nlohmann::json& now,
                                    const std::string& path);
+
+// The settings to record beside config.results_path before an episode
+// runs: `now` (ResultSettings), merged with those already recorded there
+// (MergeResultSettings, which throws when they differ). WriteSettings
+// writes them to SettingsPathFor(config.results_path).
+nlohmann::json CheckedSettings(const EvalConfig& config, const nlohmann::json& now);
+void WriteSettings(const EvalConfig& config, const nlohmann::json& settings);
 
 // Refuses an evaluation that cannot run as configured, before any episode:
 // unknown methods, tasks the protocol requires but lacks, missing

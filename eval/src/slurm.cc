@@ -1,0 +1,392 @@
+#include "sail/eval/slurm.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "sail/common/check.h"
+#include "sail/common/child_process.h"
+#include "sail/common/strings.h"
+#include "worker.h"
+
+namespace sail::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Slurm's client commands come from PATH (or /usr/bin, where Debian's
+// slurm-client puts them).
+std::string FindSlurmCommand(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(std::string(path ? path : "") + ":/usr/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const fs::path candidate = fs::path(dir) / name;
+    if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  SAIL_THROW("eval --slurm: '" << name
+                               << "' is not on PATH; Slurm's client commands are needed "
+                                  "(Debian: apt-get install slurm-client, and a cluster to "
+                                  "submit to; scripts/slurm/local-cluster.sh starts one here)");
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs a Slurm command with its output in `log_path`; waits up to timeout_s.
+CommandResult RunCommand(const std::vector<std::string>& argv, const std::string& log_path,
+                         double timeout_s) {
+  ChildProcess p(argv, log_path);
+  SAIL_THROW_UNLESS(p.started(), "eval --slurm: cannot run " << argv.front());
+  SAIL_THROW_UNLESS(p.Wait(timeout_s), "eval --slurm: '" << Join(argv, " ") << "' still runs after "
+                                                         << timeout_s << " s (is slurmctld up?)");
+  return {p.exit_code(), p.log()};
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    SAIL_THROW_UNLESS(out.good(), "eval --slurm: cannot write " << tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string HostName() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) return "localhost";
+  return host;
+}
+
+fs::path SlurmDir(const EvalConfig& c) { return fs::path(c.results_path).parent_path() / "slurm"; }
+
+// The job folders under <out>/slurm/, in the order they were made.
+std::vector<fs::path> JobDirs(const EvalConfig& c) {
+  std::vector<std::pair<int, fs::path>> dirs;
+  if (!fs::is_directory(SlurmDir(c))) return {};
+  for (const auto& entry : fs::directory_iterator(SlurmDir(c))) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory() || name.rfind("job_", 0) != 0) continue;
+    try {
+      dirs.emplace_back(std::stoi(name.substr(4)), entry.path());
+    } catch (const std::exception&) {
+    }
+  }
+  std::sort(dirs.begin(), dirs.end());
+  std::vector<fs::path> out;
+  for (auto& [n, dir] : dirs) out.push_back(dir);
+  return out;
+}
+
+// Whether Slurm still has job `id` queued or running.
+bool JobActive(const std::string& id, const fs::path& log_dir) {
+  const CommandResult r = RunCommand({FindSlurmCommand("squeue"), "-h", "-j", id, "-o", "%i"},
+                                     (log_dir / "squeue.log").string(), 60.0);
+  // squeue fails for a job it no longer knows: that one ended long ago.
+  return r.exit_code == 0 && r.output.find_first_not_of(" \n") != std::string::npos;
+}
+
+std::string Key(const EpisodeId& e) {
+  return detail::JobKey(e.task, e.method, e.scenario, e.trial);
+}
+
+// The keys of the records in `path`, after cutting off an interrupted last
+// line (so appended records start on a line of their own).
+std::set<std::string> RecordedKeys(const std::string& path) {
+  std::set<std::string> keys;
+  if (!fs::exists(path)) return keys;
+  const std::string text = ReadText(path);
+  const size_t end = text.rfind('\n');
+  const size_t complete = end == std::string::npos ? 0 : end + 1;
+  if (complete < text.size()) fs::resize_file(path, complete);
+  for (const EpisodeRecord& r : LoadResults(path))
+    keys.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial));
+  return keys;
+}
+
+nlohmann::json EpisodesToJson(const std::vector<EpisodeId>& episodes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const EpisodeId& e : episodes) out.push_back({e.task, e.method, e.scenario, e.trial});
+  return out;
+}
+
+std::vector<EpisodeId> EpisodesFromJson(const nlohmann::json& j) {
+  std::vector<EpisodeId> out;
+  for (const auto& e : j)
+    out.push_back({e.at(0).get<std::string>(), e.at(1).get<std::string>(), e.at(2).get<int>(),
+                   e.at(3).get<int>()});
+  return out;
+}
+
+}  // namespace
+
+std::vector<EpisodeId> GridEpisodes(const EvalConfig& c) {
+  std::vector<EpisodeId> out;
+  for (const std::string& task : c.tasks)
+    for (const std::string& method : c.methods)
+      for (int s = 0; s < c.scenarios; ++s)
+        for (int t = 0; t < c.trials; ++t) out.push_back({task, method, s, t});
+  return out;
+}
+
+std::vector<EpisodeId> ShardOf(const std::vector<EpisodeId>& episodes, int k, int n) {
+  SAIL_THROW_UNLESS(n >= 1 && k >= 0 && k < n,
+                    "slurm: array task " << k << " of " << n << " (needs 0 <= task < tasks)");
+  std::vector<EpisodeId> out;
+  for (size_t i = static_cast<size_t>(k); i < episodes.size(); i += static_cast<size_t>(n))
+    out.push_back(episodes[i]);
+  return out;
+}
+
+nlohmann::json EvalConfigToJson(const EvalConfig& c) {
+  return {{"tasks", c.tasks},
+          {"methods", c.methods},
+          {"scenarios", c.scenarios},
+          {"trials", c.trials},
+          {"first_seed", c.first_seed},
+          {"speed", c.speed},
+          {"delay_s", c.delay_s},
+          {"protocol", ToJson(c.protocol, c.guidance)},
+          {"policies_dir", fs::absolute(c.policies_dir).string()},
+          {"results_path", fs::absolute(c.results_path).string()},
+          {"demo_length_samples", c.demo_length_samples},
+          {"transport", EnumName(c.transport)},
+          {"connect_timeout_s", c.connect_timeout_s}};
+}
+
+EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
+  EvalConfig c;
+  try {
+    c.tasks = j.at("tasks").get<std::vector<std::string>>();
+    c.methods = j.at("methods").get<std::vector<std::string>>();
+    c.scenarios = j.at("scenarios");
+    c.trials = j.at("trials");
+    c.first_seed = j.at("first_seed");
+    c.speed = j.at("speed");
+    c.delay_s = j.at("delay_s");
+    c.protocol = ProtocolFromJson(j.at("protocol"), &c.guidance);
+    c.policies_dir = j.at("policies_dir");
+    c.results_path = j.at("results_path");
+    c.demo_length_samples = j.at("demo_length_samples");
+    c.transport = ParseEnum<Transport>(j.at("transport").get<std::string>());
+    c.connect_timeout_s = j.at("connect_timeout_s");
+  } catch (const nlohmann::json::exception& e) {
+    SAIL_THROW("slurm: not an evaluation configuration (" << e.what() << ")");
+  }
+  return c;
+}
+
+std::string BatchScript(const std::string& job_dir, int array_tasks, const SlurmOptions& o,
+                        const std::string& sail) {
+  SAIL_THROW_UNLESS(array_tasks >= 1, "slurm: a job array needs at least one task");
+  SAIL_THROW_UNLESS(o.cpus_per_task >= 1 && o.cpus_per_task <= 16,
+                    "--slurm-cpus-per-task must be in [1, 16] (each CPU one server/client "
+                    "pair), got "
+                        << o.cpus_per_task);
+  SAIL_THROW_UNLESS(o.max_concurrent >= 0, "--slurm-concurrency must be >= 0");
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "# sail eval --slurm: array task k runs shard k of the episodes listed in\n"
+    << "# " << job_dir << "/config.json into shard_<k>.jsonl there.\n"
+    << "#SBATCH --job-name=sail-eval\n"
+    << "#SBATCH --array=0-" << array_tasks - 1;
+  if (o.max_concurrent > 0) s << "%" << o.max_concurrent;
+  s << "\n#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --output=" << job_dir << "/logs/task_%a.out\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  if (!o.time_limit.empty()) s << "#SBATCH --time=" << o.time_limit << "\n";
+  s << "set -euo pipefail\n"
+    << "export OPENBLAS_NUM_THREADS=1\n"
+    << "exec '" << sail << "' eval --slurm-shard '" << job_dir << "'\n";
+  return s.str();
+}
+
+int MergeShards(const EvalConfig& c) {
+  std::set<std::string> done = RecordedKeys(c.results_path);
+  int added = 0;
+  std::ofstream out;
+  for (const fs::path& dir : JobDirs(c)) {
+    std::vector<fs::path> shards;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("shard_", 0) == 0 && entry.path().extension() == ".jsonl")
+        shards.push_back(entry.path());
+    }
+    std::sort(shards.begin(), shards.end());
+    for (const fs::path& shard : shards)
+      for (const EpisodeRecord& r : LoadResults(shard.string())) {
+        if (!done.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial)).second) continue;
+        if (!out.is_open()) {
+          out.open(c.results_path, std::ios::app);
+          SAIL_THROW_UNLESS(out, "eval --slurm: cannot write " << c.results_path);
+        }
+        out << ToJsonLine(r) << "\n";
+        ++added;
+      }
+  }
+  out.flush();
+  SAIL_THROW_UNLESS(!out.is_open() || out.good(), "eval --slurm: cannot write " << c.results_path);
+  return added;
+}
+
+SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
+                       const std::function<void(const std::string&)>& log) {
+  SAIL_THROW_UNLESS(!c.remote,
+                    "--slurm and --remote are two ways to spread an evaluation: "
+                    "choose one");
+  SAIL_THROW_UNLESS(o.array_tasks >= 0, "--slurm-array-tasks must be >= 0 (0: one per episode)");
+  const fs::path slurm_dir = SlurmDir(c);
+  fs::create_directories(slurm_dir);
+  // An earlier array of this evaluation still at work would run the same
+  // episodes twice.
+  if (!o.dry_run)
+    for (const fs::path& dir : JobDirs(c)) {
+      const std::string id = ReadText(dir / "job_id");
+      if (!id.empty() && JobActive(id, dir))
+        SAIL_THROW("eval --slurm: job array " << id << " (" << dir.string()
+                                              << ") of this evaluation is still queued or "
+                                                 "running: wait for it (squeue -j "
+                                              << id << ") or cancel it (scancel " << id
+                                              << "), then rerun");
+    }
+  const int merged = MergeShards(c);
+  if (merged > 0) log("merged " + std::to_string(merged) + " records of earlier array tasks");
+  CheckEvaluation(c);
+  const nlohmann::json settings = CheckedSettings(c, ResultSettings(c));
+  if (!o.dry_run) WriteSettings(c, settings);
+
+  SlurmJob job;
+  const std::set<std::string> done = RecordedKeys(c.results_path);
+  std::vector<EpisodeId> pending;
+  for (const EpisodeId& e : c.episodes.empty() ? GridEpisodes(c) : c.episodes)
+    if (!done.count(Key(e))) pending.push_back(e);
+  job.episodes = static_cast<int>(pending.size());
+  if (pending.empty()) {
+    job.complete = true;
+    return job;
+  }
+  job.array_tasks = std::min<int>(o.array_tasks > 0 ? o.array_tasks : 64, job.episodes);
+
+  // A new folder per submission.
+  const std::vector<fs::path> earlier = JobDirs(c);
+  int n = 1;
+  if (!earlier.empty()) n = std::stoi(earlier.back().filename().string().substr(4)) + 1;
+  job.dir = fs::absolute(slurm_dir / ("job_" + std::to_string(n))).string();
+  const std::string sail = o.sail_executable.empty() ? SelfExecutable() : o.sail_executable;
+  job.script = BatchScript(job.dir, job.array_tasks, o, fs::absolute(sail).string());
+  job.sbatch = {FindSlurmCommand("sbatch"), "--parsable"};
+  if (o.wait) job.sbatch.push_back("--wait");
+  job.sbatch.insert(job.sbatch.end(), o.sbatch_args.begin(), o.sbatch_args.end());
+  job.sbatch.push_back(job.dir + "/eval.sbatch");
+  if (o.dry_run) return job;
+
+  fs::create_directories(fs::path(job.dir) / "logs");
+  nlohmann::json config = {{"eval", EvalConfigToJson(c)},
+                           {"array_tasks", job.array_tasks},
+                           {"cpus_per_task", o.cpus_per_task},
+                           {"episodes", EpisodesToJson(pending)}};
+  WriteText(fs::path(job.dir) / "config.json", config.dump(1) + "\n");
+  WriteText(fs::path(job.dir) / "eval.sbatch", job.script);
+
+  // sbatch --parsable prints the job id at once; with --wait it returns
+  // when every array task has ended.
+  const std::string sbatch_log = job.dir + "/logs/sbatch.out";
+  ChildProcess sbatch(job.sbatch, sbatch_log);
+  SAIL_THROW_UNLESS(sbatch.started(), "eval --slurm: cannot run " << job.sbatch.front());
+  const auto started = std::chrono::steady_clock::now();
+  while (job.job_id.empty()) {
+    const std::string text = sbatch.log();
+    const size_t end = text.find('\n');
+    if (end != std::string::npos) {
+      const std::string first = text.substr(0, end);
+      if (!first.empty() && first.find_first_not_of("0123456789;") == std::string::npos)
+        job.job_id = first.substr(0, first.find(';'));
+    }
+    if (!job.job_id.empty()) break;
+    if (!sbatch.running() || std::chrono::steady_clock::now() - started > std::chrono::minutes(2))
+      SAIL_THROW("eval --slurm: sbatch did not submit the job array (" << Join(job.sbatch, " ")
+                                                                       << "): " << sbatch.log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  WriteText(fs::path(job.dir) / "job_id", job.job_id);
+  log("submitted job array " + job.job_id + ": " + std::to_string(job.episodes) + " episodes in " +
+      std::to_string(job.array_tasks) + " array tasks (" + job.dir + ")");
+  if (!o.wait) return job;
+
+  sbatch.Wait(1e9);
+  if (sbatch.exit_code() != 0)
+    job.failed.push_back("sbatch --wait ended with exit code " +
+                         std::to_string(sbatch.exit_code()) + " (an array task failed; see " +
+                         job.dir + "/logs/task_<k>.out)");
+  const int added = MergeShards(c);
+  log("merged " + std::to_string(added) + " records of job array " + job.job_id);
+  const std::set<std::string> now_done = RecordedKeys(c.results_path);
+  job.complete = true;
+  for (const EpisodeId& e : pending) job.complete = job.complete && now_done.count(Key(e)) > 0;
+  return job;
+}
+
+std::vector<EpisodeRecord> RunSlurmShard(const std::string& job_dir, int k,
+                                         const std::function<void(const EvalProgress&)>& progress) {
+  const fs::path dir = fs::absolute(job_dir);
+  nlohmann::json job;
+  try {
+    job = nlohmann::json::parse(ReadText(dir / "config.json"));
+  } catch (const nlohmann::json::exception& e) {
+    SAIL_THROW("slurm: " << (dir / "config.json").string() << ": not a job configuration ("
+                         << e.what() << ")");
+  }
+  EvalConfig c;
+  int n = 0, cpus = 1;
+  std::vector<EpisodeId> episodes;
+  try {
+    c = EvalConfigFromJson(job.at("eval"));
+    n = job.at("array_tasks").get<int>();
+    cpus = job.at("cpus_per_task").get<int>();
+    episodes = EpisodesFromJson(job.at("episodes"));
+  } catch (const nlohmann::json::exception& e) {
+    SAIL_THROW("slurm: " << (dir / "config.json").string() << ": not a job configuration ("
+                         << e.what() << ")");
+  }
+  const std::string settings_path = SettingsPathFor(c.results_path);
+  c.episodes = ShardOf(episodes, k, n);
+  c.workers = std::max(1, std::min(cpus, static_cast<int>(c.episodes.size())));
+  c.results_path = (dir / ("shard_" + std::to_string(k) + ".jsonl")).string();
+  c.log_dir = (dir / "logs").string();
+  // The checkpoints here must be the ones the evaluation recorded.
+  nlohmann::json recorded;
+  try {
+    recorded = nlohmann::json::parse(ReadText(settings_path));
+  } catch (const nlohmann::json::exception& e) {
+    SAIL_THROW("slurm array task " << k << ": " << settings_path
+                                   << ": not the evaluation's settings file (" << e.what() << ")");
+  }
+  try {
+    MergeResultSettings(recorded, ResultSettings(c), settings_path);
+  } catch (const Error& e) {
+    SAIL_THROW("slurm array task " << k << " on " << HostName()
+                                   << " refuses to run, its checkpoints or settings are not the "
+                                      "evaluation's: "
+                                   << e.what());
+  }
+  if (c.episodes.empty()) return {};
+  return RunEvaluation(c, progress);
+}
+
+}  // namespace sail::eval
