@@ -1,7 +1,10 @@
 // `sail train`: a diffusion policy from a demonstration dataset, with a
 // progress bar, resumable checkpoints and a learning curve (losses, and the
 // success of rollouts of the checkpoint every --rollout-every steps).
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -16,6 +19,15 @@
 
 namespace sail::cli {
 namespace {
+
+// SIGTERM (a preempted or cancelled Slurm job) and SIGINT end a training
+// after its current step with the state saved.
+std::atomic<bool> g_stop_training{false};
+std::atomic<int> g_stop_signal{0};
+void StopTraining(int sig) {
+  g_stop_signal = sig;
+  g_stop_training = true;
+}
 
 struct TrainOptions {
   std::string dataset, config, out;
@@ -95,6 +107,8 @@ void RunTrain(const TrainOptions& o) {
                 o.rollout_every, o.rollout_episodes, method.c_str(), o.rollout_speed,
                 o.rollout_delay_ms, static_cast<unsigned long long>(o.rollout_seed));
   }
+  std::signal(SIGTERM, StopTraining);
+  std::signal(SIGINT, StopTraining);
   ProgressBar bar("train", config.train_steps, std::max(1, config.train_steps / 50));
   const policy::TrainResult r = policy::TrainPolicy(
       data, config, o.out, o.resume,
@@ -114,8 +128,15 @@ void RunTrain(const TrainOptions& o) {
                         p.success);
         bar.Update(p.step, status);
       },
-      o.init, evaluation);
+      o.init, evaluation, &g_stop_training);
   bar.Finish();
+  if (r.stopped) {
+    std::printf(
+        "train: stopped by signal %d after step %d, state saved in %s (--resume continues)\n",
+        g_stop_signal.load(), r.steps, r.checkpoint_dir.c_str());
+    std::fflush(stdout);
+    std::exit(128 + g_stop_signal.load());
+  }
   if (r.best_success >= 0)
     std::printf("train: best rollouts %.2f at step %d -> %s/best\n", r.best_success, r.best_step,
                 r.checkpoint_dir.c_str());

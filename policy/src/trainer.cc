@@ -393,13 +393,20 @@ class TrainingRun {
     WriteCurve();
   }
 
+  // The run ends after `done` steps instead of config.train_steps.
+  void StoppedAt(int done) {
+    end_ = done;
+    result_.stopped = true;
+  }
+
   TrainResult Result() const {
     TrainResult r = result_;
+    const int end = end_ >= 0 ? end_ : c_.train_steps;
     r.parameters = meta_.parameters;
     r.checkpoint_dir = dir_;
-    r.steps = c_.train_steps;
+    r.steps = end;
     r.final_val_loss = last_val_;
-    r.mean_step_s = c_.train_steps > start_ ? step_time_s_ / (c_.train_steps - start_) : 0.0;
+    r.mean_step_s = end > start_ ? step_time_s_ / (end - start_) : 0.0;
     return r;
   }
 
@@ -445,6 +452,7 @@ class TrainingRun {
   std::vector<CurvePoint> curve_;
   TrainResult result_;
   int start_ = 0;
+  int end_ = -1;  // the step a stop ended the run at (-1: config.train_steps)
   double lr_ = 0.0, last_val_ = -1.0, last_success_ = -1.0;
   double running_loss_ = 0.0, step_time_s_ = 0.0;
   int running_n_ = 0;
@@ -461,7 +469,8 @@ long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout
 
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const std::string& dir,
                         bool resume, const std::function<void(const TrainProgress&)>& progress,
-                        const std::string& init_dir, const TrainEvaluation& evaluation) {
+                        const std::string& init_dir, const TrainEvaluation& evaluation,
+                        const std::atomic<bool>* stop) {
   SAIL_THROW_UNLESS(
       evaluation.every_steps >= 0 && (evaluation.every_steps == 0 || evaluation.success),
       "training rollouts: every_steps must be >= 0, with a success function");
@@ -488,6 +497,12 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
     if (Every(c.log_every, done) || last) run.Log(done, validate, progress);
     if (Every(c.checkpoint_every, done) || last || rollouts) run.Save(done);
     if (rollouts) run.Evaluate(done);
+    // Asked to stop: the state of this step is what a resume starts from.
+    if (stop && stop->load() && !last) {
+      if (!(Every(c.checkpoint_every, done) || rollouts)) run.Save(done);
+      run.StoppedAt(done);
+      break;
+    }
   }
   if (run.start_step() >= c.train_steps) run.Save(run.start_step());
   return run.Result();

@@ -16,7 +16,7 @@
 #
 # usage: slurm_eval_test.sh <sail executable> <source dir>
 set -euo pipefail
-sail=$1
+sail=$(realpath "$1")
 src=$2
 work=$(mktemp -d /tmp/sail_slurm_XXXXXX)
 cluster=$work/cluster

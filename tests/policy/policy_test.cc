@@ -3,7 +3,9 @@
 // checkpoints round-trip and refuse corruption and mismatches, training
 // resumes, and training windows pad at the demo ends.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <atomic>
 
 #include <filesystem>
 #include <fstream>
@@ -271,6 +273,37 @@ TEST(Training, RollsTheCheckpointOutEveryNStepsAndKeepsTheBest) {
   EXPECT_THROW(TrainPolicy(data, c, TempDir("curve_bad"), false, {}, {}, e), Error);
   fs::remove_all(dir);
   fs::remove_all(TempDir("curve_bad"));
+}
+
+TEST(Training, AStopEndsAfterTheCurrentStepWithItsStateSavedAndAResumeGoesOn) {
+  PolicyConfig c = TinyConfig();
+  c.train_steps = 40;
+  c.checkpoint_every = 1000;  // only the stop saves before the end
+  c.log_every = 5;
+  const TrainingSet data = TrainingSet::FromDemos({CurveDemo(12)}, TinyLayout(1, 2), c, 0);
+  const std::string dir = TempDir("stop");
+  fs::remove_all(dir);
+  std::atomic<bool> stop{false};
+  int last_step = 0;
+  TrainResult r = TrainPolicy(
+      data, c, dir, false,
+      [&](const TrainProgress& p) {
+        last_step = p.step;
+        if (p.step >= 15) stop = true;  // as a SIGTERM handler would
+      },
+      {}, {}, &stop);
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.steps, 15);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "train_state.pt"));
+  stop = false;
+  std::vector<int> resumed_steps;
+  r = TrainPolicy(
+      data, c, dir, true, [&](const TrainProgress& p) { resumed_steps.push_back(p.step); }, {}, {},
+      &stop);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(r.steps, 40);
+  ASSERT_FALSE(resumed_steps.empty());
+  EXPECT_EQ(resumed_steps.front(), 20) << "the resume starts after step 15, repeating none";
 }
 
 // Shipped checkpoints are packed to half precision: half the bytes, and the

@@ -7,6 +7,8 @@
 // the checkpoint (TrainEvaluation), the success of short rollouts.
 #pragma once
 
+#include <atomic>
+
 #include <functional>
 #include <string>
 
@@ -35,7 +37,8 @@ struct TrainEvaluation {
 };
 
 struct TrainResult {
-  int steps = 0;
+  int steps = 0;         // the steps done, the last one included
+  bool stopped = false;  // ended early by `stop`, its state saved
   double final_loss = 0.0, final_val_loss = -1.0;
   double mean_step_s = 0.0;
   long long parameters = 0;
@@ -54,10 +57,14 @@ struct TrainResult {
 // optimiser, warm-up and cosine schedule over config.train_steps) and keeps
 // its normalisers; it must have the dataset's layout and architecture, and
 // the dataset must lie within about its ranges. Throws sail::Error otherwise.
+// `stop`, once true (set from a signal handler: SIGTERM of a preempted Slurm
+// job, Ctrl-C), ends the run after the current step with its state saved,
+// so that a resume repeats no step.
 TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& config,
                         const std::string& out_dir, bool resume,
                         const std::function<void(const TrainProgress&)>& progress = {},
-                        const std::string& init_dir = {}, const TrainEvaluation& evaluation = {});
+                        const std::string& init_dir = {}, const TrainEvaluation& evaluation = {},
+                        const std::atomic<bool>* stop = nullptr);
 
 // Parameters of the model a config and layout build.
 long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout);
