@@ -5,9 +5,10 @@
 #   1. a small grid (Lift, dp and dp_fast, 3 scenarios) as a job array of
 #      2 tasks gives, after sorting, the records of a local run line for
 #      line, and the same tables;
-#   2. an array cancelled while it runs (scancel) leaves the episodes it
-#      finished; a rerun submits only the rest, and ends with every episode
-#      recorded once and equal to a local run's;
+#   2. one array task cancelled while it runs (scancel <job>_1) leaves the
+#      episodes it finished, the other task finishes; a rerun submits only
+#      the rest, and ends with every episode recorded once and equal to a
+#      local run's;
 #   3. an array task whose checkpoints differ from the evaluation's
 #      recorded digests refuses to run and says why.
 # Exits 77 (skipped) only where the daemons cannot start (local-cluster.sh
@@ -68,34 +69,37 @@ echo "1. a job array of 2 tasks recorded what a local run records"
 "$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/array" --slurm --slurm-dry-run | grep -q "nothing to submit" ||
   fail "a dry run of a complete evaluation wants to submit"
 
-# 2. Cancel the array's task while it runs, then rerun.
-"$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm --slurm-array-tasks 1 --slurm-no-wait \
-  >"$work/cancel1.log" 2>&1 || fail "submission: $(tail -n 5 "$work/cancel1.log")"
+# 2. Cancel one array task while it runs, then rerun.
+"$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm --slurm-array-tasks 2 \
+  --slurm-no-wait >"$work/cancel1.log" 2>&1 || fail "submission: $(tail -n 5 "$work/cancel1.log")"
 job=$(cat "$work/cancel/slurm/job_1/job_id")
-shard=$work/cancel/slurm/job_1/shard_0.jsonl
-# Its 6 episodes take a few seconds; cancel it once the first is recorded.
-for _ in $(seq 600); do
-  [ -s "$shard" ] && break
-  sleep 0.1
+shard0=$work/cancel/slurm/job_1/shard_0.jsonl
+shard1=$work/cancel/slurm/job_1/shard_1.jsonl
+# Each task has 3 episodes of a second or more; cancel task 1 once its
+# first is recorded.
+for _ in $(seq 1200); do
+  [ -s "$shard1" ] && break
+  sleep 0.05
 done
-[ -s "$shard" ] || fail "the array task recorded nothing within 60 s"
-scancel "$job"
+[ -s "$shard1" ] || fail "array task 1 recorded nothing within 60 s"
+scancel "${job}_1"
 for _ in $(seq 600); do
   [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
   sleep 0.1
 done
 [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end"
-left=$(wc -l <"$shard")
-[ "$left" -lt 6 ] || fail "the array task finished before it was cancelled"
-"$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm --slurm-array-tasks 2 >"$work/cancel2.log" 2>&1 ||
-  fail "rerun: $(tail -n 5 "$work/cancel2.log")"
+left=$(wc -l <"$shard1")
+[ "$left" -lt 3 ] || fail "array task 1 finished its 3 episodes before it was cancelled"
+[ "$(wc -l <"$shard0")" = 3 ] || fail "array task 0 did not finish its 3 episodes"
+"$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm --slurm-array-tasks 2 \
+  >"$work/cancel2.log" 2>&1 || fail "rerun: $(tail -n 5 "$work/cancel2.log")"
 submitted=$(sed -n 's/.*submitted job array [0-9]*: \([0-9]*\) episodes.*/\1/p' "$work/cancel2.log")
-[ "$submitted" = $((6 - left)) ] ||
-  fail "the rerun submitted '$submitted' episodes, the cancelled task left $((6 - left))"
+[ "$submitted" = $((3 - left)) ] ||
+  fail "the rerun submitted '$submitted' episodes, the cancelled task left $((3 - left))"
 # The local run's 6 distinct records, each once.
 cmp <(sorted "$work/local/results.jsonl") <(sorted "$work/cancel/results.jsonl") ||
   fail "after the cancel and the rerun the records differ from the local run's"
-echo "2. the cancelled task's $left finished episodes stayed, the rerun ran the other $((6 - left))"
+echo "2. task 1 cancelled after $left of its 3 episodes, task 0 finished; the rerun ran the other $((3 - left))"
 
 # 3. Other checkpoints on the node: the array task refuses.
 cp -r "$src/policy/checkpoints" "$work/policies"
