@@ -73,6 +73,12 @@ echo "1. a job array of 2 tasks recorded what a local run records"
 "$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm --slurm-array-tasks 2 \
   --slurm-no-wait >"$work/cancel1.log" 2>&1 || fail "submission: $(tail -n 5 "$work/cancel1.log")"
 job=$(cat "$work/cancel/slurm/job_1/job_id")
+# While it runs, a rerun is refused: it would run the same episodes twice.
+if "$sail" eval "${grid[@]}" "${policies[@]}" --out "$work/cancel" --slurm >"$work/early.log" 2>&1; then
+  fail "a rerun while the array runs was not refused"
+fi
+grep -q "job array $job .* is still queued or running" "$work/early.log" ||
+  fail "the refusal does not name the running array: $(cat "$work/early.log")"
 shard0=$work/cancel/slurm/job_1/shard_0.jsonl
 shard1=$work/cancel/slurm/job_1/shard_1.jsonl
 # Each task has 3 episodes of a second or more; cancel task 1 once its
