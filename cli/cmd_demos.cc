@@ -33,6 +33,7 @@ struct CollectOptions {
   bool keep_failed = false;
   int max_attempts = 0;  // default: 2 x demos + 10
   std::string video;
+  double record_after_success_s = 0.0;
 };
 
 void RunCollect(const CollectOptions& o) {
@@ -49,6 +50,7 @@ void RunCollect(const CollectOptions& o) {
                                 controller::TeleopGains());
   rollout::CollectOptions copts;
   copts.cameras = o.cameras;
+  copts.record_after_success_s = o.record_after_success_s;
   std::unique_ptr<rollout::FrameSource> frames;
   if (!o.cameras.empty() || !o.video.empty()) frames = rollout::MakeFrameSource(episode.world());
   if (const auto parent = std::filesystem::path(o.out).parent_path(); !parent.empty())
@@ -258,6 +260,13 @@ void RegisterDemoCommands(CLI::App& app) {
                       "give up after this many attempts (default 2 x demos + 10)");
   collect->add_option("--video", collect_opts->video,
                       "also film the first seed from the world's first camera (.avi/.mp4)");
+  collect
+      ->add_option("--record-after-success", collect_opts->record_after_success_s,
+                   "s: once the task succeeds, go on recording the operator this long or until "
+                   "its script ends (the lift held, the hand withdrawn), instead of ending the "
+                   "demo mid-motion at success")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   collect->callback([collect_opts] { RunCollect(*collect_opts); });
 
   CLI::App* data = app.add_subcommand("dataset", "Inspect demonstration datasets.");

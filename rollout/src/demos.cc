@@ -94,6 +94,7 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   k["robots"] = robots;
   k["objects"] = objects;
   k["cameras"] = options.cameras;
+  k["record_after_success_s"] = options.record_after_success_s;
   k["action_layout"] =
       "per arm: x y z (m, world), rotation matrix columns 0 and 1 (6-D), gripper width (m)";
   k["action_dims_per_arm"] = kActionDimsPerArm;
@@ -123,7 +124,7 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
   d.actions = RowMatrix::Zero(capacity, kActionDimsPerArm * arms);
   d.actions_reached = d.actions;
   d.timestamps_s.resize(static_cast<size_t>(capacity));
-  double script_end_s = -1.0;
+  double script_end_s = -1.0, success_s = -1.0;
   client::ObservationValues previous_obs;
   int rows = 0;
   while (rows < capacity) {
@@ -137,7 +138,10 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
     const server::EpisodeStatus status = ep->world().status();
     if (status.done()) {
       d.success = status.success;
-      break;
+      if (!status.success) break;
+      // After success: as long as asked, while the script goes on.
+      if (success_s < 0) success_s = obs.t_s;
+      if (obs.t_s - success_s >= options.record_after_success_s - 1e-9 || demo->finished()) break;
     }
     if (demo->finished()) {
       if (script_end_s < 0) script_end_s = obs.t_s;
@@ -158,7 +162,11 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
                                                  c.gripper_force_n};
     }
     ++rows;
-    for (int k = 0; k < steps_per_sample && !ep->world().status().done(); ++k) ep->Step(targets);
+    // The world steps on after success while the demo records past it.
+    for (int k = 0; k < steps_per_sample && !ep->world().status().timed_out &&
+                    (options.record_after_success_s > 0 || !ep->world().status().success);
+         ++k)
+      ep->Step(targets);
   }
   // A demo cut off by the capacity still gets its last reached pose.
   if (rows == capacity) {

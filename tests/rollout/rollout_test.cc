@@ -90,6 +90,28 @@ TEST(Collect, ArraysLineUp) {
   }
 }
 
+TEST(Collect, ADemoRecordedPastSuccessKeepsItsPrefixAndShowsTheLiftHeld) {
+  LocalEpisode ep(World("lift"), controller::TeleopGains());
+  const dataset::Demo at_success = CollectDemo(&ep, "lift", 3, {});
+  CollectOptions o;
+  o.record_after_success_s = 0.5;
+  const dataset::Demo after = CollectDemo(&ep, "lift", 3, o);
+  ASSERT_TRUE(at_success.success);
+  ASSERT_TRUE(after.success);
+  // The same episode up to success, then 0.5 s (10 samples) more.
+  const int n = at_success.num_samples();
+  ASSERT_EQ(after.num_samples(), n + 10);
+  EXPECT_EQ(after.actions.topRows(n - 1), at_success.actions.topRows(n - 1));
+  EXPECT_NEAR(after.timestamps_s.back() - at_success.timestamps_s.back(), 0.5, 1e-9);
+  // Ended at success the cube is still rising; past it the script's lift
+  // slows to its hold.
+  const auto z_speed = [](const dataset::Demo& d, int row) {
+    return (d.actions_reached(row, 2) - d.actions_reached(row - 1, 2)) / 0.05;
+  };
+  EXPECT_GT(z_speed(at_success, n - 2), 0.05) << "the demo ended mid-lift";
+  EXPECT_LT(z_speed(after, after.num_samples() - 2), z_speed(at_success, n - 2) / 2);
+}
+
 TEST(Collect, CamerasAreRecordedAtTheSampleRate) {
   LocalEpisode ep(World("lift"), controller::TeleopGains());
   auto frames = MakeFrameSource(ep.world());

@@ -37,6 +37,12 @@ policy::PolicyLayout WorldLayout(const server::SimWorld& world, const policy::Po
 struct CollectOptions {
   std::vector<std::string> cameras;    // rendered at 20 Hz into obs/<camera>_image
   double settle_after_script_s = 2.0;  // how long to wait for success once the script ends
+  // Once the server judges success, go on recording the operator for this
+  // long, or until its script ends (0: the demo ends at success). A demo that
+  // ends at success ends mid-motion (Lift: the cube still rising); a policy
+  // run faster than the demos runs past that end into states no demo showed,
+  // where one that saw the script finish (the lift held) stops.
+  double record_after_success_s = 0.0;
 };
 
 // Cameras need a renderer; collection without cameras never creates one.
@@ -51,8 +57,9 @@ std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world);
 
 // Runs one demo of `task` from `seed`: the scripted operator commands the
 // low-gain teleop controller at 20 Hz (held between samples), until the
-// server judges success, the script ends (plus settle_after_script_s), or
-// t_max. Observations, commanded and reached actions go into the Demo.
+// server judges success (plus options.record_after_success_s), the script
+// ends (plus settle_after_script_s), or t_max. Observations, commanded and reached actions go into
+// the Demo.
 dataset::Demo CollectDemo(LocalEpisode* episode, const std::string& task, uint64_t seed,
                           const CollectOptions& options, FrameSource* frames = nullptr);
 
