@@ -62,9 +62,10 @@ cpus=$(nproc)
 memory_mb=$(awk '/MemTotal/ { printf "%d", $2 / 1024 * 0.9 }' /proc/meminfo)
 # Ports of our own, so a second cluster (or a system one) does not collide.
 port=$((20000 + $$ % 20000))
+# Addressed by loopback: the host name need not resolve.
 cat > "$dir/slurm.conf" <<CONF
 ClusterName=sail-local
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$port
 SlurmdPort=$((port + 1))
 SlurmUser=$(id -un)
@@ -88,7 +89,7 @@ MpiDefault=none
 ReturnToService=2
 SchedulerType=sched/backfill
 MaxArraySize=10001
-NodeName=$host CPUs=$cpus RealMemory=$memory_mb State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$memory_mb State=UNKNOWN
 PartitionName=local Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF=$dir/slurm.conf
