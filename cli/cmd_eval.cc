@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -90,9 +91,17 @@ EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
   // one is recorded, the tables, videos and report are made as below.
   if (o.slurm) {
     const eval::SlurmOptions& so = o.slurm_options;
-    const eval::SlurmJob job = eval::SubmitToSlurm(c, so, [](const std::string& line) {
-      std::fprintf(stderr, "sail eval --slurm: %s\n", line.c_str());
-    });
+    std::unique_ptr<ProgressBar> waiting;
+    const eval::SlurmJob job = eval::SubmitToSlurm(
+        c, so,
+        [](const std::string& line) {
+          std::fprintf(stderr, "sail eval --slurm: %s\n", line.c_str());
+        },
+        [&](int recorded, int episodes) {
+          if (!waiting) waiting = std::make_unique<ProgressBar>("slurm", episodes, 1);
+          waiting->Update(recorded, "episodes recorded by the array tasks");
+        });
+    if (waiting) waiting->Finish();
     if (so.dry_run) {
       if (job.complete)
         std::printf("every episode has a record: nothing to submit\n");

@@ -246,7 +246,8 @@ int MergeShards(const EvalConfig& c) {
 }
 
 SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
-                       const std::function<void(const std::string&)>& log) {
+                       const std::function<void(const std::string&)>& log,
+                       const std::function<void(int recorded, int episodes)>& progress) {
   SAIL_THROW_UNLESS(!c.remote,
                     "--slurm and --remote are two ways to spread an evaluation: "
                     "choose one");
@@ -291,7 +292,6 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
   const std::string sail = o.sail_executable.empty() ? SelfExecutable() : o.sail_executable;
   job.script = BatchScript(job.dir, job.array_tasks, o, fs::absolute(sail).string());
   job.sbatch = {FindSlurmCommand("sbatch"), "--parsable"};
-  if (o.wait) job.sbatch.push_back("--wait");
   job.sbatch.insert(job.sbatch.end(), o.sbatch_args.begin(), o.sbatch_args.end());
   job.sbatch.push_back(job.dir + "/eval.sbatch");
   if (o.dry_run) return job;
@@ -304,41 +304,55 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
   WriteText(fs::path(job.dir) / "config.json", config.dump(1) + "\n");
   WriteText(fs::path(job.dir) / "eval.sbatch", job.script);
 
-  // sbatch --parsable prints the job id at once; with --wait it returns
-  // when every array task has ended.
-  const std::string sbatch_log = job.dir + "/logs/sbatch.out";
-  ChildProcess sbatch(job.sbatch, sbatch_log);
-  SAIL_THROW_UNLESS(sbatch.started(), "eval --slurm: cannot run " << job.sbatch.front());
-  const auto started = std::chrono::steady_clock::now();
-  while (job.job_id.empty()) {
-    const std::string text = sbatch.log();
-    const size_t end = text.find('\n');
-    if (end != std::string::npos) {
-      const std::string first = text.substr(0, end);
-      if (!first.empty() && first.find_first_not_of("0123456789;") == std::string::npos)
-        job.job_id = first.substr(0, first.find(';'));
-    }
-    if (!job.job_id.empty()) break;
-    if (!sbatch.running() || std::chrono::steady_clock::now() - started > std::chrono::minutes(2))
-      SAIL_THROW("eval --slurm: sbatch did not submit the job array (" << Join(job.sbatch, " ")
-                                                                       << "): " << sbatch.log());
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  // sbatch --parsable prints the job id (";cluster" on a federation).
+  const CommandResult submitted = RunCommand(job.sbatch, job.dir + "/logs/sbatch.out", 120.0);
+  const std::string first = submitted.output.substr(0, submitted.output.find('\n'));
+  SAIL_THROW_UNLESS(submitted.exit_code == 0 && !first.empty() &&
+                        first.find_first_not_of("0123456789;") == std::string::npos,
+                    "eval --slurm: sbatch did not submit the job array ("
+                        << Join(job.sbatch, " ") << "): " << submitted.output);
+  job.job_id = first.substr(0, first.find(';'));
   WriteText(fs::path(job.dir) / "job_id", job.job_id);
   log("submitted job array " + job.job_id + ": " + std::to_string(job.episodes) + " episodes in " +
       std::to_string(job.array_tasks) + " array tasks (" + job.dir + ")");
   if (!o.wait) return job;
 
-  sbatch.Wait(1e9);
-  if (sbatch.exit_code() != 0)
-    job.failed.push_back("sbatch --wait ended with exit code " +
-                         std::to_string(sbatch.exit_code()) + " (an array task failed; see " +
-                         job.dir + "/logs/task_<k>.out)");
+  // Waits for the array: Slurm's queue once a second (sbatch --wait polls
+  // at up to 32 s, which cost a small evaluation more than its episodes),
+  // the shard files for progress.
+  const auto shard_records = [&] {
+    int lines = 0;
+    for (int k = 0; k < job.array_tasks; ++k) {
+      const std::string text =
+          ReadText(fs::path(job.dir) / ("shard_" + std::to_string(k) + ".jsonl"));
+      lines += static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+    }
+    return lines;
+  };
+  while (JobActive(job.job_id, fs::path(job.dir) / "logs")) {
+    if (progress) progress(shard_records(), job.episodes);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  if (progress) progress(shard_records(), job.episodes);
   const int added = MergeShards(c);
   log("merged " + std::to_string(added) + " records of job array " + job.job_id);
   const std::set<std::string> now_done = RecordedKeys(c.results_path);
   job.complete = true;
   for (const EpisodeId& e : pending) job.complete = job.complete && now_done.count(Key(e)) > 0;
+  // What each task that left episodes unrecorded said last.
+  for (int k = 0; k < job.array_tasks && !job.complete; ++k) {
+    bool left = false;
+    for (const EpisodeId& e : ShardOf(pending, k, job.array_tasks))
+      left = left || now_done.count(Key(e)) == 0;
+    if (!left) continue;
+    std::string text =
+        ReadText(fs::path(job.dir) / "logs" / ("task_" + std::to_string(k) + ".out"));
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    const size_t from = text.rfind('\n');
+    job.failed.push_back(
+        "array task " + std::to_string(k) + ": " +
+        (text.empty() ? "no output" : text.substr(from == std::string::npos ? 0 : from + 1)));
+  }
   return job;
 }
 

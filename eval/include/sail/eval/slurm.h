@@ -86,11 +86,13 @@ int MergeShards(const EvalConfig& config);
 // is still queued or running (naming its job id), merges the shards, checks
 // the evaluation (CheckEvaluation) and the settings against the recorded
 // ones, writes them, and submits the episodes without a record as a job
-// array; with options.wait it waits for the array (sbatch --wait) and
-// merges again. `log` gets one line per step. Throws sail::Error when
+// array; with options.wait it waits until Slurm no longer has it queued or
+// running (squeue once a second; `progress` gets the records its shards hold)
+// and merges again. `log` gets one line per step. Throws sail::Error when
 // sbatch is missing or refuses the job.
 SlurmJob SubmitToSlurm(const EvalConfig& config, const SlurmOptions& options,
-                       const std::function<void(const std::string&)>& log);
+                       const std::function<void(const std::string&)>& log,
+                       const std::function<void(int recorded, int episodes)>& progress = {});
 
 // One array task (`sail eval --slurm-shard <job_dir>`): runs its shard of
 // the job's episodes (task index `task_index`, normally
