@@ -483,8 +483,9 @@ void RegisterEvalCommands(CLI::App& app) {
       "driven by the client runtime over DDS; prints the comparison table, writes a video and a "
       "film strip per method and a report.");
   demo->add_option("--world", *world,
-                   "a task world with shipped checkpoints (stacking_cups, stack, lift, "
-                   "bimanual_serve; dual_ur5_serve is another name for bimanual_serve)")
+                   "a task world with shipped checkpoints (lift, can, square, stack, "
+                   "stacking_cups, plate_fruits, bimanual_serve; dual_ur5_serve is another name "
+                   "for bimanual_serve)")
       ->capture_default_str();
   demo->add_option("--seeds", d->config.scenarios, "scenarios per method")->capture_default_str();
   AddCommonOptions(demo, d.get());

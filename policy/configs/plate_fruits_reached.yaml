@@ -3,8 +3,8 @@
 # The Square recipe on Plate Fruits: the two fruits by position (object_pos: a
 # rolling sphere's orientation says nothing) and by their offsets from the
 # tool (object_rel_pos), each action's position as an offset from the tool
-# (action_positions: relative), 28 000 steps at batch 64 (about 11 passes over
-# the windows of 300 demos of about 26 s), critical head on the AWE + DBSCAN
+# (action_positions: relative), 28 000 steps at batch 64 (about 14 passes over
+# the 128 640 training windows of 300 demos), critical head on the AWE + DBSCAN
 # labels of 'sail label'. 1 LibTorch thread: the commanded-pose policy trains
 # beside it on the 2 cores.
 obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object_pos, object_rel_pos]
