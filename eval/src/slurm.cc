@@ -93,12 +93,21 @@ std::vector<fs::path> JobDirs(const EvalConfig& c) {
   return out;
 }
 
-// Whether Slurm still has job `id` queued or running.
+// Whether Slurm still has job `id` queued or running. A controller that
+// does not answer is asked again for up to a minute, then named.
 bool JobActive(const std::string& id, const fs::path& log_dir) {
-  const CommandResult r = RunCommand({FindSlurmCommand("squeue"), "-h", "-j", id, "-o", "%i"},
-                                     (log_dir / "squeue.log").string(), 60.0);
-  // squeue fails for a job it no longer knows: that one ended long ago.
-  return r.exit_code == 0 && r.output.find_first_not_of(" \n") != std::string::npos;
+  CommandResult r;
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    if (attempt > 0) std::this_thread::sleep_for(std::chrono::seconds(2));
+    r = RunCommand({FindSlurmCommand("squeue"), "-h", "-j", id, "-o", "%i"},
+                   (log_dir / "squeue.log").string(), 60.0);
+    if (r.exit_code == 0) return r.output.find_first_not_of(" \n") != std::string::npos;
+    // squeue refuses a job it no longer knows: that one ended long ago.
+    if (r.output.find("Invalid job id") != std::string::npos) return false;
+  }
+  SAIL_THROW("eval --slurm: Slurm does not say whether job array "
+             << id << " still runs (squeue: " << r.output
+             << "); once slurmctld answers, rerun the same command");
 }
 
 std::string Key(const EpisodeId& e) {
