@@ -27,6 +27,7 @@ std::atomic<int> g_stop_signal{0};
 void StopTraining(int sig) {
   g_stop_signal = sig;
   g_stop_training = true;
+  std::signal(sig, SIG_DFL);  // a second one ends it at once
 }
 
 struct TrainOptions {

@@ -1,5 +1,7 @@
 #include "sail/eval/slurm.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
 #include "sail/common/strings.h"
+#include "sail/protocol/dds.h"
 #include "worker.h"
 
 namespace sail::eval {
@@ -73,6 +76,29 @@ std::string HostName() {
   return host;
 }
 
+// DDS domains for `count` server/client pairs that no other array task on
+// this node holds: each domain is claimed by an exclusive lock on
+// /tmp/sail-eval-domain-<d>.lock, kept until this process ends. Several
+// array tasks share a node, and domains picked from process ids collide.
+int ClaimDomains(int count) {
+  for (int first = 10; first + count <= protocol::kMaxSecuredDomainId; ++first) {
+    std::vector<int> fds;
+    for (int d = first; d < first + count; ++d) {
+      const std::string path = "/tmp/sail-eval-domain-" + std::to_string(d) + ".lock";
+      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (fd >= 0) ::close(fd);
+        break;
+      }
+      fds.push_back(fd);
+    }
+    if (static_cast<int>(fds.size()) == count) return first;  // held until exit
+    for (int fd : fds) ::close(fd);
+  }
+  SAIL_THROW("slurm: no " << count << " consecutive free DDS domains on " << HostName()
+                          << " (locks /tmp/sail-eval-domain-<d>.lock)");
+}
+
 fs::path SlurmDir(const EvalConfig& c) { return fs::path(c.results_path).parent_path() / "slurm"; }
 
 // The job folders under <out>/slurm/, in the order they were made.
@@ -97,11 +123,18 @@ std::vector<fs::path> JobDirs(const EvalConfig& c) {
 // does not answer is asked again for up to a minute, then named.
 bool JobActive(const std::string& id, const fs::path& log_dir) {
   CommandResult r;
-  for (int attempt = 0; attempt < 30; ++attempt) {
-    if (attempt > 0) std::this_thread::sleep_for(std::chrono::seconds(2));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(1);
+  for (bool first = true; first || std::chrono::steady_clock::now() < deadline; first = false) {
+    if (!first) std::this_thread::sleep_for(std::chrono::seconds(2));
     r = RunCommand({FindSlurmCommand("squeue"), "-h", "-j", id, "-o", "%i"},
-                   (log_dir / "squeue.log").string(), 60.0);
-    if (r.exit_code == 0) return r.output.find_first_not_of(" \n") != std::string::npos;
+                   (log_dir / "squeue.log").string(), 30.0);
+    if (r.exit_code == 0) {
+      // A line of the job's own (stderr may carry a site's notices).
+      std::istringstream lines(r.output);
+      for (std::string line; std::getline(lines, line);)
+        if (line == id || line.rfind(id + "_", 0) == 0) return true;
+      return false;
+    }
     // squeue refuses a job it no longer knows: that one ended long ago.
     if (r.output.find("Invalid job id") != std::string::npos) return false;
   }
@@ -217,6 +250,7 @@ std::string BatchScript(const std::string& job_dir, int array_tasks, const Slurm
   if (o.max_concurrent > 0) s << "%" << o.max_concurrent;
   s << "\n#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n"
     << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --open-mode=append\n"
     << "#SBATCH --output=" << job_dir << "/logs/task_%a.out\n";
   if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
   if (!o.time_limit.empty()) s << "#SBATCH --time=" << o.time_limit << "\n";
@@ -293,11 +327,19 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
   }
   job.array_tasks = std::min<int>(o.array_tasks > 0 ? o.array_tasks : 64, job.episodes);
 
-  // A new folder per submission.
+  // A new folder per submission, claimed (another coordinator of the same
+  // output may be choosing one too).
   const std::vector<fs::path> earlier = JobDirs(c);
   int n = 1;
   if (!earlier.empty()) n = std::stoi(earlier.back().filename().string().substr(4)) + 1;
+  if (!o.dry_run)
+    while (!fs::create_directory(slurm_dir / ("job_" + std::to_string(n)))) ++n;
   job.dir = fs::absolute(slurm_dir / ("job_" + std::to_string(n))).string();
+  SAIL_THROW_UNLESS(job.dir.find_first_of(" \t\n'%") == std::string::npos,
+                    "eval --slurm: the job folder " << job.dir
+                                                    << " has a space, a quote or a '%' (which "
+                                                       "sbatch reads as a file name pattern); "
+                                                       "give --out a plainer path");
   const std::string sail = o.sail_executable.empty() ? SelfExecutable() : o.sail_executable;
   job.script = BatchScript(job.dir, job.array_tasks, o, fs::absolute(sail).string());
   job.sbatch = {FindSlurmCommand("sbatch"), "--parsable"};
@@ -315,9 +357,15 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
 
   // sbatch --parsable prints the job id (";cluster" on a federation).
   const CommandResult submitted = RunCommand(job.sbatch, job.dir + "/logs/sbatch.out", 120.0);
-  const std::string first = submitted.output.substr(0, submitted.output.find('\n'));
-  SAIL_THROW_UNLESS(submitted.exit_code == 0 && !first.empty() &&
-                        first.find_first_not_of("0123456789;") == std::string::npos,
+  // The id is the line of digits (";cluster" on a federation); a site's
+  // submit plugins may print notices around it.
+  std::string first;
+  std::istringstream sbatch_lines(submitted.output);
+  for (std::string line; std::getline(sbatch_lines, line);)
+    if (!line.empty() && std::isdigit(static_cast<unsigned char>(line[0])) &&
+        line.find_first_not_of("0123456789") == line.find(';'))
+      first = line;
+  SAIL_THROW_UNLESS(submitted.exit_code == 0 && !first.empty(),
                     "eval --slurm: sbatch did not submit the job array ("
                         << Join(job.sbatch, " ") << "): " << submitted.output);
   job.job_id = first.substr(0, first.find(';'));
@@ -391,7 +439,8 @@ std::vector<EpisodeRecord> RunSlurmShard(const std::string& job_dir, int k,
   c.episodes = ShardOf(episodes, k, n);
   c.workers = std::max(1, std::min(cpus, static_cast<int>(c.episodes.size())));
   c.results_path = (dir / ("shard_" + std::to_string(k) + ".jsonl")).string();
-  c.log_dir = (dir / "logs").string();
+  c.log_dir = (dir / "logs" / ("task_" + std::to_string(k))).string();
+  fs::create_directories(c.log_dir);
   // The checkpoints here must be the ones the evaluation recorded.
   nlohmann::json recorded;
   try {
@@ -409,6 +458,7 @@ std::vector<EpisodeRecord> RunSlurmShard(const std::string& job_dir, int k,
                                    << e.what());
   }
   if (c.episodes.empty()) return {};
+  if (c.transport == Transport::kDds) c.first_domain = ClaimDomains(c.workers);
   return RunEvaluation(c, progress);
 }
 

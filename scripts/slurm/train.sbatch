@@ -25,7 +25,7 @@ set -euo pipefail
 plan=${1:?usage: sbatch --array=0-N scripts/slurm/train.sbatch <plan> [<sail>]}
 sail=${2:-$SLURM_SUBMIT_DIR/build/release/cli/sail}
 task=${SLURM_ARRAY_TASK_ID:?run it as a Slurm array job (sbatch --array)}
-line=$(grep -v '^[[:space:]]*\(#\|$\)' "$plan" | sed -n "$((task + 1))p")
+line=$({ grep -v '^[[:space:]]*\(#\|$\)' "$plan" || true; } | sed -n "$((task + 1))p")
 [ -n "$line" ] || { echo "train.sbatch: $plan has no line for array task $task" >&2; exit 2; }
 read -r dataset config out extra <<<"$line"
 echo "train.sbatch: task $task (restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): $line"

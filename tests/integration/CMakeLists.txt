@@ -38,13 +38,13 @@ set_tests_properties(integration_remote_worker_netns PROPERTIES
 add_test(NAME integration_slurm_eval
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_eval_test.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_slurm_eval PROPERTIES
-  LABELS "integration;slurm" SKIP_RETURN_CODE 77 TIMEOUT 600)
+  LABELS "integration;slurm" SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK slurm)
 # scripts/slurm/train.sbatch: two trainings as a job array, one requeued
 # mid-run and resumed from the state sail train saved on the SIGTERM.
 add_test(NAME integration_slurm_train
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_train_test.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_slurm_train PROPERTIES
-  LABELS "integration;slurm" SKIP_RETURN_CODE 77 TIMEOUT 600)
+  LABELS "integration;slurm" SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK slurm)
 
 # DDS Security on the robot command path: the server and a would-be
 # commander with various keys as processes of their own.

@@ -115,10 +115,11 @@ cp -r "$src/policy/checkpoints" "$work/policies"
 job=$(cat "$work/refuse/slurm/job_1/job_id")
 printf 'x' >>"$work/policies/lift_commanded/policy.json"
 scontrol release "$job"
-for _ in $(seq 600); do
+for _ in $(seq 1200); do
   [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
   sleep 0.1
 done
+[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end"
 grep -q "refuses to run" "$work/refuse/slurm/job_1/logs/task_0.out" ||
   fail "an array task ran on other checkpoints: $(cat "$work/refuse/slurm/job_1/logs/task_0.out")"
 [ ! -s "$work/refuse/slurm/job_1/shard_0.jsonl" ] || fail "the refusing task recorded episodes"

@@ -66,25 +66,30 @@ step_of() {
   [ -f "$1" ] || return 0
   tr '\r' '\n' <"$1" | sed -n 's/^train \[[#.]*\] \([0-9]*\)\/.*/\1/p' | tail -n 1
 }
-for _ in $(seq 1200); do
+for _ in $(seq 6000); do
   s=$(step_of "$out0")
   [ -n "$s" ] && [ "$s" -ge 300 ] && break
   sleep 0.05
 done
-[ -n "$s" ] && [ "$s" -ge 300 ] || fail "task 0 did not reach step 300 within 60 s"
+[ -n "$s" ] && [ "$s" -ge 300 ] || fail "task 0 did not reach step 300 within 300 s"
 [ "$s" -lt 2900 ] || fail "task 0 trained too fast to be interrupted (step $s)"
 scontrol requeue "${job}_0"
 # A requeued job waits for its begin time; let it start at once.
-for _ in $(seq 200); do
-  squeue -h -j "${job}_0" -o %T 2>/dev/null | grep -q PENDING && break
+pending=
+for _ in $(seq 1200); do
+  if squeue -h -j "${job}_0" -o %T 2>/dev/null | grep -q PENDING; then
+    pending=1
+    break
+  fi
   sleep 0.05
 done
-scontrol update jobid="${job}_0" StartTime=now
-for _ in $(seq 1200); do
+[ -n "$pending" ] || fail "the requeued task 0 was not pending within 60 s"
+scontrol update jobid="${job}_0" StartTime=now || fail "could not release the requeued task 0"
+for _ in $(seq 4000); do
   [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
   sleep 0.1
 done
-[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end within 120 s"
+[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end within 400 s"
 
 stopped=$(tr '\r' '\n' <"$out0" | sed -n 's/.*stopped by signal 15 after step \([0-9]*\), state saved.*/\1/p')
 [ -n "$stopped" ] || fail "task 0 did not save its state on the requeue's SIGTERM"

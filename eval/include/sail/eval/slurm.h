@@ -20,7 +20,8 @@
 //   slurm/job_<n>/eval.sbatch     the batch script (`--slurm-dry-run` prints it)
 //   slurm/job_<n>/job_id          Slurm's job id, once submitted
 //   slurm/job_<n>/shard_<k>.jsonl array task k's records
-//   slurm/job_<n>/logs/           array task k's output (task_<k>.out) and its servers' logs
+//   slurm/job_<n>/logs/           array task k's output (task_<k>.out, appended across
+//                                 requeues) and its servers' logs (task_<k>/)
 // The folders stay (their logs say why a task failed); merging is
 // idempotent, a record already in results.jsonl is never added twice.
 //
@@ -45,7 +46,7 @@ struct SlurmOptions {
   std::vector<std::string> sbatch_args;  // passed to sbatch as they are (e.g. --qos=long)
   std::string sail_executable;           // what array tasks run (empty: this executable)
   bool dry_run = false;                  // print the batch script and sbatch line, submit nothing
-  bool wait = true;                      // sbatch --wait, then merge
+  bool wait = true;                      // wait for the array (squeue once a second), then merge
 };
 
 // Every episode of the configured grid in its order: task, method, scenario, trial.
@@ -70,7 +71,8 @@ struct SlurmJob {
   std::string script;               // the batch script's text
   std::vector<std::string> sbatch;  // the sbatch command line
   bool complete = false;            // after the wait, every episode of the grid recorded
-  std::vector<std::string> failed;  // after the wait, what sbatch said of failed tasks
+  std::vector<std::string>
+      failed;  // after the wait, the last log line of each task that left episodes
 };
 
 // The batch script of a job array running `sail eval --slurm-shard <dir>`.
