@@ -34,6 +34,14 @@ fail() {
   exit 1
 }
 
+# Whether Slurm has job $1 no longer queued or running; a squeue that
+# fails (a controller busy under load) says nothing.
+job_ended() {
+  local out
+  out=$(squeue -h -j "$1" -o %i 2>/dev/null) || return 1
+  [ -z "$out" ]
+}
+
 rc=0
 "$src/scripts/slurm/local-cluster.sh" start "$cluster" >"$work/cluster.out" 2>&1 || rc=$?
 if [ "$rc" = 3 ]; then
@@ -90,10 +98,10 @@ done
 [ -s "$shard1" ] || fail "array task 1 recorded nothing within 60 s"
 scancel "${job}_1"
 for _ in $(seq 600); do
-  [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
+  job_ended "$job" && break
   sleep 0.1
 done
-[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end"
+job_ended "$job" || fail "job array $job did not end"
 left=$(wc -l <"$shard1")
 [ "$left" -lt 3 ] || fail "array task 1 finished its 3 episodes before it was cancelled"
 [ "$(wc -l <"$shard0")" = 3 ] || fail "array task 0 did not finish its 3 episodes"
@@ -116,10 +124,10 @@ job=$(cat "$work/refuse/slurm/job_1/job_id")
 printf 'x' >>"$work/policies/lift_commanded/policy.json"
 scontrol release "$job"
 for _ in $(seq 1200); do
-  [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
+  job_ended "$job" && break
   sleep 0.1
 done
-[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end"
+job_ended "$job" || fail "job array $job did not end"
 grep -q "refuses to run" "$work/refuse/slurm/job_1/logs/task_0.out" ||
   fail "an array task ran on other checkpoints: $(cat "$work/refuse/slurm/job_1/logs/task_0.out")"
 [ ! -s "$work/refuse/slurm/job_1/shard_0.jsonl" ] || fail "the refusing task recorded episodes"

@@ -21,10 +21,20 @@ trap cleanup EXIT
 fail() {
   echo "FAILED: $*"
   for f in "$work"/slurm-train-*.out; do
-    [ -f "$f" ] && { echo "--- $f"; tr '\r' '\n' <"$f" | tail -n 8; }
+    [ -f "$f" ] && { echo "--- $f"; tr '\r' '\n' <"$f" | grep -v '^train \[' | tail -n 12; }
   done
+  echo "--- slurmctld.log"
+  tail -n 15 "$cluster/slurmctld.log" 2>/dev/null || true
   exit 1
 }
+# Whether Slurm has job $1 no longer queued or running; a squeue that
+# fails (a controller busy under load) says nothing.
+job_ended() {
+  local out
+  out=$(squeue -h -j "$1" -o %i 2>/dev/null) || return 1
+  [ -z "$out" ]
+}
+
 rc=0
 "$src/scripts/slurm/local-cluster.sh" start "$cluster" >"$work/cluster.out" 2>&1 || rc=$?
 if [ "$rc" = 3 ]; then
@@ -86,10 +96,10 @@ done
 [ -n "$pending" ] || fail "the requeued task 0 was not pending within 60 s"
 scontrol update jobid="${job}_0" StartTime=now || fail "could not release the requeued task 0"
 for _ in $(seq 4000); do
-  [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
+  job_ended "$job" && break
   sleep 0.1
 done
-[ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] || fail "job array $job did not end within 400 s"
+job_ended "$job" || fail "job array $job did not end within 400 s"
 
 stopped=$(tr '\r' '\n' <"$out0" | sed -n 's/.*stopped by signal 15 after step \([0-9]*\), state saved.*/\1/p')
 [ -n "$stopped" ] || fail "task 0 did not save its state on the requeue's SIGTERM"
