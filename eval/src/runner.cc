@@ -251,6 +251,14 @@ std::vector<EpisodeRecord> LoadResults(const std::string& path) {
   return ReadResults(path, &complete);
 }
 
+std::vector<EpisodeRecord> LoadResultsForAppending(const std::string& path) {
+  size_t complete_bytes = 0;
+  std::vector<EpisodeRecord> records = ReadResults(path, &complete_bytes);
+  if (std::filesystem::exists(path) && std::filesystem::file_size(path) > complete_bytes)
+    std::filesystem::resize_file(path, complete_bytes);
+  return records;
+}
+
 double MeanDemoLength(const std::string& task, int n) {
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   double sum = 0.0;
@@ -389,16 +397,15 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
   const auto digests = now.at("checkpoints").get<std::map<std::string, std::string>>();
   // What earlier runs recorded; a cut-off last line is removed (that
   // episode runs again) so new records start on a line of their own.
-  size_t complete_bytes = 0;
-  std::vector<EpisodeRecord> all = ReadResults(c.results_path, &complete_bytes);
-  if (std::filesystem::exists(c.results_path) &&
-      std::filesystem::file_size(c.results_path) > complete_bytes)
-    std::filesystem::resize_file(c.results_path, complete_bytes);
+  std::vector<EpisodeRecord> all = LoadResultsForAppending(c.results_path);
   std::set<std::string> done;
   for (const auto& r : all) done.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial));
   std::vector<Job> pending;
   EvalProgress p;
+  // The configured episodes, by key: the whole grid unless c.episodes says.
+  std::set<std::string> configured;
   for (const EpisodeId& e : c.episodes.empty() ? GridEpisodes(c) : c.episodes) {
+    configured.insert(detail::JobKey(e.task, e.method, e.scenario, e.trial));
     SAIL_THROW_UNLESS(
         std::find(c.tasks.begin(), c.tasks.end(), e.task) != c.tasks.end() &&
             std::find(c.methods.begin(), c.methods.end(), e.method) != c.methods.end() &&
@@ -461,18 +468,10 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
     }
   }
 
-  // Only the configured grid (or episodes), in a stable order.
-  std::set<std::string> configured;
-  for (const EpisodeId& e : c.episodes)
-    configured.insert(detail::JobKey(e.task, e.method, e.scenario, e.trial));
+  // Only the configured episodes, in a stable order.
   std::vector<EpisodeRecord> grid;
   for (const auto& r : all)
-    if (std::find(c.tasks.begin(), c.tasks.end(), r.task) != c.tasks.end() &&
-        std::find(c.methods.begin(), c.methods.end(), r.method) != c.methods.end() &&
-        r.scenario < c.scenarios && r.trial < c.trials &&
-        (configured.empty() ||
-         configured.count(detail::JobKey(r.task, r.method, r.scenario, r.trial))))
-      grid.push_back(r);
+    if (configured.count(detail::JobKey(r.task, r.method, r.scenario, r.trial))) grid.push_back(r);
   std::sort(grid.begin(), grid.end(), [](const EpisodeRecord& a, const EpisodeRecord& b) {
     return std::tie(a.task, a.method, a.scenario, a.trial) <
            std::tie(b.task, b.method, b.scenario, b.trial);

@@ -147,17 +147,14 @@ std::string Key(const EpisodeId& e) {
   return detail::JobKey(e.task, e.method, e.scenario, e.trial);
 }
 
-// The keys of the records in `path`, after cutting off an interrupted last
-// line (so appended records start on a line of their own).
+std::string Key(const EpisodeRecord& r) {
+  return detail::JobKey(r.task, r.method, r.scenario, r.trial);
+}
+
+// The keys of the records in `path`, which records may be appended to.
 std::set<std::string> RecordedKeys(const std::string& path) {
   std::set<std::string> keys;
-  if (!fs::exists(path)) return keys;
-  const std::string text = ReadText(path);
-  const size_t end = text.rfind('\n');
-  const size_t complete = end == std::string::npos ? 0 : end + 1;
-  if (complete < text.size()) fs::resize_file(path, complete);
-  for (const EpisodeRecord& r : LoadResults(path))
-    keys.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial));
+  for (const EpisodeRecord& r : LoadResultsForAppending(path)) keys.insert(Key(r));
   return keys;
 }
 
@@ -274,7 +271,7 @@ int MergeShards(const EvalConfig& c) {
     std::sort(shards.begin(), shards.end());
     for (const fs::path& shard : shards)
       for (const EpisodeRecord& r : LoadResults(shard.string())) {
-        if (!done.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial)).second) continue;
+        if (!done.insert(Key(r)).second) continue;
         if (!out.is_open()) {
           out.open(c.results_path, std::ios::app);
           SAIL_THROW_UNLESS(out, "eval --slurm: cannot write " << c.results_path);

@@ -99,6 +99,10 @@ EpisodeRecord FromJsonLine(const std::string& line);
 // Reads a results file; text after the last newline (an interrupted write)
 // is ignored, any malformed complete line is an error naming the line.
 std::vector<EpisodeRecord> LoadResults(const std::string& path);
+// LoadResults for a file that records will be appended to: an interrupted
+// last line is cut off the file (that episode runs again), so the next
+// record starts on a line of its own.
+std::vector<EpisodeRecord> LoadResultsForAppending(const std::string& path);
 
 // What a results file's records depend on besides their own fields: speed,
 // delay, protocol and guidance overrides, first seed and the digest
