@@ -495,11 +495,12 @@ TrainResult TrainPolicy(const TrainingSet& data, const PolicyConfig& c, const st
         evaluation.every_steps > 0 && (Every(evaluation.every_steps, done) || last);
     if (validate) run.Validate();
     if (Every(c.log_every, done) || last) run.Log(done, validate, progress);
-    if (Every(c.checkpoint_every, done) || last || rollouts) run.Save(done);
+    const bool saved = Every(c.checkpoint_every, done) || last || rollouts;
+    if (saved) run.Save(done);
     if (rollouts) run.Evaluate(done);
     // Asked to stop: the state of this step is what a resume starts from.
     if (stop && stop->load() && !last) {
-      if (!(Every(c.checkpoint_every, done) || rollouts)) run.Save(done);
+      if (!saved) run.Save(done);
       run.StoppedAt(done);
       break;
     }
