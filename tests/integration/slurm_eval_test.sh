@@ -20,36 +20,14 @@ set -euo pipefail
 sail=$(realpath "$1")
 src=$2
 work=$(mktemp -d /tmp/sail_slurm_XXXXXX)
-cluster=$work/cluster
-cleanup() {
-  "$src/scripts/slurm/local-cluster.sh" stop "$cluster" || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAILED: $*"
+fail_logs() {
   for f in "$cluster"/slurmctld.log "$cluster"/slurmd.log; do
     [ -f "$f" ] && { echo "--- $f"; tail -n 20 "$f"; }
   done
-  exit 1
 }
-
-# Whether Slurm has job $1 no longer queued or running; a squeue that
-# fails (a controller busy under load) says nothing.
-job_ended() {
-  local out
-  out=$(squeue -h -j "$1" -o %i 2>/dev/null) || return 1
-  [ -z "$out" ]
-}
-
-rc=0
-"$src/scripts/slurm/local-cluster.sh" start "$cluster" >"$work/cluster.out" 2>&1 || rc=$?
-if [ "$rc" = 3 ]; then
-  echo "SKIPPED: $(cat "$work/cluster.out")"
-  exit 77
-fi
-[ "$rc" = 0 ] || fail "the one-node cluster did not come up: $(cat "$work/cluster.out")"
-export SLURM_CONF=$cluster/slurm.conf
+# shellcheck source=tests/integration/slurm_test_lib.sh
+source "$src/tests/integration/slurm_test_lib.sh"
+start_cluster
 export OPENBLAS_NUM_THREADS=1
 
 grid=(--tasks lift --methods dp,dp_fast --scenarios 3 --trials 1 --transport process --no-video)
@@ -97,11 +75,7 @@ for _ in $(seq 1200); do
 done
 [ -s "$shard1" ] || fail "array task 1 recorded nothing within 60 s"
 scancel "${job}_1"
-for _ in $(seq 600); do
-  job_ended "$job" && break
-  sleep 0.1
-done
-job_ended "$job" || fail "job array $job did not end"
+wait_job_end "$job" 60
 left=$(wc -l <"$shard1")
 [ "$left" -lt 3 ] || fail "array task 1 finished its 3 episodes before it was cancelled"
 [ "$(wc -l <"$shard0")" = 3 ] || fail "array task 0 did not finish its 3 episodes"
@@ -123,11 +97,7 @@ cp -r "$src/policy/checkpoints" "$work/policies"
 job=$(cat "$work/refuse/slurm/job_1/job_id")
 printf 'x' >>"$work/policies/lift_commanded/policy.json"
 scontrol release "$job"
-for _ in $(seq 1200); do
-  job_ended "$job" && break
-  sleep 0.1
-done
-job_ended "$job" || fail "job array $job did not end"
+wait_job_end "$job" 120
 grep -q "refuses to run" "$work/refuse/slurm/job_1/logs/task_0.out" ||
   fail "an array task ran on other checkpoints: $(cat "$work/refuse/slurm/job_1/logs/task_0.out")"
 [ ! -s "$work/refuse/slurm/job_1/shard_0.jsonl" ] || fail "the refusing task recorded episodes"

@@ -12,37 +12,16 @@ set -euo pipefail
 sail=$(realpath "$1")
 src=$2
 work=$(mktemp -d /tmp/sail_slurm_train_XXXXXX)
-cluster=$work/cluster
-cleanup() {
-  "$src/scripts/slurm/local-cluster.sh" stop "$cluster" || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAILED: $*"
+fail_logs() {
   for f in "$work"/slurm-train-*.out; do
     [ -f "$f" ] && { echo "--- $f"; tr '\r' '\n' <"$f" | grep -v '^train \[' | tail -n 12; }
   done
   echo "--- slurmctld.log"
   tail -n 15 "$cluster/slurmctld.log" 2>/dev/null || true
-  exit 1
 }
-# Whether Slurm has job $1 no longer queued or running; a squeue that
-# fails (a controller busy under load) says nothing.
-job_ended() {
-  local out
-  out=$(squeue -h -j "$1" -o %i 2>/dev/null) || return 1
-  [ -z "$out" ]
-}
-
-rc=0
-"$src/scripts/slurm/local-cluster.sh" start "$cluster" >"$work/cluster.out" 2>&1 || rc=$?
-if [ "$rc" = 3 ]; then
-  echo "SKIPPED: $(cat "$work/cluster.out")"
-  exit 77
-fi
-[ "$rc" = 0 ] || fail "the one-node cluster did not come up: $(cat "$work/cluster.out")"
-export SLURM_CONF=$cluster/slurm.conf
+# shellcheck source=tests/integration/slurm_test_lib.sh
+source "$src/tests/integration/slurm_test_lib.sh"
+start_cluster
 
 "$sail" collect --task lift --demos 2 --out "$work/lift2.hdf5" >"$work/collect.log" 2>&1 ||
   fail "collect: $(tail -n 3 "$work/collect.log")"
@@ -95,11 +74,7 @@ for _ in $(seq 1200); do
 done
 [ -n "$pending" ] || fail "the requeued task 0 was not pending within 60 s"
 scontrol update jobid="${job}_0" StartTime=now || fail "could not release the requeued task 0"
-for _ in $(seq 4000); do
-  job_ended "$job" && break
-  sleep 0.1
-done
-job_ended "$job" || fail "job array $job did not end within 400 s"
+wait_job_end "$job" 400
 
 stopped=$(tr '\r' '\n' <"$out0" | sed -n 's/.*stopped by signal 15 after step \([0-9]*\), state saved.*/\1/p')
 [ -n "$stopped" ] || fail "task 0 did not save its state on the requeue's SIGTERM"
