@@ -110,6 +110,14 @@ dataset::Demo CollectDemo(LocalEpisode* ep, const std::string& task, uint64_t se
                     "collect: cameras requested without a renderer");
   const worlds::WorldSpec& spec = ep->world().spec();
   auto demo = worlds::MakeDemonstrator(task, spec);
+  // Recording past success keeps stepping whole periods after the episode
+  // ended; the episode's own setting comes back when this demo is done.
+  struct RunPastEnd {
+    LocalEpisode* ep;
+    bool before;
+    ~RunPastEnd() { ep->set_run_past_end(before); }
+  } run_past_end{ep, ep->run_past_end()};
+  ep->set_run_past_end(options.record_after_success_s > 0);
   ep->Reset(seed);
   ep->set_gains(controller::TeleopGains());
   demo->Reset(seed, ep->Observe());

@@ -59,7 +59,13 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     double& worst = max_error_m_[static_cast<size_t>(i)];
     worst = std::max(worst, (t.pose.translation() - s.ee_pose.translation()).norm());
   }
-  for (int k = 0; k < world_->spec().physics.control_period_ticks; ++k) world_->Step();
+  // Physics: the period's ticks, stopping at the tick that ends the episode
+  // (success or time limit), where a served world stops and holds its robots,
+  // so an episode lasts as long here as over DDS.
+  for (int k = 0; k < world_->spec().physics.control_period_ticks; ++k) {
+    world_->Step();
+    if (!run_past_end_ && done()) break;
+  }
 }
 
 client::ObservationValues LocalEpisode::ObserveValues(

@@ -117,7 +117,7 @@ TEST(EvalRunner, OverDdsWithTwoWorkersAsInProcessAndResumable) {
     SCOPED_TRACE("trial " + std::to_string(k));
     EXPECT_EQ(dds[k].trial, in_process[k].trial);
     EXPECT_EQ(dds[k].success, in_process[k].success);
-    EXPECT_NEAR(dds[k].time_s, in_process[k].time_s, 0.002 + 1e-9);
+    EXPECT_EQ(dds[k].time_s, in_process[k].time_s);  // both end at the judged tick
     EXPECT_NEAR(dds[k].con_m, in_process[k].con_m, 1e-6);
     EXPECT_NEAR(dds[k].sparc, in_process[k].sparc, 1e-3);
   }

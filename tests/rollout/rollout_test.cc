@@ -41,6 +41,24 @@ INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
                                            "plate_fruits", "bimanual_serve"));
 
+TEST(LocalEpisode, AnEpisodeEndsAtTheTickItsTaskIsJudgedDoneAsAServedWorldDoes) {
+  worlds::WorldSpec spec = World("lift");
+  ASSERT_EQ(spec.physics.control_period_ticks, 2);
+  spec.t_max_s = 5 * spec.physics.dt_s;  // the limit falls inside the third period
+  LocalEpisode ep(spec, controller::TeleopGains());
+  ep.Reset(3);
+  std::vector<client::ControlTarget> hold(1);
+  hold[0].pose = ep.Observe().arms[0].tcp_pose;
+  while (!ep.done()) ep.Step(hold);
+  EXPECT_EQ(ep.world().tick(), 5);
+  EXPECT_TRUE(ep.world().status().timed_out);
+  // Asked to run past the end (a demo recorded past success), it steps whole periods.
+  ep.Reset(3);
+  ep.set_run_past_end(true);
+  while (!ep.done()) ep.Step(hold);
+  EXPECT_EQ(ep.world().tick(), 6);
+}
+
 TEST(Collect, ADemoIsAPureFunctionOfItsSeed) {
   LocalEpisode ep(World("lift"), controller::TeleopGains());
   const dataset::Demo a = CollectDemo(&ep, "lift", 5, {});

@@ -27,7 +27,9 @@ class LocalEpisode : public client::RobotEpisode {
   // Resets the world from `seed` and the controllers.
   void Reset(uint64_t seed) override;
   // One control period (physics.control_period_ticks ticks): arm i tracks
-  // targets[i] (world frame). Precondition: one target per arm.
+  // targets[i] (world frame). A period in which the episode ends stops at
+  // that tick, as a served world does, unless run_past_end. Precondition:
+  // one target per arm.
   void Step(const std::vector<client::ControlTarget>& targets) override;
 
   // What an operator sees now (tool poses, gripper widths, object poses).
@@ -35,6 +37,11 @@ class LocalEpisode : public client::RobotEpisode {
   client::ObservationValues ObserveValues(const client::ObservationValues* previous) const override;
 
   void set_gains(const controller::OscGains& gains) override;
+  // Whole control periods after the episode has ended (a demo recorded past
+  // its success keeps the 20 Hz sample clock) instead of stopping at the tick
+  // that ended it. Off by default.
+  void set_run_past_end(bool on) { run_past_end_ = on; }
+  bool run_past_end() const { return run_past_end_; }
   server::SimWorld& world() { return *world_; }
   const server::SimWorld& world() const { return *world_; }
   std::string world_name() const override { return world_->name(); }
@@ -54,6 +61,7 @@ class LocalEpisode : public client::RobotEpisode {
   controller::OscGains gains_;
   std::vector<std::unique_ptr<controller::OperationalSpaceController>> osc_;
   std::vector<double> max_error_m_;
+  bool run_past_end_ = false;
 };
 
 }  // namespace sail::rollout
