@@ -14,10 +14,14 @@ namespace sail::eval {
 namespace {
 
 TaskProtocol ParseTask(const YAML::Node& n, const std::string& file, const std::string& task) {
-  yaml::CheckKeys(n, {"speed", "sail_gains", "guidance_weight", "teb_pos_m", "teb_ori_rad"}, file,
-                  "protocol task '" + task + "'");
+  yaml::CheckKeys(n,
+                  {"speed", "sail_slow_speed", "sail_fast_speed", "sail_gains", "guidance_weight",
+                   "teb_pos_m", "teb_ori_rad"},
+                  file, "protocol task '" + task + "'");
   TaskProtocol t;
   t.speed = yaml::GetOr<double>(n, "speed", file, 0.0);
+  t.sail_slow_speed = yaml::GetOr<double>(n, "sail_slow_speed", file, 0.0);
+  t.sail_fast_speed = yaml::GetOr<double>(n, "sail_fast_speed", file, 0.0);
   const std::string gains = yaml::GetOr<std::string>(n, "sail_gains", file, "");
   t.guidance_weight = yaml::GetOr<double>(n, "guidance_weight", file, -1.0);
   t.teb_pos_m = yaml::GetOr<double>(n, "teb_pos_m", file, -1.0);
@@ -25,6 +29,17 @@ TaskProtocol ParseTask(const YAML::Node& n, const std::string& file, const std::
   const std::string where = yaml::Where(file, n) + ": task '" + task + "': ";
   SAIL_THROW_UNLESS(!n["speed"] || (t.speed > 0 && t.speed <= 1),
                     where << "speed must be in (0, 1] (c < 1 is faster), got " << t.speed);
+  for (const auto& [key, c] : {std::pair<const char*, double>{"sail_slow_speed", t.sail_slow_speed},
+                               {"sail_fast_speed", t.sail_fast_speed}})
+    SAIL_THROW_UNLESS(!n[key] || (c > 0 && c <= 1),
+                      where << key << " must be in (0, 1] (c < 1 is faster), got " << c);
+  // SAIL's c of critical actions is never faster than the c of the others.
+  const double c_slow = t.sail_slow_speed > 0 ? t.sail_slow_speed : 1.0;
+  const double c_fast = t.sail_fast_speed > 0 ? t.sail_fast_speed : t.speed;
+  SAIL_THROW_UNLESS(c_fast <= c_slow + 1e-12,
+                    where << "SAIL's c_fast " << c_fast << " (sail_fast_speed, else speed) exceeds"
+                          << " its c_slow " << c_slow << " (sail_slow_speed, else 1): critical"
+                          << " actions would run faster than the others");
   if (!gains.empty()) {
     try {
       t.sail_gains = controller::GainsSetting::Parse(gains);
@@ -111,6 +126,10 @@ client::MethodSpec MethodFor(const EvalProtocol& protocol, const GuidanceOverrid
   if (it != protocol.tasks.end()) {
     const TaskProtocol& t = it->second;
     if (t.sail_gains && m.gains.high_gain()) m.gains = *t.sail_gains;  // SAIL's high-gain methods
+    if (m.speed.source != client::CriticalSource::kNone) {             // adaptive speed
+      if (t.sail_slow_speed > 0) m.speed.c_slow = t.sail_slow_speed;
+      if (t.sail_fast_speed > 0) m.speed.c_fast = t.sail_fast_speed;
+    }
     if (guided && t.guidance_weight >= 0) m.guidance.weight = t.guidance_weight;
     if (t.teb_pos_m > 0) m.guidance.max_pos_m = t.teb_pos_m;
     if (t.teb_ori_rad > 0) m.guidance.max_rot_rad = t.teb_ori_rad;
@@ -131,6 +150,8 @@ EvalProtocol ProtocolFromJson(const nlohmann::json& j, GuidanceOverride* guidanc
     for (const auto& [name, t] : j.at("tasks").items()) {
       TaskProtocol& task = p.tasks[name];
       task.speed = t.at("speed");
+      task.sail_slow_speed = t.value("sail_slow_speed", 0.0);
+      task.sail_fast_speed = t.value("sail_fast_speed", 0.0);
       const std::string gains = t.at("sail_gains");
       try {
         if (!gains.empty()) task.sail_gains = controller::GainsSetting::Parse(gains);
@@ -155,12 +176,18 @@ EvalProtocol ProtocolFromJson(const nlohmann::json& j, GuidanceOverride* guidanc
 
 nlohmann::json ToJson(const EvalProtocol& protocol, const GuidanceOverride& guidance) {
   nlohmann::json tasks = nlohmann::json::object();
-  for (const auto& [name, t] : protocol.tasks)
-    tasks[name] = {{"speed", t.speed},
-                   {"sail_gains", t.sail_gains ? t.sail_gains->name : ""},
-                   {"guidance_weight", t.guidance_weight},
-                   {"teb_pos_m", t.teb_pos_m},
-                   {"teb_ori_rad", t.teb_ori_rad}};
+  for (const auto& [name, t] : protocol.tasks) {
+    nlohmann::json& task = tasks[name];
+    task = {{"speed", t.speed},
+            {"sail_gains", t.sail_gains ? t.sail_gains->name : ""},
+            {"guidance_weight", t.guidance_weight},
+            {"teb_pos_m", t.teb_pos_m},
+            {"teb_ori_rad", t.teb_ori_rad}};
+    // Written only when set, so results recorded before these fields
+    // existed still match the same protocol.
+    if (t.sail_slow_speed > 0) task["sail_slow_speed"] = t.sail_slow_speed;
+    if (t.sail_fast_speed > 0) task["sail_fast_speed"] = t.sail_fast_speed;
+  }
   nlohmann::json j{{"name", protocol.name},
                    {"delay_actions", protocol.delay_actions},
                    {"action_steps", protocol.action_steps},

@@ -104,6 +104,41 @@ TEST(Protocol, MethodsRunAsTheProtocolSaysOnEachTask) {
   EXPECT_DOUBLE_EQ(MethodFor(paper, g, "stack", "sail", 0.5).guidance.weight, 2.0);
 }
 
+TEST(Protocol, SailsTwoSpeedsReachOnlyTheMethodsWithAdaptiveSpeed) {
+  const std::string path = Written(
+      "speeds",
+      "name: mine\ntasks:\n  lift: {speed: 0.2, sail_slow_speed: 0.2, sail_fast_speed: 0.1}\n");
+  const EvalProtocol p = LoadProtocol(path);
+  std::remove(path.c_str());
+  const GuidanceOverride none;
+  for (const char* adaptive : {"sail", "sail_no_c", "sail_gripper"}) {
+    const client::MethodSpec m = MethodFor(p, none, "lift", adaptive, 0.5);
+    EXPECT_DOUBLE_EQ(m.speed.c_slow, 0.2) << adaptive;
+    EXPECT_DOUBLE_EQ(m.speed.c_fast, 0.1) << adaptive;
+  }
+  // Fixed-speed methods keep the task's one c.
+  for (const char* fixed : {"dp_fast", "bid_fast", "sail_no_as"}) {
+    const client::MethodSpec m = MethodFor(p, none, "lift", fixed, 0.5);
+    EXPECT_DOUBLE_EQ(m.speed.c_fast, 0.2) << fixed;
+    EXPECT_DOUBLE_EQ(m.speed.c_slow, 0.2) << fixed;
+  }
+  EXPECT_DOUBLE_EQ(MethodFor(p, none, "lift", "dp", 0.5).speed.c_fast, 1.0);
+  // They go to remote workers and back.
+  GuidanceOverride back;
+  EXPECT_EQ(ToJson(ProtocolFromJson(ToJson(p, none), &back), back), ToJson(p, none));
+  // Critical actions never run faster than the others.
+  const std::string inverted =
+      LoadError("name: mine\ntasks:\n  lift: {sail_slow_speed: 0.1, sail_fast_speed: 0.2}\n");
+  EXPECT_NE(inverted.find("exceeds its c_slow 0.1"), std::string::npos) << inverted;
+  const std::string via_speed =
+      LoadError("name: mine\ntasks:\n  lift: {speed: 0.5, sail_slow_speed: 0.2}\n");
+  EXPECT_NE(via_speed.find("c_fast 0.5 (sail_fast_speed, else speed)"), std::string::npos)
+      << via_speed;
+  EXPECT_NE(LoadError("name: mine\ntasks:\n  lift: {sail_fast_speed: 0}\n")
+                .find("sail_fast_speed must be in (0, 1]"),
+            std::string::npos);
+}
+
 TEST(Protocol, ABadProtocolFileIsRefusedNamingTheFieldAndLine) {
   const std::string ok = "name: mine\ndelay_actions: 2\ntasks:\n  lift: {speed: 0.4}\n";
   EXPECT_EQ(LoadError(ok), "");

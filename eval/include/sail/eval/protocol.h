@@ -34,6 +34,12 @@ namespace sail::eval {
 // (speed) or the method's own value.
 struct TaskProtocol {
   double speed = 0.0;  // c of the fast methods (DP-Fast, BID-Fast, SAIL's c_fast); 0: unset
+  // Of the methods with adaptive speed (SAIL and its ablations that keep
+  // it): c_slow, the c of critical actions (their own: 1), and c_fast, the
+  // c of the others (else `speed`); 0: unset. Precondition once set:
+  // c_fast <= c_slow (c < 1 is faster).
+  double sail_slow_speed = 0.0;
+  double sail_fast_speed = 0.0;
   std::optional<controller::GainsSetting> sail_gains;  // of SAIL's high-gain methods
   double guidance_weight = -1;                         // SAIL's CFG weight w; < 0: unset
   double teb_pos_m = -1;                               // EAG's position bound; < 0: unset
