@@ -30,6 +30,11 @@ target_link_libraries(sail_kdl INTERFACE ${orocos_kdl_LIBRARIES} Eigen3::Eigen)
 if(SAIL_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_program(SAIL_CHECK_URDF check_urdf REQUIRED)
+  # ROS 2's interface tools (Debian's rosidl-core, rosidl-tools, ament-cmake):
+  # tests/protocol/ros builds protocol/ros/sail_msgs with them. Debian's
+  # python3, which has their modules.
+  find_program(SAIL_ROSIDL rosidl REQUIRED)
+  find_program(SAIL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 endif()
 if(SAIL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -27,6 +27,9 @@ packages=(
   # keys for a secured evaluation channel (scripts/make-eval-keys.sh), and
   # SHA-256 digests of checkpoint weights
   openssl libssl-dev
+  # ROS 2's interface tools: tests/protocol/ros builds protocol/ros/sail_msgs
+  # with them (Debian 12 has no rclcpp or rmw)
+  rosidl-core rosidl-tools ament-cmake
   # Slurm, for `sail eval --slurm` and its test against a one-node cluster
   # (scripts/slurm/local-cluster.sh)
   slurmctld slurmd slurm-client munge

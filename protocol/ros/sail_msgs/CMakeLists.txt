@@ -1,13 +1,19 @@
-# The ROS 2 build of sail_msgs (in a colcon workspace: copy or link this
-# folder into src/ and run colcon build). sail-sim's own build does not use
-# this file: ROS 2 is not packaged in Debian 12, so tests/protocol/ros
-# converts the .msg files the way rosidl does and checks the result against
-# protocol/idl/sail_msgs.idl with Cyclone's idlc.
+# The ROS 2 build of sail_msgs. In a ROS 2 workspace (copy or link this
+# folder into src/ and run colcon build) it uses rosidl_default_generators:
+# every language and type support, rmw_cyclonedds_cpp's included. Where only
+# Debian 12's ROS 2 interface tools are installed (rosidl-core, ament-cmake:
+# no rmw, no rclcpp) it builds the C and C++ message code with their
+# generators; sail-sim's tests build it that way (tests/protocol/ros).
 cmake_minimum_required(VERSION 3.16)
 project(sail_msgs)
 
 find_package(ament_cmake REQUIRED)
-find_package(rosidl_default_generators REQUIRED)
+find_package(rosidl_default_generators QUIET)
+if(NOT rosidl_default_generators_FOUND)
+  find_package(rosidl_cmake REQUIRED)
+  find_package(rosidl_generator_c REQUIRED)
+  find_package(rosidl_generator_cpp REQUIRED)
+endif()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   msg/Clock.msg
@@ -26,5 +32,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/RobotDescription.msg
   msg/WorldDescription.msg)
 
-ament_export_dependencies(rosidl_default_runtime)
+if(rosidl_default_generators_FOUND)
+  ament_export_dependencies(rosidl_default_runtime)
+endif()
 ament_package()

@@ -11,7 +11,7 @@
     information, so a ROS 2 node on rmw_cyclonedds_cpp talks to the server
     without a bridge.
   </description>
-  <maintainer email="sail-sim@localhost">sail-sim</maintainer>
+  <maintainer email="sail-sim@example.com">sail-sim</maintainer>
   <license>Apache-2.0</license>
 
   <buildtool_depend>ament_cmake</buildtool_depend>

@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""Names ROS 2 message types as rmw_cyclonedds_cpp puts them on the wire.
+
+Input: the IDL files that ROS 2's own translator writes from .msg files
+(`rosidl translate --to idl`, rosidl_adapter), one folder per package, each
+holding msg/*.idl. Output: one IDL file for Cyclone's idlc in which every
+message `<pkg>/msg/<Name>` is the @final struct `<pkg>::msg::dds_::<Name>_`,
+which is the type name and layout a ROS 2 node on rmw_cyclonedds_cpp uses
+(its type support is not packaged in Debian 12, so this script stands in for
+that one naming rule; the type mapping of the .msg fields is rosidl's own).
+
+What it changes, nothing else:
+  - module msg gets an inner module dds_, and each struct name a trailing _;
+  - references to other messages (`pkg::msg::Name`) follow that naming;
+  - rosidl's array aliases (`typedef double double__3[3];`) are written out
+    as arrays at the member, since an alias is not on the wire;
+  - comments, #include lines, annotations (@verbatim, @unit, @default) and
+    the constants modules (<Name>_Constants) are dropped: they are not on
+    the wire either.
+
+usage: ros_idl_to_dds.py OUT.idl PKG_DIR [PKG_DIR ...]
+  PKG_DIRs in dependency order (a package after the packages it uses); the
+  package name is the folder's name.
+"""
+import os
+import re
+import sys
+
+ANNOTATION = re.compile(r'@\w+\s*\((?:[^()"]|"(?:[^"\\]|\\.)*")*\)', re.S)
+BARE_ANNOTATION = re.compile(r"@\w+\b")
+CONSTANTS = re.compile(r"module\s+\w+_Constants\s*\{[^{}]*\};", re.S)
+TYPEDEF = re.compile(r"typedef\s+([^;]+?)\s+(\w+)((?:\[\d+\])+)\s*;")
+STRUCT = re.compile(r"struct\s+(\w+)\s*\{([^{}]*)\};", re.S)
+MEMBER = re.compile(r"^(.+?)\s+(\w+)((?:\[\d+\])*)$")
+MESSAGE_REF = re.compile(r"\b(\w+)::msg::(\w+)\b")
+
+
+def fail(path, what):
+    sys.exit(f"ros_idl_to_dds: {path}: {what}")
+
+
+def strip(text):
+    text = re.sub(r"//[^\n]*", "", text)
+    text = re.sub(r"^\s*#include[^\n]*$", "", text, flags=re.M)
+    text = ANNOTATION.sub("", text)
+    text = BARE_ANNOTATION.sub("", text)
+    return CONSTANTS.sub("", text)
+
+
+def dds_type(t):
+    return MESSAGE_REF.sub(lambda m: f"{m.group(1)}::msg::dds_::{m.group(2)}_", t.strip())
+
+
+def convert_message(path, package):
+    """Returns (name, members, used messages of the same package)."""
+    with open(path, encoding="utf-8") as f:
+        text = strip(f.read())
+    if not re.search(rf"module\s+{package}\s*\{{\s*module\s+msg\s*\{{", text):
+        fail(path, f"not a message of package '{package}' (module {package}::msg)")
+    aliases = {m.group(2): (m.group(1), m.group(3)) for m in TYPEDEF.finditer(text)}
+    text = TYPEDEF.sub("", text)
+    structs = STRUCT.findall(text)
+    if len(structs) != 1:
+        fail(path, f"{len(structs)} structs, one message expected")
+    name, body = structs[0]
+    members, uses = [], set()
+    for declaration in body.split(";"):
+        declaration = " ".join(declaration.split())
+        if not declaration:
+            continue
+        m = MEMBER.match(declaration)
+        if not m:
+            fail(path, f"cannot read the member '{declaration}'")
+        t, field, dims = m.group(1), m.group(2), m.group(3)
+        if t in aliases:
+            t, alias_dims = aliases[t]
+            dims = alias_dims + dims
+        uses.update(r.group(2) for r in MESSAGE_REF.finditer(t) if r.group(1) == package)
+        members.append(f"{dds_type(t)} {field}{dims};")
+    return name, members, uses
+
+
+def convert_package(folder):
+    package = os.path.basename(os.path.normpath(folder))
+    msg_dir = os.path.join(folder, "msg")
+    files = sorted(f for f in os.listdir(msg_dir) if f.endswith(".idl"))
+    if not files:
+        fail(msg_dir, "no .idl files")
+    messages = {}
+    for f in files:
+        name, members, uses = convert_message(os.path.join(msg_dir, f), package)
+        messages[name] = (members, uses)
+    # A struct after the structs of its package that it uses.
+    ordered, done = [], set()
+
+    def visit(name, path):
+        if name in done:
+            return
+        if name in path:
+            fail(msg_dir, "messages use each other in a cycle: " + " -> ".join(path + [name]))
+        if name not in messages:
+            fail(msg_dir, f"{package}/msg/{name} is used but not given")
+        for used in sorted(messages[name][1]):
+            visit(used, path + [name])
+        done.add(name)
+        ordered.append(name)
+
+    for name in sorted(messages):
+        visit(name, [])
+    lines = [f"// {package}, from {msg_dir}", f"module {package} {{", "  module msg {",
+             "    module dds_ {"]
+    for name in ordered:
+        lines.append(f"      @final struct {name}_ {{")
+        lines.extend(f"        {m}" for m in messages[name][0])
+        lines.append("      };")
+    lines += ["    };", "  };", "};"]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv):
+    if len(argv) < 3:
+        sys.exit(__doc__)
+    out = ["// Generated by tests/protocol/ros/ros_idl_to_dds.py from rosidl's IDL: do not edit.\n"]
+    out += [convert_package(folder) for folder in argv[2:]]
+    with open(argv[1], "w", encoding="utf-8") as f:
+        f.write("".join(out))
+
+
+if __name__ == "__main__":
+    main(sys.argv)
