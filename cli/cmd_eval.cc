@@ -308,6 +308,11 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
                 "process: the world stepped in this process (same episodes, no DDS)");
   c->add_option("--domain", o->config.first_domain,
                 "DDS domain of worker 0, +1 per worker (default: from the process id)");
+  c->add_option("--robot-security", o->config.robot_security_dir,
+                "DDS Security on the robot command path of the local server/client pairs: a "
+                "directory with the bundles 'server' and 'commander' of one robot CA "
+                "(scripts/make-robot-keys.sh <dir> server:server commander:commander; docs/dds.md, "
+                "Security); domains at most 230 (default: open domains)");
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");
@@ -340,6 +345,9 @@ void RegisterWorkerCommand(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--domain", w->first_domain,
                 "DDS domain of its own server/client pair (default: from the process id)");
+  c->add_option("--robot-security", w->robot_security_dir,
+                "DDS Security on its own pair's robot command path: as sail eval "
+                "--robot-security, keys on this host (default: an open domain)");
   c->add_option("--max-jobs", w->max_jobs, "stop after this many episodes (0: never)")
       ->capture_default_str();
   c->callback([w] {

@@ -102,6 +102,7 @@ class JobRunner {
     e.server_executable = c_.server_executable;
     e.log_dir = c_.log_dir;
     e.first_domain = c_.first_domain;
+    e.robot_security_dir = c_.robot_security_dir;
     e.connect_timeout_s = c_.connect_timeout_s;
     e.transport = Transport::kDds;
     CheckDigests(e, job.task, s.value("checkpoints", nlohmann::json::object()));

@@ -193,19 +193,22 @@ std::vector<EpisodeId> ShardOf(const std::vector<EpisodeId>& episodes, int k, in
 }
 
 nlohmann::json EvalConfigToJson(const EvalConfig& c) {
-  return {{"tasks", c.tasks},
-          {"methods", c.methods},
-          {"scenarios", c.scenarios},
-          {"trials", c.trials},
-          {"first_seed", c.first_seed},
-          {"speed", c.speed},
-          {"delay_s", c.delay_s},
-          {"protocol", ToJson(c.protocol, c.guidance)},
-          {"policies_dir", fs::absolute(c.policies_dir).string()},
-          {"results_path", fs::absolute(c.results_path).string()},
-          {"demo_length_samples", c.demo_length_samples},
-          {"transport", EnumName(c.transport)},
-          {"connect_timeout_s", c.connect_timeout_s}};
+  return {
+      {"tasks", c.tasks},
+      {"methods", c.methods},
+      {"scenarios", c.scenarios},
+      {"trials", c.trials},
+      {"first_seed", c.first_seed},
+      {"speed", c.speed},
+      {"delay_s", c.delay_s},
+      {"protocol", ToJson(c.protocol, c.guidance)},
+      {"policies_dir", fs::absolute(c.policies_dir).string()},
+      {"results_path", fs::absolute(c.results_path).string()},
+      {"demo_length_samples", c.demo_length_samples},
+      {"transport", EnumName(c.transport)},
+      {"connect_timeout_s", c.connect_timeout_s},
+      {"robot_security_dir",
+       c.robot_security_dir.empty() ? std::string() : fs::absolute(c.robot_security_dir).string()}};
 }
 
 EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
@@ -224,6 +227,7 @@ EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
     c.demo_length_samples = j.at("demo_length_samples");
     c.transport = ParseEnum<Transport>(j.at("transport").get<std::string>());
     c.connect_timeout_s = j.at("connect_timeout_s");
+    c.robot_security_dir = j.value("robot_security_dir", std::string());
   } catch (const nlohmann::json::exception& e) {
     SAIL_THROW("slurm: not an evaluation configuration (" << e.what() << ")");
   }

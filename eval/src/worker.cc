@@ -20,6 +20,30 @@ int FirstDomain(const EvalConfig& c) {
   return c.first_domain >= 0 ? c.first_domain : 10 + static_cast<int>(::getpid() % 200);
 }
 
+// The key bundles of a secured pair (EvalConfig::robot_security_dir), both
+// empty for an open one. Throws sail::Error naming what is missing and how to
+// make it, or a domain DDS Security cannot use.
+struct RobotKeys {
+  std::string server, commander;
+};
+RobotKeys RobotKeysOf(const std::string& dir, int domain) {
+  if (dir.empty()) return {};
+  const std::string make =
+      "scripts/make-robot-keys.sh " + dir + " server:server commander:commander";
+  RobotKeys keys{(std::filesystem::path(dir) / "server").string(),
+                 (std::filesystem::path(dir) / "commander").string()};
+  for (const std::string& bundle : {keys.server, keys.commander})
+    SAIL_THROW_UNLESS(std::filesystem::is_regular_file(bundle + "/identity.pem"),
+                      "eval: --robot-security " << dir << ": no key bundle " << bundle
+                                                << " (make both with `" << make << "`)");
+  SAIL_THROW_UNLESS(domain <= protocol::kMaxSecuredDomainId,
+                    "eval: --robot-security: worker domain "
+                        << domain << " is above " << protocol::kMaxSecuredDomainId
+                        << ", the most DDS Security's access control accepts; give --domain "
+                           "so that every worker's domain is at most that");
+  return keys;
+}
+
 // The first arm's executed chunks, for CON and WED.
 std::vector<TimedChunk> Chunks(const client::PolicyRolloutResult& r) {
   std::vector<TimedChunk> out;
@@ -127,6 +151,7 @@ void Worker::Restart() {
 // control rate, a watchdog that never fires on a slow inference.
 void Worker::StartServer() {
   const int domain = FirstDomain(c_) + index_;
+  const RobotKeys keys = RobotKeysOf(c_.robot_security_dir, domain);
   std::vector<std::string> argv = {
       c_.server_executable.empty() ? SelfExecutable() : c_.server_executable,
       "server",
@@ -143,6 +168,7 @@ void Worker::StartServer() {
     rate_hz = std::max(rate_hz, 1.0 / (spec.physics.dt_s * spec.physics.control_period_ticks));
   }
   argv.insert(argv.end(), {"--object-rate-hz", std::to_string(rate_hz)});
+  if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
   const std::string dir = c_.log_dir.empty()
                               ? std::filesystem::path(c_.results_path).parent_path().string()
                               : c_.log_dir;
@@ -153,6 +179,7 @@ void Worker::StartServer() {
   SAIL_THROW_UNLESS(server_->started(), "eval: cannot start " << argv[0]);
   protocol::DdsConfig dds;
   dds.domain_id = domain;
+  dds.security_dir = keys.commander;
   participant_ = std::make_unique<protocol::Participant>(dds);
 }
 

@@ -4,6 +4,7 @@
 // is run again with the same result. Remote workers (`sail worker` over the
 // evaluation channel) give the same records, a lost one's episode runs
 // again elsewhere, and one with other checkpoints refuses and says why.
+// Pairs secured with robot keys run the same episodes.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -194,6 +195,71 @@ TEST(EvalRunner, AWorkerRestartsAServerItNeverHearsFrom) {
   EXPECT_TRUE(fs::exists(root + "/server_0_restart1.log"));
   EXPECT_TRUE(fs::exists(root + "/server_0_restart2.log"));
   EXPECT_FALSE(fs::exists(root + "/server_0_restart3.log"));
+  fs::remove_all(root);
+}
+
+// Robot keys for secured pairs (--robot-security): the bundles 'server' and
+// 'commander' of one robot CA under <root>/<name>.
+std::string RobotKeys(const std::string& root, const std::string& name) {
+  const std::string dir = root + "/" + name;
+  const std::string make = std::string(SAIL_TEST_DATA_DIR) + "/scripts/make-robot-keys.sh " + dir +
+                           " server:server commander:commander >/dev/null";
+  SAIL_THROW_UNLESS(std::system(make.c_str()) == 0, "cannot make robot keys: " << make);
+  return dir;
+}
+
+TEST(EvalRunner, SecuredPairsRunTheSameEpisodesAndRefuseAnotherCasCommander) {
+  const std::string root = FreshDir("sail_eval_robot_keys_");
+  eval::EvalConfig c = OneLiftScenario(root, "sail");
+  c.delay_s = 0.1;
+  c.policies_dir = TinyLiftPolicy(root);
+  c.server_executable = SAIL_EXECUTABLE;
+  c.first_domain = testing::TestDomain();
+  ASSERT_LE(c.first_domain, protocol::kMaxSecuredDomainId);
+  c.transport = eval::Transport::kDds;
+  c.robot_security_dir = RobotKeys(root, "robot");
+  c.results_path = root + "/secured.jsonl";
+  c.log_dir = root + "/secured_logs";
+  fs::create_directories(c.log_dir);
+  const std::vector<eval::EpisodeRecord> secured = eval::RunEvaluation(c, {});
+
+  // The server ran secured, and the episode is the one run in process.
+  std::ifstream log(c.log_dir + "/server_0.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("secured, keys " + c.robot_security_dir + "/server"), std::string::npos)
+      << text;
+  eval::EvalConfig local = c;
+  local.transport = eval::Transport::kProcess;
+  local.robot_security_dir.clear();
+  local.results_path = root + "/process.jsonl";
+  const std::vector<eval::EpisodeRecord> in_process = eval::RunEvaluation(local, {});
+  ASSERT_EQ(secured.size(), 1u);
+  ASSERT_EQ(in_process.size(), 1u);
+  EXPECT_EQ(eval::ToJsonLine(secured[0]), eval::ToJsonLine(in_process[0]));
+
+  // A commander of another CA never reaches the secured server.
+  const std::string other = RobotKeys(root, "other");
+  fs::remove_all(c.robot_security_dir + "/commander");
+  fs::copy(other + "/commander", c.robot_security_dir + "/commander");
+  c.results_path = root + "/intruder.jsonl";
+  c.log_dir = root + "/intruder_logs";
+  fs::create_directories(c.log_dir);
+  c.connect_timeout_s = 1.0;
+  EXPECT_THROW(eval::RunEvaluation(c, {}), Error);
+  EXPECT_TRUE(LoadResultsOrEmpty(c.results_path).empty());
+
+  // Missing bundles are named with the command that makes them.
+  fs::remove_all(c.robot_security_dir + "/commander");
+  try {
+    eval::RunEvaluation(c, {});
+    FAIL() << "an evaluation ran without its commander keys";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no key bundle " + c.robot_security_dir + "/commander"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("server:server commander:commander"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(root);
 }
 

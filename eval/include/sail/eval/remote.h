@@ -30,9 +30,10 @@ struct WorkerConfig {
   // CA see this worker; empty: an open channel. Needs eval_domain <= 230.
   std::string security_dir;
   std::string policies_dir = "policy/checkpoints";
-  std::string server_executable;  // empty: this executable
-  std::string log_dir = ".";      // its servers' logs
-  int first_domain = -1;          // its server/client pair's domain; < 0: from the pid
+  std::string server_executable;   // empty: this executable
+  std::string log_dir = ".";       // its servers' logs
+  int first_domain = -1;           // its server/client pair's domain; < 0: from the pid
+  std::string robot_security_dir;  // its pair's robot command path keys (EvalConfig's)
   double connect_timeout_s = 60.0;
   int max_jobs = 0;  // stop after this many episodes (0: serve until stopped)
 };

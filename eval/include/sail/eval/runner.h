@@ -65,6 +65,13 @@ struct EvalConfig {
   int first_domain = -1;          // DDS domain of worker 0 (+1 per worker); < 0: from the pid
   std::string server_executable;  // `sail` to start servers with; empty: this executable
   std::string log_dir;            // server logs; empty: next to results_path
+  // DDS Security on the robot command path of the local server/client
+  // pairs (--transport dds): a directory holding the bundles 'server' and
+  // 'commander' of one robot CA (scripts/make-robot-keys.sh <dir>
+  // server:server commander:commander); each server runs with <dir>/server
+  // and its client with <dir>/commander. Empty: open domains. Needs every
+  // worker's domain <= 230. Changes no record.
+  std::string robot_security_dir;
   // How long a worker waits for the server it started (while it lives)
   // before it starts server and client afresh (3 attempts in all).
   double connect_timeout_s = 60.0;
