@@ -65,7 +65,8 @@ int main() {
   s.safe_stop = true;
   const std::string yaml = sail_msgs::msg::to_yaml(s);
   std::printf("%s", yaml.c_str());
-  if (yaml.find("robot: \"panda\"") == std::string::npos) return Fail("no robot: \"panda\" in to_yaml");
+  if (yaml.find("robot: \"panda\"") == std::string::npos)
+    return Fail("no robot: \"panda\" in to_yaml");
   if (yaml.find("tick: 42") == std::string::npos) return Fail("no 'tick: 42' in to_yaml");
   if (yaml.find("safe_stop: true") == std::string::npos) return Fail("no 'safe_stop: true'");
 
