@@ -9,7 +9,7 @@
 sail_add_library(sail_runtime
   SOURCES src/control_target.cc src/robot_episode.cc src/policy_runtime.cc src/control_loop.cc
           src/trajectories.cc src/action_scheduler.cc src/guidance.cc src/speed_modulation.cc
-          src/method.cc
+          src/method.cc src/temporal_ensemble.cc
   PUBLIC_DEPS sail_controller sail_policy sail_worlds sail_robots)
 sail_add_library(sail_client
   SOURCES src/dds_robot.cc src/dds_camera.cc src/dds_episode.cc
