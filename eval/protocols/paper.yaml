@@ -8,8 +8,13 @@
 #   would rule out. Diffusion Policy and its relatives therefore place each
 #   chunk latency-aware here, as SAIL does.
 # - "Controller and SAIL parameters for each simulated task": SAIL's OSC
-#   stiffness Kp and damping ratio, and the upper bound of c (SAIL's c_fast;
-#   DP-Fast and BID-Fast run at the same fixed c).
+#   stiffness Kp and damping ratio, and "the upper bound of c in adaptive
+#   speed modulation", which is SAIL's c_slow (c < 1 is faster; the paper's
+#   SOD of 3.20 on Can at c 0.5 needs a c_fast below it). Here it is SAIL's
+#   c_fast, with c_slow 1, and DP-Fast's and BID-Fast's fixed c: with our
+#   policies SAIL loses episodes at c_slow = the table's c (docs/sail.md,
+#   "What the paper's c is"); sail_slow_speed and sail_fast_speed per task
+#   run the other reading.
 # - "Optimal Hyperparameter for Consistency Guiding": SAIL's CFG weight and
 #   its tracking-error bounds (TEB) for error-adaptive guidance.
 # The paper's prediction horizon is 32; the shipped policies predict 16
