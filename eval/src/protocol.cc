@@ -129,6 +129,12 @@ client::MethodSpec MethodFor(const EvalProtocol& protocol, const GuidanceOverrid
     if (m.speed.source != client::CriticalSource::kNone) {             // adaptive speed
       if (t.sail_slow_speed > 0) m.speed.c_slow = t.sail_slow_speed;
       if (t.sail_fast_speed > 0) m.speed.c_fast = t.sail_fast_speed;
+      // The evaluation's --speed may be c_fast here, after the file was checked.
+      SAIL_THROW_UNLESS(m.speed.c_fast <= m.speed.c_slow + 1e-12,
+                        "protocol '" << protocol.name << "', task '" << task << "', method '"
+                                     << method << "': c_fast " << m.speed.c_fast
+                                     << " exceeds c_slow " << m.speed.c_slow
+                                     << " (sail_slow_speed); give a --speed of at most that");
     }
     if (guided && t.guidance_weight >= 0) m.guidance.weight = t.guidance_weight;
     if (t.teb_pos_m > 0) m.guidance.max_pos_m = t.teb_pos_m;

@@ -123,6 +123,14 @@ TEST(Protocol, SailsTwoSpeedsReachOnlyTheMethodsWithAdaptiveSpeed) {
     EXPECT_DOUBLE_EQ(m.speed.c_slow, 0.2) << fixed;
   }
   EXPECT_DOUBLE_EQ(MethodFor(p, none, "lift", "dp", 0.5).speed.c_fast, 1.0);
+  // A c_fast from the evaluation's --speed is checked against c_slow too.
+  const std::string slow_only =
+      Written("slow_only", "name: mine\ntasks:\n  lift: {sail_slow_speed: 0.3}\n");
+  const EvalProtocol q = LoadProtocol(slow_only);
+  std::remove(slow_only.c_str());
+  EXPECT_DOUBLE_EQ(MethodFor(q, none, "lift", "sail", 0.3).speed.c_slow, 0.3);
+  EXPECT_THROW(MethodFor(q, none, "lift", "sail", 0.5), Error);
+  EXPECT_DOUBLE_EQ(MethodFor(q, none, "lift", "dp_fast", 0.5).speed.c_fast, 0.5);
   // They go to remote workers and back.
   GuidanceOverride back;
   EXPECT_EQ(ToJson(ProtocolFromJson(ToJson(p, none), &back), back), ToJson(p, none));
