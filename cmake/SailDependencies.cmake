@@ -33,8 +33,13 @@ if(SAIL_BUILD_TESTS)
   # ROS 2's interface tools (Debian's rosidl-core, rosidl-tools, ament-cmake):
   # tests/protocol/ros builds protocol/ros/sail_msgs with them. Debian's
   # python3, which has their modules.
-  find_program(SAIL_ROSIDL rosidl REQUIRED)
-  find_program(SAIL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+  find_program(SAIL_ROSIDL rosidl)
+  find_program(SAIL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT SAIL_ROSIDL OR NOT SAIL_PYTHON3)
+    message(FATAL_ERROR "The tests need ROS 2's interface tools (rosidl, ament) and Debian's "
+                        "/usr/bin/python3: run scripts/install-deps.sh (it installs rosidl-core, "
+                        "rosidl-tools and ament-cmake), or configure with -DSAIL_BUILD_TESTS=OFF")
+  endif()
 endif()
 if(SAIL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
