@@ -60,18 +60,16 @@ std::vector<double> TemporalEnsemble::WeightsAt(double t_s) const {
 }
 
 bool TemporalEnsemble::At(double t_s, Eigen::VectorXd* action) const {
-  Eigen::VectorXd sum;
+  const std::vector<double> weights = WeightsAt(t_s);
+  if (weights.empty()) return false;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(chunks_.front().actions.cols());
   double total = 0.0;
-  int rank = 0;
-  for (const ScheduledChunk& c : chunks_) {
-    if (!Covers(c, t_s)) continue;
-    const double w = std::exp(-m_ * rank++);
-    const Eigen::VectorXd a = Interpolated(c, t_s);
-    if (sum.size() == 0) sum = Eigen::VectorXd::Zero(a.size());
-    sum += w * a;
-    total += w;
-  }
-  if (total <= 0) return false;
+  size_t rank = 0;
+  for (const ScheduledChunk& c : chunks_)
+    if (Covers(c, t_s)) {
+      sum += weights[rank] * Interpolated(c, t_s);
+      total += weights[rank++];
+    }
   *action = sum / total;
   return true;
 }

@@ -316,8 +316,7 @@ void CoordinateRemoteWorkers(const EvalConfig& c, const std::map<std::string, st
                                       << job.method << " scenario " << job.scenario << " trial "
                                       << job.trial << ": " << r.error);
         const EpisodeRecord e = FromJsonLine(r.record_json);
-        SAIL_THROW_UNLESS(JobKey(e.task, e.method, e.scenario, e.trial) ==
-                              JobKey(job.task, job.method, job.scenario, job.trial),
+        SAIL_THROW_UNLESS(KeyOf(e) == KeyOf(job),
                           "eval: worker '" << r.worker << "' answered job " << r.job_id
                                            << " with another episode: " << r.record_json);
         queue->Done(e);

@@ -399,13 +399,13 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
   // episode runs again) so new records start on a line of their own.
   std::vector<EpisodeRecord> all = LoadResultsForAppending(c.results_path);
   std::set<std::string> done;
-  for (const auto& r : all) done.insert(detail::JobKey(r.task, r.method, r.scenario, r.trial));
+  for (const auto& r : all) done.insert(detail::KeyOf(r));
   std::vector<Job> pending;
   EvalProgress p;
   // The configured episodes, by key: the whole grid unless c.episodes says.
   std::set<std::string> configured;
   for (const EpisodeId& e : c.episodes.empty() ? GridEpisodes(c) : c.episodes) {
-    configured.insert(detail::JobKey(e.task, e.method, e.scenario, e.trial));
+    configured.insert(detail::KeyOf(e));
     SAIL_THROW_UNLESS(
         std::find(c.tasks.begin(), c.tasks.end(), e.task) != c.tasks.end() &&
             std::find(c.methods.begin(), c.methods.end(), e.method) != c.methods.end() &&
@@ -413,7 +413,7 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
         "eval: episode " << e.task << " / " << e.method << " scenario " << e.scenario << " trial "
                          << e.trial << " is not in the configured grid");
     ++p.total;
-    if (done.count(detail::JobKey(e.task, e.method, e.scenario, e.trial)))
+    if (done.count(detail::KeyOf(e)))
       ++p.done;
     else
       pending.push_back({e.task, e.method, e.scenario, e.trial});
@@ -471,7 +471,7 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& c,
   // Only the configured episodes, in a stable order.
   std::vector<EpisodeRecord> grid;
   for (const auto& r : all)
-    if (configured.count(detail::JobKey(r.task, r.method, r.scenario, r.trial))) grid.push_back(r);
+    if (configured.count(detail::KeyOf(r))) grid.push_back(r);
   std::sort(grid.begin(), grid.end(), [](const EpisodeRecord& a, const EpisodeRecord& b) {
     return std::tie(a.task, a.method, a.scenario, a.trial) <
            std::tie(b.task, b.method, b.scenario, b.trial);

@@ -143,18 +143,10 @@ bool JobActive(const std::string& id, const fs::path& log_dir) {
              << "); once slurmctld answers, rerun the same command");
 }
 
-std::string Key(const EpisodeId& e) {
-  return detail::JobKey(e.task, e.method, e.scenario, e.trial);
-}
-
-std::string Key(const EpisodeRecord& r) {
-  return detail::JobKey(r.task, r.method, r.scenario, r.trial);
-}
-
 // The keys of the records in `path`, which records may be appended to.
 std::set<std::string> RecordedKeys(const std::string& path) {
   std::set<std::string> keys;
-  for (const EpisodeRecord& r : LoadResultsForAppending(path)) keys.insert(Key(r));
+  for (const EpisodeRecord& r : LoadResultsForAppending(path)) keys.insert(detail::KeyOf(r));
   return keys;
 }
 
@@ -275,7 +267,7 @@ int MergeShards(const EvalConfig& c) {
     std::sort(shards.begin(), shards.end());
     for (const fs::path& shard : shards)
       for (const EpisodeRecord& r : LoadResults(shard.string())) {
-        if (!done.insert(Key(r)).second) continue;
+        if (!done.insert(detail::KeyOf(r)).second) continue;
         if (!out.is_open()) {
           out.open(c.results_path, std::ios::app);
           SAIL_THROW_UNLESS(out, "eval --slurm: cannot write " << c.results_path);
@@ -320,7 +312,7 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
   const std::set<std::string> done = RecordedKeys(c.results_path);
   std::vector<EpisodeId> pending;
   for (const EpisodeId& e : c.episodes.empty() ? GridEpisodes(c) : c.episodes)
-    if (!done.count(Key(e))) pending.push_back(e);
+    if (!done.count(detail::KeyOf(e))) pending.push_back(e);
   job.episodes = static_cast<int>(pending.size());
   if (pending.empty()) {
     job.complete = true;
@@ -396,12 +388,13 @@ SlurmJob SubmitToSlurm(const EvalConfig& c, const SlurmOptions& o,
   log("merged " + std::to_string(added) + " records of job array " + job.job_id);
   const std::set<std::string> now_done = RecordedKeys(c.results_path);
   job.complete = true;
-  for (const EpisodeId& e : pending) job.complete = job.complete && now_done.count(Key(e)) > 0;
+  for (const EpisodeId& e : pending)
+    job.complete = job.complete && now_done.count(detail::KeyOf(e)) > 0;
   // What each task that left episodes unrecorded said last.
   for (int k = 0; k < job.array_tasks && !job.complete; ++k) {
     bool left = false;
     for (const EpisodeId& e : ShardOf(pending, k, job.array_tasks))
-      left = left || now_done.count(Key(e)) == 0;
+      left = left || now_done.count(detail::KeyOf(e)) == 0;
     if (!left) continue;
     std::string text =
         ReadText(fs::path(job.dir) / "logs" / ("task_" + std::to_string(k) + ".out"));

@@ -24,6 +24,11 @@ struct Job {
   int scenario = 0, trial = 0;
 };
 std::string JobKey(const std::string& task, const std::string& method, int scenario, int trial);
+// The key of anything that names one episode (Job, EpisodeId, EpisodeRecord).
+template <typename Episode>
+std::string KeyOf(const Episode& e) {
+  return JobKey(e.task, e.method, e.scenario, e.trial);
+}
 
 // Rollout options of `method` for `trial` under the evaluation's settings.
 client::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,

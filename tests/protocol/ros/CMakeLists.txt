@@ -6,30 +6,25 @@
 # publishes with --ros (rosgraph_msgs/Clock, sensor_msgs/Image): ros2/ holds
 # those packages' field layouts as .msg files. And the package builds as
 # ROS 2 builds it (protocol_ros2_package_builds).
-set(msg_types Clock RobotState JointCommand ObjectState ObjectStates EpisodeControl Image
-  CameraInfo RobotHealth StreamHealth EpisodeStatus ClientHealth JointDescription
-  RobotDescription WorldDescription)
-set(msg_dir ${PROJECT_SOURCE_DIR}/protocol/ros/sail_msgs/msg)
 set(ros2 ${CMAKE_CURRENT_SOURCE_DIR}/ros2)
 set(from_msg ${CMAKE_CURRENT_BINARY_DIR}/sail_msgs.idl)
 set(rosidl_out ${CMAKE_CURRENT_BINARY_DIR}/rosidl)
 set(to_dds ${CMAKE_CURRENT_SOURCE_DIR}/ros_idl_to_dds.py)
 # ROS 2's own translator (rosidl_adapter, `rosidl translate`) writes the IDL
 # of each package's .msg files; ros_idl_to_dds.py then names the types as
-# rmw_cyclonedds_cpp does on the wire. Packages in dependency order.
+# rmw_cyclonedds_cpp does on the wire (in any order within a package).
+# Packages in dependency order; every .msg file of each.
 set(packages builtin_interfaces std_msgs rosgraph_msgs sensor_msgs sail_msgs)
 set(translate_commands "")
 set(msg_files "")
 set(package_dirs "")
 foreach(package IN LISTS packages)
+  set(package_root ${ros2}/${package})
   if(package STREQUAL "sail_msgs")
     set(package_root ${PROJECT_SOURCE_DIR}/protocol/ros/sail_msgs)
-    set(names ${msg_types})
-  else()
-    set(package_root ${ros2}/${package})
-    file(GLOB names RELATIVE ${package_root}/msg ${package_root}/msg/*.msg)
-    list(TRANSFORM names REPLACE "\\.msg$" "")
   endif()
+  file(GLOB names CONFIGURE_DEPENDS RELATIVE ${package_root}/msg ${package_root}/msg/*.msg)
+  list(TRANSFORM names REPLACE "\\.msg$" "")
   set(files ${names})
   list(TRANSFORM files PREPEND ${package_root}:msg/)
   list(TRANSFORM files APPEND .msg)
