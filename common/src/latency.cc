@@ -188,8 +188,13 @@ LatencyConfig LoadLatencyConfig(const std::string& path) {
     SAIL_THROW_UNLESS(cams.IsMap(), yaml::Where(path, cams)
                                         << ": cameras is a map of camera: SPEC");
     for (const auto& kv : cams) {
-      const std::string name = kv.first.as<std::string>();
-      c.cameras[name == "all" ? "" : name] = spec(kv.second, "camera " + name);
+      const std::string name = yaml::KeyName(kv.first, path, "cameras");
+      const std::string camera = name == "all" ? "" : name;
+      // yaml-cpp keeps both entries of a repeated key; the later would win here.
+      SAIL_THROW_UNLESS(!c.cameras.count(camera), yaml::Where(path, kv.first)
+                                                      << ": camera '" << name
+                                                      << "' is given twice in cameras");
+      c.cameras[camera] = spec(kv.second, "camera " + name);
     }
   }
   return c;

@@ -60,16 +60,19 @@ Eigen::Isometry3d GetPose(const YAML::Node& node, const std::string& key, const 
   return pose;
 }
 
+std::string KeyName(const YAML::Node& key, const std::string& file, const std::string& what) {
+  SAIL_THROW_UNLESS(key.IsScalar(), Where(file, key)
+                                        << ": a name in '" << what
+                                        << "' must be a plain word, not a map or list");
+  return key.as<std::string>();
+}
+
 void CheckKeys(const YAML::Node& node, const std::vector<std::string>& allowed,
                const std::string& file, const std::string& what) {
   SAIL_THROW_UNLESS(node.IsMap(), Where(file, node) << ": '" << what << "' must be a map");
   std::set<std::string> seen;
   for (const auto& kv : node) {
-    // A complex key (`? {a: 1}: ...`) or a sequence as a key names no field.
-    SAIL_THROW_UNLESS(kv.first.IsScalar(), Where(file, kv.first)
-                                               << ": a field name in '" << what
-                                               << "' must be a plain word, not a map or list");
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyName(kv.first, file, what);
     // yaml-cpp keeps both entries of a repeated key and node[key] returns the
     // first: the second, usually the intended edit, would be ignored.
     SAIL_THROW_UNLESS(seen.insert(key).second, Where(file, kv.first)

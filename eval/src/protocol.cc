@@ -95,10 +95,12 @@ EvalProtocol LoadProtocol(const std::string& name_or_path) {
                                          << ": 'tasks' must map task names to their settings");
     const std::vector<std::string> known = worlds::DemonstratorTasks();
     for (const auto& entry : tasks) {
-      const std::string task = entry.first.as<std::string>();
+      const std::string task = yaml::KeyName(entry.first, file, "tasks");
       SAIL_THROW_UNLESS(std::find(known.begin(), known.end(), task) != known.end(),
                         yaml::Where(file, entry.first)
                             << ": unknown task '" << task << "' (known: " << Join(known) << ")");
+      SAIL_THROW_UNLESS(!p.tasks.count(task), yaml::Where(file, entry.first)
+                                                  << ": task '" << task << "' is given twice");
       SAIL_THROW_UNLESS(entry.second.IsMap(), yaml::Where(file, entry.second)
                                                   << ": task '" << task << "' must be a map");
       p.tasks[task] = ParseTask(entry.second, file, task);

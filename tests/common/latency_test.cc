@@ -332,6 +332,13 @@ TEST(LatencyConfig, OneFileGivesEveryStream) {
       << bad;
   EXPECT_NE(error_of("cameras: [1, 2]\n").find("cameras is a map"), std::string::npos);
   EXPECT_NE(error_of("state: {fixed_s: 1}\n").find("needs a SPEC string"), std::string::npos);
+  // A camera named by a map instead of a word (found by fuzz/latency_config_fuzzer).
+  EXPECT_NE(error_of("cameras:\n  ? {front: 1}\n  : \"fixed_s=0.01\"\n")
+                .find("a name in 'cameras' must be a plain word"),
+            std::string::npos);
+  EXPECT_NE(error_of("cameras:\n  front: \"fixed_s=0.01\"\n  front: \"fixed_s=0.02\"\n")
+                .find("camera 'front' is given twice"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
   // The shipped example loads.
   const LatencyConfig shipped =

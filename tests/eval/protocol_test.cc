@@ -161,6 +161,12 @@ TEST(Protocol, ABadProtocolFileIsRefusedNamingTheFieldAndLine) {
   EXPECT_NE(gains.find("sail_gains"), std::string::npos) << gains;
   EXPECT_NE(LoadError("name: mine\ndelay_actions: -1\n").find("delay_actions"), std::string::npos);
   EXPECT_NE(LoadError("name: mine\ntasks: [lift]\n").find("must map"), std::string::npos);
+  EXPECT_NE(LoadError("name: mine\ntasks:\n  ? [lift]\n  : {speed: 0.4}\n")
+                .find("a name in 'tasks' must be a plain word"),
+            std::string::npos);
+  EXPECT_NE(LoadError("name: mine\ntasks:\n  lift: {speed: 0.4}\n  lift: {speed: 0.5}\n")
+                .find("task 'lift' is given twice"),
+            std::string::npos);
   EXPECT_NE(LoadError("name: mine\ntasks:\n  lift: {speed: 0.4, cfg: 1}\n").find("cfg"),
             std::string::npos);
   try {

@@ -151,7 +151,7 @@ TEST_F(BadWorld, ARepeatedKeyIsRefusedInsteadOfTheFirstWinning) {
 // the key check throw yaml-cpp's own exception, which ended the process.
 TEST_F(BadWorld, AMapOrListAsAFieldNameIsRefused) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "? {t_max_s: 5}\n: 9\n")
-                .find("a field name in 'world' must be a plain word, not a map or list"),
+                .find("a name in 'world' must be a plain word, not a map or list"),
             std::string::npos);
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "? [a, b]\n: 9\n").find("must be a plain word"),
             std::string::npos);

@@ -60,6 +60,10 @@ Eigen::VectorXd GetVector(const YAML::Node& node, const std::string& key, const 
 // A pose {xyz: [x, y, z], rpy: [roll, pitch, yaw]} (both optional, default 0).
 Eigen::Isometry3d GetPose(const YAML::Node& node, const std::string& key, const std::string& file);
 
+// The name a map entry's key gives, which must be a plain scalar: a complex
+// key (`? {a: 1}: ...`) or a list as a key names nothing. `what` names the map.
+std::string KeyName(const YAML::Node& key, const std::string& file, const std::string& what);
+
 // Fails on keys not in `allowed`: a typo must not be silently ignored.
 void CheckKeys(const YAML::Node& node, const std::vector<std::string>& allowed,
                const std::string& file, const std::string& what);
