@@ -44,8 +44,11 @@ struct TrainOptions {
 };
 
 // The method a policy's rollouts use by default: Diffusion Policy (or the
-// baseline its labels belong to) at demo speed; SAIL for reached poses.
-std::string DefaultRolloutMethod(policy::ActionSource action_source) {
+// baseline its labels belong to) at demo speed; SAIL for reached poses; ACT
+// and SAIL on ACT for the ACT backbone.
+std::string DefaultRolloutMethod(policy::Backbone backbone, policy::ActionSource action_source) {
+  if (backbone == policy::Backbone::kAct)
+    return action_source == policy::ActionSource::kReached ? "sail_act" : "act";
   switch (action_source) {
     case policy::ActionSource::kReached:
       return "sail";
@@ -84,22 +87,25 @@ void RunTrain(const TrainOptions& o) {
   const policy::TrainingSet data = policy::TrainingSet::Load(o.dataset, config);
   const policy::PolicyLayout& l = data.layout();
   std::printf(
-      "train: task %s, %zu demos (%zu training windows, %zu validation), obs %d, actions %d (%s), "
-      "%zu camera(s), %lld parameters\n",
-      l.task.c_str(), data.demos().size(), data.train_windows().size(), data.val_windows().size(),
-      l.obs_dim, l.action_dim, EnumName(l.action_source), l.cameras.size(),
-      policy::CountParameters(config, l));
+      "train: %s policy, task %s, %zu demos (%zu training windows, %zu validation), obs %d, "
+      "actions %d (%s), %zu camera(s), %lld parameters\n",
+      EnumName(config.backbone), l.task.c_str(), data.demos().size(), data.train_windows().size(),
+      data.val_windows().size(), l.obs_dim, l.action_dim, EnumName(l.action_source),
+      l.cameras.size(), policy::CountParameters(config, l));
   policy::TrainEvaluation evaluation;
   std::string method;
   if (o.rollout_every > 0) {
     SAIL_THROW_UNLESS(l.cameras.empty(),
                       "--rollout-every: rollouts in training are for low-dimensional policies");
     SAIL_THROW_UNLESS(o.rollout_episodes >= 1, "--rollout-episodes must be >= 1");
-    method = o.rollout_method.empty() ? DefaultRolloutMethod(l.action_source) : o.rollout_method;
-    SAIL_THROW_UNLESS(
-        client::MethodByName(method, o.rollout_speed).action_source == l.action_source,
-        "--rollout-method " << method << " runs another action source than this "
-                            << EnumName(l.action_source) << " policy");
+    method = o.rollout_method.empty() ? DefaultRolloutMethod(config.backbone, l.action_source)
+                                      : o.rollout_method;
+    const client::MethodSpec m = client::MethodByName(method, o.rollout_speed);
+    SAIL_THROW_UNLESS(m.action_source == l.action_source && m.backbone == config.backbone,
+                      "--rollout-method " << method << " runs " << EnumName(m.backbone) << " on "
+                                          << EnumName(m.action_source) << " poses, not this "
+                                          << EnumName(config.backbone) << " policy on "
+                                          << EnumName(l.action_source) << " poses");
     evaluation.every_steps = o.rollout_every;
     evaluation.success = [&](const std::string& dir, int) {
       return RolloutSuccess(dir, o, method);

@@ -96,6 +96,65 @@ double ActionScheduler::ProgressAt(double t_s) const {
   return before->second + s * (after->second - before->second);
 }
 
+// Each action's time from t_obs (action 0 first_interval_s after it).
+std::vector<double> ActionScheduler::NominalTimes(double t_obs_s, Eigen::Index n,
+                                                  const std::vector<double>& intervals_s,
+                                                  double first_interval_s) {
+  std::vector<double> nominal_s(static_cast<size_t>(n));
+  double t = t_obs_s;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    t += j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
+    nominal_s[static_cast<size_t>(j)] = t;
+  }
+  return nominal_s;
+}
+
+// How much later than its times from t_obs a chunk arriving at t_arrive is
+// placed. At arrival: action 0 starts then. Latency-aware placement assumes
+// the robot kept executing a plan while the chunk was on its way, and skips
+// what it executed. Motion that never happened (the robot held) or happened
+// at other intervals than this chunk's must not be skipped by time: the
+// chunk is shifted so that its progress at t_arrive is the robot's (its
+// action j stands for j actions of motion past the observation, commanded,
+// or j + 1, reached).
+double ActionScheduler::Shift(double t_obs_s, double t_arrive_s,
+                              const std::vector<double>& nominal_s,
+                              const std::vector<double>& intervals_s,
+                              double first_interval_s) const {
+  if (config_.placement != ChunkPlacement::kLatencyAware) return t_arrive_s - t_obs_s;
+  const auto n = static_cast<Eigen::Index>(nominal_s.size());
+  const double steps_before_first = first_interval_s > 0 ? 1.0 : 0.0;
+  const double flown = ProgressAt(t_arrive_s) - ProgressAt(t_obs_s);  // actions, >= 0
+  // When this chunk's own timing reaches that progress: through (t_obs,
+  // 0) and (nominal_j, j + steps_before_first), the last interval beyond.
+  double reached_s = t_obs_s, reached = 0.0;
+  for (Eigen::Index j = 0; j < n && reached < flown; ++j) {
+    const double t = nominal_s[static_cast<size_t>(j)];
+    const double q = static_cast<double>(j) + steps_before_first;
+    if (q <= reached) continue;
+    reached_s = q >= flown ? reached_s + (t - reached_s) * (flown - reached) / (q - reached) : t;
+    reached = std::min(q, flown);
+  }
+  if (reached < flown) {
+    const double last_s = n > 1                  ? intervals_s[static_cast<size_t>(n - 2)]
+                          : first_interval_s > 0 ? first_interval_s
+                                                 : config_.demo_interval_s;
+    reached_s += (flown - reached) * last_s;
+  }
+  return t_arrive_s - reached_s;
+}
+
+std::vector<double> ActionScheduler::ChunkTimes(double t_obs_s, double t_arrive_s, int rows,
+                                                const std::vector<double>& intervals_s,
+                                                double first_interval_s) const {
+  SAIL_THROW_UNLESS(rows >= 1 && static_cast<int>(intervals_s.size()) >= rows - 1,
+                    "ActionScheduler: " << rows << " actions need " << rows - 1 << " intervals");
+  std::vector<double> times_s = NominalTimes(t_obs_s, rows, intervals_s, first_interval_s);
+  const double shift_s = Shift(t_obs_s, t_arrive_s, times_s, intervals_s, first_interval_s);
+  for (double& t : times_s) t += shift_s;
+  return times_s;
+}
+
 std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
                                               const Eigen::MatrixXd& actions,
                                               const std::vector<double>& intervals_s,
@@ -122,46 +181,12 @@ std::vector<double> ActionScheduler::AddChunk(double t_obs_s, double t_arrive_s,
                     "ActionScheduler: first interval " << first_interval_s << " s is not >= 0");
   const bool end_of_interval = first_interval_s > 0;
 
-  // Each action's time from t_obs, and how much motion past the
-  // observation it stands for (commanded: j actions, reached: j + 1).
-  std::vector<double> nominal_s(static_cast<size_t>(n));
-  {
-    double t = t_obs_s;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      t += j > 0 ? intervals_s[static_cast<size_t>(j - 1)] : first_interval_s;
-      nominal_s[static_cast<size_t>(j)] = t;
-    }
-  }
+  const std::vector<double> nominal_s = NominalTimes(t_obs_s, n, intervals_s, first_interval_s);
   const double steps_before_first = end_of_interval ? 1.0 : 0.0;
-
-  // Latency-aware placement assumes the robot kept executing a plan while
-  // the chunk was on its way, and skips what it executed. Motion that never
-  // happened (the robot held) or happened at other intervals than this
-  // chunk's must not be skipped by time: the chunk is shifted so that its
-  // progress at t_arrive is the robot's.
-  double shift_s = t_arrive_s - t_obs_s;  // at arrival: action 0 starts now
   const double obs_progress = ProgressAt(t_obs_s);
-  if (config_.placement == ChunkPlacement::kLatencyAware) {
-    const double flown = ProgressAt(t_arrive_s) - obs_progress;  // actions, >= 0
-    // When this chunk's own timing reaches that progress: through (t_obs,
-    // 0) and (nominal_j, j + steps_before_first), the last interval beyond.
-    double reached_s = t_obs_s, reached = 0.0;
-    for (Eigen::Index j = 0; j < n && reached < flown; ++j) {
-      const double t = nominal_s[static_cast<size_t>(j)];
-      const double q = static_cast<double>(j) + steps_before_first;
-      if (q <= reached) continue;
-      reached_s = q >= flown ? reached_s + (t - reached_s) * (flown - reached) / (q - reached) : t;
-      reached = std::min(q, flown);
-    }
-    if (reached < flown) {
-      const double last_s = n > 1                  ? intervals_s[static_cast<size_t>(n - 2)]
-                            : first_interval_s > 0 ? first_interval_s
-                                                   : config_.demo_interval_s;
-      reached_s += (flown - reached) * last_s;
-    }
-    shift_s = t_arrive_s - reached_s;
+  const double shift_s = Shift(t_obs_s, t_arrive_s, nominal_s, intervals_s, first_interval_s);
+  if (config_.placement == ChunkPlacement::kLatencyAware)
     stats_.held_shift_s += std::max(0.0, shift_s);
-  }
 
   // The target where the switch happens, so it stays continuous.
   ScheduledAction anchor;

@@ -41,6 +41,17 @@ MethodSpec Sail(double c_fast) {
   return m;
 }
 
+// ACT as its paper deploys it: a chunk at every step (action_steps 1),
+// temporal ensembling with m = 0.01, no guidance (Diffusion Policy's naive
+// deployment otherwise: commanded poses, teleop controller).
+MethodSpec Act(double c) {
+  MethodSpec m = Dp(c);
+  m.backbone = policy::Backbone::kAct;
+  m.action_steps = 1;
+  m.ensemble_m = 0.01;
+  return m;
+}
+
 // Every method: its name, summary and how it differs from the base it
 // starts from (Diffusion Policy at demo speed, DP-Fast at c_fast or SAIL).
 struct MethodRow {
@@ -108,9 +119,29 @@ const MethodRow kMethods[] = {
        m.speed.source = CriticalSource::kGripperEvent;
        return m;
      }},
+    {"act", "ACT at demo speed: a chunk every step, temporal ensembling, teleop controller",
+     [](double) { return Act(1.0); }},
+    {"act_fast", "ACT-Fast: ACT with every interval scaled by a fixed c",
+     [](double c) { return Act(c); }},
+    // The paper's SAIL on ACT: only the consistency mechanism differs.
+    {"sail_act",
+     "SAIL on ACT: SAIL with temporal ensembling over the scheduled chunks in place of guidance",
+     [](double c) {
+       MethodSpec m = Sail(c);
+       m.backbone = policy::Backbone::kAct;
+       m.guidance.weight = 0.0;
+       m.action_steps = 1;
+       m.ensemble_m = 0.01;
+       return m;
+     }},
 };
 
 }  // namespace
+
+std::string CheckpointKind(const MethodSpec& m) {
+  const std::string source = EnumName(m.action_source);
+  return m.backbone == policy::Backbone::kAct ? "act_" + source : source;
+}
 
 std::vector<std::string> MethodNames() {
   std::vector<std::string> names;

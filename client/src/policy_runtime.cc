@@ -1,5 +1,7 @@
 #include "sail/client/policy_runtime.h"
 
+#include "sail/client/temporal_ensemble.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,6 +49,11 @@ struct InFlight {
   double t_obs_s = 0.0, t_arrive_s = 0.0;
   Eigen::MatrixXd actions;    // gripper snapped, truncated as the method executes them
   Eigen::MatrixXd predicted;  // gripper snapped, all H_p rows (for the record)
+  // Temporal ensembling: the whole prediction with its gripper widths as
+  // predicted (they are snapped after the mean), and how many of the rows
+  // of `actions` the method executes (the others are ensembled only).
+  Eigen::MatrixXd raw;
+  Eigen::Index execute_rows = 0;
   std::vector<bool> critical;
   std::vector<double> intervals_s;
   double first_interval_s = 0.0;  // reached poses: the interval ending at action 0
@@ -73,6 +80,7 @@ class Runner {
     delta_lb_s_ = m_.bound_interval
                       ? IntervalLowerBound(planned_delay_s_, c.pred_horizon, c.cond_horizon)
                       : 0.0;
+    if (m_.ensemble_m >= 0) ensemble_ = std::make_unique<TemporalEnsemble>(m_.ensemble_m);
     if (!o.inference_jitter.is_zero())
       jitter_ = std::make_unique<LatencySampler>(o.inference_jitter,
                                                  seed * 1000003 + o.trial * 7919 + 17);
@@ -100,7 +108,9 @@ class Runner {
   void Finish(double now, const policy::PolicyOutput& out);
   void CollectFinished(double now);
   InFlight Prepare(double now, double arrive, const policy::PolicyOutput& out, double guidance);
-  void Place(const InFlight& chunk);
+  void Place(InFlight chunk);
+  void Ensemble(InFlight* chunk, double previous_end_s);
+  void SnapGrippers(Eigen::MatrixXd* actions) const;
   double HistoryInterval(double now) const;
   double DelayOfActions(double t_obs_s) const;
   bool ReachedPoses() const { return layout_.action_source == policy::ActionSource::kReached; }
@@ -117,6 +127,7 @@ class Runner {
   double delta_lb_s_ = 0.0;
   double planned_delay_s_ = 0.0;  // the delay the schedule plans for
   std::unique_ptr<LatencySampler> jitter_;
+  std::unique_ptr<TemporalEnsemble> ensemble_;  // method.ensemble_m >= 0
   // The request being predicted (on the worker thread when asynchronous).
   struct Pending {
     double t_obs_s = 0.0, guidance = 0.0;
@@ -337,20 +348,17 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
       start.segment<3>(3 * i) = scheduler_.Target(i, now).pose.translation();
     f.actions = policy::AccumulateAggregatedActions(out.actions, start);
   }
-  if (o_.discrete_gripper)
-    for (int i = 0; i < ep_->num_arms(); ++i) {
-      const Eigen::Index col = policy::kActionDimsPerArm * i + policy::kGripperIndex;
-      const std::vector<double>& levels = gripper_levels_m_[static_cast<size_t>(i)];
-      for (Eigen::Index j = 0; j < f.actions.rows(); ++j)
-        f.actions(j, col) = policy::NearestGripperLevel(f.actions(j, col), levels);
-    }
+  if (ensemble_) f.raw = f.actions;
+  SnapGrippers(&f.actions);
   if (o_.record) f.predicted = f.actions;
   // DP executes the first action_steps intervals of a chunk, then waits
   // (commanded: action 0 is the target at the arrival, so one more row).
+  // Temporal ensembling keeps every row to the placement (Ensemble).
+  f.execute_rows = f.actions.rows();
   if (m_.placement == ChunkPlacement::kAtArrival)
-    f.actions.conservativeResize(
-        std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + (ReachedPoses() ? 0 : 1)),
-        Eigen::NoChange);
+    f.execute_rows =
+        std::min<Eigen::Index>(f.actions.rows(), m_.action_steps + (ReachedPoses() ? 0 : 1));
+  if (!ensemble_) f.actions.conservativeResize(f.execute_rows, Eigen::NoChange);
   const Eigen::Index n = f.actions.rows();
   const Eigen::VectorXd p =
       out.critical.size() >= n ? Eigen::VectorXd(out.critical.head(n)) : Eigen::VectorXd();
@@ -401,10 +409,46 @@ InFlight Runner::Prepare(double now, double arrive, const policy::PolicyOutput& 
   return f;
 }
 
+// Predicted widths snap to the gripper levels (options.discrete_gripper).
+void Runner::SnapGrippers(Eigen::MatrixXd* actions) const {
+  if (!o_.discrete_gripper) return;
+  for (int i = 0; i < ep_->num_arms(); ++i) {
+    const Eigen::Index col = policy::kActionDimsPerArm * i + policy::kGripperIndex;
+    const std::vector<double>& levels = gripper_levels_m_[static_cast<size_t>(i)];
+    for (Eigen::Index j = 0; j < actions->rows(); ++j)
+      (*actions)(j, col) = policy::NearestGripperLevel((*actions)(j, col), levels);
+  }
+}
+
+// Temporal ensembling: the chunk joins the ensemble at the times the
+// scheduler is about to give its rows, and the rows executed become the
+// ensemble's means at those times, gripper widths snapped after the mean.
+void Runner::Ensemble(InFlight* f, double previous_end_s) {
+  const auto rows = static_cast<int>(f->raw.rows());
+  const std::vector<double> times =
+      scheduler_.ChunkTimes(f->t_obs_s, f->t_arrive_s, rows, f->intervals_s, f->first_interval_s);
+  // The robot held from the plan's end until this arrival: what the older
+  // chunks predict past that end is for motion that comes that much later.
+  if (scheduler_.stats().chunks > 0 && previous_end_s < f->t_arrive_s - kEps)
+    ensemble_->Delay(previous_end_s, f->t_arrive_s - previous_end_s);
+  ensemble_->DropEndedBefore(f->t_arrive_s);
+  ensemble_->Add({f->raw, times});
+  const Eigen::Index keep = f->execute_rows;
+  Eigen::VectorXd mean;
+  for (Eigen::Index j = 0; j < keep; ++j) {
+    ensemble_->At(times[static_cast<size_t>(j)], &mean);  // the new chunk covers its own times
+    f->actions.row(j) = mean.transpose();
+  }
+  f->actions.conservativeResize(keep, Eigen::NoChange);
+  SnapGrippers(&f->actions);
+  f->critical.resize(static_cast<size_t>(keep));
+}
+
 // Hands an arrived chunk to the scheduler.
-void Runner::Place(const InFlight& f) {
+void Runner::Place(InFlight f) {
   const bool first = scheduler_.stats().chunks == 0;
   const double previous_end_s = scheduler_.plan_end_s();
+  if (ensemble_) Ensemble(&f, previous_end_s);
   const std::vector<double> times = scheduler_.AddChunk(
       f.t_obs_s, f.t_arrive_s, f.actions, f.intervals_s, f.critical, f.first_interval_s);
   // Guidance constrains the chunk's first H_c actions. When even the one
@@ -587,6 +631,11 @@ PolicyRolloutResult RunPolicyEpisode(RobotEpisode* ep, policy::Policy* pi, uint6
                     "method '" << m.name << "' runs a policy trained on "
                                << EnumName(m.action_source) << " poses, this one was trained on "
                                << EnumName(pi->config().action_source) << " poses");
+  SAIL_THROW_UNLESS(!o.check_action_source || pi->config().backbone == m.backbone,
+                    "method '" << m.name << "' runs a policy with the " << EnumName(m.backbone)
+                               << " backbone, this one has the " << EnumName(pi->config().backbone)
+                               << " backbone (backbone: in "
+                               << "its training config)");
   SAIL_THROW_UNLESS(
       m.bid.samples < 2 ||
           (m.bid.samples <= 64 && m.action_source != policy::ActionSource::kAggregated),

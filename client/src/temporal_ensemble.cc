@@ -74,6 +74,14 @@ bool TemporalEnsemble::At(double t_s, Eigen::VectorXd* action) const {
   return true;
 }
 
+void TemporalEnsemble::Delay(double after_s, double by_s) {
+  SAIL_THROW_UNLESS(std::isfinite(after_s) && std::isfinite(by_s) && by_s >= 0,
+                    "temporal ensemble: a delay must be finite and >= 0, got " << by_s << " s");
+  for (ScheduledChunk& c : chunks_)
+    for (double& t : c.times_s)
+      if (t > after_s) t += by_s;
+}
+
 void TemporalEnsemble::DropEndedBefore(double t_s) {
   chunks_.erase(std::remove_if(chunks_.begin(), chunks_.end(),
                                [&](const ScheduledChunk& c) { return c.times_s.back() < t_s; }),

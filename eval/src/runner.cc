@@ -71,12 +71,10 @@ class Film {
 
 }  // namespace
 
-std::string WeakSource(const client::MethodSpec& m) {
-  return std::string(EnumName(m.action_source)) + "_weak";
-}
+std::string WeakSource(const client::MethodSpec& m) { return client::CheckpointKind(m) + "_weak"; }
 
-std::string CheckpointName(const std::string& task, const std::string& action_source) {
-  return task + "_" + action_source;
+std::string CheckpointName(const std::string& task, const std::string& kind) {
+  return task + "_" + kind;
 }
 
 std::string VideoName(const std::string& task, const std::string& method) {
@@ -87,21 +85,19 @@ std::string FilmStripName(const std::string& task, const std::string& method) {
   return task + "_" + method + ".jpg";
 }
 
-std::string CheckpointFor(const EvalConfig& c, const std::string& task,
-                          const std::string& action_source) {
+std::string CheckpointFor(const EvalConfig& c, const std::string& task, const std::string& kind) {
   std::string root = c.policies_dir;
   if (!std::filesystem::exists(root)) root = DataPath(c.policies_dir);
-  const std::string dir = root + "/" + CheckpointName(task, action_source);
+  const std::string dir = root + "/" + CheckpointName(task, kind);
   SAIL_THROW_UNLESS(std::filesystem::exists(dir + "/policy.json"),
-                    "no policy trained on "
-                        << action_source << " actions for task '" << task << "' at " << dir
-                        << " (train one with 'sail train', see policy/checkpoints/README.md)");
+                    "no " << kind << " policy for task '" << task << "' at " << dir
+                          << " (train one with 'sail train', see policy/checkpoints/README.md)");
   return dir;
 }
 
 std::vector<std::string> CheckpointSources(const std::string& method, double speed) {
   const client::MethodSpec m = client::MethodByName(method, speed);
-  std::vector<std::string> out{EnumName(m.action_source)};
+  std::vector<std::string> out{client::CheckpointKind(m)};
   if (m.bid.samples >= 2) out.push_back(WeakSource(m));
   return out;
 }
@@ -312,7 +308,7 @@ void FilmEpisode(const EvalConfig& c, const std::string& task, const std::string
   const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
   rollout::LocalEpisode ep(worlds::LoadWorldSpec(task), controller::TeleopGains());
   const std::unique_ptr<policy::Policy> pi =
-      policy::LoadPolicy(CheckpointFor(c, task, EnumName(m.action_source)));
+      policy::LoadPolicy(CheckpointFor(c, task, client::CheckpointKind(m)));
   client::PolicyRolloutOptions o = detail::OptionsFor(c, m, 0);
   std::unique_ptr<policy::Policy> weak;
   if (m.bid.samples >= 2) {
@@ -370,7 +366,7 @@ void CheckEvaluation(const EvalConfig& c) {
     for (const std::string& method : c.methods) {
       const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);
       const std::unique_ptr<policy::Policy> pi =
-          policy::LoadPolicy(CheckpointFor(c, task, EnumName(m.action_source)));
+          policy::LoadPolicy(CheckpointFor(c, task, client::CheckpointKind(m)));
       try {
         client::CheckRolloutOptions(m, pi->config(), detail::OptionsFor(c, m, 0));
       } catch (const Error& e) {

@@ -113,7 +113,7 @@ Worker::Worker(EvalConfig c, int index) : c_(std::move(c)), index_(index) {
 
 EpisodeRecord Worker::Run(const Job& j) {
   const client::MethodSpec m = MethodFor(c_.protocol, c_.guidance, j.task, j.method, c_.speed);
-  policy::Policy* pi = PolicyFor(j.task, EnumName(m.action_source));
+  policy::Policy* pi = PolicyFor(j.task, client::CheckpointKind(m));
   client::PolicyRolloutOptions o = OptionsFor(c_, m, j.trial);
   if (m.bid.samples >= 2) o.bid_weak = PolicyFor(j.task, WeakSource(m));
   for (int attempt = 1;; ++attempt) {

@@ -30,21 +30,18 @@ nn::TransformerEncoder Encoder(const ActConfig& c, int layers) {
 
 }  // namespace
 
+ActConfig ActConfigFor(const PolicyConfig& c) {
+  ActConfig a;
+  static_cast<ActSettings&>(a) = c.act;
+  a.chunk = c.pred_horizon;
+  a.critical_loss_weight = c.critical_head ? c.critical_loss_weight : 0.0;
+  return a;
+}
+
 void CheckActConfig(const ActConfig& c) {
   SAIL_THROW_UNLESS(c.chunk >= 1, "act: chunk must be >= 1, got " << c.chunk);
-  SAIL_THROW_UNLESS(c.heads >= 1 && c.hidden_dim >= 1 && c.hidden_dim % c.heads == 0,
-                    "act: hidden_dim (" << c.hidden_dim
-                                        << ") must be a positive multiple of heads (" << c.heads
-                                        << ")");
-  SAIL_THROW_UNLESS(c.encoder_layers >= 1 && c.decoder_layers >= 1,
-                    "act: encoder_layers and decoder_layers must be >= 1, got "
-                        << c.encoder_layers << " and " << c.decoder_layers);
-  SAIL_THROW_UNLESS(c.feedforward_dim >= 1 && c.latent_dim >= 1,
-                    "act: feedforward_dim and latent_dim must be >= 1");
-  SAIL_THROW_UNLESS(c.dropout >= 0 && c.dropout < 1,
-                    "act: dropout must be in [0, 1), got " << c.dropout);
-  SAIL_THROW_UNLESS(c.kl_weight >= 0 && c.critical_loss_weight >= 0,
-                    "act: kl_weight and critical_loss_weight must be >= 0");
+  CheckActSettings(c);
+  SAIL_THROW_UNLESS(c.critical_loss_weight >= 0, "act: critical_loss_weight must be >= 0");
 }
 
 ActModelImpl::ActModelImpl(const ActConfig& c, int obs_dim_, int action_dim_)

@@ -25,24 +25,23 @@
 
 #include <torch/torch.h>
 
+#include "sail/policy/config.h"
+
 namespace sail::policy::detail {
 
-struct ActConfig {
-  int chunk = 16;        // K: actions per chunk
-  int hidden_dim = 256;  // d_model of every transformer
-  int heads = 8;
-  int encoder_layers = 4;  // the CVAE encoder's and the decoder side's encoder
-  int decoder_layers = 4;
-  int feedforward_dim = 1024;
-  int latent_dim = 32;
-  double dropout = 0.1;
-  double kl_weight = 10.0;
+// ACT's settings with the chunk length and the critical head's weight,
+// which a PolicyConfig keeps elsewhere (pred_horizon, critical_loss_weight).
+struct ActConfig : ActSettings {
+  int chunk = 16;  // K: actions per chunk
   double critical_loss_weight = 0.1;
 };
 
+// The ActConfig of a policy with backbone "act".
+ActConfig ActConfigFor(const PolicyConfig& c);
+
 // Throws sail::Error naming the field for a configuration the modules
-// cannot be built from (hidden_dim not a multiple of heads, sizes < 1,
-// dropout outside [0, 1), negative weights).
+// cannot be built from (CheckActSettings, and chunk < 1 or a negative
+// critical weight).
 void CheckActConfig(const ActConfig& c);
 
 struct ActOutput {

@@ -26,49 +26,79 @@ Eigen::VectorXd JsonVector(const json& j) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+json ActJson(const ActSettings& a) {
+  return {{"hidden_dim", a.hidden_dim},
+          {"heads", a.heads},
+          {"encoder_layers", a.encoder_layers},
+          {"decoder_layers", a.decoder_layers},
+          {"feedforward_dim", a.feedforward_dim},
+          {"latent_dim", a.latent_dim},
+          {"dropout", a.dropout},
+          {"kl_weight", a.kl_weight}};
+}
+
+ActSettings JsonAct(const json& j) {
+  ActSettings a;
+  j.at("hidden_dim").get_to(a.hidden_dim);
+  j.at("heads").get_to(a.heads);
+  j.at("encoder_layers").get_to(a.encoder_layers);
+  j.at("decoder_layers").get_to(a.decoder_layers);
+  j.at("feedforward_dim").get_to(a.feedforward_dim);
+  j.at("latent_dim").get_to(a.latent_dim);
+  j.at("dropout").get_to(a.dropout);
+  j.at("kl_weight").get_to(a.kl_weight);
+  return a;
+}
+
 json ConfigJson(const PolicyConfig& c) {
-  return {{"obs_keys", c.obs_keys},
-          {"cameras", c.cameras},
-          {"crop_fraction", c.crop_fraction},
-          {"image_feature_dim", c.image_feature_dim},
-          {"obs_horizon", c.obs_horizon},
-          {"pred_horizon", c.pred_horizon},
-          {"cond_horizon", c.cond_horizon},
-          {"action_source", EnumName(c.action_source)},
-          {"action_positions", EnumName(c.action_positions)},
-          {"awe_error_m", c.awe_error_m},
-          {"normalizer_min_range", c.normalizer_min_range},
-          {"down_dims", c.down_dims},
-          {"kernel_size", c.kernel_size},
-          {"group_norm_groups", c.group_norm_groups},
-          {"step_embed_dim", c.step_embed_dim},
-          {"p_cond", c.p_cond},
-          {"condition_input", EnumName(c.condition_input)},
-          {"critical_head", c.critical_head},
-          {"critical_labels", EnumName(c.critical_labels)},
-          {"gripper_event_window", c.gripper_event_window},
-          {"train_diffusion_steps", c.train_diffusion_steps},
-          {"inference_steps", c.inference_steps},
-          {"batch_size", c.batch_size},
-          {"train_steps", c.train_steps},
-          {"learning_rate", c.learning_rate},
-          {"weight_decay", c.weight_decay},
-          {"adam_betas", c.adam_betas},
-          {"warmup_steps", c.warmup_steps},
-          {"critical_loss_weight", c.critical_loss_weight},
-          {"ema_power", c.ema_power},
-          {"ema_max_decay", c.ema_max_decay},
-          {"val_fraction", c.val_fraction},
-          {"val_every", c.val_every},
-          {"val_windows", c.val_windows},
-          {"log_every", c.log_every},
-          {"checkpoint_every", c.checkpoint_every},
-          {"seed", c.seed},
-          {"threads", c.threads}};
+  json j = {{"backbone", EnumName(c.backbone)},
+            {"obs_keys", c.obs_keys},
+            {"cameras", c.cameras},
+            {"crop_fraction", c.crop_fraction},
+            {"image_feature_dim", c.image_feature_dim},
+            {"obs_horizon", c.obs_horizon},
+            {"pred_horizon", c.pred_horizon},
+            {"cond_horizon", c.cond_horizon},
+            {"action_source", EnumName(c.action_source)},
+            {"action_positions", EnumName(c.action_positions)},
+            {"awe_error_m", c.awe_error_m},
+            {"normalizer_min_range", c.normalizer_min_range},
+            {"down_dims", c.down_dims},
+            {"kernel_size", c.kernel_size},
+            {"group_norm_groups", c.group_norm_groups},
+            {"step_embed_dim", c.step_embed_dim},
+            {"p_cond", c.p_cond},
+            {"condition_input", EnumName(c.condition_input)},
+            {"critical_head", c.critical_head},
+            {"critical_labels", EnumName(c.critical_labels)},
+            {"gripper_event_window", c.gripper_event_window},
+            {"train_diffusion_steps", c.train_diffusion_steps},
+            {"inference_steps", c.inference_steps},
+            {"batch_size", c.batch_size},
+            {"train_steps", c.train_steps},
+            {"learning_rate", c.learning_rate},
+            {"weight_decay", c.weight_decay},
+            {"adam_betas", c.adam_betas},
+            {"warmup_steps", c.warmup_steps},
+            {"critical_loss_weight", c.critical_loss_weight},
+            {"ema_power", c.ema_power},
+            {"ema_max_decay", c.ema_max_decay},
+            {"val_fraction", c.val_fraction},
+            {"val_every", c.val_every},
+            {"val_windows", c.val_windows},
+            {"log_every", c.log_every},
+            {"checkpoint_every", c.checkpoint_every},
+            {"seed", c.seed},
+            {"threads", c.threads}};
+  if (c.backbone == Backbone::kAct) j["act"] = ActJson(c.act);
+  return j;
 }
 
 PolicyConfig JsonConfig(const json& j) {
   PolicyConfig c;
+  // Checkpoints written before ACT existed are diffusion policies.
+  c.backbone = ParseEnum<Backbone>(j.value("backbone", "diffusion"));
+  if (c.backbone == Backbone::kAct) c.act = JsonAct(j.at("act"));
   j.at("obs_keys").get_to(c.obs_keys);
   j.at("cameras").get_to(c.cameras);
   j.at("crop_fraction").get_to(c.crop_fraction);

@@ -1,5 +1,7 @@
 #include "sail/policy/config.h"
 
+#include <cmath>
+
 #include "sail/common/check.h"
 #include "sail/common/yaml.h"
 
@@ -34,6 +36,12 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.cond_horizon >= 0 && c.cond_horizon < c.pred_horizon,
                     "cond_horizon must be in [0, pred_horizon)");
   CheckActionPositions(c);
+  if (c.backbone == Backbone::kAct) {
+    CheckActSettings(c.act);
+    SAIL_THROW_UNLESS(c.cameras.empty(),
+                      "backbone 'act' observes low-dimensional keys only: drop 'cameras' or use "
+                      "backbone 'diffusion'");
+  }
   SAIL_THROW_UNLESS(c.awe_error_m > 0, "awe_error_m must be positive");
   SAIL_THROW_UNLESS(c.normalizer_min_range >= 0, "normalizer_min_range must be >= 0");
   SAIL_THROW_UNLESS(c.down_dims.size() >= 2, "down_dims needs at least two levels");
@@ -63,6 +71,27 @@ void CheckPolicyConfig(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(c.threads >= 1 && c.threads <= 64, "threads must be in [1, 64]");
 }
 
+void CheckActSettings(const ActSettings& a) {
+  const auto in_range = [](const char* field, long long value, long long lo, long long hi) {
+    SAIL_THROW_UNLESS(value >= lo && value <= hi,
+                      "act." << field << " must be in [" << lo << ", " << hi << "], got " << value);
+  };
+  in_range("hidden_dim", a.hidden_dim, 1, 4096);
+  in_range("heads", a.heads, 1, 64);
+  in_range("encoder_layers", a.encoder_layers, 1, 32);
+  in_range("decoder_layers", a.decoder_layers, 1, 32);
+  in_range("feedforward_dim", a.feedforward_dim, 1, 16384);
+  in_range("latent_dim", a.latent_dim, 1, 1024);
+  SAIL_THROW_UNLESS(a.hidden_dim % a.heads == 0, "act.hidden_dim (" << a.hidden_dim
+                                                                    << ") must be a multiple of "
+                                                                       "act.heads ("
+                                                                    << a.heads << ")");
+  SAIL_THROW_UNLESS(a.dropout >= 0 && a.dropout < 1,
+                    "act.dropout must be in [0, 1), got " << a.dropout);
+  SAIL_THROW_UNLESS(a.kl_weight >= 0 && std::isfinite(a.kl_weight),
+                    "act.kl_weight must be >= 0, got " << a.kl_weight);
+}
+
 void CheckActionPositions(const PolicyConfig& c) {
   SAIL_THROW_UNLESS(
       c.action_positions == ActionPositions::kWorld || c.action_source != ActionSource::kAggregated,
@@ -73,7 +102,9 @@ void CheckActionPositions(const PolicyConfig& c) {
 PolicyConfig LoadPolicyConfig(const std::string& path) {
   const YAML::Node n = yaml::LoadFile(path, "policy config");
   yaml::CheckKeys(n,
-                  {"obs_keys",
+                  {"backbone",
+                   "act",
+                   "obs_keys",
                    "cameras",
                    "crop_fraction",
                    "image_feature_dim",
@@ -114,6 +145,23 @@ PolicyConfig LoadPolicyConfig(const std::string& path) {
                   path, "policy config");
   PolicyConfig c;
   using yaml::GetOr;
+  c.backbone = GetOr(n, "backbone", path, c.backbone);
+  if (const YAML::Node a = n["act"]) {
+    yaml::CheckKeys(a,
+                    {"hidden_dim", "heads", "encoder_layers", "decoder_layers", "feedforward_dim",
+                     "latent_dim", "dropout", "kl_weight"},
+                    path, "act");
+    SAIL_THROW_UNLESS(c.backbone == Backbone::kAct, yaml::Where(path, a)
+                                                        << ": 'act' settings need backbone: act");
+    c.act.hidden_dim = GetOr(a, "hidden_dim", path, c.act.hidden_dim);
+    c.act.heads = GetOr(a, "heads", path, c.act.heads);
+    c.act.encoder_layers = GetOr(a, "encoder_layers", path, c.act.encoder_layers);
+    c.act.decoder_layers = GetOr(a, "decoder_layers", path, c.act.decoder_layers);
+    c.act.feedforward_dim = GetOr(a, "feedforward_dim", path, c.act.feedforward_dim);
+    c.act.latent_dim = GetOr(a, "latent_dim", path, c.act.latent_dim);
+    c.act.dropout = GetOr(a, "dropout", path, c.act.dropout);
+    c.act.kl_weight = GetOr(a, "kl_weight", path, c.act.kl_weight);
+  }
   c.obs_keys = GetOr(n, "obs_keys", path, c.obs_keys);
   c.cameras = GetOr(n, "cameras", path, c.cameras);
   c.crop_fraction = GetOr(n, "crop_fraction", path, c.crop_fraction);

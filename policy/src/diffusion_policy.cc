@@ -1,10 +1,10 @@
-// The trained diffusion policy behind the Policy interface, and checkpoint loading.
+// The trained diffusion policy behind the Policy interface, and checkpoint
+// loading and packing for every backbone.
 #include <dlfcn.h>
 
 #include <filesystem>
 
-#include "checkpoint.h"
-#include "model.h"
+#include "policies.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_frame.h"
 #include "sail/policy/policy.h"
@@ -18,10 +18,11 @@ using detail::CheckpointMeta;
 
 class DiffusionPolicy : public Policy {
  public:
-  DiffusionPolicy(CheckpointMeta meta, detail::DiffusionModel model)
+  DiffusionPolicy(CheckpointMeta meta, std::unique_ptr<detail::DiffusionNetwork> net)
       : meta_(std::move(meta)),
-        model_(std::move(model)),
-        diffusion_(meta_.config),
+        net_(std::move(net)),
+        model_(net_->model),
+        diffusion_(net_->diffusion),
         frame_(meta_.config, meta_.layout) {
     model_->eval();
   }
@@ -30,14 +31,7 @@ class DiffusionPolicy : public Policy {
                        uint64_t seed) override {
     const PolicyConfig& c = meta_.config;
     const PolicyLayout& l = meta_.layout;
-    SAIL_THROW_UNLESS(in.obs.rows() == c.obs_horizon && in.obs.cols() == l.obs_dim,
-                      "policy input: obs is " << in.obs.rows() << "x" << in.obs.cols()
-                                              << ", the policy needs " << c.obs_horizon << "x"
-                                              << l.obs_dim);
-    SAIL_THROW_UNLESS(in.obs.allFinite(), "policy input: obs contains NaN or inf");
-    SAIL_THROW_UNLESS(
-        in.images.size() == l.cameras.size(),
-        "policy input: " << in.images.size() << " cameras, the policy needs " << l.cameras.size());
+    detail::CheckPolicyInput(in, c, l);
     // Inference mode (no autograd bookkeeping at all) rather than a no-grad guard.
     c10::InferenceMode inference;
     // Batch-1 convolutions run faster without oneDNN here.
@@ -48,11 +42,6 @@ class DiffusionPolicy : public Policy {
     std::vector<torch::Tensor> images;
     for (size_t i = 0; i < in.images.size(); ++i) {
       const dataset::ImageStack& s = in.images[i];
-      SAIL_THROW_UNLESS(s.frames() == c.obs_horizon && s.height_px == l.image_height_px &&
-                            s.width_px == l.image_width_px,
-                        "policy input: camera '" << l.cameras[i] << "' needs " << c.obs_horizon
-                                                 << " frames of " << l.image_width_px << "x"
-                                                 << l.image_height_px);
       const torch::Tensor u8 =
           torch::from_blob(const_cast<uint8_t*>(s.rgb.data()),
                            {1, c.obs_horizon, s.height_px, s.width_px, 3}, torch::kUInt8);
@@ -86,12 +75,7 @@ class DiffusionPolicy : public Policy {
       const torch::Tensor p = torch::sigmoid(model_->critical->forward(features))[0];
       for (int k = 0; k < c.pred_horizon; ++k) out.critical[k] = p[k].item<float>();
     }
-    // Finite weights can still overflow single precision on the way (weights
-    // near 1e38, a corrupt normaliser): such an output never reaches a robot.
-    SAIL_THROW_UNLESS(out.actions.allFinite() && out.critical.allFinite(),
-                      "policy output: the checkpoint's model predicted non-finite actions or "
-                      "critical probabilities (its weights or normalisers overflow); retrain or "
-                      "restore the checkpoint");
+    detail::CheckPolicyOutput(out);
     return out;
   }
   const PolicyLayout& layout() const override { return meta_.layout; }
@@ -99,12 +83,64 @@ class DiffusionPolicy : public Policy {
 
  private:
   CheckpointMeta meta_;
-  detail::DiffusionModel model_;
-  detail::Diffusion diffusion_;
+  std::unique_ptr<detail::DiffusionNetwork> net_;
+  detail::DiffusionModel& model_;
+  const detail::Diffusion& diffusion_;
   ActionFrame frame_;
 };
 
+// The network of the checkpoint in `dir` with its weights, checked against
+// the digest policy.json records; `doing` begins the messages.
+std::unique_ptr<detail::Network> LoadNetwork(const std::string& dir, const CheckpointMeta& meta,
+                                             const std::string& doing) {
+  const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
+  SAIL_THROW_UNLESS(std::filesystem::exists(weights), doing << " '" << dir << "': no model.pt");
+  detail::CheckWeightsDigest(dir, meta);
+  const std::string where =
+      doing + " '" + dir + "': model.pt does not match policy.json or is corrupt";
+  const torch::Dtype stored = meta.weights == "float16" ? torch::kHalf : torch::kFloat;
+  // Weights no digest vouches for are untrusted bytes.
+  if (meta.weights_sha256.empty())
+    detail::ReadUntrustedArchiveInChild(weights, [&] {
+      const std::unique_ptr<detail::Network> probe = detail::BuildNetwork(meta.config, meta.layout);
+      detail::LoadParameters(weights, meta.config, meta.layout, probe->module(), where, stored);
+    });
+  std::unique_ptr<detail::Network> net = detail::BuildNetwork(meta.config, meta.layout);
+  detail::LoadParameters(weights, meta.config, meta.layout, net->module(), where, stored);
+  return net;
+}
+
 }  // namespace
+
+namespace detail {
+
+void CheckPolicyInput(const PolicyInput& in, const PolicyConfig& c, const PolicyLayout& l) {
+  SAIL_THROW_UNLESS(in.obs.rows() == c.obs_horizon && in.obs.cols() == l.obs_dim,
+                    "policy input: obs is " << in.obs.rows() << "x" << in.obs.cols()
+                                            << ", the policy needs " << c.obs_horizon << "x"
+                                            << l.obs_dim);
+  SAIL_THROW_UNLESS(in.obs.allFinite(), "policy input: obs contains NaN or inf");
+  SAIL_THROW_UNLESS(
+      in.images.size() == l.cameras.size(),
+      "policy input: " << in.images.size() << " cameras, the policy needs " << l.cameras.size());
+  for (size_t i = 0; i < in.images.size(); ++i) {
+    const dataset::ImageStack& s = in.images[i];
+    SAIL_THROW_UNLESS(s.frames() == c.obs_horizon && s.height_px == l.image_height_px &&
+                          s.width_px == l.image_width_px,
+                      "policy input: camera '" << l.cameras[i] << "' needs " << c.obs_horizon
+                                               << " frames of " << l.image_width_px << "x"
+                                               << l.image_height_px);
+  }
+}
+
+void CheckPolicyOutput(const PolicyOutput& out) {
+  SAIL_THROW_UNLESS(out.actions.allFinite() && out.critical.allFinite(),
+                    "policy output: the checkpoint's model predicted non-finite actions or "
+                    "critical probabilities (its weights or normalisers overflow); retrain or "
+                    "restore the checkpoint");
+}
+
+}  // namespace detail
 
 void ConfigureTorchThreads(int threads) {
   torch::set_num_threads(threads);
@@ -121,21 +157,15 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   // OpenBLAS's own spinning threads, left at their default, made a DDIM-10
   // call 30x slower next to another busy process here.
   ConfigureTorchThreads(meta.config.threads);
-  detail::DiffusionModel model(meta.config, meta.layout);
-  const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
-  SAIL_THROW_UNLESS(std::filesystem::exists(weights), "checkpoint '" << dir << "': no model.pt");
-  detail::CheckWeightsDigest(dir, meta);
-  const std::string where =
-      "checkpoint '" + dir + "': model.pt does not match policy.json or is corrupt";
-  const torch::Dtype stored = meta.weights == "float16" ? torch::kHalf : torch::kFloat;
-  // Weights no digest vouches for are untrusted bytes.
-  if (meta.weights_sha256.empty())
-    detail::ReadUntrustedArchiveInChild(weights, [&] {
-      detail::DiffusionModel probe(meta.config, meta.layout);
-      detail::LoadParameters(weights, meta.config, meta.layout, probe, where, stored);
-    });
-  detail::LoadParameters(weights, meta.config, meta.layout, model, where, stored);
-  return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(model));
+  std::unique_ptr<detail::Network> net = LoadNetwork(dir, meta, "checkpoint");
+  // BuildNetwork made the network meta.config.backbone names.
+  if (meta.config.backbone == Backbone::kAct)
+    return detail::MakeActPolicy(
+        std::move(meta),
+        std::unique_ptr<detail::ActNetwork>(static_cast<detail::ActNetwork*>(net.release())));
+  return std::make_unique<DiffusionPolicy>(
+      std::move(meta), std::unique_ptr<detail::DiffusionNetwork>(
+                           static_cast<detail::DiffusionNetwork*>(net.release())));
 }
 
 void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
@@ -143,16 +173,13 @@ void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
       !detail::IsTorchScriptPolicy(from_dir),
       "pack: '" << from_dir << "' is a TorchScript policy (pack its module in Python)");
   CheckpointMeta meta = detail::ReadMeta(from_dir);
-  detail::CheckWeightsDigest(from_dir, meta);
-  detail::DiffusionModel model(meta.config, meta.layout);
-  detail::LoadParameters((std::filesystem::path(from_dir) / "model.pt").string(), meta.config,
-                         meta.layout, model, "pack: checkpoint '" + from_dir + "'",
-                         meta.weights == "float16" ? torch::kHalf : torch::kFloat);
-  model->to(torch::kHalf);
+  const std::unique_ptr<detail::Network> net = LoadNetwork(from_dir, meta, "pack: checkpoint");
+  torch::nn::Module& model = net->module();
+  model.to(torch::kHalf);
   meta.weights = "float16";
   std::filesystem::create_directories(to_dir);
   torch::serialize::OutputArchive archive;
-  model->save(archive);
+  model.save(archive);
   const std::string weights = (std::filesystem::path(to_dir) / "model.pt").string();
   try {
     archive.save_to(weights + ".tmp");

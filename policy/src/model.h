@@ -116,22 +116,6 @@ struct DiffusionModelImpl : torch::nn::Module {
 };
 TORCH_MODULE(DiffusionModel);
 
-// Reads a module archive into `to` through a scratch model built with
-// `config` and `layout` (the architecture the archive was saved from), then
-// copies parameter by parameter. LibTorch's Module::load would replace a
-// parameter of another shape silently (the mismatch surfacing later as an
-// obscure shape error, or not at all) and ignores parameters it does not
-// know. `stored` is the archive's precision (kHalf for packed checkpoints);
-// `to` keeps its own. Throws sail::Error "<where>: ..." when a parameter is
-// missing, has another shape or is not finite, or the archive has others.
-void LoadParameters(torch::serialize::InputArchive& archive, const PolicyConfig& config,
-                    const PolicyLayout& layout, DiffusionModel& to, const std::string& where,
-                    torch::Dtype stored = torch::kFloat);
-// The same from the archive file at `path`; also throws when it is unreadable.
-void LoadParameters(const std::string& path, const PolicyConfig& config, const PolicyLayout& layout,
-                    DiffusionModel& to, const std::string& where,
-                    torch::Dtype stored = torch::kFloat);
-
 // DDPM forward noising, DDIM sampling with classifier-free guidance.
 class Diffusion {
  public:

@@ -10,7 +10,7 @@
 #include <type_traits>
 
 #include "checkpoint.h"
-#include "model.h"
+#include "network.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_frame.h"
 #include "sail/policy/learning_curve.h"
@@ -21,11 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One batch of windows as tensors (normalised).
-struct Batch {
-  torch::Tensor obs, actions, critical;  // (B, T_o, D), (B, H_p, A), (B, H_p)
-  std::vector<torch::Tensor> images;     // per camera (B, T_o, 3, h, w)
-};
+using detail::Batch;
 
 // Windows of `data`, normalised with the checkpoint's normalisers (the
 // dataset's own, or those of the checkpoint a fine-tune starts from).
@@ -38,6 +34,8 @@ Batch MakeBatch(const TrainingSet& data, const detail::CheckpointMeta& meta, con
   out.obs = torch::empty({b, c.obs_horizon, l.obs_dim});
   out.actions = torch::empty({b, c.pred_horizon, l.action_dim});
   out.critical = torch::empty({b, c.pred_horizon});
+  out.pad = torch::empty({b, c.pred_horizon}, torch::kBool);
+  bool* pp = out.pad.data_ptr<bool>();
   float* po = out.obs.data_ptr<float>();
   float* pa = out.actions.data_ptr<float>();
   float* pc = out.critical.data_ptr<float>();
@@ -55,6 +53,9 @@ Batch MakeBatch(const TrainingSet& data, const detail::CheckpointMeta& meta, con
     for (int r = 0; r < actions.rows(); ++r)
       for (int k = 0; k < actions.cols(); ++k) *pa++ = static_cast<float>(actions(r, k));
     for (int r = 0; r < critical.size(); ++r) *pc++ = static_cast<float>(critical[r]);
+    const auto [demo, t] = windows[static_cast<size_t>(i)];
+    const int samples = data.demos()[static_cast<size_t>(demo)].samples();
+    for (int k = 0; k < c.pred_horizon; ++k) *pp++ = t + k >= samples;
   }
   // Frames of each camera, then a crop (random in training, centred otherwise).
   for (size_t cam = 0; cam < l.cameras.size(); ++cam) {
@@ -85,31 +86,6 @@ Batch MakeBatch(const TrainingSet& data, const detail::CheckpointMeta& meta, con
   return out;
 }
 
-// The training objective on one batch: noise prediction with the future-
-// action condition given with probability p_cond, plus the critical head.
-struct Losses {
-  torch::Tensor diffusion, critical;
-};
-Losses Loss(detail::DiffusionModel& model, const detail::Diffusion& diffusion, const Batch& batch,
-            const PolicyConfig& c) {
-  const int64_t b = batch.actions.size(0);
-  const torch::Tensor features = model->Features(batch.obs, batch.images);
-  const torch::Tensor flag = torch::bernoulli(torch::full({b, 1}, c.p_cond));
-  const torch::Tensor cond =
-      batch.actions.slice(1, 0, c.cond_horizon).reshape({b, -1}) * flag;  // zeros: the null token
-  const torch::Tensor global = model->GlobalCondition(features, cond, flag);
-  const torch::Tensor noise = torch::randn_like(batch.actions);
-  const torch::Tensor t = torch::randint(0, c.train_diffusion_steps, {b}, torch::kInt64);
-  const torch::Tensor eps = model->unet->forward(diffusion.AddNoise(batch.actions, noise, t), t,
-                                                 global, model->LocalCondition(cond, flag));
-  Losses out;
-  out.diffusion = torch::mse_loss(eps, noise);
-  out.critical = c.critical_head ? torch::binary_cross_entropy_with_logits(
-                                       model->critical->forward(features), batch.critical)
-                                 : torch::zeros({});
-  return out;
-}
-
 // Linear warm-up, then cosine decay to 0 at the last step.
 double LearningRate(const PolicyConfig& c, int step) {
   if (step < c.warmup_steps) return c.learning_rate * (step + 1) / std::max(1, c.warmup_steps);
@@ -123,15 +99,15 @@ double EmaDecay(const PolicyConfig& c, int step) {
   return std::clamp(1.0 - std::pow(1.0 + step, -c.ema_power), 0.0, c.ema_max_decay);
 }
 
-void UpdateEma(detail::DiffusionModel& ema, detail::DiffusionModel& model, double decay) {
+void UpdateEma(torch::nn::Module& ema, torch::nn::Module& model, double decay) {
   torch::NoGradGuard no_grad;
-  auto ep = ema->parameters(), mp = model->parameters();
+  auto ep = ema.parameters(), mp = model.parameters();
   for (size_t i = 0; i < ep.size(); ++i) ep[i].mul_(decay).add_(mp[i], 1.0 - decay);
 }
 
-void CopyWeights(detail::DiffusionModel& to, detail::DiffusionModel& from) {
+void CopyWeights(torch::nn::Module& to, torch::nn::Module& from) {
   torch::NoGradGuard no_grad;
-  auto tp = to->parameters(), fp = from->parameters();
+  auto tp = to.parameters(), fp = from.parameters();
   for (size_t i = 0; i < tp.size(); ++i) tp[i].copy_(fp[i]);
 }
 
@@ -182,6 +158,7 @@ void CheckSameModel(const detail::CheckpointMeta& theirs, const PolicyConfig& co
   same("action_dim", tl.action_dim, layout.action_dim);
   same("action_source", tl.action_source, layout.action_source);
   same("cameras", tl.cameras, layout.cameras);
+  same("backbone", tc.backbone, config.backbone);
   same("action_positions", tc.action_positions, config.action_positions);
   same("obs_horizon", tc.obs_horizon, config.obs_horizon);
   same("pred_horizon", tc.pred_horizon, config.pred_horizon);
@@ -193,6 +170,14 @@ void CheckSameModel(const detail::CheckpointMeta& theirs, const PolicyConfig& co
   same("step_embed_dim", tc.step_embed_dim, config.step_embed_dim);
   same("image_feature_dim", tc.image_feature_dim, config.image_feature_dim);
   same("critical_head", tc.critical_head, config.critical_head);
+  if (config.backbone == Backbone::kAct) {
+    same("act.hidden_dim", tc.act.hidden_dim, config.act.hidden_dim);
+    same("act.heads", tc.act.heads, config.act.heads);
+    same("act.encoder_layers", tc.act.encoder_layers, config.act.encoder_layers);
+    same("act.decoder_layers", tc.act.decoder_layers, config.act.decoder_layers);
+    same("act.feedforward_dim", tc.act.feedforward_dim, config.act.feedforward_dim);
+    same("act.latent_dim", tc.act.latent_dim, config.act.latent_dim);
+  }
 }
 
 // Throws unless the data, scaled by `ours` to [-1, 1], lies within
@@ -231,17 +216,16 @@ class TrainingRun {
         c_(c),
         dir_(dir),
         evaluation_(evaluation),
-        model_(c, data.layout()),
-        ema_(c, data.layout()),
-        diffusion_(c),
-        optimizer_(model_->parameters(), torch::optim::AdamWOptions(c.learning_rate)
-                                             .betas({c.adam_betas[0], c.adam_betas[1]})
-                                             .weight_decay(c.weight_decay)) {
+        model_(detail::BuildNetwork(c, data.layout())),
+        ema_(detail::BuildNetwork(c, data.layout())),
+        optimizer_(model_->module().parameters(), torch::optim::AdamWOptions(c.learning_rate)
+                                                      .betas({c.adam_betas[0], c.adam_betas[1]})
+                                                      .weight_decay(c.weight_decay)) {
     meta_.config = c;
     meta_.layout = data.layout();
     meta_.obs_normalizer = data.obs_normalizer();
     meta_.action_normalizer = data.action_normalizer();
-    for (const auto& p : model_->parameters()) meta_.parameters += p.numel();
+    for (const auto& p : model_->module().parameters()) meta_.parameters += p.numel();
     // A fixed validation batch spread over the held-out windows.
     const auto& held_out = data.val_windows();
     const size_t most = static_cast<size_t>(c.val_windows);
@@ -257,7 +241,7 @@ class TrainingRun {
   // (a warm start, which also takes over its normalisers).
   void Start(const std::string& init_dir) {
     if (!init_dir.empty()) WarmStart(init_dir);
-    CopyWeights(ema_, model_);
+    CopyWeights(ema_->module(), model_->module());
     Seed();
   }
 
@@ -280,9 +264,10 @@ class TrainingRun {
     } catch (const c10::Error& e) {
       SAIL_THROW(where << ": " << e.what_without_backtrace());
     }
-    detail::LoadParameters(ma, old.config, old.layout, model_, where + " (train_state.pt)");
-    detail::LoadParameters((fs::path(dir_) / "model.pt").string(), old.config, old.layout, ema_,
-                           where + " (model.pt)");
+    detail::LoadParameters(ma, old.config, old.layout, model_->module(),
+                           where + " (train_state.pt)");
+    detail::LoadParameters((fs::path(dir_) / "model.pt").string(), old.config, old.layout,
+                           ema_->module(), where + " (model.pt)");
     try {
       optimizer_.load(oa);
     } catch (const c10::Error& e) {
@@ -316,14 +301,13 @@ class TrainingRun {
     lr_ = LearningRate(c_, step);
     for (auto& g : optimizer_.param_groups())
       static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr_);
-    const Losses l = Loss(model_, diffusion_, batch, c_);
-    const torch::Tensor total = l.diffusion + c_.critical_loss_weight * l.critical;
+    const detail::NetworkLoss l = model_->Loss(batch);
     optimizer_.zero_grad();
-    total.backward();
+    l.total.backward();
     optimizer_.step();
-    UpdateEma(ema_, model_, EmaDecay(c_, step));
+    UpdateEma(ema_->module(), model_->module(), EmaDecay(c_, step));
     step_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    running_loss_ += l.diffusion.item<double>();
+    running_loss_ += l.reported.item<double>();
     ++running_n_;
   }
 
@@ -336,9 +320,9 @@ class TrainingRun {
     std::mt19937_64 crops(kValidationCropSeed);
     const Batch vb = MakeBatch(data_, meta_, c_, val_windows_, &crops, false);
     torch::manual_seed(kValidationNoiseSeed);
-    ema_->eval();
-    last_val_ = Loss(ema_, diffusion_, vb, c_).diffusion.item<double>();
-    ema_->train();
+    ema_->module().eval();
+    last_val_ = ema_->Loss(vb).reported.item<double>();
+    ema_->module().train();
     torch::manual_seed(c_.seed + static_cast<uint64_t>(rng_()));
   }
 
@@ -356,9 +340,9 @@ class TrainingRun {
   void Save(int step) {
     meta_.step = step;
     meta_.val_loss = last_val_;
-    SaveModule(*ema_, (fs::path(dir_) / "model.pt").string());
+    SaveModule(ema_->module(), (fs::path(dir_) / "model.pt").string());
     torch::serialize::OutputArchive a, ma, oa;
-    model_->save(ma);
+    model_->module().save(ma);
     optimizer_.save(oa);
     a.write("model", ma);
     a.write("optimizer", oa);
@@ -429,7 +413,7 @@ class TrainingRun {
     meta_.obs_normalizer = init.obs_normalizer;
     meta_.action_normalizer = init.action_normalizer;
     detail::LoadParameters((fs::path(init_dir) / "model.pt").string(), init.config, init.layout,
-                           model_, "cannot start from '" + init_dir + "'",
+                           model_->module(), "cannot start from '" + init_dir + "'",
                            init.weights == "float16" ? torch::kHalf : torch::kFloat);
   }
 
@@ -442,8 +426,7 @@ class TrainingRun {
   const PolicyConfig& c_;
   const std::string dir_;
   const TrainEvaluation& evaluation_;
-  detail::DiffusionModel model_, ema_;
-  detail::Diffusion diffusion_;
+  std::unique_ptr<detail::Network> model_, ema_;
   torch::optim::AdamW optimizer_;
   detail::CheckpointMeta meta_;
   std::vector<std::pair<int, int>> val_windows_;
@@ -461,9 +444,9 @@ class TrainingRun {
 }  // namespace
 
 long long CountParameters(const PolicyConfig& config, const PolicyLayout& layout) {
-  detail::DiffusionModel m(config, layout);
+  const std::unique_ptr<detail::Network> m = detail::BuildNetwork(config, layout);
   long long n = 0;
-  for (const auto& p : m->parameters()) n += p.numel();
+  for (const auto& p : m->module().parameters()) n += p.numel();
   return n;
 }
 

@@ -138,6 +138,13 @@ class ActionScheduler {
                                const std::vector<double>& intervals_s,
                                const std::vector<bool>& critical, double first_interval_s = 0.0);
 
+  // The times AddChunk would give the first `rows` actions of a chunk with
+  // these arguments now, stale ones included; nothing changes. Throws
+  // sail::Error for fewer than rows - 1 intervals.
+  std::vector<double> ChunkTimes(double t_obs_s, double t_arrive_s, int rows,
+                                 const std::vector<double>& intervals_s,
+                                 double first_interval_s = 0.0) const;
+
   // Moves the clock to now_s (non-decreasing): counts exhaustion and forgets
   // actions that can no longer matter.
   void Advance(double now_s);
@@ -161,6 +168,11 @@ class ActionScheduler {
   const ScheduleStats& stats() const { return stats_; }
 
  private:
+  static std::vector<double> NominalTimes(double t_obs_s, Eigen::Index n,
+                                          const std::vector<double>& intervals_s,
+                                          double first_interval_s);
+  double Shift(double t_obs_s, double t_arrive_s, const std::vector<double>& nominal_s,
+               const std::vector<double>& intervals_s, double first_interval_s) const;
   void RebuildSplines();
   Eigen::VectorXd InterpolatedAction(double t_s) const;
   // The robot's progress along the plans at t_s, in actions (progress_).

@@ -58,7 +58,7 @@ struct PolicyRolloutOptions {
   // prediction cannot feed back through the width observation into a
   // premature grasp. Checkpoints without the list snap to open or closed.
   bool discrete_gripper = true;
-  // Refuse a policy whose action source differs from the method's.
+  // Refuse a policy whose action source or backbone differs from the method's.
   bool check_action_source = true;
   // BID (method.bid.samples >= 2): a weaker policy for the forward contrast,
   // e.g. an early checkpoint of the same training; sampled as often as the

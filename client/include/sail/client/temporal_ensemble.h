@@ -50,6 +50,11 @@ class TemporalEnsemble {
   // The weights At gives the chunks covering t_s, oldest first (empty: none).
   std::vector<double> WeightsAt(double t_s) const;
 
+  // The robot held still from after_s for by_s (> 0) seconds (a plan ran
+  // out before the next chunk arrived): every prediction for a time after
+  // after_s is for by_s later, so consecutive chunks still line up by motion.
+  void Delay(double after_s, double by_s);
+
   // Forgets the chunks whose schedules end before t_s: they can no longer
   // contribute (call with the time now to bound the memory).
   void DropEndedBefore(double t_s);

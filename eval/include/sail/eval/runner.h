@@ -87,13 +87,14 @@ struct EvalConfig {
   double worker_timeout_s = 10.0;
 };
 
-// A checkpoint's name, "<task>_<action source>" (e.g. lift_commanded): its
-// directory under the policies root and its key in the settings file.
-std::string CheckpointName(const std::string& task, const std::string& action_source);
+// A checkpoint's name, "<task>_<kind>" with the kind a method runs
+// (client::CheckpointKind: lift_commanded, lift_act_reached): its directory
+// under the policies root and its key in the settings file.
+std::string CheckpointName(const std::string& task, const std::string& kind);
 // Where a method's policy for a task lives; throws sail::Error naming the
 // directory when it does not exist.
 std::string CheckpointFor(const EvalConfig& config, const std::string& task,
-                          const std::string& action_source);
+                          const std::string& kind);
 // BID's weaker policy (forward contrast) is an early checkpoint of the same
 // training, found as the action source "<source>_weak" (e.g. lift_commanded_weak).
 std::string WeakSource(const client::MethodSpec& method);

@@ -1,7 +1,8 @@
 // A policy's configuration: what it observes, what it predicts, the model
 // and its training. Plain struct loaded from YAML (unknown keys are errors);
 // stored inside every checkpoint. Defaults: the paper's hyperparameter table
-// with the small [64, 128, 256] UNet that trains on a 2-core CPU.
+// with the small [64, 128, 256] UNet that trains on a 2-core CPU. The model
+// fields below apply to the diffusion backbone; `act` to ACT's.
 #pragma once
 
 #include <cstdint>
@@ -30,7 +31,31 @@ enum class ConditionInput { kGlobal, kSequence };
 // "dataset" (obs/critical, written by `sail label`).
 enum class CriticalLabels { kGripper, kDataset };
 
+// The network that predicts the chunks: "diffusion" (Diffusion Policy's
+// ConditionalUnet1D with DDIM sampling and classifier-free guidance on
+// future actions) or "act" (ACT, Zhao et al. 2023: a CVAE transformer that
+// predicts one deterministic chunk per call, z = 0; runtimes keep its
+// consecutive chunks consistent by temporal ensembling, not by guidance).
+enum class Backbone { kDiffusion, kAct };
+
+// ACT's architecture and loss (backbone "act"). The transformers are
+// post-norm with ReLU feed-forward layers, as in ACT's reference code; the
+// defaults are ACT's halved in width, for 2-core CPUs.
+struct ActSettings {
+  int hidden_dim = 256;  // d_model of every transformer
+  int heads = 8;
+  int encoder_layers = 4;  // the CVAE encoder's and the decoder side's encoder
+  int decoder_layers = 4;
+  int feedforward_dim = 1024;
+  int latent_dim = 32;  // the style variable z
+  double dropout = 0.1;
+  double kl_weight = 10.0;  // beta of the KL term
+};
+
 struct PolicyConfig {
+  Backbone backbone = Backbone::kDiffusion;
+  ActSettings act;  // backbone "act" only
+
   // Observation: low-dimensional keys (dataset obs/<key>, concatenated) and cameras.
   std::vector<std::string> obs_keys = {"robot0_eef_pos", "robot0_eef_quat", "robot0_gripper_width",
                                        "object"};
@@ -86,6 +111,9 @@ struct PolicyConfig {
 PolicyConfig LoadPolicyConfig(const std::string& path);
 // Validates ranges (horizons, dims, probabilities); throws sail::Error.
 void CheckPolicyConfig(const PolicyConfig& c);
+// The part of CheckPolicyConfig about ACT's settings (sizes, heads that
+// divide hidden_dim, dropout in [0, 1), weights >= 0).
+void CheckActSettings(const ActSettings& a);
 // The part of CheckPolicyConfig about action_positions (not "relative"
 // with "aggregated" actions).
 void CheckActionPositions(const PolicyConfig& c);
@@ -93,6 +121,12 @@ void CheckActionPositions(const PolicyConfig& c);
 }  // namespace sail::policy
 
 namespace sail {
+template <>
+struct EnumNames<policy::Backbone> {
+  static constexpr const char* kWhat = "backbone";
+  static constexpr std::array<std::pair<policy::Backbone, const char*>, 2> kNames = {
+      {{policy::Backbone::kDiffusion, "diffusion"}, {policy::Backbone::kAct, "act"}}};
+};
 template <>
 struct EnumNames<policy::ActionSource> {
   static constexpr const char* kWhat = "action_source";
