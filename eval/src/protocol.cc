@@ -122,7 +122,9 @@ client::MethodSpec MethodFor(const EvalProtocol& protocol, const GuidanceOverrid
                                  << (protocol.file.empty() ? "built in" : protocol.file)
                                  << " lists the paper's simulated tasks only)");
   client::MethodSpec m = client::MethodByName(method, SpeedFor(protocol, task, speed));
-  m.action_steps = protocol.action_steps;
+  // Temporal ensembling predicts a chunk every step (ACT): the protocol's
+  // receding horizon is for the methods that execute a chunk's actions.
+  if (m.ensemble_m < 0) m.action_steps = protocol.action_steps;
   if (protocol.latency_aware_baselines) m.placement = client::ChunkPlacement::kLatencyAware;
   const bool guided = m.guidance.weight > 0;
   if (it != protocol.tasks.end()) {

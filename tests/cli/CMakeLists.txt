@@ -230,4 +230,27 @@ add_test(NAME cli.train_curve_outputs
 set_tests_properties(cli.train_curve_outputs PROPERTIES DEPENDS cli.train_curve
   FIXTURES_REQUIRED "train_curve;train_curve_data"
   PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,(0|1|0\\.[0-9]+)\n" LABELS integration)
+# ACT through the same commands: `backbone: act` in the training config,
+# rollouts in training by ACT (temporal ensembling), the ACT methods in
+# `sail rollout`, and a diffusion checkpoint refused by them.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tiny_act.yaml
+     "backbone: act\nact: {hidden_dim: 32, heads: 4, encoder_layers: 1, decoder_layers: 1, feedforward_dim: 64, latent_dim: 8}\nobs_keys: [robot0_eef_pos, object]\nobs_horizon: 1\npred_horizon: 8\ncond_horizon: 0\nbatch_size: 16\nwarmup_steps: 5\nval_every: 10\ncheckpoint_every: 0\nthreads: 1\naction_source: commanded\n")
+add_test(NAME cli.train_act
+         COMMAND sail train --dataset ${train_dir}/lift.hdf5 --config ${CMAKE_CURRENT_BINARY_DIR}/tiny_act.yaml
+                 --steps 20 --rollout-every 20 --rollout-episodes 1 --out ${train_dir}/act)
+set_tests_properties(cli.train_act PROPERTIES FIXTURES_REQUIRED "train_curve;train_curve_data"
+  FIXTURES_SETUP train_act
+  PASS_REGULAR_EXPRESSION "train: act policy, task lift.*every 20 steps, 1 rollouts \\(act, c 1.00"
+  LABELS integration)
+add_test(NAME cli.rollout_act_fast
+         COMMAND sail rollout --policy ${train_dir}/act --method act_fast --speed 0.5 --seeds 1)
+set_tests_properties(cli.rollout_act_fast PROPERTIES
+  FIXTURES_REQUIRED "train_curve;train_curve_data;train_act"
+  PASS_REGULAR_EXPRESSION "act_fast" FAIL_REGULAR_EXPRESSION "rror" LABELS integration)
+add_test(NAME cli.rollout_act_refuses_a_diffusion_policy
+         COMMAND sail rollout --policy ${train_dir}/ckpt --method act --seeds 1)
+set_tests_properties(cli.rollout_act_refuses_a_diffusion_policy PROPERTIES DEPENDS cli.train_curve
+  FIXTURES_REQUIRED "train_curve;train_curve_data"
+  PASS_REGULAR_EXPRESSION "method 'act' runs a policy with the act backbone, this one has the diffusion backbone"
+  LABELS integration)
 include(bad_inputs.cmake)

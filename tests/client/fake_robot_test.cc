@@ -47,6 +47,7 @@ class FakeArm final : public RobotEpisode {
   void Step(const std::vector<ControlTarget>& targets) override {
     SAIL_THROW_UNLESS(targets.size() == 1, "the fake arm takes one target");
     const ControlTarget& t = targets[0];
+    target_log.emplace_back(t_s_, t.pose.translation());
     max_error_m_[0] =
         std::max(max_error_m_[0], (t.pose.translation() - tool_.translation()).norm());
     const double a = kControlDt_s / (kLag_s + kControlDt_s);
@@ -89,6 +90,7 @@ class FakeArm final : public RobotEpisode {
   const std::vector<double>& max_tracking_error_m() const override { return max_error_m_; }
 
   int resets = 0, gain_changes = 0;
+  std::vector<std::pair<double, Eigen::Vector3d>> target_log;  // (t, target position) per step
 
  private:
   double t_s_ = 0.0, width_m_ = kOpen_m;
@@ -218,6 +220,87 @@ TEST(FakeRobot, TheControlLoopTracksAStepOnTheSameInterface) {
   EXPECT_THROW(ControlLoop(&arm, {}), Error);
   options.joint_limits.push_back(limits);
   EXPECT_THROW(ControlLoop(&arm, {&step}, options), Error);
+}
+
+// A policy that knows the clock: every chunk puts the tool on one line in
+// time, x(t) = 0.3 m + 0.05 m/s * t, at the times its rows are scheduled
+// for at speed c (row j of a chunk observed at t_obs: t_obs + j c delta*,
+// one interval later for reached poses), and adds a y offset that
+// alternates between +1 cm and -1 cm from one call to the next.
+class TimedLine final : public policy::Policy {
+ public:
+  TimedLine(const FakeArm& arm, double c, policy::Backbone backbone, policy::ActionSource source)
+      : arm_(arm), c_(c) {
+    config_.obs_keys = {"robot0_eef_pos"};
+    config_.backbone = backbone;
+    config_.action_source = source;
+    config_.cond_horizon = 0;
+    layout_ = EpisodeLayout(arm, config_, "fake_lift");
+  }
+  static double X(double t_s) { return 0.3 + 0.05 * t_s; }
+  policy::PolicyOutput Predict(const policy::PolicyInput&, const Eigen::MatrixXd*, double,
+                               uint64_t) override {
+    const double y_m = calls++ % 2 == 0 ? 0.01 : -0.01;
+    const double first = config_.action_source == policy::ActionSource::kReached ? 1.0 : 0.0;
+    policy::PolicyOutput out;
+    out.actions.resize(config_.pred_horizon, policy::kActionDimsPerArm);
+    out.critical = Eigen::VectorXd::Zero(config_.pred_horizon);
+    for (int j = 0; j < config_.pred_horizon; ++j) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      const double t_s = arm_.time_s() + (j + first) * c_ * 0.05;
+      pose.translation() = Eigen::Vector3d(X(t_s), y_m, 0.4);
+      Eigen::Matrix<double, 1, policy::kActionDimsPerArm> row;
+      policy::PackAction(pose, FakeArm::kOpen_m, row.data());
+      out.actions.row(j) = row;
+    }
+    return out;
+  }
+  const policy::PolicyLayout& layout() const override { return layout_; }
+  const policy::PolicyConfig& config() const override { return config_; }
+  int calls = 0;
+
+ private:
+  const FakeArm& arm_;
+  double c_;
+  policy::PolicyConfig config_;
+  policy::PolicyLayout layout_;
+};
+
+// ACT's temporal ensembling in the runtime, at a speed factor c: the
+// chunks agree on the line by their scheduled times (matched by index
+// instead, two chunks one step apart would disagree by 1 mm), so the
+// targets lie on it; the alternating offsets average out, which they do
+// not when each chunk replaces the last.
+TEST(FakeRobot, TemporalEnsemblingAveragesChunksByTheirScheduledTimesAtSpeedC) {
+  constexpr double kC = 0.4;  // 20 ms intervals: 10 control periods, no holds
+  for (const char* name : {"act_fast", "sail_act"}) {
+    const MethodSpec method = MethodByName(name, kC);
+    const auto run = [&](double ensemble_m, double* max_x_error_m, double* max_y_m) {
+      FakeArm arm;
+      arm.Reset(0);
+      TimedLine policy(arm, kC, method.backbone, method.action_source);
+      PolicyRolloutOptions o;
+      o.method = method;
+      o.method.ensemble_m = ensemble_m;
+      o.method.speed.max_tool_speed_m_s = o.method.speed.max_tool_angular_speed_rad_s = 0.0;
+      RunPolicyEpisode(&arm, &policy, 0, o);  // to the time limit: the line lifts nothing
+      EXPECT_GT(policy.calls, 900) << name << ": a chunk every 20 ms step for 20 s";
+      *max_x_error_m = *max_y_m = 0.0;
+      for (const auto& [t_s, p] : arm.target_log) {
+        if (t_s < 0.4) continue;  // after the first chunks (the start pose is off the line)
+        *max_x_error_m = std::max(*max_x_error_m, std::abs(p.x() - TimedLine::X(t_s)));
+        *max_y_m = std::max(*max_y_m, std::abs(p.y()));
+      }
+    };
+    double x_error_m = 0, y_m = 0;
+    run(method.ensemble_m, &x_error_m, &y_m);
+    EXPECT_EQ(method.ensemble_m, 0.01) << name;
+    EXPECT_LT(x_error_m, 1e-6) << name << ": the targets follow the line in time";
+    EXPECT_LT(y_m, 0.002) << name << ": the +-1 cm offsets average out";
+    run(-1.0, &x_error_m, &y_m);
+    EXPECT_GT(y_m, 0.008) << name << " without ensembling: each chunk's offset is executed";
+  }
 }
 
 TEST(FakeRobot, ARolloutIsAPureFunctionOfSeedMethodAndDelay) {

@@ -491,6 +491,31 @@ TEST(Methods, NamesSelectThePapersSettings) {
   EXPECT_EQ(awe.guidance.weight, 0.0);
   EXPECT_EQ(MethodByName("aggregated_actions").action_source, policy::ActionSource::kAggregated);
   EXPECT_EQ(MethodByName("aggregated_actions").speed.c_fast, 1.0);
+  // ACT: a chunk every step, temporal ensembling with ACT's m, no guidance;
+  // SAIL on ACT differs from SAIL only there.
+  const MethodSpec act = MethodByName("act", 0.3);
+  EXPECT_EQ(act.backbone, policy::Backbone::kAct);
+  EXPECT_EQ(act.action_source, policy::ActionSource::kCommanded);
+  EXPECT_EQ(act.placement, ChunkPlacement::kAtArrival);
+  EXPECT_EQ(act.action_steps, 1);
+  EXPECT_EQ(act.ensemble_m, 0.01);
+  EXPECT_EQ(act.speed.c_fast, 1.0) << "ACT runs at demo speed";
+  EXPECT_EQ(MethodByName("act_fast", 0.3).speed.c_fast, 0.3);
+  EXPECT_EQ(MethodByName("act_fast", 0.3).ensemble_m, 0.01);
+  const MethodSpec sail_act = MethodByName("sail_act", 0.3);
+  EXPECT_EQ(sail_act.backbone, policy::Backbone::kAct);
+  EXPECT_EQ(sail_act.action_source, policy::ActionSource::kReached);
+  EXPECT_EQ(sail_act.placement, ChunkPlacement::kLatencyAware);
+  EXPECT_EQ(sail_act.guidance.weight, 0.0);
+  EXPECT_EQ(sail_act.ensemble_m, 0.01);
+  EXPECT_EQ(sail_act.speed.source, sail.speed.source);
+  EXPECT_EQ(sail_act.speed.c_fast, 0.3);
+  EXPECT_TRUE(sail_act.feed_forward && sail_act.bound_interval);
+  EXPECT_EQ(sail.ensemble_m, -1.0) << "the diffusion methods keep their guidance instead";
+  EXPECT_EQ(dp.backbone, policy::Backbone::kDiffusion);
+  EXPECT_EQ(CheckpointKind(sail), "reached");
+  EXPECT_EQ(CheckpointKind(sail_act), "act_reached");
+  EXPECT_EQ(CheckpointKind(act), "act_commanded");
   for (const std::string& n : MethodNames()) {
     EXPECT_EQ(MethodByName(n).name, n);
     EXPECT_FALSE(MethodByName(n).summary.empty()) << n;

@@ -72,6 +72,15 @@ TEST(Protocol, MethodsRunAsTheProtocolSaysOnEachTask) {
   EXPECT_DOUBLE_EQ(sail.speed.c_slow, 1.0);
   EXPECT_EQ(sail.gains.name, "3000:0.5");
   EXPECT_DOUBLE_EQ(sail.guidance.weight, 1.0);
+  EXPECT_EQ(sail.action_steps, 8);
+  // ACT's methods predict a chunk every step (temporal ensembling) under
+  // any protocol; SAIL on ACT takes SAIL's speeds and gains.
+  const client::MethodSpec sail_act = MethodFor(paper, none, "lift", "sail_act", 0.5);
+  EXPECT_EQ(sail_act.action_steps, 1);
+  EXPECT_DOUBLE_EQ(sail_act.speed.c_fast, 0.2);
+  EXPECT_EQ(sail_act.gains.name, "3000:0.5");
+  EXPECT_EQ(sail_act.placement, client::ChunkPlacement::kLatencyAware);
+  EXPECT_EQ(MethodFor(paper, none, "lift", "act_fast", 0.5).action_steps, 1);
   // Can and Stack run SAIL without CFG; Stack with tighter bounds.
   const client::MethodSpec stack = MethodFor(paper, none, "stack", "sail", 0.5);
   EXPECT_DOUBLE_EQ(stack.guidance.weight, 0.0);
