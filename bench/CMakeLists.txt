@@ -25,4 +25,4 @@ add_dependencies(sail_bench_lockstep_dds sail_gravity_client)
 
 sail_add_benchmark(sail_bench_frame_latency SOURCE frame_latency_bench.cc DEPS sail_protocol)
 
-sail_add_benchmark(sail_bench_policy SOURCE policy_bench.cc DEPS sail_policy benchmark::benchmark)
+sail_add_benchmark(sail_bench_policy SOURCE policy_bench.cc DEPS sail_policy sail_runtime benchmark::benchmark)

@@ -1,14 +1,19 @@
-// Diffusion policy cost on this machine: parameters, training step time at
+// Policy cost on this machine. Diffusion: parameters, training step time at
 // batch 64 and 256, DDIM-10 inference latency unguided (batch 1), guided at
 // w = 1 (batch 1) and guided at w = 1.5 (conditional + unconditional in
-// one batch of 2), for the small default
-// UNet [64, 128, 256] and the paper's [256, 512, 1024]. Low-dim Lift-sized
-// observations (15 values x T_o 2), 10-D actions, H_p 16.
+// one batch of 2), for the small default UNet [64, 128, 256] and the
+// paper's [256, 512, 1024]. ACT: training step at batch 64 and the latency
+// of one chunk (batch 1, z = 0), 128 wide as policy/configs/act_*.yaml and
+// 512 wide as ACT's reference (3200-unit feed-forward), 4 encoder layers and
+// one decoder layer; and what temporal ensembling adds per step when a
+// chunk arrives every control step (16 chunks kept). Low-dim Lift-sized
+// observations (15 values x T_o 2, ACT T_o 1), 10-D actions, H_p 16.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <filesystem>
 
+#include "sail/client/temporal_ensemble.h"
 #include "sail/common/process.h"
 #include "sail/policy/policy.h"
 #include "sail/policy/trainer.h"
@@ -112,6 +117,85 @@ BENCHMARK(BM_Inference)
     ->Args({1, 2, 2})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// ACT as policy/configs/act_*.yaml (128 wide) or as its reference (512).
+PolicyConfig ActConfig(bool reference_size) {
+  PolicyConfig c = Config(false);
+  c.backbone = Backbone::kAct;
+  c.obs_horizon = 1;
+  c.cond_horizon = 0;
+  c.act.hidden_dim = reference_size ? 512 : 128;
+  c.act.feedforward_dim = reference_size ? 3200 : 512;
+  c.act.encoder_layers = 4;
+  c.act.decoder_layers = 1;
+  return c;
+}
+
+void BM_ActTrainStep(benchmark::State& state) {
+  PolicyConfig c = ActConfig(state.range(0) != 0);
+  c.batch_size = 64;
+  c.train_steps = 5;
+  const TrainingSet data = Synthetic(c);
+  const std::string dir = TempDir("act_train");
+  for (auto _ : state) {
+    const TrainResult r = TrainPolicy(data, c, dir, false);
+    state.SetIterationTime(r.mean_step_s);
+    state.counters["params"] = static_cast<double>(r.parameters);
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_ActTrainStep)
+    ->ArgNames({"reference"})
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void BM_ActInference(benchmark::State& state) {
+  PolicyConfig c = ActConfig(state.range(0) != 0);
+  c.train_steps = 1;
+  c.batch_size = 8;
+  const TrainingSet data = Synthetic(c);
+  const std::string dir = TempDir("act_infer");
+  TrainPolicy(data, c, dir, false);
+  auto policy = LoadPolicy(dir);
+  ConfigureTorchThreads(static_cast<int>(state.range(1)));
+  const Eigen::MatrixXd obs = Eigen::MatrixXd::Random(c.obs_horizon, 15);
+  for (auto _ : state) benchmark::DoNotOptimize(policy->Predict({obs, {}}, nullptr, 0.0, 0));
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_ActInference)
+    ->ArgNames({"reference", "threads"})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// One control step of temporal ensembling as the runtime does it when a
+// chunk arrives: forget the ended chunks, add the new one, and take the
+// means at the times of the two rows an ACT method executes.
+void BM_TemporalEnsembleStep(benchmark::State& state) {
+  client::TemporalEnsemble ensemble(0.01);
+  const Eigen::MatrixXd chunk = Eigen::MatrixXd::Random(16, 10);
+  constexpr double kStep_s = 0.05;
+  double t_s = 0.0;
+  Eigen::VectorXd mean;
+  for (auto _ : state) {
+    client::ScheduledChunk c{chunk, {}};
+    for (int j = 0; j < 16; ++j) c.times_s.push_back(t_s + j * kStep_s);
+    ensemble.DropEndedBefore(t_s);
+    ensemble.Add(std::move(c));
+    ensemble.At(t_s, &mean);
+    ensemble.At(t_s + kStep_s, &mean);
+    benchmark::DoNotOptimize(mean.data());
+    t_s += kStep_s;
+  }
+  state.counters["chunks_kept"] = ensemble.size();
+}
+BENCHMARK(BM_TemporalEnsembleStep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace sail::policy

@@ -187,7 +187,8 @@ void RegisterRolloutCommand(CLI::App& app) {
       "rollout",
       "Run a trained low-dimensional policy on seeds of its task in lockstep, in process or "
       "(--transport dds) as the client of a running 'sail server', the way --method runs it "
-      "(dp, dp_fast, awe, aggregated_actions, sail and its ablations; see docs/sail.md), with a "
+      "(dp, dp_fast, awe, aggregated_actions, sail and its ablations; act, act_fast and sail_act "
+      "on ACT policies; see docs/sail.md), with a "
       "modelled inference delay in sim time. Reports success, time, guided-inference ratio and "
       "action exhaustions; over DDS also the latency per stream both sides measured.");
   c->add_option("--policy", o->policy, "checkpoint directory from 'sail train'")->required();

@@ -103,7 +103,14 @@ LatencySpec ParseLatencySpec(const std::string& text, const std::string& stream,
       SAIL_THROW_UNLESS(colon != std::string::npos,
                         "latency of stream '" << stream << "': burst needs <probability>:<length>");
       s.burst_probability = number(value.substr(0, colon));
-      s.burst_length = static_cast<int>(number(value.substr(colon + 1)));
+      // A whole number of samples, checked before the conversion (a double
+      // beyond int's range has no int value).
+      const double length = number(value.substr(colon + 1));
+      SAIL_THROW_UNLESS(length >= 0 && length <= 1000000 && length == std::floor(length),
+                        "latency of stream '" << stream << "': burst length must be a whole "
+                                              << "number of samples in [0, 1000000], got "
+                                              << value.substr(colon + 1));
+      s.burst_length = static_cast<int>(length);
     } else {
       SAIL_THROW("latency of stream '"
                  << stream << "': unknown key '" << key

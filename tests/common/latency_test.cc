@@ -151,6 +151,11 @@ TEST(Latency, BadSpecsAreNamed) {
   EXPECT_NE(error("speed=3").find("unknown key 'speed'"), std::string::npos);
   EXPECT_NE(error("fixed_s=abc").find("'abc' is not a number"), std::string::npos);
   EXPECT_NE(error("burst=0.1").find("burst needs"), std::string::npos);
+  // A length beyond int's range (found by fuzz/latency_config_fuzzer) or not whole.
+  EXPECT_NE(error("burst=0.01:3e45").find("burst length must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(error("burst=0.01:2.5").find("burst length must be a whole number"), std::string::npos);
+  EXPECT_NE(error("burst=0.01:nan").find("burst length must be a whole number"), std::string::npos);
   EXPECT_NE(error("histogram=/nonexistent").find("cannot be read"), std::string::npos);
   // Out of range: a delay of 100 s (ms written as s) or infinite.
   EXPECT_NE(error("fixed_s=100").find("fixed delay must be in [0, 60] s"), std::string::npos);
