@@ -1,7 +1,5 @@
 #include "sail/client/policy_runtime.h"
 
-#include "sail/client/temporal_ensemble.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +8,7 @@
 #include <limits>
 #include <memory>
 
+#include "sail/client/temporal_ensemble.h"
 #include "sail/common/check.h"
 #include "sail/policy/action_encoding.h"
 #include "sail/policy/bid.h"
