@@ -192,6 +192,31 @@ TEST(Scheduler, TimeSpentHoldingShiftsTheChunkInsteadOfSkippingIt) {
   EXPECT_NEAR(s.stats().held_shift_s, 0.175, 1e-9);
 }
 
+// Temporal ensembling needs a chunk's times before the chunk is placed:
+// ChunkTimes gives what AddChunk then gives, held shifts included, and
+// changes nothing.
+TEST(Scheduler, ChunkTimesForetellTheTimesAddChunkGives) {
+  for (ChunkPlacement placement : {ChunkPlacement::kLatencyAware, ChunkPlacement::kAtArrival}) {
+    ActionScheduler s = Started(placement);
+    const double d = 0.025;
+    const std::vector<double> intervals(15, d);
+    const std::vector<double> first = s.ChunkTimes(0.0, 0.1, 16, intervals);
+    EXPECT_EQ(s.stats().chunks, 0);
+    EXPECT_EQ(first, s.AddChunk(0.0, 0.1, LineChunk(16, 0.0, 0.01), intervals, {}));
+    s.Advance(0.55);  // past the plan's end at 0.475 s: the robot holds
+    for (double first_interval_s : {0.0, d}) {
+      const std::vector<double> told = s.ChunkTimes(0.3, 0.55, 16, intervals, first_interval_s);
+      ActionScheduler copy = s;
+      EXPECT_EQ(told, copy.AddChunk(0.3, 0.55, LineChunk(16, 0.5, 0.01), intervals, {},
+                                    first_interval_s));
+    }
+    EXPECT_NEAR(s.ChunkTimes(0.3, 0.55, 16, intervals)[0],
+                placement == ChunkPlacement::kLatencyAware ? 0.375 : 0.55, 1e-9)
+        << "latency-aware: shifted by the 75 ms held; at arrival: action 0 at the arrival";
+    EXPECT_THROW(s.ChunkTimes(0.3, 0.55, 16, std::vector<double>(3, d)), Error);
+  }
+}
+
 // A second request made before the first chunk arrived (the delay exceeds
 // the time to the next observation) was observed during the start-up hold:
 // of its flight, only the time after the first arrival was motion.
