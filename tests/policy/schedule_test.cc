@@ -116,6 +116,14 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
     ++loaded;
   }
   EXPECT_GE(loaded, 10);
+  // ACT's recipes: one per action source, for every task with these keys.
+  for (const char* f : {"act_commanded.yaml", "act_reached.yaml"}) {
+    const PolicyConfig act = LoadPolicyConfig(dir + f);
+    EXPECT_EQ(act.backbone, Backbone::kAct) << f;
+    EXPECT_EQ(act.obs_keys, LoadPolicyConfig(dir + "stack_reached.yaml").obs_keys) << f;
+    EXPECT_EQ(act.obs_horizon, 1) << f;
+  }
+  EXPECT_EQ(LoadPolicyConfig(dir + "act_reached.yaml").action_source, ActionSource::kReached);
   EXPECT_EQ(LoadPolicyConfig(dir + "cups_reached.yaml").action_positions,
             policy::ActionPositions::kRelative);
   EXPECT_EQ(LoadPolicyConfig(dir + "stack_aggregated.yaml").action_positions,
