@@ -1,6 +1,8 @@
-// Training a diffusion policy: DDPM (epsilon prediction) with the
-// future-action condition dropped to a null token with probability
-// 1 - p_cond, a critical-action head (binary cross-entropy), AdamW with a
+// Training a policy of either backbone (config.backbone): the diffusion
+// policy by DDPM (epsilon prediction) with the future-action condition
+// dropped to a null token with probability 1 - p_cond, or ACT by its CVAE
+// loss (L1 + beta KL, padded steps masked; docs/policy.md); for both a
+// critical-action head (binary cross-entropy), AdamW with a
 // cosine learning rate after linear warm-up, an EMA of the weights (power
 // 0.75), a validation loss on held-out demos, resumable checkpoints, and a
 // learning curve (CSV and PNG): the losses and, when the caller evaluates
