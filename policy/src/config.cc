@@ -86,6 +86,17 @@ void CheckActSettings(const ActSettings& a) {
                                                                     << ") must be a multiple of "
                                                                        "act.heads ("
                                                                     << a.heads << ")");
+  // The transformers' weights (the CVAE encoder's and the decoder side's
+  // encoder, the decoder's self- and cross-attention), bounded before any
+  // is allocated: the reference ACT has about 80 M.
+  const double h = a.hidden_dim, ff = a.feedforward_dim;
+  const double weights = 2.0 * a.encoder_layers * (4 * h * h + 2 * h * ff) +
+                         a.decoder_layers * (8 * h * h + 2 * h * ff);
+  SAIL_THROW_UNLESS(weights <= 2e8, "act: hidden_dim " << a.hidden_dim << ", feedforward_dim "
+                                                       << a.feedforward_dim << " and "
+                                                       << a.encoder_layers + a.decoder_layers
+                                                       << " layers make about " << weights / 1e6
+                                                       << " M weights, more than 200 M");
   SAIL_THROW_UNLESS(a.dropout >= 0 && a.dropout < 1,
                     "act.dropout must be in [0, 1), got " << a.dropout);
   SAIL_THROW_UNLESS(a.kl_weight >= 0 && std::isfinite(a.kl_weight),

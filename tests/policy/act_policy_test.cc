@@ -177,6 +177,9 @@ TEST(ActPolicy, ATrainingConfigSelectsTheBackboneAndRefusesBadActSettings) {
   EXPECT_NE(ConfigError("backbone: act\nact: {hidden_dim: 30, heads: 4}\n")
                 .find("act.hidden_dim (30) must be a multiple of act.heads (4)"),
             std::string::npos);
+  EXPECT_NE(ConfigError("backbone: act\nact: {hidden_dim: 4096, feedforward_dim: 16384}\n")
+                .find("M weights, more than 200 M"),
+            std::string::npos);
   EXPECT_NE(ConfigError("backbone: act\nact: {dropout: 1}\n").find("act.dropout"),
             std::string::npos);
   EXPECT_NE(ConfigError("backbone: act\nact: {layers: 2}\n").find("unknown field 'layers'"),
