@@ -159,15 +159,17 @@ void RegisterTrainCommand(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* c = app.add_subcommand(
       "train",
-      "Train a diffusion policy (ConditionalUnet1D, DDPM, future-action conditioning for "
-      "classifier-free guidance, critical-action head) on a dataset from 'sail collect'. Writes "
+      "Train a policy on a dataset from 'sail collect': a diffusion policy (ConditionalUnet1D, "
+      "DDPM, future-action conditioning for classifier-free guidance) or, with 'backbone: act' "
+      "in the config, ACT (CVAE transformer, L1 + KL), either with a critical-action head. "
+      "Writes "
       "policy.json + model.pt (EMA weights), train_state.pt (for --resume), loss.csv and "
       "loss.png (the learning curve: losses, and with --rollout-every the success of rollouts "
       "of the checkpoint, the best one kept in best/).");
   c->add_option("--dataset", o->dataset, "dataset .hdf5")->required();
   c->add_option("--config", o->config,
                 "policy config YAML (default: the built-in defaults, "
-                "policy/configs/ has examples)");
+                "policy/configs/ has examples, act_*.yaml for ACT)");
   c->add_option("--out", o->out, "checkpoint directory")->required();
   c->add_flag("--resume", o->resume, "continue from the checkpoint in --out");
   c->add_option("--init", o->init,
