@@ -60,9 +60,8 @@ std::string TempDir(const std::string& name) {
       .string();
 }
 
-void BM_TrainStep(benchmark::State& state) {
-  PolicyConfig c = Config(state.range(0) != 0);
-  c.batch_size = static_cast<int>(state.range(1));
+// The mean step of 5 training steps of `c`, and its parameters.
+void MeasureTrainStep(benchmark::State& state, PolicyConfig c) {
   c.train_steps = 5;
   const TrainingSet data = Synthetic(c);
   const std::string dir = TempDir("train");
@@ -72,6 +71,12 @@ void BM_TrainStep(benchmark::State& state) {
     state.counters["params"] = static_cast<double>(r.parameters);
   }
   fs::remove_all(dir);
+}
+
+void BM_TrainStep(benchmark::State& state) {
+  PolicyConfig c = Config(state.range(0) != 0);
+  c.batch_size = static_cast<int>(state.range(1));
+  MeasureTrainStep(state, c);
 }
 BENCHMARK(BM_TrainStep)
     ->ArgNames({"paper", "batch"})
@@ -134,15 +139,7 @@ PolicyConfig ActConfig(bool reference_size) {
 void BM_ActTrainStep(benchmark::State& state) {
   PolicyConfig c = ActConfig(state.range(0) != 0);
   c.batch_size = 64;
-  c.train_steps = 5;
-  const TrainingSet data = Synthetic(c);
-  const std::string dir = TempDir("act_train");
-  for (auto _ : state) {
-    const TrainResult r = TrainPolicy(data, c, dir, false);
-    state.SetIterationTime(r.mean_step_s);
-    state.counters["params"] = static_cast<double>(r.parameters);
-  }
-  fs::remove_all(dir);
+  MeasureTrainStep(state, c);
 }
 BENCHMARK(BM_ActTrainStep)
     ->ArgNames({"reference"})

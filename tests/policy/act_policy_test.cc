@@ -43,19 +43,9 @@ PolicyConfig TinyAct() {
   return c;
 }
 
-// One demo: obs = phase, actions trace a smooth 2-D curve; its second half
-// is critical.
+// The shared curve demo with its second half critical.
 DemoArrays CurveDemo(int n) {
-  DemoArrays d;
-  d.obs.resize(n, 1);
-  d.actions.resize(n, 2);
-  for (int t = 0; t < n; ++t) {
-    const double s = static_cast<double>(t) / (n - 1);
-    d.obs(t, 0) = s;
-    d.actions(t, 0) = std::sin(3 * s);
-    d.actions(t, 1) = s * s;
-  }
-  d.critical = Eigen::VectorXd::Zero(n);
+  DemoArrays d = test_support::CurveDemo(n);
   d.critical.tail(n - n / 2).setOnes();
   return d;
 }

@@ -38,21 +38,7 @@ PolicyLayout TinyLayout(int obs_dim, int action_dim) {
   return test_support::SyntheticLayout({"o"}, {obs_dim}, action_dim);
 }
 
-// One demo: obs = phase, actions trace a smooth 2-D curve.
-DemoArrays CurveDemo(int n) {
-  DemoArrays d;
-  d.obs.resize(n, 1);
-  d.actions.resize(n, 2);
-  for (int t = 0; t < n; ++t) {
-    const double s = static_cast<double>(t) / (n - 1);
-    d.obs(t, 0) = s;
-    d.actions(t, 0) = std::sin(3 * s);
-    d.actions(t, 1) = s * s;
-  }
-  d.critical = Eigen::VectorXd::Zero(n);
-  d.critical[n / 2] = 1;
-  return d;
-}
+using test_support::CurveDemo;
 
 TEST(TrainingSet, WindowsPadAtTheEnds) {
   PolicyConfig c = TinyConfig();

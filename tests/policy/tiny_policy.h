@@ -2,6 +2,7 @@
 // by the policy tests.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,23 @@ inline PolicyLayout SyntheticLayout(std::vector<std::string> keys, std::vector<i
   l.action_dim = action_dim;
   l.action_source = policy::ActionSource::kReached;
   return l;
+}
+
+// One demo: obs = phase, actions trace a smooth 2-D curve; sample n / 2 is
+// critical.
+inline DemoArrays CurveDemo(int n) {
+  DemoArrays d;
+  d.obs.resize(n, 1);
+  d.actions.resize(n, 2);
+  for (int t = 0; t < n; ++t) {
+    const double s = static_cast<double>(t) / (n - 1);
+    d.obs(t, 0) = s;
+    d.actions(t, 0) = std::sin(3 * s);
+    d.actions(t, 1) = s * s;
+  }
+  d.critical = Eigen::VectorXd::Zero(n);
+  d.critical[n / 2] = 1;
+  return d;
 }
 
 }  // namespace sail::policy::test_support
