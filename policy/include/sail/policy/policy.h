@@ -3,8 +3,9 @@
 // observation time) and per-step critical-action probabilities; optionally
 // guided towards a given start of the chunk (classifier-free guidance on
 // future actions: eps = eps_uncond + w (eps_cond - eps_uncond)).
-// Implementations: the LibTorch diffusion policy trained by `sail train`,
-// and TorchScript modules exported from Python.
+// Implementations: the LibTorch diffusion policy and ACT trained by `sail
+// train` (ACT ignores the condition: one deterministic chunk per
+// observation), and TorchScript modules exported from Python.
 // No simulator and no DDS in here.
 #pragma once
 
