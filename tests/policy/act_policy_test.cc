@@ -20,12 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("sail_act_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
-}
+using test_support::TempDir;
 
 // A small ACT: one layer per transformer, 32 wide, no dropout.
 PolicyConfig TinyAct() {

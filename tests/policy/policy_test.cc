@@ -25,12 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("sail_policy_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
-}
+using test_support::TempDir;
 
 using test_support::TinyConfig;
 

@@ -1,8 +1,11 @@
-// A small, fast diffusion-policy configuration and synthetic layouts shared
-// by the policy tests.
+// What the policy tests share: a small, fast diffusion-policy configuration,
+// synthetic layouts, a curve demo and fresh temporary directories.
 #pragma once
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -45,6 +48,14 @@ inline PolicyLayout SyntheticLayout(std::vector<std::string> keys, std::vector<i
   l.action_dim = action_dim;
   l.action_source = policy::ActionSource::kReached;
   return l;
+}
+
+// A fresh, empty path under the temporary directory, unique to this process.
+inline std::string TempDir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("sail_policy_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(p);
+  return p.string();
 }
 
 // One demo: obs = phase, actions trace a smooth 2-D curve; sample n / 2 is
