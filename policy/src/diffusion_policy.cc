@@ -89,10 +89,11 @@ class DiffusionPolicy : public Policy {
   ActionFrame frame_;
 };
 
-// The network of the checkpoint in `dir` with its weights, checked against
-// the digest policy.json records; `doing` begins the messages.
-std::unique_ptr<detail::Network> LoadNetwork(const std::string& dir, const CheckpointMeta& meta,
-                                             const std::string& doing) {
+// Loads the weights of the checkpoint in `dir` into `net` (built from
+// meta's config and layout), checked against the digest policy.json
+// records; `doing` begins the messages.
+void LoadWeights(const std::string& dir, const CheckpointMeta& meta, const std::string& doing,
+                 torch::nn::Module& net) {
   const std::string weights = (std::filesystem::path(dir) / "model.pt").string();
   SAIL_THROW_UNLESS(std::filesystem::exists(weights), doing << " '" << dir << "': no model.pt");
   detail::CheckWeightsDigest(dir, meta);
@@ -105,9 +106,7 @@ std::unique_ptr<detail::Network> LoadNetwork(const std::string& dir, const Check
       const std::unique_ptr<detail::Network> probe = detail::BuildNetwork(meta.config, meta.layout);
       detail::LoadParameters(weights, meta.config, meta.layout, probe->module(), where, stored);
     });
-  std::unique_ptr<detail::Network> net = detail::BuildNetwork(meta.config, meta.layout);
-  detail::LoadParameters(weights, meta.config, meta.layout, net->module(), where, stored);
-  return net;
+  detail::LoadParameters(weights, meta.config, meta.layout, net, where, stored);
 }
 
 }  // namespace
@@ -157,15 +156,14 @@ std::unique_ptr<Policy> LoadPolicy(const std::string& dir) {
   // OpenBLAS's own spinning threads, left at their default, made a DDIM-10
   // call 30x slower next to another busy process here.
   ConfigureTorchThreads(meta.config.threads);
-  std::unique_ptr<detail::Network> net = LoadNetwork(dir, meta, "checkpoint");
-  // BuildNetwork made the network meta.config.backbone names.
-  if (meta.config.backbone == Backbone::kAct)
-    return detail::MakeActPolicy(
-        std::move(meta),
-        std::unique_ptr<detail::ActNetwork>(static_cast<detail::ActNetwork*>(net.release())));
-  return std::make_unique<DiffusionPolicy>(
-      std::move(meta), std::unique_ptr<detail::DiffusionNetwork>(
-                           static_cast<detail::DiffusionNetwork*>(net.release())));
+  if (meta.config.backbone == Backbone::kAct) {
+    auto net = std::make_unique<detail::ActNetwork>(meta.config, meta.layout);
+    LoadWeights(dir, meta, "checkpoint", net->module());
+    return detail::MakeActPolicy(std::move(meta), std::move(net));
+  }
+  auto net = std::make_unique<detail::DiffusionNetwork>(meta.config, meta.layout);
+  LoadWeights(dir, meta, "checkpoint", net->module());
+  return std::make_unique<DiffusionPolicy>(std::move(meta), std::move(net));
 }
 
 void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
@@ -173,8 +171,9 @@ void PackPolicy(const std::string& from_dir, const std::string& to_dir) {
       !detail::IsTorchScriptPolicy(from_dir),
       "pack: '" << from_dir << "' is a TorchScript policy (pack its module in Python)");
   CheckpointMeta meta = detail::ReadMeta(from_dir);
-  const std::unique_ptr<detail::Network> net = LoadNetwork(from_dir, meta, "pack: checkpoint");
+  const std::unique_ptr<detail::Network> net = detail::BuildNetwork(meta.config, meta.layout);
   torch::nn::Module& model = net->module();
+  LoadWeights(from_dir, meta, "pack: checkpoint", model);
   model.to(torch::kHalf);
   meta.weights = "float16";
   std::filesystem::create_directories(to_dir);
