@@ -41,12 +41,12 @@ MethodSpec Sail(double c_fast) {
   return m;
 }
 
-// ACT as its paper deploys it: a chunk at every step (action_steps 1),
-// temporal ensembling with m = 0.01, no guidance (Diffusion Policy's naive
-// deployment otherwise: commanded poses, teleop controller).
-MethodSpec Act(double c) {
-  MethodSpec m = Dp(c);
+// A method `m` on ACT as its paper deploys it: a chunk at every step
+// (action_steps 1) kept consistent by temporal ensembling with m = 0.01
+// instead of guidance.
+MethodSpec OnAct(MethodSpec m) {
   m.backbone = policy::Backbone::kAct;
+  m.guidance.weight = 0.0;
   m.action_steps = 1;
   m.ensemble_m = 0.01;
   return m;
@@ -119,21 +119,16 @@ const MethodRow kMethods[] = {
        m.speed.source = CriticalSource::kGripperEvent;
        return m;
      }},
+    // ACT in Diffusion Policy's naive deployment (commanded poses, teleop
+    // controller); the paper's SAIL on ACT, where only the consistency
+    // mechanism differs.
     {"act", "ACT at demo speed: a chunk every step, temporal ensembling, teleop controller",
-     [](double) { return Act(1.0); }},
+     [](double) { return OnAct(Dp(1.0)); }},
     {"act_fast", "ACT-Fast: ACT with every interval scaled by a fixed c",
-     [](double c) { return Act(c); }},
-    // The paper's SAIL on ACT: only the consistency mechanism differs.
+     [](double c) { return OnAct(Dp(c)); }},
     {"sail_act",
      "SAIL on ACT: SAIL with temporal ensembling over the scheduled chunks in place of guidance",
-     [](double c) {
-       MethodSpec m = Sail(c);
-       m.backbone = policy::Backbone::kAct;
-       m.guidance.weight = 0.0;
-       m.action_steps = 1;
-       m.ensemble_m = 0.01;
-       return m;
-     }},
+     [](double c) { return OnAct(Sail(c)); }},
 };
 
 }  // namespace
