@@ -222,13 +222,14 @@ add_test(NAME cli.train_curve
          COMMAND sail train --dataset ${train_dir}/lift.hdf5 --config ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.yaml
                  --steps 20 --rollout-every 10 --rollout-episodes 1 --out ${train_dir}/ckpt)
 set_tests_properties(cli.train_curve PROPERTIES FIXTURES_REQUIRED "train_curve;train_curve_data"
+  FIXTURES_SETUP train_curve_ckpt
   PASS_REGULAR_EXPRESSION "every 10 steps, 1 rollouts \\(dp, c 1.00, delay 0 ms, seeds 500..\\).*best rollouts [01].00 at step [12]0 -> .*/best"
   LABELS integration)
 add_test(NAME cli.train_curve_outputs
          COMMAND ${CMAKE_COMMAND} -E cat ${train_dir}/ckpt/loss.csv ${train_dir}/ckpt/loss.png
                  ${train_dir}/ckpt/best/model.pt ${train_dir}/ckpt/best/best.json)
-set_tests_properties(cli.train_curve_outputs PROPERTIES DEPENDS cli.train_curve
-  FIXTURES_REQUIRED "train_curve;train_curve_data"
+set_tests_properties(cli.train_curve_outputs PROPERTIES
+  FIXTURES_REQUIRED "train_curve;train_curve_data;train_curve_ckpt"
   PASS_REGULAR_EXPRESSION "step,loss,val_loss,learning_rate,success\n10,[^\n]*,(0|1|0\\.[0-9]+)\n" LABELS integration)
 # ACT through the same commands: `backbone: act` in the training config,
 # rollouts in training by ACT (temporal ensembling), the ACT methods in
@@ -249,8 +250,8 @@ set_tests_properties(cli.rollout_act_fast PROPERTIES
   PASS_REGULAR_EXPRESSION "act_fast" FAIL_REGULAR_EXPRESSION "rror" LABELS integration)
 add_test(NAME cli.rollout_act_refuses_a_diffusion_policy
          COMMAND sail rollout --policy ${train_dir}/ckpt --method act --seeds 1)
-set_tests_properties(cli.rollout_act_refuses_a_diffusion_policy PROPERTIES DEPENDS cli.train_curve
-  FIXTURES_REQUIRED "train_curve;train_curve_data"
+set_tests_properties(cli.rollout_act_refuses_a_diffusion_policy PROPERTIES
+  FIXTURES_REQUIRED "train_curve;train_curve_data;train_curve_ckpt"
   PASS_REGULAR_EXPRESSION "method 'act' runs a policy with the act backbone, this one has the diffusion backbone"
   LABELS integration)
 include(bad_inputs.cmake)
