@@ -34,7 +34,7 @@ ActConfig ActConfigFor(const PolicyConfig& c) {
   ActConfig a;
   static_cast<ActSettings&>(a) = c.act;
   a.chunk = c.pred_horizon;
-  a.critical_loss_weight = c.critical_head ? c.critical_loss_weight : 0.0;
+  a.critical_loss_weight = c.critical_loss_weight;  // without a head, no labels and no term
   return a;
 }
 
