@@ -88,15 +88,21 @@ BENCHMARK(BM_TrainStep)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-void BM_Inference(benchmark::State& state) {
-  PolicyConfig c = Config(state.range(0) != 0);
+// A policy of `c` after one training step in `dir` (inference cost does not
+// depend on the weights), loaded as the runtime loads it, on `threads`.
+std::unique_ptr<Policy> OneStepPolicy(PolicyConfig c, const std::string& dir, int threads) {
   c.train_steps = 1;
   c.batch_size = 8;
-  const TrainingSet data = Synthetic(c);
-  const std::string dir = TempDir("infer");
-  TrainPolicy(data, c, dir, false);
+  TrainPolicy(Synthetic(c), c, dir, false);
   auto policy = LoadPolicy(dir);
-  ConfigureTorchThreads(static_cast<int>(state.range(2)));
+  ConfigureTorchThreads(threads);
+  return policy;
+}
+
+void BM_Inference(benchmark::State& state) {
+  const PolicyConfig c = Config(state.range(0) != 0);
+  const std::string dir = TempDir("infer");
+  auto policy = OneStepPolicy(c, dir, static_cast<int>(state.range(2)));
   // guidance 0: unguided (batch 1); 1: w = 1 as SAIL runs it (the
   // conditional rows only, batch 1); 2: w = 1.5 (both estimates, batch 2).
   const int64_t guidance = state.range(1);
@@ -150,14 +156,9 @@ BENCHMARK(BM_ActTrainStep)
     ->Iterations(1);
 
 void BM_ActInference(benchmark::State& state) {
-  PolicyConfig c = ActConfig(state.range(0) != 0);
-  c.train_steps = 1;
-  c.batch_size = 8;
-  const TrainingSet data = Synthetic(c);
+  const PolicyConfig c = ActConfig(state.range(0) != 0);
   const std::string dir = TempDir("act_infer");
-  TrainPolicy(data, c, dir, false);
-  auto policy = LoadPolicy(dir);
-  ConfigureTorchThreads(static_cast<int>(state.range(1)));
+  auto policy = OneStepPolicy(c, dir, static_cast<int>(state.range(1)));
   const Eigen::MatrixXd obs = Eigen::MatrixXd::Random(c.obs_horizon, 15);
   for (auto _ : state) benchmark::DoNotOptimize(policy->Predict({obs, {}}, nullptr, 0.0, 0));
   fs::remove_all(dir);
