@@ -1,6 +1,7 @@
 // Cost of one 1 ms physics step with an arm under gravity compensation.
 #include <benchmark/benchmark.h>
 
+#include "sail/common/gravity.h"
 #include "sail/robots/robot_model.h"
 #include "sail/server/physics_world.h"
 #include "sail/server/urdf_multibody.h"
@@ -12,8 +13,8 @@ void BM_ArmStep(benchmark::State& state, const char* robot) {
                                                     robot + "/robot.yaml");
   const auto urdf = sail::robots::LoadUrdf(d.urdf_path);
   const sail::robots::RobotModel model(urdf, d.base_link, d.ee_link);
-  sail::server::PhysicsWorld world(
-      sail::server::PhysicsConfig{0.001, static_cast<int>(state.range(0)), {0, 0, -9.81}});
+  sail::server::PhysicsWorld world(sail::server::PhysicsConfig{
+      0.001, static_cast<int>(state.range(0)), {0, 0, -sail::kStandardGravity_m_s2}});
   sail::server::UrdfMultibody arm(urdf, world.world());
   Eigen::VectorXd q = Eigen::VectorXd::Zero(arm.num_joints());
   q.head(model.dof()) = d.home_q_rad;

@@ -1,19 +1,38 @@
 // `sail collect`, `sail dataset info`, `sail replay`: scripted demonstrations
 // into robomimic-layout HDF5 datasets, and their open-loop replay at a speed
 // factor and controller gain.
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <utility>
 
 #include "cli/commands.h"
+#include "cli/enum_option.h"
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/rollout/demos.h"
 #include "sail/server/image_io.h"
+
+namespace sail::cli {
+// Which poses `sail replay --target` has the controller track.
+enum class ReplayTargets { kCommanded, kReached, kBoth };
+}  // namespace sail::cli
+
+namespace sail {
+template <>
+struct EnumNames<cli::ReplayTargets> {
+  static constexpr const char* kWhat = "--target";
+  static constexpr std::array<std::pair<cli::ReplayTargets, const char*>, 3> kNames = {
+      {{cli::ReplayTargets::kCommanded, "commanded"},
+       {cli::ReplayTargets::kReached, "reached"},
+       {cli::ReplayTargets::kBoth, "both"}}};
+};
+}  // namespace sail
 
 namespace sail::cli {
 namespace {
@@ -172,7 +191,7 @@ void RunDump(const std::string& path, const std::string& demo, const std::string
 
 struct ReplayOptions {
   std::string dataset;
-  std::string target = "reached";
+  ReplayTargets target = ReplayTargets::kReached;
   std::vector<double> speeds = {1.0};
   std::vector<double> gains_kp = {150.0};
   double damping = 1.0;
@@ -181,8 +200,6 @@ struct ReplayOptions {
 };
 
 void RunReplay(const ReplayOptions& o) {
-  SAIL_THROW_UNLESS(o.target == "commanded" || o.target == "reached" || o.target == "both",
-                    "--target must be commanded, reached or both, got '" << o.target << "'");
   dataset::DatasetReader r(o.dataset);
   const std::string world = r.origin().world;
   SAIL_THROW_UNLESS(!world.empty(),
@@ -195,8 +212,8 @@ void RunReplay(const ReplayOptions& o) {
   std::vector<dataset::Demo> demos;
   for (const auto& n : names) demos.push_back(r.Read(n));
   std::vector<rollout::ReplayTarget> targets;
-  if (o.target != "reached") targets.push_back(rollout::ReplayTarget::kCommanded);
-  if (o.target != "commanded") targets.push_back(rollout::ReplayTarget::kReached);
+  if (o.target != ReplayTargets::kReached) targets.push_back(rollout::ReplayTarget::kCommanded);
+  if (o.target != ReplayTargets::kCommanded) targets.push_back(rollout::ReplayTarget::kReached);
 
   FILE* csv = o.csv.empty() ? nullptr : std::fopen(o.csv.c_str(), "w");
   SAIL_THROW_UNLESS(o.csv.empty() || csv, "cannot write '" << o.csv << "'");
@@ -298,8 +315,9 @@ void RegisterDemoCommands(CLI::App& app) {
       "poses) at speed factors and controller gains, from each demo's seed, and report the success "
       "rate (the paper's demo-replay experiment).");
   replay->add_option("--dataset", replay_opts->dataset, "dataset .hdf5")->required();
-  replay->add_option("--target", replay_opts->target, "commanded, reached or both")
-      ->capture_default_str();
+  AddEnumOption(replay, "--target", &replay_opts->target,
+                "which poses the controller tracks: the demos' commanded ones, the reached ones, "
+                "or both in turn");
   replay
       ->add_option("--speed", replay_opts->speeds,
                    "speed factors c (intervals scale by c; 0.5 is twice as fast)")

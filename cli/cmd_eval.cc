@@ -257,7 +257,8 @@ void AddWorkerChannelOptions(CLI::App* c, int* domain, std::string* dds_config,
   c->add_option("--eval-security", *security_dir,
                 "DDS Security on the worker channel: a directory of keys made by "
                 "scripts/make-eval-keys.sh (authenticated, access-controlled, encrypted; only "
-                "peers whose keys the same CA signed are heard; --eval-domain <= 230)")
+                "peers whose keys the same CA signed are heard; --eval-domain <= " +
+                    std::to_string(protocol::kMaxSecuredDomainId) + ")")
       ->check(CLI::ExistingDirectory);
 }
 
@@ -312,7 +313,8 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
                 "DDS Security on the robot command path of the local server/client pairs: a "
                 "directory with the bundles 'server' and 'commander' of one robot CA "
                 "(scripts/make-robot-keys.sh <dir> server:server commander:commander; docs/dds.md, "
-                "Security); domains at most 230 (default: open domains)");
+                "Security); domains at most " +
+                    std::to_string(protocol::kMaxSecuredDomainId) + " (default: open domains)");
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");

@@ -47,13 +47,8 @@ void Run(const ServerOptions& o) {
   }
   server::RunnerConfig config;
   config.clock = o.clock;
-  if (o.command_timeout_s >= 0) {
-    config.command_timeout_s = o.command_timeout_s;
-  } else {
-    config.command_timeout_s = o.clock == server::ClockMode::kRealTime
-                                   ? server::kRealTimeCommandTimeout_s
-                                   : server::kLockstepCommandTimeout_s;
-  }
+  config.command_timeout_s =
+      o.command_timeout_s >= 0 ? o.command_timeout_s : server::DefaultCommandTimeout_s(o.clock);
   config.object_rate_hz = o.object_rate_hz;
   config.render = o.render || o.depth;
   SAIL_THROW_UNLESS(std::isfinite(o.render_lod_px) && o.render_lod_px >= 0.0,

@@ -25,6 +25,12 @@
 #                              (torques and gripper), episode_control and
 #                              client_health of <world> (default every world),
 #                              reads everything
+#   ros-commander:<name>[@<world>]
+#                              a commander that is a ROS 2 node (rclcpp on
+#                              rmw_cyclonedds): also publishes the topics
+#                              every node writes, ros_discovery_info,
+#                              rt/rosout, rt/parameter_events and its
+#                              services' rq/* and rr/* topics
 #   observer:<name>            reads every topic and publishes nothing (a
 #                              dashboard, `sail monitor`, a logger)
 #
@@ -57,7 +63,7 @@ for spec in "$@"; do
   role=${spec%%:*}
   rest=${spec#*:}
   [ "$rest" != "$spec" ] || {
-    echo "$KEYS_TOOL: '$spec' is not <role>:<name> (roles: server, commander, observer)" >&2
+    echo "$KEYS_TOOL: '$spec' is not <role>:<name> (roles: server, commander, ros-commander, observer)" >&2
     exit 2
   }
   name=${rest%%@*}
@@ -66,13 +72,13 @@ for spec in "$@"; do
   case "$role" in
     server | observer)
       [ -z "$world" ] || {
-        echo "$KEYS_TOOL: '$spec': only a commander is scoped to a world" >&2
+        echo "$KEYS_TOOL: '$spec': only a commander or ros-commander is scoped to a world" >&2
         exit 2
       }
       ;;
-    commander) ;;
+    commander | ros-commander) ;;
     *)
-      echo "$KEYS_TOOL: unknown role '$role' in '$spec' (server, commander or observer)" >&2
+      echo "$KEYS_TOOL: unknown role '$role' in '$spec' (server, commander, ros-commander or observer)" >&2
       exit 2
       ;;
   esac
@@ -113,6 +119,11 @@ rules_for() {
     commander)
       publish=$(topics "rt/$world/*/joint_command" "rt/$world/episode_control" \
         "rt/$world/client_health")
+      ;;
+    ros-commander)
+      publish=$(topics "rt/$world/*/joint_command" "rt/$world/episode_control" \
+        "rt/$world/client_health" 'ros_discovery_info' 'rt/rosout' 'rt/parameter_events' \
+        'rq/*' 'rr/*')
       ;;
   esac
   echo '      <allow_rule>'

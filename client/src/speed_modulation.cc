@@ -9,25 +9,6 @@
 
 namespace sail::client {
 
-CriticalSource ParseCriticalSource(const std::string& name) {
-  if (name == "none") return CriticalSource::kNone;
-  if (name == "head") return CriticalSource::kHead;
-  if (name == "gripper") return CriticalSource::kGripperEvent;
-  SAIL_THROW("unknown critical-action source '" << name << "' (none, head, gripper)");
-}
-
-std::string ToString(CriticalSource s) {
-  switch (s) {
-    case CriticalSource::kNone:
-      return "none";
-    case CriticalSource::kHead:
-      return "head";
-    case CriticalSource::kGripperEvent:
-      return "gripper";
-  }
-  return "?";
-}
-
 std::vector<bool> CriticalFlags(CriticalSource source, const Eigen::MatrixXd& actions,
                                 const Eigen::VectorXd& p, const std::vector<double>& open_m) {
   const Eigen::Index n = actions.rows();

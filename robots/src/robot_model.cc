@@ -93,7 +93,7 @@ struct RobotModel::Impl {
   std::string name, base, tip;
   std::vector<std::string> joint_names, link_names;
   JointLimits limits;
-  Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  Eigen::Vector3d gravity{0.0, 0.0, -kStandardGravity_m_s2};
   KDL::Chain dynamics_chain;  // base -> tip with off-chain subtrees lumped
   std::unique_ptr<KDL::ChainDynParam> dynamics;
   std::map<std::string, LinkChain> links;

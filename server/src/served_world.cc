@@ -21,6 +21,13 @@ using protocol::EpisodeState;
 // The clock topic is for people and tools; states carry their own stamps.
 constexpr int64_t kClockPeriodTicks = 10;
 
+// A number as a message prints it ("0.05", "1").
+std::string Text(double v) {
+  std::ostringstream t;
+  t << v;
+  return t.str();
+}
+
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 Clock::duration Duration(double s) {
@@ -66,7 +73,12 @@ struct ServedRobot {
   LatencyStats state_age, actuation, gripper_actuation;
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
   uint64_t last_seq = 0;
+  // The watchdog's clocks: sim time and wall time of the last valid command
+  // (or of the reset). Real time holds the robot when either is too old, so
+  // a server that falls behind the wall clock lets the last torques act no
+  // longer in wall time either.
   double last_valid_command_s = 0.0;
+  std::chrono::steady_clock::time_point last_valid_command_wall{};
 };
 
 // One camera as served: its render schedule (sim time) and frame stream.
@@ -430,6 +442,7 @@ struct ServedWorld::Impl {
       r.watchdog_hold = false;
       r.last_seq = 0;
       r.last_valid_command_s = 0.0;
+      r.last_valid_command_wall = std::chrono::steady_clock::now();
       r.actuation.Clear();
       r.state_age.Clear();
       r.gripper_actuation.Clear();
@@ -513,6 +526,7 @@ struct ServedWorld::Impl {
       r.health.reason.clear();
       r.watchdog_hold = false;
       r.last_valid_command_s = world.time_s();
+      r.last_valid_command_wall = std::chrono::steady_clock::now();
     } else {
       ++r.health.commands_rejected;
       message = "robot '" + r.name + "': command for tick " + std::to_string(c.tick) +
@@ -558,18 +572,24 @@ struct ServedWorld::Impl {
     }
   }
 
-  // What is wrong with a command received on robot r's topic, or "" when
-  // it may act: every field finite, the robot's own name, its number of
-  // torques, a control tick, no negative gripper speed or force. Values
+  // What is wrong with a command received on robot r's topic at tick k, or
+  // "" when it may act: every field finite, the robot's own name, its number
+  // of torques, a control tick at most kMaxCommandLead_s ahead of the world
+  // (so commands kept for later are bounded), no negative gripper speed or
+  // force. Values
   // beyond a limit (torque effort, gripper width, speed, force) are
   // saturated where they act, as a real arm's are.
-  std::string CommandProblem(const ServedRobot& r, const protocol::JointCommandMsg& c) const {
+  std::string CommandProblem(const ServedRobot& r, const protocol::JointCommandMsg& c,
+                             int64_t k) const {
     const SimRobot& robot = world.robot(r.index);
     if (c.robot != r.name)
       return "addressed to robot '" + c.robot + "', sent on the topic of '" + r.name + "'";
     if (c.tick < 0 || c.tick % control_period != 0)
       return "tick " + std::to_string(c.tick) + " is not a control tick (a multiple of " +
              std::to_string(control_period) + " physics ticks)";
+    if (static_cast<double>(c.tick - k) * world.dt_s() > kMaxCommandLead_s)
+      return "tick " + std::to_string(c.tick) + " is more than " + Text(kMaxCommandLead_s) +
+             " s ahead of the world (now tick " + std::to_string(k) + ")";
     if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite (NaN or inf)";
     if (c.tau_nm.size() != static_cast<size_t>(robot.dof()))
       return "tau_nm has " + std::to_string(c.tau_nm.size()) + " values, robot '" + r.name +
@@ -599,16 +619,17 @@ struct ServedWorld::Impl {
     r.answered = true;
   }
 
-  // Sorts what arrived for robot `r` at tick k: invalid and stale commands
-  // are rejected, future ones kept, this tick's accepted (lockstep: the first
-  // for a tick acts, later ones for it are ignored); real time accepts every
-  // valid command as it comes.
+  // Sorts what arrived for robot `r` at tick k: invalid commands are
+  // rejected, future ones kept, this tick's accepted. Lockstep: the first
+  // command for a tick acts; a later one for a tick already answered is
+  // ignored, before the step or after it (a client's resend). Real time
+  // accepts every valid command as it comes.
   void TakeCommands(ServedRobot& r, int64_t k) {
     r.inbox.clear();
     topics.TakeCommands(r.index, &r.inbox);
     for (auto& c : r.inbox) {
       if (c.seq != 0 && c.seq == r.last_seq) continue;  // a duplicate of what was accepted
-      if (const std::string problem = CommandProblem(r, c); !problem.empty()) {
+      if (const std::string problem = CommandProblem(r, c, k); !problem.empty()) {
         Reject(r, c, problem);
         continue;
       }
@@ -621,10 +642,9 @@ struct ServedWorld::Impl {
         message = "robot '" + r.name + "' rejoined lockstep at tick " + std::to_string(k);
         status_dirty = true;
       } else if (c.tick < k) {
-        ++r.health.commands_rejected;
-        message = "robot '" + r.name + "': command for past tick " + std::to_string(c.tick) +
-                  " (now " + std::to_string(k) + ") dropped";
-        status_dirty = true;
+        // Lockstep stepped tick c.tick only once it was answered: a second
+        // command for it.
+        continue;
       } else if (c.tick > k || !r.answered) {
         r.pending.emplace(c.tick, std::move(c));  // the first for its tick is the one that acts
       }
@@ -702,7 +722,9 @@ struct ServedWorld::Impl {
     for (auto& r : robots) {
       r.answered = false;
       TakeCommands(r, k);
-      const bool silent = world.time_s() - r.last_valid_command_s > config.command_timeout_s;
+      const bool silent =
+          world.time_s() - r.last_valid_command_s > config.command_timeout_s ||
+          Seconds(Clock::now() - r.last_valid_command_wall) > config.command_timeout_s;
       if (silent && !world.robot(r.index).safe_stop()) {
         Hold(r, "no valid command for " + timeout_text + " s");
         message = "robot '" + r.name + "' held by the watchdog";
@@ -780,11 +802,7 @@ struct ServedWorld::Impl {
   SimWorld world;
   RunnerConfig config;
   // The watchdog's timeout as the hold reasons print it ("0.05").
-  std::string timeout_text = [this] {
-    std::ostringstream t;
-    t << config.command_timeout_s;
-    return t.str();
-  }();
+  std::string timeout_text = Text(config.command_timeout_s);
   WorldTopics& topics;
   RunnerStats& stats;
   RoundTripLog& round_trips;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sail/common/check.h"
+#include "sail/worlds/world_spec.h"
 
 namespace sail::server {
 namespace {
@@ -16,7 +17,7 @@ robots::RobotModel MakeModel(const robots::Urdf& urdf, const robots::RobotDescri
                              const Eigen::Isometry3d& base_pose,
                              const Eigen::Vector3d& gravity_world) {
   robots::RobotModel model(urdf, d.base_link, d.ee_link);
-  model.SetGravity(base_pose.linear().transpose() * gravity_world);
+  model.SetGravity(worlds::GravityInBase(base_pose, gravity_world));
   return model;
 }
 

@@ -65,7 +65,7 @@ set_tests_properties(cli.dataset_info_missing PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli.collect_unknown_task COMMAND sail collect --task juggle --out ${CMAKE_CURRENT_BINARY_DIR}/j.hdf5)
 set_tests_properties(cli.collect_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'juggle'" LABELS unit)
 add_test(NAME cli.replay_bad_target COMMAND sail replay --dataset x.hdf5 --target sideways)
-set_tests_properties(cli.replay_bad_target PROPERTIES PASS_REGULAR_EXPRESSION "--target must be commanded, reached or both" LABELS unit)
+set_tests_properties(cli.replay_bad_target PROPERTIES PASS_REGULAR_EXPRESSION "--target must be .commanded., .reached. or .both., got .sideways." LABELS unit)
 add_test(NAME cli.collect_help COMMAND sail collect --help)
 set_tests_properties(cli.collect_help PROPERTIES PASS_REGULAR_EXPRESSION "stacking_cups" LABELS unit)
 

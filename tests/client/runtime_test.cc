@@ -425,8 +425,16 @@ TEST(SpeedModulation, CriticalFlagsFromTheHeadOrGripperEvents) {
   const Eigen::VectorXd c = SpeedFactors({0.25, 1.0, CriticalSource::kHead}, head);
   EXPECT_EQ(c[0], 0.25);
   EXPECT_EQ(c[2], 1.0);
-  EXPECT_EQ(ParseCriticalSource("gripper"), CriticalSource::kGripperEvent);
-  EXPECT_THROW(ParseCriticalSource("sometimes"), Error);
+  EXPECT_EQ(ParseEnum<CriticalSource>("gripper"), CriticalSource::kGripperEvent);
+  EXPECT_STREQ(EnumName(CriticalSource::kHead), "head");
+  try {
+    ParseEnum<CriticalSource>("sometimes");
+    ADD_FAILURE() << "an unknown source was parsed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'none', 'head' or 'gripper', got 'sometimes'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(SpeedModulation, IntervalsStretchWhereTheToolWouldOutrunItsSpeedBound) {

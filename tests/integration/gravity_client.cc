@@ -12,6 +12,7 @@
 #include "sail/client/dds_robot.h"
 #include "sail/common/process.h"
 #include "sail/robots/robot_model.h"
+#include "sail/worlds/world_spec.h"
 
 namespace {
 
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   const double seconds = std::atof(argv[3]);
   const bool kill = std::string(argv[4]) == "kill";
   sail::protocol::Participant participant(dds);
+  const sail::worlds::WorldSpec world_spec = sail::worlds::LoadWorldSpec(world);
   std::vector<Arm> arms;
   for (int i = 5; i < argc; ++i) {
     const std::string spec = argv[i];
@@ -44,6 +46,9 @@ int main(int argc, char** argv) {
     a.link = std::make_unique<sail::client::DdsRobot>(participant, world, spec.substr(0, colon));
     a.model = std::make_unique<sail::robots::RobotModel>(sail::robots::RobotModel::FromDescription(
         sail::robots::LoadRobotDescription(spec.substr(colon + 1))));
+    for (const auto& r : world_spec.robots)  // the world's gravity, as the server's models have it
+      if (r.name == spec.substr(0, colon))
+        a.model->SetGravity(sail::worlds::GravityInBase(world_spec, r));
     if (!a.link->Connect(10.0)) {
       std::cerr << "gravity_client: no state from " << world << "/" << spec << "\n";
       return 1;

@@ -15,7 +15,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
+#include "sail/common/check.h"
 #include "sail/protocol/topics.h"
 #include "server_fixture.h"
 
@@ -34,7 +36,9 @@ class RobotSecurity : public testing::ServerProcessTest {
     const std::string scripts = std::string(SAIL_TEST_DATA_DIR) + "/scripts/";
     const std::string quiet = " >/dev/null";
     ASSERT_EQ(std::system((scripts + "make-robot-keys.sh " + (keys_ / "robot").string() +
-                           " server:sim commander:policy@franka_table observer:watch" + quiet)
+                           " server:sim commander:policy@franka_table observer:watch "
+                           "ros-commander:rosnode@franka_table" +
+                           quiet)
                               .c_str()),
               0);
     // A CA of the intruder's own, with the same governance: a commander of
@@ -163,6 +167,39 @@ TEST_F(RobotSecurity, AnObserverWithAForgedGrantIsNotMatched) {
 
 TEST_F(RobotSecurity, AMemberOfAnotherCACannotCommand) {
   ExpectRefused(Run("other/intruder"), 0, "matched 0");
+}
+
+// An rclcpp node writes ROS 2's own topics besides the commands: the
+// ros-commander role may, a plain commander may not (DDS Security checks a
+// writer by its topic name, so any type stands in for ROS 2's here).
+TEST_F(RobotSecurity, ARosCommanderMayWriteTheTopicsEveryRos2NodeWrites) {
+  const std::vector<std::string> ros_topics = {
+      "ros_discovery_info", "rt/rosout", "rt/parameter_events", "rq/policy/get_parametersRequest",
+      "rr/policy/get_parametersReply"};
+  for (const char* member : {"robot/rosnode", "robot/policy"}) {
+    SCOPED_TRACE(member);
+    // The second domain of the test's pair: on the fixture's domain, where
+    // its observer participant lives, Cyclone 0.10 refused a second secured
+    // participant of this process every writer, its own grants included.
+    protocol::DdsConfig dds = domain_;
+    dds.domain_id = domain_.domain_id + 1;
+    dds.security_dir = (keys_ / member).string();
+    protocol::Participant p(dds);
+    const bool ros = std::string(member) == "robot/rosnode";
+    for (const std::string& topic : ros_topics) {
+      SCOPED_TRACE(topic);
+      if (ros) {
+        EXPECT_NO_THROW(
+            protocol::Publisher<protocol::ClockMsg>(p, topic, protocol::Qos::kReliable));
+      } else {
+        EXPECT_THROW(protocol::Publisher<protocol::ClockMsg>(p, topic, protocol::Qos::kReliable),
+                     Error);
+      }
+    }
+    // Both command their world.
+    EXPECT_NO_THROW(protocol::Publisher<protocol::JointCommandMsg>(
+        p, protocol::topics::JointCommand("franka_table", "panda"), protocol::Qos::kReliable));
+  }
 }
 
 }  // namespace

@@ -4,7 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sail/client/dds_robot.h"
 #include "sail/protocol/topics.h"
@@ -24,6 +30,18 @@ const std::string kHelper = SAIL_GRAVITY_CLIENT;
 Eigen::VectorXd Q(const RobotStateMsg& s) {
   return Eigen::Map<const Eigen::VectorXd>(s.q_rad.data(),
                                            static_cast<Eigen::Index>(s.q_rad.size()));
+}
+
+// The latched descriptions of franka_table a new reader gets (up to 10 s).
+std::vector<protocol::WorldDescriptionMsg> Descriptions(const protocol::Participant& participant) {
+  protocol::Subscriber<protocol::WorldDescriptionMsg> sub(
+      participant, protocol::topics::WorldDescription("franka_table"), protocol::Qos::kLatched);
+  std::vector<protocol::WorldDescriptionMsg> got;
+  for (int i = 0; i < 100 && got.empty(); ++i) {
+    sub.Wait(0.1);
+    sub.Take(&got);
+  }
+  return got;
 }
 
 class ServerTest : public testing::ServerProcessTest {
@@ -169,13 +187,7 @@ TEST_F(ServerTest, LockstepEpisodesRepeatAcrossServerRestarts) {
 TEST_F(ServerTest, AClientThatJoinsLateGetsTheWorldDescription) {
   StartServer();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // well after it was published
-  protocol::Subscriber<protocol::WorldDescriptionMsg> sub(
-      *participant_, protocol::topics::WorldDescription("franka_table"), protocol::Qos::kLatched);
-  std::vector<protocol::WorldDescriptionMsg> got;
-  for (int i = 0; i < 100 && got.empty(); ++i) {
-    sub.Wait(0.1);
-    sub.Take(&got);
-  }
+  const std::vector<protocol::WorldDescriptionMsg> got = Descriptions(*participant_);
   ASSERT_EQ(got.size(), 1u);
   const protocol::WorldDescriptionMsg& d = got.front();
   EXPECT_EQ(d.world, "franka_table");
@@ -190,6 +202,64 @@ TEST_F(ServerTest, AClientThatJoinsLateGetsTheWorldDescription) {
   const robots::RobotModel model(urdf, d.robots[0].base_link, d.robots[0].tool_link);
   EXPECT_EQ(model.dof(), 7);
   EXPECT_EQ(model.joint_names(), panda_.joint_names());
+}
+
+// What `ss` lists of `pid`'s sockets: "<local address> <local port>" per
+// socket, for `ss_options` such as "-Hunap" (UDP) or "-Htlnp" (TCP listening).
+std::vector<std::pair<std::string, int>> SocketsOf(pid_t pid, const std::string& ss_options) {
+  std::vector<std::pair<std::string, int>> sockets;
+  FILE* ss = ::popen(("ss " + ss_options + " 2>/dev/null").c_str(), "r");
+  if (!ss) return sockets;
+  char line[1024];
+  const std::string owner = "pid=" + std::to_string(pid) + ",";
+  while (std::fgets(line, sizeof line, ss)) {
+    std::istringstream fields(line);
+    std::string state, recv_q, send_q, local;
+    fields >> state >> recv_q >> send_q >> local;
+    if (std::string(line).find(owner) == std::string::npos) continue;
+    const size_t colon = local.rfind(':');
+    if (colon == std::string::npos) continue;
+    sockets.emplace_back(local.substr(0, colon), std::atoi(local.c_str() + colon + 1));
+  }
+  ::pclose(ss);
+  return sockets;
+}
+
+// Cyclone 0.10 binds its receive sockets to every address whatever the
+// configuration says (docs/dds.md, "Security"): the server's UDP sockets are
+// on loopback or are its domain's RTPS ports (7400 + 250 d to + 249, the
+// ports the documented firewall rule drops on other interfaces), and it
+// listens on no TCP port. A Cyclone that bound them to loopback passes too;
+// one that opened other ports, or a socket of our own, fails.
+TEST_F(ServerTest, ItsSocketsAreOnLoopbackOrItsDomainsRtpsPorts) {
+  StartServer();
+  const pid_t pid = server_->pid();
+  const int first_port = 7400 + 250 * domain_.domain_id, last_port = first_port + 249;
+  const auto udp = SocketsOf(pid, "-Hunap");
+  ASSERT_FALSE(udp.empty()) << "ss lists no UDP socket of the server (pid " << pid << ")";
+  for (const auto& [address, port] : udp) {
+    SCOPED_TRACE(address + ":" + std::to_string(port));
+    const bool loopback = address.rfind("127.", 0) == 0 || address == "[::1]";
+    EXPECT_TRUE(loopback || (port >= first_port && port <= last_port))
+        << "a socket on every address outside the domain's RTPS ports " << first_port << "-"
+        << last_port;
+  }
+  EXPECT_TRUE(SocketsOf(pid, "-Htlnp").empty()) << "the server listens on TCP";
+}
+
+// Without --command-timeout-s the watchdog takes its clock's default, and
+// the description tells a client which it is.
+TEST_F(ServerTest, WithoutTheOptionTheWatchdogTimeoutIsTheClocksDefault) {
+  for (const bool realtime : {true, false}) {
+    SCOPED_TRACE(realtime ? "realtime" : "lockstep");
+    StartServer(
+        realtime ? std::vector<std::string>{"--clock", "realtime"} : std::vector<std::string>{},
+        -1.0);
+    const std::vector<protocol::WorldDescriptionMsg> got = Descriptions(*participant_);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got.front().lockstep, !realtime);
+    EXPECT_EQ(got.front().command_timeout_s, realtime ? 0.05 : 0.5);
+  }
 }
 
 TEST_F(ServerTest, RealTimeClockPacesToTheWallAndTheWatchdogHoldsASilentRobot) {
@@ -292,19 +362,20 @@ TEST_F(ServerTest, BadCommandsAreRejectedWithAReasonAndTheRobotIsHeld) {
       &episode,
       [](const auto& x) { return !x.robots.empty() && x.robots[0].commands_rejected >= 2; }, 5.0);
   EXPECT_NE(st.message.find("3 values"), std::string::npos) << st.message;
-  // A command for a past control tick is dropped, the current one still applies.
+  // A second command for a past control tick (the rejected one answered it)
+  // is ignored, not counted; the current tick's command still applies.
   ASSERT_TRUE(robot.read(&s, 2.0));
   c.tick = s.tick - 2;
   c.tau_nm.assign(7, 0.0);
   robot.write(c);
-  st = WaitForStatus(
-      &episode, [](const auto& x) { return x.message.find("past tick") != std::string::npos; },
-      5.0);
-  EXPECT_NE(st.message.find("past tick"), std::string::npos) << st.message;
   s = Drive(
       &robot, s.stamp_s + 0.01, [&](const RobotStateMsg& x) { return panda_.GravityTorques(Q(x)); },
       &s);
   EXPECT_FALSE(s.safe_stop) << "valid commands did not resume control";
+  st = WaitForStatus(
+      &episode, [](const auto& x) { return !x.robots.empty() && !x.robots[0].safe_stop; }, 5.0);
+  ASSERT_FALSE(st.robots.empty());
+  EXPECT_EQ(st.robots[0].commands_rejected, 2u) << "the past tick's command was counted";
   EXPECT_TRUE(server_->running());
 }
 

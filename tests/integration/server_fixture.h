@@ -27,12 +27,12 @@ class ServerProcessTest : public ::testing::Test {
   // test is stopped first).
   void StartServer(const std::vector<std::string>& extra = {},
                    double command_timeout_s = kCommandTimeout_s) {
-    std::vector<std::string> argv = {SAIL_EXECUTABLE,
-                                     "server",
-                                     "--domain",
-                                     std::to_string(domain_.domain_id),
-                                     "--command-timeout-s",
-                                     std::to_string(command_timeout_s)};
+    std::vector<std::string> argv = {SAIL_EXECUTABLE, "server", "--domain",
+                                     std::to_string(domain_.domain_id)};
+    if (command_timeout_s >= 0) {  // < 0: the server's default for its clock
+      argv.push_back("--command-timeout-s");
+      argv.push_back(std::to_string(command_timeout_s));
+    }
     argv.insert(argv.end(), extra.begin(), extra.end());
     server_.reset();  // a previous server of this test ends first
     server_ = std::make_unique<ChildProcess>(argv, log_);

@@ -338,6 +338,8 @@ TEST(ServedWorld, ACommandWithABadFieldIsRejectedNamingItAndTheWorldGoesOn) {
       {"addressed to robot 'other'", [](Msg* c) { c->robot = "other"; }},
       {"tick 1 is not a control tick", [](Msg* c) { c->tick += 1; }},
       {"tick -2 is not a control tick", [](Msg* c) { c->tick = -2; }},
+      {"tick 1002 is more than 1 s ahead of the world (now tick 0)",
+       [](Msg* c) { c->tick += 1002; }},
       {"stamp_s is not finite", [&](Msg* c) { c->stamp_s = kNaN; }},
       {"tau_nm has 6 values", [](Msg* c) { c->tau_nm.pop_back(); }},
       {"tau_nm[3] is not finite", [&](Msg* c) { c->tau_nm[3] = kInf; }},
@@ -403,6 +405,49 @@ TEST(ServedWorld, InLockstepTheFirstCommandForATickActs) {
   EXPECT_EQ(health.commands_accepted, 50u);  // one per control tick
   EXPECT_EQ(health.commands_rejected, 0u);
   EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+}
+
+// A second command for a tick that was already answered and stepped (a
+// client's late resend) is ignored like one before the step: it does not
+// act, and it is no rejection.
+TEST(ServedWorld, InLockstepALateSecondCommandForASteppedTickIsIgnored) {
+  Served s(RunnerConfig{});
+  s.topics.mutate = [](protocol::JointCommandMsg* c) { c->gripper_width_m = 0.02; };
+  s.TickTo(100);
+  protocol::JointCommandMsg late;
+  late.robot = s.topics.states.back().robot;
+  late.tick = 98;
+  late.seq = 1000;
+  late.stamp_s = 0.098;
+  late.tau_nm.assign(7, 0.0);
+  late.gripper_width_m = 0.07;
+  s.topics.commands.insert(s.topics.commands.begin(), late);
+  s.TickTo(101);
+  EXPECT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.02);
+  s.TickTo(200);  // the status of tick 200
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_EQ(health.commands_accepted, 100u);
+  EXPECT_EQ(health.commands_rejected, 0u);
+  EXPECT_EQ(health.reason, "");
+}
+
+// A command sent again with its seq (the client's answer to a re-published
+// state) is taken once, in either clock.
+TEST(ServedWorld, ACommandResentWithItsSeqIsTakenOnce) {
+  for (const ClockMode clock : {ClockMode::kLockstep, ClockMode::kRealTime}) {
+    SCOPED_TRACE(clock == ClockMode::kRealTime ? "realtime" : "lockstep");
+    RunnerConfig config;
+    config.clock = clock;
+    config.command_timeout_s = 0.5;
+    Served s(config);
+    s.topics.extra_answers = {[](protocol::JointCommandMsg* c) { --c->seq; }};  // the same seq
+    s.TickTo(101);  // past the status of tick 100
+    const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+    const size_t states = s.topics.EpisodeStates().size();
+    EXPECT_GE(health.commands_accepted, 45u);
+    EXPECT_LE(health.commands_accepted, states) << "a resend was taken as a command of its own";
+    EXPECT_EQ(health.commands_rejected, 0u);
+  }
 }
 
 TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {

@@ -162,7 +162,7 @@ TEST(SimWorld, TheWorldFilesGravityActsOnThePhysicsAndTheRobotModels) {
     return (w.robot(0).State().q_rad - q0).norm();
   };
   EXPECT_LT(sag_rad(Eigen::Vector3d::Zero()), 1e-3);
-  EXPECT_GT(sag_rad(Eigen::Vector3d(0.0, 0.0, -worlds::kStandardGravity_m_s2)), 1e-2);
+  EXPECT_GT(sag_rad(Eigen::Vector3d(0.0, 0.0, -kStandardGravity_m_s2)), 1e-2);
 }
 
 TEST(SimWorld, BadCommandsAreRejectedAndKeepTheRobotSafe) {

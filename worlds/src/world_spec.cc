@@ -513,7 +513,12 @@ std::string RobotNames(const WorldSpec& spec) {
 }
 
 Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot) {
-  return robot.base_pose.linear().transpose() * world.physics.gravity_m_s2;
+  return GravityInBase(robot.base_pose, world.physics.gravity_m_s2);
+}
+
+Eigen::Vector3d GravityInBase(const Eigen::Isometry3d& base_pose,
+                              const Eigen::Vector3d& gravity_world_m_s2) {
+  return base_pose.linear().transpose() * gravity_world_m_s2;
 }
 
 }  // namespace sail::worlds

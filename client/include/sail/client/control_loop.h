@@ -22,7 +22,8 @@
 
 namespace sail::client {
 
-// Where targets come from: a fixed pose, a trajectory or the SAIL runtime's scheduler.
+// Where `sail client`'s targets come from: a fixed pose or a trajectory
+// (client/trajectories.h). The policy runtime drives a RobotEpisode directly.
 class TargetProvider {
  public:
   virtual ~TargetProvider() = default;

@@ -6,11 +6,15 @@
 // predicted chunk.
 #pragma once
 
+#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "sail/common/enum_names.h"
 
 namespace sail::client {
 
@@ -19,8 +23,6 @@ enum class CriticalSource {
   kHead,          // the policy's critical-action probabilities > 0.5
   kGripperEvent,  // the chunk's predicted gripper opens or closes somewhere
 };
-CriticalSource ParseCriticalSource(const std::string& name);  // none | head | gripper
-std::string ToString(CriticalSource source);
 
 struct SpeedConfig {
   double c_fast = 1.0;
@@ -60,3 +62,14 @@ int BoundIntervalsByToolSpeed(const SpeedConfig& config, const Eigen::MatrixXd& 
                               std::vector<double>* intervals_s, double* first_interval_s);
 
 }  // namespace sail::client
+
+namespace sail {
+template <>
+struct EnumNames<client::CriticalSource> {
+  static constexpr const char* kWhat = "critical-action source";
+  static constexpr std::array<std::pair<client::CriticalSource, const char*>, 3> kNames = {
+      {{client::CriticalSource::kNone, "none"},
+       {client::CriticalSource::kHead, "head"},
+       {client::CriticalSource::kGripperEvent, "gripper"}}};
+};
+}  // namespace sail

@@ -1,4 +1,4 @@
-# Per world: the simulation clock, once per tick.
+# Per world: the simulation clock, every 10 ticks.
 string world
 int64 tick
 float64 sim_time_s

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sail/common/gravity.h"
 #include "sail/robots/robot_description.h"
 #include "sail/robots/urdf.h"
 
@@ -53,7 +54,8 @@ class RobotModel {
   const std::vector<std::string>& link_names() const;
   bool HasLink(const std::string& link) const;
 
-  // Gravity as seen in the base frame; default (0, 0, -9.81) m/s^2.
+  // Gravity as seen in the base frame, m/s^2; default (0, 0,
+  // -kStandardGravity_m_s2), a base upright in a world of standard gravity.
   void SetGravity(const Eigen::Vector3d& gravity_m_s2);
   const Eigen::Vector3d& gravity() const;
 

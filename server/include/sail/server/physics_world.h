@@ -16,7 +16,7 @@ struct PhysicsConfig {
   double dt_s = 0.001;         // fixed physics step
   int solver_iterations = 50;  // at most; stops early once converged
   // World frame; a SimWorld passes its world file's (worlds::PhysicsSpec).
-  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -worlds::kStandardGravity_m_s2};
+  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -kStandardGravity_m_s2};
 };
 
 class PhysicsWorld {

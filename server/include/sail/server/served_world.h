@@ -38,6 +38,16 @@ enum class ClockMode {
 constexpr double kLockstepCommandTimeout_s = 0.5;
 constexpr double kRealTimeCommandTimeout_s = 0.05;
 
+// The watchdog's default for a clock: one of the two above.
+constexpr double DefaultCommandTimeout_s(ClockMode clock) {
+  return clock == ClockMode::kRealTime ? kRealTimeCommandTimeout_s : kLockstepCommandTimeout_s;
+}
+
+// A command for a tick further ahead of the world than this (sim time) is
+// rejected: clients answer the state they read, so a tick far ahead is a
+// client's bug, and the commands kept for later ticks stay bounded.
+constexpr double kMaxCommandLead_s = 1.0;
+
 struct RunnerConfig {
   ClockMode clock = ClockMode::kLockstep;
   // Watchdog: a robot without a valid command for this long is held (safe

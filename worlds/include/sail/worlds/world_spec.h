@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "sail/common/enum_names.h"
+#include "sail/common/gravity.h"
 
 namespace sail::worlds {
 
@@ -111,9 +112,6 @@ struct SuccessSpec {
   bool none() const { return all.empty(); }
 };
 
-// Standard gravity, m/s^2: the default of every world (PhysicsSpec).
-inline constexpr double kStandardGravity_m_s2 = 9.81;
-
 struct PhysicsSpec {
   double dt_s = 0.001;
   int solver_iterations = 50;
@@ -138,8 +136,11 @@ struct WorldSpec {
 };
 
 // The world's gravity as seen from a robot's base frame (what its model's
-// gravity torques need).
+// gravity torques need): the world-frame vector rotated into a base posed
+// at `base_pose` in the world.
 Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot);
+Eigen::Vector3d GravityInBase(const Eigen::Isometry3d& base_pose,
+                              const Eigen::Vector3d& gravity_world_m_s2);
 
 // Names of the world files shipped in worlds/ (without .yaml).
 std::vector<std::string> BuiltinWorlds();
