@@ -25,6 +25,7 @@
 #include "sail/eval/report.h"
 #include "sail/eval/runner.h"
 #include "sail/eval/slurm.h"
+#include "sail/eval/sweep.h"
 #include "sail/protocol/dds.h"
 
 namespace sail::cli {
@@ -51,12 +52,7 @@ void WriteFile(const std::string& path, const std::string& text) {
   SAIL_THROW_UNLESS(f << text, "cannot write " << path);
 }
 
-// What an evaluation leaves for its caller: every record of its grid and
-// the demo lengths SOD used.
-struct EvalOutcome {
-  std::vector<eval::EpisodeRecord> records;
-  std::map<std::string, double> demo_s;
-};
+using eval::EvalOutcome;
 
 // The runner's configuration of the options (lists split, units converted).
 eval::EvalConfig ConfigOf(const EvalOptions& o) {
@@ -158,11 +154,10 @@ EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
   return {records, demo_s};
 }
 
-// --speeds / --delays-ms: one evaluation per value in <out>/c<c>/ or
-// <out>/d<ms>ms/ (each resumable on its own; with --speeds the methods that
-// do not depend on c only at the first), then the sweep table
-// (<out>/{speed,delay}_sweep.md) and SR and TPR against the value per task
-// (<out>/{sr,tpr}_vs_{speed,delay}_<task>.png).
+// --speeds / --delays-ms / --teb-pos-m: one evaluation per value in
+// <out>/c<c>/, <out>/d<ms>ms/ or <out>/teb<m>m/ (each resumable on its own;
+// with --speeds the methods that do not depend on c only at the first),
+// then the sweep's table, plots and report (eval::RunSweep).
 void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::string& title) {
   eval::Sweep sweep;
   sweep.setting = setting;
@@ -187,59 +182,32 @@ void RunSweep(const EvalOptions& o, eval::Sweep::Setting setting, const std::str
   sweep.methods = SplitList(o.methods);
   // Every value's evaluation, checked before the first one runs.
   std::vector<EvalOptions> runs;
-  std::vector<std::string> value_dirs;  // "c0.50", "d100ms", "teb0.020m", ...
-  for (size_t k = 0; k < sweep.values.size(); ++k) {
+  for (const eval::SweepPoint& p : eval::PlanSweep(sweep)) {
     EvalOptions run = o;
     run.speeds.clear();
     run.delays_ms.clear();
     run.teb_pos_m.clear();
-    char dir[32];
     switch (setting) {
       case eval::Sweep::Setting::kSpeed:
-        run.config.speed = sweep.values[k];
-        std::snprintf(dir, sizeof dir, "/c%.2f", sweep.values[k]);
+        run.config.speed = p.value;
         break;
       case eval::Sweep::Setting::kDelay:
-        run.delay_ms = sweep.values[k];
-        std::snprintf(dir, sizeof dir, "/d%.0fms", sweep.values[k]);
+        run.delay_ms = p.value;
         break;
       case eval::Sweep::Setting::kTebPos:
-        run.teb_pos_m = std::to_string(sweep.values[k]);
-        std::snprintf(dir, sizeof dir, "/teb%.3fm", sweep.values[k]);
+        run.teb_pos_m = std::to_string(p.value);
         break;
     }
-    run.out = o.out + dir;
-    value_dirs.push_back(dir + 1);
-    std::vector<std::string> methods;
-    for (const auto& m : sweep.methods)
-      if (k == 0 || eval::RunsAtEveryValue(sweep, m)) methods.push_back(m);
-    run.methods = Join(methods, ",");
-    run.video = o.video && k == 0;
-    if (!methods.empty()) eval::CheckEvaluation(ConfigOf(run));
+    run.out = o.out + "/" + p.dir;
+    run.methods = Join(p.methods, ",");
+    run.video = o.video && p.index == 0;
+    if (!p.methods.empty()) eval::CheckEvaluation(ConfigOf(run));
     runs.push_back(std::move(run));
   }
-  for (size_t k = 0; k < sweep.values.size(); ++k) {
-    // Nothing depends on the value: the first value's runs stand for this one too.
-    const EvalOutcome ran = runs[k].methods.empty()
-                                ? EvalOutcome{}
-                                : RunEval(runs[k], title + " at " + eval::SweepLabel(sweep, k));
-    // Summaries at this value; methods run once repeat the first.
-    for (const auto& t : sweep.tasks)
-      for (const auto& m : sweep.methods) {
-        std::vector<eval::Summary>& row = sweep.summaries[t][m];
-        row.push_back(k > 0 && !eval::RunsAtEveryValue(sweep, m)
-                          ? row.front()
-                          : eval::SummaryOf(ran.records, t, m, ran.demo_s));
-      }
-  }
+  const std::string table = eval::RunSweep(&sweep, title, o.out, [&](const eval::SweepPoint& p) {
+    return RunEval(runs[p.index], title + " at " + eval::SweepLabel(sweep, p.index));
+  });
   const std::string name = eval::SweepName(sweep);
-  const std::string table = eval::SweepTable(sweep);
-  WriteFile(o.out + "/" + name + "_sweep.md", "# " + title + ": " + name + " sweep\n\n" + table);
-  for (const auto& t : sweep.tasks) {
-    eval::PlotSweep(sweep, t, true, o.out + "/" + eval::SweepPlotName(sweep, t, true));
-    eval::PlotSweep(sweep, t, false, o.out + "/" + eval::SweepPlotName(sweep, t, false));
-  }
-  WriteFile(o.out + "/report.md", eval::SweepReport(sweep, title, table, value_dirs, o.out));
   std::printf("\n%s sweep (%s/report.md, %s_sweep.md, {sr,tpr}_vs_%s_<task>.png):\n%s",
               name.c_str(), o.out.c_str(), name.c_str(), name.c_str(), table.c_str());
 }

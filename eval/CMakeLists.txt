@@ -7,6 +7,6 @@ sail_add_library(sail_metrics
   PRIVATE_DEPS opencv_core)
 sail_add_library(sail_eval
   SOURCES src/runner.cc src/tables.cc src/report.cc src/worker.cc src/remote.cc src/protocol.cc
-    src/slurm.cc
+    src/slurm.cc src/sweep.cc
   PUBLIC_DEPS sail_metrics sail_rollout sail_client nlohmann_json::nlohmann_json
   PRIVATE_DEPS sail_plot)

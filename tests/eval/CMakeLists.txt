@@ -3,3 +3,4 @@ sail_add_test(eval_runner_test SOURCES runner_test.cc DEPS sail_eval LABELS unit
 sail_add_test(eval_protocol_test SOURCES protocol_test.cc DEPS sail_eval LABELS unit)
 sail_add_test(eval_report_test SOURCES report_test.cc DEPS sail_eval LABELS unit)
 sail_add_test(eval_slurm_test SOURCES slurm_test.cc DEPS sail_eval LABELS unit)
+sail_add_test(eval_sweep_test SOURCES sweep_test.cc DEPS sail_eval LABELS unit)
