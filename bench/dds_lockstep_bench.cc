@@ -4,7 +4,9 @@
 // the physics step time, the server's own overhead per tick and the round
 // trip (state out, command in) median and p99.
 //
-// usage: sail_bench_lockstep_dds [world] [sim_seconds] [cameras] [render_threads]
+// usage: sail_bench_lockstep_dds [--shm] [world] [sim_seconds] [cameras] [render_threads]
+//   --shm: server and client on DDS shared memory (iceoryx; needs a running
+//   RouDi: scripts/shm.sh start).
 //   cameras "two128" (or "two256"): replace the world's cameras by two
 //   128x128 (256x256) cameras at 20 Hz, rendered and published, and report
 //   the share of time rendering; render_threads as `sail server
@@ -20,14 +22,27 @@
 
 #include "../tests/integration/process.h"
 #include "sail/common/process.h"
+#include "sail/protocol/shared_memory.h"
 #include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
 
 int main(int argc, char** argv) {
   sail::TuneAllocator();
+  const bool shm = argc > 1 && std::string(argv[1]) == "--shm";
+  if (shm) {
+    --argc;
+    ++argv;
+    if (!sail::protocol::RouDiRunning()) {
+      std::fprintf(stderr, "--shm needs a running iceoryx RouDi: scripts/shm.sh start\n");
+      return 2;
+    }
+    ::setenv("SAIL_DDS_SHM", "1", 1);  // for the client process
+  }
   if (argc > 1 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
     std::printf(
-        "usage: %s [world] [sim_seconds] [two128|two256] [render_threads]\n"
+        "usage: %s [--shm] [world] [sim_seconds] [two128|two256] [render_threads]\n"
+        "  --shm           server and client on DDS shared memory (a RouDi must run:\n"
+        "                  scripts/shm.sh start)\n"
         "  world           a built-in world (default franka_table)\n"
         "  sim_seconds     simulated time to run in lockstep (default 5)\n"
         "  two128, two256  also render two 128x128 (256x256) cameras at 20 Hz and report\n"
@@ -65,10 +80,12 @@ int main(int argc, char** argv) {
   dds.domain_id = sail::testing::TestDomain();
   dds.config_file = data + "/protocol/config/cyclonedds-loopback.xml";
   dds.spin_wait_s = 100e-6;  // as `sail server`
+  dds.shared_memory = shm;
   if (const char* spin = std::getenv("SAIL_BENCH_SPIN_US"))
     dds.spin_wait_s = 1e-6 * std::atof(spin);
   std::printf("server polls for commands up to %.0f us\n", 1e6 * dds.spin_wait_s);
   sail::protocol::Participant participant(dds);
+  std::printf("transport: %s\n", participant.shared_memory() ? "shared memory (iceoryx)" : "UDP");
   sail::server::RunnerConfig config;
   config.autostart = true;
   config.seed = 1;

@@ -283,6 +283,10 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
                 "(scripts/make-robot-keys.sh <dir> server:server commander:commander; docs/dds.md, "
                 "Security); domains at most " +
                     std::to_string(protocol::kMaxSecuredDomainId) + " (default: open domains)");
+  c->add_flag("--shm", o->config.shared_memory,
+              "the local server/client pairs (--transport dds) exchange samples through iceoryx "
+              "shared memory when a RouDi runs (scripts/shm.sh start), else UDP, said once; "
+              "changes no record");
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");

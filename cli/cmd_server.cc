@@ -115,7 +115,7 @@ void Run(const ServerOptions& o) {
   std::cerr << " on DDS domain " << dds.domain_id << " (" << EnumName(o.clock) << " clock, "
             << (dds.security_dir.empty() ? "open: any participant on the domain may command"
                                          : "secured, keys " + dds.security_dir)
-            << ")\n";
+            << (participant.shared_memory() ? "; same-host peers over shared memory" : "") << ")\n";
   const auto start = std::chrono::steady_clock::now();
   auto last_stats = start;
   while (!g_stop) {

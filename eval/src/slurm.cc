@@ -200,7 +200,8 @@ nlohmann::json EvalConfigToJson(const EvalConfig& c) {
       {"transport", EnumName(c.transport)},
       {"connect_timeout_s", c.connect_timeout_s},
       {"robot_security_dir",
-       c.robot_security_dir.empty() ? std::string() : fs::absolute(c.robot_security_dir).string()}};
+       c.robot_security_dir.empty() ? std::string() : fs::absolute(c.robot_security_dir).string()},
+      {"shared_memory", c.shared_memory}};
 }
 
 EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
@@ -220,6 +221,7 @@ EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
     c.transport = ParseEnum<Transport>(j.at("transport").get<std::string>());
     c.connect_timeout_s = j.at("connect_timeout_s");
     c.robot_security_dir = j.value("robot_security_dir", std::string());
+    c.shared_memory = j.value("shared_memory", false);
   } catch (const nlohmann::json::exception& e) {
     SAIL_THROW("slurm: not an evaluation configuration (" << e.what() << ")");
   }

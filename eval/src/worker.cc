@@ -169,6 +169,7 @@ void Worker::StartServer() {
   }
   argv.insert(argv.end(), {"--object-rate-hz", std::to_string(rate_hz)});
   if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
+  if (c_.shared_memory) argv.push_back("--shm");
   const std::string dir = c_.log_dir.empty()
                               ? std::filesystem::path(c_.results_path).parent_path().string()
                               : c_.log_dir;
@@ -180,6 +181,7 @@ void Worker::StartServer() {
   protocol::DdsConfig dds;
   dds.domain_id = domain;
   dds.security_dir = keys.commander;
+  dds.shared_memory = c_.shared_memory;
   participant_ = std::make_unique<protocol::Participant>(dds);
 }
 

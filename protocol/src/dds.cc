@@ -12,10 +12,12 @@
 #include <mutex>
 #include <sstream>
 
+#include <dds/ddsc/dds_loan_api.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
 
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
+#include "sail/protocol/shared_memory.h"
 #include "sail_msgs.h"
 
 namespace sail::protocol {
@@ -25,13 +27,42 @@ namespace {
 
 // Cyclone domains are per process; participants of one domain share it. The
 // first participant creates it with our configuration, the last deletes it.
+struct Domain {
+  dds_entity_t entity = 0;
+  int users = 0;
+  bool asked_shared_memory = false, shared_memory = false;
+};
 struct DomainRegistry {
   std::mutex mutex;
-  std::map<int, std::pair<dds_entity_t, int>> domains;  // id -> (entity, users)
+  std::map<int, Domain> domains;
 };
 DomainRegistry& Domains() {
   static DomainRegistry registry;
   return registry;
+}
+
+// Appended to the configuration of a domain on shared memory: Cyclone's
+// iceoryx transport, its own log at warnings. (dds_create_domain takes a
+// comma-separated list of configuration fragments, later ones adding to
+// earlier ones.)
+constexpr const char* kSharedMemoryFragment =
+    "<CycloneDDS><Domain Id=\"any\"><SharedMemory><Enable>true</Enable>"
+    "<LogLevel>warn</LogLevel></SharedMemory></Domain></CycloneDDS>";
+
+// Whether a domain asking for shared memory gets it: a RouDi must run, or
+// Cyclone's iceoryx runtime would wait for one. Said once per process when
+// it falls back.
+bool SharedMemoryAvailable() {
+  if (RouDiRunning()) return true;
+  static std::once_flag said;
+  std::call_once(said, [] {
+    std::fprintf(stderr,
+                 "sail: DDS shared memory was asked for, but no iceoryx RouDi runs on this host "
+                 "(no %s); using UDP. Start one with iox-roudi, `sail server --shm` or `sail "
+                 "eval --shm` (docs/dds.md, \"Shared memory\").\n",
+                 "/tmp/roudi");
+  });
+  return false;
 }
 
 std::string ReadConfig(const DdsConfig& config) {
@@ -698,6 +729,14 @@ int DomainFromEnvironment(int fallback) {
   return static_cast<int>(d);
 }
 
+bool SharedMemoryFromEnvironment() {
+  const char* env = std::getenv("SAIL_DDS_SHM");
+  if (!env || !env[0]) return false;
+  const std::string v = env;
+  SAIL_THROW_UNLESS(v == "0" || v == "1", "SAIL_DDS_SHM must be 0 or 1, got '" << v << "'");
+  return v == "1";
+}
+
 // ---------------------------------------------------------------- Participant
 
 namespace {
@@ -760,21 +799,31 @@ Participant::Participant(const DdsConfig& config) {
   std::lock_guard<std::mutex> lock(reg.mutex);
   auto it = reg.domains.find(config.domain_id);
   if (it == reg.domains.end()) {
-    const std::string xml = ReadConfig(config);
-    const dds_entity_t d =
-        dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
-    SAIL_THROW_UNLESS(d >= 0, "DDS: cannot create domain "
-                                  << config.domain_id << " from the configuration ("
-                                  << dds_strretcode(d)
-                                  << "); check the XML and the network interface");
-    it = reg.domains.emplace(config.domain_id, std::make_pair(d, 0)).first;
+    Domain domain;
+    domain.asked_shared_memory = config.shared_memory;
+    domain.shared_memory = config.shared_memory && SharedMemoryAvailable();
+    std::string xml = ReadConfig(config);
+    if (domain.shared_memory) xml += std::string(",") + kSharedMemoryFragment;
+    domain.entity = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
+    SAIL_THROW_UNLESS(domain.entity >= 0, "DDS: cannot create domain "
+                                              << config.domain_id << " from the configuration ("
+                                              << dds_strretcode(domain.entity)
+                                              << "); check the XML and the network interface");
+    it = reg.domains.emplace(config.domain_id, domain).first;
   }
+  SAIL_THROW_UNLESS(it->second.asked_shared_memory == config.shared_memory,
+                    "DDS domain " << config.domain_id << " of this process was made "
+                                  << (it->second.asked_shared_memory ? "with" : "without")
+                                  << " shared memory; a participant "
+                                  << (config.shared_memory ? "with" : "without")
+                                  << " it cannot join it (give all of them the same setting)");
+  shared_memory_ = it->second.shared_memory;
   domain_ = config.domain_id;
   spin_wait_s_ = config.spin_wait_s;
   participant_ =
       dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.get(), nullptr);
-  if (participant_ < 0 && it->second.second == 0) {  // a domain no one uses: gone again
-    dds_delete(it->second.first);
+  if (participant_ < 0 && it->second.users == 0) {  // a domain no one uses: gone again
+    dds_delete(it->second.entity);
     reg.domains.erase(it);
   }
   SAIL_THROW_UNLESS(participant_ >= 0 || config.security_dir.empty(),
@@ -786,7 +835,7 @@ Participant::Participant(const DdsConfig& config) {
                         << config.domain_id
                         << " (scripts/make-robot-keys.sh and make-eval-keys.sh make such sets)");
   Check(participant_, "create participant");
-  ++it->second.second;
+  ++it->second.users;
 }
 
 Participant::~Participant() {
@@ -794,8 +843,8 @@ Participant::~Participant() {
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
   auto it = reg.domains.find(domain_);
-  if (it != reg.domains.end() && --it->second.second == 0) {
-    dds_delete(it->second.first);
+  if (it != reg.domains.end() && --it->second.users == 0) {
+    dds_delete(it->second.entity);
     reg.domains.erase(it);
   }
 }
@@ -832,6 +881,11 @@ int Publisher<Msg>::matched() const {
   return static_cast<int>(status.current_count);
 }
 
+template <typename Msg>
+bool Publisher<Msg>::shared_memory() const {
+  return dds_is_shared_memory_available(writer_);
+}
+
 // ---------------------------------------------------------------- Subscriber
 
 template <typename Msg>
@@ -853,6 +907,11 @@ Subscriber<Msg>::~Subscriber() {
   dds_delete(condition_);
   dds_delete(reader_);
   dds_delete(topic_);
+}
+
+template <typename Msg>
+bool Subscriber<Msg>::shared_memory() const {
+  return dds_is_shared_memory_available(reader_);
 }
 
 template <typename Msg>

@@ -55,3 +55,19 @@ sail_add_test(integration_robot_security_test SOURCES robot_security_test.cc DEP
 target_compile_definitions(integration_robot_security_test PRIVATE SAIL_EXECUTABLE="$<TARGET_FILE:sail>"
   SAIL_ROBOT_COMMAND_PEER="$<TARGET_FILE:sail_robot_command_peer>")
 add_dependencies(integration_robot_security_test sail sail_robot_command_peer)
+
+# DDS over iceoryx shared memory: a RouDi the test starts, peers and a
+# lockstep evaluation as processes of their own. One RouDi serves the host,
+# so these tests never run beside each other.
+add_executable(sail_shm_peer shm_peer.cc)
+target_link_libraries(sail_shm_peer PRIVATE sail_warnings sail_protocol)
+target_compile_definitions(sail_shm_peer PRIVATE SAIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(integration_shared_memory_test shared_memory_test.cc)
+target_link_libraries(integration_shared_memory_test PRIVATE sail_warnings sail_protocol
+  GTest::gtest GTest::gtest_main)
+target_compile_definitions(integration_shared_memory_test PRIVATE
+  SAIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}" SAIL_EXECUTABLE="$<TARGET_FILE:sail>"
+  SAIL_SHM_PEER="$<TARGET_FILE:sail_shm_peer>")
+add_dependencies(integration_shared_memory_test sail sail_shm_peer)
+gtest_discover_tests(integration_shared_memory_test
+  PROPERTIES LABELS integration RESOURCE_LOCK iceoryx DISCOVERY_TIMEOUT 60)

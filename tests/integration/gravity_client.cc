@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   }
   sail::protocol::DdsConfig dds;
   dds.domain_id = std::atoi(argv[1]);
+  dds.shared_memory = sail::protocol::SharedMemoryFromEnvironment();
   const std::string world = argv[2];
   const double seconds = std::atof(argv[3]);
   const bool kill = std::string(argv[4]) == "kill";

@@ -72,6 +72,10 @@ struct EvalConfig {
   // and its client with <dir>/commander. Empty: open domains. Needs every
   // worker's domain <= 230. Changes no record.
   std::string robot_security_dir;
+  // The local server/client pairs (--transport dds) exchange samples
+  // through iceoryx shared memory when a RouDi runs (scripts/shm.sh start),
+  // else over UDP, said once. Changes no record.
+  bool shared_memory = false;
   // How long a worker waits for the server it started (while it lives)
   // before it starts server and client afresh (3 attempts in all).
   double connect_timeout_s = 60.0;

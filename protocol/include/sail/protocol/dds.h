@@ -32,7 +32,19 @@ struct DdsConfig {
   // participant only talks to peers whose identity and permissions the same
   // CA signed, and only on the topics its permissions grant. Empty: none.
   std::string security_dir;
+  // Exchange samples with participants of other processes on this host
+  // through iceoryx shared memory (sail/protocol/shared_memory.h) when a
+  // RouDi daemon runs; when none runs, UDP, said once on stderr. Discovery,
+  // peers on other hosts and the samples of topics iceoryx cannot carry go
+  // over UDP either way. All participants of one domain in a process share
+  // its transport: the first one's setting decides, a later one that asks
+  // otherwise is refused.
+  bool shared_memory = false;
 };
+
+// SAIL_DDS_SHM=1 in the environment: shared memory unless a command says
+// otherwise (`--shm`).
+bool SharedMemoryFromEnvironment();
 
 // The highest DDS domain id: the RTPS port mapping (7400 + 250 * domain + ...)
 // leaves none above it in the 16-bit port range.
@@ -57,10 +69,14 @@ class Participant {
   int32_t handle() const { return participant_; }
   int domain_id() const { return domain_; }
   double spin_wait_s() const { return spin_wait_s_; }
+  // Whether this participant's domain runs on shared memory (asked for, and
+  // a RouDi was running when the domain was made).
+  bool shared_memory() const { return shared_memory_; }
 
  private:
   int32_t domain_ = 0, participant_ = 0;
   double spin_wait_s_ = 0.0;
+  bool shared_memory_ = false;
 };
 
 // Sensor: best-effort, keep last 1 (state, objects, clock, frames).
@@ -82,6 +98,9 @@ class Publisher {
   void Publish(const Msg& msg);
   // Number of matched subscriptions (discovery has found them).
   int matched() const;
+  // Whether samples leave through shared memory to same-host readers (the
+  // domain is on shared memory and iceoryx takes this topic's QoS).
+  bool shared_memory() const;
 
  private:
   int32_t topic_ = 0, writer_ = 0;
@@ -100,6 +119,8 @@ class Subscriber {
   // Blocks until data is available or timeout_s passes; true when data is there.
   bool Wait(double timeout_s);
   int32_t reader() const { return reader_; }
+  // Whether samples of same-host writers arrive through shared memory.
+  bool shared_memory() const;
 
  private:
   int32_t topic_ = 0, reader_ = 0, waitset_ = 0, condition_ = 0;

@@ -1,0 +1,114 @@
+// DDS over iceoryx shared memory between processes of one host, with a RouDi
+// this test starts (and stops). The test process itself never joins a
+// shared-memory domain: a stopping RouDi sends SIGTERM to every process
+// registered with it (sail/protocol/shared_memory.h).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../test_domain.h"
+#include "sail/common/child_process.h"
+#include "sail/protocol/shared_memory.h"
+
+namespace sail {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SharedMemory : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    roudi_ = std::make_unique<protocol::RouDiDaemon>("/tmp/sail_shm_test_roudi_" +
+                                                     std::to_string(::getpid()) + ".log");
+  }
+  static void TearDownTestSuite() { roudi_.reset(); }
+  static std::unique_ptr<protocol::RouDiDaemon> roudi_;
+};
+std::unique_ptr<protocol::RouDiDaemon> SharedMemory::roudi_;
+
+std::string Log(const std::string& name) {
+  return "/tmp/sail_shm_test_" + name + "_" + std::to_string(::getpid()) + ".log";
+}
+
+TEST_F(SharedMemory, StatesAndFramesCrossBetweenProcessesUnchanged) {
+  ASSERT_TRUE(protocol::RouDiRunning());
+  const std::string domain = std::to_string(testing::ClaimTestDomain());
+  ChildProcess echo({SAIL_SHM_PEER, "echo", domain, "20"}, Log("echo"));
+  ChildProcess probe({SAIL_SHM_PEER, "probe", domain, "20"}, Log("probe"));
+  ASSERT_TRUE(probe.Wait(60.0)) << probe.log();
+  ASSERT_TRUE(echo.Wait(60.0)) << echo.log();
+  EXPECT_EQ(probe.exit_code(), 0) << probe.log();
+  EXPECT_EQ(echo.exit_code(), 0) << echo.log();
+  EXPECT_NE(probe.log().find("20 of 20 states and 20 of 20 frames came back unchanged"),
+            std::string::npos)
+      << probe.log();
+  // Every reader and writer on both sides took the shared-memory path.
+  EXPECT_NE(probe.log().find("writers yes yes, readers yes yes"), std::string::npos) << probe.log();
+  EXPECT_NE(echo.log().find("readers yes yes, writers yes yes"), std::string::npos) << echo.log();
+}
+
+// The sorted records of a lockstep evaluation with --shm, or without.
+std::vector<std::string> Records(const std::string& out, bool shm) {
+  fs::remove_all(out);
+  std::vector<std::string> argv = {SAIL_EXECUTABLE,
+                                   "eval",
+                                   "--tasks",
+                                   "lift",
+                                   "--methods",
+                                   "dp",
+                                   "--scenarios",
+                                   "2",
+                                   "--trials",
+                                   "1",
+                                   "--transport",
+                                   "dds",
+                                   "--workers",
+                                   "1",
+                                   "--no-video",
+                                   "--out",
+                                   out,
+                                   "--domain",
+                                   std::to_string(testing::ClaimTestDomain())};
+  if (shm) argv.push_back("--shm");
+  ChildProcess eval(argv, out + ".log");
+  EXPECT_TRUE(eval.Wait(300.0)) << eval.log();
+  EXPECT_EQ(eval.exit_code(), 0) << eval.log();
+  std::ifstream in(out + "/results.jsonl");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+// Whether any server log under `out` says its peers were on shared memory.
+bool ServedOnSharedMemory(const std::string& out) {
+  for (const auto& f : fs::recursive_directory_iterator(out)) {
+    if (f.path().filename().string().rfind("server_", 0) != 0) continue;
+    std::ifstream in(f.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.find("same-host peers over shared memory") != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST_F(SharedMemory, ALockstepEvaluationGivesTheSameRecordsAsOverUdp) {
+  const std::string dir = "/tmp/sail_shm_test_eval_" + std::to_string(::getpid());
+  const std::vector<std::string> udp = Records(dir + "_udp", false);
+  const std::vector<std::string> shm = Records(dir + "_shm", true);
+  ASSERT_EQ(udp.size(), 2u);
+  EXPECT_EQ(shm, udp);
+  EXPECT_TRUE(ServedOnSharedMemory(dir + "_shm")) << "the --shm run's server did not use it";
+  EXPECT_FALSE(ServedOnSharedMemory(dir + "_udp"));
+  for (const char* run : {"_udp", "_shm"}) {
+    fs::remove_all(dir + run);
+    fs::remove(dir + run + ".log");
+  }
+}
+
+}  // namespace
+}  // namespace sail

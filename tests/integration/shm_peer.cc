@@ -1,0 +1,137 @@
+// A peer process for the shared-memory test (the contract's sensor QoS,
+// best effort, keep last 1, as states and frames travel): `echo` sends back every robot
+// state and camera frame it receives (on the *_back topics); `probe` sends
+// states and frames one at a time, waits for each to come back and checks
+// that it is byte for byte what it sent. Both say whether each of their
+// readers and writers is on shared memory. Exit 0 when every sample came
+// back unchanged.
+//
+// usage: sail_shm_peer echo|probe <domain> <count>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "sail/protocol/dds.h"
+
+namespace {
+
+using sail::protocol::ImageMsg;
+using sail::protocol::Publisher;
+using sail::protocol::Qos;
+using sail::protocol::RobotStateMsg;
+using sail::protocol::Subscriber;
+
+const char* kState = "rt/shm_test/panda/state";
+const char* kImage = "rt/shm_test/front/image";
+
+const char* YesNo(bool b) { return b ? "yes" : "no"; }
+
+int Echo(const sail::protocol::Participant& p, int count) {
+  Subscriber<RobotStateMsg> states(p, kState, Qos::kSensor);
+  Subscriber<ImageMsg> images(p, kImage, Qos::kSensor);
+  Publisher<RobotStateMsg> states_back(p, std::string(kState) + "_back", Qos::kSensor);
+  Publisher<ImageMsg> images_back(p, std::string(kImage) + "_back", Qos::kSensor);
+  sail::protocol::WaitSet wait(p);
+  wait.Attach(states);
+  wait.Attach(images);
+  int echoed_states = 0, echoed_images = 0;
+  std::vector<RobotStateMsg> s;
+  std::vector<ImageMsg> i;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((echoed_states < count || echoed_images < count) &&
+         std::chrono::steady_clock::now() < deadline) {
+    wait.Wait(0.1);
+    s.clear();
+    i.clear();
+    states.Take(&s);
+    images.Take(&i);
+    for (const auto& m : s) states_back.Publish(m), ++echoed_states;
+    for (const auto& m : i) images_back.Publish(m), ++echoed_images;
+  }
+  std::printf("echo: %d states, %d frames; shared memory: readers %s %s, writers %s %s\n",
+              echoed_states, echoed_images, YesNo(states.shared_memory()),
+              YesNo(images.shared_memory()), YesNo(states_back.shared_memory()),
+              YesNo(images_back.shared_memory()));
+  return echoed_states >= count && echoed_images >= count ? 0 : 1;
+}
+
+// Sends `sent` until its echo comes back (a sample sent before the echo's
+// reader matched is lost), then checks the echo.
+template <typename Msg>
+bool RoundTrip(Publisher<Msg>* out, Subscriber<Msg>* back, const Msg& sent) {
+  const std::vector<uint8_t> want = sail::protocol::SerializeSample(sent);
+  std::vector<Msg> got;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    out->Publish(sent);
+    for (int w = 0; w < 10; ++w) {
+      back->Wait(0.01);
+      got.clear();
+      back->Take(&got);
+      for (const Msg& m : got)
+        if (m.tick == sent.tick) return sail::protocol::SerializeSample(m) == want;
+    }
+  }
+  return false;
+}
+
+int Probe(const sail::protocol::Participant& p, int count) {
+  Publisher<RobotStateMsg> states(p, kState, Qos::kSensor);
+  Publisher<ImageMsg> images(p, kImage, Qos::kSensor);
+  Subscriber<RobotStateMsg> states_back(p, std::string(kState) + "_back", Qos::kSensor);
+  Subscriber<ImageMsg> images_back(p, std::string(kImage) + "_back", Qos::kSensor);
+  int equal_states = 0, equal_images = 0;
+  for (int k = 1; k <= count; ++k) {
+    RobotStateMsg s;
+    s.robot = "panda";
+    s.episode = 3;
+    s.tick = 2 * k;
+    s.stamp_s = 0.002 * k;
+    s.q_rad = {0.1 * k, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785};
+    s.qd_rad_s.assign(7, 0.01 * k);
+    s.tau_nm.assign(7, -1.5);
+    s.ee_position_m = {0.4, 0.0, 0.3 + 0.001 * k};
+    s.gripper_width_m = 0.08;
+    equal_states += RoundTrip(&states, &states_back, s);
+    ImageMsg f;
+    f.camera = "front";
+    f.episode = 3;
+    f.tick = 2 * k;
+    f.stamp_s = s.stamp_s;
+    f.seq = static_cast<uint64_t>(k);
+    f.width = 640;
+    f.height = 480;
+    f.encoding = "rgb8";
+    f.data.resize(640u * 480u * 3u);
+    for (size_t b = 0; b < f.data.size(); ++b) f.data[b] = static_cast<uint8_t>(b * 7 + k);
+    equal_images += RoundTrip(&images, &images_back, f);
+  }
+  std::printf(
+      "probe: %d of %d states and %d of %d frames came back unchanged; shared memory: "
+      "writers %s %s, readers %s %s\n",
+      equal_states, count, equal_images, count, YesNo(states.shared_memory()),
+      YesNo(images.shared_memory()), YesNo(states_back.shared_memory()),
+      YesNo(images_back.shared_memory()));
+  return equal_states == count && equal_images == count ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: sail_shm_peer echo|probe <domain> <count>\n");
+    return 2;
+  }
+  sail::protocol::DdsConfig dds;
+  dds.domain_id = std::atoi(argv[2]);
+  dds.config_file = std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml";
+  dds.shared_memory = true;
+  const sail::protocol::Participant p(dds);
+  std::printf("%s: domain on shared memory: %s\n", argv[1], YesNo(p.shared_memory()));
+  const std::string mode = argv[1];
+  const int count = std::atoi(argv[3]);
+  if (mode == "echo") return Echo(p, count);
+  if (mode == "probe") return Probe(p, count);
+  return 2;
+}
