@@ -57,6 +57,9 @@ using eval::EvalOutcome;
 // The runner's configuration of the options (lists split, units converted).
 eval::EvalConfig ConfigOf(const EvalOptions& o) {
   eval::EvalConfig c = o.config;
+  // $SAIL_DDS_SHM: shared memory wherever there are pairs to put on it.
+  if (c.transport == eval::Transport::kDds && protocol::SharedMemoryFromEnvironment())
+    c.shared_memory = true;
   c.tasks = SplitList(o.tasks);
   c.methods = SplitList(o.methods);
   SAIL_THROW_UNLESS(!c.tasks.empty() && !c.methods.empty(), "--tasks and --methods are empty");
@@ -286,7 +289,7 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_flag("--shm", o->config.shared_memory,
               "the local server/client pairs (--transport dds) exchange samples through iceoryx "
               "shared memory when a RouDi runs (scripts/shm.sh start), else UDP, said once; "
-              "changes no record");
+              "changes no record (default: $SAIL_DDS_SHM=1)");
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");

@@ -10,6 +10,7 @@
 #include "cli/dds_options.h"
 #include "cli/enum_option.h"
 #include "sail/common/check.h"
+#include "sail/protocol/shared_memory.h"
 #include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
 
@@ -101,6 +102,21 @@ void Run(const ServerOptions& o) {
       server::ParseSoftwareRenderThreads(o.render_threads, cameras, "--render-threads");
   if (config.render && threads >= 0) server::SetSoftwareRenderThreads(threads);
   protocol::Participant participant(dds);
+  // A frame must fit a shared-memory chunk, or its publication fails.
+  if (participant.shared_memory() && config.render)
+    for (const auto& spec : specs)
+      for (const auto& c : spec.cameras) {
+        const size_t bytes = static_cast<size_t>(c.width_px) * static_cast<size_t>(c.height_px) *
+                             (config.publish_depth ? 4u : 3u);
+        SAIL_THROW_UNLESS(bytes <= protocol::kMaxSharedMemorySampleBytes,
+                          "world '" << spec.name << "', camera '" << c.name << "': its "
+                                    << c.width_px << "x" << c.height_px << " frames (" << bytes
+                                    << " bytes) are larger than the largest "
+                                    << "shared-memory chunk ("
+                                    << protocol::kMaxSharedMemorySampleBytes
+                                    << " bytes, protocol/config/iceoryx-roudi.toml); serve "
+                                       "them without --shm");
+      }
   std::vector<std::unique_ptr<server::WorldRunner>> runners;
   for (auto& spec : specs) {
     server::RunnerConfig world_config = config;

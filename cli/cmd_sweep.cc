@@ -22,6 +22,7 @@
 #include "sail/common/progress.h"
 #include "sail/eval/runner.h"
 #include "sail/plot/line_plot.h"
+#include "sail/protocol/dds.h"
 
 namespace sail::cli {
 namespace {
@@ -34,6 +35,7 @@ struct SweepOptions {
   std::string jitter;  // added to every fixed delay, latency syntax
   double circle_radius_m = 0.1, circle_speed_m_s = 0.5, speed_factor = 1.0;
   int domain = -1;
+  bool shm = false;  // also $SAIL_DDS_SHM=1
   std::string out = "out/sweep";
   // --stream inference: policies on a task.
   std::string task = "lift";
@@ -64,14 +66,25 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
   std::ostringstream spec;
   spec << "fixed_s=" << delay_ms / 1000.0;
   if (!o.jitter.empty()) spec << "," << o.jitter;
-  ChildProcess server({SelfExecutable(), "server", "--clock", "lockstep", "--world", o.world,
-                       "--domain", std::to_string(domain), "--command-timeout-s", "30",
-                       "--" + o.stream + "-latency", spec.str()},
-                      log_path);
+  std::vector<std::string> argv = {SelfExecutable(),
+                                   "server",
+                                   "--clock",
+                                   "lockstep",
+                                   "--world",
+                                   o.world,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--command-timeout-s",
+                                   "30",
+                                   "--" + o.stream + "-latency",
+                                   spec.str()};
+  if (o.shm) argv.push_back("--shm");
+  ChildProcess server(argv, log_path);
   SAIL_THROW_UNLESS(server.started(), "sweep: cannot start 'sail server' (log " << log_path << ")");
   ClientOptions c;
   c.world = o.world;
   c.dds.domain = domain;
+  c.dds.shm = o.shm;
   c.controller = controller;
   c.no_feed_forward = !FeedForward(controller);
   c.circle_radius_m = o.circle_radius_m;
@@ -148,6 +161,7 @@ void RunInferenceSweep(const SweepOptions& o) {
   c.speed = o.speed;
   c.policies_dir = o.policies;
   c.transport = o.transport;
+  c.shared_memory = o.shm && o.transport == eval::Transport::kDds;
   c.workers = o.workers;
   if (o.domain >= 0) c.first_domain = o.domain;
   // Every delay is checked before any episode runs: a refused point (a
@@ -288,8 +302,14 @@ void RegisterSweepCommand(CLI::App& app) {
   c->add_option("--speed-factor", o->speed_factor, "c (< 1 is faster)")->capture_default_str();
   c->add_option("--domain", o->domain,
                 "DDS domain of the sweep's servers (default: one of its own)");
+  c->add_flag("--shm", o->shm,
+              "servers and clients exchange samples through iceoryx shared memory when a RouDi "
+              "runs (scripts/shm.sh start), else UDP, said once (default: $SAIL_DDS_SHM=1)");
   c->add_option("--out", o->out, "output directory")->capture_default_str();
-  c->callback([o] { RunSweep(*o); });
+  c->callback([o] {
+    o->shm = o->shm || protocol::SharedMemoryFromEnvironment();
+    RunSweep(*o);
+  });
 }
 
 }  // namespace sail::cli

@@ -2,7 +2,9 @@
 # The iceoryx RouDi daemon that DDS shared memory needs (`--shm` of sail
 # server, client, rollout and monitor; docs/dds.md, "Shared memory"), for
 # this host: started with protocol/config/iceoryx-roudi.toml, stopped by the
-# PID it wrote. `sail eval --shm` starts and stops its own and needs none.
+# PID it wrote. `sail eval --shm` and every other command use the one that
+# runs (none of them starts one: a stopping RouDi ends every process still
+# using it).
 #
 # usage: scripts/shm.sh start|stop|status [pid file]   (default /tmp/sail-roudi.pid)
 #   start   start iox-roudi unless one serves this host; waits until it is ready

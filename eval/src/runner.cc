@@ -362,6 +362,12 @@ void WriteSettings(const EvalConfig& c, const nlohmann::json& settings) {
 }
 
 void CheckEvaluation(const EvalConfig& c) {
+  SAIL_THROW_UNLESS(!c.shared_memory || c.transport == Transport::kDds,
+                    "eval: --shm is for the server/client pairs of --transport dds; in process "
+                    "(--transport process) nothing goes over DDS");
+  SAIL_THROW_UNLESS(!c.shared_memory || c.robot_security_dir.empty(),
+                    "eval: --shm (or SAIL_DDS_SHM=1) and --robot-security do not go together "
+                    "(shared memory passes DDS Security by)");
   for (const std::string& task : c.tasks)
     for (const std::string& method : c.methods) {
       const client::MethodSpec m = MethodFor(c.protocol, c.guidance, task, method, c.speed);

@@ -43,6 +43,10 @@ std::vector<SweepPoint> PlanSweep(const Sweep& sweep) {
     p.dir = PointDir(sweep.setting, p.value);
     for (const auto& m : sweep.methods)
       if (k == 0 || RunsAtEveryValue(sweep, m)) p.methods.push_back(m);
+    for (const SweepPoint& q : points)
+      SAIL_THROW_UNLESS(q.dir != p.dir, "sweep values " << q.value << " and " << p.value
+                                                        << " share the folder '" << p.dir
+                                                        << "'; give values that differ there");
     points.push_back(std::move(p));
   }
   return points;

@@ -1,6 +1,9 @@
 #include "sail/protocol/dds.h"
 
 #include <dds/dds.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -11,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <dds/ddsc/dds_loan_api.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
@@ -52,15 +56,67 @@ constexpr const char* kSharedMemoryFragment =
 // Whether a domain asking for shared memory gets it: a RouDi must run, or
 // Cyclone's iceoryx runtime would wait for one. Said once per process when
 // it falls back.
-bool SharedMemoryAvailable() {
+bool RouDiServes() {
   if (RouDiRunning()) return true;
   static std::once_flag said;
   std::call_once(said, [] {
     std::fprintf(stderr,
                  "sail: DDS shared memory was asked for, but no iceoryx RouDi runs on this host "
-                 "(no %s); using UDP. Start one with iox-roudi, `sail server --shm` or `sail "
-                 "eval --shm` (docs/dds.md, \"Shared memory\").\n",
+                 "(no %s); using UDP. Start one with scripts/shm.sh start (docs/dds.md, "
+                 "\"Shared memory\").\n",
                  "/tmp/roudi");
+  });
+  return false;
+}
+
+// iceoryx knows no DDS domains: a reader gets the chunks of every writer of
+// its topic name on the host, whatever the writer's domain, and those of a
+// writer it never matched pile up until publishing runs out of chunks. So
+// one domain at a time has shared memory on a host. The first process to
+// ask records its domain in kDomainClaim under an exclusive flock, then
+// holds a shared one for the rest of its life; processes of that domain
+// share the claim, a process of another domain (or a second domain of this
+// process) gets UDP, said once.
+constexpr const char* kDomainClaim = "/tmp/sail-shm-domain";
+
+bool ClaimSharedMemoryDomain(int domain) {
+  static int claimed = -1;  // this process's shared-memory domain
+  static int fd = -1;       // kept open: the flock lives with it
+  if (claimed == domain) return true;
+  int holder = claimed;
+  if (claimed < 0) {
+    if (fd < 0) fd = ::open(kDomainClaim, O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    for (int attempt = 0; fd >= 0 && attempt < 100 && holder < 0; ++attempt) {
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // no other holder: claim it
+        const std::string text = std::to_string(domain);
+        const bool written = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, text.data(), text.size(), 0) ==
+                                                            static_cast<ssize_t>(text.size());
+        ::flock(fd, LOCK_SH);
+        if (written) claimed = domain;
+        holder = written ? domain : -2;
+        break;
+      }
+      char text[16] = {0};
+      const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+      const int other = n > 0 ? std::atoi(text) : -1;
+      if (other == domain && ::flock(fd, LOCK_SH | LOCK_NB) == 0) {
+        claimed = domain;
+        holder = domain;
+      } else if (other >= 0 && other != domain) {
+        holder = other;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));  // a claim being written
+      }
+    }
+  }
+  if (claimed == domain) return true;
+  static std::once_flag said;
+  std::call_once(said, [&] {
+    std::fprintf(stderr,
+                 "sail: DDS shared memory on this host is taken by domain %d (iceoryx does not "
+                 "keep DDS domains apart, so one domain at a time may use it); domain %d uses "
+                 "UDP (docs/dds.md, \"Shared memory\").\n",
+                 holder, domain);
   });
   return false;
 }
@@ -786,6 +842,10 @@ Participant::Participant(const DdsConfig& config) {
                     "DDS domain id must be in 0.." << kMaxDomainId << ", got " << config.domain_id);
   SAIL_THROW_UNLESS(config.spin_wait_s >= 0.0 && config.spin_wait_s <= 0.01,
                     "DDS spin_wait_s must be in [0, 0.01] s, got " << config.spin_wait_s);
+  SAIL_THROW_UNLESS(!config.shared_memory || config.security_dir.empty(),
+                    "DDS shared memory and DDS Security do not go together: iceoryx hands "
+                    "samples to every process on the host without Cyclone's access control or "
+                    "encryption; drop --shm (or SAIL_DDS_SHM) or --security");
   SAIL_THROW_UNLESS(config.security_dir.empty() || config.domain_id <= kMaxSecuredDomainId,
                     "DDS Security: domain ids up to "
                         << kMaxSecuredDomainId
@@ -801,7 +861,8 @@ Participant::Participant(const DdsConfig& config) {
   if (it == reg.domains.end()) {
     Domain domain;
     domain.asked_shared_memory = config.shared_memory;
-    domain.shared_memory = config.shared_memory && SharedMemoryAvailable();
+    domain.shared_memory =
+        config.shared_memory && RouDiServes() && ClaimSharedMemoryDomain(config.domain_id);
     std::string xml = ReadConfig(config);
     if (domain.shared_memory) xml += std::string(",") + kSharedMemoryFragment;
     domain.entity = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());

@@ -73,9 +73,10 @@ struct ServedRobot {
   LatencyStats state_age, actuation, gripper_actuation;
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
   uint64_t last_seq = 0;
-  // The watchdog's clocks: sim time and wall time of the last valid command
-  // (or of the reset). Real time holds the robot when either is too old, so
-  // a server that falls behind the wall clock lets the last torques act no
+  // The watchdog's clocks: the sim time at which the last valid command
+  // acted, and the wall time at which the last valid command arrived (or
+  // the reset). Real time holds the robot when either is too old, so a
+  // server that falls behind the wall clock lets the last torques act no
   // longer in wall time either.
   double last_valid_command_s = 0.0;
   std::chrono::steady_clock::time_point last_valid_command_wall{};
@@ -526,7 +527,6 @@ struct ServedWorld::Impl {
       r.health.reason.clear();
       r.watchdog_hold = false;
       r.last_valid_command_s = world.time_s();
-      r.last_valid_command_wall = std::chrono::steady_clock::now();
     } else {
       ++r.health.commands_rejected;
       message = "robot '" + r.name + "': command for tick " + std::to_string(c.tick) +
@@ -541,6 +541,7 @@ struct ServedWorld::Impl {
   // the gripper latency when that has its own.
   void Accept(ServedRobot& r, protocol::JointCommandMsg&& c, int64_t k) {
     r.last_seq = c.seq;
+    r.last_valid_command_wall = Clock::now();
     if (r.grippers.delays() &&
         !r.grippers.Send(
             k,
@@ -576,9 +577,8 @@ struct ServedWorld::Impl {
   // "" when it may act: every field finite, the robot's own name, its number
   // of torques, a control tick at most kMaxCommandLead_s ahead of the world
   // (so commands kept for later are bounded), no negative gripper speed or
-  // force. Values
-  // beyond a limit (torque effort, gripper width, speed, force) are
-  // saturated where they act, as a real arm's are.
+  // force. Values beyond a limit (torque effort, gripper width, speed,
+  // force) are saturated where they act, as a real arm's are.
   std::string CommandProblem(const ServedRobot& r, const protocol::JointCommandMsg& c,
                              int64_t k) const {
     const SimRobot& robot = world.robot(r.index);
@@ -587,7 +587,7 @@ struct ServedWorld::Impl {
     if (c.tick < 0 || c.tick % control_period != 0)
       return "tick " + std::to_string(c.tick) + " is not a control tick (a multiple of " +
              std::to_string(control_period) + " physics ticks)";
-    if (static_cast<double>(c.tick - k) * world.dt_s() > kMaxCommandLead_s)
+    if (c.tick - k > max_lead_ticks)
       return "tick " + std::to_string(c.tick) + " is more than " + Text(kMaxCommandLead_s) +
              " s ahead of the world (now tick " + std::to_string(k) + ")";
     if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite (NaN or inf)";
@@ -803,6 +803,8 @@ struct ServedWorld::Impl {
   RunnerConfig config;
   // The watchdog's timeout as the hold reasons print it ("0.05").
   std::string timeout_text = Text(config.command_timeout_s);
+  // kMaxCommandLead_s in whole ticks.
+  int64_t max_lead_ticks = std::llround(kMaxCommandLead_s / world.dt_s());
   WorldTopics& topics;
   RunnerStats& stats;
   RoundTripLog& round_trips;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,11 +19,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sail_sweep_test_" + name);
-  fs::remove_all(d);
-  return d.string();
-}
+// A fresh folder of this test process, removed when the test ends.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_((fs::temp_directory_path() /
+               ("sail_sweep_test_" + name + "_" + std::to_string(::getpid())))
+                  .string()) {
+    fs::remove_all(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  operator const std::string&() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 // `successes` of 4 episodes of (task, method), each taking 5 s.
 std::vector<EpisodeRecord> Episodes(const std::string& task, const std::string& method,
@@ -69,12 +81,16 @@ TEST(Sweep, AMethodThatDoesNotDependOnTheSweptSettingRunsOnlyAtTheFirstValue) {
   teb.values = {0.02};
   teb.methods = {"dp"};
   EXPECT_EQ(PlanSweep(teb)[0].dir, "teb0.020m");
+  Sweep close = SpeedSweep();
+  close.values = {0.5, 0.501};
+  EXPECT_THROW(PlanSweep(close), Error) << "0.5 and 0.501 share c0.50";
 }
 
 TEST(Sweep, EachValueIsEvaluatedOnceAndAMethodRunOnceRepeatsItsSummary) {
   Sweep sweep = SpeedSweep();
   std::vector<std::string> calls;
-  const std::string dir = TempDir("speed");
+  const TempDir temp("speed");
+  const std::string& dir = temp;
   const std::string table = RunSweep(&sweep, "Speeds", dir, [&](const SweepPoint& p) {
     std::ostringstream call;
     call << p.dir << ":";
@@ -116,7 +132,8 @@ TEST(Sweep, AValueWithNothingToRunIsNotEvaluated) {
   Sweep sweep = SpeedSweep();
   sweep.methods = {"dp"};  // nothing depends on c
   int calls = 0;
-  RunSweep(&sweep, "Speeds", TempDir("none"), [&](const SweepPoint&) {
+  const TempDir none("none"), again("again");
+  RunSweep(&sweep, "Speeds", none, [&](const SweepPoint&) {
     ++calls;
     EvalOutcome out;
     out.records = Episodes("lift", "dp", 1);
@@ -125,7 +142,7 @@ TEST(Sweep, AValueWithNothingToRunIsNotEvaluated) {
   EXPECT_EQ(calls, 1);
   ASSERT_EQ(sweep.summaries.at("lift").at("dp").size(), 3u);
   EXPECT_EQ(sweep.summaries.at("lift").at("dp")[2].successes, 1);
-  EXPECT_THROW(RunSweep(&sweep, "again", TempDir("again"), nullptr), Error)
+  EXPECT_THROW(RunSweep(&sweep, "again", again, nullptr), Error)
       << "a sweep that already has summaries";
 }
 

@@ -52,9 +52,33 @@ TEST_F(SharedMemory, StatesAndFramesCrossBetweenProcessesUnchanged) {
   EXPECT_NE(echo.log().find("readers yes yes, writers yes yes"), std::string::npos) << echo.log();
 }
 
+// iceoryx does not keep DDS domains apart, so a second domain on the host
+// gets UDP while the first holds shared memory; both work.
+TEST_F(SharedMemory, ASecondDomainOnTheHostGetsUdpAndBothWork) {
+  const int first = testing::ClaimTestDomain();
+  ChildProcess echo_a({SAIL_SHM_PEER, "echo", std::to_string(first), "20"}, Log("echo_a"));
+  ASSERT_TRUE(echo_a.WaitForLog("domain on shared memory: yes", 30.0)) << echo_a.log();
+  ChildProcess probe_a({SAIL_SHM_PEER, "probe", std::to_string(first), "20"}, Log("probe_a"));
+  ChildProcess echo_b({SAIL_SHM_PEER, "echo", std::to_string(first + 1), "20"}, Log("echo_b"));
+  ChildProcess probe_b({SAIL_SHM_PEER, "probe", std::to_string(first + 1), "20"}, Log("probe_b"));
+  for (ChildProcess* p : {&probe_a, &probe_b, &echo_a, &echo_b}) {
+    ASSERT_TRUE(p->Wait(60.0)) << p->log();
+    EXPECT_EQ(p->exit_code(), 0) << p->log();
+  }
+  EXPECT_NE(probe_a.log().find("writers yes yes, readers yes yes"), std::string::npos)
+      << probe_a.log();
+  EXPECT_NE(probe_b.log().find("domain on shared memory: no"), std::string::npos) << probe_b.log();
+  EXPECT_NE(probe_b.log().find("taken by domain " + std::to_string(first)), std::string::npos)
+      << probe_b.log();
+  EXPECT_NE(probe_b.log().find("20 of 20 states and 20 of 20 frames came back unchanged"),
+            std::string::npos)
+      << probe_b.log();
+}
+
 // The sorted records of a lockstep evaluation with --shm, or without.
 std::vector<std::string> Records(const std::string& out, bool shm) {
   fs::remove_all(out);
+  // Two workers, two domains: the first on shared memory, the second on UDP.
   std::vector<std::string> argv = {SAIL_EXECUTABLE,
                                    "eval",
                                    "--tasks",
@@ -62,13 +86,13 @@ std::vector<std::string> Records(const std::string& out, bool shm) {
                                    "--methods",
                                    "dp",
                                    "--scenarios",
-                                   "2",
+                                   "4",
                                    "--trials",
                                    "1",
                                    "--transport",
                                    "dds",
                                    "--workers",
-                                   "1",
+                                   "2",
                                    "--no-video",
                                    "--out",
                                    out,
@@ -100,7 +124,7 @@ TEST_F(SharedMemory, ALockstepEvaluationGivesTheSameRecordsAsOverUdp) {
   const std::string dir = "/tmp/sail_shm_test_eval_" + std::to_string(::getpid());
   const std::vector<std::string> udp = Records(dir + "_udp", false);
   const std::vector<std::string> shm = Records(dir + "_shm", true);
-  ASSERT_EQ(udp.size(), 2u);
+  ASSERT_EQ(udp.size(), 4u);
   EXPECT_EQ(shm, udp);
   EXPECT_TRUE(ServedOnSharedMemory(dir + "_shm")) << "the --shm run's server did not use it";
   EXPECT_FALSE(ServedOnSharedMemory(dir + "_udp"));

@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: sail_shm_peer echo|probe <domain> <count>\n");
     return 2;
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each line reaches the log as it is said
   sail::protocol::DdsConfig dds;
   dds.domain_id = std::atoi(argv[2]);
   dds.config_file = std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml";

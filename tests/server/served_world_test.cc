@@ -16,6 +16,7 @@
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <thread>
 #include <tuple>
 
 #include "sail/common/check.h"
@@ -327,6 +328,35 @@ TEST(ServedWorld, ARobotWhoseCommandsStopIsHeldByTheWatchdog) {
   EXPECT_EQ(s.topics.statuses.back().robots.at(0).reason, "");
 }
 
+// Real time: the watchdog also counts wall time, so a robot whose commands
+// stopped is held after the timeout even when the server fell behind the
+// wall clock (sim time barely moved); a command that did arrive in time is
+// never held for a slow tick.
+TEST(ServedWorld, InRealTimeTheWatchdogAlsoCountsWallTime) {
+  RunnerConfig config;
+  config.clock = ClockMode::kRealTime;
+  config.command_timeout_s = 0.05;
+  Served s(config);
+  s.TickTo(20);
+  ASSERT_FALSE(s.world.world().robot(0).safe_stop());
+  // A slow tick (80 ms of wall time) while the client goes on answering.
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  s.TickTo(22);
+  EXPECT_FALSE(s.world.world().robot(0).safe_stop()) << "held although its command came";
+  // The client stops; 80 ms of wall time pass within 4 ms of sim time (the
+  // watchdog looks on control ticks, every second tick).
+  s.topics.answer = false;
+  s.world.Tick(s.stop);
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  s.world.Tick(s.stop);
+  s.world.Tick(s.stop);
+  EXPECT_LT(s.world.world().time_s(), 0.03);
+  EXPECT_TRUE(s.world.world().robot(0).safe_stop());
+  EXPECT_NE(s.topics.statuses.back().robots.at(0).reason.find("no valid command for 0.05 s"),
+            std::string::npos)
+      << s.topics.statuses.back().robots.at(0).reason;
+}
+
 // Every field of a command is checked on receipt: a bad one is rejected with
 // the field named, counted, the robot held for that tick, and the world does
 // not wait for it; the next good command releases the robot.
@@ -431,23 +461,20 @@ TEST(ServedWorld, InLockstepALateSecondCommandForASteppedTickIsIgnored) {
   EXPECT_EQ(health.reason, "");
 }
 
-// A command sent again with its seq (the client's answer to a re-published
-// state) is taken once, in either clock.
-TEST(ServedWorld, ACommandResentWithItsSeqIsTakenOnce) {
-  for (const ClockMode clock : {ClockMode::kLockstep, ClockMode::kRealTime}) {
-    SCOPED_TRACE(clock == ClockMode::kRealTime ? "realtime" : "lockstep");
-    RunnerConfig config;
-    config.clock = clock;
-    config.command_timeout_s = 0.5;
-    Served s(config);
-    s.topics.extra_answers = {[](protocol::JointCommandMsg* c) { --c->seq; }};  // the same seq
-    s.TickTo(101);  // past the status of tick 100
-    const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
-    const size_t states = s.topics.EpisodeStates().size();
-    EXPECT_GE(health.commands_accepted, 45u);
-    EXPECT_LE(health.commands_accepted, states) << "a resend was taken as a command of its own";
-    EXPECT_EQ(health.commands_rejected, 0u);
-  }
+// Real time takes every valid command as it comes, but a command sent again
+// with its seq (the client's answer to a re-published state) only once.
+TEST(ServedWorld, InRealTimeACommandResentWithItsSeqIsTakenOnce) {
+  RunnerConfig config;
+  config.clock = ClockMode::kRealTime;
+  config.command_timeout_s = 0.5;
+  Served s(config);
+  s.topics.extra_answers = {[](protocol::JointCommandMsg* c) { --c->seq; }};  // the same seq
+  s.TickTo(101);  // past the status of tick 100
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  const size_t states = s.topics.EpisodeStates().size();
+  EXPECT_GE(health.commands_accepted, 45u);
+  EXPECT_LE(health.commands_accepted, states) << "a resend was taken as a command of its own";
+  EXPECT_EQ(health.commands_rejected, 0u);
 }
 
 TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {

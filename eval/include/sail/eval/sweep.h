@@ -28,6 +28,8 @@ struct SweepPoint {
 
 // The points of `sweep` in order: at the first value every method, later
 // only those that RunsAtEveryValue (possibly none: nothing to run there).
+// Throws sail::Error when two values would share a folder (c 0.5 and
+// 0.501 are both "c0.50").
 std::vector<SweepPoint> PlanSweep(const Sweep& sweep);
 
 // What one evaluation gave: every record of its grid and, per task, the

@@ -38,12 +38,13 @@ struct DdsConfig {
   // peers on other hosts and the samples of topics iceoryx cannot carry go
   // over UDP either way. All participants of one domain in a process share
   // its transport: the first one's setting decides, a later one that asks
-  // otherwise is refused.
+  // otherwise is refused. Not with security_dir: iceoryx would hand samples
+  // to any process of the host past DDS Security (refused).
   bool shared_memory = false;
 };
 
-// SAIL_DDS_SHM=1 in the environment: shared memory unless a command says
-// otherwise (`--shm`).
+// Whether SAIL_DDS_SHM=1 is set (0, unset or empty: no; anything else is
+// refused): the commands' `--shm` for every command started with it.
 bool SharedMemoryFromEnvironment();
 
 // The highest DDS domain id: the RTPS port mapping (7400 + 250 * domain + ...)

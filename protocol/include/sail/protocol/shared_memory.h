@@ -7,6 +7,7 @@
 // on UDP (docs/dds.md, "Shared memory").
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -27,10 +28,9 @@ bool RouDiRunning();
 // its own, and outlives the processes that use it. A stopping RouDi sends
 // SIGTERM to every process still registered with it (iceoryx 2.0), and a
 // process stays registered from its first shared-memory participant until
-// it exits. So the evaluation runner holds it over its server/client pairs
-// (which it ends first) and uses no shared memory itself; servers and
-// clients only use a RouDi that runs (scripts/shm.sh starts one for a
-// host).
+// it exits. So servers and clients (and `sail eval`, whose clients run in
+// its own process) only use a RouDi that runs: scripts/shm.sh starts one
+// for a host; the shared-memory test holds one over its peer processes.
 class RouDiDaemon {
  public:
   // Throws sail::Error when iox-roudi is not installed or does not come up
@@ -52,5 +52,10 @@ class RouDiDaemon {
 
 // The path of `iox-roudi` on PATH, or "" when it is not installed.
 std::string RouDiExecutable();
+
+// The largest sample protocol/config/iceoryx-roudi.toml has a chunk for
+// (its largest pool, 4 MiB, less a margin for iceoryx's and Cyclone's
+// headers). A larger one cannot be published on shared memory.
+constexpr size_t kMaxSharedMemorySampleBytes = (4u << 20) - 4096;
 
 }  // namespace sail::protocol

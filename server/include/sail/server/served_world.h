@@ -52,7 +52,8 @@ struct RunnerConfig {
   ClockMode clock = ClockMode::kLockstep;
   // Watchdog: a robot without a valid command for this long is held (safe
   // stop). Lockstep: wall time spent waiting for the command of one tick.
-  // Real time: sim (= wall) time since the last valid command.
+  // Real time: sim time since the last valid command acted, or wall time
+  // since the last valid one arrived, whichever is longer.
   double command_timeout_s = kLockstepCommandTimeout_s;
   // Lockstep: re-publish the state of a tick whose command has not come after
   // this long (a best-effort state sample may have been lost).
