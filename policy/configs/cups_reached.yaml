@@ -6,6 +6,7 @@
 # from the tool (object_rel_pos); tool positions predicted as offsets from
 # the observed tool (action_positions: relative; docs/policy.md).
 # 1 LibTorch thread: the commanded-pose policy trained beside it on the 2 cores.
+# Trained on 300 demos recorded 1 s past success (policy/checkpoints/README.md).
 obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object_pos, object_rel_pos]
 obs_horizon: 2
 pred_horizon: 16
@@ -20,11 +21,11 @@ critical_labels: dataset
 train_diffusion_steps: 100
 inference_steps: 10
 batch_size: 64
-train_steps: 16000
+train_steps: 40000
 learning_rate: 3.0e-4
-warmup_steps: 300
+warmup_steps: 500
 val_fraction: 0.1
-val_every: 1000
+val_every: 2000
 checkpoint_every: 2000
 seed: 0
 threads: 1
