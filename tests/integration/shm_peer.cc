@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,20 +37,28 @@ int Echo(const sail::protocol::Participant& p, int count) {
   sail::protocol::WaitSet wait(p);
   wait.Attach(states);
   wait.Attach(images);
-  int echoed_states = 0, echoed_images = 0;
+  // Every distinct tick of each is echoed, resends too (the probe resends
+  // until its echo comes); done when all came and nothing more for 2 s.
+  std::set<int64_t> state_ticks, image_ticks;
   std::vector<RobotStateMsg> s;
   std::vector<ImageMsg> i;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while ((echoed_states < count || echoed_images < count) &&
-         std::chrono::steady_clock::now() < deadline) {
+  auto last = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline) {
+    const bool all = static_cast<int>(state_ticks.size()) >= count &&
+                     static_cast<int>(image_ticks.size()) >= count;
+    if (all && std::chrono::steady_clock::now() - last > std::chrono::seconds(2)) break;
     wait.Wait(0.1);
     s.clear();
     i.clear();
     states.Take(&s);
     images.Take(&i);
-    for (const auto& m : s) states_back.Publish(m), ++echoed_states;
-    for (const auto& m : i) images_back.Publish(m), ++echoed_images;
+    for (const auto& m : s) states_back.Publish(m), state_ticks.insert(m.tick);
+    for (const auto& m : i) images_back.Publish(m), image_ticks.insert(m.tick);
+    if (!s.empty() || !i.empty()) last = std::chrono::steady_clock::now();
   }
+  const int echoed_states = static_cast<int>(state_ticks.size());
+  const int echoed_images = static_cast<int>(image_ticks.size());
   std::printf("echo: %d states, %d frames; shared memory: readers %s %s, writers %s %s\n",
               echoed_states, echoed_images, YesNo(states.shared_memory()),
               YesNo(images.shared_memory()), YesNo(states_back.shared_memory()),
