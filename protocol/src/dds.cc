@@ -112,11 +112,17 @@ bool ClaimSharedMemoryDomain(int domain) {
   if (claimed == domain) return true;
   static std::once_flag said;
   std::call_once(said, [&] {
-    std::fprintf(stderr,
-                 "sail: DDS shared memory on this host is taken by domain %d (iceoryx does not "
-                 "keep DDS domains apart, so one domain at a time may use it); domain %d uses "
-                 "UDP (docs/dds.md, \"Shared memory\").\n",
-                 holder, domain);
+    if (holder >= 0)
+      std::fprintf(stderr,
+                   "sail: DDS shared memory on this host is taken by domain %d (iceoryx does not "
+                   "keep DDS domains apart, so one domain at a time may use it); domain %d uses "
+                   "UDP (docs/dds.md, \"Shared memory\").\n",
+                   holder, domain);
+    else
+      std::fprintf(stderr,
+                   "sail: DDS shared memory: cannot claim it for domain %d in %s (not writable, "
+                   "or its claim unreadable); using UDP.\n",
+                   domain, kDomainClaim);
   });
   return false;
 }
