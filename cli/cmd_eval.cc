@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -19,6 +18,7 @@
 #include "cli/enum_option.h"
 #include "sail/client/method.h"
 #include "sail/common/check.h"
+#include "sail/common/files.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
 #include "sail/eval/remote.h"
@@ -46,11 +46,6 @@ struct EvalOptions {
   std::string slurm_shard;  // --slurm-shard: run one array task of this job folder
   int slurm_task = -1;      // its index (default: $SLURM_ARRAY_TASK_ID)
 };
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  SAIL_THROW_UNLESS(f << text, "cannot write " << path);
-}
 
 using eval::EvalOutcome;
 
@@ -146,12 +141,12 @@ EvalOutcome RunEval(const EvalOptions& o, const std::string& title) {
 
   const std::map<std::string, double> demo_s = eval::DemoLengths(c, o.out + "/demo_lengths.json");
   const eval::Tables tables = eval::MakeTables(records, c, demo_s);
-  WriteFile(o.out + "/table1.md", tables.table1_md);
-  WriteFile(o.out + "/table1.csv", tables.table1_csv);
-  WriteFile(o.out + "/smoothness.md", tables.smoothness_md);
-  if (!tables.ablation_md.empty()) WriteFile(o.out + "/ablation.md", tables.ablation_md);
-  WriteFile(o.out + "/report.md",
-            eval::EvalReport(title, c, o.delay_ms, tables, demo_s, o.out, o.video));
+  WriteTextFile(o.out + "/table1.md", tables.table1_md);
+  WriteTextFile(o.out + "/table1.csv", tables.table1_csv);
+  WriteTextFile(o.out + "/smoothness.md", tables.smoothness_md);
+  if (!tables.ablation_md.empty()) WriteTextFile(o.out + "/ablation.md", tables.ablation_md);
+  WriteTextFile(o.out + "/report.md",
+                eval::EvalReport(title, c, o.delay_ms, tables, demo_s, o.out, o.video));
   std::printf("\n%s\n%s\nreport: %s/report.md\n", tables.table1_md.c_str(),
               tables.smoothness_md.c_str(), o.out.c_str());
   return {records, demo_s};

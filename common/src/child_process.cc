@@ -10,7 +10,9 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -126,6 +128,16 @@ std::string ChildProcess::log() const {
 }
 
 std::string SelfExecutable() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+
+std::string FindExecutable(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(std::string(path ? path : "") + ":/usr/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::filesystem::path candidate = std::filesystem::path(dir) / name;
+    if (!dir.empty() && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  return "";
+}
 
 // The child's exit code when `work` threw; unlike 1 (a sanitizer's report)
 // nothing else in this project exits with it.

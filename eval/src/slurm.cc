@@ -16,6 +16,7 @@
 
 #include "sail/common/check.h"
 #include "sail/common/child_process.h"
+#include "sail/common/files.h"
 #include "sail/common/strings.h"
 #include "sail/protocol/dds.h"
 #include "worker.h"
@@ -28,12 +29,7 @@ namespace fs = std::filesystem;
 // Slurm's client commands come from PATH (or /usr/bin, where Debian's
 // slurm-client puts them).
 std::string FindSlurmCommand(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(std::string(path ? path : "") + ":/usr/bin");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const fs::path candidate = fs::path(dir) / name;
-    if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
+  if (std::string found = FindExecutable(name); !found.empty()) return found;
   SAIL_THROW("eval --slurm: '" << name
                                << "' is not on PATH; Slurm's client commands are needed "
                                   "(Debian: apt-get install slurm-client, and a cluster to "
@@ -62,11 +58,7 @@ std::string ReadText(const fs::path& path) {
 
 void WriteText(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    SAIL_THROW_UNLESS(out.good(), "eval --slurm: cannot write " << tmp.string());
-  }
+  WriteTextFile(tmp.string(), text);
   fs::rename(tmp, path);
 }
 

@@ -2,9 +2,9 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "sail/common/check.h"
+#include "sail/common/files.h"
 #include "sail/eval/report.h"
 
 namespace sail::eval {
@@ -24,12 +24,6 @@ std::string PointDir(Sweep::Setting setting, double value) {
       break;
   }
   return dir;
-}
-
-void Write(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  SAIL_THROW_UNLESS(out.good(), "cannot write '" << path << "'");
 }
 
 }  // namespace
@@ -72,12 +66,13 @@ std::string RunSweep(Sweep* sweep, const std::string& title, const std::string& 
   std::filesystem::create_directories(out_dir);
   const std::string name = SweepName(*sweep);
   const std::string table = SweepTable(*sweep);
-  Write(out_dir + "/" + name + "_sweep.md", "# " + title + ": " + name + " sweep\n\n" + table);
+  WriteTextFile(out_dir + "/" + name + "_sweep.md",
+                "# " + title + ": " + name + " sweep\n\n" + table);
   for (const auto& t : sweep->tasks) {
     PlotSweep(*sweep, t, true, out_dir + "/" + SweepPlotName(*sweep, t, true));
     PlotSweep(*sweep, t, false, out_dir + "/" + SweepPlotName(*sweep, t, false));
   }
-  Write(out_dir + "/report.md", SweepReport(*sweep, title, table, value_dirs, out_dir));
+  WriteTextFile(out_dir + "/report.md", SweepReport(*sweep, title, table, value_dirs, out_dir));
   return table;
 }
 

@@ -5,9 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <cstring>
-#include <sstream>
 #include <thread>
 
 #include "sail/common/check.h"
@@ -35,21 +33,9 @@ bool RouDiRunning() {
   return up;
 }
 
-std::string RouDiExecutable() {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path && path[0] ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) continue;
-    const std::string candidate = dir + "/iox-roudi";
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return "";
-}
-
 RouDiDaemon::RouDiDaemon(const std::string& log_path) {
   if (RouDiRunning()) return;
-  const std::string exe = RouDiExecutable();
+  const std::string exe = FindExecutable("iox-roudi");
   SAIL_THROW_UNLESS(!exe.empty(),
                     "DDS shared memory needs the iceoryx RouDi daemon, and iox-roudi is not on "
                     "PATH (Debian: apt-get install iceoryx; scripts/install-deps.sh installs it)");

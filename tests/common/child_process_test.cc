@@ -119,5 +119,12 @@ TEST(RunIsolated, TheChildsWritesStayInTheChild) {
   EXPECT_EQ(value, 1);
 }
 
+TEST(FindExecutable, FindsAProgramOnPathAndNothingForANameThatIsNone) {
+  const std::string sh = FindExecutable("sh");
+  ASSERT_FALSE(sh.empty());
+  EXPECT_EQ(::access(sh.c_str(), X_OK), 0) << sh;
+  EXPECT_EQ(FindExecutable("sail-no-such-program"), "");
+}
+
 }  // namespace
 }  // namespace sail

@@ -77,4 +77,8 @@ void ReadInChildFirst(const std::function<void()>& read, const std::string& subj
 // This executable's path (/proc/self/exe), to start siblings of the same build.
 std::string SelfExecutable();
 
+// The path of the executable `name` in a directory of PATH, else in
+// /usr/bin (where Debian puts it), or "" when neither has it.
+std::string FindExecutable(const std::string& name);
+
 }  // namespace sail

@@ -50,9 +50,6 @@ class RouDiDaemon {
   std::unique_ptr<ChildProcess> process_;
 };
 
-// The path of `iox-roudi` on PATH, or "" when it is not installed.
-std::string RouDiExecutable();
-
 // The largest sample protocol/config/iceoryx-roudi.toml has a chunk for
 // (its largest pool, 4 MiB, less a margin for iceoryx's and Cyclone's
 // headers). A larger one cannot be published on shared memory.
