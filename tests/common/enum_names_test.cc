@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_path.h"
 #include "sail/common/yaml.h"
 
 namespace sail {
@@ -44,7 +45,7 @@ TEST(EnumNames, AnUnknownNameListsTheValidOnes) {
 }
 
 TEST(EnumNames, YamlReadsAnEnumByNameAndSaysWhereABadOneIs) {
-  const std::string path = (std::filesystem::temp_directory_path() / "sail_enum.yaml").string();
+  const std::string path = sail::testing::TempPath("enum.yaml");
   std::ofstream(path, std::ios::trunc) << "a: plum\nb: cherry\n";
   const YAML::Node n = yaml::LoadFile(path, "test");
   EXPECT_EQ(yaml::Get<Fruit>(n, "a", path), Fruit::kPlum);

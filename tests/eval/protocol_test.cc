@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_path.h"
 #include "sail/common/check.h"
 #include "sail/eval/runner.h"
 
@@ -16,8 +17,7 @@ namespace sail::eval {
 namespace {
 
 std::string Written(const std::string& name, const std::string& text) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("sail_protocol_test_" + name + ".yaml")).string();
+  const std::string path = sail::testing::TempPath("protocol_test_" + name + ".yaml");
   std::ofstream(path) << text;
   return path;
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_path.h"
 #include "sail/common/check.h"
 
 namespace sail::eval {
@@ -16,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sail_report_test_" + name);
+  const fs::path d = sail::testing::TempPath("report_test_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../temp_path.h"
 #include "sail/common/check.h"
 
 namespace sail::eval {
@@ -36,7 +37,7 @@ EpisodeRecord Record(const std::string& method, int scenario, bool success, doub
 }
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("sail_runner_test_" + name)).string();
+  return sail::testing::TempPath("runner_test_" + name);
 }
 
 TEST(Results, RoundTripThroughJsonLines) {

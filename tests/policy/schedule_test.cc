@@ -93,6 +93,7 @@ TEST(Normalizer, LimitsMapToMinusOneOne) {
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_path.h"
 #include "sail/policy/config.h"
 
 namespace sail::policy {
@@ -139,8 +140,7 @@ TEST(PolicyConfig, ShippedConfigsLoad) {
 }
 
 TEST(PolicyConfig, BadConfigsAreNamed) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "sail_bad_policy.yaml").string();
+  const std::string path = sail::testing::TempPath("bad_policy.yaml");
   auto error_of = [&](const std::string& text) -> std::string {
     std::ofstream(path, std::ios::trunc) << text;
     try {
@@ -170,8 +170,7 @@ TEST(PolicyConfig, TheTrainingConstantsAreFieldsWithTheRecipesValues) {
   EXPECT_DOUBLE_EQ(d.ema_max_decay, 0.9999);
   EXPECT_EQ(d.val_windows, 256);
   EXPECT_EQ(d.log_every, 10);
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "sail_training_constants.yaml").string();
+  const std::string path = sail::testing::TempPath("training_constants.yaml");
   std::ofstream(path, std::ios::trunc) << "adam_betas: [0.9, 0.99]\ncritical_loss_weight: 0.5\n"
                                           "ema_max_decay: 0.999\nval_windows: 64\nlog_every: 5\n";
   const PolicyConfig c = LoadPolicyConfig(path);
