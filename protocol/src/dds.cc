@@ -391,13 +391,21 @@ struct Traits<ObjectStatesMsg> {
   struct Out {
     C c{};  // zero until each field is set by name
     std::vector<sail_msgs_msg_dds__ObjectState_> objects;
+    std::vector<sail_msgs_msg_dds__ArticulatedJoint_> joints;
   };
   static void ToC(const ObjectStatesMsg& m, Out* o) {
     o->objects.resize(m.objects.size());
     for (size_t i = 0; i < m.objects.size(); ++i) CopyObjectFields(m.objects[i], &o->objects[i]);
+    o->joints.resize(m.joints.size());
+    for (size_t i = 0; i < m.joints.size(); ++i) {
+      o->joints[i].name = Str(m.joints[i].name);
+      o->joints[i].position = m.joints[i].position;
+      o->joints[i].velocity = m.joints[i].velocity;
+    }
     o->c.tick = m.tick;
     o->c.stamp_s = m.stamp_s;
     o->c.objects = View<dds_sequence_sail_msgs_msg_dds__ObjectState_>(o->objects);
+    o->c.joints = View<dds_sequence_sail_msgs_msg_dds__ArticulatedJoint_>(o->joints);
   }
   static void FromC(const C& c, ObjectStatesMsg* m) {
     m->tick = c.tick;
@@ -405,6 +413,12 @@ struct Traits<ObjectStatesMsg> {
     m->objects.resize(c.objects._length);
     for (uint32_t i = 0; i < c.objects._length; ++i)
       CopyObjectFields(c.objects._buffer[i], &m->objects[i]);
+    m->joints.resize(c.joints._length);
+    for (uint32_t i = 0; i < c.joints._length; ++i) {
+      m->joints[i].name = Str(c.joints._buffer[i].name);
+      m->joints[i].position = c.joints._buffer[i].position;
+      m->joints[i].velocity = c.joints._buffer[i].velocity;
+    }
   }
 };
 
@@ -580,7 +594,7 @@ struct Traits<WorldDescriptionMsg> {
     C c{};  // zero until each field is set by name
     std::vector<RobotC> robots;
     std::vector<std::vector<JointC>> joints;  // per robot
-    std::vector<char*> cameras, objects;
+    std::vector<char*> cameras, objects, articulated_joints;
   };
   static void ToC(const WorldDescriptionMsg& m, Out* o) {
     o->robots.assign(m.robots.size(), RobotC{});
@@ -594,6 +608,7 @@ struct Traits<WorldDescriptionMsg> {
     }
     o->cameras = StrViews(m.cameras);
     o->objects = StrViews(m.objects);
+    o->articulated_joints = StrViews(m.joints);
     C& c = o->c;
     c.world = Str(m.world);
     CopyArray(m.gravity_m_s2, &c.gravity_m_s2);
@@ -604,6 +619,7 @@ struct Traits<WorldDescriptionMsg> {
     c.robots = View<dds_sequence_sail_msgs_msg_dds__RobotDescription_>(o->robots);
     c.cameras = View<dds_sequence_string>(o->cameras);
     c.objects = View<dds_sequence_string>(o->objects);
+    c.joints = View<dds_sequence_string>(o->articulated_joints);
   }
   static void FromC(const C& c, WorldDescriptionMsg* m) {
     m->world = Str(c.world);
@@ -622,6 +638,7 @@ struct Traits<WorldDescriptionMsg> {
     }
     m->cameras = Strings(c.cameras);
     m->objects = Strings(c.objects);
+    m->joints = Strings(c.joints);
   }
 };
 

@@ -269,7 +269,7 @@ struct SceneVertex {
 };
 
 // Where a drawable's pose comes from each frame.
-enum class Source { kFixed, kRobotLink, kObject };
+enum class Source { kFixed, kRobotLink, kObject, kArticulationLink };
 
 struct Drawable {
   int mesh = 0;             // into Impl::meshes
@@ -279,8 +279,8 @@ struct Drawable {
   uint16_t segment = 0;
   bool casts_shadow = true;  // the floor, lowest of all, shadows nothing
   Source source = Source::kFixed;
-  int index = 0;     // robot or object index
-  std::string link;  // robot link
+  int index = 0;     // robot, object or articulation index
+  std::string link;  // robot or articulation link
   Eigen::Isometry3d local =
       Eigen::Isometry3d::Identity();  // visual origin in the link, or the fixed pose
 };
@@ -383,19 +383,56 @@ struct Renderer::Impl {
     return it->second;
   }
 
-  // One mesh for all mesh visuals of a robot link, each placed at its
-  // origin and coloured by its material: one drawable per link instead of
-  // one per visual (each drawable costs a draw in both passes; the UR5e's
-  // links have a body and an accent). Links with the same visuals share the
-  // mesh. -1 when the link has no mesh visual.
+  // A URDF box, cylinder or sphere visual as a world shape's mesh, kept
+  // for the renderer's life (the key names its size).
+  const RenderMesh& PrimitiveMesh(const urdf::Geometry& g, std::string* key) {
+    worlds::ShapeSpec shape;
+    std::ostringstream k;
+    k.precision(17);
+    if (g.type == urdf::Geometry::BOX) {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      shape.kind = worlds::ShapeSpec::Kind::kBox;
+      shape.box_size_m = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      k << "box " << b.dim.x << ' ' << b.dim.y << ' ' << b.dim.z;
+    } else if (g.type == urdf::Geometry::CYLINDER) {
+      const auto& c = static_cast<const urdf::Cylinder&>(g);
+      shape.kind = worlds::ShapeSpec::Kind::kCylinder;
+      shape.radius_m = c.radius;
+      shape.length_m = c.length;
+      k << "cylinder " << c.radius << ' ' << c.length;
+    } else {
+      shape.kind = worlds::ShapeSpec::Kind::kSphere;
+      shape.radius_m = static_cast<const urdf::Sphere&>(g).radius;
+      k << "sphere " << shape.radius_m;
+    }
+    *key = k.str();
+    auto it = file_meshes.find(*key);
+    if (it == file_meshes.end()) it = file_meshes.emplace(*key, ShapeRenderMesh(shape)).first;
+    return it->second;
+  }
+
+  // One mesh for all visuals of a URDF link (meshes and box, cylinder and
+  // sphere primitives), each placed at its origin and coloured by its
+  // material: one drawable per link instead of one per visual (each
+  // drawable costs a draw in both passes; the UR5e's links have a body and
+  // an accent). Links with the same visuals share the mesh. -1 when the
+  // link has no visual.
   int LinkMesh(const robots::Urdf& urdf, const urdf::Link& link) {
     std::ostringstream key;
     key.precision(17);
     std::vector<std::tuple<const RenderMesh*, Eigen::Isometry3d, Eigen::Vector4f>> parts;
     for (const auto& visual : link.visual_array) {
-      if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH) continue;
-      const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
-      const std::string path = robots::ResolveMeshPath(urdf, mesh.filename);
+      if (!visual || !visual->geometry) continue;
+      const RenderMesh* part = nullptr;
+      std::string part_key;
+      if (visual->geometry->type == urdf::Geometry::MESH) {
+        const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
+        const std::string path = robots::ResolveMeshPath(urdf, mesh.filename);
+        part = &MeshFile(path, mesh.scale.x);
+        part_key = path + "@" + std::to_string(mesh.scale.x);
+      } else {
+        part = &PrimitiveMesh(*visual->geometry, &part_key);
+      }
       const urdf::Pose& o = visual->origin;
       const Eigen::Isometry3d pose =
           Eigen::Translation3d(o.position.x, o.position.y, o.position.z) *
@@ -406,12 +443,12 @@ struct Renderer::Impl {
         color = Eigen::Vector4f(c.r, c.g, c.b, c.a);
       }
       SAIL_THROW_UNLESS(color.allFinite() && color.minCoeff() >= 0.0f && color.maxCoeff() <= 1.0f,
-                        "robot '" << urdf.model->getName() << "' link '" << link.name
-                                  << "' visual '" << mesh.filename << "': material colour "
-                                  << color.transpose() << " is outside [0, 1]");
-      parts.emplace_back(&MeshFile(path, mesh.scale.x), pose, color);
-      key << path << '@' << mesh.scale.x << ' ' << pose.matrix().reshaped().transpose() << ' '
-          << color.transpose() << ';';
+                        "URDF '" << urdf.path << "' link '" << link.name << "' visual '" << part_key
+                                 << "': material colour " << color.transpose()
+                                 << " is outside [0, 1]");
+      parts.emplace_back(part, pose, color);
+      key << part_key << ' ' << pose.matrix().reshaped().transpose() << ' ' << color.transpose()
+          << ';';
     }
     if (parts.empty()) return -1;
     auto it = mesh_by_key.find(key.str());
@@ -504,6 +541,8 @@ struct Renderer::Impl {
         return world.robot(d.index).LinkPose(d.link) * d.local;
       case Source::kObject:
         return world.object_state(d.index).pose;
+      case Source::kArticulationLink:
+        return world.ArticulationLinkPose(d.index, d.link) * d.local;
       default:
         return d.local;
     }
@@ -650,6 +689,22 @@ struct Renderer::Impl {
         d.index = r;
         d.link = name;
         d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
+        drawables.push_back(d);
+      }
+    }
+    for (int a = 0; a < world.num_articulations(); ++a) {
+      const robots::Urdf& urdf = world.articulation_urdf(a);
+      int link_index = 0;
+      for (const auto& [name, link] : urdf.model->links_) {
+        ++link_index;
+        Drawable d;
+        d.mesh = LinkMesh(urdf, *link);
+        if (d.mesh < 0) continue;
+        d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
+        d.source = Source::kArticulationLink;
+        d.index = a;
+        d.link = name;
+        d.segment = static_cast<uint16_t>(500 + worlds::kMaxArticulationLinks * a + link_index);
         drawables.push_back(d);
       }
     }

@@ -355,6 +355,10 @@ struct ServedWorld::Impl {
     }
     for (const worlds::CameraSpec& c : spec.cameras) d.cameras.push_back(c.name);
     for (int i = 0; i < world.num_objects(); ++i) d.objects.push_back(world.object_state(i).name);
+    for (int a = 0; a < world.num_articulations(); ++a) {
+      const ArticulationState s = world.articulation_state(a);
+      for (const std::string& j : s.joint_names) d.joints.push_back(s.name + "/" + j);
+    }
     return d;
   }
 
@@ -369,6 +373,14 @@ struct ServedWorld::Impl {
       Fill(s.pose.translation(), &o.position_m);
       FillQuaternion(s.pose.linear(), &o.orientation_xyzw);
       for (int j = 0; j < 6; ++j) o.twist[static_cast<size_t>(j)] = s.twist[j];
+    }
+    objects_msg.joints.clear();
+    for (int a = 0; a < world.num_articulations(); ++a) {
+      const ArticulationState s = world.articulation_state(a);
+      for (size_t j = 0; j < s.joint_names.size(); ++j)
+        objects_msg.joints.push_back({s.name + "/" + s.joint_names[j],
+                                      s.q[static_cast<Eigen::Index>(j)],
+                                      s.qd[static_cast<Eigen::Index>(j)]});
     }
     topics.PublishObjects(objects_msg);
   }

@@ -56,17 +56,24 @@ std::unique_ptr<btRigidBody> MakeRigidBody(const worlds::BodySpec& spec, double 
   return body;
 }
 
+// Whether `o` is a link of one of the robots (not of an articulation).
+bool IsRobotLink(const btCollisionObject* o, const std::vector<const btMultiBody*>& robots) {
+  const btMultiBodyLinkCollider* link = btMultiBodyLinkCollider::upcast(o);
+  return link != nullptr &&
+         std::find(robots.begin(), robots.end(), link->m_multiBody) != robots.end();
+}
+
 // Marks every object that a robot link touches (a contact point closer than
 // 1 mm in the collision pairs of the last step).
 void MarkRobotContacts(btMultiBodyDynamicsWorld* w, const std::vector<Body>& objects,
-                       std::vector<bool>* touched) {
+                       const std::vector<const btMultiBody*>& robots, std::vector<bool>* touched) {
   touched->assign(objects.size(), false);
   btDispatcher* d = w->getDispatcher();
   for (int m = 0; m < d->getNumManifolds(); ++m) {
     const btPersistentManifold* pm = d->getManifoldByIndexInternal(m);
     const btCollisionObject *a = pm->getBody0(), *b = pm->getBody1();
-    const bool a_robot = btMultiBodyLinkCollider::upcast(a) != nullptr;
-    const bool b_robot = btMultiBodyLinkCollider::upcast(b) != nullptr;
+    const bool a_robot = IsRobotLink(a, robots);
+    const bool b_robot = IsRobotLink(b, robots);
     if (a_robot == b_robot) continue;
     const btCollisionObject* other = a_robot ? b : a;
     bool near = false;
@@ -80,18 +87,33 @@ void MarkRobotContacts(btMultiBodyDynamicsWorld* w, const std::vector<Body>& obj
 
 }  // namespace
 
+// What a success predicate reads of the articulations, resolved to indices.
+struct JointRead {
+  int articulation = 0, joint = 0;
+};
+struct FrameRead {
+  int articulation = 0;
+  std::string link;
+};
+
 struct SimWorld::Scene {
   std::unique_ptr<PhysicsWorld> physics;
   std::vector<Body> scenery, objects;
   std::unique_ptr<btCollisionShape> floor_shape;
   std::unique_ptr<btRigidBody> floor;
   std::vector<std::unique_ptr<SimRobot>> robots;
+  std::vector<const btMultiBody*> robot_bodies;  // to tell robot links from articulations'
+  std::vector<std::unique_ptr<UrdfMultibody>> articulations;
   std::vector<Eigen::Vector4d> object_colors;
+  std::vector<JointRead> joint_reads;
+  std::vector<FrameRead> frame_reads;
 
   ~Scene() {
-    // Robots first (they remove their multibodies), then the rigid bodies.
-    // A scene whose physics world failed to build has nothing to remove.
+    // Robots and articulations first (they remove their multibodies), then
+    // the rigid bodies. A scene whose physics world failed to build has
+    // nothing to remove.
     robots.clear();
+    articulations.clear();
     if (!physics) return;
     auto* w = physics->world();
     for (auto* list : {&objects, &scenery})
@@ -101,6 +123,8 @@ struct SimWorld::Scene {
 };
 
 SimWorld::SimWorld(worlds::WorldSpec spec) : spec_(std::move(spec)) {
+  for (const worlds::ArticulationSpec& a : spec_.articulations)
+    articulation_urdfs_.push_back(robots::LoadUrdf(a.urdf_path));
   success_ = MakeSuccessPredicate(spec_);
   Reset(0);
   // A camera on a link its robot lacks is refused here, at load, not when
@@ -201,7 +225,43 @@ void SimWorld::Reset(uint64_t seed) {
     const double width = r.initial_gripper_width_m < 0 ? robot->description().gripper.max_width_m
                                                        : r.initial_gripper_width_m;
     robot->Reset(q, width);
+    scene->robot_bodies.push_back(robot->multibody().multibody());
     scene->robots.push_back(std::move(robot));
+  }
+
+  // Articulated fixtures, their joints at the listed starts plus offsets
+  // drawn after every object's, so adding an articulation never moves the
+  // objects of a seed. Joint friction is a velocity motor held at zero.
+  for (size_t i = 0; i < spec_.articulations.size(); ++i) {
+    const worlds::ArticulationSpec& a = spec_.articulations[i];
+    UrdfMultibodyOptions options;
+    options.base_pose = a.base_pose;
+    options.contact_friction = a.friction;
+    auto body = std::make_unique<UrdfMultibody>(articulation_urdfs_[i], w, options);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(body->num_joints());
+    for (const worlds::ArticulationJointSpec& j : a.joints)
+      q[body->JointIndex(j.joint)] = j.initial + rng.Uniform(j.randomize);
+    body->SetJointPositions(q);
+    for (int j = 0; j < body->num_joints(); ++j)
+      if (body->joint_friction()[j] > 0)
+        body->SetJointMotor(j, 0.0, 0.0, body->joint_friction()[j], spec_.physics.dt_s, 0.0);
+    scene->articulations.push_back(std::move(body));
+  }
+  // The articulated joints and frames the success predicate reads.
+  auto articulation_index = [this](const std::string& name) {
+    for (size_t i = 0; i < spec_.articulations.size(); ++i)
+      if (spec_.articulations[i].name == name) return static_cast<int>(i);
+    SAIL_THROW("world '" << spec_.file << "': success reads unknown articulation '" << name << "'");
+  };
+  for (const std::string& qualified : success_->reads().joints) {
+    const auto [name, joint] = worlds::SplitArticulated(qualified);
+    const int a = articulation_index(name);
+    scene->joint_reads.push_back(
+        {a, scene->articulations[static_cast<size_t>(a)]->JointIndex(joint)});
+  }
+  for (const std::string& qualified : success_->reads().frames) {
+    const auto [name, link] = worlds::SplitArticulated(qualified);
+    scene->frame_reads.push_back({articulation_index(name), link});
   }
   scene_ = std::move(scene);
 
@@ -212,11 +272,26 @@ void SimWorld::Reset(uint64_t seed) {
   for (int i = 0; i < num_objects(); ++i) view.object_poses.push_back(object_state(i).pose);
   view.object_velocities_m_s.assign(view.object_poses.size(), Eigen::Vector3d::Zero());
   if (success_->needs_contacts()) view.touched_by_robot.assign(view.object_poses.size(), false);
+  ReadArticulations(&view);
   success_->Reset(view);
 }
 
+void SimWorld::ReadArticulations(TaskView* view) const {
+  view->joint_positions.clear();
+  for (const JointRead& r : scene_->joint_reads)
+    view->joint_positions.push_back(
+        scene_->articulations[static_cast<size_t>(r.articulation)]->JointPositions()[r.joint]);
+  view->frame_poses.clear();
+  for (const FrameRead& r : scene_->frame_reads)
+    view->frame_poses.push_back(ArticulationLinkPose(r.articulation, r.link));
+}
+
 void SimWorld::Step() {
+  // Apply: robots' torques and servos, articulations' passive joint damping.
   for (auto& r : scene_->robots) r->PreStep(spec_.physics.dt_s);
+  for (auto& a : scene_->articulations)
+    a->AddJointTorques(-a->joint_damping().cwiseProduct(a->JointVelocities()));
+  // Integrate one fixed step.
   scene_->physics->Step();
   status_.tick = scene_->physics->steps();
   status_.time_s = scene_->physics->time_s();
@@ -228,7 +303,9 @@ void SimWorld::Step() {
     view.object_velocities_m_s.emplace_back(v.x(), v.y(), v.z());
   }
   if (success_->needs_contacts())
-    MarkRobotContacts(scene_->physics->world(), scene_->objects, &view.touched_by_robot);
+    MarkRobotContacts(scene_->physics->world(), scene_->objects, scene_->robot_bodies,
+                      &view.touched_by_robot);
+  ReadArticulations(&view);
   if (!status_.success && success_->Update(view, spec_.physics.dt_s)) status_.success = true;
   status_.timed_out = !status_.success && status_.time_s >= spec_.t_max_s - 1e-12;
 }
@@ -267,6 +344,35 @@ int SimWorld::ObjectIndex(const std::string& name) const {
   SAIL_THROW("world '" << spec_.name << "' has no object '" << name << "'");
 }
 
+int SimWorld::num_articulations() const { return static_cast<int>(scene_->articulations.size()); }
+
+ArticulationState SimWorld::articulation_state(int i) const {
+  const UrdfMultibody& a = *scene_->articulations.at(static_cast<size_t>(i));
+  ArticulationState s;
+  s.name = spec_.articulations[static_cast<size_t>(i)].name;
+  s.joint_names = a.joint_names();
+  s.q = a.JointPositions();
+  s.qd = a.JointVelocities();
+  return s;
+}
+
+Eigen::Isometry3d SimWorld::ArticulationLinkPose(int i, const std::string& link) const {
+  const UrdfMultibody& a = *scene_->articulations.at(static_cast<size_t>(i));
+  try {
+    return a.LinkPose(link);
+  } catch (const Error&) {
+    std::string links;
+    for (const auto& [name, l] : articulation_urdfs_[static_cast<size_t>(i)].model->links_)
+      links += " " + name;
+    SAIL_THROW("articulation '" << spec_.articulations[static_cast<size_t>(i)].name
+                                << "' has no link '" << link << "'; links:" << links);
+  }
+}
+
+const robots::Urdf& SimWorld::articulation_urdf(int i) const {
+  return articulation_urdfs_.at(static_cast<size_t>(i));
+}
+
 EpisodeStatus SimWorld::status() const { return status_; }
 
 uint64_t SimWorld::StateHash() const {
@@ -289,6 +395,11 @@ uint64_t SimWorld::StateHash() const {
     const ObjectState s = object_state(i);
     mix(s.pose.matrix().data(), 16);
     mix(s.twist.data(), 6);
+  }
+  for (int i = 0; i < num_articulations(); ++i) {
+    const ArticulationState s = articulation_state(i);
+    mix(s.q.data(), s.q.size());
+    mix(s.qd.data(), s.qd.size());
   }
   return h;
 }

@@ -57,18 +57,41 @@ class Stacked : public Condition {
   ConditionSpec s_;
 };
 
-// Every object's origin inside the axis-aligned region, and still.
+// Every object's origin inside the axis-aligned region, and still. The
+// region is in the world, or in a link's frame (frame >= 0: its position in
+// TaskView::frame_poses), where it moves with the link; "still" is then
+// relative to nothing but the world, so a drawer still sliding fails it.
 class InRegion : public Condition {
  public:
-  InRegion(std::vector<int> objects, ConditionSpec spec) : objects_(std::move(objects)), s_(spec) {}
+  InRegion(std::vector<int> objects, ConditionSpec spec, int frame)
+      : objects_(std::move(objects)), s_(spec), frame_(frame) {}
   bool Update(const TaskView& now, double) override {
+    const Eigen::Isometry3d to_region =
+        frame_ < 0 ? Eigen::Isometry3d::Identity()
+                   : now.frame_poses.at(static_cast<size_t>(frame_)).inverse();
     for (int i : objects_)
-      if (!Inside(Position(now, i), s_) || !Still(now, i, s_.still_m_s)) return false;
+      if (!Inside(to_region * Position(now, i), s_) || !Still(now, i, s_.still_m_s)) return false;
     return true;
   }
 
  private:
   std::vector<int> objects_;
+  ConditionSpec s_;
+  int frame_;
+};
+
+// An articulated joint (its position in TaskView::joint_positions) within
+// [joint_min, joint_max]: a drawer closed, a door open.
+class JointWithin : public Condition {
+ public:
+  JointWithin(int joint, ConditionSpec spec) : joint_(joint), s_(spec) {}
+  bool Update(const TaskView& now, double) override {
+    const double q = now.joint_positions.at(static_cast<size_t>(joint_));
+    return q >= s_.joint_min && q <= s_.joint_max;
+  }
+
+ private:
+  int joint_;
   ConditionSpec s_;
 };
 
@@ -151,8 +174,8 @@ class Released : public Condition {
 // All conditions hold together for hold_s (none: never).
 class AllFor : public SuccessPredicate {
  public:
-  AllFor(std::vector<std::unique_ptr<Condition>> conditions, double hold_s)
-      : conditions_(std::move(conditions)), hold_s_(hold_s) {}
+  AllFor(std::vector<std::unique_ptr<Condition>> conditions, double hold_s, TaskReads reads)
+      : conditions_(std::move(conditions)), hold_s_(hold_s), reads_(std::move(reads)) {}
   void Reset(const TaskView& initial) override {
     for (auto& c : conditions_) c->Reset(initial);
     since_reset_s_ = held_s_ = 0.0;
@@ -169,15 +192,27 @@ class AllFor : public SuccessPredicate {
       if (c->needs_contacts()) return true;
     return false;
   }
+  const TaskReads& reads() const override { return reads_; }
 
  private:
   std::vector<std::unique_ptr<Condition>> conditions_;
   double hold_s_, since_reset_s_ = 0.0, held_s_ = 0.0;
+  TaskReads reads_;
 };
+
+// The position of `name` in `list`, appended when absent.
+int Slot(std::vector<std::string>* list, const std::string& name) {
+  for (size_t i = 0; i < list->size(); ++i)
+    if ((*list)[i] == name) return static_cast<int>(i);
+  list->push_back(name);
+  return static_cast<int>(list->size()) - 1;
+}
 
 }  // namespace
 
-std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::WorldSpec& w) {
+std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::WorldSpec& w,
+                                         TaskReads* reads) {
+  SAIL_THROW_UNLESS(reads != nullptr, "MakeCondition needs a TaskReads to fill");
   std::vector<int> ids;
   for (const auto& o : s.objects) ids.push_back(IndexOf(w, o));
   auto need = [&](size_t n) {
@@ -195,7 +230,8 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
       return std::make_unique<Stacked>(ids[0], ids[1], s);
     case ConditionKind::kInRegion:
       SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': in_region needs objects");
-      return std::make_unique<InRegion>(ids, s);
+      return std::make_unique<InRegion>(ids, s,
+                                        s.frame.empty() ? -1 : Slot(&reads->frames, s.frame));
     case ConditionKind::kPyramid:
       need(3);
       return std::make_unique<Pyramid>(ids[0], ids[1], ids[2], s);
@@ -205,6 +241,9 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
     case ConditionKind::kReleased:
       SAIL_THROW_UNLESS(!ids.empty(), "world '" << w.file << "': released needs objects");
       return std::make_unique<Released>(ids);
+    case ConditionKind::kJoint:
+      SAIL_THROW_UNLESS(!s.joint.empty(), "world '" << w.file << "': joint needs a joint");
+      return std::make_unique<JointWithin>(Slot(&reads->joints, s.joint), s);
   }
   SAIL_THROW("world '" << w.file << "': internal: success kind " << static_cast<int>(s.kind)
                        << " has no condition");
@@ -212,8 +251,9 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
 
 std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& w) {
   std::vector<std::unique_ptr<Condition>> conditions;
-  for (const auto& c : w.success.all) conditions.push_back(MakeCondition(c, w));
-  return std::make_unique<AllFor>(std::move(conditions), w.success.hold_s);
+  TaskReads reads;
+  for (const auto& c : w.success.all) conditions.push_back(MakeCondition(c, w, &reads));
+  return std::make_unique<AllFor>(std::move(conditions), w.success.hold_s, std::move(reads));
 }
 
 }  // namespace sail::server

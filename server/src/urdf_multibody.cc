@@ -247,6 +247,7 @@ UrdfMultibody::UrdfMultibody(const robots::Urdf& urdf, btMultiBodyDynamicsWorld*
     compound->setMargin(options.collision_margin_m);
     auto collider = std::make_unique<btMultiBodyLinkCollider>(m.multibody.get(), body.index);
     collider->setCollisionShape(compound.get());
+    collider->setFriction(options.contact_friction);
     m.shapes.push_back(std::move(compound));
     world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter,
                               btBroadphaseProxy::AllFilter);

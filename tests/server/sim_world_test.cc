@@ -50,7 +50,7 @@ TEST(SimWorld, ACameraOnALinkTheRobotLacksIsRefusedAtLoad) {
 }
 
 TEST(SimWorld, ShippedWorldsBuildAndRestQuietly) {
-  for (const std::string name : {"franka_table", "dual_ur5_table"}) {
+  for (const std::string name : {"franka_table", "dual_ur5_table", "mug_cleanup"}) {
     SimWorld w(World(name));
     std::vector<Eigen::Vector3d> start;
     for (int i = 0; i < w.num_objects(); ++i) start.push_back(w.object_state(i).pose.translation());

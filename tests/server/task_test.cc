@@ -84,6 +84,43 @@ TEST(Task, StackNeedsTheCubeReleased) {
   EXPECT_FALSE(MakeSuccessPredicate(Scene("lift").spec)->needs_contacts());
 }
 
+// Mug Cleanup reads the drawer's frame and its slide: the view carries the
+// drawer's pose for an opening q (its joint frame moved by q along -x).
+struct MugCleanup : Scene {
+  MugCleanup() : Scene("mug_cleanup") { SetDrawer(0.0); }
+  void SetDrawer(double q) {
+    const worlds::ArticulationSpec& cabinet = spec.articulations.at(0);
+    view.joint_positions = {q};
+    view.frame_poses = {cabinet.base_pose * Eigen::Translation3d(-q, 0.0, 0.0225)};
+  }
+  // A point given in the drawer's frame, in the world.
+  Eigen::Vector3d InDrawer(const Eigen::Vector3d& p) const { return view.frame_poses[0] * p; }
+};
+
+TEST(Task, MugCleanupNeedsTheMugInsideTheClosedDrawer) {
+  MugCleanup start;
+  const auto reads = MakeSuccessPredicate(start.spec)->reads();
+  EXPECT_EQ(reads.frames, std::vector<std::string>{"cabinet/drawer"});
+  EXPECT_EQ(reads.joints, std::vector<std::string>{"cabinet/drawer_slide"});
+  MugCleanup s;
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));  // on the drawer's floor
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.SetDrawer(0.012);
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the drawer 1.2 cm open is not closed";
+  s.SetDrawer(0.15);
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug in the open drawer";
+  s.SetDrawer(0.0);
+  s.Place("mug", start.Pose("mug").translation());
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the drawer closed, the mug still on the table";
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.06)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug above the drawer's floor (held or on top)";
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));
+  s.Move("mug", Eigen::Vector3d(0.0, 0.1, 0.0));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug still sliding";
+}
+
 TEST(Task, Can) {
   Scene start("can"), s("can");
   s.Place("can", Eigen::Vector3d(0.52, 0.22, 0.07));

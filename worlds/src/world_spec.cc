@@ -9,6 +9,7 @@
 #include "sail/common/data_paths.h"
 #include "sail/common/strings.h"
 #include "sail/common/yaml.h"
+#include "sail/robots/urdf.h"
 
 namespace sail::worlds {
 namespace {
@@ -192,6 +193,74 @@ RobotSpec ReadRobot(const YAML::Node& node, const std::string& file) {
   return r;
 }
 
+// `urdf:` resolved against the world file; `joints:` maps joint names to
+// {initial, randomize}. The URDF itself is checked in CheckArticulation.
+ArticulationSpec ReadArticulation(const YAML::Node& node, const std::string& file) {
+  yaml::CheckKeys(node, {"name", "urdf", "base_pose", "joints", "friction"}, file, "articulation");
+  ArticulationSpec a;
+  a.name = Get<std::string>(node, "name", file);
+  const fs::path p = Get<std::string>(node, "urdf", file);
+  a.urdf_path =
+      (p.is_relative() ? fs::path(file).parent_path() / p : p).lexically_normal().string();
+  SAIL_THROW_UNLESS(fs::exists(a.urdf_path), Where(file, node["urdf"])
+                                                 << ": articulation '" << a.name << "' URDF '"
+                                                 << a.urdf_path << "' does not exist");
+  if (node["base_pose"]) a.base_pose = yaml::GetPose(node, "base_pose", file);
+  CheckPlace(a.base_pose, Where(file, node), "articulation '" + a.name + "' base_pose");
+  a.friction = InRange(GetOr<double>(node, "friction", file, a.friction), 0, 100, Where(file, node),
+                       "friction");
+  if (const YAML::Node joints = node["joints"]) {
+    SAIL_THROW_UNLESS(joints.IsMap(), Where(file, joints) << ": articulation '" << a.name
+                                                          << "' joints must map joint names to "
+                                                             "{initial, randomize}");
+    for (const auto& entry : joints) {
+      ArticulationJointSpec j;
+      j.joint = entry.first.as<std::string>();
+      const YAML::Node v = entry.second;
+      yaml::CheckKeys(v, {"initial", "randomize"}, file, "articulation joint");
+      j.initial = GetOr<double>(v, "initial", file, 0.0);
+      SAIL_THROW_UNLESS(std::isfinite(j.initial),
+                        Where(file, v) << ": joint '" << j.joint << "' initial must be finite");
+      j.randomize = ReadRange(v, "randomize", file, {});
+      for (const auto& other : a.joints)
+        SAIL_THROW_UNLESS(other.joint != j.joint,
+                          Where(file, v) << ": joint '" << j.joint << "' is listed twice");
+      a.joints.push_back(j);
+    }
+  }
+  return a;
+}
+
+// The articulation's URDF parses, every listed joint is one of its movable
+// joints, and the joint's whole randomised start lies within its limits.
+void CheckArticulation(const ArticulationSpec& a, const std::string& file) {
+  const std::string where = "world '" + file + "': articulation '" + a.name + "'";
+  robots::Urdf urdf;
+  try {
+    urdf = robots::LoadUrdf(a.urdf_path);
+  } catch (const Error& e) {
+    SAIL_THROW(where << ": " << e.what());
+  }
+  SAIL_THROW_UNLESS(static_cast<int>(urdf.model->links_.size()) <= kMaxArticulationLinks,
+                    where << ": '" << a.urdf_path << "' has " << urdf.model->links_.size()
+                          << " links, more than the " << kMaxArticulationLinks
+                          << " an articulation may have");
+  for (const ArticulationJointSpec& j : a.joints) {
+    const auto joint = urdf.model->getJoint(j.joint);
+    SAIL_THROW_UNLESS(
+        joint && (joint->type == urdf::Joint::PRISMATIC || joint->type == urdf::Joint::REVOLUTE ||
+                  joint->type == urdf::Joint::CONTINUOUS),
+        where << " lists joint '" << j.joint << "', which is not a movable joint of '"
+              << a.urdf_path << "'");
+    if (joint->type == urdf::Joint::CONTINUOUS || !joint->limits) continue;
+    const double lo = j.initial + j.randomize.min, hi = j.initial + j.randomize.max;
+    SAIL_THROW_UNLESS(lo >= joint->limits->lower && hi <= joint->limits->upper,
+                      where << ": joint '" << j.joint << "' starts in [" << lo << ", " << hi
+                            << "], outside its limits [" << joint->limits->lower << ", "
+                            << joint->limits->upper << "]");
+  }
+}
+
 // Optical frame (z forward, x right, y down) at `eye` looking at `target`,
 // with world z up.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -250,6 +319,7 @@ CameraSpec ReadCamera(const YAML::Node& node, const std::string& file) {
 }
 
 // How many objects each condition kind names (0: one or more).
+constexpr size_t kNoObjects = static_cast<size_t>(-1);
 size_t ObjectsNeeded(ConditionKind kind) {
   switch (kind) {
     case ConditionKind::kLifted:
@@ -262,6 +332,8 @@ size_t ObjectsNeeded(ConditionKind kind) {
     case ConditionKind::kInRegion:
     case ConditionKind::kReleased:
       return 0;
+    case ConditionKind::kJoint:
+      return kNoObjects;
   }
   return 0;
 }
@@ -269,7 +341,7 @@ size_t ObjectsNeeded(ConditionKind kind) {
 ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   yaml::CheckKeys(node,
                   {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m",
-                   "region", "still_m_s", "hold_s"},
+                   "region", "frame", "still_m_s", "hold_s", "joint", "min", "max"},
                   file, "success condition");
   ConditionSpec c;
   try {
@@ -278,8 +350,22 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
     SAIL_THROW(e.what() << " (or 'none' alone, or 'all: [conditions]')");
   }
   const char* kind = EnumName(c.kind);
-  c.objects = Get<std::vector<std::string>>(node, "objects", file);
   const size_t need = ObjectsNeeded(c.kind);
+  if (need == kNoObjects) {
+    // joint: one articulated joint within [min, max].
+    yaml::CheckKeys(node, {"kind", "joint", "min", "max", "hold_s"}, file, "joint condition");
+    c.joint = Get<std::string>(node, "joint", file);
+    c.joint_min = Get<double>(node, "min", file);
+    c.joint_max = Get<double>(node, "max", file);
+    SAIL_THROW_UNLESS(
+        std::isfinite(c.joint_min) && std::isfinite(c.joint_max) && c.joint_min <= c.joint_max,
+        Where(file, node) << ": joint condition needs finite min <= max, got [" << c.joint_min
+                          << ", " << c.joint_max << "]");
+    return c;
+  }
+  SAIL_THROW_UNLESS(!node["joint"] && !node["min"] && !node["max"],
+                    Where(file, node) << ": joint, min and max are for success kind 'joint'");
+  c.objects = Get<std::vector<std::string>>(node, "objects", file);
   SAIL_THROW_UNLESS(need == 0 ? !c.objects.empty() : c.objects.size() == need,
                     Where(file, node) << ": success kind '" << kind << "' needs "
                                       << (need == 0 ? "one or more" : std::to_string(need))
@@ -299,6 +385,9 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
     SAIL_THROW_UNLESS((c.region_max_m - c.region_min_m).minCoeff() > 0,
                       Where(file, r) << ": region needs min < max on every axis");
   }
+  c.frame = GetOr<std::string>(node, "frame", file, "");
+  SAIL_THROW_UNLESS(c.frame.empty() || c.kind == ConditionKind::kInRegion,
+                    Where(file, node) << ": frame is for in_region only");
   if (c.kind == ConditionKind::kStacked || c.kind == ConditionKind::kPyramid)
     SAIL_THROW_UNLESS(c.tolerance_m > 0,
                       Where(file, node) << ": success kind '" << kind << "' needs tolerance_m > 0");
@@ -389,6 +478,25 @@ std::vector<std::string> BuiltinWorlds() {
 
 namespace {
 
+// A success condition's "<articulation>/<joint>" (joint) or
+// "<articulation>/<link>" (frame) names something the world has.
+void CheckArticulated(const WorldSpec& w, const std::string& qualified, bool joint,
+                      const std::string& file) {
+  const char* what = joint ? "joint" : "link";
+  const auto [name, part] = SplitArticulated(qualified);
+  const ArticulationSpec* a = FindArticulation(w, name);
+  SAIL_THROW_UNLESS(a != nullptr && !part.empty(),
+                    "world '" << file << "': success names " << what << " '" << qualified
+                              << "'; write <articulation>/<" << what << "> with one of the "
+                              << "articulations: " << ArticulationNames(w));
+  const robots::Urdf urdf = robots::LoadUrdf(a->urdf_path);
+  const bool found =
+      joint ? urdf.model->getJoint(part) != nullptr : urdf.model->getLink(part) != nullptr;
+  SAIL_THROW_UNLESS(found, "world '" << file << "': success names " << what << " '" << qualified
+                                     << "', but articulation '" << name << "' ('" << a->urdf_path
+                                     << "') has no " << what << " '" << part << "'");
+}
+
 // LoadWorldSpec's body; the wrapper names the file in foreign exceptions.
 WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   std::string file = name_or_path;
@@ -401,7 +509,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   const YAML::Node root = yaml::LoadFile(file, "world");
   yaml::CheckKeys(root,
                   {"name", "physics", "t_max_s", "floor_z_m", "scenery", "robots", "objects",
-                   "cameras", "success"},
+                   "articulations", "cameras", "success"},
                   file, "world");
   WorldSpec w;
   w.file = file;
@@ -447,6 +555,8 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   yaml::Require(root, "robots", file);
   for (const auto& n : List(root, "robots", file)) w.robots.push_back(ReadRobot(n, file));
   for (const auto& n : List(root, "objects", file)) w.objects.push_back(ReadObject(n, file));
+  for (const auto& n : List(root, "articulations", file))
+    w.articulations.push_back(ReadArticulation(n, file));
   for (const auto& n : List(root, "cameras", file)) w.cameras.push_back(ReadCamera(n, file));
   if (root["success"]) w.success = ReadSuccess(root["success"], file);
 
@@ -454,10 +564,18 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   CheckUniqueNames(w.robots, "robot", file, &names);
   CheckUniqueNames(w.objects, "object", file, &names);
   CheckUniqueNames(w.scenery, "scenery body", file, &names);
+  CheckUniqueNames(w.articulations, "articulation", file, &names);
+  SAIL_THROW_UNLESS(static_cast<int>(w.articulations.size()) <= kMaxArticulations,
+                    "world '" << file << "': " << w.articulations.size()
+                              << " articulations, more than the " << kMaxArticulations
+                              << " a world may have");
+  for (const auto& a : w.articulations) CheckArticulation(a, file);
   std::set<std::string> cameras;
   CheckUniqueNames(w.cameras, "camera", file, &cameras);
   SAIL_THROW_UNLESS(!w.robots.empty(), "world '" << file << "': needs at least one robot");
   for (const auto& c : w.success.all) {
+    if (!c.joint.empty()) CheckArticulated(w, c.joint, /*joint=*/true, file);
+    if (!c.frame.empty()) CheckArticulated(w, c.frame, /*joint=*/false, file);
     for (const auto& o : c.objects) {
       bool found = false;
       for (const auto& obj : w.objects) found = found || obj.name == o;
@@ -510,6 +628,24 @@ std::string RobotNames(const WorldSpec& spec) {
   std::vector<std::string> names;
   for (const RobotSpec& r : spec.robots) names.push_back(r.name);
   return names.empty() ? "none" : Join(names);
+}
+
+const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name) {
+  for (const ArticulationSpec& a : spec.articulations)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+std::string ArticulationNames(const WorldSpec& spec) {
+  std::vector<std::string> names;
+  for (const ArticulationSpec& a : spec.articulations) names.push_back(a.name);
+  return names.empty() ? "none" : Join(names);
+}
+
+std::pair<std::string, std::string> SplitArticulated(const std::string& qualified) {
+  const size_t slash = qualified.find('/');
+  if (slash == std::string::npos) return {qualified, ""};
+  return {qualified.substr(0, slash), qualified.substr(slash + 1)};
 }
 
 Eigen::Vector3d GravityInBase(const WorldSpec& world, const RobotSpec& robot) {

@@ -20,6 +20,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/RobotState.msg
   msg/JointCommand.msg
   msg/ObjectState.msg
+  msg/ArticulatedJoint.msg
   msg/ObjectStates.msg
   msg/EpisodeControl.msg
   msg/Image.msg

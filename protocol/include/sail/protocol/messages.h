@@ -51,10 +51,17 @@ struct ObjectStateMsg {
   std::array<double, 6> twist{};
 };
 
+struct ArticulatedJointMsg {
+  std::string name;       // "<articulation>/<joint>"
+  double position = 0.0;  // m or rad
+  double velocity = 0.0;  // m/s or rad/s
+};
+
 struct ObjectStatesMsg {
   int64_t tick = 0;
   double stamp_s = 0.0;
   std::vector<ObjectStateMsg> objects;
+  std::vector<ArticulatedJointMsg> joints;  // empty in a world without articulations
 };
 
 struct ImageMsg {
@@ -183,6 +190,7 @@ struct WorldDescriptionMsg {
   std::vector<RobotDescriptionMsg> robots;
   std::vector<std::string> cameras;
   std::vector<std::string> objects;
+  std::vector<std::string> joints;  // "<articulation>/<joint>", as in ObjectStatesMsg::joints
 };
 
 // ROS 2's rosgraph_msgs/msg/Clock and sensor_msgs/msg/Image (the IDL's

@@ -7,3 +7,4 @@ bool lockstep  # false: real time
 RobotDescription[] robots
 string[] cameras  # names, as in rt/<world>/<camera>/image
 string[] objects  # names, as in ObjectStates_
+string[] joints  # articulated joints, as in ObjectStates_.joints

@@ -8,7 +8,8 @@
 namespace sail::server {
 
 // Segmentation ids: 0 background/floor, 1..S scenery, 100 + object index,
-// 1000 * (robot index + 1) + link index.
+// 500 + worlds::kMaxArticulationLinks * articulation index + link index
+// (from 1, in URDF name order), 1000 * (robot index + 1) + link index.
 struct CameraImage {
   int width_px = 0, height_px = 0;
   double stamp_s = 0.0;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/robots/urdf.h"
 #include "sail/server/sim_robot.h"
 #include "sail/server/task.h"
 #include "sail/worlds/world_spec.h"
@@ -20,6 +21,14 @@ struct ObjectState {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // object frame in the world
   Eigen::Matrix<double, 6, 1> twist = Eigen::Matrix<double, 6, 1>::Zero();  // [v of CoM; w], world
   Eigen::Vector4d color_rgba = Eigen::Vector4d::Ones();                     // this episode's colour
+};
+
+// An articulated fixture's passive joints (worlds::ArticulationSpec), in
+// the URDF's depth-first order.
+struct ArticulationState {
+  std::string name;
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd q, qd;  // m or rad; m/s or rad/s
 };
 
 struct EpisodeStatus {
@@ -64,14 +73,24 @@ class SimWorld {
   ObjectState object_state(int i) const;
   int ObjectIndex(const std::string& name) const;
 
+  int num_articulations() const;
+  ArticulationState articulation_state(int i) const;
+  // World pose of a link of articulation i; throws sail::Error naming the
+  // articulation's links when it has no `link`.
+  Eigen::Isometry3d ArticulationLinkPose(int i, const std::string& link) const;
+  const robots::Urdf& articulation_urdf(int i) const;
+
   EpisodeStatus status() const;
-  // FNV-1a over every robot's q, qd and every object's pose and twist, bit
-  // for bit: equal hashes mean identical states.
+  // FNV-1a over every robot's q, qd, every object's pose and twist and every
+  // articulation's q, qd, bit for bit: equal hashes mean identical states.
   uint64_t StateHash() const;
 
  private:
   struct Scene;
+  // Fills the joints and frames the success predicate reads.
+  void ReadArticulations(TaskView* view) const;
   worlds::WorldSpec spec_;
+  std::vector<robots::Urdf> articulation_urdfs_;  // parsed once, like spec_
   std::unique_ptr<Scene> scene_;
   std::unique_ptr<SuccessPredicate> success_;
   EpisodeStatus status_;

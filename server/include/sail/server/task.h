@@ -1,9 +1,11 @@
 // Task success: small condition components (lifted, stacked, in_region,
-// pyramid, entered_in_order, released) updated once per tick from the world's object
-// states, combined by "all hold together for hold_s". Format: docs/worlds.md.
+// pyramid, entered_in_order, released, joint) updated once per tick from the
+// world's object and articulation states, combined by "all hold together
+// for hold_s". Format: docs/worlds.md.
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -19,6 +21,16 @@ struct TaskView {
   // Whether a robot link (a finger, say) touches the object. Filled only when
   // the predicate asks for it (SuccessPredicate::needs_contacts); empty: none.
   std::vector<bool> touched_by_robot;
+  // The articulated joints and link frames the predicate reads
+  // (SuccessPredicate::reads()), in that order: m or rad, and world poses.
+  std::vector<double> joint_positions;
+  std::vector<Eigen::Isometry3d> frame_poses;
+};
+
+// Which articulated joints ("<articulation>/<joint>") and link frames
+// ("<articulation>/<link>") a predicate reads, in TaskView's order.
+struct TaskReads {
+  std::vector<std::string> joints, frames;
 };
 
 // One condition of a task. Update is called after every tick, in order.
@@ -44,11 +56,15 @@ class SuccessPredicate {
   virtual bool Update(const TaskView& now, double tick_s) = 0;
   // Whether the views passed to Update must carry touched_by_robot.
   virtual bool needs_contacts() const { return false; }
+  // The joints and frames the views must carry.
+  virtual const TaskReads& reads() const = 0;
 };
 
-// Throws sail::Error for an unknown kind or a bad object list.
+// Throws sail::Error for an unknown kind or a bad object list. The joints
+// and frames the condition reads are appended to `reads`; it finds them in
+// a TaskView at the positions they were appended at.
 std::unique_ptr<Condition> MakeCondition(const worlds::ConditionSpec& spec,
-                                         const worlds::WorldSpec& world);
+                                         const worlds::WorldSpec& world, TaskReads* reads);
 std::unique_ptr<SuccessPredicate> MakeSuccessPredicate(const worlds::WorldSpec& world);
 
 }  // namespace sail::server

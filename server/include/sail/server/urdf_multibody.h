@@ -23,7 +23,8 @@ struct UrdfMultibodyOptions {
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // base link in world
   double collision_margin_m = 0.001;  // small margins: Bullet's 4 cm default launches small objects
   bool self_collision = false;
-  bool joint_limits = true;  // enforce the URDF position limits with limit constraints
+  bool joint_limits = true;       // enforce the URDF position limits with limit constraints
+  double contact_friction = 0.5;  // of every link collider (Bullet's default)
 };
 
 class UrdfMultibody {

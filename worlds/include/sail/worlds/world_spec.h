@@ -6,6 +6,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -73,6 +74,33 @@ struct RobotSpec {
   double initial_gripper_width_m = -1.0;         // < 0: fully open
 };
 
+// One passive joint of an articulation: where it starts, and how far the
+// episode seed may move it from there.
+struct ArticulationJointSpec {
+  std::string joint;     // a movable joint of the URDF
+  double initial = 0.0;  // m (prismatic) or rad (revolute), within the URDF limits
+  Range randomize;       // offset added to `initial`, drawn from the episode seed
+};
+
+// An articulated fixture (a cabinet with a drawer, an oven with a door): a
+// URDF whose root link is fixed at base_pose and whose movable joints are
+// passive, held in their <limit>s and slowed by their <dynamics> damping
+// (N s/m, N m s/rad) and Coulomb friction (N, N m). Stepped in the same
+// fixed-step world as everything else; its joints are published as
+// "<name>/<joint>" (docs/dds.md, ObjectStates_.joints).
+// Limits that keep segmentation ids of articulation links in their band
+// (server/camera_image.h): 500 + 24 a + link in [501, 980].
+constexpr int kMaxArticulations = 20;
+constexpr int kMaxArticulationLinks = 24;
+
+struct ArticulationSpec {
+  std::string name;       // unique among robots, objects, scenery and articulations
+  std::string urdf_path;  // absolute (a relative `urdf:` resolves against the world file)
+  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // root link in the world
+  std::vector<ArticulationJointSpec> joints;                    // joints not listed start at 0
+  double friction = 0.8;                                        // contact friction of its links
+};
+
 struct CameraSpec {
   std::string name;
   // Optical frame (z forward, x right, y down), in the world or in the link
@@ -87,7 +115,15 @@ struct CameraSpec {
 };
 
 // What a success condition judges (docs/worlds.md, "Success").
-enum class ConditionKind { kLifted, kStacked, kInRegion, kPyramid, kEnteredInOrder, kReleased };
+enum class ConditionKind {
+  kLifted,
+  kStacked,
+  kInRegion,
+  kPyramid,
+  kEnteredInOrder,
+  kReleased,
+  kJoint
+};
 
 // One condition on object states, judged every tick (docs/worlds.md, "Success").
 struct ConditionSpec {
@@ -102,6 +138,12 @@ struct ConditionSpec {
   Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero();  // in_region, entered_in_order
   Eigen::Vector3d region_max_m = Eigen::Vector3d::Zero();
   double still_m_s = 0.05;  // the objects named must move slower than this (not for lifted)
+  // in_region: "<articulation>/<link>" puts the region in that link's frame
+  // (inside a drawer, on an oven's rack); empty: the world frame.
+  std::string frame;
+  // joint: "<articulation>/<joint>" lies in [joint_min, joint_max] (m or rad).
+  std::string joint;
+  double joint_min = 0.0, joint_max = 0.0;
 };
 
 // A task's success: all conditions hold together for hold_s. No conditions:
@@ -131,6 +173,7 @@ struct WorldSpec {
   std::vector<BodySpec> scenery;
   std::vector<RobotSpec> robots;
   std::vector<ObjectSpec> objects;
+  std::vector<ArticulationSpec> articulations;
   std::vector<CameraSpec> cameras;
   SuccessSpec success;
 };
@@ -149,7 +192,9 @@ std::vector<std::string> BuiltinWorlds();
 // `name_or_path`. Throws sail::Error naming the file, the field and its line
 // for a missing file, malformed YAML, a missing or mistyped field, a
 // non-positive size or mass, duplicate names, an unknown shape, robot or
-// success kind, or a mesh file that does not exist.
+// success kind, a mesh file that does not exist, or an articulation whose
+// URDF is invalid, names a joint it lacks or starts a joint outside its
+// limits.
 WorldSpec LoadWorldSpec(const std::string& name_or_path);
 
 // The camera called `name`, or nullptr when the world has none of that name.
@@ -159,6 +204,11 @@ std::string CameraNames(const WorldSpec& spec);
 // The robot called `name`, or nullptr; the robots' names as "a, b".
 const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name);
 std::string RobotNames(const WorldSpec& spec);
+// The articulation called `name`, or nullptr; the articulations' names.
+const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name);
+std::string ArticulationNames(const WorldSpec& spec);
+// "cabinet/drawer_slide" -> {"cabinet", "drawer_slide"}; no '/': {name, ""}.
+std::pair<std::string, std::string> SplitArticulated(const std::string& qualified);
 
 }  // namespace sail::worlds
 
@@ -166,12 +216,13 @@ namespace sail {
 template <>
 struct EnumNames<worlds::ConditionKind> {
   static constexpr const char* kWhat = "success kind";
-  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 6> kNames = {
+  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 7> kNames = {
       {{worlds::ConditionKind::kLifted, "lifted"},
        {worlds::ConditionKind::kStacked, "stacked"},
        {worlds::ConditionKind::kInRegion, "in_region"},
        {worlds::ConditionKind::kPyramid, "pyramid"},
        {worlds::ConditionKind::kEnteredInOrder, "entered_in_order"},
-       {worlds::ConditionKind::kReleased, "released"}}};
+       {worlds::ConditionKind::kReleased, "released"},
+       {worlds::ConditionKind::kJoint, "joint"}}};
 };
 }  // namespace sail

@@ -1,0 +1,115 @@
+// Articulated fixtures (worlds::ArticulationSpec) in a SimWorld: Mug
+// Cleanup's drawer starts where its seed puts it, stays where it is left
+// (joint friction), slides when pushed harder than its friction and stops
+// at its limits, its frame follows its joint, and a rollout with it is a
+// pure function of the seed.
+#include <gtest/gtest.h>
+
+#include "sail/common/check.h"
+#include "sail/server/sim_world.h"
+
+namespace sail::server {
+namespace {
+
+const std::string kData = SAIL_TEST_DATA_DIR;
+
+worlds::WorldSpec MugCleanup() { return worlds::LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml"); }
+
+double Drawer(const SimWorld& w) { return w.articulation_state(0).q[0]; }
+
+TEST(Articulation, TheDrawerStartsWhereItsSeedPutsItAndItsFrameFollowsItsSlide) {
+  SimWorld w(MugCleanup());
+  ASSERT_EQ(w.num_articulations(), 1);
+  const ArticulationState s = w.articulation_state(0);
+  EXPECT_EQ(s.name, "cabinet");
+  EXPECT_EQ(s.joint_names, std::vector<std::string>{"drawer_slide"});
+  std::vector<double> starts;
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    w.Reset(seed);
+    const double q = Drawer(w);
+    EXPECT_GE(q, 0.0);
+    EXPECT_LE(q, 0.02);
+    starts.push_back(q);
+    // The drawer's frame: the joint's origin moved by q along the cabinet's -x.
+    const Eigen::Isometry3d expected =
+        w.spec().articulations[0].base_pose * Eigen::Translation3d(-q, 0.0, 0.0225);
+    EXPECT_LT((w.ArticulationLinkPose(0, "drawer").matrix() - expected.matrix()).norm(), 1e-9);
+  }
+  EXPECT_NE(starts.front(), starts.back());
+  try {
+    w.ArticulationLinkPose(0, "door");
+    ADD_FAILURE() << "a link the cabinet lacks was found";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("links: cabinet drawer"), std::string::npos) << e.what();
+  }
+}
+
+// Steps `ticks` with no robot command (the arm holds itself in safe stop).
+void StepIdle(SimWorld* w, int ticks) {
+  for (int k = 0; k < ticks; ++k) w->Step();
+}
+
+// Gravity tilted along the drawer's slide pulls it with m g_x: below its
+// 1.5 N friction it stays, above it slides to the end of its travel.
+TEST(Articulation, TheDrawerStaysBelowItsFrictionSlidesAboveItAndStopsAtItsLimits) {
+  const double mass_kg = 0.6, friction_n = 1.5;
+  auto tilted = [&](double pull_n) {
+    worlds::WorldSpec spec = MugCleanup();
+    spec.physics.gravity_m_s2.x() = -pull_n / mass_kg;  // -x opens the drawer
+    return spec;
+  };
+  {
+    SimWorld w(tilted(0.6 * friction_n));
+    const double q0 = Drawer(w);
+    StepIdle(&w, 1500);
+    EXPECT_NEAR(Drawer(w), q0, 1e-4) << "a pull below the friction moved the drawer";
+  }
+  {
+    SimWorld w(tilted(3.0 * friction_n));
+    StepIdle(&w, 3000);
+    EXPECT_NEAR(Drawer(w), 0.22, 0.003) << "pulled open, it stops at its upper limit";
+    EXPECT_LT(std::abs(w.articulation_state(0).qd[0]), 0.01);
+  }
+  {
+    SimWorld w(tilted(-3.0 * friction_n));
+    w.Reset(3);
+    StepIdle(&w, 3000);
+    EXPECT_NEAR(Drawer(w), 0.0, 0.003) << "pushed shut, it stops at its lower limit";
+  }
+}
+
+TEST(Articulation, ARolloutWithADrawerIsAPureFunctionOfTheSeed) {
+  worlds::WorldSpec spec = MugCleanup();
+  spec.physics.gravity_m_s2.x() = -6.0;  // the drawer moves, so its state matters
+  SimWorld a(spec), b(spec);
+  auto hashes = [](SimWorld* w, uint64_t seed) {
+    w->Reset(seed);
+    std::vector<uint64_t> h;
+    for (int k = 0; k < 400; ++k) {
+      w->Step();
+      h.push_back(w->StateHash());
+    }
+    return h;
+  };
+  const auto first = hashes(&a, 7);
+  EXPECT_EQ(first, hashes(&b, 7));
+  EXPECT_EQ(first, hashes(&a, 7));
+  EXPECT_NE(first, hashes(&a, 8));
+}
+
+// The drawer's draws come after every object's: a world with the cabinet
+// places the mug of a seed where the same world without it does.
+TEST(Articulation, AddingAnArticulationMovesNoObjectOfASeed) {
+  worlds::WorldSpec with = MugCleanup(), without = MugCleanup();
+  without.articulations.clear();
+  without.success = {};
+  SimWorld a(with), b(without);
+  for (uint64_t seed : {0u, 11u, 42u}) {
+    a.Reset(seed);
+    b.Reset(seed);
+    EXPECT_EQ(a.object_state(0).pose.matrix(), b.object_state(0).pose.matrix()) << seed;
+  }
+}
+
+}  // namespace
+}  // namespace sail::server
