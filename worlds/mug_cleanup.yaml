@@ -45,7 +45,7 @@ objects:
 
 cameras:
   - name: front
-    look_at: {eye: [1.45, -0.3, 0.95], target: [0.55, 0.0, 0.08]}
+    look_at: {eye: [0.15, -0.95, 0.85], target: [0.5, 0.0, 0.05]}
     width_px: 320
     height_px: 240
     vertical_fov_rad: 0.8

@@ -228,6 +228,50 @@ TEST(Renderer, ALinkWithTwoMaterialsShowsBothUnderOneId) {
   EXPECT_GE(two_tone_links_seen, 3);
 }
 
+// Mug Cleanup's cabinet and drawer are drawn from their URDF's box visuals,
+// in their materials, under ids 500 + 24 a + link (links in name order:
+// cabinet 501, drawer 502), and the drawer's pixels follow its slide.
+TEST(Renderer, AnArticulationIsDrawnFromItsUrdfAndItsLinksMoveWithTheirJoints) {
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml");
+  auto drawer_pixels = [](const CameraImage& image, double* mean_u) {
+    double n = 0, su = 0;
+    for (size_t i = 0; i < image.segmentation.size(); ++i)
+      if (image.segmentation[i] == 502) {
+        ++n;
+        su += static_cast<double>(i % static_cast<size_t>(image.width_px));
+      }
+    *mean_u = n > 0 ? su / n : 0.0;
+    return n;
+  };
+  SimWorld closed(spec);
+  closed.Reset(0);
+  Renderer renderer(closed);
+  CameraImage a;
+  renderer.Render(closed, renderer.CameraIndex("front"), &a);
+  int cabinet = 0, white = 0;
+  for (size_t i = 0; i < a.segmentation.size(); ++i) {
+    if (a.segmentation[i] != 501) continue;
+    ++cabinet;
+    white += a.rgb[3 * i] > 120 && std::abs(a.rgb[3 * i] - a.rgb[3 * i + 2]) < 40;
+  }
+  EXPECT_GT(cabinet, 400) << "the cabinet is not in the front camera's image";
+  EXPECT_GT(white, cabinet / 2) << "the cabinet is not drawn in its off-white material";
+  double u_closed = 0, u_open = 0;
+  const double n_closed = drawer_pixels(a, &u_closed);
+  EXPECT_GT(n_closed, 100) << "the drawer's front is not in the image";
+  // The drawer pulled fully open (gravity tilted along its slide) shows more
+  // of itself to the camera in front of the cabinet.
+  spec.physics.gravity_m_s2.x() = -10.0;
+  SimWorld open(spec);
+  open.Reset(0);
+  for (int k = 0; k < 2000; ++k) open.Step();
+  ASSERT_GT(open.articulation_state(0).q[0], 0.2);
+  CameraImage b;
+  Renderer(open).Render(open, 0, &b);
+  const double n_open = drawer_pixels(b, &u_open);
+  EXPECT_GT(n_open, 1.3 * n_closed) << "the open drawer's sides and floor show";
+}
+
 // What lies outside the frustum is not drawn, and the image is the same.
 TEST(Renderer, FrustumCullingSkipsWhatTheCameraCannotSee) {
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));

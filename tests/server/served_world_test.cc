@@ -63,7 +63,11 @@ class FakeTopics final : public WorldTopics {
     descriptions.push_back(m);
   }
   void PublishClock(const protocol::ClockMsg&) override { ++clocks; }
-  void PublishObjects(const protocol::ObjectStatesMsg&) override { ++objects; }
+  void PublishObjects(const protocol::ObjectStatesMsg& m) override {
+    ++objects;
+    last_objects = m;
+  }
+  protocol::ObjectStatesMsg last_objects;
   void PublishStatus(const protocol::EpisodeStatusMsg& m) override { statuses.push_back(m); }
   void PublishRobotState(int robot, const protocol::RobotStateMsg& m) override {
     EXPECT_EQ(robot, 0);
@@ -167,6 +171,29 @@ TEST(ServedWorld, BetweenEpisodesATickPublishesTheStatesAndDoesNotStep) {
   EXPECT_EQ(topics.states.size(), 3u);  // Begin and each idle tick
   EXPECT_GE(topics.statuses.size(), 3u);
   EXPECT_EQ(stats.ticks.load(), 0);
+}
+
+// Mug Cleanup's drawer: its slide is described and published with the
+// object states, at the position the world has it.
+TEST(ServedWorld, AnArticulationsJointsAreDescribedAndPublishedWithTheObjects) {
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  ServedWorld served(worlds::LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml"), RunnerConfig{},
+                     &topics, &stats, &round_trips);
+  served.Begin();
+  ASSERT_EQ(topics.descriptions.size(), 1u);
+  EXPECT_EQ(topics.descriptions[0].joints, std::vector<std::string>{"cabinet/drawer_slide"});
+  topics.Request(EpisodeAction::kReset, 9);
+  const std::atomic<bool> stop{false};
+  for (int k = 0; k < 3; ++k) served.Tick(stop);
+  ASSERT_GT(topics.objects, 0);
+  ASSERT_EQ(topics.last_objects.joints.size(), 1u);
+  const protocol::ArticulatedJointMsg& j = topics.last_objects.joints[0];
+  EXPECT_EQ(j.name, "cabinet/drawer_slide");
+  EXPECT_EQ(j.position, served.world().articulation_state(0).q[0]);
+  EXPECT_GT(j.position, 0.0) << "seed 9 opens the drawer a little";
+  EXPECT_EQ(topics.last_objects.objects.size(), 1u) << "the mug alone is an object";
 }
 
 TEST(ServedWorld, TheDescriptionIsPublishedOnceFirstWithTheModelALocalClientWouldLoad) {

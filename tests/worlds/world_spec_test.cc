@@ -194,7 +194,7 @@ TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
 TEST_F(BadWorld, UnknownSuccessKindAndObject) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")
                 .find("success kind must be 'lifted', 'stacked', 'in_region', 'pyramid', "
-                      "'entered_in_order' or 'released', got 'juggling'"),
+                      "'entered_in_order', 'released' or 'joint', got 'juggling'"),
             std::string::npos);
   EXPECT_NE(
       ErrorOf("name: w\n" + robot_ + "success: {kind: lifted, objects: [ghost]}\n").find("'ghost'"),
@@ -261,6 +261,78 @@ TEST(WorldSpec, TaskWorldsLoad) {
   ASSERT_EQ(cups.success.all.size(), 2u);
   EXPECT_EQ(cups.success.all[1].kind, ConditionKind::kReleased);
 }
+TEST(WorldSpec, MugCleanupHasACabinetWhoseDrawerItsSuccessReads) {
+  const WorldSpec w = LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml");
+  ASSERT_EQ(w.articulations.size(), 1u);
+  const ArticulationSpec& a = w.articulations[0];
+  EXPECT_EQ(a.name, "cabinet");
+  EXPECT_EQ(a.urdf_path, fs::path(kData + "/worlds/assets/cabinet_drawer.urdf").lexically_normal());
+  ASSERT_EQ(a.joints.size(), 1u);
+  EXPECT_EQ(a.joints[0].joint, "drawer_slide");
+  EXPECT_DOUBLE_EQ(a.joints[0].randomize.max, 0.02);
+  ASSERT_EQ(w.success.all.size(), 2u);
+  EXPECT_EQ(w.success.all[0].frame, "cabinet/drawer");
+  EXPECT_EQ(w.success.all[1].kind, ConditionKind::kJoint);
+  EXPECT_EQ(w.success.all[1].joint, "cabinet/drawer_slide");
+  EXPECT_DOUBLE_EQ(w.success.all[1].joint_max, 0.01);
+  EXPECT_EQ(FindArticulation(w, "cabinet"), &w.articulations[0]);
+  EXPECT_EQ(FindArticulation(w, "oven"), nullptr);
+  EXPECT_EQ(SplitArticulated("cabinet/drawer"),
+            (std::pair<std::string, std::string>{"cabinet", "drawer"}));
+}
+
+TEST_F(BadWorld, ArticulationsAreChecked) {
+  const std::string urdf = kData + "/worlds/assets/cabinet_drawer.urdf";
+  auto world = [&](const std::string& articulation, const std::string& success = "") {
+    return "name: w\n" + robot_ + "articulations:\n  - " + articulation + "\n" + success;
+  };
+  EXPECT_NE(ErrorOf(world("{name: c, urdf: /nonexistent/cabinet.urdf}")).find("does not exist"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, urdf: " + urdf + ", joints: {hinge: {initial: 0}}}"))
+                .find("lists joint 'hinge', which is not a movable joint"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, urdf: " + urdf + ", joints: {drawer_slide: {initial: 0.3}}}"))
+                .find("outside its limits [0, 0.22]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, urdf: " + urdf +
+                          ", joints: {drawer_slide: {initial: 0.1, randomize: [0, 0.2]}}}"))
+                .find("starts in [0.1, 0.3]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, urdf: " + urdf + ", joints: [drawer_slide]}"))
+                .find("joints must map joint names"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(world("{name: c, urdf: " + urdf + ", frction: 1}")).find("unknown field 'frction'"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: r, urdf: " + urdf + "}")).find("name 'r' is used twice"),
+            std::string::npos);
+  // Success conditions naming what the articulations lack.
+  const std::string cabinet = "{name: c, urdf: " + urdf + "}";
+  EXPECT_NE(ErrorOf(world(cabinet, "success: {kind: joint, joint: c/hinge, min: 0, max: 1}"))
+                .find("has no joint 'hinge'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world(cabinet, "success: {kind: joint, joint: oven/door, min: 0, max: 1}"))
+                .find("articulations: c"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world(cabinet, "success: {kind: joint, joint: c/drawer_slide, min: 1, max: 0}"))
+                .find("min <= max"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world(cabinet, "success: {kind: joint, joint: c/drawer_slide, max: 0.1}"))
+                .find("missing field 'min'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world(cabinet,
+                          "objects: [{name: m, shape: {box: [0.05, 0.05, 0.05]}, mass_kg: 0.1}]\n"
+                          "success: {kind: in_region, objects: [m], frame: c/shelf, "
+                          "region: {min: [0, 0, 0], max: [1, 1, 1]}}"))
+                .find("has no link 'shelf'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world(cabinet,
+                          "objects: [{name: m, shape: {box: [0.05, 0.05, 0.05]}, mass_kg: 0.1}]\n"
+                          "success: {kind: lifted, objects: [m], height_m: 0.1, frame: c/drawer}"))
+                .find("frame is for in_region only"),
+            std::string::npos);
+}
+
 TEST(WorldSpec, UnknownWorldName) {
   try {
     LoadWorldSpec("moon_base");
