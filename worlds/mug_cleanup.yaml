@@ -7,7 +7,7 @@ physics:
   dt_s: 0.001
   solver_iterations: 50
   control_period_ticks: 2
-t_max_s: 40.0
+t_max_s: 50.0
 floor_z_m: -0.75
 
 scenery:
@@ -36,7 +36,7 @@ articulations:
 
 objects:
   - name: mug
-    shape: {cup: {radius_m: 0.034, height_m: 0.075, wall_m: 0.005}}
+    shape: {cup: {radius_m: 0.032, height_m: 0.075, wall_m: 0.005}}
     mass_kg: 0.15
     friction: 1.0
     color: [0.15, 0.35, 0.75, 1.0]

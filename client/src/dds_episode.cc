@@ -338,6 +338,10 @@ worlds::DemoObservation DdsEpisode::Observe() const {
     o.object_names.push_back(s.name);
     o.object_poses.push_back(p);
   }
+  for (const auto& j : objects_.joints) {
+    o.joint_names.push_back(j.name);
+    o.joint_positions.push_back(j.position);
+  }
   return o;
 }
 
@@ -347,7 +351,7 @@ ObservationValues DdsEpisode::ObserveValues(const ObservationValues* previous) c
   for (size_t i = 0; i < robots_.size(); ++i)
     arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
                     ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
-  return MakeObservationValues(arms, o.object_poses, previous);
+  return MakeObservationValues(arms, o.object_poses, o.joint_positions, previous);
 }
 
 const std::string& DdsEpisode::robot_name(int arm) const {

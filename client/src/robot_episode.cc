@@ -8,6 +8,7 @@ namespace sail::client {
 
 ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
                                         const std::vector<Eigen::Isometry3d>& object_poses,
+                                        const std::vector<double>& joint_positions,
                                         const ObservationValues* previous) {
   ObservationValues out;
   std::vector<dataset::RowMatrix> eef;  // per arm, for object_rel_pos
@@ -39,6 +40,9 @@ ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
   out[policy::kObjectPosKey] = policy::ObjectPositions(objects.transpose()).transpose();
   out[policy::kObjectRelPosKey] =
       policy::ObjectRelativePositions(objects.transpose(), eef).transpose();
+  if (!joint_positions.empty())
+    out[policy::kArticulationKey] = Eigen::Map<const Eigen::VectorXd>(
+        joint_positions.data(), static_cast<Eigen::Index>(joint_positions.size()));
   return out;
 }
 

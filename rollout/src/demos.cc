@@ -68,7 +68,12 @@ client::ObservationValues ObserveValues(const server::SimWorld& w,
   }
   std::vector<Eigen::Isometry3d> objects;
   for (int k = 0; k < w.num_objects(); ++k) objects.push_back(w.object_state(k).pose);
-  return client::MakeObservationValues(arms, objects, previous);
+  std::vector<double> joints;
+  for (int a = 0; a < w.num_articulations(); ++a) {
+    const server::ArticulationState s = w.articulation_state(a);
+    joints.insert(joints.end(), s.q.data(), s.q.data() + s.q.size());
+  }
+  return client::MakeObservationValues(arms, objects, joints, previous);
 }
 
 std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {
@@ -91,8 +96,14 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   std::vector<std::string> robots, objects;
   for (int i = 0; i < w.num_robots(); ++i) robots.push_back(w.robot(i).name());
   for (int i = 0; i < w.num_objects(); ++i) objects.push_back(w.object_state(i).name);
+  std::vector<std::string> joints;
+  for (int a = 0; a < w.num_articulations(); ++a) {
+    const server::ArticulationState s = w.articulation_state(a);
+    for (const std::string& joint : s.joint_names) joints.push_back(s.name + "/" + joint);
+  }
   k["robots"] = robots;
   k["objects"] = objects;
+  k["articulated_joints"] = joints;
   k["cameras"] = options.cameras;
   k["record_after_success_s"] = options.record_after_success_s;
   k["action_layout"] =

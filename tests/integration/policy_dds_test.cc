@@ -13,6 +13,7 @@
 #include "sail/client/dds_episode.h"
 #include "sail/client/policy_runtime.h"
 #include "sail/common/check.h"
+#include "sail/policy/observation_keys.h"
 #include "sail/rollout/demos.h"
 #include "server_fixture.h"
 
@@ -88,6 +89,27 @@ TEST_F(PolicyOverDds, SailRunsTheSameEpisodeAsInProcess) {
       "in process %.3f s, over DDS %.3f s, %d inferences (%d guided), %lld DDS steps, "
       "largest path difference %.2e m\n",
       a.time_s, b.time_s, a.inferences, a.guided_inferences, remote.steps(), worst_m);
+}
+
+// A served Mug Cleanup: the client observes the drawer's slide
+// (articulation_q, from ObjectStates_.joints) where the world in process has
+// it for the same seed, and the operator sees it by name.
+TEST_F(PolicyOverDds, AnArticulatedJointIsObservedOverDdsAsInProcess) {
+  StartServer({"--world", "mug_cleanup", "--clock", "lockstep"});
+  const worlds::WorldSpec spec =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/mug_cleanup.yaml");
+  rollout::LocalEpisode local(spec, controller::TeleopGains());
+  client::DdsEpisode remote(*participant_, spec, controller::TeleopGains());
+  for (const uint64_t seed : {5u, 6u}) {
+    local.Reset(seed);
+    remote.Reset(seed);
+    const client::ObservationValues a = local.ObserveValues(nullptr);
+    const client::ObservationValues b = remote.ObserveValues(nullptr);
+    ASSERT_TRUE(a.count(policy::kArticulationKey) && b.count(policy::kArticulationKey));
+    EXPECT_EQ(b.at(policy::kArticulationKey), a.at(policy::kArticulationKey)) << seed;
+    EXPECT_GT(a.at(policy::kArticulationKey)[0], 0.0) << "the seed opens the drawer a little";
+    EXPECT_EQ(remote.Observe().Joint("cabinet/drawer_slide"), a.at(policy::kArticulationKey)[0]);
+  }
 }
 
 // Hardware-in-the-loop rehearsal: a real-time server, inference on its own

@@ -39,7 +39,25 @@ TEST_P(Demonstrators, SucceedOnFixedSeeds) {
 
 INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
-                                           "plate_fruits", "bimanual_serve"));
+                                           "plate_fruits", "bimanual_serve", "mug_cleanup"));
+
+// Mug Cleanup's demos record the drawer's slide (articulation_q), which the
+// operator pulls open and pushes shut.
+TEST(Collect, AnArticulatedTasksDemoRecordsItsJointsAndTheOperatorMovesThem) {
+  LocalEpisode ep(World("mug_cleanup"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "mug_cleanup", 3, {});
+  ASSERT_TRUE(d.success);
+  ASSERT_TRUE(d.obs.count(policy::kArticulationKey));
+  const dataset::RowMatrix& q = d.obs.at(policy::kArticulationKey);
+  ASSERT_EQ(q.cols(), 1);
+  EXPECT_EQ(q.rows(), d.actions.rows());
+  EXPECT_LE(q(0, 0), 0.02) << "the drawer starts closed to 2 cm open";
+  EXPECT_GT(q.col(0).maxCoeff(), 0.14) << "the operator pulls it open";
+  EXPECT_LE(q(q.rows() - 1, 0), 0.01) << "and pushes it shut";
+  // Worlds without articulations record no such key.
+  LocalEpisode lift(World("lift"), controller::TeleopGains());
+  EXPECT_FALSE(CollectDemo(&lift, "lift", 3, {}).obs.count(policy::kArticulationKey));
+}
 
 TEST(LocalEpisode, AnEpisodeEndsAtTheTickItsTaskIsJudgedDoneAsAServedWorldDoes) {
   worlds::WorldSpec spec = World("lift");

@@ -116,7 +116,22 @@ TEST(Demonstrator, UnknownTaskAndWrongWorldAreNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("drives 2 arm(s)"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(DemonstratorTasks().size(), 7u);
+  try {
+    MakeDemonstrator("mug_cleanup", LoadWorldSpec(kData + "/worlds/can.yaml"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs object 'mug'"), std::string::npos) << e.what();
+  }
+  WorldSpec no_cabinet = LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml");
+  no_cabinet.articulations.clear();
+  try {
+    MakeDemonstrator("mug_cleanup", no_cabinet);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs articulation 'cabinet'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(DemonstratorTasks().size(), 8u);
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
      x towards its back, z up; the drawer opens towards -x. Units: SI.
      Outer size 0.30 x 0.32 x 0.18 m; the opening is 0.28 wide and 0.14 high.
      The drawer's inside is 0.25 deep (x), 0.24 wide and 0.09 high; its handle
-     is a bar 4 cm in front of the front panel, 2 x 2 cm, 10 cm wide. -->
+     is a T: a 2.5 cm stem from the front panel and a crossbar 4.5 cm wide (y),
+     1.5 cm deep and 2 cm high, which a top-down grasp closing along y pinches
+     by its ends. -->
 <robot name="cabinet_drawer">
   <material name="cabinet_white"><color rgba="0.86 0.85 0.80 1.0"/></material>
   <material name="drawer_wood"><color rgba="0.70 0.52 0.34 1.0"/></material>
@@ -45,16 +47,14 @@
     <visual><origin xyz="-0.015 -0.125 0.055"/><geometry><box size="0.27 0.01 0.09"/></geometry><material name="drawer_wood"/></visual>
     <visual><origin xyz="0.115 0 0.055"/><geometry><box size="0.01 0.24 0.09"/></geometry><material name="drawer_wood"/></visual>
     <visual><origin xyz="-0.1605 0 0.0675"/><geometry><box size="0.015 0.32 0.135"/></geometry><material name="drawer_wood"/></visual>
-    <visual><origin xyz="-0.208 0 0.08"/><geometry><box size="0.02 0.10 0.02"/></geometry><material name="handle_steel"/></visual>
-    <visual><origin xyz="-0.183 0.045 0.08"/><geometry><box size="0.03 0.012 0.015"/></geometry><material name="handle_steel"/></visual>
-    <visual><origin xyz="-0.183 -0.045 0.08"/><geometry><box size="0.03 0.012 0.015"/></geometry><material name="handle_steel"/></visual>
+    <visual><origin xyz="-0.1805 0 0.08"/><geometry><box size="0.025 0.015 0.015"/></geometry><material name="handle_steel"/></visual>
+    <visual><origin xyz="-0.2005 0 0.08"/><geometry><box size="0.015 0.045 0.02"/></geometry><material name="handle_steel"/></visual>
     <collision><origin xyz="-0.015 0 0.005"/><geometry><box size="0.27 0.26 0.01"/></geometry></collision>
     <collision><origin xyz="-0.015 0.125 0.055"/><geometry><box size="0.27 0.01 0.09"/></geometry></collision>
     <collision><origin xyz="-0.015 -0.125 0.055"/><geometry><box size="0.27 0.01 0.09"/></geometry></collision>
     <collision><origin xyz="0.115 0 0.055"/><geometry><box size="0.01 0.24 0.09"/></geometry></collision>
     <collision><origin xyz="-0.1605 0 0.0675"/><geometry><box size="0.015 0.32 0.135"/></geometry></collision>
-    <collision><origin xyz="-0.208 0 0.08"/><geometry><box size="0.02 0.10 0.02"/></geometry></collision>
-    <collision><origin xyz="-0.183 0.045 0.08"/><geometry><box size="0.03 0.012 0.015"/></geometry></collision>
-    <collision><origin xyz="-0.183 -0.045 0.08"/><geometry><box size="0.03 0.012 0.015"/></geometry></collision>
+    <collision><origin xyz="-0.1805 0 0.08"/><geometry><box size="0.025 0.015 0.015"/></geometry></collision>
+    <collision><origin xyz="-0.2005 0 0.08"/><geometry><box size="0.015 0.045 0.02"/></geometry></collision>
   </link>
 </robot>

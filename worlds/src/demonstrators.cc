@@ -1,7 +1,8 @@
-// The seven task scripts. Each reads like the instructions a person would
+// The task scripts. Each reads like the instructions a person would
 // give a teleoperator; the geometry (grasp heights, clearances) follows the
 // shapes in the task's world file.
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "operator_script.h"
@@ -372,22 +373,130 @@ void BimanualServe(const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   a.Signal("peach_in");
 }
 
+// ------------------------------------------------------ articulated tasks
+
+// Mug Cleanup's cabinet (worlds/assets/cabinet_drawer.urdf): the drawer's
+// frame is the slide's origin, 2.25 cm above the cabinet's base, moved by q
+// along the cabinet's -x; in it, the handle's crossbar centre and the
+// drawer's floor.
+constexpr double kSlideOriginZ_m = 0.0225;
+const Eigen::Vector3d kCrossbar_m(-0.2005, 0.0, 0.08);
+constexpr double kCrossbarDepth_m = 0.015, kDrawerFloorZ_m = 0.01;
+const char* const kDrawerSlide = "cabinet/drawer_slide";
+
+// Open the drawer by its handle, put the mug in it, push the drawer shut.
+void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const Pose base = FindArticulation(world, "cabinet")->base_pose;  // checked by MakeDemonstrator
+  auto drawer = [base](double q) {
+    return Pose(base * Eigen::Translation3d(-q, 0, kSlideOriginZ_m));
+  };
+  // The fingers close along the cabinet's y: across the crossbar's ends,
+  // and across the mug.
+  const double yaw = NearestYaw(Yaw(base), M_PI, Yaw(first.arms[0].tcp_pose));
+  auto in_drawer = [drawer, yaw](const Eigen::Vector3d& p, double q) {
+    return TopDownPose(drawer(q) * p, yaw);
+  };
+  const double open_q = 0.17 + rng->Uniform(0.0, 0.02);
+
+  // Open: grasp the crossbar and pull the drawer out to open_q.
+  auto handle = [in_drawer](const Obs& o) { return in_drawer(kCrossbar_m, o.Joint(kDrawerSlide)); };
+  s.Move(
+      [handle](const Obs& o) {
+        Pose p = handle(o);
+        p.translation().z() += 0.12;
+        return p;
+      },
+      Pace::kTransport);
+  s.MaybePause();
+  s.Approach(handle, 0.06);
+  s.Settle(0.004, 1.5);
+  s.Grip(0.0, 30.0);
+  s.Pause(0.3);
+  s.Move([in_drawer, open_q](const Obs&) { return in_drawer(kCrossbar_m, open_q); }, Pace::kFine);
+  s.Settle(0.01, 1.5);
+  s.Grip(0.08, 20.0);
+  s.Move(
+      [](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation().z() += 0.1;
+        return p;
+      },
+      Pace::kApproach);
+  s.MaybePause();
+
+  // The mug into the drawer, on its floor, near the middle of what shows.
+  auto grasp = std::make_shared<Grasp>();
+  Pick(
+      &s, 0, "mug",
+      [yaw](const Obs& o) { return TopDownPose(o.Object("mug").translation() + Up(0.045), yaw); },
+      0.0, 20.0, 0.24 + rng->Uniform(0.0, 0.03), grasp);
+  const Eigen::Vector3d spot(-0.09 + rng->Uniform(-0.01, 0.01), rng->Uniform(-0.03, 0.03),
+                             kDrawerFloorZ_m + 0.003);
+  Place(
+      &s, 0, "mug",
+      [drawer, spot](const Obs& o) {
+        return At(o.Object("mug"), drawer(o.Joint(kDrawerSlide)) * spot);
+      },
+      0.24, 0.08, grasp);
+
+  // Shut: closed fingers in front of the crossbar, then push it home (2.5
+  // cm past the closed position, so the low-gain arm presses the drawer
+  // against its stop harder than the slide's friction).
+  s.Grip(0.0, 20.0);
+  const Eigen::Vector3d before_bar = kCrossbar_m - Eigen::Vector3d(kCrossbarDepth_m + 0.0255, 0, 0);
+  auto push_from = [in_drawer, before_bar](const Obs& o) {
+    return in_drawer(before_bar, o.Joint(kDrawerSlide));
+  };
+  s.Move(
+      [push_from](const Obs& o) {
+        Pose p = push_from(o);
+        p.translation().z() += 0.1;
+        return p;
+      },
+      Pace::kTransport);
+  s.Approach(push_from, 0.05);
+  s.Settle(0.004, 1.5);
+  s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, -0.025); },
+         Pace::kApproach);
+  s.Settle(0.03, 1.5);
+  s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, 0.05); },
+         Pace::kApproach);
+  s.Move(
+      [](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation().z() += 0.1;
+        return p;
+      },
+      Pace::kApproach);
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
 struct TaskEntry {
   const char* name;
   int arms;
   std::vector<std::string> objects;
-  ScriptedDemonstrator::Builder build;
+  std::vector<std::string> articulations;
+  // The task's script; articulated tasks read the world's fixtures.
+  std::function<void(const WorldSpec&, const Obs&, std::vector<ArmScript>*, Rng*)> build;
 };
+
+// A script that needs nothing of the world but its objects.
+template <void (*Script)(const Obs&, std::vector<ArmScript>*, Rng*)>
+void IgnoringWorld(const WorldSpec&, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  Script(first, arms, rng);
+}
 
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
-      {"lift", 1, {"cube"}, Lift},
-      {"stack", 1, {"cube_a", "cube_b"}, Stack},
-      {"can", 1, {"can"}, Can},
-      {"square", 1, {"nut"}, Square},
-      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, StackingCups},
-      {"plate_fruits", 1, {"apple", "orange"}, PlateFruits},
-      {"bimanual_serve", 2, {"peach", "bowl"}, BimanualServe},
+      {"lift", 1, {"cube"}, {}, IgnoringWorld<Lift>},
+      {"stack", 1, {"cube_a", "cube_b"}, {}, IgnoringWorld<Stack>},
+      {"can", 1, {"can"}, {}, IgnoringWorld<Can>},
+      {"square", 1, {"nut"}, {}, IgnoringWorld<Square>},
+      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, {}, IgnoringWorld<StackingCups>},
+      {"plate_fruits", 1, {"apple", "orange"}, {}, IgnoringWorld<PlateFruits>},
+      {"bimanual_serve", 2, {"peach", "bowl"}, {}, IgnoringWorld<BimanualServe>},
+      {"mug_cleanup", 1, {"mug"}, {"cabinet"}, MugCleanup},
   };
   return tasks;
 }
@@ -413,7 +522,17 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
                                                 << "', which world '" << world.name
                                                 << "' does not have");
     }
-    return std::make_unique<ScriptedDemonstrator>(t.arms, t.build);
+    for (const auto& a : t.articulations)
+      SAIL_THROW_UNLESS(FindArticulation(world, a) != nullptr,
+                        "demonstrator '" << task << "' needs articulation '" << a
+                                         << "', which world '" << world.name
+                                         << "' does not have (articulations: "
+                                         << ArticulationNames(world) << ")");
+    const auto build = t.build;
+    return std::make_unique<ScriptedDemonstrator>(
+        t.arms, [build, world](const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+          build(world, first, arms, rng);
+        });
   }
   const std::string known = Join(DemonstratorTasks());
   SAIL_THROW("unknown task '" << task << "' (tasks: " << known << ")");

@@ -29,6 +29,14 @@ const Eigen::Isometry3d& DemoObservation::Object(const std::string& name) const 
              << name << "' in the scene (objects: " << Join(object_names) << ")");
 }
 
+double DemoObservation::Joint(const std::string& name) const {
+  for (size_t i = 0; i < joint_names.size() && i < joint_positions.size(); ++i)
+    if (joint_names[i] == name) return joint_positions[i];
+  SAIL_THROW("demonstrator: no articulated joint '"
+             << name << "' in the scene (joints: "
+             << (joint_names.empty() ? std::string("none") : Join(joint_names)) << ")");
+}
+
 namespace detail {
 namespace {
 

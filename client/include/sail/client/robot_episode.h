@@ -29,7 +29,8 @@ inline constexpr double kDemoPeriodS = 0.05;
 
 // One sample of every low-dimensional observation, by the key datasets store it under:
 // robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
-// _joint_vel, and object (x y z qx qy qz qw per object).
+// _joint_vel, object (x y z qx qy qz qw per object) and, in a world with
+// articulated fixtures, articulation_q (their joints' positions, m or rad).
 using ObservationValues = std::map<std::string, Eigen::VectorXd>;
 
 // What one arm reports (world frame, SI).
@@ -39,10 +40,12 @@ struct ArmReading {
   Eigen::VectorXd q_rad, qd_rad_s;
 };
 
-// The observation values of arm readings and object poses; `previous` (may be
-// null) keeps quaternion signs continuous from sample to sample.
+// The observation values of arm readings, object poses and articulated
+// joint positions (none: no articulation_q key); `previous` (may be null)
+// keeps quaternion signs continuous from sample to sample.
 ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
                                         const std::vector<Eigen::Isometry3d>& object_poses,
+                                        const std::vector<double>& joint_positions,
                                         const ObservationValues* previous);
 
 class RobotEpisode {

@@ -25,6 +25,11 @@ inline constexpr const char* kObjectPosKey = "object_pos";
 // such offsets for the same reason).
 inline constexpr const char* kObjectRelPosKey = "object_rel_pos";
 
+// The positions of the world's articulated joints (m or rad), in world-file
+// order (a drawer's slide, a door's hinge); recorded only in worlds with
+// articulations.
+inline constexpr const char* kArticulationKey = "articulation_q";
+
 // The prefix of arm `arm`'s keys ("robot<arm>_": robot0_eef_pos, ...).
 inline std::string ArmKeyPrefix(size_t arm) { return "robot" + std::to_string(arm) + "_"; }
 

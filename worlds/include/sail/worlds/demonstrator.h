@@ -29,8 +29,14 @@ struct DemoObservation {
   std::vector<ArmObservation> arms;             // in world-file order
   std::vector<std::string> object_names;        // in world-file order
   std::vector<Eigen::Isometry3d> object_poses;  // world frame
+  // Articulated fixtures' joints ("<articulation>/<joint>", m or rad), in
+  // world-file order; empty in a world without articulations.
+  std::vector<std::string> joint_names;
+  std::vector<double> joint_positions;
   // Throws sail::Error naming the objects when `name` is unknown.
   const Eigen::Isometry3d& Object(const std::string& name) const;
+  // Throws sail::Error naming the joints when `name` is unknown.
+  double Joint(const std::string& name) const;
 };
 
 // The operator's command to one arm.
@@ -63,7 +69,7 @@ class Demonstrator {
 };
 
 // Task names with a demonstrator: lift, stack, can, square, stacking_cups,
-// plate_fruits, bimanual_serve.
+// plate_fruits, bimanual_serve, mug_cleanup.
 std::vector<std::string> DemonstratorTasks();
 
 // The demonstrator for `task` in `world` (whose objects and robots it
