@@ -384,6 +384,15 @@ const Eigen::Vector3d kCrossbar_m(-0.2005, 0.0, 0.08);
 constexpr double kCrossbarDepth_m = 0.015, kDrawerFloorZ_m = 0.01;
 const char* const kDrawerSlide = "cabinet/drawer_slide";
 
+// `pose(o)` raised by dz_m.
+ArmScript::PoseFn Above(ArmScript::PoseFn pose, double dz_m) {
+  return [pose, dz_m](const Obs& o) {
+    Pose p = pose(o);
+    p.translation().z() += dz_m;
+    return p;
+  };
+}
+
 // Open the drawer by its handle, put the mug in it, push the drawer shut.
 void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   ArmScript& s = (*arms)[0];
@@ -401,13 +410,7 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
 
   // Open: grasp the crossbar and pull the drawer out to open_q.
   auto handle = [in_drawer](const Obs& o) { return in_drawer(kCrossbar_m, o.Joint(kDrawerSlide)); };
-  s.Move(
-      [handle](const Obs& o) {
-        Pose p = handle(o);
-        p.translation().z() += 0.12;
-        return p;
-      },
-      Pace::kTransport);
+  s.Move(Above(handle, 0.12), Pace::kTransport);
   s.MaybePause();
   s.Approach(handle, 0.06);
   s.Settle(0.004, 1.5);
@@ -416,13 +419,7 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
   s.Move([in_drawer, open_q](const Obs&) { return in_drawer(kCrossbar_m, open_q); }, Pace::kFine);
   s.Settle(0.01, 1.5);
   s.Grip(0.08, 20.0);
-  s.Move(
-      [](const Obs& o) {
-        Pose p = o.arms[0].tcp_pose;
-        p.translation().z() += 0.1;
-        return p;
-      },
-      Pace::kApproach);
+  s.Move(Above([](const Obs& o) { return o.arms[0].tcp_pose; }, 0.1), Pace::kApproach);
   s.MaybePause();
 
   // The mug into the drawer, on its floor, near the middle of what shows.
@@ -448,13 +445,7 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
   auto push_from = [in_drawer, before_bar](const Obs& o) {
     return in_drawer(before_bar, o.Joint(kDrawerSlide));
   };
-  s.Move(
-      [push_from](const Obs& o) {
-        Pose p = push_from(o);
-        p.translation().z() += 0.1;
-        return p;
-      },
-      Pace::kTransport);
+  s.Move(Above(push_from, 0.1), Pace::kTransport);
   s.Approach(push_from, 0.05);
   s.Settle(0.004, 1.5);
   s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, -0.025); },
@@ -462,13 +453,7 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
   s.Settle(0.03, 1.5);
   s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, 0.05); },
          Pace::kApproach);
-  s.Move(
-      [](const Obs& o) {
-        Pose p = o.arms[0].tcp_pose;
-        p.translation().z() += 0.1;
-        return p;
-      },
-      Pace::kApproach);
+  s.Move(Above([](const Obs& o) { return o.arms[0].tcp_pose; }, 0.1), Pace::kApproach);
   s.Pause(rng->Uniform(0.6, 1.0));
 }
 
