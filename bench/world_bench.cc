@@ -1,6 +1,7 @@
 // Physics step cost of the shipped worlds with an in-process lockstep client
-// (gravity compensation from the robot model, computed every tick), and the
-// parts of a tick that are not stepSimulation.
+// (gravity compensation from the robot model, computed every tick), the
+// share of it an articulated fixture takes (Mug Cleanup with and without its
+// cabinet), and the parts of a tick that are not stepSimulation.
 #include <benchmark/benchmark.h>
 
 #include "sail/server/sim_world.h"
@@ -10,16 +11,22 @@ namespace {
 using sail::server::RobotCommand;
 using sail::server::SimWorld;
 
-SimWorld MakeWorld(const std::string& name, int solver_iterations) {
+// `without_articulations`: the world's articulated fixtures removed (and
+// the success conditions that read them), to price them.
+SimWorld MakeWorld(const std::string& name, int solver_iterations,
+                   bool without_articulations = false) {
   auto spec =
       sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/" + name + ".yaml");
   if (solver_iterations > 0) spec.physics.solver_iterations = solver_iterations;
+  if (without_articulations) {
+    spec.articulations.clear();
+    spec.success = {};
+  }
   return SimWorld(spec);
 }
 
 // One tick as a lockstep client sees it: read state, compute g(q), command, step.
-void BM_LockstepInProcess(benchmark::State& state, const char* world_name) {
-  SimWorld w = MakeWorld(world_name, static_cast<int>(state.range(0)));
+void LockstepTicks(benchmark::State& state, SimWorld& w) {
   RobotCommand c;
   for (auto _ : state) {
     for (int r = 0; r < w.num_robots(); ++r) {
@@ -34,12 +41,24 @@ void BM_LockstepInProcess(benchmark::State& state, const char* world_name) {
       static_cast<double>(state.iterations()) * w.dt_s(), benchmark::Counter::kIsRate);
 }
 
+void BM_LockstepInProcess(benchmark::State& state, const char* world_name) {
+  SimWorld w = MakeWorld(world_name, static_cast<int>(state.range(0)));
+  LockstepTicks(state, w);
+}
+
+void BM_LockstepWithoutArticulations(benchmark::State& state, const char* world_name) {
+  SimWorld w = MakeWorld(world_name, 0, /*without_articulations=*/true);
+  LockstepTicks(state, w);
+}
+
 // The server-side work per tick besides physics: building every state.
 void BM_StateReadout(benchmark::State& state, const char* world_name) {
   SimWorld w = MakeWorld(world_name, 0);
   for (auto _ : state) {
     for (int r = 0; r < w.num_robots(); ++r) benchmark::DoNotOptimize(w.robot(r).State());
     for (int i = 0; i < w.num_objects(); ++i) benchmark::DoNotOptimize(w.object_state(i));
+    for (int a = 0; a < w.num_articulations(); ++a)
+      benchmark::DoNotOptimize(w.articulation_state(a));
   }
 }
 
@@ -52,7 +71,13 @@ BENCHMARK_CAPTURE(BM_LockstepInProcess, dual_ur5_table, "dual_ur5_table")
     ->Arg(0)
     ->Arg(20)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepInProcess, mug_cleanup, "mug_cleanup")
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, mug_cleanup, "mug_cleanup")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, franka_table, "franka_table")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, dual_ur5_table, "dual_ur5_table")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_StateReadout, mug_cleanup, "mug_cleanup")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -237,6 +237,7 @@ void SimWorld::Reset(uint64_t seed) {
     UrdfMultibodyOptions options;
     options.base_pose = a.base_pose;
     options.contact_friction = a.friction;
+    options.static_base = true;
     auto body = std::make_unique<UrdfMultibody>(articulation_urdfs_[i], w, options);
     Eigen::VectorXd q = Eigen::VectorXd::Zero(body->num_joints());
     for (const worlds::ArticulationJointSpec& j : a.joints)

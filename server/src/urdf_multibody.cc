@@ -249,8 +249,15 @@ UrdfMultibody::UrdfMultibody(const robots::Urdf& urdf, btMultiBodyDynamicsWorld*
     collider->setCollisionShape(compound.get());
     collider->setFriction(options.contact_friction);
     m.shapes.push_back(std::move(compound));
-    world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter,
-                              btBroadphaseProxy::AllFilter);
+    if (options.static_base && body.index < 0) {
+      collider->setCollisionFlags(collider->getCollisionFlags() |
+                                  btCollisionObject::CF_STATIC_OBJECT);
+      world->addCollisionObject(collider.get(), btBroadphaseProxy::StaticFilter,
+                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    } else {
+      world->addCollisionObject(collider.get(), btBroadphaseProxy::DefaultFilter,
+                                btBroadphaseProxy::AllFilter);
+    }
     if (body.index < 0) {
       m.multibody->setBaseCollider(collider.get());
     } else {

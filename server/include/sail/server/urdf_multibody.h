@@ -25,6 +25,10 @@ struct UrdfMultibodyOptions {
   bool self_collision = false;
   bool joint_limits = true;       // enforce the URDF position limits with limit constraints
   double contact_friction = 0.5;  // of every link collider (Bullet's default)
+  // The fixed base's collider as a static object: it never collides with
+  // other static bodies (the table it stands on), which cost contacts every
+  // tick and move nothing. For fixtures; robots keep theirs as they were.
+  bool static_base = false;
 };
 
 class UrdfMultibody {
