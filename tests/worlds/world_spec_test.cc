@@ -306,6 +306,14 @@ TEST_F(BadWorld, ArticulationsAreChecked) {
       std::string::npos);
   EXPECT_NE(ErrorOf(world("{name: r, urdf: " + urdf + "}")).find("name 'r' is used twice"),
             std::string::npos);
+  // A URDF that does not parse is named with the articulation.
+  const fs::path bad =
+      fs::temp_directory_path() / ("sail_bad_" + std::to_string(::getpid()) + ".urdf");
+  std::ofstream(bad) << "<robot name=\"x\"><link name=\"a\">\n";
+  const std::string e = ErrorOf(world("{name: c, urdf: " + bad.string() + "}"));
+  EXPECT_NE(e.find("articulation 'c': "), std::string::npos) << e;
+  EXPECT_NE(e.find(bad.string()), std::string::npos) << e;
+  fs::remove(bad);
   // Success conditions naming what the articulations lack.
   const std::string cabinet = "{name: c, urdf: " + urdf + "}";
   EXPECT_NE(ErrorOf(world(cabinet, "success: {kind: joint, joint: c/hinge, min: 0, max: 1}"))
