@@ -1,7 +1,8 @@
 // Physics step cost of the shipped worlds with an in-process lockstep client
 // (gravity compensation from the robot model, computed every tick), the
 // share of it an articulated fixture takes (Mug Cleanup with and without its
-// cabinet), and the parts of a tick that are not stepSimulation.
+// cabinet), a deformable world (Folding Cloth), and the parts of a tick that
+// are not stepSimulation.
 #include <benchmark/benchmark.h>
 
 #include "sail/server/sim_world.h"
@@ -75,6 +76,9 @@ BENCHMARK_CAPTURE(BM_LockstepInProcess, mug_cleanup, "mug_cleanup")
     ->Arg(0)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, mug_cleanup, "mug_cleanup")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepInProcess, folding_cloth, "folding_cloth")
+    ->Arg(0)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, franka_table, "franka_table")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, dual_ur5_table, "dual_ur5_table")->Unit(benchmark::kMicrosecond);

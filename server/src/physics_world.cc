@@ -4,6 +4,10 @@
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletSoftBody/btDeformableBodySolver.h>
+#include <BulletSoftBody/btDeformableMultiBodyConstraintSolver.h>
+#include <BulletSoftBody/btDeformableMultiBodyDynamicsWorld.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 
 #include "sail/common/check.h"
 
@@ -15,7 +19,9 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btDeformableBodySolver> deformable_solver;  // deformable worlds only
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  btDeformableMultiBodyDynamicsWorld* deformable_world = nullptr;  // world, when deformable
   long long steps = 0;
 };
 
@@ -27,13 +33,35 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : impl_(std::make_unique
   SAIL_THROW_UNLESS(config.gravity_m_s2.allFinite(), "gravity must be finite");
   Impl& m = *impl_;
   m.config = config;
-  m.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
-  m.dispatcher = std::make_unique<btCollisionDispatcher>(m.collision_config.get());
-  m.broadphase = std::make_unique<btDbvtBroadphase>();
-  m.solver = std::make_unique<btMultiBodyConstraintSolver>();
-  m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
-                                                       m.solver.get(), m.collision_config.get());
   const Eigen::Vector3d& g = config.gravity_m_s2;
+  if (config.deformable) {
+    // Soft-rigid collision algorithms, and the deformable solver that
+    // integrates cloth implicitly (backward Euler, conjugate gradients) and
+    // solves its contacts with the rigid and multibody ones.
+    m.collision_config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>();
+    m.dispatcher = std::make_unique<btCollisionDispatcher>(m.collision_config.get());
+    m.broadphase = std::make_unique<btDbvtBroadphase>();
+    m.deformable_solver = std::make_unique<btDeformableBodySolver>();
+    auto solver = std::make_unique<btDeformableMultiBodyConstraintSolver>();
+    solver->setDeformableSolver(m.deformable_solver.get());
+    auto world = std::make_unique<btDeformableMultiBodyDynamicsWorld>(
+        m.dispatcher.get(), m.broadphase.get(), solver.get(), m.collision_config.get(),
+        m.deformable_solver.get());
+    m.deformable_world = world.get();
+    m.solver = std::move(solver);
+    m.world = std::move(world);
+    btSoftBodyWorldInfo& info = m.deformable_world->getWorldInfo();
+    info.m_gravity = btVector3(g.x(), g.y(), g.z());
+    info.m_sparsesdf.setDefaultVoxelsz(0.25);
+    info.m_sparsesdf.Reset();
+  } else {
+    m.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+    m.dispatcher = std::make_unique<btCollisionDispatcher>(m.collision_config.get());
+    m.broadphase = std::make_unique<btDbvtBroadphase>();
+    m.solver = std::make_unique<btMultiBodyConstraintSolver>();
+    m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
+                                                         m.solver.get(), m.collision_config.get());
+  }
   m.world->setGravity(btVector3(g.x(), g.y(), g.z()));
   btContactSolverInfo& info = m.world->getSolverInfo();
   info.m_numIterations = config.solver_iterations;
@@ -60,5 +88,8 @@ double PhysicsWorld::time_s() const {
 long long PhysicsWorld::steps() const { return impl_->steps; }
 const PhysicsConfig& PhysicsWorld::config() const { return impl_->config; }
 btMultiBodyDynamicsWorld* PhysicsWorld::world() { return impl_->world.get(); }
+btDeformableMultiBodyDynamicsWorld* PhysicsWorld::deformable_world() {
+  return impl_->deformable_world;
+}
 
 }  // namespace sail::server

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "bullet_convert.h"
+#include "cloth.h"
 #include "sail/common/check.h"
 #include "sail/server/shapes.h"
 
@@ -95,6 +96,9 @@ struct FrameRead {
   int articulation = 0;
   std::string link;
 };
+struct CornerRead {
+  int cloth = 0, node = 0;
+};
 
 struct SimWorld::Scene {
   std::unique_ptr<PhysicsWorld> physics;
@@ -104,9 +108,11 @@ struct SimWorld::Scene {
   std::vector<std::unique_ptr<SimRobot>> robots;
   std::vector<const btMultiBody*> robot_bodies;  // to tell robot links from articulations'
   std::vector<std::unique_ptr<UrdfMultibody>> articulations;
+  std::vector<Cloth> cloths;
   std::vector<Eigen::Vector4d> object_colors;
   std::vector<JointRead> joint_reads;
   std::vector<FrameRead> frame_reads;
+  std::vector<CornerRead> corner_reads;
 
   ~Scene() {
     // Robots and articulations first (they remove their multibodies), then
@@ -114,6 +120,7 @@ struct SimWorld::Scene {
     // nothing to remove.
     robots.clear();
     articulations.clear();
+    cloths.clear();
     if (!physics) return;
     auto* w = physics->world();
     for (auto* list : {&objects, &scenery})
@@ -151,6 +158,7 @@ void SimWorld::Reset(uint64_t seed) {
   physics.dt_s = spec_.physics.dt_s;
   physics.solver_iterations = spec_.physics.solver_iterations;
   physics.gravity_m_s2 = spec_.physics.gravity_m_s2;
+  physics.deformable = !spec_.cloths.empty();
   scene->physics = std::make_unique<PhysicsWorld>(physics);
   btMultiBodyDynamicsWorld* w = scene->physics->world();
 
@@ -248,7 +256,19 @@ void SimWorld::Reset(uint64_t seed) {
         body->SetJointMotor(j, 0.0, 0.0, body->joint_friction()[j], spec_.physics.dt_s, 0.0);
     scene->articulations.push_back(std::move(body));
   }
-  // The articulated joints and frames the success predicate reads.
+  // Cloths, flat at their (randomised) poses; their draws come after the
+  // articulations', so adding a cloth moves nothing else of a seed.
+  for (const worlds::ClothSpec& c : spec_.cloths) {
+    const Eigen::Vector3d offset(rng.Uniform(c.x_m), rng.Uniform(c.y_m), 0.0);
+    const double yaw = rng.Uniform(c.yaw_rad);
+    Eigen::Isometry3d pose = c.pose;
+    pose.linear() =
+        Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+    pose.translation() += offset;
+    scene->cloths.emplace_back(c, pose, spec_.physics.gravity_m_s2, scene->physics.get());
+  }
+
+  // The articulated joints, frames and cloth corners the success predicate reads.
   auto articulation_index = [this](const std::string& name) {
     for (size_t i = 0; i < spec_.articulations.size(); ++i)
       if (spec_.articulations[i].name == name) return static_cast<int>(i);
@@ -263,6 +283,18 @@ void SimWorld::Reset(uint64_t seed) {
   for (const std::string& qualified : success_->reads().frames) {
     const auto [name, link] = worlds::SplitArticulated(qualified);
     scene->frame_reads.push_back({articulation_index(name), link});
+  }
+  for (const std::string& qualified : success_->reads().corners) {
+    const auto [name, corner] = worlds::SplitArticulated(qualified);
+    int cloth = -1;
+    for (size_t i = 0; i < spec_.cloths.size(); ++i)
+      if (spec_.cloths[i].name == name) cloth = static_cast<int>(i);
+    const int node =
+        cloth < 0 ? -1 : worlds::ClothCornerNode(spec_.cloths[static_cast<size_t>(cloth)], corner);
+    SAIL_THROW_UNLESS(node >= 0, "world '" << spec_.file
+                                           << "': success reads unknown cloth corner '" << qualified
+                                           << "'");
+    scene->corner_reads.push_back({cloth, node});
   }
   scene_ = std::move(scene);
 
@@ -285,6 +317,10 @@ void SimWorld::ReadArticulations(TaskView* view) const {
   view->frame_poses.clear();
   for (const FrameRead& r : scene_->frame_reads)
     view->frame_poses.push_back(ArticulationLinkPose(r.articulation, r.link));
+  view->corner_positions.clear();
+  for (const CornerRead& r : scene_->corner_reads)
+    view->corner_positions.push_back(
+        scene_->cloths[static_cast<size_t>(r.cloth)].NodePosition(r.node));
 }
 
 void SimWorld::Step() {
@@ -370,6 +406,25 @@ Eigen::Isometry3d SimWorld::ArticulationLinkPose(int i, const std::string& link)
   }
 }
 
+int SimWorld::num_cloths() const { return static_cast<int>(scene_->cloths.size()); }
+
+ClothState SimWorld::cloth_state(int i) const {
+  const worlds::ClothSpec& c = spec_.cloths.at(static_cast<size_t>(i));
+  const Cloth& cloth = scene_->cloths.at(static_cast<size_t>(i));
+  ClothState s;
+  s.name = c.name;
+  s.nodes_x = c.nodes[0];
+  s.nodes_y = c.nodes[1];
+  const int n = cloth.num_nodes();
+  s.positions_m.resize(n, 3);
+  s.velocities_m_s.resize(n, 3);
+  for (int k = 0; k < n; ++k) {
+    s.positions_m.row(k) = cloth.NodePosition(k).transpose();
+    s.velocities_m_s.row(k) = cloth.NodeVelocity(k).transpose();
+  }
+  return s;
+}
+
 const robots::Urdf& SimWorld::articulation_urdf(int i) const {
   return articulation_urdfs_.at(static_cast<size_t>(i));
 }
@@ -401,6 +456,11 @@ uint64_t SimWorld::StateHash() const {
     const ArticulationState s = articulation_state(i);
     mix(s.q.data(), s.q.size());
     mix(s.qd.data(), s.qd.size());
+  }
+  for (int i = 0; i < num_cloths(); ++i) {
+    const ClothState s = cloth_state(i);
+    mix(s.positions_m.data(), s.positions_m.size());
+    mix(s.velocities_m_s.data(), s.velocities_m_s.size());
   }
   return h;
 }

@@ -200,6 +200,26 @@ class AllFor : public SuccessPredicate {
   TaskReads reads_;
 };
 
+// Each pair of cloth corners (their positions in TaskView::corner_positions)
+// within max_distance_m of each other: a cloth folded onto itself.
+class Folded : public Condition {
+ public:
+  Folded(std::vector<std::pair<int, int>> pairs, double max_distance_m)
+      : pairs_(std::move(pairs)), max_distance_m_(max_distance_m) {}
+  bool Update(const TaskView& now, double) override {
+    for (const auto& [a, b] : pairs_)
+      if ((now.corner_positions.at(static_cast<size_t>(a)) -
+           now.corner_positions.at(static_cast<size_t>(b)))
+              .norm() > max_distance_m_)
+        return false;
+    return true;
+  }
+
+ private:
+  std::vector<std::pair<int, int>> pairs_;
+  double max_distance_m_;
+};
+
 // The position of `name` in `list`, appended when absent.
 int Slot(std::vector<std::string>* list, const std::string& name) {
   for (size_t i = 0; i < list->size(); ++i)
@@ -244,6 +264,13 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
     case ConditionKind::kJoint:
       SAIL_THROW_UNLESS(!s.joint.empty(), "world '" << w.file << "': joint needs a joint");
       return std::make_unique<JointWithin>(Slot(&reads->joints, s.joint), s);
+    case ConditionKind::kFolded: {
+      SAIL_THROW_UNLESS(!s.corner_pairs.empty(), "world '" << w.file << "': folded needs pairs");
+      std::vector<std::pair<int, int>> pairs;
+      for (const auto& [a, b] : s.corner_pairs)
+        pairs.emplace_back(Slot(&reads->corners, a), Slot(&reads->corners, b));
+      return std::make_unique<Folded>(std::move(pairs), s.max_distance_m);
+    }
   }
   SAIL_THROW("world '" << w.file << "': internal: success kind " << static_cast<int>(s.kind)
                        << " has no condition");

@@ -261,6 +261,51 @@ void CheckArticulation(const ArticulationSpec& a, const std::string& file) {
   }
 }
 
+// A cloth's patch, stiffness and randomisation; every value in a range a
+// table-top cloth can have.
+ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
+  yaml::CheckKeys(node,
+                  {"name", "size_m", "nodes", "pose", "mass_kg", "elastic_stiffness",
+                   "damping_stiffness", "bending_stiffness", "friction", "color", "randomize"},
+                  file, "cloth");
+  ClothSpec c;
+  c.name = Get<std::string>(node, "name", file);
+  const std::string where = Where(file, node) + ": cloth '" + c.name + "'";
+  if (node["size_m"]) c.size_m = yaml::GetVector(node, "size_m", file, 2);
+  SAIL_THROW_UNLESS(c.size_m.allFinite() && c.size_m.minCoeff() >= 0.01 && c.size_m.maxCoeff() <= 5,
+                    where << " size_m must be in [0.01, 5] m, got [" << c.size_m.transpose()
+                          << "]");
+  if (node["nodes"]) {
+    const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, 2);
+    for (int k = 0; k < 2; ++k) {
+      SAIL_THROW_UNLESS(n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 64,
+                        where << " nodes must be two whole numbers in [2, 64], got ["
+                              << n.transpose() << "]");
+      c.nodes[static_cast<size_t>(k)] = static_cast<int>(n[k]);
+    }
+  }
+  if (node["pose"]) c.pose = yaml::GetPose(node, "pose", file);
+  CheckPlace(c.pose, Where(file, node), "cloth '" + c.name + "' pose");
+  c.mass_kg = InRange(GetOr<double>(node, "mass_kg", file, c.mass_kg), 1e-4, 100, where, "mass_kg");
+  c.elastic_stiffness = InRange(GetOr<double>(node, "elastic_stiffness", file, c.elastic_stiffness),
+                                1e-3, 1e6, where, "elastic_stiffness");
+  c.damping_stiffness = InRange(GetOr<double>(node, "damping_stiffness", file, c.damping_stiffness),
+                                0, 1e4, where, "damping_stiffness");
+  c.bending_stiffness = InRange(GetOr<double>(node, "bending_stiffness", file, c.bending_stiffness),
+                                0, 1e6, where, "bending_stiffness");
+  c.friction = InRange(GetOr<double>(node, "friction", file, c.friction), 0, 100, where, "friction");
+  if (node["color"]) c.color_rgba = yaml::GetVector(node, "color", file, 4);
+  SAIL_THROW_UNLESS(c.color_rgba.minCoeff() >= 0 && c.color_rgba.maxCoeff() <= 1,
+                    where << " color components must be in [0, 1]");
+  if (const YAML::Node r = node["randomize"]) {
+    yaml::CheckKeys(r, {"x_m", "y_m", "yaw_rad"}, file, "cloth randomize");
+    c.x_m = ReadRange(r, "x_m", file, {});
+    c.y_m = ReadRange(r, "y_m", file, {});
+    c.yaw_rad = ReadRange(r, "yaw_rad", file, {});
+  }
+  return c;
+}
+
 // Optical frame (z forward, x right, y down) at `eye` looking at `target`,
 // with world z up.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -333,6 +378,7 @@ size_t ObjectsNeeded(ConditionKind kind) {
     case ConditionKind::kReleased:
       return 0;
     case ConditionKind::kJoint:
+    case ConditionKind::kFolded:
       return kNoObjects;
   }
   return 0;
@@ -341,7 +387,8 @@ size_t ObjectsNeeded(ConditionKind kind) {
 ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   yaml::CheckKeys(node,
                   {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m",
-                   "region", "frame", "still_m_s", "hold_s", "joint", "min", "max"},
+                   "region", "frame", "still_m_s", "hold_s", "joint", "min", "max", "pairs",
+                   "max_distance_m"},
                   file, "success condition");
   ConditionSpec c;
   try {
@@ -351,6 +398,23 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   }
   const char* kind = EnumName(c.kind);
   const size_t need = ObjectsNeeded(c.kind);
+  if (c.kind == ConditionKind::kFolded) {
+    // folded: pairs of cloth corners brought together.
+    yaml::CheckKeys(node, {"kind", "pairs", "max_distance_m", "hold_s"}, file, "folded condition");
+    const auto pairs = Get<std::vector<std::vector<std::string>>>(node, "pairs", file);
+    SAIL_THROW_UNLESS(!pairs.empty(), Where(file, node) << ": folded needs at least one pair");
+    for (const auto& p : pairs) {
+      SAIL_THROW_UNLESS(p.size() == 2, Where(file, node)
+                                           << ": folded pairs are [<cloth>/<corner>, "
+                                              "<cloth>/<corner>], got "
+                                           << p.size() << " names");
+      c.corner_pairs.emplace_back(p[0], p[1]);
+    }
+    c.max_distance_m = Get<double>(node, "max_distance_m", file);
+    SAIL_THROW_UNLESS(std::isfinite(c.max_distance_m) && c.max_distance_m > 0,
+                      Where(file, node) << ": folded needs max_distance_m > 0");
+    return c;
+  }
   if (need == kNoObjects) {
     // joint: one articulated joint within [min, max].
     yaml::CheckKeys(node, {"kind", "joint", "min", "max", "hold_s"}, file, "joint condition");
@@ -509,7 +573,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   const YAML::Node root = yaml::LoadFile(file, "world");
   yaml::CheckKeys(root,
                   {"name", "physics", "t_max_s", "floor_z_m", "scenery", "robots", "objects",
-                   "articulations", "cameras", "success"},
+                   "articulations", "cloths", "cameras", "success"},
                   file, "world");
   WorldSpec w;
   w.file = file;
@@ -557,6 +621,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   for (const auto& n : List(root, "objects", file)) w.objects.push_back(ReadObject(n, file));
   for (const auto& n : List(root, "articulations", file))
     w.articulations.push_back(ReadArticulation(n, file));
+  for (const auto& n : List(root, "cloths", file)) w.cloths.push_back(ReadCloth(n, file));
   for (const auto& n : List(root, "cameras", file)) w.cameras.push_back(ReadCamera(n, file));
   if (root["success"]) w.success = ReadSuccess(root["success"], file);
 
@@ -565,6 +630,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   CheckUniqueNames(w.objects, "object", file, &names);
   CheckUniqueNames(w.scenery, "scenery body", file, &names);
   CheckUniqueNames(w.articulations, "articulation", file, &names);
+  CheckUniqueNames(w.cloths, "cloth", file, &names);
   SAIL_THROW_UNLESS(static_cast<int>(w.articulations.size()) <= kMaxArticulations,
                     "world '" << file << "': " << w.articulations.size()
                               << " articulations, more than the " << kMaxArticulations
@@ -576,6 +642,15 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   for (const auto& c : w.success.all) {
     if (!c.joint.empty()) CheckArticulated(w, c.joint, /*joint=*/true, file);
     if (!c.frame.empty()) CheckArticulated(w, c.frame, /*joint=*/false, file);
+    for (const auto& [a, b] : c.corner_pairs)
+      for (const std::string& corner : {a, b}) {
+        const auto [cloth, name] = SplitArticulated(corner);
+        const ClothSpec* spec = FindCloth(w, cloth);
+        SAIL_THROW_UNLESS(spec != nullptr && ClothCornerNode(*spec, name) >= 0,
+                          "world '" << file << "': folded names '" << corner
+                                    << "'; write <cloth>/<c00|c10|c01|c11> with a cloth of the "
+                                       "world");
+      }
     for (const auto& o : c.objects) {
       bool found = false;
       for (const auto& obj : w.objects) found = found || obj.name == o;
@@ -628,6 +703,21 @@ std::string RobotNames(const WorldSpec& spec) {
   std::vector<std::string> names;
   for (const RobotSpec& r : spec.robots) names.push_back(r.name);
   return names.empty() ? "none" : Join(names);
+}
+
+const ClothSpec* FindCloth(const WorldSpec& spec, const std::string& name) {
+  for (const ClothSpec& c : spec.cloths)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+int ClothCornerNode(const ClothSpec& cloth, const std::string& corner) {
+  const int nx = cloth.nodes[0], ny = cloth.nodes[1];
+  if (corner == "c00") return 0;
+  if (corner == "c10") return nx - 1;
+  if (corner == "c01") return (ny - 1) * nx;
+  if (corner == "c11") return nx * ny - 1;
+  return -1;
 }
 
 const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name) {

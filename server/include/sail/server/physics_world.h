@@ -1,5 +1,8 @@
 // The Bullet multibody world every simulated scene lives in: fixed step,
-// fixed solver settings, deterministic pair ordering, no sleeping.
+// fixed solver settings, deterministic pair ordering, no sleeping. A scene
+// with deformable bodies (cloth) gets Bullet's deformable multibody world,
+// which steps them implicitly with the rigid bodies and the robots; other
+// scenes keep the plain multibody world.
 #pragma once
 
 #include <memory>
@@ -9,6 +12,7 @@
 #include "sail/worlds/world_spec.h"
 
 class btMultiBodyDynamicsWorld;
+class btDeformableMultiBodyDynamicsWorld;
 
 namespace sail::server {
 
@@ -17,6 +21,7 @@ struct PhysicsConfig {
   int solver_iterations = 50;  // at most; stops early once converged
   // World frame; a SimWorld passes its world file's (worlds::PhysicsSpec).
   Eigen::Vector3d gravity_m_s2{0.0, 0.0, -kStandardGravity_m_s2};
+  bool deformable = false;  // build the deformable world (the scene has cloth)
 };
 
 class PhysicsWorld {
@@ -35,6 +40,8 @@ class PhysicsWorld {
 
   const PhysicsConfig& config() const;
   btMultiBodyDynamicsWorld* world();
+  // The same world as a deformable one; nullptr unless config().deformable.
+  btDeformableMultiBodyDynamicsWorld* deformable_world();
 
  private:
   struct Impl;

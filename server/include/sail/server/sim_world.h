@@ -31,6 +31,15 @@ struct ArticulationState {
   Eigen::VectorXd q, qd;  // m or rad; m/s or rad/s
 };
 
+// A cloth's nodes (worlds::ClothSpec), in Bullet's patch order: node
+// i + nodes_x * j is i along the cloth's x and j along its y.
+struct ClothState {
+  std::string name;
+  int nodes_x = 0, nodes_y = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> positions_m;    // world
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocities_m_s;  // world
+};
+
 struct EpisodeStatus {
   uint64_t seed = 0;
   long long tick = 0;
@@ -80,9 +89,13 @@ class SimWorld {
   Eigen::Isometry3d ArticulationLinkPose(int i, const std::string& link) const;
   const robots::Urdf& articulation_urdf(int i) const;
 
+  int num_cloths() const;
+  ClothState cloth_state(int i) const;
+
   EpisodeStatus status() const;
-  // FNV-1a over every robot's q, qd, every object's pose and twist and every
-  // articulation's q, qd, bit for bit: equal hashes mean identical states.
+  // FNV-1a over every robot's q, qd, every object's pose and twist, every
+  // articulation's q, qd and every cloth node's position and velocity, bit
+  // for bit: equal hashes mean identical states.
   uint64_t StateHash() const;
 
  private:

@@ -1,6 +1,6 @@
 // Task success: small condition components (lifted, stacked, in_region,
-// pyramid, entered_in_order, released, joint) updated once per tick from the
-// world's object and articulation states, combined by "all hold together
+// pyramid, entered_in_order, released, joint, folded) updated once per tick
+// from the world's object, articulation and cloth states, combined by "all hold together
 // for hold_s". Format: docs/worlds.md.
 #pragma once
 
@@ -25,12 +25,15 @@ struct TaskView {
   // (SuccessPredicate::reads()), in that order: m or rad, and world poses.
   std::vector<double> joint_positions;
   std::vector<Eigen::Isometry3d> frame_poses;
+  // The cloth corners it reads (world positions), in TaskReads::corners' order.
+  std::vector<Eigen::Vector3d> corner_positions;
 };
 
-// Which articulated joints ("<articulation>/<joint>") and link frames
-// ("<articulation>/<link>") a predicate reads, in TaskView's order.
+// Which articulated joints ("<articulation>/<joint>"), link frames
+// ("<articulation>/<link>") and cloth corners ("<cloth>/<corner>") a
+// predicate reads, in TaskView's order.
 struct TaskReads {
-  std::vector<std::string> joints, frames;
+  std::vector<std::string> joints, frames, corners;
 };
 
 // One condition of a task. Update is called after every tick, in order.

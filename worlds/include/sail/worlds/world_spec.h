@@ -101,6 +101,30 @@ struct ArticulationSpec {
   double friction = 0.8;                                        // contact friction of its links
 };
 
+// A cloth: a rectangular patch of nodes joined by springs along its grid
+// and its diagonals (Bullet's deformable mass-spring model), with bending
+// springs across two nodes, lying flat at `pose` (the patch in the pose's
+// x-y plane, centred on its origin). Its corners are named c00 (-x, -y),
+// c10 (+x, -y), c01 (-x, +y) and c11 (+x, +y) in that frame; a corner is
+// published and judged as "<cloth>/<corner>".
+struct ClothSpec {
+  std::string name;
+  Eigen::Vector2d size_m{0.3, 0.3};
+  std::array<int, 2> nodes{12, 12};  // along x and y, each in [2, 64]
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  double mass_kg = 0.1;                  // spread over the nodes
+  double elastic_stiffness = 200.0;      // of every spring, N/m
+  double damping_stiffness = 0.05;       // of every spring, N s/m
+  double bending_stiffness = 2.0;        // of the bending springs, N/m
+  double friction = 0.8;                 // with what it touches
+  Eigen::Vector4d color_rgba{0.8, 0.8, 0.8, 1.0};
+  Range x_m, y_m, yaw_rad;               // per-episode offsets, drawn from the seed
+};
+
+// A cloth corner's node index in Bullet's patch order (x fastest); -1 for
+// a name that is not c00, c10, c01 or c11.
+int ClothCornerNode(const ClothSpec& cloth, const std::string& corner);
+
 struct CameraSpec {
   std::string name;
   // Optical frame (z forward, x right, y down), in the world or in the link
@@ -122,7 +146,8 @@ enum class ConditionKind {
   kPyramid,
   kEnteredInOrder,
   kReleased,
-  kJoint
+  kJoint,
+  kFolded
 };
 
 // One condition on object states, judged every tick (docs/worlds.md, "Success").
@@ -144,6 +169,11 @@ struct ConditionSpec {
   // joint: "<articulation>/<joint>" lies in [joint_min, joint_max] (m or rad).
   std::string joint;
   double joint_min = 0.0, joint_max = 0.0;
+  // folded: each pair of cloth corners ("<cloth>/<corner>") within
+  // max_distance_m of each other (a cloth folded in half brings two pairs
+  // together).
+  std::vector<std::pair<std::string, std::string>> corner_pairs;
+  double max_distance_m = 0.0;
 };
 
 // A task's success: all conditions hold together for hold_s. No conditions:
@@ -174,6 +204,7 @@ struct WorldSpec {
   std::vector<RobotSpec> robots;
   std::vector<ObjectSpec> objects;
   std::vector<ArticulationSpec> articulations;
+  std::vector<ClothSpec> cloths;
   std::vector<CameraSpec> cameras;
   SuccessSpec success;
 };
@@ -204,6 +235,8 @@ std::string CameraNames(const WorldSpec& spec);
 // The robot called `name`, or nullptr; the robots' names as "a, b".
 const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name);
 std::string RobotNames(const WorldSpec& spec);
+// The cloth called `name`, or nullptr.
+const ClothSpec* FindCloth(const WorldSpec& spec, const std::string& name);
 // The articulation called `name`, or nullptr; the articulations' names.
 const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name);
 std::string ArticulationNames(const WorldSpec& spec);
@@ -216,13 +249,14 @@ namespace sail {
 template <>
 struct EnumNames<worlds::ConditionKind> {
   static constexpr const char* kWhat = "success kind";
-  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 7> kNames = {
+  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 8> kNames = {
       {{worlds::ConditionKind::kLifted, "lifted"},
        {worlds::ConditionKind::kStacked, "stacked"},
        {worlds::ConditionKind::kInRegion, "in_region"},
        {worlds::ConditionKind::kPyramid, "pyramid"},
        {worlds::ConditionKind::kEnteredInOrder, "entered_in_order"},
        {worlds::ConditionKind::kReleased, "released"},
-       {worlds::ConditionKind::kJoint, "joint"}}};
+       {worlds::ConditionKind::kJoint, "joint"},
+       {worlds::ConditionKind::kFolded, "folded"}}};
 };
 }  // namespace sail

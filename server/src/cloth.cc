@@ -1,0 +1,81 @@
+// Bullet's deformable-solver headers (btReducedVector, inlined here) trip
+// GCC's -Wmaybe-uninitialized in their own code; this file holds nothing
+// else, so the warning is silenced for it alone.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include "cloth.h"
+
+#include <BulletSoftBody/btDeformableGravityForce.h>
+#include <BulletSoftBody/btDeformableMassSpringForce.h>
+#include <BulletSoftBody/btDeformableMultiBodyDynamicsWorld.h>
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+
+#include "bullet_convert.h"
+#include "sail/common/check.h"
+
+namespace sail::server {
+
+struct Cloth::Impl {
+  btDeformableMultiBodyDynamicsWorld* world = nullptr;
+  std::unique_ptr<btSoftBody> body;
+  std::unique_ptr<btDeformableMassSpringForce> springs;
+  std::unique_ptr<btDeformableGravityForce> gravity;
+};
+
+Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose,
+             const Eigen::Vector3d& gravity_m_s2, PhysicsWorld* world)
+    : impl_(std::make_unique<Impl>()) {
+  btDeformableMultiBodyDynamicsWorld* dw = world ? world->deformable_world() : nullptr;
+  SAIL_THROW_UNLESS(dw != nullptr, "cloth '" << c.name << "' needs a deformable physics world");
+  impl_->world = dw;
+  const double hx = c.size_m.x() / 2, hy = c.size_m.y() / 2;
+  auto corner = [&pose](double x, double y) {
+    return ToBt(Eigen::Vector3d(pose * Eigen::Vector3d(x, y, 0)));
+  };
+  impl_->body.reset(btSoftBodyHelpers::CreatePatch(dw->getWorldInfo(), corner(-hx, -hy),
+                                                   corner(hx, -hy), corner(-hx, hy), corner(hx, hy),
+                                                   c.nodes[0], c.nodes[1],
+                                                   /*fixeds=*/0, /*gendiags=*/true));
+  btSoftBody* b = impl_->body.get();
+  b->getCollisionShape()->setMargin(0.002);  // a thin cloth
+  b->generateBendingConstraints(2);
+  b->setTotalMass(c.mass_kg);
+  b->m_cfg.kKHR = 1;  // contact hardness with kinematic and rigid bodies
+  b->m_cfg.kCHR = 1;
+  b->m_cfg.kDF = c.friction;
+  // Node contacts with rigid bodies (SDF_RD with SDF_RDN: the table, on
+  // which a flat cloth rests by its nodes) and face contacts with multibody
+  // links (SDF_MDF: the fingers, which can pinch between nodes). Face
+  // contacts with rigid bodies (SDF_RDF) would test every face against the
+  // table's box every step: 879 against 131 us a tick for Folding Cloth's
+  // 12 x 12 cloth (docs/performance.md).
+  b->m_cfg.collisions = btSoftBody::fCollision::SDF_RD | btSoftBody::fCollision::SDF_RDN |
+                        btSoftBody::fCollision::SDF_MDF;
+  b->setCollisionFlags(0);
+  b->setActivationState(DISABLE_DEACTIVATION);
+  dw->addSoftBody(b);
+  impl_->springs = std::make_unique<btDeformableMassSpringForce>(
+      c.elastic_stiffness, c.damping_stiffness, /*conserve_angular=*/true, c.bending_stiffness);
+  dw->addForce(b, impl_->springs.get());
+  impl_->gravity = std::make_unique<btDeformableGravityForce>(ToBt(gravity_m_s2));
+  dw->addForce(b, impl_->gravity.get());
+}
+
+Cloth::~Cloth() {
+  if (!impl_ || !impl_->body) return;
+  impl_->world->removeSoftBodyForce(impl_->body.get());
+  impl_->world->removeSoftBody(impl_->body.get());
+}
+
+Cloth::Cloth(Cloth&&) noexcept = default;
+
+int Cloth::num_nodes() const { return impl_->body->m_nodes.size(); }
+Eigen::Vector3d Cloth::NodePosition(int node) const {
+  return ToEigen(impl_->body->m_nodes.at(node).m_x);
+}
+Eigen::Vector3d Cloth::NodeVelocity(int node) const {
+  return ToEigen(impl_->body->m_nodes.at(node).m_v);
+}
+const btSoftBody& Cloth::body() const { return *impl_->body; }
+
+}  // namespace sail::server

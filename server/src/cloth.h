@@ -1,0 +1,39 @@
+// A cloth (worlds::ClothSpec) in a deformable physics world: a patch of
+// nodes with its mass-spring and gravity forces, removed from the world
+// before it is deleted. Kept apart from sim_world.cc so that Bullet's
+// deformable-solver headers are compiled in one translation unit.
+#pragma once
+
+#include <memory>
+
+#include <Eigen/Geometry>
+
+#include "sail/server/physics_world.h"
+#include "sail/worlds/world_spec.h"
+
+class btSoftBody;
+
+namespace sail::server {
+
+class Cloth {
+ public:
+  // Lays the patch flat at `pose` (the spec's pose with this episode's
+  // offsets) in `world`, which must be deformable and outlive the cloth.
+  Cloth(const worlds::ClothSpec& spec, const Eigen::Isometry3d& pose,
+        const Eigen::Vector3d& gravity_m_s2, PhysicsWorld* world);
+  ~Cloth();
+  Cloth(Cloth&&) noexcept;
+  Cloth& operator=(Cloth&&) = delete;
+  Cloth(const Cloth&) = delete;
+
+  int num_nodes() const;
+  Eigen::Vector3d NodePosition(int node) const;  // world, m
+  Eigen::Vector3d NodeVelocity(int node) const;  // world, m/s
+  const btSoftBody& body() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sail::server

@@ -1,0 +1,82 @@
+// Cloth (worlds::ClothSpec) in a SimWorld: Folding Cloth's cloth falls onto
+// the table and comes to rest flat on it, no node passing through; its seed
+// places it; a rollout with it is a pure function of the seed; and the
+// folded predicate reads its corners.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "sail/common/check.h"
+#include "sail/server/sim_world.h"
+
+namespace sail::server {
+namespace {
+
+const std::string kData = SAIL_TEST_DATA_DIR;
+
+worlds::WorldSpec FoldingCloth() {
+  return worlds::LoadWorldSpec(kData + "/worlds/folding_cloth.yaml");
+}
+
+TEST(Cloth, TheClothSettlesFlatOnTheTableWithoutPassingThrough) {
+  SimWorld w(FoldingCloth());
+  ASSERT_EQ(w.num_cloths(), 1);
+  ClothState s = w.cloth_state(0);
+  EXPECT_EQ(s.name, "cloth");
+  ASSERT_EQ(s.positions_m.rows(), 12 * 12);
+  const Eigen::Vector3d centre0 = s.positions_m.colwise().mean();
+  for (int k = 0; k < 1500; ++k) w.Step();
+  s = w.cloth_state(0);
+  std::printf("after 1.5 s: z in [%.4f, %.4f] m, fastest node %.4f m/s\n",
+              s.positions_m.col(2).minCoeff(), s.positions_m.col(2).maxCoeff(),
+              s.velocities_m_s.rowwise().norm().maxCoeff());
+  EXPECT_GT(s.positions_m.col(2).minCoeff(), -0.002) << "a node sank into the table";
+  EXPECT_LT(s.positions_m.col(2).maxCoeff(), 0.01) << "the cloth is not lying flat";
+  EXPECT_LT(s.velocities_m_s.rowwise().norm().maxCoeff(), 0.01) << "the cloth is not at rest";
+  const Eigen::Vector3d centre = s.positions_m.colwise().mean();
+  EXPECT_LT((centre - centre0).head<2>().norm(), 0.005) << "the cloth slid on the table";
+  // It keeps its size: springs hold the edge lengths.
+  const double edge = (s.positions_m.row(11) - s.positions_m.row(0)).norm();
+  EXPECT_NEAR(edge, 0.3, 0.01);
+}
+
+TEST(Cloth, ItsSeedPlacesItAndARolloutIsAPureFunctionOfTheSeed) {
+  SimWorld a(FoldingCloth()), b(FoldingCloth());
+  auto hashes = [](SimWorld* w, uint64_t seed) {
+    w->Reset(seed);
+    std::vector<uint64_t> h;
+    for (int k = 0; k < 300; ++k) {
+      w->Step();
+      h.push_back(w->StateHash());
+    }
+    return h;
+  };
+  const auto first = hashes(&a, 3);
+  EXPECT_EQ(first, hashes(&b, 3));
+  EXPECT_EQ(first, hashes(&a, 3));
+  EXPECT_NE(first, hashes(&a, 4));
+  a.Reset(3);
+  b.Reset(4);
+  const Eigen::Vector3d ca = a.cloth_state(0).positions_m.colwise().mean();
+  const Eigen::Vector3d cb = b.cloth_state(0).positions_m.colwise().mean();
+  EXPECT_GT((ca - cb).norm(), 1e-3);
+  for (const Eigen::Vector3d& c : {ca, cb}) {
+    EXPECT_LE(std::abs(c.x() - 0.5), 0.03 + 1e-9);
+    EXPECT_LE(std::abs(c.y()), 0.03 + 1e-9);
+  }
+}
+
+// Flat on the table it is not folded; the predicate reads its corners
+// (c00 and c01 are 30 cm apart).
+TEST(Cloth, AFlatClothIsNotFolded) {
+  SimWorld w(FoldingCloth());
+  for (int k = 0; k < 1500; ++k) w.Step();
+  EXPECT_FALSE(w.status().success);
+  const ClothState s = w.cloth_state(0);
+  const auto& spec = w.spec().cloths[0];
+  const int c00 = worlds::ClothCornerNode(spec, "c00"), c01 = worlds::ClothCornerNode(spec, "c01");
+  EXPECT_NEAR((s.positions_m.row(c00) - s.positions_m.row(c01)).norm(), 0.3, 0.01);
+}
+
+}  // namespace
+}  // namespace sail::server
