@@ -272,15 +272,15 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
   c.name = Get<std::string>(node, "name", file);
   const std::string where = Where(file, node) + ": cloth '" + c.name + "'";
   if (node["size_m"]) c.size_m = yaml::GetVector(node, "size_m", file, 2);
-  SAIL_THROW_UNLESS(c.size_m.allFinite() && c.size_m.minCoeff() >= 0.01 && c.size_m.maxCoeff() <= 5,
-                    where << " size_m must be in [0.01, 5] m, got [" << c.size_m.transpose()
-                          << "]");
+  SAIL_THROW_UNLESS(
+      c.size_m.allFinite() && c.size_m.minCoeff() >= 0.01 && c.size_m.maxCoeff() <= 5,
+      where << " size_m must be in [0.01, 5] m, got [" << c.size_m.transpose() << "]");
   if (node["nodes"]) {
     const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, 2);
     for (int k = 0; k < 2; ++k) {
-      SAIL_THROW_UNLESS(n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 64,
-                        where << " nodes must be two whole numbers in [2, 64], got ["
-                              << n.transpose() << "]");
+      SAIL_THROW_UNLESS(
+          n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 64,
+          where << " nodes must be two whole numbers in [2, 64], got [" << n.transpose() << "]");
       c.nodes[static_cast<size_t>(k)] = static_cast<int>(n[k]);
     }
   }
@@ -293,7 +293,8 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
                                 0, 1e4, where, "damping_stiffness");
   c.bending_stiffness = InRange(GetOr<double>(node, "bending_stiffness", file, c.bending_stiffness),
                                 0, 1e6, where, "bending_stiffness");
-  c.friction = InRange(GetOr<double>(node, "friction", file, c.friction), 0, 100, where, "friction");
+  c.friction =
+      InRange(GetOr<double>(node, "friction", file, c.friction), 0, 100, where, "friction");
   if (node["color"]) c.color_rgba = yaml::GetVector(node, "color", file, 4);
   SAIL_THROW_UNLESS(c.color_rgba.minCoeff() >= 0 && c.color_rgba.maxCoeff() <= 1,
                     where << " color components must be in [0, 1]");
@@ -385,11 +386,11 @@ size_t ObjectsNeeded(ConditionKind kind) {
 }
 
 ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(node,
-                  {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m",
-                   "region", "frame", "still_m_s", "hold_s", "joint", "min", "max", "pairs",
-                   "max_distance_m"},
-                  file, "success condition");
+  yaml::CheckKeys(
+      node,
+      {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m", "region", "frame",
+       "still_m_s", "hold_s", "joint", "min", "max", "pairs", "max_distance_m"},
+      file, "success condition");
   ConditionSpec c;
   try {
     c.kind = Get<ConditionKind>(node, "kind", file);
@@ -404,10 +405,9 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
     const auto pairs = Get<std::vector<std::vector<std::string>>>(node, "pairs", file);
     SAIL_THROW_UNLESS(!pairs.empty(), Where(file, node) << ": folded needs at least one pair");
     for (const auto& p : pairs) {
-      SAIL_THROW_UNLESS(p.size() == 2, Where(file, node)
-                                           << ": folded pairs are [<cloth>/<corner>, "
-                                              "<cloth>/<corner>], got "
-                                           << p.size() << " names");
+      SAIL_THROW_UNLESS(p.size() == 2, Where(file, node) << ": folded pairs are [<cloth>/<corner>, "
+                                                            "<cloth>/<corner>], got "
+                                                         << p.size() << " names");
       c.corner_pairs.emplace_back(p[0], p[1]);
     }
     c.max_distance_m = Get<double>(node, "max_distance_m", file);

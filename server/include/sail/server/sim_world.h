@@ -36,7 +36,7 @@ struct ArticulationState {
 struct ClothState {
   std::string name;
   int nodes_x = 0, nodes_y = 0;
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> positions_m;    // world
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> positions_m;     // world
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocities_m_s;  // world
 };
 

@@ -112,13 +112,13 @@ struct ClothSpec {
   Eigen::Vector2d size_m{0.3, 0.3};
   std::array<int, 2> nodes{12, 12};  // along x and y, each in [2, 64]
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  double mass_kg = 0.1;                  // spread over the nodes
-  double elastic_stiffness = 200.0;      // of every spring, N/m
-  double damping_stiffness = 0.05;       // of every spring, N s/m
-  double bending_stiffness = 2.0;        // of the bending springs, N/m
-  double friction = 0.8;                 // with what it touches
+  double mass_kg = 0.1;              // spread over the nodes
+  double elastic_stiffness = 200.0;  // of every spring, N/m
+  double damping_stiffness = 0.05;   // of every spring, N s/m
+  double bending_stiffness = 2.0;    // of the bending springs, N/m
+  double friction = 0.8;             // with what it touches
   Eigen::Vector4d color_rgba{0.8, 0.8, 0.8, 1.0};
-  Range x_m, y_m, yaw_rad;               // per-episode offsets, drawn from the seed
+  Range x_m, y_m, yaw_rad;  // per-episode offsets, drawn from the seed
 };
 
 // A cloth corner's node index in Bullet's patch order (x fastest); -1 for
