@@ -670,44 +670,36 @@ struct Renderer::Impl {
     textures = UploadTextureArray({WoodTexture(256), CheckerTexture(256)}, 256);
   }
 
-  // One drawable per robot link, object, scenery body and the floor.
+  // One drawable per visible link of a URDF (a robot's or an
+  // articulation's, `index` of its kind), segment ids first_segment + the
+  // link's position in name order (from 1).
+  void AddLinkDrawables(const robots::Urdf& urdf, Source source, int index, int first_segment) {
+    int link_index = 0;
+    for (const auto& [name, link] : urdf.model->links_) {
+      ++link_index;
+      Drawable d;
+      d.mesh = LinkMesh(urdf, *link);
+      if (d.mesh < 0) continue;
+      d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
+      d.source = source;
+      d.index = index;
+      d.link = name;
+      d.segment = static_cast<uint16_t>(first_segment + link_index);
+      drawables.push_back(d);
+    }
+  }
+
+  // One drawable per robot link, articulation link, object, scenery body and the floor.
   void BuildDrawables(const SimWorld& world) {
     const worlds::WorldSpec& spec = world.spec();
     // Robot links, objects, scenery, floor: nearer and smaller things first,
     // so that the depth test rejects the pixels of what lies behind them
     // before they are shaded.
-    for (int r = 0; r < world.num_robots(); ++r) {
-      const robots::Urdf& urdf = world.robot(r).urdf();
-      int link_index = 0;
-      for (const auto& [name, link] : urdf.model->links_) {
-        ++link_index;
-        Drawable d;
-        d.mesh = LinkMesh(urdf, *link);
-        if (d.mesh < 0) continue;
-        d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
-        d.source = Source::kRobotLink;
-        d.index = r;
-        d.link = name;
-        d.segment = static_cast<uint16_t>(1000 * (r + 1) + link_index);
-        drawables.push_back(d);
-      }
-    }
-    for (int a = 0; a < world.num_articulations(); ++a) {
-      const robots::Urdf& urdf = world.articulation_urdf(a);
-      int link_index = 0;
-      for (const auto& [name, link] : urdf.model->links_) {
-        ++link_index;
-        Drawable d;
-        d.mesh = LinkMesh(urdf, *link);
-        if (d.mesh < 0) continue;
-        d.color = Eigen::Vector4f::Ones();  // the materials are in the vertices
-        d.source = Source::kArticulationLink;
-        d.index = a;
-        d.link = name;
-        d.segment = static_cast<uint16_t>(500 + worlds::kMaxArticulationLinks * a + link_index);
-        drawables.push_back(d);
-      }
-    }
+    for (int r = 0; r < world.num_robots(); ++r)
+      AddLinkDrawables(world.robot(r).urdf(), Source::kRobotLink, r, 1000 * (r + 1));
+    for (int a = 0; a < world.num_articulations(); ++a)
+      AddLinkDrawables(world.articulation_urdf(a), Source::kArticulationLink, a,
+                       500 + worlds::kMaxArticulationLinks * a);
     file_meshes.clear();  // merged into the links' meshes
     for (int i = 0; i < world.num_objects(); ++i) {
       Drawable d;
