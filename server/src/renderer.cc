@@ -269,11 +269,12 @@ struct SceneVertex {
 };
 
 // Where a drawable's pose comes from each frame.
-enum class Source { kFixed, kRobotLink, kObject, kArticulationLink };
+enum class Source { kFixed, kRobotLink, kObject, kArticulationLink, kCloth };
 
 struct Drawable {
-  int mesh = 0;             // into Impl::meshes
-  uint32_t base_index = 0;  // where its copy of the mesh's indices starts in the scene buffer
+  int mesh = 0;              // into Impl::meshes
+  uint32_t base_index = 0;   // where its copy of the mesh's indices starts in the scene buffer
+  uint32_t base_vertex = 0;  // where its vertices start (a cloth's are rewritten every frame)
   Eigen::Vector4f color{0.7f, 0.7f, 0.7f, 1.0f};
   int texture = -1;  // texture layer
   uint16_t segment = 0;
@@ -343,6 +344,9 @@ struct Renderer::Impl {
   GLuint vao = 0, vbo = 0, ibo = 0, ubo = 0;
   int max_drawables = 0;  // per call, as the Scene block holds
   std::vector<IndexedMesh> meshes;
+  std::vector<size_t> cloth_drawables;  // drawables of kind kCloth, in cloth order
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
+      cloth_positions;                            // last drawn
   std::map<std::string, RenderMesh> file_meshes;  // by path@scale
   std::map<std::string, int> mesh_by_key;         // a link's visuals -> into meshes
   std::vector<Drawable> drawables;
@@ -475,6 +479,7 @@ struct Renderer::Impl {
       Drawable& d = drawables[i];
       const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
       const auto base_vertex = static_cast<uint32_t>(vertices.size());
+      d.base_vertex = base_vertex;
       for (const RenderVertex& v : mesh.vertices) {
         SceneVertex s;
         std::memcpy(s.position, v.position, sizeof s.position);
@@ -495,7 +500,7 @@ struct Renderer::Impl {
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                 vertices.data(), GL_STATIC_DRAW);
+                 vertices.data(), cloth_drawables.empty() ? GL_STATIC_DRAW : GL_DYNAMIC_DRAW);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
@@ -548,13 +553,93 @@ struct Renderer::Impl {
     }
   }
 
+  // A cloth's mesh: every grid cell two triangles, each face twice (front
+  // and back, wound oppositely, so back-face culling keeps whichever side
+  // faces the camera). Vertices: the nodes for the front, then again for
+  // the back; positions are written every frame (UpdateCloths).
+  IndexedMesh ClothMesh(int nodes_x, int nodes_y, const Eigen::Vector4d& rgba) const {
+    IndexedMesh m;
+    const int n = nodes_x * nodes_y;
+    m.vertices.resize(2 * static_cast<size_t>(n));
+    for (RenderVertex& v : m.vertices) {
+      v = RenderVertex{};
+      for (int k = 0; k < 4; ++k) v.color[k] = static_cast<float>(rgba[k]);
+    }
+    for (int side = 0; side < 2; ++side)
+      for (int j = 0; j + 1 < nodes_y; ++j)
+        for (int i = 0; i + 1 < nodes_x; ++i) {
+          const uint32_t o = static_cast<uint32_t>(side * n);
+          const uint32_t a = o + static_cast<uint32_t>(i + nodes_x * j), b = a + 1,
+                         c = a + static_cast<uint32_t>(nodes_x), d = c + 1;
+          const std::array<uint32_t, 6> front = {a, b, d, a, d, c}, back = {a, d, b, a, c, d};
+          for (uint32_t k : side == 0 ? front : back) m.indices.push_back(k);
+        }
+    m.levels.push_back({0, static_cast<uint32_t>(m.indices.size()), 0.0});
+    return m;
+  }
+
+  // Rewrites each cloth's vertices (world positions, area-weighted node
+  // normals; the back copy's normals flipped) and its bounding sphere;
+  // true when any node moved since the last frame.
+  bool UpdateCloths(const SimWorld& world) {
+    bool moved = false;
+    for (size_t k = 0; k < cloth_drawables.size(); ++k) {
+      Drawable& d = drawables[cloth_drawables[k]];
+      const ClothState c = world.cloth_state(d.index);
+      if (k < cloth_positions.size() && cloth_positions[k] == c.positions_m) continue;
+      moved = true;
+      if (cloth_positions.size() <= k) cloth_positions.resize(k + 1);
+      cloth_positions[k] = c.positions_m;
+      const int n = c.nodes_x * c.nodes_y;
+      std::vector<Eigen::Vector3d> normals(static_cast<size_t>(n), Eigen::Vector3d::Zero());
+      auto p = [&c](int node) -> Eigen::Vector3d { return c.positions_m.row(node).transpose(); };
+      for (int j = 0; j + 1 < c.nodes_y; ++j)
+        for (int i = 0; i + 1 < c.nodes_x; ++i) {
+          const int a = i + c.nodes_x * j, b = a + 1, cc = a + c.nodes_x, dd = cc + 1;
+          for (const std::array<int, 3>& t : {std::array<int, 3>{a, b, dd}, {a, dd, cc}}) {
+            const Eigen::Vector3d f = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+            for (int v : t) normals[static_cast<size_t>(v)] += f;
+          }
+        }
+      std::vector<SceneVertex> vertices(2 * static_cast<size_t>(n));
+      IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+      Eigen::Vector3d lo = p(0), hi = p(0);
+      for (int v = 0; v < 2 * n; ++v) {
+        const int node = v % n;
+        const Eigen::Vector3d x = p(node);
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+        Eigen::Vector3d normal = normals[static_cast<size_t>(node)];
+        normal = normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitZ();
+        if (v >= n) normal = -normal;
+        SceneVertex& s = vertices[static_cast<size_t>(v)];
+        for (int q = 0; q < 3; ++q) {
+          s.position[q] = static_cast<float>(x[q]);
+          s.normal[q] = static_cast<float>(normal[q]);
+        }
+        s.uv[0] = s.uv[1] = 0.0f;
+        s.drawable = static_cast<uint32_t>(cloth_drawables[k]);
+        for (int q = 0; q < 4; ++q)
+          s.color[q] = static_cast<uint8_t>(
+              std::lround(255.0f * std::clamp(mesh.vertices[0].color[q], 0.f, 1.f)));
+      }
+      mesh.centre = ((lo + hi) / 2).cast<float>();
+      mesh.radius_m = static_cast<float>((hi - lo).norm() / 2);
+      glBindBuffer(GL_ARRAY_BUFFER, vbo);
+      glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
+                      static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                      vertices.data());
+    }
+    return moved;
+  }
+
   // Every drawable's Scene entry at the world's current state.
   void UpdateData(const SimWorld& world) {
     data.resize(drawables.size());
     for (size_t i = 0; i < drawables.size(); ++i) {
       const Drawable& d = drawables[i];
       DrawableData& e = data[i];
-      e.model = ToGl(PoseOf(world, d));
+      e.model = ToGl(d.source == Source::kCloth ? Eigen::Isometry3d::Identity() : PoseOf(world, d));
       e.color = d.source == Source::kObject ? world.object_state(d.index).color_rgba.cast<float>()
                                             : d.color;
       e.info = {d.segment, d.texture, 0, 0};
@@ -701,6 +786,18 @@ struct Renderer::Impl {
       AddLinkDrawables(world.articulation_urdf(a), Source::kArticulationLink, a,
                        500 + worlds::kMaxArticulationLinks * a);
     file_meshes.clear();  // merged into the links' meshes
+    for (int c = 0; c < world.num_cloths(); ++c) {
+      const worlds::ClothSpec& spec_c = spec.cloths[static_cast<size_t>(c)];
+      Drawable d;
+      meshes.push_back(ClothMesh(spec_c.nodes[0], spec_c.nodes[1], spec_c.color_rgba));
+      d.mesh = static_cast<int>(meshes.size()) - 1;
+      d.color = Eigen::Vector4f::Ones();  // the cloth's colour is in its vertices
+      d.source = Source::kCloth;
+      d.index = c;
+      d.segment = static_cast<uint16_t>(kFirstClothSegment + c);
+      cloth_drawables.push_back(drawables.size());
+      drawables.push_back(d);
+    }
     for (int i = 0; i < world.num_objects(); ++i) {
       Drawable d;
       d.mesh = AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
@@ -776,10 +873,10 @@ struct Renderer::Impl {
   // ------------------------------------------------------------ passes
 
   // The shadow map from the light (light: its view-projection).
-  void ShadowPass(const Matrix4f& light) {
+  void ShadowPass(const Matrix4f& light, bool cloth_moved) {
     // Shadow pass from the light, only when something moved since the last
     // one: every camera of the same tick shares it.
-    const bool moved = shadow_data.size() != data.size() ||
+    const bool moved = cloth_moved || shadow_data.size() != data.size() ||
                        !std::equal(data.begin(), data.end(), shadow_data.begin(),
                                    [](const DrawableData& a, const DrawableData& b) {
                                      return a.model == b.model;
@@ -958,7 +1055,8 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   m.UpdateData(world);
   if (m.drawables.size() <= static_cast<size_t>(m.max_drawables))
     m.UploadBlock(0, m.drawables.size());
-  m.ShadowPass(light);
+  const bool cloth_moved = m.UpdateCloths(world);
+  m.ShadowPass(light, cloth_moved);
   m.CameraPass(cam, light, outputs);
   m.ReadBack(cam, world.time_s(), outputs, out);
 }

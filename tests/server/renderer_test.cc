@@ -272,6 +272,75 @@ TEST(Renderer, AnArticulationIsDrawnFromItsUrdfAndItsLinksMoveWithTheirJoints) {
   EXPECT_GT(n_open, 1.3 * n_closed) << "the open drawer's sides and floor show";
 }
 
+// Folding Cloth's cloth is drawn from its nodes (id kFirstClothSegment):
+// flat, its pixels centre where the camera projects its nodes' centre;
+// dropped over a block, its image follows the deformed mesh (it covers
+// less of the view, its centre higher).
+TEST(Renderer, AClothIsDrawnWhereItsNodesAre) {
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(kData + "/worlds/folding_cloth.yaml");
+  auto cloth_pixels = [](const CameraImage& image, Eigen::Vector2d* centre) {
+    double n = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < image.segmentation.size(); ++i)
+      if (image.segmentation[i] == kFirstClothSegment) {
+        ++n;
+        sum += Eigen::Vector2d(static_cast<double>(i % static_cast<size_t>(image.width_px)) + 0.5,
+                               static_cast<double>(i / static_cast<size_t>(image.width_px)) + 0.5);
+      }
+    *centre = n > 0 ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
+    return n;
+  };
+  SimWorld flat(spec);
+  for (int k = 0; k < 300; ++k) flat.Step();
+  Renderer renderer(flat);
+  CameraImage a;
+  renderer.Render(flat, 0, &a);
+  Eigen::Vector2d centre_flat;
+  const double n_flat = cloth_pixels(a, &centre_flat);
+  ASSERT_GT(n_flat, 2000) << "the cloth is not in the front camera's image";
+  // Its pixels span what its nodes project to.
+  const ClothState nodes = flat.cloth_state(0);
+  const CameraModel cam = renderer.Camera(flat, 0);
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9), seen_lo = lo, seen_hi = hi;
+  for (int k = 0; k < nodes.positions_m.rows(); ++k) {
+    const Eigen::Vector2d uv = cam.Project(nodes.positions_m.row(k).transpose()).head<2>();
+    lo = lo.cwiseMin(uv);
+    hi = hi.cwiseMax(uv);
+  }
+  for (size_t i = 0; i < a.segmentation.size(); ++i)
+    if (a.segmentation[i] == kFirstClothSegment) {
+      const Eigen::Vector2d uv(static_cast<double>(i % static_cast<size_t>(a.width_px)) + 0.5,
+                               static_cast<double>(i / static_cast<size_t>(a.width_px)) + 0.5);
+      seen_lo = seen_lo.cwiseMin(uv);
+      seen_hi = seen_hi.cwiseMax(uv);
+    }
+  EXPECT_LT((seen_lo - lo).cwiseAbs().maxCoeff(), 1.5)
+      << seen_lo.transpose() << " vs " << lo.transpose();
+  EXPECT_LT((seen_hi - hi).cwiseAbs().maxCoeff(), 1.5)
+      << seen_hi.transpose() << " vs " << hi.transpose();
+  const Eigen::Vector3d projected = cam.Project(nodes.positions_m.colwise().mean().transpose());
+  // Blue, in its colour.
+  const size_t centre_pixel = static_cast<size_t>(static_cast<int>(projected.y()) * a.width_px +
+                                                  static_cast<int>(projected.x()));
+  EXPECT_GT(a.rgb[3 * centre_pixel + 2], a.rgb[3 * centre_pixel] + 40);
+
+  worlds::BodySpec block;
+  block.name = "block";
+  block.shape.kind = worlds::ShapeSpec::Kind::kBox;
+  block.shape.box_size_m = Eigen::Vector3d(0.12, 0.12, 0.12);
+  block.pose.translation() = Eigen::Vector3d(0.5, 0.0, 0.06);
+  spec.scenery.push_back(block);
+  spec.cloths[0].pose.translation().z() = 0.2;
+  SimWorld draped(spec);
+  for (int k = 0; k < 1500; ++k) draped.Step();
+  CameraImage b;
+  Renderer(draped).Render(draped, 0, &b);
+  Eigen::Vector2d centre_draped;
+  const double n_draped = cloth_pixels(b, &centre_draped);
+  EXPECT_LT(n_draped, 0.9 * n_flat) << "a deformed cloth covers less of the view";
+  EXPECT_GT(n_draped, 300);
+}
+
 // What lies outside the frustum is not drawn, and the image is the same.
 TEST(Renderer, FrustumCullingSkipsWhatTheCameraCannotSee) {
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));

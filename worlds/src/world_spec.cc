@@ -631,6 +631,9 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   CheckUniqueNames(w.scenery, "scenery body", file, &names);
   CheckUniqueNames(w.articulations, "articulation", file, &names);
   CheckUniqueNames(w.cloths, "cloth", file, &names);
+  SAIL_THROW_UNLESS(static_cast<int>(w.cloths.size()) <= kMaxCloths,
+                    "world '" << file << "': " << w.cloths.size() << " cloths, more than the "
+                              << kMaxCloths << " a world may have");
   SAIL_THROW_UNLESS(static_cast<int>(w.articulations.size()) <= kMaxArticulations,
                     "world '" << file << "': " << w.articulations.size()
                               << " articulations, more than the " << kMaxArticulations

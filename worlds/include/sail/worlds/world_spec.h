@@ -92,6 +92,8 @@ struct ArticulationJointSpec {
 // (server/camera_image.h): 500 + 24 a + link in [501, 980].
 constexpr int kMaxArticulations = 20;
 constexpr int kMaxArticulationLinks = 24;
+// Cloths' ids are 990 + cloth, below the robots' 1000s.
+constexpr int kMaxCloths = 9;
 
 struct ArticulationSpec {
   std::string name;       // unique among robots, objects, scenery and articulations
