@@ -267,8 +267,11 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
     case ConditionKind::kFolded: {
       SAIL_THROW_UNLESS(!s.corner_pairs.empty(), "world '" << w.file << "': folded needs pairs");
       std::vector<std::pair<int, int>> pairs;
-      for (const auto& [a, b] : s.corner_pairs)
-        pairs.emplace_back(Slot(&reads->corners, a), Slot(&reads->corners, b));
+      for (const auto& [a, b] : s.corner_pairs) {
+        const int first = Slot(&reads->corners, a);  // in order: the reads' order is the view's
+        const int second = Slot(&reads->corners, b);
+        pairs.emplace_back(first, second);
+      }
       return std::make_unique<Folded>(std::move(pairs), s.max_distance_m);
     }
   }

@@ -121,6 +121,32 @@ TEST(Task, MugCleanupNeedsTheMugInsideTheClosedDrawer) {
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug still sliding";
 }
 
+// Folding Cloth reads four corners; folded when both pairs are within 4 cm.
+TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {
+  Scene start("folding_cloth");
+  const auto reads = MakeSuccessPredicate(start.spec)->reads();
+  ASSERT_EQ(reads.corners,
+            (std::vector<std::string>{"cloth/c00", "cloth/c01", "cloth/c10", "cloth/c11"}));
+  auto view = [&](const Eigen::Vector3d& c00, const Eigen::Vector3d& c01,
+                  const Eigen::Vector3d& c10, const Eigen::Vector3d& c11) {
+    Scene s("folding_cloth");
+    s.view.corner_positions = {c00, c01, c10, c11};
+    return s;
+  };
+  start.view.corner_positions = {
+      {0.35, -0.15, 0}, {0.35, 0.15, 0}, {0.65, -0.15, 0}, {0.65, 0.15, 0}};
+  EXPECT_FALSE(HoldsFor(start, start, 0.6)) << "flat";
+  const Scene folded =
+      view({0.35, 0.14, 0.006}, {0.35, 0.15, 0}, {0.65, 0.13, 0.006}, {0.65, 0.15, 0});
+  EXPECT_TRUE(HoldsFor(start, folded, 0.6));
+  EXPECT_FALSE(HoldsFor(start, folded, 0.3)) << "not held long enough";
+  const Scene half = view({0.35, 0.14, 0.006}, {0.35, 0.15, 0}, {0.65, -0.15, 0}, {0.65, 0.15, 0});
+  EXPECT_FALSE(HoldsFor(start, half, 0.6)) << "one corner folded, the other not";
+  const Scene lifted =
+      view({0.35, 0.15, 0.05}, {0.35, 0.15, 0}, {0.65, 0.15, 0.05}, {0.65, 0.15, 0});
+  EXPECT_FALSE(HoldsFor(start, lifted, 0.6)) << "the edge held 5 cm above the other";
+}
+
 TEST(Task, Can) {
   Scene start("can"), s("can");
   s.Place("can", Eigen::Vector3d(0.52, 0.22, 0.07));

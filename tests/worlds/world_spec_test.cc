@@ -341,6 +341,63 @@ TEST_F(BadWorld, ArticulationsAreChecked) {
             std::string::npos);
 }
 
+TEST(WorldSpec, FoldingClothHasAClothWhoseCornersItsSuccessReads) {
+  const WorldSpec w = LoadWorldSpec(kData + "/worlds/folding_cloth.yaml");
+  ASSERT_EQ(w.cloths.size(), 1u);
+  const ClothSpec& c = w.cloths[0];
+  EXPECT_EQ(c.name, "cloth");
+  EXPECT_EQ(c.nodes, (std::array<int, 2>{12, 12}));
+  EXPECT_DOUBLE_EQ(c.size_m.x(), 0.3);
+  EXPECT_DOUBLE_EQ(c.yaw_rad.max, 0.2);
+  EXPECT_EQ(ClothCornerNode(c, "c00"), 0);
+  EXPECT_EQ(ClothCornerNode(c, "c10"), 11);
+  EXPECT_EQ(ClothCornerNode(c, "c01"), 132);
+  EXPECT_EQ(ClothCornerNode(c, "c11"), 143);
+  EXPECT_EQ(ClothCornerNode(c, "middle"), -1);
+  ASSERT_EQ(w.success.all.size(), 1u);
+  EXPECT_EQ(w.success.all[0].kind, ConditionKind::kFolded);
+  ASSERT_EQ(w.success.all[0].corner_pairs.size(), 2u);
+  EXPECT_EQ(w.success.all[0].corner_pairs[1].second, "cloth/c11");
+  EXPECT_DOUBLE_EQ(w.success.all[0].max_distance_m, 0.04);
+}
+
+TEST_F(BadWorld, ClothsAreChecked) {
+  auto world = [&](const std::string& cloth, const std::string& success = "") {
+    return "name: w\n" + robot_ + "cloths:\n  - " + cloth + "\n" + success;
+  };
+  EXPECT_NE(ErrorOf(world("{name: c, nodes: [1, 12]}")).find("nodes must be two whole numbers"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, nodes: [8.5, 12]}")).find("nodes must be two whole numbers"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, size_m: [0.3, 0]}")).find("size_m must be in [0.01, 5] m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, mass_kg: -1}")).find("mass_kg must be in"), std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, elastic_stiffness: .nan}")).find("elastic_stiffness"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, stiffness: 3}")).find("unknown field 'stiffness'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c, randomize: {z_m: [0, 1]}}")).find("unknown field 'z_m'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c}",
+                          "success: {kind: folded, pairs: [[c/c00, c/c99]], "
+                          "max_distance_m: 0.04}"))
+                .find("folded names 'c/c99'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c}",
+                          "success: {kind: folded, pairs: [[c/c00]], "
+                          "max_distance_m: 0.04}"))
+                .find("got 1 names"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: c}",
+                          "success: {kind: folded, pairs: [[c/c00, c/c01]], "
+                          "max_distance_m: 0}"))
+                .find("max_distance_m > 0"),
+            std::string::npos);
+  std::string many = "name: w\n" + robot_ + "cloths:\n";
+  for (int k = 0; k < 10; ++k) many += "  - {name: c" + std::to_string(k) + "}\n";
+  EXPECT_NE(ErrorOf(many).find("10 cloths, more than the 9"), std::string::npos);
+}
+
 TEST(WorldSpec, UnknownWorldName) {
   try {
     LoadWorldSpec("moon_base");
