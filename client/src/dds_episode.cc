@@ -268,14 +268,15 @@ bool DdsEpisode::ReadStates() {
 // Object poses are published just before the robots' states of a tick;
 // wait briefly for that tick's, else keep the newest and count it.
 void DdsEpisode::ReadObjects(int64_t tick) {
-  if (spec_.objects.empty()) return;  // a world without objects publishes none
+  // A world without objects, articulations or cloth publishes no object states.
+  if (spec_.objects.empty() && spec_.articulations.empty() && spec_.cloths.empty()) return;
   const auto start = Clock::now();
   while (true) {
     objects_inbox_.clear();
     objects_sub_.Take(&objects_inbox_);
     for (auto& o : objects_inbox_)
       if (o.tick <= tick && o.tick >= objects_.tick) objects_ = std::move(o);
-    if (objects_.tick == tick && !objects_.objects.empty()) return;
+    if (objects_.tick == tick) return;  // Reset leaves tick -1 until a sample arrives
     const double left = config_.object_wait_s - Since(start);
     if (left <= 0) break;
     objects_sub_.Wait(left);
@@ -342,6 +343,10 @@ worlds::DemoObservation DdsEpisode::Observe() const {
     o.joint_names.push_back(j.name);
     o.joint_positions.push_back(j.position);
   }
+  for (const auto& p : objects_.cloth_points) {
+    o.cloth_point_names.push_back(p.name);
+    o.cloth_points.emplace_back(p.position_m[0], p.position_m[1], p.position_m[2]);
+  }
   return o;
 }
 
@@ -351,7 +356,7 @@ ObservationValues DdsEpisode::ObserveValues(const ObservationValues* previous) c
   for (size_t i = 0; i < robots_.size(); ++i)
     arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
                     ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
-  return MakeObservationValues(arms, o.object_poses, o.joint_positions, previous);
+  return MakeObservationValues(arms, o.object_poses, o.joint_positions, o.cloth_points, previous);
 }
 
 const std::string& DdsEpisode::robot_name(int arm) const {

@@ -9,6 +9,7 @@ namespace sail::client {
 ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
                                         const std::vector<Eigen::Isometry3d>& object_poses,
                                         const std::vector<double>& joint_positions,
+                                        const std::vector<Eigen::Vector3d>& cloth_points,
                                         const ObservationValues* previous) {
   ObservationValues out;
   std::vector<dataset::RowMatrix> eef;  // per arm, for object_rel_pos
@@ -43,6 +44,12 @@ ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
   if (!joint_positions.empty())
     out[policy::kArticulationKey] = Eigen::Map<const Eigen::VectorXd>(
         joint_positions.data(), static_cast<Eigen::Index>(joint_positions.size()));
+  if (!cloth_points.empty()) {
+    Eigen::VectorXd corners(3 * static_cast<Eigen::Index>(cloth_points.size()));
+    for (size_t k = 0; k < cloth_points.size(); ++k)
+      corners.segment<3>(3 * static_cast<Eigen::Index>(k)) = cloth_points[k];
+    out[policy::kClothCornersKey] = corners;
+  }
   return out;
 }
 

@@ -392,6 +392,7 @@ struct Traits<ObjectStatesMsg> {
     C c{};  // zero until each field is set by name
     std::vector<sail_msgs_msg_dds__ObjectState_> objects;
     std::vector<sail_msgs_msg_dds__ArticulatedJoint_> joints;
+    std::vector<sail_msgs_msg_dds__ClothPoint_> cloth_points;
   };
   static void ToC(const ObjectStatesMsg& m, Out* o) {
     o->objects.resize(m.objects.size());
@@ -402,10 +403,17 @@ struct Traits<ObjectStatesMsg> {
       o->joints[i].position = m.joints[i].position;
       o->joints[i].velocity = m.joints[i].velocity;
     }
+    o->cloth_points.resize(m.cloth_points.size());
+    for (size_t i = 0; i < m.cloth_points.size(); ++i) {
+      o->cloth_points[i].name = Str(m.cloth_points[i].name);
+      CopyArray(m.cloth_points[i].position_m, &o->cloth_points[i].position_m);
+      CopyArray(m.cloth_points[i].velocity_m_s, &o->cloth_points[i].velocity_m_s);
+    }
     o->c.tick = m.tick;
     o->c.stamp_s = m.stamp_s;
     o->c.objects = View<dds_sequence_sail_msgs_msg_dds__ObjectState_>(o->objects);
     o->c.joints = View<dds_sequence_sail_msgs_msg_dds__ArticulatedJoint_>(o->joints);
+    o->c.cloth_points = View<dds_sequence_sail_msgs_msg_dds__ClothPoint_>(o->cloth_points);
   }
   static void FromC(const C& c, ObjectStatesMsg* m) {
     m->tick = c.tick;
@@ -418,6 +426,12 @@ struct Traits<ObjectStatesMsg> {
       m->joints[i].name = Str(c.joints._buffer[i].name);
       m->joints[i].position = c.joints._buffer[i].position;
       m->joints[i].velocity = c.joints._buffer[i].velocity;
+    }
+    m->cloth_points.resize(c.cloth_points._length);
+    for (uint32_t i = 0; i < c.cloth_points._length; ++i) {
+      m->cloth_points[i].name = Str(c.cloth_points._buffer[i].name);
+      CopyArray(c.cloth_points._buffer[i].position_m, &m->cloth_points[i].position_m);
+      CopyArray(c.cloth_points._buffer[i].velocity_m_s, &m->cloth_points[i].velocity_m_s);
     }
   }
 };
@@ -594,7 +608,7 @@ struct Traits<WorldDescriptionMsg> {
     C c{};  // zero until each field is set by name
     std::vector<RobotC> robots;
     std::vector<std::vector<JointC>> joints;  // per robot
-    std::vector<char*> cameras, objects, articulated_joints;
+    std::vector<char*> cameras, objects, articulated_joints, cloth_points;
   };
   static void ToC(const WorldDescriptionMsg& m, Out* o) {
     o->robots.assign(m.robots.size(), RobotC{});
@@ -609,6 +623,7 @@ struct Traits<WorldDescriptionMsg> {
     o->cameras = StrViews(m.cameras);
     o->objects = StrViews(m.objects);
     o->articulated_joints = StrViews(m.joints);
+    o->cloth_points = StrViews(m.cloth_points);
     C& c = o->c;
     c.world = Str(m.world);
     CopyArray(m.gravity_m_s2, &c.gravity_m_s2);
@@ -620,6 +635,7 @@ struct Traits<WorldDescriptionMsg> {
     c.cameras = View<dds_sequence_string>(o->cameras);
     c.objects = View<dds_sequence_string>(o->objects);
     c.joints = View<dds_sequence_string>(o->articulated_joints);
+    c.cloth_points = View<dds_sequence_string>(o->cloth_points);
   }
   static void FromC(const C& c, WorldDescriptionMsg* m) {
     m->world = Str(c.world);
@@ -639,6 +655,7 @@ struct Traits<WorldDescriptionMsg> {
     m->cameras = Strings(c.cameras);
     m->objects = Strings(c.objects);
     m->joints = Strings(c.joints);
+    m->cloth_points = Strings(c.cloth_points);
   }
 };
 

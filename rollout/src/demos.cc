@@ -73,7 +73,9 @@ client::ObservationValues ObserveValues(const server::SimWorld& w,
     const server::ArticulationState s = w.articulation_state(a);
     joints.insert(joints.end(), s.q.data(), s.q.data() + s.q.size());
   }
-  return client::MakeObservationValues(arms, objects, joints, previous);
+  std::vector<Eigen::Vector3d> corners;
+  for (const server::ClothCorner& c : w.ClothCorners()) corners.push_back(c.position_m);
+  return client::MakeObservationValues(arms, objects, joints, corners, previous);
 }
 
 std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {
@@ -104,6 +106,9 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   k["robots"] = robots;
   k["objects"] = objects;
   k["articulated_joints"] = joints;
+  std::vector<std::string> cloth_points;
+  for (const server::ClothCorner& c : w.ClothCorners()) cloth_points.push_back(c.name);
+  k["cloth_points"] = cloth_points;
   k["cameras"] = options.cameras;
   k["record_after_success_s"] = options.record_after_success_s;
   k["action_layout"] =

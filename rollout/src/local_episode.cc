@@ -96,6 +96,10 @@ worlds::DemoObservation LocalEpisode::Observe() const {
       o.joint_positions.push_back(s.q[static_cast<Eigen::Index>(j)]);
     }
   }
+  for (const server::ClothCorner& c : world_->ClothCorners()) {
+    o.cloth_point_names.push_back(c.name);
+    o.cloth_points.push_back(c.position_m);
+  }
   return o;
 }
 

@@ -359,6 +359,7 @@ struct ServedWorld::Impl {
       const ArticulationState s = world.articulation_state(a);
       for (const std::string& j : s.joint_names) d.joints.push_back(s.name + "/" + j);
     }
+    for (const ClothCorner& c : world.ClothCorners()) d.cloth_points.push_back(c.name);
     return d;
   }
 
@@ -381,6 +382,14 @@ struct ServedWorld::Impl {
         objects_msg.joints.push_back({s.name + "/" + s.joint_names[j],
                                       s.q[static_cast<Eigen::Index>(j)],
                                       s.qd[static_cast<Eigen::Index>(j)]});
+    }
+    objects_msg.cloth_points.clear();
+    for (const ClothCorner& c : world.ClothCorners()) {
+      protocol::ClothPointMsg p;
+      p.name = c.name;
+      Fill(c.position_m, &p.position_m);
+      Fill(c.velocity_m_s, &p.velocity_m_s);
+      objects_msg.cloth_points.push_back(p);
     }
     topics.PublishObjects(objects_msg);
   }

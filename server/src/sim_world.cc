@@ -425,6 +425,17 @@ ClothState SimWorld::cloth_state(int i) const {
   return s;
 }
 
+std::vector<ClothCorner> SimWorld::ClothCorners() const {
+  std::vector<ClothCorner> out;
+  for (size_t i = 0; i < spec_.cloths.size(); ++i)
+    for (const char* corner : {"c00", "c10", "c01", "c11"}) {
+      const int node = worlds::ClothCornerNode(spec_.cloths[i], corner);
+      out.push_back({spec_.cloths[i].name + "/" + corner, scene_->cloths[i].NodePosition(node),
+                     scene_->cloths[i].NodeVelocity(node)});
+    }
+  return out;
+}
+
 const robots::Urdf& SimWorld::articulation_urdf(int i) const {
   return articulation_urdfs_.at(static_cast<size_t>(i));
 }

@@ -112,6 +112,26 @@ TEST_F(PolicyOverDds, AnArticulatedJointIsObservedOverDdsAsInProcess) {
   }
 }
 
+// A served Folding Cloth: the client observes the cloth's corners
+// (cloth_corners, from ObjectStates_.cloth_points) where the world in
+// process has them for the same seed.
+TEST_F(PolicyOverDds, AClothsCornersAreObservedOverDdsAsInProcess) {
+  StartServer({"--world", "folding_cloth", "--clock", "lockstep"});
+  const worlds::WorldSpec spec =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/folding_cloth.yaml");
+  rollout::LocalEpisode local(spec, controller::TeleopGains());
+  client::DdsEpisode remote(*participant_, spec, controller::TeleopGains());
+  local.Reset(8);
+  remote.Reset(8);
+  const client::ObservationValues a = local.ObserveValues(nullptr);
+  const client::ObservationValues b = remote.ObserveValues(nullptr);
+  ASSERT_TRUE(a.count(policy::kClothCornersKey)) << "in process";
+  ASSERT_TRUE(b.count(policy::kClothCornersKey)) << "over DDS";
+  ASSERT_EQ(a.at(policy::kClothCornersKey).size(), 12);
+  EXPECT_EQ(b.at(policy::kClothCornersKey), a.at(policy::kClothCornersKey));
+  EXPECT_EQ(remote.Observe().ClothPoint("cloth/c11"), local.Observe().ClothPoint("cloth/c11"));
+}
+
 // Hardware-in-the-loop rehearsal: a real-time server, inference on its own
 // thread. Each prediction takes 0.35 s of wall time, longer than the
 // server's 0.3 s watchdog: a runtime that blocked its control loop on

@@ -84,6 +84,7 @@ TEST(Dds, CommandObjectsAndStatusRoundTrip) {
   o.objects = {{"cube", {1, 2, 3}, {0, 0, 0, 1}, {}},
                {"cup", {4, 5, 6}, {0, 1, 0, 0}, {1, 1, 1, 1, 1, 1}}};
   o.joints = {{"cabinet/drawer_slide", 0.125, -0.25}, {"oven/door", 1.5, 0.5}};
+  o.cloth_points = {{"cloth/c00", {0.1, 0.2, 0.3}, {-1, -2, -3}}, {"cloth/c11", {4, 5, 6}, {}}};
   const ObjectStatesMsg ro = RoundTrip(o, topics::ObjectStates("w"), Qos::kSensor);
   ASSERT_EQ(ro.objects.size(), 2u);
   EXPECT_EQ(ro.objects[1].name, "cup");
@@ -92,6 +93,12 @@ TEST(Dds, CommandObjectsAndStatusRoundTrip) {
   for (size_t j = 0; j < 2; ++j)
     EXPECT_EQ(std::make_tuple(ro.joints[j].name, ro.joints[j].position, ro.joints[j].velocity),
               std::make_tuple(o.joints[j].name, o.joints[j].position, o.joints[j].velocity));
+  ASSERT_EQ(ro.cloth_points.size(), 2u);
+  for (size_t j = 0; j < 2; ++j)
+    EXPECT_EQ(std::make_tuple(ro.cloth_points[j].name, ro.cloth_points[j].position_m,
+                              ro.cloth_points[j].velocity_m_s),
+              std::make_tuple(o.cloth_points[j].name, o.cloth_points[j].position_m,
+                              o.cloth_points[j].velocity_m_s));
 
   EpisodeStatusMsg s;
   s.world = "w";
@@ -299,11 +306,14 @@ TEST(WireForm, AWorldDescriptionArrivesWithEachRobotsOwnJoints) {
   d.cameras = {"front", "wrist"};
   d.objects = {"cube", "bin", "peg"};
   d.joints = {"cabinet/drawer_slide"};
+  d.cloth_points = {"cloth/c00", "cloth/c10"};
   const WorldDescriptionMsg e = ThroughTheWire(d);
   EXPECT_EQ(std::make_tuple(e.world, e.gravity_m_s2, e.physics_dt_s, e.control_period_ticks,
-                            e.command_timeout_s, e.lockstep, e.cameras, e.objects, e.joints),
+                            e.command_timeout_s, e.lockstep, e.cameras, e.objects, e.joints,
+                            e.cloth_points),
             std::make_tuple(d.world, d.gravity_m_s2, d.physics_dt_s, d.control_period_ticks,
-                            d.command_timeout_s, d.lockstep, d.cameras, d.objects, d.joints));
+                            d.command_timeout_s, d.lockstep, d.cameras, d.objects, d.joints,
+                            d.cloth_points));
   ASSERT_EQ(e.robots.size(), 2u);
   for (size_t k = 0; k < 2; ++k) {
     const RobotDescriptionMsg &a = e.robots[k], &b = d.robots[k];

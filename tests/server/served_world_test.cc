@@ -196,6 +196,33 @@ TEST(ServedWorld, AnArticulationsJointsAreDescribedAndPublishedWithTheObjects) {
   EXPECT_EQ(topics.last_objects.objects.size(), 1u) << "the mug alone is an object";
 }
 
+// Folding Cloth: the cloth's four corners are described and published with
+// the object states, where the world has them.
+TEST(ServedWorld, AClothsCornersAreDescribedAndPublishedWithTheObjects) {
+  FakeTopics topics;
+  RunnerStats stats;
+  RoundTripLog round_trips;
+  ServedWorld served(worlds::LoadWorldSpec(kData + "/worlds/folding_cloth.yaml"), RunnerConfig{},
+                     &topics, &stats, &round_trips);
+  served.Begin();
+  ASSERT_EQ(topics.descriptions.size(), 1u);
+  EXPECT_EQ(topics.descriptions[0].cloth_points,
+            (std::vector<std::string>{"cloth/c00", "cloth/c10", "cloth/c01", "cloth/c11"}));
+  topics.Request(EpisodeAction::kReset, 2);
+  const std::atomic<bool> stop{false};
+  for (int k = 0; k < 3; ++k) served.Tick(stop);
+  const auto corners = served.world().ClothCorners();
+  ASSERT_EQ(topics.last_objects.cloth_points.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    const protocol::ClothPointMsg& p = topics.last_objects.cloth_points[k];
+    EXPECT_EQ(p.name, corners[k].name);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_EQ(p.position_m[static_cast<size_t>(a)], corners[k].position_m[a]) << p.name;
+  }
+  // c00 and c11 are the diagonal's ends, 0.3 * sqrt(2) m apart.
+  EXPECT_NEAR((corners[0].position_m - corners[3].position_m).norm(), 0.3 * std::sqrt(2.0), 0.01);
+}
+
 TEST(ServedWorld, TheDescriptionIsPublishedOnceFirstWithTheModelALocalClientWouldLoad) {
   FakeTopics topics;
   RunnerStats stats;

@@ -37,6 +37,15 @@ double DemoObservation::Joint(const std::string& name) const {
              << (joint_names.empty() ? std::string("none") : Join(joint_names)) << ")");
 }
 
+const Eigen::Vector3d& DemoObservation::ClothPoint(const std::string& name) const {
+  for (size_t i = 0; i < cloth_point_names.size() && i < cloth_points.size(); ++i)
+    if (cloth_point_names[i] == name) return cloth_points[i];
+  SAIL_THROW("demonstrator: no cloth point '"
+             << name << "' in the scene (cloth points: "
+             << (cloth_point_names.empty() ? std::string("none") : Join(cloth_point_names))
+             << ")");
+}
+
 namespace detail {
 namespace {
 

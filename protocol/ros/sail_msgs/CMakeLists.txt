@@ -21,6 +21,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/JointCommand.msg
   msg/ObjectState.msg
   msg/ArticulatedJoint.msg
+  msg/ClothPoint.msg
   msg/ObjectStates.msg
   msg/EpisodeControl.msg
   msg/Image.msg

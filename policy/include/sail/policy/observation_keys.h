@@ -30,6 +30,10 @@ inline constexpr const char* kObjectRelPosKey = "object_rel_pos";
 // articulations.
 inline constexpr const char* kArticulationKey = "articulation_q";
 
+// Every cloth's corners (x y z, m, world), cloth by cloth, each c00, c10,
+// c01, c11; recorded only in worlds with cloth.
+inline constexpr const char* kClothCornersKey = "cloth_corners";
+
 // The prefix of arm `arm`'s keys ("robot<arm>_": robot0_eef_pos, ...).
 inline std::string ArmKeyPrefix(size_t arm) { return "robot" + std::to_string(arm) + "_"; }
 

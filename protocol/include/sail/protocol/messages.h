@@ -57,11 +57,18 @@ struct ArticulatedJointMsg {
   double velocity = 0.0;  // m/s or rad/s
 };
 
+struct ClothPointMsg {
+  std::string name;  // "<cloth>/<corner>"
+  std::array<double, 3> position_m{};
+  std::array<double, 3> velocity_m_s{};
+};
+
 struct ObjectStatesMsg {
   int64_t tick = 0;
   double stamp_s = 0.0;
   std::vector<ObjectStateMsg> objects;
-  std::vector<ArticulatedJointMsg> joints;  // empty in a world without articulations
+  std::vector<ArticulatedJointMsg> joints;    // empty in a world without articulations
+  std::vector<ClothPointMsg> cloth_points;  // empty in a world without cloth
 };
 
 struct ImageMsg {
@@ -191,6 +198,7 @@ struct WorldDescriptionMsg {
   std::vector<std::string> cameras;
   std::vector<std::string> objects;
   std::vector<std::string> joints;  // "<articulation>/<joint>", as in ObjectStatesMsg::joints
+  std::vector<std::string> cloth_points;  // as in ObjectStatesMsg::cloth_points
 };
 
 // ROS 2's rosgraph_msgs/msg/Clock and sensor_msgs/msg/Image (the IDL's

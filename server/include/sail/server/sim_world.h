@@ -40,6 +40,13 @@ struct ClothState {
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocities_m_s;  // world
 };
 
+// A cloth corner as clients observe it ("<cloth>/<corner>").
+struct ClothCorner {
+  std::string name;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    // world
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();  // world
+};
+
 struct EpisodeStatus {
   uint64_t seed = 0;
   long long tick = 0;
@@ -91,6 +98,8 @@ class SimWorld {
 
   int num_cloths() const;
   ClothState cloth_state(int i) const;
+  // Every cloth's corners, cloth by cloth, each c00, c10, c01, c11.
+  std::vector<ClothCorner> ClothCorners() const;
 
   EpisodeStatus status() const;
   // FNV-1a over every robot's q, qd, every object's pose and twist, every

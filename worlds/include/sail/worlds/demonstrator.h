@@ -33,10 +33,15 @@ struct DemoObservation {
   // world-file order; empty in a world without articulations.
   std::vector<std::string> joint_names;
   std::vector<double> joint_positions;
+  // Cloths' corners ("<cloth>/<corner>", world positions), cloth by cloth.
+  std::vector<std::string> cloth_point_names;
+  std::vector<Eigen::Vector3d> cloth_points;
   // Throws sail::Error naming the objects when `name` is unknown.
   const Eigen::Isometry3d& Object(const std::string& name) const;
   // Throws sail::Error naming the joints when `name` is unknown.
   double Joint(const std::string& name) const;
+  // Throws sail::Error naming the cloth points when `name` is unknown.
+  const Eigen::Vector3d& ClothPoint(const std::string& name) const;
 };
 
 // The operator's command to one arm.
