@@ -173,20 +173,31 @@ TEST(ServedWorld, BetweenEpisodesATickPublishesTheStatesAndDoesNotStep) {
   EXPECT_EQ(stats.ticks.load(), 0);
 }
 
-// Mug Cleanup's drawer: its slide is described and published with the
-// object states, at the position the world has it.
-TEST(ServedWorld, AnArticulationsJointsAreDescribedAndPublishedWithTheObjects) {
+// A shipped world served through fake topics, begun and reset with `seed`
+// (not started): three idle ticks published its states.
+struct ServedReset {
+  ServedReset(const std::string& world_name, uint64_t seed)
+      : served(worlds::LoadWorldSpec(kData + "/worlds/" + world_name + ".yaml"), RunnerConfig{},
+               &topics, &stats, &round_trips) {
+    served.Begin();
+    topics.Request(EpisodeAction::kReset, seed);
+    const std::atomic<bool> stop{false};
+    for (int k = 0; k < 3; ++k) served.Tick(stop);
+  }
   FakeTopics topics;
   RunnerStats stats;
   RoundTripLog round_trips;
-  ServedWorld served(worlds::LoadWorldSpec(kData + "/worlds/mug_cleanup.yaml"), RunnerConfig{},
-                     &topics, &stats, &round_trips);
-  served.Begin();
+  ServedWorld served;
+};
+
+// Mug Cleanup's drawer: its slide is described and published with the
+// object states, at the position the world has it.
+TEST(ServedWorld, AnArticulationsJointsAreDescribedAndPublishedWithTheObjects) {
+  ServedReset r("mug_cleanup", 9);
+  const FakeTopics& topics = r.topics;
+  const ServedWorld& served = r.served;
   ASSERT_EQ(topics.descriptions.size(), 1u);
   EXPECT_EQ(topics.descriptions[0].joints, std::vector<std::string>{"cabinet/drawer_slide"});
-  topics.Request(EpisodeAction::kReset, 9);
-  const std::atomic<bool> stop{false};
-  for (int k = 0; k < 3; ++k) served.Tick(stop);
   ASSERT_GT(topics.objects, 0);
   ASSERT_EQ(topics.last_objects.joints.size(), 1u);
   const protocol::ArticulatedJointMsg& j = topics.last_objects.joints[0];
@@ -199,18 +210,12 @@ TEST(ServedWorld, AnArticulationsJointsAreDescribedAndPublishedWithTheObjects) {
 // Folding Cloth: the cloth's four corners are described and published with
 // the object states, where the world has them.
 TEST(ServedWorld, AClothsCornersAreDescribedAndPublishedWithTheObjects) {
-  FakeTopics topics;
-  RunnerStats stats;
-  RoundTripLog round_trips;
-  ServedWorld served(worlds::LoadWorldSpec(kData + "/worlds/folding_cloth.yaml"), RunnerConfig{},
-                     &topics, &stats, &round_trips);
-  served.Begin();
+  ServedReset r("folding_cloth", 2);
+  const FakeTopics& topics = r.topics;
+  const ServedWorld& served = r.served;
   ASSERT_EQ(topics.descriptions.size(), 1u);
   EXPECT_EQ(topics.descriptions[0].cloth_points,
             (std::vector<std::string>{"cloth/c00", "cloth/c10", "cloth/c01", "cloth/c11"}));
-  topics.Request(EpisodeAction::kReset, 2);
-  const std::atomic<bool> stop{false};
-  for (int k = 0; k < 3; ++k) served.Tick(stop);
   const auto corners = served.world().ClothCorners();
   ASSERT_EQ(topics.last_objects.cloth_points.size(), 4u);
   for (size_t k = 0; k < 4; ++k) {

@@ -42,8 +42,7 @@ const Eigen::Vector3d& DemoObservation::ClothPoint(const std::string& name) cons
     if (cloth_point_names[i] == name) return cloth_points[i];
   SAIL_THROW("demonstrator: no cloth point '"
              << name << "' in the scene (cloth points: "
-             << (cloth_point_names.empty() ? std::string("none") : Join(cloth_point_names))
-             << ")");
+             << (cloth_point_names.empty() ? std::string("none") : Join(cloth_point_names)) << ")");
 }
 
 namespace detail {

@@ -67,7 +67,7 @@ struct ObjectStatesMsg {
   int64_t tick = 0;
   double stamp_s = 0.0;
   std::vector<ObjectStateMsg> objects;
-  std::vector<ArticulatedJointMsg> joints;    // empty in a world without articulations
+  std::vector<ArticulatedJointMsg> joints;  // empty in a world without articulations
   std::vector<ClothPointMsg> cloth_points;  // empty in a world without cloth
 };
 
@@ -197,7 +197,7 @@ struct WorldDescriptionMsg {
   std::vector<RobotDescriptionMsg> robots;
   std::vector<std::string> cameras;
   std::vector<std::string> objects;
-  std::vector<std::string> joints;  // "<articulation>/<joint>", as in ObjectStatesMsg::joints
+  std::vector<std::string> joints;        // "<articulation>/<joint>", as in ObjectStatesMsg::joints
   std::vector<std::string> cloth_points;  // as in ObjectStatesMsg::cloth_points
 };
 
