@@ -194,7 +194,7 @@ TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
 TEST_F(BadWorld, UnknownSuccessKindAndObject) {
   EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")
                 .find("success kind must be 'lifted', 'stacked', 'in_region', 'pyramid', "
-                      "'entered_in_order', 'released' or 'joint', got 'juggling'"),
+                      "'entered_in_order', 'released', 'joint' or 'folded', got 'juggling'"),
             std::string::npos);
   EXPECT_NE(
       ErrorOf("name: w\n" + robot_ + "success: {kind: lifted, objects: [ghost]}\n").find("'ghost'"),
