@@ -69,6 +69,16 @@ Cloth::~Cloth() {
 
 Cloth::Cloth(Cloth&&) noexcept = default;
 
+void Cloth::Anchor(int node, btMultiBodyLinkCollider* link) {
+  SAIL_THROW_UNLESS(node >= 0 && node < num_nodes() && link != nullptr,
+                    "cloth: cannot anchor node " << node);
+  impl_->body->appendDeformableAnchor(node, link);
+}
+
+void Cloth::Release(const std::vector<int>& nodes) {
+  for (int node : nodes) impl_->body->removeAnchor(node);
+}
+
 int Cloth::num_nodes() const { return impl_->body->m_nodes.size(); }
 Eigen::Vector3d Cloth::NodePosition(int node) const {
   return ToEigen(impl_->body->m_nodes.at(node).m_x);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -12,6 +13,7 @@
 #include "sail/worlds/world_spec.h"
 
 class btSoftBody;
+class btMultiBodyLinkCollider;
 
 namespace sail::server {
 
@@ -25,6 +27,11 @@ class Cloth {
   Cloth(Cloth&&) noexcept;
   Cloth& operator=(Cloth&&) = delete;
   Cloth(const Cloth&) = delete;
+
+  // Pins `node` to `link` where they are now (Bullet's deformable anchor),
+  // until released.
+  void Anchor(int node, btMultiBodyLinkCollider* link);
+  void Release(const std::vector<int>& nodes);
 
   int num_nodes() const;
   Eigen::Vector3d NodePosition(int node) const;  // world, m

@@ -115,6 +115,20 @@ Eigen::VectorXd SimRobot::ArmVelocities() const {
   return qd;
 }
 
+std::vector<std::string> SimRobot::FingerLinks() const {
+  std::vector<std::string> links;
+  for (const auto& j : description_.gripper.joints)
+    links.push_back(urdf_.model->getJoint(j)->child_link_name);
+  return links;
+}
+
+double SimRobot::finger_gap_m() const {
+  const Eigen::VectorXd q = body_->JointPositions();
+  double gap = 0.0;
+  for (int f : finger_joint_) gap += q[f];
+  return gap;
+}
+
 void SimRobot::PreStep(double dt_s) {
   const Eigen::VectorXd q = ArmPositions(), qd = ArmVelocities();
   // Arm torques: the command, or the safe stop's gravity compensation + damping.

@@ -109,6 +109,7 @@ struct SimWorld::Scene {
   std::vector<const btMultiBody*> robot_bodies;  // to tell robot links from articulations'
   std::vector<std::unique_ptr<UrdfMultibody>> articulations;
   std::vector<Cloth> cloths;
+  std::vector<std::vector<std::vector<int>>> held;  // [cloth][robot]: nodes its fingers pin
   std::vector<Eigen::Vector4d> object_colors;
   std::vector<JointRead> joint_reads;
   std::vector<FrameRead> frame_reads;
@@ -266,6 +267,7 @@ void SimWorld::Reset(uint64_t seed) {
         Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
     pose.translation() += offset;
     scene->cloths.emplace_back(c, pose, spec_.physics.gravity_m_s2, scene->physics.get());
+    scene->held.emplace_back(spec_.robots.size());
   }
 
   // The articulated joints, frames and cloth corners the success predicate reads.
@@ -309,6 +311,41 @@ void SimWorld::Reset(uint64_t seed) {
   success_->Reset(view);
 }
 
+void SimWorld::GraspCloths() {
+  // The Franka hand's pads in its tool frame (tool z out of the
+  // fingertips): 2.1 cm wide along x, 5.4 cm long ending 9 mm past the tool
+  // point, facing each other across y.
+  constexpr double kPadHalfWidth_m = 0.0125, kPadFrom_m = -0.045, kPadTo_m = 0.012;
+  constexpr double kPinchGap_m = 0.015;  // fingers this close pinch what lies between them
+  for (size_t c = 0; c < scene_->cloths.size(); ++c) {
+    Cloth& cloth = scene_->cloths[c];
+    for (size_t r = 0; r < scene_->robots.size(); ++r) {
+      SimRobot& robot = *scene_->robots[r];
+      std::vector<int>& held = scene_->held[c][r];
+      const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
+      if (!held.empty()) {
+        // Opening past the fingers' gap lets go.
+        if (command > gap + 0.005) {
+          cloth.Release(held);
+          held.clear();
+        }
+        continue;
+      }
+      const bool closing = command < 0.005 || command + 0.002 < gap;
+      if (!closing || gap > kPinchGap_m) continue;
+      const Eigen::Isometry3d to_tool = robot.State().ee_pose.inverse();
+      for (int n = 0; n < cloth.num_nodes(); ++n) {
+        const Eigen::Vector3d p = to_tool * cloth.NodePosition(n);
+        if (std::abs(p.x()) <= kPadHalfWidth_m && std::abs(p.y()) <= gap / 2 + 0.005 &&
+            p.z() >= kPadFrom_m && p.z() <= kPadTo_m)
+          held.push_back(n);
+      }
+      btMultiBodyLinkCollider* finger = robot.multibody().LinkCollider(robot.FingerLinks().at(0));
+      for (int n : held) cloth.Anchor(n, finger);
+    }
+  }
+}
+
 void SimWorld::ReadArticulations(TaskView* view) const {
   view->joint_positions.clear();
   for (const JointRead& r : scene_->joint_reads)
@@ -328,6 +365,8 @@ void SimWorld::Step() {
   for (auto& r : scene_->robots) r->PreStep(spec_.physics.dt_s);
   for (auto& a : scene_->articulations)
     a->AddJointTorques(-a->joint_damping().cwiseProduct(a->JointVelocities()));
+  // Grasp: fingers pinching a cloth pin the nodes between them.
+  GraspCloths();
   // Integrate one fixed step.
   scene_->physics->Step();
   status_.tick = scene_->physics->steps();

@@ -364,4 +364,12 @@ const Eigen::VectorXd& UrdfMultibody::joint_friction() const { return impl_->fri
 
 btMultiBody* UrdfMultibody::multibody() { return impl_->multibody.get(); }
 
+btMultiBodyLinkCollider* UrdfMultibody::LinkCollider(const std::string& link) {
+  auto it = impl_->links.find(link);
+  SAIL_THROW_UNLESS(it != impl_->links.end(), "simulated robot has no link '" << link << "'");
+  const int index = impl_->bodies[static_cast<size_t>(it->second.body)].index;
+  return index < 0 ? impl_->multibody->getBaseCollider()
+                   : impl_->multibody->getLink(index).m_collider;
+}
+
 }  // namespace sail::server

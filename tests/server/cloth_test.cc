@@ -78,5 +78,40 @@ TEST(Cloth, AFlatClothIsNotFolded) {
   EXPECT_NEAR((s.positions_m.row(c00) - s.positions_m.row(c01)).norm(), 0.3, 0.01);
 }
 
+// The Franka's fingers nearly shut around a corner of a cloth held in the
+// air pin it: the corner stays in the fingers while the rest hangs; opened,
+// they let it fall.
+TEST(Cloth, PinchingFingersHoldACornerAndOpeningLetsItGo) {
+  worlds::WorldSpec spec = FoldingCloth();
+  spec.cloths[0].x_m = spec.cloths[0].y_m = spec.cloths[0].yaw_rad = {};
+  spec.robots[0].initial_gripper_width_m = 0.012;
+  // The arm's tool point at home, and the cloth's c00 corner 2 cm above it
+  // (between the pads), the cloth flat along +x +y from there.
+  const Eigen::Vector3d tcp = [&] {
+    SimWorld probe(spec);
+    return Eigen::Vector3d(probe.robot(0).State().ee_pose.translation());
+  }();
+  spec.cloths[0].pose =
+      Eigen::Isometry3d(Eigen::Translation3d(tcp + Eigen::Vector3d(0.15, 0.15, 0.02)));
+  SimWorld w(spec);
+  const int c00 = worlds::ClothCornerNode(spec.cloths[0], "c00");
+  const int c11 = worlds::ClothCornerNode(spec.cloths[0], "c11");
+  GripperCommand close;
+  close.width_m = 0.0;
+  w.robot(0).SetGripperCommand(close);
+  for (int k = 0; k < 1000; ++k) w.Step();
+  ClothState s = w.cloth_state(0);
+  const Eigen::Vector3d held = s.positions_m.row(c00).transpose();
+  EXPECT_LT((held - (tcp + Eigen::Vector3d(0, 0, 0.02))).norm(), 0.02)
+      << "the pinched corner left the fingers: " << held.transpose();
+  EXPECT_LT(s.positions_m(c11, 2), held.z() - 0.1) << "the free corner does not hang";
+  GripperCommand open;
+  open.width_m = 0.08;
+  w.robot(0).SetGripperCommand(open);
+  for (int k = 0; k < 1000; ++k) w.Step();
+  s = w.cloth_state(0);
+  EXPECT_LT(s.positions_m(c00, 2), held.z() - 0.1) << "opened, the fingers still hold the corner";
+}
+
 }  // namespace
 }  // namespace sail::server

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -77,6 +78,10 @@ class SimRobot {
   RobotState State() const;
   Eigen::Isometry3d LinkPose(const std::string& link) const;  // world frame
   UrdfMultibody& multibody() { return *body_; }
+  // The links the finger joints move (the URDF's children of the gripper's
+  // joints), and the distance between the fingers now.
+  std::vector<std::string> FingerLinks() const;
+  double finger_gap_m() const;
 
  private:
   Eigen::VectorXd ArmPositions() const;

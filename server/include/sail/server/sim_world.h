@@ -109,8 +109,12 @@ class SimWorld {
 
  private:
   struct Scene;
-  // Fills the joints and frames the success predicate reads.
+  // Fills the joints, frames and cloth corners the success predicate reads.
   void ReadArticulations(TaskView* view) const;
+  // A gripper closing to within a pinch of its fingers pins the cloth nodes
+  // between its pads to a finger (Bullet's deformable anchors); commanded
+  // open past its fingers' gap, it lets them go.
+  void GraspCloths();
   worlds::WorldSpec spec_;
   std::vector<robots::Urdf> articulation_urdfs_;  // parsed once, like spec_
   std::unique_ptr<Scene> scene_;

@@ -16,6 +16,7 @@
 
 class btMultiBody;
 class btMultiBodyDynamicsWorld;
+class btMultiBodyLinkCollider;
 
 namespace sail::server {
 
@@ -76,6 +77,10 @@ class UrdfMultibody {
   Eigen::Isometry3d LinkPose(const std::string& link) const;
 
   btMultiBody* multibody();
+  // The collider of the body `link` belongs to (links on fixed joints share
+  // their parent's); nullptr when that body has no collision geometry.
+  // Throws sail::Error for an unknown link.
+  btMultiBodyLinkCollider* LinkCollider(const std::string& link);
 
  private:
   struct Impl;
