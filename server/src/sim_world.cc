@@ -355,9 +355,16 @@ void SimWorld::ReadArticulations(TaskView* view) const {
   for (const FrameRead& r : scene_->frame_reads)
     view->frame_poses.push_back(ArticulationLinkPose(r.articulation, r.link));
   view->corner_positions.clear();
-  for (const CornerRead& r : scene_->corner_reads)
-    view->corner_positions.push_back(
-        scene_->cloths[static_cast<size_t>(r.cloth)].NodePosition(r.node));
+  view->corner_velocities_m_s.clear();
+  view->corner_cloth_held.clear();
+  for (const CornerRead& r : scene_->corner_reads) {
+    const auto c = static_cast<size_t>(r.cloth);
+    view->corner_positions.push_back(scene_->cloths[c].NodePosition(r.node));
+    view->corner_velocities_m_s.push_back(scene_->cloths[c].NodeVelocity(r.node));
+    bool held = false;
+    for (const std::vector<int>& nodes : scene_->held[c]) held = held || !nodes.empty();
+    view->corner_cloth_held.push_back(held);
+  }
 }
 
 void SimWorld::Step() {

@@ -201,12 +201,22 @@ class AllFor : public SuccessPredicate {
 };
 
 // Each pair of cloth corners (their positions in TaskView::corner_positions)
-// within max_distance_m of each other: a cloth folded onto itself.
+// within max_distance_m of each other, every corner still and its cloth let
+// go: a cloth folded onto itself and left there, not one held folded.
 class Folded : public Condition {
  public:
-  Folded(std::vector<std::pair<int, int>> pairs, double max_distance_m)
-      : pairs_(std::move(pairs)), max_distance_m_(max_distance_m) {}
+  Folded(std::vector<std::pair<int, int>> pairs, double max_distance_m, double still_m_s)
+      : pairs_(std::move(pairs)), max_distance_m_(max_distance_m), still_m_s_(still_m_s) {}
   bool Update(const TaskView& now, double) override {
+    SAIL_THROW_UNLESS(now.corner_velocities_m_s.size() == now.corner_positions.size() &&
+                          now.corner_cloth_held.size() == now.corner_positions.size(),
+                      "folded: the task view carries no corner velocities or grasps");
+    for (const auto& [a, b] : pairs_)
+      for (int k : {a, b}) {
+        const auto i = static_cast<size_t>(k);
+        if (now.corner_cloth_held.at(i) || now.corner_velocities_m_s.at(i).norm() >= still_m_s_)
+          return false;
+      }
     for (const auto& [a, b] : pairs_)
       if ((now.corner_positions.at(static_cast<size_t>(a)) -
            now.corner_positions.at(static_cast<size_t>(b)))
@@ -217,7 +227,7 @@ class Folded : public Condition {
 
  private:
   std::vector<std::pair<int, int>> pairs_;
-  double max_distance_m_;
+  double max_distance_m_, still_m_s_;
 };
 
 // The position of `name` in `list`, appended when absent.
@@ -272,7 +282,7 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
         const int second = Slot(&reads->corners, b);
         pairs.emplace_back(first, second);
       }
-      return std::make_unique<Folded>(std::move(pairs), s.max_distance_m);
+      return std::make_unique<Folded>(std::move(pairs), s.max_distance_m, s.still_m_s);
     }
   }
   SAIL_THROW("world '" << w.file << "': internal: success kind " << static_cast<int>(s.kind)

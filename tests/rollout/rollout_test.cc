@@ -39,7 +39,8 @@ TEST_P(Demonstrators, SucceedOnFixedSeeds) {
 
 INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
-                                           "plate_fruits", "bimanual_serve", "mug_cleanup"));
+                                           "plate_fruits", "bimanual_serve", "mug_cleanup",
+                                           "folding_cloth"));
 
 // Mug Cleanup's demos record the drawer's slide (articulation_q), which the
 // operator pulls open and pushes shut.

@@ -121,7 +121,8 @@ TEST(Task, MugCleanupNeedsTheMugInsideTheClosedDrawer) {
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug still sliding";
 }
 
-// Folding Cloth reads four corners; folded when both pairs are within 4 cm.
+// Folding Cloth reads four corners; folded when both pairs are within 4 cm,
+// the corners still and the cloth let go.
 TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {
   Scene start("folding_cloth");
   const auto reads = MakeSuccessPredicate(start.spec)->reads();
@@ -131,10 +132,11 @@ TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {
                   const Eigen::Vector3d& c10, const Eigen::Vector3d& c11) {
     Scene s("folding_cloth");
     s.view.corner_positions = {c00, c01, c10, c11};
+    s.view.corner_velocities_m_s.assign(4, Eigen::Vector3d::Zero());
+    s.view.corner_cloth_held.assign(4, false);
     return s;
   };
-  start.view.corner_positions = {
-      {0.35, -0.15, 0}, {0.35, 0.15, 0}, {0.65, -0.15, 0}, {0.65, 0.15, 0}};
+  start.view = view({0.35, -0.15, 0}, {0.35, 0.15, 0}, {0.65, -0.15, 0}, {0.65, 0.15, 0}).view;
   EXPECT_FALSE(HoldsFor(start, start, 0.6)) << "flat";
   const Scene folded =
       view({0.35, 0.14, 0.006}, {0.35, 0.15, 0}, {0.65, 0.13, 0.006}, {0.65, 0.15, 0});
@@ -145,6 +147,12 @@ TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {
   const Scene lifted =
       view({0.35, 0.15, 0.05}, {0.35, 0.15, 0}, {0.65, 0.15, 0.05}, {0.65, 0.15, 0});
   EXPECT_FALSE(HoldsFor(start, lifted, 0.6)) << "the edge held 5 cm above the other";
+  Scene held = folded;
+  held.view.corner_cloth_held.assign(4, true);
+  EXPECT_FALSE(HoldsFor(start, held, 0.6)) << "folded but still in the fingers";
+  Scene moving = folded;
+  moving.view.corner_velocities_m_s[0] = Eigen::Vector3d(0, 0.1, 0);
+  EXPECT_FALSE(HoldsFor(start, moving, 0.6)) << "a corner still sliding";
 }
 
 TEST(Task, Can) {

@@ -131,7 +131,16 @@ TEST(Demonstrator, UnknownTaskAndWrongWorldAreNamed) {
     EXPECT_NE(std::string(e.what()).find("needs articulation 'cabinet'"), std::string::npos)
         << e.what();
   }
-  EXPECT_EQ(DemonstratorTasks().size(), 8u);
+  WorldSpec no_cloth = LoadWorldSpec(kData + "/worlds/folding_cloth.yaml");
+  no_cloth.cloths.clear();
+  no_cloth.success = {};
+  try {
+    MakeDemonstrator("folding_cloth", no_cloth);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs cloth 'cloth'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(DemonstratorTasks().size(), 9u);
 }
 
 }  // namespace

@@ -457,11 +457,67 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
   s.Pause(rng->Uniform(0.6, 1.0));
 }
 
+// ------------------------------------------------------------ cloth tasks
+
+// Folding Cloth: fold the cloth in half, its -y edge onto its +y edge, one
+// corner at a time. A corner is pinched from above with the tool point
+// 1.1 cm over the table (the fingertips, 9 mm past it, just clear of it; the
+// corner between the pads), lifted, carried over its partner corner in an
+// arc and let go just above it.
+void FoldingCloth(const WorldSpec&, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const double home = Yaw(first.arms[0].tcp_pose);
+  // Fingers close across the fold line (along x), so the pads pinch the
+  // corner from its two sides along the edge.
+  const double yaw = NearestYaw(M_PI / 2, M_PI, home);
+  constexpr double kPinchZ_m = 0.011;
+  for (const auto& [from, to] : {std::pair<const char*, const char*>{"cloth/c00", "cloth/c01"},
+                                 {"cloth/c10", "cloth/c11"}}) {
+    const std::string corner = from, partner = to;
+    auto pinch = [corner, yaw](const Obs& o) {
+      Eigen::Vector3d p = o.ClothPoint(corner);
+      p.z() = kPinchZ_m;
+      return TopDownPose(p, yaw);
+    };
+    s.Grip(0.04, 20.0);
+    s.Move(Above(pinch, 0.1), Pace::kTransport);
+    s.MaybePause();
+    s.Approach(pinch, 0.05);
+    s.Settle(0.003, 1.5);
+    s.Grip(0.0, 20.0);
+    s.Pause(0.3);
+    // Up, over the partner corner in two moves (half way at the arc's top),
+    // and down to just above it.
+    const double lift = 0.1 + rng->Uniform(0.0, 0.03);
+    s.Move(Above(pinch, lift), Pace::kApproach);
+    s.Move(
+        [corner, partner, yaw, lift](const Obs& o) {
+          Eigen::Vector3d p = (o.ClothPoint(corner) + o.ClothPoint(partner)) / 2;
+          p.z() = lift + 0.05;
+          return TopDownPose(p, yaw);
+        },
+        Pace::kApproach);
+    auto over_partner = [partner, yaw](const Obs& o) {
+      Eigen::Vector3d p = o.ClothPoint(partner);
+      p.z() = kPinchZ_m + 0.01;
+      return TopDownPose(p, yaw);
+    };
+    s.Move(Above(over_partner, 0.06), Pace::kApproach);
+    s.Move(over_partner, Pace::kFine);
+    s.Settle(0.004, 1.5);
+    s.Grip(0.04, 20.0);
+    s.Pause(0.2);
+    s.Move(Above(over_partner, 0.1), Pace::kApproach);
+  }
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
 struct TaskEntry {
   const char* name;
   int arms;
   std::vector<std::string> objects;
   std::vector<std::string> articulations;
+  std::vector<std::string> cloths;
   // The task's script; articulated tasks read the world's fixtures.
   std::function<void(const WorldSpec&, const Obs&, std::vector<ArmScript>*, Rng*)> build;
 };
@@ -474,14 +530,15 @@ void IgnoringWorld(const WorldSpec&, const Obs& first, std::vector<ArmScript>* a
 
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
-      {"lift", 1, {"cube"}, {}, IgnoringWorld<Lift>},
-      {"stack", 1, {"cube_a", "cube_b"}, {}, IgnoringWorld<Stack>},
-      {"can", 1, {"can"}, {}, IgnoringWorld<Can>},
-      {"square", 1, {"nut"}, {}, IgnoringWorld<Square>},
-      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, {}, IgnoringWorld<StackingCups>},
-      {"plate_fruits", 1, {"apple", "orange"}, {}, IgnoringWorld<PlateFruits>},
-      {"bimanual_serve", 2, {"peach", "bowl"}, {}, IgnoringWorld<BimanualServe>},
-      {"mug_cleanup", 1, {"mug"}, {"cabinet"}, MugCleanup},
+      {"lift", 1, {"cube"}, {}, {}, IgnoringWorld<Lift>},
+      {"stack", 1, {"cube_a", "cube_b"}, {}, {}, IgnoringWorld<Stack>},
+      {"can", 1, {"can"}, {}, {}, IgnoringWorld<Can>},
+      {"square", 1, {"nut"}, {}, {}, IgnoringWorld<Square>},
+      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, {}, {}, IgnoringWorld<StackingCups>},
+      {"plate_fruits", 1, {"apple", "orange"}, {}, {}, IgnoringWorld<PlateFruits>},
+      {"bimanual_serve", 2, {"peach", "bowl"}, {}, {}, IgnoringWorld<BimanualServe>},
+      {"mug_cleanup", 1, {"mug"}, {"cabinet"}, {}, MugCleanup},
+      {"folding_cloth", 1, {}, {}, {"cloth"}, FoldingCloth},
   };
   return tasks;
 }
@@ -513,6 +570,10 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
                                          << "', which world '" << world.name
                                          << "' does not have (articulations: "
                                          << ArticulationNames(world) << ")");
+    for (const auto& c : t.cloths)
+      SAIL_THROW_UNLESS(FindCloth(world, c) != nullptr,
+                        "demonstrator '" << task << "' needs cloth '" << c << "', which world '"
+                                         << world.name << "' does not have");
     const auto build = t.build;
     return std::make_unique<ScriptedDemonstrator>(
         t.arms, [build, world](const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {

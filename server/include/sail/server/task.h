@@ -25,8 +25,11 @@ struct TaskView {
   // (SuccessPredicate::reads()), in that order: m or rad, and world poses.
   std::vector<double> joint_positions;
   std::vector<Eigen::Isometry3d> frame_poses;
-  // The cloth corners it reads (world positions), in TaskReads::corners' order.
+  // The cloth corners it reads (world positions and velocities, and whether
+  // a gripper pins their cloth), in TaskReads::corners' order.
   std::vector<Eigen::Vector3d> corner_positions;
+  std::vector<Eigen::Vector3d> corner_velocities_m_s;
+  std::vector<bool> corner_cloth_held;
 };
 
 // Which articulated joints ("<articulation>/<joint>"), link frames

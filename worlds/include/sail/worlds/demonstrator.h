@@ -74,7 +74,7 @@ class Demonstrator {
 };
 
 // Task names with a demonstrator: lift, stack, can, square, stacking_cups,
-// plate_fruits, bimanual_serve, mug_cleanup.
+// plate_fruits, bimanual_serve, mug_cleanup, folding_cloth.
 std::vector<std::string> DemonstratorTasks();
 
 // The demonstrator for `task` in `world` (whose objects and robots it
