@@ -393,6 +393,19 @@ ArmScript::PoseFn Above(ArmScript::PoseFn pose, double dz_m) {
   };
 }
 
+// Over `target` (transport_dz_m above it), a fine approach from hover_m,
+// wait for the arm (settle_m), close the fingers fully with force_n and let
+// the grip build up: a handle or a cloth's corner taken between the pads.
+void PinchFromAbove(ArmScript* s, ArmScript::PoseFn target, double transport_dz_m, double hover_m,
+                    double settle_m, double force_n) {
+  s->Move(Above(target, transport_dz_m), Pace::kTransport);
+  s->MaybePause();
+  s->Approach(target, hover_m);
+  s->Settle(settle_m, 1.5);
+  s->Grip(0.0, force_n);
+  s->Pause(0.3);
+}
+
 // Open the drawer by its handle, put the mug in it, push the drawer shut.
 void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   ArmScript& s = (*arms)[0];
@@ -410,12 +423,7 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
 
   // Open: grasp the crossbar and pull the drawer out to open_q.
   auto handle = [in_drawer](const Obs& o) { return in_drawer(kCrossbar_m, o.Joint(kDrawerSlide)); };
-  s.Move(Above(handle, 0.12), Pace::kTransport);
-  s.MaybePause();
-  s.Approach(handle, 0.06);
-  s.Settle(0.004, 1.5);
-  s.Grip(0.0, 30.0);
-  s.Pause(0.3);
+  PinchFromAbove(&s, handle, 0.12, 0.06, 0.004, 30.0);
   s.Move([in_drawer, open_q](const Obs&) { return in_drawer(kCrossbar_m, open_q); }, Pace::kFine);
   s.Settle(0.01, 1.5);
   s.Grip(0.08, 20.0);
@@ -480,12 +488,7 @@ void FoldingCloth(const WorldSpec&, const Obs& first, std::vector<ArmScript>* ar
       return TopDownPose(p, yaw);
     };
     s.Grip(0.04, 20.0);
-    s.Move(Above(pinch, 0.1), Pace::kTransport);
-    s.MaybePause();
-    s.Approach(pinch, 0.05);
-    s.Settle(0.003, 1.5);
-    s.Grip(0.0, 20.0);
-    s.Pause(0.3);
+    PinchFromAbove(&s, pinch, 0.1, 0.05, 0.003, 20.0);
     // Up, over the partner corner in two moves (half way at the arc's top),
     // and down to just above it.
     const double lift = 0.1 + rng->Uniform(0.0, 0.03);
