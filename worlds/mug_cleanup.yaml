@@ -58,7 +58,8 @@ cameras:
     vertical_fov_rad: 1.0
     rate_hz: 60
 
-# The drawer closed (within 1 cm) with the mug standing inside it: its
+# The drawer closed (within 1 cm; pressed against its stop the slide reads
+# a hair below 0) with the mug standing inside it: its
 # bottom on the drawer's floor, within the drawer's walls. Closing an empty
 # drawer, or leaving the mug in an open one, is not success.
 success:
@@ -68,4 +69,4 @@ success:
       objects: [mug]
       frame: cabinet/drawer
       region: {min: [-0.15, -0.12, 0.0], max: [0.11, 0.12, 0.03]}
-    - {kind: joint, joint: cabinet/drawer_slide, min: 0.0, max: 0.01}
+    - {kind: joint, joint: cabinet/drawer_slide, min: -0.005, max: 0.01}

@@ -105,6 +105,9 @@ TEST(Task, MugCleanupNeedsTheMugInsideTheClosedDrawer) {
   MugCleanup s;
   s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));  // on the drawer's floor
   EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.SetDrawer(-2e-8);  // pressed against its stop, the slide reads a hair below 0
+  s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6)) << "a drawer pressed shut is closed";
   s.SetDrawer(0.012);
   s.Place("mug", s.InDrawer(Eigen::Vector3d(-0.06, 0.02, 0.01)));
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the drawer 1.2 cm open is not closed";

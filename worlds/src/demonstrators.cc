@@ -445,18 +445,24 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
       },
       0.24, 0.08, grasp);
 
-  // Shut: closed fingers in front of the crossbar, then push it home (2.5
-  // cm past the closed position, so the low-gain arm presses the drawer
-  // against its stop harder than the slide's friction).
+  // Shut: closed fingers 2.25 cm in front of the crossbar, then push it
+  // home: the tool point where the fingers would touch the crossbar with
+  // the drawer 2.5 cm past closed, so the low-gain arm (150 N/m) presses it
+  // against its stop with about 3.75 N, more than the slide's 1.5 N
+  // friction. The fingers touch the crossbar with the tool point half the
+  // crossbar's depth and half a finger's thickness (2.1 cm) in front of its
+  // centre.
   s.Grip(0.0, 20.0);
-  const Eigen::Vector3d before_bar = kCrossbar_m - Eigen::Vector3d(kCrossbarDepth_m + 0.0255, 0, 0);
+  const Eigen::Vector3d touching =
+      kCrossbar_m - Eigen::Vector3d(kCrossbarDepth_m / 2 + 0.0105, 0, 0);
+  const Eigen::Vector3d before_bar = touching - Eigen::Vector3d(0.0225, 0, 0);
   auto push_from = [in_drawer, before_bar](const Obs& o) {
     return in_drawer(before_bar, o.Joint(kDrawerSlide));
   };
   s.Move(Above(push_from, 0.1), Pace::kTransport);
   s.Approach(push_from, 0.05);
   s.Settle(0.004, 1.5);
-  s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, -0.025); },
+  s.Move([in_drawer, touching](const Obs&) { return in_drawer(touching, -0.025); },
          Pace::kApproach);
   s.Settle(0.03, 1.5);
   s.Move([in_drawer, before_bar](const Obs&) { return in_drawer(before_bar, 0.05); },
