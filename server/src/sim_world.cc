@@ -116,12 +116,13 @@ struct SimWorld::Scene {
   std::vector<CornerRead> corner_reads;
 
   ~Scene() {
-    // Robots and articulations first (they remove their multibodies), then
-    // the rigid bodies. A scene whose physics world failed to build has
-    // nothing to remove.
+    // Cloths first (their anchors point at the fingers' colliders), then
+    // robots and articulations (they remove their multibodies), then the
+    // rigid bodies. A scene whose physics world failed to build has nothing
+    // to remove.
+    cloths.clear();
     robots.clear();
     articulations.clear();
-    cloths.clear();
     if (!physics) return;
     auto* w = physics->world();
     for (auto* list : {&objects, &scenery})

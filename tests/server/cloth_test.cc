@@ -105,6 +105,14 @@ TEST(Cloth, PinchingFingersHoldACornerAndOpeningLetsItGo) {
   EXPECT_LT((held - (tcp + Eigen::Vector3d(0, 0, 0.02))).norm(), 0.02)
       << "the pinched corner left the fingers: " << held.transpose();
   EXPECT_LT(s.positions_m(c11, 2), held.z() - 0.1) << "the free corner does not hang";
+  // A world reset (or destroyed) while the fingers pin the cloth tears the
+  // cloth down before the fingers its anchors point at (ASan checks it).
+  {
+    SimWorld holding(spec);
+    holding.robot(0).SetGripperCommand(close);
+    for (int k = 0; k < 50; ++k) holding.Step();
+    holding.Reset(1);
+  }
   GripperCommand open;
   open.width_m = 0.08;
   w.robot(0).SetGripperCommand(open);
