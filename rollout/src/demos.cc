@@ -69,10 +69,7 @@ client::ObservationValues ObserveValues(const server::SimWorld& w,
   std::vector<Eigen::Isometry3d> objects;
   for (int k = 0; k < w.num_objects(); ++k) objects.push_back(w.object_state(k).pose);
   std::vector<double> joints;
-  for (int a = 0; a < w.num_articulations(); ++a) {
-    const server::ArticulationState s = w.articulation_state(a);
-    joints.insert(joints.end(), s.q.data(), s.q.data() + s.q.size());
-  }
+  for (const server::ArticulatedJoint& j : w.ArticulatedJoints()) joints.push_back(j.position);
   std::vector<Eigen::Vector3d> corners;
   for (const server::ClothCorner& c : w.ClothCorners()) corners.push_back(c.position_m);
   return client::MakeObservationValues(arms, objects, joints, corners, previous);
@@ -99,10 +96,7 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   for (int i = 0; i < w.num_robots(); ++i) robots.push_back(w.robot(i).name());
   for (int i = 0; i < w.num_objects(); ++i) objects.push_back(w.object_state(i).name);
   std::vector<std::string> joints;
-  for (int a = 0; a < w.num_articulations(); ++a) {
-    const server::ArticulationState s = w.articulation_state(a);
-    for (const std::string& joint : s.joint_names) joints.push_back(s.name + "/" + joint);
-  }
+  for (const server::ArticulatedJoint& joint : w.ArticulatedJoints()) joints.push_back(joint.name);
   k["robots"] = robots;
   k["objects"] = objects;
   k["articulated_joints"] = joints;

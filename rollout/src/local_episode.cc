@@ -89,12 +89,9 @@ worlds::DemoObservation LocalEpisode::Observe() const {
     o.object_names.push_back(s.name);
     o.object_poses.push_back(s.pose);
   }
-  for (int a = 0; a < world_->num_articulations(); ++a) {
-    const server::ArticulationState s = world_->articulation_state(a);
-    for (size_t j = 0; j < s.joint_names.size(); ++j) {
-      o.joint_names.push_back(s.name + "/" + s.joint_names[j]);
-      o.joint_positions.push_back(s.q[static_cast<Eigen::Index>(j)]);
-    }
+  for (const server::ArticulatedJoint& j : world_->ArticulatedJoints()) {
+    o.joint_names.push_back(j.name);
+    o.joint_positions.push_back(j.position);
   }
   for (const server::ClothCorner& c : world_->ClothCorners()) {
     o.cloth_point_names.push_back(c.name);

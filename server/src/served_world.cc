@@ -355,10 +355,7 @@ struct ServedWorld::Impl {
     }
     for (const worlds::CameraSpec& c : spec.cameras) d.cameras.push_back(c.name);
     for (int i = 0; i < world.num_objects(); ++i) d.objects.push_back(world.object_state(i).name);
-    for (int a = 0; a < world.num_articulations(); ++a) {
-      const ArticulationState s = world.articulation_state(a);
-      for (const std::string& j : s.joint_names) d.joints.push_back(s.name + "/" + j);
-    }
+    for (const ArticulatedJoint& j : world.ArticulatedJoints()) d.joints.push_back(j.name);
     for (const ClothCorner& c : world.ClothCorners()) d.cloth_points.push_back(c.name);
     return d;
   }
@@ -376,13 +373,8 @@ struct ServedWorld::Impl {
       for (int j = 0; j < 6; ++j) o.twist[static_cast<size_t>(j)] = s.twist[j];
     }
     objects_msg.joints.clear();
-    for (int a = 0; a < world.num_articulations(); ++a) {
-      const ArticulationState s = world.articulation_state(a);
-      for (size_t j = 0; j < s.joint_names.size(); ++j)
-        objects_msg.joints.push_back({s.name + "/" + s.joint_names[j],
-                                      s.q[static_cast<Eigen::Index>(j)],
-                                      s.qd[static_cast<Eigen::Index>(j)]});
-    }
+    for (const ArticulatedJoint& j : world.ArticulatedJoints())
+      objects_msg.joints.push_back({j.name, j.position, j.velocity});
     objects_msg.cloth_points.clear();
     for (const ClothCorner& c : world.ClothCorners()) {
       protocol::ClothPointMsg p;

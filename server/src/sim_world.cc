@@ -472,6 +472,17 @@ ClothState SimWorld::cloth_state(int i) const {
   return s;
 }
 
+std::vector<ArticulatedJoint> SimWorld::ArticulatedJoints() const {
+  std::vector<ArticulatedJoint> out;
+  for (int a = 0; a < num_articulations(); ++a) {
+    const ArticulationState s = articulation_state(a);
+    for (size_t j = 0; j < s.joint_names.size(); ++j)
+      out.push_back({s.name + "/" + s.joint_names[j], s.q[static_cast<Eigen::Index>(j)],
+                     s.qd[static_cast<Eigen::Index>(j)]});
+  }
+  return out;
+}
+
 std::vector<ClothCorner> SimWorld::ClothCorners() const {
   std::vector<ClothCorner> out;
   for (size_t i = 0; i < spec_.cloths.size(); ++i)

@@ -40,6 +40,13 @@ struct ClothState {
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocities_m_s;  // world
 };
 
+// An articulated joint as clients observe it ("<articulation>/<joint>").
+struct ArticulatedJoint {
+  std::string name;
+  double position = 0.0;  // m or rad
+  double velocity = 0.0;  // m/s or rad/s
+};
+
 // A cloth corner as clients observe it ("<cloth>/<corner>").
 struct ClothCorner {
   std::string name;
@@ -95,6 +102,8 @@ class SimWorld {
   // articulation's links when it has no `link`.
   Eigen::Isometry3d ArticulationLinkPose(int i, const std::string& link) const;
   const robots::Urdf& articulation_urdf(int i) const;
+  // Every articulation's joints, articulation by articulation.
+  std::vector<ArticulatedJoint> ArticulatedJoints() const;
 
   int num_cloths() const;
   ClothState cloth_state(int i) const;
