@@ -273,9 +273,10 @@ void SimWorld::Reset(uint64_t seed) {
 
   // The articulated joints, frames and cloth corners the success predicate reads.
   auto articulation_index = [this](const std::string& name) {
-    for (size_t i = 0; i < spec_.articulations.size(); ++i)
-      if (spec_.articulations[i].name == name) return static_cast<int>(i);
-    SAIL_THROW("world '" << spec_.file << "': success reads unknown articulation '" << name << "'");
+    const int i = worlds::IndexOfName(spec_.articulations, name);
+    SAIL_THROW_UNLESS(i >= 0, "world '" << spec_.file << "': success reads unknown articulation '"
+                                        << name << "'");
+    return i;
   };
   for (const std::string& qualified : success_->reads().joints) {
     const auto [name, joint] = worlds::SplitArticulated(qualified);
@@ -289,9 +290,7 @@ void SimWorld::Reset(uint64_t seed) {
   }
   for (const std::string& qualified : success_->reads().corners) {
     const auto [name, corner] = worlds::SplitArticulated(qualified);
-    int cloth = -1;
-    for (size_t i = 0; i < spec_.cloths.size(); ++i)
-      if (spec_.cloths[i].name == name) cloth = static_cast<int>(i);
+    const int cloth = worlds::IndexOfName(spec_.cloths, name);
     const int node =
         cloth < 0 ? -1 : worlds::ClothCornerNode(spec_.cloths[static_cast<size_t>(cloth)], corner);
     SAIL_THROW_UNLESS(node >= 0, "world '" << spec_.file

@@ -10,8 +10,8 @@ namespace {
 using worlds::ConditionSpec;
 
 int IndexOf(const worlds::WorldSpec& w, const std::string& object) {
-  for (size_t i = 0; i < w.objects.size(); ++i)
-    if (w.objects[i].name == object) return static_cast<int>(i);
+  const int i = worlds::IndexOfName(w.objects, object);
+  if (i >= 0) return i;
   SAIL_THROW("world '" << w.file << "': success predicate names unknown object '" << object << "'");
 }
 

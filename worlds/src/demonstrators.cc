@@ -567,11 +567,9 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
                       "demonstrator '" << task << "' drives " << t.arms << " arm(s); world '"
                                        << world.name << "' has " << world.robots.size());
     for (const auto& o : t.objects) {
-      bool found = false;
-      for (const auto& obj : world.objects) found = found || obj.name == o;
-      SAIL_THROW_UNLESS(found, "demonstrator '" << task << "' needs object '" << o
-                                                << "', which world '" << world.name
-                                                << "' does not have");
+      SAIL_THROW_UNLESS(IndexOfName(world.objects, o) >= 0,
+                        "demonstrator '" << task << "' needs object '" << o << "', which world '"
+                                         << world.name << "' does not have");
     }
     for (const auto& a : t.articulations)
       SAIL_THROW_UNLESS(FindArticulation(world, a) != nullptr,

@@ -655,17 +655,15 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
                                        "world");
       }
     for (const auto& o : c.objects) {
-      bool found = false;
-      for (const auto& obj : w.objects) found = found || obj.name == o;
-      SAIL_THROW_UNLESS(found, "world '" << file << "': success names object '" << o
-                                         << "', which is not in objects");
+      SAIL_THROW_UNLESS(IndexOfName(w.objects, o) >= 0, "world '"
+                                                            << file << "': success names object '"
+                                                            << o << "', which is not in objects");
     }
   }
   for (const auto& c : w.cameras) {
-    bool found = c.attach_robot.empty();
-    for (const auto& r : w.robots) found = found || r.name == c.attach_robot;
-    SAIL_THROW_UNLESS(found, "world '" << file << "': camera '" << c.name
-                                       << "' attaches to unknown robot '" << c.attach_robot << "'");
+    SAIL_THROW_UNLESS(c.attach_robot.empty() || FindRobot(w, c.attach_robot) != nullptr,
+                      "world '" << file << "': camera '" << c.name
+                                << "' attaches to unknown robot '" << c.attach_robot << "'");
   }
   return w;
 }
@@ -684,35 +682,39 @@ WorldSpec LoadWorldSpec(const std::string& name_or_path) {
   }
 }
 
+namespace {
+
+template <typename T>
+const T* FindNamed(const std::vector<T>& items, const std::string& name) {
+  const int i = IndexOfName(items, name);
+  return i < 0 ? nullptr : &items[static_cast<size_t>(i)];
+}
+
+// The items' names as "a, b", "none" without any.
+template <typename T>
+std::string NamesOf(const std::vector<T>& items) {
+  std::vector<std::string> names;
+  for (const T& item : items) names.push_back(item.name);
+  return names.empty() ? "none" : Join(names);
+}
+
+}  // namespace
+
 const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name) {
-  for (const CameraSpec& c : spec.cameras)
-    if (c.name == name) return &c;
-  return nullptr;
+  return FindNamed(spec.cameras, name);
 }
-
-std::string CameraNames(const WorldSpec& spec) {
-  std::vector<std::string> names;
-  for (const CameraSpec& c : spec.cameras) names.push_back(c.name);
-  return names.empty() ? "none" : Join(names);
-}
-
+std::string CameraNames(const WorldSpec& spec) { return NamesOf(spec.cameras); }
 const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name) {
-  for (const RobotSpec& r : spec.robots)
-    if (r.name == name) return &r;
-  return nullptr;
+  return FindNamed(spec.robots, name);
 }
-
-std::string RobotNames(const WorldSpec& spec) {
-  std::vector<std::string> names;
-  for (const RobotSpec& r : spec.robots) names.push_back(r.name);
-  return names.empty() ? "none" : Join(names);
-}
-
+std::string RobotNames(const WorldSpec& spec) { return NamesOf(spec.robots); }
 const ClothSpec* FindCloth(const WorldSpec& spec, const std::string& name) {
-  for (const ClothSpec& c : spec.cloths)
-    if (c.name == name) return &c;
-  return nullptr;
+  return FindNamed(spec.cloths, name);
 }
+const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name) {
+  return FindNamed(spec.articulations, name);
+}
+std::string ArticulationNames(const WorldSpec& spec) { return NamesOf(spec.articulations); }
 
 int ClothCornerNode(const ClothSpec& cloth, const std::string& corner) {
   const int nx = cloth.nodes[0], ny = cloth.nodes[1];
@@ -721,18 +723,6 @@ int ClothCornerNode(const ClothSpec& cloth, const std::string& corner) {
   if (corner == "c01") return (ny - 1) * nx;
   if (corner == "c11") return nx * ny - 1;
   return -1;
-}
-
-const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name) {
-  for (const ArticulationSpec& a : spec.articulations)
-    if (a.name == name) return &a;
-  return nullptr;
-}
-
-std::string ArticulationNames(const WorldSpec& spec) {
-  std::vector<std::string> names;
-  for (const ArticulationSpec& a : spec.articulations) names.push_back(a.name);
-  return names.empty() ? "none" : Join(names);
 }
 
 std::pair<std::string, std::string> SplitArticulated(const std::string& qualified) {

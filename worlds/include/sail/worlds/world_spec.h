@@ -230,6 +230,15 @@ std::vector<std::string> BuiltinWorlds();
 // limits.
 WorldSpec LoadWorldSpec(const std::string& name_or_path);
 
+// The position of the item called `name` in `items` (robots, objects,
+// articulations, cloths, cameras: anything with a `name`), or -1.
+template <typename T>
+int IndexOfName(const std::vector<T>& items, const std::string& name) {
+  for (size_t i = 0; i < items.size(); ++i)
+    if (items[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
 // The camera called `name`, or nullptr when the world has none of that name.
 const CameraSpec* FindCamera(const WorldSpec& spec, const std::string& name);
 // The world's camera names as "a, b" ("none" without cameras), for messages.
