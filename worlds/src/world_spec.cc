@@ -233,7 +233,8 @@ ArticulationSpec ReadArticulation(const YAML::Node& node, const std::string& fil
 
 // The articulation's URDF parses, every listed joint is one of its movable
 // joints, and the joint's whole randomised start lies within its limits.
-void CheckArticulation(const ArticulationSpec& a, const std::string& file) {
+// Returns the parsed URDF (the success conditions are checked against it).
+robots::Urdf CheckArticulation(const ArticulationSpec& a, const std::string& file) {
   const std::string where = "world '" + file + "': articulation '" + a.name + "'";
   robots::Urdf urdf;
   try {
@@ -259,6 +260,7 @@ void CheckArticulation(const ArticulationSpec& a, const std::string& file) {
                             << "], outside its limits [" << joint->limits->lower << ", "
                             << joint->limits->upper << "]");
   }
+  return urdf;
 }
 
 // A cloth's patch, stiffness and randomisation; every value in a range a
@@ -544,20 +546,21 @@ namespace {
 
 // A success condition's "<articulation>/<joint>" (joint) or
 // "<articulation>/<link>" (frame) names something the world has.
-void CheckArticulated(const WorldSpec& w, const std::string& qualified, bool joint,
-                      const std::string& file) {
+// `urdfs`: each articulation's parsed URDF, in world order.
+void CheckArticulated(const WorldSpec& w, const std::vector<robots::Urdf>& urdfs,
+                      const std::string& qualified, bool joint, const std::string& file) {
   const char* what = joint ? "joint" : "link";
   const auto [name, part] = SplitArticulated(qualified);
-  const ArticulationSpec* a = FindArticulation(w, name);
-  SAIL_THROW_UNLESS(a != nullptr && !part.empty(),
+  const int index = IndexOfName(w.articulations, name);
+  SAIL_THROW_UNLESS(index >= 0 && !part.empty(),
                     "world '" << file << "': success names " << what << " '" << qualified
                               << "'; write <articulation>/<" << what << "> with one of the "
                               << "articulations: " << ArticulationNames(w));
-  const robots::Urdf urdf = robots::LoadUrdf(a->urdf_path);
+  const robots::Urdf& urdf = urdfs[static_cast<size_t>(index)];
   const bool found =
       joint ? urdf.model->getJoint(part) != nullptr : urdf.model->getLink(part) != nullptr;
   SAIL_THROW_UNLESS(found, "world '" << file << "': success names " << what << " '" << qualified
-                                     << "', but articulation '" << name << "' ('" << a->urdf_path
+                                     << "', but articulation '" << name << "' ('" << urdf.path
                                      << "') has no " << what << " '" << part << "'");
 }
 
@@ -638,13 +641,14 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
                     "world '" << file << "': " << w.articulations.size()
                               << " articulations, more than the " << kMaxArticulations
                               << " a world may have");
-  for (const auto& a : w.articulations) CheckArticulation(a, file);
+  std::vector<robots::Urdf> urdfs;
+  for (const auto& a : w.articulations) urdfs.push_back(CheckArticulation(a, file));
   std::set<std::string> cameras;
   CheckUniqueNames(w.cameras, "camera", file, &cameras);
   SAIL_THROW_UNLESS(!w.robots.empty(), "world '" << file << "': needs at least one robot");
   for (const auto& c : w.success.all) {
-    if (!c.joint.empty()) CheckArticulated(w, c.joint, /*joint=*/true, file);
-    if (!c.frame.empty()) CheckArticulated(w, c.frame, /*joint=*/false, file);
+    if (!c.joint.empty()) CheckArticulated(w, urdfs, c.joint, /*joint=*/true, file);
+    if (!c.frame.empty()) CheckArticulated(w, urdfs, c.frame, /*joint=*/false, file);
     for (const auto& [a, b] : c.corner_pairs)
       for (const std::string& corner : {a, b}) {
         const auto [cloth, name] = SplitArticulated(corner);
