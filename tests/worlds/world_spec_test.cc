@@ -393,6 +393,13 @@ TEST_F(BadWorld, ClothsAreChecked) {
                           "max_distance_m: 0}"))
                 .find("max_distance_m > 0"),
             std::string::npos);
+  // Another kind's fields are refused, not ignored.
+  EXPECT_NE(ErrorOf(world("{name: c}",
+                          "objects: [{name: m, shape: {box: [0.05, 0.05, 0.05]}, mass_kg: 0.1}]\n"
+                          "success: {kind: lifted, objects: [m], height_m: 0.1, "
+                          "pairs: [[c/c00, c/c01]]}"))
+                .find("pairs and max_distance_m are for success kind 'folded'"),
+            std::string::npos);
   std::string many = "name: w\n" + robot_ + "cloths:\n";
   for (int k = 0; k < 10; ++k) many += "  - {name: c" + std::to_string(k) + "}\n";
   EXPECT_NE(ErrorOf(many).find("10 cloths, more than the 9"), std::string::npos);

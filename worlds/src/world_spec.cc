@@ -431,6 +431,9 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
   }
   SAIL_THROW_UNLESS(!node["joint"] && !node["min"] && !node["max"],
                     Where(file, node) << ": joint, min and max are for success kind 'joint'");
+  SAIL_THROW_UNLESS(!node["pairs"] && !node["max_distance_m"],
+                    Where(file, node)
+                        << ": pairs and max_distance_m are for success kind 'folded'");
   c.objects = Get<std::vector<std::string>>(node, "objects", file);
   SAIL_THROW_UNLESS(need == 0 ? !c.objects.empty() : c.objects.size() == need,
                     Where(file, node) << ": success kind '" << kind << "' needs "
