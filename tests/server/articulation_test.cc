@@ -5,6 +5,7 @@
 // pure function of the seed.
 #include <gtest/gtest.h>
 
+#include "idle_hashes.h"
 #include "sail/common/check.h"
 #include "sail/server/sim_world.h"
 
@@ -82,19 +83,10 @@ TEST(Articulation, ARolloutWithADrawerIsAPureFunctionOfTheSeed) {
   worlds::WorldSpec spec = MugCleanup();
   spec.physics.gravity_m_s2.x() = -6.0;  // the drawer moves, so its state matters
   SimWorld a(spec), b(spec);
-  auto hashes = [](SimWorld* w, uint64_t seed) {
-    w->Reset(seed);
-    std::vector<uint64_t> h;
-    for (int k = 0; k < 400; ++k) {
-      w->Step();
-      h.push_back(w->StateHash());
-    }
-    return h;
-  };
-  const auto first = hashes(&a, 7);
-  EXPECT_EQ(first, hashes(&b, 7));
-  EXPECT_EQ(first, hashes(&a, 7));
-  EXPECT_NE(first, hashes(&a, 8));
+  const auto first = IdleHashes(&a, 7, 400);
+  EXPECT_EQ(first, IdleHashes(&b, 7, 400));
+  EXPECT_EQ(first, IdleHashes(&a, 7, 400));
+  EXPECT_NE(first, IdleHashes(&a, 8, 400));
 }
 
 // The drawer's draws come after every object's: a world with the cabinet

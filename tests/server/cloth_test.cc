@@ -6,6 +6,7 @@
 
 #include <cstdio>
 
+#include "idle_hashes.h"
 #include "sail/common/check.h"
 #include "sail/server/sim_world.h"
 
@@ -42,19 +43,10 @@ TEST(Cloth, TheClothSettlesFlatOnTheTableWithoutPassingThrough) {
 
 TEST(Cloth, ItsSeedPlacesItAndARolloutIsAPureFunctionOfTheSeed) {
   SimWorld a(FoldingCloth()), b(FoldingCloth());
-  auto hashes = [](SimWorld* w, uint64_t seed) {
-    w->Reset(seed);
-    std::vector<uint64_t> h;
-    for (int k = 0; k < 300; ++k) {
-      w->Step();
-      h.push_back(w->StateHash());
-    }
-    return h;
-  };
-  const auto first = hashes(&a, 3);
-  EXPECT_EQ(first, hashes(&b, 3));
-  EXPECT_EQ(first, hashes(&a, 3));
-  EXPECT_NE(first, hashes(&a, 4));
+  const auto first = IdleHashes(&a, 3, 300);
+  EXPECT_EQ(first, IdleHashes(&b, 3, 300));
+  EXPECT_EQ(first, IdleHashes(&a, 3, 300));
+  EXPECT_NE(first, IdleHashes(&a, 4, 300));
   a.Reset(3);
   b.Reset(4);
   const Eigen::Vector3d ca = a.cloth_state(0).positions_m.colwise().mean();
