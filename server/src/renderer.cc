@@ -268,6 +268,19 @@ struct SceneVertex {
   uint8_t color[4];  // RGBA8, normalised by the vertex fetch
 };
 
+// A mesh vertex as the scene's vertex buffer holds it, tagged with its
+// drawable; colours to RGBA8.
+SceneVertex ToSceneVertex(const RenderVertex& v, size_t drawable) {
+  SceneVertex s;
+  std::memcpy(s.position, v.position, sizeof s.position);
+  std::memcpy(s.normal, v.normal, sizeof s.normal);
+  std::memcpy(s.uv, v.uv, sizeof s.uv);
+  s.drawable = static_cast<uint32_t>(drawable);
+  for (int k = 0; k < 4; ++k)
+    s.color[k] = static_cast<uint8_t>(std::lround(255.0f * std::clamp(v.color[k], 0.f, 1.f)));
+  return s;
+}
+
 // Where a drawable's pose comes from each frame.
 enum class Source { kFixed, kRobotLink, kObject, kArticulationLink, kCloth };
 
@@ -480,16 +493,7 @@ struct Renderer::Impl {
       const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
       const auto base_vertex = static_cast<uint32_t>(vertices.size());
       d.base_vertex = base_vertex;
-      for (const RenderVertex& v : mesh.vertices) {
-        SceneVertex s;
-        std::memcpy(s.position, v.position, sizeof s.position);
-        std::memcpy(s.normal, v.normal, sizeof s.normal);
-        std::memcpy(s.uv, v.uv, sizeof s.uv);
-        s.drawable = static_cast<uint32_t>(i);
-        for (int k = 0; k < 4; ++k)
-          s.color[k] = static_cast<uint8_t>(std::lround(255.0f * std::clamp(v.color[k], 0.f, 1.f)));
-        vertices.push_back(s);
-      }
+      for (const RenderVertex& v : mesh.vertices) vertices.push_back(ToSceneVertex(v, i));
       d.base_index = static_cast<uint32_t>(indices.size());
       for (uint32_t k : mesh.indices) indices.push_back(base_vertex + k);
       triangles += mesh.triangles();
@@ -612,16 +616,12 @@ struct Renderer::Impl {
         Eigen::Vector3d normal = normals[static_cast<size_t>(node)];
         normal = normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitZ();
         if (v >= n) normal = -normal;
-        SceneVertex& s = vertices[static_cast<size_t>(v)];
+        RenderVertex& r = mesh.vertices[static_cast<size_t>(v)];  // keeps the cloth's colour
         for (int q = 0; q < 3; ++q) {
-          s.position[q] = static_cast<float>(x[q]);
-          s.normal[q] = static_cast<float>(normal[q]);
+          r.position[q] = static_cast<float>(x[q]);
+          r.normal[q] = static_cast<float>(normal[q]);
         }
-        s.uv[0] = s.uv[1] = 0.0f;
-        s.drawable = static_cast<uint32_t>(cloth_drawables[k]);
-        for (int q = 0; q < 4; ++q)
-          s.color[q] = static_cast<uint8_t>(
-              std::lround(255.0f * std::clamp(mesh.vertices[0].color[q], 0.f, 1.f)));
+        vertices[static_cast<size_t>(v)] = ToSceneVertex(r, cloth_drawables[k]);
       }
       mesh.centre = ((lo + hi) / 2).cast<float>();
       mesh.radius_m = static_cast<float>((hi - lo).norm() / 2);
