@@ -230,6 +230,20 @@ void CopyObjectFields(const From& f, To* t) {
 }
 
 template <typename From, typename To>
+void CopyArticulatedJointFields(const From& f, To* t) {
+  t->name = Str(f.name);
+  t->position = f.position;
+  t->velocity = f.velocity;
+}
+
+template <typename From, typename To>
+void CopyClothPointFields(const From& f, To* t) {
+  t->name = Str(f.name);
+  CopyArray(f.position_m, &t->position_m);
+  CopyArray(f.velocity_m_s, &t->velocity_m_s);
+}
+
+template <typename From, typename To>
 void CopyCameraInfoFields(const From& f, To* t) {
   t->camera = Str(f.camera);
   t->tick = f.tick;
@@ -398,17 +412,11 @@ struct Traits<ObjectStatesMsg> {
     o->objects.resize(m.objects.size());
     for (size_t i = 0; i < m.objects.size(); ++i) CopyObjectFields(m.objects[i], &o->objects[i]);
     o->joints.resize(m.joints.size());
-    for (size_t i = 0; i < m.joints.size(); ++i) {
-      o->joints[i].name = Str(m.joints[i].name);
-      o->joints[i].position = m.joints[i].position;
-      o->joints[i].velocity = m.joints[i].velocity;
-    }
+    for (size_t i = 0; i < m.joints.size(); ++i)
+      CopyArticulatedJointFields(m.joints[i], &o->joints[i]);
     o->cloth_points.resize(m.cloth_points.size());
-    for (size_t i = 0; i < m.cloth_points.size(); ++i) {
-      o->cloth_points[i].name = Str(m.cloth_points[i].name);
-      CopyArray(m.cloth_points[i].position_m, &o->cloth_points[i].position_m);
-      CopyArray(m.cloth_points[i].velocity_m_s, &o->cloth_points[i].velocity_m_s);
-    }
+    for (size_t i = 0; i < m.cloth_points.size(); ++i)
+      CopyClothPointFields(m.cloth_points[i], &o->cloth_points[i]);
     o->c.tick = m.tick;
     o->c.stamp_s = m.stamp_s;
     o->c.objects = View<dds_sequence_sail_msgs_msg_dds__ObjectState_>(o->objects);
@@ -422,17 +430,11 @@ struct Traits<ObjectStatesMsg> {
     for (uint32_t i = 0; i < c.objects._length; ++i)
       CopyObjectFields(c.objects._buffer[i], &m->objects[i]);
     m->joints.resize(c.joints._length);
-    for (uint32_t i = 0; i < c.joints._length; ++i) {
-      m->joints[i].name = Str(c.joints._buffer[i].name);
-      m->joints[i].position = c.joints._buffer[i].position;
-      m->joints[i].velocity = c.joints._buffer[i].velocity;
-    }
+    for (uint32_t i = 0; i < c.joints._length; ++i)
+      CopyArticulatedJointFields(c.joints._buffer[i], &m->joints[i]);
     m->cloth_points.resize(c.cloth_points._length);
-    for (uint32_t i = 0; i < c.cloth_points._length; ++i) {
-      m->cloth_points[i].name = Str(c.cloth_points._buffer[i].name);
-      CopyArray(c.cloth_points._buffer[i].position_m, &m->cloth_points[i].position_m);
-      CopyArray(c.cloth_points._buffer[i].velocity_m_s, &m->cloth_points[i].velocity_m_s);
-    }
+    for (uint32_t i = 0; i < c.cloth_points._length; ++i)
+      CopyClothPointFields(c.cloth_points._buffer[i], &m->cloth_points[i]);
   }
 };
 
