@@ -12,6 +12,7 @@
 namespace sail::worlds {
 namespace {
 
+using detail::Above;
 using detail::ArmScript;
 using detail::Pace;
 using detail::Rng;
@@ -107,13 +108,7 @@ void Place(ArmScript* s, int arm, const std::string& object, ArmScript::PoseFn t
   s->Move(tool, Pace::kFine);
   s->Settle(0.003, 1.0);
   s->Grip(open_width_m, 20.0);
-  s->Move(
-      [=](const Obs& o) {
-        Pose p = tool(o);
-        p.translation().z() += 0.1;
-        return p;
-      },
-      Pace::kApproach);
+  s->Move(Above(tool, 0.1), Pace::kApproach);
   s->MaybePause();
 }
 
@@ -383,15 +378,6 @@ constexpr double kSlideOriginZ_m = 0.0225;
 const Eigen::Vector3d kCrossbar_m(-0.2005, 0.0, 0.08);
 constexpr double kCrossbarDepth_m = 0.015, kDrawerFloorZ_m = 0.01;
 const char* const kDrawerSlide = "cabinet/drawer_slide";
-
-// `pose(o)` raised by dz_m.
-ArmScript::PoseFn Above(ArmScript::PoseFn pose, double dz_m) {
-  return [pose, dz_m](const Obs& o) {
-    Pose p = pose(o);
-    p.translation().z() += dz_m;
-    return p;
-  };
-}
 
 // Over `target` (transport_dz_m above it), a fine approach from hover_m,
 // wait for the arm (settle_m), close the fingers fully with force_n and let

@@ -75,12 +75,16 @@ void ArmScript::Move(PoseFn target, Pace pace) {
   steps_.push_back(std::move(s));
 }
 
-void ArmScript::Approach(PoseFn target, double hover_m) {
-  auto above = [target, hover_m](const DemoObservation& o) {
-    Eigen::Isometry3d t = target(o);
-    t.translation().z() += hover_m;
-    return t;
+ArmScript::PoseFn Above(ArmScript::PoseFn pose, double dz_m) {
+  return [pose = std::move(pose), dz_m](const DemoObservation& o) {
+    Eigen::Isometry3d p = pose(o);
+    p.translation().z() += dz_m;
+    return p;
   };
+}
+
+void ArmScript::Approach(PoseFn target, double hover_m) {
+  const PoseFn above = Above(target, hover_m);
   if (rng_->Chance(style_->correction_probability)) {
     // Aim a little off first, notice, then correct.
     const double angle = rng_->Uniform(-M_PI, M_PI);

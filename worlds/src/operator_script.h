@@ -102,6 +102,9 @@ class ArmScript {
   ArmCommand command_;
 };
 
+// `pose(o)` raised by dz_m (world z).
+ArmScript::PoseFn Above(ArmScript::PoseFn pose, double dz_m);
+
 // A demonstrator made of one ArmScript per arm, built by a task's script.
 class ScriptedDemonstrator : public Demonstrator {
  public:
