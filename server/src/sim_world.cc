@@ -307,7 +307,7 @@ void SimWorld::Reset(uint64_t seed) {
   for (int i = 0; i < num_objects(); ++i) view.object_poses.push_back(object_state(i).pose);
   view.object_velocities_m_s.assign(view.object_poses.size(), Eigen::Vector3d::Zero());
   if (success_->needs_contacts()) view.touched_by_robot.assign(view.object_poses.size(), false);
-  ReadArticulations(&view);
+  FillTaskReads(&view);
   success_->Reset(view);
 }
 
@@ -346,7 +346,7 @@ void SimWorld::GraspCloths() {
   }
 }
 
-void SimWorld::ReadArticulations(TaskView* view) const {
+void SimWorld::FillTaskReads(TaskView* view) const {
   view->joint_positions.clear();
   for (const JointRead& r : scene_->joint_reads)
     view->joint_positions.push_back(
@@ -388,7 +388,7 @@ void SimWorld::Step() {
   if (success_->needs_contacts())
     MarkRobotContacts(scene_->physics->world(), scene_->objects, scene_->robot_bodies,
                       &view.touched_by_robot);
-  ReadArticulations(&view);
+  FillTaskReads(&view);
   if (!status_.success && success_->Update(view, spec_.physics.dt_s)) status_.success = true;
   status_.timed_out = !status_.success && status_.time_s >= spec_.t_max_s - 1e-12;
 }

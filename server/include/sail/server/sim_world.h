@@ -119,7 +119,7 @@ class SimWorld {
  private:
   struct Scene;
   // Fills the joints, frames and cloth corners the success predicate reads.
-  void ReadArticulations(TaskView* view) const;
+  void FillTaskReads(TaskView* view) const;
   // A gripper closing to within a pinch of its fingers pins the cloth nodes
   // between its pads to a finger (Bullet's deformable anchors); commanded
   // open past its fingers' gap, it lets them go.
