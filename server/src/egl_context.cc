@@ -5,6 +5,12 @@
 #include <EGL/eglext.h>
 #include <GL/glcorearb.h>
 
+#include <dlfcn.h>
+#include <link.h>
+
+#include <map>
+#include <mutex>
+#include <set>
 #include <vector>
 
 #include "sail/common/check.h"
@@ -56,12 +62,68 @@ EGLDisplay OpenDisplay(std::string* platform) {
       << "); install libegl-mesa0 and libgl1-mesa-dri (scripts/install-deps.sh does)");
 }
 
+// The shared objects loaded in the process, by path.
+std::set<std::string> LoadedObjects() {
+  std::set<std::string> paths;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* out) {
+        if (info->dlpi_name && info->dlpi_name[0] != '\0')
+          static_cast<std::set<std::string>*>(out)->insert(info->dlpi_name);
+        return 0;
+      },
+      &paths);
+  return paths;
+}
+
+// EGL displays are process-wide and eglInitialize does not count its
+// callers, so the contexts on each display are counted here: the last one to
+// go terminates the display, which ends the driver's threads (llvmpipe's
+// rasterisers, its shader-cache writer) while the process still runs, not
+// in exit handlers. The driver libraries that the first initialisation
+// loads stay loaded (the driver keeps state in them that terminating does
+// not free, and a later display reuses them instead of loading them again).
+std::mutex display_mutex;
+std::map<EGLDisplay, int> contexts_per_display;
+bool drivers_pinned = false;
+
+EGLDisplay AcquireDisplay(std::string* platform) {
+  const std::lock_guard<std::mutex> lock(display_mutex);
+  const std::set<std::string> before = drivers_pinned ? std::set<std::string>{} : LoadedObjects();
+  EGLDisplay display = OpenDisplay(platform);
+  if (!drivers_pinned) {
+    for (const std::string& path : LoadedObjects())
+      if (!before.count(path)) dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+    drivers_pinned = true;
+  }
+  ++contexts_per_display[display];
+  return display;
+}
+
+void ReleaseDisplay(EGLDisplay display) {
+  const std::lock_guard<std::mutex> lock(display_mutex);
+  const auto it = contexts_per_display.find(display);
+  if (it == contexts_per_display.end() || --it->second > 0) return;
+  contexts_per_display.erase(it);
+  eglTerminate(display);
+  eglReleaseThread();
+}
+
 }  // namespace
 
 EglContext::EglContext() {
   std::string platform;
-  EGLDisplay display = OpenDisplay(&platform);
+  EGLDisplay display = AcquireDisplay(&platform);
   display_ = display;
+  try {
+    CreateContext(platform);
+  } catch (...) {
+    ReleaseDisplay(display);
+    throw;
+  }
+}
+
+void EglContext::CreateContext(const std::string& platform) {
+  EGLDisplay display = display_;
   SAIL_THROW_UNLESS(eglBindAPI(EGL_OPENGL_API),
                     "EGL: OpenGL API not available (" << EglError() << ")");
   const EGLint config_attribs[] = {EGL_SURFACE_TYPE,
@@ -108,8 +170,7 @@ EglContext::~EglContext() {
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
   }
-  // The display is not terminated: EGL displays are shared by every context
-  // of the process, and another renderer may still use it.
+  ReleaseDisplay(display_);
 }
 
 void EglContext::MakeCurrent() {

@@ -1092,8 +1092,8 @@ void SetSoftwareRenderThreads(int threads) {
   SAIL_THROW_UNLESS(threads >= 0, "software render threads must be >= 0, got " << threads);
   SAIL_THROW_UNLESS(renderers_built.load() == 0,
                     "software render threads must be set before the first renderer is built");
-  // Mesa reads it when its software screen is created (at the first EGL
-  // initialisation of the process).
+  // Mesa reads it when its software screen is created: at the first EGL
+  // initialisation, and again after the last renderer has gone.
   SAIL_THROW_UNLESS(::setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1) == 0,
                     "cannot set LP_NUM_THREADS");
 }

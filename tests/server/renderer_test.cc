@@ -445,6 +445,35 @@ TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
   EXPECT_THROW(SetSoftwareRenderThreads(0), Error);  // too late: Mesa has read it
 }
 
+// The driver's threads (llvmpipe's rasterisers and shader-cache writer) end
+// with the last renderer, not in the process's exit handlers, and a renderer
+// made after that works.
+TEST(Renderer, NoDriverThreadOutlivesTheLastRenderer) {
+  auto threads = [] {
+    int n = 0;
+    for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task"))
+      ++n;
+    return n;
+  };
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));
+  world.Reset(0);
+  const int before = threads();
+  CameraImage image;
+  for (int round = 0; round < 2; ++round) {
+    {
+      Renderer first(world), second(world);
+      first.Render(world, 0, &image);
+      second.Render(world, 0, &image);
+      if (first.gl_description().find("llvmpipe") != std::string::npos &&
+          std::getenv("LP_NUM_THREADS") == nullptr) {
+        EXPECT_GT(threads(), before) << "llvmpipe rasterises on threads of its own";
+      }
+    }
+    EXPECT_EQ(threads(), before) << "round " << round;
+  }
+  ASSERT_FALSE(image.rgb.empty());
+}
+
 // The front camera of franka_table at seed 0, downsampled to 160x120, within
 // a mean absolute error of the stored image. SAIL_UPDATE_GOLDEN=1 rewrites it
 // (after a deliberate change to the renderer or the world; look at it first).

@@ -1,7 +1,9 @@
 // A headless OpenGL 3.3 core context through EGL: no display, no X server.
 // Prefers EGL_EXT_platform_device (which picks a GPU where there is one),
 // falls back to Mesa's surfaceless platform. Rendering goes to framebuffer
-// objects; the context has no surface.
+// objects; the context has no surface. The display is shared by the
+// process's contexts and terminated when the last of them is destroyed, so
+// no driver thread outlives the contexts.
 #pragma once
 
 #include <string>
@@ -24,6 +26,8 @@ class EglContext {
   const std::string& description() const { return description_; }
 
  private:
+  void CreateContext(const std::string& platform);
+
   void* display_ = nullptr;
   void* context_ = nullptr;
   std::string description_;
