@@ -282,7 +282,7 @@ SceneVertex ToSceneVertex(const RenderVertex& v, size_t drawable) {
 }
 
 // Where a drawable's pose comes from each frame.
-enum class Source { kFixed, kRobotLink, kObject, kArticulationLink, kCloth };
+enum class Source { kFixed, kRobotLink, kObject, kArticulationLink, kCloth, kMarks };
 
 struct Drawable {
   int mesh = 0;              // into Impl::meshes
@@ -360,6 +360,8 @@ struct Renderer::Impl {
   std::vector<size_t> cloth_drawables;  // drawables of kind kCloth, in cloth order
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
       cloth_positions;                            // last drawn
+  std::vector<size_t> mark_drawables;             // drawables of kind kMarks, in marks order
+  std::vector<MarkState> marks_drawn;             // as last drawn
   std::map<std::string, RenderMesh> file_meshes;  // by path@scale
   std::map<std::string, int> mesh_by_key;         // a link's visuals -> into meshes
   std::vector<Drawable> drawables;
@@ -503,8 +505,10 @@ struct Renderer::Impl {
     glGenBuffers(1, &ibo);
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                 vertices.data(), cloth_drawables.empty() ? GL_STATIC_DRAW : GL_DYNAMIC_DRAW);
+    glBufferData(
+        GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+        vertices.data(),
+        cloth_drawables.empty() && mark_drawables.empty() ? GL_STATIC_DRAW : GL_DYNAMIC_DRAW);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
@@ -633,13 +637,72 @@ struct Renderer::Impl {
     return moved;
   }
 
+  // A strip of marks' mesh: one quad per cell, in its colour, facing up;
+  // its positions are written when the strip moves or a cell is wiped
+  // (UpdateMarks).
+  IndexedMesh MarksMesh(const MarkState& m) const {
+    IndexedMesh mesh;
+    const size_t cells = m.marked.size();
+    mesh.vertices.resize(4 * cells);
+    for (RenderVertex& v : mesh.vertices) {
+      v = RenderVertex{};
+      v.normal[2] = 1.0f;
+      for (int k = 0; k < 4; ++k) v.color[k] = static_cast<float>(m.color_rgba[k]);
+    }
+    for (uint32_t c = 0; c < cells; ++c)
+      for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(4 * c + k);
+    mesh.levels.push_back({0, static_cast<uint32_t>(mesh.indices.size()), 0.0});
+    return mesh;
+  }
+
+  // Rewrites each strip of marks whose place or cells changed since it was
+  // last drawn: a marked cell is a quad 0.5 mm above the board, a wiped one
+  // collapses to a point (no pixels).
+  void UpdateMarks(const SimWorld& world) {
+    constexpr double kAbove_m = 0.0005;
+    for (size_t k = 0; k < mark_drawables.size(); ++k) {
+      Drawable& d = drawables[mark_drawables[k]];
+      const MarkState& m = world.mark_state(d.index);
+      if (k < marks_drawn.size() && marks_drawn[k].marked == m.marked &&
+          marks_drawn[k].start_m == m.start_m && marks_drawn[k].end_m == m.end_m)
+        continue;
+      if (marks_drawn.size() <= k) marks_drawn.resize(k + 1);
+      marks_drawn[k] = m;
+      IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+      const Eigen::Vector3d du = m.along() * (m.cell_along_m / 2),
+                            dv = m.across() * (m.cell_across_m / 2),
+                            up = Eigen::Vector3d::UnitZ() * kAbove_m;
+      std::vector<SceneVertex> vertices(mesh.vertices.size());
+      for (int i = 0; i < m.cells_along; ++i)
+        for (int j = 0; j < m.cells_across; ++j) {
+          const size_t c = m.Cell(i, j);
+          const Eigen::Vector3d centre = m.CellCentre(i, j) + up;
+          const std::array<Eigen::Vector3d, 4> corners = {centre - du - dv, centre + du - dv,
+                                                          centre + du + dv, centre - du + dv};
+          for (size_t q = 0; q < 4; ++q) {
+            const Eigen::Vector3d x = m.marked[c] ? corners[q] : centre;
+            RenderVertex& r = mesh.vertices[4 * c + q];
+            for (int a = 0; a < 3; ++a) r.position[a] = static_cast<float>(x[a]);
+            vertices[4 * c + q] = ToSceneVertex(r, mark_drawables[k]);
+          }
+        }
+      mesh.centre = ((m.start_m + m.end_m) / 2).cast<float>();
+      mesh.radius_m = static_cast<float>((m.end_m - m.start_m).norm() / 2 + m.width_m);
+      glBindBuffer(GL_ARRAY_BUFFER, vbo);
+      glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
+                      static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                      vertices.data());
+    }
+  }
+
   // Every drawable's Scene entry at the world's current state.
   void UpdateData(const SimWorld& world) {
     data.resize(drawables.size());
     for (size_t i = 0; i < drawables.size(); ++i) {
       const Drawable& d = drawables[i];
       DrawableData& e = data[i];
-      e.model = ToGl(d.source == Source::kCloth ? Eigen::Isometry3d::Identity() : PoseOf(world, d));
+      const bool in_world = d.source == Source::kCloth || d.source == Source::kMarks;
+      e.model = ToGl(in_world ? Eigen::Isometry3d::Identity() : PoseOf(world, d));
       e.color = d.source == Source::kObject ? world.object_state(d.index).color_rgba.cast<float>()
                                             : d.color;
       e.info = {d.segment, d.texture, 0, 0};
@@ -796,6 +859,19 @@ struct Renderer::Impl {
       d.index = c;
       d.segment = static_cast<uint16_t>(kFirstClothSegment + c);
       cloth_drawables.push_back(drawables.size());
+      drawables.push_back(d);
+    }
+    // Marks before the boards they lie on.
+    for (int m = 0; m < world.num_marks(); ++m) {
+      Drawable d;
+      meshes.push_back(MarksMesh(world.mark_state(m)));
+      d.mesh = static_cast<int>(meshes.size()) - 1;
+      d.color = Eigen::Vector4f::Ones();  // the marks' colour is in their vertices
+      d.source = Source::kMarks;
+      d.index = m;
+      d.segment = static_cast<uint16_t>(kFirstMarkSegment + m);
+      d.casts_shadow = false;  // flat on the board
+      mark_drawables.push_back(drawables.size());
       drawables.push_back(d);
     }
     for (int i = 0; i < world.num_objects(); ++i) {
@@ -1056,6 +1132,7 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   if (m.drawables.size() <= static_cast<size_t>(m.max_drawables))
     m.UploadBlock(0, m.drawables.size());
   const bool cloth_moved = m.UpdateCloths(world);
+  m.UpdateMarks(world);
   m.ShadowPass(light, cloth_moved);
   m.CameraPass(cam, light, outputs);
   m.ReadBack(cam, world.time_s(), outputs, out);

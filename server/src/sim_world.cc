@@ -11,6 +11,7 @@
 
 #include "bullet_convert.h"
 #include "cloth.h"
+#include "marks.h"
 #include "sail/common/check.h"
 #include "sail/server/shapes.h"
 
@@ -99,6 +100,9 @@ struct FrameRead {
 struct CornerRead {
   int cloth = 0, node = 0;
 };
+struct MarkRead {
+  int mark = 0;
+};
 
 struct SimWorld::Scene {
   std::unique_ptr<PhysicsWorld> physics;
@@ -109,11 +113,13 @@ struct SimWorld::Scene {
   std::vector<const btMultiBody*> robot_bodies;  // to tell robot links from articulations'
   std::vector<std::unique_ptr<UrdfMultibody>> articulations;
   std::vector<Cloth> cloths;
+  std::vector<Marks> marks;  // after the bodies they name, which they point at
   std::vector<std::vector<std::vector<int>>> held;  // [cloth][robot]: nodes its fingers pin
   std::vector<Eigen::Vector4d> object_colors;
   std::vector<JointRead> joint_reads;
   std::vector<FrameRead> frame_reads;
   std::vector<CornerRead> corner_reads;
+  std::vector<MarkRead> mark_reads;
 
   ~Scene() {
     // Cloths first (their anchors point at the fingers' colliders), then
@@ -270,6 +276,18 @@ void SimWorld::Reset(uint64_t seed) {
     scene->cloths.emplace_back(c, pose, spec_.physics.gravity_m_s2, scene->physics.get());
     scene->held.emplace_back(spec_.robots.size());
   }
+  // Marks, every cell marked, on their boards; drawn after the cloths'.
+  for (const worlds::MarkSpec& m : spec_.marks) {
+    const Eigen::Vector2d offset(rng.Uniform(m.x_m), rng.Uniform(m.y_m));
+    const double yaw = rng.Uniform(m.yaw_rad);
+    const auto board = static_cast<size_t>(worlds::IndexOfName(spec_.scenery, m.board));
+    const auto eraser = static_cast<size_t>(worlds::IndexOfName(spec_.objects, m.eraser));
+    const worlds::BodySpec& b = spec_.scenery[board];
+    const double top_z_m = b.pose.translation().z() + b.shape.box_size_m.z() / 2;
+    scene->marks.emplace_back(m, (m.start_m + m.end_m) / 2 + offset, yaw, top_z_m,
+                              scene->scenery[board].rigid.get(),
+                              scene->objects[eraser].rigid.get());
+  }
 
   // The articulated joints, frames and cloth corners the success predicate reads.
   auto articulation_index = [this](const std::string& name) {
@@ -297,6 +315,12 @@ void SimWorld::Reset(uint64_t seed) {
                                            << "': success reads unknown cloth corner '" << qualified
                                            << "'");
     scene->corner_reads.push_back({cloth, node});
+  }
+  for (const std::string& name : success_->reads().marks) {
+    const int mark = worlds::IndexOfName(spec_.marks, name);
+    SAIL_THROW_UNLESS(mark >= 0,
+                      "world '" << spec_.file << "': success reads unknown marks '" << name << "'");
+    scene->mark_reads.push_back({mark});
   }
   scene_ = std::move(scene);
 
@@ -365,6 +389,10 @@ void SimWorld::FillTaskReads(TaskView* view) const {
     for (const std::vector<int>& nodes : scene_->held[c]) held = held || !nodes.empty();
     view->corner_cloth_held.push_back(held);
   }
+  view->mark_remaining.clear();
+  for (const MarkRead& r : scene_->mark_reads)
+    view->mark_remaining.push_back(
+        scene_->marks[static_cast<size_t>(r.mark)].state().remaining_fraction());
 }
 
 void SimWorld::Step() {
@@ -376,6 +404,8 @@ void SimWorld::Step() {
   GraspCloths();
   // Integrate one fixed step.
   scene_->physics->Step();
+  // Wipe: an eraser pressing on its board's marks wipes the cells under it.
+  for (Marks& m : scene_->marks) m.Wipe(*scene_->physics->world()->getDispatcher(), dt_s());
   status_.tick = scene_->physics->steps();
   status_.time_s = scene_->physics->time_s();
   TaskView view;
@@ -493,6 +523,25 @@ std::vector<ClothCorner> SimWorld::ClothCorners() const {
   return out;
 }
 
+int SimWorld::num_marks() const { return static_cast<int>(scene_->marks.size()); }
+
+const MarkState& SimWorld::mark_state(int i) const {
+  return scene_->marks.at(static_cast<size_t>(i)).state();
+}
+
+double SimWorld::mark_press_force_n(int i) const {
+  return scene_->marks.at(static_cast<size_t>(i)).last_force_n();
+}
+
+std::vector<MarkReading> SimWorld::MarkReadings() const {
+  std::vector<MarkReading> out;
+  for (const Marks& m : scene_->marks) {
+    const MarkState& s = m.state();
+    out.push_back({s.name, s.start_m, s.end_m, s.width_m, s.remaining_fraction()});
+  }
+  return out;
+}
+
 const robots::Urdf& SimWorld::articulation_urdf(int i) const {
   return articulation_urdfs_.at(static_cast<size_t>(i));
 }
@@ -530,6 +579,11 @@ uint64_t SimWorld::StateHash() const {
     mix(s.positions_m.data(), s.positions_m.size());
     mix(s.velocities_m_s.data(), s.velocities_m_s.size());
   }
+  for (const Marks& m : scene_->marks)
+    for (uint8_t cell : m.state().marked) {
+      h ^= cell;
+      h *= 1099511628211ull;
+    }
   return h;
 }
 

@@ -230,6 +230,22 @@ class Folded : public Condition {
   double max_distance_m_, still_m_s_;
 };
 
+// A strip of marks (its remaining fraction in TaskView::mark_remaining)
+// wiped down to at most max_remaining.
+class Wiped : public Condition {
+ public:
+  Wiped(int slot, double max_remaining) : slot_(slot), max_remaining_(max_remaining) {}
+  bool Update(const TaskView& now, double) override {
+    SAIL_THROW_UNLESS(static_cast<size_t>(slot_) < now.mark_remaining.size(),
+                      "wiped: the task view carries no marks");
+    return now.mark_remaining[static_cast<size_t>(slot_)] <= max_remaining_;
+  }
+
+ private:
+  int slot_;
+  double max_remaining_;
+};
+
 // The position of `name` in `list`, appended when absent.
 int Slot(std::vector<std::string>* list, const std::string& name) {
   for (size_t i = 0; i < list->size(); ++i)
@@ -284,6 +300,9 @@ std::unique_ptr<Condition> MakeCondition(const ConditionSpec& s, const worlds::W
       }
       return std::make_unique<Folded>(std::move(pairs), s.max_distance_m, s.still_m_s);
     }
+    case ConditionKind::kWiped:
+      SAIL_THROW_UNLESS(!s.mark.empty(), "world '" << w.file << "': wiped needs a mark");
+      return std::make_unique<Wiped>(Slot(&reads->marks, s.mark), s.max_remaining);
   }
   SAIL_THROW("world '" << w.file << "': internal: success kind " << static_cast<int>(s.kind)
                        << " has no condition");

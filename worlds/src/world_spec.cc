@@ -309,6 +309,49 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
   return c;
 }
 
+// A strip of marks on a board; which board and eraser it names is checked
+// against the world once everything is read (CheckMark).
+MarkSpec ReadMark(const YAML::Node& node, const std::string& file) {
+  yaml::CheckKeys(node,
+                  {"name", "board", "eraser", "start_m", "end_m", "width_m", "cell_m",
+                   "min_force_n", "color", "randomize"},
+                  file, "marks");
+  MarkSpec m;
+  m.name = Get<std::string>(node, "name", file);
+  const std::string where = Where(file, node) + ": marks '" + m.name + "'";
+  m.board = Get<std::string>(node, "board", file);
+  m.eraser = Get<std::string>(node, "eraser", file);
+  m.start_m = yaml::GetVector(node, "start_m", file, 2);
+  m.end_m = yaml::GetVector(node, "end_m", file, 2);
+  SAIL_THROW_UNLESS(m.start_m.allFinite() && m.end_m.allFinite() &&
+                        m.start_m.norm() <= kMaxWorldOffset_m &&
+                        m.end_m.norm() <= kMaxWorldOffset_m,
+                    where << " start_m and end_m must be finite and within " << kMaxWorldOffset_m
+                          << " m of the origin");
+  m.width_m = InRange(GetOr<double>(node, "width_m", file, m.width_m), 1e-3, 1, where, "width_m");
+  m.cell_m = InRange(GetOr<double>(node, "cell_m", file, m.cell_m), 5e-4, 0.1, where, "cell_m");
+  const double length_m = (m.end_m - m.start_m).norm();
+  SAIL_THROW_UNLESS(length_m >= m.cell_m, where << " runs " << length_m
+                                                << " m from start_m to end_m, less than one "
+                                                << m.cell_m << " m cell");
+  const double cells = std::ceil(length_m / m.cell_m) * std::ceil(m.width_m / m.cell_m);
+  SAIL_THROW_UNLESS(cells <= kMaxMarkCells, where << " has " << cells << " cells of " << m.cell_m
+                                                  << " m, more than " << kMaxMarkCells
+                                                  << "; use a larger cell_m");
+  m.min_force_n = InRange(GetOr<double>(node, "min_force_n", file, m.min_force_n), 0, 1e4, where,
+                          "min_force_n");
+  if (node["color"]) m.color_rgba = yaml::GetVector(node, "color", file, 4);
+  SAIL_THROW_UNLESS(m.color_rgba.minCoeff() >= 0 && m.color_rgba.maxCoeff() <= 1,
+                    where << " color components must be in [0, 1]");
+  if (const YAML::Node r = node["randomize"]) {
+    yaml::CheckKeys(r, {"x_m", "y_m", "yaw_rad"}, file, "marks randomize");
+    m.x_m = ReadRange(r, "x_m", file, {});
+    m.y_m = ReadRange(r, "y_m", file, {});
+    m.yaw_rad = ReadRange(r, "yaw_rad", file, {});
+  }
+  return m;
+}
+
 // Optical frame (z forward, x right, y down) at `eye` looking at `target`,
 // with world z up.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -382,17 +425,18 @@ size_t ObjectsNeeded(ConditionKind kind) {
       return 0;
     case ConditionKind::kJoint:
     case ConditionKind::kFolded:
+    case ConditionKind::kWiped:
       return kNoObjects;
   }
   return 0;
 }
 
 ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(
-      node,
-      {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m", "region", "frame",
-       "still_m_s", "hold_s", "joint", "min", "max", "pairs", "max_distance_m"},
-      file, "success condition");
+  yaml::CheckKeys(node,
+                  {"kind", "objects", "height_m", "max_height_m", "tolerance_m", "spacing_m",
+                   "region", "frame", "still_m_s", "hold_s", "joint", "min", "max", "pairs",
+                   "max_distance_m", "mark", "max_remaining"},
+                  file, "success condition");
   ConditionSpec c;
   try {
     c.kind = Get<ConditionKind>(node, "kind", file);
@@ -417,6 +461,18 @@ ConditionSpec ReadCondition(const YAML::Node& node, const std::string& file) {
                       Where(file, node) << ": folded needs max_distance_m > 0");
     return c;
   }
+  if (c.kind == ConditionKind::kWiped) {
+    // wiped: a strip of marks with at most max_remaining of it left.
+    yaml::CheckKeys(node, {"kind", "mark", "max_remaining", "hold_s"}, file, "wiped condition");
+    c.mark = Get<std::string>(node, "mark", file);
+    c.max_remaining = Get<double>(node, "max_remaining", file);
+    SAIL_THROW_UNLESS(std::isfinite(c.max_remaining) && c.max_remaining >= 0 && c.max_remaining < 1,
+                      Where(file, node)
+                          << ": wiped needs max_remaining in [0, 1), got " << c.max_remaining);
+    return c;
+  }
+  SAIL_THROW_UNLESS(!node["mark"] && !node["max_remaining"],
+                    Where(file, node) << ": mark and max_remaining are for success kind 'wiped'");
   if (need == kNoObjects) {
     // joint: one articulated joint within [min, max].
     yaml::CheckKeys(node, {"kind", "joint", "min", "max", "hold_s"}, file, "joint condition");
@@ -567,6 +623,45 @@ void CheckArticulated(const WorldSpec& w, const std::vector<robots::Urdf>& urdfs
                                      << "') has no " << what << " '" << part << "'");
 }
 
+// A strip of marks lies on its board's top face wherever the seed puts it
+// (the corners of every extreme of its offsets and turn), and is wiped by a
+// box object.
+void CheckMark(const WorldSpec& w, const MarkSpec& m, const std::string& file) {
+  const std::string what = "world '" + file + "': marks '" + m.name + "'";
+  const int board = IndexOfName(w.scenery, m.board);
+  SAIL_THROW_UNLESS(board >= 0,
+                    what << " lie on board '" << m.board << "', which is not a scenery body");
+  const BodySpec& b = w.scenery[static_cast<size_t>(board)];
+  SAIL_THROW_UNLESS(b.shape.kind == ShapeSpec::Kind::kBox && b.pose.linear()(2, 2) > 1 - 1e-9,
+                    what << ": board '" << m.board
+                         << "' must be a box with its top face horizontal (turned about z only)");
+  const int eraser = IndexOfName(w.objects, m.eraser);
+  SAIL_THROW_UNLESS(
+      eraser >= 0 && w.objects[static_cast<size_t>(eraser)].shape.kind == ShapeSpec::Kind::kBox,
+      what << ": eraser '" << m.eraser << "' must be a box object of the world");
+  const Eigen::Vector2d mid = (m.start_m + m.end_m) / 2, half_along = (m.end_m - m.start_m) / 2;
+  const Eigen::Vector2d half_across =
+      Eigen::Vector2d(-half_along.y(), half_along.x()).normalized() * (m.width_m / 2);
+  const Eigen::Vector3d half_board = b.shape.box_size_m / 2;
+  for (double dx : {m.x_m.min, m.x_m.max})
+    for (double dy : {m.y_m.min, m.y_m.max})
+      for (double yaw : {m.yaw_rad.min, m.yaw_rad.max})
+        for (double sa : {-1.0, 1.0})
+          for (double sc : {-1.0, 1.0}) {
+            const Eigen::Vector2d corner =
+                mid + Eigen::Vector2d(dx, dy) +
+                Eigen::Rotation2Dd(yaw) * (sa * half_along + sc * half_across);
+            const Eigen::Vector3d in_board =
+                b.pose.inverse() *
+                Eigen::Vector3d(corner.x(), corner.y(), b.pose.translation().z());
+            SAIL_THROW_UNLESS(std::abs(in_board.x()) <= half_board.x() + 1e-9 &&
+                                  std::abs(in_board.y()) <= half_board.y() + 1e-9,
+                              what << " leave board '" << m.board << "' at (" << corner.transpose()
+                                   << ") when the seed shifts them by (" << dx << ", " << dy
+                                   << ") m and turns them by " << yaw << " rad");
+          }
+}
+
 // LoadWorldSpec's body; the wrapper names the file in foreign exceptions.
 WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   std::string file = name_or_path;
@@ -579,7 +674,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   const YAML::Node root = yaml::LoadFile(file, "world");
   yaml::CheckKeys(root,
                   {"name", "physics", "t_max_s", "floor_z_m", "scenery", "robots", "objects",
-                   "articulations", "cloths", "cameras", "success"},
+                   "articulations", "cloths", "marks", "cameras", "success"},
                   file, "world");
   WorldSpec w;
   w.file = file;
@@ -628,6 +723,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   for (const auto& n : List(root, "articulations", file))
     w.articulations.push_back(ReadArticulation(n, file));
   for (const auto& n : List(root, "cloths", file)) w.cloths.push_back(ReadCloth(n, file));
+  for (const auto& n : List(root, "marks", file)) w.marks.push_back(ReadMark(n, file));
   for (const auto& n : List(root, "cameras", file)) w.cameras.push_back(ReadCamera(n, file));
   if (root["success"]) w.success = ReadSuccess(root["success"], file);
 
@@ -637,6 +733,11 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
   CheckUniqueNames(w.scenery, "scenery body", file, &names);
   CheckUniqueNames(w.articulations, "articulation", file, &names);
   CheckUniqueNames(w.cloths, "cloth", file, &names);
+  CheckUniqueNames(w.marks, "marks", file, &names);
+  SAIL_THROW_UNLESS(static_cast<int>(w.marks.size()) <= kMaxMarks,
+                    "world '" << file << "': " << w.marks.size() << " marks, more than the "
+                              << kMaxMarks << " a world may have");
+  for (const auto& m : w.marks) CheckMark(w, m, file);
   SAIL_THROW_UNLESS(static_cast<int>(w.cloths.size()) <= kMaxCloths,
                     "world '" << file << "': " << w.cloths.size() << " cloths, more than the "
                               << kMaxCloths << " a world may have");
@@ -661,6 +762,9 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
                                     << "'; write <cloth>/<c00|c10|c01|c11> with a cloth of the "
                                        "world");
       }
+    SAIL_THROW_UNLESS(
+        c.mark.empty() || FindMark(w, c.mark) != nullptr,
+        "world '" << file << "': wiped names marks '" << c.mark << "', which are not in marks");
     for (const auto& o : c.objects) {
       SAIL_THROW_UNLESS(IndexOfName(w.objects, o) >= 0, "world '"
                                                             << file << "': success names object '"
@@ -717,6 +821,9 @@ const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name) {
 std::string RobotNames(const WorldSpec& spec) { return NamesOf(spec.robots); }
 const ClothSpec* FindCloth(const WorldSpec& spec, const std::string& name) {
   return FindNamed(spec.cloths, name);
+}
+const MarkSpec* FindMark(const WorldSpec& spec, const std::string& name) {
+  return FindNamed(spec.marks, name);
 }
 const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name) {
   return FindNamed(spec.articulations, name);

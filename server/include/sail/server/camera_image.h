@@ -9,8 +9,9 @@ namespace sail::server {
 
 // Segmentation ids: 0 background/floor, 1..S scenery, 100 + object index,
 // 500 + worlds::kMaxArticulationLinks * articulation index + link index
-// (from 1, in URDF name order), kFirstClothSegment + cloth index,
-// 1000 * (robot index + 1) + link index.
+// (from 1, in URDF name order), kFirstMarkSegment + strip of marks,
+// kFirstClothSegment + cloth index, 1000 * (robot index + 1) + link index.
+constexpr uint16_t kFirstMarkSegment = 981;   // worlds hold at most worlds::kMaxMarks
 constexpr uint16_t kFirstClothSegment = 990;  // worlds hold at most worlds::kMaxCloths
 struct CameraImage {
   int width_px = 0, height_px = 0;

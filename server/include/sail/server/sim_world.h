@@ -40,6 +40,45 @@ struct ClothState {
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocities_m_s;  // world
 };
 
+// A strip of marks (worlds::MarkSpec) as laid this episode: cell (i, j) is
+// the i-th along the strip from its start and the j-th across it (from the
+// right of start -> end, seen from above), each cell_along_m x
+// cell_across_m.
+struct MarkState {
+  std::string name;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero(), end_m = Eigen::Vector3d::Zero();  // world
+  double width_m = 0.0;
+  int cells_along = 0, cells_across = 0;
+  double cell_along_m = 0.0, cell_across_m = 0.0;
+  std::vector<uint8_t> marked;  // 1: still marked; index Cell(i, j)
+  int remaining = 0;            // cells still marked
+  Eigen::Vector4d color_rgba = Eigen::Vector4d::Ones();
+
+  size_t Cell(int i, int j) const {
+    return static_cast<size_t>(i) * static_cast<size_t>(cells_across) + static_cast<size_t>(j);
+  }
+  // Unit vectors along the strip and across it (z x along), world.
+  Eigen::Vector3d along() const { return (end_m - start_m).normalized(); }
+  Eigen::Vector3d across() const { return Eigen::Vector3d::UnitZ().cross(along()); }
+  Eigen::Vector3d CellCentre(int i, int j) const {
+    return start_m + (i + 0.5) * cell_along_m * along() +
+           (-width_m / 2 + (j + 0.5) * cell_across_m) * across();
+  }
+  double remaining_fraction() const {
+    return marked.empty() ? 0.0
+                          : static_cast<double>(remaining) / static_cast<double>(marked.size());
+  }
+};
+
+// A strip of marks as clients observe it (its name, ends, width and the
+// fraction still marked).
+struct MarkReading {
+  std::string name;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero(), end_m = Eigen::Vector3d::Zero();  // world
+  double width_m = 0.0;
+  double remaining = 0.0;  // in [0, 1]
+};
+
 // An articulated joint as clients observe it ("<articulation>/<joint>").
 struct ArticulatedJoint {
   std::string name;
@@ -110,15 +149,24 @@ class SimWorld {
   // Every cloth's corners, cloth by cloth, each c00, c10, c01, c11.
   std::vector<ClothCorner> ClothCorners() const;
 
+  int num_marks() const;
+  const MarkState& mark_state(int i) const;
+  // Every strip of marks as clients observe it, in world order.
+  std::vector<MarkReading> MarkReadings() const;
+  // The eraser's total normal force on the board of strip i in the last
+  // step, N (what wipes it when at least min_force_n).
+  double mark_press_force_n(int i) const;
+
   EpisodeStatus status() const;
   // FNV-1a over every robot's q, qd, every object's pose and twist, every
-  // articulation's q, qd and every cloth node's position and velocity, bit
-  // for bit: equal hashes mean identical states.
+  // articulation's q, qd, every cloth node's position and velocity and
+  // every mark cell, bit for bit: equal hashes mean identical states.
   uint64_t StateHash() const;
 
  private:
   struct Scene;
-  // Fills the joints, frames and cloth corners the success predicate reads.
+  // Fills the joints, frames, cloth corners and marks the success predicate
+  // reads.
   void FillTaskReads(TaskView* view) const;
   // A gripper closing to within a pinch of its fingers pins the cloth nodes
   // between its pads to a finger (Bullet's deformable anchors); commanded

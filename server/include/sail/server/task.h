@@ -1,7 +1,7 @@
 // Task success: small condition components (lifted, stacked, in_region,
-// pyramid, entered_in_order, released, joint, folded) updated once per tick
-// from the world's object, articulation and cloth states, combined by "all hold together
-// for hold_s". Format: docs/worlds.md.
+// pyramid, entered_in_order, released, joint, folded, wiped) updated once
+// per tick from the world's object, articulation, cloth and mark states,
+// combined by "all hold together for hold_s". Format: docs/worlds.md.
 #pragma once
 
 #include <memory>
@@ -30,13 +30,16 @@ struct TaskView {
   std::vector<Eigen::Vector3d> corner_positions;
   std::vector<Eigen::Vector3d> corner_velocities_m_s;
   std::vector<bool> corner_cloth_held;
+  // The fraction of each strip of marks it reads still marked, in
+  // TaskReads::marks' order.
+  std::vector<double> mark_remaining;
 };
 
 // Which articulated joints ("<articulation>/<joint>"), link frames
-// ("<articulation>/<link>") and cloth corners ("<cloth>/<corner>") a
-// predicate reads, in TaskView's order.
+// ("<articulation>/<link>"), cloth corners ("<cloth>/<corner>") and strips
+// of marks a predicate reads, in TaskView's order.
 struct TaskReads {
-  std::vector<std::string> joints, frames, corners;
+  std::vector<std::string> joints, frames, corners, marks;
 };
 
 // One condition of a task. Update is called after every tick, in order.

@@ -123,6 +123,28 @@ struct ClothSpec {
   Range x_m, y_m, yaw_rad;  // per-episode offsets, drawn from the seed
 };
 
+// Marks on a board (a line drawn on a whiteboard): a strip of square cells
+// on the top face of a box scenery body, which an eraser (a box object)
+// wipes away where it presses on them with a normal force of at least
+// min_force_n (its own weight resting there is less). The strip runs from
+// start_m to end_m (x-y in the world, at the board's top), width_m wide, in
+// cells of cell_m; the episode seed shifts it and turns it about its middle.
+// Published as "<name>" with its ends and the fraction still marked
+// (docs/dds.md, ObjectStates_.marks).
+constexpr int kMaxMarks = 8;           // segmentation ids 981 + mark, below the cloths'
+constexpr int kMaxMarkCells = 100000;  // per strip
+struct MarkSpec {
+  std::string name;    // unique among every named thing of the world
+  std::string board;   // a box of the scenery, its top face horizontal
+  std::string eraser;  // a box object
+  Eigen::Vector2d start_m = Eigen::Vector2d::Zero(), end_m = Eigen::Vector2d::Zero();
+  double width_m = 0.02;
+  double cell_m = 0.005;
+  double min_force_n = 2.0;
+  Eigen::Vector4d color_rgba{0.1, 0.15, 0.6, 1.0};
+  Range x_m, y_m, yaw_rad;  // per-episode offsets, drawn from the seed
+};
+
 // A cloth corner's node index in Bullet's patch order (x fastest); -1 for
 // a name that is not c00, c10, c01 or c11.
 int ClothCornerNode(const ClothSpec& cloth, const std::string& corner);
@@ -149,7 +171,8 @@ enum class ConditionKind {
   kEnteredInOrder,
   kReleased,
   kJoint,
-  kFolded
+  kFolded,
+  kWiped
 };
 
 // One condition on object states, judged every tick (docs/worlds.md, "Success").
@@ -176,6 +199,10 @@ struct ConditionSpec {
   // together).
   std::vector<std::pair<std::string, std::string>> corner_pairs;
   double max_distance_m = 0.0;
+  // wiped: at most max_remaining (a fraction in [0, 1)) of mark's cells
+  // still marked.
+  std::string mark;
+  double max_remaining = 0.0;
 };
 
 // A task's success: all conditions hold together for hold_s. No conditions:
@@ -207,6 +234,7 @@ struct WorldSpec {
   std::vector<ObjectSpec> objects;
   std::vector<ArticulationSpec> articulations;
   std::vector<ClothSpec> cloths;
+  std::vector<MarkSpec> marks;
   std::vector<CameraSpec> cameras;
   SuccessSpec success;
 };
@@ -248,6 +276,8 @@ const RobotSpec* FindRobot(const WorldSpec& spec, const std::string& name);
 std::string RobotNames(const WorldSpec& spec);
 // The cloth called `name`, or nullptr.
 const ClothSpec* FindCloth(const WorldSpec& spec, const std::string& name);
+// The marks called `name`, or nullptr.
+const MarkSpec* FindMark(const WorldSpec& spec, const std::string& name);
 // The articulation called `name`, or nullptr; the articulations' names.
 const ArticulationSpec* FindArticulation(const WorldSpec& spec, const std::string& name);
 std::string ArticulationNames(const WorldSpec& spec);
@@ -260,7 +290,7 @@ namespace sail {
 template <>
 struct EnumNames<worlds::ConditionKind> {
   static constexpr const char* kWhat = "success kind";
-  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 8> kNames = {
+  static constexpr std::array<std::pair<worlds::ConditionKind, const char*>, 9> kNames = {
       {{worlds::ConditionKind::kLifted, "lifted"},
        {worlds::ConditionKind::kStacked, "stacked"},
        {worlds::ConditionKind::kInRegion, "in_region"},
@@ -268,6 +298,7 @@ struct EnumNames<worlds::ConditionKind> {
        {worlds::ConditionKind::kEnteredInOrder, "entered_in_order"},
        {worlds::ConditionKind::kReleased, "released"},
        {worlds::ConditionKind::kJoint, "joint"},
-       {worlds::ConditionKind::kFolded, "folded"}}};
+       {worlds::ConditionKind::kFolded, "folded"},
+       {worlds::ConditionKind::kWiped, "wiped"}}};
 };
 }  // namespace sail
