@@ -356,7 +356,7 @@ ObservationValues DdsEpisode::ObserveValues(const ObservationValues* previous) c
   for (size_t i = 0; i < robots_.size(); ++i)
     arms.push_back({o.arms[i].tcp_pose, o.arms[i].gripper_width_m,
                     ToVector(robots_[i]->state.q_rad), ToVector(robots_[i]->state.qd_rad_s)});
-  return MakeObservationValues(arms, o.object_poses, o.joint_positions, o.cloth_points, previous);
+  return MakeObservationValues(arms, o, previous);
 }
 
 const std::string& DdsEpisode::robot_name(int arm) const {

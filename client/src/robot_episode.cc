@@ -7,10 +7,11 @@
 namespace sail::client {
 
 ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
-                                        const std::vector<Eigen::Isometry3d>& object_poses,
-                                        const std::vector<double>& joint_positions,
-                                        const std::vector<Eigen::Vector3d>& cloth_points,
+                                        const worlds::DemoObservation& scene,
                                         const ObservationValues* previous) {
+  const std::vector<Eigen::Isometry3d>& object_poses = scene.object_poses;
+  const std::vector<double>& joint_positions = scene.joint_positions;
+  const std::vector<Eigen::Vector3d>& cloth_points = scene.cloth_points;
   ObservationValues out;
   std::vector<dataset::RowMatrix> eef;  // per arm, for object_rel_pos
   for (size_t i = 0; i < arms.size(); ++i) {
@@ -49,6 +50,16 @@ ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
     for (size_t k = 0; k < cloth_points.size(); ++k)
       corners.segment<3>(3 * static_cast<Eigen::Index>(k)) = cloth_points[k];
     out[policy::kClothCornersKey] = corners;
+  }
+  if (!scene.marks.empty()) {
+    Eigen::VectorXd marks(policy::kMarkValues * static_cast<Eigen::Index>(scene.marks.size()));
+    for (size_t k = 0; k < scene.marks.size(); ++k) {
+      const worlds::MarkObservation& m = scene.marks[k];
+      marks.segment<policy::kMarkValues>(policy::kMarkValues * static_cast<Eigen::Index>(k))
+          << m.start_m.x(),
+          m.start_m.y(), m.end_m.x(), m.end_m.y(), m.remaining;
+    }
+    out[policy::kMarksKey] = marks;
   }
   return out;
 }

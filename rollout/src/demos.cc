@@ -59,6 +59,31 @@ class RendererFrames : public FrameSource {
 
 }  // namespace
 
+worlds::DemoObservation ObserveScene(const server::SimWorld& w) {
+  worlds::DemoObservation o;
+  o.t_s = w.time_s();
+  for (int i = 0; i < w.num_robots(); ++i) {
+    const server::RobotState s = w.robot(i).State();
+    o.arms.push_back({s.ee_pose, s.gripper_width_m});
+  }
+  for (int i = 0; i < w.num_objects(); ++i) {
+    const server::ObjectState s = w.object_state(i);
+    o.object_names.push_back(s.name);
+    o.object_poses.push_back(s.pose);
+  }
+  for (const server::ArticulatedJoint& j : w.ArticulatedJoints()) {
+    o.joint_names.push_back(j.name);
+    o.joint_positions.push_back(j.position);
+  }
+  for (const server::ClothCorner& c : w.ClothCorners()) {
+    o.cloth_point_names.push_back(c.name);
+    o.cloth_points.push_back(c.position_m);
+  }
+  for (const server::MarkReading& m : w.MarkReadings())
+    o.marks.push_back({m.name, m.start_m, m.end_m, m.width_m, m.remaining});
+  return o;
+}
+
 client::ObservationValues ObserveValues(const server::SimWorld& w,
                                         const client::ObservationValues* previous) {
   std::vector<client::ArmReading> arms;
@@ -66,13 +91,7 @@ client::ObservationValues ObserveValues(const server::SimWorld& w,
     const server::RobotState s = w.robot(i).State();
     arms.push_back({s.ee_pose, s.gripper_width_m, s.q_rad, s.qd_rad_s});
   }
-  std::vector<Eigen::Isometry3d> objects;
-  for (int k = 0; k < w.num_objects(); ++k) objects.push_back(w.object_state(k).pose);
-  std::vector<double> joints;
-  for (const server::ArticulatedJoint& j : w.ArticulatedJoints()) joints.push_back(j.position);
-  std::vector<Eigen::Vector3d> corners;
-  for (const server::ClothCorner& c : w.ClothCorners()) corners.push_back(c.position_m);
-  return client::MakeObservationValues(arms, objects, joints, corners, previous);
+  return client::MakeObservationValues(arms, ObserveScene(w), previous);
 }
 
 std::unique_ptr<FrameSource> MakeFrameSource(const server::SimWorld& world) {
@@ -103,6 +122,9 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   std::vector<std::string> cloth_points;
   for (const server::ClothCorner& c : w.ClothCorners()) cloth_points.push_back(c.name);
   k["cloth_points"] = cloth_points;
+  std::vector<std::string> marks;
+  for (const server::MarkReading& m : w.MarkReadings()) marks.push_back(m.name);
+  k["marks"] = marks;
   k["cameras"] = options.cameras;
   k["record_after_success_s"] = options.record_after_success_s;
   k["action_layout"] =

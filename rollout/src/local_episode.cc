@@ -77,27 +77,6 @@ double LocalEpisode::gripper_open_m(int arm) const {
   return world_->robot(arm).description().gripper.max_width_m;
 }
 
-worlds::DemoObservation LocalEpisode::Observe() const {
-  worlds::DemoObservation o;
-  o.t_s = world_->time_s();
-  for (int i = 0; i < num_arms(); ++i) {
-    const server::RobotState s = world_->robot(i).State();
-    o.arms.push_back({s.ee_pose, s.gripper_width_m});
-  }
-  for (int i = 0; i < world_->num_objects(); ++i) {
-    const server::ObjectState s = world_->object_state(i);
-    o.object_names.push_back(s.name);
-    o.object_poses.push_back(s.pose);
-  }
-  for (const server::ArticulatedJoint& j : world_->ArticulatedJoints()) {
-    o.joint_names.push_back(j.name);
-    o.joint_positions.push_back(j.position);
-  }
-  for (const server::ClothCorner& c : world_->ClothCorners()) {
-    o.cloth_point_names.push_back(c.name);
-    o.cloth_points.push_back(c.position_m);
-  }
-  return o;
-}
+worlds::DemoObservation LocalEpisode::Observe() const { return ObserveScene(*world_); }
 
 }  // namespace sail::rollout

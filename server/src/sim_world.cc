@@ -285,8 +285,9 @@ void SimWorld::Reset(uint64_t seed) {
     const worlds::BodySpec& b = spec_.scenery[board];
     const double top_z_m = b.pose.translation().z() + b.shape.box_size_m.z() / 2;
     scene->marks.emplace_back(m, (m.start_m + m.end_m) / 2 + offset, yaw, top_z_m,
-                              scene->scenery[board].rigid.get(),
-                              scene->objects[eraser].rigid.get());
+                              scene->scenery[board].rigid.get(), scene->objects[eraser].rigid.get(),
+                              spec_.objects[eraser].shape.box_size_m / 2,
+                              scene->objects[eraser].shape.object_to_com);
   }
 
   // The articulated joints, frames and cloth corners the success predicate reads.

@@ -78,7 +78,9 @@ class FakeArm final : public RobotEpisode {
     arm.ee_pose = tool_;
     arm.gripper_width_m = width_m_;
     arm.q_rad = arm.qd_rad_s = Eigen::VectorXd::Zero(7);
-    return MakeObservationValues({arm}, {cube_}, {}, {}, previous);
+    worlds::DemoObservation scene;
+    scene.object_poses = {cube_};
+    return MakeObservationValues({arm}, scene, previous);
   }
   std::string world_name() const override { return "fake_lift"; }
   int num_arms() const override { return 1; }

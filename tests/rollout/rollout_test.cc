@@ -40,7 +40,27 @@ TEST_P(Demonstrators, SucceedOnFixedSeeds) {
 INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
                                            "plate_fruits", "bimanual_serve", "mug_cleanup",
-                                           "folding_cloth"));
+                                           "folding_cloth", "wiping_board"));
+
+// Wiping Board's demos record the line (marks: its ends and the fraction
+// left), which the operator wipes away.
+TEST(Collect, AWipingDemoRecordsTheLineAndTheOperatorWipesIt) {
+  LocalEpisode ep(World("wiping_board"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "wiping_board", 3, {});
+  ASSERT_TRUE(d.success);
+  ASSERT_TRUE(d.obs.count(policy::kMarksKey));
+  const dataset::RowMatrix& m = d.obs.at(policy::kMarksKey);
+  ASSERT_EQ(m.cols(), policy::kMarkValues);
+  EXPECT_EQ(m.rows(), d.actions.rows());
+  EXPECT_DOUBLE_EQ(m(0, 4), 1.0) << "the line starts whole";
+  // The last sample precedes the period in which it is judged wiped.
+  EXPECT_LE(m(m.rows() - 1, 4), 0.1) << "and ends wiped";
+  for (Eigen::Index r = 1; r < m.rows(); ++r) ASSERT_LE(m(r, 4), m(r - 1, 4)) << "marks return";
+  EXPECT_NEAR(std::hypot(m(0, 2) - m(0, 0), m(0, 3) - m(0, 1)), 0.18, 1e-9) << "an 18 cm line";
+  EXPECT_EQ(m(0, 0), m(m.rows() - 1, 0)) << "that stays where it was drawn";
+  LocalEpisode lift(World("lift"), controller::TeleopGains());
+  EXPECT_FALSE(CollectDemo(&lift, "lift", 3, {}).obs.count(policy::kMarksKey));
+}
 
 // Mug Cleanup's demos record the drawer's slide (articulation_q), which the
 // operator pulls open and pushes shut.

@@ -250,3 +250,24 @@ TEST(Task, NoConditionsNeverSucceeds) {
 
 }  // namespace
 }  // namespace sail::server
+
+namespace sail::server {
+namespace {
+
+// Wiping Board reads its line's remaining fraction: wiped at 5 % or less.
+TEST(Task, WipingBoardNeedsTheLineWipedDownToFivePercent) {
+  Scene start("wiping_board");
+  EXPECT_EQ(MakeSuccessPredicate(start.spec)->reads().marks, std::vector<std::string>{"line"});
+  start.view.mark_remaining = {1.0};
+  EXPECT_FALSE(HoldsFor(start, start, 0.01)) << "the line as drawn";
+  Scene s("wiping_board");
+  s.view.mark_remaining = {0.06};
+  EXPECT_FALSE(HoldsFor(start, s, 0.01)) << "6 % left";
+  s.view.mark_remaining = {0.05};
+  EXPECT_TRUE(HoldsFor(start, s, 0.01));
+  s.view.mark_remaining.clear();
+  EXPECT_THROW(HoldsFor(start, s, 0.01), Error) << "a view without marks";
+}
+
+}  // namespace
+}  // namespace sail::server

@@ -140,7 +140,16 @@ TEST(Demonstrator, UnknownTaskAndWrongWorldAreNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("needs cloth 'cloth'"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(DemonstratorTasks().size(), 9u);
+  WorldSpec no_marks = LoadWorldSpec(kData + "/worlds/wiping_board.yaml");
+  no_marks.marks.clear();
+  no_marks.success = {};
+  try {
+    MakeDemonstrator("wiping_board", no_marks);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs marks 'line'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(DemonstratorTasks().size(), 10u);
 }
 
 }  // namespace

@@ -192,10 +192,11 @@ TEST(WorldSpec, ADirectoryGivenAsTheWorldFileIsRefused) {
   fs::remove_all(dir);
 }
 TEST_F(BadWorld, UnknownSuccessKindAndObject) {
-  EXPECT_NE(ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")
-                .find("success kind must be 'lifted', 'stacked', 'in_region', 'pyramid', "
-                      "'entered_in_order', 'released', 'joint' or 'folded', got 'juggling'"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf("name: w\n" + robot_ + "success: {kind: juggling}\n")
+          .find("success kind must be 'lifted', 'stacked', 'in_region', 'pyramid', "
+                "'entered_in_order', 'released', 'joint', 'folded' or 'wiped', got 'juggling'"),
+      std::string::npos);
   EXPECT_NE(
       ErrorOf("name: w\n" + robot_ + "success: {kind: lifted, objects: [ghost]}\n").find("'ghost'"),
       std::string::npos);
@@ -403,6 +404,75 @@ TEST_F(BadWorld, ClothsAreChecked) {
   std::string many = "name: w\n" + robot_ + "cloths:\n";
   for (int k = 0; k < 10; ++k) many += "  - {name: c" + std::to_string(k) + "}\n";
   EXPECT_NE(ErrorOf(many).find("10 cloths, more than the 9"), std::string::npos);
+}
+
+TEST(WorldSpec, WipingBoardHasALineOnItsBoardThatItsSuccessReads) {
+  const WorldSpec w = LoadWorldSpec(kData + "/worlds/wiping_board.yaml");
+  ASSERT_EQ(w.marks.size(), 1u);
+  const MarkSpec& m = w.marks[0];
+  EXPECT_EQ(m.name, "line");
+  EXPECT_EQ(m.board, "board");
+  EXPECT_EQ(m.eraser, "eraser");
+  EXPECT_DOUBLE_EQ((m.end_m - m.start_m).norm(), 0.18);
+  EXPECT_DOUBLE_EQ(m.min_force_n, 2.0);
+  EXPECT_DOUBLE_EQ(m.felt_m, 0.002);
+  EXPECT_DOUBLE_EQ(m.yaw_rad.max, 0.6);
+  ASSERT_EQ(w.success.all.size(), 1u);
+  EXPECT_EQ(w.success.all[0].kind, ConditionKind::kWiped);
+  EXPECT_EQ(w.success.all[0].mark, "line");
+  EXPECT_DOUBLE_EQ(w.success.all[0].max_remaining, 0.05);
+  EXPECT_EQ(FindMark(w, "line"), &w.marks[0]);
+  EXPECT_EQ(FindMark(w, "dot"), nullptr);
+}
+
+TEST_F(BadWorld, MarksAreChecked) {
+  const std::string board =
+      "scenery:\n  - {name: board, shape: {box: [0.3, 0.2, 0.01]}, pose: {xyz: [0.5, 0, 0]}}\n"
+      "  - {name: ball, shape: {sphere: {radius_m: 0.1}}, pose: {xyz: [0, 1, 0]}}\n"
+      "objects:\n  - {name: eraser, shape: {box: [0.07, 0.03, 0.03]}, mass_kg: 0.06}\n"
+      "  - {name: puck, shape: {cylinder: {radius_m: 0.03, length_m: 0.02}}, mass_kg: 0.1}\n";
+  auto world = [&](const std::string& mark, const std::string& success = "") {
+    return "name: w\n" + robot_ + board + "marks:\n  - " + mark + "\n" + success;
+  };
+  const std::string line =
+      "name: l, board: board, eraser: eraser, start_m: [0.4, 0], end_m: "
+      "[0.6, 0]";
+  EXPECT_NE(ErrorOf(world("{" + line + ", randomize: {y_m: [-0.1, 0.1]}}")).find("leave board"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: l, board: table, eraser: eraser, start_m: [0.4, 0], end_m: "
+                          "[0.6, 0]}"))
+                .find("lie on board 'table', which is not a scenery body"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: l, board: ball, eraser: eraser, start_m: [0, 1], end_m: "
+                          "[0.01, 1]}"))
+                .find("must be a box with its top face horizontal"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: l, board: board, eraser: puck, start_m: [0.4, 0], end_m: "
+                          "[0.6, 0]}"))
+                .find("eraser 'puck' must be a box object"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + ", cell_m: 0.0001}")).find("cell_m must be in"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{name: l, board: board, eraser: eraser, start_m: [0.4, 0], end_m: "
+                          "[0.4, 0]}"))
+                .find("less than one"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + ", min_force_n: .nan}")).find("min_force_n must be in"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + ", force: 3}")).find("unknown field 'force'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + "}",
+                          "success: {kind: wiped, mark: dot, max_remaining: "
+                          "0.05}"))
+                .find("wiped names marks 'dot'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + "}", "success: {kind: wiped, mark: l, max_remaining: 1}"))
+                .find("max_remaining in [0, 1)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{" + line + "}",
+                          "success: {kind: lifted, objects: [eraser], height_m: 0.1, mark: l}"))
+                .find("mark and max_remaining are for success kind 'wiped'"),
+            std::string::npos);
 }
 
 TEST(WorldSpec, UnknownWorldName) {

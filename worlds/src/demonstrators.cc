@@ -507,12 +507,70 @@ void FoldingCloth(const WorldSpec&, const Obs& first, std::vector<ArmScript>* ar
   s.Pause(rng->Uniform(0.6, 1.0));
 }
 
+// ------------------------------------------------------------ board tasks
+
+// Wiping Board: pick the eraser up across its narrow side, set it down just
+// past the end of the line nearer to it, press it onto the board and wipe
+// along the line to past its far end and back, then lift it. The press is
+// the low-gain arm commanded 4 to 6 mm below where the eraser's face meets
+// the board: 5 to 8 N (the teleop gains act through the arm's task-space
+// inertia, about 1.3 kN/m at the board), over the line's 2 N.
+void WipingBoard(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const ObjectSpec& eraser =
+      world.objects[static_cast<size_t>(IndexOfName(world.objects, "eraser"))];
+  const double half_height_m = eraser.shape.box_size_m.z() / 2;
+  const double yaw = NearestYaw(Yaw(first.Object("eraser")), M_PI, Yaw(first.arms[0].tcp_pose));
+  auto grasp = std::make_shared<Grasp>();
+  Pick(
+      &s, 0, "eraser",
+      [yaw](const Obs& o) {
+        return TopDownPose(o.Object("eraser").translation() + Up(0.005), yaw);
+      },
+      0.0, 60.0, 0.10 + rng->Uniform(0.0, 0.03), grasp);
+
+  // The tool pose that holds the eraser's face dz_m above `board_point`,
+  // the tool pointing down at the grasp's yaw.
+  auto tool_over = [grasp, yaw, half_height_m](const Eigen::Vector3d& board_point, double dz_m) {
+    Pose held = TopDownPose(Eigen::Vector3d::Zero(), yaw) * grasp->tcp_to_object;
+    held.translation() = board_point + Up(half_height_m + dz_m);
+    return ToolFor(held, *grasp);
+  };
+  // Along the line from its end nearer the eraser (t 0) to the other
+  // (t 1), overshooting each end by `past_m`.
+  const MarkObservation& line = first.Mark("line");
+  const Eigen::Vector3d eraser_at = first.Object("eraser").translation();
+  const bool from_start = (line.start_m - eraser_at).norm() <= (line.end_m - eraser_at).norm();
+  const double past_m = 0.008 + rng->Uniform(0.0, 0.006);
+  auto on_line = [from_start, past_m](const Obs& o, double t) {
+    const MarkObservation& m = o.Mark("line");
+    const Eigen::Vector3d a = from_start ? m.start_m : m.end_m,
+                          b = from_start ? m.end_m : m.start_m;
+    return Eigen::Vector3d(a + t * (b - a) + (2 * t - 1) * past_m * (b - a).normalized());
+  };
+  const double press_m = rng->Uniform(0.0025, 0.004);
+  auto at = [tool_over, on_line](double t, double dz_m) {
+    return [tool_over, on_line, t, dz_m](const Obs& o) { return tool_over(on_line(o, t), dz_m); };
+  };
+  s.Move(at(0, 0.06), Pace::kTransport);
+  s.MaybePause();
+  s.Move(at(0, 0.005), Pace::kApproach);
+  s.Settle(0.004, 1.5);
+  s.Move(at(0, -press_m), Pace::kFine);
+  s.Pause(0.2);
+  s.Move(at(1, -press_m), Pace::kApproach);
+  s.Move(at(0, -press_m), Pace::kApproach);
+  s.Move(at(0, 0.08), Pace::kApproach);
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
 struct TaskEntry {
   const char* name;
   int arms;
   std::vector<std::string> objects;
   std::vector<std::string> articulations;
   std::vector<std::string> cloths;
+  std::vector<std::string> marks;
   // The task's script; articulated tasks read the world's fixtures.
   std::function<void(const WorldSpec&, const Obs&, std::vector<ArmScript>*, Rng*)> build;
 };
@@ -525,15 +583,16 @@ void IgnoringWorld(const WorldSpec&, const Obs& first, std::vector<ArmScript>* a
 
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
-      {"lift", 1, {"cube"}, {}, {}, IgnoringWorld<Lift>},
-      {"stack", 1, {"cube_a", "cube_b"}, {}, {}, IgnoringWorld<Stack>},
-      {"can", 1, {"can"}, {}, {}, IgnoringWorld<Can>},
-      {"square", 1, {"nut"}, {}, {}, IgnoringWorld<Square>},
-      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, {}, {}, IgnoringWorld<StackingCups>},
-      {"plate_fruits", 1, {"apple", "orange"}, {}, {}, IgnoringWorld<PlateFruits>},
-      {"bimanual_serve", 2, {"peach", "bowl"}, {}, {}, IgnoringWorld<BimanualServe>},
-      {"mug_cleanup", 1, {"mug"}, {"cabinet"}, {}, MugCleanup},
-      {"folding_cloth", 1, {}, {}, {"cloth"}, FoldingCloth},
+      {"lift", 1, {"cube"}, {}, {}, {}, IgnoringWorld<Lift>},
+      {"stack", 1, {"cube_a", "cube_b"}, {}, {}, {}, IgnoringWorld<Stack>},
+      {"can", 1, {"can"}, {}, {}, {}, IgnoringWorld<Can>},
+      {"square", 1, {"nut"}, {}, {}, {}, IgnoringWorld<Square>},
+      {"stacking_cups", 1, {"cup_a", "cup_b", "cup_c"}, {}, {}, {}, IgnoringWorld<StackingCups>},
+      {"plate_fruits", 1, {"apple", "orange"}, {}, {}, {}, IgnoringWorld<PlateFruits>},
+      {"bimanual_serve", 2, {"peach", "bowl"}, {}, {}, {}, IgnoringWorld<BimanualServe>},
+      {"mug_cleanup", 1, {"mug"}, {"cabinet"}, {}, {}, MugCleanup},
+      {"folding_cloth", 1, {}, {}, {"cloth"}, {}, FoldingCloth},
+      {"wiping_board", 1, {"eraser"}, {}, {}, {"line"}, WipingBoard},
   };
   return tasks;
 }
@@ -566,6 +625,10 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
     for (const auto& c : t.cloths)
       SAIL_THROW_UNLESS(FindCloth(world, c) != nullptr,
                         "demonstrator '" << task << "' needs cloth '" << c << "', which world '"
+                                         << world.name << "' does not have");
+    for (const auto& m : t.marks)
+      SAIL_THROW_UNLESS(FindMark(world, m) != nullptr,
+                        "demonstrator '" << task << "' needs marks '" << m << "', which world '"
                                          << world.name << "' does not have");
     const auto build = t.build;
     return std::make_unique<ScriptedDemonstrator>(

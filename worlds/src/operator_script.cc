@@ -45,6 +45,17 @@ const Eigen::Vector3d& DemoObservation::ClothPoint(const std::string& name) cons
              << (cloth_point_names.empty() ? std::string("none") : Join(cloth_point_names)) << ")");
 }
 
+const MarkObservation& DemoObservation::Mark(const std::string& name) const {
+  std::vector<std::string> names;
+  for (const MarkObservation& m : marks) {
+    if (m.name == name) return m;
+    names.push_back(m.name);
+  }
+  SAIL_THROW("demonstrator: no marks '" << name << "' in the scene (marks: "
+                                        << (names.empty() ? std::string("none") : Join(names))
+                                        << ")");
+}
+
 namespace detail {
 namespace {
 

@@ -314,7 +314,7 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
 MarkSpec ReadMark(const YAML::Node& node, const std::string& file) {
   yaml::CheckKeys(node,
                   {"name", "board", "eraser", "start_m", "end_m", "width_m", "cell_m",
-                   "min_force_n", "color", "randomize"},
+                   "min_force_n", "felt_m", "color", "randomize"},
                   file, "marks");
   MarkSpec m;
   m.name = Get<std::string>(node, "name", file);
@@ -340,6 +340,7 @@ MarkSpec ReadMark(const YAML::Node& node, const std::string& file) {
                                                   << "; use a larger cell_m");
   m.min_force_n = InRange(GetOr<double>(node, "min_force_n", file, m.min_force_n), 0, 1e4, where,
                           "min_force_n");
+  m.felt_m = InRange(GetOr<double>(node, "felt_m", file, m.felt_m), 0, 0.05, where, "felt_m");
   if (node["color"]) m.color_rgba = yaml::GetVector(node, "color", file, 4);
   SAIL_THROW_UNLESS(m.color_rgba.minCoeff() >= 0 && m.color_rgba.maxCoeff() <= 1,
                     where << " color components must be in [0, 1]");

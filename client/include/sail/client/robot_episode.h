@@ -31,7 +31,8 @@ inline constexpr double kDemoPeriodS = 0.05;
 // robot<i>_eef_pos, _eef_quat (xyzw), _gripper_width, _joint_pos,
 // _joint_vel, object (x y z qx qy qz qw per object), in a world with
 // articulated fixtures articulation_q (their joints' positions, m or rad),
-// and in a world with cloth cloth_corners (x y z of each corner).
+// in a world with cloth cloth_corners (x y z of each corner), and in a world
+// with marks marks (start x y, end x y, fraction left, per strip).
 using ObservationValues = std::map<std::string, Eigen::VectorXd>;
 
 // What one arm reports (world frame, SI).
@@ -41,14 +42,13 @@ struct ArmReading {
   Eigen::VectorXd q_rad, qd_rad_s;
 };
 
-// The observation values of arm readings, object poses, articulated joint
-// positions (none: no articulation_q key) and cloth corners (none: no
-// cloth_corners key); `previous` (may be null) keeps quaternion signs
-// continuous from sample to sample.
+// The observation values of arm readings and what the scene shows: its
+// object poses, articulated joint positions (none: no articulation_q key),
+// cloth corners (none: no cloth_corners key) and strips of marks (none: no
+// marks key); its arms are not read. `previous` (may be null) keeps
+// quaternion signs continuous from sample to sample.
 ObservationValues MakeObservationValues(const std::vector<ArmReading>& arms,
-                                        const std::vector<Eigen::Isometry3d>& object_poses,
-                                        const std::vector<double>& joint_positions,
-                                        const std::vector<Eigen::Vector3d>& cloth_points,
+                                        const worlds::DemoObservation& scene,
                                         const ObservationValues* previous);
 
 class RobotEpisode {

@@ -34,6 +34,12 @@ inline constexpr const char* kArticulationKey = "articulation_q";
 // c01, c11; recorded only in worlds with cloth.
 inline constexpr const char* kClothCornersKey = "cloth_corners";
 
+// Every strip of marks on a board (worlds::MarkSpec), strip by strip: its
+// start x y, end x y (m, world) and the fraction still marked; recorded
+// only in worlds with marks.
+inline constexpr const char* kMarksKey = "marks";
+inline constexpr int kMarkValues = 5;
+
 // The prefix of arm `arm`'s keys ("robot<arm>_": robot0_eef_pos, ...).
 inline std::string ArmKeyPrefix(size_t arm) { return "robot" + std::to_string(arm) + "_"; }
 

@@ -24,6 +24,10 @@ using policy::kActionDimsPerArm;
 using policy::PackAction;
 using policy::UnpackPose;
 
+// What an operator sees of a world now: tool poses, gripper widths, object
+// poses, articulated joints, cloth corners and strips of marks.
+worlds::DemoObservation ObserveScene(const server::SimWorld& world);
+
 // One sample of every observation of a world by key (client/robot_episode.h);
 // `previous` (may be null) keeps quaternion signs continuous.
 client::ObservationValues ObserveValues(const server::SimWorld& world,

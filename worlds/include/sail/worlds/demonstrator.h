@@ -24,6 +24,14 @@ struct ArmObservation {
   double gripper_width_m = 0.0;
 };
 
+// A strip of marks on a board as it lies this episode (worlds::MarkSpec).
+struct MarkObservation {
+  std::string name;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero(), end_m = Eigen::Vector3d::Zero();  // world
+  double width_m = 0.0;
+  double remaining = 0.0;  // the fraction of its cells still marked, [0, 1]
+};
+
 struct DemoObservation {
   double t_s = 0.0;                             // since the episode started
   std::vector<ArmObservation> arms;             // in world-file order
@@ -36,12 +44,16 @@ struct DemoObservation {
   // Cloths' corners ("<cloth>/<corner>", world positions), cloth by cloth.
   std::vector<std::string> cloth_point_names;
   std::vector<Eigen::Vector3d> cloth_points;
+  // Strips of marks, in world-file order; empty in a world without marks.
+  std::vector<MarkObservation> marks;
   // Throws sail::Error naming the objects when `name` is unknown.
   const Eigen::Isometry3d& Object(const std::string& name) const;
   // Throws sail::Error naming the joints when `name` is unknown.
   double Joint(const std::string& name) const;
   // Throws sail::Error naming the cloth points when `name` is unknown.
   const Eigen::Vector3d& ClothPoint(const std::string& name) const;
+  // Throws sail::Error naming the strips of marks when `name` is unknown.
+  const MarkObservation& Mark(const std::string& name) const;
 };
 
 // The operator's command to one arm.
@@ -74,7 +86,7 @@ class Demonstrator {
 };
 
 // Task names with a demonstrator: lift, stack, can, square, stacking_cups,
-// plate_fruits, bimanual_serve, mug_cleanup, folding_cloth.
+// plate_fruits, bimanual_serve, mug_cleanup, folding_cloth, wiping_board.
 std::vector<std::string> DemonstratorTasks();
 
 // The demonstrator for `task` in `world` (whose objects and robots it

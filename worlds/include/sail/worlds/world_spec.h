@@ -125,7 +125,8 @@ struct ClothSpec {
 
 // Marks on a board (a line drawn on a whiteboard): a strip of square cells
 // on the top face of a box scenery body, which an eraser (a box object)
-// wipes away where it presses on them with a normal force of at least
+// wipes away under its lowest face, where that face lies within felt_m of
+// the board, while it presses on the board with a normal force of at least
 // min_force_n (its own weight resting there is less). The strip runs from
 // start_m to end_m (x-y in the world, at the board's top), width_m wide, in
 // cells of cell_m; the episode seed shifts it and turns it about its middle.
@@ -141,6 +142,7 @@ struct MarkSpec {
   double width_m = 0.02;
   double cell_m = 0.005;
   double min_force_n = 2.0;
+  double felt_m = 0.002;
   Eigen::Vector4d color_rgba{0.1, 0.15, 0.6, 1.0};
   Range x_m, y_m, yaw_rad;  // per-episode offsets, drawn from the seed
 };
