@@ -347,6 +347,10 @@ worlds::DemoObservation DdsEpisode::Observe() const {
     o.cloth_point_names.push_back(p.name);
     o.cloth_points.emplace_back(p.position_m[0], p.position_m[1], p.position_m[2]);
   }
+  for (const auto& m : objects_.marks)
+    o.marks.push_back({m.name, Eigen::Vector3d(m.start_m[0], m.start_m[1], m.start_m[2]),
+                       Eigen::Vector3d(m.end_m[0], m.end_m[1], m.end_m[2]), m.width_m,
+                       m.remaining});
   return o;
 }
 

@@ -244,6 +244,15 @@ void CopyClothPointFields(const From& f, To* t) {
 }
 
 template <typename From, typename To>
+void CopyMarkFields(const From& f, To* t) {
+  t->name = Str(f.name);
+  CopyArray(f.start_m, &t->start_m);
+  CopyArray(f.end_m, &t->end_m);
+  t->width_m = f.width_m;
+  t->remaining = f.remaining;
+}
+
+template <typename From, typename To>
 void CopyCameraInfoFields(const From& f, To* t) {
   t->camera = Str(f.camera);
   t->tick = f.tick;
@@ -407,6 +416,7 @@ struct Traits<ObjectStatesMsg> {
     std::vector<sail_msgs_msg_dds__ObjectState_> objects;
     std::vector<sail_msgs_msg_dds__ArticulatedJoint_> joints;
     std::vector<sail_msgs_msg_dds__ClothPoint_> cloth_points;
+    std::vector<sail_msgs_msg_dds__Mark_> marks;
   };
   static void ToC(const ObjectStatesMsg& m, Out* o) {
     o->objects.resize(m.objects.size());
@@ -417,11 +427,14 @@ struct Traits<ObjectStatesMsg> {
     o->cloth_points.resize(m.cloth_points.size());
     for (size_t i = 0; i < m.cloth_points.size(); ++i)
       CopyClothPointFields(m.cloth_points[i], &o->cloth_points[i]);
+    o->marks.resize(m.marks.size());
+    for (size_t i = 0; i < m.marks.size(); ++i) CopyMarkFields(m.marks[i], &o->marks[i]);
     o->c.tick = m.tick;
     o->c.stamp_s = m.stamp_s;
     o->c.objects = View<dds_sequence_sail_msgs_msg_dds__ObjectState_>(o->objects);
     o->c.joints = View<dds_sequence_sail_msgs_msg_dds__ArticulatedJoint_>(o->joints);
     o->c.cloth_points = View<dds_sequence_sail_msgs_msg_dds__ClothPoint_>(o->cloth_points);
+    o->c.marks = View<dds_sequence_sail_msgs_msg_dds__Mark_>(o->marks);
   }
   static void FromC(const C& c, ObjectStatesMsg* m) {
     m->tick = c.tick;
@@ -435,6 +448,8 @@ struct Traits<ObjectStatesMsg> {
     m->cloth_points.resize(c.cloth_points._length);
     for (uint32_t i = 0; i < c.cloth_points._length; ++i)
       CopyClothPointFields(c.cloth_points._buffer[i], &m->cloth_points[i]);
+    m->marks.resize(c.marks._length);
+    for (uint32_t i = 0; i < c.marks._length; ++i) CopyMarkFields(c.marks._buffer[i], &m->marks[i]);
   }
 };
 
@@ -610,7 +625,7 @@ struct Traits<WorldDescriptionMsg> {
     C c{};  // zero until each field is set by name
     std::vector<RobotC> robots;
     std::vector<std::vector<JointC>> joints;  // per robot
-    std::vector<char*> cameras, objects, articulated_joints, cloth_points;
+    std::vector<char*> cameras, objects, articulated_joints, cloth_points, marks;
   };
   static void ToC(const WorldDescriptionMsg& m, Out* o) {
     o->robots.assign(m.robots.size(), RobotC{});
@@ -626,6 +641,7 @@ struct Traits<WorldDescriptionMsg> {
     o->objects = StrViews(m.objects);
     o->articulated_joints = StrViews(m.joints);
     o->cloth_points = StrViews(m.cloth_points);
+    o->marks = StrViews(m.marks);
     C& c = o->c;
     c.world = Str(m.world);
     CopyArray(m.gravity_m_s2, &c.gravity_m_s2);
@@ -638,6 +654,7 @@ struct Traits<WorldDescriptionMsg> {
     c.objects = View<dds_sequence_string>(o->objects);
     c.joints = View<dds_sequence_string>(o->articulated_joints);
     c.cloth_points = View<dds_sequence_string>(o->cloth_points);
+    c.marks = View<dds_sequence_string>(o->marks);
   }
   static void FromC(const C& c, WorldDescriptionMsg* m) {
     m->world = Str(c.world);
@@ -658,6 +675,7 @@ struct Traits<WorldDescriptionMsg> {
     m->objects = Strings(c.objects);
     m->joints = Strings(c.joints);
     m->cloth_points = Strings(c.cloth_points);
+    m->marks = Strings(c.marks);
   }
 };
 

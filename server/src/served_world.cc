@@ -357,6 +357,7 @@ struct ServedWorld::Impl {
     for (int i = 0; i < world.num_objects(); ++i) d.objects.push_back(world.object_state(i).name);
     for (const ArticulatedJoint& j : world.ArticulatedJoints()) d.joints.push_back(j.name);
     for (const ClothCorner& c : world.ClothCorners()) d.cloth_points.push_back(c.name);
+    for (const MarkReading& m : world.MarkReadings()) d.marks.push_back(m.name);
     return d;
   }
 
@@ -382,6 +383,16 @@ struct ServedWorld::Impl {
       Fill(c.position_m, &p.position_m);
       Fill(c.velocity_m_s, &p.velocity_m_s);
       objects_msg.cloth_points.push_back(p);
+    }
+    objects_msg.marks.clear();
+    for (const MarkReading& m : world.MarkReadings()) {
+      protocol::MarkMsg p;
+      p.name = m.name;
+      Fill(m.start_m, &p.start_m);
+      Fill(m.end_m, &p.end_m);
+      p.width_m = m.width_m;
+      p.remaining = m.remaining;
+      objects_msg.marks.push_back(p);
     }
     topics.PublishObjects(objects_msg);
   }

@@ -132,6 +132,25 @@ TEST_F(PolicyOverDds, AClothsCornersAreObservedOverDdsAsInProcess) {
   EXPECT_EQ(remote.Observe().ClothPoint("cloth/c11"), local.Observe().ClothPoint("cloth/c11"));
 }
 
+// A served Wiping Board: the client observes the line (marks, from
+// ObjectStates_.marks) where the world in process lays it for the same seed.
+TEST_F(PolicyOverDds, ABoardsMarksAreObservedOverDdsAsInProcess) {
+  StartServer({"--world", "wiping_board", "--clock", "lockstep"});
+  const worlds::WorldSpec spec =
+      worlds::LoadWorldSpec(std::string(SAIL_TEST_DATA_DIR) + "/worlds/wiping_board.yaml");
+  rollout::LocalEpisode local(spec, controller::TeleopGains());
+  client::DdsEpisode remote(*participant_, spec, controller::TeleopGains());
+  local.Reset(6);
+  remote.Reset(6);
+  const client::ObservationValues a = local.ObserveValues(nullptr);
+  const client::ObservationValues b = remote.ObserveValues(nullptr);
+  ASSERT_TRUE(a.count(policy::kMarksKey)) << "in process";
+  ASSERT_TRUE(b.count(policy::kMarksKey)) << "over DDS";
+  ASSERT_EQ(a.at(policy::kMarksKey).size(), policy::kMarkValues);
+  EXPECT_EQ(b.at(policy::kMarksKey), a.at(policy::kMarksKey));
+  EXPECT_EQ(remote.Observe().Mark("line").end_m, local.Observe().Mark("line").end_m);
+}
+
 // Hardware-in-the-loop rehearsal: a real-time server, inference on its own
 // thread. Each prediction takes 0.35 s of wall time, longer than the
 // server's 0.3 s watchdog: a runtime that blocked its control loop on

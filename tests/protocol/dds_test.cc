@@ -85,6 +85,7 @@ TEST(Dds, CommandObjectsAndStatusRoundTrip) {
                {"cup", {4, 5, 6}, {0, 1, 0, 0}, {1, 1, 1, 1, 1, 1}}};
   o.joints = {{"cabinet/drawer_slide", 0.125, -0.25}, {"oven/door", 1.5, 0.5}};
   o.cloth_points = {{"cloth/c00", {0.1, 0.2, 0.3}, {-1, -2, -3}}, {"cloth/c11", {4, 5, 6}, {}}};
+  o.marks = {{"line", {0.4, 0.05, 0.012}, {0.58, 0.07, 0.012}, 0.012, 0.375}};
   const ObjectStatesMsg ro = RoundTrip(o, topics::ObjectStates("w"), Qos::kSensor);
   ASSERT_EQ(ro.objects.size(), 2u);
   EXPECT_EQ(ro.objects[1].name, "cup");
@@ -99,6 +100,11 @@ TEST(Dds, CommandObjectsAndStatusRoundTrip) {
                               ro.cloth_points[j].velocity_m_s),
               std::make_tuple(o.cloth_points[j].name, o.cloth_points[j].position_m,
                               o.cloth_points[j].velocity_m_s));
+  ASSERT_EQ(ro.marks.size(), 1u);
+  EXPECT_EQ(std::make_tuple(ro.marks[0].name, ro.marks[0].start_m, ro.marks[0].end_m,
+                            ro.marks[0].width_m, ro.marks[0].remaining),
+            std::make_tuple(o.marks[0].name, o.marks[0].start_m, o.marks[0].end_m,
+                            o.marks[0].width_m, o.marks[0].remaining));
 
   EpisodeStatusMsg s;
   s.world = "w";
@@ -307,13 +313,14 @@ TEST(WireForm, AWorldDescriptionArrivesWithEachRobotsOwnJoints) {
   d.objects = {"cube", "bin", "peg"};
   d.joints = {"cabinet/drawer_slide"};
   d.cloth_points = {"cloth/c00", "cloth/c10"};
+  d.marks = {"line", "circle"};
   const WorldDescriptionMsg e = ThroughTheWire(d);
   EXPECT_EQ(std::make_tuple(e.world, e.gravity_m_s2, e.physics_dt_s, e.control_period_ticks,
                             e.command_timeout_s, e.lockstep, e.cameras, e.objects, e.joints,
-                            e.cloth_points),
+                            e.cloth_points, e.marks),
             std::make_tuple(d.world, d.gravity_m_s2, d.physics_dt_s, d.control_period_ticks,
                             d.command_timeout_s, d.lockstep, d.cameras, d.objects, d.joints,
-                            d.cloth_points));
+                            d.cloth_points, d.marks));
   ASSERT_EQ(e.robots.size(), 2u);
   for (size_t k = 0; k < 2; ++k) {
     const RobotDescriptionMsg &a = e.robots[k], &b = d.robots[k];

@@ -445,6 +445,31 @@ TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
   EXPECT_THROW(SetSoftwareRenderThreads(0), Error);  // too late: Mesa has read it
 }
 
+// Wiping Board's line is drawn where the seed lays it on the board, under
+// id 981, and is drawn anew where the next episode's seed lays it.
+TEST(Renderer, AStripOfMarksIsDrawnWhereTheSeedLaysIt) {
+  SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/wiping_board.yaml"));
+  Renderer renderer(world);
+  for (const uint64_t seed : {1u, 2u}) {
+    world.Reset(seed);
+    CameraImage image;
+    renderer.Render(world, 0, &image);
+    double n = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < image.segmentation.size(); ++i)
+      if (image.segmentation[i] == kFirstMarkSegment) {
+        ++n;
+        sum += Eigen::Vector2d(static_cast<double>(i % static_cast<size_t>(image.width_px)) + 0.5,
+                               static_cast<double>(i / static_cast<size_t>(image.width_px)) + 0.5);
+      }
+    ASSERT_GT(n, 40) << "the line is not in the front camera's image, seed " << seed;
+    const MarkState& m = world.mark_state(0);
+    const Eigen::Vector2d middle =
+        renderer.Camera(world, 0).Project((m.start_m + m.end_m) / 2).head<2>();
+    EXPECT_LT((sum / n - middle).norm(), 2.0) << "seed " << seed;
+  }
+}
+
 // The driver's threads (llvmpipe's rasterisers and shader-cache writer) end
 // with the last renderer, not in the process's exit handlers, and a renderer
 // made after that works.

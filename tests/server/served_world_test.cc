@@ -228,6 +228,25 @@ TEST(ServedWorld, AClothsCornersAreDescribedAndPublishedWithTheObjects) {
   EXPECT_NEAR((corners[0].position_m - corners[3].position_m).norm(), 0.3 * std::sqrt(2.0), 0.01);
 }
 
+// Wiping Board: the line is described and published with the object
+// states, where the seed laid it and whole.
+TEST(ServedWorld, ABoardsMarksAreDescribedAndPublishedWithTheObjects) {
+  ServedReset r("wiping_board", 4);
+  const FakeTopics& topics = r.topics;
+  ASSERT_EQ(topics.descriptions.size(), 1u);
+  EXPECT_EQ(topics.descriptions[0].marks, std::vector<std::string>{"line"});
+  ASSERT_EQ(topics.last_objects.marks.size(), 1u);
+  const protocol::MarkMsg& m = topics.last_objects.marks[0];
+  const MarkState& s = r.served.world().mark_state(0);
+  EXPECT_EQ(m.name, "line");
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(m.start_m[static_cast<size_t>(a)], s.start_m[a]);
+    EXPECT_EQ(m.end_m[static_cast<size_t>(a)], s.end_m[a]);
+  }
+  EXPECT_EQ(m.width_m, 0.012);
+  EXPECT_EQ(m.remaining, 1.0);
+}
+
 TEST(ServedWorld, TheDescriptionIsPublishedOnceFirstWithTheModelALocalClientWouldLoad) {
   FakeTopics topics;
   RunnerStats stats;

@@ -22,6 +22,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/ObjectState.msg
   msg/ArticulatedJoint.msg
   msg/ClothPoint.msg
+  msg/Mark.msg
   msg/ObjectStates.msg
   msg/EpisodeControl.msg
   msg/Image.msg

@@ -36,6 +36,7 @@ const Type kTypes[] = {
     {"ObjectState", &sail_msgs_msg_dds__ObjectState__desc},
     {"ArticulatedJoint", &sail_msgs_msg_dds__ArticulatedJoint__desc},
     {"ClothPoint", &sail_msgs_msg_dds__ClothPoint__desc},
+    {"Mark", &sail_msgs_msg_dds__Mark__desc},
     {"ObjectStates", &sail_msgs_msg_dds__ObjectStates__desc},
     {"EpisodeControl", &sail_msgs_msg_dds__EpisodeControl__desc},
     {"Image", &sail_msgs_msg_dds__Image__desc},

@@ -38,7 +38,7 @@ std::map<std::string, std::string> Types(const std::string& peer) {
 TEST(RosMsgs, TheMsgFilesGiveEveryTypeTheContractsTypeInformation) {
   const auto from_msg = Types(SAIL_MSG_PEER_FROM_MSG);
   const auto from_idl = Types(SAIL_MSG_PEER_FROM_IDL);
-  ASSERT_EQ(from_msg.size(), 21u);
+  ASSERT_EQ(from_msg.size(), 22u);
   for (const auto& [type, info] : from_idl) {
     ASSERT_TRUE(from_msg.count(type)) << type;
     EXPECT_EQ(from_msg.at(type), info) << type << ": the .msg file and the IDL have drifted apart";

@@ -63,12 +63,20 @@ struct ClothPointMsg {
   std::array<double, 3> velocity_m_s{};
 };
 
+struct MarkMsg {
+  std::string name;
+  std::array<double, 3> start_m{}, end_m{};  // world
+  double width_m = 0.0;
+  double remaining = 0.0;  // fraction still marked, [0, 1]
+};
+
 struct ObjectStatesMsg {
   int64_t tick = 0;
   double stamp_s = 0.0;
   std::vector<ObjectStateMsg> objects;
   std::vector<ArticulatedJointMsg> joints;  // empty in a world without articulations
   std::vector<ClothPointMsg> cloth_points;  // empty in a world without cloth
+  std::vector<MarkMsg> marks;               // empty in a world without marks
 };
 
 struct ImageMsg {
@@ -199,6 +207,7 @@ struct WorldDescriptionMsg {
   std::vector<std::string> objects;
   std::vector<std::string> joints;        // "<articulation>/<joint>", as in ObjectStatesMsg::joints
   std::vector<std::string> cloth_points;  // as in ObjectStatesMsg::cloth_points
+  std::vector<std::string> marks;         // as in ObjectStatesMsg::marks
 };
 
 // ROS 2's rosgraph_msgs/msg/Clock and sensor_msgs/msg/Image (the IDL's

@@ -9,3 +9,4 @@ string[] cameras  # names, as in rt/<world>/<camera>/image
 string[] objects  # names, as in ObjectStates_
 string[] joints  # articulated joints, as in ObjectStates_.joints
 string[] cloth_points  # as in ObjectStates_.cloth_points
+string[] marks  # as in ObjectStates_.marks
