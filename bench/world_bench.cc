@@ -1,8 +1,9 @@
 // Physics step cost of the shipped worlds with an in-process lockstep client
 // (gravity compensation from the robot model, computed every tick), the
 // share of it an articulated fixture takes (Mug Cleanup with and without its
-// cabinet), a deformable world (Folding Cloth), and the parts of a tick that
-// are not stepSimulation.
+// cabinet), a deformable world (Folding Cloth), a board whose marks are
+// being wiped (Wiping Board with the eraser pressed on the line), and the
+// parts of a tick that are not stepSimulation.
 #include <benchmark/benchmark.h>
 
 #include "sail/server/sim_world.h"
@@ -52,6 +53,24 @@ void BM_LockstepWithoutArticulations(benchmark::State& state, const char* world_
   LockstepTicks(state, w);
 }
 
+// Wiping Board with the eraser standing on the line's middle, heavy enough
+// (0.5 kg, 4.9 N) that every tick tests the line's cells under it.
+void BM_LockstepWhileWiping(benchmark::State& state) {
+  auto spec =
+      sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/wiping_board.yaml");
+  sail::worlds::MarkSpec& line = spec.marks.at(0);
+  line.x_m = line.y_m = line.yaw_rad = sail::worlds::Range{};
+  sail::worlds::ObjectSpec& eraser = spec.objects.at(0);
+  eraser.randomize = sail::worlds::RandomizationSpec{};
+  eraser.mass_kg = 0.5;
+  const Eigen::Vector2d middle = (line.start_m + line.end_m) / 2;
+  eraser.pose = Eigen::Isometry3d(Eigen::Translation3d(middle.x(), middle.y(), 0.027));
+  spec.success = {};
+  SimWorld w(spec);
+  LockstepTicks(state, w);
+  state.counters["cells_left"] = w.mark_state(0).remaining;
+}
+
 // The server-side work per tick besides physics: building every state.
 void BM_StateReadout(benchmark::State& state, const char* world_name) {
   SimWorld w = MakeWorld(world_name, 0);
@@ -80,6 +99,10 @@ BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, mug_cleanup, "mug_cleanup")
 BENCHMARK_CAPTURE(BM_LockstepInProcess, folding_cloth, "folding_cloth")
     ->Arg(0)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepInProcess, wiping_board, "wiping_board")
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LockstepWhileWiping)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, franka_table, "franka_table")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, dual_ur5_table, "dual_ur5_table")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StateReadout, mug_cleanup, "mug_cleanup")->Unit(benchmark::kMicrosecond);
