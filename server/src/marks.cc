@@ -63,9 +63,16 @@ int Marks::Wipe(const btDispatcher& dispatcher, double dt_s) {
   eraser.linear().row(2).cwiseAbs().maxCoeff(&axis);
   const double down = eraser.linear()(2, axis) > 0 ? -1.0 : 1.0;  // face at down * half
   const Eigen::Index u = (axis + 1) % 3, v = (axis + 2) % 3;
-  // Cells whose centre lies under that face, within felt_m of it.
+  // Cells whose centre lies under that face, within felt_m of it, among
+  // those along the strip within the box's reach of its centre.
+  const double centre_u = (eraser.translation() - s.start_m).dot(s.along());
+  const double reach_m = eraser_half_m_.norm();
+  const int i_lo = static_cast<int>(
+      std::clamp(std::floor((centre_u - reach_m) / s.cell_along_m), 0.0, double(s.cells_along)));
+  const int i_hi = static_cast<int>(
+      std::clamp(std::ceil((centre_u + reach_m) / s.cell_along_m), 0.0, double(s.cells_along)));
   int wiped = 0;
-  for (int i = 0; i < s.cells_along; ++i)
+  for (int i = i_lo; i < i_hi; ++i)
     for (int j = 0; j < s.cells_across; ++j) {
       uint8_t& cell = s.marked[s.Cell(i, j)];
       if (!cell) continue;

@@ -512,9 +512,9 @@ void FoldingCloth(const WorldSpec&, const Obs& first, std::vector<ArmScript>* ar
 // Wiping Board: pick the eraser up across its narrow side, set it down just
 // past the end of the line nearer to it, press it onto the board and wipe
 // along the line to past its far end and back, then lift it. The press is
-// the low-gain arm commanded 4 to 6 mm below where the eraser's face meets
-// the board: 5 to 8 N (the teleop gains act through the arm's task-space
-// inertia, about 1.3 kN/m at the board), over the line's 2 N.
+// the low-gain arm commanded 4.5 to 6 mm below where the eraser's face
+// meets the board: 6 to 8 N (the teleop gains act through the arm's
+// task-space inertia, about 1.3 kN/m at the board), over the line's 2 N.
 void WipingBoard(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
   ArmScript& s = (*arms)[0];
   const ObjectSpec& eraser =
@@ -548,7 +548,7 @@ void WipingBoard(const WorldSpec& world, const Obs& first, std::vector<ArmScript
                           b = from_start ? m.end_m : m.start_m;
     return Eigen::Vector3d(a + t * (b - a) + (2 * t - 1) * past_m * (b - a).normalized());
   };
-  const double press_m = rng->Uniform(0.0025, 0.004);
+  const double press_m = rng->Uniform(0.0045, 0.006);
   auto at = [tool_over, on_line](double t, double dz_m) {
     return [tool_over, on_line, t, dz_m](const Obs& o) { return tool_over(on_line(o, t), dz_m); };
   };
