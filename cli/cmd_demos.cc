@@ -201,9 +201,20 @@ struct ReplayOptions {
 
 void RunReplay(const ReplayOptions& o) {
   dataset::DatasetReader r(o.dataset);
-  const std::string world = r.origin().world;
-  SAIL_THROW_UNLESS(!world.empty(),
+  const dataset::DatasetReader::Origin origin = r.origin();
+  SAIL_THROW_UNLESS(!origin.world.empty(),
                     "dataset '" << o.dataset << "': env_args names no world (env_kwargs.world)");
+  // The world file the demos were collected in (a world of one's own), else,
+  // where this host lacks it, the built-in world of its name.
+  std::string world = origin.world;
+  if (!origin.world_file.empty() && std::filesystem::exists(origin.world_file)) {
+    world = origin.world_file;
+  } else if (!origin.world_file.empty()) {
+    std::fprintf(stderr,
+                 "replay: the dataset's world file '%s' is not on this host; replaying in the "
+                 "built-in world '%s'\n",
+                 origin.world_file.c_str(), origin.world.c_str());
+  }
   rollout::LocalEpisode episode(worlds::LoadWorldSpec(world), controller::TeleopGains());
   std::vector<std::string> names = r.demo_names();
   if (o.demos > 0 && static_cast<size_t>(o.demos) < names.size())

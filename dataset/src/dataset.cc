@@ -493,6 +493,7 @@ DatasetReader::Origin DatasetReader::origin() const {
     SAIL_THROW_UNLESS(env["env_kwargs"].is_object(),
                       "dataset '" << path_ << "': env_args env_kwargs is not a JSON object");
     o.world = text(env["env_kwargs"], "world", "env_kwargs.world");
+    o.world_file = text(env["env_kwargs"], "world_file", "env_kwargs.world_file");
   }
   return o;
 }

@@ -66,6 +66,19 @@ add_test(NAME cli.collect_unknown_task COMMAND sail collect --task juggle --out 
 set_tests_properties(cli.collect_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'juggle'" LABELS unit)
 add_test(NAME cli.replay_bad_target COMMAND sail replay --dataset x.hdf5 --target sideways)
 set_tests_properties(cli.replay_bad_target PROPERTIES PASS_REGULAR_EXPRESSION "--target must be .commanded., .reached. or .both., got .sideways." LABELS unit)
+# A dataset collected in a world file of one's own (here Lift under another
+# name, so no built-in world has it) replays in that file's world.
+file(READ ${CMAKE_SOURCE_DIR}/worlds/lift.yaml lift_world)
+string(REPLACE "name: lift\n" "name: lift_elsewhere\n" lift_world "${lift_world}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/lift_elsewhere.yaml "${lift_world}")
+set(own_world_demos ${CMAKE_CURRENT_BINARY_DIR}/own_world_demos.hdf5)
+add_test(NAME cli.own_world_collect
+         COMMAND ${CMAKE_COMMAND} -E env sh -c "rm -f ${own_world_demos} && $<TARGET_FILE:sail> collect --task lift --world ${CMAKE_CURRENT_BINARY_DIR}/lift_elsewhere.yaml --demos 1 --out ${own_world_demos}")
+set_tests_properties(cli.own_world_collect PROPERTIES FIXTURES_SETUP own_world_demos LABELS unit)
+add_test(NAME cli.replay_in_the_datasets_world_file
+         COMMAND sail replay --dataset ${own_world_demos} --target commanded)
+set_tests_properties(cli.replay_in_the_datasets_world_file PROPERTIES
+  FIXTURES_REQUIRED own_world_demos PASS_REGULAR_EXPRESSION "commanded +1.00 +150 +100%" LABELS unit)
 add_test(NAME cli.collect_help COMMAND sail collect --help)
 set_tests_properties(cli.collect_help PROPERTIES PASS_REGULAR_EXPRESSION "stacking_cups" LABELS unit)
 

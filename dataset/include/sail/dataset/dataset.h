@@ -88,8 +88,10 @@ class DatasetReader {
   // env_kwargs.world ("" where it says nothing). Throws sail::Error naming
   // the dataset when env_args is not a JSON object or those fields are not
   // strings.
+  // What env_args says the demos came from: the task, the world's name and
+  // the world file they were collected in (empty when not recorded).
   struct Origin {
-    std::string task, world;
+    std::string task, world, world_file;
   };
   Origin origin() const;
   long long total_samples() const { return total_; }
