@@ -2,9 +2,14 @@
 // Cleanup's drawer starts where its seed puts it, stays where it is left
 // (joint friction), slides when pushed harder than its friction and stops
 // at its limits, its frame follows its joint, and a rollout with it is a
-// pure function of the seed.
+// pure function of the seed; and a hinged door (a revolute joint) swings
+// under its weight past its friction and stops at its limit.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
+
+#include "../temp_path.h"
 #include "idle_hashes.h"
 #include "sail/common/check.h"
 #include "sail/server/sim_world.h"
@@ -101,6 +106,77 @@ TEST(Articulation, AddingAnArticulationMovesNoObjectOfASeed) {
     b.Reset(seed);
     EXPECT_EQ(a.object_state(0).pose.matrix(), b.object_state(0).pose.matrix()) << seed;
   }
+}
+
+// An oven's door on a hinge along its bottom edge (a revolute joint about
+// -y: q = 0 closed and upright, q > 0 open towards -x, limits [0, 1.5] rad),
+// 1 kg with its centre 11 cm above the hinge, so gravity turns it open with
+// 1.08 sin(q) N m, against Coulomb friction `friction_n_m`. Written to a
+// file of this test process; the frame stands 0.5 m in front of the arm.
+worlds::WorldSpec HingedDoor(double friction_n_m, double initial_rad) {
+  const std::string urdf = sail::testing::TempPath("hinged_door.urdf");
+  std::ofstream(urdf) << R"(<?xml version="1.0"?>
+<robot name="hinged_door">
+  <link name="frame">
+    <inertial><mass value="5.0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+    <visual><origin xyz="0.1 0 0.01"/><geometry><box size="0.2 0.34 0.02"/></geometry></visual>
+    <collision><origin xyz="0.1 0 0.01"/><geometry><box size="0.2 0.34 0.02"/></geometry></collision>
+  </link>
+  <joint name="door_hinge" type="revolute">
+    <parent link="frame"/>
+    <child link="door"/>
+    <origin xyz="0 0 0.03"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="0.0" upper="1.5" effort="100" velocity="3.0"/>
+    <dynamics damping="0.05" friction=")" +
+                             std::to_string(friction_n_m) + R"("/>
+  </joint>
+  <link name="door">
+    <inertial><origin xyz="0 0 0.11"/><mass value="1.0"/><inertia ixx="0.005" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.008"/></inertial>
+    <visual><origin xyz="-0.01 0 0.11"/><geometry><box size="0.02 0.3 0.22"/></geometry></visual>
+    <collision><origin xyz="-0.01 0 0.11"/><geometry><box size="0.02 0.3 0.22"/></geometry></collision>
+  </link>
+</robot>
+)";
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml");
+  spec.objects.clear();
+  spec.success = {};
+  worlds::ArticulationSpec oven;
+  oven.name = "oven";
+  oven.urdf_path = urdf;
+  oven.base_pose = Eigen::Isometry3d(Eigen::Translation3d(0.75, 0.0, 0.0));
+  worlds::ArticulationJointSpec hinge;
+  hinge.joint = "door_hinge";
+  hinge.initial = initial_rad;
+  oven.joints = {hinge};
+  spec.articulations = {oven};
+  return spec;
+}
+
+double Hinge(const SimWorld& w) { return w.articulation_state(0).q[0]; }
+
+TEST(Articulation, AHingedDoorSwingsOpenPastItsFrictionAndStopsAtItsLimit) {
+  // At 0.3 rad gravity turns it with 0.32 N m.
+  {
+    SimWorld w(HingedDoor(0.6, 0.3));
+    ASSERT_EQ(w.articulation_state(0).joint_names, std::vector<std::string>{"door_hinge"});
+    StepIdle(&w, 1500);
+    EXPECT_NEAR(Hinge(w), 0.3, 1e-3) << "held by a friction above its weight's torque";
+  }
+  {
+    SimWorld w(HingedDoor(0.1, 0.3));
+    StepIdle(&w, 3000);
+    EXPECT_NEAR(Hinge(w), 1.5, 0.01) << "past its friction it falls open to its limit";
+    EXPECT_LT(std::abs(w.articulation_state(0).qd[0]), 0.01);
+    // Its frame turned with it: the door's top edge now points towards -x.
+    const Eigen::Vector3d up = w.ArticulationLinkPose(0, "door").linear().col(2);
+    EXPECT_NEAR(up.x(), -std::sin(1.5), 0.02);
+    EXPECT_NEAR(up.z(), std::cos(1.5), 0.02);
+  }
+  // Started closed it stays closed: upright, gravity has no torque.
+  SimWorld w(HingedDoor(0.1, 0.0));
+  StepIdle(&w, 1500);
+  EXPECT_NEAR(Hinge(w), 0.0, 1e-3);
 }
 
 }  // namespace
