@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 
 #include "sail/client/control_loop.h"
 #include "sail/client/policy_runtime.h"
@@ -105,7 +106,7 @@ std::string EnvArgsJson(const server::SimWorld& w, const std::string& task,
   j["type"] = "sail_sim";
   nlohmann::json k;
   k["world"] = w.name();
-  k["world_file"] = w.spec().file;
+  k["world_file"] = std::filesystem::absolute(w.spec().file).lexically_normal().string();
   k["control_freq_hz"] = 1.0 / kDemoPeriodS;
   k["physics_dt_s"] = w.dt_s();
   k["control_period_ticks"] = w.spec().physics.control_period_ticks;

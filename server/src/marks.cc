@@ -53,7 +53,9 @@ int Marks::Wipe(const btDispatcher& dispatcher, double dt_s) {
   }
   last_force_n_ = impulse_n_s / dt_s;
   MarkState& s = state_;
-  if (last_force_n_ < min_force_n_ || s.remaining == 0) return 0;
+  // No touching contact, too light a press, or a force that is no number
+  // (a step that blew up) wipes nothing.
+  if (impulse_n_s <= 0 || !(last_force_n_ >= min_force_n_) || s.remaining == 0) return 0;
 
   // The eraser's lowest face: along the box axis nearest the vertical, on
   // the side facing down.

@@ -1169,8 +1169,9 @@ void SetSoftwareRenderThreads(int threads) {
   SAIL_THROW_UNLESS(threads >= 0, "software render threads must be >= 0, got " << threads);
   SAIL_THROW_UNLESS(renderers_built.load() == 0,
                     "software render threads must be set before the first renderer is built");
-  // Mesa reads it when its software screen is created: at the first EGL
-  // initialisation, and again after the last renderer has gone.
+  // Mesa reads it when its software screen is created (at the first EGL
+  // initialisation; it is read again after the last renderer has gone, but
+  // this setting is for the process and is refused once a renderer exists).
   SAIL_THROW_UNLESS(::setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1) == 0,
                     "cannot set LP_NUM_THREADS");
 }

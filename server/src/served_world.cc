@@ -861,6 +861,8 @@ ServedWorld::ServedWorld(worlds::WorldSpec spec, const RunnerConfig& config, Wor
 
 ServedWorld::~ServedWorld() = default;
 
+void ServedWorld::End() { impl_->renderer.reset(); }
+
 void ServedWorld::Begin() {
   Impl& m = *impl_;
   if (m.config.autostart) {

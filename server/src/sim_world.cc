@@ -278,8 +278,13 @@ void SimWorld::Reset(uint64_t seed) {
   }
   // Marks, every cell marked, on their boards; drawn after the cloths'.
   for (const worlds::MarkSpec& m : spec_.marks) {
-    const Eigen::Vector2d offset(rng.Uniform(m.x_m), rng.Uniform(m.y_m));
+    // Named draws, y before x (the order GCC gave the arguments of the
+    // first version, whose datasets these seeds must reproduce): a
+    // constructor's arguments have no order of their own.
+    const double dy = rng.Uniform(m.y_m);
+    const double dx = rng.Uniform(m.x_m);
     const double yaw = rng.Uniform(m.yaw_rad);
+    const Eigen::Vector2d offset(dx, dy);
     const auto board = static_cast<size_t>(worlds::IndexOfName(spec_.scenery, m.board));
     const auto eraser = static_cast<size_t>(worlds::IndexOfName(spec_.objects, m.eraser));
     const worlds::BodySpec& b = spec_.scenery[board];

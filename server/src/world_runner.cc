@@ -131,6 +131,7 @@ void WorldRunner::Start() {
   thread_ = std::thread([this] {
     served_->Begin();
     while (!stop_) served_->Tick(stop_);
+    served_->End();
   });
 }
 

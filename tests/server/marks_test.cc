@@ -85,12 +85,19 @@ TEST(Marks, TheSeedLaysTheLineOnTheBoardAndWipingIsAPureFunctionOfIt) {
   const Eigen::Vector3d start1 = a.mark_state(0).start_m;
   a.Reset(2);
   EXPECT_GT((a.mark_state(0).start_m - start1).norm(), 1e-3);
-  // The wiping rollout is the same every time, and wiping changes the hash.
+  // The wiping rollout is the same every time, and the wiped cells are in
+  // the hash: the same press on a line that needs more force moves every
+  // body alike and wipes nothing.
   const auto first = IdleHashes(&b, 3, 200);
   EXPECT_LT(b.mark_state(0).remaining, static_cast<int>(b.mark_state(0).marked.size()));
   EXPECT_EQ(first, IdleHashes(&b, 3, 200));
-  SimWorld light(EraserOnTheLine(0.06));
-  EXPECT_NE(first, IdleHashes(&light, 3, 200));
+  worlds::WorldSpec firm = EraserOnTheLine(0.5);
+  firm.marks[0].min_force_n = 1000.0;
+  SimWorld unwiped(firm);
+  const auto unwiped_hashes = IdleHashes(&unwiped, 3, 200);
+  EXPECT_EQ(unwiped.mark_state(0).remaining, static_cast<int>(unwiped.mark_state(0).marked.size()));
+  EXPECT_EQ(unwiped.object_state(0).pose.matrix(), b.object_state(0).pose.matrix());
+  EXPECT_NE(first.back(), unwiped_hashes.back());
 }
 
 }  // namespace

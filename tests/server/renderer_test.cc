@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <set>
+#include <thread>
 
 #include "../../server/src/render_mesh.h"
 #include "robot_meshes.h"

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -621,6 +622,31 @@ TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
   c.camera_latency["nope"] = ParseLatencySpec("fixed_s=0.01", "camera");
   EXPECT_NE(error(c).find("camera latency for 'nope'"), std::string::npos);
   EXPECT_THROW((ServedWorld{Lift(), RunnerConfig{}, nullptr, &stats, &round_trips}), Error);
+}
+
+// A served world renders on its tick thread, where its GL context stays
+// current: End, on that thread, lets it go, so once the world is destroyed
+// no driver thread is left (a context left current on an ended thread kept
+// the display and Mesa's threads alive into the exit handlers).
+TEST(ServedWorld, EndOnTheTickThreadLeavesNoDriverThreadBehind) {
+  auto threads = [] {
+    int n = 0;
+    for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task"))
+      ++n;
+    return n;
+  };
+  const int before = threads();
+  RunnerConfig config;
+  config.render = true;
+  std::unique_ptr<Served> s;
+  std::thread([&] {
+    s = std::make_unique<Served>(config);
+    s->world.Tick(s->stop);
+    s->world.End();
+  }).join();
+  EXPECT_FALSE(s->topics.frames.empty()) << "nothing was rendered";
+  s.reset();
+  EXPECT_EQ(threads(), before);
 }
 
 }  // namespace

@@ -439,6 +439,12 @@ TEST_F(BadWorld, MarksAreChecked) {
       "[0.6, 0]";
   EXPECT_NE(ErrorOf(world("{" + line + ", randomize: {y_m: [-0.1, 0.1]}}")).find("leave board"),
             std::string::npos);
+  // A line that fits the 30 cm side turned by +-0.55 rad, the ends of its
+  // range, but not in between: 33 cm long, unturned it sticks out.
+  EXPECT_NE(ErrorOf(world("{name: l, board: board, eraser: eraser, start_m: [0.335, 0], end_m: "
+                          "[0.665, 0], randomize: {yaw_rad: [-0.55, 0.55]}}"))
+                .find("leave board"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(world("{name: l, board: table, eraser: eraser, start_m: [0.4, 0], end_m: "
                           "[0.6, 0]}"))
                 .find("lie on board 'table', which is not a scenery body"),

@@ -624,9 +624,11 @@ void CheckArticulated(const WorldSpec& w, const std::vector<robots::Urdf>& urdfs
                                      << "') has no " << what << " '" << part << "'");
 }
 
-// A strip of marks lies on its board's top face wherever the seed puts it
-// (the corners of every extreme of its offsets and turn), and is wiped by a
-// box object.
+// A strip of marks lies on its board's top face wherever the seed puts it,
+// and is wiped by a box object. A corner lies farthest out along a board
+// axis at an extreme of the offsets and either at an end of the turn's
+// range or at a turn inside it where the corner points along that axis;
+// each is checked.
 void CheckMark(const WorldSpec& w, const MarkSpec& m, const std::string& file) {
   const std::string what = "world '" + file + "': marks '" + m.name + "'";
   const int board = IndexOfName(w.scenery, m.board);
@@ -644,14 +646,21 @@ void CheckMark(const WorldSpec& w, const MarkSpec& m, const std::string& file) {
   const Eigen::Vector2d half_across =
       Eigen::Vector2d(-half_along.y(), half_along.x()).normalized() * (m.width_m / 2);
   const Eigen::Vector3d half_board = b.shape.box_size_m / 2;
-  for (double dx : {m.x_m.min, m.x_m.max})
-    for (double dy : {m.y_m.min, m.y_m.max})
-      for (double yaw : {m.yaw_rad.min, m.yaw_rad.max})
-        for (double sa : {-1.0, 1.0})
-          for (double sc : {-1.0, 1.0}) {
+  const double board_yaw = std::atan2(b.pose.linear()(1, 0), b.pose.linear()(0, 0));
+  for (double sa : {-1.0, 1.0})
+    for (double sc : {-1.0, 1.0}) {
+      const Eigen::Vector2d arm = sa * half_along + sc * half_across;  // from the middle
+      std::vector<double> yaws = {m.yaw_rad.min, m.yaw_rad.max};
+      const double arm_yaw = std::atan2(arm.y(), arm.x()) - board_yaw;
+      for (int k = -8; k <= 8; ++k) {  // the arm along +-x or +-y of the board
+        const double yaw = k * M_PI / 2 - arm_yaw;
+        if (yaw > m.yaw_rad.min && yaw < m.yaw_rad.max) yaws.push_back(yaw);
+      }
+      for (double dx : {m.x_m.min, m.x_m.max})
+        for (double dy : {m.y_m.min, m.y_m.max})
+          for (double yaw : yaws) {
             const Eigen::Vector2d corner =
-                mid + Eigen::Vector2d(dx, dy) +
-                Eigen::Rotation2Dd(yaw) * (sa * half_along + sc * half_across);
+                mid + Eigen::Vector2d(dx, dy) + Eigen::Rotation2Dd(yaw) * arm;
             const Eigen::Vector3d in_board =
                 b.pose.inverse() *
                 Eigen::Vector3d(corner.x(), corner.y(), b.pose.translation().z());
@@ -661,6 +670,7 @@ void CheckMark(const WorldSpec& w, const MarkSpec& m, const std::string& file) {
                                    << ") when the seed shifts them by (" << dx << ", " << dy
                                    << ") m and turns them by " << yaw << " rad");
           }
+    }
 }
 
 // LoadWorldSpec's body; the wrapper names the file in foreign exceptions.

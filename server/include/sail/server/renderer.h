@@ -67,6 +67,9 @@ class Renderer {
   // Builds the GL context and uploads every mesh of `world`. Throws
   // sail::Error when EGL/GL cannot be initialised or a mesh cannot be read.
   explicit Renderer(const SimWorld& world, RendererOptions options = {});
+  // Destroy it on the thread that last rendered with it: its GL context is
+  // current there, and a context left current on a thread that has ended
+  // keeps the EGL display, and the driver's threads, alive.
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

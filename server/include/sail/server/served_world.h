@@ -132,6 +132,11 @@ class ServedWorld {
   // ended, or `stop` was set, while it waited for commands.
   void Tick(const std::atomic<bool>& stop);
 
+  // After the last Tick, on the thread that ticked: releases what is bound
+  // to that thread (the renderer's GL context, whose display then ends with
+  // its driver threads). A later Tick makes a new renderer.
+  void End();
+
   const SimWorld& world() const;
   protocol::EpisodeState state() const;
 
