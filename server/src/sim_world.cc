@@ -196,7 +196,12 @@ void SimWorld::Reset(uint64_t seed) {
   for (const auto& o : spec_.objects) {
     const auto& r = o.randomize;
     Eigen::Isometry3d pose = o.pose;
-    const Eigen::Vector3d offset(rng.Uniform(r.x_m), rng.Uniform(r.y_m), rng.Uniform(r.z_m));
+    // Named draws, z, y, x (the order GCC gave the arguments of the first
+    // version, whose datasets and scenarios these seeds reproduce).
+    const double dz = rng.Uniform(r.z_m);
+    const double dy = rng.Uniform(r.y_m);
+    const double dx = rng.Uniform(r.x_m);
+    const Eigen::Vector3d offset(dx, dy, dz);
     const double yaw = rng.Uniform(r.yaw_rad);
     const double mass_scale = rng.Uniform(r.mass_scale);
     Eigen::Vector4d color = o.color_rgba;
@@ -267,7 +272,9 @@ void SimWorld::Reset(uint64_t seed) {
   // Cloths, flat at their (randomised) poses; their draws come after the
   // articulations', so adding a cloth moves nothing else of a seed.
   for (const worlds::ClothSpec& c : spec_.cloths) {
-    const Eigen::Vector3d offset(rng.Uniform(c.x_m), rng.Uniform(c.y_m), 0.0);
+    const double dy = rng.Uniform(c.y_m);  // y before x, as for the marks
+    const double dx = rng.Uniform(c.x_m);
+    const Eigen::Vector3d offset(dx, dy, 0.0);
     const double yaw = rng.Uniform(c.yaw_rad);
     Eigen::Isometry3d pose = c.pose;
     pose.linear() =

@@ -337,3 +337,27 @@ TEST(SimWorld, UnknownRobotsAndBadInitialConfigurationsAreNamed) {
 
 }  // namespace
 }  // namespace sail::server
+
+namespace sail::server {
+namespace {
+
+// The seed's draws are in a fixed order: Lift's cube and Folding Cloth's
+// cloth land, for seed 3, where they always have (the datasets and the
+// evaluation scenarios of every shipped policy were drawn so), whichever
+// order a compiler evaluates function arguments in.
+TEST(SimWorld, ASeedPlacesTheSceneWhereItAlwaysHas) {
+  SimWorld lift(World("lift"));
+  lift.Reset(3);
+  const Eigen::Vector3d cube = lift.object_state(0).pose.translation();
+  EXPECT_NEAR(cube.x(), 0.51082895258735783, 1e-12);
+  EXPECT_NEAR(cube.y(), -0.060847249047767643, 1e-12);
+  EXPECT_NEAR(cube.z(), 0.025, 1e-12);
+  SimWorld cloth(World("folding_cloth"));
+  cloth.Reset(3);
+  const Eigen::Vector3d c00 = cloth.ClothCorners()[0].position_m;
+  EXPECT_NEAR(c00.x(), 0.33725683708509491, 1e-12);
+  EXPECT_NEAR(c00.y(), -0.15178962995212303, 1e-12);
+}
+
+}  // namespace
+}  // namespace sail::server
