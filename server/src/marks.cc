@@ -37,12 +37,11 @@ Marks::Marks(const worlds::MarkSpec& spec, const Eigen::Vector2d& middle_m, doub
   s.color_rgba = spec.color_rgba;
 }
 
-int Marks::Wipe(const btDispatcher& dispatcher, double dt_s) {
+int Marks::Wipe(btDispatcher* dispatcher, double dt_s) {
   // The eraser's summed normal force on the board in this step.
   double impulse_n_s = 0.0;
-  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
-    const btPersistentManifold* manifold =
-        const_cast<btDispatcher&>(dispatcher).getManifoldByIndexInternal(m);
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
     if (!(manifold->getBody0() == eraser_ && manifold->getBody1() == board_) &&
         !(manifold->getBody0() == board_ && manifold->getBody1() == eraser_))
       continue;

@@ -29,7 +29,7 @@ class Marks {
 
   // Wipes what the last step's contacts press on; returns how many cells
   // it wiped.
-  int Wipe(const btDispatcher& dispatcher, double dt_s);
+  int Wipe(btDispatcher* dispatcher, double dt_s);
   // Total normal force of the eraser on the board in the last step, N.
   double last_force_n() const { return last_force_n_; }
 

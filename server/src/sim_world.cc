@@ -418,7 +418,7 @@ void SimWorld::Step() {
   // Integrate one fixed step.
   scene_->physics->Step();
   // Wipe: an eraser pressing on its board's marks wipes the cells under it.
-  for (Marks& m : scene_->marks) m.Wipe(*scene_->physics->world()->getDispatcher(), dt_s());
+  for (Marks& m : scene_->marks) m.Wipe(scene_->physics->world()->getDispatcher(), dt_s());
   status_.tick = scene_->physics->steps();
   status_.time_s = scene_->physics->time_s();
   TaskView view;

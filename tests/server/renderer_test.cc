@@ -22,6 +22,7 @@
 #include "../../server/src/render_mesh.h"
 #include "robot_meshes.h"
 #include "sail/common/check.h"
+#include "thread_count.h"
 
 namespace sail::server {
 namespace {
@@ -475,15 +476,9 @@ TEST(Renderer, AStripOfMarksIsDrawnWhereTheSeedLaysIt) {
 // with the last renderer, not in the process's exit handlers, and a renderer
 // made after that works.
 TEST(Renderer, NoDriverThreadOutlivesTheLastRenderer) {
-  auto threads = [] {
-    int n = 0;
-    for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task"))
-      ++n;
-    return n;
-  };
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/franka_table.yaml"));
   world.Reset(0);
-  const int before = threads();
+  const int before = ThreadCount();
   CameraImage image;
   for (int round = 0; round < 2; ++round) {
     {
@@ -492,10 +487,10 @@ TEST(Renderer, NoDriverThreadOutlivesTheLastRenderer) {
       second.Render(world, 0, &image);
       if (first.gl_description().find("llvmpipe") != std::string::npos &&
           std::getenv("LP_NUM_THREADS") == nullptr) {
-        EXPECT_GT(threads(), before) << "llvmpipe rasterises on threads of its own";
+        EXPECT_GT(ThreadCount(), before) << "llvmpipe rasterises on threads of its own";
       }
     }
-    EXPECT_EQ(threads(), before) << "round " << round;
+    EXPECT_EQ(ThreadCount(), before) << "round " << round;
   }
   ASSERT_FALSE(image.rgb.empty());
 }

@@ -23,6 +23,7 @@
 #include "sail/common/check.h"
 #include "sail/robots/robot_description.h"
 #include "sail/robots/robot_model.h"
+#include "thread_count.h"
 
 namespace sail::server {
 namespace {
@@ -629,13 +630,7 @@ TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
 // no driver thread is left (a context left current on an ended thread kept
 // the display and Mesa's threads alive into the exit handlers).
 TEST(ServedWorld, EndOnTheTickThreadLeavesNoDriverThreadBehind) {
-  auto threads = [] {
-    int n = 0;
-    for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task"))
-      ++n;
-    return n;
-  };
-  const int before = threads();
+  const int before = ThreadCount();
   RunnerConfig config;
   config.render = true;
   std::unique_ptr<Served> s;
@@ -646,7 +641,7 @@ TEST(ServedWorld, EndOnTheTickThreadLeavesNoDriverThreadBehind) {
   }).join();
   EXPECT_FALSE(s->topics.frames.empty()) << "nothing was rendered";
   s.reset();
-  EXPECT_EQ(threads(), before);
+  EXPECT_EQ(ThreadCount(), before);
 }
 
 }  // namespace
