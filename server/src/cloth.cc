@@ -1,7 +1,10 @@
 // Bullet's deformable-solver headers (btReducedVector, inlined here) trip
 // GCC's -Wmaybe-uninitialized in their own code; this file holds nothing
-// else, so the warning is silenced for it alone.
+// else, so the warning is silenced for it alone. Clang has no such warning
+// group (and -Werror turns an unknown one into an error), so only GCC sees it.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include "cloth.h"
 
