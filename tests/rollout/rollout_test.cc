@@ -40,7 +40,7 @@ TEST_P(Demonstrators, SucceedOnFixedSeeds) {
 INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
                                            "plate_fruits", "bimanual_serve", "mug_cleanup",
-                                           "folding_cloth", "wiping_board"));
+                                           "baking", "folding_cloth", "wiping_board"));
 
 // Wiping Board's demos record the line (marks: its ends and the fraction
 // left), which the operator wipes away.
@@ -78,6 +78,29 @@ TEST(Collect, AnArticulatedTasksDemoRecordsItsJointsAndTheOperatorMovesThem) {
   // Worlds without articulations record no such key.
   LocalEpisode lift(World("lift"), controller::TeleopGains());
   EXPECT_FALSE(CollectDemo(&lift, "lift", 3, {}).obs.count(policy::kArticulationKey));
+}
+
+// Baking's demos record the door's hinge, which starts swung open and the
+// operator pushes shut round its arc after putting the bowl on the rack.
+TEST(Collect, ABakingDemoSwingsTheDoorShutAfterTheBowlIsOnTheRack) {
+  LocalEpisode ep(World("baking"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "baking", 3, {});
+  ASSERT_TRUE(d.success);
+  const dataset::RowMatrix& q = d.obs.at(policy::kArticulationKey);
+  ASSERT_EQ(q.cols(), 1);
+  EXPECT_GE(q(0, 0), 1.45) << "the door starts open, 83 to 97 degrees";
+  EXPECT_LE(q(q.rows() - 1, 0), 0.05) << "and ends shut";
+  // The door stays open until the bowl is in: it starts to move only once
+  // the bowl has risen onto the rack's height inside the oven.
+  const dataset::RowMatrix& bowl = d.obs.at(policy::kObjectKey);  // x y z, quaternion
+  const Eigen::Isometry3d oven = ep.world().spec().articulations.at(0).base_pose;
+  Eigen::Index first_swing = 0;
+  while (first_swing < q.rows() && q(first_swing, 0) > q(0, 0) - 0.01) ++first_swing;
+  ASSERT_LT(first_swing, q.rows());
+  const Eigen::Vector3d bowl_in_oven =
+      oven.inverse() * Eigen::Vector3d(bowl.block<1, 3>(first_swing, 0).transpose());
+  EXPECT_NEAR(bowl_in_oven.z(), 0.10, 0.005) << "the bowl rests on the rack";
+  EXPECT_GT(bowl_in_oven.x(), -0.14) << "inside the chamber";
 }
 
 TEST(LocalEpisode, AnEpisodeEndsAtTheTickItsTaskIsJudgedDoneAsAServedWorldDoes) {

@@ -124,6 +124,48 @@ TEST(Task, MugCleanupNeedsTheMugInsideTheClosedDrawer) {
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the mug still sliding";
 }
 
+// Baking reads the oven's frame (its fixed base, where the rack is) and
+// its door's hinge.
+struct Baking : Scene {
+  Baking() : Scene("baking") { SetDoor(1.5); }
+  void SetDoor(double q) {
+    view.joint_positions = {q};
+    view.frame_poses = {spec.articulations.at(0).base_pose};
+  }
+  // A point given in the oven's frame, in the world.
+  Eigen::Vector3d InOven(const Eigen::Vector3d& p) const { return view.frame_poses[0] * p; }
+};
+
+TEST(Task, BakingNeedsTheBowlOnTheRackAndTheDoorShut) {
+  Baking start;
+  const auto reads = MakeSuccessPredicate(start.spec)->reads();
+  EXPECT_EQ(reads.frames, std::vector<std::string>{"oven/oven"});
+  EXPECT_EQ(reads.joints, std::vector<std::string>{"oven/door_hinge"});
+  const Eigen::Vector3d on_rack(-0.075, 0.01, 0.1001);  // 9.5 cm inside the opening
+  Baking s;
+  s.SetDoor(0.0);
+  s.Place("bowl", s.InOven(on_rack));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.SetDoor(0.03);
+  EXPECT_TRUE(HoldsFor(start, s, 0.6)) << "1.7 degrees ajar seals";
+  s.SetDoor(0.08);
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "4.6 degrees ajar is open";
+  s.SetDoor(1.5);
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl on the rack, the door open";
+  s.SetDoor(0.0);
+  s.Place("bowl", start.Pose("bowl").translation());
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the door shut on an empty oven";
+  s.Place("bowl", s.InOven(Eigen::Vector3d(-0.075, 0.01, 0.03)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl on the chamber's floor, under the rack";
+  s.Place("bowl", s.InOven(Eigen::Vector3d(-0.075, 0.01, 0.135)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl on its side, or held above the rack";
+  s.Place("bowl", s.InOven(Eigen::Vector3d(-0.145, 0.01, 0.1001)));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl hanging over the rack's front edge";
+  s.Place("bowl", s.InOven(on_rack));
+  s.Move("bowl", Eigen::Vector3d(0.1, 0.0, 0.0));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl still sliding";
+}
+
 // Folding Cloth reads four corners; folded when both pairs are within 4 cm,
 // the corners still and the cloth let go.
 TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {

@@ -282,6 +282,22 @@ TEST(WorldSpec, MugCleanupHasACabinetWhoseDrawerItsSuccessReads) {
             (std::pair<std::string, std::string>{"cabinet", "drawer"}));
 }
 
+TEST(WorldSpec, BakingHasAnOvenWhoseRackAndDoorItsSuccessReads) {
+  const WorldSpec w = LoadWorldSpec(kData + "/worlds/baking.yaml");
+  ASSERT_EQ(w.articulations.size(), 1u);
+  const ArticulationSpec& a = w.articulations[0];
+  EXPECT_EQ(a.name, "oven");
+  EXPECT_EQ(a.urdf_path, fs::path(kData + "/worlds/assets/combi_oven.urdf").lexically_normal());
+  ASSERT_EQ(a.joints.size(), 1u);
+  EXPECT_EQ(a.joints[0].joint, "door_hinge");
+  EXPECT_DOUBLE_EQ(a.joints[0].initial, 1.45);
+  EXPECT_DOUBLE_EQ(a.joints[0].randomize.max, 0.25);
+  ASSERT_EQ(w.success.all.size(), 2u);
+  EXPECT_EQ(w.success.all[0].frame, "oven/oven") << "the rack is part of the oven's fixed base";
+  EXPECT_EQ(w.success.all[1].joint, "oven/door_hinge");
+  EXPECT_DOUBLE_EQ(w.success.all[1].joint_max, 0.05);
+}
+
 TEST_F(BadWorld, ArticulationsAreChecked) {
   const std::string urdf = kData + "/worlds/assets/cabinet_drawer.urdf";
   auto world = [&](const std::string& articulation, const std::string& success = "") {

@@ -457,6 +457,122 @@ void MugCleanup(const WorldSpec& world, const Obs& first, std::vector<ArmScript>
   s.Pause(rng->Uniform(0.6, 1.0));
 }
 
+// Baking's oven (worlds/assets/combi_oven.urdf), in its frame: the rack's
+// top, the front face, and the door's hinge (the door's mid-plane 1 cm in
+// front of the face, the panel along +y from the hinge when closed, 2 cm
+// thick).
+constexpr double kRackTopZ_m = 0.10, kOvenFrontX_m = -0.17;
+const Eigen::Vector2d kHinge_m(-0.18, -0.17);
+constexpr double kDoorHalfThickness_m = 0.01;
+const char* const kDoorHinge = "oven/door_hinge";
+// The hand's half depth across its fingers' closing axis (the 4.5 cm box of
+// panda_hand): with the fingers closing along the door, the hand's flat side
+// meets the door's face.
+constexpr double kHandHalfDepth_m = 0.0225;
+// Where the closing push meets the door (from its hinge: the hand's 20 cm
+// clear of the handle at 31 cm), and the tool's distance from the door's
+// mid-plane when the hand touches it.
+constexpr double kPushRadius_m = 0.17, kContact_m = kHandHalfDepth_m + kDoorHalfThickness_m;
+
+// Put the bowl on the rack, then push the door shut round its arc.
+void Baking(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const Pose oven = FindArticulation(world, "oven")->base_pose;  // checked by MakeDemonstrator
+  const double oven_yaw = Yaw(oven);
+  const double home = Yaw(first.arms[0].tcp_pose);
+  // Fingers close along the oven's y: across the bowl, and the hand's 20 cm
+  // width along the chamber's 30 cm.
+  const double yaw = NearestYaw(oven_yaw, M_PI, home);
+  auto in_oven = [oven](double x, double y, double z) {
+    return Eigen::Vector3d(oven * Eigen::Vector3d(x, y, z));
+  };
+
+  // Pick the bowl across its body, 3 cm above its bottom (its rim is 5 cm).
+  constexpr double kGraspZ_m = 0.03;
+  auto grasp = std::make_shared<Grasp>();
+  const double carry_z_m = kRackTopZ_m + 0.035 + kGraspZ_m + rng->Uniform(0.0, 0.015);
+  Pick(
+      &s, 0, "bowl",
+      [yaw](const Obs& o) { return TopDownPose(o.Object("bowl").translation() + Up(kGraspZ_m), yaw); },
+      0.0, 20.0, carry_z_m + 0.03, grasp);
+
+  // In front of the opening at the carrying height, then straight in over
+  // the spot, down onto the rack, and let go.
+  const double spot_x = kOvenFrontX_m + 0.095 + rng->Uniform(-0.01, 0.01);
+  const double spot_y = rng->Uniform(-0.015, 0.015);
+  auto bowl_at = [grasp](const Eigen::Vector3d& p) {
+    return [grasp, p](const Obs& o) { return ToolFor(At(o.Object("bowl"), p), *grasp); };
+  };
+  s.Move(bowl_at(in_oven(kOvenFrontX_m - 0.13, spot_y, carry_z_m - kGraspZ_m)), Pace::kTransport);
+  s.MaybePause();
+  s.Move(bowl_at(in_oven(spot_x, spot_y, carry_z_m - kGraspZ_m)), Pace::kApproach);
+  auto on_rack = bowl_at(in_oven(spot_x, spot_y, kRackTopZ_m + 0.002));
+  s.Approach(on_rack, carry_z_m - kGraspZ_m - kRackTopZ_m);
+  s.Settle(0.003, 1.5);
+  s.Grip(0.08, 20.0);
+  s.Pause(0.2);
+  // Up until the fingertips clear the rim, out of the chamber.
+  auto tcp_at = [yaw](const Eigen::Vector3d& p) {
+    return [yaw, p](const Obs&) { return TopDownPose(p, yaw); };
+  };
+  const double clear_z_m = in_oven(0, 0, kRackTopZ_m + 0.065).z();
+  s.Move(
+      [clear_z_m](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation().z() = clear_z_m;
+        return p;
+      },
+      Pace::kFine);
+  s.Move(tcp_at(in_oven(kOvenFrontX_m - 0.13, spot_y, kRackTopZ_m + 0.065)), Pace::kApproach);
+
+  // Shut the door: fingers closed, over its top to its outer side, then
+  // press its face 17 cm from the hinge and follow the arc to 0.06 rad
+  // past closed (the stop holds it at 0). The tool stands off the door's
+  // mid-plane by the hand's half depth and the door's half thickness, less
+  // the press.
+  s.Grip(0.0, 20.0);
+  const double push_z_m = 0.30 + rng->Uniform(0.0, 0.03);
+  const double over_z_m = 0.62;
+  // The fingers along the door: the branch of yaw chosen once, at the
+  // middle of the sweep, so the wrist turns continuously with the door.
+  const double door_yaw0 = NearestYaw(oven_yaw + 0.8, M_PI, home) - 0.8;
+  auto against_door = [in_oven, door_yaw0](double q, double standoff_m, double z_m) {
+    const Eigen::Vector2d along(-std::sin(q), std::cos(q)), out(-std::cos(q), -std::sin(q));
+    const Eigen::Vector2d p = kHinge_m + kPushRadius_m * along + standoff_m * out;
+    Eigen::Vector3d w = in_oven(p.x(), p.y(), 0.0);
+    w.z() = z_m;
+    return TopDownPose(w, door_yaw0 + q);
+  };
+  const double q0 = first.Joint(kDoorHinge);
+  s.Move(
+      [over_z_m](const Obs& o) {
+        Pose p = o.arms[0].tcp_pose;
+        p.translation().z() = over_z_m;
+        return p;
+      },
+      Pace::kApproach);
+  s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, over_z_m); },
+         Pace::kTransport);
+  s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, push_z_m); },
+         Pace::kApproach);
+  s.MaybePause();
+  s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m, push_z_m); },
+         Pace::kFine);
+  s.Settle(0.004, 1.0);
+  const double press_m = rng->Uniform(0.004, 0.007);
+  constexpr int kWaypoints = 8;
+  for (int k = 1; k <= kWaypoints; ++k) {
+    const double q = q0 + (-0.06 - q0) * k / kWaypoints;
+    s.Move([=](const Obs&) { return against_door(q, kContact_m - press_m, push_z_m); },
+           Pace::kApproach);
+  }
+  s.Settle(0.01, 1.0);
+  s.Move([=](const Obs&) { return against_door(0.0, kContact_m + 0.08, push_z_m); },
+         Pace::kApproach);
+  s.Move(Above([](const Obs& o) { return o.arms[0].tcp_pose; }, 0.1), Pace::kApproach);
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
 // ------------------------------------------------------------ cloth tasks
 
 // Folding Cloth: fold the cloth in half, its -y edge onto its +y edge, one
@@ -591,6 +707,7 @@ const std::vector<TaskEntry>& Tasks() {
       {"plate_fruits", 1, {"apple", "orange"}, {}, {}, {}, IgnoringWorld<PlateFruits>},
       {"bimanual_serve", 2, {"peach", "bowl"}, {}, {}, {}, IgnoringWorld<BimanualServe>},
       {"mug_cleanup", 1, {"mug"}, {"cabinet"}, {}, {}, MugCleanup},
+      {"baking", 1, {"bowl"}, {"oven"}, {}, {}, Baking},
       {"folding_cloth", 1, {}, {}, {"cloth"}, {}, FoldingCloth},
       {"wiping_board", 1, {"eraser"}, {}, {}, {"line"}, WipingBoard},
   };

@@ -86,7 +86,8 @@ class Demonstrator {
 };
 
 // Task names with a demonstrator: lift, stack, can, square, stacking_cups,
-// plate_fruits, bimanual_serve, mug_cleanup, folding_cloth, wiping_board.
+// plate_fruits, bimanual_serve, mug_cleanup, baking, folding_cloth,
+// wiping_board.
 std::vector<std::string> DemonstratorTasks();
 
 // The demonstrator for `task` in `world` (whose objects and robots it
