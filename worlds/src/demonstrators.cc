@@ -493,7 +493,9 @@ void Baking(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* ar
   const double carry_z_m = kRackTopZ_m + 0.035 + kGraspZ_m + rng->Uniform(0.0, 0.015);
   Pick(
       &s, 0, "bowl",
-      [yaw](const Obs& o) { return TopDownPose(o.Object("bowl").translation() + Up(kGraspZ_m), yaw); },
+      [yaw](const Obs& o) {
+        return TopDownPose(o.Object("bowl").translation() + Up(kGraspZ_m), yaw);
+      },
       0.0, 20.0, carry_z_m + 0.03, grasp);
 
   // In front of the opening at the carrying height, then straight in over
@@ -551,10 +553,12 @@ void Baking(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* ar
         return p;
       },
       Pace::kApproach);
-  s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, over_z_m); },
-         Pace::kTransport);
-  s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, push_z_m); },
-         Pace::kApproach);
+  s.Move(
+      [=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, over_z_m); },
+      Pace::kTransport);
+  s.Move(
+      [=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m + 0.06, push_z_m); },
+      Pace::kApproach);
   s.MaybePause();
   s.Move([=](const Obs& o) { return against_door(o.Joint(kDoorHinge), kContact_m, push_z_m); },
          Pace::kFine);
