@@ -1,9 +1,9 @@
 // Physics step cost of the shipped worlds with an in-process lockstep client
 // (gravity compensation from the robot model, computed every tick), the
 // share of it an articulated fixture takes (Mug Cleanup with and without its
-// cabinet), a deformable world (Folding Cloth), a board whose marks are
-// being wiped (Wiping Board with the eraser pressed on the line), and the
-// parts of a tick that are not stepSimulation.
+// cabinet, Baking with and without its oven), a deformable world (Folding Cloth), a board whose
+// marks are being wiped (Wiping Board with the eraser pressed on the line), and the parts of a tick
+// that are not stepSimulation.
 #include <benchmark/benchmark.h>
 
 #include "sail/server/sim_world.h"
@@ -96,6 +96,8 @@ BENCHMARK_CAPTURE(BM_LockstepInProcess, mug_cleanup, "mug_cleanup")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, mug_cleanup, "mug_cleanup")
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepInProcess, baking, "baking")->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, baking, "baking")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepInProcess, folding_cloth, "folding_cloth")
     ->Arg(0)
     ->Unit(benchmark::kMicrosecond);

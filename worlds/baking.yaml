@@ -48,7 +48,7 @@ objects:
 
 cameras:
   - name: front
-    look_at: {eye: [0.10, 0.50, 0.80], target: [0.62, -0.02, 0.14]}
+    look_at: {eye: [-0.05, 0.62, 0.85], target: [0.55, 0.06, 0.10]}
     width_px: 320
     height_px: 240
     vertical_fov_rad: 0.8

@@ -2,8 +2,9 @@
 // Cleanup's drawer starts where its seed puts it, stays where it is left
 // (joint friction), slides when pushed harder than its friction and stops
 // at its limits, its frame follows its joint, and a rollout with it is a
-// pure function of the seed; and a hinged door (a revolute joint) swings
-// under its weight past its friction and stops at its limit.
+// pure function of the seed; a hinged door (a revolute joint) swings
+// under its weight past its friction and stops at its limit; and Baking's
+// oven door starts where its seed swings it and rolls out deterministically.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -177,6 +178,41 @@ TEST(Articulation, AHingedDoorSwingsOpenPastItsFrictionAndStopsAtItsLimit) {
   SimWorld w(HingedDoor(0.1, 0.0));
   StepIdle(&w, 1500);
   EXPECT_NEAR(Hinge(w), 0.0, 1e-3);
+}
+
+// Baking's oven: the door starts where its seed swings it (1.45 to 1.70 rad
+// open), its frame turned about the vertical hinge by q; with gravity tilted
+// across the open door the door swings shut (a vertical hinge feels none
+// upright), and that rollout is a pure function of the seed.
+worlds::WorldSpec Baking() { return worlds::LoadWorldSpec(kData + "/worlds/baking.yaml"); }
+
+TEST(Articulation, TheOvenDoorStartsWhereItsSeedSwingsItAndARolloutWithItIsAPureFunctionOfTheSeed) {
+  SimWorld w(Baking());
+  ASSERT_EQ(w.articulation_state(0).joint_names, std::vector<std::string>{"door_hinge"});
+  std::vector<double> starts;
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    w.Reset(seed);
+    const double q = Hinge(w);
+    EXPECT_GE(q, 1.45);
+    EXPECT_LE(q, 1.70);
+    starts.push_back(q);
+    const Eigen::Isometry3d expected = w.spec().articulations[0].base_pose *
+                                       Eigen::Translation3d(-0.18, -0.17, 0.0) *
+                                       Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ());
+    EXPECT_LT((w.ArticulationLinkPose(0, "door").matrix() - expected.matrix()).norm(), 1e-9);
+  }
+  EXPECT_NE(starts.front(), starts.back());
+  worlds::WorldSpec tilted = Baking();
+  tilted.physics.gravity_m_s2.y() = 4.0;  // across the open door: 1.4 N m, over its 0.3
+  SimWorld a(tilted), b(tilted);
+  a.Reset(5);
+  const double open = Hinge(a);
+  StepIdle(&a, 400);
+  EXPECT_LT(Hinge(a), open - 0.01) << "the tilt swings the door";
+  const auto first = IdleHashes(&a, 7, 400);
+  EXPECT_EQ(first, IdleHashes(&b, 7, 400));
+  EXPECT_EQ(first, IdleHashes(&a, 7, 400));
+  EXPECT_NE(first, IdleHashes(&a, 8, 400));
 }
 
 }  // namespace
