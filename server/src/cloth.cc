@@ -8,8 +8,6 @@
 
 #include "cloth.h"
 
-#include <BulletSoftBody/btDeformableGravityForce.h>
-#include <BulletSoftBody/btDeformableMassSpringForce.h>
 #include <BulletSoftBody/btDeformableMultiBodyDynamicsWorld.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 
@@ -19,18 +17,15 @@
 namespace sail::server {
 
 struct Cloth::Impl {
-  btDeformableMultiBodyDynamicsWorld* world = nullptr;
+  DeformableForces* forces = nullptr;
   std::unique_ptr<btSoftBody> body;
-  std::unique_ptr<btDeformableMassSpringForce> springs;
-  std::unique_ptr<btDeformableGravityForce> gravity;
 };
 
-Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose,
-             const Eigen::Vector3d& gravity_m_s2, PhysicsWorld* world)
+Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose, DeformableForces* forces)
     : impl_(std::make_unique<Impl>()) {
-  btDeformableMultiBodyDynamicsWorld* dw = world ? world->deformable_world() : nullptr;
-  SAIL_THROW_UNLESS(dw != nullptr, "cloth '" << c.name << "' needs a deformable physics world");
-  impl_->world = dw;
+  SAIL_THROW_UNLESS(forces != nullptr, "cloth '" << c.name << "' needs a deformable physics world");
+  impl_->forces = forces;
+  btDeformableMultiBodyDynamicsWorld* dw = forces->world();
   const double hx = c.size_m.x() / 2, hy = c.size_m.y() / 2;
   auto corner = [&pose](double x, double y) {
     return ToBt(Eigen::Vector3d(pose * Eigen::Vector3d(x, y, 0)));
@@ -56,18 +51,12 @@ Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose,
                         btSoftBody::fCollision::SDF_MDF;
   b->setCollisionFlags(0);
   b->setActivationState(DISABLE_DEACTIVATION);
-  dw->addSoftBody(b);
-  impl_->springs = std::make_unique<btDeformableMassSpringForce>(
-      c.elastic_stiffness, c.damping_stiffness, /*conserve_angular=*/true, c.bending_stiffness);
-  dw->addForce(b, impl_->springs.get());
-  impl_->gravity = std::make_unique<btDeformableGravityForce>(ToBt(gravity_m_s2));
-  dw->addForce(b, impl_->gravity.get());
+  forces->Add(b, {c.elastic_stiffness, c.damping_stiffness, c.bending_stiffness},
+              "cloth '" + c.name + "'");
 }
 
 Cloth::~Cloth() {
-  if (!impl_ || !impl_->body) return;
-  impl_->world->removeSoftBodyForce(impl_->body.get());
-  impl_->world->removeSoftBody(impl_->body.get());
+  if (impl_ && impl_->body) impl_->forces->Remove(impl_->body.get());
 }
 
 Cloth::Cloth(Cloth&&) noexcept = default;

@@ -1,6 +1,6 @@
 // A cloth (worlds::ClothSpec) in a deformable physics world: a patch of
-// nodes with its mass-spring and gravity forces, removed from the world
-// before it is deleted. Kept apart from sim_world.cc so that Bullet's
+// nodes under the world's mass-spring and gravity forces, removed from the
+// world before it is deleted. Kept apart from sim_world.cc so that Bullet's
 // deformable-solver headers are compiled in one translation unit.
 #pragma once
 
@@ -9,7 +9,7 @@
 
 #include <Eigen/Geometry>
 
-#include "sail/server/physics_world.h"
+#include "deformable_forces.h"
 #include "sail/worlds/world_spec.h"
 
 class btSoftBody;
@@ -20,9 +20,8 @@ namespace sail::server {
 class Cloth {
  public:
   // Lays the patch flat at `pose` (the spec's pose with this episode's
-  // offsets) in `world`, which must be deformable and outlive the cloth.
-  Cloth(const worlds::ClothSpec& spec, const Eigen::Isometry3d& pose,
-        const Eigen::Vector3d& gravity_m_s2, PhysicsWorld* world);
+  // offsets) in the world of `forces`, which must outlive the cloth.
+  Cloth(const worlds::ClothSpec& spec, const Eigen::Isometry3d& pose, DeformableForces* forces);
   ~Cloth();
   Cloth(Cloth&&) noexcept;
   Cloth& operator=(Cloth&&) = delete;

@@ -282,7 +282,7 @@ SceneVertex ToSceneVertex(const RenderVertex& v, size_t drawable) {
 }
 
 // Where a drawable's pose comes from each frame.
-enum class Source { kFixed, kRobotLink, kObject, kArticulationLink, kCloth, kMarks };
+enum class Source { kFixed, kRobotLink, kObject, kSoftObject, kArticulationLink, kCloth, kMarks };
 
 struct Drawable {
   int mesh = 0;              // into Impl::meshes
@@ -359,7 +359,10 @@ struct Renderer::Impl {
   std::vector<IndexedMesh> meshes;
   std::vector<size_t> cloth_drawables;  // drawables of kind kCloth, in cloth order
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
-      cloth_positions;                            // last drawn
+      cloth_positions;                 // last drawn
+  std::vector<size_t> soft_drawables;  // drawables of kind kSoftObject, in object order
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
+      soft_positions;                             // last drawn
   std::vector<size_t> mark_drawables;             // drawables of kind kMarks, in marks order
   std::vector<MarkState> marks_drawn;             // as last drawn
   std::map<std::string, RenderMesh> file_meshes;  // by path@scale
@@ -505,10 +508,11 @@ struct Renderer::Impl {
     glGenBuffers(1, &ibo);
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(
-        GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-        vertices.data(),
-        cloth_drawables.empty() && mark_drawables.empty() ? GL_STATIC_DRAW : GL_DYNAMIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                 vertices.data(),
+                 cloth_drawables.empty() && soft_drawables.empty() && mark_drawables.empty()
+                     ? GL_STATIC_DRAW
+                     : GL_DYNAMIC_DRAW);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)), indices.data(),
@@ -586,53 +590,96 @@ struct Renderer::Impl {
     return m;
   }
 
-  // Rewrites each cloth's vertices (world positions, area-weighted node
-  // normals; the back copy's normals flipped) and its bounding sphere;
-  // true when any node moved since the last frame.
+  // A soft object's mesh: a vertex per node, its boundary triangles (closed
+  // and wound outwards, so back-face culling applies); positions are
+  // written every frame (UpdateSoftObjects).
+  IndexedMesh SoftObjectMesh(int nodes, const std::vector<std::array<int, 3>>& faces) const {
+    IndexedMesh m;
+    m.vertices.assign(static_cast<size_t>(nodes), RenderVertex{});
+    for (RenderVertex& v : m.vertices)
+      for (int k = 0; k < 4; ++k) v.color[k] = 1.0f;  // the object's colour is the drawable's
+    for (const auto& f : faces)
+      for (int v : f) m.indices.push_back(static_cast<uint32_t>(v));
+    m.levels.push_back({0, static_cast<uint32_t>(m.indices.size()), 0.0});
+    return m;
+  }
+
+  // Rewrites the vertices of the node-driven drawable `k` (world positions
+  // from `nodes`, area-weighted normals over `triangles`; with `two_sided`
+  // a second copy of the nodes follows with its normals flipped, as a
+  // cloth's mesh has) and its bounding sphere.
+  void WriteNodeVertices(size_t k,
+                         const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& nodes,
+                         const std::vector<std::array<int, 3>>& triangles, bool two_sided) {
+    Drawable& d = drawables[k];
+    const auto n = static_cast<int>(nodes.rows());
+    auto p = [&nodes](int node) -> Eigen::Vector3d { return nodes.row(node).transpose(); };
+    std::vector<Eigen::Vector3d> normals(static_cast<size_t>(n), Eigen::Vector3d::Zero());
+    for (const std::array<int, 3>& t : triangles) {
+      const Eigen::Vector3d f = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+      for (int v : t) normals[static_cast<size_t>(v)] += f;
+    }
+    const int copies = two_sided ? 2 : 1;
+    std::vector<SceneVertex> vertices(static_cast<size_t>(copies * n));
+    IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+    Eigen::Vector3d lo = p(0), hi = p(0);
+    for (int v = 0; v < copies * n; ++v) {
+      const int node = v % n;
+      const Eigen::Vector3d x = p(node);
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+      Eigen::Vector3d normal = normals[static_cast<size_t>(node)];
+      normal = normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitZ();
+      if (v >= n) normal = -normal;
+      RenderVertex& r = mesh.vertices[static_cast<size_t>(v)];  // keeps its colour
+      for (int q = 0; q < 3; ++q) {
+        r.position[q] = static_cast<float>(x[q]);
+        r.normal[q] = static_cast<float>(normal[q]);
+      }
+      vertices[static_cast<size_t>(v)] = ToSceneVertex(r, k);
+    }
+    mesh.centre = ((lo + hi) / 2).cast<float>();
+    mesh.radius_m = static_cast<float>((hi - lo).norm() / 2);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
+                    static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                    vertices.data());
+  }
+
+  // Rewrites each cloth's vertices (the back copy's normals flipped); true
+  // when any node moved since the last frame.
   bool UpdateCloths(const SimWorld& world) {
     bool moved = false;
     for (size_t k = 0; k < cloth_drawables.size(); ++k) {
-      Drawable& d = drawables[cloth_drawables[k]];
-      const ClothState c = world.cloth_state(d.index);
+      const ClothState c = world.cloth_state(drawables[cloth_drawables[k]].index);
       if (k < cloth_positions.size() && cloth_positions[k] == c.positions_m) continue;
       moved = true;
       if (cloth_positions.size() <= k) cloth_positions.resize(k + 1);
       cloth_positions[k] = c.positions_m;
-      const int n = c.nodes_x * c.nodes_y;
-      std::vector<Eigen::Vector3d> normals(static_cast<size_t>(n), Eigen::Vector3d::Zero());
-      auto p = [&c](int node) -> Eigen::Vector3d { return c.positions_m.row(node).transpose(); };
+      std::vector<std::array<int, 3>> triangles;
       for (int j = 0; j + 1 < c.nodes_y; ++j)
         for (int i = 0; i + 1 < c.nodes_x; ++i) {
           const int a = i + c.nodes_x * j, b = a + 1, cc = a + c.nodes_x, dd = cc + 1;
-          for (const std::array<int, 3>& t : {std::array<int, 3>{a, b, dd}, {a, dd, cc}}) {
-            const Eigen::Vector3d f = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
-            for (int v : t) normals[static_cast<size_t>(v)] += f;
-          }
+          triangles.push_back({a, b, dd});
+          triangles.push_back({a, dd, cc});
         }
-      std::vector<SceneVertex> vertices(2 * static_cast<size_t>(n));
-      IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
-      Eigen::Vector3d lo = p(0), hi = p(0);
-      for (int v = 0; v < 2 * n; ++v) {
-        const int node = v % n;
-        const Eigen::Vector3d x = p(node);
-        lo = lo.cwiseMin(x);
-        hi = hi.cwiseMax(x);
-        Eigen::Vector3d normal = normals[static_cast<size_t>(node)];
-        normal = normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitZ();
-        if (v >= n) normal = -normal;
-        RenderVertex& r = mesh.vertices[static_cast<size_t>(v)];  // keeps the cloth's colour
-        for (int q = 0; q < 3; ++q) {
-          r.position[q] = static_cast<float>(x[q]);
-          r.normal[q] = static_cast<float>(normal[q]);
-        }
-        vertices[static_cast<size_t>(v)] = ToSceneVertex(r, cloth_drawables[k]);
-      }
-      mesh.centre = ((lo + hi) / 2).cast<float>();
-      mesh.radius_m = static_cast<float>((hi - lo).norm() / 2);
-      glBindBuffer(GL_ARRAY_BUFFER, vbo);
-      glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
-                      static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                      vertices.data());
+      WriteNodeVertices(cloth_drawables[k], c.positions_m, triangles, /*two_sided=*/true);
+    }
+    return moved;
+  }
+
+  // Rewrites each soft object's vertices; true when any node moved since
+  // the last frame.
+  bool UpdateSoftObjects(const SimWorld& world) {
+    bool moved = false;
+    for (size_t k = 0; k < soft_drawables.size(); ++k) {
+      const int object = drawables[soft_drawables[k]].index;
+      const auto nodes = world.soft_node_positions(object);
+      if (k < soft_positions.size() && soft_positions[k] == nodes) continue;
+      moved = true;
+      if (soft_positions.size() <= k) soft_positions.resize(k + 1);
+      soft_positions[k] = nodes;
+      WriteNodeVertices(soft_drawables[k], nodes, world.soft_faces(object), /*two_sided=*/false);
     }
     return moved;
   }
@@ -701,10 +748,12 @@ struct Renderer::Impl {
     for (size_t i = 0; i < drawables.size(); ++i) {
       const Drawable& d = drawables[i];
       DrawableData& e = data[i];
-      const bool in_world = d.source == Source::kCloth || d.source == Source::kMarks;
+      const bool in_world = d.source == Source::kCloth || d.source == Source::kMarks ||
+                            d.source == Source::kSoftObject;
       e.model = ToGl(in_world ? Eigen::Isometry3d::Identity() : PoseOf(world, d));
-      e.color = d.source == Source::kObject ? world.object_state(d.index).color_rgba.cast<float>()
-                                            : d.color;
+      e.color = d.source == Source::kObject || d.source == Source::kSoftObject
+                    ? world.object_state(d.index).color_rgba.cast<float>()
+                    : d.color;
       e.info = {d.segment, d.texture, 0, 0};
     }
   }
@@ -876,6 +925,17 @@ struct Renderer::Impl {
     }
     for (int i = 0; i < world.num_objects(); ++i) {
       Drawable d;
+      if (world.object_is_soft(i)) {
+        meshes.push_back(SoftObjectMesh(static_cast<int>(world.soft_node_positions(i).rows()),
+                                        world.soft_faces(i)));
+        d.mesh = static_cast<int>(meshes.size()) - 1;
+        d.source = Source::kSoftObject;
+        d.index = i;
+        d.segment = static_cast<uint16_t>(100 + i);
+        soft_drawables.push_back(drawables.size());
+        drawables.push_back(d);
+        continue;
+      }
       d.mesh = AddMesh(ShapeRenderMesh(spec.objects[static_cast<size_t>(i)].shape));
       d.source = Source::kObject;
       d.index = i;
@@ -949,10 +1009,10 @@ struct Renderer::Impl {
   // ------------------------------------------------------------ passes
 
   // The shadow map from the light (light: its view-projection).
-  void ShadowPass(const Matrix4f& light, bool cloth_moved) {
+  void ShadowPass(const Matrix4f& light, bool nodes_moved) {
     // Shadow pass from the light, only when something moved since the last
     // one: every camera of the same tick shares it.
-    const bool moved = cloth_moved || shadow_data.size() != data.size() ||
+    const bool moved = nodes_moved || shadow_data.size() != data.size() ||
                        !std::equal(data.begin(), data.end(), shadow_data.begin(),
                                    [](const DrawableData& a, const DrawableData& b) {
                                      return a.model == b.model;
@@ -1132,8 +1192,9 @@ void Renderer::Render(const SimWorld& world, int camera, CameraImage* out, Rende
   if (m.drawables.size() <= static_cast<size_t>(m.max_drawables))
     m.UploadBlock(0, m.drawables.size());
   const bool cloth_moved = m.UpdateCloths(world);
+  const bool soft_moved = m.UpdateSoftObjects(world);
   m.UpdateMarks(world);
-  m.ShadowPass(light, cloth_moved);
+  m.ShadowPass(light, cloth_moved || soft_moved);
   m.CameraPass(cam, light, outputs);
   m.ReadBack(cam, world.time_s(), outputs, out);
 }

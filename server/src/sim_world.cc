@@ -14,6 +14,7 @@
 #include "marks.h"
 #include "sail/common/check.h"
 #include "sail/server/shapes.h"
+#include "soft_body.h"
 
 namespace sail::server {
 namespace {
@@ -112,9 +113,13 @@ struct SimWorld::Scene {
   std::vector<std::unique_ptr<SimRobot>> robots;
   std::vector<const btMultiBody*> robot_bodies;  // to tell robot links from articulations'
   std::vector<std::unique_ptr<UrdfMultibody>> articulations;
+  std::unique_ptr<DeformableForces> deformable_forces;  // deformable worlds only
   std::vector<Cloth> cloths;
   std::vector<Marks> marks;  // after the bodies they name, which they point at
   std::vector<std::vector<std::vector<int>>> held;  // [cloth][robot]: nodes its fingers pin
+  // [object]: its soft body, null for a rigid object (whose Body has it).
+  std::vector<std::unique_ptr<SoftBody>> soft;
+  std::vector<std::vector<std::vector<int>>> soft_held;  // [object][robot]: nodes pinned
   std::vector<Eigen::Vector4d> object_colors;
   std::vector<JointRead> joint_reads;
   std::vector<FrameRead> frame_reads;
@@ -127,12 +132,14 @@ struct SimWorld::Scene {
     // rigid bodies. A scene whose physics world failed to build has nothing
     // to remove.
     cloths.clear();
+    soft.clear();
     robots.clear();
     articulations.clear();
     if (!physics) return;
     auto* w = physics->world();
     for (auto* list : {&objects, &scenery})
-      for (auto& b : *list) w->removeRigidBody(b.rigid.get());
+      for (auto& b : *list)
+        if (b.rigid) w->removeRigidBody(b.rigid.get());
     if (floor) w->removeRigidBody(floor.get());
   }
 };
@@ -166,9 +173,14 @@ void SimWorld::Reset(uint64_t seed) {
   physics.dt_s = spec_.physics.dt_s;
   physics.solver_iterations = spec_.physics.solver_iterations;
   physics.gravity_m_s2 = spec_.physics.gravity_m_s2;
-  physics.deformable = !spec_.cloths.empty();
+  physics.deformable =
+      !spec_.cloths.empty() || std::any_of(spec_.objects.begin(), spec_.objects.end(),
+                                           [](const worlds::ObjectSpec& o) { return o.soft; });
   scene->physics = std::make_unique<PhysicsWorld>(physics);
   btMultiBodyDynamicsWorld* w = scene->physics->world();
+  if (physics.deformable)
+    scene->deformable_forces = std::make_unique<DeformableForces>(
+        scene->physics->deformable_world(), spec_.physics.gravity_m_s2);
 
   // Floor and fixed scenery. The floor is a large thin box, not an infinite
   // plane: a plane's AABB overlaps everything, so every body would be tested
@@ -233,6 +245,10 @@ void SimWorld::Reset(uint64_t seed) {
   }
   for (size_t i = 0; i < spec_.objects.size(); ++i) {
     Body b;
+    if (spec_.objects[i].soft) {  // built after every draw of the seed, below
+      scene->objects.push_back(std::move(b));
+      continue;
+    }
     b.shape = BuildShape(spec_.objects[i].shape, kMargin_m);
     b.rigid = MakeRigidBody(spec_.objects[i], masses[i], b.shape, poses[i]);
     w->addRigidBody(b.rigid.get());
@@ -280,7 +296,7 @@ void SimWorld::Reset(uint64_t seed) {
     pose.linear() =
         Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
     pose.translation() += offset;
-    scene->cloths.emplace_back(c, pose, spec_.physics.gravity_m_s2, scene->physics.get());
+    scene->cloths.emplace_back(c, pose, scene->deformable_forces.get());
     scene->held.emplace_back(spec_.robots.size());
   }
   // Marks, every cell marked, on their boards; drawn after the cloths'.
@@ -300,6 +316,24 @@ void SimWorld::Reset(uint64_t seed) {
                               scene->scenery[board].rigid.get(), scene->objects[eraser].rigid.get(),
                               spec_.objects[eraser].shape.box_size_m / 2,
                               scene->objects[eraser].shape.object_to_com);
+  }
+
+  // Soft objects at their (randomised) poses, their lengths and widths
+  // scaled by factors drawn after every other draw of the seed, so adding a
+  // soft object's shape variation moves nothing else.
+  scene->soft.resize(spec_.objects.size());
+  scene->soft_held.resize(spec_.objects.size());
+  for (size_t i = 0; i < spec_.objects.size(); ++i) {
+    const worlds::ObjectSpec& o = spec_.objects[i];
+    if (!o.soft) continue;
+    const double length_scale = rng.Uniform(o.soft->length_scale);
+    const double width_scale = rng.Uniform(o.soft->width_scale);
+    const Eigen::Vector3d size =
+        o.shape.box_size_m.cwiseProduct(Eigen::Vector3d(length_scale, width_scale, 1.0));
+    scene->soft[i] =
+        std::make_unique<SoftBody>(o.name, *o.soft, BuildSoftMesh(*o.soft, size), poses[i],
+                                   masses[i], o.friction, scene->deformable_forces.get());
+    scene->soft_held[i].resize(spec_.robots.size());
   }
 
   // The articulated joints, frames and cloth corners the success predicate reads.
@@ -383,6 +417,66 @@ void SimWorld::GraspCloths() {
   }
 }
 
+void SimWorld::GraspSoftObjects() {
+  constexpr double kTouch_m = 0.004;  // a node this close to a finger's inner face touches it
+  for (size_t i = 0; i < scene_->soft.size(); ++i) {
+    SoftBody* body = scene_->soft[i].get();
+    if (body == nullptr) continue;
+    for (size_t r = 0; r < scene_->robots.size(); ++r) {
+      SimRobot& robot = *scene_->robots[r];
+      std::vector<int>& held = scene_->soft_held[i][r];
+      const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
+      if (!held.empty()) {
+        // Opening past the fingers' gap lets go.
+        if (command > gap + 0.005) {
+          body->Release(held);
+          held.clear();
+        }
+        continue;
+      }
+      const bool closing = command < 0.005 || command + 0.002 < gap;
+      if (!closing) continue;
+      // The fingers' collision boxes in the tool frame (the fingers close
+      // along tool y): the pads' inner faces, and where they overlap in x
+      // and z.
+      const Eigen::Isometry3d tool = robot.State().ee_pose;
+      const btTransform to_tool = ToBt(tool.inverse());
+      struct Finger {
+        btMultiBodyLinkCollider* collider;
+        btVector3 min, max;
+      };
+      std::vector<Finger> fingers;
+      for (const std::string& link : robot.FingerLinks()) {
+        Finger f{robot.multibody().LinkCollider(link), {}, {}};
+        f.collider->getCollisionShape()->getAabb(to_tool * f.collider->getWorldTransform(), f.min,
+                                                 f.max);
+        fingers.push_back(f);
+      }
+      if (fingers.size() != 2) continue;
+      if (fingers[0].min.y() < fingers[1].min.y()) std::swap(fingers[0], fingers[1]);
+      const Finger &plus = fingers[0], &minus = fingers[1];  // at +y and -y of the tool
+      const double x0 = std::max(plus.min.x(), minus.min.x()),
+                   x1 = std::min(plus.max.x(), minus.max.x());
+      const double z0 = std::max(plus.min.z(), minus.min.z()),
+                   z1 = std::min(plus.max.z(), minus.max.z());
+      std::vector<int> at_plus, at_minus;
+      for (int n = 0; n < body->num_nodes(); ++n) {
+        const Eigen::Vector3d p = tool.inverse() * body->NodePosition(n);
+        if (p.x() < x0 || p.x() > x1 || p.z() < z0 || p.z() > z1) continue;
+        if (std::abs(p.y() - plus.min.y()) <= kTouch_m)
+          at_plus.push_back(n);
+        else if (std::abs(p.y() - minus.max.y()) <= kTouch_m)
+          at_minus.push_back(n);
+      }
+      if (at_plus.empty() || at_minus.empty()) continue;
+      for (int n : at_plus) body->Anchor(n, plus.collider);
+      for (int n : at_minus) body->Anchor(n, minus.collider);
+      held = at_plus;
+      held.insert(held.end(), at_minus.begin(), at_minus.end());
+    }
+  }
+}
+
 void SimWorld::FillTaskReads(TaskView* view) const {
   view->joint_positions.clear();
   for (const JointRead& r : scene_->joint_reads)
@@ -415,6 +509,7 @@ void SimWorld::Step() {
     a->AddJointTorques(-a->joint_damping().cwiseProduct(a->JointVelocities()));
   // Grasp: fingers pinching a cloth pin the nodes between them.
   GraspCloths();
+  GraspSoftObjects();
   // Integrate one fixed step.
   scene_->physics->Step();
   // Wipe: an eraser pressing on its board's marks wipes the cells under it.
@@ -422,15 +517,26 @@ void SimWorld::Step() {
   status_.tick = scene_->physics->steps();
   status_.time_s = scene_->physics->time_s();
   TaskView view;
-  for (const auto& b : scene_->objects) {
+  for (size_t i = 0; i < scene_->objects.size(); ++i) {
+    if (const SoftBody* soft = scene_->soft[i].get()) {
+      view.object_poses.push_back(soft->FittedPose());
+      view.object_velocities_m_s.push_back(soft->FittedTwist().head<3>());
+      continue;
+    }
+    const Body& b = scene_->objects[i];
     view.object_poses.push_back(ToEigen(b.rigid->getWorldTransform()) *
                                 b.shape.object_to_com.inverse());
     const btVector3& v = b.rigid->getLinearVelocity();
     view.object_velocities_m_s.emplace_back(v.x(), v.y(), v.z());
   }
-  if (success_->needs_contacts())
+  if (success_->needs_contacts()) {
     MarkRobotContacts(scene_->physics->world(), scene_->objects, scene_->robot_bodies,
                       &view.touched_by_robot);
+    // A soft object is touched while a gripper holds it.
+    for (size_t i = 0; i < scene_->soft_held.size(); ++i)
+      for (const std::vector<int>& nodes : scene_->soft_held[i])
+        if (!nodes.empty()) view.touched_by_robot[i] = true;
+  }
   FillTaskReads(&view);
   if (!status_.success && success_->Update(view, spec_.physics.dt_s)) status_.success = true;
   status_.timed_out = !status_.success && status_.time_s >= spec_.t_max_s - 1e-12;
@@ -457,9 +563,14 @@ ObjectState SimWorld::object_state(int i) const {
   const Body& b = scene_->objects.at(static_cast<size_t>(i));
   ObjectState s;
   s.name = spec_.objects[static_cast<size_t>(i)].name;
-  s.pose = ToEigen(b.rigid->getWorldTransform()) * b.shape.object_to_com.inverse();
-  const btVector3 &v = b.rigid->getLinearVelocity(), &w = b.rigid->getAngularVelocity();
-  s.twist << v.x(), v.y(), v.z(), w.x(), w.y(), w.z();
+  if (const SoftBody* soft = scene_->soft.at(static_cast<size_t>(i)).get()) {
+    s.pose = soft->FittedPose();
+    s.twist = soft->FittedTwist();
+  } else {
+    s.pose = ToEigen(b.rigid->getWorldTransform()) * b.shape.object_to_com.inverse();
+    const btVector3 &v = b.rigid->getLinearVelocity(), &w = b.rigid->getAngularVelocity();
+    s.twist << v.x(), v.y(), v.z(), w.x(), w.y(), w.z();
+  }
   s.color_rgba = scene_->object_colors[static_cast<size_t>(i)];
   return s;
 }
@@ -536,6 +647,33 @@ std::vector<ClothCorner> SimWorld::ClothCorners() const {
   return out;
 }
 
+bool SimWorld::object_is_soft(int i) const {
+  return scene_->soft.at(static_cast<size_t>(i)) != nullptr;
+}
+
+namespace {
+const SoftBody& SoftOf(const std::vector<std::unique_ptr<SoftBody>>& soft,
+                       const worlds::WorldSpec& spec, int i) {
+  const SoftBody* body = soft.at(static_cast<size_t>(i)).get();
+  SAIL_THROW_UNLESS(body != nullptr, "object '" << spec.objects.at(static_cast<size_t>(i)).name
+                                                << "' of world '" << spec.name
+                                                << "' is rigid, not soft");
+  return *body;
+}
+}  // namespace
+
+Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> SimWorld::soft_node_positions(
+    int i) const {
+  const SoftBody& body = SoftOf(scene_->soft, spec_, i);
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> p(body.num_nodes(), 3);
+  for (int n = 0; n < body.num_nodes(); ++n) p.row(n) = body.NodePosition(n).transpose();
+  return p;
+}
+
+const std::vector<std::array<int, 3>>& SimWorld::soft_faces(int i) const {
+  return SoftOf(scene_->soft, spec_, i).mesh().faces;
+}
+
 int SimWorld::num_marks() const { return static_cast<int>(scene_->marks.size()); }
 
 const MarkState& SimWorld::mark_state(int i) const {
@@ -591,6 +729,14 @@ uint64_t SimWorld::StateHash() const {
     const ClothState s = cloth_state(i);
     mix(s.positions_m.data(), s.positions_m.size());
     mix(s.velocities_m_s.data(), s.velocities_m_s.size());
+  }
+  for (const auto& soft : scene_->soft) {
+    if (!soft) continue;
+    for (int n = 0; n < soft->num_nodes(); ++n) {
+      const Eigen::Vector3d p = soft->NodePosition(n), v = soft->NodeVelocity(n);
+      mix(p.data(), 3);
+      mix(v.data(), 3);
+    }
   }
   for (const Marks& m : scene_->marks)
     for (uint8_t cell : m.state().marked) {

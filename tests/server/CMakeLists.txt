@@ -4,7 +4,7 @@ sail_add_test(server_physics_test
   LABELS unit)
 
 sail_add_test(server_world_test
-  SOURCES sim_world_test.cc gripper_servo_test.cc task_test.cc articulation_test.cc cloth_test.cc marks_test.cc
+  SOURCES sim_world_test.cc gripper_servo_test.cc task_test.cc articulation_test.cc cloth_test.cc soft_object_test.cc marks_test.cc
   DEPS sail_server
   LABELS unit)
 

@@ -471,7 +471,7 @@ TEST_F(BadWorld, MarksAreChecked) {
             std::string::npos);
   EXPECT_NE(ErrorOf(world("{name: l, board: board, eraser: puck, start_m: [0.4, 0], end_m: "
                           "[0.6, 0]}"))
-                .find("eraser 'puck' must be a box object"),
+                .find("eraser 'puck' must be a rigid box object"),
             std::string::npos);
   EXPECT_NE(ErrorOf(world("{" + line + ", cell_m: 0.0001}")).find("cell_m must be in"),
             std::string::npos);

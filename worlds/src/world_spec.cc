@@ -155,8 +155,47 @@ std::vector<std::string> With(std::vector<std::string> keys,
   return keys;
 }
 
+// A soft object's grid, springs, rest shape and per-episode scales; every
+// value in a range a table-top soft object can have.
+SoftSpec ReadSoft(const YAML::Node& node, const ObjectSpec& o, const std::string& file) {
+  yaml::CheckKeys(node,
+                  {"nodes", "elastic_stiffness", "damping_stiffness", "rounding", "taper",
+                   "length_scale", "width_scale"},
+                  file, "soft");
+  const std::string where = Where(file, node) + ": soft object '" + o.name + "'";
+  SAIL_THROW_UNLESS(o.shape.kind == ShapeSpec::Kind::kBox,
+                    where << " needs a box shape (its rest shape before rounding)");
+  SAIL_THROW_UNLESS(o.shape.box_size_m.minCoeff() >= 0.005 && o.shape.box_size_m.maxCoeff() <= 1,
+                    where << " box must be 5 mm to 1 m along each axis, got ["
+                          << o.shape.box_size_m.transpose() << "]");
+  SoftSpec s;
+  if (node["nodes"]) {
+    const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, 3);
+    for (int k = 0; k < 3; ++k) {
+      SAIL_THROW_UNLESS(
+          n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 12,
+          where << " nodes must be three whole numbers in [2, 12], got [" << n.transpose() << "]");
+      s.nodes[static_cast<size_t>(k)] = static_cast<int>(n[k]);
+    }
+  }
+  s.elastic_stiffness = InRange(GetOr<double>(node, "elastic_stiffness", file, s.elastic_stiffness),
+                                1e-2, 1e5, where, "elastic_stiffness");
+  s.damping_stiffness = InRange(GetOr<double>(node, "damping_stiffness", file, s.damping_stiffness),
+                                0, 1e3, where, "damping_stiffness");
+  s.rounding =
+      InRange(GetOr<double>(node, "rounding", file, s.rounding), 0, 0.9, where, "rounding");
+  s.taper = InRange(GetOr<double>(node, "taper", file, s.taper), 0, 0.6, where, "taper");
+  s.length_scale = ReadRange(node, "length_scale", file, {1.0, 1.0});
+  s.width_scale = ReadRange(node, "width_scale", file, {1.0, 1.0});
+  for (const Range* r : {&s.length_scale, &s.width_scale})
+    SAIL_THROW_UNLESS(r->min >= 0.5 && r->max <= 1.5,
+                      where << " length_scale and width_scale must lie within [0.5, 1.5], got ["
+                            << r->min << ", " << r->max << "]");
+  return s;
+}
+
 ObjectSpec ReadObject(const YAML::Node& node, const std::string& file) {
-  yaml::CheckKeys(node, With(kBodyKeys, {"mass_kg", "randomize"}), file, "object");
+  yaml::CheckKeys(node, With(kBodyKeys, {"mass_kg", "randomize", "soft"}), file, "object");
   ObjectSpec o;
   ReadBody(node, file, &o);
   o.mass_kg = Get<double>(node, "mass_kg", file);
@@ -177,6 +216,7 @@ ObjectSpec ReadObject(const YAML::Node& node, const std::string& file) {
     SAIL_THROW_UNLESS(o.randomize.mass_scale.min > 0, Where(file, r)
                                                           << ": mass_scale must be positive");
   }
+  if (const YAML::Node n = node["soft"]) o.soft = ReadSoft(n, o, file);
   return o;
 }
 
@@ -640,8 +680,9 @@ void CheckMark(const WorldSpec& w, const MarkSpec& m, const std::string& file) {
                          << "' must be a box with its top face horizontal (turned about z only)");
   const int eraser = IndexOfName(w.objects, m.eraser);
   SAIL_THROW_UNLESS(
-      eraser >= 0 && w.objects[static_cast<size_t>(eraser)].shape.kind == ShapeSpec::Kind::kBox,
-      what << ": eraser '" << m.eraser << "' must be a box object of the world");
+      eraser >= 0 && w.objects[static_cast<size_t>(eraser)].shape.kind == ShapeSpec::Kind::kBox &&
+          !w.objects[static_cast<size_t>(eraser)].soft,
+      what << ": eraser '" << m.eraser << "' must be a rigid box object of the world");
   const Eigen::Vector2d mid = (m.start_m + m.end_m) / 2, half_along = (m.end_m - m.start_m) / 2;
   const Eigen::Vector2d half_across =
       Eigen::Vector2d(-half_along.y(), half_along.x()).normalized() * (m.width_m / 2);

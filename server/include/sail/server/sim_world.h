@@ -4,6 +4,7 @@
 // state after k ticks is a pure function of (world, seed, commands).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -149,6 +150,16 @@ class SimWorld {
   // Every cloth's corners, cloth by cloth, each c00, c10, c01, c11.
   std::vector<ClothCorner> ClothCorners() const;
 
+  // Soft objects (worlds::SoftSpec) are objects: object_state gives the
+  // best rigid fit of their nodes. Their nodes and surface are here.
+  bool object_is_soft(int i) const;
+  // World positions of soft object i's nodes (its mesh's order); throws
+  // sail::Error naming the object when it is rigid.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> soft_node_positions(int i) const;
+  // Soft object i's boundary triangles (node indices, counter-clockwise
+  // seen from outside), fixed for the episode.
+  const std::vector<std::array<int, 3>>& soft_faces(int i) const;
+
   int num_marks() const;
   const MarkState& mark_state(int i) const;
   // Every strip of marks as clients observe it, in world order.
@@ -159,8 +170,9 @@ class SimWorld {
 
   EpisodeStatus status() const;
   // FNV-1a over every robot's q, qd, every object's pose and twist, every
-  // articulation's q, qd, every cloth node's position and velocity and
-  // every mark cell, bit for bit: equal hashes mean identical states.
+  // articulation's q, qd, every cloth's and soft object's node position and
+  // velocity and every mark cell, bit for bit: equal hashes mean identical
+  // states.
   uint64_t StateHash() const;
 
  private:
@@ -172,6 +184,10 @@ class SimWorld {
   // between its pads to a finger (Bullet's deformable anchors); commanded
   // open past its fingers' gap, it lets them go.
   void GraspCloths();
+  // A gripper closing on a soft object, both fingers' inner faces touching
+  // its nodes, pins the nodes at each face to that finger; commanded open
+  // past its fingers' gap, it lets them go.
+  void GraspSoftObjects();
   worlds::WorldSpec spec_;
   std::vector<robots::Urdf> articulation_urdfs_;  // parsed once, like spec_
   std::unique_ptr<Scene> scene_;

@@ -61,9 +61,31 @@ struct BodySpec {
   std::string texture;  // renderer hint ("wood", "checker"), may be empty
 };
 
+// A soft object (a rubber chicken breast, a sponge): its box shape at rest
+// filled with a grid of nodes, each grid cell split into six tetrahedra
+// whose edges are springs (Bullet's deformable mass-spring model, in the
+// deformable world that cloths use). The rest shape is the box rounded to a
+// lump: across its length the outline narrows to its ends as an ellipse
+// would (`rounding` of the way), the top layer of nodes is narrower than
+// the bottom by `rounding` / 2, and the +x end is narrower and thinner than
+// the -x end by `taper`. Each episode scales the shape's length and width
+// by factors drawn from length_scale and width_scale (after every other
+// draw of the seed), so no two pieces are alike.
+struct SoftSpec {
+  std::array<int, 3> nodes{7, 4, 2};                    // along the box's x, y, z; each in [2, 12]
+  double elastic_stiffness = 60.0;                      // of every spring, N/m
+  double damping_stiffness = 0.05;                      // of every spring, N s/m
+  double rounding = 0.5;                                // in [0, 0.9]
+  double taper = 0.0;                                   // in [0, 0.6]
+  Range length_scale{1.0, 1.0}, width_scale{1.0, 1.0};  // each within [0.5, 1.5]
+};
+
 struct ObjectSpec : BodySpec {
   double mass_kg = 0.1;
   RandomizationSpec randomize;
+  // Set for a soft object, whose shape must be a box; its pose is then the
+  // best rigid fit of its nodes to their rest positions (docs/worlds.md).
+  std::optional<SoftSpec> soft;
 };
 
 struct RobotSpec {
