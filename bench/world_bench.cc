@@ -101,6 +101,9 @@ BENCHMARK_CAPTURE(BM_LockstepWithoutArticulations, baking, "baking")->Unit(bench
 BENCHMARK_CAPTURE(BM_LockstepInProcess, folding_cloth, "folding_cloth")
     ->Arg(0)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepInProcess, pack_chicken, "pack_chicken")
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepInProcess, wiping_board, "wiping_board")
     ->Arg(0)
     ->Unit(benchmark::kMicrosecond);

@@ -18,16 +18,17 @@ scenery:
     pose: {xyz: [0.4, 0.0, -0.025]}
     color: [0.62, 0.64, 0.66, 1.0]
     friction: 0.9
-  # A food container: 16 x 15 cm inside, 4.5 cm deep; its floor's top at
-  # z 0.006.
+  # A food container: 16 x 17 cm inside, 4.5 cm deep; its floor's top at
+  # z 0.006. Two breasts, each up to 5.8 cm wide, and the fingers on
+  # their outer sides (1.8 cm each) fill its width.
   - name: container
     shape:
       boxes:
-        - {size: [0.176, 0.166, 0.006], xyz: [0.0, 0.0, 0.003]}
-        - {size: [0.176, 0.008, 0.045], xyz: [0.0, 0.079, 0.0285]}
-        - {size: [0.176, 0.008, 0.045], xyz: [0.0, -0.079, 0.0285]}
-        - {size: [0.008, 0.15, 0.045], xyz: [0.084, 0.0, 0.0285]}
-        - {size: [0.008, 0.15, 0.045], xyz: [-0.084, 0.0, 0.0285]}
+        - {size: [0.176, 0.186, 0.006], xyz: [0.0, 0.0, 0.003]}
+        - {size: [0.176, 0.008, 0.045], xyz: [0.0, 0.089, 0.0285]}
+        - {size: [0.176, 0.008, 0.045], xyz: [0.0, -0.089, 0.0285]}
+        - {size: [0.008, 0.17, 0.045], xyz: [0.084, 0.0, 0.0285]}
+        - {size: [0.008, 0.17, 0.045], xyz: [-0.084, 0.0, 0.0285]}
     pose: {xyz: [0.50, -0.22, 0.0]}
     color: [0.85, 0.88, 0.92, 1.0]
     friction: 0.6
@@ -44,7 +45,7 @@ robots:
 objects:
   - name: breast_a
     shape: {box: [0.12, 0.065, 0.025]}
-    soft: {nodes: [8, 4, 2], elastic_stiffness: 300.0, damping_stiffness: 0.05, rounding: 0.5,
+    soft: {nodes: [8, 4, 2], elastic_stiffness: 500.0, damping_stiffness: 0.05, rounding: 0.35,
            taper: 0.3, length_scale: [0.9, 1.08], width_scale: [0.88, 1.05]}
     mass_kg: 0.12
     friction: 0.9
@@ -53,7 +54,7 @@ objects:
     randomize: {x_m: [-0.03, 0.03], y_m: [-0.03, 0.03], yaw_rad: [-0.3, 0.3], color_jitter: 0.03}
   - name: breast_b
     shape: {box: [0.12, 0.065, 0.025]}
-    soft: {nodes: [8, 4, 2], elastic_stiffness: 300.0, damping_stiffness: 0.05, rounding: 0.5,
+    soft: {nodes: [8, 4, 2], elastic_stiffness: 500.0, damping_stiffness: 0.05, rounding: 0.35,
            taper: 0.3, length_scale: [0.9, 1.08], width_scale: [0.88, 1.05]}
     mass_kg: 0.12
     friction: 0.9
@@ -63,7 +64,7 @@ objects:
 
 cameras:
   - name: front
-    look_at: {eye: [0.95, 0.55, 0.75], target: [0.45, -0.02, 0.0]}
+    look_at: {eye: [0.78, 0.12, 0.42], target: [0.42, -0.04, 0.0]}
     width_px: 320
     height_px: 240
     vertical_fov_rad: 0.8

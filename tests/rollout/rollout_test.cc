@@ -40,7 +40,8 @@ TEST_P(Demonstrators, SucceedOnFixedSeeds) {
 INSTANTIATE_TEST_SUITE_P(Tasks, Demonstrators,
                          ::testing::Values("lift", "stack", "can", "square", "stacking_cups",
                                            "plate_fruits", "bimanual_serve", "mug_cleanup",
-                                           "baking", "folding_cloth", "wiping_board"));
+                                           "baking", "folding_cloth", "wiping_board",
+                                           "pack_chicken"));
 
 // Wiping Board's demos record the line (marks: its ends and the fraction
 // left), which the operator wipes away.

@@ -166,6 +166,30 @@ TEST(Task, BakingNeedsTheBowlOnTheRackAndTheDoorShut) {
   EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "the bowl still sliding";
 }
 
+// Pack Chicken: both breasts lying flat in the container (their fitted
+// centres), breast_b let go.
+TEST(Task, PackChickenNeedsBothBreastsFlatInTheContainerAndLetGo) {
+  Scene start("pack_chicken"), s("pack_chicken");
+  const Eigen::Vector3d box = s.spec.scenery.at(1).pose.translation();
+  ASSERT_EQ(s.spec.scenery.at(1).name, "container");
+  const double flat_z = 0.006 + 0.0125;  // on the floor, half a breast's thickness up
+  s.Place("breast_a", box + Eigen::Vector3d(0.0, 0.036, flat_z));
+  s.Place("breast_b", box + Eigen::Vector3d(0.005, -0.036, flat_z));
+  EXPECT_TRUE(HoldsFor(start, s, 0.6));
+  s.view.touched_by_robot[static_cast<size_t>(s.Index("breast_b"))] = true;
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "breast_b still in the fingers";
+  s.view.touched_by_robot.assign(2, false);
+  s.Place("breast_b", box + Eigen::Vector3d(0.0, 0.036, flat_z + 0.022));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "breast_b lying on breast_a";
+  s.Place("breast_b", box + Eigen::Vector3d(0.0, -0.085, flat_z + 0.02));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "breast_b draped over the wall";
+  s.Place("breast_b", start.Pose("breast_b").translation());
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "breast_b still on the table";
+  s.Place("breast_b", box + Eigen::Vector3d(0.005, -0.036, flat_z));
+  s.Move("breast_a", Eigen::Vector3d(0.0, 0.1, 0.0));
+  EXPECT_FALSE(HoldsFor(start, s, 0.6)) << "breast_a still sliding";
+}
+
 // Folding Cloth reads four corners; folded when both pairs are within 4 cm,
 // the corners still and the cloth let go.
 TEST(Task, FoldingClothNeedsBothPairsOfCornersTogether) {

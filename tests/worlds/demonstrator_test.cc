@@ -140,6 +140,16 @@ TEST(Demonstrator, UnknownTaskAndWrongWorldAreNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("needs cloth 'cloth'"), std::string::npos) << e.what();
   }
+  WorldSpec no_container = LoadWorldSpec(kData + "/worlds/pack_chicken.yaml");
+  no_container.scenery.resize(1);  // the table alone
+  no_container.success = {};
+  try {
+    MakeDemonstrator("pack_chicken", no_container);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs scenery 'container'"), std::string::npos)
+        << e.what();
+  }
   WorldSpec no_marks = LoadWorldSpec(kData + "/worlds/wiping_board.yaml");
   no_marks.marks.clear();
   no_marks.success = {};
@@ -149,7 +159,7 @@ TEST(Demonstrator, UnknownTaskAndWrongWorldAreNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("needs marks 'line'"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(DemonstratorTasks().size(), 10u);
+  EXPECT_EQ(DemonstratorTasks().size(), 12u);
 }
 
 }  // namespace

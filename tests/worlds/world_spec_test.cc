@@ -378,6 +378,53 @@ TEST(WorldSpec, FoldingClothHasAClothWhoseCornersItsSuccessReads) {
   EXPECT_DOUBLE_EQ(w.success.all[0].max_distance_m, 0.04);
 }
 
+TEST(WorldSpec, PackChickenHasTwoSoftBreastsAndAContainer) {
+  const WorldSpec w = LoadWorldSpec(kData + "/worlds/pack_chicken.yaml");
+  ASSERT_EQ(w.objects.size(), 2u);
+  for (const ObjectSpec& o : w.objects) {
+    ASSERT_TRUE(o.soft) << o.name;
+    EXPECT_EQ(o.soft->nodes, (std::array<int, 3>{8, 4, 2}));
+    EXPECT_DOUBLE_EQ(o.soft->length_scale.min, 0.9);
+    EXPECT_DOUBLE_EQ(o.soft->width_scale.max, 1.05);
+  }
+  EXPECT_EQ(w.robots.at(0).robot, "ur5e");
+  EXPECT_GE(IndexOfName(w.scenery, "container"), 0);
+  ASSERT_EQ(w.success.all.size(), 2u);
+  EXPECT_EQ(w.success.all[0].objects, (std::vector<std::string>{"breast_a", "breast_b"}));
+  EXPECT_EQ(w.success.all[1].kind, ConditionKind::kReleased);
+}
+
+TEST_F(BadWorld, SoftObjectsAreChecked) {
+  auto world = [&](const std::string& soft, const std::string& shape = "{box: [0.1, 0.05, 0.02]}",
+                   const std::string& more = "") {
+    return "name: w\n" + robot_ + "objects:\n  - {name: s, shape: " + shape +
+           ", mass_kg: 0.1, soft: " + soft + "}\n" + more;
+  };
+  EXPECT_NE(ErrorOf(world("{}", "{sphere: {radius_m: 0.03}}")).find("soft object 's' needs a box"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{nodes: [1, 4, 2]}")).find("nodes must be three whole numbers"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{nodes: [8, 4]}")).find("nodes"), std::string::npos);
+  EXPECT_NE(ErrorOf(world("{taper: 0.9}")).find("taper must be in"), std::string::npos);
+  EXPECT_NE(ErrorOf(world("{rounding: -0.1}")).find("rounding must be in"), std::string::npos);
+  EXPECT_NE(ErrorOf(world("{elastic_stiffness: .nan}")).find("elastic_stiffness"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{length_scale: [0.2, 1.0]}")).find("within [0.5, 1.5]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{stiffness: 3}")).find("unknown field 'stiffness'"), std::string::npos);
+  // A world's soft bodies share one mass-spring force.
+  EXPECT_NE(ErrorOf(world("{elastic_stiffness: 500}", "{box: [0.1, 0.05, 0.02]}",
+                          "  - {name: t, shape: {box: [0.1, 0.05, 0.02]}, mass_kg: 0.1, soft: "
+                          "{elastic_stiffness: 400}}\n"))
+                .find("soft object 't' has elastic_stiffness 400 and damping_stiffness 0.05, "
+                      "soft object 's' 500"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(world("{}", "{box: [0.1, 0.05, 0.02]}",
+                          "cloths:\n  - {name: c, elastic_stiffness: 200}\n"))
+                .find("share one mass-spring force"),
+            std::string::npos);
+}
+
 TEST_F(BadWorld, ClothsAreChecked) {
   auto world = [&](const std::string& cloth, const std::string& success = "") {
     return "name: w\n" + robot_ + "cloths:\n  - " + cloth + "\n" + success;

@@ -684,6 +684,96 @@ void WipingBoard(const WorldSpec& world, const Obs& first, std::vector<ArmScript
   s.Pause(rng->Uniform(0.6, 1.0));
 }
 
+// ------------------------------------------------------------ soft tasks
+
+// Where a soft object hangs from a top-down tool: its fitted centre's
+// horizontal offset from the tool point in the tool's yaw frame, and its
+// yaw less the tool's. (A soft object's fitted frame pitches as its ends
+// droop; a placement that put that frame level would tilt the tool.)
+struct HangingGrasp {
+  Eigen::Vector2d offset_m = Eigen::Vector2d::Zero();
+  double yaw_rad = 0.0;
+};
+
+void MeasureHanging(ArmScript* s, const std::string& object,
+                    const std::shared_ptr<HangingGrasp>& grasp) {
+  s->Do([=](const Obs& o) {
+    const Pose tcp = o.arms[0].tcp_pose, b = o.Object(object);
+    const double tool_yaw = Yaw(tcp);
+    grasp->offset_m = Eigen::Rotation2Dd(-tool_yaw) *
+                      Eigen::Vector2d((b.translation() - tcp.translation()).head<2>());
+    grasp->yaw_rad = Wrap(Yaw(b) - tool_yaw);
+  });
+}
+
+// A gentle grip: a soft breast squeezed harder folds round the fingers.
+constexpr double kBreastGrip_n = 4.0;
+constexpr double kBreastPinchZ_m = 0.0105;  // the pads' lower ends 5.5 mm over the table
+
+// Pack Chicken: two soft breasts into the container, side by side along
+// its length: breast_a into the +y half, breast_b (lying across) turned a
+// quarter turn on the way into the -y half. Each is pinched across its
+// width at its middle, lifted, carried over its half at its new yaw,
+// looked at again, lowered and let go.
+void PackChicken(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* arms, Rng* rng) {
+  ArmScript& s = (*arms)[0];
+  const BodySpec& box = world.scenery[static_cast<size_t>(IndexOfName(world.scenery, "container"))];
+  const double box_yaw = Yaw(box.pose);
+  const double home = Yaw(first.arms[0].tcp_pose);
+  // The container's floor top and its halves' centres, 3.6 cm off its
+  // long axis: breasts are at most 5.8 cm wide, and the finger outside
+  // each, 4.25 cm from its centre, clears the container's wall (8.5 cm
+  // from the axis) by 6 mm.
+  const double floor_top_m = box.pose.translation().z() + 0.006;
+  for (const auto& [name, side] :
+       {std::pair<const char*, double>{"breast_a", 1.0}, {"breast_b", -1.0}}) {
+    const std::string breast = name;
+    // Across its width: the fingers close along the breast's y.
+    auto pinch = [breast, home](const Obs& o) {
+      const Pose b = o.Object(breast);
+      Eigen::Vector3d p = b.translation();
+      p.z() = kBreastPinchZ_m;
+      return TopDownPose(p, NearestYaw(Yaw(b), M_PI, home));
+    };
+    PinchFromAbove(&s, pinch, 0.10, 0.05, 0.004, kBreastGrip_n);
+    auto grasp = std::make_shared<HangingGrasp>();
+    MeasureHanging(&s, breast, grasp);
+    const double carry_z_m = 0.11 + rng->Uniform(0.0, 0.03);
+    s.Move(Above([](const Obs& o) { return o.arms[0].tcp_pose; }, 0.08), Pace::kApproach);
+    // The tool that puts the breast's centre over its half with its length
+    // along the container's (of the two yaws that do, the one nearer its
+    // own), the tool point dz_m above where it pinched it on the table.
+    const Eigen::Vector3d slot =
+        box.pose * Eigen::Vector3d(rng->Uniform(-0.004, 0.004), side * 0.036, 0.0);
+    auto placed = [=](const Obs& o, double dz_m) {
+      const double breast_yaw = NearestYaw(box_yaw, M_PI, Yaw(o.Object(breast)));
+      const double tool_yaw = breast_yaw - grasp->yaw_rad;
+      const Eigen::Vector2d xy = slot.head<2>() - Eigen::Rotation2Dd(tool_yaw) * grasp->offset_m;
+      return TopDownPose(Eigen::Vector3d(xy.x(), xy.y(), floor_top_m + kBreastPinchZ_m + dz_m),
+                         tool_yaw);
+    };
+    s.Move([=](const Obs& o) { return placed(o, carry_z_m); }, Pace::kTransport);
+    s.MaybePause();
+    // The first goes down until it nearly rests on the floor. The second
+    // is let go from 2.5 cm up, so that its fingers, outside it, open above
+    // the first breast: there is no room for a finger between the two.
+    const double release_dz_m = side > 0 ? 0.004 : 0.025;
+    // Over its half, look again: a breast swings in the fingers on the way.
+    s.Move([=](const Obs& o) { return placed(o, release_dz_m + 0.04); }, Pace::kApproach);
+    s.Settle(0.003, 1.5);
+    s.Pause(0.3);
+    MeasureHanging(&s, breast, grasp);
+    s.Approach([=](const Obs& o) { return placed(o, release_dz_m); }, 0.03);
+    s.Settle(0.004, 1.0);
+    // Open just enough to let go (the pins release once the fingers open
+    // past their gap), not into the container's wall or the other breast.
+    s.Grip(0.065, kBreastGrip_n);
+    s.Pause(0.3);
+    s.Move(Above([](const Obs& o) { return o.arms[0].tcp_pose; }, 0.1), Pace::kApproach);
+  }
+  s.Pause(rng->Uniform(0.6, 1.0));
+}
+
 struct TaskEntry {
   const char* name;
   int arms;
@@ -693,6 +783,7 @@ struct TaskEntry {
   std::vector<std::string> marks;
   // The task's script; articulated tasks read the world's fixtures.
   std::function<void(const WorldSpec&, const Obs&, std::vector<ArmScript>*, Rng*)> build;
+  std::vector<std::string> scenery = {};
 };
 
 // A script that needs nothing of the world but its objects.
@@ -714,6 +805,7 @@ const std::vector<TaskEntry>& Tasks() {
       {"baking", 1, {"bowl"}, {"oven"}, {}, {}, Baking},
       {"folding_cloth", 1, {}, {}, {"cloth"}, {}, FoldingCloth},
       {"wiping_board", 1, {"eraser"}, {}, {}, {"line"}, WipingBoard},
+      {"pack_chicken", 1, {"breast_a", "breast_b"}, {}, {}, {}, PackChicken, {"container"}},
   };
   return tasks;
 }
@@ -746,6 +838,10 @@ std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task, const Wo
     for (const auto& c : t.cloths)
       SAIL_THROW_UNLESS(FindCloth(world, c) != nullptr,
                         "demonstrator '" << task << "' needs cloth '" << c << "', which world '"
+                                         << world.name << "' does not have");
+    for (const auto& b : t.scenery)
+      SAIL_THROW_UNLESS(IndexOfName(world.scenery, b) >= 0,
+                        "demonstrator '" << task << "' needs scenery '" << b << "', which world '"
                                          << world.name << "' does not have");
     for (const auto& m : t.marks)
       SAIL_THROW_UNLESS(FindMark(world, m) != nullptr,

@@ -349,6 +349,37 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
   return c;
 }
 
+// Bullet's deformable world applies one mass-spring force to all its soft
+// bodies (server::DeformableForces), so a world's cloths and soft objects
+// share their springs' elastic and damping stiffness, and its cloths their
+// bending stiffness.
+void CheckDeformableStiffness(const WorldSpec& w, const std::string& file) {
+  struct Springs {
+    std::string what;
+    double elastic, damping;
+  };
+  std::vector<Springs> all;
+  for (const ClothSpec& c : w.cloths)
+    all.push_back({"cloth '" + c.name + "'", c.elastic_stiffness, c.damping_stiffness});
+  for (const ObjectSpec& o : w.objects)
+    if (o.soft)
+      all.push_back(
+          {"soft object '" + o.name + "'", o.soft->elastic_stiffness, o.soft->damping_stiffness});
+  for (const Springs& s : all)
+    SAIL_THROW_UNLESS(s.elastic == all[0].elastic && s.damping == all[0].damping,
+                      "world '" << file << "': " << s.what << " has elastic_stiffness " << s.elastic
+                                << " and damping_stiffness " << s.damping << ", " << all[0].what
+                                << " " << all[0].elastic << " and " << all[0].damping
+                                << "; a world's soft bodies share one mass-spring force (Bullet's "
+                                   "deformable world), so give them the same stiffness");
+  for (const ClothSpec& c : w.cloths)
+    SAIL_THROW_UNLESS(c.bending_stiffness == w.cloths[0].bending_stiffness,
+                      "world '" << file << "': cloth '" << c.name << "' has bending_stiffness "
+                                << c.bending_stiffness << ", cloth '" << w.cloths[0].name << "' "
+                                << w.cloths[0].bending_stiffness
+                                << "; a world's cloths share one bending stiffness");
+}
+
 // A strip of marks on a board; which board and eraser it names is checked
 // against the world once everything is read (CheckMark).
 MarkSpec ReadMark(const YAML::Node& node, const std::string& file) {
@@ -797,6 +828,7 @@ WorldSpec ReadWorldSpec(const std::string& name_or_path) {
                     "world '" << file << "': " << w.articulations.size()
                               << " articulations, more than the " << kMaxArticulations
                               << " a world may have");
+  CheckDeformableStiffness(w, file);
   std::vector<robots::Urdf> urdfs;
   for (const auto& a : w.articulations) urdfs.push_back(CheckArticulation(a, file));
   std::set<std::string> cameras;

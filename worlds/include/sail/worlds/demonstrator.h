@@ -87,7 +87,7 @@ class Demonstrator {
 
 // Task names with a demonstrator: lift, stack, can, square, stacking_cups,
 // plate_fruits, bimanual_serve, mug_cleanup, baking, folding_cloth,
-// wiping_board.
+// wiping_board, pack_chicken.
 std::vector<std::string> DemonstratorTasks();
 
 // The demonstrator for `task` in `world` (whose objects and robots it
