@@ -129,5 +129,11 @@ BENCHMARK_CAPTURE(BM_Render, dual_ur5_table, "dual_ur5_table")
     ->Args({640, 480})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+// A soft world: its breasts' surfaces rewritten from their nodes every frame.
+BENCHMARK_CAPTURE(BM_Render, pack_chicken, "pack_chicken")
+    ->Args({128, 128})
+    ->Args({320, 240})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,9 +1,10 @@
 // Physics step cost of the shipped worlds with an in-process lockstep client
 // (gravity compensation from the robot model, computed every tick), the
 // share of it an articulated fixture takes (Mug Cleanup with and without its
-// cabinet, Baking with and without its oven), a deformable world (Folding Cloth), a board whose
-// marks are being wiped (Wiping Board with the eraser pressed on the line), and the parts of a tick
-// that are not stepSimulation.
+// cabinet, Baking with and without its oven), deformable worlds (Folding
+// Cloth; Pack Chicken with and without its soft breasts), a board whose
+// marks are being wiped (Wiping Board with the eraser pressed on the line),
+// and the parts of a tick that are not stepSimulation.
 #include <benchmark/benchmark.h>
 
 #include "sail/server/sim_world.h"
@@ -50,6 +51,21 @@ void BM_LockstepInProcess(benchmark::State& state, const char* world_name) {
 
 void BM_LockstepWithoutArticulations(benchmark::State& state, const char* world_name) {
   SimWorld w = MakeWorld(world_name, 0, /*without_articulations=*/true);
+  LockstepTicks(state, w);
+}
+
+// The world with its soft objects removed (and its success conditions):
+// the rigid share of a soft world's tick, and what is left is the
+// deformable world's (its soft bodies, their contacts, its solver).
+void BM_LockstepWithoutSoftObjects(benchmark::State& state, const char* world_name) {
+  auto spec = sail::worlds::LoadWorldSpec(std::string(SAIL_BENCH_DATA_DIR) + "/worlds/" +
+                                          world_name + ".yaml");
+  std::vector<sail::worlds::ObjectSpec> rigid;
+  for (const auto& o : spec.objects)
+    if (!o.soft) rigid.push_back(o);
+  spec.objects = rigid;
+  spec.success = {};
+  SimWorld w(spec);
   LockstepTicks(state, w);
 }
 
@@ -103,6 +119,8 @@ BENCHMARK_CAPTURE(BM_LockstepInProcess, folding_cloth, "folding_cloth")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepInProcess, pack_chicken, "pack_chicken")
     ->Arg(0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepWithoutSoftObjects, pack_chicken, "pack_chicken")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LockstepInProcess, wiping_board, "wiping_board")
     ->Arg(0)
