@@ -33,8 +33,10 @@ DeformableForces::DeformableForces(btDeformableMultiBodyDynamicsWorld* world,
   impl_->gravity_m_s2 = gravity_m_s2;
 }
 
-// The world keeps pointers to the forces until it is destroyed; its
-// bodies are removed before (Remove), and an empty force is harmless.
+// Destroyed before the physics world (the scene declares it after), whose
+// force list then still points at the forces: every body is removed first
+// (Remove), and Bullet 3.24's world and solver destructors do not touch the
+// forces.
 DeformableForces::~DeformableForces() = default;
 
 void DeformableForces::Add(btSoftBody* body, const SpringStiffness& s, const std::string& what) {
@@ -48,9 +50,10 @@ void DeformableForces::Add(btSoftBody* body, const SpringStiffness& s, const std
   SAIL_THROW_UNLESS(s.elastic == w.elastic && s.damping == w.damping &&
                         (s.bending < 0 || w.bending < 0 || s.bending == w.bending),
                     what << ": stiffness (elastic " << s.elastic << ", damping " << s.damping
-                         << ") differs from the world's other soft bodies' (" << w.elastic << ", "
-                         << w.damping << "); Bullet's deformable world applies one mass-spring "
-                         << "force to all of them");
+                         << ", bending " << s.bending << ") differs from the world's other soft "
+                         << "bodies' (" << w.elastic << ", " << w.damping << ", " << w.bending
+                         << "); Bullet's deformable world applies one mass-spring force to all "
+                         << "of them");
   // The force's bending stiffness is fixed when it is made; bodies without
   // bending springs (soft objects) do not mind it, cloths must come first.
   SAIL_THROW_UNLESS(!(w.bending < 0 && s.bending >= 0),

@@ -127,7 +127,8 @@ struct SimWorld::Scene {
   std::vector<MarkRead> mark_reads;
 
   ~Scene() {
-    // Cloths first (their anchors point at the fingers' colliders), then
+    // Cloths and soft objects first (their anchors point at the fingers'
+    // colliders), then
     // robots and articulations (they remove their multibodies), then the
     // rigid bodies. A scene whose physics world failed to build has nothing
     // to remove.
@@ -448,6 +449,7 @@ void SimWorld::GraspSoftObjects() {
       std::vector<Finger> fingers;
       for (const std::string& link : robot.FingerLinks()) {
         Finger f{robot.multibody().LinkCollider(link), {}, {}};
+        if (f.collider == nullptr) continue;  // a finger without collision geometry grasps nothing
         f.collider->getCollisionShape()->getAabb(to_tool * f.collider->getWorldTransform(), f.min,
                                                  f.max);
         fingers.push_back(f);
@@ -532,10 +534,16 @@ void SimWorld::Step() {
   if (success_->needs_contacts()) {
     MarkRobotContacts(scene_->physics->world(), scene_->objects, scene_->robot_bodies,
                       &view.touched_by_robot);
-    // A soft object is touched while a gripper holds it.
-    for (size_t i = 0; i < scene_->soft_held.size(); ++i)
+    // A soft object is touched while a gripper holds it or a robot link
+    // touches its nodes or faces.
+    for (size_t i = 0; i < scene_->soft_held.size(); ++i) {
       for (const std::vector<int>& nodes : scene_->soft_held[i])
         if (!nodes.empty()) view.touched_by_robot[i] = true;
+      const auto& robots = scene_->robot_bodies;
+      if (scene_->soft[i] && !view.touched_by_robot[i])
+        view.touched_by_robot[i] = scene_->soft[i]->Touches(
+            [&robots](const btCollisionObject* o) { return IsRobotLink(o, robots); });
+    }
   }
   FillTaskReads(&view);
   if (!status_.success && success_->Update(view, spec_.physics.dt_s)) status_.success = true;

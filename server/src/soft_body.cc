@@ -49,10 +49,15 @@ SoftMesh BuildSoftMesh(const worlds::SoftSpec& soft, const Eigen::Vector3d& size
   // (1,1,1), one per order of the three axes (Kuhn's split).
   const std::array<std::array<int, 3>, 6> orders = {
       {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  // Orders that are odd permutations of (x, y, z) make tetrahedra of the
+  // other handedness; every tetrahedron must keep its order's sign, or the
+  // rest shape folds (a rounding too strong for the nodes across it).
+  const std::array<double, 6> handedness = {1, -1, -1, 1, 1, -1};
   for (int k = 0; k + 1 < nz; ++k)
     for (int j = 0; j + 1 < ny; ++j)
       for (int i = 0; i + 1 < nx; ++i)
-        for (const auto& order : orders) {
+        for (size_t o = 0; o < orders.size(); ++o) {
+          const auto& order = orders[o];
           std::array<int, 3> at = {i, j, k};
           std::array<int, 4> t{};
           t[0] = index(at[0], at[1], at[2]);
@@ -60,6 +65,13 @@ SoftMesh BuildSoftMesh(const worlds::SoftSpec& soft, const Eigen::Vector3d& size
             ++at[static_cast<size_t>(order[static_cast<size_t>(s)])];
             t[static_cast<size_t>(s) + 1] = index(at[0], at[1], at[2]);
           }
+          const Eigen::Vector3d a = m.rest_m.row(t[0]);
+          const double volume = (Eigen::Vector3d(m.rest_m.row(t[1])) - a)
+                                    .cross(Eigen::Vector3d(m.rest_m.row(t[2])) - a)
+                                    .dot(Eigen::Vector3d(m.rest_m.row(t[3])) - a);
+          SAIL_THROW_UNLESS(volume * handedness[o] > 0, "soft mesh: the rest shape folds in cell ("
+                                                            << i << ", " << j << ", " << k
+                                                            << "); use less rounding or taper");
           m.tetrahedra.push_back(t);
         }
   // Boundary triangles: the tetrahedra's faces that only one of them has,
@@ -161,6 +173,15 @@ Eigen::Vector3d SoftBody::NodePosition(int node) const {
 }
 Eigen::Vector3d SoftBody::NodeVelocity(int node) const {
   return ToEigen(impl_->body->m_nodes.at(node).m_v);
+}
+
+bool SoftBody::Touches(const std::function<bool(const btCollisionObject*)>& is_it) const {
+  const btSoftBody& b = *impl_->body;
+  for (int i = 0; i < b.m_nodeRigidContacts.size(); ++i)
+    if (is_it(b.m_nodeRigidContacts[i].m_cti.m_colObj)) return true;
+  for (int i = 0; i < b.m_faceRigidContacts.size(); ++i)
+    if (is_it(b.m_faceRigidContacts[i].m_cti.m_colObj)) return true;
+  return false;
 }
 
 Eigen::Isometry3d SoftBody::FittedPose() const {

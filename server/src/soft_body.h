@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "sail/worlds/world_spec.h"
 
 class btSoftBody;
+class btCollisionObject;
 class btMultiBodyLinkCollider;
 
 namespace sail::server {
@@ -60,6 +62,11 @@ class SoftBody {
   Eigen::Vector3d NodePosition(int node) const;  // world, m
   Eigen::Vector3d NodeVelocity(int node) const;  // world, m/s
   const SoftMesh& mesh() const { return mesh_; }
+
+  // Whether any of the body's contacts of the last step (its nodes' and
+  // faces' with rigid bodies and multibody links) is with an object for
+  // which `is_it` is true.
+  bool Touches(const std::function<bool(const btCollisionObject*)>& is_it) const;
 
   // The object frame that best fits the nodes to their rest positions (the
   // rotation of the polar decomposition of their covariance: shape

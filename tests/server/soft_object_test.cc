@@ -99,17 +99,43 @@ TEST(SoftObject, TheSeedVariesEachBreastsSizeAndARolloutIsAPureFunctionOfTheSeed
   EXPECT_EQ(first, IdleHashes(&b, 3, 300));
   EXPECT_EQ(first, IdleHashes(&a, 3, 300));
   EXPECT_NE(first, IdleHashes(&a, 4, 300));
+  // Without its yaw (which alone changes its extent along world y), breast_b
+  // lies along world y.
+  worlds::WorldSpec unturned = PackChicken();
+  unturned.objects[1].randomize.yaw_rad = worlds::Range{};
+  SimWorld c(unturned);
   std::vector<double> lengths;
   for (uint64_t seed = 0; seed < 6; ++seed) {
-    a.Reset(seed);
-    const Nodes p = a.soft_node_positions(a.ObjectIndex("breast_b"));
-    // breast_b lies along world y.
+    c.Reset(seed);
+    const Nodes p = c.soft_node_positions(c.ObjectIndex("breast_b"));
     lengths.push_back(p.col(1).maxCoeff() - p.col(1).minCoeff());
   }
   const auto [lo, hi] = std::minmax_element(lengths.begin(), lengths.end());
   EXPECT_GT(*hi - *lo, 0.004) << "every seed's breast the same size";
   EXPECT_GE(*lo, 0.12 * 0.9 * 0.98);
   EXPECT_LE(*hi, 0.12 * 1.08 * 1.02);
+}
+
+// A rest shape that folds (rounding too strong for the nodes across it:
+// the top edges' tetrahedra turn inside out) is refused, not simulated.
+TEST(SoftObject, ARestShapeThatFoldsIsRefused) {
+  worlds::WorldSpec spec = PackChicken();
+  spec.objects[0].soft->rounding = 0.9;  // past the loader's 0.5, as code can build it
+  spec.objects[0].soft->nodes = {8, 12, 2};
+  try {
+    SimWorld w(spec);
+    ADD_FAILURE() << "a folded breast was built";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the rest shape folds"), std::string::npos) << e.what();
+  }
+  // At the loader's largest rounding and taper, with few or many nodes,
+  // nothing folds.
+  for (const std::array<int, 3> nodes : {std::array<int, 3>{2, 2, 2}, {8, 4, 2}, {12, 12, 12}}) {
+    spec.objects[0].soft->rounding = 0.5;
+    spec.objects[0].soft->taper = 0.6;
+    spec.objects[0].soft->nodes = nodes;
+    EXPECT_NO_THROW(SimWorld{spec}) << nodes[0] << " x " << nodes[1] << " x " << nodes[2];
+  }
 }
 
 // One breast dropped onto the other comes to rest on top of it.

@@ -407,6 +407,8 @@ TEST_F(BadWorld, SoftObjectsAreChecked) {
   EXPECT_NE(ErrorOf(world("{nodes: [8, 4]}")).find("nodes"), std::string::npos);
   EXPECT_NE(ErrorOf(world("{taper: 0.9}")).find("taper must be in"), std::string::npos);
   EXPECT_NE(ErrorOf(world("{rounding: -0.1}")).find("rounding must be in"), std::string::npos);
+  EXPECT_NE(ErrorOf(world("{rounding: 0.6}")).find("rounding must be in [0, 0.5]"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(world("{elastic_stiffness: .nan}")).find("elastic_stiffness"),
             std::string::npos);
   EXPECT_NE(ErrorOf(world("{length_scale: [0.2, 1.0]}")).find("within [0.5, 1.5]"),

@@ -505,6 +505,8 @@ void Baking(const WorldSpec& world, const Obs& first, std::vector<ArmScript>* ar
   auto bowl_at = [grasp](const Eigen::Vector3d& p) {
     return [grasp, p](const Obs& o) { return ToolFor(At(o.Object("bowl"), p), *grasp); };
   };
+  // carry_z_m is the tool point's height above the oven's floor line (the
+  // oven stands on the table, at z 0, as Pick's lift height assumes).
   s.Move(bowl_at(in_oven(kOvenFrontX_m - 0.13, spot_y, carry_z_m - kGraspZ_m)), Pace::kTransport);
   s.MaybePause();
   s.Move(bowl_at(in_oven(spot_x, spot_y, carry_z_m - kGraspZ_m)), Pace::kApproach);

@@ -183,7 +183,7 @@ SoftSpec ReadSoft(const YAML::Node& node, const ObjectSpec& o, const std::string
   s.damping_stiffness = InRange(GetOr<double>(node, "damping_stiffness", file, s.damping_stiffness),
                                 0, 1e3, where, "damping_stiffness");
   s.rounding =
-      InRange(GetOr<double>(node, "rounding", file, s.rounding), 0, 0.9, where, "rounding");
+      InRange(GetOr<double>(node, "rounding", file, s.rounding), 0, 0.5, where, "rounding");
   s.taper = InRange(GetOr<double>(node, "taper", file, s.taper), 0, 0.6, where, "taper");
   s.length_scale = ReadRange(node, "length_scale", file, {1.0, 1.0});
   s.width_scale = ReadRange(node, "width_scale", file, {1.0, 1.0});

@@ -75,7 +75,7 @@ struct SoftSpec {
   std::array<int, 3> nodes{7, 4, 2};                    // along the box's x, y, z; each in [2, 12]
   double elastic_stiffness = 60.0;                      // of every spring, N/m
   double damping_stiffness = 0.05;                      // of every spring, N s/m
-  double rounding = 0.5;                                // in [0, 0.9]
+  double rounding = 0.5;                                // in [0, 0.5] (more can fold the end cells)
   double taper = 0.0;                                   // in [0, 0.6]
   Range length_scale{1.0, 1.0}, width_scale{1.0, 1.0};  // each within [0.5, 1.5]
 };
