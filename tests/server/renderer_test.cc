@@ -449,6 +449,68 @@ TEST(Renderer, RasteriserThreadsAreSetBeforeTheFirstRenderer) {
 
 // Wiping Board's line is drawn where the seed lays it on the board, under
 // id 981, and is drawn anew where the next episode's seed lays it.
+// A soft object is drawn from its nodes: its pixels (segment 100 + object)
+// span what its nodes project to, in its colour, and follow the nodes when
+// they move.
+TEST(Renderer, ASoftObjectIsDrawnWhereItsNodesAre) {
+  worlds::WorldSpec spec = worlds::LoadWorldSpec(kData + "/worlds/pack_chicken.yaml");
+  SimWorld w(spec);
+  for (int k = 0; k < 300; ++k) w.Step();
+  const int a = w.ObjectIndex("breast_a");
+  const auto segment = static_cast<uint16_t>(100 + a);
+  Renderer renderer(w);
+  const CameraModel cam = renderer.Camera(w, 0);
+  auto span = [&](const CameraImage& image, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+    int n = 0;
+    *lo = Eigen::Vector2d(1e9, 1e9);
+    *hi = -*lo;
+    for (size_t i = 0; i < image.segmentation.size(); ++i)
+      if (image.segmentation[i] == segment) {
+        ++n;
+        const Eigen::Vector2d uv(
+            static_cast<double>(i % static_cast<size_t>(image.width_px)) + 0.5,
+            static_cast<double>(i / static_cast<size_t>(image.width_px)) + 0.5);
+        *lo = lo->cwiseMin(uv);
+        *hi = hi->cwiseMax(uv);
+      }
+    return n;
+  };
+  auto projected = [&](Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+    const auto nodes = w.soft_node_positions(a);
+    *lo = Eigen::Vector2d(1e9, 1e9);
+    *hi = -*lo;
+    for (int k = 0; k < nodes.rows(); ++k) {
+      const Eigen::Vector2d uv = cam.Project(nodes.row(k).transpose()).head<2>();
+      *lo = lo->cwiseMin(uv);
+      *hi = hi->cwiseMax(uv);
+    }
+  };
+  CameraImage image;
+  renderer.Render(w, 0, &image);
+  Eigen::Vector2d seen_lo, seen_hi, lo, hi;
+  ASSERT_GT(span(image, &seen_lo, &seen_hi), 100) << "breast_a is not in the front camera's image";
+  projected(&lo, &hi);
+  EXPECT_LT((seen_lo - lo).cwiseAbs().maxCoeff(), 1.5)
+      << seen_lo.transpose() << " vs " << lo.transpose();
+  EXPECT_LT((seen_hi - hi).cwiseAbs().maxCoeff(), 1.5)
+      << seen_hi.transpose() << " vs " << hi.transpose();
+  // In its colour (a pink: more red than blue) at its fitted centre.
+  const Eigen::Vector3d c = cam.Project(w.object_state(a).pose.translation());
+  const size_t pixel =
+      static_cast<size_t>(static_cast<int>(c.y()) * image.width_px + static_cast<int>(c.x()));
+  EXPECT_GT(image.rgb[3 * pixel], image.rgb[3 * pixel + 2] + 20);
+  // Pushed across the table, the nodes move and the drawing follows them.
+  worlds::WorldSpec moved = spec;
+  moved.objects[static_cast<size_t>(a)].pose.translation().x() += 0.06;
+  SimWorld m(moved);
+  for (int k = 0; k < 300; ++k) m.Step();
+  CameraImage b;
+  Renderer(m).Render(m, 0, &b);
+  Eigen::Vector2d moved_lo, moved_hi;
+  ASSERT_GT(span(b, &moved_lo, &moved_hi), 100);
+  EXPECT_GT((moved_lo - seen_lo).norm(), 5.0) << "the drawing did not follow the nodes";
+}
+
 TEST(Renderer, AStripOfMarksIsDrawnWhereTheSeedLaysIt) {
   SimWorld world(worlds::LoadWorldSpec(kData + "/worlds/wiping_board.yaml"));
   Renderer renderer(world);
