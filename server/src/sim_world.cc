@@ -88,6 +88,22 @@ void MarkRobotContacts(btMultiBodyDynamicsWorld* w, const std::vector<Body>& obj
   }
 }
 
+// A gripper's pinch on a deformable (a Cloth or a SoftBody): while it pins
+// `held`, commanded open past its fingers' gap it lets them go. True when
+// it pins nothing and is closing, so the caller may look for nodes to pin.
+template <class Deformable>
+bool ReleaseOrClosing(const SimRobot& robot, Deformable* body, std::vector<int>* held) {
+  const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
+  if (!held->empty()) {
+    if (command > gap + 0.005) {
+      body->Release(*held);
+      held->clear();
+    }
+    return false;
+  }
+  return command < 0.005 || command + 0.002 < gap;
+}
+
 }  // namespace
 
 // What a success predicate reads of the articulations, resolved to indices.
@@ -394,17 +410,9 @@ void SimWorld::GraspCloths() {
     for (size_t r = 0; r < scene_->robots.size(); ++r) {
       SimRobot& robot = *scene_->robots[r];
       std::vector<int>& held = scene_->held[c][r];
-      const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
-      if (!held.empty()) {
-        // Opening past the fingers' gap lets go.
-        if (command > gap + 0.005) {
-          cloth.Release(held);
-          held.clear();
-        }
-        continue;
-      }
-      const bool closing = command < 0.005 || command + 0.002 < gap;
-      if (!closing || gap > kPinchGap_m) continue;
+      if (!ReleaseOrClosing(robot, &cloth, &held)) continue;
+      const double gap = robot.finger_gap_m();
+      if (gap > kPinchGap_m) continue;
       const Eigen::Isometry3d to_tool = robot.State().ee_pose.inverse();
       for (int n = 0; n < cloth.num_nodes(); ++n) {
         const Eigen::Vector3d p = to_tool * cloth.NodePosition(n);
@@ -426,22 +434,12 @@ void SimWorld::GraspSoftObjects() {
     for (size_t r = 0; r < scene_->robots.size(); ++r) {
       SimRobot& robot = *scene_->robots[r];
       std::vector<int>& held = scene_->soft_held[i][r];
-      const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
-      if (!held.empty()) {
-        // Opening past the fingers' gap lets go.
-        if (command > gap + 0.005) {
-          body->Release(held);
-          held.clear();
-        }
-        continue;
-      }
-      const bool closing = command < 0.005 || command + 0.002 < gap;
-      if (!closing) continue;
+      if (!ReleaseOrClosing(robot, body, &held)) continue;
       // The fingers' collision boxes in the tool frame (the fingers close
       // along tool y): the pads' inner faces, and where they overlap in x
       // and z.
-      const Eigen::Isometry3d tool = robot.State().ee_pose;
-      const btTransform to_tool = ToBt(tool.inverse());
+      const Eigen::Isometry3d to_tool = robot.State().ee_pose.inverse();
+      const btTransform to_tool_bt = ToBt(to_tool);
       struct Finger {
         btMultiBodyLinkCollider* collider;
         btVector3 min, max;
@@ -450,8 +448,8 @@ void SimWorld::GraspSoftObjects() {
       for (const std::string& link : robot.FingerLinks()) {
         Finger f{robot.multibody().LinkCollider(link), {}, {}};
         if (f.collider == nullptr) continue;  // a finger without collision geometry grasps nothing
-        f.collider->getCollisionShape()->getAabb(to_tool * f.collider->getWorldTransform(), f.min,
-                                                 f.max);
+        f.collider->getCollisionShape()->getAabb(to_tool_bt * f.collider->getWorldTransform(),
+                                                 f.min, f.max);
         fingers.push_back(f);
       }
       if (fingers.size() != 2) continue;
@@ -463,7 +461,7 @@ void SimWorld::GraspSoftObjects() {
                    z1 = std::min(plus.max.z(), minus.max.z());
       std::vector<int> at_plus, at_minus;
       for (int n = 0; n < body->num_nodes(); ++n) {
-        const Eigen::Vector3d p = tool.inverse() * body->NodePosition(n);
+        const Eigen::Vector3d p = to_tool * body->NodePosition(n);
         if (p.x() < x0 || p.x() > x1 || p.z() < z0 || p.z() > z1) continue;
         if (std::abs(p.y() - plus.min.y()) <= kTouch_m)
           at_plus.push_back(n);
