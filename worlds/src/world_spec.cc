@@ -155,6 +155,24 @@ std::vector<std::string> With(std::vector<std::string> keys,
   return keys;
 }
 
+// `nodes:` of a cloth (N = 2) or a soft object (N = 3): N whole numbers,
+// each in [2, max].
+template <size_t N>
+std::array<int, N> ReadNodeCounts(const YAML::Node& node, const std::string& file, int max,
+                                  const std::string& where) {
+  const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, static_cast<int>(N));
+  std::array<int, N> counts{};
+  for (size_t k = 0; k < N; ++k) {
+    const double v = n[static_cast<Eigen::Index>(k)];
+    SAIL_THROW_UNLESS(v == std::round(v) && v >= 2 && v <= max,
+                      where << " nodes must be " << (N == 2 ? "two" : "three")
+                            << " whole numbers in [2, " << max << "], got [" << n.transpose()
+                            << "]");
+    counts[k] = static_cast<int>(v);
+  }
+  return counts;
+}
+
 // A soft object's grid, springs, rest shape and per-episode scales; every
 // value in a range a table-top soft object can have.
 SoftSpec ReadSoft(const YAML::Node& node, const ObjectSpec& o, const std::string& file) {
@@ -169,15 +187,7 @@ SoftSpec ReadSoft(const YAML::Node& node, const ObjectSpec& o, const std::string
                     where << " box must be 5 mm to 1 m along each axis, got ["
                           << o.shape.box_size_m.transpose() << "]");
   SoftSpec s;
-  if (node["nodes"]) {
-    const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, 3);
-    for (int k = 0; k < 3; ++k) {
-      SAIL_THROW_UNLESS(
-          n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 12,
-          where << " nodes must be three whole numbers in [2, 12], got [" << n.transpose() << "]");
-      s.nodes[static_cast<size_t>(k)] = static_cast<int>(n[k]);
-    }
-  }
+  if (node["nodes"]) s.nodes = ReadNodeCounts<3>(node, file, 12, where);
   s.elastic_stiffness = InRange(GetOr<double>(node, "elastic_stiffness", file, s.elastic_stiffness),
                                 1e-2, 1e5, where, "elastic_stiffness");
   s.damping_stiffness = InRange(GetOr<double>(node, "damping_stiffness", file, s.damping_stiffness),
@@ -317,15 +327,7 @@ ClothSpec ReadCloth(const YAML::Node& node, const std::string& file) {
   SAIL_THROW_UNLESS(
       c.size_m.allFinite() && c.size_m.minCoeff() >= 0.01 && c.size_m.maxCoeff() <= 5,
       where << " size_m must be in [0.01, 5] m, got [" << c.size_m.transpose() << "]");
-  if (node["nodes"]) {
-    const Eigen::VectorXd n = yaml::GetVector(node, "nodes", file, 2);
-    for (int k = 0; k < 2; ++k) {
-      SAIL_THROW_UNLESS(
-          n[k] == std::round(n[k]) && n[k] >= 2 && n[k] <= 64,
-          where << " nodes must be two whole numbers in [2, 64], got [" << n.transpose() << "]");
-      c.nodes[static_cast<size_t>(k)] = static_cast<int>(n[k]);
-    }
-  }
+  if (node["nodes"]) c.nodes = ReadNodeCounts<2>(node, file, 64, where);
   if (node["pose"]) c.pose = yaml::GetPose(node, "pose", file);
   CheckPlace(c.pose, Where(file, node), "cloth '" + c.name + "' pose");
   c.mass_kg = InRange(GetOr<double>(node, "mass_kg", file, c.mass_kg), 1e-4, 100, where, "mass_kg");
