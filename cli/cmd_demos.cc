@@ -15,6 +15,7 @@
 #include "sail/common/check.h"
 #include "sail/common/progress.h"
 #include "sail/common/strings.h"
+#include "sail/dataset/dataset.h"
 #include "sail/rollout/demos.h"
 #include "sail/server/image_io.h"
 
@@ -63,8 +64,8 @@ void RunCollect(const CollectOptions& o) {
                     "collect: '" << o.out
                                  << "' already exists; sail collect does not overwrite a dataset. "
                                     "Remove it, or write to another --out (to add demos, collect "
-                                    "them with --seed past the last seed used and train on both "
-                                    "files' demos merged)");
+                                    "them with --seed past the last seed used and join the files "
+                                    "with sail dataset merge)");
   rollout::LocalEpisode episode(worlds::LoadWorldSpec(o.world.empty() ? o.task : o.world),
                                 controller::TeleopGains());
   rollout::CollectOptions copts;
@@ -297,12 +298,31 @@ void RegisterDemoCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   collect->callback([collect_opts] { RunCollect(*collect_opts); });
 
-  CLI::App* data = app.add_subcommand("dataset", "Inspect demonstration datasets.");
+  CLI::App* data = app.add_subcommand("dataset", "Inspect and merge demonstration datasets.");
   data->require_subcommand(1);
   auto info_path = std::make_shared<std::string>();
   CLI::App* info = data->add_subcommand("info", "Summarise a dataset: task, demos, lengths, keys.");
   info->add_option("file", *info_path, "dataset .hdf5")->required();
   info->callback([info_path] { RunInfo(*info_path); });
+
+  struct MergeArgs {
+    std::vector<std::string> inputs;
+    std::string out;
+  };
+  auto merge_args = std::make_shared<MergeArgs>();
+  CLI::App* merge = data->add_subcommand(
+      "merge",
+      "Write the demos of several datasets of one task and set-up, in order, to a new dataset "
+      "(collections run side by side on disjoint seeds, or added later with --seed). Refuses "
+      "files collected differently, demos with other observation keys (label every file alike) "
+      "and any seed that appears twice.");
+  merge->add_option("files", merge_args->inputs, "datasets .hdf5 (two or more)")->required();
+  merge->add_option("--out", merge_args->out, "output .hdf5 file (must not exist)")->required();
+  merge->callback([merge_args] {
+    const dataset::MergeSummary m = dataset::MergeDatasets(merge_args->inputs, merge_args->out);
+    std::printf("%s: %d demos, %lld samples from %zu files\n", merge_args->out.c_str(), m.demos,
+                m.total_samples, merge_args->inputs.size());
+  });
 
   struct DumpArgs {
     std::string path, demo = "demo_0", key = "actions";

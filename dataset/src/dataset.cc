@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -496,6 +497,106 @@ DatasetReader::Origin DatasetReader::origin() const {
     o.world_file = text(env["env_kwargs"], "world_file", "env_kwargs.world_file");
   }
   return o;
+}
+
+// ------------------------------------------------------------ merge
+
+namespace {
+
+// env_args without what may differ between two collections of one set-up.
+nlohmann::json ComparableEnvArgs(const DatasetReader& r, const std::string& path) {
+  nlohmann::json env = nlohmann::json::parse(r.env_args_json(), nullptr, false);
+  SAIL_THROW_UNLESS(!env.is_discarded() && env.is_object(),
+                    "merge: dataset '" << path << "': env_args is not a JSON object");
+  if (env.contains("env_kwargs") && env["env_kwargs"].is_object())
+    env["env_kwargs"].erase("world_file");
+  return env;
+}
+
+// The first field where a and b differ ("env_kwargs.cameras"), "" if none.
+std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b,
+                            const std::string& prefix) {
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
+    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
+    for (const std::string& k : keys) {
+      const std::string field = prefix.empty() ? k : prefix + "." + k;
+      if (!a.contains(k) || !b.contains(k)) return field;
+      const std::string d = FirstDifference(a[k], b[k], field);
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  return a == b ? "" : (prefix.empty() ? "env_args" : prefix);
+}
+
+std::string Keys(const std::vector<std::string>& keys) {
+  std::string s;
+  for (const std::string& k : keys) s += (s.empty() ? "" : ", ") + k;
+  return "[" + s + "]";
+}
+
+}  // namespace
+
+MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::string& out) {
+  SAIL_THROW_UNLESS(inputs.size() >= 2, "merge: give at least two datasets to merge");
+  SAIL_THROW_UNLESS(!std::filesystem::exists(out),
+                    "merge: '" << out << "' already exists; a dataset is never overwritten");
+  std::vector<std::unique_ptr<DatasetReader>> readers;
+  for (const std::string& in : inputs) {
+    SAIL_THROW_UNLESS(
+        std::filesystem::weakly_canonical(in) != std::filesystem::weakly_canonical(out),
+        "merge: the output '" << out << "' is also an input");
+    readers.push_back(std::make_unique<DatasetReader>(in));
+  }
+
+  // Check everything the low-dimensional arrays show before writing.
+  const nlohmann::json env0 = ComparableEnvArgs(*readers[0], inputs[0]);
+  std::vector<std::string> keys0;
+  Eigen::Index action_width0 = -1;
+  std::map<uint64_t, std::string> seen;  // seed -> "demo_k of 'file'"
+  for (size_t f = 0; f < readers.size(); ++f) {
+    const DatasetReader& r = *readers[f];
+    const std::string diff = FirstDifference(env0, ComparableEnvArgs(r, inputs[f]), "");
+    SAIL_THROW_UNLESS(diff.empty(), "merge: '" << inputs[f] << "' and '" << inputs[0]
+                                               << "' were not collected alike: env_args differ in "
+                                               << diff);
+    for (const std::string& name : r.demo_names()) {
+      const std::string where = name + " of '" + inputs[f] + "'";
+      const std::vector<std::string> keys = r.ObsKeys(name);
+      const Demo d = r.Read(name, false);
+      if (action_width0 < 0) {
+        keys0 = keys;
+        action_width0 = d.actions.cols();
+      }
+      SAIL_THROW_UNLESS(keys == keys0, "merge: " << where << " has observations " << Keys(keys)
+                                                 << ", the first demo " << Keys(keys0)
+                                                 << " (label both files alike with sail label)");
+      SAIL_THROW_UNLESS(d.actions.cols() == action_width0,
+                        "merge: " << where << " has " << d.actions.cols()
+                                  << " action values a sample, the first demo " << action_width0);
+      const auto [it, fresh] = seen.emplace(d.seed, where);
+      SAIL_THROW_UNLESS(fresh, "merge: seed " << d.seed << " is " << it->second << " and " << where
+                                              << "; collect with --seed past the other file's "
+                                                 "last seed");
+    }
+  }
+
+  MergeSummary summary;
+  try {
+    DatasetWriter w(out, readers[0]->env_args_json());
+    for (const auto& r : readers)
+      for (const std::string& name : r->demo_names()) w.Append(r->Read(name, true));
+    w.Close();
+    summary.demos = w.demos();
+    summary.total_samples = w.total_samples();
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(out, ignored);
+    throw;
+  }
+  return summary;
 }
 
 }  // namespace sail::dataset

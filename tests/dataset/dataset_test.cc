@@ -328,5 +328,93 @@ TEST(Dataset, InconsistentDemosAreRefused) {
   std::filesystem::remove(path);
 }
 
+void WriteDataset(const std::string& path, const std::string& env_args,
+                  const std::vector<Demo>& demos) {
+  DatasetWriter w(path, env_args);
+  for (const Demo& d : demos) w.Append(d);
+}
+
+std::string MergeError(const std::vector<std::string>& inputs, const std::string& out) {
+  try {
+    MergeDatasets(inputs, out);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Dataset, MergedDatasetsHoldEveryDemoInOrderWithTheirImages) {
+  const std::string a = TempPath("merge_a.hdf5"), b = TempPath("merge_b.hdf5"),
+                    out = TempPath("merge_out.hdf5");
+  // Two collections of one set-up, run from two checkouts.
+  const std::string env_a =
+      R"({"env_name": "lift", "env_kwargs": {"world": "franka_table", "world_file": "/a/lift.yaml"}})";
+  const std::string env_b =
+      R"({"env_name": "lift", "env_kwargs": {"world": "franka_table", "world_file": "/b/lift.yaml"}})";
+  const Demo d0 = MakeDemo(6, 0, true), d1 = MakeDemo(4, 1, true), d2 = MakeDemo(9, 150, true);
+  WriteDataset(a, env_a, {d0, d1});
+  WriteDataset(b, env_b, {d2});
+
+  const MergeSummary m = MergeDatasets({a, b}, out);
+  EXPECT_EQ(m.demos, 3);
+  EXPECT_EQ(m.total_samples, 19);
+  DatasetReader r(out);
+  EXPECT_EQ(r.env_args_json(), env_a);
+  ASSERT_EQ(r.demo_names().size(), 3u);
+  const std::vector<const Demo*> expected = {&d0, &d1, &d2};
+  for (size_t k = 0; k < 3; ++k) {
+    const Demo got = r.Read(r.demo_names()[k], true);
+    EXPECT_EQ(got.seed, expected[k]->seed);
+    EXPECT_EQ(got.success, expected[k]->success);
+    EXPECT_EQ(got.actions, expected[k]->actions);
+    EXPECT_EQ(got.obs.at("object"), expected[k]->obs.at("object"));
+    EXPECT_EQ(got.images.at("front").rgb, expected[k]->images.at("front").rgb);
+  }
+  for (const auto& p : {a, b, out}) std::filesystem::remove(p);
+}
+
+TEST(Dataset, MergingRefusesDatasetsThatDisagreeAndWritesNothing) {
+  const std::string a = TempPath("mr_a.hdf5"), b = TempPath("mr_b.hdf5"),
+                    out = TempPath("mr_out.hdf5");
+  const std::string env = R"({"env_name": "lift", "env_kwargs": {"cameras": []}})";
+  WriteDataset(a, env, {MakeDemo(5, 0, false), MakeDemo(5, 1, false)});
+
+  // The same seed twice.
+  WriteDataset(b, env, {MakeDemo(5, 1, false)});
+  std::string e = MergeError({a, b}, out);
+  EXPECT_NE(e.find("seed 1 is demo_1 of '" + a + "' and demo_0 of '" + b + "'"), std::string::npos)
+      << e;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove(b);
+
+  // Another task, or other cameras.
+  WriteDataset(b, R"({"env_name": "stack", "env_kwargs": {"cameras": []}})",
+               {MakeDemo(5, 7, false)});
+  e = MergeError({a, b}, out);
+  EXPECT_NE(e.find("env_args differ in env_name"), std::string::npos) << e;
+  std::filesystem::remove(b);
+  WriteDataset(b, R"({"env_name": "lift", "env_kwargs": {"cameras": ["front"]}})",
+               {MakeDemo(5, 7, false)});
+  e = MergeError({a, b}, out);
+  EXPECT_NE(e.find("env_args differ in env_kwargs.cameras"), std::string::npos) << e;
+  std::filesystem::remove(b);
+
+  // A file labelled (obs/critical) beside one that is not.
+  Demo labelled = MakeDemo(5, 7, false);
+  labelled.obs["critical"] = RowMatrix::Zero(5, 1);
+  WriteDataset(b, env, {labelled});
+  e = MergeError({a, b}, out);
+  EXPECT_NE(e.find("demo_0 of '" + b + "' has observations [critical, object, robot0_eef_pos]"),
+            std::string::npos)
+      << e;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  // One input, an existing output, the output among the inputs.
+  EXPECT_NE(MergeError({a}, out).find("at least two"), std::string::npos);
+  EXPECT_NE(MergeError({a, b}, a).find("already exists"), std::string::npos);
+  EXPECT_TRUE(DatasetReader(a).demo_names().size() == 2u) << "an input is never touched";
+  for (const auto& p : {a, b}) std::filesystem::remove(p);
+}
+
 }  // namespace
 }  // namespace sail::dataset
