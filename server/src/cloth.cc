@@ -16,25 +16,21 @@
 
 namespace sail::server {
 
-struct Cloth::Impl {
-  DeformableForces* forces = nullptr;
-  std::unique_ptr<btSoftBody> body;
-};
+namespace {
 
-Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose, DeformableForces* forces)
-    : impl_(std::make_unique<Impl>()) {
+// The patch of `c` at `pose`, configured but not yet in a world.
+std::unique_ptr<btSoftBody> MakePatch(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose,
+                                      DeformableForces* forces) {
   SAIL_THROW_UNLESS(forces != nullptr, "cloth '" << c.name << "' needs a deformable physics world");
-  impl_->forces = forces;
   btDeformableMultiBodyDynamicsWorld* dw = forces->world();
   const double hx = c.size_m.x() / 2, hy = c.size_m.y() / 2;
   auto corner = [&pose](double x, double y) {
     return ToBt(Eigen::Vector3d(pose * Eigen::Vector3d(x, y, 0)));
   };
-  impl_->body.reset(btSoftBodyHelpers::CreatePatch(dw->getWorldInfo(), corner(-hx, -hy),
-                                                   corner(hx, -hy), corner(-hx, hy), corner(hx, hy),
-                                                   c.nodes[0], c.nodes[1],
-                                                   /*fixeds=*/0, /*gendiags=*/true));
-  btSoftBody* b = impl_->body.get();
+  std::unique_ptr<btSoftBody> b(
+      btSoftBodyHelpers::CreatePatch(dw->getWorldInfo(), corner(-hx, -hy), corner(hx, -hy),
+                                     corner(-hx, hy), corner(hx, hy), c.nodes[0], c.nodes[1],
+                                     /*fixeds=*/0, /*gendiags=*/true));
   b->getCollisionShape()->setMargin(0.002);  // a thin cloth
   b->generateBendingConstraints(2);
   b->setTotalMass(c.mass_kg);
@@ -51,33 +47,14 @@ Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose, Deformab
                         btSoftBody::fCollision::SDF_MDF;
   b->setCollisionFlags(0);
   b->setActivationState(DISABLE_DEACTIVATION);
-  forces->Add(b, {c.elastic_stiffness, c.damping_stiffness, c.bending_stiffness},
-              "cloth '" + c.name + "'");
+  return b;
 }
 
-Cloth::~Cloth() {
-  if (impl_ && impl_->body) impl_->forces->Remove(impl_->body.get());
-}
+}  // namespace
 
-Cloth::Cloth(Cloth&&) noexcept = default;
-
-void Cloth::Anchor(int node, btMultiBodyLinkCollider* link) {
-  SAIL_THROW_UNLESS(node >= 0 && node < num_nodes() && link != nullptr,
-                    "cloth: cannot anchor node " << node);
-  impl_->body->appendDeformableAnchor(node, link);
-}
-
-void Cloth::Release(const std::vector<int>& nodes) {
-  for (int node : nodes) impl_->body->removeAnchor(node);
-}
-
-int Cloth::num_nodes() const { return impl_->body->m_nodes.size(); }
-Eigen::Vector3d Cloth::NodePosition(int node) const {
-  return ToEigen(impl_->body->m_nodes.at(node).m_x);
-}
-Eigen::Vector3d Cloth::NodeVelocity(int node) const {
-  return ToEigen(impl_->body->m_nodes.at(node).m_v);
-}
-const btSoftBody& Cloth::body() const { return *impl_->body; }
+Cloth::Cloth(const worlds::ClothSpec& c, const Eigen::Isometry3d& pose, DeformableForces* forces)
+    : DeformableBody(MakePatch(c, pose, forces), forces,
+                     {c.elastic_stiffness, c.damping_stiffness, c.bending_stiffness},
+                     "cloth '" + c.name + "'") {}
 
 }  // namespace sail::server

@@ -91,8 +91,7 @@ void MarkRobotContacts(btMultiBodyDynamicsWorld* w, const std::vector<Body>& obj
 // A gripper's pinch on a deformable (a Cloth or a SoftBody): while it pins
 // `held`, commanded open past its fingers' gap it lets them go. True when
 // it pins nothing and is closing, so the caller may look for nodes to pin.
-template <class Deformable>
-bool ReleaseOrClosing(const SimRobot& robot, Deformable* body, std::vector<int>* held) {
+bool ReleaseOrClosing(const SimRobot& robot, DeformableBody* body, std::vector<int>* held) {
   const double gap = robot.finger_gap_m(), command = robot.gripper_command().width_m;
   if (!held->empty()) {
     if (command > gap + 0.005) {

@@ -97,37 +97,30 @@ SoftMesh BuildSoftMesh(const worlds::SoftSpec& soft, const Eigen::Vector3d& size
   return m;
 }
 
-struct SoftBody::Impl {
-  DeformableForces* forces = nullptr;
-  std::unique_ptr<btSoftBody> body;
-  Eigen::Vector3d rest_centroid = Eigen::Vector3d::Zero();
-};
+namespace {
 
-SoftBody::SoftBody(const std::string& name, const worlds::SoftSpec& soft, SoftMesh mesh,
-                   const Eigen::Isometry3d& pose, double mass_kg, double friction,
-                   DeformableForces* forces)
-    : impl_(std::make_unique<Impl>()), mesh_(std::move(mesh)) {
+// The soft body of `mesh` at `pose`, configured but not yet in a world.
+std::unique_ptr<btSoftBody> MakeTetraBody(const std::string& name, const SoftMesh& mesh,
+                                          const Eigen::Isometry3d& pose, double mass_kg,
+                                          double friction, DeformableForces* forces) {
   SAIL_THROW_UNLESS(forces != nullptr,
                     "soft object '" << name << "' needs a deformable physics world");
-  impl_->forces = forces;
   btDeformableMultiBodyDynamicsWorld* dw = forces->world();
-  const auto n = static_cast<int>(mesh_.rest_m.rows());
+  const auto n = static_cast<int>(mesh.rest_m.rows());
   std::vector<btVector3> x;
   for (int i = 0; i < n; ++i)
-    x.push_back(ToBt(Eigen::Vector3d(pose * mesh_.rest_m.row(i).transpose())));
-  impl_->rest_centroid = mesh_.rest_m.colwise().mean().transpose();
-  impl_->body = std::make_unique<btSoftBody>(&dw->getWorldInfo(), n, x.data(), nullptr);
-  btSoftBody* b = impl_->body.get();
+    x.push_back(ToBt(Eigen::Vector3d(pose * mesh.rest_m.row(i).transpose())));
+  auto b = std::make_unique<btSoftBody>(&dw->getWorldInfo(), n, x.data(), nullptr);
   // Springs along every tetrahedron's edges, each once.
   std::set<std::pair<int, int>> edges;
-  for (const auto& t : mesh_.tetrahedra) {
+  for (const auto& t : mesh.tetrahedra) {
     b->appendTetra(t[0], t[1], t[2], t[3]);
     for (int p = 0; p < 4; ++p)
       for (int q = p + 1; q < 4; ++q)
         edges.insert(std::minmax(t[static_cast<size_t>(p)], t[static_cast<size_t>(q)]));
   }
   for (const auto& [p, q] : edges) b->appendLink(p, q, nullptr, /*bcheckexist=*/false);
-  for (const auto& f : mesh_.faces) b->appendFace(f[0], f[1], f[2]);
+  for (const auto& f : mesh.faces) b->appendFace(f[0], f[1], f[2]);
   // The deformable solver updates each tetrahedron's deformation every step
   // (from its rest shape's inverse), whatever forces act.
   b->initializeDmInverse();
@@ -147,42 +140,19 @@ SoftBody::SoftBody(const std::string& name, const worlds::SoftSpec& soft, SoftMe
   b->setCollisionFlags(0);
   b->setSelfCollision(false);
   b->setActivationState(DISABLE_DEACTIVATION);
-  forces->Add(b, {soft.elastic_stiffness, soft.damping_stiffness, -1.0},
-              "soft object '" + name + "'");
+  return b;
 }
 
-SoftBody::~SoftBody() {
-  if (impl_ && impl_->body) impl_->forces->Remove(impl_->body.get());
-}
+}  // namespace
 
-SoftBody::SoftBody(SoftBody&&) noexcept = default;
-
-void SoftBody::Anchor(int node, btMultiBodyLinkCollider* link) {
-  SAIL_THROW_UNLESS(node >= 0 && node < num_nodes() && link != nullptr,
-                    "soft object: cannot anchor node " << node);
-  impl_->body->appendDeformableAnchor(node, link);
-}
-
-void SoftBody::Release(const std::vector<int>& nodes) {
-  for (int node : nodes) impl_->body->removeAnchor(node);
-}
-
-int SoftBody::num_nodes() const { return impl_->body->m_nodes.size(); }
-Eigen::Vector3d SoftBody::NodePosition(int node) const {
-  return ToEigen(impl_->body->m_nodes.at(node).m_x);
-}
-Eigen::Vector3d SoftBody::NodeVelocity(int node) const {
-  return ToEigen(impl_->body->m_nodes.at(node).m_v);
-}
-
-bool SoftBody::Touches(const std::function<bool(const btCollisionObject*)>& is_it) const {
-  const btSoftBody& b = *impl_->body;
-  for (int i = 0; i < b.m_nodeRigidContacts.size(); ++i)
-    if (is_it(b.m_nodeRigidContacts[i].m_cti.m_colObj)) return true;
-  for (int i = 0; i < b.m_faceRigidContacts.size(); ++i)
-    if (is_it(b.m_faceRigidContacts[i].m_cti.m_colObj)) return true;
-  return false;
-}
+SoftBody::SoftBody(const std::string& name, const worlds::SoftSpec& soft, SoftMesh mesh,
+                   const Eigen::Isometry3d& pose, double mass_kg, double friction,
+                   DeformableForces* forces)
+    : DeformableBody(MakeTetraBody(name, mesh, pose, mass_kg, friction, forces), forces,
+                     {soft.elastic_stiffness, soft.damping_stiffness, -1.0},
+                     "soft object '" + name + "'"),
+      mesh_(std::move(mesh)),
+      rest_centroid_(mesh_.rest_m.colwise().mean().transpose()) {}
 
 Eigen::Isometry3d SoftBody::FittedPose() const {
   const int n = num_nodes();
@@ -192,14 +162,14 @@ Eigen::Isometry3d SoftBody::FittedPose() const {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (int i = 0; i < n; ++i)
     covariance += (NodePosition(i) - centroid) *
-                  (mesh_.rest_m.row(i).transpose() - impl_->rest_centroid).transpose();
+                  (mesh_.rest_m.row(i).transpose() - rest_centroid_).transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
                                               Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
   d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = svd.matrixU() * d * svd.matrixV().transpose();
-  pose.translation() = centroid - pose.linear() * impl_->rest_centroid;
+  pose.translation() = centroid - pose.linear() * rest_centroid_;
   return pose;
 }
 

@@ -1,26 +1,18 @@
 // A soft object (worlds::SoftSpec) in a deformable physics world: a
-// tetrahedral mesh of nodes whose edges are springs under the world's
-// mass-spring and gravity forces, removed from the world before it is
-// deleted. Its rest shape and
+// tetrahedral mesh of nodes whose edges are springs. Its rest shape and
 // tetrahedra are built here; its pose is the best rigid fit of the nodes to
-// their rest positions. Kept apart from sim_world.cc, as the cloth is, so
-// that Bullet's deformable-solver headers are compiled in few translation
-// units.
+// their rest positions. Its anchoring, nodes and contacts are
+// DeformableBody's.
 #pragma once
 
 #include <array>
-#include <functional>
-#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
-#include "deformable_forces.h"
+#include "deformable_body.h"
 #include "sail/worlds/world_spec.h"
-
-class btSoftBody;
-class btCollisionObject;
-class btMultiBodyLinkCollider;
 
 namespace sail::server {
 
@@ -40,7 +32,7 @@ struct SoftMesh {
 // width already scaled for the episode).
 SoftMesh BuildSoftMesh(const worlds::SoftSpec& soft, const Eigen::Vector3d& size_m);
 
-class SoftBody {
+class SoftBody : public DeformableBody {
  public:
   // Builds `mesh` at `pose` (the object's pose this episode) with `mass_kg`
   // spread evenly over its nodes, in the world of `forces`, which must
@@ -48,25 +40,8 @@ class SoftBody {
   SoftBody(const std::string& name, const worlds::SoftSpec& soft, SoftMesh mesh,
            const Eigen::Isometry3d& pose, double mass_kg, double friction,
            DeformableForces* forces);
-  ~SoftBody();
-  SoftBody(SoftBody&&) noexcept;
-  SoftBody& operator=(SoftBody&&) = delete;
-  SoftBody(const SoftBody&) = delete;
 
-  // Pins `node` to `link` where they are now (Bullet's deformable anchor),
-  // until released.
-  void Anchor(int node, btMultiBodyLinkCollider* link);
-  void Release(const std::vector<int>& nodes);
-
-  int num_nodes() const;
-  Eigen::Vector3d NodePosition(int node) const;  // world, m
-  Eigen::Vector3d NodeVelocity(int node) const;  // world, m/s
   const SoftMesh& mesh() const { return mesh_; }
-
-  // Whether any of the body's contacts of the last step (its nodes' and
-  // faces' with rigid bodies and multibody links) is with an object for
-  // which `is_it` is true.
-  bool Touches(const std::function<bool(const btCollisionObject*)>& is_it) const;
 
   // The object frame that best fits the nodes to their rest positions (the
   // rotation of the polar decomposition of their covariance: shape
@@ -77,9 +52,8 @@ class SoftBody {
   Eigen::Matrix<double, 6, 1> FittedTwist() const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
   SoftMesh mesh_;
+  Eigen::Vector3d rest_centroid_;  // of mesh_.rest_m, object frame
 };
 
 }  // namespace sail::server
