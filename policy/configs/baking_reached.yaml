@@ -1,0 +1,28 @@
+# The shipped Baking SAIL policy
+# (policy/checkpoints/baking_reached): SAIL and its ablations.
+# The Plate Fruits recipe on Baking: the bowl by position (an upright cup's
+# orientation says little) and by its offset from the tool, and the oven
+# door's hinge angle (articulation_q: the door's swing is seeded, and the
+# push follows it); each action's position as an offset from the tool,
+# critical head on the AWE + DBSCAN labels of 'sail label'. 40 000 steps at
+# batch 64 (about 13 passes over the ~190 000 training windows of 300
+# demos). 1 LibTorch thread: the commanded-pose policy trains beside it on
+# the 2 cores.
+obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object_pos, object_rel_pos, articulation_q]
+obs_horizon: 2
+pred_horizon: 16
+cond_horizon: 4
+action_source: reached
+action_positions: relative
+down_dims: [64, 128, 256]
+kernel_size: 5
+p_cond: 0.3
+critical_head: true
+critical_labels: dataset
+batch_size: 64
+train_steps: 40000
+learning_rate: 3.0e-4
+warmup_steps: 500
+val_every: 2000
+checkpoint_every: 2000
+threads: 1
