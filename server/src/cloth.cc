@@ -43,8 +43,13 @@ std::unique_ptr<btSoftBody> MakePatch(const worlds::ClothSpec& c, const Eigen::I
   // contacts with rigid bodies (SDF_RDF) would test every face against the
   // table's box every step: 879 against 131 us a tick for Folding Cloth's
   // 12 x 12 cloth (docs/performance.md).
+  // And face-face contacts with itself (VF_DD with self-collision: a
+  // folded layer lies on the layer beneath instead of passing through it),
+  // kept 2 margins (4 mm) apart.
   b->m_cfg.collisions = btSoftBody::fCollision::SDF_RD | btSoftBody::fCollision::SDF_RDN |
-                        btSoftBody::fCollision::SDF_MDF;
+                        btSoftBody::fCollision::SDF_MDF | btSoftBody::fCollision::VF_DD;
+  b->setSelfCollision(true);
+  b->initializeFaceTree();
   b->setCollisionFlags(0);
   b->setActivationState(DISABLE_DEACTIVATION);
   return b;

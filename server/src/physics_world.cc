@@ -52,7 +52,14 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : impl_(std::make_unique
     m.world = std::move(world);
     btSoftBodyWorldInfo& info = m.deformable_world->getWorldInfo();
     info.m_gravity = btVector3(g.x(), g.y(), g.z());
-    info.m_sparsesdf.setDefaultVoxelsz(0.25);
+    // Soft bodies meet rigid shapes through a sparse signed-distance field
+    // sampled on voxel corners and interpolated within each voxel. Bullet's
+    // usual 25 cm voxels blur a box's field near its edges: a soft object on
+    // a 14 cm pedestal sank 3-9 cm into it. At 5 mm it rests within the
+    // 2 mm margin (SoftObject.ABreastRestsOnASmallPedestalsTopNotInIt); the
+    // field is built lazily per shape and voxel cell, so the finer grid
+    // costs only where soft nodes go.
+    info.m_sparsesdf.setDefaultVoxelsz(0.005);
     info.m_sparsesdf.Reset();
   } else {
     m.collision_config = std::make_unique<btDefaultCollisionConfiguration>();

@@ -3,7 +3,10 @@
 // consistent, and replaying it reproduces the task.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "demo_oracle.h"
 #include "sail/client/control_loop.h"
@@ -102,6 +105,33 @@ TEST(Collect, ABakingDemoSwingsTheDoorShutAfterTheBowlIsOnTheRack) {
       oven.inverse() * Eigen::Vector3d(bowl.block<1, 3>(first_swing, 0).transpose());
   EXPECT_NEAR(bowl_in_oven.z(), 0.10, 0.005) << "the bowl rests on the rack";
   EXPECT_GT(bowl_in_oven.x(), -0.14) << "inside the chamber";
+}
+
+// A folded cloth collides with itself: the half the operator lays over the
+// other rests on it, its nodes above those beneath, instead of passing
+// through to the table.
+TEST(Collect, AFoldedClothsTopLayerLiesOnItsBottomLayer) {
+  LocalEpisode ep(World("folding_cloth"), controller::TeleopGains());
+  const dataset::Demo d = CollectDemo(&ep, "folding_cloth", 2, {});
+  ASSERT_TRUE(d.success);
+  const worlds::ClothSpec& spec = ep.world().spec().cloths.at(0);
+  const server::ClothState s = ep.world().cloth_state(0);
+  const int nx = spec.nodes[0], ny = spec.nodes[1];
+  // Node ix + nx * iy; rows iy < 3 are the -y edge the operator carried
+  // over, rows iy >= ny - 3 the +y edge it was laid on.
+  std::vector<double> top, bottom;
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      if (iy < 3) top.push_back(s.positions_m(ix + nx * iy, 2));
+      if (iy >= ny - 3) bottom.push_back(s.positions_m(ix + nx * iy, 2));
+    }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("folded edge's rows at z %.4f m (median), the rows beneath at %.4f m\n", median(top),
+              median(bottom));
+  EXPECT_GT(median(top) - median(bottom), 0.003) << "the folded layer passed through the cloth";
 }
 
 TEST(LocalEpisode, AnEpisodeEndsAtTheTickItsTaskIsJudgedDoneAsAServedWorldDoes) {

@@ -3,14 +3,21 @@
 // their shape without sinking into it, are objects whose pose is the fit of
 // their nodes, vary in size with the seed, roll out as a pure function of
 // the seed, and lie on each other rather than through each other.
+#include <BulletCollision/CollisionShapes/btCollisionShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "idle_hashes.h"
 #include "sail/common/check.h"
 #include "sail/server/sim_world.h"
+#include "sail/server/urdf_multibody.h"
 
 namespace sail::server {
 namespace {
@@ -150,6 +157,87 @@ TEST(SoftObject, OneBreastDroppedOnTheOtherLiesOnItNotThroughIt) {
   const double bottom = w.object_state(0).pose.translation().z();
   std::printf("resting: bottom breast at z %.4f, top one at z %.4f m\n", bottom, top);
   EXPECT_GT(top - bottom, 0.015) << "the top breast sank into the bottom one";
+}
+
+// breast_b laid at `centre`, its length along `length_axis` (horizontal)
+// and unrandomised, on a pedestal if `pedestal`, and success when it rests
+// within 8 cm of there (6 cm below or above), let go of, for 0.3 s.
+worlds::WorldSpec BreastAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& length_axis,
+                           bool pedestal) {
+  worlds::WorldSpec spec = PackChicken();
+  worlds::ObjectSpec& b = spec.objects[1];
+  b.randomize = worlds::RandomizationSpec{};
+  b.pose =
+      Eigen::Translation3d(centre) *
+      Eigen::AngleAxisd(std::atan2(length_axis.y(), length_axis.x()), Eigen::Vector3d::UnitZ());
+  if (pedestal) {
+    const double bottom_m = centre.z() - 0.0125;
+    worlds::BodySpec p;
+    p.name = "pedestal";
+    p.shape.box_size_m = Eigen::Vector3d(0.14, 0.14, bottom_m);
+    p.pose.translation() = Eigen::Vector3d(centre.x(), centre.y(), bottom_m / 2);
+    spec.scenery.push_back(p);
+  }
+  worlds::ConditionSpec rests;
+  rests.kind = worlds::ConditionKind::kInRegion;
+  rests.objects = {"breast_b"};
+  rests.region_min_m = centre - Eigen::Vector3d(0.08, 0.08, 0.06);
+  rests.region_max_m = centre + Eigen::Vector3d(0.08, 0.08, 0.06);
+  worlds::ConditionSpec released;
+  released.kind = worlds::ConditionKind::kReleased;
+  released.objects = {"breast_b"};
+  spec.success.all = {rests, released};
+  spec.success.hold_s = 0.3;
+  return spec;
+}
+
+// "Released" means that no robot link touches a soft object, not only that
+// no gripper pins its nodes. A breast laid across the UR5e's first wrist
+// link (level at home; it rests there, ungrasped) is not released; the same
+// breast on a pedestal of that height beside the arm is. (A breast pressed by the fingertips alone
+// is not yet seen as touched: see docs/worlds.md, "Soft objects".)
+TEST(SoftObject, ABreastLyingOnTheWristIsNotReleased) {
+  SimWorld probe(PackChicken());
+  const btMultiBodyLinkCollider* wrist = probe.robot(0).multibody().LinkCollider("wrist_1_link");
+  ASSERT_NE(wrist, nullptr);
+  btVector3 lo, hi;
+  wrist->getCollisionShape()->getAabb(wrist->getWorldTransform(), lo, hi);
+  const Eigen::Vector3d on_arm((lo.x() + hi.x()) / 2, (lo.y() + hi.y()) / 2, hi.z() + 0.016);
+  for (const bool beside : {false, true}) {
+    const Eigen::Vector3d centre =
+        on_arm + (beside ? Eigen::Vector3d(0, 0.35, 0) : Eigen::Vector3d::Zero());
+    SimWorld w(BreastAt(centre, Eigen::Vector3d::UnitX(), /*pedestal=*/beside));
+    bool ever_released = false;
+    for (int k = 0; k < 1500; ++k) {
+      w.Step();
+      ever_released = ever_released || w.status().success;
+    }
+    const Eigen::Vector3d at = w.object_state(1).pose.translation();
+    std::printf("%s: laid at z %.3f, rests at (%.3f %.3f %.3f), %s\n",
+                beside ? "beside the arm" : "on the wrist", centre.z(), at.x(), at.y(), at.z(),
+                ever_released ? "released" : "never released");
+    EXPECT_LT((at - centre).norm(), 0.05) << "it fell off";
+    EXPECT_EQ(ever_released, beside) << (beside ? "a breast alone on a pedestal is not released"
+                                                : "a breast lying on the wrist counts as released");
+  }
+}
+
+// A soft body meets rigid shapes through Bullet's sparse signed-distance
+// field, interpolated within voxels; at 25 cm voxels (Bullet's usual) a
+// breast on a 14 cm pedestal sank 3 cm into it at 9 cm and 9 cm at 29 cm,
+// the field being wrong near the pedestal's edges. It must rest on top.
+TEST(SoftObject, ABreastRestsOnASmallPedestalsTopNotInIt) {
+  for (double z : {0.1, 0.3}) {
+    const Eigen::Vector3d centre(0.52, 0.24, z);
+    SimWorld w(BreastAt(centre, Eigen::Vector3d::UnitY(), /*pedestal=*/true));
+    for (int k = 0; k < 1500; ++k) w.Step();
+    const Nodes p = w.soft_node_positions(1);
+    const double pedestal_top = z - 0.0125;
+    std::printf("on a pedestal %.3f m high: lowest node %.4f m\n", pedestal_top,
+                p.col(2).minCoeff());
+    EXPECT_NEAR(p.col(2).minCoeff(), pedestal_top, 0.003) << "it sank into the pedestal or floats";
+    EXPECT_TRUE(w.status().success) << "it did not come to rest there";
+  }
 }
 
 }  // namespace
