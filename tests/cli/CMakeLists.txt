@@ -62,6 +62,13 @@ add_test(NAME cli.dataset_info_garbage COMMAND sail dataset info ${CMAKE_CURRENT
 set_tests_properties(cli.dataset_info_garbage PROPERTIES PASS_REGULAR_EXPRESSION "is not an HDF5 file" LABELS unit)
 add_test(NAME cli.dataset_info_missing COMMAND sail dataset info /nonexistent/demos.hdf5)
 set_tests_properties(cli.dataset_info_missing PROPERTIES PASS_REGULAR_EXPRESSION "does not exist" LABELS unit)
+add_test(NAME cli.dataset_merge_one_file
+         COMMAND sail dataset merge ${CMAKE_CURRENT_BINARY_DIR}/garbage.hdf5 --out ${CMAKE_CURRENT_BINARY_DIR}/merged.hdf5)
+set_tests_properties(cli.dataset_merge_one_file PROPERTIES PASS_REGULAR_EXPRESSION "give at least two datasets to merge" LABELS unit)
+add_test(NAME cli.dataset_merge_garbage
+         COMMAND sail dataset merge ${CMAKE_CURRENT_BINARY_DIR}/garbage.hdf5 ${CMAKE_CURRENT_BINARY_DIR}/garbage.hdf5
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/merged.hdf5)
+set_tests_properties(cli.dataset_merge_garbage PROPERTIES PASS_REGULAR_EXPRESSION "garbage.hdf5' is not an HDF5 file" LABELS unit)
 add_test(NAME cli.collect_unknown_task COMMAND sail collect --task juggle --out ${CMAKE_CURRENT_BINARY_DIR}/j.hdf5)
 set_tests_properties(cli.collect_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "unknown world 'juggle'" LABELS unit)
 add_test(NAME cli.replay_bad_target COMMAND sail replay --dataset x.hdf5 --target sideways)
