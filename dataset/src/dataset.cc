@@ -4,8 +4,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -544,56 +546,84 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
   SAIL_THROW_UNLESS(!std::filesystem::exists(out),
                     "merge: '" << out << "' already exists; a dataset is never overwritten");
   std::vector<std::unique_ptr<DatasetReader>> readers;
-  for (const std::string& in : inputs) {
-    SAIL_THROW_UNLESS(
-        std::filesystem::weakly_canonical(in) != std::filesystem::weakly_canonical(out),
-        "merge: the output '" << out << "' is also an input");
-    readers.push_back(std::make_unique<DatasetReader>(in));
-  }
+  for (const std::string& in : inputs) readers.push_back(std::make_unique<DatasetReader>(in));
 
-  // Check everything the low-dimensional arrays show before writing.
+  // Check everything the low-dimensional arrays and the image shapes show
+  // before writing: every demo as the first one, every seed once.
   const nlohmann::json env0 = ComparableEnvArgs(*readers[0], inputs[0]);
-  std::vector<std::string> keys0;
-  Eigen::Index action_width0 = -1;
+  struct Layout {
+    std::vector<std::string> keys;                        // sorted
+    std::map<std::string, Eigen::Index> widths;           // low-dimensional key -> columns
+    std::map<std::string, std::array<int, 2>> images_px;  // camera -> height, width
+    Eigen::Index action_width = 0;
+  };
+  std::optional<Layout> first;
+  std::string first_where;
   std::map<uint64_t, std::string> seen;  // seed -> "demo_k of 'file'"
   for (size_t f = 0; f < readers.size(); ++f) {
     const DatasetReader& r = *readers[f];
     const std::string diff = FirstDifference(env0, ComparableEnvArgs(r, inputs[f]), "");
     SAIL_THROW_UNLESS(diff.empty(), "merge: '" << inputs[f] << "' and '" << inputs[0]
                                                << "' were not collected alike: env_args differ in "
-                                               << diff);
+                                               << diff << "; merge only collections of one task, "
+                                               << "world and recording settings");
     for (const std::string& name : r.demo_names()) {
       const std::string where = name + " of '" + inputs[f] + "'";
-      const std::vector<std::string> keys = r.ObsKeys(name);
-      const Demo d = r.Read(name, false);
-      if (action_width0 < 0) {
-        keys0 = keys;
-        action_width0 = d.actions.cols();
+      Layout layout;
+      layout.keys = r.ObsKeys(name);
+      std::sort(layout.keys.begin(), layout.keys.end());
+      const Demo d = r.Read(name, true);
+      for (const auto& [key, m] : d.obs) layout.widths[key] = m.cols();
+      for (const auto& [camera, stack] : d.images)
+        layout.images_px[camera] = {stack.height_px, stack.width_px};
+      layout.action_width = d.actions.cols();
+      if (!first) {
+        first = layout;
+        first_where = where;
       }
-      SAIL_THROW_UNLESS(keys == keys0, "merge: " << where << " has observations " << Keys(keys)
-                                                 << ", the first demo " << Keys(keys0)
-                                                 << " (label both files alike with sail label)");
-      SAIL_THROW_UNLESS(d.actions.cols() == action_width0,
-                        "merge: " << where << " has " << d.actions.cols()
-                                  << " action values a sample, the first demo " << action_width0);
+      SAIL_THROW_UNLESS(layout.keys == first->keys,
+                        "merge: " << where << " has observations " << Keys(layout.keys) << ", "
+                                  << first_where << " " << Keys(first->keys)
+                                  << " (label the merged file instead: merge the unlabelled "
+                                     "collections, then run sail label on the result)");
+      for (const auto& [key, width] : layout.widths)
+        SAIL_THROW_UNLESS(width == first->widths.at(key),
+                          "merge: " << where << " has " << width << " values a sample in obs/"
+                                    << key << ", " << first_where << " " << first->widths.at(key)
+                                    << " (collected in another version of the world)");
+      for (const auto& [camera, px] : layout.images_px)
+        SAIL_THROW_UNLESS(px == first->images_px.at(camera),
+                          "merge: " << where << " has " << camera << " frames of " << px[1] << "x"
+                                    << px[0] << " px, " << first_where << " "
+                                    << first->images_px.at(camera)[1] << "x"
+                                    << first->images_px.at(camera)[0] << " px");
+      SAIL_THROW_UNLESS(layout.action_width == first->action_width,
+                        "merge: " << where << " has " << layout.action_width
+                                  << " action values a sample, " << first_where << " "
+                                  << first->action_width << " (another robot or arm count)");
       const auto [it, fresh] = seen.emplace(d.seed, where);
       SAIL_THROW_UNLESS(fresh, "merge: seed " << d.seed << " is " << it->second << " and " << where
-                                              << "; collect with --seed past the other file's "
-                                                 "last seed");
+                                              << "; collections to merge need disjoint seeds "
+                                                 "(sail collect --seed at least the other's "
+                                                 "first seed plus its --max-attempts)");
     }
   }
 
+  // Written next to the destination, then renamed: an interrupted merge
+  // leaves no shorter dataset under the name asked for.
+  const std::string tmp = out + ".merging";
   MergeSummary summary;
   try {
-    DatasetWriter w(out, readers[0]->env_args_json());
+    DatasetWriter w(tmp, readers[0]->env_args_json());
     for (const auto& r : readers)
       for (const std::string& name : r->demo_names()) w.Append(r->Read(name, true));
     w.Close();
     summary.demos = w.demos();
     summary.total_samples = w.total_samples();
+    std::filesystem::rename(tmp, out);
   } catch (...) {
     std::error_code ignored;
-    std::filesystem::remove(out, ignored);
+    std::filesystem::remove(tmp, ignored);
     throw;
   }
   return summary;

@@ -24,7 +24,6 @@ namespace sail::server {
 class DeformableBody {
  public:
   virtual ~DeformableBody();
-  DeformableBody(DeformableBody&&) noexcept;
   DeformableBody& operator=(DeformableBody&&) = delete;
   DeformableBody(const DeformableBody&) = delete;
 
@@ -44,6 +43,8 @@ class DeformableBody {
   bool Touches(const std::function<bool(const btCollisionObject*)>& is_it) const;
 
  protected:
+  // Moved only as the cloth or soft object it is part of (no slicing).
+  DeformableBody(DeformableBody&&) noexcept;
   // Adds `body` (built and configured) to the world of `forces`, which must
   // outlive this, with `stiffness`; `what` names it in errors ("cloth 'c'").
   DeformableBody(std::unique_ptr<btSoftBody> body, DeformableForces* forces,

@@ -56,9 +56,10 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : impl_(std::make_unique
     // sampled on voxel corners and interpolated within each voxel. Bullet's
     // usual 25 cm voxels blur a box's field near its edges: a soft object on
     // a 14 cm pedestal sank 3-9 cm into it. At 5 mm it rests within the
-    // 2 mm margin (SoftObject.ABreastRestsOnASmallPedestalsTopNotInIt); the
-    // field is built lazily per shape and voxel cell, so the finer grid
-    // costs only where soft nodes go.
+    // 2 mm margin (SoftObject.ABreastRestsOnASmallPedestalsTopNotInIt). The
+    // field is built lazily per shape and cell of 3^3 voxels, so the finer
+    // grid costs where soft nodes go, once; Bullet empties the whole cache
+    // past 256 k cells and builds again.
     info.m_sparsesdf.setDefaultVoxelsz(0.005);
     info.m_sparsesdf.Reset();
   } else {

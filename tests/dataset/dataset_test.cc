@@ -347,10 +347,11 @@ TEST(Dataset, MergedDatasetsHoldEveryDemoInOrderWithTheirImages) {
   const std::string a = TempPath("merge_a.hdf5"), b = TempPath("merge_b.hdf5"),
                     out = TempPath("merge_out.hdf5");
   // Two collections of one set-up, run from two checkouts.
-  const std::string env_a =
-      R"({"env_name": "lift", "env_kwargs": {"world": "franka_table", "world_file": "/a/lift.yaml"}})";
-  const std::string env_b =
-      R"({"env_name": "lift", "env_kwargs": {"world": "franka_table", "world_file": "/b/lift.yaml"}})";
+  const auto env = [](const std::string& checkout) {
+    return R"({"env_name": "lift", "env_kwargs": {"world": "franka_table", "world_file": ")" +
+           checkout + R"(/lift.yaml"}})";
+  };
+  const std::string env_a = env("/a"), env_b = env("/b");
   const Demo d0 = MakeDemo(6, 0, true), d1 = MakeDemo(4, 1, true), d2 = MakeDemo(9, 150, true);
   WriteDataset(a, env_a, {d0, d1});
   WriteDataset(b, env_b, {d2});
@@ -404,12 +405,26 @@ TEST(Dataset, MergingRefusesDatasetsThatDisagreeAndWritesNothing) {
   labelled.obs["critical"] = RowMatrix::Zero(5, 1);
   WriteDataset(b, env, {labelled});
   e = MergeError({a, b}, out);
-  EXPECT_NE(e.find("demo_0 of '" + b + "' has observations [critical, object, robot0_eef_pos]"),
+  EXPECT_NE(e.find("demo_0 of '" + b + "' has observations [critical, object, robot0_eef_pos], " +
+                   "demo_0 of '" + a + "' [object, robot0_eef_pos]"),
             std::string::npos)
       << e;
   EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove(b);
 
-  // One input, an existing output, the output among the inputs.
+  // The same keys, one of them wider (a world with another object).
+  Demo wider = MakeDemo(5, 7, false);
+  wider.obs["object"] = RowMatrix::Random(5, 21);
+  WriteDataset(b, env, {wider});
+  e = MergeError({a, b}, out);
+  EXPECT_NE(e.find("demo_0 of '" + b + "' has 21 values a sample in obs/object, demo_0 of '" + a +
+                   "' 14"),
+            std::string::npos)
+      << e;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".merging"));
+
+  // One input, an output that exists (an input among them).
   EXPECT_NE(MergeError({a}, out).find("at least two"), std::string::npos);
   EXPECT_NE(MergeError({a, b}, a).find("already exists"), std::string::npos);
   EXPECT_TRUE(DatasetReader(a).demo_names().size() == 2u) << "an input is never touched";

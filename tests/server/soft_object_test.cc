@@ -2,16 +2,15 @@
 // are closed surfaces over their tetrahedra, settle on the table keeping
 // their shape without sinking into it, are objects whose pose is the fit of
 // their nodes, vary in size with the seed, roll out as a pure function of
-// the seed, and lie on each other rather than through each other.
+// the seed, lie on each other rather than through each other, rest on a
+// small box's top rather than in it, and count as touched while they lie on
+// the arm.
 #include <BulletCollision/CollisionShapes/btCollisionShape.h>
-#include <BulletCollision/CollisionShapes/btCompoundShape.h>
-#include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <map>
 
 #include "idle_hashes.h"
@@ -206,7 +205,11 @@ TEST(SoftObject, ABreastLyingOnTheWristIsNotReleased) {
   for (const bool beside : {false, true}) {
     const Eigen::Vector3d centre =
         on_arm + (beside ? Eigen::Vector3d(0, 0.35, 0) : Eigen::Vector3d::Zero());
-    SimWorld w(BreastAt(centre, Eigen::Vector3d::UnitX(), /*pedestal=*/beside));
+    worlds::WorldSpec spec = BreastAt(centre, Eigen::Vector3d::UnitX(), /*pedestal=*/beside);
+    // Judged by the released condition alone, held 0.3 s.
+    ASSERT_EQ(spec.success.all.back().kind, worlds::ConditionKind::kReleased);
+    spec.success.all.erase(spec.success.all.begin(), spec.success.all.end() - 1);
+    SimWorld w(spec);
     bool ever_released = false;
     for (int k = 0; k < 1500; ++k) {
       w.Step();

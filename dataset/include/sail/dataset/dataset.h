@@ -121,12 +121,14 @@ struct MergeSummary {
 // Writes the demos of `inputs`, in order (each file's demos in index order),
 // to the new dataset `out`, with the first input's env_args. The inputs must
 // come from the same collection set-up: env_args equal but for
-// env_kwargs.world_file (the same world file read from two checkouts), the
-// same observation keys and action width in every demo; and no seed may
-// appear twice (a demo counted twice would weigh double in training).
-// Throws sail::Error naming the file, demo and field that disagree, before
-// anything is written when the low-dimensional arrays show it; `out` must
-// not exist and is removed again when writing fails. Inputs are only read.
+// env_kwargs.world_file (the same world file read from two checkouts), and
+// in every demo the same observation keys, widths, camera frame sizes and
+// action width as the first; and no seed may appear twice (a demo counted
+// twice would weigh double in training). Throws sail::Error naming the file,
+// demo and field that disagree before anything is written. `out` must not
+// exist; the merge is written to `out`.merging and renamed when complete,
+// so an interrupted or failed merge leaves nothing under `out`. Inputs are
+// only read.
 MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::string& out);
 
 }  // namespace sail::dataset
