@@ -313,11 +313,11 @@ void RegisterDemoCommands(CLI::App& app) {
   CLI::App* merge = data->add_subcommand(
       "merge",
       "Write the demos of several datasets of one task and set-up, in order, to a new dataset "
-      "(collections run side by side on disjoint seeds, or added later with --seed). Refuses, "
-      "before writing: files whose env_args differ other than in world_file, demos whose "
-      "observation keys, widths, frame sizes or action width differ from the first demo's (merge "
-      "before sail label), and any seed that appears twice. Written to <out>.merging and renamed "
-      "when complete.");
+      "(collections run side by side on disjoint seeds, or added later with --seed). Refuses "
+      "files whose env_args differ other than in world_file, demos whose observation keys, "
+      "widths, frame sizes or action width differ from the first demo's (merge before sail "
+      "label), and any seed that appears twice. Written to <out>.merging and renamed when "
+      "complete: a refused or interrupted merge leaves no <out>.");
   merge->add_option("files", merge_args->inputs, "datasets .hdf5 (two or more)")->required();
   merge->add_option("--out", merge_args->out, "output .hdf5 file (must not exist)")->required();
   merge->callback([merge_args] {

@@ -548,13 +548,13 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
   std::vector<std::unique_ptr<DatasetReader>> readers;
   for (const std::string& in : inputs) readers.push_back(std::make_unique<DatasetReader>(in));
 
-  // Check everything the low-dimensional arrays and the image shapes show
-  // before writing: every demo as the first one, every seed once.
+  // Check everything the low-dimensional arrays show before writing: every
+  // demo as the first one, every seed once. Frames are read once, to be
+  // written; their sizes are checked then.
   const nlohmann::json env0 = ComparableEnvArgs(*readers[0], inputs[0]);
   struct Layout {
-    std::vector<std::string> keys;                        // sorted
-    std::map<std::string, Eigen::Index> widths;           // low-dimensional key -> columns
-    std::map<std::string, std::array<int, 2>> images_px;  // camera -> height, width
+    std::vector<std::string> keys;               // sorted
+    std::map<std::string, Eigen::Index> widths;  // low-dimensional key -> columns
     Eigen::Index action_width = 0;
   };
   std::optional<Layout> first;
@@ -572,10 +572,8 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
       Layout layout;
       layout.keys = r.ObsKeys(name);
       std::sort(layout.keys.begin(), layout.keys.end());
-      const Demo d = r.Read(name, true);
+      const Demo d = r.Read(name, false);
       for (const auto& [key, m] : d.obs) layout.widths[key] = m.cols();
-      for (const auto& [camera, stack] : d.images)
-        layout.images_px[camera] = {stack.height_px, stack.width_px};
       layout.action_width = d.actions.cols();
       if (!first) {
         first = layout;
@@ -591,12 +589,6 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
                           "merge: " << where << " has " << width << " values a sample in obs/"
                                     << key << ", " << first_where << " " << first->widths.at(key)
                                     << " (collected in another version of the world)");
-      for (const auto& [camera, px] : layout.images_px)
-        SAIL_THROW_UNLESS(px == first->images_px.at(camera),
-                          "merge: " << where << " has " << camera << " frames of " << px[1] << "x"
-                                    << px[0] << " px, " << first_where << " "
-                                    << first->images_px.at(camera)[1] << "x"
-                                    << first->images_px.at(camera)[0] << " px");
       SAIL_THROW_UNLESS(layout.action_width == first->action_width,
                         "merge: " << where << " has " << layout.action_width
                                   << " action values a sample, " << first_where << " "
@@ -609,14 +601,28 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
     }
   }
 
-  // Written next to the destination, then renamed: an interrupted merge
-  // leaves no shorter dataset under the name asked for.
+  // Written next to the destination, then renamed: an interrupted merge, or
+  // one refused for a frame size, leaves nothing under the name asked for.
   const std::string tmp = out + ".merging";
   MergeSummary summary;
   try {
     DatasetWriter w(tmp, readers[0]->env_args_json());
-    for (const auto& r : readers)
-      for (const std::string& name : r->demo_names()) w.Append(r->Read(name, true));
+    std::map<std::string, std::array<int, 2>>
+        frame_px;  // camera -> width, height in the first demo
+    for (size_t f = 0; f < readers.size(); ++f)
+      for (const std::string& name : readers[f]->demo_names()) {
+        const Demo d = readers[f]->Read(name, true);
+        for (const auto& [camera, stack] : d.images) {
+          const std::array<int, 2> px = {stack.width_px, stack.height_px};
+          const auto [it, fresh] = frame_px.emplace(camera, px);
+          SAIL_THROW_UNLESS(fresh || it->second == px,
+                            "merge: " << name << " of '" << inputs[f] << "' has " << camera
+                                      << " frames of " << px[0] << "x" << px[1] << " px, "
+                                      << first_where << " " << it->second[0] << "x" << it->second[1]
+                                      << " px");
+        }
+        w.Append(d);
+      }
     w.Close();
     summary.demos = w.demos();
     summary.total_samples = w.total_samples();

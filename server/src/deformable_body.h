@@ -35,7 +35,6 @@ class DeformableBody {
   int num_nodes() const;
   Eigen::Vector3d NodePosition(int node) const;  // world, m
   Eigen::Vector3d NodeVelocity(int node) const;  // world, m/s
-  const btSoftBody& body() const { return *body_; }
 
   // Whether any of the body's contacts of the last step (its nodes' and
   // faces' with rigid bodies and multibody links) is with an object for

@@ -143,10 +143,9 @@ struct SimWorld::Scene {
 
   ~Scene() {
     // Cloths and soft objects first (their anchors point at the fingers'
-    // colliders), then
-    // robots and articulations (they remove their multibodies), then the
-    // rigid bodies. A scene whose physics world failed to build has nothing
-    // to remove.
+    // colliders), then robots and articulations (they remove their
+    // multibodies), then the rigid bodies. A scene whose physics world
+    // failed to build has nothing to remove.
     cloths.clear();
     soft.clear();
     robots.clear();

@@ -423,12 +423,29 @@ TEST(Dataset, MergingRefusesDatasetsThatDisagreeAndWritesNothing) {
       << e;
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_FALSE(std::filesystem::exists(out + ".merging"));
+  std::filesystem::remove(b);
+
+  // Frames of another size (checked as they are copied).
+  const std::string c = TempPath("mr_c.hdf5"), d = TempPath("mr_d.hdf5");
+  WriteDataset(c, env, {MakeDemo(5, 0, true)});
+  Demo larger = MakeDemo(5, 1, true);
+  larger.images["front"].width_px = 12;
+  larger.images["front"].height_px = 2;  // as many pixels, another shape
+  WriteDataset(d, env, {larger});
+  e = MergeError({c, d}, out);
+  EXPECT_NE(
+      e.find("demo_0 of '" + d + "' has front frames of 12x2 px, demo_0 of '" + c + "' 6x4 px"),
+      std::string::npos)
+      << e;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".merging"));
+  WriteDataset(b, env, {MakeDemo(5, 7, false)});
 
   // One input, an output that exists (an input among them).
   EXPECT_NE(MergeError({a}, out).find("at least two"), std::string::npos);
   EXPECT_NE(MergeError({a, b}, a).find("already exists"), std::string::npos);
   EXPECT_TRUE(DatasetReader(a).demo_names().size() == 2u) << "an input is never touched";
-  for (const auto& p : {a, b}) std::filesystem::remove(p);
+  for (const auto& p : {a, b, c, d}) std::filesystem::remove(p);
 }
 
 }  // namespace

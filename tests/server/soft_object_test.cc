@@ -193,8 +193,9 @@ worlds::WorldSpec BreastAt(const Eigen::Vector3d& centre, const Eigen::Vector3d&
 // "Released" means that no robot link touches a soft object, not only that
 // no gripper pins its nodes. A breast laid across the UR5e's first wrist
 // link (level at home; it rests there, ungrasped) is not released; the same
-// breast on a pedestal of that height beside the arm is. (A breast pressed by the fingertips alone
-// is not yet seen as touched: see docs/worlds.md, "Soft objects".)
+// breast on a pedestal of that height beside the arm is. (A breast pressed
+// by the fingertips alone is not yet seen as touched: see docs/worlds.md,
+// "Soft objects".)
 TEST(SoftObject, ABreastLyingOnTheWristIsNotReleased) {
   SimWorld probe(PackChicken());
   const btMultiBodyLinkCollider* wrist = probe.robot(0).multibody().LinkCollider("wrist_1_link");

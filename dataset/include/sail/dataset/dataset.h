@@ -125,10 +125,11 @@ struct MergeSummary {
 // in every demo the same observation keys, widths, camera frame sizes and
 // action width as the first; and no seed may appear twice (a demo counted
 // twice would weigh double in training). Throws sail::Error naming the file,
-// demo and field that disagree before anything is written. `out` must not
-// exist; the merge is written to `out`.merging and renamed when complete,
-// so an interrupted or failed merge leaves nothing under `out`. Inputs are
-// only read.
+// demo and field that disagree: before anything is written, except for a
+// frame size, which is checked as the frames are copied (each is read
+// once). `out` must not exist; the merge is written to `out`.merging and
+// renamed when complete, so an interrupted or refused merge leaves nothing
+// under `out`. Inputs are only read.
 MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::string& out);
 
 }  // namespace sail::dataset
