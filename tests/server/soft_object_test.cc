@@ -193,9 +193,7 @@ worlds::WorldSpec BreastAt(const Eigen::Vector3d& centre, const Eigen::Vector3d&
 // "Released" means that no robot link touches a soft object, not only that
 // no gripper pins its nodes. A breast laid across the UR5e's first wrist
 // link (level at home; it rests there, ungrasped) is not released; the same
-// breast on a pedestal of that height beside the arm is. (A breast pressed
-// by the fingertips alone is not yet seen as touched: see docs/worlds.md,
-// "Soft objects".)
+// breast on a pedestal of that height beside the arm is.
 TEST(SoftObject, ABreastLyingOnTheWristIsNotReleased) {
   SimWorld probe(PackChicken());
   const btMultiBodyLinkCollider* wrist = probe.robot(0).multibody().LinkCollider("wrist_1_link");
@@ -241,6 +239,66 @@ TEST(SoftObject, ABreastRestsOnASmallPedestalsTopNotInIt) {
                 p.col(2).minCoeff());
     EXPECT_NEAR(p.col(2).minCoeff(), pedestal_top, 0.003) << "it sank into the pedestal or floats";
     EXPECT_TRUE(w.status().success) << "it did not come to rest there";
+  }
+}
+
+// The UR5e's fingertips, its smallest boxes, are felt by a soft object as
+// any other link: a breast laid on a pedestal with its top 1 cm up into the
+// open left finger is touched at once (not released), and the contact pushes
+// the finger up out of it against the arm's hold while the nodes it held
+// stay under its footprint, pressed down, not squeezed out sideways. (With
+// Bullet's usual 25 cm voxels the breast falls off the pedestal and the
+// finger is not pushed.)
+TEST(SoftObject, AFingertipPressingABreastTouchesItAndIsPushedOut) {
+  SimWorld probe(PackChicken());
+  const std::string finger = probe.robot(0).FingerLinks().front();
+  auto box = [&](SimWorld& w) {
+    const btMultiBodyLinkCollider* c = w.robot(0).multibody().LinkCollider(finger);
+    SAIL_THROW_UNLESS(c != nullptr, "no collider for " << finger);
+    btVector3 lo, hi;
+    c->getCollisionShape()->getAabb(c->getWorldTransform(), lo, hi);
+    return std::pair<Eigen::Vector3d, Eigen::Vector3d>{{lo.x(), lo.y(), lo.z()},
+                                                       {hi.x(), hi.y(), hi.z()}};
+  };
+  const auto [lo, hi] = box(probe);
+  const Eigen::Vector3d under((lo.x() + hi.x()) / 2, (lo.y() + hi.y()) / 2, lo.z());
+  // BreastAt's centre is 1.25 cm below the breast's top.
+  worlds::WorldSpec spec = BreastAt(under + Eigen::Vector3d(0, 0, 0.01 - 0.0125),
+                                    Eigen::Vector3d::UnitY(), /*pedestal=*/true);
+  // Judged by the released condition alone, at once.
+  spec.success.all.erase(spec.success.all.begin(), spec.success.all.end() - 1);
+  spec.success.hold_s = 0;
+  SimWorld w(spec);
+  const Nodes start = w.soft_node_positions(1);
+  std::vector<int> laid_inside;
+  for (int i = 0; i < start.rows(); ++i)
+    if ((start.row(i).transpose().array() > lo.array()).all() &&
+        (start.row(i).transpose().array() < hi.array()).all())
+      laid_inside.push_back(i);
+  ASSERT_FALSE(laid_inside.empty()) << "the probe laid no node inside the fingertip";
+  int touched_steps = 0;
+  for (int k = 0; k < 1500; ++k) {
+    w.Step();
+    if (k < 50) touched_steps += !w.status().success;
+  }
+  const auto [lo_end, hi_end] = box(w);
+  const Nodes end = w.soft_node_positions(1);
+  const double rise_m = lo_end.z() - lo.z();
+  std::printf(
+      "%zu nodes laid inside %s; touched in %d of the first 50 steps; the finger rose "
+      "%.1f mm\n",
+      laid_inside.size(), finger.c_str(), touched_steps, 1e3 * rise_m);
+  EXPECT_EQ(touched_steps, 50) << "the breast did not feel the fingertip";
+  EXPECT_GT(rise_m, 0.005) << "the contact did not push the finger";
+  const double slack_m = 0.005;
+  for (int i : laid_inside) {
+    const Eigen::Vector3d p = end.row(i).transpose();
+    std::printf("  node %d: %.4f %.4f %.4f (finger bottom %.4f)\n", i, p.x(), p.y(), p.z(),
+                lo_end.z());
+    EXPECT_LT(p.z(), lo_end.z() + 0.002) << "node " << i << " is still inside the finger";
+    EXPECT_TRUE(p.x() > lo_end.x() - slack_m && p.x() < hi_end.x() + slack_m &&
+                p.y() > lo_end.y() - slack_m && p.y() < hi_end.y() + slack_m)
+        << "node " << i << " was squeezed out from under the finger";
   }
 }
 
