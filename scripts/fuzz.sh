@@ -43,9 +43,12 @@ declare -A max_len=([world]=65536 [urdf]=131072 [dataset]=131072 [checkpoint_jso
                     [joint_command]=4096)
 
 build=build/fuzz
+# Line tables only (-g1), as the asan configuration of scripts/build.sh: a
+# finding's stack still names file and line.
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSAIL_FUZZ=ON -DSAIL_BUILD_TESTS=OFF \
-  -DSAIL_BUILD_BENCHMARKS=OFF -DSAIL_WERROR=ON >/dev/null
+  -DSAIL_BUILD_BENCHMARKS=OFF -DSAIL_WERROR=ON \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" >/dev/null
 cmake --build "$build" -j2 --target sail_fuzzers
 
 seeds="$build/seeds"
