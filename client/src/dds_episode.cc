@@ -293,9 +293,10 @@ void DdsEpisode::Step(const std::vector<ControlTarget>& targets) {
   for (size_t i = 0; i < robots_.size(); ++i) {
     Arm& a = *robots_[i];
     const ControlTarget& t = targets[i];
-    a.robot.write(ToJointCommand(
-        ControlStep(*a.osc, a.base, ToVector(a.state.q_rad), ToVector(a.state.qd_rad_s), t, dt),
-        a.state.tick, a.state.stamp_s));
+    a.robot.write(
+        ToJointCommand(ControlStep(*a.osc, a.base, ToVector(a.state.q_rad),
+                                   ToVector(a.state.qd_rad_s), t, a.description.gripper, dt),
+                       a.state.tick, a.state.stamp_s));
     const Eigen::Vector3d reached(a.state.ee_position_m[0], a.state.ee_position_m[1],
                                   a.state.ee_position_m[2]);
     max_error_m_[i] = std::max(max_error_m_[i], (t.pose.translation() - reached).norm());

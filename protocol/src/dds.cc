@@ -598,6 +598,7 @@ void CopyRobotDescriptionFields(const From& f, To* t) {
   CopyArray(f.base_orientation_xyzw, &t->base_orientation_xyzw);
   t->gripper_max_width_m = f.gripper_max_width_m;
   t->gripper_max_force_n = f.gripper_max_force_n;
+  t->gripper_max_speed_m_s = f.gripper_max_speed_m_s;
   t->urdf_path = Str(f.urdf_path);
   t->urdf = Str(f.urdf);
 }

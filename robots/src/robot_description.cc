@@ -40,6 +40,7 @@ RobotDescription LoadRobotDescription(const std::string& name_or_path) {
     d.gripper.joints = yaml::Get<std::vector<std::string>>(g, "joints", file);
     d.gripper.max_width_m = yaml::Get<double>(g, "max_width_m", file);
     d.gripper.max_force_n = yaml::Get<double>(g, "max_force_n", file);
+    d.gripper.max_speed_m_s = yaml::Get<double>(g, "max_speed_m_s", file);
   }
   const auto home = yaml::Get<std::vector<double>>(root, "home_q_rad", file);
   d.home_q_rad =

@@ -48,7 +48,8 @@ void LocalEpisode::Step(const std::vector<client::ControlTarget>& targets) {
     const Eigen::Isometry3d& base = world_->spec().robots[static_cast<size_t>(i)].base_pose;
     const client::ControlTarget& t = targets[static_cast<size_t>(i)];
     const client::ArmCommand a =
-        client::ControlStep(*osc_[static_cast<size_t>(i)], base, s.q_rad, s.qd_rad_s, t, dt);
+        client::ControlStep(*osc_[static_cast<size_t>(i)], base, s.q_rad, s.qd_rad_s, t,
+                            robot.description().gripper, dt);
     server::RobotCommand c;
     c.tau_nm = a.tau_nm;
     c.gripper = {a.gripper.width_m, a.gripper.speed_m_s, a.gripper.force_n};

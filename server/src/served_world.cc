@@ -349,6 +349,7 @@ struct ServedWorld::Impl {
       FillQuaternion(base.linear(), &r.base_orientation_xyzw);
       r.gripper_max_width_m = rd.gripper.max_width_m;
       r.gripper_max_force_n = rd.gripper.max_force_n;
+      r.gripper_max_speed_m_s = rd.gripper.max_speed_m_s;
       r.urdf_path = rd.urdf_path;
       r.urdf = robot.urdf().xml;
       d.robots.push_back(std::move(r));
@@ -598,11 +599,15 @@ struct ServedWorld::Impl {
   }
 
   // What is wrong with a command received on robot r's topic at tick k, or
-  // "" when it may act: every field finite, the robot's own name, its number
-  // of torques, a control tick at most kMaxCommandLead_s ahead of the world
-  // (so commands kept for later are bounded), no negative gripper speed or
-  // force. Values beyond a limit (torque effort, gripper width, speed,
-  // force) are saturated where they act, as a real arm's are.
+  // "" when it may act: the robot's own name, a control tick at most
+  // kMaxCommandLead_s ahead of the world (so commands kept for later are
+  // bounded), a stamp in [0, the command's tick time], its number of
+  // torques, and every value finite and within the limits the world
+  // description publishes: |tau_nm[i]| <= the joint's effort, and for a
+  // robot with a gripper a width in [0, max width], a speed in [0, max
+  // speed] (0: the maximum) and a force in [0, max force]. A real arm's
+  // controller refuses torques beyond its limits too (libfranka's reflexes),
+  // so a client limits them, as the operational-space controller does.
   std::string CommandProblem(const ServedRobot& r, const protocol::JointCommandMsg& c,
                              int64_t k) const {
     const SimRobot& robot = world.robot(r.index);
@@ -615,18 +620,41 @@ struct ServedWorld::Impl {
       return "tick " + std::to_string(c.tick) + " is more than " + Text(kMaxCommandLead_s) +
              " s ahead of the world (now tick " + std::to_string(k) + ")";
     if (!std::isfinite(c.stamp_s)) return "stamp_s is not finite (NaN or inf)";
+    const double tick_time_s = static_cast<double>(c.tick) * world.dt_s();
+    if (c.stamp_s < 0 || c.stamp_s > tick_time_s + 1e-9)
+      return "stamp_s " + Text(c.stamp_s) + " is outside [0, " + Text(tick_time_s) +
+             "] s (the sim time of the state it was computed from, at most its tick's)";
     if (c.tau_nm.size() != static_cast<size_t>(robot.dof()))
       return "tau_nm has " + std::to_string(c.tau_nm.size()) + " values, robot '" + r.name +
              "' has " + std::to_string(robot.dof()) + " joints";
-    for (size_t i = 0; i < c.tau_nm.size(); ++i)
+    const Eigen::VectorXd& effort_nm = robot.model().limits().effort_nm;
+    for (size_t i = 0; i < c.tau_nm.size(); ++i) {
       if (!std::isfinite(c.tau_nm[i]))
         return "tau_nm[" + std::to_string(i) + "] is not finite (NaN or inf)";
+      const double limit_nm = effort_nm[static_cast<Eigen::Index>(i)];
+      if (std::abs(c.tau_nm[i]) > limit_nm)
+        return "tau_nm[" + std::to_string(i) + "] is " + Text(c.tau_nm[i]) +
+               " N m, beyond the effort limit of joint '" + robot.model().joint_names()[i] + "', " +
+               Text(limit_nm) + " N m (WorldDescription_ joints[].effort_nm)";
+    }
     if (!std::isfinite(c.gripper_width_m)) return "gripper_width_m is not finite (NaN or inf)";
     if (!std::isfinite(c.gripper_speed_m_s) || c.gripper_speed_m_s < 0)
       return "gripper_speed_m_s must be finite and >= 0 (0: the gripper's maximum), got " +
-             std::to_string(c.gripper_speed_m_s);
+             Text(c.gripper_speed_m_s);
     if (!std::isfinite(c.gripper_force_n) || c.gripper_force_n < 0)
-      return "gripper_force_n must be finite and >= 0, got " + std::to_string(c.gripper_force_n);
+      return "gripper_force_n must be finite and >= 0, got " + Text(c.gripper_force_n);
+    const robots::GripperDescription& g = robot.description().gripper;
+    if (!g.joints.empty()) {
+      if (c.gripper_width_m < 0 || c.gripper_width_m > g.max_width_m)
+        return "gripper_width_m " + Text(c.gripper_width_m) + " is outside [0, " +
+               Text(g.max_width_m) + "] m (gripper_max_width_m)";
+      if (c.gripper_speed_m_s > g.max_speed_m_s)
+        return "gripper_speed_m_s " + Text(c.gripper_speed_m_s) + " is above the gripper's " +
+               Text(g.max_speed_m_s) + " m/s (gripper_max_speed_m_s)";
+      if (c.gripper_force_n > g.max_force_n)
+        return "gripper_force_n " + Text(c.gripper_force_n) + " is above the gripper's " +
+               Text(g.max_force_n) + " N (gripper_max_force_n)";
+    }
     return "";
   }
 

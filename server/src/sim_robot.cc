@@ -41,6 +41,7 @@ SimRobot::SimRobot(std::string name, const std::string& robot, const Eigen::Isom
                         world->config().dt_s);
   gripper_limits_.max_width_m = description_.gripper.max_width_m;
   gripper_limits_.max_force_n = description_.gripper.max_force_n;
+  gripper_limits_.max_speed_m_s = description_.gripper.max_speed_m_s;
   tau_command_ = Eigen::VectorXd::Zero(dof());
   tau_applied_ = Eigen::VectorXd::Zero(dof());
   Reset(description_.home_q_rad, description_.gripper.max_width_m);

@@ -31,6 +31,7 @@ endfunction()
 # ---------------------------------------------------------------- worlds
 # Served by `sail server`: an accepted world would serve for 0.5 s and exit 0.
 file(READ ${PROJECT_SOURCE_DIR}/worlds/lift.yaml LIFT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/worlds/lift.yaml)
 function(sail_bad_world name from to regex)
   sail_replace_first(text "${LIFT}" "${from}" "${to}" world_${name})
   file(WRITE ${BAD}/world_${name}.yaml "${text}")
@@ -76,6 +77,11 @@ sail_bad_world(control_period_1e9 "control_period_ticks: 2" "control_period_tick
 # Loaded by `sail model`, from a copy of the Franka's folder (its meshes linked).
 file(READ ${PROJECT_SOURCE_DIR}/robots/franka_panda/franka_panda.urdf PANDA)
 file(READ ${PROJECT_SOURCE_DIR}/robots/franka_panda/robot.yaml PANDA_YAML)
+# The copies are written at configure time (as every input here): configure
+# again when their source changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/robots/franka_panda/franka_panda.urdf
+             ${PROJECT_SOURCE_DIR}/robots/franka_panda/robot.yaml)
 function(sail_bad_urdf name from to regex)
   set(dir ${BAD}/urdf_${name})
   file(MAKE_DIRECTORY ${dir})
@@ -144,6 +150,7 @@ set_tests_properties(cli.bad_input.collect_onto_existing_file PROPERTIES
 # Copies of the shipped Lift checkpoint, run by `sail rollout`.
 set(SHIPPED ${PROJECT_SOURCE_DIR}/policy/checkpoints)
 file(READ ${SHIPPED}/lift_commanded/policy.json LIFT_META)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SHIPPED}/lift_commanded/policy.json)
 function(sail_checkpoint_copy name meta)
   set(dir ${BAD}/checkpoint_${name})
   file(MAKE_DIRECTORY ${dir})

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "sail/client/action_scheduler.h"
+#include "sail/client/control_target.h"
 #include "sail/client/guidance.h"
 #include "sail/client/method.h"
 #include "sail/client/speed_modulation.h"
@@ -561,6 +562,35 @@ TEST(Methods, NamesSelectThePapersSettings) {
       EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
   }
   EXPECT_THROW(MethodByName("dp_fast", 0.0), Error);
+}
+
+// The control step keeps a gripper command within the gripper's limits, which
+// a server would otherwise reject: a predicted width a little past either
+// end of the stroke, a speed or force above the maximum. 0 speed stays 0
+// (the gripper's maximum); an arm without a gripper is left alone.
+TEST(ControlStep, AGripperCommandIsKeptWithinTheGrippersLimits) {
+  robots::GripperDescription hand;
+  hand.joints = {"left", "right"};
+  hand.max_width_m = 0.08;
+  hand.max_force_n = 70.0;
+  hand.max_speed_m_s = 0.2;
+  auto within = [&](double width_m, double speed_m_s, double force_n) {
+    controller::GripperTarget g;
+    g.width_m = width_m;
+    g.speed_m_s = speed_m_s;
+    g.force_n = force_n;
+    return WithinGripperLimits(g, hand);
+  };
+  EXPECT_EQ(within(-0.003, 0.15, 40).width_m, 0.0);
+  EXPECT_EQ(within(0.083, 0.15, 40).width_m, 0.08);
+  EXPECT_EQ(within(0.05, 0.15, 40).width_m, 0.05);
+  EXPECT_EQ(within(0.05, 0.3, 40).speed_m_s, 0.2);
+  EXPECT_EQ(within(0.05, 0.0, 40).speed_m_s, 0.0);
+  EXPECT_EQ(within(0.05, 0.15, 100).force_n, 70.0);
+  EXPECT_EQ(within(0.05, 0.15, 40).force_n, 40.0);
+  controller::GripperTarget g;
+  g.width_m = 0.5;
+  EXPECT_EQ(WithinGripperLimits(g, robots::GripperDescription{}).width_m, 0.5);
 }
 
 }  // namespace

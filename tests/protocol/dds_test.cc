@@ -305,6 +305,7 @@ TEST(WireForm, AWorldDescriptionArrivesWithEachRobotsOwnJoints) {
     r.base_orientation_xyzw = {0, 0, 0.6, 0.8};
     r.gripper_max_width_m = 0.08 + k;
     r.gripper_max_force_n = 70.0 + k;
+    r.gripper_max_speed_m_s = 0.2 + k;
     r.urdf_path = "/r" + std::to_string(k) + ".urdf";
     r.urdf = "<robot name=\"m" + std::to_string(k) + "\"/>";
     d.robots.push_back(r);
@@ -326,10 +327,10 @@ TEST(WireForm, AWorldDescriptionArrivesWithEachRobotsOwnJoints) {
     const RobotDescriptionMsg &a = e.robots[k], &b = d.robots[k];
     EXPECT_EQ(std::make_tuple(a.robot, a.model, a.base_link, a.tool_link, a.base_position_m,
                               a.base_orientation_xyzw, a.gripper_max_width_m, a.gripper_max_force_n,
-                              a.urdf_path, a.urdf),
+                              a.gripper_max_speed_m_s, a.urdf_path, a.urdf),
               std::make_tuple(b.robot, b.model, b.base_link, b.tool_link, b.base_position_m,
                               b.base_orientation_xyzw, b.gripper_max_width_m, b.gripper_max_force_n,
-                              b.urdf_path, b.urdf));
+                              b.gripper_max_speed_m_s, b.urdf_path, b.urdf));
     ASSERT_EQ(a.joints.size(), b.joints.size());
     for (size_t j = 0; j < a.joints.size(); ++j)
       EXPECT_EQ(std::make_tuple(a.joints[j].name, a.joints[j].lower_rad, a.joints[j].upper_rad,

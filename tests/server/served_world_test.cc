@@ -293,6 +293,9 @@ TEST(ServedWorld, TheDescriptionIsPublishedOnceFirstWithTheModelALocalClientWoul
   EXPECT_EQ(r.base_position_m, (std::array<double, 3>{base.x(), base.y(), base.z()}));
   EXPECT_EQ(r.gripper_max_width_m, local.gripper.max_width_m);
   EXPECT_GT(r.gripper_max_width_m, 0.07);
+  EXPECT_EQ(r.gripper_max_force_n, local.gripper.max_force_n);
+  EXPECT_EQ(r.gripper_max_speed_m_s, local.gripper.max_speed_m_s);
+  EXPECT_GT(r.gripper_max_speed_m_s, 0.0);
   std::ifstream urdf(local.urdf_path);
   const std::string text((std::istreambuf_iterator<char>(urdf)), std::istreambuf_iterator<char>());
   EXPECT_EQ(r.urdf, text);
@@ -458,6 +461,17 @@ TEST(ServedWorld, ACommandWithABadFieldIsRejectedNamingItAndTheWorldGoesOn) {
       {"gripper_speed_m_s must be finite and >= 0", [](Msg* c) { c->gripper_speed_m_s = -0.1; }},
       {"gripper_force_n must be finite", [&](Msg* c) { c->gripper_force_n = kNaN; }},
       {"gripper_force_n must be finite and >= 0", [](Msg* c) { c->gripper_force_n = -1.0; }},
+      // Out of range: beyond what the world description publishes.
+      {"stamp_s -1 is outside [0, 0] s", [](Msg* c) { c->stamp_s = -1.0; }},
+      {"stamp_s 5 is outside [0, 0] s", [](Msg* c) { c->stamp_s = 5.0; }},
+      {"tau_nm[3] is -90 N m, beyond the effort limit of joint 'panda_joint4', 87 N m",
+       [](Msg* c) { c->tau_nm[3] = -90.0; }},
+      {"gripper_width_m -0.001 is outside [0, 0.08] m",
+       [](Msg* c) { c->gripper_width_m = -0.001; }},
+      {"gripper_width_m 0.081 is outside [0, 0.08] m", [](Msg* c) { c->gripper_width_m = 0.081; }},
+      {"gripper_speed_m_s 0.21 is above the gripper's 0.2 m/s",
+       [](Msg* c) { c->gripper_speed_m_s = 0.21; }},
+      {"gripper_force_n 71 is above the gripper's 70 N", [](Msg* c) { c->gripper_force_n = 71.0; }},
   };
   for (const auto& [why, mutate] : cases) {
     SCOPED_TRACE(why);
@@ -485,21 +499,28 @@ TEST(ServedWorld, ACommandWithABadFieldIsRejectedNamingItAndTheWorldGoesOn) {
   }
 }
 
-// Values beyond a limit are saturated where they act, not rejected; a zero
-// gripper speed means the gripper's maximum.
-TEST(ServedWorld, ACommandBeyondTheGripperLimitsIsSaturated) {
+// A command at its limits acts: every torque at its joint's effort limit,
+// the gripper fully open at its maximum force, and a zero gripper speed,
+// which means the gripper's maximum.
+TEST(ServedWorld, ACommandAtTheLimitsActs) {
   Served s(RunnerConfig{});
-  s.topics.mutate = [](protocol::JointCommandMsg* c) {
-    c->gripper_width_m = 0.5;
+  const robots::RobotDescription panda = robots::LoadRobotDescription("franka_panda");
+  const Eigen::VectorXd effort_nm = robots::RobotModel::FromDescription(panda).limits().effort_nm;
+  s.topics.mutate = [&](protocol::JointCommandMsg* c) {
+    for (size_t i = 0; i < c->tau_nm.size(); ++i)
+      c->tau_nm[i] = (i % 2 ? -1 : 1) * effort_nm[static_cast<Eigen::Index>(i)];
+    c->gripper_width_m = panda.gripper.max_width_m;
     c->gripper_speed_m_s = 0.0;
-    c->gripper_force_n = 1e6;
+    c->gripper_force_n = panda.gripper.max_force_n;
   };
   s.TickTo(4);
   const GripperCommand& g = s.world.world().robot(0).gripper_command();
   EXPECT_DOUBLE_EQ(g.width_m, 0.08);  // the Panda gripper's stroke
-  EXPECT_DOUBLE_EQ(g.speed_m_s, GripperLimits{}.max_speed_m_s);
-  EXPECT_DOUBLE_EQ(g.force_n, GripperLimits{}.max_force_n);
-  EXPECT_EQ(s.topics.statuses.back().robots.at(0).commands_rejected, 0u);
+  EXPECT_DOUBLE_EQ(g.speed_m_s, panda.gripper.max_speed_m_s);
+  EXPECT_DOUBLE_EQ(g.force_n, panda.gripper.max_force_n);
+  const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
+  EXPECT_EQ(health.commands_rejected, 0u);
+  EXPECT_GT(health.commands_accepted, 0u);
   EXPECT_FALSE(s.world.world().robot(0).safe_stop());
 }
 

@@ -8,6 +8,7 @@
 
 #include "sail/controller/gripper.h"
 #include "sail/controller/osc.h"
+#include "sail/robots/robot_description.h"
 
 namespace sail::client {
 
@@ -28,12 +29,23 @@ struct ArmCommand {
   controller::GripperTarget gripper;
 };
 
+// A gripper command within `gripper`'s limits, as a robot accepts it (a
+// server rejects a command beyond them): the width within [0, max_width_m],
+// the speed within [0, max_speed_m_s] (0 stays 0: the maximum) and the
+// force within [0, max_force_n]. A policy's predicted width can fall a
+// little outside the stroke. An arm without a gripper (no joints) gets `g`
+// unchanged.
+controller::GripperTarget WithinGripperLimits(const controller::GripperTarget& g,
+                                              const robots::GripperDescription& gripper);
+
 // The control step: the operational-space controller's torques that track
 // `target` (world frame) from the joint state (q_rad, qd_rad_s), for an arm
 // whose base is at `base` (world pose), over a control period of dt_s (> 0),
-// with the target's gripper command.
+// with the target's gripper command within `gripper`'s limits. The torques
+// are within the model's effort limits (the controller saturates them).
 ArmCommand ControlStep(controller::OperationalSpaceController& osc, const Eigen::Isometry3d& base,
                        const Eigen::VectorXd& q_rad, const Eigen::VectorXd& qd_rad_s,
-                       const ControlTarget& target, double dt_s);
+                       const ControlTarget& target, const robots::GripperDescription& gripper,
+                       double dt_s);
 
 }  // namespace sail::client

@@ -191,6 +191,7 @@ struct RobotDescriptionMsg {
   std::array<double, 4> base_orientation_xyzw{0, 0, 0, 1};
   double gripper_max_width_m = 0.0;
   double gripper_max_force_n = 0.0;
+  double gripper_max_speed_m_s = 0.0;
   std::string urdf_path;
   std::string urdf;
 };

@@ -5,4 +5,4 @@ string name  # as in the URDF; the order of RobotState_.q_rad
 float64 lower_rad  # position limits (m for a prismatic joint)
 float64 upper_rad
 float64 velocity_rad_s  # |qd| bound
-float64 effort_nm  # |tau| bound: larger commanded torques are saturated
+float64 effort_nm  # |tau| bound: a command with a larger torque is rejected

@@ -13,6 +13,7 @@ struct GripperDescription {
   std::vector<std::string> joints;  // finger joints (prismatic), each opening half the width
   double max_width_m = 0.0;         // fully open distance between the fingers
   double max_force_n = 0.0;         // grasp force limit
+  double max_speed_m_s = 0.0;       // fastest the width may change
 };
 
 struct RobotDescription {
