@@ -5,8 +5,8 @@
 # narrow side) and by its offset from the tool, and the line (marks: its
 # ends and the fraction still marked; its place and direction are
 # seeded); each action's position as an offset from the tool, critical head
-# on the AWE + DBSCAN labels of 'sail label'. 20 000 steps at batch 64
-# (about 20 passes over the ~60 000 training windows of 300 demos of about
+# on the AWE + DBSCAN labels of 'sail label'. 16 000 steps at batch 64
+# (about 17 passes over the ~61 000 training windows of 300 demos of about
 # 10 s). 1 LibTorch thread: the reached-pose policy trains beside it on the
 # 2 cores.
 obs_keys: [robot0_eef_pos, robot0_eef_quat, robot0_gripper_width, object, object_rel_pos, marks]
@@ -21,7 +21,7 @@ p_cond: 0.3
 critical_head: true
 critical_labels: dataset
 batch_size: 64
-train_steps: 20000
+train_steps: 16000
 learning_rate: 3.0e-4
 warmup_steps: 500
 val_every: 2000
