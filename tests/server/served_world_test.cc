@@ -640,6 +640,17 @@ TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
   RunnerConfig c;
   c.command_timeout_s = 0;
   EXPECT_NE(error(c).find("command_timeout_s must be positive"), std::string::npos);
+  c.command_timeout_s = std::numeric_limits<double>::infinity();
+  EXPECT_NE(error(c).find("command_timeout_s must be positive and finite"), std::string::npos);
+  // In real time the last torques act until the watchdog holds the robot.
+  c.clock = ClockMode::kRealTime;
+  c.command_timeout_s = 2.0;
+  EXPECT_NE(error(c).find("command_timeout_s 2 s in real time"), std::string::npos);
+  c.command_timeout_s = kMaxRealTimeCommandTimeout_s;
+  EXPECT_EQ(error(c), "");
+  c = RunnerConfig{};
+  c.command_timeout_s = 2.0;  // lockstep waits; nothing acts meanwhile
+  EXPECT_EQ(error(c), "");
   c = RunnerConfig{};
   c.camera_latency["nope"] = ParseLatencySpec("fixed_s=0.01", "camera");
   EXPECT_NE(error(c).find("camera latency for 'nope'"), std::string::npos);
