@@ -178,7 +178,7 @@ void RegisterServerCommand(CLI::App& app) {
                   "Watchdog: hold a robot after this long without a valid command. Lockstep: "
                   "wall seconds the world waits for a tick's command (default 0.5; sim time "
                   "stands still meanwhile). Real time: seconds the last torques stay applied "
-                  "(default 0.05, at most 1; libfranka stops a Franka after 20 missed 1 kHz "
+                  "(default 0.05, at most 5; libfranka stops a Franka after 20 missed 1 kHz "
                   "commands, docs/dds.md)");
   cmd->add_option("--object-rate-hz", o->object_rate_hz,
                   "Rate of the privileged object-state stream")

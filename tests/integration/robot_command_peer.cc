@@ -5,12 +5,15 @@
 // `seconds`. Every command is valid for a real-time world (tick 0, finite
 // fields), so a server that accepts the writer moves the arm.
 //
+// With a last argument "stop" it publishes episode stop requests on the
+// world's episode_control topic instead, at 50 Hz.
+//
 // Prints "publishing" once its writer exists, then "published N matched M"
 // (M: the most subscriptions the writer ever matched). Exit code 0; 3 when
 // DDS refuses the writer itself (no permission to publish the topic); 1 on
 // any other error.
 //
-// usage: sail_robot_command_peer <domain> <dds config> <bundle|-> <world> <robot> <seconds>
+// usage: sail_robot_command_peer <domain> <dds config> <bundle|-> <world> <robot> <seconds> [stop]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,8 +28,10 @@
 
 int main(int argc, char** argv) {
   using namespace sail::protocol;
-  if (argc != 7) {
-    std::fprintf(stderr, "usage: %s <domain> <dds config> <bundle|-> <world> <robot> <seconds>\n",
+  const bool stop = argc == 8 && std::string(argv[7]) == "stop";
+  if (argc != 7 && !stop) {
+    std::fprintf(stderr,
+                 "usage: %s <domain> <dds config> <bundle|-> <world> <robot> <seconds> [stop]\n",
                  argv[0]);
     return 2;
   }
@@ -37,6 +42,32 @@ int main(int argc, char** argv) {
     if (std::string(argv[3]) != "-") c.security_dir = argv[3];
     const std::string world = argv[4], robot = argv[5];
     Participant p(c);
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[6]));
+    if (stop) {
+      std::unique_ptr<Publisher<EpisodeControlMsg>> control;
+      try {
+        control = std::make_unique<Publisher<EpisodeControlMsg>>(p, topics::EpisodeControl(world),
+                                                                 Qos::kReliable);
+      } catch (const sail::Error& e) {
+        std::printf("writer refused: %s\n", e.what());
+        return 3;
+      }
+      std::printf("publishing\n");
+      std::fflush(stdout);
+      EpisodeControlMsg m;
+      m.action = EpisodeAction::kStop;
+      long published = 0;
+      int matched = 0;
+      while (std::chrono::steady_clock::now() < until) {
+        matched = std::max(matched, control->matched());
+        m.request_id = static_cast<uint64_t>(++published);
+        control->Publish(m);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      std::printf("published %ld matched %d\n", published, matched);
+      return 0;
+    }
     std::unique_ptr<Publisher<JointCommandMsg>> pub;
     try {
       pub = std::make_unique<Publisher<JointCommandMsg>>(p, topics::JointCommand(world, robot),
@@ -56,8 +87,6 @@ int main(int argc, char** argv) {
     m.gripper_width_m = 0.04;
     m.gripper_speed_m_s = 0.1;
     m.gripper_force_n = 20.0;
-    const auto until =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[6]));
     long published = 0;
     int matched = 0;
     while (std::chrono::steady_clock::now() < until) {

@@ -8,7 +8,10 @@
 // commands that would drive joint 2 with +40 N m: none is accepted, the
 // robot stays held and does not move. The same commands with the
 // commander's keys are accepted and move the arm, which shows that the
-// attack would work if the server let it through.
+// attack would work if the server let it through. A commander of another
+// world is refused a writer for this one; and episode stop requests from an
+// observer or a participant without keys leave the episode running, while
+// the commander's stop it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,7 +40,7 @@ class RobotSecurity : public testing::ServerProcessTest {
     const std::string quiet = " >/dev/null";
     ASSERT_EQ(std::system((scripts + "make-robot-keys.sh " + (keys_ / "robot").string() +
                            " server:sim commander:policy@franka_table observer:watch "
-                           "ros-commander:rosnode@franka_table" +
+                           "ros-commander:rosnode@franka_table commander:lifter@lift" +
                            quiet)
                               .c_str()),
               0);
@@ -102,19 +105,26 @@ class RobotSecurity : public testing::ServerProcessTest {
     uint64_t accepted = 0;  // commands the server accepted during it
     double joint2_moved_rad = 0.0;
     bool held_after = false;
+    protocol::EpisodeState episode_after = protocol::EpisodeState::kIdle;
   };
 
-  // Runs the command peer with the keys `bundle` ("" = none) for 3 s.
-  Attack Run(const std::string& bundle) {
+  // Runs the command peer with the keys `bundle` ("" = none) for 3 s; with
+  // `stop`, publishing episode stop requests instead of commands.
+  Attack Run(const std::string& bundle, bool stop = false) {
     Attack a;
     EpisodeStatusMsg s0, s1;
     RobotStateMsg q0, q1;
     EXPECT_TRUE(Observe(&s0, &q0)) << "no status or state from the secured server";
     {
-      ChildProcess peer(
-          {SAIL_ROBOT_COMMAND_PEER, std::to_string(domain_.domain_id), domain_.config_file,
-           bundle.empty() ? "-" : (keys_ / bundle).string(), "franka_table", "panda", "3"},
-          log_ + ".peer");
+      std::vector<std::string> argv = {SAIL_ROBOT_COMMAND_PEER,
+                                       std::to_string(domain_.domain_id),
+                                       domain_.config_file,
+                                       bundle.empty() ? "-" : (keys_ / bundle).string(),
+                                       "franka_table",
+                                       "panda",
+                                       "3"};
+      if (stop) argv.push_back("stop");
+      ChildProcess peer(argv, log_ + ".peer");
       EXPECT_TRUE(peer.Wait(60.0)) << peer.log();
       a.exit_code = peer.exit_code();
       a.log = peer.log();
@@ -124,6 +134,7 @@ class RobotSecurity : public testing::ServerProcessTest {
     a.accepted = s1.robots.at(0).commands_accepted - s0.robots.at(0).commands_accepted;
     a.joint2_moved_rad = std::abs(q1.q_rad.at(1) - q0.q_rad.at(1));
     a.held_after = q1.safe_stop;
+    a.episode_after = s1.state;
     return a;
   }
 
@@ -167,6 +178,26 @@ TEST_F(RobotSecurity, AnObserverWithAForgedGrantIsNotMatched) {
 
 TEST_F(RobotSecurity, AMemberOfAnotherCACannotCommand) {
   ExpectRefused(Run("other/intruder"), 0, "matched 0");
+}
+
+// Grants are per world: the robot CA's commander of world lift may not
+// write franka_table's commands.
+TEST_F(RobotSecurity, ACommanderOfAnotherWorldIsRefusedAWriterForThisOne) {
+  ExpectRefused(Run("robot/lifter"), 3, "writer refused");
+}
+
+// Stopping or resetting the episode is commanding too: only the commander's
+// stop requests end the running episode.
+TEST_F(RobotSecurity, OnlyTheCommanderCanStopTheEpisode) {
+  for (const char* who : {"", "robot/watch", "robot/lifter"}) {
+    SCOPED_TRACE(std::string("stop requests from ") + (*who ? who : "a participant without keys"));
+    const Attack a = Run(who, /*stop=*/true);
+    EXPECT_NE(a.exit_code, 1) << a.log;
+    EXPECT_EQ(a.episode_after, protocol::EpisodeState::kRunning) << a.log;
+  }
+  const Attack a = Run("robot/policy", /*stop=*/true);
+  EXPECT_EQ(a.exit_code, 0) << a.log;
+  EXPECT_EQ(a.episode_after, protocol::EpisodeState::kStopped) << a.log;
 }
 
 // An rclcpp node writes ROS 2's own topics besides the commands: the

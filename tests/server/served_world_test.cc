@@ -644,12 +644,12 @@ TEST(ServedWorld, ABadConfigIsRefusedWithTheSettingNamed) {
   EXPECT_NE(error(c).find("command_timeout_s must be positive and finite"), std::string::npos);
   // In real time the last torques act until the watchdog holds the robot.
   c.clock = ClockMode::kRealTime;
-  c.command_timeout_s = 2.0;
-  EXPECT_NE(error(c).find("command_timeout_s 2 s in real time"), std::string::npos);
+  c.command_timeout_s = 6.0;
+  EXPECT_NE(error(c).find("command_timeout_s 6 s in real time"), std::string::npos);
   c.command_timeout_s = kMaxRealTimeCommandTimeout_s;
   EXPECT_EQ(error(c), "");
   c = RunnerConfig{};
-  c.command_timeout_s = 2.0;  // lockstep waits; nothing acts meanwhile
+  c.command_timeout_s = 60.0;  // lockstep waits; nothing acts meanwhile
   EXPECT_EQ(error(c), "");
   c = RunnerConfig{};
   c.camera_latency["nope"] = ParseLatencySpec("fixed_s=0.01", "camera");
