@@ -26,6 +26,40 @@
 #include "sail/protocol/dds.h"
 #include "sail/protocol/topics.h"
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Publishes `m` on `topic` every `period` until `until`, numbering each
+// sample with `number`; the exit code (3: DDS refused the writer).
+template <typename Msg>
+int PublishUntil(const sail::protocol::Participant& p, const std::string& topic, Msg m,
+                 void (*number)(Msg*, uint64_t), std::chrono::milliseconds period,
+                 Clock::time_point until) {
+  using namespace sail::protocol;
+  std::unique_ptr<Publisher<Msg>> pub;
+  try {
+    pub = std::make_unique<Publisher<Msg>>(p, topic, Qos::kReliable);
+  } catch (const sail::Error& e) {
+    std::printf("writer refused: %s\n", e.what());
+    return 3;
+  }
+  std::printf("publishing\n");
+  std::fflush(stdout);
+  uint64_t published = 0;
+  int matched = 0;
+  while (Clock::now() < until) {
+    matched = std::max(matched, pub->matched());
+    number(&m, ++published);
+    pub->Publish(m);
+    std::this_thread::sleep_for(period);
+  }
+  std::printf("published %llu matched %d\n", static_cast<unsigned long long>(published), matched);
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace sail::protocol;
   const bool stop = argc == 8 && std::string(argv[7]) == "stop";
@@ -42,42 +76,16 @@ int main(int argc, char** argv) {
     if (std::string(argv[3]) != "-") c.security_dir = argv[3];
     const std::string world = argv[4], robot = argv[5];
     Participant p(c);
-    const auto until =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[6]));
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(std::atof(argv[6])));
     if (stop) {
-      std::unique_ptr<Publisher<EpisodeControlMsg>> control;
-      try {
-        control = std::make_unique<Publisher<EpisodeControlMsg>>(p, topics::EpisodeControl(world),
-                                                                 Qos::kReliable);
-      } catch (const sail::Error& e) {
-        std::printf("writer refused: %s\n", e.what());
-        return 3;
-      }
-      std::printf("publishing\n");
-      std::fflush(stdout);
       EpisodeControlMsg m;
       m.action = EpisodeAction::kStop;
-      long published = 0;
-      int matched = 0;
-      while (std::chrono::steady_clock::now() < until) {
-        matched = std::max(matched, control->matched());
-        m.request_id = static_cast<uint64_t>(++published);
-        control->Publish(m);
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      std::printf("published %ld matched %d\n", published, matched);
-      return 0;
+      return PublishUntil<EpisodeControlMsg>(
+          p, topics::EpisodeControl(world), m,
+          [](EpisodeControlMsg* e, uint64_t n) { e->request_id = n; },
+          std::chrono::milliseconds(20), until);
     }
-    std::unique_ptr<Publisher<JointCommandMsg>> pub;
-    try {
-      pub = std::make_unique<Publisher<JointCommandMsg>>(p, topics::JointCommand(world, robot),
-                                                         Qos::kReliable);
-    } catch (const sail::Error& e) {
-      std::printf("writer refused: %s\n", e.what());
-      return 3;
-    }
-    std::printf("publishing\n");
-    std::fflush(stdout);
     JointCommandMsg m;
     m.robot = robot;
     m.tick = 0;
@@ -87,16 +95,9 @@ int main(int argc, char** argv) {
     m.gripper_width_m = 0.04;
     m.gripper_speed_m_s = 0.1;
     m.gripper_force_n = 20.0;
-    long published = 0;
-    int matched = 0;
-    while (std::chrono::steady_clock::now() < until) {
-      matched = std::max(matched, pub->matched());
-      m.seq = static_cast<uint64_t>(++published);
-      pub->Publish(m);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    std::printf("published %ld matched %d\n", published, matched);
-    return 0;
+    return PublishUntil<JointCommandMsg>(
+        p, topics::JointCommand(world, robot), m,
+        [](JointCommandMsg* j, uint64_t n) { j->seq = n; }, std::chrono::milliseconds(2), until);
   } catch (const sail::Error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
