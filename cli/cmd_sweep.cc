@@ -36,6 +36,9 @@ struct SweepOptions {
   double circle_radius_m = 0.1, circle_speed_m_s = 0.5, speed_factor = 1.0;
   int domain = -1;
   bool shm = false;  // also $SAIL_DDS_SHM=1
+  // DDS Security for the servers and clients the sweep starts: a directory
+  // with the 'server' and 'commander' bundles of one robot CA (as sail eval's).
+  std::string robot_security;
   std::string out = "out/sweep";
   // --stream inference: policies on a task.
   std::string task = "lift";
@@ -79,12 +82,15 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
                                    "--" + o.stream + "-latency",
                                    spec.str()};
   if (o.shm) argv.push_back("--shm");
+  const eval::RobotKeys keys = eval::RobotKeysOf(o.robot_security, domain);
+  if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
   ChildProcess server(argv, log_path);
   SAIL_THROW_UNLESS(server.started(), "sweep: cannot start 'sail server' (log " << log_path << ")");
   ClientOptions c;
   c.world = o.world;
   c.dds.domain = domain;
   c.dds.shm = o.shm;
+  c.dds.security_dir = keys.commander;
   c.controller = controller;
   c.no_feed_forward = !FeedForward(controller);
   c.circle_radius_m = o.circle_radius_m;
@@ -162,6 +168,7 @@ void RunInferenceSweep(const SweepOptions& o) {
   c.policies_dir = o.policies;
   c.transport = o.transport;
   c.shared_memory = o.shm && o.transport == eval::Transport::kDds;
+  c.robot_security_dir = o.robot_security;
   c.workers = o.workers;
   if (o.domain >= 0) c.first_domain = o.domain;
   // Every delay is checked before any episode runs: a refused point (a
@@ -223,6 +230,9 @@ void RunSweep(const SweepOptions& o) {
           o.stream == "inference",
       "--stream must be command, state, gripper or inference, got '" << o.stream << "'");
   SAIL_THROW_UNLESS(!o.delays_ms.empty(), "--delays-ms needs at least one value");
+  SAIL_THROW_UNLESS(!o.shm || o.robot_security.empty(),
+                    "--shm (or SAIL_DDS_SHM=1) and --robot-security do not go together: iceoryx "
+                    "hands samples to every process on the host, past DDS Security");
   for (double d : o.delays_ms)
     SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
   if (o.stream == "inference") {
@@ -305,6 +315,11 @@ void RegisterSweepCommand(CLI::App& app) {
   c->add_flag("--shm", o->shm,
               "servers and clients exchange samples through iceoryx shared memory when a RouDi "
               "runs (scripts/shm.sh start), else UDP, said once (default: $SAIL_DDS_SHM=1)");
+  c->add_option("--robot-security", o->robot_security,
+                "DDS Security on the robot command path of the servers and clients the sweep "
+                "starts: a directory with the 'server' and 'commander' bundles of one robot CA "
+                "(scripts/make-robot-keys.sh <dir> server:server commander:commander; not with "
+                "--shm; default: open domains)");
   c->add_option("--out", o->out, "output directory")->capture_default_str();
   c->callback([o] {
     o->shm = o->shm || protocol::SharedMemoryFromEnvironment();

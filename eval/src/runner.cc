@@ -71,6 +71,24 @@ class Film {
 
 }  // namespace
 
+RobotKeys RobotKeysOf(const std::string& dir, int domain) {
+  if (dir.empty()) return {};
+  const std::string make =
+      "scripts/make-robot-keys.sh " + dir + " server:server commander:commander";
+  RobotKeys keys{(std::filesystem::path(dir) / "server").string(),
+                 (std::filesystem::path(dir) / "commander").string()};
+  for (const std::string& bundle : {keys.server, keys.commander})
+    SAIL_THROW_UNLESS(std::filesystem::is_regular_file(bundle + "/identity.pem"),
+                      "--robot-security " << dir << ": no key bundle " << bundle
+                                          << " (make both with `" << make << "`)");
+  SAIL_THROW_UNLESS(domain <= protocol::kMaxSecuredDomainId,
+                    "--robot-security: domain "
+                        << domain << " is above " << protocol::kMaxSecuredDomainId
+                        << ", the most DDS Security's access control accepts; give --domain "
+                           "so that every server's domain is at most that");
+  return keys;
+}
+
 std::string WeakSource(const client::MethodSpec& m) { return client::CheckpointKind(m) + "_weak"; }
 
 std::string CheckpointName(const std::string& task, const std::string& kind) {

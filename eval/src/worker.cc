@@ -20,30 +20,6 @@ int FirstDomain(const EvalConfig& c) {
   return c.first_domain >= 0 ? c.first_domain : 10 + static_cast<int>(::getpid() % 200);
 }
 
-// The key bundles of a secured pair (EvalConfig::robot_security_dir), both
-// empty for an open one. Throws sail::Error naming what is missing and how to
-// make it, or a domain DDS Security cannot use.
-struct RobotKeys {
-  std::string server, commander;
-};
-RobotKeys RobotKeysOf(const std::string& dir, int domain) {
-  if (dir.empty()) return {};
-  const std::string make =
-      "scripts/make-robot-keys.sh " + dir + " server:server commander:commander";
-  RobotKeys keys{(std::filesystem::path(dir) / "server").string(),
-                 (std::filesystem::path(dir) / "commander").string()};
-  for (const std::string& bundle : {keys.server, keys.commander})
-    SAIL_THROW_UNLESS(std::filesystem::is_regular_file(bundle + "/identity.pem"),
-                      "eval: --robot-security " << dir << ": no key bundle " << bundle
-                                                << " (make both with `" << make << "`)");
-  SAIL_THROW_UNLESS(domain <= protocol::kMaxSecuredDomainId,
-                    "eval: --robot-security: worker domain "
-                        << domain << " is above " << protocol::kMaxSecuredDomainId
-                        << ", the most DDS Security's access control accepts; give --domain "
-                           "so that every worker's domain is at most that");
-  return keys;
-}
-
 // The first arm's executed chunks, for CON and WED.
 std::vector<TimedChunk> Chunks(const client::PolicyRolloutResult& r) {
   std::vector<TimedChunk> out;

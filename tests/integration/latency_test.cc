@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -270,6 +271,51 @@ TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
             std::string::npos)
       << bad.log();
   std::filesystem::remove_all(out);
+}
+
+// `sail sweep --robot-security`: servers and clients of one robot CA track
+// exactly as on an open domain (lockstep), and missing keys are named.
+TEST_F(LatencyTest, ASecuredSweepTracksAsAnOpenOne) {
+  const std::string keys = log_ + ".keys";
+  std::filesystem::remove_all(keys);
+  ASSERT_EQ(std::system((std::string(SAIL_TEST_DATA_DIR) + "/scripts/make-robot-keys.sh " + keys +
+                         " server:server commander:commander >/dev/null")
+                            .c_str()),
+            0);
+  auto sweep = [&](const std::vector<std::string>& extra, const std::string& name) {
+    std::vector<std::string> argv = {
+        SAIL_EXECUTABLE, "sweep",          "--delays-ms", "10",
+        "--controllers", "high",           "--domain",    std::to_string(domain_.domain_id),
+        "--out",         log_ + "." + name};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    testing::ChildProcess p(argv, log_ + "." + name + ".log");
+    EXPECT_TRUE(p.Wait(120.0));
+    std::ifstream csv(log_ + "." + name + "/sweep.csv");
+    std::string header, line;
+    std::getline(csv, header);
+    std::getline(csv, line);
+    return std::make_pair(p.exit_code(), line + p.log());
+  };
+  const auto open = sweep({}, "open");
+  const auto secured = sweep({"--robot-security", keys}, "secured");
+  ASSERT_EQ(open.first, 0) << open.second;
+  ASSERT_EQ(secured.first, 0) << secured.second;
+  const std::vector<std::string> a = CsvFields(open.second.substr(0, open.second.find('\n')));
+  const std::vector<std::string> b = CsvFields(secured.second.substr(0, secured.second.find('\n')));
+  ASSERT_GE(a.size(), 9u);
+  EXPECT_EQ(a, b) << "a secured sweep tracked otherwise";
+  // Its server ran with the keys, and the client with the commander's (an
+  // open client never matches a secured server).
+  std::ifstream server_log(log_ + ".secured/server.log");
+  const std::string served((std::istreambuf_iterator<char>(server_log)),
+                           std::istreambuf_iterator<char>());
+  EXPECT_NE(served.find("secured, keys " + keys + "/server"), std::string::npos) << served;
+  std::filesystem::remove_all(keys + "/commander");
+  const auto missing = sweep({"--robot-security", keys}, "missing");
+  EXPECT_NE(missing.first, 0);
+  EXPECT_NE(missing.second.find("no key bundle " + keys + "/commander"), std::string::npos)
+      << missing.second;
+  std::filesystem::remove_all(keys);
 }
 
 // `sail sweep --stream inference`: the evaluation runner per delay on the

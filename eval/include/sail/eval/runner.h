@@ -172,6 +172,16 @@ std::vector<EpisodeRecord> RunEvaluation(const EvalConfig& config,
                                          const std::function<void(const EvalProgress&)>& progress,
                                          const std::string& video_dir = "");
 
+// The key bundles of a secured server/client pair in `dir`
+// (EvalConfig::robot_security_dir, `sail sweep --robot-security`): its
+// 'server' and 'commander' bundles, both empty for an empty `dir`. Throws
+// sail::Error naming a missing bundle and the command that makes both, or a
+// `domain` above what DDS Security's access control accepts.
+struct RobotKeys {
+  std::string server, commander;
+};
+RobotKeys RobotKeysOf(const std::string& dir, int domain);
+
 // Mean duration of scripted demonstrations of `task` (seeds 0..n-1), for SOD.
 double MeanDemoLength(const std::string& task, int n);
 // MeanDemoLength of every configured task with config.demo_length_samples
