@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -27,7 +28,7 @@ struct ServerOptions {
   uint64_t seed = 0;
   bool autostart = false;
   bool ros = false;
-  double command_timeout_s = -1.0;  // < 0: the clock's default
+  std::optional<double> command_timeout_s;  // none: the clock's default
   double object_rate_hz = 100.0;
   bool render = false, depth = false;
   server::ImageEncoding encoding = server::ImageEncoding::kRgb8;
@@ -48,8 +49,9 @@ void Run(const ServerOptions& o) {
   }
   server::RunnerConfig config;
   config.clock = o.clock;
-  config.command_timeout_s =
-      o.command_timeout_s >= 0 ? o.command_timeout_s : server::DefaultCommandTimeout_s(o.clock);
+  // A given value is checked by the served world (positive, finite, at
+  // most kMaxRealTimeCommandTimeout_s in real time).
+  config.command_timeout_s = o.command_timeout_s.value_or(server::DefaultCommandTimeout_s(o.clock));
   config.object_rate_hz = o.object_rate_hz;
   config.render = o.render || o.depth;
   SAIL_THROW_UNLESS(std::isfinite(o.render_lod_px) && o.render_lod_px >= 0.0,

@@ -168,6 +168,9 @@ void RunInferenceSweep(const SweepOptions& o) {
   c.policies_dir = o.policies;
   c.transport = o.transport;
   c.shared_memory = o.shm && o.transport == eval::Transport::kDds;
+  SAIL_THROW_UNLESS(o.robot_security.empty() || o.transport == eval::Transport::kDds,
+                    "--robot-security secures server/client pairs: it needs --transport dds, "
+                    "not process");
   c.robot_security_dir = o.robot_security;
   c.workers = o.workers;
   if (o.domain >= 0) c.first_domain = o.domain;

@@ -97,8 +97,10 @@ void DdsEpisode::Connect() {
 }
 
 // The served world must be the one this client models: same clock, same
-// gravity, and each of our robots with the same joints and base. A server
-// (or bridge) that publishes no description is taken at its word.
+// gravity, and each of our robots with the same joints, effort limits,
+// gripper limits and base (the server rejects a command beyond its limits,
+// and this client keeps to its own). A server (or bridge) that publishes no
+// description is taken at its word.
 void DdsEpisode::CheckDescription() {
   std::vector<protocol::WorldDescriptionMsg> got;
   // Latched and published before the first state: here by now, or soon.
@@ -136,6 +138,21 @@ void DdsEpisode::CheckDescription() {
     SAIL_THROW_UNLESS(joints == a->model.joint_names(),
                       differs("the joints of robot '" + name + "'", sail::Join(joints),
                               sail::Join(a->model.joint_names())));
+    const Eigen::VectorXd& effort_nm = a->model.limits().effort_nm;
+    for (size_t j = 0; j < r->joints.size(); ++j)
+      SAIL_THROW_UNLESS(r->joints[j].effort_nm == effort_nm[static_cast<Eigen::Index>(j)],
+                        differs("the effort limit of joint '" + r->joints[j].name + "'",
+                                r->joints[j].effort_nm, effort_nm[static_cast<Eigen::Index>(j)]));
+    const robots::GripperDescription& hand = a->description.gripper;
+    SAIL_THROW_UNLESS(r->gripper_max_width_m == hand.max_width_m,
+                      differs("the gripper's max width of robot '" + name + "'",
+                              r->gripper_max_width_m, hand.max_width_m));
+    SAIL_THROW_UNLESS(r->gripper_max_force_n == hand.max_force_n,
+                      differs("the gripper's max force of robot '" + name + "'",
+                              r->gripper_max_force_n, hand.max_force_n));
+    SAIL_THROW_UNLESS(r->gripper_max_speed_m_s == hand.max_speed_m_s,
+                      differs("the gripper's max speed of robot '" + name + "'",
+                              r->gripper_max_speed_m_s, hand.max_speed_m_s));
     const Eigen::Vector3d base(r->base_position_m[0], r->base_position_m[1], r->base_position_m[2]);
     SAIL_THROW_UNLESS((base - a->base.translation()).norm() < 1e-9,
                       differs("the base position of robot '" + name + "'", base.transpose(),

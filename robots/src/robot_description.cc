@@ -1,6 +1,7 @@
 #include "sail/robots/robot_description.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "sail/common/check.h"
@@ -8,6 +9,10 @@
 #include "sail/common/yaml.h"
 
 namespace sail::robots {
+
+// A gripper's max_speed_m_s when its robot.yaml gives none.
+constexpr double kDefaultGripperMaxSpeed_m_s = 0.2;
+
 namespace fs = std::filesystem;
 
 std::vector<std::string> BuiltinRobots() {
@@ -40,7 +45,15 @@ RobotDescription LoadRobotDescription(const std::string& name_or_path) {
     d.gripper.joints = yaml::Get<std::vector<std::string>>(g, "joints", file);
     d.gripper.max_width_m = yaml::Get<double>(g, "max_width_m", file);
     d.gripper.max_force_n = yaml::Get<double>(g, "max_force_n", file);
-    d.gripper.max_speed_m_s = yaml::Get<double>(g, "max_speed_m_s", file);
+    d.gripper.max_speed_m_s =
+        yaml::GetOr<double>(g, "max_speed_m_s", file, kDefaultGripperMaxSpeed_m_s);
+    for (const auto& [key, v] :
+         {std::pair<const char*, double>{"max_width_m", d.gripper.max_width_m},
+          {"max_force_n", d.gripper.max_force_n},
+          {"max_speed_m_s", d.gripper.max_speed_m_s}})
+      SAIL_THROW_UNLESS(std::isfinite(v) && v > 0, "'" << file << "': gripper " << key
+                                                       << " must be positive and finite, got "
+                                                       << v);
   }
   const auto home = yaml::Get<std::vector<double>>(root, "home_q_rad", file);
   d.home_q_rad =

@@ -4,6 +4,8 @@
 // limit.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
 #include <random>
 
 #include "sail/client/control_loop.h"
@@ -86,6 +88,37 @@ TEST_F(ControlTest, AClientWhoseWorldFileDiffersFromTheServersIsToldWhatDiffers)
     EXPECT_NE(what.find("moon_table.yaml"), std::string::npos) << what;
     EXPECT_NE(what.find("-1.62"), std::string::npos) << what;
   }
+}
+
+// The server rejects a command beyond its limits and the client keeps to
+// its own: a client whose robot file gives the gripper another force limit
+// is told so before it commands anything.
+TEST_F(ControlTest, AClientWhoseGripperLimitsDifferFromTheServersIsToldWhich) {
+  const std::string data = SAIL_TEST_DATA_DIR;
+  const std::string yaml = log_ + ".robot.yaml";
+  {
+    std::ofstream f(yaml);
+    f << "name: franka_panda\nurdf: " << data << "/robots/franka_panda/franka_panda.urdf\n"
+      << "base_link: panda_link0\nee_link: panda_hand_tcp\ngripper:\n"
+      << "  joints: [panda_finger_joint1, panda_finger_joint2]\n"
+      << "  max_width_m: 0.08\n  max_force_n: 50.0\n"
+      << "home_q_rad: [0.0, -0.785398163, 0.0, -2.356194490, 0.0, 1.570796327, 0.785398163]\n";
+  }
+  worlds::WorldSpec weak = worlds::LoadWorldSpec("franka_table");
+  weak.robots[0].robot = yaml;
+  client::DdsEpisodeConfig config;
+  config.object_wait_s = 0.0;
+  client::DdsEpisode other(*participant_, weak, controller::HighGains(), config);
+  try {
+    other.Reset(1);
+    FAIL() << "a client with another gripper force limit was served";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("the gripper's max force of robot 'panda' is 70 there, 50 here"),
+              std::string::npos)
+        << what;
+  }
+  std::remove(yaml.c_str());
 }
 
 TEST_F(ControlTest, HighGainsWithFeedForwardTrackACircleBetterThanTheTeleopController) {

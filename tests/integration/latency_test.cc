@@ -294,7 +294,7 @@ TEST_F(LatencyTest, ASecuredSweepTracksAsAnOpenOne) {
     std::string header, line;
     std::getline(csv, header);
     std::getline(csv, line);
-    return std::make_pair(p.exit_code(), line + p.log());
+    return std::make_pair(p.exit_code(), line + "\n" + p.log());
   };
   const auto open = sweep({}, "open");
   const auto secured = sweep({"--robot-security", keys}, "secured");
@@ -302,7 +302,8 @@ TEST_F(LatencyTest, ASecuredSweepTracksAsAnOpenOne) {
   ASSERT_EQ(secured.first, 0) << secured.second;
   const std::vector<std::string> a = CsvFields(open.second.substr(0, open.second.find('\n')));
   const std::vector<std::string> b = CsvFields(secured.second.substr(0, secured.second.find('\n')));
-  ASSERT_GE(a.size(), 9u);
+  ASSERT_GE(a.size(), 10u);
+  EXPECT_EQ(a.back(), "\"\"") << "the open sweep did not finish: " << open.second;
   EXPECT_EQ(a, b) << "a secured sweep tracked otherwise";
   // Its server ran with the keys, and the client with the commander's (an
   // open client never matches a secured server).

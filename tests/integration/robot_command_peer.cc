@@ -2,8 +2,9 @@
 // (within one process Cyclone matches participants locally, without
 // authenticating them): with the keys of `bundle` ("-": none), it publishes
 // joint commands that drive joint 2 of `robot` with +40 N m, at 500 Hz for
-// `seconds`. Every command is valid for a real-time world (tick 0, finite
-// fields), so a server that accepts the writer moves the arm.
+// `seconds`. Every command is valid for a real-time world (tick 0, stamp 0,
+// finite fields within the Panda's limits), so a server that accepts the
+// writer moves the arm.
 //
 // With a last argument "stop" it publishes episode stop requests on the
 // world's episode_control topic instead, at 50 Hz.

@@ -9,9 +9,9 @@
 // robot stays held and does not move. The same commands with the
 // commander's keys are accepted and move the arm, which shows that the
 // attack would work if the server let it through. A commander of another
-// world is refused a writer for this one; and episode stop requests from an
-// observer or a participant without keys leave the episode running, while
-// the commander's stop it.
+// world is refused a writer for this one; and episode stop requests from a
+// participant without keys, an observer or another world's commander leave
+// the episode running, while the commander's stop it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -105,6 +105,7 @@ class RobotSecurity : public testing::ServerProcessTest {
     uint64_t accepted = 0;  // commands the server accepted during it
     double joint2_moved_rad = 0.0;
     bool held_after = false;
+    protocol::EpisodeState episode_before = protocol::EpisodeState::kIdle;
     protocol::EpisodeState episode_after = protocol::EpisodeState::kIdle;
   };
 
@@ -134,6 +135,7 @@ class RobotSecurity : public testing::ServerProcessTest {
     a.accepted = s1.robots.at(0).commands_accepted - s0.robots.at(0).commands_accepted;
     a.joint2_moved_rad = std::abs(q1.q_rad.at(1) - q0.q_rad.at(1));
     a.held_after = q1.safe_stop;
+    a.episode_before = s0.state;
     a.episode_after = s1.state;
     return a;
   }
@@ -147,6 +149,13 @@ class RobotSecurity : public testing::ServerProcessTest {
     EXPECT_EQ(a.accepted, 0u) << a.log;
     EXPECT_LT(a.joint2_moved_rad, 0.01) << a.log;
     EXPECT_TRUE(a.held_after) << a.log;
+  }
+
+  // What stop requests that are refused leave: the episode running.
+  static void ExpectStopRefused(const Attack& a) {
+    EXPECT_NE(a.exit_code, 1) << a.log;
+    EXPECT_EQ(a.episode_before, protocol::EpisodeState::kRunning) << a.log;
+    EXPECT_EQ(a.episode_after, protocol::EpisodeState::kRunning) << a.log;
   }
 
   static fs::path keys_;
@@ -186,17 +195,26 @@ TEST_F(RobotSecurity, ACommanderOfAnotherWorldIsRefusedAWriterForThisOne) {
   ExpectRefused(Run("robot/lifter"), 3, "writer refused");
 }
 
-// Stopping or resetting the episode is commanding too: only the commander's
-// stop requests end the running episode.
-TEST_F(RobotSecurity, OnlyTheCommanderCanStopTheEpisode) {
-  for (const char* who : {"", "robot/watch", "robot/lifter"}) {
-    SCOPED_TRACE(std::string("stop requests from ") + (*who ? who : "a participant without keys"));
-    const Attack a = Run(who, /*stop=*/true);
-    EXPECT_NE(a.exit_code, 1) << a.log;
-    EXPECT_EQ(a.episode_after, protocol::EpisodeState::kRunning) << a.log;
-  }
+// Stopping the episode is commanding too: stop requests from anyone but
+// the commander leave it running; the commander's stop it. One server per
+// case (SetUp), so the episode's time limit never ends it first.
+
+TEST_F(RobotSecurity, AParticipantWithoutKeysCannotStopTheEpisode) {
+  ExpectStopRefused(Run("", /*stop=*/true));
+}
+
+TEST_F(RobotSecurity, AnObserverCannotStopTheEpisode) {
+  ExpectStopRefused(Run("robot/watch", /*stop=*/true));
+}
+
+TEST_F(RobotSecurity, AnotherWorldsCommanderCannotStopTheEpisode) {
+  ExpectStopRefused(Run("robot/lifter", /*stop=*/true));
+}
+
+TEST_F(RobotSecurity, TheCommanderStopsTheEpisode) {
   const Attack a = Run("robot/policy", /*stop=*/true);
   EXPECT_EQ(a.exit_code, 0) << a.log;
+  EXPECT_EQ(a.episode_before, protocol::EpisodeState::kRunning) << a.log;
   EXPECT_EQ(a.episode_after, protocol::EpisodeState::kStopped) << a.log;
 }
 

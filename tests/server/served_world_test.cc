@@ -499,6 +499,22 @@ TEST(ServedWorld, ACommandWithABadFieldIsRejectedNamingItAndTheWorldGoesOn) {
   }
 }
 
+// A command's stamp is that of the state it answers, at most its tick's
+// time, at any tick: 1 ms later is refused, also well into the episode.
+TEST(ServedWorld, AStampLaterThanItsCommandsTickIsRejectedAtAnyTick) {
+  Served s(RunnerConfig{});
+  s.TickTo(20);
+  EXPECT_EQ(s.topics.statuses.back().robots.at(0).commands_rejected, 0u);
+  EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+  s.topics.mutate = [](protocol::JointCommandMsg* c) { c->stamp_s += 0.001; };
+  s.world.Tick(s.stop);
+  const protocol::RobotHealthMsg& after = s.topics.statuses.back().robots.at(0);
+  EXPECT_EQ(after.commands_rejected, 1u);
+  EXPECT_GE(after.commands_accepted, 10u);  // one a control tick before
+  EXPECT_NE(after.reason.find("stamp_s 0.021 is outside [0, 0.02] s"), std::string::npos)
+      << after.reason;
+}
+
 // A command at its limits acts: every torque at its joint's effort limit,
 // the gripper fully open at its maximum force, and a zero gripper speed,
 // which means the gripper's maximum.
@@ -521,6 +537,7 @@ TEST(ServedWorld, ACommandAtTheLimitsActs) {
   const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
   EXPECT_EQ(health.commands_rejected, 0u);
   EXPECT_GT(health.commands_accepted, 0u);
+  EXPECT_EQ(health.torques_clamped, 0u);  // at the limit is within it
   EXPECT_FALSE(s.world.world().robot(0).safe_stop());
 }
 

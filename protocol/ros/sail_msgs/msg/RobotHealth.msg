@@ -3,7 +3,7 @@ bool safe_stop
 string reason  # why it is held, empty when commanded
 uint64 commands_accepted
 uint64 commands_rejected
-uint64 torques_clamped  # joint-ticks whose torque was limited (a command beyond it is rejected)
+uint64 torques_clamped  # joint-ticks limited to the effort bound: 0 when served (a command beyond it is rejected)
 # Sensing to actuation, as the server measured it: sim time at which
 # a command started to act minus the stamp of the state it answered
 # (injected delays, transport and client time in real time), over
