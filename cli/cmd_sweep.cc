@@ -64,7 +64,7 @@ bool FeedForward(const std::string& gains) {
 }
 
 SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& controller, int domain,
-                  const std::string& log_path) {
+                  const eval::RobotKeys& keys, const std::string& log_path) {
   SweepRow row{delay_ms, controller, {}, ""};
   std::ostringstream spec;
   spec << "fixed_s=" << delay_ms / 1000.0;
@@ -82,7 +82,6 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
                                    "--" + o.stream + "-latency",
                                    spec.str()};
   if (o.shm) argv.push_back("--shm");
-  const eval::RobotKeys keys = eval::RobotKeysOf(o.robot_security, domain);
   if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
   ChildProcess server(argv, log_path);
   SAIL_THROW_UNLESS(server.started(), "sweep: cannot start 'sail server' (log " << log_path << ")");
@@ -246,12 +245,13 @@ void RunSweep(const SweepOptions& o) {
   std::filesystem::create_directories(o.out);
   // A domain of its own unless given, so a sweep does not talk to other servers.
   const int domain = o.domain >= 0 ? o.domain : 150 + static_cast<int>(::getpid() % 80);
+  const eval::RobotKeys keys = eval::RobotKeysOf(o.robot_security, domain);
   std::vector<SweepRow> rows;
   ProgressBar bar("sweep " + o.stream,
                   static_cast<long long>(o.delays_ms.size() * o.controllers.size()), 1);
   for (double d : o.delays_ms)
     for (const std::string& c : o.controllers) {
-      rows.push_back(RunPoint(o, d, c, domain, o.out + "/server.log"));
+      rows.push_back(RunPoint(o, d, c, domain, keys, o.out + "/server.log"));
       std::ostringstream at;
       at << c << " at " << d << " ms";
       bar.Update(static_cast<long long>(rows.size()), at.str());

@@ -115,13 +115,11 @@ struct ServedWorld::Impl {
                       "command_timeout_s must be positive and finite, got " << c.command_timeout_s);
     SAIL_THROW_UNLESS(
         c.clock != ClockMode::kRealTime || c.command_timeout_s <= kMaxRealTimeCommandTimeout_s,
-        "command_timeout_s "
-            << c.command_timeout_s
-            << " s in real time: the last "
-               "torques of a robot whose client is gone would stay applied that long; "
-               "at most "
-            << kMaxRealTimeCommandTimeout_s << " s (the default is " << kRealTimeCommandTimeout_s
-            << " s)");
+        "command_timeout_s " << c.command_timeout_s
+                             << " s in real time: the last torques of a robot whose client is "
+                                "gone would stay applied that long; at most "
+                             << kMaxRealTimeCommandTimeout_s << " s (the default is "
+                             << kRealTimeCommandTimeout_s << " s)");
     SAIL_THROW_UNLESS(c.object_rate_hz > 0, "object_rate_hz must be positive");
     ValidateLatencySpec(c.state_latency, "state");
     ValidateLatencySpec(c.command_latency, "command");

@@ -72,22 +72,29 @@ TEST_F(ControlTest, CriticallyDampedStepSettlesWithoutOvershoot) {
   EXPECT_LT(stats.max_rot_rad, 0.02);
 }
 
+// What a client of world `spec` is told when it resets against the
+// fixture's server; "" when it is served.
+std::string ResetError(const protocol::Participant& participant, const worlds::WorldSpec& spec) {
+  client::DdsEpisodeConfig config;
+  config.object_wait_s = 0.0;
+  client::DdsEpisode other(participant, spec, controller::HighGains(), config);
+  try {
+    other.Reset(1);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST_F(ControlTest, AClientWhoseWorldFileDiffersFromTheServersIsToldWhatDiffers) {
   worlds::WorldSpec moon = worlds::LoadWorldSpec("franka_table");
   moon.physics.gravity_m_s2 = {0.0, 0.0, -1.62};
   moon.file = "moon_table.yaml";
-  client::DdsEpisodeConfig config;
-  config.object_wait_s = 0.0;
-  client::DdsEpisode other(*participant_, moon, controller::HighGains(), config);
-  try {
-    other.Reset(1);
-    FAIL() << "a client with another gravity was served";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("gravity_m_s2"), std::string::npos) << what;
-    EXPECT_NE(what.find("moon_table.yaml"), std::string::npos) << what;
-    EXPECT_NE(what.find("-1.62"), std::string::npos) << what;
-  }
+  const std::string what = ResetError(*participant_, moon);
+  ASSERT_NE(what, "") << "a client with another gravity was served";
+  EXPECT_NE(what.find("gravity_m_s2"), std::string::npos) << what;
+  EXPECT_NE(what.find("moon_table.yaml"), std::string::npos) << what;
+  EXPECT_NE(what.find("-1.62"), std::string::npos) << what;
 }
 
 // The server rejects a command beyond its limits and the client keeps to
@@ -106,19 +113,12 @@ TEST_F(ControlTest, AClientWhoseGripperLimitsDifferFromTheServersIsToldWhich) {
   }
   worlds::WorldSpec weak = worlds::LoadWorldSpec("franka_table");
   weak.robots[0].robot = yaml;
-  client::DdsEpisodeConfig config;
-  config.object_wait_s = 0.0;
-  client::DdsEpisode other(*participant_, weak, controller::HighGains(), config);
-  try {
-    other.Reset(1);
-    FAIL() << "a client with another gripper force limit was served";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("the gripper's max force of robot 'panda' is 70 there, 50 here"),
-              std::string::npos)
-        << what;
-  }
+  const std::string what = ResetError(*participant_, weak);
   std::remove(yaml.c_str());
+  ASSERT_NE(what, "") << "a client with another gripper force limit was served";
+  EXPECT_NE(what.find("the gripper's max force of robot 'panda' is 70 there, 50 here"),
+            std::string::npos)
+      << what;
 }
 
 TEST_F(ControlTest, HighGainsWithFeedForwardTrackACircleBetterThanTheTeleopController) {
