@@ -3,7 +3,7 @@
 idlc_generate(TARGET sail_msgs_idl FILES idl/sail_msgs.idl WARNINGS no-implicit-extensibility)
 
 sail_add_library(sail_protocol
-  SOURCES src/dds.cc src/shared_memory.cc
+  SOURCES src/dds.cc src/loopback_sockets.cc src/shared_memory.cc
   PUBLIC_DEPS sail_common
   PRIVATE_DEPS sail_msgs_idl CycloneDDS::ddsc)
 

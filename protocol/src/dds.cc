@@ -21,6 +21,7 @@
 
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
+#include "sail/protocol/loopback_sockets.h"
 #include "sail/protocol/shared_memory.h"
 #include "sail_msgs.h"
 
@@ -35,6 +36,9 @@ struct Domain {
   dds_entity_t entity = 0;
   int users = 0;
   bool asked_shared_memory = false, shared_memory = false;
+  // Its configuration names loopback only: its receive sockets are bound to
+  // the loopback device (sail/protocol/loopback_sockets.h).
+  bool loopback_only = false;
 };
 struct DomainRegistry {
   std::mutex mutex;
@@ -918,6 +922,9 @@ Participant::Participant(const DdsConfig& config) {
                                                  : SecurityQos(config.security_dir);
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
+  // Cyclone opens a domain's sockets as it creates the domain and its
+  // participants: the ones that appear meanwhile are this domain's.
+  const std::vector<UdpSocketId> sockets_before = UdpSocketsOfThisProcess();
   auto it = reg.domains.find(config.domain_id);
   if (it == reg.domains.end()) {
     Domain domain;
@@ -925,6 +932,7 @@ Participant::Participant(const DdsConfig& config) {
     domain.shared_memory =
         config.shared_memory && RouDiServes() && ClaimSharedMemoryDomain(config.domain_id);
     std::string xml = ReadConfig(config);
+    domain.loopback_only = ConfigIsLoopbackOnly(xml);
     if (domain.shared_memory) xml += std::string(",") + kSharedMemoryFragment;
     domain.entity = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
     SAIL_THROW_UNLESS(domain.entity >= 0, "DDS: cannot create domain "
@@ -957,6 +965,18 @@ Participant::Participant(const DdsConfig& config) {
                         << config.domain_id
                         << " (scripts/make-robot-keys.sh and make-eval-keys.sh make such sets)");
   Check(participant_, "create participant");
+  if (it->second.loopback_only) {
+    try {
+      BindNewUdpSocketsToLoopback(sockets_before);
+    } catch (...) {
+      dds_delete(participant_);
+      if (it->second.users == 0) {
+        dds_delete(it->second.entity);
+        reg.domains.erase(it);
+      }
+      throw;
+    }
+  }
   ++it->second.users;
 }
 

@@ -32,6 +32,12 @@ add_test(NAME integration_remote_worker_netns
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_worker_netns.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_remote_worker_netns PROPERTIES
   LABELS "integration;netns" SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The loopback configuration is loopback-only in fact: datagrams from a
+# second interface reach no socket of the server (root only; skipped elsewhere).
+add_test(NAME integration_loopback_only_netns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only_netns.sh $<TARGET_FILE:sail> ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_loopback_only_netns PROPERTIES
+  LABELS "integration;netns" SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # `sail eval --slurm` against a one-node Slurm cluster started from Debian's
 # packages (skipped only where its daemons cannot start).

@@ -225,24 +225,21 @@ std::vector<std::pair<std::string, int>> SocketsOf(pid_t pid, const std::string&
   return sockets;
 }
 
-// Cyclone 0.10 binds its receive sockets to every address whatever the
-// configuration says (docs/dds.md, "Security"): the server's UDP sockets are
-// on loopback or are its domain's RTPS ports (7400 + 250 d to + 249, the
-// ports the documented firewall rule drops on other interfaces), and it
-// listens on no TCP port. A Cyclone that bound them to loopback passes too;
-// one that opened other ports, or a socket of our own, fails.
-TEST_F(ServerTest, ItsSocketsAreOnLoopbackOrItsDomainsRtpsPorts) {
+// On the default (loopback) configuration every UDP socket of the server is
+// on a loopback address or bound to the loopback device (`ss` writes
+// `0.0.0.0%lo:7410`; sail/protocol/loopback_sockets.h), and it listens on no
+// TCP port. A socket on every address, as Cyclone 0.10 opens them, fails.
+TEST_F(ServerTest, ItsSocketsAreOnLoopbackOnly) {
   StartServer();
   const pid_t pid = server_->pid();
-  const int first_port = 7400 + 250 * domain_.domain_id, last_port = first_port + 249;
   const auto udp = SocketsOf(pid, "-Hunap");
   ASSERT_FALSE(udp.empty()) << "ss lists no UDP socket of the server (pid " << pid << ")";
   for (const auto& [address, port] : udp) {
     SCOPED_TRACE(address + ":" + std::to_string(port));
-    const bool loopback = address.rfind("127.", 0) == 0 || address == "[::1]";
-    EXPECT_TRUE(loopback || (port >= first_port && port <= last_port))
-        << "a socket on every address outside the domain's RTPS ports " << first_port << "-"
-        << last_port;
+    const bool loopback =
+        address.rfind("127.", 0) == 0 || address == "[::1]" ||
+        (address.size() > 3 && address.compare(address.size() - 3, 3, "%lo") == 0);
+    EXPECT_TRUE(loopback) << "a server socket that other interfaces reach";
   }
   EXPECT_TRUE(SocketsOf(pid, "-Htlnp").empty()) << "the server listens on TCP";
 }

@@ -1,4 +1,6 @@
 sail_add_test(protocol_test SOURCES dds_test.cc DEPS sail_protocol LABELS unit)
+sail_add_test(protocol_loopback_sockets_test SOURCES loopback_sockets_test.cc DEPS sail_protocol
+  LABELS unit)
 # Needs no RouDi running: never beside the shared-memory test, which starts one.
 add_executable(protocol_shm_fallback_test shm_fallback_test.cc)
 target_link_libraries(protocol_shm_fallback_test PRIVATE sail_warnings sail_protocol GTest::gtest

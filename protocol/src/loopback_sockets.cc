@@ -1,0 +1,130 @@
+#include "sail/protocol/loopback_sockets.h"
+
+#include <arpa/inet.h>
+#include <dirent.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <regex>
+
+#include "sail/common/check.h"
+
+namespace sail::protocol {
+namespace {
+
+// The text without its XML comments (a commented-out interface is none).
+std::string WithoutComments(const std::string& xml) {
+  std::string out;
+  size_t at = 0;
+  while (at < xml.size()) {
+    const size_t open = xml.find("<!--", at);
+    if (open == std::string::npos) break;
+    out.append(xml, at, open - at);
+    const size_t close = xml.find("-->", open + 4);
+    at = close == std::string::npos ? xml.size() : close + 3;
+  }
+  if (at < xml.size()) out.append(xml, at, std::string::npos);
+  return out;
+}
+
+// "ip:port" of a bound socket address, for messages.
+std::string Describe(const sockaddr_storage& a) {
+  char text[INET6_ADDRSTRLEN] = "?";
+  int port = 0;
+  if (a.ss_family == AF_INET) {
+    const auto& v4 = reinterpret_cast<const sockaddr_in&>(a);
+    ::inet_ntop(AF_INET, &v4.sin_addr, text, sizeof text);
+    port = ntohs(v4.sin_port);
+  } else if (a.ss_family == AF_INET6) {
+    const auto& v6 = reinterpret_cast<const sockaddr_in6&>(a);
+    ::inet_ntop(AF_INET6, &v6.sin6_addr, text, sizeof text);
+    port = ntohs(v6.sin6_port);
+  }
+  return std::string(text) + ":" + std::to_string(port);
+}
+
+bool IsWildcard(const sockaddr_storage& a) {
+  if (a.ss_family == AF_INET)
+    return reinterpret_cast<const sockaddr_in&>(a).sin_addr.s_addr == htonl(INADDR_ANY);
+  if (a.ss_family == AF_INET6)
+    return IN6_IS_ADDR_UNSPECIFIED(&reinterpret_cast<const sockaddr_in6&>(a).sin6_addr);
+  return false;
+}
+
+}  // namespace
+
+bool ConfigIsLoopbackOnly(const std::string& xml) {
+  const std::string text = WithoutComments(xml);
+  // The deprecated single-interface element picks by address or name; read
+  // conservatively as not loopback-only.
+  if (text.find("<NetworkInterfaceAddress") != std::string::npos) return false;
+  static const std::regex element(R"(<NetworkInterface(\s[^>]*)?/?>)");
+  static const std::regex name(R"(\sname\s*=\s*["']([^"']*)["'])");
+  int named = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), element);
+       it != std::sregex_iterator(); ++it) {
+    const std::string attributes = (*it)[1].str();
+    std::smatch m;
+    if (!std::regex_search(attributes, m, name) || m[1].str() != "lo") return false;
+    ++named;
+  }
+  return named > 0;
+}
+
+std::vector<UdpSocketId> UdpSocketsOfThisProcess() {
+  std::vector<UdpSocketId> sockets;
+  DIR* dir = ::opendir("/proc/self/fd");
+  SAIL_THROW_UNLESS(dir != nullptr, "cannot list /proc/self/fd: " << std::strerror(errno));
+  const int own = ::dirfd(dir);
+  while (const dirent* entry = ::readdir(dir)) {
+    char* end = nullptr;
+    const long fd = std::strtol(entry->d_name, &end, 10);
+    if (end == entry->d_name || *end != '\0' || fd == own) continue;
+    struct stat st;
+    if (::fstat(static_cast<int>(fd), &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
+    int type = 0, family = 0;
+    socklen_t len = sizeof type;
+    if (::getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_TYPE, &type, &len) != 0) continue;
+    len = sizeof family;
+    if (::getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_DOMAIN, &family, &len) != 0) continue;
+    if (type != SOCK_DGRAM || (family != AF_INET && family != AF_INET6)) continue;
+    sockets.push_back({static_cast<int>(fd), st.st_ino});
+  }
+  ::closedir(dir);
+  return sockets;
+}
+
+std::string BoundDevice(int fd) {
+  char name[IFNAMSIZ + 1] = {};
+  socklen_t len = IFNAMSIZ;
+  if (::getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, name, &len) != 0) return "";
+  return std::string(name, strnlen(name, IFNAMSIZ));
+}
+
+int BindNewUdpSocketsToLoopback(const std::vector<UdpSocketId>& before) {
+  int bound = 0;
+  for (const UdpSocketId& s : UdpSocketsOfThisProcess()) {
+    if (std::find(before.begin(), before.end(), s) != before.end()) continue;
+    sockaddr_storage address{};
+    socklen_t len = sizeof address;
+    if (::getsockname(s.fd, reinterpret_cast<sockaddr*>(&address), &len) != 0) continue;
+    if (!IsWildcard(address) || !BoundDevice(s.fd).empty()) continue;
+    const char lo[] = "lo";
+    SAIL_THROW_UNLESS(::setsockopt(s.fd, SOL_SOCKET, SO_BINDTODEVICE, lo, sizeof lo) == 0,
+                      "DDS: cannot bind the receive socket "
+                          << Describe(address)
+                          << " to the loopback device (SO_BINDTODEVICE: " << std::strerror(errno)
+                          << "); a loopback-only configuration needs Linux "
+                             "5.7 or later, or CAP_NET_RAW");
+    ++bound;
+  }
+  return bound;
+}
+
+}  // namespace sail::protocol
