@@ -15,19 +15,12 @@
 set -euo pipefail
 sail=$1
 src=$2
-skip() {
-  echo "SKIPPED: $*"
-  exit 77
-}
-[ "$(id -u)" = 0 ] || skip "network namespaces need root"
-command -v ip >/dev/null || skip "no 'ip' command (iproute2)"
+source "$(dirname "$0")/netns_pair.sh"
 command -v ss >/dev/null || skip "no 'ss' command (iproute2)"
 
 tag=$$
 ns_host=sail_lohost_$tag
 ns_peer=sail_lopeer_$tag
-dev_host=slh$tag
-dev_peer=slp$tag
 work=$(mktemp -d /tmp/sail_lo_netns_XXXXXX)
 server_pid=
 stop_server() {
@@ -37,23 +30,12 @@ stop_server() {
     server_pid=
   fi
 }
-cleanup() {
+on_exit() {
   stop_server
-  ip netns del "$ns_host" 2>/dev/null || true
-  ip netns del "$ns_peer" 2>/dev/null || true
   rm -rf "$work"
 }
-trap cleanup EXIT
-ip netns add "$ns_host" 2>/dev/null || skip "cannot create network namespaces here"
-ip netns add "$ns_peer"
-ip link add "$dev_host" type veth peer name "$dev_peer" || skip "cannot create a veth pair here"
-ip link set "$dev_host" netns "$ns_host"
-ip link set "$dev_peer" netns "$ns_peer"
-ip -n "$ns_host" addr add 10.232.0.1/24 dev "$dev_host"
-ip -n "$ns_peer" addr add 10.232.0.2/24 dev "$dev_peer"
-for ns in "$ns_host" "$ns_peer"; do ip -n "$ns" link set lo up; done
-ip -n "$ns_host" link set "$dev_host" up
-ip -n "$ns_peer" link set "$dev_peer" up
+netns_pair "$ns_host" "$ns_peer" "slh$tag" "slp$tag" 10.232.0.1 10.232.0.2
+dev_peer=slp$tag
 
 fail() {
   echo "FAILED: $*"

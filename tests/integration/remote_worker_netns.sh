@@ -13,12 +13,7 @@
 set -euo pipefail
 sail=$1
 src=$2
-skip() {
-  echo "SKIPPED: $*"
-  exit 77
-}
-[ "$(id -u)" = 0 ] || skip "network namespaces need root"
-command -v ip >/dev/null || skip "no 'ip' command (iproute2)"
+source "$(dirname "$0")/netns_pair.sh"
 
 tag=$$
 ns_a=sail_coord_$tag
@@ -27,23 +22,11 @@ dev_a=sva$tag
 dev_b=svb$tag
 work=$(mktemp -d /tmp/sail_netns_XXXXXX)
 worker_pid=
-cleanup() {
+on_exit() {
   [ -n "$worker_pid" ] && kill "$worker_pid" 2>/dev/null || true
-  ip netns del "$ns_a" 2>/dev/null || true
-  ip netns del "$ns_b" 2>/dev/null || true
   rm -rf "$work"
 }
-trap cleanup EXIT
-ip netns add "$ns_a" 2>/dev/null || skip "cannot create network namespaces here"
-ip netns add "$ns_b"
-ip link add "$dev_a" type veth peer name "$dev_b" || skip "cannot create a veth pair here"
-ip link set "$dev_a" netns "$ns_a"
-ip link set "$dev_b" netns "$ns_b"
-ip -n "$ns_a" addr add 10.231.0.1/24 dev "$dev_a"
-ip -n "$ns_b" addr add 10.231.0.2/24 dev "$dev_b"
-for ns in "$ns_a" "$ns_b"; do ip -n "$ns" link set lo up; done
-ip -n "$ns_a" link set "$dev_a" up
-ip -n "$ns_b" link set "$dev_b" up
+netns_pair "$ns_a" "$ns_b" "$dev_a" "$dev_b" 10.231.0.1 10.231.0.2
 
 net_xml=$src/protocol/config/cyclonedds-network.xml
 "$src/scripts/make-eval-keys.sh" "$work/keys" host_a host_b >/dev/null
