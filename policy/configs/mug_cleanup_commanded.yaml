@@ -1,5 +1,5 @@
-# The Mug Cleanup Diffusion Policy baseline (in training: see
-# policy/checkpoints/README.md, Mug Cleanup), for DP, DP-Fast and SAIL's
+# The shipped Mug Cleanup Diffusion Policy baseline
+# (policy/checkpoints/mug_cleanup_commanded), for DP, DP-Fast and SAIL's
 # commanded-pose ablation.
 # The Baking recipe on Mug Cleanup: the mug by position (a cup with no
 # handle is the same at every yaw) and by its offset from the tool, and the

@@ -1,5 +1,5 @@
-# The Mug Cleanup SAIL policy (in training: see
-# policy/checkpoints/README.md, Mug Cleanup), for SAIL and its ablations.
+# The shipped Mug Cleanup SAIL policy (policy/checkpoints/mug_cleanup_reached):
+# SAIL and its ablations.
 # The Baking recipe on Mug Cleanup: the mug by position (a cup with no
 # handle is the same at every yaw) and by its offset from the tool, and the
 # drawer's slide (articulation_q: its start is seeded, and the pull, the
