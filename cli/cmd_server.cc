@@ -224,9 +224,11 @@ void RegisterServerCommand(CLI::App& app) {
                   "Print tick statistics this often (0: never)");
   cmd->add_flag("--ros", o->ros,
                 "Also publish in ROS 2's layouts: rt/clock (rosgraph_msgs/msg/Clock, the first "
-                "world's sim time, for use_sim_time) and, with --render and rgb8 frames, "
-                "rt/<world>/<camera>/image_raw (sensor_msgs/msg/Image, frame_id "
-                "<world>/<camera>)");
+                "world's sim time, for use_sim_time) and, with --render, each camera as a ROS "
+                "camera driver does: rt/<world>/<camera>/color/image_raw (sensor_msgs/msg/Image, "
+                "rgb8 frames only) and color/camera_info (sensor_msgs/msg/CameraInfo), and with "
+                "--depth depth/image_raw (32FC1 metres, +Inf where nothing was hit) and "
+                "depth/camera_info; frame_id <world>/<camera>, the optical frame");
   cmd->add_flag("--list-worlds", o->list, "List the built-in worlds and exit");
   cmd->callback([o] { Run(*o); });
 }

@@ -701,6 +701,48 @@ struct Traits<RosClockMsg> {
   }
 };
 
+// A ROS message's header (std_msgs/Header) and the flattened sec, nanosec
+// and frame_id of its C++ form, either way.
+template <typename Msg, typename C>
+void ToHeader(const Msg& m, C* c) {
+  c->header.stamp.sec = m.sec;
+  c->header.stamp.nanosec = m.nanosec;
+  c->header.frame_id = Str(m.frame_id);
+}
+
+template <typename C, typename Msg>
+void FromHeader(const C& c, Msg* m) {
+  m->sec = c.header.stamp.sec;
+  m->nanosec = c.header.stamp.nanosec;
+  m->frame_id = Str(c.header.frame_id);
+}
+
+template <typename From, typename To>
+void CopyRosImageFields(const From& f, To* t) {
+  t->height = f.height;
+  t->width = f.width;
+  t->encoding = Str(f.encoding);
+  t->is_bigendian = f.is_bigendian;
+  t->step = f.step;
+}
+
+template <typename From, typename To>
+void CopyRosCameraInfoFields(const From& f, To* t) {
+  t->height = f.height;
+  t->width = f.width;
+  t->distortion_model = Str(f.distortion_model);
+  CopyArray(f.k, &t->k);
+  CopyArray(f.r, &t->r);
+  CopyArray(f.p, &t->p);
+  t->binning_x = f.binning_x;
+  t->binning_y = f.binning_y;
+  t->roi.x_offset = f.roi.x_offset;
+  t->roi.y_offset = f.roi.y_offset;
+  t->roi.height = f.roi.height;
+  t->roi.width = f.roi.width;
+  t->roi.do_rectify = f.roi.do_rectify;
+}
+
 template <>
 struct Traits<RosImageMsg> {
   using C = sensor_msgs_msg_dds__Image_;
@@ -709,27 +751,33 @@ struct Traits<RosImageMsg> {
     C c{};  // zero until each field is set by name
   };
   static void ToC(const RosImageMsg& m, Out* o) {
-    C& c = o->c;
-    c.header.stamp.sec = m.sec;
-    c.header.stamp.nanosec = m.nanosec;
-    c.header.frame_id = Str(m.frame_id);
-    c.height = m.height;
-    c.width = m.width;
-    c.encoding = Str(m.encoding);
-    c.is_bigendian = m.is_bigendian;
-    c.step = m.step;
-    c.data = View<dds_sequence_uint8>(m.data);
+    ToHeader(m, &o->c);
+    CopyRosImageFields(m, &o->c);
+    o->c.data = View<dds_sequence_uint8>(m.data);
   }
   static void FromC(const C& c, RosImageMsg* m) {
-    m->sec = c.header.stamp.sec;
-    m->nanosec = c.header.stamp.nanosec;
-    m->frame_id = Str(c.header.frame_id);
-    m->height = c.height;
-    m->width = c.width;
-    m->encoding = Str(c.encoding);
-    m->is_bigendian = c.is_bigendian;
-    m->step = c.step;
+    FromHeader(c, m);
+    CopyRosImageFields(c, m);
     Copy(c.data, &m->data);
+  }
+};
+
+template <>
+struct Traits<RosCameraInfoMsg> {
+  using C = sensor_msgs_msg_dds__CameraInfo_;
+  static const dds_topic_descriptor_t* desc() { return &sensor_msgs_msg_dds__CameraInfo__desc; }
+  struct Out {
+    C c{};  // zero until each field is set by name
+  };
+  static void ToC(const RosCameraInfoMsg& m, Out* o) {
+    ToHeader(m, &o->c);
+    CopyRosCameraInfoFields(m, &o->c);
+    o->c.d = View<dds_sequence_double>(m.d);
+  }
+  static void FromC(const C& c, RosCameraInfoMsg* m) {
+    FromHeader(c, m);
+    CopyRosCameraInfoFields(c, m);
+    Copy(c.d, &m->d);
   }
 };
 
@@ -1210,6 +1258,7 @@ SAIL_WIRE_FORM(ClientHealthMsg)
 SAIL_WIRE_FORM(WorldDescriptionMsg)
 SAIL_WIRE_FORM(RosClockMsg)
 SAIL_WIRE_FORM(RosImageMsg)
+SAIL_WIRE_FORM(RosCameraInfoMsg)
 SAIL_WIRE_FORM(EvalWorkerMsg)
 SAIL_WIRE_FORM(EvalJobMsg)
 SAIL_WIRE_FORM(EvalResultMsg)
@@ -1230,6 +1279,8 @@ template class Publisher<RosClockMsg>;
 template class Subscriber<RosClockMsg>;
 template class Publisher<RosImageMsg>;
 template class Subscriber<RosImageMsg>;
+template class Publisher<RosCameraInfoMsg>;
+template class Subscriber<RosCameraInfoMsg>;
 template class Subscriber<ClientHealthMsg>;
 template class Subscriber<ImageMsg>;
 template class Subscriber<CameraInfoMsg>;

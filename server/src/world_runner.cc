@@ -40,14 +40,22 @@ class DdsWorldTopics final : public WorldTopics {
           p, protocol::topics::Image(spec.name, camera.name), Qos::kSensor);
       c.info = std::make_unique<protocol::Publisher<protocol::CameraInfoMsg>>(
           p, protocol::topics::CameraInfo(spec.name, camera.name), Qos::kSensor);
+      c.ros_frame_id = spec.name + "/" + camera.name;
       if (config.ros_images && config.image_encoding == ImageEncoding::kRgb8) {
         c.ros_image = std::make_unique<protocol::Publisher<protocol::RosImageMsg>>(
             p, protocol::topics::RosImage(spec.name, camera.name), Qos::kSensor);
-        c.ros_frame_id = spec.name + "/" + camera.name;
+        c.ros_info = std::make_unique<protocol::Publisher<protocol::RosCameraInfoMsg>>(
+            p, protocol::topics::RosCameraInfo(spec.name, camera.name), Qos::kSensor);
       }
       if (config.publish_depth)
         c.depth = std::make_unique<protocol::Publisher<protocol::ImageMsg>>(
             p, protocol::topics::Depth(spec.name, camera.name), Qos::kSensor);
+      if (config.publish_depth && config.ros_images) {
+        c.ros_depth = std::make_unique<protocol::Publisher<protocol::RosImageMsg>>(
+            p, protocol::topics::RosDepthImage(spec.name, camera.name), Qos::kSensor);
+        c.ros_depth_info = std::make_unique<protocol::Publisher<protocol::RosCameraInfoMsg>>(
+            p, protocol::topics::RosDepthCameraInfo(spec.name, camera.name), Qos::kSensor);
+      }
       cameras_.push_back(std::move(c));
     }
   }
@@ -70,7 +78,18 @@ class DdsWorldTopics final : public WorldTopics {
     c.image->Publish(image);
     if (depth && c.depth) c.depth->Publish(*depth);
     c.info->Publish(info);
-    if (c.ros_image) c.ros_image->Publish(protocol::ToRosImage(image, c.ros_frame_id));
+    if (!c.ros_image && !c.ros_depth) return;
+    // Colour and depth are rendered from the same optical frame: one
+    // camera_info serves both.
+    const protocol::RosCameraInfoMsg ros_info = protocol::ToRosCameraInfo(info, c.ros_frame_id);
+    if (c.ros_image) {
+      c.ros_image->Publish(protocol::ToRosImage(image, c.ros_frame_id));
+      c.ros_info->Publish(ros_info);
+    }
+    if (depth && c.ros_depth) {
+      c.ros_depth->Publish(protocol::ToRosDepthImage(*depth, info.far_m, c.ros_frame_id));
+      c.ros_depth_info->Publish(ros_info);
+    }
   }
   void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override { control_.Take(out); }
   void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) override {
@@ -87,7 +106,9 @@ class DdsWorldTopics final : public WorldTopics {
   struct Camera {
     std::unique_ptr<protocol::Publisher<protocol::ImageMsg>> image, depth;
     std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info;
-    std::unique_ptr<protocol::Publisher<protocol::RosImageMsg>> ros_image;  // --ros
+    // --ros: colour (rgb8 only) and depth with their camera infos.
+    std::unique_ptr<protocol::Publisher<protocol::RosImageMsg>> ros_image, ros_depth;
+    std::unique_ptr<protocol::Publisher<protocol::RosCameraInfoMsg>> ros_info, ros_depth_info;
     std::string ros_frame_id;
   };
   protocol::Publisher<protocol::WorldDescriptionMsg> description_;

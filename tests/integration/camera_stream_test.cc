@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
+#include <cstring>
 #include <functional>
 #include <thread>
 
@@ -117,20 +119,43 @@ TEST_F(CameraStreamTest, FramesArriveAtTheirRateWithoutStallingTheServer) {
   EXPECT_GT(infos.back().fx, 100.0);
 }
 
-TEST_F(CameraStreamTest, WithRosTheClockAndRawFramesComeInRos2sLayouts) {
-  StartServer({"--render", "--ros"});
-  protocol::Subscriber<protocol::RosClockMsg> clock(*participant_, protocol::topics::RosClock(),
-                                                    protocol::Qos::kSensor);
-  protocol::Subscriber<protocol::RosImageMsg> frames(
-      *participant_, protocol::topics::RosImage("franka_table", "front"), protocol::Qos::kSensor);
+// With --ros --depth: the ROS clock, and each camera as a ROS camera driver
+// publishes it (colour and depth images, each with its camera info, one
+// optical frame), stamped with the captures of the contract's own frames.
+TEST_F(CameraStreamTest, WithRosTheClockAndTheCamerasComeInRos2sLayouts) {
+  StartServer({"--render", "--depth", "--ros"});
+  using protocol::Qos;
+  namespace topics = protocol::topics;
+  protocol::Subscriber<protocol::RosClockMsg> clock(*participant_, topics::RosClock(),
+                                                    Qos::kSensor);
+  protocol::Subscriber<protocol::RosImageMsg> colour(
+      *participant_, topics::RosImage("franka_table", "front"), Qos::kSensor);
+  protocol::Subscriber<protocol::RosImageMsg> depth(
+      *participant_, topics::RosDepthImage("franka_table", "front"), Qos::kSensor);
+  protocol::Subscriber<protocol::RosCameraInfoMsg> colour_info(
+      *participant_, topics::RosCameraInfo("franka_table", "front"), Qos::kSensor);
+  protocol::Subscriber<protocol::RosCameraInfoMsg> depth_info(
+      *participant_, topics::RosDepthCameraInfo("franka_table", "front"), Qos::kSensor);
+  protocol::Subscriber<protocol::CameraInfoMsg> own_info(
+      *participant_, topics::CameraInfo("franka_table", "front"), Qos::kSensor);
   std::vector<protocol::RosClockMsg> clocks;
-  std::vector<protocol::RosImageMsg> images;
+  std::vector<protocol::RosImageMsg> images, depths;
+  std::vector<protocol::RosCameraInfoMsg> colour_infos, depth_infos;
+  std::vector<protocol::CameraInfoMsg> own_infos;
   HoldPanda(0.5, [&](const protocol::RobotStateMsg&) {
     clock.Take(&clocks);
-    frames.Take(&images);
+    colour.Take(&images);
+    depth.Take(&depths);
+    colour_info.Take(&colour_infos);
+    depth_info.Take(&depth_infos);
+    own_info.Take(&own_infos);
   });
   ASSERT_FALSE(clocks.empty());
   ASSERT_FALSE(images.empty());
+  ASSERT_FALSE(depths.empty());
+  ASSERT_FALSE(colour_infos.empty());
+  ASSERT_FALSE(depth_infos.empty());
+  ASSERT_FALSE(own_infos.empty());
   const double t_s = clocks.back().sec + 1e-9 * clocks.back().nanosec;
   EXPECT_GT(t_s, 0.3);
   EXPECT_LE(t_s, 0.5 + 1e-9);
@@ -140,6 +165,36 @@ TEST_F(CameraStreamTest, WithRosTheClockAndRawFramesComeInRos2sLayouts) {
   EXPECT_EQ(f.step, f.width * 3);
   EXPECT_EQ(f.data.size(), static_cast<size_t>(f.step) * f.height);
   EXPECT_GT(f.sec + 1e-9 * f.nanosec, 0.0);
+  // Depth: metres, the table and the robot hit, +Inf where nothing was.
+  const protocol::RosImageMsg& d = depths.back();
+  EXPECT_EQ(d.frame_id, f.frame_id);
+  EXPECT_EQ(d.encoding, "32FC1");
+  EXPECT_EQ(d.is_bigendian, 0);
+  EXPECT_EQ(d.width, f.width);
+  EXPECT_EQ(d.step, d.width * 4);
+  ASSERT_EQ(d.data.size(), static_cast<size_t>(d.step) * d.height);
+  int hits = 0;
+  for (size_t i = 0; i < d.data.size(); i += 4) {
+    float z;
+    std::memcpy(&z, &d.data[i], sizeof z);
+    ASSERT_TRUE(z > 0.0f) << "pixel " << i / 4 << ": " << z;
+    if (std::isfinite(z)) ++hits;
+  }
+  EXPECT_GT(hits, static_cast<int>(d.width * d.height / 2)) << "the front camera sees the table";
+  // The camera infos: the contract's intrinsics as K and P.
+  const protocol::CameraInfoMsg& own = own_infos.back();
+  for (const protocol::RosCameraInfoMsg* info : {&colour_infos.back(), &depth_infos.back()}) {
+    EXPECT_EQ(info->frame_id, f.frame_id);
+    EXPECT_EQ(info->width, own.width);
+    EXPECT_EQ(info->height, own.height);
+    EXPECT_EQ(info->k[0], own.fx);
+    EXPECT_EQ(info->k[2], own.cx);
+    EXPECT_EQ(info->k[4], own.fy);
+    EXPECT_EQ(info->k[5], own.cy);
+    EXPECT_EQ(info->p[0], own.fx);
+    EXPECT_EQ(info->p[6], own.cy);
+    EXPECT_EQ(info->distortion_model, "plumb_bob");
+  }
 }
 
 TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {

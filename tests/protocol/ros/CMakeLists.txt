@@ -3,8 +3,8 @@
 # must give every type the XTypes type information of
 # protocol/idl/sail_msgs.idl, and a client built from it alone must decode
 # what sail-sim publishes. The same holds for the ROS 2 layouts the server
-# publishes with --ros (rosgraph_msgs/Clock, sensor_msgs/Image): ros2/ holds
-# those packages' field layouts as .msg files. And the package builds as
+# publishes with --ros (rosgraph_msgs/Clock, sensor_msgs/Image and
+# CameraInfo): ros2/ holds those packages' field layouts as .msg files. And the package builds as
 # ROS 2 builds it (protocol_ros2_package_builds).
 set(ros2 ${CMAKE_CURRENT_SOURCE_DIR}/ros2)
 set(from_msg ${CMAKE_CURRENT_BINARY_DIR}/sail_msgs.idl)

@@ -9,7 +9,8 @@
 // usage: sail_msg_peer_* types
 //          prints "<Type> <hex of its XTypes type information>" per type
 //        sail_msg_peer_* listen <domain> <type> <topic> <timeout_s>
-//          type: RobotState, Clock, Image, rosgraph_msgs/Clock or sensor_msgs/Image
+//          type: RobotState, Clock, Image, rosgraph_msgs/Clock, sensor_msgs/Image
+//          or sensor_msgs/CameraInfo
 //          takes one sample (best effort, like ROS 2's sensor-data QoS) and
 //          prints its fields, one "name value" per line
 #include <dds/dds.h>
@@ -17,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <thread>
 
@@ -52,6 +54,8 @@ const Type kTypes[] = {
     {"std_msgs/Header", &std_msgs_msg_dds__Header__desc},
     {"rosgraph_msgs/Clock", &rosgraph_msgs_msg_dds__Clock__desc},
     {"sensor_msgs/Image", &sensor_msgs_msg_dds__Image__desc},
+    {"sensor_msgs/RegionOfInterest", &sensor_msgs_msg_dds__RegionOfInterest__desc},
+    {"sensor_msgs/CameraInfo", &sensor_msgs_msg_dds__CameraInfo__desc},
 };
 
 int PrintTypes() {
@@ -97,6 +101,29 @@ void Print(const sensor_msgs_msg_dds__Image_& m) {
       "bytes %u\nbyte_sum %lu\n",
       m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.width, m.height, m.encoding,
       m.step, m.data._length, sum);
+  if (std::string(m.encoding) == "32FC1" && !m.is_bigendian) {
+    // Depth in metres: each pixel, +Inf written as "inf".
+    for (uint32_t i = 0; i + 4 <= m.data._length; i += 4) {
+      float z;
+      std::memcpy(&z, m.data._buffer + i, sizeof z);
+      std::printf("depth %g\n", static_cast<double>(z));
+    }
+  }
+}
+
+void Print(const sensor_msgs_msg_dds__CameraInfo_& m) {
+  std::printf("sec %d\nnanosec %u\nframe_id %s\nwidth %u\nheight %u\ndistortion_model %s\nd",
+              m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.width, m.height,
+              m.distortion_model);
+  for (uint32_t i = 0; i < m.d._length; ++i) std::printf(" %g", m.d._buffer[i]);
+  std::printf("\nk");
+  for (const double v : m.k) std::printf(" %g", v);
+  std::printf("\nr");
+  for (const double v : m.r) std::printf(" %g", v);
+  std::printf("\np");
+  for (const double v : m.p) std::printf(" %g", v);
+  std::printf("\nbinning %u %u\nroi %u %u %u %u %d\n", m.binning_x, m.binning_y, m.roi.x_offset,
+              m.roi.y_offset, m.roi.height, m.roi.width, m.roi.do_rectify ? 1 : 0);
 }
 
 template <typename T>
@@ -168,6 +195,9 @@ int main(int argc, char** argv) {
   else if (type == "sensor_msgs/Image")
     rc = Listen<sensor_msgs_msg_dds__Image_>(participant, &sensor_msgs_msg_dds__Image__desc,
                                              argv[4], timeout_s);
+  else if (type == "sensor_msgs/CameraInfo")
+    rc = Listen<sensor_msgs_msg_dds__CameraInfo_>(
+        participant, &sensor_msgs_msg_dds__CameraInfo__desc, argv[4], timeout_s);
   else
     std::fprintf(stderr, "unknown type '%s'\n", type.c_str());
   dds_delete(participant);

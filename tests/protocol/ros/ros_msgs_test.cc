@@ -4,11 +4,14 @@
 // protocol/idl/sail_msgs.idl, so DDS matches a ROS 2 node's readers and
 // writers with sail-sim's; and a client built from the .msg files alone,
 // configured only by CYCLONEDDS_URI, decodes a robot state, a clock and an
-// image that sail-sim publishes.
+// image that sail-sim publishes, and a ROS tool the ROS layouts of --ros
+// (clock, colour and depth images, camera info).
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <map>
 #include <sstream>
 #include <string>
@@ -38,7 +41,7 @@ std::map<std::string, std::string> Types(const std::string& peer) {
 TEST(RosMsgs, TheMsgFilesGiveEveryTypeTheContractsTypeInformation) {
   const auto from_msg = Types(SAIL_MSG_PEER_FROM_MSG);
   const auto from_idl = Types(SAIL_MSG_PEER_FROM_IDL);
-  ASSERT_EQ(from_msg.size(), 22u);
+  ASSERT_EQ(from_msg.size(), 24u);
   for (const auto& [type, info] : from_idl) {
     ASSERT_TRUE(from_msg.count(type)) << type;
     EXPECT_EQ(from_msg.at(type), info) << type << ": the .msg file and the IDL have drifted apart";
@@ -120,12 +123,88 @@ TEST(RosMsgs, ARosToolDecodesTheServersRosClockAndImage) {
   image.height = 2;
   image.encoding = "rgb8";
   for (int i = 0; i < 24; ++i) image.data.push_back(static_cast<uint8_t>(10 * i));
-  const std::string m = Decoded("sensor_msgs/Image", "rt/ros_test/front/image_raw",
+  const std::string m = Decoded("sensor_msgs/Image", "rt/ros_test/front/color/image_raw",
                                 ToRosImage(image, "ros_test/front"));
   EXPECT_NE(m.find("sec 2\nnanosec 250000000\nframe_id ros_test/front\nwidth 4\nheight 2\n"
                    "encoding rgb8\nstep 12\nbytes 24\nbyte_sum 2760\n"),
             std::string::npos)
       << m;
+}
+
+// A 2x1 depth frame: one hit at 0.75 m, one pixel at the far plane.
+ImageMsg DepthFrame(float far_m) {
+  ImageMsg depth;
+  depth.camera = "front";
+  depth.stamp_s = 0.5;
+  depth.width = 2;
+  depth.height = 1;
+  depth.encoding = "32FC1";
+  const float z[2] = {0.75f, far_m};
+  depth.data.resize(sizeof z);
+  std::memcpy(depth.data.data(), z, sizeof z);
+  return depth;
+}
+
+CameraInfoMsg FrontInfo() {
+  CameraInfoMsg info;
+  info.camera = "front";
+  info.stamp_s = 0.5;
+  info.width = 96;
+  info.height = 64;
+  info.fx = 80;
+  info.fy = 81;
+  info.cx = 48;
+  info.cy = 32;
+  info.near_m = 0.02;
+  info.far_m = 5;
+  return info;
+}
+
+TEST(RosMsgs, ARosToolDecodesTheServersCameraInfoAndDepthImage) {
+  const std::string info = Decoded("sensor_msgs/CameraInfo", "rt/ros_test/front/color/camera_info",
+                                   ToRosCameraInfo(FrontInfo(), "ros_test/front"));
+  for (const char* line : {"sec 0\nnanosec 500000000\nframe_id ros_test/front\nwidth 96\n"
+                           "height 64\ndistortion_model plumb_bob\nd 0 0 0 0 0\n",
+                           "k 80 0 48 0 81 32 0 0 1\n", "r 1 0 0 0 1 0 0 0 1\n",
+                           "p 80 0 48 0 0 81 32 0 0 0 1 0\n", "binning 0 0\nroi 0 0 0 0 0\n"})
+    EXPECT_NE(info.find(line), std::string::npos) << line << " not in:\n" << info;
+  const std::string depth = Decoded("sensor_msgs/Image", "rt/ros_test/front/depth/image_raw",
+                                    ToRosDepthImage(DepthFrame(5.0f), 5.0, "ros_test/front"));
+  EXPECT_NE(depth.find("frame_id ros_test/front\nwidth 2\nheight 1\nencoding 32FC1\nstep 8\n"
+                       "bytes 8\n"),
+            std::string::npos)
+      << depth;
+  EXPECT_NE(depth.find("depth 0.75\ndepth inf\n"), std::string::npos)
+      << "nothing hit is +Inf (REP 118):\n"
+      << depth;
+}
+
+TEST(RosLayout, ADepthFrameKeepsItsHitsAndMarksTheFarPlaneInfinite) {
+  const RosImageMsg r = ToRosDepthImage(DepthFrame(5.0f), 5.0, "w/front");
+  float z[2];
+  ASSERT_EQ(r.data.size(), sizeof z);
+  std::memcpy(z, r.data.data(), sizeof z);
+  EXPECT_EQ(z[0], 0.75f);
+  EXPECT_TRUE(std::isinf(z[1]) && z[1] > 0);
+  // A pixel just short of the far plane is a hit.
+  const RosImageMsg near_far = ToRosDepthImage(DepthFrame(4.99f), 5.0, "w/front");
+  std::memcpy(z, near_far.data.data(), sizeof z);
+  EXPECT_EQ(z[1], 4.99f);
+  // Not depth, or the wrong size: refused, naming the camera.
+  ImageMsg rgb = DepthFrame(5.0f);
+  rgb.encoding = "rgb8";
+  EXPECT_THROW(ToRosDepthImage(rgb, 5.0, "w/front"), Error);
+  ImageMsg short_frame = DepthFrame(5.0f);
+  short_frame.data.pop_back();
+  try {
+    ToRosDepthImage(short_frame, 5.0, "w/front");
+    FAIL() << "a short depth frame was published";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'front'"), std::string::npos) << e.what();
+  }
+  CameraInfoMsg no_intrinsics = FrontInfo();
+  no_intrinsics.fx = 0;
+  EXPECT_THROW(ToRosCameraInfo(no_intrinsics, "w/front"), Error);
 }
 
 TEST(RosLayout, TimesSplitIntoSecondsAndNanosecondsAndBadFramesAreRefused) {

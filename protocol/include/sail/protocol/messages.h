@@ -211,8 +211,9 @@ struct WorldDescriptionMsg {
   std::vector<std::string> marks;         // as in ObjectStatesMsg::marks
 };
 
-// ROS 2's rosgraph_msgs/msg/Clock and sensor_msgs/msg/Image (the IDL's
-// modules of those names), flattened: sec + nanosec is the stamp.
+// ROS 2's rosgraph_msgs/msg/Clock, sensor_msgs/msg/Image and
+// sensor_msgs/msg/CameraInfo (the IDL's modules of those names), flattened:
+// sec + nanosec is the stamp.
 struct RosClockMsg {
   int32_t sec = 0;
   uint32_t nanosec = 0;
@@ -227,6 +228,23 @@ struct RosImageMsg {
   uint8_t is_bigendian = 0;
   uint32_t step = 0;  // bytes per row
   std::vector<uint8_t> data;
+};
+
+struct RosCameraInfoMsg {
+  int32_t sec = 0;  // header.stamp
+  uint32_t nanosec = 0;
+  std::string frame_id;  // header.frame_id
+  uint32_t height = 0, width = 0;
+  std::string distortion_model;
+  std::vector<double> d;
+  std::array<double, 9> k{};   // row-major 3x3 camera matrix
+  std::array<double, 9> r{};   // rectification rotation
+  std::array<double, 12> p{};  // row-major 3x4 projection
+  uint32_t binning_x = 0, binning_y = 0;
+  struct RegionOfInterest {  // all 0: the whole image
+    uint32_t x_offset = 0, y_offset = 0, height = 0, width = 0;
+    bool do_rectify = false;
+  } roi;
 };
 
 struct EvalWorkerMsg {

@@ -18,8 +18,19 @@ inline std::string WorldDescription(const std::string& world) {
 // ROS 2 layouts (`sail server --ros`): the ROS sim-time clock and a camera's
 // raw frames as ROS image tools expect them.
 inline std::string RosClock() { return "rt/clock"; }
+// --ros camera streams in the layout ROS camera drivers use (image_transport
+// finds each image's camera_info beside it): colour and depth of a camera.
 inline std::string RosImage(const std::string& world, const std::string& camera) {
-  return "rt/" + world + "/" + camera + "/image_raw";
+  return "rt/" + world + "/" + camera + "/color/image_raw";
+}
+inline std::string RosCameraInfo(const std::string& world, const std::string& camera) {
+  return "rt/" + world + "/" + camera + "/color/camera_info";
+}
+inline std::string RosDepthImage(const std::string& world, const std::string& camera) {
+  return "rt/" + world + "/" + camera + "/depth/image_raw";
+}
+inline std::string RosDepthCameraInfo(const std::string& world, const std::string& camera) {
+  return "rt/" + world + "/" + camera + "/depth/camera_info";
 }
 inline std::string EpisodeStatus(const std::string& world) {
   return "rt/" + world + "/episode_status";

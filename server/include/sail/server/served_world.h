@@ -64,8 +64,10 @@ struct RunnerConfig {
   double state_resend_s = 0.02;
   bool autostart = false;  // start an episode with `seed` at once
   // ROS 2 layouts (`sail server --ros`): this world's sim time on rt/clock
-  // (rosgraph_msgs/msg/Clock; one world of a server), and its rgb8 frames on
-  // rt/<world>/<camera>/image_raw (sensor_msgs/msg/Image).
+  // (rosgraph_msgs/msg/Clock; one world of a server), and its cameras as ROS
+  // camera drivers publish them: rt/<world>/<camera>/color/image_raw (rgb8
+  // frames) and depth/image_raw (with publish_depth), sensor_msgs/msg/Image,
+  // each with a sensor_msgs/msg/CameraInfo beside it (protocol/ros_layout.h).
   bool ros_clock = false;
   bool ros_images = false;
   uint64_t seed = 0;

@@ -1,0 +1,6 @@
+# The field layout of ROS 2 sensor_msgs/msg/RegionOfInterest.
+uint32 x_offset
+uint32 y_offset
+uint32 height
+uint32 width
+bool do_rectify
