@@ -1105,7 +1105,7 @@ bool Subscriber<Msg>::shared_memory() const {
 }
 
 template <typename Msg>
-int Subscriber<Msg>::Take(std::vector<Msg>* out) {
+int Subscriber<Msg>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
   constexpr int kBatch = 32;
   int total = 0;
   while (true) {
@@ -1117,6 +1117,7 @@ int Subscriber<Msg>::Take(std::vector<Msg>* out) {
       if (!infos[i].valid_data) continue;
       out->emplace_back();
       Traits<Msg>::FromC(*static_cast<const typename Traits<Msg>::C*>(samples[i]), &out->back());
+      if (writers) writers->push_back(infos[i].publication_handle);
       ++total;
     }
     dds_return_loan(reader_, samples, n);

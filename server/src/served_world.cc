@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -59,7 +60,7 @@ struct ServedRobot {
   int index = 0;
   std::string name;
   std::map<int64_t, protocol::JointCommandMsg> pending;  // lockstep: commands for future ticks
-  std::vector<protocol::JointCommandMsg> inbox;
+  std::vector<ReceivedCommand> inbox;
   protocol::RobotStateMsg state_msg;  // the sample the state topic shows now
   protocol::RobotHealthMsg health;
   bool answered = false;  // lockstep: this tick's command has been handled
@@ -72,7 +73,9 @@ struct ServedRobot {
   // torques and of gripper commands (with the injected drops).
   LatencyStats state_age, actuation, gripper_actuation;
   bool watchdog_hold = false;  // no client: lockstep stops waiting for it
-  uint64_t last_seq = 0;
+  // The seq of each writer's last command taken this episode: a resend
+  // (the same writer and seq) is taken once.
+  std::map<uint64_t, uint64_t> last_seq_by_writer;
   // The watchdog's clocks: the sim time at which the last valid command
   // acted, and the wall time at which the last valid command arrived (or
   // the reset). Real time holds the robot when either is too old, so a
@@ -474,7 +477,7 @@ struct ServedWorld::Impl {
     for (auto& r : robots) {
       r.pending.clear();
       r.watchdog_hold = false;
-      r.last_seq = 0;
+      r.last_seq_by_writer.clear();
       r.last_valid_command_s = 0.0;
       r.last_valid_command_wall = std::chrono::steady_clock::now();
       r.actuation.Clear();
@@ -548,7 +551,6 @@ struct ServedWorld::Impl {
     // A gripper on its own delayed stream keeps the command in effect.
     if (r.grippers.delays()) command.gripper = world.robot(r.index).gripper_command();
     const CommandCheck check = world.robot(r.index).SetCommand(command);
-    r.last_seq = c.seq;
     if (check.accepted) {
       ++r.health.commands_accepted;
       if (std::isfinite(c.stamp_s) && c.stamp_s <= world.time_s()) {
@@ -573,7 +575,6 @@ struct ServedWorld::Impl {
   // one never acts; the command in effect holds), its gripper part through
   // the gripper latency when that has its own.
   void Accept(ServedRobot& r, protocol::JointCommandMsg&& c, int64_t k) {
-    r.last_seq = c.seq;
     r.last_valid_command_wall = Clock::now();
     if (r.grippers.delays() &&
         !r.grippers.Send(
@@ -687,12 +688,15 @@ struct ServedWorld::Impl {
   void TakeCommands(ServedRobot& r, int64_t k) {
     r.inbox.clear();
     topics.TakeCommands(r.index, &r.inbox);
-    for (auto& c : r.inbox) {
-      if (c.seq != 0 && c.seq == r.last_seq) continue;  // a duplicate of what was accepted
+    for (auto& [c, writer] : r.inbox) {
+      const auto last = r.last_seq_by_writer.find(writer);
+      if (c.seq != 0 && last != r.last_seq_by_writer.end() && last->second == c.seq)
+        continue;  // a resend of what this writer's command was
       if (const std::string problem = CommandProblem(r, c, k); !problem.empty()) {
         Reject(r, c, problem);
         continue;
       }
+      r.last_seq_by_writer[writer] = c.seq;
       if (config.clock == ClockMode::kRealTime) {
         Accept(r, std::move(c), k);
         r.answered = true;

@@ -92,8 +92,12 @@ class DdsWorldTopics final : public WorldTopics {
     }
   }
   void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override { control_.Take(out); }
-  void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) override {
-    robots_.at(static_cast<size_t>(robot)).command->Take(out);
+  void TakeCommands(int robot, std::vector<ReceivedCommand>* out) override {
+    commands_.clear();
+    writers_.clear();
+    robots_.at(static_cast<size_t>(robot)).command->Take(&commands_, &writers_);
+    for (size_t i = 0; i < commands_.size(); ++i)
+      out->push_back({std::move(commands_[i]), writers_[i]});
   }
   void WaitForInput(double timeout_s) override { input_.Wait(timeout_s); }
   void WaitForControl(double timeout_s) override { control_.Wait(timeout_s); }
@@ -119,6 +123,8 @@ class DdsWorldTopics final : public WorldTopics {
   protocol::Subscriber<protocol::EpisodeControlMsg> control_;
   protocol::WaitSet input_;  // every command topic and episode control
   std::vector<Robot> robots_;
+  std::vector<protocol::JointCommandMsg> commands_;  // TakeCommands', reused
+  std::vector<uint64_t> writers_;
   std::vector<Camera> cameras_;
 };
 

@@ -44,8 +44,9 @@ class FakeTopics final : public WorldTopics {
   std::vector<protocol::WorldDescriptionMsg> descriptions;
   int objects = 0, clocks = 0;
   std::deque<protocol::EpisodeControlMsg> control;
-  std::vector<protocol::JointCommandMsg> commands;
+  std::vector<ReceivedCommand> commands;
   bool answer = false;
+  uint64_t writer = 1;  // the writer the answers come from
   int dof = 7;
   // Applied to each answer before it is sent (a client's bad field), and
   // further answers sent with it (a second answer for the same tick).
@@ -83,12 +84,12 @@ class FakeTopics final : public WorldTopics {
     c.tau_nm.assign(static_cast<size_t>(dof), 0.0);
     c.gripper_width_m = 0.08;
     if (mutate) mutate(&c);
-    commands.push_back(c);
+    commands.push_back({c, writer});
     for (const auto& extra : extra_answers) {
       protocol::JointCommandMsg e = c;
       e.seq = ++seq_;
       extra(&e);
-      commands.push_back(e);
+      commands.push_back({e, writer});
     }
   }
   // Frames published (image, depth when given), in order.
@@ -109,7 +110,7 @@ class FakeTopics final : public WorldTopics {
     out->insert(out->end(), control.begin(), control.end());
     control.clear();
   }
-  void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) override {
+  void TakeCommands(int robot, std::vector<ReceivedCommand>* out) override {
     EXPECT_EQ(robot, 0);
     out->insert(out->end(), commands.begin(), commands.end());
     commands.clear();
@@ -569,7 +570,7 @@ TEST(ServedWorld, InLockstepALateSecondCommandForASteppedTickIsIgnored) {
   late.stamp_s = 0.098;
   late.tau_nm.assign(7, 0.0);
   late.gripper_width_m = 0.07;
-  s.topics.commands.insert(s.topics.commands.begin(), late);
+  s.topics.commands.insert(s.topics.commands.begin(), {late, s.topics.writer});
   s.TickTo(101);
   EXPECT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.02);
   s.TickTo(200);  // the status of tick 200
@@ -593,6 +594,62 @@ TEST(ServedWorld, InRealTimeACommandResentWithItsSeqIsTakenOnce) {
   EXPECT_GE(health.commands_accepted, 45u);
   EXPECT_LE(health.commands_accepted, states) << "a resend was taken as a command of its own";
   EXPECT_EQ(health.commands_rejected, 0u);
+}
+
+// Each client numbers its commands on its own: a command of a second client
+// (writer) with the seq of the first one's last is no resend of it. Real
+// time takes it; lockstep steps on it without waiting for the watchdog.
+TEST(ServedWorld, ACommandOfAnotherWriterWithTheSameSeqIsNoResend) {
+  for (const bool realtime : {true, false}) {
+    SCOPED_TRACE(realtime ? "real time" : "lockstep");
+    RunnerConfig config;
+    config.command_timeout_s = 0.5;
+    if (realtime) config.clock = ClockMode::kRealTime;
+    Served s(config, 3, /*answer=*/false);
+    auto command = [&](double width_m) {
+      protocol::JointCommandMsg c;
+      c.robot = s.topics.states.back().robot;
+      c.tick = s.world.world().tick();
+      c.seq = 7;
+      c.stamp_s = s.topics.states.back().stamp_s;
+      c.tau_nm.assign(7, 0.0);
+      c.gripper_width_m = width_m;
+      return c;
+    };
+    // One control period: the control tick, which takes the commands, and
+    // the physics tick after it.
+    auto period = [&] {
+      s.world.Tick(s.stop);
+      s.world.Tick(s.stop);
+    };
+    // The first tick handles the reset and the start (commands from before
+    // them are void): real time steps its first period uncommanded,
+    // lockstep waits for the first command.
+    if (realtime) {
+      period();
+      s.topics.commands.push_back({command(0.05), 1});
+    } else {
+      s.topics.on_wait = [&] {
+        s.topics.on_wait = nullptr;
+        s.topics.commands.push_back({command(0.05), 1});
+      };
+    }
+    period();
+    ASSERT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.05);
+    // The first writer's resend is taken once: it does not act again.
+    s.topics.commands.push_back({command(0.06), 1});
+    s.topics.commands.push_back({command(0.03), 2});
+    const int64_t tick = s.world.world().tick();
+    const auto wall0 = std::chrono::steady_clock::now();
+    period();
+    const double waited_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    EXPECT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.03)
+        << "the second writer's command did not act";
+    EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+    EXPECT_LT(waited_s, 0.3) << "the world waited for the watchdog";
+    EXPECT_EQ(s.world.world().tick(), tick + 2);
+  }
 }
 
 TEST(ServedWorld, AnEpisodeResetWhileACommandIsAwaitedIsNotStepped) {

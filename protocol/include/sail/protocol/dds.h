@@ -115,8 +115,10 @@ class Subscriber {
   Subscriber(const Subscriber&) = delete;
   Subscriber& operator=(const Subscriber&) = delete;
   // Appends every sample received since the last call to `out` (oldest
-  // first); returns how many.
-  int Take(std::vector<Msg>* out);
+  // first); returns how many. With `writers`, appends to it the instance
+  // handle of each sample's writer (one per sample, in the same order):
+  // samples of one writer have the same, another writer's differ.
+  int Take(std::vector<Msg>* out, std::vector<uint64_t>* writers = nullptr);
   // Blocks until data is available or timeout_s passes; true when data is there.
   bool Wait(double timeout_s);
   int32_t reader() const { return reader_; }

@@ -4,11 +4,20 @@
 // without DDS. Robots and cameras are numbered as in the world's spec.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "sail/protocol/messages.h"
 
 namespace sail::server {
+
+// A command as it arrived, with the writer that sent it: two clients number
+// their commands (`seq`) each on its own, so a resend is told apart from
+// another client's command by (writer, seq).
+struct ReceivedCommand {
+  protocol::JointCommandMsg command;
+  uint64_t writer = 0;  // the sending DDS writer's instance handle; any fixed id off DDS
+};
 
 class WorldTopics {
  public:
@@ -27,7 +36,7 @@ class WorldTopics {
 
   // Append what arrived since the last call (oldest first).
   virtual void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) = 0;
-  virtual void TakeCommands(int robot, std::vector<protocol::JointCommandMsg>* out) = 0;
+  virtual void TakeCommands(int robot, std::vector<ReceivedCommand>* out) = 0;
 
   // Block until a command or a control request may have arrived, or
   // timeout_s (>= 0) passed. Returning early is allowed: the caller looks.
