@@ -15,6 +15,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "deformable_meshes.h"
 #include "mesh_lod.h"
 #include "render_mesh.h"
 #include "sail/common/check.h"
@@ -357,12 +358,10 @@ struct Renderer::Impl {
   GLuint vao = 0, vbo = 0, ibo = 0, ubo = 0;
   int max_drawables = 0;  // per call, as the Scene block holds
   std::vector<IndexedMesh> meshes;
-  std::vector<size_t> cloth_drawables;  // drawables of kind kCloth, in cloth order
-  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
-      cloth_positions;                 // last drawn
-  std::vector<size_t> soft_drawables;  // drawables of kind kSoftObject, in object order
-  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>
-      soft_positions;                             // last drawn
+  std::vector<size_t> cloth_drawables;            // drawables of kind kCloth, in cloth order
+  std::vector<NodePositions> cloth_positions;     // last drawn
+  std::vector<size_t> soft_drawables;             // drawables of kind kSoftObject, in object order
+  std::vector<NodePositions> soft_positions;      // last drawn
   std::vector<size_t> mark_drawables;             // drawables of kind kMarks, in marks order
   std::vector<MarkState> marks_drawn;             // as last drawn
   std::map<std::string, RenderMesh> file_meshes;  // by path@scale
@@ -565,86 +564,20 @@ struct Renderer::Impl {
     }
   }
 
-  // A cloth's mesh: every grid cell two triangles, each face twice (front
-  // and back, wound oppositely, so back-face culling keeps whichever side
-  // faces the camera). Vertices: the nodes for the front, then again for
-  // the back; positions are written every frame (UpdateCloths).
-  IndexedMesh ClothMesh(int nodes_x, int nodes_y, const Eigen::Vector4d& rgba) const {
-    IndexedMesh m;
-    const int n = nodes_x * nodes_y;
-    m.vertices.resize(2 * static_cast<size_t>(n));
-    for (RenderVertex& v : m.vertices) {
-      v = RenderVertex{};
-      for (int k = 0; k < 4; ++k) v.color[k] = static_cast<float>(rgba[k]);
-    }
-    for (int side = 0; side < 2; ++side)
-      for (int j = 0; j + 1 < nodes_y; ++j)
-        for (int i = 0; i + 1 < nodes_x; ++i) {
-          const uint32_t o = static_cast<uint32_t>(side * n);
-          const uint32_t a = o + static_cast<uint32_t>(i + nodes_x * j), b = a + 1,
-                         c = a + static_cast<uint32_t>(nodes_x), d = c + 1;
-          const std::array<uint32_t, 6> front = {a, b, d, a, d, c}, back = {a, d, b, a, c, d};
-          for (uint32_t k : side == 0 ? front : back) m.indices.push_back(k);
-        }
-    m.levels.push_back({0, static_cast<uint32_t>(m.indices.size()), 0.0});
-    return m;
-  }
-
-  // A soft object's mesh: a vertex per node, its boundary triangles (closed
-  // and wound outwards, so back-face culling applies); positions are
-  // written every frame (UpdateSoftObjects).
-  IndexedMesh SoftObjectMesh(int nodes, const std::vector<std::array<int, 3>>& faces) const {
-    IndexedMesh m;
-    m.vertices.assign(static_cast<size_t>(nodes), RenderVertex{});
-    for (RenderVertex& v : m.vertices)
-      for (int k = 0; k < 4; ++k) v.color[k] = 1.0f;  // the object's colour is the drawable's
-    for (const auto& f : faces)
-      for (int v : f) m.indices.push_back(static_cast<uint32_t>(v));
-    m.levels.push_back({0, static_cast<uint32_t>(m.indices.size()), 0.0});
-    return m;
-  }
-
-  // Rewrites the vertices of the node-driven drawable `k` (world positions
-  // from `nodes`, area-weighted normals over `triangles`; with `two_sided`
-  // a second copy of the nodes follows with its normals flipped, as a
-  // cloth's mesh has) and its bounding sphere.
-  void WriteNodeVertices(size_t k,
-                         const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& nodes,
-                         const std::vector<std::array<int, 3>>& triangles, bool two_sided) {
-    Drawable& d = drawables[k];
-    const auto n = static_cast<int>(nodes.rows());
-    auto p = [&nodes](int node) -> Eigen::Vector3d { return nodes.row(node).transpose(); };
-    std::vector<Eigen::Vector3d> normals(static_cast<size_t>(n), Eigen::Vector3d::Zero());
-    for (const std::array<int, 3>& t : triangles) {
-      const Eigen::Vector3d f = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
-      for (int v : t) normals[static_cast<size_t>(v)] += f;
-    }
-    const int copies = two_sided ? 2 : 1;
-    std::vector<SceneVertex> vertices(static_cast<size_t>(copies * n));
-    IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
-    Eigen::Vector3d lo = p(0), hi = p(0);
-    for (int v = 0; v < copies * n; ++v) {
-      const int node = v % n;
-      const Eigen::Vector3d x = p(node);
-      lo = lo.cwiseMin(x);
-      hi = hi.cwiseMax(x);
-      Eigen::Vector3d normal = normals[static_cast<size_t>(node)];
-      normal = normal.norm() > 0 ? normal.normalized() : Eigen::Vector3d::UnitZ();
-      if (v >= n) normal = -normal;
-      RenderVertex& r = mesh.vertices[static_cast<size_t>(v)];  // keeps its colour
-      for (int q = 0; q < 3; ++q) {
-        r.position[q] = static_cast<float>(x[q]);
-        r.normal[q] = static_cast<float>(normal[q]);
-      }
-      vertices[static_cast<size_t>(v)] = ToSceneVertex(r, k);
-    }
-    mesh.centre = ((lo + hi) / 2).cast<float>();
-    mesh.radius_m = static_cast<float>((hi - lo).norm() / 2);
+  // Uploads drawable k's mesh vertices (rewritten on the CPU) into its
+  // range of the scene's vertex buffer.
+  void UploadVertices(size_t k) {
+    const Drawable& d = drawables[k];
+    const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+    std::vector<SceneVertex> vertices(mesh.vertices.size());
+    for (size_t v = 0; v < vertices.size(); ++v) vertices[v] = ToSceneVertex(mesh.vertices[v], k);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
                     static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
                     vertices.data());
   }
+
+  IndexedMesh& MeshOf(size_t k) { return meshes[static_cast<size_t>(drawables[k].mesh)]; }
 
   // Rewrites each cloth's vertices (the back copy's normals flipped); true
   // when any node moved since the last frame.
@@ -656,14 +589,9 @@ struct Renderer::Impl {
       moved = true;
       if (cloth_positions.size() <= k) cloth_positions.resize(k + 1);
       cloth_positions[k] = c.positions_m;
-      std::vector<std::array<int, 3>> triangles;
-      for (int j = 0; j + 1 < c.nodes_y; ++j)
-        for (int i = 0; i + 1 < c.nodes_x; ++i) {
-          const int a = i + c.nodes_x * j, b = a + 1, cc = a + c.nodes_x, dd = cc + 1;
-          triangles.push_back({a, b, dd});
-          triangles.push_back({a, dd, cc});
-        }
-      WriteNodeVertices(cloth_drawables[k], c.positions_m, triangles, /*two_sided=*/true);
+      WriteNodeVertices(c.positions_m, ClothTriangles(c.nodes_x, c.nodes_y), /*two_sided=*/true,
+                        &MeshOf(cloth_drawables[k]));
+      UploadVertices(cloth_drawables[k]);
     }
     return moved;
   }
@@ -679,66 +607,26 @@ struct Renderer::Impl {
       moved = true;
       if (soft_positions.size() <= k) soft_positions.resize(k + 1);
       soft_positions[k] = nodes;
-      WriteNodeVertices(soft_drawables[k], nodes, world.soft_faces(object), /*two_sided=*/false);
+      WriteNodeVertices(nodes, world.soft_faces(object), /*two_sided=*/false,
+                        &MeshOf(soft_drawables[k]));
+      UploadVertices(soft_drawables[k]);
     }
     return moved;
   }
 
-  // A strip of marks' mesh: one quad per cell, in its colour, facing up;
-  // its positions are written when the strip moves or a cell is wiped
-  // (UpdateMarks).
-  IndexedMesh MarksMesh(const MarkState& m) const {
-    IndexedMesh mesh;
-    const size_t cells = m.marked.size();
-    mesh.vertices.resize(4 * cells);
-    for (RenderVertex& v : mesh.vertices) {
-      v = RenderVertex{};
-      v.normal[2] = 1.0f;
-      for (int k = 0; k < 4; ++k) v.color[k] = static_cast<float>(m.color_rgba[k]);
-    }
-    for (uint32_t c = 0; c < cells; ++c)
-      for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(4 * c + k);
-    mesh.levels.push_back({0, static_cast<uint32_t>(mesh.indices.size()), 0.0});
-    return mesh;
-  }
-
   // Rewrites each strip of marks whose place or cells changed since it was
-  // last drawn: a marked cell is a quad 0.5 mm above the board, a wiped one
-  // collapses to a point (no pixels).
+  // last drawn, its marked cells 0.5 mm above the board.
   void UpdateMarks(const SimWorld& world) {
     constexpr double kAbove_m = 0.0005;
     for (size_t k = 0; k < mark_drawables.size(); ++k) {
-      Drawable& d = drawables[mark_drawables[k]];
-      const MarkState& m = world.mark_state(d.index);
+      const MarkState& m = world.mark_state(drawables[mark_drawables[k]].index);
       if (k < marks_drawn.size() && marks_drawn[k].marked == m.marked &&
           marks_drawn[k].start_m == m.start_m && marks_drawn[k].end_m == m.end_m)
         continue;
       if (marks_drawn.size() <= k) marks_drawn.resize(k + 1);
       marks_drawn[k] = m;
-      IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
-      const Eigen::Vector3d du = m.along() * (m.cell_along_m / 2),
-                            dv = m.across() * (m.cell_across_m / 2),
-                            up = Eigen::Vector3d::UnitZ() * kAbove_m;
-      std::vector<SceneVertex> vertices(mesh.vertices.size());
-      for (int i = 0; i < m.cells_along; ++i)
-        for (int j = 0; j < m.cells_across; ++j) {
-          const size_t c = m.Cell(i, j);
-          const Eigen::Vector3d centre = m.CellCentre(i, j) + up;
-          const std::array<Eigen::Vector3d, 4> corners = {centre - du - dv, centre + du - dv,
-                                                          centre + du + dv, centre - du + dv};
-          for (size_t q = 0; q < 4; ++q) {
-            const Eigen::Vector3d x = m.marked[c] ? corners[q] : centre;
-            RenderVertex& r = mesh.vertices[4 * c + q];
-            for (int a = 0; a < 3; ++a) r.position[a] = static_cast<float>(x[a]);
-            vertices[4 * c + q] = ToSceneVertex(r, mark_drawables[k]);
-          }
-        }
-      mesh.centre = ((m.start_m + m.end_m) / 2).cast<float>();
-      mesh.radius_m = static_cast<float>((m.end_m - m.start_m).norm() / 2 + m.width_m);
-      glBindBuffer(GL_ARRAY_BUFFER, vbo);
-      glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(d.base_vertex * sizeof(SceneVertex)),
-                      static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                      vertices.data());
+      WriteMarkVertices(m, kAbove_m, &MeshOf(mark_drawables[k]));
+      UploadVertices(mark_drawables[k]);
     }
   }
 
