@@ -7,12 +7,14 @@
 // checkpoints), success rate against delay.
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "cli/client_run.h"
 #include "cli/commands.h"
@@ -25,11 +27,31 @@
 #include "sail/protocol/dds.h"
 
 namespace sail::cli {
+
+// Where a sweep's delay goes: a server stream (tracking a circle) or the
+// policy's inference (task success).
+enum class SweepStream { kCommand, kState, kGripper, kInference };
+
+}  // namespace sail::cli
+
+namespace sail {
+template <>
+struct EnumNames<cli::SweepStream> {
+  static constexpr const char* kWhat = "--stream";
+  static constexpr std::array<std::pair<cli::SweepStream, const char*>, 4> kNames = {
+      {{cli::SweepStream::kCommand, "command"},
+       {cli::SweepStream::kState, "state"},
+       {cli::SweepStream::kGripper, "gripper"},
+       {cli::SweepStream::kInference, "inference"}}};
+};
+}  // namespace sail
+
+namespace sail::cli {
 namespace {
 
 struct SweepOptions {
   std::string world = "franka_table";
-  std::string stream = "command";
+  SweepStream stream = SweepStream::kCommand;
   std::vector<double> delays_ms = {0, 5, 10, 20};
   std::vector<std::string> controllers = {"teleop", "high"};
   std::string jitter;  // added to every fixed delay, latency syntax
@@ -79,7 +101,7 @@ SweepRow RunPoint(const SweepOptions& o, double delay_ms, const std::string& con
                                    std::to_string(domain),
                                    "--command-timeout-s",
                                    "30",
-                                   "--" + o.stream + "-latency",
+                                   "--" + std::string(EnumName(o.stream)) + "-latency",
                                    spec.str()};
   if (o.shm) argv.push_back("--shm");
   if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
@@ -113,9 +135,10 @@ void WriteCsv(const std::vector<SweepRow>& rows, const SweepOptions& o, const st
   f << "stream,delay_ms,controller,feed_forward,speed_factor,rms_pos_mm,max_pos_mm,rms_rot_deg,"
        "max_rot_deg,error\n";
   for (const SweepRow& r : rows)
-    f << o.stream << "," << r.delay_ms << "," << r.controller << "," << FeedForward(r.controller)
-      << "," << o.speed_factor << "," << 1e3 * r.stats.rms_pos_m() << "," << 1e3 * r.stats.max_pos_m
-      << "," << r.stats.rms_rot_rad() * 180 / M_PI << "," << r.stats.max_rot_rad * 180 / M_PI << ","
+    f << EnumName(o.stream) << "," << r.delay_ms << "," << r.controller << ","
+      << FeedForward(r.controller) << "," << o.speed_factor << "," << 1e3 * r.stats.rms_pos_m()
+      << "," << 1e3 * r.stats.max_pos_m << "," << r.stats.rms_rot_rad() * 180 / M_PI << ","
+      << r.stats.max_rot_rad * 180 / M_PI << ","
       << "\"" << r.error << "\"\n";
 }
 
@@ -140,8 +163,8 @@ void SaveLinesByName(plot::LinePlot p, const std::vector<std::string>& names,
 void SavePlotOf(const std::vector<SweepRow>& rows, const SweepOptions& o, const std::string& path) {
   plot::LinePlot p;
   p.title = "circle tracking (r " + std::to_string(static_cast<int>(1000 * o.circle_radius_m)) +
-            " mm) against injected " + o.stream + " delay";
-  p.x_label = o.stream + " delay (ms)";
+            " mm) against injected " + EnumName(o.stream) + " delay";
+  p.x_label = std::string(EnumName(o.stream)) + " delay (ms)";
   p.y_label = "RMS position error (mm)";
   p.log_y = true;
   SaveLinesByName(
@@ -227,17 +250,13 @@ void RunInferenceSweep(const SweepOptions& o) {
 }
 
 void RunSweep(const SweepOptions& o) {
-  SAIL_THROW_UNLESS(
-      o.stream == "command" || o.stream == "state" || o.stream == "gripper" ||
-          o.stream == "inference",
-      "--stream must be command, state, gripper or inference, got '" << o.stream << "'");
   SAIL_THROW_UNLESS(!o.delays_ms.empty(), "--delays-ms needs at least one value");
   SAIL_THROW_UNLESS(!o.shm || o.robot_security.empty(),
                     "--shm (or SAIL_DDS_SHM=1) and --robot-security do not go together: iceoryx "
                     "hands samples to every process on the host, past DDS Security");
   for (double d : o.delays_ms)
     SAIL_THROW_UNLESS(d >= 0 && std::isfinite(d), "--delays-ms: " << d << " is not a delay");
-  if (o.stream == "inference") {
+  if (o.stream == SweepStream::kInference) {
     RunInferenceSweep(o);
     return;
   }
@@ -247,7 +266,7 @@ void RunSweep(const SweepOptions& o) {
   const int domain = o.domain >= 0 ? o.domain : 150 + static_cast<int>(::getpid() % 80);
   const eval::RobotKeys keys = eval::RobotKeysOf(o.robot_security, domain);
   std::vector<SweepRow> rows;
-  ProgressBar bar("sweep " + o.stream,
+  ProgressBar bar("sweep " + std::string(EnumName(o.stream)),
                   static_cast<long long>(o.delays_ms.size() * o.controllers.size()), 1);
   for (double d : o.delays_ms)
     for (const std::string& c : o.controllers) {
@@ -284,10 +303,9 @@ void RegisterSweepCommand(CLI::App& app) {
       "injected on one stream and a client tracking a circle over DDS; prints the tracking "
       "errors and writes sweep.csv and sweep.png (RMS error against delay).");
   c->add_option("--world", o->world, "world name or file")->capture_default_str();
-  c->add_option("--stream", o->stream,
-                "where the delay goes: command, state or gripper (tracking a circle), or "
-                "inference (task success of --methods on --task)")
-      ->capture_default_str();
+  AddEnumOption(c, "--stream", &o->stream,
+                "where the delay goes: a server stream (the client tracks a circle) or the "
+                "policy's inference (task success of --methods on --task)");
   c->add_option("--task", o->task, "inference: the task")->capture_default_str();
   c->add_option("--methods", o->methods, "inference: methods (sail docs)")
       ->delimiter(',')

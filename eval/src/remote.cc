@@ -29,6 +29,10 @@
 #include "worker.h"
 
 namespace sail::eval {
+
+static_assert(kDefaultEvalDomain <= protocol::kMaxSecuredDomainId,
+              "a secured evaluation channel must be able to use the default domain");
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

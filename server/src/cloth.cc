@@ -41,8 +41,8 @@ std::unique_ptr<btSoftBody> MakePatch(const worlds::ClothSpec& c, const Eigen::I
   // which a flat cloth rests by its nodes) and face contacts with multibody
   // links (SDF_MDF: the fingers, which can pinch between nodes). Face
   // contacts with rigid bodies (SDF_RDF) would test every face against the
-  // table's box every step: 879 against 131 us a tick for Folding Cloth's
-  // 12 x 12 cloth (docs/performance.md).
+  // table's box every step, several times the cost of a Folding Cloth tick
+  // (docs/performance.md, BM_LockstepInProcess/folding_cloth).
   // And face-face contacts with itself (VF_DD with self-collision: a
   // folded layer lies on the layer beneath instead of passing through it),
   // kept 2 margins (4 mm) apart.

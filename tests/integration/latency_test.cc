@@ -267,7 +267,7 @@ TEST_F(LatencyTest, TheSweepReportsTrackingAgainstDelay) {
                             log_ + ".sweep_bad.log");
   ASSERT_TRUE(bad.Wait(20.0));
   EXPECT_NE(bad.exit_code(), 0);
-  EXPECT_NE(bad.log().find("--stream must be command, state, gripper or inference"),
+  EXPECT_NE(bad.log().find("--stream must be 'command', 'state', 'gripper' or 'inference'"),
             std::string::npos)
       << bad.log();
   std::filesystem::remove_all(out);

@@ -18,16 +18,22 @@
 
 namespace sail::eval {
 
+// The evaluation channel's default DDS domain: the highest a secured
+// channel can use (protocol::kMaxSecuredDomainId), above the domains that
+// servers, sweeps and tests pick.
+constexpr int kDefaultEvalDomain = 230;
+
 struct WorkerConfig {
   std::string name;  // unique on the domain; empty: <host>/<pid>
-  int eval_domain = 230;
+  int eval_domain = kDefaultEvalDomain;
   // Cyclone XML of the evaluation channel; empty: $SAIL_DDS_CONFIG, else the
   // shipped loopback configuration. The worker's own server/client pair
   // always uses $SAIL_DDS_CONFIG or loopback.
   std::string dds_config;
   // DDS Security keys of the evaluation channel (a bundle from
   // scripts/make-eval-keys.sh): only coordinators with keys from the same
-  // CA see this worker; empty: an open channel. Needs eval_domain <= 230.
+  // CA see this worker; empty: an open channel. Needs eval_domain <=
+  // protocol::kMaxSecuredDomainId.
   std::string security_dir;
   std::string policies_dir = "policy/checkpoints";
   std::string server_executable;   // empty: this executable

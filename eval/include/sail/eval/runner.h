@@ -24,6 +24,7 @@
 #include "sail/client/method.h"
 #include "sail/eval/metrics.h"
 #include "sail/eval/protocol.h"
+#include "sail/eval/remote.h"
 
 namespace sail::eval {
 
@@ -70,7 +71,7 @@ struct EvalConfig {
   // 'commander' of one robot CA (scripts/make-robot-keys.sh <dir>
   // server:server commander:commander); each server runs with <dir>/server
   // and its client with <dir>/commander. Empty: open domains. Needs every
-  // worker's domain <= 230. Changes no record.
+  // worker's domain <= protocol::kMaxSecuredDomainId. Changes no record.
   std::string robot_security_dir;
   // The local server/client pairs (--transport dds) exchange samples
   // through iceoryx shared memory when a RouDi runs (scripts/shm.sh start),
@@ -83,7 +84,7 @@ struct EvalConfig {
   // on eval_domain (workers may then be 0: all episodes run remotely). One
   // unheard for worker_timeout_s is lost and its episode runs again elsewhere.
   bool remote = false;
-  int eval_domain = 230;
+  int eval_domain = kDefaultEvalDomain;
   std::string eval_dds_config;  // Cyclone XML of that channel; empty: $SAIL_DDS_CONFIG or loopback
   // DDS Security keys of that channel (scripts/make-eval-keys.sh): only
   // workers with keys from the same CA are heard; empty: an open channel.
