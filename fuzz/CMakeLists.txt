@@ -5,7 +5,7 @@ add_library(sail_fuzz_support STATIC fuzz_support.cc)
 target_link_libraries(sail_fuzz_support PUBLIC sail_common PRIVATE sail_policy sail_warnings)
 
 set(SAIL_FUZZERS world urdf dataset checkpoint_json checkpoint_weights latency_config
-                 latency_histogram joint_command)
+                 latency_histogram joint_command served_command)
 foreach(name ${SAIL_FUZZERS})
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
   target_link_libraries(${name}_fuzzer PRIVATE sail_fuzz_support sail_warnings sail_server

@@ -145,18 +145,23 @@ int main(int argc, char** argv) {
       WriteCommand(d / "six_joints.bin", c);
       c.tau_nm = {0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0, 0, 0};
       WriteCommand(d / "nan.bin", c);
-      // For the episode's first tick (the target serves a fresh episode).
+      std::cout << "joint_command: 4 serialized commands\n";
+      // served_command: the same, and for a fresh episode's first tick (the
+      // target serves one per input) one that acts and two rejected.
+      const fs::path served = dir("served_command");
+      for (const auto& seed : fs::directory_iterator(d))
+        fs::copy_file(seed, served / seed.path().filename(), fs::copy_options::overwrite_existing);
       c.tick = 0;
       c.stamp_s = 0.0;
       c.tau_nm = {0.0, -3.0, 0.0, 2.0, 0.0, 1.0, 0.0};
       c.gripper_width_m = 0.04;
-      WriteCommand(d / "first_tick.bin", c);
+      WriteCommand(served / "first_tick.bin", c);
       c.gripper_width_m = 0.5;
-      WriteCommand(d / "too_wide.bin", c);
+      WriteCommand(served / "too_wide.bin", c);
       c.gripper_width_m = 0.04;
       c.robot = "ur5e";
-      WriteCommand(d / "other_robot.bin", c);
-      std::cout << "joint_command: 7 serialized commands\n";
+      WriteCommand(served / "other_robot.bin", c);
+      std::cout << "served_command: 7 serialized commands\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "sail_fuzz_seeds: " << e.what() << "\n";

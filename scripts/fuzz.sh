@@ -9,7 +9,8 @@
 #   --seconds N  time per target (default 600; CI runs 30)
 #   --jobs J     targets run at once (default 1)
 #   TARGET       world urdf dataset checkpoint_json checkpoint_weights
-#                latency_config latency_histogram joint_command (default: all)
+#                latency_config latency_histogram joint_command served_command
+#                (default: all)
 # The corpus of each target (build/fuzz/corpus/<target>) is kept between runs,
 # so repeated runs are one long campaign. Each run appends a line per target
 # to build/fuzz/campaigns.tsv: date, target, seconds, executions, corpus
@@ -31,7 +32,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 all=(world urdf dataset checkpoint_json checkpoint_weights latency_config latency_histogram
-     joint_command)
+     joint_command served_command)
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
 for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: unknown target '$t' (known: ${all[*]})" >&2; exit 2; }
@@ -40,7 +41,7 @@ done
 # Longest input per target: a little over its largest seed.
 declare -A max_len=([world]=65536 [urdf]=131072 [dataset]=131072 [checkpoint_json]=65536
                     [checkpoint_weights]=262144 [latency_config]=8192 [latency_histogram]=8192
-                    [joint_command]=4096)
+                    [joint_command]=4096 [served_command]=4096)
 
 build=build/fuzz
 # Line tables only (-g1), as the asan configuration of scripts/build.sh: a

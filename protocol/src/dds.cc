@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -970,17 +971,20 @@ Participant::Participant(const DdsConfig& config) {
                                                  : SecurityQos(config.security_dir);
   DomainRegistry& reg = Domains();
   std::lock_guard<std::mutex> lock(reg.mutex);
-  // Cyclone opens a domain's sockets as it creates the domain and its
-  // participants: the ones that appear meanwhile are this domain's.
-  const std::vector<UdpSocketId> sockets_before = UdpSocketsOfThisProcess();
   auto it = reg.domains.find(config.domain_id);
-  if (it == reg.domains.end()) {
+  const bool new_domain = it == reg.domains.end();
+  std::string xml = new_domain ? ReadConfig(config) : "";
+  const bool loopback_only = new_domain ? ConfigIsLoopbackOnly(xml) : it->second.loopback_only;
+  // Cyclone opens a domain's sockets as it creates the domain and its
+  // participants: the ones that appear meanwhile on its ports are its.
+  const std::vector<UdpSocketId> sockets_before =
+      loopback_only ? UdpSocketsOfThisProcess() : std::vector<UdpSocketId>{};
+  if (new_domain) {
     Domain domain;
     domain.asked_shared_memory = config.shared_memory;
     domain.shared_memory =
         config.shared_memory && RouDiServes() && ClaimSharedMemoryDomain(config.domain_id);
-    std::string xml = ReadConfig(config);
-    domain.loopback_only = ConfigIsLoopbackOnly(xml);
+    domain.loopback_only = loopback_only;
     if (domain.shared_memory) xml += std::string(",") + kSharedMemoryFragment;
     domain.entity = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), xml.c_str());
     SAIL_THROW_UNLESS(domain.entity >= 0, "DDS: cannot create domain "
@@ -1013,19 +1017,24 @@ Participant::Participant(const DdsConfig& config) {
                         << config.domain_id
                         << " (scripts/make-robot-keys.sh and make-eval-keys.sh make such sets)");
   Check(participant_, "create participant");
-  if (it->second.loopback_only) {
+  ++it->second.users;
+  if (loopback_only) {
+    // The domain's RTPS ports in Cyclone's default port mapping (7400 +
+    // 250 d, 250 ports). Where the kernel refuses (before Linux 5.7 without
+    // CAP_NET_RAW), the sockets stay on every address, said once.
+    const int first_port = 7400 + 250 * config.domain_id;
     try {
-      BindNewUdpSocketsToLoopback(sockets_before);
-    } catch (...) {
-      dds_delete(participant_);
-      if (it->second.users == 0) {
-        dds_delete(it->second.entity);
-        reg.domains.erase(it);
-      }
-      throw;
+      BindNewUdpSocketsToLoopback(sockets_before, first_port, first_port + 249);
+    } catch (const Error& e) {
+      static std::once_flag said;
+      std::call_once(said, [&] {
+        std::fprintf(stderr,
+                     "sail: %s; DDS listens on every interface (docs/dds.md, \"Security\": a "
+                     "firewall rule drops its ports elsewhere).\n",
+                     e.what());
+      });
     }
   }
-  ++it->second.users;
 }
 
 Participant::~Participant() {

@@ -49,6 +49,12 @@ std::string Describe(const sockaddr_storage& a) {
   return std::string(text) + ":" + std::to_string(port);
 }
 
+int Port(const sockaddr_storage& a) {
+  if (a.ss_family == AF_INET) return ntohs(reinterpret_cast<const sockaddr_in&>(a).sin_port);
+  if (a.ss_family == AF_INET6) return ntohs(reinterpret_cast<const sockaddr_in6&>(a).sin6_port);
+  return 0;
+}
+
 bool IsWildcard(const sockaddr_storage& a) {
   if (a.ss_family == AF_INET)
     return reinterpret_cast<const sockaddr_in&>(a).sin_addr.s_addr == htonl(INADDR_ANY);
@@ -64,6 +70,15 @@ bool ConfigIsLoopbackOnly(const std::string& xml) {
   // The deprecated single-interface element picks by address or name; read
   // conservatively as not loopback-only.
   if (text.find("<NetworkInterfaceAddress") != std::string::npos) return false;
+  // Sections for particular domains: which apply depends on the domain.
+  static const std::regex domain(R"(<Domain(\s[^>]*)?>)");
+  static const std::regex id(R"(\sId\s*=\s*["']([^"']*)["'])");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), domain);
+       it != std::sregex_iterator(); ++it) {
+    const std::string attributes = (*it)[1].str();
+    std::smatch m;
+    if (std::regex_search(attributes, m, id) && m[1].str() != "any") return false;
+  }
   static const std::regex element(R"(<NetworkInterface(\s[^>]*)?/?>)");
   static const std::regex name(R"(\sname\s*=\s*["']([^"']*)["'])");
   int named = 0;
@@ -107,21 +122,26 @@ std::string BoundDevice(int fd) {
   return std::string(name, strnlen(name, IFNAMSIZ));
 }
 
-int BindNewUdpSocketsToLoopback(const std::vector<UdpSocketId>& before) {
+int BindNewUdpSocketsToLoopback(const std::vector<UdpSocketId>& before, int first_port,
+                                int last_port) {
   int bound = 0;
   for (const UdpSocketId& s : UdpSocketsOfThisProcess()) {
     if (std::find(before.begin(), before.end(), s) != before.end()) continue;
     sockaddr_storage address{};
     socklen_t len = sizeof address;
     if (::getsockname(s.fd, reinterpret_cast<sockaddr*>(&address), &len) != 0) continue;
-    if (!IsWildcard(address) || !BoundDevice(s.fd).empty()) continue;
+    const int port = Port(address);
+    if (!IsWildcard(address) || port < first_port || port > last_port) continue;
+    if (!BoundDevice(s.fd).empty()) continue;
     const char lo[] = "lo";
-    SAIL_THROW_UNLESS(::setsockopt(s.fd, SOL_SOCKET, SO_BINDTODEVICE, lo, sizeof lo) == 0,
+    const int rc = ::setsockopt(s.fd, SOL_SOCKET, SO_BINDTODEVICE, lo, sizeof lo);
+    if (rc != 0 && errno == EBADF) continue;  // closed since it was listed
+    SAIL_THROW_UNLESS(rc == 0,
                       "DDS: cannot bind the receive socket "
                           << Describe(address)
                           << " to the loopback device (SO_BINDTODEVICE: " << std::strerror(errno)
-                          << "); a loopback-only configuration needs Linux "
-                             "5.7 or later, or CAP_NET_RAW");
+                          << "); a loopback-only configuration needs Linux 5.7 or later, "
+                             "or CAP_NET_RAW");
     ++bound;
   }
   return bound;

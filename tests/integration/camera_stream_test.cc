@@ -181,18 +181,19 @@ TEST_F(CameraStreamTest, WithRosTheClockAndTheCamerasComeInRos2sLayouts) {
     if (std::isfinite(z)) ++hits;
   }
   EXPECT_GT(hits, static_cast<int>(d.width * d.height / 2)) << "the front camera sees the table";
-  // The camera infos: the contract's intrinsics as K and P.
+  // The camera infos: the contract's intrinsics as K and P, the principal
+  // point half a pixel over (ROS centres pixels on integers).
   const protocol::CameraInfoMsg& own = own_infos.back();
   for (const protocol::RosCameraInfoMsg* info : {&colour_infos.back(), &depth_infos.back()}) {
     EXPECT_EQ(info->frame_id, f.frame_id);
     EXPECT_EQ(info->width, own.width);
     EXPECT_EQ(info->height, own.height);
     EXPECT_EQ(info->k[0], own.fx);
-    EXPECT_EQ(info->k[2], own.cx);
+    EXPECT_EQ(info->k[2], own.cx - 0.5);
     EXPECT_EQ(info->k[4], own.fy);
-    EXPECT_EQ(info->k[5], own.cy);
+    EXPECT_EQ(info->k[5], own.cy - 0.5);
     EXPECT_EQ(info->p[0], own.fx);
-    EXPECT_EQ(info->p[6], own.cy);
+    EXPECT_EQ(info->p[6], own.cy - 0.5);
     EXPECT_EQ(info->distortion_model, "plumb_bob");
   }
 }

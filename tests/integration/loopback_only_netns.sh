@@ -17,6 +17,7 @@ sail=$1
 src=$2
 source "$(dirname "$0")/netns_pair.sh"
 command -v ss >/dev/null || skip "no 'ss' command (iproute2)"
+(exec 3>/dev/udp/127.0.0.1/9) 2>/dev/null || skip "this bash has no /dev/udp"
 
 tag=$$
 ns_host=sail_lohost_$tag

@@ -17,6 +17,7 @@ command -v ip >/dev/null || skip "no 'ip' command (iproute2)"
 netns_pair() {
   _netns_a=$1
   _netns_b=$2
+  _netns_dev=$3
   trap _netns_cleanup EXIT
   ip netns add "$1" 2>/dev/null || skip "cannot create network namespaces here"
   ip netns add "$2"
@@ -34,4 +35,6 @@ _netns_cleanup() {
   if declare -F on_exit >/dev/null; then on_exit; fi
   ip netns del "$_netns_a" 2>/dev/null || true
   ip netns del "$_netns_b" 2>/dev/null || true
+  # A pair that never moved into the namespaces is still here.
+  ip link del "$_netns_dev" 2>/dev/null || true
 }

@@ -91,22 +91,39 @@ TEST(LoopbackSockets, AConfigurationIsLoopbackOnlyWhenEveryInterfaceItNamesIsLo)
   EXPECT_FALSE(
       ConfigIsLoopbackOnly(Domain("<NetworkInterfaceAddress>lo</NetworkInterfaceAddress>")));
   EXPECT_FALSE(ConfigIsLoopbackOnly(Domain("<AllowMulticast>false</AllowMulticast>")));
+  // A section for one domain: which sections apply depends on the domain.
+  EXPECT_FALSE(ConfigIsLoopbackOnly(
+      "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/>"
+      "</Interfaces></General></Domain><Domain Id=\"3\"><General/></Domain></CycloneDDS>"));
   // Fragments are read together: a later one naming eth0 widens the domain.
   EXPECT_FALSE(ConfigIsLoopbackOnly(
       Domain("<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>") + "," +
       Domain("<Interfaces><NetworkInterface name=\"eth0\"/></Interfaces>")));
 }
 
-TEST(LoopbackSockets, OnlyNewWildcardSocketsAreBoundToTheLoopbackDevice) {
+int PortOf(int fd) {
+  sockaddr_in a{};
+  socklen_t len = sizeof a;
+  EXPECT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  return ntohs(a.sin_port);
+}
+
+TEST(LoopbackSockets, OnlyNewWildcardSocketsOnTheDomainsPortsAreBoundToTheLoopbackDevice) {
   const int old_wildcard = BoundUdpSocket("0.0.0.0");
   const std::vector<UdpSocketId> before = UdpSocketsOfThisProcess();
   const int new_wildcard = BoundUdpSocket("0.0.0.0");
   const int new_loopback = BoundUdpSocket("127.0.0.1");
-  EXPECT_EQ(BindNewUdpSocketsToLoopback(before), 1);
+  const int other_port = BoundUdpSocket("0.0.0.0");
+  const int port = PortOf(new_wildcard);
+  ASSERT_NE(PortOf(other_port), port);
+  EXPECT_EQ(BindNewUdpSocketsToLoopback(before, port, port), 1);
   EXPECT_EQ(BoundDevice(new_wildcard), "lo");
   EXPECT_EQ(BoundDevice(old_wildcard), "") << "a socket from before is not this domain's";
   EXPECT_EQ(BoundDevice(new_loopback), "") << "a loopback address needs no device";
-  EXPECT_EQ(BindNewUdpSocketsToLoopback(before), 0) << "bound once";
+  EXPECT_EQ(BoundDevice(other_port), "") << "a port outside the domain's is not its";
+  EXPECT_EQ(BindNewUdpSocketsToLoopback(before, 1, 65535), 1) << "only the other port is left";
+  EXPECT_EQ(BindNewUdpSocketsToLoopback(before, 1, 65535), 0) << "bound once";
+  ::close(other_port);
   // Still reachable on loopback.
   sockaddr_in to{};
   socklen_t len = sizeof to;

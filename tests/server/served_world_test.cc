@@ -636,9 +636,17 @@ TEST(ServedWorld, ACommandOfAnotherWriterWithTheSameSeqIsNoResend) {
     }
     period();
     ASSERT_DOUBLE_EQ(s.world.world().robot(0).gripper_command().width_m, 0.05);
-    // The first writer's resend is taken once: it does not act again.
-    s.topics.commands.push_back({command(0.06), 1});
-    s.topics.commands.push_back({command(0.03), 2});
+    // The first writer's resend is taken once: it does not act again. Real
+    // time takes every command in order, lockstep the first for a tick, so
+    // the resend comes last in real time and first in lockstep: taken, it
+    // would act either way.
+    if (realtime) {
+      s.topics.commands.push_back({command(0.03), 2});
+      s.topics.commands.push_back({command(0.06), 1});
+    } else {
+      s.topics.commands.push_back({command(0.06), 1});
+      s.topics.commands.push_back({command(0.03), 2});
+    }
     const int64_t tick = s.world.world().tick();
     const auto wall0 = std::chrono::steady_clock::now();
     period();

@@ -165,8 +165,8 @@ TEST(RosMsgs, ARosToolDecodesTheServersCameraInfoAndDepthImage) {
                                    ToRosCameraInfo(FrontInfo(), "ros_test/front"));
   for (const char* line : {"sec 0\nnanosec 500000000\nframe_id ros_test/front\nwidth 96\n"
                            "height 64\ndistortion_model plumb_bob\nd 0 0 0 0 0\n",
-                           "k 80 0 48 0 81 32 0 0 1\n", "r 1 0 0 0 1 0 0 0 1\n",
-                           "p 80 0 48 0 0 81 32 0 0 0 1 0\n", "binning 0 0\nroi 0 0 0 0 0\n"})
+                           "k 80 0 47.5 0 81 31.5 0 0 1\n", "r 1 0 0 0 1 0 0 0 1\n",
+                           "p 80 0 47.5 0 0 81 31.5 0 0 0 1 0\n", "binning 0 0\nroi 0 0 0 0 0\n"})
     EXPECT_NE(info.find(line), std::string::npos) << line << " not in:\n" << info;
   const std::string depth = Decoded("sensor_msgs/Image", "rt/ros_test/front/depth/image_raw",
                                     ToRosDepthImage(DepthFrame(5.0f), 5.0, "ros_test/front"));

@@ -24,7 +24,9 @@ namespace sail::protocol {
 // at least one `<NetworkInterface name="...">` and every one it names is
 // `lo`. Comma-separated configuration fragments (as dds_create_domain takes
 // them) are read together. A configuration that picks interfaces otherwise
-// (by address, by autodetermine, or none at all) is not loopback-only.
+// (by address, by autodetermine, or none at all), or has a section for a
+// particular domain (`<Domain Id="3">`: which sections apply would depend
+// on the domain), is not loopback-only.
 bool ConfigIsLoopbackOnly(const std::string& xml);
 
 // One UDP socket of this process: its file descriptor and its inode (the
@@ -39,12 +41,15 @@ struct UdpSocketId {
 std::vector<UdpSocketId> UdpSocketsOfThisProcess();
 
 // Binds to the loopback device every UDP socket of this process that is not
-// in `before` and is bound to the wildcard address (0.0.0.0 or ::) and to no
-// device yet; sockets bound to a loopback address are left as they are (the
-// kernel delivers nothing from other interfaces to them). Returns how many
-// it bound. Throws, naming the socket and the error, where the kernel
-// refuses.
-int BindNewUdpSocketsToLoopback(const std::vector<UdpSocketId>& before);
+// in `before`, is bound to the wildcard address (0.0.0.0 or ::) on a port in
+// [first_port, last_port] (a DDS domain's RTPS ports) and to no device yet;
+// sockets bound to a loopback address are left as they are (the kernel
+// delivers nothing from other interfaces to them), and a socket closed
+// meanwhile is skipped. Returns how many it bound. Throws, naming the socket
+// and the error, where the kernel refuses (before Linux 5.7 an unprivileged
+// process may not bind a socket to a device).
+int BindNewUdpSocketsToLoopback(const std::vector<UdpSocketId>& before, int first_port,
+                                int last_port);
 
 // The device a socket is bound to ("" for none), for tests and diagnostics.
 std::string BoundDevice(int fd);

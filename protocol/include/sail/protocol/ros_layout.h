@@ -83,6 +83,8 @@ inline RosImageMsg ToRosDepthImage(const ImageMsg& m, double far_m, const std::s
 // capture, in frame `frame_id` (the optical frame: z forward, x right, y
 // down). The renderer's pinhole has no distortion: plumb_bob with zero
 // coefficients, R the identity, P = [K | 0]; no binning, the whole image.
+// The principal point moves by half a pixel: CameraInfoMsg's pixel u covers
+// [u, u + 1) (server/renderer.h), ROS's and OpenCV's is centred on u.
 inline RosCameraInfoMsg ToRosCameraInfo(const CameraInfoMsg& c, const std::string& frame_id) {
   SAIL_THROW_UNLESS(c.width > 0 && c.height > 0 && std::isfinite(c.fx) && std::isfinite(c.fy) &&
                         c.fx > 0.0 && c.fy > 0.0 && std::isfinite(c.cx) && std::isfinite(c.cy),
@@ -96,9 +98,10 @@ inline RosCameraInfoMsg ToRosCameraInfo(const CameraInfoMsg& c, const std::strin
   r.width = c.width;
   r.distortion_model = "plumb_bob";
   r.d.assign(5, 0.0);
-  r.k = {c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0};
+  const double cx = c.cx - 0.5, cy = c.cy - 0.5;
+  r.k = {c.fx, 0.0, cx, 0.0, c.fy, cy, 0.0, 0.0, 1.0};
   r.r = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
-  r.p = {c.fx, 0.0, c.cx, 0.0, 0.0, c.fy, c.cy, 0.0, 0.0, 0.0, 1.0, 0.0};
+  r.p = {c.fx, 0.0, cx, 0.0, 0.0, c.fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0};
   return r;
 }
 
