@@ -30,9 +30,6 @@
 
 namespace sail::eval {
 
-static_assert(kDefaultEvalDomain <= protocol::kMaxSecuredDomainId,
-              "a secured evaluation channel must be able to use the default domain");
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

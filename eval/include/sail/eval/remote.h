@@ -16,12 +16,13 @@
 #include <functional>
 #include <string>
 
+#include "sail/protocol/dds.h"
+
 namespace sail::eval {
 
 // The evaluation channel's default DDS domain: the highest a secured
-// channel can use (protocol::kMaxSecuredDomainId), above the domains that
-// servers, sweeps and tests pick.
-constexpr int kDefaultEvalDomain = 230;
+// channel can use, above the domains that servers, sweeps and tests pick.
+constexpr int kDefaultEvalDomain = protocol::kMaxSecuredDomainId;
 
 struct WorkerConfig {
   std::string name;  // unique on the domain; empty: <host>/<pid>
