@@ -977,8 +977,27 @@ Participant::Participant(const DdsConfig& config) {
   const bool loopback_only = new_domain ? ConfigIsLoopbackOnly(xml) : it->second.loopback_only;
   // Cyclone opens a domain's sockets as it creates the domain and its
   // participants: the ones that appear meanwhile on its ports are its.
-  const std::vector<UdpSocketId> sockets_before =
-      loopback_only ? UdpSocketsOfThisProcess() : std::vector<UdpSocketId>{};
+  // Where they cannot be bound to loopback (no /proc, or the kernel
+  // refuses), they stay on every address, said once.
+  auto say_unbound = [](const std::string& why) {
+    static std::once_flag said;
+    std::call_once(said, [&] {
+      std::fprintf(stderr,
+                   "sail: %s; DDS listens on every interface (docs/dds.md, \"Security\": a "
+                   "firewall rule drops its ports elsewhere).\n",
+                   why.c_str());
+    });
+  };
+  bool bind_to_loopback = loopback_only;
+  std::vector<UdpSocketId> sockets_before;
+  if (bind_to_loopback) {
+    try {
+      sockets_before = UdpSocketsOfThisProcess();
+    } catch (const Error& e) {
+      say_unbound(e.what());
+      bind_to_loopback = false;
+    }
+  }
   if (new_domain) {
     Domain domain;
     domain.asked_shared_memory = config.shared_memory;
@@ -1018,21 +1037,15 @@ Participant::Participant(const DdsConfig& config) {
                         << " (scripts/make-robot-keys.sh and make-eval-keys.sh make such sets)");
   Check(participant_, "create participant");
   ++it->second.users;
-  if (loopback_only) {
+  if (bind_to_loopback) {
     // The domain's RTPS ports in Cyclone's default port mapping (7400 +
-    // 250 d, 250 ports). Where the kernel refuses (before Linux 5.7 without
-    // CAP_NET_RAW), the sockets stay on every address, said once.
+    // 250 d, 250 ports); before Linux 5.7 an unprivileged process may not
+    // bind a socket to a device.
     const int first_port = 7400 + 250 * config.domain_id;
     try {
       BindNewUdpSocketsToLoopback(sockets_before, first_port, first_port + 249);
     } catch (const Error& e) {
-      static std::once_flag said;
-      std::call_once(said, [&] {
-        std::fprintf(stderr,
-                     "sail: %s; DDS listens on every interface (docs/dds.md, \"Security\": a "
-                     "firewall rule drops its ports elsewhere).\n",
-                     e.what());
-      });
+      say_unbound(e.what());
     }
   }
 }
