@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -657,6 +658,48 @@ TEST(ServedWorld, ACommandOfAnotherWriterWithTheSameSeqIsNoResend) {
     EXPECT_FALSE(s.world.world().robot(0).safe_stop());
     EXPECT_LT(waited_s, 0.3) << "the world waited for the watchdog";
     EXPECT_EQ(s.world.world().tick(), tick + 2);
+  }
+}
+
+// A robot described without a gripper (tests/data/robots): the world
+// describes no gripper, a command's gripper fields need only be finite (there
+// is no stroke to be outside of), and a non-finite one is still rejected.
+TEST(ServedWorld, ARobotWithoutAGripperTakesAnyFiniteGripperFieldAndRefusesNaN) {
+  for (const double width_m : {0.5, std::numeric_limits<double>::quiet_NaN()}) {
+    SCOPED_TRACE(width_m);
+    worlds::WorldSpec spec = Lift();
+    spec.robots.at(0).robot = kData + "/tests/data/robots/panda_without_hand_control/robot.yaml";
+    FakeTopics topics;
+    topics.answer = true;
+    topics.mutate = [width_m](protocol::JointCommandMsg* c) {
+      c->gripper_width_m = width_m;
+      c->gripper_speed_m_s = 5.0;  // above any gripper's speed
+    };
+    RunnerStats stats;
+    RoundTripLog round_trips;
+    ServedWorld served(spec, RunnerConfig{}, &topics, &stats, &round_trips);
+    served.Begin();
+    ASSERT_EQ(topics.descriptions.size(), 1u);
+    const protocol::RobotDescriptionMsg& d = topics.descriptions[0].robots.at(0);
+    EXPECT_EQ(d.gripper_max_width_m, 0.0);
+    EXPECT_EQ(d.joints.size(), 7u) << "the finger joints are not the robot's to command";
+    topics.Request(EpisodeAction::kReset, 3);
+    topics.Request(EpisodeAction::kStart);
+    const std::atomic<bool> stop{false};
+    for (int k = 0; k < 101; ++k) served.Tick(stop);
+    const protocol::RobotHealthMsg& health = topics.statuses.back().robots.at(0);
+    if (std::isfinite(width_m)) {
+      EXPECT_EQ(health.commands_rejected, 0u) << health.reason;
+      EXPECT_GE(health.commands_accepted, 50u);
+      EXPECT_FALSE(served.world().robot(0).safe_stop());
+      const RobotState st = served.world().robot(0).State();
+      EXPECT_TRUE(st.q_rad.allFinite() && st.qd_rad_s.allFinite());
+    } else {
+      EXPECT_GT(health.commands_rejected, 0u);
+      EXPECT_EQ(health.commands_accepted, 0u);
+      EXPECT_NE(health.reason.find("gripper_width_m is not finite"), std::string::npos)
+          << health.reason;
+    }
   }
 }
 
