@@ -29,7 +29,6 @@
 #include "worker.h"
 
 namespace sail::eval {
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

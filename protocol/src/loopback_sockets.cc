@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <regex>
 
 #include "sail/common/check.h"
@@ -33,26 +34,38 @@ std::string WithoutComments(const std::string& xml) {
   return out;
 }
 
-// "ip:port" of a bound socket address, for messages.
-std::string Describe(const sockaddr_storage& a) {
-  char text[INET6_ADDRSTRLEN] = "?";
-  int port = 0;
-  if (a.ss_family == AF_INET) {
-    const auto& v4 = reinterpret_cast<const sockaddr_in&>(a);
-    ::inet_ntop(AF_INET, &v4.sin_addr, text, sizeof text);
-    port = ntohs(v4.sin_port);
-  } else if (a.ss_family == AF_INET6) {
-    const auto& v6 = reinterpret_cast<const sockaddr_in6&>(a);
-    ::inet_ntop(AF_INET6, &v6.sin6_addr, text, sizeof text);
-    port = ntohs(v6.sin6_port);
-  }
-  return std::string(text) + ":" + std::to_string(port);
-}
-
 int Port(const sockaddr_storage& a) {
   if (a.ss_family == AF_INET) return ntohs(reinterpret_cast<const sockaddr_in&>(a).sin_port);
   if (a.ss_family == AF_INET6) return ntohs(reinterpret_cast<const sockaddr_in6&>(a).sin6_port);
   return 0;
+}
+
+// "ip:port" of a bound socket address, for messages.
+std::string Describe(const sockaddr_storage& a) {
+  char text[INET6_ADDRSTRLEN] = "?";
+  if (a.ss_family == AF_INET)
+    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in&>(a).sin_addr, text, sizeof text);
+  else if (a.ss_family == AF_INET6)
+    ::inet_ntop(AF_INET6, &reinterpret_cast<const sockaddr_in6&>(a).sin6_addr, text, sizeof text);
+  return std::string(text) + ":" + std::to_string(Port(a));
+}
+
+// The value of attribute `attribute` of each `<element ...>` tag in `text`
+// (nullopt where the tag has none), in order.
+std::vector<std::optional<std::string>> AttributeOfEach(const std::string& text,
+                                                        const std::string& element,
+                                                        const std::string& attribute) {
+  const std::regex tag("<" + element + R"((\s[^>]*)?/?>)");
+  const std::regex value(R"(\s)" + attribute + R"(\s*=\s*["']([^"']*)["'])");
+  std::vector<std::optional<std::string>> values;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator();
+       ++it) {
+    const std::string attributes = (*it)[1].str();
+    std::smatch m;
+    values.push_back(std::regex_search(attributes, m, value) ? std::optional(m[1].str())
+                                                             : std::nullopt);
+  }
+  return values;
 }
 
 bool IsWildcard(const sockaddr_storage& a) {
@@ -71,25 +84,12 @@ bool ConfigIsLoopbackOnly(const std::string& xml) {
   // conservatively as not loopback-only.
   if (text.find("<NetworkInterfaceAddress") != std::string::npos) return false;
   // Sections for particular domains: which apply depends on the domain.
-  static const std::regex domain(R"(<Domain(\s[^>]*)?>)");
-  static const std::regex id(R"(\sId\s*=\s*["']([^"']*)["'])");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), domain);
-       it != std::sregex_iterator(); ++it) {
-    const std::string attributes = (*it)[1].str();
-    std::smatch m;
-    if (std::regex_search(attributes, m, id) && m[1].str() != "any") return false;
-  }
-  static const std::regex element(R"(<NetworkInterface(\s[^>]*)?/?>)");
-  static const std::regex name(R"(\sname\s*=\s*["']([^"']*)["'])");
-  int named = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), element);
-       it != std::sregex_iterator(); ++it) {
-    const std::string attributes = (*it)[1].str();
-    std::smatch m;
-    if (!std::regex_search(attributes, m, name) || m[1].str() != "lo") return false;
-    ++named;
-  }
-  return named > 0;
+  for (const auto& id : AttributeOfEach(text, "Domain", "Id"))
+    if (id && *id != "any") return false;
+  const std::vector<std::optional<std::string>> names =
+      AttributeOfEach(text, "NetworkInterface", "name");
+  return !names.empty() && std::all_of(names.begin(), names.end(),
+                                       [](const auto& name) { return name && *name == "lo"; });
 }
 
 std::vector<UdpSocketId> UdpSocketsOfThisProcess() {

@@ -564,11 +564,13 @@ struct Renderer::Impl {
     }
   }
 
+  IndexedMesh& MeshOf(size_t k) { return meshes[static_cast<size_t>(drawables[k].mesh)]; }
+
   // Uploads drawable k's mesh vertices (rewritten on the CPU) into its
   // range of the scene's vertex buffer.
   void UploadVertices(size_t k) {
     const Drawable& d = drawables[k];
-    const IndexedMesh& mesh = meshes[static_cast<size_t>(d.mesh)];
+    const IndexedMesh& mesh = MeshOf(k);
     std::vector<SceneVertex> vertices(mesh.vertices.size());
     for (size_t v = 0; v < vertices.size(); ++v) vertices[v] = ToSceneVertex(mesh.vertices[v], k);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
@@ -576,8 +578,6 @@ struct Renderer::Impl {
                     static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
                     vertices.data());
   }
-
-  IndexedMesh& MeshOf(size_t k) { return meshes[static_cast<size_t>(drawables[k].mesh)]; }
 
   // Rewrites each cloth's vertices (the back copy's normals flipped); true
   // when any node moved since the last frame.

@@ -41,21 +41,17 @@ class DdsWorldTopics final : public WorldTopics {
       c.info = std::make_unique<protocol::Publisher<protocol::CameraInfoMsg>>(
           p, protocol::topics::CameraInfo(spec.name, camera.name), Qos::kSensor);
       c.ros_frame_id = spec.name + "/" + camera.name;
-      if (config.ros_images && config.image_encoding == ImageEncoding::kRgb8) {
-        c.ros_image = std::make_unique<protocol::Publisher<protocol::RosImageMsg>>(
-            p, protocol::topics::RosImage(spec.name, camera.name), Qos::kSensor);
-        c.ros_info = std::make_unique<protocol::Publisher<protocol::RosCameraInfoMsg>>(
-            p, protocol::topics::RosCameraInfo(spec.name, camera.name), Qos::kSensor);
-      }
+      if (config.ros_images && config.image_encoding == ImageEncoding::kRgb8)
+        c.ros_colour =
+            std::make_unique<RosStream>(p, protocol::topics::RosImage(spec.name, camera.name),
+                                        protocol::topics::RosCameraInfo(spec.name, camera.name));
       if (config.publish_depth)
         c.depth = std::make_unique<protocol::Publisher<protocol::ImageMsg>>(
             p, protocol::topics::Depth(spec.name, camera.name), Qos::kSensor);
-      if (config.publish_depth && config.ros_images) {
-        c.ros_depth = std::make_unique<protocol::Publisher<protocol::RosImageMsg>>(
-            p, protocol::topics::RosDepthImage(spec.name, camera.name), Qos::kSensor);
-        c.ros_depth_info = std::make_unique<protocol::Publisher<protocol::RosCameraInfoMsg>>(
-            p, protocol::topics::RosDepthCameraInfo(spec.name, camera.name), Qos::kSensor);
-      }
+      if (config.publish_depth && config.ros_images)
+        c.ros_depth = std::make_unique<RosStream>(
+            p, protocol::topics::RosDepthImage(spec.name, camera.name),
+            protocol::topics::RosDepthCameraInfo(spec.name, camera.name));
       cameras_.push_back(std::move(c));
     }
   }
@@ -78,18 +74,13 @@ class DdsWorldTopics final : public WorldTopics {
     c.image->Publish(image);
     if (depth && c.depth) c.depth->Publish(*depth);
     c.info->Publish(info);
-    if (!c.ros_image && !c.ros_depth) return;
+    if (!c.ros_colour && !c.ros_depth) return;
     // Colour and depth are rendered from the same optical frame: one
     // camera_info serves both.
     const protocol::RosCameraInfoMsg ros_info = protocol::ToRosCameraInfo(info, c.ros_frame_id);
-    if (c.ros_image) {
-      c.ros_image->Publish(protocol::ToRosImage(image, c.ros_frame_id));
-      c.ros_info->Publish(ros_info);
-    }
-    if (depth && c.ros_depth) {
-      c.ros_depth->Publish(protocol::ToRosDepthImage(*depth, info.far_m, c.ros_frame_id));
-      c.ros_depth_info->Publish(ros_info);
-    }
+    if (c.ros_colour) c.ros_colour->Publish(protocol::ToRosImage(image, c.ros_frame_id), ros_info);
+    if (depth && c.ros_depth)
+      c.ros_depth->Publish(protocol::ToRosDepthImage(*depth, info.far_m, c.ros_frame_id), ros_info);
   }
   void TakeControl(std::vector<protocol::EpisodeControlMsg>* out) override { control_.Take(out); }
   void TakeCommands(int robot, std::vector<ReceivedCommand>* out) override {
@@ -107,12 +98,22 @@ class DdsWorldTopics final : public WorldTopics {
     std::unique_ptr<protocol::Publisher<protocol::RobotStateMsg>> state;
     std::unique_ptr<protocol::Subscriber<protocol::JointCommandMsg>> command;
   };
+  // A ROS camera stream (--ros): an image topic and the camera_info beside it.
+  struct RosStream {
+    RosStream(const protocol::Participant& p, const std::string& image_topic,
+              const std::string& info_topic)
+        : image(p, image_topic, Qos::kSensor), info(p, info_topic, Qos::kSensor) {}
+    void Publish(const protocol::RosImageMsg& m, const protocol::RosCameraInfoMsg& i) {
+      image.Publish(m);
+      info.Publish(i);
+    }
+    protocol::Publisher<protocol::RosImageMsg> image;
+    protocol::Publisher<protocol::RosCameraInfoMsg> info;
+  };
   struct Camera {
     std::unique_ptr<protocol::Publisher<protocol::ImageMsg>> image, depth;
     std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info;
-    // --ros: colour (rgb8 only) and depth with their camera infos.
-    std::unique_ptr<protocol::Publisher<protocol::RosImageMsg>> ros_image, ros_depth;
-    std::unique_ptr<protocol::Publisher<protocol::RosCameraInfoMsg>> ros_info, ros_depth_info;
+    std::unique_ptr<RosStream> ros_colour, ros_depth;  // rgb8 frames only; with publish_depth
     std::string ros_frame_id;
   };
   protocol::Publisher<protocol::WorldDescriptionMsg> description_;

@@ -20,6 +20,7 @@
 #include <limits>
 #include <thread>
 #include <tuple>
+#include <utility>
 
 #include "sail/common/check.h"
 #include "sail/robots/robot_description.h"
@@ -133,10 +134,12 @@ class FakeTopics final : public WorldTopics {
   uint64_t requests_ = 0, seq_ = 0;
 };
 
-// A lift world served through fake topics, reset with `seed` and started.
+// A world (lift unless given) served through fake topics, reset with `seed`
+// and started.
 struct Served {
-  explicit Served(const RunnerConfig& config, uint64_t seed = 3, bool answer = true)
-      : world(Lift(), config, &topics, &stats, &round_trips) {
+  explicit Served(const RunnerConfig& config, uint64_t seed = 3, bool answer = true,
+                  worlds::WorldSpec spec = Lift())
+      : world(std::move(spec), config, &topics, &stats, &round_trips) {
     topics.answer = answer;
     world.Begin();
     topics.Request(EpisodeAction::kReset, seed);
@@ -669,30 +672,22 @@ TEST(ServedWorld, ARobotWithoutAGripperTakesAnyFiniteGripperFieldAndRefusesNaN) 
     SCOPED_TRACE(width_m);
     worlds::WorldSpec spec = Lift();
     spec.robots.at(0).robot = kData + "/tests/data/robots/panda_without_hand_control/robot.yaml";
-    FakeTopics topics;
-    topics.answer = true;
-    topics.mutate = [width_m](protocol::JointCommandMsg* c) {
+    Served s(RunnerConfig{}, 3, /*answer=*/true, spec);
+    s.topics.mutate = [width_m](protocol::JointCommandMsg* c) {
       c->gripper_width_m = width_m;
       c->gripper_speed_m_s = 5.0;  // above any gripper's speed
     };
-    RunnerStats stats;
-    RoundTripLog round_trips;
-    ServedWorld served(spec, RunnerConfig{}, &topics, &stats, &round_trips);
-    served.Begin();
-    ASSERT_EQ(topics.descriptions.size(), 1u);
-    const protocol::RobotDescriptionMsg& d = topics.descriptions[0].robots.at(0);
+    ASSERT_EQ(s.topics.descriptions.size(), 1u);
+    const protocol::RobotDescriptionMsg& d = s.topics.descriptions[0].robots.at(0);
     EXPECT_EQ(d.gripper_max_width_m, 0.0);
     EXPECT_EQ(d.joints.size(), 7u) << "the finger joints are not the robot's to command";
-    topics.Request(EpisodeAction::kReset, 3);
-    topics.Request(EpisodeAction::kStart);
-    const std::atomic<bool> stop{false};
-    for (int k = 0; k < 101; ++k) served.Tick(stop);
-    const protocol::RobotHealthMsg& health = topics.statuses.back().robots.at(0);
+    s.TickTo(100);
+    const protocol::RobotHealthMsg& health = s.topics.statuses.back().robots.at(0);
     if (std::isfinite(width_m)) {
       EXPECT_EQ(health.commands_rejected, 0u) << health.reason;
       EXPECT_GE(health.commands_accepted, 50u);
-      EXPECT_FALSE(served.world().robot(0).safe_stop());
-      const RobotState st = served.world().robot(0).State();
+      EXPECT_FALSE(s.world.world().robot(0).safe_stop());
+      const RobotState st = s.world.world().robot(0).State();
       EXPECT_TRUE(st.q_rad.allFinite() && st.qd_rad_s.allFinite());
     } else {
       EXPECT_GT(health.commands_rejected, 0u);
