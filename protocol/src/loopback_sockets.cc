@@ -8,11 +8,11 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <optional>
-#include <regex>
 
 #include "sail/common/check.h"
 
@@ -55,15 +55,32 @@ std::string Describe(const sockaddr_storage& a) {
 std::vector<std::optional<std::string>> AttributeOfEach(const std::string& text,
                                                         const std::string& element,
                                                         const std::string& attribute) {
-  const std::regex tag("<" + element + R"((\s[^>]*)?/?>)");
-  const std::regex value(R"(\s)" + attribute + R"(\s*=\s*["']([^"']*)["'])");
+  const auto is_space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
   std::vector<std::optional<std::string>> values;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator();
-       ++it) {
-    const std::string attributes = (*it)[1].str();
-    std::smatch m;
-    values.push_back(std::regex_search(attributes, m, value) ? std::optional(m[1].str())
-                                                             : std::nullopt);
+  const std::string open = "<" + element;
+  for (size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+    // The name must end here: "<NetworkInterfaceAddress" is not "<NetworkInterface".
+    const size_t after = at + open.size();
+    if (after >= text.size() ||
+        !(is_space(text[after]) || text[after] == '/' || text[after] == '>'))
+      continue;
+    const size_t end = text.find('>', after);
+    const std::string tag = text.substr(after, end == std::string::npos ? end : end - after);
+    std::optional<std::string> value;
+    for (size_t name = tag.find(attribute); name != std::string::npos && !value;
+         name = tag.find(attribute, name + 1)) {
+      if (name == 0 || !is_space(tag[name - 1])) continue;
+      size_t i = name + attribute.size();
+      while (i < tag.size() && is_space(tag[i])) ++i;
+      if (i >= tag.size() || tag[i] != '=') continue;
+      ++i;
+      while (i < tag.size() && is_space(tag[i])) ++i;
+      if (i >= tag.size() || (tag[i] != '"' && tag[i] != '\'')) continue;
+      const size_t close = tag.find(tag[i], i + 1);
+      if (close == std::string::npos) continue;
+      value = tag.substr(i + 1, close - i - 1);
+    }
+    values.push_back(value);
   }
   return values;
 }

@@ -79,6 +79,13 @@ TEST(LoopbackSockets, AConfigurationIsLoopbackOnlyWhenEveryInterfaceItNamesIsLo)
   EXPECT_TRUE(ConfigIsLoopbackOnly(
       Domain("<Interfaces><NetworkInterface name='lo' priority=\"default\"></NetworkInterface>"
              "<!-- <NetworkInterface name=\"eth0\"/> --></Interfaces>")));
+  EXPECT_TRUE(ConfigIsLoopbackOnly(
+      Domain("<Interfaces><NetworkInterface\n  name = \"lo\" /></Interfaces>")));
+  // The attribute is read by its whole name, not as the end of another.
+  EXPECT_FALSE(ConfigIsLoopbackOnly(
+      Domain("<Interfaces><NetworkInterface multicast_name=\"lo\" name=\"eth0\"/></Interfaces>")));
+  EXPECT_FALSE(
+      ConfigIsLoopbackOnly(Domain("<Interfaces><NetworkInterface hostname=\"lo\"/></Interfaces>")));
   // Another interface beside lo, an interface by address or chosen by
   // Cyclone, or none named at all: not loopback-only.
   EXPECT_FALSE(
