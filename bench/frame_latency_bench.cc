@@ -2,10 +2,14 @@
 // processes: this program publishes frames (the send time, CLOCK_MONOTONIC,
 // in the first bytes of the payload) and spawns itself as the subscriber,
 // which prints the median and p99 of receive - send and the frames lost.
+// The receive time is taken when the frame is in the subscriber's ImageMsg,
+// as a client has it.
 //
-// usage: sail_bench_frame_latency [--shm] [width height rate_hz frames]
+// usage: sail_bench_frame_latency [--shm] [--chunk] [width height rate_hz frames]
 //   (default 640 480 30 300); --shm: both sides on DDS shared memory
-//   (iceoryx; needs a running RouDi: scripts/shm.sh start).
+//   (iceoryx; needs a running RouDi: scripts/shm.sh start); --chunk: the
+//   frames as fixed-size image chunks (protocol::ImageChunkWire; in place in
+//   shared memory with --shm) instead of the variable-size Image_.
 #include <unistd.h>
 
 #include <algorithm>
@@ -39,10 +43,11 @@ sail::protocol::DdsConfig Loopback(int domain, bool shm) {
   return dds;
 }
 
+template <typename Wire>
 int Subscribe(int domain, int frames, bool shm) {
   sail::protocol::Participant p(Loopback(domain, shm));
-  sail::protocol::Subscriber<sail::protocol::ImageMsg> sub(p, "rt/bench/cam/image",
-                                                           sail::protocol::Qos::kSensor);
+  sail::protocol::Subscriber<sail::protocol::ImageMsg, Wire> sub(p, "rt/bench/cam/image",
+                                                                 sail::protocol::Qos::kSensor);
   std::vector<sail::protocol::ImageMsg> got;
   std::vector<double> latency_us;
   uint64_t first = 0, last = 0;
@@ -72,46 +77,25 @@ int Subscribe(int domain, int frames, bool shm) {
       "us, max %.0f us\n",
       latency_us.size(), static_cast<unsigned long long>(expected),
       static_cast<unsigned long long>(expected - latency_us.size()),
-      sub.shared_memory() ? "shared memory" : "UDP", latency_us[latency_us.size() / 2],
-      latency_us[latency_us.size() * 99 / 100], latency_us.back());
+      sub.zero_copy()       ? "shared memory, in place"
+      : sub.shared_memory() ? "shared memory"
+                            : "UDP",
+      latency_us[latency_us.size() / 2], latency_us[latency_us.size() * 99 / 100],
+      latency_us.back());
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  sail::TuneAllocator();
-  const bool shm = argc > 1 && std::string(argv[1]) == "--shm";
-  if (shm) {
-    --argc;
-    ++argv;
-  }
-  if (argc == 4 && std::string(argv[1]) == "--subscribe")
-    return Subscribe(std::atoi(argv[2]), std::atoi(argv[3]), shm);
-  if (argc != 1 && argc != 5) {
-    std::printf(
-        "usage: %s [--shm] [width height rate_hz frames]   (default 640 480 30 300)\n"
-        "  publishes rgb8 frames over DDS on loopback (--shm: iceoryx shared memory, with\n"
-        "  a RouDi running: scripts/shm.sh start) to a subscriber process it starts,\n"
-        "  which prints the one-way latency (median, p99) and the frames lost\n",
-        argv[0]);
-    return argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") ? 0 : 2;
-  }
-  const int w = argc > 4 ? std::atoi(argv[1]) : 640, h = argc > 4 ? std::atoi(argv[2]) : 480;
-  const double rate = argc > 4 ? std::atof(argv[3]) : 30.0;
-  const int frames = argc > 4 ? std::atoi(argv[4]) : 300;
+template <typename Wire>
+int Publish(int w, int h, double rate, int frames, bool shm, bool chunk) {
   const int domain = sail::testing::TestDomain();
-  if (shm && !sail::protocol::RouDiRunning()) {
-    std::fprintf(stderr, "--shm needs a running iceoryx RouDi: scripts/shm.sh start\n");
-    return 2;
-  }
   sail::protocol::Participant p(Loopback(domain, shm));
-  sail::protocol::Publisher<sail::protocol::ImageMsg> pub(p, "rt/bench/cam/image",
-                                                          sail::protocol::Qos::kSensor);
+  sail::protocol::Publisher<sail::protocol::ImageMsg, Wire> pub(p, "rt/bench/cam/image",
+                                                                sail::protocol::Qos::kSensor);
   char self[4096] = {0};
   if (readlink("/proc/self/exe", self, sizeof self - 1) <= 0) return 2;
   std::vector<std::string> child_argv = {self, "--subscribe", std::to_string(domain),
                                          std::to_string(frames)};
+  if (chunk) child_argv.insert(child_argv.begin() + 1, "--chunk");
   if (shm) child_argv.insert(child_argv.begin() + 1, "--shm");
   sail::testing::ChildProcess child(child_argv, "/tmp/sail_frame_latency.log");
   while (pub.matched() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -132,6 +116,51 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_until(next);
   }
   child.Wait(30.0);
-  std::printf("%dx%d rgb8 at %.0f Hz: %s", w, h, rate, child.log().c_str());
+  std::printf("%dx%d rgb8 at %.0f Hz%s: %s", w, h, rate, chunk ? " as image chunks" : "",
+              child.log().c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::TuneAllocator();
+  bool shm = false, chunk = false;
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shm")
+      shm = true;
+    else if (a == "--chunk")
+      chunk = true;
+    else
+      args.push_back(a);
+  }
+  using sail::protocol::ImageChunkWire;
+  using sail::protocol::ImageMsg;
+  if (args.size() == 3 && args[0] == "--subscribe") {
+    const int domain = std::atoi(args[1].c_str()), frames = std::atoi(args[2].c_str());
+    return chunk ? Subscribe<ImageChunkWire>(domain, frames, shm)
+                 : Subscribe<ImageMsg>(domain, frames, shm);
+  }
+  if (!args.empty() && args.size() != 4) {
+    std::printf(
+        "usage: %s [--shm] [--chunk] [width height rate_hz frames]   (default 640 480 30 300)\n"
+        "  publishes rgb8 frames over DDS on loopback (--shm: iceoryx shared memory, with\n"
+        "  a RouDi running: scripts/shm.sh start) to a subscriber process it starts,\n"
+        "  which prints the one-way latency (median, p99) and the frames lost; --chunk\n"
+        "  sends them as fixed-size image chunks (in place in shared memory with --shm)\n",
+        argv[0]);
+    return args.size() == 1 && (args[0] == "-h" || args[0] == "--help") ? 0 : 2;
+  }
+  const int w = args.empty() ? 640 : std::atoi(args[0].c_str());
+  const int h = args.empty() ? 480 : std::atoi(args[1].c_str());
+  const double rate = args.empty() ? 30.0 : std::atof(args[2].c_str());
+  const int frames = args.empty() ? 300 : std::atoi(args[3].c_str());
+  if (shm && !sail::protocol::RouDiRunning()) {
+    std::fprintf(stderr, "--shm needs a running iceoryx RouDi: scripts/shm.sh start\n");
+    return 2;
+  }
+  return chunk ? Publish<ImageChunkWire>(w, h, rate, frames, shm, chunk)
+               : Publish<ImageMsg>(w, h, rate, frames, shm, chunk);
 }

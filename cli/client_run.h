@@ -50,7 +50,14 @@ struct ClientRun {
   // Per stream, as each side measured it (docs/dds.md): the client's state
   // stream and cameras, and the server's EpisodeStatus.streams.
   std::vector<protocol::StreamHealthMsg> client_streams, server_streams;
-  std::vector<uint64_t> frames;  // per camera of ClientOptions::cameras, received
+  // Per camera of ClientOptions::cameras: frames received, and whether they
+  // came in place through shared memory (image_chunk; docs/dds.md).
+  struct Camera {
+    std::string name;
+    uint64_t frames = 0;
+    bool in_place = false;
+  };
+  std::vector<Camera> cameras;
 };
 
 // Connects to the served world, resets and starts an episode (unless

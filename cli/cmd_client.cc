@@ -79,7 +79,8 @@ ClientRun DriveClient(const ClientOptions& o) {
   run.stream = episode.stream_stats(0);
   run.client_streams = episode.health().streams;
   for (size_t i = 0; i < o.cameras.size(); ++i)
-    run.frames.push_back(episode.camera(i).health().samples);
+    run.cameras.push_back(
+        {o.cameras[i], episode.camera(i).health().samples, episode.camera(i).zero_copy()});
   protocol::EpisodeStatusMsg status;
   if (episode.LatestStatus(&status, 0.5)) {
     for (const auto& h : status.robots)
@@ -130,6 +131,11 @@ void Run(const ClientOptions& o) {
         1e3 * h.actuation_latency_max_s, static_cast<unsigned long long>(h.states_dropped),
         static_cast<unsigned long long>(h.commands_dropped));
   }
+  for (const ClientRun::Camera& c : run.cameras)
+    std::printf("camera %s: %llu frames, %s\n", c.name.c_str(),
+                static_cast<unsigned long long>(c.frames),
+                c.in_place ? "read in place from shared memory (image_chunk)"
+                           : "deserialised from the image topic");
   // Every stream, as each side measured it.
   PrintStreamHeader(stdout);
   PrintStreams(stdout, "client", run.client_streams);

@@ -5,15 +5,22 @@
 namespace sail::client {
 
 DdsCamera::DdsCamera(const protocol::Participant& p, const std::string& world,
-                     const std::string& camera, size_t capacity)
-    : camera_(camera),
-      sub_(p, protocol::topics::Image(world, camera), protocol::Qos::kSensor),
-      frames_(capacity),
-      capacity_(capacity) {}
+                     const std::string& camera, int width_px, int height_px, size_t capacity)
+    : camera_(camera), frames_(capacity), capacity_(capacity) {
+  if (p.shared_memory() && protocol::StreamsImageChunks(width_px, height_px))
+    chunk_ = std::make_unique<protocol::Subscriber<protocol::ImageMsg, protocol::ImageChunkWire>>(
+        p, protocol::topics::ImageChunk(world, camera), protocol::Qos::kSensor);
+  else
+    image_ = std::make_unique<protocol::Subscriber<protocol::ImageMsg>>(
+        p, protocol::topics::Image(world, camera), protocol::Qos::kSensor);
+}
 
 int DdsCamera::Poll(double now_s) {
   inbox_.clear();
-  sub_.Take(&inbox_);
+  if (chunk_)
+    chunk_->Take(&inbox_);
+  else
+    image_->Take(&inbox_);
   int kept = 0;
   for (auto& f : inbox_) {
     if (f.episode < min_episode_) continue;

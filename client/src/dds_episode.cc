@@ -70,10 +70,12 @@ DdsEpisode::DdsEpisode(const protocol::Participant& p, worlds::WorldSpec spec,
     robots_.back()->robot.set_tick_period_s(spec_.physics.dt_s);
   }
   for (const std::string& c : config_.cameras) {
-    SAIL_THROW_UNLESS(worlds::FindCamera(spec_, c),
-                      "dds episode: world '" << spec_.name << "' has no camera '" << c
-                                             << "' (it has: " << worlds::CameraNames(spec_) << ")");
-    cameras_.push_back(std::make_unique<DdsCamera>(p, spec_.name, c, 4));
+    const worlds::CameraSpec* camera = worlds::FindCamera(spec_, c);
+    SAIL_THROW_UNLESS(camera, "dds episode: world '" << spec_.name << "' has no camera '" << c
+                                                     << "' (it has: " << worlds::CameraNames(spec_)
+                                                     << ")");
+    cameras_.push_back(
+        std::make_unique<DdsCamera>(p, spec_.name, c, camera->width_px, camera->height_px, 4));
   }
   max_error_m_.assign(robots_.size(), 0.0);
 }

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -16,6 +17,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include <dds/ddsc/dds_loan_api.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
@@ -458,6 +460,17 @@ struct Traits<ObjectStatesMsg> {
   }
 };
 
+// The fields an Image_ and an ImageChunk_ have alike.
+template <typename From, typename To>
+void CopyImageScalars(const From& f, To* t) {
+  t->episode = f.episode;
+  t->tick = f.tick;
+  t->stamp_s = f.stamp_s;
+  t->seq = f.seq;
+  t->width = f.width;
+  t->height = f.height;
+}
+
 template <>
 struct Traits<ImageMsg> {
   using C = sail_msgs_msg_dds__Image_;
@@ -468,27 +481,72 @@ struct Traits<ImageMsg> {
   static void ToC(const ImageMsg& m, Out* o) {
     C& c = o->c;
     c.camera = Str(m.camera);
-    c.episode = m.episode;
-    c.tick = m.tick;
-    c.stamp_s = m.stamp_s;
-    c.seq = m.seq;
-    c.width = m.width;
-    c.height = m.height;
+    CopyImageScalars(m, &c);
     c.encoding = Str(m.encoding);
     c.data = View<dds_sequence_octet>(m.data);
   }
   static void FromC(const C& c, ImageMsg* m) {
     m->camera = Str(c.camera);
-    m->episode = c.episode;
-    m->tick = c.tick;
-    m->stamp_s = c.stamp_s;
-    m->seq = c.seq;
-    m->width = c.width;
-    m->height = c.height;
+    CopyImageScalars(c, m);
     m->encoding = Str(c.encoding);
     Copy(c.data, &m->data);
   }
 };
+
+// A frame as one fixed-size sample (ImageChunkWire). Names longer than
+// their arrays cannot be carried: ToC refuses them, as it refuses pixels over
+// kImageChunkBytes, before a chunk is loaned.
+template <>
+struct Traits<ImageChunkWire> {
+  using C = sail_msgs_msg_dds__ImageChunk_;
+  static_assert(sizeof(C::data) == kImageChunkBytes, "ImageChunk_ and kImageChunkBytes differ");
+  static constexpr bool kFixedSize = true;
+  static const dds_topic_descriptor_t* desc() { return &sail_msgs_msg_dds__ImageChunk__desc; }
+  static void CheckFits(const ImageMsg& m) {
+    SAIL_THROW_UNLESS(m.data.size() <= kImageChunkBytes,
+                      "camera '" << m.camera << "': a " << m.width << "x" << m.height << " "
+                                 << m.encoding << " frame of " << m.data.size()
+                                 << " bytes is over an image chunk (" << kImageChunkBytes
+                                 << " bytes; protocol::StreamsImageChunks)");
+    SAIL_THROW_UNLESS(
+        m.camera.size() < sizeof(C::camera) && m.encoding.size() < sizeof(C::encoding),
+        "camera '" << m.camera << "', encoding '" << m.encoding
+                   << "': an image chunk holds names of up to " << sizeof(C::camera) - 1
+                   << " and encodings of up to " << sizeof(C::encoding) - 1 << " characters");
+  }
+  // Writes every field but the bytes of `data` past the frame (in a loaned
+  // chunk they are whatever the chunk held). Precondition: CheckFits(m).
+  static void ToC(const ImageMsg& m, C* c) {
+    CopyName(m.camera, &c->camera);
+    CopyImageScalars(m, c);
+    CopyName(m.encoding, &c->encoding);
+    c->size = static_cast<uint32_t>(m.data.size());
+    if (!m.data.empty()) std::memcpy(c->data, m.data.data(), m.data.size());
+  }
+  // `s` NUL-terminated and zero-padded; precondition: it is shorter than N.
+  template <size_t N>
+  static void CopyName(const std::string& s, char (*out)[N]) {
+    std::memcpy(*out, s.data(), s.size());
+    std::memset(*out + s.size(), 0, N - s.size());
+  }
+  static bool Valid(const C& c) {
+    return c.size <= sizeof c.data && strnlen(c.camera, sizeof c.camera) < sizeof c.camera &&
+           strnlen(c.encoding, sizeof c.encoding) < sizeof c.encoding;
+  }
+  // Precondition: Valid(c).
+  static void FromC(const C& c, ImageMsg* m) {
+    m->camera = c.camera;
+    CopyImageScalars(c, m);
+    m->encoding = c.encoding;
+    m->data.assign(c.data, c.data + c.size);
+  }
+};
+
+// Whether a wire form is a fixed-size sample (Traits<...>::kFixedSize).
+template <typename T, typename = void>
+struct FixedSize : std::false_type {};
+template <typename T>
+struct FixedSize<T, std::void_t<decltype(T::kFixedSize)>> : std::true_type {};
 
 template <>
 struct Traits<CameraInfoMsg> {
@@ -1063,47 +1121,71 @@ Participant::~Participant() {
 
 // ---------------------------------------------------------------- Publisher
 
-template <typename Msg>
-Publisher<Msg>::Publisher(const Participant& p, const std::string& topic, Qos qos) {
-  topic_ = MakeTopic(p, Traits<Msg>::desc(), topic);
+template <typename Msg, typename Wire>
+Publisher<Msg, Wire>::Publisher(const Participant& p, const std::string& topic, Qos qos) {
+  topic_ = MakeTopic(p, Traits<Wire>::desc(), topic);
   dds_qos_t* q = MakeQos(qos, false);
   writer_ = dds_create_writer(p.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
   Check(writer_, "create writer for '" + topic + "'");
 }
 
-template <typename Msg>
-Publisher<Msg>::~Publisher() {
+template <typename Msg, typename Wire>
+Publisher<Msg, Wire>::~Publisher() {
   dds_delete(writer_);
   dds_delete(topic_);
 }
 
-template <typename Msg>
-void Publisher<Msg>::Publish(const Msg& msg) {
-  thread_local typename Traits<Msg>::Out out;
-  Traits<Msg>::ToC(msg, &out);
-  const dds_return_t rc = dds_write(writer_, &out.c);
+template <typename Msg, typename Wire>
+void Publisher<Msg, Wire>::Publish(const Msg& msg) {
+  dds_return_t rc = DDS_RETCODE_OK;
+  if constexpr (FixedSize<Traits<Wire>>::value) {
+    // Checked before a chunk is loaned: a refused frame holds none.
+    Traits<Wire>::CheckFits(msg);
+    using C = typename Traits<Wire>::C;
+    void* sample = nullptr;
+    if (zero_copy()) {
+      rc = dds_loan_sample(writer_, &sample);
+      SAIL_THROW_UNLESS(rc == DDS_RETCODE_OK,
+                        "DDS: no shared-memory chunk to loan: " << dds_strretcode(rc));
+    } else {
+      if (scratch_.empty()) scratch_.assign(sizeof(C) / sizeof(uint64_t) + 1, 0);
+      sample = scratch_.data();
+    }
+    // dds_write hands a loaned chunk to the readers, or returns it when it fails.
+    Traits<Wire>::ToC(msg, static_cast<C*>(sample));
+    rc = dds_write(writer_, sample);
+  } else {
+    thread_local typename Traits<Wire>::Out out;
+    Traits<Wire>::ToC(msg, &out);
+    rc = dds_write(writer_, &out.c);
+  }
   SAIL_THROW_UNLESS(rc == DDS_RETCODE_OK, "DDS: write failed: " << dds_strretcode(rc));
 }
 
-template <typename Msg>
-int Publisher<Msg>::matched() const {
+template <typename Msg, typename Wire>
+int Publisher<Msg, Wire>::matched() const {
   dds_publication_matched_status_t status;
   if (dds_get_publication_matched_status(writer_, &status) != DDS_RETCODE_OK) return 0;
   return static_cast<int>(status.current_count);
 }
 
-template <typename Msg>
-bool Publisher<Msg>::shared_memory() const {
+template <typename Msg, typename Wire>
+bool Publisher<Msg, Wire>::shared_memory() const {
   return dds_is_shared_memory_available(writer_);
+}
+
+template <typename Msg, typename Wire>
+bool Publisher<Msg, Wire>::zero_copy() const {
+  return FixedSize<Traits<Wire>>::value && dds_is_loan_available(writer_);
 }
 
 // ---------------------------------------------------------------- Subscriber
 
-template <typename Msg>
-Subscriber<Msg>::Subscriber(const Participant& p, const std::string& topic, Qos qos)
+template <typename Msg, typename Wire>
+Subscriber<Msg, Wire>::Subscriber(const Participant& p, const std::string& topic, Qos qos)
     : spin_wait_s_(p.spin_wait_s()) {
-  topic_ = MakeTopic(p, Traits<Msg>::desc(), topic);
+  topic_ = MakeTopic(p, Traits<Wire>::desc(), topic);
   dds_qos_t* q = MakeQos(qos, true);
   reader_ = dds_create_reader(p.handle(), topic_, q, nullptr);
   dds_delete_qos(q);
@@ -1113,21 +1195,26 @@ Subscriber<Msg>::Subscriber(const Participant& p, const std::string& topic, Qos 
   Check(dds_waitset_attach(waitset_, condition_, 0), "attach read condition");
 }
 
-template <typename Msg>
-Subscriber<Msg>::~Subscriber() {
+template <typename Msg, typename Wire>
+Subscriber<Msg, Wire>::~Subscriber() {
   dds_delete(waitset_);
   dds_delete(condition_);
   dds_delete(reader_);
   dds_delete(topic_);
 }
 
-template <typename Msg>
-bool Subscriber<Msg>::shared_memory() const {
+template <typename Msg, typename Wire>
+bool Subscriber<Msg, Wire>::shared_memory() const {
   return dds_is_shared_memory_available(reader_);
 }
 
-template <typename Msg>
-int Subscriber<Msg>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
+template <typename Msg, typename Wire>
+bool Subscriber<Msg, Wire>::zero_copy() const {
+  return FixedSize<Traits<Wire>>::value && dds_is_loan_available(reader_);
+}
+
+template <typename Msg, typename Wire>
+int Subscriber<Msg, Wire>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
   constexpr int kBatch = 32;
   int total = 0;
   while (true) {
@@ -1137,8 +1224,11 @@ int Subscriber<Msg>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers)
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
+      const auto& c = *static_cast<const typename Traits<Wire>::C*>(samples[i]);
+      if constexpr (FixedSize<Traits<Wire>>::value)
+        if (!Traits<Wire>::Valid(c)) continue;
       out->emplace_back();
-      Traits<Msg>::FromC(*static_cast<const typename Traits<Msg>::C*>(samples[i]), &out->back());
+      Traits<Wire>::FromC(c, &out->back());
       if (writers) writers->push_back(infos[i].publication_handle);
       ++total;
     }
@@ -1148,8 +1238,8 @@ int Subscriber<Msg>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers)
   return total;
 }
 
-template <typename Msg>
-bool Subscriber<Msg>::Wait(double timeout_s) {
+template <typename Msg, typename Wire>
+bool Subscriber<Msg, Wire>::Wait(double timeout_s) {
   return SpinThenWait(waitset_, &condition_, 1, spin_wait_s_, timeout_s);
 }
 
@@ -1306,6 +1396,8 @@ template class Publisher<RosCameraInfoMsg>;
 template class Subscriber<RosCameraInfoMsg>;
 template class Subscriber<ClientHealthMsg>;
 template class Subscriber<ImageMsg>;
+template class Publisher<ImageMsg, ImageChunkWire>;
+template class Subscriber<ImageMsg, ImageChunkWire>;
 template class Subscriber<CameraInfoMsg>;
 template class Subscriber<ClockMsg>;
 template class Subscriber<RobotStateMsg>;

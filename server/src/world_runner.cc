@@ -1,5 +1,7 @@
 #include "sail/server/world_runner.h"
 
+#include <cstdio>
+
 #include "sail/common/check.h"
 #include "sail/protocol/ros_layout.h"
 #include "sail/protocol/topics.h"
@@ -38,6 +40,9 @@ class DdsWorldTopics final : public WorldTopics {
       Camera c;
       c.image = std::make_unique<protocol::Publisher<protocol::ImageMsg>>(
           p, protocol::topics::Image(spec.name, camera.name), Qos::kSensor);
+      if (protocol::StreamsImageChunks(camera.width_px, camera.height_px))
+        c.chunk = std::make_unique<ChunkPublisher>(
+            p, protocol::topics::ImageChunk(spec.name, camera.name), Qos::kSensor);
       c.info = std::make_unique<protocol::Publisher<protocol::CameraInfoMsg>>(
           p, protocol::topics::CameraInfo(spec.name, camera.name), Qos::kSensor);
       c.ros_frame_id = spec.name + "/" + camera.name;
@@ -71,7 +76,10 @@ class DdsWorldTopics final : public WorldTopics {
   void PublishFrame(int camera, const protocol::ImageMsg& image, const protocol::ImageMsg* depth,
                     const protocol::CameraInfoMsg& info) override {
     Camera& c = cameras_.at(static_cast<size_t>(camera));
-    c.image->Publish(image);
+    // Each form of the frame only when it has readers: writing one that
+    // nobody reads still costs a copy of its pixels.
+    if (c.image->matched() > 0) c.image->Publish(image);
+    if (c.chunk && c.chunk->matched() > 0) PublishChunk(&c, image);
     if (depth && c.depth) c.depth->Publish(*depth);
     c.info->Publish(info);
     if (!c.ros_colour && !c.ros_depth) return;
@@ -110,12 +118,28 @@ class DdsWorldTopics final : public WorldTopics {
     protocol::Publisher<protocol::RosImageMsg> image;
     protocol::Publisher<protocol::RosCameraInfoMsg> info;
   };
+  using ChunkPublisher = protocol::Publisher<protocol::ImageMsg, protocol::ImageChunkWire>;
   struct Camera {
     std::unique_ptr<protocol::Publisher<protocol::ImageMsg>> image, depth;
+    std::unique_ptr<ChunkPublisher> chunk;  // cameras up to 640x480
+    bool chunk_failed = false;              // said once
     std::unique_ptr<protocol::Publisher<protocol::CameraInfoMsg>> info;
     std::unique_ptr<RosStream> ros_colour, ros_depth;  // rgb8 frames only; with publish_depth
     std::string ros_frame_id;
   };
+  // A frame the chunk cannot take (a compressed frame over its bytes, no
+  // shared-memory chunk left to loan) is missed by the chunk's readers, said
+  // once per camera; the server goes on serving.
+  static void PublishChunk(Camera* c, const protocol::ImageMsg& image) {
+    try {
+      c->chunk->Publish(image);
+    } catch (const Error& e) {
+      if (!c->chunk_failed)
+        std::fprintf(stderr, "sail server: camera '%s': frames missed on image_chunk: %s\n",
+                     image.camera.c_str(), e.what());
+      c->chunk_failed = true;
+    }
+  }
   protocol::Publisher<protocol::WorldDescriptionMsg> description_;
   protocol::Publisher<protocol::ClockMsg> clock_;
   std::unique_ptr<protocol::Publisher<protocol::RosClockMsg>> ros_clock_;  // --ros

@@ -241,7 +241,7 @@ TEST_F(CameraStreamTest, AFrameDelayPublishesFramesLateWithTheirCaptureStamp) {
 // publishes, the client (DdsCamera) its age on arrival and the drops.
 TEST_F(CameraStreamTest, BothSidesMeasureTheFrameDelayAndTheDrops) {
   StartServer({"--render", "--camera-latency", "front:fixed_s=0.1,drop=0.1"});
-  client::DdsCamera front(*participant_, "franka_table", "front", 8);
+  client::DdsCamera front(*participant_, "franka_table", "front", 640, 480, 8);
   client::EpisodeClient status(*participant_, "franka_table");
   HoldPanda(1.0, [&](const protocol::RobotStateMsg& s) { front.Poll(s.stamp_s); });
   ASSERT_FALSE(HasFatalFailure());

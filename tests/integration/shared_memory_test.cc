@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -44,12 +45,20 @@ TEST_F(SharedMemory, StatesAndFramesCrossBetweenProcessesUnchanged) {
   ASSERT_TRUE(echo.Wait(60.0)) << echo.log();
   EXPECT_EQ(probe.exit_code(), 0) << probe.log();
   EXPECT_EQ(echo.exit_code(), 0) << echo.log();
-  EXPECT_NE(probe.log().find("20 of 20 states and 20 of 20 frames came back unchanged"),
+  EXPECT_NE(probe.log().find("20 of 20 states, 20 of 20 frames and 20 of 20 chunks came back "
+                             "unchanged"),
             std::string::npos)
       << probe.log();
-  // Every reader and writer on both sides took the shared-memory path.
-  EXPECT_NE(probe.log().find("writers yes yes, readers yes yes"), std::string::npos) << probe.log();
-  EXPECT_NE(echo.log().find("readers yes yes, writers yes yes"), std::string::npos) << echo.log();
+  // Every reader and writer on both sides took the shared-memory path, and
+  // the image chunks were written and read in place.
+  EXPECT_NE(probe.log().find("writers yes yes yes, readers yes yes yes; chunks in place: writer "
+                             "yes, reader yes"),
+            std::string::npos)
+      << probe.log();
+  EXPECT_NE(echo.log().find("readers yes yes yes, writers yes yes yes; chunks in place: reader "
+                            "yes, writer yes"),
+            std::string::npos)
+      << echo.log();
 }
 
 // iceoryx does not keep DDS domains apart, so a second domain on the host
@@ -65,14 +74,47 @@ TEST_F(SharedMemory, ASecondDomainOnTheHostGetsUdpAndBothWork) {
     ASSERT_TRUE(p->Wait(60.0)) << p->log();
     EXPECT_EQ(p->exit_code(), 0) << p->log();
   }
-  EXPECT_NE(probe_a.log().find("writers yes yes, readers yes yes"), std::string::npos)
+  EXPECT_NE(probe_a.log().find("writers yes yes yes, readers yes yes yes"), std::string::npos)
       << probe_a.log();
   EXPECT_NE(probe_b.log().find("domain on shared memory: no"), std::string::npos) << probe_b.log();
   EXPECT_NE(probe_b.log().find("taken by domain " + std::to_string(first)), std::string::npos)
       << probe_b.log();
-  EXPECT_NE(probe_b.log().find("20 of 20 states and 20 of 20 frames came back unchanged"),
+  // Over UDP the chunks still arrive whole (the fixed-size array).
+  EXPECT_NE(probe_b.log().find("20 of 20 states, 20 of 20 frames and 20 of 20 chunks came back "
+                               "unchanged"),
             std::string::npos)
       << probe_b.log();
+  EXPECT_NE(probe_b.log().find("chunks in place: writer no, reader no"), std::string::npos)
+      << probe_b.log();
+}
+
+// A client on the server's host reads a camera's frames in place from
+// shared memory (image_chunk), as many as a client over UDP deserialises
+// from the image topic, and the server serves both at once.
+TEST_F(SharedMemory, AClientOnTheServersHostReadsTheFramesInPlace) {
+  const std::string domain = std::to_string(testing::ClaimTestDomain());
+  ChildProcess server({SAIL_EXECUTABLE, "server", "--domain", domain, "--render", "--shm"},
+                      Log("frames_server"));
+  ASSERT_TRUE(server.WaitForLog("sail server: serving", 60.0)) << server.log();
+  ASSERT_NE(server.log().find("same-host peers over shared memory"), std::string::npos)
+      << server.log();
+  for (const bool shm : {true, false}) {
+    std::vector<std::string> argv = {SAIL_EXECUTABLE, "client", "--domain",     domain,
+                                     "--camera",      "front",  "--duration-s", "1"};
+    if (shm) argv.push_back("--shm");
+    ChildProcess client(argv, Log(shm ? "frames_client_shm" : "frames_client_udp"));
+    ASSERT_TRUE(client.Wait(120.0)) << client.log();
+    ASSERT_EQ(client.exit_code(), 0) << client.log() << "\nserver:\n" << server.log();
+    const std::string log = client.log();
+    const size_t at = log.find("camera front: ");
+    ASSERT_NE(at, std::string::npos) << log;
+    // 1 s of sim time at 30 Hz.
+    EXPECT_GE(std::atoi(log.c_str() + at + 14), 25) << log;
+    EXPECT_NE(log.find(shm ? "read in place from shared memory (image_chunk)"
+                           : "deserialised from the image topic"),
+              std::string::npos)
+        << log;
+  }
 }
 
 // The sorted records of a lockstep evaluation with --shm, or without.

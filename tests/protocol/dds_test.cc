@@ -23,11 +23,11 @@ DdsConfig TestDomain() {
   return c;
 }
 
-template <typename Msg>
+template <typename Msg, typename Wire = Msg>
 Msg RoundTrip(const Msg& sent, const std::string& topic, Qos qos) {
   Participant a(TestDomain()), b(TestDomain());
-  Subscriber<Msg> sub(b, topic, qos);
-  Publisher<Msg> pub(a, topic, qos);
+  Subscriber<Msg, Wire> sub(b, topic, qos);
+  Publisher<Msg, Wire> pub(a, topic, qos);
   for (int i = 0; i < 200 && pub.matched() == 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_GT(pub.matched(), 0) << "discovery failed on loopback";
@@ -65,6 +65,68 @@ TEST(Dds, RobotStateRoundTrip) {
   EXPECT_EQ(r.ee_twist, m.ee_twist);
   EXPECT_DOUBLE_EQ(r.gripper_width_m, 0.05);
   EXPECT_TRUE(r.safe_stop);
+}
+
+auto Fields(const ImageMsg& i) {
+  return std::make_tuple(i.camera, i.episode, i.tick, i.stamp_s, i.seq, i.width, i.height,
+                         i.encoding, i.data);
+}
+
+ImageMsg Frame(uint32_t width, uint32_t height, const std::string& encoding, size_t bytes) {
+  ImageMsg m;
+  m.camera = "front";
+  m.episode = 7;
+  m.tick = 1234;
+  m.stamp_s = 1.234;
+  m.seq = 99;
+  m.width = width;
+  m.height = height;
+  m.encoding = encoding;
+  m.data.resize(bytes);
+  for (size_t i = 0; i < bytes; ++i) m.data[i] = static_cast<uint8_t>(i * 31 + 5);
+  return m;
+}
+
+TEST(Dds, AFrameArrivesWholeAsAnImageChunkWithOnlyItsOwnBytes) {
+  // The largest rgb8 frame a chunk takes, then a smaller compressed one.
+  for (const ImageMsg& m :
+       {Frame(640, 480, "rgb8", 640u * 480u * 3u), Frame(128, 96, "jpeg", 777)}) {
+    const ImageMsg r =
+        RoundTrip<ImageMsg, ImageChunkWire>(m, topics::ImageChunk("w", "front"), Qos::kSensor);
+    EXPECT_EQ(Fields(r), Fields(m));
+  }
+}
+
+TEST(Dds, AnImageChunkRefusesAFrameItCannotHoldAndSaysWhy) {
+  Participant p(TestDomain());
+  Publisher<ImageMsg, ImageChunkWire> pub(p, topics::ImageChunk("w", "front"), Qos::kSensor);
+  EXPECT_FALSE(pub.zero_copy()) << "not on shared memory";
+  try {
+    pub.Publish(Frame(1280, 720, "rgb8", 1280u * 720u * 3u));
+    ADD_FAILURE() << "a 1280x720 frame does not fit";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("over an image chunk"), std::string::npos) << e.what();
+  }
+  ImageMsg long_name = Frame(8, 8, "rgb8", 192);
+  long_name.camera = std::string(64, 'c');
+  EXPECT_THROW(pub.Publish(long_name), Error);
+  ImageMsg long_encoding = Frame(8, 8, "rgb8", 192);
+  long_encoding.encoding = std::string(16, 'e');
+  EXPECT_THROW(pub.Publish(long_encoding), Error);
+  // Names one shorter than their arrays fit.
+  long_name.camera.pop_back();
+  EXPECT_NO_THROW(pub.Publish(long_name));
+}
+
+TEST(Dds, CamerasOfUpTo640x480PixelsStreamImageChunks) {
+  EXPECT_TRUE(StreamsImageChunks(640, 480));
+  EXPECT_TRUE(StreamsImageChunks(128, 128));
+  EXPECT_TRUE(StreamsImageChunks(1280, 240));  // the same pixels
+  EXPECT_FALSE(StreamsImageChunks(641, 480));
+  EXPECT_FALSE(StreamsImageChunks(1280, 720));
+  EXPECT_FALSE(StreamsImageChunks(0, 480));
+  EXPECT_FALSE(StreamsImageChunks(-640, -480));
+  EXPECT_GE(kImageChunkBytes, 640u * 480u * 3u);
 }
 
 TEST(Dds, CommandObjectsAndStatusRoundTrip) {
@@ -195,21 +257,8 @@ TEST(WireForm, EveryFieldOfEveryTypeArrivesInItsOwnPlace) {
   EXPECT_EQ(e.action, EpisodeAction::kStop);
   EXPECT_EQ(e.seed, 23u);
 
-  ImageMsg image;
-  image.camera = "cam";
-  image.episode = 31;
-  image.tick = 32;
-  image.stamp_s = 33.5;
-  image.seq = 34;
-  image.width = 35;
-  image.height = 36;
-  image.encoding = "jpeg";
-  image.data = {37, 38};
-  const ImageMsg i = ThroughTheWire(image);
-  EXPECT_EQ(std::make_tuple(i.camera, i.episode, i.tick, i.stamp_s, i.seq, i.width, i.height,
-                            i.encoding, i.data),
-            std::make_tuple(image.camera, image.episode, image.tick, image.stamp_s, image.seq,
-                            image.width, image.height, image.encoding, image.data));
+  const ImageMsg image = Frame(35, 36, "jpeg", 2);
+  EXPECT_EQ(Fields(ThroughTheWire(image)), Fields(image));
 
   EpisodeStatusMsg status;
   status.world = "w";

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,13 @@ namespace sail::client {
 
 class DdsCamera {
  public:
-  // `capacity` frames are kept (>= 1).
+  // `capacity` frames are kept (>= 1). A camera of `width_px` x
+  // `height_px` that streams image chunks (protocol::StreamsImageChunks) is
+  // read from its image_chunk topic when the participant is on shared
+  // memory (zero-copy from a server on this host; docs/dds.md), from its
+  // image topic otherwise.
   DdsCamera(const protocol::Participant& participant, const std::string& world,
-            const std::string& camera, size_t capacity = 100);
+            const std::string& camera, int width_px, int height_px, size_t capacity = 100);
 
   // Takes every frame that arrived; `now_s` is the client's sim time (the
   // tick time of the newest state it read). Frames of earlier episodes are
@@ -32,13 +37,17 @@ class DdsCamera {
   void SetEpisode(uint32_t episode);
 
   const std::string& camera() const { return camera_; }
+  // Whether frames arrive in place through shared memory (image_chunk).
+  bool zero_copy() const { return chunk_ && chunk_->zero_copy(); }
   const TimedCache<protocol::ImageMsg>& frames() const { return frames_; }
   // "<camera>/image": age on arrival (sim time), frames kept, frames lost.
   protocol::StreamHealthMsg health() const;
 
  private:
   std::string camera_;
-  protocol::Subscriber<protocol::ImageMsg> sub_;
+  // One of the two forms of the camera's frames.
+  std::unique_ptr<protocol::Subscriber<protocol::ImageMsg>> image_;
+  std::unique_ptr<protocol::Subscriber<protocol::ImageMsg, protocol::ImageChunkWire>> chunk_;
   std::vector<protocol::ImageMsg> inbox_;
   TimedCache<protocol::ImageMsg> frames_;
   size_t capacity_;

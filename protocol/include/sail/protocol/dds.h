@@ -88,26 +88,54 @@ class Participant {
 // topic (client health: one writer per client).
 enum class Qos { kSensor, kReliable, kLatched, kLatchedPerWriter };
 
-template <typename Msg>
+// The wire form of a message type: by default its own IDL type.
+// ImageChunkWire carries an ImageMsg as the fixed-size ImageChunk_ instead
+// (topics::ImageChunk; docs/dds.md, "Zero-copy frames"): on a shared-memory
+// domain a Publisher writes it into a loaned iceoryx chunk, and a same-host
+// Subscriber reads it in place, one copy of the pixels in all instead of
+// Cyclone's serialising and deserialising of the variable form. Elsewhere
+// (UDP) every sample carries the whole fixed-size array: it is for readers
+// on the writer's host.
+struct ImageChunkWire;
+
+// The pixels an ImageChunk_ holds: a 640x480 rgb8 frame (921 600 bytes)
+// and its JPEG or PNG, within the 1 MiB chunks of
+// protocol/config/iceoryx-roudi.toml.
+constexpr size_t kImageChunkBytes = 1000000;
+
+// Whether a camera of this size streams on its image_chunk topic as well
+// (width * height <= 640 * 480): what a server and a client decide alike.
+constexpr bool StreamsImageChunks(int width_px, int height_px) {
+  return width_px > 0 && height_px > 0 &&
+         static_cast<long long>(width_px) * height_px <= 640LL * 480LL;
+}
+
+template <typename Msg, typename Wire = Msg>
 class Publisher {
  public:
   Publisher(const Participant& participant, const std::string& topic, Qos qos);
   ~Publisher();
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
-  // Throws sail::Error when DDS refuses the sample.
+  // Throws sail::Error when DDS refuses the sample, or when it does not
+  // fit a fixed-size wire form (an ImageChunkWire frame over kImageChunkBytes).
   void Publish(const Msg& msg);
   // Number of matched subscriptions (discovery has found them).
   int matched() const;
   // Whether samples leave through shared memory to same-host readers (the
   // domain is on shared memory and iceoryx takes this topic's QoS).
   bool shared_memory() const;
+  // Whether Publish fills a loaned shared-memory chunk in place (a
+  // fixed-size wire form on a shared-memory domain).
+  bool zero_copy() const;
 
  private:
   int32_t topic_ = 0, writer_ = 0;
+  // A fixed-size wire sample when no chunk can be loaned (UDP).
+  std::vector<uint64_t> scratch_;
 };
 
-template <typename Msg>
+template <typename Msg, typename Wire = Msg>
 class Subscriber {
  public:
   Subscriber(const Participant& participant, const std::string& topic, Qos qos);
@@ -117,13 +145,18 @@ class Subscriber {
   // Appends every sample received since the last call to `out` (oldest
   // first); returns how many. With `writers`, appends to it the instance
   // handle of each sample's writer (one per sample, in the same order):
-  // samples of one writer have the same, another writer's differ.
+  // samples of one writer have the same, another writer's differ. A
+  // fixed-size sample that contradicts itself (an ImageChunk_ whose size is
+  // over its array) is skipped.
   int Take(std::vector<Msg>* out, std::vector<uint64_t>* writers = nullptr);
   // Blocks until data is available or timeout_s passes; true when data is there.
   bool Wait(double timeout_s);
   int32_t reader() const { return reader_; }
   // Whether samples of same-host writers arrive through shared memory.
   bool shared_memory() const;
+  // Whether Take reads them in place in the shared-memory chunk (a
+  // fixed-size wire form on a shared-memory domain).
+  bool zero_copy() const;
 
  private:
   int32_t topic_ = 0, reader_ = 0, waitset_ = 0, condition_ = 0;
@@ -151,8 +184,8 @@ class WaitSet {
   ~WaitSet();
   WaitSet(const WaitSet&) = delete;
   WaitSet& operator=(const WaitSet&) = delete;
-  template <typename Msg>
-  void Attach(const Subscriber<Msg>& subscriber) {
+  template <typename Msg, typename Wire>
+  void Attach(const Subscriber<Msg, Wire>& subscriber) {
     AttachReader(subscriber.reader());
   }
   // True when any attached subscriber has data; false on timeout.

@@ -41,6 +41,11 @@ inline std::string ClientHealth(const std::string& world) {
 inline std::string Image(const std::string& world, const std::string& camera) {
   return "rt/" + world + "/" + camera + "/image";
 }
+// The same frames as fixed-size samples, for zero-copy readers on the
+// server's host (protocol::ImageChunkWire; cameras up to 640x480).
+inline std::string ImageChunk(const std::string& world, const std::string& camera) {
+  return "rt/" + world + "/" + camera + "/image_chunk";
+}
 inline std::string Depth(const std::string& world, const std::string& camera) {
   return "rt/" + world + "/" + camera + "/depth";
 }
