@@ -1215,7 +1215,10 @@ bool Subscriber<Msg, Wire>::zero_copy() const {
 
 template <typename Msg, typename Wire>
 int Subscriber<Msg, Wire>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
-  constexpr int kBatch = 32;
+  // Cyclone keeps a loan buffer of a batch of samples per reader: for a
+  // fixed-size sample of a megabyte, a batch of 2 (sensor topics keep the
+  // last sample of each writer).
+  constexpr int kBatch = FixedSize<Traits<Wire>>::value ? 2 : 32;
   int total = 0;
   while (true) {
     void* samples[kBatch] = {nullptr};
