@@ -14,7 +14,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/check-format.sh
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes a dynamic TLS
+# block that happens to start 16 bytes past a page boundary for a pre-2.25
+# glibc header and reads past it, and LeakSanitizer's tracer then dies at
+# exit ("Tracer caught signal 11") in a test that passed, at random. Our code
+# is linked statically; only dlopen'd libraries (Mesa's driver, Cyclone's
+# security plugins) have dynamic TLS, which the leak check then does not scan.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 for config in ${SAIL_TEST_CONFIGS:-release asan fuzz}; do
   start=$(date +%s)
