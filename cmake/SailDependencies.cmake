@@ -13,6 +13,9 @@ find_package(assimp REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(CycloneDDS REQUIRED)
+# The iceoryx C binding Debian's Cyclone is built with: its headers, for
+# reading a fixed-size sample in its shared-memory chunk (protocol/src/dds.cc).
+find_package(iceoryx_binding_c REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 

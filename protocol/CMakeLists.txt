@@ -5,7 +5,7 @@ idlc_generate(TARGET sail_msgs_idl FILES idl/sail_msgs.idl WARNINGS no-implicit-
 sail_add_library(sail_protocol
   SOURCES src/dds.cc src/loopback_sockets.cc src/shared_memory.cc
   PUBLIC_DEPS sail_common
-  PRIVATE_DEPS sail_msgs_idl CycloneDDS::ddsc)
+  PRIVATE_DEPS sail_msgs_idl CycloneDDS::ddsc iceoryx_binding_c::iceoryx_binding_c)
 
 # DDS Security's builtin plugins (authentication, access control,
 # cryptography): Debian ships them beside libddsc, outside the loader's path,

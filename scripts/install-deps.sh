@@ -24,8 +24,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # network namespaces standing in for a second host (remote eval worker test)
   iproute2
-  # the iceoryx RouDi daemon of DDS shared memory (--shm, scripts/shm.sh)
-  iceoryx
+  # the iceoryx RouDi daemon of DDS shared memory (--shm, scripts/shm.sh),
+  # and the C binding's headers, to read a sample in its chunk
+  iceoryx libiceoryx-binding-c-dev
   # keys for a secured evaluation channel (scripts/make-eval-keys.sh), and
   # SHA-256 digests of checkpoint weights
   openssl libssl-dev

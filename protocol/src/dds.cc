@@ -21,6 +21,8 @@
 
 #include <dds/ddsc/dds_loan_api.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_shm_transport.h>
 
 #include "sail/common/check.h"
 #include "sail/common/data_paths.h"
@@ -547,6 +549,49 @@ template <typename T, typename = void>
 struct FixedSize : std::false_type {};
 template <typename T>
 struct FixedSize<T, std::void_t<decltype(T::kFixedSize)>> : std::true_type {};
+
+// A fixed-size sample where it lies in the iceoryx chunk it came in, or
+// null when it did not come through shared memory.
+template <typename C>
+const C* InSharedMemory(const ddsi_serdata* d) {
+  if (d->iox_chunk == nullptr || shm_get_data_state(d->iox_chunk) != IOX_CHUNK_CONTAINS_RAW_DATA)
+    return nullptr;
+  return static_cast<const C*>(d->iox_chunk);
+}
+
+// Takes a fixed-size wire's samples as Cyclone holds them (dds_takecdr): one
+// that came through shared memory is read in its chunk, copying only what
+// FromC copies; any other (over UDP, or from this process) is deserialised
+// into `scratch` (a whole C) first. dds_take would copy every sample whole
+// into a buffer of its own, a megabyte for an ImageChunk_ of any frame.
+template <typename Wire, typename Msg>
+int TakeFixedSize(dds_entity_t reader, void* scratch, std::vector<Msg>* out,
+                  std::vector<uint64_t>* writers) {
+  using C = typename Traits<Wire>::C;
+  constexpr uint32_t kBatch = 8;
+  int total = 0;
+  while (true) {
+    ddsi_serdata* samples[kBatch];
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n = dds_takecdr(reader, samples, kBatch, infos, DDS_ANY_STATE);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      const C* c = InSharedMemory<C>(samples[i]);
+      if (infos[i].valid_data && c == nullptr &&
+          ddsi_serdata_to_sample(samples[i], scratch, nullptr, nullptr))
+        c = static_cast<const C*>(scratch);
+      if (infos[i].valid_data && c != nullptr && Traits<Wire>::Valid(*c)) {
+        out->emplace_back();
+        Traits<Wire>::FromC(*c, &out->back());
+        if (writers) writers->push_back(infos[i].publication_handle);
+        ++total;
+      }
+      ddsi_serdata_unref(samples[i]);
+    }
+    if (n < static_cast<dds_return_t>(kBatch)) break;
+  }
+  return total;
+}
 
 template <>
 struct Traits<CameraInfoMsg> {
@@ -1215,10 +1260,12 @@ bool Subscriber<Msg, Wire>::zero_copy() const {
 
 template <typename Msg, typename Wire>
 int Subscriber<Msg, Wire>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
-  // Cyclone keeps a loan buffer of a batch of samples per reader: for a
-  // fixed-size sample of a megabyte, a batch of 2 (sensor topics keep the
-  // last sample of each writer).
-  constexpr int kBatch = FixedSize<Traits<Wire>>::value ? 2 : 32;
+  if constexpr (FixedSize<Traits<Wire>>::value) {
+    if (scratch_.empty())
+      scratch_.assign(sizeof(typename Traits<Wire>::C) / sizeof(uint64_t) + 1, 0);
+    return TakeFixedSize<Wire>(reader_, scratch_.data(), out, writers);
+  }
+  constexpr int kBatch = 32;
   int total = 0;
   while (true) {
     void* samples[kBatch] = {nullptr};
@@ -1227,11 +1274,8 @@ int Subscriber<Msg, Wire>::Take(std::vector<Msg>* out, std::vector<uint64_t>* wr
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
-      const auto& c = *static_cast<const typename Traits<Wire>::C*>(samples[i]);
-      if constexpr (FixedSize<Traits<Wire>>::value)
-        if (!Traits<Wire>::Valid(c)) continue;
       out->emplace_back();
-      Traits<Wire>::FromC(c, &out->back());
+      Traits<Wire>::FromC(*static_cast<const typename Traits<Wire>::C*>(samples[i]), &out->back());
       if (writers) writers->push_back(infos[i].publication_handle);
       ++total;
     }

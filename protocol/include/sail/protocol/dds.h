@@ -161,6 +161,8 @@ class Subscriber {
  private:
   int32_t topic_ = 0, reader_ = 0, waitset_ = 0, condition_ = 0;
   double spin_wait_s_ = 0.0;
+  // A fixed-size wire sample that did not come through shared memory.
+  std::vector<uint64_t> scratch_;
 };
 
 // One sample in the serialized form it travels in between participants: the
