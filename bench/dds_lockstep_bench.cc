@@ -8,9 +8,10 @@
 //   --shm: server and client on DDS shared memory (iceoryx; needs a running
 //   RouDi: scripts/shm.sh start).
 //   cameras "two128" (or "two256"): replace the world's cameras by two
-//   128x128 (256x256) cameras at 20 Hz, rendered and published, and report
-//   the share of time rendering; render_threads as `sail server
-//   --render-threads` (auto, mesa or a count; default auto).
+//   128x128 (256x256) cameras at 20 Hz, rendered, published and read by the
+//   client (from image_chunk, in place, with --shm), and report the share of
+//   time rendering and the frames the client got; render_threads as `sail
+//   server --render-threads` (auto, mesa or a count; default auto).
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +26,22 @@
 #include "sail/protocol/shared_memory.h"
 #include "sail/server/renderer.h"
 #include "sail/server/world_runner.h"
+
+namespace {
+
+// The client's lines about the frames of its cameras.
+std::string ClientCameraLines(const std::string& log) {
+  std::string lines;
+  size_t at = 0;
+  while ((at = log.find("gravity_client: camera ", at)) != std::string::npos) {
+    const size_t end = log.find('\n', at);
+    lines += "client " + log.substr(at + 16, end - at - 16) + "\n";
+    at = end;
+  }
+  return lines;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   sail::TuneAllocator();
@@ -98,6 +115,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> client_argv = {SAIL_GRAVITY_CLIENT, std::to_string(dds.domain_id), world,
                                           std::to_string(seconds), "exit"};
   for (const auto& r : spec.robots) client_argv.push_back(r.name + ":" + r.robot);
+  // The client reads every camera's frames, as a vision policy's would.
+  if (render)
+    for (const auto& c : spec.cameras)
+      client_argv.push_back("camera=" + c.name + ":" + std::to_string(c.width_px) + "x" +
+                            std::to_string(c.height_px));
   sail::testing::ChildProcess client(client_argv, "/tmp/sail_bench_client.log");
   // Time only the commanded run: from the first tick to the last one the
   // client asked for (its own exit, after that, is not the server's time).
@@ -158,6 +180,7 @@ int main(int argc, char** argv) {
               1e6 * publish_s / ticks);
   std::printf("waiting for commands: %.1f us per tick; outside ticks: %.1f us per tick\n",
               1e6 * wait_s / ticks, 1e6 * (wall_s - tick_s) / ticks);
+  if (render) std::printf("%s", ClientCameraLines(client.log()).c_str());
   if (render)
     std::printf(
         "rendering: %lld frames, %.2f ms per frame, %.1f us per tick = %.0f%% of the physics step "

@@ -94,7 +94,10 @@ void DdsEpisode::Connect() {
             << domain_id_ << ", serving this world? discovery found " << a->robot.command_readers()
             << " reader(s) of our commands; " << (a->robot.heard() ? "an old state" : "no state")
             << " arrived)");
-  CheckDescription();
+  // The description is latched and published before the first state: wait
+  // for it on the first connection; later, check one that a restarted
+  // server published, without waiting.
+  CheckDescription(connected_ ? 0.0 : 0.5);
   connected_ = true;
 }
 
@@ -102,12 +105,14 @@ void DdsEpisode::Connect() {
 // gravity, and each of our robots with the same joints, effort limits,
 // gripper limits and base (the server rejects a command beyond its limits,
 // and this client keeps to its own). A server (or bridge) that publishes no
-// description is taken at its word.
-void DdsEpisode::CheckDescription() {
+// description is taken at its word. Each description is checked once: the
+// reader takes it.
+void DdsEpisode::CheckDescription(double wait_s) {
   std::vector<protocol::WorldDescriptionMsg> got;
-  // Latched and published before the first state: here by now, or soon.
-  for (int i = 0; i < 10 && got.empty(); ++i) {
-    description_sub_.Wait(0.05);
+  const auto start = Clock::now();
+  description_sub_.Take(&got);
+  while (got.empty() && Since(start) < wait_s) {
+    description_sub_.Wait(wait_s - Since(start));
     description_sub_.Take(&got);
   }
   if (got.empty()) return;

@@ -2,13 +2,15 @@
 // holds the robots of one world with the model's gravity torques over DDS,
 // in lockstep, for a given sim time, then either exits or kills itself (a
 // client that vanishes). One process serves every robot it is given, as one
-// bimanual policy would.
+// bimanual policy would, and takes the frames of every camera it is given
+// (camera=<name>:<width>x<height>) each tick, as a vision policy's client.
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
 
+#include "sail/client/dds_camera.h"
 #include "sail/client/dds_robot.h"
 #include "sail/common/process.h"
 #include "sail/robots/robot_model.h"
@@ -27,7 +29,7 @@ int main(int argc, char** argv) {
   sail::TuneAllocator();
   if (argc < 6) {
     std::cerr << "usage: gravity_client <domain> <world> <sim-seconds> exit|kill "
-                 "<robot>:<robot-type>...\n";
+                 "<robot>:<robot-type>... [camera=<name>:<width>x<height>...]\n";
     return 2;
   }
   sail::protocol::DdsConfig dds;
@@ -39,8 +41,17 @@ int main(int argc, char** argv) {
   sail::protocol::Participant participant(dds);
   const sail::worlds::WorldSpec world_spec = sail::worlds::LoadWorldSpec(world);
   std::vector<Arm> arms;
+  std::vector<std::unique_ptr<sail::client::DdsCamera>> cameras;
   for (int i = 5; i < argc; ++i) {
     const std::string spec = argv[i];
+    if (spec.rfind("camera=", 0) == 0) {
+      const auto colon = spec.find(':'), x = spec.find('x', colon);
+      if (colon == std::string::npos || x == std::string::npos) return 2;
+      cameras.push_back(std::make_unique<sail::client::DdsCamera>(
+          participant, world, spec.substr(7, colon - 7), std::atoi(spec.c_str() + colon + 1),
+          std::atoi(spec.c_str() + x + 1), 4));
+      continue;
+    }
     const auto colon = spec.find(':');
     if (colon == std::string::npos) return 2;
     Arm a;
@@ -75,8 +86,12 @@ int main(int argc, char** argv) {
       c.gripper_width_m = 0.08;
       a.link->write(c);
     }
+    for (auto& c : cameras) c->Poll(s.stamp_s);
   }
   std::cerr << "gravity_client: done at sim time " << s.stamp_s << "\n";
+  for (const auto& c : cameras)
+    std::cerr << "gravity_client: camera " << c->camera() << ": " << c->health().samples
+              << " frames" << (c->zero_copy() ? ", in place from shared memory" : "") << "\n";
   if (kill) std::raise(SIGKILL);
   return 0;
 }

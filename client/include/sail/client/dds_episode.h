@@ -110,7 +110,7 @@ class DdsEpisode : public RobotEpisode {
  private:
   struct Arm;
   void Connect();
-  void CheckDescription();
+  void CheckDescription(double wait_s);  // waits up to wait_s for one
   void ForgetOtherEpisodes();
   void BeginEpisode();
   bool ReadStates();
