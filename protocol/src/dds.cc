@@ -550,6 +550,14 @@ struct FixedSize : std::false_type {};
 template <typename T>
 struct FixedSize<T, std::void_t<decltype(T::kFixedSize)>> : std::true_type {};
 
+// A buffer for one whole C in `scratch`, made on first use (a fixed-size
+// wire sample written or read outside shared memory).
+template <typename C>
+void* ScratchSample(std::vector<uint64_t>* scratch) {
+  if (scratch->empty()) scratch->assign(sizeof(C) / sizeof(uint64_t) + 1, 0);
+  return scratch->data();
+}
+
 // A fixed-size sample where it lies in the iceoryx chunk it came in, or
 // null when it did not come through shared memory.
 template <typename C>
@@ -562,10 +570,10 @@ const C* InSharedMemory(const ddsi_serdata* d) {
 // Takes a fixed-size wire's samples as Cyclone holds them (dds_takecdr): one
 // that came through shared memory is read in its chunk, copying only what
 // FromC copies; any other (over UDP, or from this process) is deserialised
-// into `scratch` (a whole C) first. dds_take would copy every sample whole
+// into a whole C in `scratch` first. dds_take would copy every sample whole
 // into a buffer of its own, a megabyte for an ImageChunk_ of any frame.
 template <typename Wire, typename Msg>
-int TakeFixedSize(dds_entity_t reader, void* scratch, std::vector<Msg>* out,
+int TakeFixedSize(dds_entity_t reader, std::vector<uint64_t>* scratch, std::vector<Msg>* out,
                   std::vector<uint64_t>* writers) {
   using C = typename Traits<Wire>::C;
   constexpr uint32_t kBatch = 8;
@@ -577,9 +585,11 @@ int TakeFixedSize(dds_entity_t reader, void* scratch, std::vector<Msg>* out,
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       const C* c = InSharedMemory<C>(samples[i]);
-      if (infos[i].valid_data && c == nullptr &&
-          ddsi_serdata_to_sample(samples[i], scratch, nullptr, nullptr))
-        c = static_cast<const C*>(scratch);
+      if (infos[i].valid_data && c == nullptr) {
+        void* sample = ScratchSample<C>(scratch);
+        if (ddsi_serdata_to_sample(samples[i], sample, nullptr, nullptr))
+          c = static_cast<const C*>(sample);
+      }
       if (infos[i].valid_data && c != nullptr && Traits<Wire>::Valid(*c)) {
         out->emplace_back();
         Traits<Wire>::FromC(*c, &out->back());
@@ -1194,8 +1204,7 @@ void Publisher<Msg, Wire>::Publish(const Msg& msg) {
       SAIL_THROW_UNLESS(rc == DDS_RETCODE_OK,
                         "DDS: no shared-memory chunk to loan: " << dds_strretcode(rc));
     } else {
-      if (scratch_.empty()) scratch_.assign(sizeof(C) / sizeof(uint64_t) + 1, 0);
-      sample = scratch_.data();
+      sample = ScratchSample<C>(&scratch_);
     }
     // dds_write hands a loaned chunk to the readers, or returns it when it fails.
     Traits<Wire>::ToC(msg, static_cast<C*>(sample));
@@ -1261,9 +1270,7 @@ bool Subscriber<Msg, Wire>::zero_copy() const {
 template <typename Msg, typename Wire>
 int Subscriber<Msg, Wire>::Take(std::vector<Msg>* out, std::vector<uint64_t>* writers) {
   if constexpr (FixedSize<Traits<Wire>>::value) {
-    if (scratch_.empty())
-      scratch_.assign(sizeof(typename Traits<Wire>::C) / sizeof(uint64_t) + 1, 0);
-    return TakeFixedSize<Wire>(reader_, scratch_.data(), out, writers);
+    return TakeFixedSize<Wire>(reader_, &scratch_, out, writers);
   }
   constexpr int kBatch = 32;
   int total = 0;
