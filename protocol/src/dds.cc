@@ -525,21 +525,30 @@ struct Traits<ImageChunkWire> {
     c->size = static_cast<uint32_t>(m.data.size());
     if (!m.data.empty()) std::memcpy(c->data, m.data.data(), m.data.size());
   }
-  // `s` NUL-terminated and zero-padded; precondition: it is shorter than N.
+  // `s` NUL-terminated and zero-padded in an octet array; precondition: it
+  // is shorter than N.
   template <size_t N>
-  static void CopyName(const std::string& s, char (*out)[N]) {
+  static void CopyName(const std::string& s, uint8_t (*out)[N]) {
     std::memcpy(*out, s.data(), s.size());
     std::memset(*out + s.size(), 0, N - s.size());
   }
+  template <size_t N>
+  static bool Terminated(const uint8_t (&name)[N]) {
+    return std::memchr(name, 0, N) != nullptr;
+  }
+  // Precondition: Terminated(name).
+  template <size_t N>
+  static std::string Name(const uint8_t (&name)[N]) {
+    return std::string(reinterpret_cast<const char*>(name));
+  }
   static bool Valid(const C& c) {
-    return c.size <= sizeof c.data && strnlen(c.camera, sizeof c.camera) < sizeof c.camera &&
-           strnlen(c.encoding, sizeof c.encoding) < sizeof c.encoding;
+    return c.size <= sizeof c.data && Terminated(c.camera) && Terminated(c.encoding);
   }
   // Precondition: Valid(c).
   static void FromC(const C& c, ImageMsg* m) {
-    m->camera = c.camera;
+    m->camera = Name(c.camera);
     CopyImageScalars(c, m);
-    m->encoding = c.encoding;
+    m->encoding = Name(c.encoding);
     m->data.assign(c.data, c.data + c.size);
   }
 };

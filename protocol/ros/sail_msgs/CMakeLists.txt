@@ -26,6 +26,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/ObjectStates.msg
   msg/EpisodeControl.msg
   msg/Image.msg
+  msg/ImageChunk.msg
   msg/CameraInfo.msg
   msg/RobotHealth.msg
   msg/StreamHealth.msg

@@ -9,7 +9,8 @@
 // usage: sail_msg_peer_* types
 //          prints "<Type> <hex of its XTypes type information>" per type
 //        sail_msg_peer_* listen <domain> <type> <topic> <timeout_s>
-//          type: RobotState, Clock, Image, rosgraph_msgs/Clock, sensor_msgs/Image
+//          type: RobotState, Clock, Image, ImageChunk, rosgraph_msgs/Clock,
+//          sensor_msgs/Image
 //          or sensor_msgs/CameraInfo
 //          takes one sample (best effort, like ROS 2's sensor-data QoS) and
 //          prints its fields, one "name value" per line
@@ -42,6 +43,7 @@ const Type kTypes[] = {
     {"ObjectStates", &sail_msgs_msg_dds__ObjectStates__desc},
     {"EpisodeControl", &sail_msgs_msg_dds__EpisodeControl__desc},
     {"Image", &sail_msgs_msg_dds__Image__desc},
+    {"ImageChunk", &sail_msgs_msg_dds__ImageChunk__desc},
     {"CameraInfo", &sail_msgs_msg_dds__CameraInfo__desc},
     {"RobotHealth", &sail_msgs_msg_dds__RobotHealth__desc},
     {"StreamHealth", &sail_msgs_msg_dds__StreamHealth__desc},
@@ -87,6 +89,18 @@ void Print(const sail_msgs_msg_dds__Image_& m) {
   for (uint32_t i = 0; i < m.data._length; ++i) sum += m.data._buffer[i];
   std::printf("camera %s\nwidth %u\nheight %u\nencoding %s\nbytes %u\nbyte_sum %lu\n", m.camera,
               m.width, m.height, m.encoding, m.data._length, sum);
+}
+
+// Names are NUL-terminated octet arrays; the frame is data's first `size`.
+void Print(const sail_msgs_msg_dds__ImageChunk_& m) {
+  unsigned long sum = 0;
+  for (uint32_t i = 0; i < m.size && i < sizeof m.data; ++i) sum += m.data[i];
+  std::printf(
+      "camera %.*s\nwidth %u\nheight %u\nencoding %.*s\nbytes %u\nbyte_sum %lu\n",
+      static_cast<int>(strnlen(reinterpret_cast<const char*>(m.camera), sizeof m.camera)),
+      reinterpret_cast<const char*>(m.camera), m.width, m.height,
+      static_cast<int>(strnlen(reinterpret_cast<const char*>(m.encoding), sizeof m.encoding)),
+      reinterpret_cast<const char*>(m.encoding), m.size, sum);
 }
 
 void Print(const rosgraph_msgs_msg_dds__Clock_& c) {
@@ -189,6 +203,9 @@ int main(int argc, char** argv) {
   else if (type == "Image")
     rc = Listen<sail_msgs_msg_dds__Image_>(participant, &sail_msgs_msg_dds__Image__desc, argv[4],
                                            timeout_s);
+  else if (type == "ImageChunk")
+    rc = Listen<sail_msgs_msg_dds__ImageChunk_>(participant, &sail_msgs_msg_dds__ImageChunk__desc,
+                                                argv[4], timeout_s);
   else if (type == "rosgraph_msgs/Clock")
     rc = Listen<rosgraph_msgs_msg_dds__Clock_>(participant, &rosgraph_msgs_msg_dds__Clock__desc,
                                                argv[4], timeout_s);

@@ -12,10 +12,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "../../test_domain.h"
 #include "sail/common/child_process.h"
@@ -38,10 +40,35 @@ std::map<std::string, std::string> Types(const std::string& peer) {
   return types;
 }
 
+// The names of the robot-side structs the contract's IDL declares in its
+// sail_msgs module ("Image" for `struct Image_ {`). The evaluation channel's
+// Eval* types are sail-sim's runner protocol on a domain of its own, not a
+// topic a ROS 2 node reads, and have no .msg file; the modules after
+// sail_msgs are ROS 2's own types.
+std::vector<std::string> ContractStructs() {
+  std::ifstream idl(std::string(SAIL_TEST_DATA_DIR) + "/protocol/idl/sail_msgs.idl");
+  EXPECT_TRUE(idl.good());
+  std::vector<std::string> names;
+  std::string word, previous;
+  while (idl >> word) {
+    if (previous == "module" && word != "sail_msgs" && word != "msg" && word != "dds_") break;
+    if (previous == "struct" && word.size() > 1 && word.back() == '_' && word.rfind("Eval", 0) != 0)
+      names.push_back(word.substr(0, word.size() - 1));
+    previous = word;
+  }
+  return names;
+}
+
 TEST(RosMsgs, TheMsgFilesGiveEveryTypeTheContractsTypeInformation) {
   const auto from_msg = Types(SAIL_MSG_PEER_FROM_MSG);
   const auto from_idl = Types(SAIL_MSG_PEER_FROM_IDL);
-  ASSERT_EQ(from_msg.size(), 24u);
+  ASSERT_EQ(from_msg.size(), 25u);
+  // Every type of the contract is compared, not only those the peers list.
+  const auto structs = ContractStructs();
+  EXPECT_EQ(structs.size(), 19u);
+  for (const std::string& name : structs)
+    EXPECT_TRUE(from_idl.count(name)) << name << " (protocol/idl/sail_msgs.idl) is not compared: "
+                                      << "add it to the peers' types (msg_peer.cc) and a .msg file";
   for (const auto& [type, info] : from_idl) {
     ASSERT_TRUE(from_msg.count(type)) << type;
     EXPECT_EQ(from_msg.at(type), info) << type << ": the .msg file and the IDL have drifted apart";
@@ -56,13 +83,13 @@ TEST(RosMsgs, TheMsgFilesGiveEveryTypeTheContractsTypeInformation) {
 
 // Runs the .msg-built peer on `topic` and publishes `msg` until it has
 // taken one; returns what it printed.
-template <typename Msg>
+template <typename Msg, typename Wire = Msg>
 std::string Decoded(const std::string& type, const std::string& topic, const Msg& msg) {
   DdsConfig c;
   c.domain_id = testing::ClaimTestDomain();
   c.config_file = std::string(SAIL_TEST_DATA_DIR) + "/protocol/config/cyclonedds-loopback.xml";
   Participant p(c);
-  Publisher<Msg> pub(p, topic, Qos::kSensor);
+  Publisher<Msg, Wire> pub(p, topic, Qos::kSensor);
   ::setenv("CYCLONEDDS_URI", ("file://" + c.config_file).c_str(), 1);
   ChildProcess peer(
       {SAIL_MSG_PEER_FROM_MSG, "listen", std::to_string(c.domain_id), type, topic, "20"},
@@ -95,18 +122,33 @@ TEST(RosMsgs, AClientBuiltFromTheMsgFilesDecodesARobotState) {
     EXPECT_NE(out.find(line), std::string::npos) << line << " not in:\n" << out;
 }
 
-TEST(RosMsgs, AClientBuiltFromTheMsgFilesDecodesAClockAndAnImage) {
-  ClockMsg clock{"ros_test", 40, 0.04, 1.0, 0};
-  const std::string c = Decoded("Clock", "rt/ros_test/clock", clock);
-  EXPECT_NE(c.find("world ros_test\ntick 40\nsim_time_s 0.040000000000000001\n"), std::string::npos)
-      << c;
+// A 4x2 rgb8 frame of camera "front" whose bytes sum to 2760.
+ImageMsg SmallFrame() {
   ImageMsg image;
   image.camera = "front";
   image.width = 4;
   image.height = 2;
   image.encoding = "rgb8";
   for (int i = 0; i < 24; ++i) image.data.push_back(static_cast<uint8_t>(10 * i));
+  return image;
+}
+
+TEST(RosMsgs, AClientBuiltFromTheMsgFilesDecodesAClockAndAnImage) {
+  ClockMsg clock{"ros_test", 40, 0.04, 1.0, 0};
+  const std::string c = Decoded("Clock", "rt/ros_test/clock", clock);
+  EXPECT_NE(c.find("world ros_test\ntick 40\nsim_time_s 0.040000000000000001\n"), std::string::npos)
+      << c;
+  const ImageMsg image = SmallFrame();
   const std::string m = Decoded("Image", "rt/ros_test/front/image", image);
+  EXPECT_NE(m.find("camera front\nwidth 4\nheight 2\nencoding rgb8\nbytes 24\nbyte_sum 2760\n"),
+            std::string::npos)
+      << m;
+}
+
+TEST(RosMsgs, AClientBuiltFromTheMsgFilesDecodesAnImageChunk) {
+  const ImageMsg image = SmallFrame();
+  const std::string m =
+      Decoded<ImageMsg, ImageChunkWire>("ImageChunk", "rt/ros_test/front/image_chunk", image);
   EXPECT_NE(m.find("camera front\nwidth 4\nheight 2\nencoding rgb8\nbytes 24\nbyte_sum 2760\n"),
             std::string::npos)
       << m;
@@ -116,13 +158,8 @@ TEST(RosMsgs, ARosToolDecodesTheServersRosClockAndImage) {
   const std::string c =
       Decoded("rosgraph_msgs/Clock", "rt/clock", ToRosClock(ClockMsg{"w", 1500, 1.5, 1.0, 0}));
   EXPECT_NE(c.find("sec 1\nnanosec 500000000\n"), std::string::npos) << c;
-  ImageMsg image;
-  image.camera = "front";
+  ImageMsg image = SmallFrame();
   image.stamp_s = 2.25;
-  image.width = 4;
-  image.height = 2;
-  image.encoding = "rgb8";
-  for (int i = 0; i < 24; ++i) image.data.push_back(static_cast<uint8_t>(10 * i));
   const std::string m = Decoded("sensor_msgs/Image", "rt/ros_test/front/color/image_raw",
                                 ToRosImage(image, "ros_test/front"));
   EXPECT_NE(m.find("sec 2\nnanosec 250000000\nframe_id ros_test/front\nwidth 4\nheight 2\n"
