@@ -285,6 +285,11 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
               "the local server/client pairs (--transport dds) exchange samples through iceoryx "
               "shared memory when a RouDi runs (scripts/shm.sh start), else UDP, said once; "
               "changes no record (default: $SAIL_DDS_SHM=1)");
+  c->add_option("--server-spin-wait-us", o->config.server_spin_wait_us,
+                "how long each local server polls for a lockstep tick's commands before it "
+                "sleeps (sail server --spin-wait-us; default: 0 when the workers' server/client "
+                "pairs outnumber the pairs of cores, else the server's 100); changes no record")
+      ->check(CLI::Range(0.0, 10000.0));
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");

@@ -30,6 +30,7 @@ struct ServerOptions {
   bool ros = false;
   std::optional<double> command_timeout_s;  // none: the clock's default
   double object_rate_hz = 100.0;
+  double spin_wait_us = 100.0;
   bool render = false, depth = false;
   server::ImageEncoding encoding = server::ImageEncoding::kRgb8;
   std::string render_threads = "auto";
@@ -91,7 +92,7 @@ void Run(const ServerOptions& o) {
   config.ros_images = o.ros;
   config.seed = o.seed;
   protocol::DdsConfig dds = MakeDdsConfig(o.dds);
-  dds.spin_wait_s = 100e-6;  // a lockstep world polls briefly for its commands
+  dds.spin_wait_s = 1e-6 * o.spin_wait_us;
   // Load every world before serving any, so a bad file fails fast.
   std::vector<worlds::WorldSpec> specs;
   for (const auto& w : o.worlds) specs.push_back(worlds::LoadWorldSpec(w));
@@ -184,6 +185,13 @@ void RegisterServerCommand(CLI::App& app) {
                   "commands, docs/dds.md)");
   cmd->add_option("--object-rate-hz", o->object_rate_hz,
                   "Rate of the privileged object-state stream")
+      ->capture_default_str();
+  cmd->add_option("--spin-wait-us", o->spin_wait_us,
+                  "Poll for a lockstep tick's commands this long before sleeping on a waitset "
+                  "(a wake-up from the waitset costs tens of microseconds; polling holds a core "
+                  "meanwhile, so 0 suits a host whose cores are all busy, as sail eval's "
+                  "servers when its pairs outnumber the pairs of cores; docs/performance.md)")
+      ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   cmd->add_flag("--render", o->render,
                 "Render every camera at its rate and publish frames and camera info");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "sail/client/dds_episode.h"
 #include "sail/common/check.h"
@@ -114,6 +115,12 @@ EpisodeRecord Worker::Run(const Job& j) {
   }
 }
 
+double ServerSpinWaitUs(const EvalConfig& c) {
+  if (c.server_spin_wait_us >= 0) return c.server_spin_wait_us;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return 2u * static_cast<unsigned>(std::max(1, c.workers)) > cores ? 0.0 : -1.0;
+}
+
 // Ends this worker's server and its client side, then starts them anew.
 void Worker::Restart() {
   episodes_.clear();
@@ -146,6 +153,8 @@ void Worker::StartServer() {
   argv.insert(argv.end(), {"--object-rate-hz", std::to_string(rate_hz)});
   if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
   if (c_.shared_memory) argv.push_back("--shm");
+  if (const double spin_us = ServerSpinWaitUs(c_); spin_us >= 0)
+    argv.insert(argv.end(), {"--spin-wait-us", std::to_string(spin_us)});
   const std::string dir = c_.log_dir.empty()
                               ? std::filesystem::path(c_.results_path).parent_path().string()
                               : c_.log_dir;

@@ -4,15 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "../../eval/src/worker.h"
 #include "../temp_path.h"
 #include "sail/common/check.h"
 
@@ -38,6 +41,20 @@ EpisodeRecord Record(const std::string& method, int scenario, bool success, doub
 
 std::string TempPath(const std::string& name) {
   return sail::testing::TempPath("runner_test_" + name);
+}
+
+TEST(Workers, ServersSleepAtOnceWhenThePairsOutnumberThePairsOfCores) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EvalConfig c;
+  c.workers = cores;  // 2 * cores processes on `cores` cores
+  EXPECT_EQ(detail::ServerSpinWaitUs(c), 0.0);
+  c.server_spin_wait_us = 250.0;  // what is configured wins
+  EXPECT_EQ(detail::ServerSpinWaitUs(c), 250.0);
+  c.server_spin_wait_us = -1.0;
+  c.workers = cores / 2;
+  if (c.workers >= 1) {
+    EXPECT_LT(detail::ServerSpinWaitUs(c), 0.0);  // the server's default
+  }
 }
 
 TEST(Results, RoundTripThroughJsonLines) {
