@@ -288,8 +288,9 @@ void AddCommonOptions(CLI::App* c, EvalOptions* o) {
   c->add_option("--server-spin-wait-us", o->config.server_spin_wait_us,
                 "how long each local server polls for a lockstep tick's commands before it "
                 "sleeps (sail server --spin-wait-us; default: 0 when the workers' server/client "
-                "pairs outnumber the pairs of cores, else the server's 100); changes no record")
-      ->check(CLI::Range(0.0, 10000.0));
+                "pairs outnumber the pairs of CPUs it may use, else the server's 100); changes "
+                "no record")
+      ->check(CLI::Range(0, 10000));
   c->add_flag("--remote", o->config.remote,
               "also hand episodes to every `sail worker` found on --eval-domain (this host or "
               "others; --workers 0 runs every episode remotely)");
@@ -325,6 +326,12 @@ void RegisterWorkerCommand(CLI::App& app) {
   c->add_option("--robot-security", w->robot_security_dir,
                 "DDS Security on its own pair's robot command path: as sail eval "
                 "--robot-security, keys on this host (default: an open domain)");
+  c->add_option("--server-spin-wait-us", w->server_spin_wait_us,
+                "how long its server polls for a lockstep tick's commands before it sleeps (sail "
+                "server --spin-wait-us; default: 0 when this host lets it use fewer than two "
+                "CPUs, one for its server and one for its client, else the server's 100; other "
+                "workers on the host are not counted)")
+      ->check(CLI::Range(0, 10000));
   c->add_option("--max-jobs", w->max_jobs, "stop after this many episodes (0: never)")
       ->capture_default_str();
   c->callback([w] {

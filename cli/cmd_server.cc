@@ -30,7 +30,7 @@ struct ServerOptions {
   bool ros = false;
   std::optional<double> command_timeout_s;  // none: the clock's default
   double object_rate_hz = 100.0;
-  double spin_wait_us = 100.0;
+  int spin_wait_us = 100;
   bool render = false, depth = false;
   server::ImageEncoding encoding = server::ImageEncoding::kRgb8;
   std::string render_threads = "auto";
@@ -191,7 +191,7 @@ void RegisterServerCommand(CLI::App& app) {
                   "(a wake-up from the waitset costs tens of microseconds; polling holds a core "
                   "meanwhile, so 0 suits a host whose cores are all busy, as sail eval's "
                   "servers when its pairs outnumber the pairs of cores; docs/performance.md)")
-      ->check(CLI::Range(0.0, 10000.0))
+      ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   cmd->add_flag("--render", o->render,
                 "Render every camera at its rate and publish frames and camera info");

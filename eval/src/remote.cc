@@ -104,6 +104,7 @@ class JobRunner {
     e.first_domain = c_.first_domain;
     e.robot_security_dir = c_.robot_security_dir;
     e.connect_timeout_s = c_.connect_timeout_s;
+    e.server_spin_wait_us = c_.server_spin_wait_us;
     e.transport = Transport::kDds;
     CheckDigests(e, job.task, s.value("checkpoints", nlohmann::json::object()));
     const std::string setting =

@@ -193,7 +193,8 @@ nlohmann::json EvalConfigToJson(const EvalConfig& c) {
       {"connect_timeout_s", c.connect_timeout_s},
       {"robot_security_dir",
        c.robot_security_dir.empty() ? std::string() : fs::absolute(c.robot_security_dir).string()},
-      {"shared_memory", c.shared_memory}};
+      {"shared_memory", c.shared_memory},
+      {"server_spin_wait_us", c.server_spin_wait_us}};
 }
 
 EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
@@ -214,6 +215,7 @@ EvalConfig EvalConfigFromJson(const nlohmann::json& j) {
     c.connect_timeout_s = j.at("connect_timeout_s");
     c.robot_security_dir = j.value("robot_security_dir", std::string());
     c.shared_memory = j.value("shared_memory", false);
+    c.server_spin_wait_us = j.value("server_spin_wait_us", -1);
   } catch (const nlohmann::json::exception& e) {
     SAIL_THROW("slurm: not an evaluation configuration (" << e.what() << ")");
   }

@@ -1,5 +1,6 @@
 #include "worker.h"
 
+#include <sched.h>
 #include <unistd.h>
 #include <algorithm>
 #include <cstdio>
@@ -115,10 +116,16 @@ EpisodeRecord Worker::Run(const Job& j) {
   }
 }
 
-double ServerSpinWaitUs(const EvalConfig& c) {
+int UsableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+int ServerSpinWaitUs(const EvalConfig& c) {
   if (c.server_spin_wait_us >= 0) return c.server_spin_wait_us;
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  return 2u * static_cast<unsigned>(std::max(1, c.workers)) > cores ? 0.0 : -1.0;
+  return 2 * std::max(1, c.workers) > UsableCpus() ? 0 : -1;
 }
 
 // Ends this worker's server and its client side, then starts them anew.
@@ -153,7 +160,7 @@ void Worker::StartServer() {
   argv.insert(argv.end(), {"--object-rate-hz", std::to_string(rate_hz)});
   if (!keys.server.empty()) argv.insert(argv.end(), {"--security", keys.server});
   if (c_.shared_memory) argv.push_back("--shm");
-  if (const double spin_us = ServerSpinWaitUs(c_); spin_us >= 0)
+  if (const int spin_us = ServerSpinWaitUs(c_); spin_us >= 0)
     argv.insert(argv.end(), {"--spin-wait-us", std::to_string(spin_us)});
   const std::string dir = c_.log_dir.empty()
                               ? std::filesystem::path(c_.results_path).parent_path().string()

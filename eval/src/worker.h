@@ -30,12 +30,15 @@ std::string KeyOf(const Episode& e) {
   return JobKey(e.task, e.method, e.scenario, e.trial);
 }
 
-// How long each local server polls for a lockstep tick's commands (`sail
-// server --spin-wait-us`): the configured time, else 0 when the local
-// server/client pairs outnumber the pairs of cores (every core is busy and a
-// poll takes the time another pair needs; docs/performance.md), else -1
-// (the server's default).
-double ServerSpinWaitUs(const EvalConfig& c);
+// The CPUs this process may run on (its affinity mask: a Slurm allocation's
+// or a container's cpuset, not the whole machine's).
+int UsableCpus();
+// How long each local server polls for a lockstep tick's commands, in
+// microseconds (`sail server --spin-wait-us`): the configured time, else 0
+// when the local server/client pairs outnumber the pairs of usable CPUs
+// (every CPU is busy and a poll takes the time another pair needs;
+// docs/performance.md), else -1 (the server's default).
+int ServerSpinWaitUs(const EvalConfig& c);
 
 // Rollout options of `method` for `trial` under the evaluation's settings.
 client::PolicyRolloutOptions OptionsFor(const EvalConfig& c, const client::MethodSpec& m,

@@ -44,14 +44,16 @@ std::string TempPath(const std::string& name) {
 }
 
 TEST(Workers, ServersSleepAtOnceWhenThePairsOutnumberThePairsOfCores) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cpus = detail::UsableCpus();
+  ASSERT_GE(cpus, 1);
+  ASSERT_LE(cpus, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   EvalConfig c;
-  c.workers = cores;  // 2 * cores processes on `cores` cores
-  EXPECT_EQ(detail::ServerSpinWaitUs(c), 0.0);
-  c.server_spin_wait_us = 250.0;  // what is configured wins
-  EXPECT_EQ(detail::ServerSpinWaitUs(c), 250.0);
-  c.server_spin_wait_us = -1.0;
-  c.workers = cores / 2;
+  c.workers = cpus;  // 2 * cpus processes on `cpus` CPUs
+  EXPECT_EQ(detail::ServerSpinWaitUs(c), 0);
+  c.server_spin_wait_us = 250;  // what is configured wins
+  EXPECT_EQ(detail::ServerSpinWaitUs(c), 250);
+  c.server_spin_wait_us = -1;
+  c.workers = cpus / 2;
   if (c.workers >= 1) {
     EXPECT_LT(detail::ServerSpinWaitUs(c), 0.0);  // the server's default
   }

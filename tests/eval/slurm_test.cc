@@ -73,6 +73,8 @@ TEST(SlurmJob, TheConfigurationAnArrayTaskReadsIsTheCoordinators) {
   c.transport = Transport::kProcess;
   c.guidance.teb_pos_m = 0.03;
   c.policies_dir = "policy/checkpoints";
+  c.shared_memory = true;
+  c.server_spin_wait_us = 40;
   const EvalConfig back = EvalConfigFromJson(EvalConfigToJson(c));
   EXPECT_EQ(back.tasks, c.tasks);
   EXPECT_EQ(back.methods, c.methods);
@@ -83,6 +85,8 @@ TEST(SlurmJob, TheConfigurationAnArrayTaskReadsIsTheCoordinators) {
   EXPECT_EQ(back.first_seed, 2000u);
   EXPECT_EQ(back.transport, Transport::kProcess);
   EXPECT_EQ(back.guidance.teb_pos_m, 0.03);
+  EXPECT_TRUE(back.shared_memory);
+  EXPECT_EQ(back.server_spin_wait_us, 40);
   EXPECT_TRUE(fs::path(back.policies_dir).is_absolute()) << "array tasks start elsewhere";
   EXPECT_EQ(ToJson(back.protocol, back.guidance), ToJson(c.protocol, c.guidance));
   EXPECT_THROW(EvalConfigFromJson({{"tasks", {"lift"}}}), Error);

@@ -42,6 +42,10 @@ struct WorkerConfig {
   int first_domain = -1;           // its server/client pair's domain; < 0: from the pid
   std::string robot_security_dir;  // its pair's robot command path keys (EvalConfig's)
   double connect_timeout_s = 60.0;
+  // Its server's poll for commands (EvalConfig::server_spin_wait_us; < 0:
+  // by its own pair against this host's CPUs, other workers on the host
+  // not counted).
+  int server_spin_wait_us = -1;
   int max_jobs = 0;  // stop after this many episodes (0: serve until stopped)
 };
 

@@ -79,9 +79,9 @@ struct EvalConfig {
   bool shared_memory = false;
   // How long each local server polls for a lockstep tick's commands before
   // it sleeps (`sail server --spin-wait-us`); < 0: 0 when the local pairs
-  // outnumber the pairs of cores, else the server's default
-  // (detail::ServerSpinWaitUs). Changes no record.
-  double server_spin_wait_us = -1.0;
+  // outnumber the pairs of the CPUs this process may use, else the server's
+  // default (detail::ServerSpinWaitUs). Changes no record.
+  int server_spin_wait_us = -1;
   // How long a worker waits for the server it started (while it lives)
   // before it starts server and client afresh (3 attempts in all).
   double connect_timeout_s = 60.0;

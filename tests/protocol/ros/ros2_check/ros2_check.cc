@@ -15,6 +15,7 @@
 #include "sail_msgs/msg/clock.hpp"
 #include "sail_msgs/msg/episode_control.hpp"
 #include "sail_msgs/msg/image.hpp"
+#include "sail_msgs/msg/image_chunk.hpp"
 #include "sail_msgs/msg/joint_command.hpp"
 #include "sail_msgs/msg/robot_state.h"
 #include "sail_msgs/msg/robot_state.hpp"
@@ -47,6 +48,13 @@ static_assert(kSame<decltype(sail_msgs::msg::RobotDescription::joints),
                     std::vector<sail_msgs::msg::JointDescription>>);
 static_assert(kSame<decltype(sail_msgs::msg::Image::data), std::vector<uint8_t>>);
 static_assert(kSame<decltype(sail_msgs::msg::EpisodeControl::request_id), uint64_t>);
+// The fixed-size frame: no string, no unbounded array (a 1 MB message, so a
+// node holds it on the heap or in a loan, not on its stack).
+using sail_msgs::msg::ImageChunk;
+static_assert(kSame<decltype(ImageChunk::camera), std::array<uint8_t, 64>>);
+static_assert(kSame<decltype(ImageChunk::encoding), std::array<uint8_t, 16>>);
+static_assert(kSame<decltype(ImageChunk::size), uint32_t>);
+static_assert(kSame<decltype(ImageChunk::data), std::array<uint8_t, 1000000>>);
 
 int Fail(const char* what) {
   std::fprintf(stderr, "ros2_check: %s\n", what);
