@@ -190,7 +190,8 @@ void RegisterServerCommand(CLI::App& app) {
                   "Poll for a lockstep tick's commands this long before sleeping on a waitset "
                   "(a wake-up from the waitset costs tens of microseconds; polling holds a core "
                   "meanwhile, so 0 suits a host whose cores are all busy, as sail eval's "
-                  "servers when its pairs outnumber the pairs of cores; docs/performance.md)")
+                  "servers when its pairs outnumber the pairs of CPUs it may use; "
+                  "docs/performance.md)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   cmd->add_flag("--render", o->render,

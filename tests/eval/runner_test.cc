@@ -55,7 +55,7 @@ TEST(Workers, ServersSleepAtOnceWhenThePairsOutnumberThePairsOfCores) {
   c.server_spin_wait_us = -1;
   c.workers = cpus / 2;
   if (c.workers >= 1) {
-    EXPECT_LT(detail::ServerSpinWaitUs(c), 0.0);  // the server's default
+    EXPECT_LT(detail::ServerSpinWaitUs(c), 0);  // the server's default
   }
 }
 

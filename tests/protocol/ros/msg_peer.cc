@@ -91,16 +91,19 @@ void Print(const sail_msgs_msg_dds__Image_& m) {
               m.width, m.height, m.encoding, m.data._length, sum);
 }
 
-// Names are NUL-terminated octet arrays; the frame is data's first `size`.
+// A name in a NUL-terminated octet array, up to its NUL or its end.
+template <size_t N>
+std::string Name(const uint8_t (&name)[N]) {
+  const char* s = reinterpret_cast<const char*>(name);
+  return std::string(s, strnlen(s, N));
+}
+
+// The frame is data's first `size` bytes.
 void Print(const sail_msgs_msg_dds__ImageChunk_& m) {
   unsigned long sum = 0;
   for (uint32_t i = 0; i < m.size && i < sizeof m.data; ++i) sum += m.data[i];
-  std::printf(
-      "camera %.*s\nwidth %u\nheight %u\nencoding %.*s\nbytes %u\nbyte_sum %lu\n",
-      static_cast<int>(strnlen(reinterpret_cast<const char*>(m.camera), sizeof m.camera)),
-      reinterpret_cast<const char*>(m.camera), m.width, m.height,
-      static_cast<int>(strnlen(reinterpret_cast<const char*>(m.encoding), sizeof m.encoding)),
-      reinterpret_cast<const char*>(m.encoding), m.size, sum);
+  std::printf("camera %s\nwidth %u\nheight %u\nencoding %s\nbytes %u\nbyte_sum %lu\n",
+              Name(m.camera).c_str(), m.width, m.height, Name(m.encoding).c_str(), m.size, sum);
 }
 
 void Print(const rosgraph_msgs_msg_dds__Clock_& c) {
